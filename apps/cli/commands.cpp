@@ -1,0 +1,226 @@
+#include "commands.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "proprio/error.h"
+#include "proprio/evaluation.h"
+#include "proprio/events_json.h"
+#include "proprio/offline.h"
+#include "proprio/robot_model.h"
+#include "proprio/skeleton.h"
+#include "proprio/synthetic.h"
+
+namespace proprio::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Paper figures for the rows we reproduce (../shared/PAPER.md).
+constexpr double kPaperThresholdAccuracy = 0.978;   // Table 1, threshold method
+constexpr double kPaperThresholdIsolation = 0.165;  // Table 2, threshold method
+
+OfflineOptions makeOptions(const RobotModel& model, const CommonDetectOptions& c) {
+  OfflineOptions o;
+  o.monitor.estimator = parseEstimatorKind(c.estimator);
+  o.monitor.estimator_options.observer_gain = c.observer_gain;
+  o.monitor.estimator_options.acceleration_cutoff_hz = c.acceleration_cutoff_hz;
+  o.monitor.estimator_options.velocity_cutoff_hz = c.velocity_cutoff_hz;
+  auto& d = o.monitor.detector;
+  if (!c.thresholds.empty()) {
+    if (static_cast<int>(c.thresholds.size()) != model.dof())
+      throw Error("--thresholds: " + std::to_string(c.thresholds.size()) + " values given, robot '" +
+                  model.name() + "' has " + std::to_string(model.dof()) + " joints");
+    d.thresholds.resize(model.dof());
+    for (int j = 0; j < model.dof(); ++j) d.thresholds[j] = c.thresholds[static_cast<size_t>(j)];
+  }
+  d.release_ratio = c.release_ratio;
+  d.min_duration_s = c.min_duration_s;
+  d.release_hold_s = c.release_hold_s;
+  d.continuous_after_s = c.continuous_after_s;
+  return o;
+}
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+// Writes text to path through a temporary file renamed at the end (nothing half-written).
+void writeAtomically(const std::string& path, const std::string& text) {
+  const fs::path tmp = fs::path(path).string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw Error(path + ": cannot create");
+    out << text;
+    if (!out) throw Error(path + ": write failed");
+  }
+  fs::rename(tmp, path);
+}
+
+void printMetrics(std::ostream& os, const DetectionMetrics& m) {
+  os << "  ground truth: " << m.truth_events << " contact events\n"
+     << "  found " << m.detected_truth_events << ", missed " << m.missed_events
+     << " (event recall " << fmt("%.3f", m.event_recall) << ")\n"
+     << "  false alarms: " << m.false_alarms << " (" << fmt("%.1f", m.false_alarms_per_hour)
+     << " per hour)\n"
+     << "  detection delay: median " << fmt("%.1f", m.delay_ms_median) << " ms, 95th percentile "
+     << fmt("%.1f", m.delay_ms_p95) << " ms\n"
+     << "  frame accuracy: " << fmt("%.4f", m.frame_accuracy) << " over " << m.frames << " samples\n"
+     << "  threshold link isolation: " << fmt("%.3f", m.link_accuracy) << " of " << m.link_evaluated
+     << " detected events\n";
+}
+
+std::vector<ResultRow> metricRows(const DetectionMetrics& m, const std::string& method,
+                                  const std::string& scenario, bool labelled, double us) {
+  std::vector<ResultRow> rows;
+  auto add = [&](const char* task, const char* metric, double v, std::optional<double> paper, long n) {
+    ResultRow r{task, method, metric, v, paper, scenario, n, ""};
+    rows.push_back(r);
+  };
+  if (labelled) {
+    add("detection", "event_recall", m.event_recall, std::nullopt, m.truth_events);
+    add("detection", "missed_events", m.missed_events, std::nullopt, m.truth_events);
+    add("detection", "false_alarms_per_hour", m.false_alarms_per_hour, std::nullopt, m.detected_events);
+    add("detection", "delay_ms_median", m.delay_ms_median, std::nullopt, m.detected_truth_events);
+    add("detection", "delay_ms_p95", m.delay_ms_p95, std::nullopt, m.detected_truth_events);
+    add("detection", "accuracy", m.frame_accuracy, kPaperThresholdAccuracy, m.frames);
+    add("isolation", "link_accuracy", m.link_accuracy, kPaperThresholdIsolation, m.link_evaluated);
+  }
+  add("timing", "us_per_sample", us, std::nullopt, m.frames);
+  return rows;
+}
+
+}  // namespace
+
+int runDetect(const DetectArgs& a) {
+  const Recording rec = Recording::load(a.data);
+  const std::string robot = a.robot.empty() ? Recording::resolveRobot(a.data, rec.meta.robot) : a.robot;
+  const RobotModel model = RobotModel::load(robot);
+  if (model.dof() != rec.meta.joints)
+    throw Error((fs::path(a.data) / "meta.json").string() + ": joints = " +
+                std::to_string(rec.meta.joints) + " but robot '" + robot + "' has " +
+                std::to_string(model.dof()) + " joints");
+  const OfflineOptions options = makeOptions(model, a.common);
+  if (options.monitor.estimator == EstimatorKind::kRobot) {
+    bool any = false;
+    for (const auto& s : rec.samples) any = any || s.has_tau_ext_robot;
+    if (!any)
+      throw Error((fs::path(a.data) / "samples.csv").string() +
+                  ": --estimator robot needs the tau_ext_robot columns, which this recording does not fill");
+  }
+  const OfflineResult r = runOffline(model, rec, options);
+  const std::string method = std::string("threshold");
+  const double t_last = rec.samples.back().t;
+  std::string lines;
+  for (const Event& e : r.events)
+    lines += eventToJson(e, model.dof(), method, a.common.estimator,
+                         options.monitor.detector.continuous_after_s, t_last) + "\n";
+  if (!a.events_file.empty()) writeAtomically(a.events_file, lines);
+
+  const DetectionMetrics m = evaluateDetection(rec, r.events, r.in_collision);
+  if (a.json) {
+    writeResults(std::cout, metricRows(m, method + "/" + a.common.estimator, rec.meta.scenario,
+                                       rec.meta.labelled, r.us_per_sample));
+  } else {
+    std::cout << lines;
+  }
+  std::cerr << "detect: " << a.data << " (" << model.name() << ", " << rec.samples.size()
+            << " samples, " << fmt("%.1f", rec.duration()) << " s), estimator " << a.common.estimator
+            << ": " << r.events.size() << " events; " << fmt("%.2f", r.us_per_sample)
+            << " us/sample";
+  if (r.rejected) std::cerr << "; " << r.rejected << " samples rejected";
+  if (r.resets) std::cerr << "; " << r.resets << " resets at time gaps";
+  std::cerr << "\n";
+  if (rec.meta.labelled) printMetrics(std::cerr, m);
+  return 0;
+}
+
+int runDemo(const DemoArgs& a) {
+  const RobotModel model = RobotModel::load(a.robot);
+  SyntheticOptions so;
+  so.duration_s = a.duration_s;
+  so.rate_hz = a.rate_hz;
+  so.seed = a.seed;
+  std::cout << "proprio demo: " << model.name() << ", " << fmt("%.0f", a.duration_s) << " s of random motion at "
+            << fmt("%.0f", a.rate_hz) << " Hz with pushes of "
+            << fmt("%.0f", so.force_min_n) << "-" << fmt("%.0f", so.force_max_n)
+            << " N on random links (built-in synthetic sequence; estimator " << a.common.estimator << ")\n";
+  const Recording rec = makeSyntheticRecording(model, a.robot, so);
+  const OfflineOptions options = makeOptions(model, a.common);
+  // Ground truth beside each detection: the true event active at that time, if any.
+  // Ground truth beside each detection: the contact at, or in the 0.3 s before, that time.
+  auto truthAt = [&](double t) -> const TruthSample* {
+    const long i = std::min(static_cast<long>(std::lround(t * a.rate_hz)), static_cast<long>(rec.truth.size()) - 1);
+    for (long k = i; k >= 0 && k > i - static_cast<long>(0.3 * a.rate_hz); --k)
+      if (rec.truth[static_cast<size_t>(k)].contact) return &rec.truth[static_cast<size_t>(k)];
+    return nullptr;
+  };
+  const OfflineResult r = runOffline(model, rec, options, [&](const Event& e, Transition tr) {
+    if (tr == Transition::kStarted) {
+      int j_peak = 0;
+      e.peak_tau_ext.cwiseAbs().maxCoeff(&j_peak);
+      std::cout << "  t = " << fmt("%7.3f", e.t_detect) << " s  collision: link " << e.link
+                << "  peak |tau_ext| " << fmt("%5.2f", std::abs(e.peak_tau_ext[j_peak])) << " N*m (joint "
+                << j_peak + 1 << ")";
+      if (const TruthSample* ts = truthAt(e.t_detect))
+        std::cout << "   [truth: link " << ts->link << ", " << fmt("%.0f", ts->force.norm()) << " N]";
+      else
+        std::cout << "   [truth: no contact]";
+      std::cout << "\n";
+    } else if (tr == Transition::kEnded) {
+      std::cout << "  t = " << fmt("%7.3f", e.t_end) << " s  ended after " << fmt("%.2f", e.duration(e.t_end))
+                << " s (" << (e.duration(e.t_end) > options.monitor.detector.continuous_after_s ? "continuous" : "single")
+                << "), peak |tau_ext| over all joints " << fmt("%.2f", e.peak_tau_ext.cwiseAbs().maxCoeff())
+                << " N*m\n";
+    }
+  });
+  const DetectionMetrics m = evaluateDetection(rec, r.events, r.in_collision);
+  std::cout << "Comparison with ground truth:\n";
+  printMetrics(std::cout, m);
+  std::cout << "  cost: " << fmt("%.2f", r.us_per_sample) << " us per sample (estimate + detect)\n";
+  return 0;
+}
+
+int runSynth(const SynthArgs& a) {
+  const RobotModel model = RobotModel::load(a.robot);
+  SyntheticOptions so;
+  so.duration_s = a.duration_s;
+  so.rate_hz = a.rate_hz;
+  so.seed = a.seed;
+  so.with_velocity = !a.no_velocity;
+  so.force_min_n = a.force_min;
+  so.force_max_n = a.force_max;
+  const Recording rec = makeSyntheticRecording(model, a.robot, so);
+  rec.save(a.out);
+  int events = 0;
+  for (const auto& t : rec.truth) events = std::max(events, t.event);
+  std::cerr << "synth: wrote " << a.out << " (" << rec.samples.size() << " samples, " << events
+            << " pushes)\n";
+  return 0;
+}
+
+int runInfo(const std::string& robot) {
+  const RobotModel model = RobotModel::load(robot);
+  const Skeleton skel(model);
+  std::cout << "robot " << model.name() << " (" << model.path() << "): " << model.dof() << " joints\n";
+  std::cout << "skeleton length L = " << fmt("%.4f", skel.length()) << " m; segments (base, links 1.." << model.dof() << "):";
+  for (int k = 0; k <= model.dof(); ++k) std::cout << " " << fmt("%.4f", skel.segmentLength(k));
+  std::cout << "\njoint  name        q_min    q_max  dq_max  tau_max  threshold\n";
+  for (int j = 0; j < model.dof(); ++j) {
+    char line[160];
+    std::snprintf(line, sizeof line, "%5d  %-10s %7.3f  %7.3f  %6.3f  %7.1f  %6.2f\n", j + 1,
+                  model.jointNames()[static_cast<size_t>(j)].c_str(), model.positionLower()[j],
+                  model.positionUpper()[j], model.velocityLimit()[j], model.torqueLimit()[j],
+                  model.defaults().thresholds[j]);
+    std::cout << line;
+  }
+  return 0;
+}
+
+}  // namespace proprio::cli

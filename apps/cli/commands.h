@@ -1,0 +1,52 @@
+// The CLI's commands: thin wiring of the core library to files and terminals.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace proprio::cli {
+
+struct CommonDetectOptions {
+  std::string estimator = "momentum";
+  std::vector<double> thresholds;  // empty: the robot's defaults
+  double release_ratio = 0.7;
+  double min_duration_s = 0.01;
+  double release_hold_s = 0.15;
+  double continuous_after_s = 1.0;
+  double observer_gain = 40.0;
+  double acceleration_cutoff_hz = 15.0;
+  double velocity_cutoff_hz = 25.0;
+};
+
+struct DetectArgs {
+  std::string data;
+  std::string robot;  // override meta.json's robot
+  std::string events_file;
+  bool json = false;
+  CommonDetectOptions common;
+};
+
+struct DemoArgs {
+  std::string robot = "iiwa14";
+  double duration_s = 60.0;
+  double rate_hz = 1000.0;
+  unsigned long seed = 1;
+  CommonDetectOptions common;
+};
+
+struct SynthArgs {
+  std::string robot = "iiwa14";
+  std::string out;
+  double duration_s = 60.0;
+  double rate_hz = 1000.0;
+  unsigned long seed = 1;
+  bool no_velocity = false;
+  double force_min = 15.0, force_max = 80.0;
+};
+
+int runDetect(const DetectArgs& a);
+int runDemo(const DemoArgs& a);
+int runSynth(const SynthArgs& a);
+int runInfo(const std::string& robot);
+
+}  // namespace proprio::cli

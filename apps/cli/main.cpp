@@ -1,0 +1,106 @@
+// proprio: collision information from the joint torque sensors of a robot arm.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "commands.h"
+#include "proprio/error.h"
+
+namespace {
+
+void addDetectorOptions(CLI::App* app, proprio::cli::CommonDetectOptions& o) {
+  app->add_option("--estimator", o.estimator,
+                  "External torque estimator: momentum (generalized-momentum observer), direct "
+                  "(paper eq. 1-3 with filtered q''), robot (the recording's tau_ext_robot)")
+      ->check(CLI::IsMember({"momentum", "direct", "robot"}))
+      ->capture_default_str();
+  app->add_option("--thresholds", o.thresholds,
+                  "Per-joint thresholds on |tau_ext|, N*m, comma-separated (default: the robot's)")
+      ->delimiter(',');
+  app->add_option("--release-ratio", o.release_ratio,
+                  "Hysteresis: an event ends when every |tau_ext,i| < ratio*th_i")
+      ->capture_default_str();
+  app->add_option("--min-duration", o.min_duration_s,
+                  "Seconds over threshold before an event is announced")->capture_default_str();
+  app->add_option("--release-hold", o.release_hold_s,
+                  "Seconds below the release level before an event ends")->capture_default_str();
+  app->add_option("--continuous-after", o.continuous_after_s,
+                  "Events longer than this (s) are 'continuous', shorter 'single'")->capture_default_str();
+  app->add_option("--observer-gain", o.observer_gain, "Momentum observer gain K_O, 1/s")
+      ->capture_default_str();
+  app->add_option("--acc-cutoff", o.acceleration_cutoff_hz,
+                  "Direct estimator: cut-off of the filtered q'' (Hz)")->capture_default_str();
+  app->add_option("--vel-cutoff", o.velocity_cutoff_hz,
+                  "Cut-off of the filtered difference giving q' from q when a recording has no dq (Hz)")
+      ->capture_default_str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "proprio: turns the joint torque sensors of a robot arm into collision information "
+      "(detection, link, duration class).\nRecordings, events and results follow the formats "
+      "in docs/formats.md."};
+  app.require_subcommand(1);
+
+  proprio::cli::DetectArgs detect;
+  auto* c_detect = app.add_subcommand(
+      "detect",
+      "Run the threshold detector over a recording. stdout: events as JSON Lines (or, with "
+      "--json, the results object); stderr: a summary.");
+  c_detect->add_option("--data", detect.data, "Recording directory (meta.json + samples.csv)")
+      ->required();
+  c_detect->add_option("--robot", detect.robot,
+                       "Robot model overriding meta.json's: built-in name or .xml/.urdf path");
+  c_detect->add_option("--events", detect.events_file,
+                       "Also write the events (JSON Lines) to this file");
+  c_detect->add_flag("--json", detect.json,
+                     "stdout carries only the results object (events go to --events FILE)");
+  addDetectorOptions(c_detect, detect.common);
+
+  proprio::cli::DemoArgs demo;
+  auto* c_demo = app.add_subcommand(
+      "demo",
+      "The main job: a built-in synthetic sequence of pushes on a moving arm, detected online "
+      "sample by sample; prints each collision as it is detected, then a comparison with the "
+      "ground truth.");
+  c_demo->add_option("--robot", demo.robot, "Robot model")->capture_default_str();
+  c_demo->add_option("--duration", demo.duration_s, "Seconds of motion")->capture_default_str();
+  c_demo->add_option("--rate", demo.rate_hz, "Sample rate, Hz")->capture_default_str();
+  c_demo->add_option("--seed", demo.seed, "Random seed")->capture_default_str();
+  addDetectorOptions(c_demo, demo.common);
+
+  proprio::cli::SynthArgs synth;
+  auto* c_synth = app.add_subcommand(
+      "synth",
+      "Write the built-in synthetic sequence (inverse dynamics of smooth motion with known "
+      "pushes, sensor noise, exact ground truth) as a recording.");
+  c_synth->add_option("--out", synth.out, "Output recording directory")->required();
+  c_synth->add_option("--robot", synth.robot, "Robot model")->capture_default_str();
+  c_synth->add_option("--duration", synth.duration_s, "Seconds")->capture_default_str();
+  c_synth->add_option("--rate", synth.rate_hz, "Sample rate, Hz")->capture_default_str();
+  c_synth->add_option("--seed", synth.seed, "Random seed")->capture_default_str();
+  c_synth->add_option("--force-min", synth.force_min, "Smallest push, N")->capture_default_str();
+  c_synth->add_option("--force-max", synth.force_max, "Largest push, N")->capture_default_str();
+  c_synth->add_flag("--no-velocity", synth.no_velocity,
+                    "Leave dq empty (velocity then comes from filtered differences of q)");
+
+  std::string info_robot = "iiwa14";
+  auto* c_info = app.add_subcommand("info", "Print a robot model: joints, limits, skeleton, defaults.");
+  c_info->add_option("--robot", info_robot, "Built-in name or .xml/.urdf path")->capture_default_str();
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*c_detect) return proprio::cli::runDetect(detect);
+    if (*c_demo) return proprio::cli::runDemo(demo);
+    if (*c_synth) return proprio::cli::runSynth(synth);
+    if (*c_info) return proprio::cli::runInfo(info_robot);
+  } catch (const proprio::Error& e) {
+    std::cerr << "proprio: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "proprio: error: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,40 @@
+// Detection figures against ground truth: per event (recall, missed, false alarms per hour,
+// delay) and per frame (accuracy), and the threshold isolation's link accuracy.
+#pragma once
+
+#include <vector>
+
+#include "proprio/detector.h"
+#include "proprio/recording.h"
+
+namespace proprio {
+
+struct DetectionEvaluationOptions {
+  /// A detected event still counts for a true contact that ended this long before it, s
+  /// (the estimate lags the contact).
+  double match_tolerance_s = 0.25;
+};
+
+struct DetectionMetrics {
+  int truth_events = 0;
+  int detected_truth_events = 0;
+  int missed_events = 0;
+  int detected_events = 0;
+  int false_alarms = 0;
+  double hours = 0.0;
+  double false_alarms_per_hour = 0.0;
+  double event_recall = 0.0;
+  double delay_ms_median = 0.0, delay_ms_p95 = 0.0;  ///< NaN when nothing was detected
+  double frame_accuracy = 0.0;
+  long frames = 0;
+  /// Events whose threshold-isolation link equals the true link (over matched events).
+  double link_accuracy = 0.0;
+  int link_evaluated = 0;
+};
+
+/// `predicted[i]` is the detector's in-collision flag at sample i (same length as samples).
+DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event>& events,
+                                   const std::vector<char>& predicted,
+                                   const DetectionEvaluationOptions& options = {});
+
+}  // namespace proprio

@@ -1,0 +1,49 @@
+// The streaming API: one object per robot, constructed once, update() per sample in the
+// control loop. Checks the sample, estimates τ_ext and runs the detector. update() does not
+// allocate, throw or do I/O.
+#pragma once
+
+#include <memory>
+
+#include "proprio/detector.h"
+#include "proprio/estimator.h"
+#include "proprio/robot_model.h"
+#include "proprio/sample.h"
+
+namespace proprio {
+
+struct MonitorOptions {
+  EstimatorKind estimator = EstimatorKind::kMomentum;
+  EstimatorOptions estimator_options;
+  /// Thresholds default to the model's (RobotDefaults) when left empty.
+  DetectorOptions detector;
+};
+
+struct MonitorOutput {
+  Status status = Status::kOk;  ///< anything but kOk/kWarmingUp: the sample was rejected
+  JointVector tau_ext;          ///< N·m, proprio's convention (estimator.h)
+  DetectionState detection;
+  const Event* event = nullptr; ///< the event that started/ended here or is ongoing, else null
+};
+
+class CollisionMonitor {
+ public:
+  /// Allocates everything it will need; throws proprio::Error on bad options.
+  CollisionMonitor(const RobotModel& model, const MonitorOptions& options = {});
+  const MonitorOutput& update(const Sample& sample);
+  /// Forgets history (estimator and detector); the next sample starts afresh.
+  void reset();
+  const RobotModel& model() const { return model_; }
+  const MonitorOptions& options() const { return options_; }
+
+ private:
+  const RobotModel& model_;
+  MonitorOptions options_;
+  std::unique_ptr<TorqueEstimator> estimator_;
+  ThresholdDetector detector_;
+  MonitorOutput out_;
+  double prev_t_ = 0.0;
+  bool have_prev_ = false;
+};
+
+}  // namespace proprio

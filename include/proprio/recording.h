@@ -1,0 +1,59 @@
+// Recordings in the format of ../shared/DATASET.md: a directory with meta.json and samples.csv.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "proprio/sample.h"
+
+namespace proprio {
+
+struct RecordingMeta {
+  std::string format = "proprio-recording";
+  int version = 1;
+  std::string robot = "iiwa14";  ///< built-in name or a path relative to the recording
+  int joints = 7;
+  double rate_hz = 100.0;
+  std::string source = "simulation";  ///< "simulation" or "robot"
+  std::string scenario;
+  std::optional<long long> seed;
+  bool labelled = false;
+  std::string notes;  ///< optional free text (an extension: DATASET.md allows added keys)
+};
+
+/// Ground truth of one sample (filled when meta.labelled).
+struct TruthSample {
+  bool contact = false;
+  int n_contacts = 0;
+  int link = 0;
+  bool has_point = false, has_force = false, has_s = false;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< base frame, m
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();  ///< on the robot, base frame, N
+  double s = 0.0;
+  std::string hardness, motion, intent;  ///< "" when empty
+  int event = 0;
+};
+
+struct Recording {
+  RecordingMeta meta;
+  std::vector<Sample> samples;
+  std::vector<long long> traj;        ///< per sample
+  std::vector<TruthSample> truth;     ///< per sample when meta.labelled, else empty
+  bool has_q_cmd = false;
+  std::vector<JointVector> q_cmd;     ///< per sample when has_q_cmd
+
+  /// Loads and validates dir/meta.json and dir/samples.csv. Throws proprio::Error naming the
+  /// file, line, column and value of the first problem.
+  static Recording load(const std::string& dir);
+  /// Writes dir/meta.json and dir/samples.csv, through temporary files renamed at the end,
+  /// so a failed write leaves no half-written recording. Creates dir if needed.
+  void save(const std::string& dir) const;
+  /// The robot of meta.robot: a built-in name as is, a relative path resolved against dir.
+  static std::string resolveRobot(const std::string& dir, const std::string& robot);
+  double duration() const { return samples.empty() ? 0.0 : samples.back().t - samples.front().t; }
+};
+
+}  // namespace proprio

@@ -1,0 +1,77 @@
+// A robot model: kinematic tree, inertias, limits, collision geometry, skeleton and the
+// detector defaults of a serial arm. Loaded once (MJCF or URDF, through MuJoCo), then shared
+// read-only by every workspace (Dynamics, estimators, simulators) built from it.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "proprio/types.h"
+
+struct mjModel_;
+
+namespace proprio {
+
+/// Per-robot defaults that do not belong to the physics: they come from `robot.json` beside a
+/// built-in model, or are generic for a user's URDF/MJCF.
+struct RobotDefaults {
+  /// Detection thresholds on |τ_ext,i|, N·m.
+  JointVector thresholds;
+  /// Sign that turns the robot controller's own external-torque estimate (`tau_ext_robot`)
+  /// into proprio's convention τ_ext = Jᵀ F (F the force on the robot): +1 or −1.
+  double robot_estimate_sign = 1.0;
+};
+
+class RobotModel {
+ public:
+  /// Loads a built-in model by name ("iiwa14", "panda") or a path to an MJCF (.xml) or URDF
+  /// (.urdf) file. Throws proprio::Error naming the file and what is wrong with it.
+  static RobotModel load(const std::string& name_or_path);
+
+  /// Names of the built-in models.
+  static std::vector<std::string> builtinNames();
+  /// Directory that holds the built-in models (PROPRIO_MODELS_DIR overrides).
+  static std::string modelsDirectory();
+
+  const std::string& name() const { return name_; }
+  /// File the model was loaded from.
+  const std::string& path() const { return path_; }
+  /// Number of joints n (every joint is a revolute joint of the serial chain).
+  int dof() const { return dof_; }
+  const std::vector<std::string>& jointNames() const { return joint_names_; }
+
+  /// Joint position limits, rad.
+  const JointVector& positionLower() const { return q_lower_; }
+  const JointVector& positionUpper() const { return q_upper_; }
+  /// Joint velocity limits, rad/s (infinity where the model file gives none).
+  const JointVector& velocityLimit() const { return dq_limit_; }
+  /// Joint torque limits, N·m (infinity where the model file gives none).
+  const JointVector& torqueLimit() const { return tau_limit_; }
+
+  const RobotDefaults& defaults() const { return defaults_; }
+
+  /// MuJoCo body id of link k (1..n), the body moved by joint k. Body 0 is the world.
+  int linkBody(int k) const { return link_body_[static_cast<size_t>(k - 1)]; }
+  /// MuJoCo body id of the base (the fixed body the chain hangs from; 0 = world).
+  int baseBody() const { return base_body_; }
+  /// Tool flange point in link n's frame, m.
+  const Eigen::Vector3d& flangeInLastLink() const { return p_flange_; }
+
+  /// The underlying MuJoCo model (read-only; for the library's own workspaces).
+  const mjModel_* mj() const { return mj_.get(); }
+
+ private:
+  RobotModel() = default;
+  std::shared_ptr<const mjModel_> mj_;
+  std::string name_, path_;
+  int dof_ = 0;
+  std::vector<std::string> joint_names_;
+  std::vector<int> link_body_;
+  int base_body_ = 0;
+  Eigen::Vector3d p_flange_ = Eigen::Vector3d::Zero();
+  JointVector q_lower_, q_upper_, dq_limit_, tau_limit_;
+  RobotDefaults defaults_;
+};
+
+}  // namespace proprio

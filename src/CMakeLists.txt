@@ -1,0 +1,23 @@
+add_library(proprio_core
+  model/robot_model.cpp
+  model/skeleton.cpp
+  dynamics/dynamics.cpp
+  estimation/estimators.cpp
+  estimation/sample.cpp
+  detection/threshold_detector.cpp
+  detection/monitor.cpp
+  detection/offline.cpp
+  io/recording.cpp
+  io/csv.cpp
+  io/events_json.cpp
+  eval/detection_eval.cpp
+  eval/stats.cpp
+  synthetic/synthetic.cpp
+)
+add_library(proprio::core ALIAS proprio_core)
+target_include_directories(proprio_core
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(proprio_core PUBLIC Eigen3::Eigen PRIVATE mujoco::mujoco nlohmann_json::nlohmann_json)
+target_compile_definitions(proprio_core PRIVATE PROPRIO_SOURCE_MODELS_DIR="${PROPRIO_SOURCE_MODELS_DIR}")
+target_compile_options(proprio_core PRIVATE -Wall -Wextra -Wpedantic)

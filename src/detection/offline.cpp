@@ -1,0 +1,49 @@
+#include "proprio/offline.h"
+
+#include <chrono>
+
+namespace proprio {
+
+OfflineResult runOffline(const RobotModel& model, const Recording& rec, const OfflineOptions& options,
+                         const std::function<void(const Event&, Transition)>& on_event) {
+  CollisionMonitor monitor(model, options.monitor);
+  OfflineResult r;
+  r.in_collision.assign(rec.samples.size(), 0);
+  r.link.assign(rec.samples.size(), 0);
+  double busy_ns = 0.0;
+  double prev_t = 0.0;
+  for (size_t i = 0; i < rec.samples.size(); ++i) {
+    const Sample& s = rec.samples[i];
+    if (i > 0 && s.t - prev_t > options.reset_gap_s) {
+      // Close an open event at the last sample before the gap.
+      if (!r.events.empty() && r.events.back().ongoing()) {
+        r.events.back().t_end = prev_t;
+        if (on_event) on_event(r.events.back(), Transition::kEnded);
+      }
+      monitor.reset();
+      ++r.resets;
+    }
+    prev_t = s.t;
+    const auto t0 = std::chrono::steady_clock::now();
+    const MonitorOutput& out = monitor.update(s);
+    busy_ns += static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                       std::chrono::steady_clock::now() - t0).count());
+    if (out.status == Status::kWarmingUp) ++r.warming_up;
+    else if (out.status != Status::kOk) ++r.rejected;
+    r.in_collision[i] = out.detection.in_collision ? 1 : 0;
+    r.link[i] = out.detection.link;
+    if (out.detection.transition == Transition::kStarted) {
+      r.events.push_back(*out.event);
+      if (on_event) on_event(r.events.back(), Transition::kStarted);
+    } else if (out.detection.transition == Transition::kEnded) {
+      r.events.back() = *out.event;
+      if (on_event) on_event(r.events.back(), Transition::kEnded);
+    } else if (out.event && !r.events.empty()) {
+      r.events.back() = *out.event;  // keep peaks and link up to date
+    }
+  }
+  r.us_per_sample = rec.samples.empty() ? 0.0 : busy_ns / 1000.0 / static_cast<double>(rec.samples.size());
+  return r;
+}
+
+}  // namespace proprio

@@ -1,0 +1,111 @@
+#include <cmath>
+#include <string>
+
+#include "proprio/detector.h"
+#include "proprio/error.h"
+
+namespace proprio {
+
+ThresholdDetector::ThresholdDetector(const DetectorOptions& options) : options_(options) {
+  const auto& th = options.thresholds;
+  if (th.size() == 0) throw Error("detector: no thresholds given");
+  for (int j = 0; j < th.size(); ++j) {
+    if (!(th[j] > 0.0) || !std::isfinite(th[j]))
+      throw Error("detector: threshold of joint " + std::to_string(j + 1) +
+                  " must be positive and finite, got " + std::to_string(th[j]));
+  }
+  if (!(options.release_ratio > 0.0 && options.release_ratio <= 1.0))
+    throw Error("detector: release ratio must be in (0, 1], got " +
+                std::to_string(options.release_ratio));
+  if (!(options.min_duration_s >= 0.0) || !(options.release_hold_s >= 0.0) ||
+      !(options.continuous_after_s > 0.0))
+    throw Error("detector: durations must be non-negative (continuous_after_s positive)");
+  event_.peak_tau_ext.setZero(th.size());
+  candidate_.peak_tau_ext.setZero(th.size());
+  event_.t_end = 0.0;  // no event yet: not "ongoing"
+}
+
+void ThresholdDetector::reset() {
+  active_ = false;
+  candidate_active_ = false;
+  releasing_ = false;
+  event_.t_end = 0.0;
+}
+
+DetectionState ThresholdDetector::update(double t, const JointVector& tau_ext) {
+  const auto& th = options_.thresholds;
+  const int n = static_cast<int>(th.size());
+  DetectionState st;
+  bool below_release = true;
+  double ratio_max = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const double ratio = std::abs(tau_ext[j]) / th[j];
+    if (ratio > 1.0) {
+      st.over_threshold = true;
+      st.link = j + 1;  // the most distal joint over its threshold names the link
+    }
+    if (ratio >= options_.release_ratio) below_release = false;
+    ratio_max = std::max(ratio_max, ratio);
+  }
+
+  // Track the peak of whatever stretch is being watched (candidate or announced event).
+  auto track = [&](Event& e) {
+    for (int j = 0; j < n; ++j)
+      if (std::abs(tau_ext[j]) > std::abs(e.peak_tau_ext[j])) e.peak_tau_ext[j] = tau_ext[j];
+    if (ratio_max > e.peak_ratio) {
+      e.peak_ratio = ratio_max;
+      e.t_peak = t;
+    }
+    if (st.link > e.link) e.link = st.link;
+  };
+
+  if (!active_) {
+    if (st.over_threshold) {
+      if (!candidate_active_) {
+        candidate_active_ = true;
+        candidate_.t_start = t;
+        candidate_.link = 0;
+        candidate_.peak_ratio = 0.0;
+        candidate_.peak_tau_ext.setZero(n);
+      }
+      track(candidate_);
+      if (t - candidate_.t_start >= options_.min_duration_s) {
+        // Announce: the candidate becomes the event.
+        event_.id = next_id_++;
+        event_.t_start = candidate_.t_start;
+        event_.t_detect = t;
+        event_.t_end = Event::kOpen;
+        event_.link = candidate_.link;
+        event_.peak_tau_ext = candidate_.peak_tau_ext;
+        event_.peak_ratio = candidate_.peak_ratio;
+        event_.t_peak = candidate_.t_peak;
+        candidate_active_ = false;
+        active_ = true;
+        releasing_ = false;
+        st.transition = Transition::kStarted;
+      }
+    } else {
+      candidate_active_ = false;  // too short: a spike, not a contact
+    }
+  } else {
+    track(event_);
+    if (below_release) {
+      if (!releasing_) {
+        releasing_ = true;
+        release_start_ = t;
+      }
+      if (t - release_start_ >= options_.release_hold_s) {
+        event_.t_end = release_start_;
+        active_ = false;
+        releasing_ = false;
+        st.transition = Transition::kEnded;
+      }
+    } else {
+      releasing_ = false;
+    }
+  }
+  st.in_collision = active_;
+  return st;
+}
+
+}  // namespace proprio

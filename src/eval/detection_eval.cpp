@@ -1,0 +1,92 @@
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "eval/stats.h"
+#include "proprio/evaluation.h"
+
+namespace proprio {
+
+namespace {
+struct Span {
+  double start, end;
+  int link;
+};
+}  // namespace
+
+DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event>& events,
+                                   const std::vector<char>& predicted,
+                                   const DetectionEvaluationOptions& options) {
+  DetectionMetrics m;
+  m.hours = rec.duration() / 3600.0;
+  m.detected_events = static_cast<int>(events.size());
+  const bool labelled = rec.meta.labelled && rec.truth.size() == rec.samples.size();
+  if (!labelled) return m;
+
+  // Ground-truth events: the samples carrying each event id (their first and last time).
+  std::map<int, Span> truth;
+  for (size_t i = 0; i < rec.samples.size(); ++i) {
+    const TruthSample& ts = rec.truth[i];
+    if (ts.event <= 0) continue;
+    auto [it, inserted] = truth.try_emplace(ts.event, Span{rec.samples[i].t, rec.samples[i].t, ts.link});
+    if (!inserted) it->second.end = rec.samples[i].t;
+  }
+  // Contact intervals regardless of ids (a recording may mark contact without event ids).
+  std::vector<Span> contact;
+  for (size_t i = 0; i < rec.samples.size(); ++i) {
+    if (!rec.truth[i].contact) continue;
+    const double t = rec.samples[i].t;
+    const double gap = i > 0 ? t - rec.samples[i - 1].t : 0.0;
+    if (contact.empty() || !rec.truth[i - 1].contact || gap > 0.5)
+      contact.push_back({t, t, rec.truth[i].link});
+    else
+      contact.back().end = t;
+  }
+  if (truth.empty())
+    for (size_t k = 0; k < contact.size(); ++k) truth[static_cast<int>(k + 1)] = contact[k];
+
+  const double tol = options.match_tolerance_s;
+  auto overlaps = [&](const Event& e, const Span& s) {
+    const double e_end = e.ongoing() ? rec.samples.back().t : e.t_end;
+    return e.t_start <= s.end + tol && e_end >= s.start;
+  };
+  std::vector<double> delays;
+  int link_right = 0;
+  m.truth_events = static_cast<int>(truth.size());
+  for (const auto& [id, span] : truth) {
+    const Event* first = nullptr;
+    for (const Event& e : events)
+      if (overlaps(e, span) && (!first || e.t_detect < first->t_detect)) first = &e;
+    if (!first) {
+      ++m.missed_events;
+      continue;
+    }
+    ++m.detected_truth_events;
+    delays.push_back(std::max(0.0, first->t_detect - span.start) * 1000.0);
+    if (span.link > 0) {
+      ++m.link_evaluated;
+      link_right += first->link == span.link ? 1 : 0;
+    }
+  }
+  for (const Event& e : events) {
+    bool any = false;
+    for (const Span& s : contact) any = any || overlaps(e, s);
+    m.false_alarms += any ? 0 : 1;
+  }
+  m.event_recall = m.truth_events ? static_cast<double>(m.detected_truth_events) / m.truth_events
+                                  : std::numeric_limits<double>::quiet_NaN();
+  m.false_alarms_per_hour = m.hours > 0 ? m.false_alarms / m.hours : 0.0;
+  m.delay_ms_median = stats::quantile(delays, 0.5);
+  m.delay_ms_p95 = stats::quantile(delays, 0.95);
+  m.link_accuracy = m.link_evaluated ? static_cast<double>(link_right) / m.link_evaluated
+                                     : std::numeric_limits<double>::quiet_NaN();
+  long right = 0;
+  for (size_t i = 0; i < rec.samples.size() && i < predicted.size(); ++i)
+    right += (predicted[i] != 0) == rec.truth[i].contact ? 1 : 0;
+  m.frames = static_cast<long>(std::min(predicted.size(), rec.samples.size()));
+  m.frame_accuracy = m.frames ? static_cast<double>(right) / static_cast<double>(m.frames) : 0.0;
+  return m;
+}
+
+}  // namespace proprio

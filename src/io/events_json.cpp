@@ -1,0 +1,53 @@
+#include "proprio/events_json.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+namespace proprio {
+using nlohmann::json;
+
+std::string eventToJson(const Event& e, int dof, const std::string& method,
+                        const std::string& estimator, double continuous_after_s, double t_now) {
+  json j;
+  j["t_start"] = e.t_start;
+  j["t_end"] = e.ongoing() ? json(nullptr) : json(e.t_end);
+  j["link"] = e.link > 0 ? json(e.link) : json(nullptr);
+  j["point"] = nullptr;
+  j["force"] = nullptr;
+  j["s"] = nullptr;
+  j["hardness"] = nullptr;
+  j["motion"] = nullptr;
+  j["intent"] = nullptr;
+  // An ongoing event is "continuous" once it has lasted long enough; "single" is only final.
+  const double d = e.duration(t_now);
+  if (d > continuous_after_s)
+    j["duration"] = "continuous";
+  else
+    j["duration"] = e.ongoing() ? json(nullptr) : json("single");
+  j["method"] = method;
+  // Extensions (documented in docs/formats.md).
+  j["id"] = e.id;
+  j["t_detect"] = e.t_detect;
+  j["estimator"] = estimator;
+  json peak = json::array();
+  for (int k = 0; k < dof; ++k) peak.push_back(e.peak_tau_ext[k]);
+  j["peak_tau_ext"] = peak;
+  j["peak_ratio"] = e.peak_ratio;
+  return j.dump();
+}
+
+void writeResults(std::ostream& os, const std::vector<ResultRow>& rows) {
+  json arr = json::array();
+  for (const auto& r : rows) {
+    json j = {{"task", r.task}, {"method", r.method}, {"metric", r.metric}};
+    j["value"] = std::isfinite(r.value) ? json(r.value) : json(nullptr);
+    j["paper"] = r.paper ? json(*r.paper) : json(nullptr);
+    if (!r.scenario.empty()) j["scenario"] = r.scenario;
+    if (r.n) j["n"] = *r.n;
+    if (!r.split.empty()) j["split"] = r.split;
+    arr.push_back(j);
+  }
+  os << json{{"rows", arr}}.dump(2) << "\n";
+}
+
+}  // namespace proprio

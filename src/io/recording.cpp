@@ -1,0 +1,302 @@
+#include "proprio/recording.h"
+
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "io/csv.h"
+#include "proprio/error.h"
+#include "proprio/robot_model.h"
+
+namespace proprio {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+RecordingMeta parseMeta(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open (is this a recording directory?)");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw Error(path + ": malformed JSON: " + e.what());
+  }
+  if (!j.is_object()) throw Error(path + ": top level must be a JSON object");
+  RecordingMeta m;
+  auto need = [&](const char* key) -> const json& {
+    if (!j.contains(key)) throw Error(path + ": missing key '" + key + "'");
+    return j.at(key);
+  };
+  auto bad = [&](const char* key, const std::string& why) {
+    return Error(path + ": key '" + key + "' " + why + ", got " + j.at(key).dump());
+  };
+  if (!need("format").is_string() || j["format"] != "proprio-recording")
+    throw bad("format", "must be \"proprio-recording\"");
+  if (!need("version").is_number_integer() || j["version"] != 1) throw bad("version", "must be 1");
+  if (!need("robot").is_string() || j["robot"].get<std::string>().empty())
+    throw bad("robot", "must be a non-empty string");
+  m.robot = j["robot"];
+  if (!need("joints").is_number_integer() || j["joints"].get<int>() < 1 ||
+      j["joints"].get<int>() > kMaxDof)
+    throw bad("joints", "must be an integer in 1.." + std::to_string(kMaxDof));
+  m.joints = j["joints"];
+  if (!need("rate_hz").is_number() || !(j["rate_hz"].get<double>() > 0.0))
+    throw bad("rate_hz", "must be a positive number");
+  m.rate_hz = j["rate_hz"];
+  if (!need("source").is_string()) throw bad("source", "must be a string");
+  m.source = j["source"];
+  if (j.contains("scenario")) {
+    if (!j["scenario"].is_string()) throw bad("scenario", "must be a string");
+    m.scenario = j["scenario"];
+  }
+  if (j.contains("seed") && !j["seed"].is_null()) {
+    if (!j["seed"].is_number_integer()) throw bad("seed", "must be an integer or null");
+    m.seed = j["seed"].get<long long>();
+  }
+  if (!need("labelled").is_boolean()) throw bad("labelled", "must be true or false");
+  m.labelled = j["labelled"];
+  if (j.contains("notes") && j["notes"].is_string()) m.notes = j["notes"];
+  return m;
+}
+
+// Column indices of one group (q1..qn and the like): -1 where absent.
+std::vector<int> group(const std::map<std::string, int>& cols, const std::string& prefix, int n) {
+  std::vector<int> idx(static_cast<size_t>(n), -1);
+  for (int j = 0; j < n; ++j) {
+    auto it = cols.find(prefix + std::to_string(j + 1));
+    if (it != cols.end()) idx[static_cast<size_t>(j)] = it->second;
+  }
+  return idx;
+}
+
+bool allAbsent(const std::vector<int>& g) {
+  for (int i : g)
+    if (i >= 0) return false;
+  return true;
+}
+
+}  // namespace
+
+std::string Recording::resolveRobot(const std::string& dir, const std::string& robot) {
+  for (const auto& n : RobotModel::builtinNames())
+    if (robot == n) return robot;
+  const fs::path p(robot);
+  return p.is_absolute() ? robot : (fs::path(dir) / p).string();
+}
+
+Recording Recording::load(const std::string& dir) {
+  if (!fs::is_directory(dir)) throw Error(dir + ": not a directory (a recording is a directory with meta.json and samples.csv)");
+  Recording rec;
+  rec.meta = parseMeta((fs::path(dir) / "meta.json").string());
+  const int n = rec.meta.joints;
+  const std::string file = (fs::path(dir) / "samples.csv").string();
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error(file + ": cannot open");
+
+  std::string line;
+  std::vector<std::string_view> f;
+  long lineno = 1;
+  if (!std::getline(in, line)) throw Error(file + ":1: empty file, a header row is required");
+  csv::splitLine(line, f);
+  std::map<std::string, int> cols;
+  for (size_t i = 0; i < f.size(); ++i) {
+    std::string name(f[i]);
+    if (cols.count(name)) throw Error(file + ":1:" + std::to_string(i + 1) + ": duplicate column '" + name + "'");
+    cols[name] = static_cast<int>(i);
+  }
+  const size_t nfields = f.size();
+  auto required = [&](const std::string& name) {
+    auto it = cols.find(name);
+    if (it == cols.end())
+      throw Error(file + ":1: missing column '" + name + "' (meta.json says joints = " +
+                  std::to_string(n) + ")");
+    return it->second;
+  };
+  const int c_t = required("t"), c_traj = required("traj");
+  std::vector<int> c_q(static_cast<size_t>(n)), c_tau(static_cast<size_t>(n));
+  for (int j = 0; j < n; ++j) {
+    c_q[static_cast<size_t>(j)] = required("q" + std::to_string(j + 1));
+    c_tau[static_cast<size_t>(j)] = required("tau" + std::to_string(j + 1));
+  }
+  // A joint beyond n in the file means meta.json and the data disagree.
+  if (cols.count("q" + std::to_string(n + 1)))
+    throw Error(file + ":1: column 'q" + std::to_string(n + 1) + "' present but meta.json says joints = " + std::to_string(n));
+  const auto c_dq = group(cols, "dq", n), c_cmd = group(cols, "q_cmd", n),
+             c_ext = group(cols, "tau_ext_robot", n);
+  for (const auto* g : {&c_dq, &c_cmd, &c_ext}) {
+    if (!allAbsent(*g))
+      for (int j = 0; j < n; ++j)
+        if ((*g)[static_cast<size_t>(j)] < 0)
+          throw Error(file + ":1: joint group incomplete: column for joint " + std::to_string(j + 1) + " missing");
+  }
+  rec.has_q_cmd = !allAbsent(c_cmd);
+  struct TruthCols { int contact = -1, n_contacts = -1, link = -1, px = -1, py = -1, pz = -1, fx = -1, fy = -1, fz = -1, s = -1, hardness = -1, motion = -1, intent = -1, event = -1; } tc;
+  if (rec.meta.labelled) {
+    tc.contact = required("contact");
+    tc.link = required("link");
+    tc.event = required("event");
+    auto opt = [&](const char* name) { auto it = cols.find(name); return it == cols.end() ? -1 : it->second; };
+    tc.n_contacts = opt("n_contacts"); tc.px = opt("px"); tc.py = opt("py"); tc.pz = opt("pz");
+    tc.fx = opt("fx"); tc.fy = opt("fy"); tc.fz = opt("fz"); tc.s = opt("s");
+    tc.hardness = opt("hardness"); tc.motion = opt("motion"); tc.intent = opt("intent");
+  }
+
+  double prev_t = 0.0;
+  // Reads one optional group: all fields empty -> false; all numbers -> true; a mix -> error.
+  auto readGroup = [&](const std::vector<int>& g, const char* prefix, JointVector& out) {
+    if (allAbsent(g)) return false;
+    int empty = 0;
+    for (int j = 0; j < n; ++j) empty += f[static_cast<size_t>(g[static_cast<size_t>(j)])].empty() ? 1 : 0;
+    if (empty == n) return false;
+    out.resize(n);
+    for (int j = 0; j < n; ++j) {
+      const int c = g[static_cast<size_t>(j)];
+      const std::string name = prefix + std::to_string(j + 1);
+      out[j] = csv::parseDouble(f[static_cast<size_t>(c)], {file, lineno, c + 1, name});
+    }
+    return true;
+  };
+  auto num = [&](int c, std::string_view name) {
+    return csv::parseDouble(f[static_cast<size_t>(c)], {file, lineno, c + 1, name});
+  };
+  auto text = [&](int c) { return c < 0 ? std::string() : std::string(f[static_cast<size_t>(c)]); };
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line == "\r") continue;
+    csv::splitLine(line, f);
+    if (f.size() != nfields)
+      throw Error(file + ":" + std::to_string(lineno) + ": " + std::to_string(f.size()) +
+                  " fields, the header has " + std::to_string(nfields));
+    Sample s = Sample::zeros(n);
+    s.t = num(c_t, "t");
+    if (!rec.samples.empty() && !(s.t > prev_t))
+      throw Error(file + ":" + std::to_string(lineno) + ":" + std::to_string(c_t + 1) +
+                  " (column 't'): time " + std::string(f[static_cast<size_t>(c_t)]) +
+                  " is not after the previous sample's " + csv::formatDouble(prev_t) +
+                  " (time must strictly increase)");
+    prev_t = s.t;
+    for (int j = 0; j < n; ++j) {
+      s.q[j] = num(c_q[static_cast<size_t>(j)], "q" + std::to_string(j + 1));
+      s.tau[j] = num(c_tau[static_cast<size_t>(j)], "tau" + std::to_string(j + 1));
+    }
+    s.has_dq = readGroup(c_dq, "dq", s.dq);
+    s.has_tau_ext_robot = readGroup(c_ext, "tau_ext_robot", s.tau_ext_robot);
+    if (rec.has_q_cmd) {
+      JointVector cmd;
+      if (!readGroup(c_cmd, "q_cmd", cmd)) cmd.setConstant(n, std::numeric_limits<double>::quiet_NaN());
+      rec.q_cmd.push_back(cmd);
+    }
+    rec.traj.push_back(csv::parseInt(f[static_cast<size_t>(c_traj)], {file, lineno, c_traj + 1, "traj"}));
+    if (rec.meta.labelled) {
+      TruthSample ts;
+      const long long contact = csv::parseInt(f[static_cast<size_t>(tc.contact)], {file, lineno, tc.contact + 1, "contact"});
+      if (contact != 0 && contact != 1)
+        throw Error(csv::Where{file, lineno, tc.contact + 1, "contact"}.str() + ": must be 0 or 1, got " + std::to_string(contact));
+      ts.contact = contact == 1;
+      const long long link = csv::parseInt(f[static_cast<size_t>(tc.link)], {file, lineno, tc.link + 1, "link"});
+      if (link < 0 || link > n)
+        throw Error(csv::Where{file, lineno, tc.link + 1, "link"}.str() + ": must be in 0.." + std::to_string(n) + ", got " + std::to_string(link));
+      ts.link = static_cast<int>(link);
+      const long long ev = csv::parseInt(f[static_cast<size_t>(tc.event)], {file, lineno, tc.event + 1, "event"});
+      if (ev < 0) throw Error(csv::Where{file, lineno, tc.event + 1, "event"}.str() + ": must be >= 0");
+      ts.event = static_cast<int>(ev);
+      if (tc.n_contacts >= 0 && !f[static_cast<size_t>(tc.n_contacts)].empty())
+        ts.n_contacts = static_cast<int>(csv::parseInt(f[static_cast<size_t>(tc.n_contacts)], {file, lineno, tc.n_contacts + 1, "n_contacts"}));
+      else
+        ts.n_contacts = ts.contact ? 1 : 0;
+      auto vec3 = [&](int a, int b, int c, const char* na, const char* nb, const char* nc, Eigen::Vector3d& out) {
+        if (a < 0 || b < 0 || c < 0) return false;
+        if (f[static_cast<size_t>(a)].empty() && f[static_cast<size_t>(b)].empty() && f[static_cast<size_t>(c)].empty()) return false;
+        out = {num(a, na), num(b, nb), num(c, nc)};
+        return true;
+      };
+      ts.has_point = vec3(tc.px, tc.py, tc.pz, "px", "py", "pz", ts.point);
+      ts.has_force = vec3(tc.fx, tc.fy, tc.fz, "fx", "fy", "fz", ts.force);
+      if (tc.s >= 0 && !f[static_cast<size_t>(tc.s)].empty()) {
+        ts.s = num(tc.s, "s");
+        ts.has_s = true;
+      }
+      ts.hardness = text(tc.hardness);
+      ts.motion = text(tc.motion);
+      ts.intent = text(tc.intent);
+      auto oneOf = [&](const std::string& v, int c, const char* name, std::initializer_list<const char*> ok) {
+        if (v.empty()) return;
+        for (const char* o : ok) if (v == o) return;
+        throw Error(csv::Where{file, lineno, c + 1, name}.str() + ": unknown value '" + v + "'");
+      };
+      oneOf(ts.hardness, tc.hardness, "hardness", {"hard", "soft"});
+      oneOf(ts.motion, tc.motion, "motion", {"static", "dynamic"});
+      oneOf(ts.intent, tc.intent, "intent", {"accidental", "intended"});
+      rec.truth.push_back(std::move(ts));
+    }
+    rec.samples.push_back(std::move(s));
+  }
+  if (rec.samples.empty()) throw Error(file + ": no samples after the header");
+  return rec;
+}
+
+void Recording::save(const std::string& dir) const {
+  const int n = meta.joints;
+  fs::create_directories(dir);
+  const fs::path meta_tmp = fs::path(dir) / ".meta.json.tmp", csv_tmp = fs::path(dir) / ".samples.csv.tmp";
+  {
+    json j = {{"format", meta.format}, {"version", meta.version}, {"robot", meta.robot},
+              {"joints", meta.joints}, {"rate_hz", meta.rate_hz}, {"source", meta.source},
+              {"scenario", meta.scenario}, {"labelled", meta.labelled}};
+    j["seed"] = meta.seed ? json(*meta.seed) : json(nullptr);
+    if (!meta.notes.empty()) j["notes"] = meta.notes;
+    std::ofstream out(meta_tmp);
+    out << j.dump(2) << "\n";
+    if (!out) throw Error(meta_tmp.string() + ": write failed");
+  }
+  {
+    std::ofstream out(csv_tmp, std::ios::binary);
+    if (!out) throw Error(csv_tmp.string() + ": cannot create");
+    bool any_dq = false, any_ext = false;
+    for (const auto& s : samples) { any_dq |= s.has_dq; any_ext |= s.has_tau_ext_robot; }
+    std::string h = "t,traj";
+    auto hdr = [&](const char* p) { for (int j = 1; j <= n; ++j) h += std::string(",") + p + std::to_string(j); };
+    hdr("q"); if (any_dq) hdr("dq"); if (has_q_cmd) hdr("q_cmd"); hdr("tau"); if (any_ext) hdr("tau_ext_robot");
+    if (meta.labelled) h += ",contact,n_contacts,link,px,py,pz,fx,fy,fz,s,hardness,motion,intent,event";
+    out << h << "\n";
+    std::string row;
+    for (size_t i = 0; i < samples.size(); ++i) {
+      const Sample& s = samples[i];
+      row.clear();
+      row += csv::formatDouble(s.t);
+      row += "," + std::to_string(i < traj.size() ? traj[i] : 0);
+      auto vec = [&](const JointVector& v, bool present) {
+        for (int j = 0; j < n; ++j) { row += ','; if (present) row += csv::formatDouble(v[j]); }
+      };
+      vec(s.q, true);
+      if (any_dq) vec(s.dq, s.has_dq);
+      if (has_q_cmd) vec(q_cmd[i], q_cmd[i].allFinite());
+      vec(s.tau, true);
+      if (any_ext) vec(s.tau_ext_robot, s.has_tau_ext_robot);
+      if (meta.labelled) {
+        const TruthSample& t = truth[i];
+        row += "," + std::to_string(t.contact ? 1 : 0) + "," + std::to_string(t.n_contacts) + "," + std::to_string(t.link);
+        auto v3 = [&](const Eigen::Vector3d& v, bool present) {
+          for (int k = 0; k < 3; ++k) { row += ','; if (present) row += csv::formatDouble(v[k]); }
+        };
+        v3(t.point, t.has_point);
+        v3(t.force, t.has_force);
+        row += ',';
+        if (t.has_s) row += csv::formatDouble(t.s);
+        row += "," + t.hardness + "," + t.motion + "," + t.intent + "," + std::to_string(t.event);
+      }
+      row += '\n';
+      out << row;
+    }
+    if (!out) throw Error(csv_tmp.string() + ": write failed");
+  }
+  fs::rename(csv_tmp, fs::path(dir) / "samples.csv");
+  fs::rename(meta_tmp, fs::path(dir) / "meta.json");
+}
+
+}  // namespace proprio

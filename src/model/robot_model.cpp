@@ -1,0 +1,192 @@
+#include "proprio/robot_model.h"
+
+#include <mujoco/mujoco.h>
+
+#include <array>
+#include <cctype>
+#include <cstdlib>
+#include <optional>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "proprio/error.h"
+
+namespace proprio {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string readFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Value of attribute `name` inside the tag text `tag` (e.g. `<limit effort="3" .../>`).
+std::optional<std::string> attribute(const std::string& tag, const std::string& name) {
+  size_t pos = 0;
+  while ((pos = tag.find(name + "=", pos)) != std::string::npos) {
+    if (pos > 0 && !std::isspace(static_cast<unsigned char>(tag[pos - 1]))) {
+      pos += name.size();
+      continue;
+    }
+    size_t q = pos + name.size() + 1;
+    if (q >= tag.size() || (tag[q] != '"' && tag[q] != '\'')) return std::nullopt;
+    const char quote = tag[q];
+    const size_t end = tag.find(quote, q + 1);
+    if (end == std::string::npos) return std::nullopt;
+    return tag.substr(q + 1, end - q - 1);
+  }
+  return std::nullopt;
+}
+
+// URDF limits that MuJoCo's importer drops: <limit effort=".." velocity=".."/> per joint name.
+void readUrdfLimits(const std::string& text, const std::vector<std::string>& names,
+                    JointVector& dq_limit, JointVector& tau_limit) {
+  size_t pos = 0;
+  while ((pos = text.find("<joint", pos)) != std::string::npos) {
+    const size_t open_end = text.find('>', pos);
+    const size_t close = text.find("</joint>", pos);
+    if (open_end == std::string::npos) break;
+    const std::string open_tag = text.substr(pos, open_end - pos);
+    const std::string body =
+        close == std::string::npos ? std::string() : text.substr(open_end, close - open_end);
+    pos = open_end;
+    const auto name = attribute(open_tag, "name");
+    if (!name) continue;
+    const size_t lim = body.find("<limit");
+    if (lim == std::string::npos) continue;
+    const std::string lim_tag = body.substr(lim, body.find('>', lim) - lim);
+    for (size_t j = 0; j < names.size(); ++j) {
+      if (names[j] != *name) continue;
+      if (auto v = attribute(lim_tag, "velocity")) dq_limit[static_cast<int>(j)] = std::stod(*v);
+      if (auto e = attribute(lim_tag, "effort")) tau_limit[static_cast<int>(j)] = std::stod(*e);
+    }
+  }
+}
+
+}  // namespace
+
+std::string RobotModel::modelsDirectory() {
+  if (const char* env = std::getenv("PROPRIO_MODELS_DIR"); env && *env) return env;
+  return PROPRIO_SOURCE_MODELS_DIR;
+}
+
+std::vector<std::string> RobotModel::builtinNames() { return {"iiwa14", "panda"}; }
+
+RobotModel RobotModel::load(const std::string& name_or_path) {
+  RobotModel rm;
+  fs::path file;
+  nlohmann::json defaults_json;
+  const fs::path builtin_dir = fs::path(modelsDirectory()) / name_or_path;
+  const bool is_builtin = name_or_path.find('/') == std::string::npos &&
+                          name_or_path.find('.') == std::string::npos;
+  if (is_builtin) {
+    const fs::path json_path = builtin_dir / "robot.json";
+    if (!fs::exists(json_path)) {
+      std::string names;
+      for (const auto& n : builtinNames()) names += (names.empty() ? "" : ", ") + n;
+      throw Error("unknown robot '" + name_or_path + "': not a built-in model (" + names +
+                  ") and not a path to a .xml or .urdf file (models directory: " +
+                  modelsDirectory() + ")");
+    }
+    try {
+      defaults_json = nlohmann::json::parse(readFile(json_path));
+      file = builtin_dir / defaults_json.at("mjcf").get<std::string>();
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(json_path.string() + ": " + e.what());
+    }
+    rm.name_ = name_or_path;
+  } else {
+    file = name_or_path;
+    rm.name_ = file.stem().string();
+  }
+  if (!fs::exists(file)) throw Error("robot model file '" + file.string() + "' not found");
+  if (!fs::is_regular_file(file)) throw Error("robot model '" + file.string() + "' is not a file");
+  rm.path_ = file.string();
+
+  std::array<char, 1024> err{};
+  mjModel* m = mj_loadXML(file.c_str(), nullptr, err.data(), static_cast<int>(err.size()));
+  if (!m) throw Error("robot model '" + file.string() + "' could not be loaded: " + err.data());
+  rm.mj_ = std::shared_ptr<const mjModel>(m, [](const mjModel* p) {
+    mj_deleteModel(const_cast<mjModel*>(p));
+  });
+
+  // A serial chain of hinge joints, one per body, each body the child of the previous one.
+  const int n = m->njnt;
+  if (n < 1) throw Error("robot model '" + file.string() + "' has no joints");
+  if (n > kMaxDof)
+    throw Error("robot model '" + file.string() + "' has " + std::to_string(n) +
+                " joints; at most " + std::to_string(kMaxDof) + " are supported");
+  if (m->nv != n) throw Error("robot model '" + file.string() + "': nv != njnt (not a serial arm)");
+  rm.dof_ = n;
+  for (int j = 0; j < n; ++j) {
+    if (m->jnt_type[j] != mjJNT_HINGE)
+      throw Error("robot model '" + file.string() + "': joint " + std::to_string(j + 1) +
+                  " is not a revolute (hinge) joint");
+    const int body = m->jnt_bodyid[j];
+    if (m->body_jntnum[body] != 1)
+      throw Error("robot model '" + file.string() + "': body of joint " + std::to_string(j + 1) +
+                  " has more than one joint");
+    if (j > 0 && m->body_parentid[body] != rm.link_body_.back())
+      throw Error("robot model '" + file.string() + "': joint " + std::to_string(j + 1) +
+                  " is not the child of joint " + std::to_string(j) + " (not a serial chain)");
+    rm.link_body_.push_back(body);
+    const char* jn = mj_id2name(m, mjOBJ_JOINT, j);
+    rm.joint_names_.emplace_back(jn ? jn : "joint" + std::to_string(j + 1));
+  }
+  rm.base_body_ = m->body_parentid[rm.link_body_.front()];
+
+  // Flange: a site named "flange" on the last link, else the last link's origin.
+  const int site = mj_name2id(m, mjOBJ_SITE, "flange");
+  if (site >= 0 && m->site_bodyid[site] == rm.link_body_.back())
+    rm.p_flange_ = Eigen::Vector3d(m->site_pos[3 * site], m->site_pos[3 * site + 1],
+                                   m->site_pos[3 * site + 2]);
+
+  // Limits.
+  rm.q_lower_.setConstant(n, -kInf);
+  rm.q_upper_.setConstant(n, kInf);
+  rm.dq_limit_.setConstant(n, kInf);
+  rm.tau_limit_.setConstant(n, kInf);
+  for (int j = 0; j < n; ++j) {
+    if (m->jnt_limited[j]) {
+      rm.q_lower_[j] = m->jnt_range[2 * j];
+      rm.q_upper_[j] = m->jnt_range[2 * j + 1];
+    }
+  }
+  for (int a = 0; a < m->nu; ++a) {
+    if (m->actuator_trntype[a] != mjTRN_JOINT) continue;
+    const int j = m->actuator_trnid[2 * a];
+    if (j < 0 || j >= n) continue;
+    if (m->actuator_forcelimited[a])
+      rm.tau_limit_[j] = std::max(std::abs(m->actuator_forcerange[2 * a]),
+                                  std::abs(m->actuator_forcerange[2 * a + 1]));
+  }
+  const int vel = mj_name2id(m, mjOBJ_NUMERIC, "proprio_velocity_limit");
+  if (vel >= 0 && m->numeric_size[vel] == n) {
+    for (int j = 0; j < n; ++j) rm.dq_limit_[j] = m->numeric_data[m->numeric_adr[vel] + j];
+  }
+  if (file.extension() == ".urdf")
+    readUrdfLimits(readFile(file), rm.joint_names_, rm.dq_limit_, rm.tau_limit_);
+
+  // Detector defaults: the built-in robot's robot.json, else a generic 2 N·m everywhere.
+  rm.defaults_.thresholds.setConstant(n, 2.0);
+  if (!defaults_json.is_null()) {
+    const auto& th = defaults_json.at("thresholds");
+    if (static_cast<int>(th.size()) != n)
+      throw Error(builtin_dir.string() + "/robot.json: thresholds has " +
+                  std::to_string(th.size()) + " values, the model has " + std::to_string(n) +
+                  " joints");
+    for (int j = 0; j < n; ++j) rm.defaults_.thresholds[j] = th[static_cast<size_t>(j)].get<double>();
+    rm.defaults_.robot_estimate_sign = defaults_json.value("robot_estimate_sign", 1.0);
+  }
+  return rm;
+}
+
+}  // namespace proprio
