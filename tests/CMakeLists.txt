@@ -1,1 +1,34 @@
 find_package(GTest REQUIRED)
+# Orocos KDL and kdl_parser: the independent dynamics the tests cross-check ours against.
+# kdl_parser's CMake package pulls in ament/pluginlib (and a Python helper), so it is found
+# as a plain library instead.
+find_package(orocos_kdl REQUIRED)
+find_library(PROPRIO_KDL_PARSER_LIB kdl_parser REQUIRED)
+find_path(PROPRIO_KDL_PARSER_INCLUDE kdl_parser/kdl_parser.hpp REQUIRED)
+include(GoogleTest)
+
+# Test helpers shared by every test program (tolerance checks, the malloc counter).
+add_library(proprio_test_support STATIC support/alloc_counter.cpp)
+target_include_directories(proprio_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(proprio_test_support PUBLIC proprio::core GTest::gtest GTest::gtest_main)
+
+function(proprio_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE proprio_test_support)
+  target_compile_definitions(${name} PRIVATE
+    PROPRIO_TEST_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+    PROPRIO_TEST_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    PROPRIO_CLI="$<TARGET_FILE:proprio>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+proprio_add_test(test_robot_model model/robot_model_test.cpp model/skeleton_test.cpp)
+proprio_add_test(test_dynamics dynamics/dynamics_test.cpp)
+target_include_directories(test_dynamics PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${PROPRIO_KDL_PARSER_INCLUDE})
+target_link_libraries(test_dynamics PRIVATE ${PROPRIO_KDL_PARSER_LIB} ${orocos_kdl_LIBRARIES})
+proprio_add_test(test_estimation estimation/estimators_test.cpp estimation/filters_test.cpp)
+proprio_add_test(test_detection detection/detector_test.cpp detection/monitor_test.cpp detection/realtime_test.cpp)
+proprio_add_test(test_io io/recording_test.cpp)
+proprio_add_test(test_eval eval/detection_eval_test.cpp)
+proprio_add_test(test_cli apps/cli_test.cpp apps/realdata_test.cpp)
+add_dependencies(test_cli proprio)

@@ -97,7 +97,7 @@ class MomentumObserver final : public TorqueEstimator {
   Dynamics dyn_;
   VelocitySource velocity_;
   double gain_;
-  JointVector dq_, p_, p0_, integral_, r_, mdot_dq_, g_, beta_;
+  JointVector dq_, p_, p0_, integral_, r_, mdot_dq_, beta_, beta_prev_;
   double prev_t_ = 0.0;
   bool started_ = false;
 };

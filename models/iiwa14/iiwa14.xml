@@ -8,44 +8,44 @@
     <geom type="capsule" rgba="0.85 0.85 0.85 1" contype="1" conaffinity="1" group="3"/>
   </default>
   <custom>
-    <numeric name="proprio_velocity_limit" data="1.483529864 1.483529864 1.745329252 1.308996939 2.268928028 2.35619449 2.35619449"/>
-    <numeric name="proprio_acceleration_limit" data="8.57 8.57 8.74 11.36 12.23 15.72 15.72"/>
+    <numeric name="proprio_velocity_limit" data="1.4835298641951802 1.4835298641951802 1.7453292519943295 1.3089969389957472 2.2689280275926285 2.3561944901923448 2.3561944901923448"/>
+    <numeric name="proprio_acceleration_limit" data="8.5700000000000003 8.5700000000000003 8.7400000000000002 11.359999999999999 12.23 15.720000000000001 15.720000000000001"/>
   </custom>
   <worldbody>
     <body name="link0">
-      <geom name="link0_c0" fromto="0 0 0.03 0 0 0.1" size="0.1"/>
+      <geom name="link0_c0" fromto="0 0 0.029999999999999999 0 0 0.10000000000000001" size="0.1"/>
       <body name="link1" pos="0 0 0.1575" quat="1 0 0 0">
-        <inertial pos="0 -0.03 0.12" mass="5.76" diaginertia="0.0333 0.033 0.0123"/>
-        <joint name="joint1" pos="0 0 0" range="-2.967059728 2.967059728"/>
-        <geom name="link1_c0" fromto="0 0 0.02 0 0 0.2025" size="0.1"/>
-        <body name="link2" pos="0 0 0.2025" quat="0 0 0.7071067812 0.7071067812">
-          <inertial pos="0.0003 0.059 0.042" mass="6.35" diaginertia="0.0305 0.0304 0.011"/>
-          <joint name="joint2" pos="0 0 0" range="-2.094395102 2.094395102"/>
-          <geom name="link2_c0" fromto="0 0 -0.06 0 0 0.06" size="0.1"/>
-          <geom name="link2_c1" fromto="0 0 0 0 0.2045 0" size="0.09"/>
-          <body name="link3" pos="0 0.2045 0" quat="0 0 0.7071067812 0.7071067812">
-            <inertial pos="0 0.03 0.13" mass="3.5" diaginertia="0.025 0.0238 0.0076"/>
-            <joint name="joint3" pos="0 0 0" range="-2.967059728 2.967059728"/>
+        <inertial pos="0 -0.029999999999999999 0.12" mass="5.76" diaginertia="0.033300000000000003 0.033000000000000002 0.0123"/>
+        <joint name="joint1" pos="0 0 0" range="-2.9670597283903604 2.9670597283903604"/>
+        <geom name="link1_c0" fromto="0 0 0.02 0 0 0.20250000000000001" size="0.1"/>
+        <body name="link2" pos="0 0 0.20250000000000001" quat="0 0 0.70710678118654746 0.70710678118654746">
+          <inertial pos="0.00029999999999999997 0.058999999999999997 0.042000000000000003" mass="6.35" diaginertia="0.030499999999999999 0.0304 0.010999999999999999"/>
+          <joint name="joint2" pos="0 0 0" range="-2.0943951023931953 2.0943951023931953"/>
+          <geom name="link2_c0" fromto="0 0 -0.059999999999999998 0 0 0.059999999999999998" size="0.1"/>
+          <geom name="link2_c1" fromto="0 0 0 0 0.20449999999999999 0" size="0.09"/>
+          <body name="link3" pos="0 0.20449999999999999 0" quat="0 0 0.70710678118654746 0.70710678118654746">
+            <inertial pos="0 0.029999999999999999 0.13" mass="3.5" diaginertia="0.025000000000000001 0.023800000000000002 0.0076"/>
+            <joint name="joint3" pos="0 0 0" range="-2.9670597283903604 2.9670597283903604"/>
             <geom name="link3_c0" fromto="0 0 0 0 0 0.2155" size="0.08"/>
-            <body name="link4" pos="0 0 0.2155" quat="0.7071067812 0.7071067812 0 0">
-              <inertial pos="0 0.067 0.034" mass="3.5" diaginertia="0.017 0.0164 0.006"/>
-              <joint name="joint4" pos="0 0 0" range="-2.094395102 2.094395102"/>
-              <geom name="link4_c0" fromto="0 0 -0.05 0 0 0.05" size="0.085"/>
+            <body name="link4" pos="0 0 0.2155" quat="0.70710678118654746 0.70710678118654746 0 0">
+              <inertial pos="0 0.067000000000000004 0.034000000000000002" mass="3.5" diaginertia="0.017000000000000001 0.016400000000000001 0.0060000000000000001"/>
+              <joint name="joint4" pos="0 0 0" range="-2.0943951023931953 2.0943951023931953"/>
+              <geom name="link4_c0" fromto="0 0 -0.050000000000000003 0 0 0.050000000000000003" size="0.085"/>
               <geom name="link4_c1" fromto="0 0 0 0 0.1845 0" size="0.075"/>
-              <body name="link5" pos="0 0.1845 0" quat="0 0 0.7071067812 0.7071067812">
-                <inertial pos="0.0001 0.021 0.076" mass="3.5" diaginertia="0.01 0.0087 0.00449"/>
-                <joint name="joint5" pos="0 0 0" range="-2.967059728 2.967059728"/>
+              <body name="link5" pos="0 0.1845 0" quat="0 0 0.70710678118654746 0.70710678118654746">
+                <inertial pos="0.0001 0.021000000000000001 0.075999999999999998" mass="3.5" diaginertia="0.01 0.0086999999999999994 0.0044900000000000001"/>
+                <joint name="joint5" pos="0 0 0" range="-2.9670597283903604 2.9670597283903604"/>
                 <geom name="link5_c0" fromto="0 0 0 0 0 0.2155" size="0.075"/>
-                <body name="link6" pos="0 0 0.2155" quat="0.7071067812 0.7071067812 0 0">
-                  <inertial pos="0 0.0006 0.0004" mass="1.8" diaginertia="0.0049 0.0047 0.0036"/>
-                  <joint name="joint6" pos="0 0 0" range="-2.094395102 2.094395102"/>
-                  <geom name="link6_c0" fromto="0 0 -0.05 0 0 0.05" size="0.07"/>
-                  <geom name="link6_c1" fromto="0 0 0 0 0.081 0" size="0.065"/>
-                  <body name="link7" pos="0 0.081 0" quat="0 0 0.7071067812 0.7071067812">
+                <body name="link6" pos="0 0 0.2155" quat="0.70710678118654746 0.70710678118654746 0 0">
+                  <inertial pos="0 0.00059999999999999995 0.00040000000000000002" mass="1.8" diaginertia="0.0048999999999999998 0.0047000000000000002 0.0035999999999999999"/>
+                  <joint name="joint6" pos="0 0 0" range="-2.0943951023931953 2.0943951023931953"/>
+                  <geom name="link6_c0" fromto="0 0 -0.050000000000000003 0 0 0.050000000000000003" size="0.07"/>
+                  <geom name="link6_c1" fromto="0 0 0 0 0.081000000000000003 0" size="0.065"/>
+                  <body name="link7" pos="0 0.081000000000000003 0" quat="0 0 0.70710678118654746 0.70710678118654746">
                     <inertial pos="0 0 0.02" mass="1.2" diaginertia="0.001 0.001 0.001"/>
-                    <joint name="joint7" pos="0 0 0" range="-3.054326191 3.054326191"/>
-                    <geom name="link7_c0" fromto="0 0 0 0 0 0.045" size="0.06"/>
-                    <site name="flange" pos="0 0 0.045" size="0.01"/>
+                    <joint name="joint7" pos="0 0 0" range="-3.0543261909900767 3.0543261909900767"/>
+                    <geom name="link7_c0" fromto="0 0 0 0 0 0.044999999999999998" size="0.06"/>
+                    <site name="flange" pos="0 0 0.044999999999999998" size="0.01"/>
                   </body>
                 </body>
               </body>

@@ -92,7 +92,7 @@ Status DirectEstimator::update(const Sample& s, JointVector& tau_ext) {
 MomentumObserver::MomentumObserver(const RobotModel& model, const EstimatorOptions& options)
     : dyn_(model), velocity_(options.velocity_cutoff_hz), gain_(options.observer_gain) {
   const int n = model.dof();
-  for (JointVector* v : {&dq_, &p_, &p0_, &integral_, &r_, &mdot_dq_, &g_, &beta_}) v->setZero(n);
+  for (JointVector* v : {&dq_, &p_, &p0_, &integral_, &r_, &mdot_dq_, &beta_, &beta_prev_}) v->setZero(n);
 }
 
 void MomentumObserver::reset() {
@@ -114,6 +114,7 @@ Status MomentumObserver::update(const Sample& s, JointVector& tau_ext) {
     p0_ = p_;
     integral_.setZero();
     r_.setZero();
+    beta_prev_ = beta_;
     started_ = true;
     prev_t_ = s.t;
     tau_ext = r_;
@@ -121,8 +122,10 @@ Status MomentumObserver::update(const Sample& s, JointVector& tau_ext) {
   }
   const double dt = s.t - prev_t_;
   prev_t_ = s.t;
-  // Integrate with this sample's β and the previous residual (explicit Euler of ṙ = K(τ_ext − r)).
-  integral_ += (beta_ + r_) * dt;
+  // β by the trapezoid rule (a rectangle rule leaves a bias K·dt·Δβ/2 that grows with the
+  // torque's variation), r held from the previous step.
+  integral_ += (0.5 * (beta_ + beta_prev_) + r_) * dt;
+  beta_prev_ = beta_;
   r_ = gain_ * (p_ - p0_ - integral_);
   tau_ext = r_;
   return Status::kOk;

@@ -1,0 +1,113 @@
+// The command-line program, run as a separate process on good and bad input.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "apps/cli_helpers.h"
+
+namespace proprio {
+namespace {
+namespace fs = std::filesystem;
+using test::runCli;
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("proprio_cli_test_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(Cli, HelpExplainsEveryCommand) {
+  const auto r = runCli("--help");
+  EXPECT_EQ(r.code, 0);
+  for (const char* c : {"detect", "demo", "synth", "info"}) EXPECT_NE(r.out.find(c), std::string::npos) << c;
+  const auto d = runCli("detect --help");
+  EXPECT_EQ(d.code, 0);
+  for (const char* o : {"--data", "--estimator", "--events", "--json", "--thresholds"})
+    EXPECT_NE(d.out.find(o), std::string::npos) << o;
+}
+
+TEST_F(Cli, SynthThenDetectFindsThePushes) {
+  const std::string rec = (dir_ / "rec").string();
+  ASSERT_EQ(runCli("synth --out " + rec + " --duration 30 --seed 3 --force-min 40").code, 0);
+  const auto r = runCli("detect --data " + rec + " --json --events " + (dir_ / "ev.jsonl").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  std::map<std::string, double> v;
+  for (const auto& row : j.at("rows")) {
+    for (const char* key : {"task", "method", "metric", "value", "paper"}) ASSERT_TRUE(row.contains(key)) << row;
+    if (row["value"].is_number()) v[row["metric"].get<std::string>()] = row["value"].get<double>();
+  }
+  EXPECT_GT(v.at("event_recall"), 0.7);
+  EXPECT_LT(v.at("false_alarms_per_hour"), 200.0);
+  EXPECT_GT(v.at("us_per_sample"), 0.0);
+  // Events file: one JSON object per line with the contract's keys.
+  std::ifstream in(dir_ / "ev.jsonl");
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    const auto e = nlohmann::json::parse(line);
+    for (const char* key : {"t_start", "t_end", "link", "point", "force", "s", "hardness", "motion",
+                            "intent", "duration", "method"})
+      EXPECT_TRUE(e.contains(key)) << key;
+    ++n;
+  }
+  EXPECT_GT(n, 0);
+  // Without --json, stdout carries the same events.
+  const auto plain = runCli("detect --data " + rec);
+  EXPECT_EQ(plain.out, test::slurp(dir_ / "ev.jsonl"));
+  EXPECT_NE(plain.err.find("event recall"), std::string::npos);
+}
+
+TEST_F(Cli, BadRecordingFailsCleanlyWithoutPartialOutput) {
+  const fs::path rec = dir_ / "bad";
+  fs::create_directories(rec);
+  std::ofstream(rec / "meta.json") << R"({"format":"proprio-recording","version":1,"robot":"iiwa14","joints":7,"rate_hz":100,"source":"robot","labelled":false})";
+  std::string header = "t,traj";
+  for (const char* p : {"q", "tau"})
+    for (int j = 1; j <= 7; ++j) header += std::string(",") + p + std::to_string(j);
+  std::ofstream(rec / "samples.csv") << header << "\n0,1,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n0.01,1,0,0,0,0,0,0,0,0,0,0,0,0,0,x\n";
+  const fs::path events = dir_ / "events.jsonl";
+  const auto r = runCli("detect --data " + rec.string() + " --events " + events.string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_NE(r.err.find("samples.csv:3:16"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("'tau7'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(events));
+}
+
+TEST_F(Cli, WrongRobotForTheRecordingIsNamed) {
+  const std::string rec = (dir_ / "rec").string();
+  ASSERT_EQ(runCli("synth --out " + rec + " --duration 2").code, 0);
+  const auto r = runCli("detect --data " + rec + " --robot /nowhere/arm.urdf");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("/nowhere/arm.urdf"), std::string::npos) << r.err;
+  const auto t = runCli("detect --data " + rec + " --thresholds 1,2,3");
+  EXPECT_NE(t.code, 0);
+  EXPECT_NE(t.err.find("3 values given"), std::string::npos) << t.err;
+}
+
+TEST_F(Cli, MissingRecordingIsNamed) {
+  const auto r = runCli("detect --data " + (dir_ / "none").string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("not a directory"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, DemoPrintsDetectionsAndTheComparison) {
+  const auto r = runCli("demo --duration 20");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("collision: link"), std::string::npos);
+  EXPECT_NE(r.out.find("Comparison with ground truth"), std::string::npos);
+  EXPECT_NE(r.out.find("false alarms"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace proprio

@@ -1,0 +1,59 @@
+// The per-sample path allocates nothing: every heap allocation of the process (C++ new and C
+// malloc, MuJoCo's included) is counted while CollisionMonitor::update runs.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "proprio/monitor.h"
+#include "proprio/synthetic.h"
+#include "support/alloc_counter.h"
+
+namespace proprio {
+namespace {
+
+class NoAllocation : public ::testing::TestWithParam<EstimatorKind> {};
+
+TEST_P(NoAllocation, InCollisionMonitorUpdate) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SyntheticOptions so;
+  so.duration_s = 6.0;
+  so.push_interval_s = 1.0;
+  so.with_velocity = GetParam() != EstimatorKind::kDirect;  // also exercise q-differencing
+  const Recording rec = makeSyntheticRecording(model, "iiwa14", so);
+  MonitorOptions o;
+  o.estimator = GetParam();
+  CollisionMonitor mon(model, o);
+  // The counter itself must see allocations, or a zero below would prove nothing.
+  {
+    test::CountAllocations probe;
+    static void* (*volatile allocate)(std::size_t) = std::malloc;
+    std::free(allocate(16));
+    ASSERT_GE(probe.count(), 1u);
+  }
+  int events = 0;
+  size_t allocations = 0;
+  {
+    test::CountAllocations guard;
+    for (const Sample& s : rec.samples) {
+      const MonitorOutput& out = mon.update(s);
+      events += out.detection.transition == Transition::kStarted ? 1 : 0;
+    }
+    // A rejected sample and a reset take the same path.
+    Sample bad = rec.samples.back();
+    bad.tau[0] = std::numeric_limits<double>::quiet_NaN();
+    mon.update(bad);
+    mon.reset();
+    mon.update(rec.samples.front());
+    allocations = guard.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_GT(events, 0);  // the run did detect something: the path with events was exercised
+}
+
+INSTANTIATE_TEST_SUITE_P(Estimators, NoAllocation,
+                         ::testing::Values(EstimatorKind::kMomentum, EstimatorKind::kDirect,
+                                           EstimatorKind::kRobot),
+                         [](const auto& info) { return std::string(toString(info.param)); });
+
+}  // namespace
+}  // namespace proprio

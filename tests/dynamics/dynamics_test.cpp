@@ -1,0 +1,161 @@
+// Our dynamics (MuJoCo on the MJCF model) against an independent implementation, Orocos KDL
+// reading the URDF of the same robot: M, C q̇, g, link poses and point Jacobians on random states.
+#include <gtest/gtest.h>
+
+#include <kdl/chaindynparam.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+#include <kdl/tree.hpp>
+#include <kdl_parser/kdl_parser.hpp>
+#include <random>
+
+#include "proprio/dynamics.h"
+#include "support/helpers.h"
+
+namespace proprio {
+namespace {
+
+using test::nearRel;
+
+constexpr int kStates = 1000;
+// Both sides are exact rigid-body algorithms in double precision.
+constexpr double kRelTol = 1e-8;
+
+struct KdlRobot {
+  KDL::Tree tree;
+  std::vector<KDL::Chain> chains;  // chains[k-1]: base to link k
+  explicit KdlRobot(const std::string& urdf, int n) {
+    if (!kdl_parser::treeFromFile(urdf, tree)) throw std::runtime_error("kdl_parser failed on " + urdf);
+    for (int k = 1; k <= n; ++k) {
+      KDL::Chain c;
+      if (!tree.getChain("link0", "link" + std::to_string(k), c)) throw std::runtime_error("no chain");
+      chains.push_back(c);
+    }
+  }
+};
+
+KDL::JntArray toKdl(const JointVector& v, int n) {
+  KDL::JntArray a(static_cast<unsigned>(n));
+  for (int j = 0; j < n; ++j) a(static_cast<unsigned>(j)) = v[j];
+  return a;
+}
+
+class DynamicsVsKdl : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(DynamicsVsKdl, MassCoriolisGravityAndJacobiansAgree) {
+  const std::string robot = GetParam();
+  const RobotModel model = RobotModel::load(robot);
+  const int n = model.dof();
+  KdlRobot kdl(test::modelFile(robot, ".urdf"), n);
+  const KDL::Chain& full = kdl.chains.back();
+  ASSERT_EQ(static_cast<int>(full.getNrOfJoints()), n);
+  KDL::ChainDynParam dyn_kdl(full, KDL::Vector(0, 0, -9.81));
+  Dynamics dyn(model);
+
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-0.1, 0.1);
+  JointVector q, dq, g;
+  PointJacobian J;
+  for (int i = 0; i < kStates; ++i) {
+    test::randomState(model, rng, q, dq);
+    dyn.update(q, dq);
+    const KDL::JntArray kq = toKdl(q, n), kdq = toKdl(dq, n);
+    KDL::JntSpaceInertiaMatrix H(static_cast<unsigned>(n));
+    KDL::JntArray C(static_cast<unsigned>(n)), G(static_cast<unsigned>(n));
+    ASSERT_GE(dyn_kdl.JntToMass(kq, H), 0);
+    ASSERT_GE(dyn_kdl.JntToCoriolis(kq, kdq, C), 0);
+    ASSERT_GE(dyn_kdl.JntToGravity(kq, G), 0);
+    JointMatrix Hk(n, n);
+    JointVector Ck(n), Gk(n);
+    for (int r = 0; r < n; ++r) {
+      Ck[r] = C(static_cast<unsigned>(r));
+      Gk[r] = G(static_cast<unsigned>(r));
+      for (int c = 0; c < n; ++c) Hk(r, c) = H(static_cast<unsigned>(r), static_cast<unsigned>(c));
+    }
+    ASSERT_TRUE(nearRel(dyn.massMatrix().reshaped(), Hk.reshaped(), kRelTol)) << "M, state " << i;
+    dyn.gravity(g);
+    ASSERT_TRUE(nearRel(g, Gk, kRelTol)) << "g, state " << i;
+    ASSERT_TRUE(nearRel(JointVector(dyn.bias() - g), Ck, kRelTol)) << "C dq, state " << i;
+
+    // Link poses and the Jacobian of a random point fixed to a random link.
+    const int k = 1 + static_cast<int>(rng() % static_cast<unsigned>(n));
+    const KDL::Chain& chain = kdl.chains[static_cast<size_t>(k - 1)];
+    KDL::JntArray kq_k(chain.getNrOfJoints());
+    for (unsigned j = 0; j < chain.getNrOfJoints(); ++j) kq_k(j) = q[static_cast<int>(j)];
+    KDL::Frame tip;
+    KDL::ChainFkSolverPos_recursive(chain).JntToCart(kq_k, tip);
+    const Eigen::Vector3d x_kdl(tip.p.x(), tip.p.y(), tip.p.z());
+    ASSERT_TRUE(nearRel(dyn.linkPosition(k), x_kdl, kRelTol)) << "link " << k << " position";
+    Eigen::Matrix3d R_kdl;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) R_kdl(r, c) = tip.M(static_cast<unsigned>(r), static_cast<unsigned>(c));
+    ASSERT_TRUE(nearRel(dyn.linkRotation(k).reshaped(), R_kdl.reshaped(), kRelTol));
+
+    const Eigen::Vector3d p_L(u(rng), u(rng), u(rng));
+    dyn.pointJacobian(k, p_L, J);
+    KDL::Jacobian jk(chain.getNrOfJoints());
+    KDL::ChainJntToJacSolver(chain).JntToJac(kq_k, jk);
+    const Eigen::Vector3d p_W = x_kdl + R_kdl * p_L;
+    jk.changeRefPoint(KDL::Vector(p_W.x() - tip.p.x(), p_W.y() - tip.p.y(), p_W.z() - tip.p.z()));
+    PointJacobian Jk = PointJacobian::Zero(3, n);
+    for (unsigned c = 0; c < chain.getNrOfJoints(); ++c)
+      for (unsigned r = 0; r < 3; ++r) Jk(static_cast<int>(r), static_cast<int>(c)) = jk(r, c);
+    ASSERT_TRUE(nearRel(J.reshaped(), Jk.reshaped(), kRelTol)) << "Jacobian, link " << k << ", state " << i;
+  }
+}
+
+// MuJoCo's own URDF import of our URDF gives the same dynamics as our MJCF: the two files
+// describe one robot. MuJoCo's compiler diagonalises a full (non-diagonal) URDF inertia tensor
+// iteratively, to about 1e-8 of the largest moment (the Panda's link 1 has 0.70 kg·m²); our
+// MJCF states the principal axes exactly. So a full-inertia robot agrees to 1e-7 here; the
+// exact comparison against KDL above holds to 1e-8.
+TEST_P(DynamicsVsKdl, UrdfAndMjcfDescribeTheSameRobot) {
+  const double tol = GetParam() == "panda" ? 1e-7 : kRelTol;
+  const std::string robot = GetParam();
+  const RobotModel mjcf = RobotModel::load(robot);
+  const RobotModel urdf = RobotModel::load(test::modelFile(robot, ".urdf"));
+  ASSERT_EQ(mjcf.dof(), urdf.dof());
+  EXPECT_TRUE(nearRel(mjcf.positionLower(), urdf.positionLower(), 1e-9));
+  EXPECT_TRUE(nearRel(mjcf.velocityLimit(), urdf.velocityLimit(), 1e-9));
+  EXPECT_TRUE(nearRel(mjcf.torqueLimit(), urdf.torqueLimit(), 1e-9));
+  Dynamics a(mjcf), b(urdf);
+  std::mt19937_64 rng(11);
+  JointVector q, dq;
+  for (int i = 0; i < 200; ++i) {
+    test::randomState(mjcf, rng, q, dq);
+    a.update(q, dq);
+    b.update(q, dq);
+    ASSERT_TRUE(nearRel(a.massMatrix().reshaped(), b.massMatrix().reshaped(), tol));
+    ASSERT_TRUE(nearRel(a.bias(), b.bias(), tol));
+  }
+}
+
+// Ṁq̇ by central differences against the analytic identity q̇ᵀ(Ṁ − 2C)q̇ = 0 and against a
+// finite difference of M along the motion over a real time step.
+TEST_P(DynamicsVsKdl, MassDerivativeTimesVelocity) {
+  const RobotModel model = RobotModel::load(GetParam());
+  Dynamics dyn(model), other(model);
+  std::mt19937_64 rng(3);
+  JointVector q, dq, mdq, g;
+  for (int i = 0; i < 200; ++i) {
+    test::randomState(model, rng, q, dq);
+    dyn.update(q, dq);
+    dyn.massMatrixDerivativeTimesVelocity(mdq);
+    dyn.gravity(g);
+    const JointVector cdq = dyn.bias() - g;
+    // Skew symmetry of Ṁ − 2C: q̇ᵀṀq̇ = 2 q̇ᵀCq̇.
+    EXPECT_NEAR(dq.dot(mdq), 2.0 * dq.dot(cdq), 1e-6 * std::max(1.0, std::abs(dq.dot(mdq))));
+    // (M(q + h q̇) − M(q − h q̇)) / 2h with a different, larger h.
+    const double h = 1e-4;
+    other.update(JointVector(q + h * dq), dq);
+    const JointMatrix mp = other.massMatrix();
+    other.update(JointVector(q - h * dq), dq);
+    const JointVector fd = ((mp - other.massMatrix()) / (2 * h)) * dq;
+    EXPECT_TRUE(nearRel(mdq, fd, 1e-5));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(BuiltinRobots, DynamicsVsKdl, ::testing::Values("iiwa14", "panda"));
+
+}  // namespace
+}  // namespace proprio

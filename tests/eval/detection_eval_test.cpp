@@ -1,0 +1,67 @@
+#include "proprio/evaluation.h"
+
+#include <gtest/gtest.h>
+
+namespace proprio {
+namespace {
+
+// 10 s at 100 Hz with true contacts on [2, 3) s (link 4) and [6, 6.5) s (link 2).
+Recording twoContacts() {
+  Recording r;
+  r.meta.labelled = true;
+  r.meta.joints = 7;
+  for (int i = 0; i < 1000; ++i) {
+    Sample s = Sample::zeros(7);
+    s.t = i * 0.01;
+    TruthSample t;
+    if (s.t >= 2.0 - 1e-9 && s.t < 3.0 - 1e-9) { t.contact = true; t.link = 4; t.event = 1; }
+    if (s.t >= 6.0 - 1e-9 && s.t < 6.5 - 1e-9) { t.contact = true; t.link = 2; t.event = 2; }
+    r.samples.push_back(s);
+    r.truth.push_back(t);
+    r.traj.push_back(1);
+  }
+  return r;
+}
+
+Event ev(double t0, double t_det, double t1, int link) {
+  Event e;
+  e.t_start = t0;
+  e.t_detect = t_det;
+  e.t_end = t1;
+  e.link = link;
+  e.peak_tau_ext.setZero(7);
+  return e;
+}
+
+TEST(EvaluateDetection, CountsFoundMissedFalseAlarmsAndDelay) {
+  const Recording r = twoContacts();
+  // One right detection 30 ms late, one false alarm far from any contact.
+  const std::vector<Event> events = {ev(2.02, 2.03, 3.05, 4), ev(8.0, 8.01, 8.2, 1)};
+  std::vector<char> pred(r.samples.size(), 0);
+  for (size_t i = 0; i < pred.size(); ++i) {
+    const double t = r.samples[i].t;
+    const double e = 1e-9;
+    pred[i] = (t >= 2.03 - e && t < 3.05 - e) || (t >= 8.01 - e && t < 8.2 - e);
+  }
+  const DetectionMetrics m = evaluateDetection(r, events, pred);
+  EXPECT_EQ(m.truth_events, 2);
+  EXPECT_EQ(m.detected_truth_events, 1);
+  EXPECT_EQ(m.missed_events, 1);
+  EXPECT_EQ(m.false_alarms, 1);
+  EXPECT_DOUBLE_EQ(m.event_recall, 0.5);
+  EXPECT_NEAR(m.false_alarms_per_hour, 1.0 / (9.99 / 3600.0), 1e-6);
+  EXPECT_NEAR(m.delay_ms_median, 30.0, 1e-6);
+  EXPECT_DOUBLE_EQ(m.link_accuracy, 1.0);
+  // Wrong frames: 2.00-2.03 (3), 3.00-3.05 (5), the false alarm 8.01-8.2 (19), the missed 6.0-6.5 (50).
+  EXPECT_NEAR(m.frame_accuracy, 1.0 - 77.0 / 1000.0, 1e-9);
+}
+
+TEST(EvaluateDetection, UnlabelledRecordingHasNoRecall) {
+  Recording r = twoContacts();
+  r.meta.labelled = false;
+  const DetectionMetrics m = evaluateDetection(r, {}, std::vector<char>(r.samples.size(), 0));
+  EXPECT_EQ(m.truth_events, 0);
+}
+
+}  // namespace
+}  // namespace proprio

@@ -1,0 +1,163 @@
+#include "proprio/recording.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "proprio/error.h"
+#include "proprio/robot_model.h"
+#include "proprio/synthetic.h"
+
+namespace proprio {
+namespace {
+namespace fs = std::filesystem;
+
+class RecordingFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("proprio_rec_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  void writeMeta(int joints = 2, bool labelled = false) {
+    std::ofstream(dir_ / "meta.json")
+        << R"({"format":"proprio-recording","version":1,"robot":"iiwa14","joints":)" << joints
+        << R"(,"rate_hz":100,"source":"robot","scenario":"test","seed":null,"labelled":)"
+        << (labelled ? "true" : "false") << "}";
+  }
+  void writeCsv(const std::string& text) { std::ofstream(dir_ / "samples.csv") << text; }
+
+  // The error message of loading the recording (fails the test if it loads).
+  std::string loadError() {
+    try {
+      Recording::load(dir_.string());
+    } catch (const Error& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "expected an error";
+    return "";
+  }
+  fs::path dir_;
+};
+
+constexpr const char* kHeader2 = "t,traj,q1,q2,dq1,dq2,tau1,tau2\n";
+
+TEST_F(RecordingFiles, LoadsAValidRecordingWithEmptyVelocity) {
+  writeMeta();
+  writeCsv(std::string(kHeader2) + "0.0,1,0.1,0.2,,,1,2\n0.01,1,0.1,0.2,0.5,0.6,1,2\n");
+  const Recording r = Recording::load(dir_.string());
+  ASSERT_EQ(r.samples.size(), 2u);
+  EXPECT_FALSE(r.samples[0].has_dq);
+  EXPECT_TRUE(r.samples[1].has_dq);
+  EXPECT_DOUBLE_EQ(r.samples[1].dq[1], 0.6);
+  EXPECT_FALSE(r.samples[0].has_tau_ext_robot);
+}
+
+TEST_F(RecordingFiles, MalformedNumberNamesFileLineColumnAndValue) {
+  writeMeta();
+  writeCsv(std::string(kHeader2) + "0.0,1,0.1,0.2,0,0,1,2\n0.01,1,0.1,abc,0,0,1,2\n");
+  const std::string msg = loadError();
+  EXPECT_NE(msg.find("samples.csv:3:4"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'q2'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'abc'"), std::string::npos) << msg;
+}
+
+TEST_F(RecordingFiles, NanIsRejected) {
+  writeMeta();
+  writeCsv(std::string(kHeader2) + "0.0,1,0.1,0.2,0,0,nan,2\n");
+  const std::string msg = loadError();
+  EXPECT_NE(msg.find("samples.csv:2:7"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("not a finite number"), std::string::npos) << msg;
+}
+
+TEST_F(RecordingFiles, NonIncreasingTimeIsRejected) {
+  writeMeta();
+  writeCsv(std::string(kHeader2) + "0.0,1,0,0,0,0,0,0\n0.02,1,0,0,0,0,0,0\n0.02,1,0,0,0,0,0,0\n");
+  const std::string msg = loadError();
+  EXPECT_NE(msg.find("samples.csv:4:1"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("strictly increase"), std::string::npos) << msg;
+}
+
+TEST_F(RecordingFiles, WrongJointCountIsRejected) {
+  writeMeta(3);
+  writeCsv(std::string(kHeader2) + "0.0,1,0,0,0,0,0,0\n");
+  const std::string msg = loadError();
+  EXPECT_NE(msg.find("missing column 'q3'"), std::string::npos) << msg;
+}
+
+TEST_F(RecordingFiles, ExtraJointColumnsAreRejected) {
+  writeMeta(1);
+  writeCsv("t,traj,q1,q2,tau1,tau2\n0,1,0,0,0,0\n");
+  EXPECT_NE(loadError().find("'q2' present but meta.json says joints = 1"), std::string::npos);
+}
+
+TEST_F(RecordingFiles, RaggedRowIsRejected) {
+  writeMeta();
+  writeCsv(std::string(kHeader2) + "0.0,1,0,0,0,0,0\n");
+  const std::string msg = loadError();
+  EXPECT_NE(msg.find("samples.csv:2: 7 fields, the header has 8"), std::string::npos) << msg;
+}
+
+TEST_F(RecordingFiles, PartlyEmptyVelocityIsRejected) {
+  writeMeta();
+  writeCsv(std::string(kHeader2) + "0.0,1,0,0,0.1,,0,0\n");
+  const std::string msg = loadError();
+  EXPECT_NE(msg.find("(column 'dq2')"), std::string::npos) << msg;
+}
+
+TEST_F(RecordingFiles, BadMetaIsNamed) {
+  std::ofstream(dir_ / "meta.json") << R"({"format":"proprio-recording","version":2})";
+  writeCsv(kHeader2);
+  const std::string msg = loadError();
+  EXPECT_NE(msg.find("meta.json: key 'version' must be 1"), std::string::npos) << msg;
+  std::ofstream(dir_ / "meta.json") << "{not json";
+  EXPECT_NE(loadError().find("malformed JSON"), std::string::npos);
+  fs::remove(dir_ / "meta.json");
+  EXPECT_NE(loadError().find("cannot open"), std::string::npos);
+}
+
+TEST_F(RecordingFiles, LabelledValuesAreChecked) {
+  writeMeta(2, true);
+  writeCsv("t,traj,q1,q2,tau1,tau2,contact,link,event,hardness\n0,1,0,0,0,0,1,3,1,hard\n");
+  EXPECT_NE(loadError().find("(column 'link'): must be in 0..2, got 3"), std::string::npos);
+  writeCsv("t,traj,q1,q2,tau1,tau2,contact,link,event,hardness\n0,1,0,0,0,0,1,2,1,squishy\n");
+  EXPECT_NE(loadError().find("unknown value 'squishy'"), std::string::npos);
+}
+
+TEST_F(RecordingFiles, SaveThenLoadGivesTheSameSamples) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SyntheticOptions so;
+  so.duration_s = 3.0;
+  so.rate_hz = 200.0;
+  so.push_interval_s = 0.5;
+  const Recording a = makeSyntheticRecording(model, "iiwa14", so);
+  a.save((dir_ / "rec").string());
+  EXPECT_FALSE(fs::exists(dir_ / "rec" / ".samples.csv.tmp"));
+  const Recording b = Recording::load((dir_ / "rec").string());
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  EXPECT_EQ(b.meta.seed, a.meta.seed);
+  EXPECT_TRUE(b.meta.labelled);
+  bool any_contact = false;
+  for (size_t i = 0; i < a.samples.size(); ++i) {
+    // Shortest round-trip formatting: bit-exact.
+    ASSERT_EQ(a.samples[i].t, b.samples[i].t);
+    ASSERT_EQ(a.samples[i].q, b.samples[i].q);
+    ASSERT_EQ(a.samples[i].dq, b.samples[i].dq);
+    ASSERT_EQ(a.samples[i].tau, b.samples[i].tau);
+    ASSERT_EQ(a.samples[i].tau_ext_robot, b.samples[i].tau_ext_robot);
+    ASSERT_EQ(a.truth[i].contact, b.truth[i].contact);
+    ASSERT_EQ(a.truth[i].event, b.truth[i].event);
+    ASSERT_EQ(a.truth[i].force, b.truth[i].force);
+    ASSERT_EQ(a.truth[i].s, b.truth[i].s);
+    any_contact = any_contact || b.truth[i].contact;
+  }
+  EXPECT_TRUE(any_contact);
+}
+
+}  // namespace
+}  // namespace proprio
