@@ -71,13 +71,14 @@ void printMetrics(std::ostream& os, const DetectionMetrics& m) {
      << " per hour)\n"
      << "  detection delay: median " << fmt("%.1f", m.delay_ms_median) << " ms, 95th percentile "
      << fmt("%.1f", m.delay_ms_p95) << " ms\n"
-     << "  frame accuracy: " << fmt("%.4f", m.frame_accuracy) << " over " << m.frames << " samples\n"
+     << "  frame accuracy: " << fmt("%.4f", m.frame_accuracy) << " of the event state over " << m.frames << " samples\n"
      << "  threshold link isolation: " << fmt("%.3f", m.link_accuracy) << " of " << m.link_evaluated
      << " detected events\n";
 }
 
-std::vector<ResultRow> metricRows(const DetectionMetrics& m, const std::string& method,
-                                  const std::string& scenario, bool labelled, double us) {
+std::vector<ResultRow> metricRows(const DetectionMetrics& m, double frame_rule_accuracy,
+                                  const std::string& method, const std::string& scenario,
+                                  bool labelled, double us) {
   std::vector<ResultRow> rows;
   auto add = [&](const char* task, const char* metric, double v, std::optional<double> paper, long n) {
     ResultRow r{task, method, metric, v, paper, scenario, n, ""};
@@ -89,7 +90,10 @@ std::vector<ResultRow> metricRows(const DetectionMetrics& m, const std::string& 
     add("detection", "false_alarms_per_hour", m.false_alarms_per_hour, std::nullopt, m.detected_events);
     add("detection", "delay_ms_median", m.delay_ms_median, std::nullopt, m.detected_truth_events);
     add("detection", "delay_ms_p95", m.delay_ms_p95, std::nullopt, m.detected_truth_events);
-    add("detection", "accuracy", m.frame_accuracy, kPaperThresholdAccuracy, m.frames);
+    // The paper's per-frame rule (any |tau_ext,i| > th_i at that frame), and the event state
+    // (with hysteresis, minimum duration and release hold) that the events come from.
+    add("detection", "accuracy", frame_rule_accuracy, kPaperThresholdAccuracy, m.frames);
+    add("detection", "accuracy_event_state", m.frame_accuracy, std::nullopt, m.frames);
     add("isolation", "link_accuracy", m.link_accuracy, kPaperThresholdIsolation, m.link_evaluated);
   }
   add("timing", "us_per_sample", us, std::nullopt, m.frames);
@@ -98,23 +102,43 @@ std::vector<ResultRow> metricRows(const DetectionMetrics& m, const std::string& 
 
 }  // namespace
 
-int runDetect(const DetectArgs& a) {
-  const Recording rec = Recording::load(a.data);
-  const std::string robot = a.robot.empty() ? Recording::resolveRobot(a.data, rec.meta.robot) : a.robot;
-  const RobotModel model = RobotModel::load(robot);
+// The recording's robot (or the override), checked against the recording's joint count.
+RobotModel robotFor(const std::string& dir, const Recording& rec, const std::string& override_robot) {
+  const std::string robot = override_robot.empty() ? Recording::resolveRobot(dir, rec.meta.robot) : override_robot;
+  RobotModel model = RobotModel::load(robot);
   if (model.dof() != rec.meta.joints)
-    throw Error((fs::path(a.data) / "meta.json").string() + ": joints = " +
+    throw Error((fs::path(dir) / "meta.json").string() + ": joints = " +
                 std::to_string(rec.meta.joints) + " but robot '" + robot + "' has " +
                 std::to_string(model.dof()) + " joints");
-  const OfflineOptions options = makeOptions(model, a.common);
-  if (options.monitor.estimator == EstimatorKind::kRobot) {
-    bool any = false;
-    for (const auto& s : rec.samples) any = any || s.has_tau_ext_robot;
-    if (!any)
-      throw Error((fs::path(a.data) / "samples.csv").string() +
-                  ": --estimator robot needs the tau_ext_robot columns, which this recording does not fill");
-  }
+  return model;
+}
+
+void checkEstimatorInputs(const std::string& dir, const Recording& rec, const OfflineOptions& options) {
+  if (options.monitor.estimator != EstimatorKind::kRobot) return;
+  for (const auto& s : rec.samples)
+    if (s.has_tau_ext_robot) return;
+  throw Error((fs::path(dir) / "samples.csv").string() +
+              ": --estimator robot needs the tau_ext_robot columns, which this recording does not fill");
+}
+
+int runDetect(const DetectArgs& a) {
+  const Recording rec = Recording::load(a.data);
+  const RobotModel model = robotFor(a.data, rec, a.robot);
+  OfflineOptions options = makeOptions(model, a.common);
+  checkEstimatorInputs(a.data, rec, options);
+  options.keep_tau_ext = !a.trace_file.empty();
   const OfflineResult r = runOffline(model, rec, options);
+  if (!a.trace_file.empty()) {
+    std::string text = "t";
+    for (int j = 1; j <= model.dof(); ++j) text += ",tau_ext" + std::to_string(j);
+    text += ",in_collision,link\n";
+    for (size_t i = 0; i < rec.samples.size(); ++i) {
+      text += fmt("%.6f", rec.samples[i].t);
+      for (int j = 0; j < model.dof(); ++j) text += "," + fmt("%.5g", r.tau_ext[i][j]);
+      text += "," + std::to_string(static_cast<int>(r.in_collision[i])) + "," + std::to_string(r.link[i]) + "\n";
+    }
+    writeAtomically(a.trace_file, text);
+  }
   const std::string method = std::string("threshold");
   const double t_last = rec.samples.back().t;
   std::string lines;
@@ -125,7 +149,8 @@ int runDetect(const DetectArgs& a) {
 
   const DetectionMetrics m = evaluateDetection(rec, r.events, r.in_collision);
   if (a.json) {
-    writeResults(std::cout, metricRows(m, method + "/" + a.common.estimator, rec.meta.scenario,
+    writeResults(std::cout, metricRows(m, frameAccuracy(rec, r.over_threshold),
+                                       method + "/" + a.common.estimator, rec.meta.scenario,
                                        rec.meta.labelled, r.us_per_sample));
   } else {
     std::cout << lines;
@@ -137,7 +162,40 @@ int runDetect(const DetectArgs& a) {
   if (r.rejected) std::cerr << "; " << r.rejected << " samples rejected";
   if (r.resets) std::cerr << "; " << r.resets << " resets at time gaps";
   std::cerr << "\n";
-  if (rec.meta.labelled) printMetrics(std::cerr, m);
+  if (rec.meta.labelled) {
+    printMetrics(std::cerr, m);
+    std::cerr << "  frame accuracy of the paper's per-frame rule: "
+              << fmt("%.4f", frameAccuracy(rec, r.over_threshold)) << "\n";
+  }
+  return 0;
+}
+
+int runThresholds(const ThresholdArgs& a) {
+  JointVector overall;
+  std::string robot_name;
+  for (const std::string& dir : a.data) {
+    const Recording rec = Recording::load(dir);
+    if (!rec.meta.labelled) throw Error((fs::path(dir) / "meta.json").string() + ": not labelled; the rule needs to know when there is no contact");
+    const RobotModel model = robotFor(dir, rec, a.robot);
+    if (!robot_name.empty() && model.name() != robot_name)
+      throw Error(dir + ": robot '" + model.name() + "' differs from the first recording's '" + robot_name + "'");
+    robot_name = model.name();
+    OfflineOptions options = makeOptions(model, a.common);
+    checkEstimatorInputs(dir, rec, options);
+    options.keep_tau_ext = true;
+    const OfflineResult r = runOffline(model, rec, options);
+    long used = 0;
+    const JointVector peak = noContactPeak(rec, r, a.skip_after_s, &used);
+    overall = overall.size() ? JointVector(overall.cwiseMax(peak)) : peak;
+    std::cout << fs::path(dir).filename().string() << " (" << used << " samples without contact):";
+    for (int j = 0; j < peak.size(); ++j) std::cout << " " << fmt("%.3f", peak[j]);
+    std::cout << "\n";
+  }
+  std::cout << "largest |tau_ext| without contact, estimator " << a.common.estimator << ":";
+  for (int j = 0; j < overall.size(); ++j) std::cout << " " << fmt("%.3f", overall[j]);
+  std::cout << "\nsuggested --thresholds ";
+  for (int j = 0; j < overall.size(); ++j) std::cout << (j ? "," : "") << fmt("%.2f", a.margin * overall[j]);
+  std::cout << "\n";
   return 0;
 }
 

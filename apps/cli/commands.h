@@ -22,6 +22,7 @@ struct DetectArgs {
   std::string data;
   std::string robot;  // override meta.json's robot
   std::string events_file;
+  std::string trace_file;
   bool json = false;
   CommonDetectOptions common;
 };
@@ -44,7 +45,16 @@ struct SynthArgs {
   double force_min = 15.0, force_max = 80.0;
 };
 
+struct ThresholdArgs {
+  std::vector<std::string> data;
+  std::string robot;
+  double skip_after_s = 0.3;
+  double margin = 1.0;
+  CommonDetectOptions common;
+};
+
 int runDetect(const DetectArgs& a);
+int runThresholds(const ThresholdArgs& a);
 int runDemo(const DemoArgs& a);
 int runSynth(const SynthArgs& a);
 int runInfo(const std::string& robot);

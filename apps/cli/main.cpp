@@ -54,9 +54,26 @@ int main(int argc, char** argv) {
                        "Robot model overriding meta.json's: built-in name or .xml/.urdf path");
   c_detect->add_option("--events", detect.events_file,
                        "Also write the events (JSON Lines) to this file");
+  c_detect->add_option("--trace", detect.trace_file,
+                       "Write a per-sample CSV: t, tau_ext1..n (N*m), in_collision, link");
   c_detect->add_flag("--json", detect.json,
                      "stdout carries only the results object (events go to --events FILE)");
   addDetectorOptions(c_detect, detect.common);
+
+  proprio::cli::ThresholdArgs thr;
+  auto* c_thr = app.add_subcommand(
+      "thresholds",
+      "The paper's rule for thresholds: per joint, the largest |tau_ext| seen without contact, "
+      "over labelled recordings; prints it per recording and overall, and margin * overall as "
+      "the suggested --thresholds.");
+  c_thr->add_option("--data", thr.data, "Labelled recording directories")->required();
+  c_thr->add_option("--robot", thr.robot, "Robot model overriding meta.json's");
+  c_thr->add_option("--skip-after", thr.skip_after_s,
+                    "Seconds after each contact that are not counted (the estimate decays)")
+      ->capture_default_str();
+  c_thr->add_option("--margin", thr.margin, "Factor applied to the peaks for the suggestion")
+      ->capture_default_str();
+  addDetectorOptions(c_thr, thr.common);
 
   proprio::cli::DemoArgs demo;
   auto* c_demo = app.add_subcommand(
@@ -93,6 +110,7 @@ int main(int argc, char** argv) {
   try {
     if (*c_detect) return proprio::cli::runDetect(detect);
     if (*c_demo) return proprio::cli::runDemo(demo);
+    if (*c_thr) return proprio::cli::runThresholds(thr);
     if (*c_synth) return proprio::cli::runSynth(synth);
     if (*c_info) return proprio::cli::runInfo(info_robot);
   } catch (const proprio::Error& e) {

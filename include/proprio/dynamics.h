@@ -35,8 +35,9 @@ class Dynamics {
   const JointVector& bias() const { return bias_; }
   /// g(q), N·m: gravity torque at the current q (any velocity), computed on demand.
   void gravity(JointVector& g_out);
-  /// Ṁ(q,q̇)q̇, N·m, by a central difference of M along q̇ (error O(h²), h·|q̇| = 1e-6 rad).
-  /// With Ṁ = C + Cᵀ it gives Cᵀq̇ = Ṁq̇ − Cq̇, which the momentum observer needs.
+  /// Ṁ(q,q̇)q̇, N·m (after update()), by a forward difference of M along q̇ with
+  /// h·‖q̇‖∞ = 1e-7 rad (relative error ~1e-7). With Ṁ = C + Cᵀ it gives Cᵀq̇ = Ṁq̇ − Cq̇, which
+  /// the momentum observer needs.
   void massMatrixDerivativeTimesVelocity(JointVector& out);
 
   /// World pose of link k (1..n) body frame (after update() or updateKinematics()).
@@ -60,7 +61,7 @@ class Dynamics {
   mjData_* d_ = nullptr;
   mjData_* aux_ = nullptr;  // scratch for finite differences and gravity
   int dof_ = 0;
-  JointMatrix mass_, m_plus_, m_minus_;
+  JointMatrix mass_, m_plus_;
   JointVector bias_, q_, dq_;
   double* dense_ = nullptr;  // nv*nv scratch owned by this object
   double* jac_ = nullptr;    // 3*nv scratch

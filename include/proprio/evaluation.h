@@ -32,7 +32,11 @@ struct DetectionMetrics {
   int link_evaluated = 0;
 };
 
-/// `predicted[i]` is the detector's in-collision flag at sample i (same length as samples).
+/// Fraction of samples where predicted[i] equals the ground-truth contact flag.
+double frameAccuracy(const Recording& rec, const std::vector<char>& predicted);
+
+/// `predicted[i]` is the detector's in-collision flag at sample i (same length as samples);
+/// frame_accuracy is computed from it.
 DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event>& events,
                                    const std::vector<char>& predicted,
                                    const DetectionEvaluationOptions& options = {});

@@ -13,12 +13,18 @@ struct OfflineOptions {
   MonitorOptions monitor;
   /// A time gap longer than this resets the monitor (a new recording segment), s.
   double reset_gap_s = 0.1;
+  /// Keep every sample's τ_ext estimate in the result (for traces and threshold studies).
+  bool keep_tau_ext = false;
 };
+
+
 
 struct OfflineResult {
   std::vector<Event> events;        ///< every announced event, in order (the last may be open)
-  std::vector<char> in_collision;   ///< per sample: the detector's online state
+  std::vector<char> in_collision;   ///< per sample: the detector's online event state
+  std::vector<char> over_threshold; ///< per sample: the paper's per-frame rule, any |τ_ext,i| > th_i
   std::vector<int> link;            ///< per sample: threshold isolation (0 = none)
+  std::vector<JointVector> tau_ext; ///< per sample, when OfflineOptions::keep_tau_ext
   long rejected = 0;                ///< samples the monitor refused (status other than ok)
   long warming_up = 0;
   long resets = 0;
@@ -28,5 +34,11 @@ struct OfflineResult {
 /// `on_event(event, transition)` is called as events start and end (may be empty).
 OfflineResult runOffline(const RobotModel& model, const Recording& rec, const OfflineOptions& options,
                          const std::function<void(const Event&, Transition)>& on_event = {});
+
+/// Per joint, the largest |τ_ext| over the samples without contact (ground truth), skipping the
+/// estimator's warm-up: the paper's rule for thresholds. Needs keep_tau_ext and a labelled
+/// recording; also returns how many samples it used.
+JointVector noContactPeak(const Recording& rec, const OfflineResult& r, double skip_after_contact_s,
+                          long* samples_used = nullptr);
 
 }  // namespace proprio

@@ -10,6 +10,8 @@ OfflineResult runOffline(const RobotModel& model, const Recording& rec, const Of
   OfflineResult r;
   r.in_collision.assign(rec.samples.size(), 0);
   r.link.assign(rec.samples.size(), 0);
+  r.over_threshold.assign(rec.samples.size(), 0);
+  if (options.keep_tau_ext) r.tau_ext.assign(rec.samples.size(), JointVector::Zero(model.dof()));
   double busy_ns = 0.0;
   double prev_t = 0.0;
   for (size_t i = 0; i < rec.samples.size(); ++i) {
@@ -32,6 +34,8 @@ OfflineResult runOffline(const RobotModel& model, const Recording& rec, const Of
     else if (out.status != Status::kOk) ++r.rejected;
     r.in_collision[i] = out.detection.in_collision ? 1 : 0;
     r.link[i] = out.detection.link;
+    r.over_threshold[i] = out.detection.over_threshold ? 1 : 0;
+    if (options.keep_tau_ext) r.tau_ext[i] = out.tau_ext;
     if (out.detection.transition == Transition::kStarted) {
       r.events.push_back(*out.event);
       if (on_event) on_event(r.events.back(), Transition::kStarted);
@@ -44,6 +48,28 @@ OfflineResult runOffline(const RobotModel& model, const Recording& rec, const Of
   }
   r.us_per_sample = rec.samples.empty() ? 0.0 : busy_ns / 1000.0 / static_cast<double>(rec.samples.size());
   return r;
+}
+
+JointVector noContactPeak(const Recording& rec, const OfflineResult& r, double skip_after_contact_s,
+                          long* samples_used) {
+  const int n = rec.meta.joints;
+  JointVector peak = JointVector::Zero(n);
+  long used = 0;
+  double last_contact = -1e300;
+  const double t0 = rec.samples.empty() ? 0.0 : rec.samples.front().t;
+  for (size_t i = 0; i < rec.samples.size() && i < r.tau_ext.size(); ++i) {
+    const double t = rec.samples[i].t;
+    if (i < rec.truth.size() && rec.truth[i].contact) {
+      last_contact = t;
+      continue;
+    }
+    // Skip the start (estimator warm-up) and the decay after each contact.
+    if (t - t0 < 0.5 || t - last_contact < skip_after_contact_s) continue;
+    peak = peak.cwiseMax(r.tau_ext[i].cwiseAbs());
+    ++used;
+  }
+  if (samples_used) *samples_used = used;
+  return peak;
 }
 
 }  // namespace proprio

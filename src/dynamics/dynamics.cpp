@@ -8,8 +8,10 @@
 namespace proprio {
 
 namespace {
-// Step of the central difference of M along q̇: h·‖q̇‖∞ = kFdAngle rad.
-constexpr double kFdAngle = 1e-6;
+// Step of the finite difference of M along q̇: h·‖q̇‖∞ = kFdAngle rad. The truncation error
+// grows with h and the rounding error as h shrinks: at 1e-7 both are about 1e-6 of Ṁq̇ (measured
+// in tests/dynamics), some 1e-6 N·m, far below any torque sensor's noise.
+constexpr double kFdAngle = 1e-7;
 
 void setPositions(const mjModel* m, mjData* d, const JointVector& q) {
   for (int j = 0; j < q.size(); ++j) d->qpos[m->jnt_qposadr[j]] = q[j];
@@ -24,7 +26,6 @@ Dynamics::Dynamics(const RobotModel& model) : model_(model), dof_(model.dof()) {
   jac_ = new double[static_cast<size_t>(3 * m->nv)];
   mass_.setZero(dof_, dof_);
   m_plus_.setZero(dof_, dof_);
-  m_minus_.setZero(dof_, dof_);
   bias_.setZero(dof_);
   q_.setZero(dof_);
   dq_.setZero(dof_);
@@ -85,14 +86,13 @@ void Dynamics::massMatrixDerivativeTimesVelocity(JointVector& out) {
   out.setZero(dof_);
   const double vmax = dq_.cwiseAbs().maxCoeff();
   if (!(vmax > 0.0)) return;
+  // Forward difference from the M(q) that update() computed: one more CRB pass, not two.
   const double h = kFdAngle / vmax;
-  for (int sign = -1; sign <= 1; sign += 2) {
-    for (int j = 0; j < dof_; ++j) aux_->qpos[m->jnt_qposadr[j]] = q_[j] + sign * h * dq_[j];
-    mj_kinematics(m, aux_);
-    mj_comPos(m, aux_);
-    computeMass(aux_, sign < 0 ? m_minus_ : m_plus_);
-  }
-  out.noalias() = ((m_plus_ - m_minus_) / (2.0 * h)) * dq_;
+  for (int j = 0; j < dof_; ++j) aux_->qpos[m->jnt_qposadr[j]] = q_[j] + h * dq_[j];
+  mj_kinematics(m, aux_);
+  mj_comPos(m, aux_);
+  computeMass(aux_, m_plus_);
+  out.noalias() = ((m_plus_ - mass_) / h) * dq_;
 }
 
 Eigen::Vector3d Dynamics::linkPosition(int k) const {

@@ -81,12 +81,16 @@ DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event
   m.delay_ms_p95 = stats::quantile(delays, 0.95);
   m.link_accuracy = m.link_evaluated ? static_cast<double>(link_right) / m.link_evaluated
                                      : std::numeric_limits<double>::quiet_NaN();
-  long right = 0;
-  for (size_t i = 0; i < rec.samples.size() && i < predicted.size(); ++i)
-    right += (predicted[i] != 0) == rec.truth[i].contact ? 1 : 0;
   m.frames = static_cast<long>(std::min(predicted.size(), rec.samples.size()));
-  m.frame_accuracy = m.frames ? static_cast<double>(right) / static_cast<double>(m.frames) : 0.0;
+  m.frame_accuracy = frameAccuracy(rec, predicted);
   return m;
+}
+
+double frameAccuracy(const Recording& rec, const std::vector<char>& predicted) {
+  const size_t n = std::min({predicted.size(), rec.samples.size(), rec.truth.size()});
+  long right = 0;
+  for (size_t i = 0; i < n; ++i) right += (predicted[i] != 0) == rec.truth[i].contact ? 1 : 0;
+  return n ? static_cast<double>(right) / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace proprio

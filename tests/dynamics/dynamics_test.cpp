@@ -130,8 +130,10 @@ TEST_P(DynamicsVsKdl, UrdfAndMjcfDescribeTheSameRobot) {
   }
 }
 
-// Ṁq̇ by central differences against the analytic identity q̇ᵀ(Ṁ − 2C)q̇ = 0 and against a
-// finite difference of M along the motion over a real time step.
+// Ṁq̇ (a forward difference of M along q̇, h·‖q̇‖ = 1e-7 rad) against the analytic identity
+// q̇ᵀ(Ṁ − 2C)q̇ = 0, with C from the RNE, and against a central difference of M with a larger
+// step. The forward difference is good to about 1e-6 relative (truncation and rounding balance
+// there), hence 1e-5: some 1e-5 N·m at full speed, far below torque-sensor noise.
 TEST_P(DynamicsVsKdl, MassDerivativeTimesVelocity) {
   const RobotModel model = RobotModel::load(GetParam());
   Dynamics dyn(model), other(model);
@@ -144,7 +146,7 @@ TEST_P(DynamicsVsKdl, MassDerivativeTimesVelocity) {
     dyn.gravity(g);
     const JointVector cdq = dyn.bias() - g;
     // Skew symmetry of Ṁ − 2C: q̇ᵀṀq̇ = 2 q̇ᵀCq̇.
-    EXPECT_NEAR(dq.dot(mdq), 2.0 * dq.dot(cdq), 1e-6 * std::max(1.0, std::abs(dq.dot(mdq))));
+    EXPECT_NEAR(dq.dot(mdq), 2.0 * dq.dot(cdq), 1e-5 * std::max(1.0, std::abs(dq.dot(mdq))));
     // (M(q + h q̇) − M(q − h q̇)) / 2h with a different, larger h.
     const double h = 1e-4;
     other.update(JointVector(q + h * dq), dq);

@@ -1,0 +1,2 @@
+add_executable(proprio_bench bench_core.cpp)
+target_link_libraries(proprio_bench PRIVATE proprio::core benchmark::benchmark benchmark::benchmark_main)

@@ -1,0 +1,108 @@
+// Per-sample cost of the core: dynamics, each estimator, and the whole CollisionMonitor::update,
+// on a synthetic iiwa 14 sequence at 1 kHz (one core). Run: build/bin/proprio_bench
+#include <benchmark/benchmark.h>
+
+#include "proprio/dynamics.h"
+#include "proprio/estimator.h"
+#include "proprio/monitor.h"
+#include "proprio/synthetic.h"
+
+namespace {
+
+using namespace proprio;
+
+const RobotModel& iiwa() {
+  static const RobotModel m = RobotModel::load("iiwa14");
+  return m;
+}
+
+const Recording& sequence() {
+  static const Recording r = [] {
+    SyntheticOptions o;
+    o.duration_s = 20.0;
+    o.push_interval_s = 2.0;
+    return makeSyntheticRecording(iiwa(), "iiwa14", o);
+  }();
+  return r;
+}
+
+void BM_DynamicsUpdate(benchmark::State& state) {
+  Dynamics dyn(iiwa());
+  const auto& s = sequence().samples;
+  size_t i = 0;
+  for (auto _ : state) {
+    dyn.update(s[i].q, s[i].dq);
+    benchmark::DoNotOptimize(dyn.bias().data());
+    i = (i + 1) % s.size();
+  }
+}
+BENCHMARK(BM_DynamicsUpdate);
+
+void BM_MassDerivativeTimesVelocity(benchmark::State& state) {
+  Dynamics dyn(iiwa());
+  const auto& s = sequence().samples;
+  JointVector out;
+  size_t i = 0;
+  for (auto _ : state) {
+    dyn.update(s[i].q, s[i].dq);
+    dyn.massMatrixDerivativeTimesVelocity(out);
+    benchmark::DoNotOptimize(out.data());
+    i = (i + 1) % s.size();
+  }
+}
+BENCHMARK(BM_MassDerivativeTimesVelocity);
+
+void BM_PointJacobian(benchmark::State& state) {
+  Dynamics dyn(iiwa());
+  dyn.updateKinematics(sequence().samples[100].q);
+  PointJacobian J;
+  const Eigen::Vector3d p(0.05, 0.02, 0.1);
+  for (auto _ : state) {
+    dyn.pointJacobian(5, p, J);
+    benchmark::DoNotOptimize(J.data());
+  }
+}
+BENCHMARK(BM_PointJacobian);
+
+void BM_Estimator(benchmark::State& state) {
+  const auto kind = static_cast<EstimatorKind>(state.range(0));
+  auto est = makeEstimator(kind, iiwa());
+  const auto& s = sequence().samples;
+  JointVector out;
+  size_t i = 0;
+  for (auto _ : state) {
+    est->update(s[i], out);
+    benchmark::DoNotOptimize(out.data());
+    if (++i == s.size()) {
+      i = 0;
+      est->reset();
+    }
+  }
+  state.SetLabel(toString(kind));
+}
+BENCHMARK(BM_Estimator)
+    ->Arg(static_cast<int>(EstimatorKind::kDirect))
+    ->Arg(static_cast<int>(EstimatorKind::kMomentum))
+    ->Arg(static_cast<int>(EstimatorKind::kRobot));
+
+void BM_MonitorUpdate(benchmark::State& state) {
+  MonitorOptions o;
+  o.estimator = static_cast<EstimatorKind>(state.range(0));
+  CollisionMonitor mon(iiwa(), o);
+  const auto& s = sequence().samples;
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(mon.update(s[i]).tau_ext.data());
+    if (++i == s.size()) {
+      i = 0;
+      mon.reset();
+    }
+  }
+  state.SetLabel(toString(o.estimator));
+}
+BENCHMARK(BM_MonitorUpdate)
+    ->Arg(static_cast<int>(EstimatorKind::kDirect))
+    ->Arg(static_cast<int>(EstimatorKind::kMomentum))
+    ->Arg(static_cast<int>(EstimatorKind::kRobot));
+
+}  // namespace
