@@ -66,8 +66,11 @@ void writeAtomically(const std::string& path, const std::string& text) {
 void printMetrics(std::ostream& os, const DetectionMetrics& m) {
   os << "  ground truth: " << m.truth_events << " contact events\n"
      << "  found " << m.detected_truth_events << ", missed " << m.missed_events
-     << " (event recall " << fmt("%.3f", m.event_recall) << ")\n"
-     << "  false alarms: " << m.false_alarms << " (" << fmt("%.1f", m.false_alarms_per_hour)
+     << " (event recall " << fmt("%.3f", m.event_recall) << ")\n";
+  if (m.detectable_events >= 0)
+    os << "  events whose true J^T F exceeds a threshold: " << m.detectable_events << ", recall over them "
+       << fmt("%.3f", m.detectable_recall) << "\n";
+  os << "  false alarms: " << m.false_alarms << " (" << fmt("%.1f", m.false_alarms_per_hour)
      << " per hour)\n"
      << "  detection delay: median " << fmt("%.1f", m.delay_ms_median) << " ms, 95th percentile "
      << fmt("%.1f", m.delay_ms_p95) << " ms\n"
@@ -87,6 +90,8 @@ std::vector<ResultRow> metricRows(const DetectionMetrics& m, double frame_rule_a
   if (labelled) {
     add("detection", "event_recall", m.event_recall, std::nullopt, m.truth_events);
     add("detection", "missed_events", m.missed_events, std::nullopt, m.truth_events);
+    if (m.detectable_events >= 0)
+      add("detection", "event_recall_detectable", m.detectable_recall, std::nullopt, m.detectable_events);
     add("detection", "false_alarms_per_hour", m.false_alarms_per_hour, std::nullopt, m.detected_events);
     add("detection", "delay_ms_median", m.delay_ms_median, std::nullopt, m.detected_truth_events);
     add("detection", "delay_ms_p95", m.delay_ms_p95, std::nullopt, m.detected_truth_events);
@@ -147,7 +152,8 @@ int runDetect(const DetectArgs& a) {
                          options.monitor.detector.continuous_after_s, t_last) + "\n";
   if (!a.events_file.empty()) writeAtomically(a.events_file, lines);
 
-  const DetectionMetrics m = evaluateDetection(rec, r.events, r.in_collision);
+  const JointVector th = withModelDefaults(model, options.monitor.detector).thresholds;
+  const DetectionMetrics m = evaluateDetection(rec, r.events, r.in_collision, {}, truthTorqueRatio(model, rec, th));
   if (a.json) {
     writeResults(std::cout, metricRows(m, frameAccuracy(rec, r.over_threshold),
                                        method + "/" + a.common.estimator, rec.meta.scenario,
@@ -238,7 +244,8 @@ int runDemo(const DemoArgs& a) {
                 << " N*m\n";
     }
   });
-  const DetectionMetrics m = evaluateDetection(rec, r.events, r.in_collision);
+  const JointVector th = withModelDefaults(model, options.monitor.detector).thresholds;
+  const DetectionMetrics m = evaluateDetection(rec, r.events, r.in_collision, {}, truthTorqueRatio(model, rec, th));
   std::cout << "Comparison with ground truth:\n";
   printMetrics(std::cout, m);
   std::cout << "  cost: " << fmt("%.2f", r.us_per_sample) << " us per sample (estimate + detect)\n";

@@ -4,8 +4,11 @@
 
 #include <vector>
 
+#include <map>
+
 #include "proprio/detector.h"
 #include "proprio/recording.h"
+#include "proprio/robot_model.h"
 
 namespace proprio {
 
@@ -14,6 +17,12 @@ struct DetectionEvaluationOptions {
   /// (the estimate lags the contact).
   double match_tolerance_s = 0.25;
 };
+
+/// Per ground-truth event id: max over its samples and joints of |J(p)ᵀ F|_i / th_i, the true
+/// external torque (from the recording's point, force and link) against the thresholds. An event
+/// under 1 cannot be seen by any threshold detector, however good its estimate.
+std::map<int, double> truthTorqueRatio(const RobotModel& model, const Recording& rec,
+                                       const JointVector& thresholds);
 
 struct DetectionMetrics {
   int truth_events = 0;
@@ -27,6 +36,10 @@ struct DetectionMetrics {
   double delay_ms_median = 0.0, delay_ms_p95 = 0.0;  ///< NaN when nothing was detected
   double frame_accuracy = 0.0;
   long frames = 0;
+  /// Ground-truth events whose true torque exceeds a threshold (ratio ≥ 1), and the recall
+  /// over those; -1 / NaN when the recording has no point and force labels.
+  int detectable_events = -1;
+  double detectable_recall = 0.0;
   /// Events whose threshold-isolation link equals the true link (over matched events).
   double link_accuracy = 0.0;
   int link_evaluated = 0;
@@ -37,8 +50,10 @@ double frameAccuracy(const Recording& rec, const std::vector<char>& predicted);
 
 /// `predicted[i]` is the detector's in-collision flag at sample i (same length as samples);
 /// frame_accuracy is computed from it.
+/// `truth_ratio` (from truthTorqueRatio) may be empty.
 DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event>& events,
                                    const std::vector<char>& predicted,
-                                   const DetectionEvaluationOptions& options = {});
+                                   const DetectionEvaluationOptions& options = {},
+                                   const std::map<int, double>& truth_ratio = {});
 
 }  // namespace proprio

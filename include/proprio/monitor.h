@@ -19,6 +19,10 @@ struct MonitorOptions {
   DetectorOptions detector;
 };
 
+/// The detector options with the model's default thresholds filled in where none are given;
+/// throws proprio::Error if their count is not the model's dof.
+DetectorOptions withModelDefaults(const RobotModel& model, DetectorOptions d);
+
 struct MonitorOutput {
   Status status = Status::kOk;  ///< anything but kOk/kWarmingUp: the sample was rejected
   JointVector tau_ext;          ///< N·m, proprio's convention (estimator.h)

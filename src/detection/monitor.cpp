@@ -4,16 +4,17 @@
 
 namespace proprio {
 
-namespace {
-DetectorOptions withDefaults(const RobotModel& model, DetectorOptions d) {
+DetectorOptions withModelDefaults(const RobotModel& model, DetectorOptions d) {
   if (d.thresholds.size() == 0) d.thresholds = model.defaults().thresholds;
   if (d.thresholds.size() != model.dof())
     throw Error("detector: " + std::to_string(d.thresholds.size()) + " thresholds given, robot '" +
                 model.name() + "' has " + std::to_string(model.dof()) + " joints");
   return d;
 }
+
+namespace {
 MonitorOptions normalized(const RobotModel& model, MonitorOptions o) {
-  o.detector = withDefaults(model, o.detector);
+  o.detector = withModelDefaults(model, o.detector);
   return o;
 }
 }  // namespace

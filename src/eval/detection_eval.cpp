@@ -4,6 +4,7 @@
 #include <map>
 
 #include "eval/stats.h"
+#include "proprio/dynamics.h"
 #include "proprio/evaluation.h"
 
 namespace proprio {
@@ -15,9 +16,28 @@ struct Span {
 };
 }  // namespace
 
+std::map<int, double> truthTorqueRatio(const RobotModel& model, const Recording& rec,
+                                       const JointVector& thresholds) {
+  std::map<int, double> ratio;
+  if (!rec.meta.labelled) return ratio;
+  Dynamics dyn(model);
+  PointJacobian J;
+  for (size_t i = 0; i < rec.samples.size() && i < rec.truth.size(); ++i) {
+    const TruthSample& ts = rec.truth[i];
+    if (ts.event <= 0 || !ts.has_point || !ts.has_force || ts.link < 1 || ts.link > model.dof()) continue;
+    dyn.updateKinematics(rec.samples[i].q);
+    dyn.pointJacobianWorld(ts.link, ts.point, J);
+    const JointVector tau = J.transpose() * ts.force;
+    double& r = ratio[ts.event];
+    r = std::max(r, tau.cwiseAbs().cwiseQuotient(thresholds).maxCoeff());
+  }
+  return ratio;
+}
+
 DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event>& events,
                                    const std::vector<char>& predicted,
-                                   const DetectionEvaluationOptions& options) {
+                                   const DetectionEvaluationOptions& options,
+                                   const std::map<int, double>& truth_ratio) {
   DetectionMetrics m;
   m.hours = rec.duration() / 3600.0;
   m.detected_events = static_cast<int>(events.size());
@@ -52,16 +72,21 @@ DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event
     return e.t_start <= s.end + tol && e_end >= s.start;
   };
   std::vector<double> delays;
-  int link_right = 0;
+  int link_right = 0, detectable_found = 0;
+  if (!truth_ratio.empty()) m.detectable_events = 0;
   m.truth_events = static_cast<int>(truth.size());
   for (const auto& [id, span] : truth) {
     const Event* first = nullptr;
     for (const Event& e : events)
       if (overlaps(e, span) && (!first || e.t_detect < first->t_detect)) first = &e;
+    const auto it = truth_ratio.find(id);
+    const bool detectable = it != truth_ratio.end() && it->second >= 1.0;
+    m.detectable_events += detectable ? 1 : 0;
     if (!first) {
       ++m.missed_events;
       continue;
     }
+    detectable_found += detectable ? 1 : 0;
     ++m.detected_truth_events;
     delays.push_back(std::max(0.0, first->t_detect - span.start) * 1000.0);
     if (span.link > 0) {
@@ -77,6 +102,9 @@ DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event
   m.event_recall = m.truth_events ? static_cast<double>(m.detected_truth_events) / m.truth_events
                                   : std::numeric_limits<double>::quiet_NaN();
   m.false_alarms_per_hour = m.hours > 0 ? m.false_alarms / m.hours : 0.0;
+  m.detectable_recall = m.detectable_events > 0
+                            ? static_cast<double>(detectable_found) / m.detectable_events
+                            : std::numeric_limits<double>::quiet_NaN();
   m.delay_ms_median = stats::quantile(delays, 0.5);
   m.delay_ms_p95 = stats::quantile(delays, 0.95);
   m.link_accuracy = m.link_evaluated ? static_cast<double>(link_right) / m.link_evaluated

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "proprio/synthetic.h"
+
 namespace proprio {
 namespace {
 
@@ -61,6 +63,35 @@ TEST(EvaluateDetection, UnlabelledRecordingHasNoRecall) {
   r.meta.labelled = false;
   const DetectionMetrics m = evaluateDetection(r, {}, std::vector<char>(r.samples.size(), 0));
   EXPECT_EQ(m.truth_events, 0);
+}
+
+}  // namespace
+}  // namespace proprio
+
+namespace proprio {
+namespace {
+
+// The true torque ratio from the labels (point, force, link through the model's Jacobian)
+// bounds the noise-free robot estimate of the synthetic sequence, a low-pass of the same J^T F.
+TEST(TruthTorqueRatio, MatchesTheTorqueTheLabelsImply) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SyntheticOptions so;
+  so.duration_s = 30.0;
+  so.torque_noise = 0.0;
+  const Recording rec = makeSyntheticRecording(model, "iiwa14", so);
+  const JointVector th = model.defaults().thresholds;
+  const auto ratio = truthTorqueRatio(model, rec, th);
+  std::map<int, double> robot;
+  for (size_t i = 0; i < rec.samples.size(); ++i) {
+    const int e = rec.truth[i].event;
+    if (e > 0) robot[e] = std::max(robot[e], rec.samples[i].tau_ext_robot.cwiseAbs().cwiseQuotient(th).maxCoeff());
+  }
+  ASSERT_GT(ratio.size(), 3u);
+  ASSERT_EQ(ratio.size(), robot.size());
+  for (const auto& [e, r] : ratio) {
+    EXPECT_LE(robot[e], r * (1.0 + 1e-9)) << "event " << e;
+    EXPECT_GE(robot[e], 0.9 * r) << "event " << e;  // every push lasts ≥ 0.2 s, the filter settles
+  }
 }
 
 }  // namespace

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages proprio needs to build and test, if any is missing.
+# Runs as root (or through sudo). Only Debian's archive is used.
+set -euo pipefail
+
+packages=(
+  g++ cmake make pkg-config
+  libeigen3-dev          # linear algebra
+  libmujoco-dev          # rigid-body dynamics and, later, simulation
+  libqhull-dev           # MuJoCo's CMake package names /usr/include/libqhull_r in its include path
+  nlohmann-json3-dev     # meta.json, events, results
+  libcli11-dev           # the command line
+  libgtest-dev           # tests
+  libbenchmark-dev       # benchmarks
+  liborocos-kdl-dev      # independent dynamics, used by the tests to cross-check ours
+  libkdl-parser-dev      # KDL from our URDF files
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present" >&2
+  exit 0
+fi
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+echo "install-deps: installing ${missing[*]}" >&2
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -q >&2
+$sudo apt-get install -y -q --no-install-recommends "${missing[@]}" >&2
