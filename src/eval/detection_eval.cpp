@@ -66,19 +66,31 @@ DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event
   if (truth.empty())
     for (size_t k = 0; k < contact.size(); ++k) truth[static_cast<int>(k + 1)] = contact[k];
 
+  // One-to-one matching, in time order: a true event is found by the earliest detected event
+  // not used yet that starts within [start − tol, end + tol]. A detection that started long
+  // before the contact (a stuck alarm) or that already matched another contact does not count.
   const double tol = options.match_tolerance_s;
   auto overlaps = [&](const Event& e, const Span& s) {
     const double e_end = e.ongoing() ? rec.samples.back().t : e.t_end;
     return e.t_start <= s.end + tol && e_end >= s.start;
   };
+  std::vector<char> used(events.size(), 0);
   std::vector<double> delays;
   int link_right = 0, detectable_found = 0;
   if (!truth_ratio.empty()) m.detectable_events = 0;
   m.truth_events = static_cast<int>(truth.size());
-  for (const auto& [id, span] : truth) {
+  std::vector<std::pair<int, Span>> ordered(truth.begin(), truth.end());
+  std::sort(ordered.begin(), ordered.end(),
+            [](const auto& a, const auto& b) { return a.second.start < b.second.start; });
+  for (const auto& [id, span] : ordered) {
     const Event* first = nullptr;
-    for (const Event& e : events)
-      if (overlaps(e, span) && (!first || e.t_detect < first->t_detect)) first = &e;
+    for (size_t k = 0; k < events.size() && !first; ++k) {
+      const Event& e = events[k];
+      if (!used[k] && e.t_start >= span.start - tol && e.t_start <= span.end + tol) {
+        first = &e;
+        used[k] = 1;
+      }
+    }
     const auto it = truth_ratio.find(id);
     const bool detectable = it != truth_ratio.end() && it->second >= 1.0;
     m.detectable_events += detectable ? 1 : 0;

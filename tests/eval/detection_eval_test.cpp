@@ -58,6 +58,17 @@ TEST(EvaluateDetection, CountsFoundMissedFalseAlarmsAndDelay) {
   EXPECT_NEAR(m.frame_accuracy, 1.0 - 77.0 / 1000.0, 1e-9);
 }
 
+TEST(EvaluateDetection, AStuckAlarmFindsAtMostOneContact) {
+  const Recording r = twoContacts();
+  // One event from 0.5 s to the end: it covers both contacts but started before either.
+  const std::vector<Event> stuck = {ev(0.5, 0.51, 9.9, 4)};
+  const DetectionMetrics m = evaluateDetection(r, stuck, std::vector<char>(r.samples.size(), 1));
+  EXPECT_EQ(m.detected_truth_events, 0);
+  // Starting at the first contact, it finds that one, not the second as well.
+  const std::vector<Event> long_one = {ev(2.0, 2.01, 9.9, 4)};
+  EXPECT_EQ(evaluateDetection(r, long_one, std::vector<char>(r.samples.size(), 1)).detected_truth_events, 1);
+}
+
 TEST(EvaluateDetection, UnlabelledRecordingHasNoRecall) {
   Recording r = twoContacts();
   r.meta.labelled = false;
