@@ -1,11 +1,16 @@
 #include "commands.h"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <future>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 #include "proprio/error.h"
 #include "proprio/evaluation.h"
@@ -33,8 +38,9 @@ OfflineOptions makeOptions(const RobotModel& model, const CommonDetectOptions& c
   auto& d = o.monitor.detector;
   if (!c.thresholds.empty()) {
     if (static_cast<int>(c.thresholds.size()) != model.dof())
-      throw Error("--thresholds: " + std::to_string(c.thresholds.size()) + " values given, robot '" +
-                  model.name() + "' has " + std::to_string(model.dof()) + " joints");
+      throw Error("--thresholds: " + std::to_string(c.thresholds.size()) +
+                  " values given, robot '" + model.name() + "' has " + std::to_string(model.dof()) +
+                  " joints");
     d.thresholds.resize(model.dof());
     for (int j = 0; j < model.dof(); ++j) d.thresholds[j] = c.thresholds[static_cast<size_t>(j)];
   }
@@ -51,6 +57,45 @@ std::string fmt(const char* f, double v) {
   return buf;
 }
 
+// Progress on stderr, only when it is a terminal (pipes and logs stay clean).
+class Progress {
+ public:
+  explicit Progress(std::string label)
+      : label_(std::move(label)), tty_(::isatty(STDERR_FILENO) != 0) {}
+  ~Progress() { done(); }
+  std::function<void(double)> callback() {
+    if (!tty_) return {};
+    return [this](double f) {
+      const int pct = static_cast<int>(100.0 * f);
+      if (pct == last_) return;
+      last_ = pct;
+      std::cerr << "\r" << label_ << " " << pct << "%" << std::flush;
+      shown_ = true;
+    };
+  }
+  void done() {
+    if (shown_) std::cerr << "\r" << std::string(label_.size() + 6, ' ') << "\r" << std::flush;
+    shown_ = false;
+  }
+
+ private:
+  std::string label_;
+  bool tty_;
+  bool shown_ = false;
+  int last_ = -1;
+};
+
+Recording loadWithProgress(const std::string& dir) {
+  Progress p("loading " + dir);
+  return Recording::load(dir, p.callback());
+}
+
+OfflineResult runWithProgress(const RobotModel& model, const Recording& rec,
+                              const OfflineOptions& o, const std::string& label) {
+  Progress p(label);
+  return runOffline(model, rec, o, {}, p.callback());
+}
+
 // Writes text to path through a temporary file renamed at the end (nothing half-written).
 void writeAtomically(const std::string& path, const std::string& text) {
   const fs::path tmp = fs::path(path).string() + ".tmp";
@@ -65,16 +110,17 @@ void writeAtomically(const std::string& path, const std::string& text) {
 
 void printMetrics(std::ostream& os, const DetectionMetrics& m) {
   os << "  ground truth: " << m.truth_events << " contact events\n"
-     << "  found " << m.detected_truth_events << ", missed " << m.missed_events
-     << " (event recall " << fmt("%.3f", m.event_recall) << ")\n";
+     << "  found " << m.detected_truth_events << ", missed " << m.missed_events << " (event recall "
+     << fmt("%.3f", m.event_recall) << ")\n";
   if (m.detectable_events >= 0)
-    os << "  events whose true J^T F exceeds a threshold: " << m.detectable_events << ", recall over them "
-       << fmt("%.3f", m.detectable_recall) << "\n";
+    os << "  events whose true J^T F exceeds a threshold: " << m.detectable_events
+       << ", recall over them " << fmt("%.3f", m.detectable_recall) << "\n";
   os << "  false alarms: " << m.false_alarms << " (" << fmt("%.1f", m.false_alarms_per_hour)
      << " per hour)\n"
      << "  detection delay: median " << fmt("%.1f", m.delay_ms_median) << " ms, 95th percentile "
      << fmt("%.1f", m.delay_ms_p95) << " ms\n"
-     << "  frame accuracy: " << fmt("%.4f", m.frame_accuracy) << " of the event state over " << m.frames << " samples\n"
+     << "  frame accuracy: " << fmt("%.4f", m.frame_accuracy) << " of the event state over "
+     << m.frames << " samples\n"
      << "  threshold link isolation: " << fmt("%.3f", m.link_accuracy) << " of " << m.link_evaluated
      << " detected events\n";
 }
@@ -83,7 +129,8 @@ std::vector<ResultRow> metricRows(const DetectionMetrics& m, double frame_rule_a
                                   const std::string& method, const std::string& scenario,
                                   bool labelled, double us) {
   std::vector<ResultRow> rows;
-  auto add = [&](const char* task, const char* metric, double v, std::optional<double> paper, long n) {
+  auto add = [&](const char* task, const char* metric, double v, std::optional<double> paper,
+                 long n) {
     ResultRow r{task, method, metric, v, paper, scenario, n, ""};
     rows.push_back(r);
   };
@@ -91,8 +138,10 @@ std::vector<ResultRow> metricRows(const DetectionMetrics& m, double frame_rule_a
     add("detection", "event_recall", m.event_recall, std::nullopt, m.truth_events);
     add("detection", "missed_events", m.missed_events, std::nullopt, m.truth_events);
     if (m.detectable_events >= 0)
-      add("detection", "event_recall_detectable", m.detectable_recall, std::nullopt, m.detectable_events);
-    add("detection", "false_alarms_per_hour", m.false_alarms_per_hour, std::nullopt, m.detected_events);
+      add("detection", "event_recall_detectable", m.detectable_recall, std::nullopt,
+          m.detectable_events);
+    add("detection", "false_alarms_per_hour", m.false_alarms_per_hour, std::nullopt,
+        m.detected_events);
     add("detection", "delay_ms_median", m.delay_ms_median, std::nullopt, m.detected_truth_events);
     add("detection", "delay_ms_p95", m.delay_ms_p95, std::nullopt, m.detected_truth_events);
     // The paper's per-frame rule (any |tau_ext,i| > th_i at that frame), and the event state
@@ -108,31 +157,35 @@ std::vector<ResultRow> metricRows(const DetectionMetrics& m, double frame_rule_a
 }  // namespace
 
 // The recording's robot (or the override), checked against the recording's joint count.
-RobotModel robotFor(const std::string& dir, const Recording& rec, const std::string& override_robot) {
-  const std::string robot = override_robot.empty() ? Recording::resolveRobot(dir, rec.meta.robot) : override_robot;
+RobotModel robotFor(const std::string& dir, const Recording& rec,
+                    const std::string& override_robot) {
+  const std::string robot =
+      override_robot.empty() ? Recording::resolveRobot(dir, rec.meta.robot) : override_robot;
   RobotModel model = RobotModel::load(robot);
   if (model.dof() != rec.meta.joints)
-    throw Error((fs::path(dir) / "meta.json").string() + ": joints = " +
-                std::to_string(rec.meta.joints) + " but robot '" + robot + "' has " +
-                std::to_string(model.dof()) + " joints");
+    throw Error((fs::path(dir) / "meta.json").string() +
+                ": joints = " + std::to_string(rec.meta.joints) + " but robot '" + robot +
+                "' has " + std::to_string(model.dof()) + " joints");
   return model;
 }
 
-void checkEstimatorInputs(const std::string& dir, const Recording& rec, const OfflineOptions& options) {
+void checkEstimatorInputs(const std::string& dir, const Recording& rec,
+                          const OfflineOptions& options) {
   if (options.monitor.estimator != EstimatorKind::kRobot) return;
   for (const auto& s : rec.samples)
     if (s.has_tau_ext_robot) return;
-  throw Error((fs::path(dir) / "samples.csv").string() +
-              ": --estimator robot needs the tau_ext_robot columns, which this recording does not fill");
+  throw Error(
+      (fs::path(dir) / "samples.csv").string() +
+      ": --estimator robot needs the tau_ext_robot columns, which this recording does not fill");
 }
 
 int runDetect(const DetectArgs& a) {
-  const Recording rec = Recording::load(a.data);
+  const Recording rec = loadWithProgress(a.data);
   const RobotModel model = robotFor(a.data, rec, a.robot);
   OfflineOptions options = makeOptions(model, a.common);
   checkEstimatorInputs(a.data, rec, options);
   options.keep_tau_ext = !a.trace_file.empty();
-  const OfflineResult r = runOffline(model, rec, options);
+  const OfflineResult r = runWithProgress(model, rec, options, "detecting");
   if (!a.trace_file.empty()) {
     std::string text = "t";
     for (int j = 1; j <= model.dof(); ++j) text += ",tau_ext" + std::to_string(j);
@@ -140,7 +193,8 @@ int runDetect(const DetectArgs& a) {
     for (size_t i = 0; i < rec.samples.size(); ++i) {
       text += fmt("%.6f", rec.samples[i].t);
       for (int j = 0; j < model.dof(); ++j) text += "," + fmt("%.5g", r.tau_ext[i][j]);
-      text += "," + std::to_string(static_cast<int>(r.in_collision[i])) + "," + std::to_string(r.link[i]) + "\n";
+      text += "," + std::to_string(static_cast<int>(r.in_collision[i])) + "," +
+              std::to_string(r.link[i]) + "\n";
     }
     writeAtomically(a.trace_file, text);
   }
@@ -149,11 +203,13 @@ int runDetect(const DetectArgs& a) {
   std::string lines;
   for (const Event& e : r.events)
     lines += eventToJson(e, model.dof(), method, a.common.estimator,
-                         options.monitor.detector.continuous_after_s, t_last) + "\n";
+                         options.monitor.detector.continuous_after_s, t_last) +
+             "\n";
   if (!a.events_file.empty()) writeAtomically(a.events_file, lines);
 
   const JointVector th = withModelDefaults(model, options.monitor.detector).thresholds;
-  const DetectionMetrics m = evaluateDetection(rec, r.events, r.in_collision, {}, truthTorqueRatio(model, rec, th));
+  const DetectionMetrics m =
+      evaluateDetection(rec, r.events, r.in_collision, {}, truthTorqueRatio(model, rec, th));
   if (a.json) {
     writeResults(std::cout, metricRows(m, frameAccuracy(rec, r.over_threshold),
                                        method + "/" + a.common.estimator, rec.meta.scenario,
@@ -162,9 +218,9 @@ int runDetect(const DetectArgs& a) {
     std::cout << lines;
   }
   std::cerr << "detect: " << a.data << " (" << model.name() << ", " << rec.samples.size()
-            << " samples, " << fmt("%.1f", rec.duration()) << " s), estimator " << a.common.estimator
-            << ": " << r.events.size() << " events; " << fmt("%.2f", r.us_per_sample)
-            << " us/sample";
+            << " samples, " << fmt("%.1f", rec.duration()) << " s), estimator "
+            << a.common.estimator << ": " << r.events.size() << " events; "
+            << fmt("%.2f", r.us_per_sample) << " us/sample";
   if (r.rejected) std::cerr << "; " << r.rejected << " samples rejected";
   if (r.resets) std::cerr << "; " << r.resets << " resets at time gaps";
   std::cerr << "\n";
@@ -177,30 +233,52 @@ int runDetect(const DetectArgs& a) {
 }
 
 int runThresholds(const ThresholdArgs& a) {
-  JointVector overall;
-  std::string robot_name;
-  for (const std::string& dir : a.data) {
+  struct Peak {
+    std::string robot;
+    long used = 0;
+    JointVector peak;
+  };
+  // One recording: load, run, and take the no-contact peak (recordings run in parallel).
+  auto study = [&](const std::string& dir) {
     const Recording rec = Recording::load(dir);
-    if (!rec.meta.labelled) throw Error((fs::path(dir) / "meta.json").string() + ": not labelled; the rule needs to know when there is no contact");
+    if (!rec.meta.labelled)
+      throw Error((fs::path(dir) / "meta.json").string() +
+                  ": not labelled; the rule needs to know when there is no contact");
     const RobotModel model = robotFor(dir, rec, a.robot);
-    if (!robot_name.empty() && model.name() != robot_name)
-      throw Error(dir + ": robot '" + model.name() + "' differs from the first recording's '" + robot_name + "'");
-    robot_name = model.name();
     OfflineOptions options = makeOptions(model, a.common);
     checkEstimatorInputs(dir, rec, options);
     options.keep_tau_ext = true;
     const OfflineResult r = runOffline(model, rec, options);
-    long used = 0;
-    const JointVector peak = noContactPeak(rec, r, a.skip_after_s, &used);
-    overall = overall.size() ? JointVector(overall.cwiseMax(peak)) : peak;
-    std::cout << fs::path(dir).filename().string() << " (" << used << " samples without contact):";
-    for (int j = 0; j < peak.size(); ++j) std::cout << " " << fmt("%.3f", peak[j]);
+    Peak p;
+    p.robot = model.name();
+    p.peak = noContactPeak(rec, r, a.skip_after_s, &p.used);
+    return p;
+  };
+  const size_t workers = std::max(1u, std::thread::hardware_concurrency());
+  std::vector<Peak> peaks;
+  for (size_t first = 0; first < a.data.size(); first += workers) {
+    std::vector<std::future<Peak>> batch;
+    for (size_t i = first; i < std::min(a.data.size(), first + workers); ++i)
+      batch.push_back(std::async(std::launch::async, study, a.data[i]));
+    for (auto& f : batch) peaks.push_back(f.get());
+  }
+  JointVector overall = peaks.front().peak;
+  for (size_t i = 0; i < peaks.size(); ++i) {
+    if (peaks[i].robot != peaks.front().robot)
+      throw Error(a.data[i] + ": robot '" + peaks[i].robot +
+                  "' differs from the first recording's '" + peaks.front().robot + "'");
+    overall = overall.cwiseMax(peaks[i].peak);
+    std::cout << fs::path(a.data[i]).filename().string() << " (" << peaks[i].used
+              << " samples without contact):";
+    for (int j = 0; j < peaks[i].peak.size(); ++j)
+      std::cout << " " << fmt("%.3f", peaks[i].peak[j]);
     std::cout << "\n";
   }
   std::cout << "largest |tau_ext| without contact, estimator " << a.common.estimator << ":";
   for (int j = 0; j < overall.size(); ++j) std::cout << " " << fmt("%.3f", overall[j]);
   std::cout << "\nsuggested --thresholds ";
-  for (int j = 0; j < overall.size(); ++j) std::cout << (j ? "," : "") << fmt("%.2f", a.margin * overall[j]);
+  for (int j = 0; j < overall.size(); ++j)
+    std::cout << (j ? "," : "") << fmt("%.2f", a.margin * overall[j]);
   std::cout << "\n";
   return 0;
 }
@@ -211,16 +289,18 @@ int runDemo(const DemoArgs& a) {
   so.duration_s = a.duration_s;
   so.rate_hz = a.rate_hz;
   so.seed = a.seed;
-  std::cout << "proprio demo: " << model.name() << ", " << fmt("%.0f", a.duration_s) << " s of random motion at "
-            << fmt("%.0f", a.rate_hz) << " Hz with pushes of "
+  std::cout << "proprio demo: " << model.name() << ", " << fmt("%.0f", a.duration_s)
+            << " s of random motion at " << fmt("%.0f", a.rate_hz) << " Hz with pushes of "
             << fmt("%.0f", so.force_min_n) << "-" << fmt("%.0f", so.force_max_n)
-            << " N on random links (built-in synthetic sequence; estimator " << a.common.estimator << ")\n";
+            << " N on random links (built-in synthetic sequence; estimator " << a.common.estimator
+            << ")\n";
   const Recording rec = makeSyntheticRecording(model, a.robot, so);
   const OfflineOptions options = makeOptions(model, a.common);
   // Ground truth beside each detection: the true event active at that time, if any.
   // Ground truth beside each detection: the contact at, or in the 0.3 s before, that time.
   auto truthAt = [&](double t) -> const TruthSample* {
-    const long i = std::min(static_cast<long>(std::lround(t * a.rate_hz)), static_cast<long>(rec.truth.size()) - 1);
+    const long i = std::min(static_cast<long>(std::lround(t * a.rate_hz)),
+                            static_cast<long>(rec.truth.size()) - 1);
     for (long k = i; k >= 0 && k > i - static_cast<long>(0.3 * a.rate_hz); --k)
       if (rec.truth[static_cast<size_t>(k)].contact) return &rec.truth[static_cast<size_t>(k)];
     return nullptr;
@@ -230,22 +310,26 @@ int runDemo(const DemoArgs& a) {
       int j_peak = 0;
       e.peak_tau_ext.cwiseAbs().maxCoeff(&j_peak);
       std::cout << "  t = " << fmt("%7.3f", e.t_detect) << " s  collision: link " << e.link
-                << "  peak |tau_ext| " << fmt("%5.2f", std::abs(e.peak_tau_ext[j_peak])) << " N*m (joint "
-                << j_peak + 1 << ")";
+                << "  peak |tau_ext| " << fmt("%5.2f", std::abs(e.peak_tau_ext[j_peak]))
+                << " N*m (joint " << j_peak + 1 << ")";
       if (const TruthSample* ts = truthAt(e.t_detect))
-        std::cout << "   [truth: link " << ts->link << ", " << fmt("%.0f", ts->force.norm()) << " N]";
+        std::cout << "   [truth: link " << ts->link << ", " << fmt("%.0f", ts->force.norm())
+                  << " N]";
       else
         std::cout << "   [truth: no contact]";
       std::cout << "\n";
     } else if (tr == Transition::kEnded) {
-      std::cout << "  t = " << fmt("%7.3f", e.t_end) << " s  ended after " << fmt("%.2f", e.duration(e.t_end))
-                << " s (" << (e.duration(e.t_end) > options.monitor.detector.continuous_after_s ? "continuous" : "single")
-                << "), peak |tau_ext| over all joints " << fmt("%.2f", e.peak_tau_ext.cwiseAbs().maxCoeff())
-                << " N*m\n";
+      std::cout << "  t = " << fmt("%7.3f", e.t_end) << " s  ended after "
+                << fmt("%.2f", e.duration(e.t_end)) << " s ("
+                << (e.duration(e.t_end) > options.monitor.detector.continuous_after_s ? "continuous"
+                                                                                      : "single")
+                << "), peak |tau_ext| over all joints "
+                << fmt("%.2f", e.peak_tau_ext.cwiseAbs().maxCoeff()) << " N*m\n";
     }
   });
   const JointVector th = withModelDefaults(model, options.monitor.detector).thresholds;
-  const DetectionMetrics m = evaluateDetection(rec, r.events, r.in_collision, {}, truthTorqueRatio(model, rec, th));
+  const DetectionMetrics m =
+      evaluateDetection(rec, r.events, r.in_collision, {}, truthTorqueRatio(model, rec, th));
   std::cout << "Comparison with ground truth:\n";
   printMetrics(std::cout, m);
   std::cout << "  cost: " << fmt("%.2f", r.us_per_sample) << " us per sample (estimate + detect)\n";
@@ -273,8 +357,10 @@ int runSynth(const SynthArgs& a) {
 int runInfo(const std::string& robot) {
   const RobotModel model = RobotModel::load(robot);
   const Skeleton skel(model);
-  std::cout << "robot " << model.name() << " (" << model.path() << "): " << model.dof() << " joints\n";
-  std::cout << "skeleton length L = " << fmt("%.4f", skel.length()) << " m; segments (base, links 1.." << model.dof() << "):";
+  std::cout << "robot " << model.name() << " (" << model.path() << "): " << model.dof()
+            << " joints\n";
+  std::cout << "skeleton length L = " << fmt("%.4f", skel.length())
+            << " m; segments (base, links 1.." << model.dof() << "):";
   for (int k = 0; k <= model.dof(); ++k) std::cout << " " << fmt("%.4f", skel.segmentLength(k));
   std::cout << "\njoint  name        q_min    q_max  dq_max  tau_max  threshold\n";
   for (int j = 0; j < model.dof(); ++j) {

@@ -20,17 +20,22 @@ void addDetectorOptions(CLI::App* app, proprio::cli::CommonDetectOptions& o) {
                   "Hysteresis: an event ends when every |tau_ext,i| < ratio*th_i")
       ->capture_default_str();
   app->add_option("--min-duration", o.min_duration_s,
-                  "Seconds over threshold before an event is announced")->capture_default_str();
+                  "Seconds over threshold before an event is announced")
+      ->capture_default_str();
   app->add_option("--release-hold", o.release_hold_s,
-                  "Seconds below the release level before an event ends")->capture_default_str();
+                  "Seconds below the release level before an event ends")
+      ->capture_default_str();
   app->add_option("--continuous-after", o.continuous_after_s,
-                  "Events longer than this (s) are 'continuous', shorter 'single'")->capture_default_str();
+                  "Events longer than this (s) are 'continuous', shorter 'single'")
+      ->capture_default_str();
   app->add_option("--observer-gain", o.observer_gain, "Momentum observer gain K_O, 1/s")
       ->capture_default_str();
   app->add_option("--acc-cutoff", o.acceleration_cutoff_hz,
-                  "Direct estimator: cut-off of the filtered q'' (Hz)")->capture_default_str();
-  app->add_option("--vel-cutoff", o.velocity_cutoff_hz,
-                  "Cut-off of the filtered difference giving q' from q when a recording has no dq (Hz)")
+                  "Direct estimator: cut-off of the filtered q'' (Hz)")
+      ->capture_default_str();
+  app->add_option(
+         "--vel-cutoff", o.velocity_cutoff_hz,
+         "Cut-off of the filtered difference giving q' from q when a recording has no dq (Hz)")
       ->capture_default_str();
 }
 
@@ -68,8 +73,9 @@ int main(int argc, char** argv) {
       "the suggested --thresholds.");
   c_thr->add_option("--data", thr.data, "Labelled recording directories")->required();
   c_thr->add_option("--robot", thr.robot, "Robot model overriding meta.json's");
-  c_thr->add_option("--skip-after", thr.skip_after_s,
-                    "Seconds after each contact that are not counted (the estimate decays)")
+  c_thr
+      ->add_option("--skip-after", thr.skip_after_s,
+                   "Seconds after each contact that are not counted (the estimate decays)")
       ->capture_default_str();
   c_thr->add_option("--margin", thr.margin, "Factor applied to the peaks for the suggestion")
       ->capture_default_str();
@@ -103,8 +109,10 @@ int main(int argc, char** argv) {
                     "Leave dq empty (velocity then comes from filtered differences of q)");
 
   std::string info_robot = "iiwa14";
-  auto* c_info = app.add_subcommand("info", "Print a robot model: joints, limits, skeleton, defaults.");
-  c_info->add_option("--robot", info_robot, "Built-in name or .xml/.urdf path")->capture_default_str();
+  auto* c_info =
+      app.add_subcommand("info", "Print a robot model: joints, limits, skeleton, defaults.");
+  c_info->add_option("--robot", info_robot, "Built-in name or .xml/.urdf path")
+      ->capture_default_str();
 
   CLI11_PARSE(app, argc, argv);
   try {

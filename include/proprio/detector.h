@@ -3,8 +3,8 @@
 // class, and the paper's threshold link isolation (the most distal joint over its threshold).
 #pragma once
 
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "proprio/types.h"
@@ -42,9 +42,9 @@ struct Event {
 enum class Transition : std::uint8_t { kNone, kStarted, kEnded };
 
 struct DetectionState {
-  bool in_collision = false;  ///< an announced event is ongoing
-  bool over_threshold = false;///< this sample: any |τ_ext,i| > th_i
-  int link = 0;               ///< this sample: most distal joint over threshold, 0 if none
+  bool in_collision = false;    ///< an announced event is ongoing
+  bool over_threshold = false;  ///< this sample: any |τ_ext,i| > th_i
+  int link = 0;                 ///< this sample: most distal joint over threshold, 0 if none
   Transition transition = Transition::kNone;
 };
 

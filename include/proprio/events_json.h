@@ -20,9 +20,9 @@ struct ResultRow {
   std::string task, method, metric;
   double value = 0.0;
   std::optional<double> paper;
-  std::string scenario;    ///< extra key, written when not empty
-  std::optional<long> n;   ///< extra key "n"
-  std::string split;       ///< extra key, written when not empty
+  std::string scenario;   ///< extra key, written when not empty
+  std::optional<long> n;  ///< extra key "n"
+  std::string split;      ///< extra key, written when not empty
 };
 
 /// {"rows": [...]} plus any top-level info (as a JSON object text, may be empty).

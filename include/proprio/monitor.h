@@ -27,7 +27,7 @@ struct MonitorOutput {
   Status status = Status::kOk;  ///< anything but kOk/kWarmingUp: the sample was rejected
   JointVector tau_ext;          ///< N·m, proprio's convention (estimator.h)
   DetectionState detection;
-  const Event* event = nullptr; ///< the event that started/ended here or is ongoing, else null
+  const Event* event = nullptr;  ///< the event that started/ended here or is ongoing, else null
 };
 
 class CollisionMonitor {

@@ -17,23 +17,25 @@ struct OfflineOptions {
   bool keep_tau_ext = false;
 };
 
-
-
 struct OfflineResult {
-  std::vector<Event> events;        ///< every announced event, in order (the last may be open)
-  std::vector<char> in_collision;   ///< per sample: the detector's online event state
-  std::vector<char> over_threshold; ///< per sample: the paper's per-frame rule, any |τ_ext,i| > th_i
-  std::vector<int> link;            ///< per sample: threshold isolation (0 = none)
-  std::vector<JointVector> tau_ext; ///< per sample, when OfflineOptions::keep_tau_ext
-  long rejected = 0;                ///< samples the monitor refused (status other than ok)
+  std::vector<Event> events;       ///< every announced event, in order (the last may be open)
+  std::vector<char> in_collision;  ///< per sample: the detector's online event state
+  std::vector<char>
+      over_threshold;     ///< per sample: the paper's per-frame rule, any |τ_ext,i| > th_i
+  std::vector<int> link;  ///< per sample: threshold isolation (0 = none)
+  std::vector<JointVector> tau_ext;  ///< per sample, when OfflineOptions::keep_tau_ext
+  long rejected = 0;                 ///< samples the monitor refused (status other than ok)
   long warming_up = 0;
   long resets = 0;
-  double us_per_sample = 0.0;       ///< measured wall time of CollisionMonitor::update
+  double us_per_sample = 0.0;  ///< measured wall time of CollisionMonitor::update
 };
 
-/// `on_event(event, transition)` is called as events start and end (may be empty).
-OfflineResult runOffline(const RobotModel& model, const Recording& rec, const OfflineOptions& options,
-                         const std::function<void(const Event&, Transition)>& on_event = {});
+/// `on_event(event, transition)` is called as events start and end; `progress(fraction)` about
+/// every 1 % of the samples (either may be empty).
+OfflineResult runOffline(const RobotModel& model, const Recording& rec,
+                         const OfflineOptions& options,
+                         const std::function<void(const Event&, Transition)>& on_event = {},
+                         const std::function<void(double)>& progress = {});
 
 /// Per joint, the largest |τ_ext| over the samples without contact (ground truth), skipping the
 /// estimator's warm-up: the paper's rule for thresholds. Needs keep_tau_ext and a labelled

@@ -1,6 +1,7 @@
 // Recordings in the format of ../shared/DATASET.md: a directory with meta.json and samples.csv.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,14 +41,15 @@ struct TruthSample {
 struct Recording {
   RecordingMeta meta;
   std::vector<Sample> samples;
-  std::vector<long long> traj;        ///< per sample
-  std::vector<TruthSample> truth;     ///< per sample when meta.labelled, else empty
+  std::vector<long long> traj;     ///< per sample
+  std::vector<TruthSample> truth;  ///< per sample when meta.labelled, else empty
   bool has_q_cmd = false;
-  std::vector<JointVector> q_cmd;     ///< per sample when has_q_cmd
+  std::vector<JointVector> q_cmd;  ///< per sample when has_q_cmd
 
   /// Loads and validates dir/meta.json and dir/samples.csv. Throws proprio::Error naming the
   /// file, line, column and value of the first problem.
-  static Recording load(const std::string& dir);
+  /// `progress(fraction)`, if given, is called as the file is read (about every 1 %).
+  static Recording load(const std::string& dir, const std::function<void(double)>& progress = {});
   /// Writes dir/meta.json and dir/samples.csv, through temporary files renamed at the end,
   /// so a failed write leaves no half-written recording. Creates dir if needed.
   void save(const std::string& dir) const;

@@ -1,11 +1,14 @@
 #include "proprio/offline.h"
 
+#include <algorithm>
 #include <chrono>
 
 namespace proprio {
 
-OfflineResult runOffline(const RobotModel& model, const Recording& rec, const OfflineOptions& options,
-                         const std::function<void(const Event&, Transition)>& on_event) {
+OfflineResult runOffline(const RobotModel& model, const Recording& rec,
+                         const OfflineOptions& options,
+                         const std::function<void(const Event&, Transition)>& on_event,
+                         const std::function<void(double)>& progress) {
   CollisionMonitor monitor(model, options.monitor);
   OfflineResult r;
   r.in_collision.assign(rec.samples.size(), 0);
@@ -14,7 +17,10 @@ OfflineResult runOffline(const RobotModel& model, const Recording& rec, const Of
   if (options.keep_tau_ext) r.tau_ext.assign(rec.samples.size(), JointVector::Zero(model.dof()));
   double busy_ns = 0.0;
   double prev_t = 0.0;
+  const size_t report_every = std::max<size_t>(1, rec.samples.size() / 100);
   for (size_t i = 0; i < rec.samples.size(); ++i) {
+    if (progress && i % report_every == 0)
+      progress(static_cast<double>(i) / static_cast<double>(rec.samples.size()));
     const Sample& s = rec.samples[i];
     if (i > 0 && s.t - prev_t > options.reset_gap_s) {
       // Close an open event at the last sample before the gap.
@@ -28,10 +34,13 @@ OfflineResult runOffline(const RobotModel& model, const Recording& rec, const Of
     prev_t = s.t;
     const auto t0 = std::chrono::steady_clock::now();
     const MonitorOutput& out = monitor.update(s);
-    busy_ns += static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                       std::chrono::steady_clock::now() - t0).count());
-    if (out.status == Status::kWarmingUp) ++r.warming_up;
-    else if (out.status != Status::kOk) ++r.rejected;
+    busy_ns += static_cast<double>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0)
+            .count());
+    if (out.status == Status::kWarmingUp)
+      ++r.warming_up;
+    else if (out.status != Status::kOk)
+      ++r.rejected;
     r.in_collision[i] = out.detection.in_collision ? 1 : 0;
     r.link[i] = out.detection.link;
     r.over_threshold[i] = out.detection.over_threshold ? 1 : 0;
@@ -46,7 +55,8 @@ OfflineResult runOffline(const RobotModel& model, const Recording& rec, const Of
       r.events.back() = *out.event;  // keep peaks and link up to date
     }
   }
-  r.us_per_sample = rec.samples.empty() ? 0.0 : busy_ns / 1000.0 / static_cast<double>(rec.samples.size());
+  r.us_per_sample =
+      rec.samples.empty() ? 0.0 : busy_ns / 1000.0 / static_cast<double>(rec.samples.size());
   return r;
 }
 

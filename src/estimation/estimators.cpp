@@ -16,9 +16,12 @@ EstimatorKind parseEstimatorKind(std::string_view name) {
 
 const char* toString(EstimatorKind kind) {
   switch (kind) {
-    case EstimatorKind::kDirect: return "direct";
-    case EstimatorKind::kMomentum: return "momentum";
-    case EstimatorKind::kRobot: return "robot";
+    case EstimatorKind::kDirect:
+      return "direct";
+    case EstimatorKind::kMomentum:
+      return "momentum";
+    case EstimatorKind::kRobot:
+      return "robot";
   }
   return "unknown";
 }
@@ -34,9 +37,12 @@ std::unique_ptr<TorqueEstimator> makeEstimator(EstimatorKind kind, const RobotMo
   positive(options.acceleration_cutoff_hz, "acceleration_cutoff_hz");
   positive(options.observer_gain, "observer_gain");
   switch (kind) {
-    case EstimatorKind::kDirect: return std::make_unique<DirectEstimator>(model, options);
-    case EstimatorKind::kMomentum: return std::make_unique<MomentumObserver>(model, options);
-    case EstimatorKind::kRobot: return std::make_unique<RobotEstimate>(model);
+    case EstimatorKind::kDirect:
+      return std::make_unique<DirectEstimator>(model, options);
+    case EstimatorKind::kMomentum:
+      return std::make_unique<MomentumObserver>(model, options);
+    case EstimatorKind::kRobot:
+      return std::make_unique<RobotEstimate>(model);
   }
   throw Error("unknown estimator kind");
 }
@@ -92,7 +98,8 @@ Status DirectEstimator::update(const Sample& s, JointVector& tau_ext) {
 MomentumObserver::MomentumObserver(const RobotModel& model, const EstimatorOptions& options)
     : dyn_(model), velocity_(options.velocity_cutoff_hz), gain_(options.observer_gain) {
   const int n = model.dof();
-  for (JointVector* v : {&dq_, &p_, &p0_, &integral_, &r_, &mdot_dq_, &beta_, &beta_prev_}) v->setZero(n);
+  for (JointVector* v : {&dq_, &p_, &p0_, &integral_, &r_, &mdot_dq_, &beta_, &beta_prev_})
+    v->setZero(n);
 }
 
 void MomentumObserver::reset() {

@@ -6,12 +6,18 @@ namespace proprio {
 
 const char* toString(Status status) {
   switch (status) {
-    case Status::kOk: return "ok";
-    case Status::kWrongSize: return "wrong size";
-    case Status::kNonFinite: return "non-finite value";
-    case Status::kNonIncreasingTime: return "non-increasing time";
-    case Status::kMissingEstimate: return "missing tau_ext_robot";
-    case Status::kWarmingUp: return "warming up";
+    case Status::kOk:
+      return "ok";
+    case Status::kWrongSize:
+      return "wrong size";
+    case Status::kNonFinite:
+      return "non-finite value";
+    case Status::kNonIncreasingTime:
+      return "non-increasing time";
+    case Status::kMissingEstimate:
+      return "missing tau_ext_robot";
+    case Status::kWarmingUp:
+      return "warming up";
   }
   return "unknown";
 }

@@ -24,7 +24,8 @@ std::map<int, double> truthTorqueRatio(const RobotModel& model, const Recording&
   PointJacobian J;
   for (size_t i = 0; i < rec.samples.size() && i < rec.truth.size(); ++i) {
     const TruthSample& ts = rec.truth[i];
-    if (ts.event <= 0 || !ts.has_point || !ts.has_force || ts.link < 1 || ts.link > model.dof()) continue;
+    if (ts.event <= 0 || !ts.has_point || !ts.has_force || ts.link < 1 || ts.link > model.dof())
+      continue;
     dyn.updateKinematics(rec.samples[i].q);
     dyn.pointJacobianWorld(ts.link, ts.point, J);
     const JointVector tau = J.transpose() * ts.force;
@@ -49,7 +50,8 @@ DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event
   for (size_t i = 0; i < rec.samples.size(); ++i) {
     const TruthSample& ts = rec.truth[i];
     if (ts.event <= 0) continue;
-    auto [it, inserted] = truth.try_emplace(ts.event, Span{rec.samples[i].t, rec.samples[i].t, ts.link});
+    auto [it, inserted] =
+        truth.try_emplace(ts.event, Span{rec.samples[i].t, rec.samples[i].t, ts.link});
     if (!inserted) it->second.end = rec.samples[i].t;
   }
   // Contact intervals regardless of ids (a recording may mark contact without event ids).
@@ -130,7 +132,8 @@ double frameAccuracy(const Recording& rec, const std::vector<char>& predicted) {
   const size_t n = std::min({predicted.size(), rec.samples.size(), rec.truth.size()});
   long right = 0;
   for (size_t i = 0; i < n; ++i) right += (predicted[i] != 0) == rec.truth[i].contact ? 1 : 0;
-  return n ? static_cast<double>(right) / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
+  return n ? static_cast<double>(right) / static_cast<double>(n)
+           : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace proprio

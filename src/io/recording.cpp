@@ -89,14 +89,18 @@ std::string Recording::resolveRobot(const std::string& dir, const std::string& r
   return p.is_absolute() ? robot : (fs::path(dir) / p).string();
 }
 
-Recording Recording::load(const std::string& dir) {
-  if (!fs::is_directory(dir)) throw Error(dir + ": not a directory (a recording is a directory with meta.json and samples.csv)");
+Recording Recording::load(const std::string& dir, const std::function<void(double)>& progress) {
+  if (!fs::is_directory(dir))
+    throw Error(dir +
+                ": not a directory (a recording is a directory with meta.json and samples.csv)");
   Recording rec;
   rec.meta = parseMeta((fs::path(dir) / "meta.json").string());
   const int n = rec.meta.joints;
   const std::string file = (fs::path(dir) / "samples.csv").string();
   std::ifstream in(file, std::ios::binary);
   if (!in) throw Error(file + ": cannot open");
+  const double total_bytes = static_cast<double>(fs::file_size(file));
+  double bytes = 0.0, next_report = 0.0;
 
   std::string line;
   std::vector<std::string_view> f;
@@ -104,17 +108,20 @@ Recording Recording::load(const std::string& dir) {
   if (!std::getline(in, line)) throw Error(file + ":1: empty file, a header row is required");
   csv::splitLine(line, f);
   std::map<std::string, int> cols;
+  std::vector<std::string> header;  // column names, for error messages
   for (size_t i = 0; i < f.size(); ++i) {
+    header.emplace_back(f[i]);
     std::string name(f[i]);
-    if (cols.count(name)) throw Error(file + ":1:" + std::to_string(i + 1) + ": duplicate column '" + name + "'");
+    if (cols.count(name))
+      throw Error(file + ":1:" + std::to_string(i + 1) + ": duplicate column '" + name + "'");
     cols[name] = static_cast<int>(i);
   }
   const size_t nfields = f.size();
   auto required = [&](const std::string& name) {
     auto it = cols.find(name);
     if (it == cols.end())
-      throw Error(file + ":1: missing column '" + name + "' (meta.json says joints = " +
-                  std::to_string(n) + ")");
+      throw Error(file + ":1: missing column '" + name +
+                  "' (meta.json says joints = " + std::to_string(n) + ")");
     return it->second;
   };
   const int c_t = required("t"), c_traj = required("traj");
@@ -125,55 +132,78 @@ Recording Recording::load(const std::string& dir) {
   }
   // A joint beyond n in the file means meta.json and the data disagree.
   if (cols.count("q" + std::to_string(n + 1)))
-    throw Error(file + ":1: column 'q" + std::to_string(n + 1) + "' present but meta.json says joints = " + std::to_string(n));
+    throw Error(file + ":1: column 'q" + std::to_string(n + 1) +
+                "' present but meta.json says joints = " + std::to_string(n));
   const auto c_dq = group(cols, "dq", n), c_cmd = group(cols, "q_cmd", n),
              c_ext = group(cols, "tau_ext_robot", n);
   for (const auto* g : {&c_dq, &c_cmd, &c_ext}) {
     if (!allAbsent(*g))
       for (int j = 0; j < n; ++j)
         if ((*g)[static_cast<size_t>(j)] < 0)
-          throw Error(file + ":1: joint group incomplete: column for joint " + std::to_string(j + 1) + " missing");
+          throw Error(file + ":1: joint group incomplete: column for joint " +
+                      std::to_string(j + 1) + " missing");
   }
   rec.has_q_cmd = !allAbsent(c_cmd);
-  struct TruthCols { int contact = -1, n_contacts = -1, link = -1, px = -1, py = -1, pz = -1, fx = -1, fy = -1, fz = -1, s = -1, hardness = -1, motion = -1, intent = -1, event = -1; } tc;
+  struct TruthCols {
+    int contact = -1, n_contacts = -1, link = -1, px = -1, py = -1, pz = -1, fx = -1, fy = -1,
+        fz = -1, s = -1, hardness = -1, motion = -1, intent = -1, event = -1;
+  } tc;
   if (rec.meta.labelled) {
     tc.contact = required("contact");
     tc.link = required("link");
     tc.event = required("event");
-    auto opt = [&](const char* name) { auto it = cols.find(name); return it == cols.end() ? -1 : it->second; };
-    tc.n_contacts = opt("n_contacts"); tc.px = opt("px"); tc.py = opt("py"); tc.pz = opt("pz");
-    tc.fx = opt("fx"); tc.fy = opt("fy"); tc.fz = opt("fz"); tc.s = opt("s");
-    tc.hardness = opt("hardness"); tc.motion = opt("motion"); tc.intent = opt("intent");
+    auto opt = [&](const char* name) {
+      auto it = cols.find(name);
+      return it == cols.end() ? -1 : it->second;
+    };
+    tc.n_contacts = opt("n_contacts");
+    tc.px = opt("px");
+    tc.py = opt("py");
+    tc.pz = opt("pz");
+    tc.fx = opt("fx");
+    tc.fy = opt("fy");
+    tc.fz = opt("fz");
+    tc.s = opt("s");
+    tc.hardness = opt("hardness");
+    tc.motion = opt("motion");
+    tc.intent = opt("intent");
   }
 
   double prev_t = 0.0;
   // Reads one optional group: all fields empty -> false; all numbers -> true; a mix -> error.
-  auto readGroup = [&](const std::vector<int>& g, const char* prefix, JointVector& out) {
+  auto readGroup = [&](const std::vector<int>& g, JointVector& out) {
     if (allAbsent(g)) return false;
     int empty = 0;
-    for (int j = 0; j < n; ++j) empty += f[static_cast<size_t>(g[static_cast<size_t>(j)])].empty() ? 1 : 0;
+    for (int j = 0; j < n; ++j)
+      empty += f[static_cast<size_t>(g[static_cast<size_t>(j)])].empty() ? 1 : 0;
     if (empty == n) return false;
     out.resize(n);
     for (int j = 0; j < n; ++j) {
       const int c = g[static_cast<size_t>(j)];
-      const std::string name = prefix + std::to_string(j + 1);
-      out[j] = csv::parseDouble(f[static_cast<size_t>(c)], {file, lineno, c + 1, name});
+      out[j] = csv::parseDouble(f[static_cast<size_t>(c)],
+                                {file, lineno, c + 1, header[static_cast<size_t>(c)]});
     }
     return true;
   };
-  auto num = [&](int c, std::string_view name) {
-    return csv::parseDouble(f[static_cast<size_t>(c)], {file, lineno, c + 1, name});
+  auto num = [&](int c) {
+    return csv::parseDouble(f[static_cast<size_t>(c)],
+                            {file, lineno, c + 1, header[static_cast<size_t>(c)]});
   };
   auto text = [&](int c) { return c < 0 ? std::string() : std::string(f[static_cast<size_t>(c)]); };
   while (std::getline(in, line)) {
     ++lineno;
+    bytes += static_cast<double>(line.size() + 1);
+    if (progress && bytes >= next_report) {
+      progress(bytes / total_bytes);
+      next_report = bytes + 0.01 * total_bytes;
+    }
     if (line.empty() || line == "\r") continue;
     csv::splitLine(line, f);
     if (f.size() != nfields)
       throw Error(file + ":" + std::to_string(lineno) + ": " + std::to_string(f.size()) +
                   " fields, the header has " + std::to_string(nfields));
     Sample s = Sample::zeros(n);
-    s.t = num(c_t, "t");
+    s.t = num(c_t);
     if (!rec.samples.empty() && !(s.t > prev_t))
       throw Error(file + ":" + std::to_string(lineno) + ":" + std::to_string(c_t + 1) +
                   " (column 't'): time " + std::string(f[static_cast<size_t>(c_t)]) +
@@ -181,52 +211,65 @@ Recording Recording::load(const std::string& dir) {
                   " (time must strictly increase)");
     prev_t = s.t;
     for (int j = 0; j < n; ++j) {
-      s.q[j] = num(c_q[static_cast<size_t>(j)], "q" + std::to_string(j + 1));
-      s.tau[j] = num(c_tau[static_cast<size_t>(j)], "tau" + std::to_string(j + 1));
+      s.q[j] = num(c_q[static_cast<size_t>(j)]);
+      s.tau[j] = num(c_tau[static_cast<size_t>(j)]);
     }
-    s.has_dq = readGroup(c_dq, "dq", s.dq);
-    s.has_tau_ext_robot = readGroup(c_ext, "tau_ext_robot", s.tau_ext_robot);
+    s.has_dq = readGroup(c_dq, s.dq);
+    s.has_tau_ext_robot = readGroup(c_ext, s.tau_ext_robot);
     if (rec.has_q_cmd) {
       JointVector cmd;
-      if (!readGroup(c_cmd, "q_cmd", cmd)) cmd.setConstant(n, std::numeric_limits<double>::quiet_NaN());
+      if (!readGroup(c_cmd, cmd)) cmd.setConstant(n, std::numeric_limits<double>::quiet_NaN());
       rec.q_cmd.push_back(cmd);
     }
-    rec.traj.push_back(csv::parseInt(f[static_cast<size_t>(c_traj)], {file, lineno, c_traj + 1, "traj"}));
+    rec.traj.push_back(
+        csv::parseInt(f[static_cast<size_t>(c_traj)], {file, lineno, c_traj + 1, "traj"}));
     if (rec.meta.labelled) {
       TruthSample ts;
-      const long long contact = csv::parseInt(f[static_cast<size_t>(tc.contact)], {file, lineno, tc.contact + 1, "contact"});
+      const long long contact = csv::parseInt(f[static_cast<size_t>(tc.contact)],
+                                              {file, lineno, tc.contact + 1, "contact"});
       if (contact != 0 && contact != 1)
-        throw Error(csv::Where{file, lineno, tc.contact + 1, "contact"}.str() + ": must be 0 or 1, got " + std::to_string(contact));
+        throw Error(csv::Where{file, lineno, tc.contact + 1, "contact"}.str() +
+                    ": must be 0 or 1, got " + std::to_string(contact));
       ts.contact = contact == 1;
-      const long long link = csv::parseInt(f[static_cast<size_t>(tc.link)], {file, lineno, tc.link + 1, "link"});
+      const long long link =
+          csv::parseInt(f[static_cast<size_t>(tc.link)], {file, lineno, tc.link + 1, "link"});
       if (link < 0 || link > n)
-        throw Error(csv::Where{file, lineno, tc.link + 1, "link"}.str() + ": must be in 0.." + std::to_string(n) + ", got " + std::to_string(link));
+        throw Error(csv::Where{file, lineno, tc.link + 1, "link"}.str() + ": must be in 0.." +
+                    std::to_string(n) + ", got " + std::to_string(link));
       ts.link = static_cast<int>(link);
-      const long long ev = csv::parseInt(f[static_cast<size_t>(tc.event)], {file, lineno, tc.event + 1, "event"});
-      if (ev < 0) throw Error(csv::Where{file, lineno, tc.event + 1, "event"}.str() + ": must be >= 0");
+      const long long ev =
+          csv::parseInt(f[static_cast<size_t>(tc.event)], {file, lineno, tc.event + 1, "event"});
+      if (ev < 0)
+        throw Error(csv::Where{file, lineno, tc.event + 1, "event"}.str() + ": must be >= 0");
       ts.event = static_cast<int>(ev);
       if (tc.n_contacts >= 0 && !f[static_cast<size_t>(tc.n_contacts)].empty())
-        ts.n_contacts = static_cast<int>(csv::parseInt(f[static_cast<size_t>(tc.n_contacts)], {file, lineno, tc.n_contacts + 1, "n_contacts"}));
+        ts.n_contacts =
+            static_cast<int>(csv::parseInt(f[static_cast<size_t>(tc.n_contacts)],
+                                           {file, lineno, tc.n_contacts + 1, "n_contacts"}));
       else
         ts.n_contacts = ts.contact ? 1 : 0;
-      auto vec3 = [&](int a, int b, int c, const char* na, const char* nb, const char* nc, Eigen::Vector3d& out) {
+      auto vec3 = [&](int a, int b, int c, Eigen::Vector3d& out) {
         if (a < 0 || b < 0 || c < 0) return false;
-        if (f[static_cast<size_t>(a)].empty() && f[static_cast<size_t>(b)].empty() && f[static_cast<size_t>(c)].empty()) return false;
-        out = {num(a, na), num(b, nb), num(c, nc)};
+        if (f[static_cast<size_t>(a)].empty() && f[static_cast<size_t>(b)].empty() &&
+            f[static_cast<size_t>(c)].empty())
+          return false;
+        out = {num(a), num(b), num(c)};
         return true;
       };
-      ts.has_point = vec3(tc.px, tc.py, tc.pz, "px", "py", "pz", ts.point);
-      ts.has_force = vec3(tc.fx, tc.fy, tc.fz, "fx", "fy", "fz", ts.force);
+      ts.has_point = vec3(tc.px, tc.py, tc.pz, ts.point);
+      ts.has_force = vec3(tc.fx, tc.fy, tc.fz, ts.force);
       if (tc.s >= 0 && !f[static_cast<size_t>(tc.s)].empty()) {
-        ts.s = num(tc.s, "s");
+        ts.s = num(tc.s);
         ts.has_s = true;
       }
       ts.hardness = text(tc.hardness);
       ts.motion = text(tc.motion);
       ts.intent = text(tc.intent);
-      auto oneOf = [&](const std::string& v, int c, const char* name, std::initializer_list<const char*> ok) {
+      auto oneOf = [&](const std::string& v, int c, const char* name,
+                       std::initializer_list<const char*> ok) {
         if (v.empty()) return;
-        for (const char* o : ok) if (v == o) return;
+        for (const char* o : ok)
+          if (v == o) return;
         throw Error(csv::Where{file, lineno, c + 1, name}.str() + ": unknown value '" + v + "'");
       };
       oneOf(ts.hardness, tc.hardness, "hardness", {"hard", "soft"});
@@ -243,10 +286,11 @@ Recording Recording::load(const std::string& dir) {
 void Recording::save(const std::string& dir) const {
   const int n = meta.joints;
   fs::create_directories(dir);
-  const fs::path meta_tmp = fs::path(dir) / ".meta.json.tmp", csv_tmp = fs::path(dir) / ".samples.csv.tmp";
+  const fs::path meta_tmp = fs::path(dir) / ".meta.json.tmp",
+                 csv_tmp = fs::path(dir) / ".samples.csv.tmp";
   {
-    json j = {{"format", meta.format}, {"version", meta.version}, {"robot", meta.robot},
-              {"joints", meta.joints}, {"rate_hz", meta.rate_hz}, {"source", meta.source},
+    json j = {{"format", meta.format},     {"version", meta.version},  {"robot", meta.robot},
+              {"joints", meta.joints},     {"rate_hz", meta.rate_hz},  {"source", meta.source},
               {"scenario", meta.scenario}, {"labelled", meta.labelled}};
     j["seed"] = meta.seed ? json(*meta.seed) : json(nullptr);
     if (!meta.notes.empty()) j["notes"] = meta.notes;
@@ -258,11 +302,21 @@ void Recording::save(const std::string& dir) const {
     std::ofstream out(csv_tmp, std::ios::binary);
     if (!out) throw Error(csv_tmp.string() + ": cannot create");
     bool any_dq = false, any_ext = false;
-    for (const auto& s : samples) { any_dq |= s.has_dq; any_ext |= s.has_tau_ext_robot; }
+    for (const auto& s : samples) {
+      any_dq |= s.has_dq;
+      any_ext |= s.has_tau_ext_robot;
+    }
     std::string h = "t,traj";
-    auto hdr = [&](const char* p) { for (int j = 1; j <= n; ++j) h += std::string(",") + p + std::to_string(j); };
-    hdr("q"); if (any_dq) hdr("dq"); if (has_q_cmd) hdr("q_cmd"); hdr("tau"); if (any_ext) hdr("tau_ext_robot");
-    if (meta.labelled) h += ",contact,n_contacts,link,px,py,pz,fx,fy,fz,s,hardness,motion,intent,event";
+    auto hdr = [&](const char* p) {
+      for (int j = 1; j <= n; ++j) h += std::string(",") + p + std::to_string(j);
+    };
+    hdr("q");
+    if (any_dq) hdr("dq");
+    if (has_q_cmd) hdr("q_cmd");
+    hdr("tau");
+    if (any_ext) hdr("tau_ext_robot");
+    if (meta.labelled)
+      h += ",contact,n_contacts,link,px,py,pz,fx,fy,fz,s,hardness,motion,intent,event";
     out << h << "\n";
     std::string row;
     for (size_t i = 0; i < samples.size(); ++i) {
@@ -271,7 +325,10 @@ void Recording::save(const std::string& dir) const {
       row += csv::formatDouble(s.t);
       row += "," + std::to_string(i < traj.size() ? traj[i] : 0);
       auto vec = [&](const JointVector& v, bool present) {
-        for (int j = 0; j < n; ++j) { row += ','; if (present) row += csv::formatDouble(v[j]); }
+        for (int j = 0; j < n; ++j) {
+          row += ',';
+          if (present) row += csv::formatDouble(v[j]);
+        }
       };
       vec(s.q, true);
       if (any_dq) vec(s.dq, s.has_dq);
@@ -280,9 +337,13 @@ void Recording::save(const std::string& dir) const {
       if (any_ext) vec(s.tau_ext_robot, s.has_tau_ext_robot);
       if (meta.labelled) {
         const TruthSample& t = truth[i];
-        row += "," + std::to_string(t.contact ? 1 : 0) + "," + std::to_string(t.n_contacts) + "," + std::to_string(t.link);
+        row += "," + std::to_string(t.contact ? 1 : 0) + "," + std::to_string(t.n_contacts) + "," +
+               std::to_string(t.link);
         auto v3 = [&](const Eigen::Vector3d& v, bool present) {
-          for (int k = 0; k < 3; ++k) { row += ','; if (present) row += csv::formatDouble(v[k]); }
+          for (int k = 0; k < 3; ++k) {
+            row += ',';
+            if (present) row += csv::formatDouble(v[k]);
+          }
         };
         v3(t.point, t.has_point);
         v3(t.force, t.has_force);

@@ -5,11 +5,11 @@
 #include <array>
 #include <cctype>
 #include <cstdlib>
-#include <optional>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "proprio/error.h"
@@ -85,16 +85,16 @@ RobotModel RobotModel::load(const std::string& name_or_path) {
   fs::path file;
   nlohmann::json defaults_json;
   const fs::path builtin_dir = fs::path(modelsDirectory()) / name_or_path;
-  const bool is_builtin = name_or_path.find('/') == std::string::npos &&
-                          name_or_path.find('.') == std::string::npos;
+  const bool is_builtin =
+      name_or_path.find('/') == std::string::npos && name_or_path.find('.') == std::string::npos;
   if (is_builtin) {
     const fs::path json_path = builtin_dir / "robot.json";
     if (!fs::exists(json_path)) {
       std::string names;
       for (const auto& n : builtinNames()) names += (names.empty() ? "" : ", ") + n;
-      throw Error("unknown robot '" + name_or_path + "': not a built-in model (" + names +
-                  ") and not a path to a .xml or .urdf file (models directory: " +
-                  modelsDirectory() + ")");
+      throw Error(
+          "unknown robot '" + name_or_path + "': not a built-in model (" + names +
+          ") and not a path to a .xml or .urdf file (models directory: " + modelsDirectory() + ")");
     }
     try {
       defaults_json = nlohmann::json::parse(readFile(json_path));
@@ -114,9 +114,8 @@ RobotModel RobotModel::load(const std::string& name_or_path) {
   std::array<char, 1024> err{};
   mjModel* m = mj_loadXML(file.c_str(), nullptr, err.data(), static_cast<int>(err.size()));
   if (!m) throw Error("robot model '" + file.string() + "' could not be loaded: " + err.data());
-  rm.mj_ = std::shared_ptr<const mjModel>(m, [](const mjModel* p) {
-    mj_deleteModel(const_cast<mjModel*>(p));
-  });
+  rm.mj_ = std::shared_ptr<const mjModel>(
+      m, [](const mjModel* p) { mj_deleteModel(const_cast<mjModel*>(p)); });
 
   // A serial chain of hinge joints, one per body, each body the child of the previous one.
   const int n = m->njnt;
@@ -183,7 +182,8 @@ RobotModel RobotModel::load(const std::string& name_or_path) {
       throw Error(builtin_dir.string() + "/robot.json: thresholds has " +
                   std::to_string(th.size()) + " values, the model has " + std::to_string(n) +
                   " joints");
-    for (int j = 0; j < n; ++j) rm.defaults_.thresholds[j] = th[static_cast<size_t>(j)].get<double>();
+    for (int j = 0; j < n; ++j)
+      rm.defaults_.thresholds[j] = th[static_cast<size_t>(j)].get<double>();
     rm.defaults_.robot_estimate_sign = defaults_json.value("robot_estimate_sign", 1.0);
   }
   return rm;

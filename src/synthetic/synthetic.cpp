@@ -37,7 +37,8 @@ struct Push {
 };
 
 Eigen::Vector3d anyPerpendicular(const Eigen::Vector3d& a) {
-  const Eigen::Vector3d t = std::abs(a.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d t =
+      std::abs(a.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   return a.cross(t).normalized();
 }
 
@@ -45,8 +46,10 @@ Eigen::Vector3d anyPerpendicular(const Eigen::Vector3d& a) {
 
 Recording makeSyntheticRecording(const RobotModel& model, const std::string& robot_name,
                                  const SyntheticOptions& o) {
-  if (!(o.duration_s > 0) || !(o.rate_hz > 0)) throw Error("synthetic: duration and rate must be positive");
-  if (!(o.force_max_n >= o.force_min_n) || !(o.force_min_n > 0)) throw Error("synthetic: bad force range");
+  if (!(o.duration_s > 0) || !(o.rate_hz > 0))
+    throw Error("synthetic: duration and rate must be positive");
+  if (!(o.force_max_n >= o.force_min_n) || !(o.force_min_n > 0))
+    throw Error("synthetic: bad force range");
   const int n = model.dof();
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> U(0.0, 1.0);
@@ -55,7 +58,8 @@ Recording makeSyntheticRecording(const RobotModel& model, const std::string& rob
   // Joint motion: a centre inside the range plus three sinusoids, slowed down to stay well
   // inside the velocity limits.
   std::vector<double> centre(static_cast<size_t>(n)), amp(static_cast<size_t>(n));
-  std::vector<std::array<double, kHarmonics>> freq(static_cast<size_t>(n)), phase(static_cast<size_t>(n)), weight(static_cast<size_t>(n));
+  std::vector<std::array<double, kHarmonics>> freq(static_cast<size_t>(n)),
+      phase(static_cast<size_t>(n)), weight(static_cast<size_t>(n));
   for (int j = 0; j < n; ++j) {
     const double lo = std::isfinite(model.positionLower()[j]) ? model.positionLower()[j] : -2.0;
     const double hi = std::isfinite(model.positionUpper()[j]) ? model.positionUpper()[j] : 2.0;
@@ -78,7 +82,8 @@ Recording makeSyntheticRecording(const RobotModel& model, const std::string& rob
   if (links.empty())
     for (int k = 1; k <= n; ++k) links.push_back(k);
   for (int k : links)
-    if (k < 1 || k > n) throw Error("synthetic: link " + std::to_string(k) + " out of 1.." + std::to_string(n));
+    if (k < 1 || k > n)
+      throw Error("synthetic: link " + std::to_string(k) + " out of 1.." + std::to_string(n));
 
   Dynamics dyn(model);
   Skeleton skel(model);
@@ -114,7 +119,9 @@ Recording makeSyntheticRecording(const RobotModel& model, const std::string& rob
     const Eigen::Vector3d radial = std::cos(ang) * e1 + std::sin(ang) * e2;
     const Eigen::Vector3d on_line = a + (0.15 + 0.8 * U(rng)) * (b - a);
     p.p_L = on_line + kSurfaceRadius * radial;
-    const Eigen::Vector3d tangential = (std::cos(kTwoPi * U(rng)) * axis + std::sin(kTwoPi * U(rng)) * radial.cross(axis)).normalized();
+    const Eigen::Vector3d tangential =
+        (std::cos(kTwoPi * U(rng)) * axis + std::sin(kTwoPi * U(rng)) * radial.cross(axis))
+            .normalized();
     p.u_L = (-radial + kFriction * U(rng) * tangential).normalized();
     p.magnitude = o.force_min_n + (o.force_max_n - o.force_min_n) * U(rng);
     p.event = next_event++;
@@ -130,8 +137,9 @@ Recording makeSyntheticRecording(const RobotModel& model, const std::string& rob
   rec.meta.scenario = "synthetic_pushes";
   rec.meta.seed = static_cast<long long>(o.seed);
   rec.meta.labelled = true;
-  rec.meta.notes = "proprio built-in synthetic sequence: inverse dynamics of smooth random motion "
-                   "with pushes of known force at known points; no contact physics.";
+  rec.meta.notes =
+      "proprio built-in synthetic sequence: inverse dynamics of smooth random motion "
+      "with pushes of known force at known points; no contact physics.";
   const long count = static_cast<long>(std::floor(o.duration_s * o.rate_hz));
   rec.samples.reserve(static_cast<size_t>(count));
   rec.traj.reserve(static_cast<size_t>(count));
@@ -145,12 +153,15 @@ Recording makeSyntheticRecording(const RobotModel& model, const std::string& rob
     for (int j = 0; j < n; ++j) {
       double qj = centre[j], vj = 0, aj = 0;
       for (int h = 0; h < kHarmonics; ++h) {
-        const double w = kTwoPi * freq[j][h], s = std::sin(w * ti + phase[j][h]), c = std::cos(w * ti + phase[j][h]);
+        const double w = kTwoPi * freq[j][h], s = std::sin(w * ti + phase[j][h]),
+                     c = std::cos(w * ti + phase[j][h]);
         qj += amp[j] * weight[j][h] * s;
         vj += amp[j] * weight[j][h] * w * c;
         aj -= amp[j] * weight[j][h] * w * w * s;
       }
-      q[j] = qj; dq[j] = vj; ddq[j] = aj;
+      q[j] = qj;
+      dq[j] = vj;
+      ddq[j] = aj;
     }
     dyn.update(q, dq);
     tau_ext.setZero();

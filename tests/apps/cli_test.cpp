@@ -16,8 +16,9 @@ using test::runCli;
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("proprio_cli_test_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("proprio_cli_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -28,7 +29,8 @@ class Cli : public ::testing::Test {
 TEST_F(Cli, HelpExplainsEveryCommand) {
   const auto r = runCli("--help");
   EXPECT_EQ(r.code, 0);
-  for (const char* c : {"detect", "demo", "synth", "info"}) EXPECT_NE(r.out.find(c), std::string::npos) << c;
+  for (const char* c : {"detect", "demo", "synth", "info"})
+    EXPECT_NE(r.out.find(c), std::string::npos) << c;
   const auto d = runCli("detect --help");
   EXPECT_EQ(d.code, 0);
   for (const char* o : {"--data", "--estimator", "--events", "--json", "--thresholds"})
@@ -38,12 +40,14 @@ TEST_F(Cli, HelpExplainsEveryCommand) {
 TEST_F(Cli, SynthThenDetectFindsThePushes) {
   const std::string rec = (dir_ / "rec").string();
   ASSERT_EQ(runCli("synth --out " + rec + " --duration 30 --seed 3 --force-min 40").code, 0);
-  const auto r = runCli("detect --data " + rec + " --json --events " + (dir_ / "ev.jsonl").string());
+  const auto r =
+      runCli("detect --data " + rec + " --json --events " + (dir_ / "ev.jsonl").string());
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   std::map<std::string, double> v;
   for (const auto& row : j.at("rows")) {
-    for (const char* key : {"task", "method", "metric", "value", "paper"}) ASSERT_TRUE(row.contains(key)) << row;
+    for (const char* key : {"task", "method", "metric", "value", "paper"})
+      ASSERT_TRUE(row.contains(key)) << row;
     if (row["value"].is_number()) v[row["metric"].get<std::string>()] = row["value"].get<double>();
   }
   EXPECT_GT(v.at("event_recall"), 0.7);
@@ -70,11 +74,13 @@ TEST_F(Cli, SynthThenDetectFindsThePushes) {
 TEST_F(Cli, BadRecordingFailsCleanlyWithoutPartialOutput) {
   const fs::path rec = dir_ / "bad";
   fs::create_directories(rec);
-  std::ofstream(rec / "meta.json") << R"({"format":"proprio-recording","version":1,"robot":"iiwa14","joints":7,"rate_hz":100,"source":"robot","labelled":false})";
+  std::ofstream(rec / "meta.json")
+      << R"({"format":"proprio-recording","version":1,"robot":"iiwa14","joints":7,"rate_hz":100,"source":"robot","labelled":false})";
   std::string header = "t,traj";
   for (const char* p : {"q", "tau"})
     for (int j = 1; j <= 7; ++j) header += std::string(",") + p + std::to_string(j);
-  std::ofstream(rec / "samples.csv") << header << "\n0,1,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n0.01,1,0,0,0,0,0,0,0,0,0,0,0,0,0,x\n";
+  std::ofstream(rec / "samples.csv")
+      << header << "\n0,1,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n0.01,1,0,0,0,0,0,0,0,0,0,0,0,0,0,x\n";
   const fs::path events = dir_ / "events.jsonl";
   const auto r = runCli("detect --data " + rec.string() + " --events " + events.string());
   EXPECT_NE(r.code, 0);

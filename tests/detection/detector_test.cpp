@@ -61,16 +61,36 @@ TEST(ThresholdDetector, SpikesShorterThanTheMinimumDurationAreIgnored) {
   o.min_duration_s = 0.01;
   ThresholdDetector d(o);
   Transitions run;
-  feed(d, 0.0, 0.005, [](double) { return torque({5, 0, 0, 0, 0, 0, 0}); }, run);
-  feed(d, 0.005, 0.5, [](double) { return torque({0, 0, 0, 0, 0, 0, 0}); }, run);
+  feed(
+      d, 0.0, 0.005,
+      [](double) {
+        return torque({5, 0, 0, 0, 0, 0, 0});
+      },
+      run);
+  feed(
+      d, 0.005, 0.5,
+      [](double) {
+        return torque({0, 0, 0, 0, 0, 0, 0});
+      },
+      run);
   EXPECT_TRUE(run.started.empty());
 }
 
 TEST(ThresholdDetector, AnnouncesAfterTheMinimumDurationAndDatesTheStartBack) {
   ThresholdDetector d(iiwaOptions());
   Transitions run;
-  feed(d, 0.0, 0.2, [](double) { return torque({0, 0, 0, 0, 0, 0, 0}); }, run);
-  feed(d, 0.2, 0.4, [](double) { return torque({0, 3, 0, 0, 0, 0, 0}); }, run);
+  feed(
+      d, 0.0, 0.2,
+      [](double) {
+        return torque({0, 0, 0, 0, 0, 0, 0});
+      },
+      run);
+  feed(
+      d, 0.2, 0.4,
+      [](double) {
+        return torque({0, 3, 0, 0, 0, 0, 0});
+      },
+      run);
   ASSERT_EQ(run.started.size(), 1u);
   EXPECT_NEAR(run.started[0].t_start, 0.2, 1e-9);
   EXPECT_NEAR(run.started[0].t_detect, 0.21, 1.5e-3);

@@ -25,10 +25,12 @@ struct KdlRobot {
   KDL::Tree tree;
   std::vector<KDL::Chain> chains;  // chains[k-1]: base to link k
   explicit KdlRobot(const std::string& urdf, int n) {
-    if (!kdl_parser::treeFromFile(urdf, tree)) throw std::runtime_error("kdl_parser failed on " + urdf);
+    if (!kdl_parser::treeFromFile(urdf, tree))
+      throw std::runtime_error("kdl_parser failed on " + urdf);
     for (int k = 1; k <= n; ++k) {
       KDL::Chain c;
-      if (!tree.getChain("link0", "link" + std::to_string(k), c)) throw std::runtime_error("no chain");
+      if (!tree.getChain("link0", "link" + std::to_string(k), c))
+        throw std::runtime_error("no chain");
       chains.push_back(c);
     }
   }
@@ -88,7 +90,8 @@ TEST_P(DynamicsVsKdl, MassCoriolisGravityAndJacobiansAgree) {
     ASSERT_TRUE(nearRel(dyn.linkPosition(k), x_kdl, kRelTol)) << "link " << k << " position";
     Eigen::Matrix3d R_kdl;
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) R_kdl(r, c) = tip.M(static_cast<unsigned>(r), static_cast<unsigned>(c));
+      for (int c = 0; c < 3; ++c)
+        R_kdl(r, c) = tip.M(static_cast<unsigned>(r), static_cast<unsigned>(c));
     ASSERT_TRUE(nearRel(dyn.linkRotation(k).reshaped(), R_kdl.reshaped(), kRelTol));
 
     const Eigen::Vector3d p_L(u(rng), u(rng), u(rng));
@@ -100,7 +103,8 @@ TEST_P(DynamicsVsKdl, MassCoriolisGravityAndJacobiansAgree) {
     PointJacobian Jk = PointJacobian::Zero(3, n);
     for (unsigned c = 0; c < chain.getNrOfJoints(); ++c)
       for (unsigned r = 0; r < 3; ++r) Jk(static_cast<int>(r), static_cast<int>(c)) = jk(r, c);
-    ASSERT_TRUE(nearRel(J.reshaped(), Jk.reshaped(), kRelTol)) << "Jacobian, link " << k << ", state " << i;
+    ASSERT_TRUE(nearRel(J.reshaped(), Jk.reshaped(), kRelTol))
+        << "Jacobian, link " << k << ", state " << i;
   }
 }
 

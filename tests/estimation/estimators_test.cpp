@@ -76,9 +76,15 @@ class IdealResponse {
       x_prev_ = x;
     }
     switch (kind_) {
-      case EstimatorKind::kMomentum: y_ += gain_ * dt * (0.5 * (x + x_prev_) - y_); break;
-      case EstimatorKind::kDirect: y_ = lp_.step(x, dt); break;
-      case EstimatorKind::kRobot: y_ = x; break;
+      case EstimatorKind::kMomentum:
+        y_ += gain_ * dt * (0.5 * (x + x_prev_) - y_);
+        break;
+      case EstimatorKind::kDirect:
+        y_ = lp_.step(x, dt);
+        break;
+      case EstimatorKind::kRobot:
+        y_ = x;
+        break;
     }
     x_prev_ = x;
     return y_;
@@ -112,12 +118,13 @@ struct Case {
   EstimatorKind kind;
   double rate_hz;
   bool with_dq;
-  double settle_s;   // allowed convergence time after the push starts
-  double tol_nm;     // allowed error after that against the ideal response, N·m
+  double settle_s;  // allowed convergence time after the push starts
+  double tol_nm;    // allowed error after that against the ideal response, N·m
 };
 
 void PrintTo(const Case& c, std::ostream* os) {
-  *os << c.robot << " " << toString(c.kind) << " " << c.rate_hz << " Hz" << (c.with_dq ? "" : " (no dq)");
+  *os << c.robot << " " << toString(c.kind) << " " << c.rate_hz << " Hz"
+      << (c.with_dq ? "" : " (no dq)");
 }
 
 class ConvergesToJtF : public ::testing::TestWithParam<Case> {};
@@ -137,7 +144,8 @@ TEST_P(ConvergesToJtF, OnAPushDuringMotion) {
   double worst_before = 0.0;
   for (const Sample& s : seq.samples) {
     const Status st = before->update(s, out);
-    if (s.t > 0.3 && s.t < seq.t_on) worst_before = std::max(worst_before, out.cwiseAbs().maxCoeff());
+    if (s.t > 0.3 && s.t < seq.t_on)
+      worst_before = std::max(worst_before, out.cwiseAbs().maxCoeff());
     if (s.t >= seq.t_on) break;
     (void)st;
   }
@@ -147,15 +155,14 @@ TEST_P(ConvergesToJtF, OnAPushDuringMotion) {
 
 INSTANTIATE_TEST_SUITE_P(
     Estimators, ConvergesToJtF,
-    ::testing::Values(
-        Case{"iiwa14", EstimatorKind::kMomentum, 1000.0, true, 0.2, 0.02},
-        Case{"iiwa14", EstimatorKind::kMomentum, 100.0, true, 0.3, 0.15},
-        Case{"iiwa14", EstimatorKind::kMomentum, 1000.0, false, 0.3, 0.3},
-        Case{"iiwa14", EstimatorKind::kDirect, 1000.0, true, 0.3, 0.3},
-        Case{"iiwa14", EstimatorKind::kDirect, 1000.0, false, 0.4, 0.5},
-        Case{"iiwa14", EstimatorKind::kRobot, 1000.0, true, 0.0, 1e-12},
-        Case{"panda", EstimatorKind::kMomentum, 1000.0, true, 0.2, 0.02},
-        Case{"panda", EstimatorKind::kDirect, 1000.0, true, 0.3, 0.3}),
+    ::testing::Values(Case{"iiwa14", EstimatorKind::kMomentum, 1000.0, true, 0.2, 0.02},
+                      Case{"iiwa14", EstimatorKind::kMomentum, 100.0, true, 0.3, 0.15},
+                      Case{"iiwa14", EstimatorKind::kMomentum, 1000.0, false, 0.3, 0.3},
+                      Case{"iiwa14", EstimatorKind::kDirect, 1000.0, true, 0.3, 0.3},
+                      Case{"iiwa14", EstimatorKind::kDirect, 1000.0, false, 0.4, 0.5},
+                      Case{"iiwa14", EstimatorKind::kRobot, 1000.0, true, 0.0, 1e-12},
+                      Case{"panda", EstimatorKind::kMomentum, 1000.0, true, 0.2, 0.02},
+                      Case{"panda", EstimatorKind::kDirect, 1000.0, true, 0.3, 0.3}),
     [](const auto& info) {
       return std::string(info.param.robot) + "_" + toString(info.param.kind) + "_" +
              std::to_string(static_cast<int>(info.param.rate_hz)) + "Hz" +
@@ -168,8 +175,8 @@ TEST(MomentumObserver, RespondsAsAFirstOrderLagWithTimeConstantOneOverGain) {
   const RobotModel model = RobotModel::load("iiwa14");
   EstimatorOptions o;
   o.observer_gain = 20.0;
-  const PushSequence seq = makeSequence(model, 1000.0, 1.6, 1.0, 5, {0.0, 0.07, 0.1},
-                                        {0.0, 0.0, -40.0}, true);
+  const PushSequence seq =
+      makeSequence(model, 1000.0, 1.6, 1.0, 5, {0.0, 0.07, 0.1}, {0.0, 0.0, -40.0}, true);
   MomentumObserver obs(model, o);
   JointVector out;
   const double t_check = seq.t_on + 1.0 / o.observer_gain;
@@ -188,12 +195,14 @@ TEST(MomentumObserver, RespondsAsAFirstOrderLagWithTimeConstantOneOverGain) {
 TEST(MomentumObserver, NoiseStaysBelowTheIiwaThresholds) {
   const RobotModel model = RobotModel::load("iiwa14");
   // 0.1 N·m torque-sensor noise, no contact: the estimate must stay inside the paper's thresholds.
-  const PushSequence seq = makeSequence(model, 1000.0, 3.0, 99.0, 1, {0, 0, 0}, {0, 0, 0}, true, 0.1);
+  const PushSequence seq =
+      makeSequence(model, 1000.0, 3.0, 99.0, 1, {0, 0, 0}, {0, 0, 0}, true, 0.1);
   MomentumObserver obs(model, {});
   JointVector out;
   for (const Sample& s : seq.samples) {
     obs.update(s, out);
-    for (int j = 0; j < 7; ++j) ASSERT_LT(std::abs(out[j]), model.defaults().thresholds[j]) << "t=" << s.t;
+    for (int j = 0; j < 7; ++j)
+      ASSERT_LT(std::abs(out[j]), model.defaults().thresholds[j]) << "t=" << s.t;
   }
 }
 
@@ -205,14 +214,16 @@ TEST(RobotEstimate, AppliesTheRobotsSignAndReportsAMissingEstimate) {
   s.has_tau_ext_robot = true;
   JointVector out;
   EXPECT_EQ(est.update(s, out), Status::kOk);
-  EXPECT_TRUE(test::nearRel(out, JointVector(model.defaults().robot_estimate_sign * s.tau_ext_robot), 0));
+  EXPECT_TRUE(
+      test::nearRel(out, JointVector(model.defaults().robot_estimate_sign * s.tau_ext_robot), 0));
   s.has_tau_ext_robot = false;
   EXPECT_EQ(est.update(s, out), Status::kMissingEstimate);
 }
 
 TEST(Estimators, ResetForgetsHistory) {
   const RobotModel model = RobotModel::load("iiwa14");
-  const PushSequence seq = makeSequence(model, 1000.0, 2.0, 0.5, 3, {0.0, 0.0, 0.1}, {20, 0, 0}, true);
+  const PushSequence seq =
+      makeSequence(model, 1000.0, 2.0, 0.5, 3, {0.0, 0.0, 0.1}, {20, 0, 0}, true);
   for (EstimatorKind k : {EstimatorKind::kDirect, EstimatorKind::kMomentum}) {
     auto a = makeEstimator(k, model);
     auto b = makeEstimator(k, model);

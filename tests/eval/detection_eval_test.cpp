@@ -16,8 +16,16 @@ Recording twoContacts() {
     Sample s = Sample::zeros(7);
     s.t = i * 0.01;
     TruthSample t;
-    if (s.t >= 2.0 - 1e-9 && s.t < 3.0 - 1e-9) { t.contact = true; t.link = 4; t.event = 1; }
-    if (s.t >= 6.0 - 1e-9 && s.t < 6.5 - 1e-9) { t.contact = true; t.link = 2; t.event = 2; }
+    if (s.t >= 2.0 - 1e-9 && s.t < 3.0 - 1e-9) {
+      t.contact = true;
+      t.link = 4;
+      t.event = 1;
+    }
+    if (s.t >= 6.0 - 1e-9 && s.t < 6.5 - 1e-9) {
+      t.contact = true;
+      t.link = 2;
+      t.event = 2;
+    }
     r.samples.push_back(s);
     r.truth.push_back(t);
     r.traj.push_back(1);
@@ -54,7 +62,8 @@ TEST(EvaluateDetection, CountsFoundMissedFalseAlarmsAndDelay) {
   EXPECT_NEAR(m.false_alarms_per_hour, 1.0 / (9.99 / 3600.0), 1e-6);
   EXPECT_NEAR(m.delay_ms_median, 30.0, 1e-6);
   EXPECT_DOUBLE_EQ(m.link_accuracy, 1.0);
-  // Wrong frames: 2.00-2.03 (3), 3.00-3.05 (5), the false alarm 8.01-8.2 (19), the missed 6.0-6.5 (50).
+  // Wrong frames: 2.00-2.03 (3), 3.00-3.05 (5), the false alarm 8.01-8.2 (19), the missed 6.0-6.5
+  // (50).
   EXPECT_NEAR(m.frame_accuracy, 1.0 - 77.0 / 1000.0, 1e-9);
 }
 
@@ -66,7 +75,9 @@ TEST(EvaluateDetection, AStuckAlarmFindsAtMostOneContact) {
   EXPECT_EQ(m.detected_truth_events, 0);
   // Starting at the first contact, it finds that one, not the second as well.
   const std::vector<Event> long_one = {ev(2.0, 2.01, 9.9, 4)};
-  EXPECT_EQ(evaluateDetection(r, long_one, std::vector<char>(r.samples.size(), 1)).detected_truth_events, 1);
+  EXPECT_EQ(
+      evaluateDetection(r, long_one, std::vector<char>(r.samples.size(), 1)).detected_truth_events,
+      1);
 }
 
 TEST(EvaluateDetection, UnlabelledRecordingHasNoRecall) {
@@ -95,7 +106,9 @@ TEST(TruthTorqueRatio, MatchesTheTorqueTheLabelsImply) {
   std::map<int, double> robot;
   for (size_t i = 0; i < rec.samples.size(); ++i) {
     const int e = rec.truth[i].event;
-    if (e > 0) robot[e] = std::max(robot[e], rec.samples[i].tau_ext_robot.cwiseAbs().cwiseQuotient(th).maxCoeff());
+    if (e > 0)
+      robot[e] =
+          std::max(robot[e], rec.samples[i].tau_ext_robot.cwiseAbs().cwiseQuotient(th).maxCoeff());
   }
   ASSERT_GT(ratio.size(), 3u);
   ASSERT_EQ(ratio.size(), robot.size());

@@ -13,7 +13,8 @@ TEST(Skeleton, Iiwa14LengthIsTheDataSheets) {
   const RobotModel m = RobotModel::load("iiwa14");
   const Skeleton s(m);
   EXPECT_NEAR(s.length(), 1.306, 1e-9);
-  // Base to shoulder 0.36 m, shoulder to elbow 0.42 m, elbow to wrist 0.40 m, wrist to flange 0.126 m.
+  // Base to shoulder 0.36 m, shoulder to elbow 0.42 m, elbow to wrist 0.40 m, wrist to flange 0.126
+  // m.
   EXPECT_NEAR(s.segmentStart(2), 0.36, 1e-9);
   EXPECT_NEAR(s.segmentStart(4), 0.78, 1e-9);
   EXPECT_NEAR(s.segmentStart(6), 1.18, 1e-9);

@@ -15,6 +15,7 @@ class CountAllocations {
   CountAllocations();
   ~CountAllocations();
   std::size_t count() const;
+
  private:
   std::size_t start_;
 };

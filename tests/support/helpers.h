@@ -23,7 +23,8 @@ template <typename A, typename B>
 }
 
 /// Uniform random joint positions inside the limits and velocities inside the velocity limits.
-inline void randomState(const RobotModel& m, std::mt19937_64& rng, JointVector& q, JointVector& dq) {
+inline void randomState(const RobotModel& m, std::mt19937_64& rng, JointVector& q,
+                        JointVector& dq) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   q.resize(m.dof());
   dq.resize(m.dof());
