@@ -11,6 +11,9 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(PROPRIO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PROPRIO_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+if(PROPRIO_BUILD_TESTS)
+  enable_testing()
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
@@ -24,10 +27,21 @@ set(PROPRIO_SOURCE_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
 
 add_subdirectory(src)
 add_subdirectory(apps/cli)
+add_subdirectory(examples)
 
 if(PROPRIO_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
+  # Formatting is part of the checks where clang-format is installed.
+  find_program(PROPRIO_CLANG_FORMAT clang-format)
+  if(PROPRIO_CLANG_FORMAT)
+    file(GLOB_RECURSE PROPRIO_FORMATTED_SOURCES CONFIGURE_DEPENDS
+         ${PROJECT_SOURCE_DIR}/include/*.h ${PROJECT_SOURCE_DIR}/src/*.h ${PROJECT_SOURCE_DIR}/src/*.cpp
+         ${PROJECT_SOURCE_DIR}/apps/*.h ${PROJECT_SOURCE_DIR}/apps/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.h
+         ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/bench/*.cpp
+         ${PROJECT_SOURCE_DIR}/examples/*.cpp)
+    add_test(NAME Style.ClangFormat
+             COMMAND ${PROPRIO_CLANG_FORMAT} --dry-run --Werror ${PROPRIO_FORMATTED_SOURCES})
+  endif()
 endif()
 if(PROPRIO_BUILD_BENCHMARKS)
   find_package(benchmark QUIET)
