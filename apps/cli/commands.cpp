@@ -283,19 +283,28 @@ int runThresholds(const ThresholdArgs& a) {
   return 0;
 }
 
-int runDemo(const DemoArgs& a) {
-  const RobotModel model = RobotModel::load(a.robot);
+SyntheticOptions syntheticOptions(const SequenceArgs& a) {
   SyntheticOptions so;
   so.duration_s = a.duration_s;
   so.rate_hz = a.rate_hz;
   so.seed = a.seed;
+  so.with_velocity = !a.no_velocity;
+  so.force_min_n = a.force_min;
+  so.force_max_n = a.force_max;
+  return so;
+}
+
+int runDemo(const DemoArgs& args) {
+  const SequenceArgs& a = args.sequence;
+  const RobotModel model = RobotModel::load(a.robot);
+  const SyntheticOptions so = syntheticOptions(a);
   std::cout << "proprio demo: " << model.name() << ", " << fmt("%.0f", a.duration_s)
             << " s of random motion at " << fmt("%.0f", a.rate_hz) << " Hz with pushes of "
             << fmt("%.0f", so.force_min_n) << "-" << fmt("%.0f", so.force_max_n)
-            << " N on random links (built-in synthetic sequence; estimator " << a.common.estimator
-            << ")\n";
+            << " N on random links (built-in synthetic sequence; estimator "
+            << args.common.estimator << ")\n";
   const Recording rec = makeSyntheticRecording(model, a.robot, so);
-  const OfflineOptions options = makeOptions(model, a.common);
+  const OfflineOptions options = makeOptions(model, args.common);
   // Ground truth beside each detection: the true event active at that time, if any.
   // Ground truth beside each detection: the contact at, or in the 0.3 s before, that time.
   auto truthAt = [&](double t) -> const TruthSample* {
@@ -337,15 +346,9 @@ int runDemo(const DemoArgs& a) {
 }
 
 int runSynth(const SynthArgs& a) {
-  const RobotModel model = RobotModel::load(a.robot);
-  SyntheticOptions so;
-  so.duration_s = a.duration_s;
-  so.rate_hz = a.rate_hz;
-  so.seed = a.seed;
-  so.with_velocity = !a.no_velocity;
-  so.force_min_n = a.force_min;
-  so.force_max_n = a.force_max;
-  const Recording rec = makeSyntheticRecording(model, a.robot, so);
+  const RobotModel model = RobotModel::load(a.sequence.robot);
+  const SyntheticOptions so = syntheticOptions(a.sequence);
+  const Recording rec = makeSyntheticRecording(model, a.sequence.robot, so);
   rec.save(a.out);
   int events = 0;
   for (const auto& t : rec.truth) events = std::max(events, t.event);

@@ -27,22 +27,24 @@ struct DetectArgs {
   CommonDetectOptions common;
 };
 
-struct DemoArgs {
+// The built-in synthetic sequence, as demo and synth take it.
+struct SequenceArgs {
   std::string robot = "iiwa14";
-  double duration_s = 60.0;
-  double rate_hz = 1000.0;
-  unsigned long seed = 1;
-  CommonDetectOptions common;
-};
-
-struct SynthArgs {
-  std::string robot = "iiwa14";
-  std::string out;
   double duration_s = 60.0;
   double rate_hz = 1000.0;
   unsigned long seed = 1;
   bool no_velocity = false;
   double force_min = 15.0, force_max = 80.0;
+};
+
+struct DemoArgs {
+  SequenceArgs sequence;
+  CommonDetectOptions common;
+};
+
+struct SynthArgs {
+  SequenceArgs sequence;
+  std::string out;
 };
 
 struct ThresholdArgs {

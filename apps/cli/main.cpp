@@ -39,6 +39,19 @@ void addDetectorOptions(CLI::App* app, proprio::cli::CommonDetectOptions& o) {
       ->capture_default_str();
 }
 
+void addSequenceOptions(CLI::App* app, proprio::cli::SequenceArgs& o) {
+  app->add_option("--robot", o.robot, "Robot model: built-in name or .xml/.urdf path")
+      ->capture_default_str();
+  app->add_option("--duration", o.duration_s, "Seconds of motion")->capture_default_str();
+  app->add_option("--rate", o.rate_hz, "Sample rate, Hz")->capture_default_str();
+  app->add_option("--seed", o.seed, "Random seed (the same seed gives the same sequence)")
+      ->capture_default_str();
+  app->add_option("--force-min", o.force_min, "Smallest push, N")->capture_default_str();
+  app->add_option("--force-max", o.force_max, "Largest push, N")->capture_default_str();
+  app->add_flag("--no-velocity", o.no_velocity,
+                "Leave dq empty (velocity then comes from filtered differences of q)");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -87,10 +100,7 @@ int main(int argc, char** argv) {
       "The main job: a built-in synthetic sequence of pushes on a moving arm, detected online "
       "sample by sample; prints each collision as it is detected, then a comparison with the "
       "ground truth.");
-  c_demo->add_option("--robot", demo.robot, "Robot model")->capture_default_str();
-  c_demo->add_option("--duration", demo.duration_s, "Seconds of motion")->capture_default_str();
-  c_demo->add_option("--rate", demo.rate_hz, "Sample rate, Hz")->capture_default_str();
-  c_demo->add_option("--seed", demo.seed, "Random seed")->capture_default_str();
+  addSequenceOptions(c_demo, demo.sequence);
   addDetectorOptions(c_demo, demo.common);
 
   proprio::cli::SynthArgs synth;
@@ -99,14 +109,7 @@ int main(int argc, char** argv) {
       "Write the built-in synthetic sequence (inverse dynamics of smooth motion with known "
       "pushes, sensor noise, exact ground truth) as a recording.");
   c_synth->add_option("--out", synth.out, "Output recording directory")->required();
-  c_synth->add_option("--robot", synth.robot, "Robot model")->capture_default_str();
-  c_synth->add_option("--duration", synth.duration_s, "Seconds")->capture_default_str();
-  c_synth->add_option("--rate", synth.rate_hz, "Sample rate, Hz")->capture_default_str();
-  c_synth->add_option("--seed", synth.seed, "Random seed")->capture_default_str();
-  c_synth->add_option("--force-min", synth.force_min, "Smallest push, N")->capture_default_str();
-  c_synth->add_option("--force-max", synth.force_max, "Largest push, N")->capture_default_str();
-  c_synth->add_flag("--no-velocity", synth.no_velocity,
-                    "Leave dq empty (velocity then comes from filtered differences of q)");
+  addSequenceOptions(c_synth, synth.sequence);
 
   std::string info_robot = "iiwa14";
   auto* c_info =
