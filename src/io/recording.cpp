@@ -83,8 +83,8 @@ bool allAbsent(const std::vector<int>& g) {
 }  // namespace
 
 std::string Recording::resolveRobot(const std::string& dir, const std::string& robot) {
-  for (const auto& n : RobotModel::builtinNames())
-    if (robot == n) return robot;
+  // A bare name (no '/' and no '.') names a built-in model; anything else is a file path.
+  if (robot.find('/') == std::string::npos && robot.find('.') == std::string::npos) return robot;
   const fs::path p(robot);
   return p.is_absolute() ? robot : (fs::path(dir) / p).string();
 }

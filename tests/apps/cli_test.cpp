@@ -101,6 +101,28 @@ TEST_F(Cli, WrongRobotForTheRecordingIsNamed) {
   EXPECT_NE(t.err.find("3 values given"), std::string::npos) << t.err;
 }
 
+TEST_F(Cli, SameSeedGivesIdenticalFiles) {
+  const std::string a = (dir_ / "a").string(), b = (dir_ / "b").string(), c = (dir_ / "c").string();
+  ASSERT_EQ(runCli("synth --out " + a + " --duration 5 --seed 9").code, 0);
+  ASSERT_EQ(runCli("synth --out " + b + " --duration 5 --seed 9").code, 0);
+  ASSERT_EQ(runCli("synth --out " + c + " --duration 5 --seed 10").code, 0);
+  EXPECT_EQ(test::slurp(dir_ / "a" / "samples.csv"), test::slurp(dir_ / "b" / "samples.csv"));
+  EXPECT_EQ(test::slurp(dir_ / "a" / "meta.json"), test::slurp(dir_ / "b" / "meta.json"));
+  EXPECT_NE(test::slurp(dir_ / "a" / "samples.csv"), test::slurp(dir_ / "c" / "samples.csv"));
+}
+
+TEST_F(Cli, UnknownRobotInARecordingIsNamed) {
+  const std::string rec = (dir_ / "rec").string();
+  ASSERT_EQ(runCli("synth --out " + rec + " --duration 1").code, 0);
+  std::string meta = test::slurp(dir_ / "rec" / "meta.json");
+  meta.replace(meta.find("\"iiwa14\""), 8, "\"ur5\"");
+  std::ofstream(dir_ / "rec" / "meta.json") << meta;
+  const auto r = runCli("detect --data " + rec);
+  EXPECT_NE(r.code, 0);
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_NE(r.err.find("unknown robot 'ur5'"), std::string::npos) << r.err;
+}
+
 TEST_F(Cli, MissingRecordingIsNamed) {
   const auto r = runCli("detect --data " + (dir_ / "none").string());
   EXPECT_NE(r.code, 0);
