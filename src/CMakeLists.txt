@@ -10,9 +10,13 @@ add_library(proprio_core
   io/recording.cpp
   io/csv.cpp
   io/events_json.cpp
+  io/validate.cpp
   eval/detection_eval.cpp
   eval/stats.cpp
   synthetic/synthetic.cpp
+  sim/geometry.cpp
+  sim/planner.cpp
+  sim/simulator.cpp
 )
 add_library(proprio::core ALIAS proprio_core)
 target_include_directories(proprio_core

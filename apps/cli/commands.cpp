@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,16 +11,20 @@
 #include <functional>
 #include <future>
 #include <iostream>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
 #include "proprio/error.h"
 #include "proprio/evaluation.h"
 #include "proprio/events_json.h"
+#include "proprio/monitor.h"
 #include "proprio/offline.h"
 #include "proprio/robot_model.h"
+#include "proprio/simulator.h"
 #include "proprio/skeleton.h"
 #include "proprio/synthetic.h"
+#include "proprio/validate.h"
 
 namespace proprio::cli {
 namespace fs = std::filesystem;
@@ -294,54 +300,182 @@ SyntheticOptions syntheticOptions(const SequenceArgs& a) {
   return so;
 }
 
+int runSimulate(const SimulateArgs& a) {
+  const RobotModel model = RobotModel::load(a.robot);
+  SimulationOptions base;
+  base.output_rate_hz = a.rate_hz;
+  base.physics_rate_hz = a.physics_rate_hz;
+  base.with_velocity = !a.no_velocity;
+  base.stiffness = a.stiffness;
+  base.torque_noise = a.torque_noise;
+  base.mass_error = a.mass_error;
+  base.com_error_m = a.com_error_m;
+  base.payload_kg = a.payload_kg;
+  base.robot_seed = a.robot_seed;
+  if (a.preset.empty()) {
+    SimulationOptions o = base;
+    o.scenario = a.scenario;
+    o.duration_s = a.duration_s;
+    o.seed = a.seed;
+    Progress p("simulating " + a.scenario);
+    o.progress = p.callback();
+    const Recording rec = simulate(model, a.robot, o);
+    p.done();
+    rec.save(a.out);
+    int events = 0;
+    for (const auto& t : rec.truth) events = std::max(events, t.event);
+    std::cerr << "simulate: wrote " << a.out << " (" << a.scenario << ", " << rec.samples.size()
+              << " samples, " << events << " contact events)\n";
+    return 0;
+  }
+  // The paper's corpus: six kinds with its durations (min), in parts of at most 5 minutes, run
+  // on every core. Part i of a kind gets seed (seed + i) and trajectory ids from 100000·index.
+  const std::vector<std::pair<std::string, double>> kinds = {
+      {"mixed", 15},        {"free", 3},         {"soft_dynamic", 16},
+      {"hard_dynamic", 13}, {"hard_static", 26}, {"static_load", 30}};
+  struct Part {
+    std::string scenario, dir;
+    double seconds;
+    unsigned long seed;
+    long long first_traj;
+  };
+  std::vector<Part> parts;
+  for (const auto& [scenario, minutes] : kinds) {
+    const int count = static_cast<int>(std::ceil(minutes / 5.0));
+    for (int i = 0; i < count; ++i) {
+      char name[64];
+      std::snprintf(name, sizeof name, "%s_%02d", scenario.c_str(), i + 1);
+      parts.push_back({scenario, (fs::path(a.out) / name).string(), minutes * 60.0 / count,
+                       a.seed + static_cast<unsigned long>(parts.size()),
+                       100000LL * static_cast<long long>(parts.size() + 1)});
+    }
+  }
+  fs::create_directories(a.out);
+  std::atomic<size_t> next{0}, done{0};
+  std::mutex io;
+  const bool tty = ::isatty(STDERR_FILENO) != 0;
+  auto worker = [&] {
+    for (size_t i = next++; i < parts.size(); i = next++) {
+      const Part& part = parts[i];
+      SimulationOptions o = base;
+      o.scenario = part.scenario;
+      o.duration_s = part.seconds;
+      o.seed = part.seed;
+      o.first_traj_id = part.first_traj;
+      const Recording rec = simulate(model, a.robot, o);
+      rec.save(part.dir);
+      std::lock_guard<std::mutex> lock(io);
+      ++done;
+      std::cerr << (tty ? "\r" : "") << "simulate: " << done << "/" << parts.size() << " "
+                << part.dir << (tty ? "          " : "\n");
+    }
+  };
+  std::vector<std::thread> pool;
+  const unsigned workers = std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::exception_ptr> errors(workers);
+  for (unsigned w = 0; w < workers; ++w)
+    pool.emplace_back([&, w] {
+      try {
+        worker();
+      } catch (...) {
+        errors[w] = std::current_exception();
+        next = parts.size();
+      }
+    });
+  for (auto& t : pool) t.join();
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  if (tty) std::cerr << "\n";
+  std::cerr << "simulate: wrote the paper preset, " << parts.size() << " recordings under " << a.out
+            << "\n";
+  return 0;
+}
+
+int runValidate(const std::vector<std::string>& dirs) {
+  bool all_valid = true;
+  for (const std::string& dir : dirs) {
+    const ValidationReport r = validateRecording(dir);
+    if (r.violations.empty()) {
+      std::cout << dir << ": valid (" << r.samples << " samples, " << r.events << " events)\n";
+      continue;
+    }
+    all_valid = false;
+    std::cout << dir << ": " << r.violations.size() << (r.truncated ? "+" : "") << " violations\n";
+    for (const auto& v : r.violations) std::cout << "  " << v << "\n";
+  }
+  return all_valid ? 0 : 1;
+}
+
 int runDemo(const DemoArgs& args) {
   const SequenceArgs& a = args.sequence;
   const RobotModel model = RobotModel::load(a.robot);
-  const SyntheticOptions so = syntheticOptions(a);
-  std::cout << "proprio demo: " << model.name() << ", " << fmt("%.0f", a.duration_s)
-            << " s of random motion at " << fmt("%.0f", a.rate_hz) << " Hz with pushes of "
-            << fmt("%.0f", so.force_min_n) << "-" << fmt("%.0f", so.force_max_n)
-            << " N on random links (built-in synthetic sequence; estimator "
-            << args.common.estimator << ")\n";
-  const Recording rec = makeSyntheticRecording(model, a.robot, so);
+  SimulationOptions so;
+  so.scenario = "mixed";
+  so.duration_s = a.duration_s;
+  so.output_rate_hz = a.rate_hz;
+  so.seed = a.seed;
+  so.with_velocity = !a.no_velocity;
   const OfflineOptions options = makeOptions(model, args.common);
-  // Ground truth beside each detection: the true event active at that time, if any.
-  // Ground truth beside each detection: the contact at, or in the 0.3 s before, that time.
-  auto truthAt = [&](double t) -> const TruthSample* {
-    const long i = std::min(static_cast<long>(std::lround(t * a.rate_hz)),
-                            static_cast<long>(rec.truth.size()) - 1);
-    for (long k = i; k >= 0 && k > i - static_cast<long>(0.3 * a.rate_hz); --k)
-      if (rec.truth[static_cast<size_t>(k)].contact) return &rec.truth[static_cast<size_t>(k)];
-    return nullptr;
-  };
-  const OfflineResult r = runOffline(model, rec, options, [&](const Event& e, Transition tr) {
-    if (tr == Transition::kStarted) {
+  std::cout << "proprio demo: simulating " << model.name() << " for " << fmt("%.0f", a.duration_s)
+            << " s at " << fmt("%.0f", a.rate_hz)
+            << " Hz (MuJoCo; mixed hard and soft collisions on random links; joint impedance 200 "
+               "N*m/rad; model error and sensor noise), detecting online with the "
+            << args.common.estimator << " estimator and the paper's thresholds\n";
+  // The monitor sees each sample as the simulated robot produces it.
+  CollisionMonitor monitor(model, options.monitor);
+  std::vector<Event> events;
+  std::vector<char> in_collision;
+  double busy_ns = 0.0;
+  const TruthSample* last_truth = nullptr;
+  TruthSample recent_truth;
+  double recent_truth_t = -1e9;
+  so.on_sample = [&](const Sample& s, const TruthSample& ts) {
+    if (ts.contact) {
+      recent_truth = ts;
+      recent_truth_t = s.t;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const MonitorOutput& out = monitor.update(s);
+    busy_ns += static_cast<double>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0)
+            .count());
+    in_collision.push_back(out.detection.in_collision ? 1 : 0);
+    if (out.detection.transition == Transition::kStarted) {
+      events.push_back(*out.event);
+      const Event& e = *out.event;
       int j_peak = 0;
       e.peak_tau_ext.cwiseAbs().maxCoeff(&j_peak);
       std::cout << "  t = " << fmt("%7.3f", e.t_detect) << " s  collision: link " << e.link
                 << "  peak |tau_ext| " << fmt("%5.2f", std::abs(e.peak_tau_ext[j_peak]))
                 << " N*m (joint " << j_peak + 1 << ")";
-      if (const TruthSample* ts = truthAt(e.t_detect))
-        std::cout << "   [truth: link " << ts->link << ", " << fmt("%.0f", ts->force.norm())
-                  << " N]";
+      if (s.t - recent_truth_t < 0.3)
+        std::cout << "   [truth: link " << recent_truth.link << ", "
+                  << fmt("%.0f", recent_truth.force.norm()) << " N, " << recent_truth.hardness
+                  << " " << recent_truth.motion << "]";
       else
         std::cout << "   [truth: no contact]";
-      std::cout << "\n";
-    } else if (tr == Transition::kEnded) {
-      std::cout << "  t = " << fmt("%7.3f", e.t_end) << " s  ended after "
-                << fmt("%.2f", e.duration(e.t_end)) << " s ("
-                << (e.duration(e.t_end) > options.monitor.detector.continuous_after_s ? "continuous"
-                                                                                      : "single")
-                << "), peak |tau_ext| over all joints "
-                << fmt("%.2f", e.peak_tau_ext.cwiseAbs().maxCoeff()) << " N*m\n";
+      std::cout << "\n" << std::flush;
+    } else if (out.detection.transition == Transition::kEnded) {
+      events.back() = *out.event;
+      const double dur = out.event->duration(out.event->t_end);
+      std::cout << "  t = " << fmt("%7.3f", out.event->t_end) << " s  ended after "
+                << fmt("%.2f", dur) << " s ("
+                << (dur > options.monitor.detector.continuous_after_s ? "continuous" : "single")
+                << ")\n"
+                << std::flush;
+    } else if (out.event && !events.empty()) {
+      events.back() = *out.event;
     }
-  });
+  };
+  (void)last_truth;
+  const Recording rec = simulate(model, a.robot, so);
   const JointVector th = withModelDefaults(model, options.monitor.detector).thresholds;
   const DetectionMetrics m =
-      evaluateDetection(rec, r.events, r.in_collision, {}, truthTorqueRatio(model, rec, th));
+      evaluateDetection(rec, events, in_collision, {}, truthTorqueRatio(model, rec, th));
   std::cout << "Comparison with ground truth:\n";
   printMetrics(std::cout, m);
-  std::cout << "  cost: " << fmt("%.2f", r.us_per_sample) << " us per sample (estimate + detect)\n";
+  std::cout << "  cost: " << fmt("%.2f", busy_ns / 1000.0 / static_cast<double>(rec.samples.size()))
+            << " us per sample (estimate + detect)\n";
   return 0;
 }
 

@@ -47,6 +47,24 @@ struct SynthArgs {
   std::string out;
 };
 
+struct SimulateArgs {
+  std::string robot = "iiwa14";
+  std::string scenario = "mixed";
+  std::string preset;  // "paper": the paper-sized corpus
+  std::string out;
+  double duration_s = 60.0;
+  unsigned long seed = 1;
+  double rate_hz = 1000.0;
+  double physics_rate_hz = 1000.0;
+  bool no_velocity = false;
+  double stiffness = 200.0;
+  double torque_noise = 0.05;
+  double mass_error = 0.03;
+  double com_error_m = 0.003;
+  double payload_kg = 0.0;
+  unsigned long robot_seed = 0;
+};
+
 struct ThresholdArgs {
   std::vector<std::string> data;
   std::string robot;
@@ -57,6 +75,8 @@ struct ThresholdArgs {
 
 int runDetect(const DetectArgs& a);
 int runThresholds(const ThresholdArgs& a);
+int runSimulate(const SimulateArgs& a);
+int runValidate(const std::vector<std::string>& dirs);
 int runDemo(const DemoArgs& a);
 int runSynth(const SynthArgs& a);
 int runInfo(const std::string& robot);

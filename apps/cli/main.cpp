@@ -39,15 +39,17 @@ void addDetectorOptions(CLI::App* app, proprio::cli::CommonDetectOptions& o) {
       ->capture_default_str();
 }
 
-void addSequenceOptions(CLI::App* app, proprio::cli::SequenceArgs& o) {
+void addSequenceOptions(CLI::App* app, proprio::cli::SequenceArgs& o, bool with_forces) {
   app->add_option("--robot", o.robot, "Robot model: built-in name or .xml/.urdf path")
       ->capture_default_str();
   app->add_option("--duration", o.duration_s, "Seconds of motion")->capture_default_str();
   app->add_option("--rate", o.rate_hz, "Sample rate, Hz")->capture_default_str();
   app->add_option("--seed", o.seed, "Random seed (the same seed gives the same sequence)")
       ->capture_default_str();
-  app->add_option("--force-min", o.force_min, "Smallest push, N")->capture_default_str();
-  app->add_option("--force-max", o.force_max, "Largest push, N")->capture_default_str();
+  if (with_forces) {
+    app->add_option("--force-min", o.force_min, "Smallest push, N")->capture_default_str();
+    app->add_option("--force-max", o.force_max, "Largest push, N")->capture_default_str();
+  }
   app->add_flag("--no-velocity", o.no_velocity,
                 "Leave dq empty (velocity then comes from filtered differences of q)");
 }
@@ -97,10 +99,12 @@ int main(int argc, char** argv) {
   proprio::cli::DemoArgs demo;
   auto* c_demo = app.add_subcommand(
       "demo",
-      "The main job: a built-in synthetic sequence of pushes on a moving arm, detected online "
-      "sample by sample; prints each collision as it is detected, then a comparison with the "
+      "The main job: the simulated iiwa 14 (MuJoCo) moving through mixed hard and soft "
+      "collisions, detected online sample by sample as it moves; prints each collision as it is "
+      "detected (time, link, peak torque, the truth beside it), then a comparison with the "
       "ground truth.");
-  addSequenceOptions(c_demo, demo.sequence);
+  demo.sequence.duration_s = 120.0;
+  addSequenceOptions(c_demo, demo.sequence, false);
   addDetectorOptions(c_demo, demo.common);
 
   proprio::cli::SynthArgs synth;
@@ -109,7 +113,55 @@ int main(int argc, char** argv) {
       "Write the built-in synthetic sequence (inverse dynamics of smooth motion with known "
       "pushes, sensor noise, exact ground truth) as a recording.");
   c_synth->add_option("--out", synth.out, "Output recording directory")->required();
-  addSequenceOptions(c_synth, synth.sequence);
+  addSequenceOptions(c_synth, synth.sequence, true);
+
+  proprio::cli::SimulateArgs sim;
+  auto* c_sim = app.add_subcommand(
+      "simulate",
+      "Simulate the robot (MuJoCo) with labelled collisions of one kind and write a recording; "
+      "with --preset paper, the paper-sized corpus of six kinds (103 min) as recordings under "
+      "--out, on every core.");
+  c_sim->add_option("--out", sim.out, "Output recording directory (or corpus directory)")
+      ->required();
+  c_sim
+      ->add_option("--scenario", sim.scenario,
+                   "free, hard_static, hard_dynamic, soft_dynamic, static_load, mixed, guided")
+      ->capture_default_str();
+  c_sim->add_option("--preset", sim.preset, "paper: the paper's six kinds with its durations")
+      ->check(CLI::IsMember({"paper"}));
+  c_sim->add_option("--duration", sim.duration_s, "Seconds")->capture_default_str();
+  c_sim->add_option("--seed", sim.seed, "Random seed (the same seed gives identical files)")
+      ->capture_default_str();
+  c_sim->add_option("--robot", sim.robot, "Robot model: built-in name or .xml/.urdf path")
+      ->capture_default_str();
+  c_sim->add_option("--rate", sim.rate_hz, "Output rate, Hz (divides the physics rate)")
+      ->capture_default_str();
+  c_sim->add_option("--physics-rate", sim.physics_rate_hz, "Physics rate, Hz")
+      ->capture_default_str();
+  c_sim->add_flag("--no-velocity", sim.no_velocity, "Leave dq empty (as FRI gives none)");
+  c_sim->add_option("--stiffness", sim.stiffness, "Joint impedance stiffness, N*m/rad")
+      ->capture_default_str();
+  c_sim->add_option("--torque-noise", sim.torque_noise, "Torque sensor noise, N*m (std)")
+      ->capture_default_str();
+  c_sim
+      ->add_option("--mass-error", sim.mass_error,
+                   "Model error: link masses scaled by 1 + U(-e, e)")
+      ->capture_default_str();
+  c_sim
+      ->add_option("--com-error", sim.com_error_m,
+                   "Model error: centres of mass moved by U(-e, e) m per axis")
+      ->capture_default_str();
+  c_sim->add_option("--payload", sim.payload_kg, "Unmodelled payload at the flange, kg")
+      ->capture_default_str();
+  c_sim
+      ->add_option("--robot-seed", sim.robot_seed,
+                   "Seed of the simulated robot's model error and sensor offsets")
+      ->capture_default_str();
+
+  std::vector<std::string> validate_dirs;
+  auto* c_val = app.add_subcommand(
+      "validate", "Check recordings against the recording format; lists every violation found.");
+  c_val->add_option("dirs", validate_dirs, "Recording directories")->required();
 
   std::string info_robot = "iiwa14";
   auto* c_info =
@@ -122,6 +174,8 @@ int main(int argc, char** argv) {
     if (*c_detect) return proprio::cli::runDetect(detect);
     if (*c_demo) return proprio::cli::runDemo(demo);
     if (*c_thr) return proprio::cli::runThresholds(thr);
+    if (*c_sim) return proprio::cli::runSimulate(sim);
+    if (*c_val) return proprio::cli::runValidate(validate_dirs);
     if (*c_synth) return proprio::cli::runSynth(synth);
     if (*c_info) return proprio::cli::runInfo(info_robot);
   } catch (const proprio::Error& e) {

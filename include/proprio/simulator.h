@@ -1,0 +1,73 @@
+// A MuJoCo simulation of a torque-sensing arm with labelled collisions: the paper's kinds of
+// recording (free motion, hard static, hard dynamic, soft dynamic, static load, mixed) plus
+// guided (intended) contacts, written as recordings of ../shared/DATASET.md with exact ground
+// truth from the simulator's own contacts.
+//
+// The simulated robot is the nominal model with a model error (masses, centres of mass, an
+// optional payload), under joint impedance control with gravity compensation from the nominal
+// model, tracking random smooth point-to-point trajectories inside the limits and free of
+// self-collision. Its sensors read like the real robot's: link-side joint torque with noise,
+// offset and gear ripple; quantised encoders; the controller's own τ_ext estimate.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "proprio/recording.h"
+#include "proprio/robot_model.h"
+
+namespace proprio {
+
+struct SimulationOptions {
+  /// free, hard_static, hard_dynamic, soft_dynamic, static_load, mixed, guided.
+  std::string scenario = "mixed";
+  double duration_s = 120.0;
+  std::uint64_t seed = 1;
+  double physics_rate_hz = 1000.0;
+  /// Output rate; the physics rate divided by a whole number (100 Hz as the paper, up to 1 kHz).
+  double output_rate_hz = 1000.0;
+
+  // Control: joint impedance with gravity compensation and feed-forward from the nominal model.
+  double stiffness = 200.0;    ///< N·m/rad, every joint (the paper's)
+  double damping_ratio = 0.7;  ///< of each joint's own inertia at the home pose
+  double speed_scale = 0.35;   ///< fraction of the velocity and acceleration limits used
+
+  // Sensors.
+  double torque_noise = 0.05;              ///< N·m, standard deviation, white
+  double torque_offset = 0.1;              ///< N·m, per-joint constant offset drawn in ±this
+  double ripple_amplitude = 0.05;          ///< N·m, gear ripple sin(ripple_periods · q)
+  double ripple_periods = 100.0;           ///< ripple periods per radian of joint motion
+  double encoder_bits = 20.0;              ///< encoder resolution 2π / 2^bits rad
+  double velocity_noise = 0.002;           ///< rad/s, standard deviation of the measured dq
+  bool with_velocity = true;               ///< write dq (else leave it empty, as FRI gives none)
+  double robot_estimate_cutoff_hz = 20.0;  ///< low-pass of the emulated tau_ext_robot
+  double robot_estimate_noise = 0.05;      ///< N·m
+
+  // Model error of the simulated robot against the nominal model (fixed by robot_seed: one
+  // physical robot across every recording of a corpus).
+  double mass_error = 0.03;    ///< relative, each link's mass scaled by 1 + U(−e, e)
+  double com_error_m = 0.003;  ///< each centre of mass moved by U(−e, e) per axis
+  double payload_kg = 0.0;     ///< unmodelled point mass at the flange
+  std::uint64_t robot_seed = 0;
+
+  // Contacts.
+  double contact_gap_s = 2.5;   ///< mean free time between two contact episodes
+  long long first_traj_id = 1;  ///< trajectory ids start here (presets concatenate)
+  /// Called with the fraction done, about every 1 % (may be empty).
+  std::function<void(double)> progress;
+  /// Called with every output sample as it is produced, with its ground truth as the physics
+  /// sees it (event ids are renumbered in the returned recording), for online use (may be empty).
+  std::function<void(const Sample&, const TruthSample&)> on_sample;
+};
+
+/// The scenario names simulate() accepts.
+std::vector<std::string> scenarioNames();
+
+/// Runs one simulation. Throws proprio::Error on bad options (unknown scenario, a rate that does
+/// not divide the physics rate, ...). `robot_name` goes into meta.json.
+Recording simulate(const RobotModel& nominal, const std::string& robot_name,
+                   const SimulationOptions& options);
+
+}  // namespace proprio

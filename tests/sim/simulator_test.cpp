@@ -1,0 +1,245 @@
+// The simulator against physics and the recording contract.
+#include "proprio/simulator.h"
+
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+
+#include "proprio/dynamics.h"
+#include "proprio/error.h"
+#include "proprio/skeleton.h"
+#include "proprio/validate.h"
+#include "support/helpers.h"
+
+namespace proprio {
+namespace {
+namespace fs = std::filesystem;
+
+const RobotModel& iiwa() {
+  static const RobotModel m = RobotModel::load("iiwa14");
+  return m;
+}
+
+// An exact simulated robot: no model error, ideal sensors.
+SimulationOptions idealSensors(const std::string& scenario, double seconds, std::uint64_t seed) {
+  SimulationOptions o;
+  o.scenario = scenario;
+  o.duration_s = seconds;
+  o.seed = seed;
+  o.torque_noise = o.torque_offset = o.ripple_amplitude = 0.0;
+  o.velocity_noise = 0.0;
+  o.encoder_bits = 48;
+  o.mass_error = o.com_error_m = 0.0;
+  return o;
+}
+
+int eventCount(const Recording& r) {
+  int n = 0;
+  for (const auto& t : r.truth) n = std::max(n, t.event);
+  return n;
+}
+
+// The torque the sensors read is what moves the links with the contact forces: on every
+// sample, M q̈ + C q̇ + g − τ = Σ J(p)ᵀ F with q̈ from the next sample's velocity (MuJoCo's
+// semi-implicit Euler step), the dynamics from our nominal model and the contact from the
+// ground-truth labels. Away from contacts the balance is zero.
+TEST(Simulator, MeasuredTorqueMinusModelTorqueIsJacobianTransposeForce) {
+  const Recording rec = simulate(iiwa(), "iiwa14", idealSensors("soft_dynamic", 30.0, 3));
+  ASSERT_GT(eventCount(rec), 3);
+  Dynamics dyn(iiwa());
+  PointJacobian J;
+  const double dt = 1.0 / rec.meta.rate_hz;
+  double worst_free = 0.0, worst_rel = 0.0;
+  int checked = 0;
+  for (size_t i = 0; i + 1 < rec.samples.size(); ++i) {
+    const Sample& s = rec.samples[i];
+    const TruthSample& t = rec.truth[i];
+    dyn.update(s.q, s.dq);
+    const JointVector ddq = (rec.samples[i + 1].dq - s.dq) / dt;
+    const JointVector residual = dyn.massMatrix() * ddq + dyn.bias() - s.tau;
+    if (!t.contact) {
+      // A sample just before a contact already carries the first contact impulse of the step.
+      if (i + 1 < rec.truth.size() && !rec.truth[i + 1].contact)
+        worst_free = std::max(worst_free, residual.cwiseAbs().maxCoeff());
+      continue;
+    }
+    if (t.n_contacts != 1 || t.force.norm() < 5.0) continue;
+    dyn.pointJacobianWorld(t.link, t.point, J);
+    const JointVector jtf = J.transpose() * t.force;
+    worst_rel =
+        std::max(worst_rel, (residual - jtf).cwiseAbs().maxCoeff() / jtf.cwiseAbs().maxCoeff());
+    ++checked;
+  }
+  EXPECT_GT(checked, 100);
+  EXPECT_LT(worst_free, 1e-6);
+  // The labelled point is on the link's surface; MuJoCo applies the force mid-penetration, and a
+  // soft contact penetrates by up to about a centimetre: a lever-arm difference under 5 %.
+  EXPECT_LT(worst_rel, 0.05);
+}
+
+// With the default sensors (noise, offset, ripple) the same balance holds within the sensor's
+// own errors, during a sustained push.
+TEST(Simulator, StaticPushMatchesWithinSensorNoise) {
+  SimulationOptions o = idealSensors("static_load", 40.0, 5);
+  o.torque_noise = 0.05;
+  o.torque_offset = 0.1;
+  o.ripple_amplitude = 0.05;
+  const Recording rec = simulate(iiwa(), "iiwa14", o);
+  Dynamics dyn(iiwa());
+  PointJacobian J;
+  const double dt = 1.0 / rec.meta.rate_hz;
+  const double bound = o.torque_offset + o.ripple_amplitude + 5.0 * o.torque_noise;
+  int checked = 0, outside = 0;
+  for (size_t i = 0; i + 1 < rec.samples.size(); ++i) {
+    const TruthSample& t = rec.truth[i];
+    if (!t.contact || t.n_contacts != 1 || t.force.norm() < 20.0) continue;
+    const Sample& s = rec.samples[i];
+    dyn.update(s.q, s.dq);
+    const JointVector ddq = (rec.samples[i + 1].dq - s.dq) / dt;
+    dyn.pointJacobianWorld(t.link, t.point, J);
+    const JointVector err = dyn.massMatrix() * ddq + dyn.bias() - s.tau - J.transpose() * t.force;
+    // Allow the 2 % lever-arm difference of the contact point on top of the sensor errors.
+    const JointVector allowed =
+        JointVector::Constant(7, bound) + 0.02 * (J.transpose() * t.force).cwiseAbs();
+    outside += (err.cwiseAbs().array() > allowed.array()).any() ? 1 : 0;
+    ++checked;
+  }
+  ASSERT_GT(checked, 1000);
+  EXPECT_EQ(outside, 0);
+}
+
+TEST(Simulator, ContactPointsLieOnTheRobotsSurface) {
+  const Recording rec = simulate(iiwa(), "iiwa14", idealSensors("mixed", 40.0, 7));
+  ASSERT_GT(eventCount(rec), 3);
+  // The robot's collision geoms, from MuJoCo's own geometry of the nominal model.
+  const mjModel* m = iiwa().mj();
+  mjData* d = mj_makeData(m);
+  double worst = 0.0;
+  int checked = 0;
+  for (size_t i = 0; i < rec.samples.size(); i += 5) {
+    const TruthSample& t = rec.truth[i];
+    if (!t.contact || t.n_contacts != 1) continue;
+    for (int j = 0; j < 7; ++j) d->qpos[j] = rec.samples[i].q[j];
+    mj_kinematics(m, d);
+    double best = 1e9;
+    for (int g = 0; g < m->ngeom; ++g) {
+      if (m->geom_bodyid[g] != iiwa().linkBody(t.link) || m->geom_type[g] != mjGEOM_CAPSULE)
+        continue;
+      const Eigen::Vector3d c(d->geom_xpos + 3 * g);
+      const Eigen::Vector3d axis(d->geom_xmat[9 * g + 2], d->geom_xmat[9 * g + 5],
+                                 d->geom_xmat[9 * g + 8]);
+      const double h = m->geom_size[3 * g + 1], r = m->geom_size[3 * g];
+      const double u = std::clamp((t.point - c).dot(axis), -h, h);
+      best = std::min(best, std::abs((t.point - (c + u * axis)).norm() - r));
+    }
+    worst = std::max(worst, best);
+    ++checked;
+  }
+  mj_deleteData(d);
+  EXPECT_GT(checked, 50);
+  EXPECT_LT(worst, 1e-3);  // within a millimetre of the capsule surface
+}
+
+TEST(Simulator, RecordingsPassTheValidatorAndEventsAreWellFormed) {
+  const fs::path dir = fs::temp_directory_path() / ("proprio_sim_" + std::to_string(::getpid()));
+  for (const std::string& scenario : scenarioNames()) {
+    const Recording rec = simulate(iiwa(), "iiwa14", idealSensors(scenario, 25.0, 11));
+    rec.save(dir.string());
+    const ValidationReport r = validateRecording(dir.string());
+    EXPECT_TRUE(r.violations.empty())
+        << scenario << ": " << (r.violations.empty() ? "" : r.violations[0]);
+    if (scenario == "free")
+      EXPECT_EQ(r.events, 0);
+    else
+      EXPECT_GT(r.events, 1) << scenario;
+    // Each event: one label set, the scenario's.
+    for (const auto& t : rec.truth) {
+      if (!t.contact) continue;
+      if (scenario == "guided")
+        EXPECT_EQ(t.intent, "intended");
+      else
+        EXPECT_EQ(t.intent, "accidental");
+      if (scenario == "hard_static") EXPECT_EQ(t.hardness + t.motion, "hardstatic");
+      if (scenario == "soft_dynamic") EXPECT_EQ(t.hardness + t.motion, "softdynamic");
+    }
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Simulator, FreeMotionStaysInsideTheLimitsWithoutSelfCollision) {
+  const Recording rec = simulate(iiwa(), "iiwa14", idealSensors("free", 120.0, 13));
+  const RobotModel& m = iiwa();
+  // Self-collision by MuJoCo's own collision detection on the nominal model: geom pairs of
+  // links at least two apart that are not already touching at the home pose.
+  const mjModel* mm = m.mj();
+  mjData* d = mj_makeData(mm);
+  auto linkOf = [&](int g) {
+    for (int k = 1; k <= m.dof(); ++k)
+      if (mm->geom_bodyid[g] == m.linkBody(k)) return k;
+    return 0;
+  };
+  auto touching = [&](const JointVector& q) {
+    std::set<std::pair<int, int>> pairs;
+    for (int j = 0; j < m.dof(); ++j) d->qpos[j] = q[j];
+    mj_forward(mm, d);
+    for (int c = 0; c < d->ncon; ++c) {
+      const int a = linkOf(d->contact[c].geom1), b = linkOf(d->contact[c].geom2);
+      if (std::abs(a - b) >= 2) pairs.insert({d->contact[c].geom1, d->contact[c].geom2});
+    }
+    return pairs;
+  };
+  const auto at_home = touching(rec.samples.front().q);
+  double travelled = 0.0;
+  for (size_t i = 0; i < rec.samples.size(); i += 10) {
+    const Sample& s = rec.samples[i];
+    for (int j = 0; j < m.dof(); ++j) {
+      ASSERT_GE(s.q[j], m.positionLower()[j]) << "joint " << j + 1 << " t=" << s.t;
+      ASSERT_LE(s.q[j], m.positionUpper()[j]) << "joint " << j + 1 << " t=" << s.t;
+      ASSERT_LE(std::abs(s.dq[j]), m.velocityLimit()[j]) << "joint " << j + 1 << " t=" << s.t;
+      ASSERT_LE(std::abs(s.tau[j]), m.torqueLimit()[j]);
+    }
+    for (const auto& p : touching(s.q))
+      ASSERT_TRUE(at_home.count(p)) << "self-collision at t=" << s.t;
+    if (i >= 10) travelled += (s.q - rec.samples[i - 10].q).norm();
+  }
+  mj_deleteData(d);
+  EXPECT_GT(travelled, 20.0);  // it really moved (rad, summed over joints)
+  std::set<long long> trajectories(rec.traj.begin(), rec.traj.end());
+  EXPECT_GT(trajectories.size(), 3u);
+}
+
+TEST(Simulator, SameSeedSameRecordingAndOptionsAreChecked) {
+  const auto a = simulate(iiwa(), "iiwa14", idealSensors("hard_dynamic", 8.0, 21));
+  const auto b = simulate(iiwa(), "iiwa14", idealSensors("hard_dynamic", 8.0, 21));
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  for (size_t i = 0; i < a.samples.size(); ++i) {
+    ASSERT_EQ(a.samples[i].q, b.samples[i].q);
+    ASSERT_EQ(a.samples[i].tau, b.samples[i].tau);
+    ASSERT_EQ(a.truth[i].event, b.truth[i].event);
+  }
+  SimulationOptions bad;
+  bad.scenario = "earthquake";
+  EXPECT_THROW(simulate(iiwa(), "iiwa14", bad), Error);
+  bad = SimulationOptions{};
+  bad.output_rate_hz = 300.0;  // does not divide 1 kHz
+  EXPECT_THROW(simulate(iiwa(), "iiwa14", bad), Error);
+}
+
+TEST(Simulator, OutputAtOneHundredHertzAndThePanda) {
+  SimulationOptions o = idealSensors("mixed", 20.0, 2);
+  o.output_rate_hz = 100.0;
+  const RobotModel panda = RobotModel::load("panda");
+  const Recording rec = simulate(panda, "panda", o);
+  EXPECT_EQ(rec.samples.size(), 2000u);
+  EXPECT_NEAR(rec.samples[1].t - rec.samples[0].t, 0.01, 1e-12);
+  EXPECT_GT(eventCount(rec), 1);
+}
+
+}  // namespace
+}  // namespace proprio
