@@ -11,6 +11,7 @@
 #include <functional>
 #include <future>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -242,7 +243,7 @@ int runThresholds(const ThresholdArgs& a) {
   struct Peak {
     std::string robot;
     long used = 0;
-    JointVector peak;
+    JointVector peak, p99, p999;
   };
   // One recording: load, run, and take the no-contact peak (recordings run in parallel).
   auto study = [&](const std::string& dir) {
@@ -257,7 +258,9 @@ int runThresholds(const ThresholdArgs& a) {
     const OfflineResult r = runOffline(model, rec, options);
     Peak p;
     p.robot = model.name();
-    p.peak = noContactPeak(rec, r, a.skip_after_s, &p.used);
+    p.peak = noContactQuantile(rec, r.tau_ext, 1.0, a.skip_after_s, &p.used);
+    p.p99 = noContactQuantile(rec, r.tau_ext, 0.99, a.skip_after_s);
+    p.p999 = noContactQuantile(rec, r.tau_ext, 0.999, a.skip_after_s);
     return p;
   };
   const size_t workers = std::max(1u, std::thread::hardware_concurrency());
@@ -275,10 +278,15 @@ int runThresholds(const ThresholdArgs& a) {
                   "' differs from the first recording's '" + peaks.front().robot + "'");
     overall = overall.cwiseMax(peaks[i].peak);
     std::cout << fs::path(a.data[i]).filename().string() << " (" << peaks[i].used
-              << " samples without contact):";
-    for (int j = 0; j < peaks[i].peak.size(); ++j)
-      std::cout << " " << fmt("%.3f", peaks[i].peak[j]);
-    std::cout << "\n";
+              << " samples without contact), |tau_ext| per joint, N*m:\n";
+    auto row = [&](const char* what, const JointVector& v) {
+      std::cout << "  " << what;
+      for (int j = 0; j < v.size(); ++j) std::cout << " " << fmt("%6.3f", v[j]);
+      std::cout << "\n";
+    };
+    row("p99  ", peaks[i].p99);
+    row("p99.9", peaks[i].p999);
+    row("max  ", peaks[i].peak);
   }
   std::cout << "largest |tau_ext| without contact, estimator " << a.common.estimator << ":";
   for (int j = 0; j < overall.size(); ++j) std::cout << " " << fmt("%.3f", overall[j]);
@@ -339,6 +347,7 @@ int runSimulate(const SimulateArgs& a) {
     unsigned long seed;
     long long first_traj;
   };
+  if (!a.rate_given) base.output_rate_hz = 100.0;  // the paper's rate
   std::vector<Part> parts;
   for (const auto& [scenario, minutes] : kinds) {
     const int count = static_cast<int>(std::ceil(minutes / 5.0));
@@ -404,6 +413,78 @@ int runValidate(const std::vector<std::string>& dirs) {
     for (const auto& v : r.violations) std::cout << "  " << v << "\n";
   }
   return all_valid ? 0 : 1;
+}
+
+int runSummary(const std::vector<std::string>& dirs) {
+  // Recordings of one scenario add up into one row.
+  std::map<std::string, RecordingSummary> rows;
+  std::vector<std::string> order;
+  int joints = 0;
+  for (const std::string& dir : dirs) {
+    const RecordingSummary s = summarize(loadWithProgress(dir));
+    joints = std::max(joints, static_cast<int>(s.events_per_link.size()) - 1);
+    auto [it, inserted] = rows.try_emplace(s.scenario, s);
+    if (inserted) {
+      order.push_back(s.scenario);
+      continue;
+    }
+    RecordingSummary& r = it->second;
+    const bool had = r.events > 0, has = s.events > 0;
+    r.minutes += s.minutes;
+    r.samples += s.samples;
+    r.trajectories += s.trajectories;
+    r.force_median_n =
+        r.events + s.events > 0
+            ? (r.force_median_n * r.events + s.force_median_n * s.events) / (r.events + s.events)
+            : 0.0;  // event-weighted mean of the recordings' medians
+    r.events += s.events;
+    r.single += s.single;
+    r.continuous += s.continuous;
+    r.events_per_link.resize(std::max(r.events_per_link.size(), s.events_per_link.size()), 0);
+    for (size_t k = 0; k < s.events_per_link.size(); ++k)
+      r.events_per_link[k] += s.events_per_link[k];
+    if (has) {
+      r.force_min_n = had ? std::min(r.force_min_n, s.force_min_n) : s.force_min_n;
+      r.force_max_n = had ? std::max(r.force_max_n, s.force_max_n) : s.force_max_n;
+    }
+    for (const auto& [k, v] : s.hardness) r.hardness[k] += v;
+    for (const auto& [k, v] : s.motion) r.motion[k] += v;
+    for (const auto& [k, v] : s.intent) r.intent[k] += v;
+  }
+  std::cout << "| scenario | minutes | trajectories | events | per link 1.." << joints
+            << " | peak force min / median / max (N) | single / continuous | labels |\n";
+  std::cout << "|---|---|---|---|---|---|---|---|\n";
+  RecordingSummary total;
+  total.events_per_link.assign(static_cast<size_t>(joints + 1), 0);
+  for (const std::string& name : order) {
+    const RecordingSummary& r = rows[name];
+    std::string per_link, labels;
+    for (size_t k = 1; k < r.events_per_link.size(); ++k) {
+      per_link += (k > 1 ? " " : "") + std::to_string(r.events_per_link[k]);
+      total.events_per_link[k] += r.events_per_link[k];
+    }
+    for (const auto* m : {&r.hardness, &r.motion, &r.intent})
+      for (const auto& [k, v] : *m)
+        labels += (labels.empty() ? "" : ", ") + k + " " + std::to_string(v);
+    std::cout << "| " << name << " | " << fmt("%.1f", r.minutes) << " | " << r.trajectories << " | "
+              << r.events << " | " << per_link << " | "
+              << (r.events ? fmt("%.0f", r.force_min_n) + " / " + fmt("%.0f", r.force_median_n) +
+                                 " / " + fmt("%.0f", r.force_max_n)
+                           : std::string("-"))
+              << " | " << r.single << " / " << r.continuous << " | " << labels << " |\n";
+    total.minutes += r.minutes;
+    total.trajectories += r.trajectories;
+    total.events += r.events;
+    total.single += r.single;
+    total.continuous += r.continuous;
+  }
+  std::string per_link;
+  for (size_t k = 1; k < total.events_per_link.size(); ++k)
+    per_link += (k > 1 ? " " : "") + std::to_string(total.events_per_link[k]);
+  std::cout << "| all | " << fmt("%.1f", total.minutes) << " | " << total.trajectories << " | "
+            << total.events << " | " << per_link << " | | " << total.single << " / "
+            << total.continuous << " | |\n";
+  return 0;
 }
 
 int runDemo(const DemoArgs& args) {

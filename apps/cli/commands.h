@@ -55,6 +55,7 @@ struct SimulateArgs {
   double duration_s = 60.0;
   unsigned long seed = 1;
   double rate_hz = 1000.0;
+  bool rate_given = false;  // the preset writes 100 Hz (the paper's rate) unless --rate is given
   double physics_rate_hz = 1000.0;
   bool no_velocity = false;
   double stiffness = 200.0;
@@ -77,6 +78,7 @@ int runDetect(const DetectArgs& a);
 int runThresholds(const ThresholdArgs& a);
 int runSimulate(const SimulateArgs& a);
 int runValidate(const std::vector<std::string>& dirs);
+int runSummary(const std::vector<std::string>& dirs);
 int runDemo(const DemoArgs& a);
 int runSynth(const SynthArgs& a);
 int runInfo(const std::string& robot);

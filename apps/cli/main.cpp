@@ -134,7 +134,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   c_sim->add_option("--robot", sim.robot, "Robot model: built-in name or .xml/.urdf path")
       ->capture_default_str();
-  c_sim->add_option("--rate", sim.rate_hz, "Output rate, Hz (divides the physics rate)")
+  c_sim
+      ->add_option("--rate", sim.rate_hz,
+                   "Output rate, Hz (divides the physics rate; the paper preset: 100 unless given)")
       ->capture_default_str();
   c_sim->add_option("--physics-rate", sim.physics_rate_hz, "Physics rate, Hz")
       ->capture_default_str();
@@ -163,6 +165,13 @@ int main(int argc, char** argv) {
       "validate", "Check recordings against the recording format; lists every violation found.");
   c_val->add_option("dirs", validate_dirs, "Recording directories")->required();
 
+  std::vector<std::string> summary_dirs;
+  auto* c_sum = app.add_subcommand(
+      "summary",
+      "Per-scenario table of labelled recordings: minutes, trajectories, events, events per link, "
+      "peak-force range, single/continuous and label counts.");
+  c_sum->add_option("dirs", summary_dirs, "Recording directories")->required();
+
   std::string info_robot = "iiwa14";
   auto* c_info =
       app.add_subcommand("info", "Print a robot model: joints, limits, skeleton, defaults.");
@@ -174,7 +183,11 @@ int main(int argc, char** argv) {
     if (*c_detect) return proprio::cli::runDetect(detect);
     if (*c_demo) return proprio::cli::runDemo(demo);
     if (*c_thr) return proprio::cli::runThresholds(thr);
-    if (*c_sim) return proprio::cli::runSimulate(sim);
+    if (*c_sim) {
+      sim.rate_given = c_sim->count("--rate") > 0;
+      return proprio::cli::runSimulate(sim);
+    }
+    if (*c_sum) return proprio::cli::runSummary(summary_dirs);
     if (*c_val) return proprio::cli::runValidate(validate_dirs);
     if (*c_synth) return proprio::cli::runSynth(synth);
     if (*c_info) return proprio::cli::runInfo(info_robot);

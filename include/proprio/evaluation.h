@@ -5,6 +5,7 @@
 #include <vector>
 
 #include <map>
+#include <string>
 
 #include "proprio/detector.h"
 #include "proprio/recording.h"
@@ -55,5 +56,28 @@ DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event
                                    const std::vector<char>& predicted,
                                    const DetectionEvaluationOptions& options = {},
                                    const std::map<int, double>& truth_ratio = {});
+
+/// What a labelled recording holds: the per-scenario table of the simulator issue.
+struct RecordingSummary {
+  std::string scenario;
+  double minutes = 0.0;
+  long samples = 0;
+  int trajectories = 0;
+  int events = 0;
+  int single = 0, continuous = 0;               ///< by duration (continuous: longer than 1 s)
+  std::vector<int> events_per_link;             ///< index k = link k (0 unused)
+  double force_min_n = 0.0, force_max_n = 0.0;  ///< range of the events' peak forces
+  double force_median_n = 0.0;
+  std::map<std::string, int> hardness, motion, intent;  ///< events per label
+};
+
+/// Summarises a recording's ground-truth events (empty counts when it is not labelled).
+RecordingSummary summarize(const Recording& rec, double continuous_after_s = 1.0);
+
+/// Per-joint quantile q (1 = the largest) of |τ_ext| over the samples without ground-truth
+/// contact, skipping the first 0.5 s (estimator warm-up) and `skip_after_contact_s` after each
+/// contact (the estimate decays): with q = 1, the paper's rule for thresholds.
+JointVector noContactQuantile(const Recording& rec, const std::vector<JointVector>& tau_ext,
+                              double q, double skip_after_contact_s, long* samples_used = nullptr);
 
 }  // namespace proprio

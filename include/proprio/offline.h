@@ -37,10 +37,4 @@ OfflineResult runOffline(const RobotModel& model, const Recording& rec,
                          const std::function<void(const Event&, Transition)>& on_event = {},
                          const std::function<void(double)>& progress = {});
 
-/// Per joint, the largest |τ_ext| over the samples without contact (ground truth), skipping the
-/// estimator's warm-up: the paper's rule for thresholds. Needs keep_tau_ext and a labelled
-/// recording; also returns how many samples it used.
-JointVector noContactPeak(const Recording& rec, const OfflineResult& r, double skip_after_contact_s,
-                          long* samples_used = nullptr);
-
 }  // namespace proprio

@@ -90,9 +90,9 @@
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.07" length="0.1"/></geometry></collision>
     <collision><origin xyz="0 0 -0.050000000000000003" rpy="0 0 0"/><geometry><sphere radius="0.07"/></geometry></collision>
     <collision><origin xyz="0 0 0.050000000000000003" rpy="0 0 0"/><geometry><sphere radius="0.07"/></geometry></collision>
-    <collision><origin xyz="0 0.040500000000000001 0" rpy="-1.5707963267948966 0 0"/><geometry><cylinder radius="0.065" length="0.081"/></geometry></collision>
-    <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.065"/></geometry></collision>
-    <collision><origin xyz="0 0.081000000000000003 0" rpy="0 0 0"/><geometry><sphere radius="0.065"/></geometry></collision>
+    <collision><origin xyz="0 0.0275 0" rpy="-1.5707963267948966 0 0"/><geometry><cylinder radius="0.06" length="0.055"/></geometry></collision>
+    <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.06"/></geometry></collision>
+    <collision><origin xyz="0 0.055 0" rpy="0 0 0"/><geometry><sphere radius="0.06"/></geometry></collision>
   </link>
   <joint name="joint7" type="revolute">
     <parent link="link6"/>
@@ -103,9 +103,9 @@
   </joint>
   <link name="link7">
     <inertial><origin xyz="0 0 0.02" rpy="0 0 0"/><mass value="1.2"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
-    <collision><origin xyz="0 0 0.022499999999999999" rpy="0 0 0"/><geometry><cylinder radius="0.06" length="0.045"/></geometry></collision>
-    <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.06"/></geometry></collision>
-    <collision><origin xyz="0 0 0.044999999999999998" rpy="0 0 0"/><geometry><sphere radius="0.06"/></geometry></collision>
+    <collision><origin xyz="0 0 0.02" rpy="0 0 0"/><geometry><cylinder radius="0.055" length="0.06"/></geometry></collision>
+    <collision><origin xyz="0 0 -0.01" rpy="0 0 0"/><geometry><sphere radius="0.055"/></geometry></collision>
+    <collision><origin xyz="0 0 0.050000000000000003" rpy="0 0 0"/><geometry><sphere radius="0.055"/></geometry></collision>
   </link>
   <joint name="flange_joint" type="fixed"><parent link="link7"/><child link="flange"/><origin xyz="0 0 0.044999999999999998" rpy="0 0 0"/></joint>
   <link name="flange"/>

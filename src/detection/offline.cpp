@@ -60,26 +60,4 @@ OfflineResult runOffline(const RobotModel& model, const Recording& rec,
   return r;
 }
 
-JointVector noContactPeak(const Recording& rec, const OfflineResult& r, double skip_after_contact_s,
-                          long* samples_used) {
-  const int n = rec.meta.joints;
-  JointVector peak = JointVector::Zero(n);
-  long used = 0;
-  double last_contact = -1e300;
-  const double t0 = rec.samples.empty() ? 0.0 : rec.samples.front().t;
-  for (size_t i = 0; i < rec.samples.size() && i < r.tau_ext.size(); ++i) {
-    const double t = rec.samples[i].t;
-    if (i < rec.truth.size() && rec.truth[i].contact) {
-      last_contact = t;
-      continue;
-    }
-    // Skip the start (estimator warm-up) and the decay after each contact.
-    if (t - t0 < 0.5 || t - last_contact < skip_after_contact_s) continue;
-    peak = peak.cwiseMax(r.tau_ext[i].cwiseAbs());
-    ++used;
-  }
-  if (samples_used) *samples_used = used;
-  return peak;
-}
-
 }  // namespace proprio

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <set>
 
 #include "eval/stats.h"
 #include "proprio/dynamics.h"
@@ -134,6 +135,76 @@ double frameAccuracy(const Recording& rec, const std::vector<char>& predicted) {
   for (size_t i = 0; i < n; ++i) right += (predicted[i] != 0) == rec.truth[i].contact ? 1 : 0;
   return n ? static_cast<double>(right) / static_cast<double>(n)
            : std::numeric_limits<double>::quiet_NaN();
+}
+
+RecordingSummary summarize(const Recording& rec, double continuous_after_s) {
+  RecordingSummary sum;
+  sum.scenario = rec.meta.scenario;
+  sum.minutes = rec.duration() / 60.0;
+  sum.samples = static_cast<long>(rec.samples.size());
+  sum.trajectories = static_cast<int>(std::set<long long>(rec.traj.begin(), rec.traj.end()).size());
+  sum.events_per_link.assign(static_cast<size_t>(rec.meta.joints + 1), 0);
+  struct Info {
+    double start, end, peak;
+    int link;
+    std::string hardness, motion, intent;
+  };
+  std::map<int, Info> events;
+  for (size_t i = 0; i < rec.truth.size(); ++i) {
+    const TruthSample& t = rec.truth[i];
+    if (t.event <= 0) continue;
+    const double ti = rec.samples[i].t;
+    auto [it, inserted] =
+        events.try_emplace(t.event, Info{ti, ti, 0.0, t.link, t.hardness, t.motion, t.intent});
+    Info& e = it->second;
+    e.end = ti;
+    if (t.has_force && t.force.norm() > e.peak) {
+      e.peak = t.force.norm();
+      e.link = t.link;
+    }
+  }
+  std::vector<double> peaks;
+  for (const auto& [id, e] : events) {
+    ++sum.events;
+    (e.end - e.start > continuous_after_s ? sum.continuous : sum.single) += 1;
+    if (e.link >= 1 && e.link < static_cast<int>(sum.events_per_link.size()))
+      ++sum.events_per_link[static_cast<size_t>(e.link)];
+    peaks.push_back(e.peak);
+    ++sum.hardness[e.hardness.empty() ? "-" : e.hardness];
+    ++sum.motion[e.motion.empty() ? "-" : e.motion];
+    ++sum.intent[e.intent.empty() ? "-" : e.intent];
+  }
+  if (!peaks.empty()) {
+    sum.force_min_n = *std::min_element(peaks.begin(), peaks.end());
+    sum.force_max_n = *std::max_element(peaks.begin(), peaks.end());
+    sum.force_median_n = stats::quantile(peaks, 0.5);
+  }
+  return sum;
+}
+
+JointVector noContactQuantile(const Recording& rec, const std::vector<JointVector>& tau_ext,
+                              double q, double skip_after_contact_s, long* samples_used) {
+  const int n = rec.meta.joints;
+  std::vector<std::vector<double>> per_joint(static_cast<size_t>(n));
+  double last_contact = -1e300;
+  const double t0 = rec.samples.empty() ? 0.0 : rec.samples.front().t;
+  for (size_t i = 0; i < rec.samples.size() && i < tau_ext.size(); ++i) {
+    const double t = rec.samples[i].t;
+    if (i < rec.truth.size() && rec.truth[i].contact) {
+      last_contact = t;
+      continue;
+    }
+    if (t - t0 < 0.5 || t - last_contact < skip_after_contact_s) continue;
+    for (int j = 0; j < n; ++j)
+      per_joint[static_cast<size_t>(j)].push_back(std::abs(tau_ext[i][j]));
+  }
+  if (samples_used) *samples_used = per_joint.empty() ? 0 : static_cast<long>(per_joint[0].size());
+  JointVector out = JointVector::Zero(n);
+  for (int j = 0; j < n; ++j) {
+    const double v = stats::quantile(per_joint[static_cast<size_t>(j)], q);
+    out[j] = std::isfinite(v) ? v : 0.0;
+  }
+  return out;
 }
 
 }  // namespace proprio

@@ -72,7 +72,7 @@ Planner::Planner(const RobotModel& model, std::uint64_t seed, double speed_scale
   if (!collisionFree(home_, 0.0))
     throw Error("simulator: the home pose of '" + model.name() + "' is not collision-free");
   segments_.push_back({0.0, 1.0, home_, home_, traj_});
-  segments_left_in_traj_ = 1 + static_cast<int>(rng_() % 4);
+  segments_left_in_traj_ = static_cast<int>(rng_() % 3);
 }
 
 bool Planner::collisionFree(const JointVector& q, double margin) const {
@@ -143,7 +143,7 @@ void Planner::extendTo(double t) {
     if (!found && !pathFree(qa, qb)) qb = qa;
     if (--segments_left_in_traj_ < 0) {
       ++traj_;
-      segments_left_in_traj_ = 1 + static_cast<int>(rng_() % 4);
+      segments_left_in_traj_ = static_cast<int>(rng_() % 3);
     }
     segments_.push_back({t0, durationFor(qa, qb), qa, qb, traj_});
     // A short rest at the waypoint.

@@ -325,13 +325,16 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
   };
   auto planEpisode = [&](double t_now) -> bool {
     const Kind kind = kinds[static_cast<size_t>(rng() % kinds.size())];
-    for (int attempt = 0; attempt < 30; ++attempt) {
+    // The link is drawn once: retries move the time and the point, so that links that are hard
+    // to reach (short wrist links) are not drawn less often.
+    const int link = 1 + static_cast<int>(rng() % static_cast<unsigned>(n));
+    for (int attempt = 0; attempt < 60; ++attempt) {
       Episode e{};
       e.kind = kind;
       const double lead = kind == Kind::kGuided ? 1.5 : 0.7;
-      e.t_contact = t_now + lead + 0.2 * attempt;
+      e.t_contact = t_now + lead + 0.1 * attempt;
       planner.extendTo(e.t_contact + 12.0);
-      e.link = 1 + static_cast<int>(rng() % static_cast<unsigned>(n));
+      e.link = link;
       std::vector<const sim::Capsule*> on_link;
       for (const auto& c : capsules)
         if (c.link == e.link) on_link.push_back(&c);
@@ -339,15 +342,21 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
       const sim::Capsule& cap = *on_link[rng() % on_link.size()];
       const size_t cap_index = static_cast<size_t>(&cap - capsules.data());
       Vec3 axis = cap.b_L - cap.a_L;
-      const Vec3 base = cap.a_L + (0.15 + 0.7 * U(rng)) * axis;
       if (axis.norm() < 1e-9) axis = Vec3::UnitZ();
       axis.normalize();
       const Vec3 e1 = sim::perpendicular(axis), e2 = axis.cross(e1);
-      // Candidate normals around the axis; a static post needs the point moving into it.
+      // A point on the side of the capsule, or (one time in four) on its distal end cap, where
+      // short links such as a wrist or a flange are mostly reachable.
+      const bool on_cap = U(rng) < 0.25;
+      const Vec3 base =
+          on_cap ? cap.b_L : Vec3(cap.a_L + (0.15 + 0.7 * U(rng)) * (cap.b_L - cap.a_L));
+      // Candidate normals; a static post needs the point moving into it.
       double best = -1e9;
       for (int k = 0; k < 12; ++k) {
         const double ang = 2.0 * M_PI * (k + U(rng)) / 12.0;
-        const Vec3 n_L = std::cos(ang) * e1 + std::sin(ang) * e2;
+        const Vec3 radial = std::cos(ang) * e1 + std::sin(ang) * e2;
+        const double tilt = on_cap ? 0.5 * M_PI * U(rng) : 0.0;  // from the axis, on the cap
+        const Vec3 n_L = on_cap ? Vec3(std::cos(tilt) * axis + std::sin(tilt) * radial) : radial;
         const Vec3 p_L = base + cap.radius * n_L;
         Vec3 p, nrm, v;
         plannedPoint(e.t_contact, e.link, p_L, n_L, p, nrm, &v);
@@ -358,7 +367,7 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
           e.n_L = n_L;
         }
       }
-      if (kind == Kind::kPost && (best < 0.03 || best > 0.12)) continue;  // run into it, gently
+      if (kind == Kind::kPost && (best < 0.01 || best > 0.12)) continue;  // run into it, gently
       Vec3 p, nrm, v;
       plannedPoint(e.t_contact, e.link, e.p_L, e.n_L, p, nrm, &v);
       if (p.z() < 0.05) continue;
@@ -459,6 +468,27 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
     return false;
   };
 
+  // The nearest point of link k's surface (its capsules, at the nominal kinematics' q) to p:
+  // where several contact points of one link are averaged, back onto the surface.
+  auto surfacePoint = [&](int k, const Vec3& p) {
+    Vec3 best = p;
+    double best_d = 1e300;
+    const Eigen::Matrix3d R = nom.linkRotation(k);
+    const Vec3 x = nom.linkPosition(k);
+    for (const auto& c : capsules) {
+      if (c.link != k) continue;
+      const Vec3 on = sim::closestOnSegment(x + R * c.a_L, x + R * c.b_L, p);
+      const Vec3 dir = p - on;
+      const Vec3 surf = dir.norm() > 1e-12 ? Vec3(on + c.radius * dir.normalized()) : p;
+      const double dist = std::abs(dir.norm() - c.radius);
+      if (dist < best_d) {
+        best_d = dist;
+        best = surf;
+      }
+    }
+    return best;
+  };
+
   // Recording.
   Recording rec;
   rec.meta.robot = robot_name;
@@ -557,10 +587,12 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
     mj_step(m, d);
 
     // Ground truth of this step's state: contacts between robot links and obstacles.
-    Vec3 F_total = Vec3::Zero(), p_weighted = Vec3::Zero();
-    double f_max = 0.0, w_sum = 0.0;
-    int link = 0;
+    // Per link: the resultant force and the force-weighted mean of its contact points.
+    std::array<Vec3, kMaxDof + 1> F_link, p_sum;
+    std::array<double, kMaxDof + 1> w_sum{};
     std::array<bool, kMaxDof + 1> touched{};
+    for (auto& f : F_link) f.setZero();
+    for (auto& v : p_sum) v.setZero();
     tau_ext.setZero();
     for (int c = 0; c < d->ncon; ++c) {
       const mjContact& con = d->contact[c];
@@ -599,28 +631,33 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
         const Vec3 dir = p - on;
         if (dir.norm() > 1e-9) p = on + m->geom_size[3 * g] * dir.normalized();
       }
-      // Weights: the force, with a floor so that a touch without force still has a point.
-      const double w = fn + 1e-6;
-      F_total += F;
-      p_weighted += w * p;
-      w_sum += w;
-      touched[static_cast<size_t>(k)] = true;
-      if (w > f_max) {
-        f_max = w;
-        link = k;
-      }
+      const size_t kk = static_cast<size_t>(k);
+      F_link[kk] += F;
+      touched[kk] = true;
+      p_sum[kk] += (fn + 1e-9) * p;  // a touch without force still has a point
+      w_sum[kk] += fn + 1e-9;
       // The true external torque Σ J(p)ᵀ F (nominal kinematics are at this step's q).
       nom.pointJacobianWorld(k, p, J);
       tau_ext.noalias() += J.transpose() * F;
     }
-    const bool contact = w_sum > 0.0;
+    int link = 0;
+    for (int k = 1; k <= n; ++k)
+      if (touched[static_cast<size_t>(k)] &&
+          (link == 0 ||
+           F_link[static_cast<size_t>(k)].norm() > F_link[static_cast<size_t>(link)].norm()))
+        link = k;
+    const bool contact = link > 0;
+    Vec3 F_total = Vec3::Zero();
+    for (const Vec3& f : F_link) F_total += f;
     TruthSample ts;
     if (contact) {
       ts.contact = true;
       for (bool b : touched) ts.n_contacts += b ? 1 : 0;
+      // With several links touched, the contract's point and force are the strongest link's.
       ts.link = link;
-      ts.point = p_weighted / w_sum;
-      ts.force = F_total;
+      ts.point =
+          surfacePoint(link, p_sum[static_cast<size_t>(link)] / w_sum[static_cast<size_t>(link)]);
+      ts.force = F_link[static_cast<size_t>(link)];
       ts.has_point = ts.has_force = ts.has_s = true;
       ts.s = skeleton.sOfPoint(nom, link, ts.point);
       const int episode_index = static_cast<int>(std::min(current, episodes.size() - 1));
@@ -669,23 +706,30 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
   // 1, 2, ... in order. Dropped from the labels: a stretch that shows in a single sample (shorter
   // than one output period, it has no duration to speak of) and one whose force never exceeds
   // 1 N (a graze within the touch distance, no collision).
-  std::vector<int> raw(rec.truth.size());
-  std::map<int, double> peak;
+  std::vector<int> stretch(rec.truth.size(), 0);  // output-level stretches of one physics event
+  std::vector<double> peak(1, 0.0);
+  std::vector<int> length(1, 0);
   for (size_t i = 0; i < rec.truth.size(); ++i) {
-    raw[i] = rec.truth[i].event;
-    if (raw[i] > 0) peak[raw[i]] = std::max(peak[raw[i]], rec.truth[i].force.norm());
-  }
-  int next_id = 0;
-  for (size_t i = 0; i < rec.truth.size(); ++i) {
-    if (raw[i] == 0) continue;
-    const bool alone =
-        (i == 0 || raw[i - 1] != raw[i]) && (i + 1 == raw.size() || raw[i + 1] != raw[i]);
-    if (alone || peak[raw[i]] < 1.0) {
-      rec.truth[i] = TruthSample{};
-      continue;
+    const int raw = rec.truth[i].event;
+    if (raw == 0) continue;
+    if (i == 0 || rec.truth[i - 1].event != raw) {
+      peak.push_back(0.0);
+      length.push_back(0);
     }
-    if (i == 0 || raw[i - 1] != raw[i]) ++next_id;
-    rec.truth[i].event = next_id;
+    stretch[i] = static_cast<int>(peak.size()) - 1;
+    peak.back() = std::max(peak.back(), rec.truth[i].force.norm());
+    ++length.back();
+  }
+  std::vector<int> id(peak.size(), 0);
+  int next_id = 0;
+  for (size_t k = 1; k < peak.size(); ++k)
+    if (length[k] > 1 && peak[k] >= 1.0) id[k] = ++next_id;
+  for (size_t i = 0; i < rec.truth.size(); ++i) {
+    if (stretch[i] == 0) continue;
+    if (id[static_cast<size_t>(stretch[i])] == 0)
+      rec.truth[i] = TruthSample{};
+    else
+      rec.truth[i].event = id[static_cast<size_t>(stretch[i])];
   }
   return rec;
 }

@@ -21,6 +21,11 @@ namespace proprio {
 namespace {
 namespace fs = std::filesystem;
 
+// Half the deepest penetration of a contact in the scene, m: the soft pusher's contact
+// (solref 0.03 s) sinks up to about 3 cm into a link under 150 N, and MuJoCo applies the force
+// at mid-penetration while the label sits on the link's surface.
+constexpr double kPenetration = 0.02;
+
 const RobotModel& iiwa() {
   static const RobotModel m = RobotModel::load("iiwa14");
   return m;
@@ -55,7 +60,7 @@ TEST(Simulator, MeasuredTorqueMinusModelTorqueIsJacobianTransposeForce) {
   Dynamics dyn(iiwa());
   PointJacobian J;
   const double dt = 1.0 / rec.meta.rate_hz;
-  double worst_free = 0.0, worst_rel = 0.0;
+  double worst_free = 0.0, worst_rel = 0.0;  // worst_rel: N·m per N of force
   int checked = 0;
   for (size_t i = 0; i + 1 < rec.samples.size(); ++i) {
     const Sample& s = rec.samples[i];
@@ -72,15 +77,15 @@ TEST(Simulator, MeasuredTorqueMinusModelTorqueIsJacobianTransposeForce) {
     if (t.n_contacts != 1 || t.force.norm() < 5.0) continue;
     dyn.pointJacobianWorld(t.link, t.point, J);
     const JointVector jtf = J.transpose() * t.force;
-    worst_rel =
-        std::max(worst_rel, (residual - jtf).cwiseAbs().maxCoeff() / jtf.cwiseAbs().maxCoeff());
+    worst_rel = std::max(worst_rel, (residual - jtf).cwiseAbs().maxCoeff() / t.force.norm());
     ++checked;
   }
   EXPECT_GT(checked, 100);
   EXPECT_LT(worst_free, 1e-6);
-  // The labelled point is on the link's surface; MuJoCo applies the force mid-penetration, and a
-  // soft contact penetrates by up to about a centimetre: a lever-arm difference under 5 %.
-  EXPECT_LT(worst_rel, 0.05);
+  // The labelled point is on the link's surface; MuJoCo applies the force mid-penetration. A
+  // revolute joint's torque changes by at most |F| · offset, so the largest error per newton is
+  // the largest offset: under kPenetration.
+  EXPECT_LT(worst_rel, kPenetration);
 }
 
 // With the default sensors (noise, offset, ripple) the same balance holds within the sensor's
@@ -104,10 +109,15 @@ TEST(Simulator, StaticPushMatchesWithinSensorNoise) {
     const JointVector ddq = (rec.samples[i + 1].dq - s.dq) / dt;
     dyn.pointJacobianWorld(t.link, t.point, J);
     const JointVector err = dyn.massMatrix() * ddq + dyn.bias() - s.tau - J.transpose() * t.force;
-    // Allow the 2 % lever-arm difference of the contact point on top of the sensor errors.
-    const JointVector allowed =
-        JointVector::Constant(7, bound) + 0.02 * (J.transpose() * t.force).cwiseAbs();
-    outside += (err.cwiseAbs().array() > allowed.array()).any() ? 1 : 0;
+    // On top of the sensor errors, the point offset: the label is on the surface, MuJoCo applies
+    // the force mid-penetration; a revolute joint's torque moves by at most |F| per metre.
+    const JointVector allowed = JointVector::Constant(7, bound + kPenetration * t.force.norm());
+    if ((err.cwiseAbs().array() > allowed.array()).any()) {
+      ++outside;
+      if (outside < 4)
+        ADD_FAILURE() << "t=" << rec.samples[i].t << " link " << t.link << " |F| " << t.force.norm()
+                      << "\n err " << err.transpose() << "\n allowed " << allowed.transpose();
+    }
     ++checked;
   }
   ASSERT_GT(checked, 1000);
