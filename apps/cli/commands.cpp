@@ -503,60 +503,47 @@ int runDemo(const DemoArgs& args) {
                "N*m/rad; model error and sensor noise), detecting online with the "
             << args.common.estimator << " estimator and the paper's thresholds\n";
   // The monitor sees each sample as the simulated robot produces it.
-  CollisionMonitor monitor(model, options.monitor);
-  std::vector<Event> events;
-  std::vector<char> in_collision;
-  double busy_ns = 0.0;
-  const TruthSample* last_truth = nullptr;
   TruthSample recent_truth;
-  double recent_truth_t = -1e9;
-  so.on_sample = [&](const Sample& s, const TruthSample& ts) {
-    if (ts.contact) {
-      recent_truth = ts;
-      recent_truth_t = s.t;
-    }
-    const auto t0 = std::chrono::steady_clock::now();
-    const MonitorOutput& out = monitor.update(s);
-    busy_ns += static_cast<double>(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0)
-            .count());
-    in_collision.push_back(out.detection.in_collision ? 1 : 0);
-    if (out.detection.transition == Transition::kStarted) {
-      events.push_back(*out.event);
-      const Event& e = *out.event;
+  double recent_truth_t = -1e9, now = 0.0;
+  StreamRun run(model, options, [&](const Event& e, Transition tr) {
+    if (tr == Transition::kStarted) {
       int j_peak = 0;
       e.peak_tau_ext.cwiseAbs().maxCoeff(&j_peak);
       std::cout << "  t = " << fmt("%7.3f", e.t_detect) << " s  collision: link " << e.link
                 << "  peak |tau_ext| " << fmt("%5.2f", std::abs(e.peak_tau_ext[j_peak]))
                 << " N*m (joint " << j_peak + 1 << ")";
-      if (s.t - recent_truth_t < 0.3)
+      if (now - recent_truth_t < 0.3)
         std::cout << "   [truth: link " << recent_truth.link << ", "
                   << fmt("%.0f", recent_truth.force.norm()) << " N, " << recent_truth.hardness
                   << " " << recent_truth.motion << "]";
       else
         std::cout << "   [truth: no contact]";
       std::cout << "\n" << std::flush;
-    } else if (out.detection.transition == Transition::kEnded) {
-      events.back() = *out.event;
-      const double dur = out.event->duration(out.event->t_end);
-      std::cout << "  t = " << fmt("%7.3f", out.event->t_end) << " s  ended after "
-                << fmt("%.2f", dur) << " s ("
+    } else {
+      const double dur = e.duration(e.t_end);
+      std::cout << "  t = " << fmt("%7.3f", e.t_end) << " s  ended after " << fmt("%.2f", dur)
+                << " s ("
                 << (dur > options.monitor.detector.continuous_after_s ? "continuous" : "single")
                 << ")\n"
                 << std::flush;
-    } else if (out.event && !events.empty()) {
-      events.back() = *out.event;
     }
+  });
+  so.on_sample = [&](const Sample& s, const TruthSample& ts) {
+    now = s.t;
+    if (ts.contact) {
+      recent_truth = ts;
+      recent_truth_t = s.t;
+    }
+    run.step(s);
   };
-  (void)last_truth;
   const Recording rec = simulate(model, a.robot, so);
+  const OfflineResult r = run.finish();
   const JointVector th = withModelDefaults(model, options.monitor.detector).thresholds;
   const DetectionMetrics m =
-      evaluateDetection(rec, events, in_collision, {}, truthTorqueRatio(model, rec, th));
+      evaluateDetection(rec, r.events, r.in_collision, {}, truthTorqueRatio(model, rec, th));
   std::cout << "Comparison with ground truth:\n";
   printMetrics(std::cout, m);
-  std::cout << "  cost: " << fmt("%.2f", busy_ns / 1000.0 / static_cast<double>(rec.samples.size()))
-            << " us per sample (estimate + detect)\n";
+  std::cout << "  cost: " << fmt("%.2f", r.us_per_sample) << " us per sample (estimate + detect)\n";
   return 0;
 }
 

@@ -30,6 +30,27 @@ struct OfflineResult {
   double us_per_sample = 0.0;  ///< measured wall time of CollisionMonitor::update
 };
 
+/// Feeds samples one at a time to a CollisionMonitor and keeps what runOffline returns, for a
+/// stream (the simulator's, a live source) as for a recording. Not for the control loop itself:
+/// it grows its per-sample vectors.
+class StreamRun {
+ public:
+  StreamRun(const RobotModel& model, const OfflineOptions& options,
+            std::function<void(const Event&, Transition)> on_event = {});
+  /// One sample: resets the monitor across a time gap, runs it, records the outcome.
+  const MonitorOutput& step(const Sample& s);
+  /// The result so far, with us_per_sample (leaves the run empty).
+  OfflineResult finish();
+
+ private:
+  OfflineOptions options_;
+  CollisionMonitor monitor_;
+  std::function<void(const Event&, Transition)> on_event_;
+  OfflineResult r_;
+  double busy_ns_ = 0.0, prev_t_ = 0.0;
+  size_t count_ = 0;
+};
+
 /// `on_event(event, transition)` is called as events start and end; `progress(fraction)` about
 /// every 1 % of the samples (either may be empty).
 OfflineResult runOffline(const RobotModel& model, const Recording& rec,

@@ -388,6 +388,10 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
         }
         return true;
       };
+      // The straight approach of a moving object of radius r from `gap` away.
+      auto pathClear = [&](double r, double gap) {
+        return clear(p + nrm * (r + 0.005), p + nrm * (r + gap), r);
+      };
       switch (kind) {
         case Kind::kPost: {
           const Vec3 link_axis = (plan_dyn.linkRotation(e.link) * axis).normalized();
@@ -415,8 +419,8 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
         case Kind::kSoftPusher: {
           e.approach_gap = 0.15 + 0.1 * U(rng);
           e.t_appear = e.t_contact - e.approach_gap / (0.2 + 0.4 * U(rng));
-          const double r = kind == Kind::kHardObject ? kObjectRadius : kPusherRadius;
-          if (!clear(p + nrm * (r + 0.005), p + nrm * (r + e.approach_gap), r)) continue;
+          if (!pathClear(kind == Kind::kHardObject ? kObjectRadius : kPusherRadius, e.approach_gap))
+            continue;
           e.t_press_end = e.t_contact + 0.05 + 0.1 * U(rng);
           e.t_hold_end = e.t_press_end + (U(rng) < 0.6 ? 0.1 + 0.6 * U(rng) : 1.0 + 1.5 * U(rng));
           e.t_end = e.t_hold_end + 0.3;
@@ -426,9 +430,7 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
         case Kind::kSoftHold: {
           e.approach_gap = 0.1;
           e.t_appear = e.t_contact - 0.4;
-          if (!clear(p + nrm * (kPusherRadius + 0.005), p + nrm * (kPusherRadius + e.approach_gap),
-                     kPusherRadius))
-            continue;
+          if (!pathClear(kPusherRadius, e.approach_gap)) continue;
           e.t_press_end = e.t_contact + 0.3;
           e.t_hold_end = e.t_press_end + 2.0 + 6.0 * U(rng);
           e.t_end = e.t_hold_end + 0.4;
@@ -438,9 +440,7 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
         case Kind::kGuided: {
           e.approach_gap = 0.08;
           e.t_appear = e.t_contact - 1.0;
-          if (!clear(p + nrm * (kPusherRadius + 0.005), p + nrm * (kPusherRadius + e.approach_gap),
-                     kPusherRadius))
-            continue;
+          if (!pathClear(kPusherRadius, e.approach_gap)) continue;
           e.t_press_end = e.t_contact + 0.8 + 0.6 * U(rng);  // slow force build-up
           e.t_hold_end = e.t_press_end + 1.0 + 2.0 * U(rng);
           e.t_end = e.t_hold_end + 0.8;  // slow release
