@@ -9,6 +9,7 @@ packages=(
   libmujoco-dev          # rigid-body dynamics and, later, simulation
   libqhull-dev           # MuJoCo's CMake package names /usr/include/libqhull_r in its include path
   nlohmann-json3-dev     # meta.json, events, results
+  libnlopt-cxx-dev       # DIRECT-L and BOBYQA for the contact localization
   libcli11-dev           # the command line
   libgtest-dev           # tests
   libbenchmark-dev       # benchmarks

@@ -17,11 +17,19 @@ add_library(proprio_core
   sim/geometry.cpp
   sim/planner.cpp
   sim/simulator.cpp
+  localization/localization.cpp
 )
 add_library(proprio::core ALIAS proprio_core)
 target_include_directories(proprio_core
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(proprio_core PUBLIC Eigen3::Eigen PRIVATE mujoco::mujoco nlohmann_json::nlohmann_json)
+# NLopt: nlopt.hpp (libnlopt-cxx-dev) is a header over the C library; DIRECT-L and BOBYQA are C.
+if(TARGET NLopt::nlopt_cxx)
+  set(PROPRIO_NLOPT NLopt::nlopt_cxx)
+else()
+  set(PROPRIO_NLOPT NLopt::nlopt)
+endif()
+target_link_libraries(proprio_core PUBLIC Eigen3::Eigen
+  PRIVATE mujoco::mujoco nlohmann_json::nlohmann_json ${PROPRIO_NLOPT})
 target_compile_definitions(proprio_core PRIVATE PROPRIO_SOURCE_MODELS_DIR="${PROPRIO_SOURCE_MODELS_DIR}")
 target_compile_options(proprio_core PRIVATE -Wall -Wextra -Wpedantic)

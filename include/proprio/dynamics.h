@@ -52,6 +52,9 @@ class Dynamics {
   /// Translational Jacobian (3 × n, base = world frame) of the point p_L fixed to link k,
   /// given in link k's frame.
   void pointJacobian(int k, const Eigen::Vector3d& p_L, PointJacobian& J_out);
+  /// Translational and rotational Jacobians (3 × n each) of link k's body origin: the Jacobian
+  /// of any point p of the link is Jv − [p − x_k]× Jw.
+  void linkJacobians(int k, PointJacobian& Jv_out, PointJacobian& Jw_out);
   /// Same, for a point given in world coordinates and fixed to link k at this instant.
   void pointJacobianWorld(int k, const Eigen::Vector3d& p_W, PointJacobian& J_out);
 
@@ -65,6 +68,7 @@ class Dynamics {
   JointVector bias_, q_, dq_;
   double* dense_ = nullptr;  // nv*nv scratch owned by this object
   double* jac_ = nullptr;    // 3*nv scratch
+  double* jacr_ = nullptr;   // 3*nv scratch
 };
 
 }  // namespace proprio

@@ -24,6 +24,7 @@ Dynamics::Dynamics(const RobotModel& model) : model_(model), dof_(model.dof()) {
   aux_ = mj_makeData(m);
   dense_ = new double[static_cast<size_t>(m->nv * m->nv)];
   jac_ = new double[static_cast<size_t>(3 * m->nv)];
+  jacr_ = new double[static_cast<size_t>(3 * m->nv)];
   mass_.setZero(dof_, dof_);
   m_plus_.setZero(dof_, dof_);
   bias_.setZero(dof_);
@@ -37,6 +38,7 @@ Dynamics::~Dynamics() {
   mj_deleteData(aux_);
   delete[] dense_;
   delete[] jac_;
+  delete[] jacr_;
 }
 
 void Dynamics::computeMass(mjData_* d, JointMatrix& out) {
@@ -124,6 +126,18 @@ void Dynamics::pointJacobianWorld(int k, const Eigen::Vector3d& p_W, PointJacobi
   J_out.resize(3, dof_);
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < dof_; ++c) J_out(r, c) = jac_[r * m->nv + c];
+}
+
+void Dynamics::linkJacobians(int k, PointJacobian& Jv_out, PointJacobian& Jw_out) {
+  const mjModel* m = model_.mj();
+  mj_jacBody(m, d_, jac_, jacr_, model_.linkBody(k));
+  Jv_out.resize(3, dof_);
+  Jw_out.resize(3, dof_);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < dof_; ++c) {
+      Jv_out(r, c) = jac_[r * m->nv + c];
+      Jw_out(r, c) = jacr_[r * m->nv + c];
+    }
 }
 
 void Dynamics::pointJacobian(int k, const Eigen::Vector3d& p_L, PointJacobian& J_out) {

@@ -1,0 +1,85 @@
+// Where the robot was hit and how hard, from one external-torque vector: the paper's analytical
+// method (a point on the skeleton line and a force normal to it, DIRECT then a local optimiser)
+// and proprio's surface method (a point on the collision surface with a force pushing into it,
+// the force solved in closed form, the point searched).
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "proprio/dynamics.h"
+#include "proprio/skeleton.h"
+
+namespace proprio {
+
+struct ContactCandidate {
+  int link = 0;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< base frame, m
+  double residual = 0.0;                            ///< ‖τ_m − τ_s‖ / ‖τ_m‖
+};
+
+struct ContactEstimate {
+  bool valid = false;      ///< false below the noise floor (no estimate made)
+  int link = 0;            ///< 1..n
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< base frame, m
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();  ///< on the robot, base frame, N
+  double s = 0.0;          ///< on the skeleton, [0, 1]
+  double residual = 1.0;   ///< ‖τ_m − J(p)ᵀF‖ / ‖τ_m‖
+  double objective = 0.0;  ///< the method's own objective (the paper's eq. 12)
+  /// Other points that fit about as well (on another link, or 10 cm away or more); ambiguous
+  /// when the best of them is within LocalizerOptions::ambiguity_ratio of the estimate.
+  bool ambiguous = false;
+  std::vector<ContactCandidate> alternatives;
+  double us = 0.0;         ///< computing time of this estimate, µs
+};
+
+struct LocalizerOptions {
+  /// No estimate when ‖τ_ext‖ is below this, N·m (the torque says nothing reliable).
+  double min_torque_nm = 1.0;
+  /// Paper method: DIRECT-L evaluations, and the local optimiser's box half-width in (s, p).
+  int direct_evaluations = 400;
+  double local_box = 0.05;
+  /// Surface method: grid spacing of candidate points on the capsules, m.
+  double grid_spacing_m = 0.03;
+  /// Surface method: allow tangential force inside a friction cone of this coefficient
+  /// (0: the force is normal to the surface).
+  double friction = 0.0;
+  /// Alternatives within this factor of the best residual (plus 0.02) make the estimate ambiguous.
+  double ambiguity_ratio = 1.5;
+  /// Surface method with a warm start: search this far around the previous point, m.
+  double warm_radius_m = 0.12;
+};
+
+/// The paper's method (Popov & Klimchik 2019, 2c; after Likar & Žlajpah 2014).
+class PaperLocalizer {
+ public:
+  PaperLocalizer(const RobotModel& model, const LocalizerOptions& options = {});
+  ~PaperLocalizer();
+  ContactEstimate estimate(const JointVector& q, const JointVector& tau_ext);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// proprio's surface method.
+class SurfaceLocalizer {
+ public:
+  SurfaceLocalizer(const RobotModel& model, const LocalizerOptions& options = {});
+  ~SurfaceLocalizer();
+  /// With `previous` (the last estimate of the same contact), searches around it only.
+  ContactEstimate estimate(const JointVector& q, const JointVector& tau_ext,
+                           const ContactEstimate* previous = nullptr);
+  /// Number of candidate points on the robot's surface.
+  size_t candidateCount() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace proprio

@@ -1,0 +1,403 @@
+#include "proprio/localization.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <nlopt.hpp>
+
+#include "sim/geometry.h"
+
+namespace proprio {
+
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+using Clock = std::chrono::steady_clock;
+
+double microsSince(Clock::time_point t0) {
+  return static_cast<double>(
+             std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count()) /
+         1000.0;
+}
+
+// Two unit vectors perpendicular to a and to each other: the force frame about a line.
+void lineFrame(const Vec3& a, Vec3& e1, Vec3& e2) {
+  e1 = sim::perpendicular(a);
+  e2 = a.cross(e1).normalized();
+}
+
+}  // namespace
+
+// -------------------------------------------------------------------------------------------
+// The paper's method: s on the skeleton, φ about the line, a unit force normal to the line.
+
+struct PaperLocalizer::Impl {
+  const RobotModel& model;
+  LocalizerOptions o;
+  Dynamics dyn;
+  Skeleton skel;
+  JointVector tau_unit;  // τ_m / ‖τ_m‖
+  PointJacobian J;
+
+  Impl(const RobotModel& m, const LocalizerOptions& opt) : model(m), o(opt), dyn(m), skel(m) {}
+
+  // Point, link and unit force direction for (s, p).
+  bool candidate(double s, double p, int& link, Vec3& point, Vec3& dir) {
+    point = skel.pointOfS(dyn, s, &link);
+    if (link < 1) return false;  // the base segment: no joint can feel it
+    const Vec3 a = link < model.dof() ? Vec3(dyn.jointOrigin(link + 1) - dyn.jointOrigin(link))
+                                      : Vec3(dyn.flange() - dyn.jointOrigin(link));
+    const Vec3 axis = a.norm() > 1e-9 ? a.normalized() : dyn.linkRotation(link).col(2);
+    Vec3 e1, e2;
+    lineFrame(axis, e1, e2);
+    const double phi = 2.0 * M_PI * p;
+    dir = std::cos(phi) * e1 + std::sin(phi) * e2;
+    return true;
+  }
+
+  // Eq. 12: ‖τ_m/‖τ_m‖ − τ_s/‖τ_s‖‖ (2, the largest value, where the candidate gives no torque).
+  double objective(double s, double p) {
+    int link;
+    Vec3 point, dir;
+    if (!candidate(s, p, link, point, dir)) return 2.0;
+    dyn.pointJacobianWorld(link, point, J);
+    const JointVector tau_s = J.transpose() * dir;
+    const double norm = tau_s.norm();
+    if (norm < 1e-9) return 2.0;
+    return (tau_unit - tau_s / norm).norm();
+  }
+};
+
+PaperLocalizer::PaperLocalizer(const RobotModel& model, const LocalizerOptions& options)
+    : impl_(std::make_unique<Impl>(model, options)) {}
+PaperLocalizer::~PaperLocalizer() = default;
+
+ContactEstimate PaperLocalizer::estimate(const JointVector& q, const JointVector& tau_ext) {
+  const auto t0 = Clock::now();
+  Impl& m = *impl_;
+  ContactEstimate e;
+  const double tau_norm = tau_ext.norm();
+  if (!(tau_norm >= m.o.min_torque_nm)) {
+    e.us = microsSince(t0);
+    return e;
+  }
+  m.dyn.updateKinematics(q);
+  m.tau_unit = tau_ext / tau_norm;
+  auto f = [](const std::vector<double>& x, std::vector<double>&, void* data) {
+    return static_cast<Impl*>(data)->objective(x[0], x[1]);
+  };
+  // Global: DIRECT-L over the unit square.
+  nlopt::opt global(nlopt::GN_DIRECT_L, 2);
+  global.set_lower_bounds({0.0, 0.0});
+  global.set_upper_bounds({1.0, 1.0});
+  global.set_min_objective(f, &m);
+  global.set_maxeval(m.o.direct_evaluations);
+  std::vector<double> x = {0.5, 0.5};
+  double best = 2.0;
+  try {
+    global.optimize(x, best);
+  } catch (const std::exception&) {
+    // NLopt signals "max evaluations reached" and round-off as exceptions on some versions.
+  }
+  // Local: BOBYQA in a small box around DIRECT's best.
+  nlopt::opt local(nlopt::LN_BOBYQA, 2);
+  local.set_lower_bounds({std::max(0.0, x[0] - m.o.local_box), x[1] - m.o.local_box});
+  local.set_upper_bounds({std::min(1.0, x[0] + m.o.local_box), x[1] + m.o.local_box});
+  local.set_min_objective(f, &m);
+  local.set_maxeval(200);
+  local.set_xtol_abs(1e-7);
+  try {
+    double refined = best;
+    std::vector<double> y = x;
+    local.optimize(y, refined);
+    if (refined <= best) {
+      x = y;
+      best = refined;
+    }
+  } catch (const std::exception&) {
+  }
+  int link;
+  Vec3 point, dir;
+  if (!m.candidate(x[0], x[1], link, point, dir)) {
+    e.us = microsSince(t0);
+    return e;
+  }
+  m.dyn.pointJacobianWorld(link, point, m.J);
+  const JointVector tau_s = m.J.transpose() * dir;
+  // Eq. 11: the magnitude from the ratio of norms.
+  const double magnitude = tau_s.norm() > 1e-9 ? tau_norm / tau_s.norm() : 0.0;
+  e.valid = true;
+  e.link = link;
+  e.point = point;
+  e.force = magnitude * dir;
+  e.s = x[0];
+  e.objective = best;
+  e.residual = (tau_ext - magnitude * tau_s).norm() / tau_norm;
+  e.us = microsSince(t0);
+  return e;
+}
+
+// -------------------------------------------------------------------------------------------
+// The surface method: candidate points on the capsules, the force in closed form.
+
+namespace {
+
+// A point of a capsule's surface by (t, θ): t along the axis from a (0..L the cylinder, beyond
+// that the end caps up to their poles at −r and L + r), θ about the axis.
+struct CapsuleSurface {
+  int link = 0;
+  Vec3 a, axis, e1, e2;  // link frame
+  double length = 0.0, radius = 0.0;
+  void at(double t, double theta, Vec3& p, Vec3& n) const {
+    const Vec3 radial = std::cos(theta) * e1 + std::sin(theta) * e2;
+    if (t >= 0.0 && t <= length) {
+      n = radial;
+      p = a + t * axis + radius * n;
+      return;
+    }
+    const bool distal = t > length;
+    const double over = std::min(distal ? t - length : -t, radius);
+    const double alpha = 0.5 * M_PI * over / radius;  // 0 at the rim, π/2 at the pole
+    n = std::cos(alpha) * radial + std::sin(alpha) * (distal ? axis : Vec3(-axis));
+    p = (distal ? Vec3(a + length * axis) : a) + radius * n;
+  }
+};
+
+struct GridPoint {
+  int surface;
+  double t, theta;
+  Vec3 p_L, n_L;
+};
+
+}  // namespace
+
+struct SurfaceLocalizer::Impl {
+  const RobotModel& model;
+  LocalizerOptions o;
+  Dynamics dyn;
+  Skeleton skel;
+  std::vector<CapsuleSurface> surfaces;
+  std::vector<GridPoint> grid;
+  std::array<PointJacobian, kMaxDof + 1> Jv, Jw;
+  std::array<Vec3, kMaxDof + 1> x;
+  std::array<Eigen::Matrix3d, kMaxDof + 1> R;
+  JointVector tau;
+  double tau2 = 0.0;
+
+  Impl(const RobotModel& m, const LocalizerOptions& opt) : model(m), o(opt), dyn(m), skel(m) {
+    const auto caps = sim::robotCapsules(m);
+    for (const auto& c : caps) {
+      if (c.link < 1) continue;
+      CapsuleSurface s;
+      s.link = c.link;
+      s.a = c.a_L;
+      const Vec3 ab = c.b_L - c.a_L;
+      s.length = ab.norm();
+      s.axis = s.length > 1e-9 ? Vec3(ab / s.length) : Vec3::UnitZ();
+      lineFrame(s.axis, s.e1, s.e2);
+      s.radius = c.radius;
+      surfaces.push_back(s);
+    }
+    // A grid over each capsule, without the points buried in another capsule of the same link.
+    const double h = o.grid_spacing_m;
+    for (size_t i = 0; i < surfaces.size(); ++i) {
+      const CapsuleSurface& s = surfaces[i];
+      const double span = s.length + 2.0 * s.radius;
+      const int nt = std::max(3, static_cast<int>(std::ceil(span / h)) + 1);
+      const int nth = std::max(8, static_cast<int>(std::ceil(2.0 * M_PI * s.radius / h)));
+      for (int it = 0; it < nt; ++it) {
+        const double t = -s.radius + span * it / (nt - 1);
+        for (int ith = 0; ith < nth; ++ith) {
+          const double theta = 2.0 * M_PI * ith / nth;
+          GridPoint g{static_cast<int>(i), t, theta, Vec3::Zero(), Vec3::Zero()};
+          s.at(t, theta, g.p_L, g.n_L);
+          bool buried = false;
+          for (size_t j = 0; j < surfaces.size() && !buried; ++j) {
+            const CapsuleSurface& o2 = surfaces[j];
+            if (j == i || o2.link != s.link) continue;
+            const Vec3 on = sim::closestOnSegment(o2.a, o2.a + o2.length * o2.axis, g.p_L);
+            buried = (g.p_L - on).norm() < o2.radius - 1e-3;
+          }
+          if (!buried) grid.push_back(g);
+        }
+      }
+    }
+  }
+
+  void prepare(const JointVector& q, const JointVector& tau_ext) {
+    dyn.updateKinematics(q);
+    for (int k = 1; k <= model.dof(); ++k) {
+      dyn.linkJacobians(k, Jv[static_cast<size_t>(k)], Jw[static_cast<size_t>(k)]);
+      x[static_cast<size_t>(k)] = dyn.linkPosition(k);
+      R[static_cast<size_t>(k)] = dyn.linkRotation(k);
+    }
+    tau = tau_ext;
+    tau2 = tau.squaredNorm();
+  }
+
+  // Squared residual of the best force at the surface point (p_L, n_L) of link k; F out.
+  double fit(int k, const Vec3& p_L, const Vec3& n_L, Vec3& F, Vec3& p_W) {
+    const size_t kk = static_cast<size_t>(k);
+    p_W = x[kk] + R[kk] * p_L;
+    const Vec3 d = -(R[kk] * n_L);  // pushing into the surface
+    const Vec3 r = p_W - x[kk];
+    if (o.friction <= 0.0) {
+      // Normal force only: τ = f g, g = J(p)ᵀ d, f ≥ 0: one-dimensional least squares.
+      const JointVector g = Jv[kk].transpose() * d + Jw[kk].transpose() * r.cross(d);
+      const double gg = g.squaredNorm(), gt = g.dot(tau);
+      if (gg < 1e-12 || gt <= 0.0) {
+        F.setZero();
+        return tau2;
+      }
+      const double f = gt / gg;
+      F = f * d;
+      return std::max(0.0, tau2 - f * gt);
+    }
+    // A force in the friction cone: least squares over F ∈ R³, then into the cone.
+    Eigen::Matrix3d skew;
+    skew << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
+    const PointJacobian Jp = Jv[kk] - skew * Jw[kk];
+    const Eigen::Matrix3d A = Jp * Jp.transpose() + 1e-9 * Eigen::Matrix3d::Identity();
+    F = A.ldlt().solve(Jp * tau);
+    const double fn = F.dot(d);
+    if (fn <= 0.0) {
+      F.setZero();
+      return tau2;
+    }
+    Vec3 t = F - fn * d;
+    if (t.norm() > o.friction * fn) t *= o.friction * fn / t.norm();
+    F = fn * d + t;
+    return (tau - Jp.transpose() * F).squaredNorm();
+  }
+};
+
+SurfaceLocalizer::SurfaceLocalizer(const RobotModel& model, const LocalizerOptions& options)
+    : impl_(std::make_unique<Impl>(model, options)) {}
+SurfaceLocalizer::~SurfaceLocalizer() = default;
+size_t SurfaceLocalizer::candidateCount() const { return impl_->grid.size(); }
+
+ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVector& tau_ext,
+                                           const ContactEstimate* previous) {
+  const auto t0 = Clock::now();
+  Impl& m = *impl_;
+  ContactEstimate e;
+  const double tau_norm = tau_ext.norm();
+  if (!(tau_norm >= m.o.min_torque_nm)) {
+    e.us = microsSince(t0);
+    return e;
+  }
+  m.prepare(q, tau_ext);
+  const int n = m.model.dof();
+
+  // Grid search (around the previous point when warm): every candidate's residual.
+  std::vector<std::pair<double, size_t>> scored;
+  auto search = [&](const Vec3* around) {
+    scored.clear();
+    Vec3 F, p_W;
+    for (size_t i = 0; i < m.grid.size(); ++i) {
+      const GridPoint& g = m.grid[i];
+      const int k = m.surfaces[static_cast<size_t>(g.surface)].link;
+      if (around) {
+        const Vec3 p = m.x[static_cast<size_t>(k)] + m.R[static_cast<size_t>(k)] * g.p_L;
+        if ((p - *around).squaredNorm() > m.o.warm_radius_m * m.o.warm_radius_m) continue;
+      }
+      scored.emplace_back(m.fit(k, g.p_L, g.n_L, F, p_W), i);
+    }
+  };
+  bool warm = previous && previous->valid;
+  if (warm) {
+    search(&previous->point);
+    double r2 = 1e300;
+    for (const auto& [v, i] : scored) r2 = std::min(r2, v);
+    // The contact moved or changed: search everywhere.
+    if (scored.empty() || std::sqrt(r2) / tau_norm > 2.0 * previous->residual + 0.05) warm = false;
+  }
+  if (!warm) search(nullptr);
+  if (scored.empty()) {
+    e.us = microsSince(t0);
+    return e;
+  }
+
+  // Refine the best grid points continuously on their capsules (BOBYQA over (t, θ)), and keep
+  // each link's best grid point as an alternative.
+  constexpr size_t kRefine = 8;
+  const size_t top = std::min(kRefine, scored.size());
+  std::partial_sort(scored.begin(), scored.begin() + static_cast<long>(top), scored.end());
+  struct Refined {
+    int link;
+    double r2;
+    Vec3 point, force;
+  };
+  std::vector<Refined> refined;
+  auto finish = [&](int k, const CapsuleSurface& surf, double t, double theta) {
+    Vec3 p_L, n_L, F, p_W;
+    surf.at(t, theta, p_L, n_L);
+    const double r2 = m.fit(k, p_L, n_L, F, p_W);
+    refined.push_back({k, r2, p_W, F});
+  };
+  for (size_t rank = 0; rank < top; ++rank) {
+    const GridPoint& g = m.grid[scored[rank].second];
+    const CapsuleSurface& surf = m.surfaces[static_cast<size_t>(g.surface)];
+    struct Ctx {
+      Impl* m;
+      const CapsuleSurface* s;
+    } ctx{&m, &surf};
+    auto f = [](const std::vector<double>& v, std::vector<double>&, void* data) {
+      const Ctx& c = *static_cast<Ctx*>(data);
+      Vec3 p_L, n_L, F, p_W;
+      c.s->at(v[0], v[1], p_L, n_L);
+      return c.m->fit(c.s->link, p_L, n_L, F, p_W);
+    };
+    nlopt::opt local(nlopt::LN_BOBYQA, 2);
+    const double step = m.o.grid_spacing_m;
+    local.set_lower_bounds({std::max(-surf.radius, g.t - 1.5 * step), g.theta - 1.5 * step / surf.radius});
+    local.set_upper_bounds({std::min(surf.length + surf.radius, g.t + 1.5 * step), g.theta + 1.5 * step / surf.radius});
+    local.set_min_objective(f, &ctx);
+    local.set_maxeval(60);
+    local.set_xtol_abs(1e-5);
+    std::vector<double> v = {std::clamp(g.t, -surf.radius, surf.length + surf.radius), g.theta};
+    double r2 = scored[rank].first;
+    try {
+      local.optimize(v, r2);
+    } catch (const std::exception&) {
+      v = {g.t, g.theta};
+    }
+    finish(surf.link, surf, v[0], v[1]);
+  }
+  // Each other link's best grid point, as an alternative.
+  std::vector<char> seen(static_cast<size_t>(n + 1), 0);
+  for (const Refined& r : refined) seen[static_cast<size_t>(r.link)] = 1;
+  std::sort(scored.begin() + static_cast<long>(top), scored.end());
+  for (size_t i = top; i < scored.size(); ++i) {
+    const GridPoint& g = m.grid[scored[i].second];
+    const CapsuleSurface& surf = m.surfaces[static_cast<size_t>(g.surface)];
+    if (seen[static_cast<size_t>(surf.link)]) continue;
+    seen[static_cast<size_t>(surf.link)] = 1;
+    finish(surf.link, surf, g.t, g.theta);
+  }
+  std::sort(refined.begin(), refined.end(), [](const Refined& a, const Refined& b) { return a.r2 < b.r2; });
+  if (refined.empty()) {
+    e.us = microsSince(t0);
+    return e;
+  }
+  const Refined& best = refined.front();
+  e.valid = true;
+  e.link = best.link;
+  e.point = best.point;
+  e.force = best.force;
+  e.residual = std::sqrt(best.r2) / tau_norm;
+  e.objective = e.residual;
+  e.s = m.skel.sOfPoint(m.dyn, best.link, best.point);
+  for (size_t i = 1; i < refined.size() && e.alternatives.size() < 3; ++i) {
+    const Refined& r = refined[i];
+    if (r.link == best.link && (r.point - best.point).norm() < 0.1) continue;
+    e.alternatives.push_back({r.link, r.point, std::sqrt(r.r2) / tau_norm});
+  }
+  if (!e.alternatives.empty())
+    e.ambiguous = e.alternatives.front().residual <= m.o.ambiguity_ratio * e.residual + 0.02;
+  e.us = microsSince(t0);
+  return e;
+}
+
+}  // namespace proprio
