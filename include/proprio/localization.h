@@ -23,18 +23,18 @@ struct ContactCandidate {
 };
 
 struct ContactEstimate {
-  bool valid = false;      ///< false below the noise floor (no estimate made)
-  int link = 0;            ///< 1..n
+  bool valid = false;  ///< false below the noise floor (no estimate made)
+  int link = 0;        ///< 1..n
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< base frame, m
   Eigen::Vector3d force = Eigen::Vector3d::Zero();  ///< on the robot, base frame, N
-  double s = 0.0;          ///< on the skeleton, [0, 1]
-  double residual = 1.0;   ///< ‖τ_m − J(p)ᵀF‖ / ‖τ_m‖
+  double s = 0.0;                                   ///< on the skeleton, [0, 1]
+  double residual = 1.0;                            ///< ‖τ_m − J(p)ᵀF‖ / ‖τ_m‖
   double objective = 0.0;  ///< the method's own objective (the paper's eq. 12)
   /// Other points that fit about as well (on another link, or 10 cm away or more); ambiguous
   /// when the best of them is within LocalizerOptions::ambiguity_ratio of the estimate.
   bool ambiguous = false;
   std::vector<ContactCandidate> alternatives;
-  double us = 0.0;         ///< computing time of this estimate, µs
+  double us = 0.0;  ///< computing time of this estimate, µs
 };
 
 struct LocalizerOptions {
@@ -44,12 +44,15 @@ struct LocalizerOptions {
   int direct_evaluations = 400;
   double local_box = 0.05;
   /// Surface method: grid spacing of candidate points on the capsules, m.
-  double grid_spacing_m = 0.03;
+  double grid_spacing_m = 0.02;
   /// Surface method: allow tangential force inside a friction cone of this coefficient
   /// (0: the force is normal to the surface).
   double friction = 0.0;
   /// Alternatives within this factor of the best residual (plus 0.02) make the estimate ambiguous.
   double ambiguity_ratio = 1.5;
+  /// Surface method: a force on link k moves joints 1..k only, so a joint whose |τ_ext| exceeds
+  /// this (N·m, above the estimate's noise) puts the contact on its link or a more distal one.
+  double distal_floor_nm = 0.3;
   /// Surface method with a warm start: search this far around the previous point, m.
   double warm_radius_m = 0.12;
 };

@@ -168,6 +168,7 @@ struct GridPoint {
   int surface;
   double t, theta;
   Vec3 p_L, n_L;
+  Vec3 c_L;  // p_L × d_L with d_L = −n_L: the moment arm term, precomputed
 };
 
 }  // namespace
@@ -180,6 +181,10 @@ struct SurfaceLocalizer::Impl {
   std::vector<CapsuleSurface> surfaces;
   std::vector<GridPoint> grid;
   std::array<PointJacobian, kMaxDof + 1> Jv, Jw;
+  // Per link, Jvᵀ R and Jwᵀ R (n × 3): a link-frame force direction d_L at p_L gives the joint
+  // torques A d_L + B (p_L × d_L).
+  using LinkMatrix = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, kMaxDof, 3>;
+  std::array<LinkMatrix, kMaxDof + 1> A, B;
   std::array<Vec3, kMaxDof + 1> x;
   std::array<Eigen::Matrix3d, kMaxDof + 1> R;
   JointVector tau;
@@ -210,8 +215,9 @@ struct SurfaceLocalizer::Impl {
         const double t = -s.radius + span * it / (nt - 1);
         for (int ith = 0; ith < nth; ++ith) {
           const double theta = 2.0 * M_PI * ith / nth;
-          GridPoint g{static_cast<int>(i), t, theta, Vec3::Zero(), Vec3::Zero()};
+          GridPoint g{static_cast<int>(i), t, theta, Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
           s.at(t, theta, g.p_L, g.n_L);
+          g.c_L = g.p_L.cross(-g.n_L);
           bool buried = false;
           for (size_t j = 0; j < surfaces.size() && !buried; ++j) {
             const CapsuleSurface& o2 = surfaces[j];
@@ -231,9 +237,28 @@ struct SurfaceLocalizer::Impl {
       dyn.linkJacobians(k, Jv[static_cast<size_t>(k)], Jw[static_cast<size_t>(k)]);
       x[static_cast<size_t>(k)] = dyn.linkPosition(k);
       R[static_cast<size_t>(k)] = dyn.linkRotation(k);
+      A[static_cast<size_t>(k)] =
+          Jv[static_cast<size_t>(k)].transpose() * R[static_cast<size_t>(k)];
+      B[static_cast<size_t>(k)] =
+          Jw[static_cast<size_t>(k)].transpose() * R[static_cast<size_t>(k)];
     }
     tau = tau_ext;
     tau2 = tau.squaredNorm();
+  }
+
+  // Squared residual of the best normal force at a surface point (normal forces only), from
+  // link-frame quantities: the hot loop of the grid search.
+  double fitNormal(int k, const Vec3& n_L, const Vec3& c_L) const {
+    const size_t kk = static_cast<size_t>(k);
+    const JointVector g = A[kk] * (-n_L) + B[kk] * c_L;
+    const double gg = g.squaredNorm(), gt = g.dot(tau);
+    if (gg < 1e-12 || gt <= 0.0) return tau2;
+    return std::max(0.0, tau2 - gt * gt / gg);
+  }
+  double fitAt(int k, const Vec3& p_L, const Vec3& n_L) {
+    if (o.friction <= 0.0) return fitNormal(k, n_L, p_L.cross(-n_L));
+    Vec3 F, p_W;
+    return fit(k, p_L, n_L, F, p_W);
   }
 
   // Squared residual of the best force at the surface point (p_L, n_L) of link k; F out.
@@ -290,6 +315,14 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
   m.prepare(q, tau_ext);
   const int n = m.model.dof();
 
+  // Joints distal to the contact feel nothing: the most distal joint that clearly feels the
+  // force bounds the contact's link from below.
+  int first_link = 1;
+  for (int j = n; j >= 1; --j)
+    if (std::abs(tau_ext[j - 1]) > m.o.distal_floor_nm) {
+      first_link = j;
+      break;
+    }
   // Grid search (around the previous point when warm): every candidate's residual.
   std::vector<std::pair<double, size_t>> scored;
   auto search = [&](const Vec3* around) {
@@ -298,11 +331,13 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
     for (size_t i = 0; i < m.grid.size(); ++i) {
       const GridPoint& g = m.grid[i];
       const int k = m.surfaces[static_cast<size_t>(g.surface)].link;
+      if (k < first_link) continue;
       if (around) {
         const Vec3 p = m.x[static_cast<size_t>(k)] + m.R[static_cast<size_t>(k)] * g.p_L;
         if ((p - *around).squaredNorm() > m.o.warm_radius_m * m.o.warm_radius_m) continue;
       }
-      scored.emplace_back(m.fit(k, g.p_L, g.n_L, F, p_W), i);
+      scored.emplace_back(
+          m.o.friction <= 0.0 ? m.fitNormal(k, g.n_L, g.c_L) : m.fit(k, g.p_L, g.n_L, F, p_W), i);
     }
   };
   bool warm = previous && previous->valid;
@@ -319,11 +354,19 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
     return e;
   }
 
-  // Refine the best grid points continuously on their capsules (BOBYQA over (t, θ)), and keep
-  // each link's best grid point as an alternative.
-  constexpr size_t kRefine = 8;
-  const size_t top = std::min(kRefine, scored.size());
-  std::partial_sort(scored.begin(), scored.begin() + static_cast<long>(top), scored.end());
+  // Refine the best grid points continuously on their capsules (a compass search over (t, θ)):
+  // the best kSeedsPerLink of every link, so that a narrow valley on the right link is not
+  // crowded out by a broad one on another.
+  constexpr size_t kSeedsPerLink = 3;
+  std::sort(scored.begin(), scored.end());
+  std::vector<size_t> seeds;
+  {
+    std::vector<size_t> per_link(static_cast<size_t>(n + 1), 0);
+    for (const auto& [r2, i] : scored) {
+      const size_t k = static_cast<size_t>(m.surfaces[static_cast<size_t>(m.grid[i].surface)].link);
+      if (per_link[k]++ < kSeedsPerLink) seeds.push_back(i);
+    }
+  }
   struct Refined {
     int link;
     double r2;
@@ -336,47 +379,43 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
     const double r2 = m.fit(k, p_L, n_L, F, p_W);
     refined.push_back({k, r2, p_W, F});
   };
-  for (size_t rank = 0; rank < top; ++rank) {
-    const GridPoint& g = m.grid[scored[rank].second];
+  for (size_t seed : seeds) {
+    const GridPoint& g = m.grid[seed];
     const CapsuleSurface& surf = m.surfaces[static_cast<size_t>(g.surface)];
-    struct Ctx {
-      Impl* m;
-      const CapsuleSurface* s;
-    } ctx{&m, &surf};
-    auto f = [](const std::vector<double>& v, std::vector<double>&, void* data) {
-      const Ctx& c = *static_cast<Ctx*>(data);
-      Vec3 p_L, n_L, F, p_W;
-      c.s->at(v[0], v[1], p_L, n_L);
-      return c.m->fit(c.s->link, p_L, n_L, F, p_W);
-    };
-    nlopt::opt local(nlopt::LN_BOBYQA, 2);
-    const double step = m.o.grid_spacing_m;
-    local.set_lower_bounds({std::max(-surf.radius, g.t - 1.5 * step), g.theta - 1.5 * step / surf.radius});
-    local.set_upper_bounds({std::min(surf.length + surf.radius, g.t + 1.5 * step), g.theta + 1.5 * step / surf.radius});
-    local.set_min_objective(f, &ctx);
-    local.set_maxeval(60);
-    local.set_xtol_abs(1e-5);
-    std::vector<double> v = {std::clamp(g.t, -surf.radius, surf.length + surf.radius), g.theta};
-    double r2 = scored[rank].first;
-    try {
-      local.optimize(v, r2);
-    } catch (const std::exception&) {
-      v = {g.t, g.theta};
+    // Compass search over (t, θ): the eight neighbours at a step that halves when none is
+    // better, from half the grid spacing down to a millimetre.
+    double t = g.t, theta = g.theta, r2 = m.fitAt(surf.link, g.p_L, g.n_L);
+    double step_t = 0.5 * m.o.grid_spacing_m, step_th = step_t / surf.radius;
+    const double t_lo = -surf.radius, t_hi = surf.length + surf.radius;
+    for (int iter = 0; iter < 40 && step_t > 1e-3; ++iter) {
+      double best_t = t, best_th = theta, best_r2 = r2;
+      for (int dt = -1; dt <= 1; ++dt)
+        for (int dth = -1; dth <= 1; ++dth) {
+          if (dt == 0 && dth == 0) continue;
+          const double tt = std::clamp(t + dt * step_t, t_lo, t_hi), th = theta + dth * step_th;
+          Vec3 p_L, n_L;
+          surf.at(tt, th, p_L, n_L);
+          const double v = m.fitAt(surf.link, p_L, n_L);
+          if (v < best_r2) {
+            best_r2 = v;
+            best_t = tt;
+            best_th = th;
+          }
+        }
+      if (best_r2 < r2) {
+        t = best_t;
+        theta = best_th;
+        r2 = best_r2;
+      } else {
+        step_t *= 0.5;
+        step_th *= 0.5;
+      }
     }
+    const std::vector<double> v = {t, theta};
     finish(surf.link, surf, v[0], v[1]);
   }
-  // Each other link's best grid point, as an alternative.
-  std::vector<char> seen(static_cast<size_t>(n + 1), 0);
-  for (const Refined& r : refined) seen[static_cast<size_t>(r.link)] = 1;
-  std::sort(scored.begin() + static_cast<long>(top), scored.end());
-  for (size_t i = top; i < scored.size(); ++i) {
-    const GridPoint& g = m.grid[scored[i].second];
-    const CapsuleSurface& surf = m.surfaces[static_cast<size_t>(g.surface)];
-    if (seen[static_cast<size_t>(surf.link)]) continue;
-    seen[static_cast<size_t>(surf.link)] = 1;
-    finish(surf.link, surf, g.t, g.theta);
-  }
-  std::sort(refined.begin(), refined.end(), [](const Refined& a, const Refined& b) { return a.r2 < b.r2; });
+  std::sort(refined.begin(), refined.end(),
+            [](const Refined& a, const Refined& b) { return a.r2 < b.r2; });
   if (refined.empty()) {
     e.us = microsSince(t0);
     return e;
@@ -396,6 +435,11 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
   }
   if (!e.alternatives.empty())
     e.ambiguous = e.alternatives.front().residual <= m.o.ambiguity_ratio * e.residual + 0.02;
+  // Too few joints proximal to the contact: link k gives k equations, the point on the surface
+  // and the force have 3 unknowns (5 with friction); with no more equations than that, other
+  // points fit as well or equally.
+  const int unknowns = m.o.friction > 0.0 ? 5 : 3;
+  if (best.link <= unknowns) e.ambiguous = true;
   e.us = microsSince(t0);
   return e;
 }

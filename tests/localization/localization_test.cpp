@@ -31,10 +31,11 @@ Push randomPush(const RobotModel& model, std::mt19937_64& rng, int link) {
   dyn.updateKinematics(p.q);
   std::vector<int> geoms;
   for (int g = 0; g < m->ngeom; ++g)
-    if (m->geom_bodyid[g] == model.linkBody(link) && m->geom_type[g] == mjGEOM_CAPSULE) geoms.push_back(g);
+    if (m->geom_bodyid[g] == model.linkBody(link) && m->geom_type[g] == mjGEOM_CAPSULE)
+      geoms.push_back(g);
   auto axisOf = [&](int g) {
-    const Eigen::Quaterniond qg(m->geom_quat[4 * g], m->geom_quat[4 * g + 1], m->geom_quat[4 * g + 2],
-                                m->geom_quat[4 * g + 3]);
+    const Eigen::Quaterniond qg(m->geom_quat[4 * g], m->geom_quat[4 * g + 1],
+                                m->geom_quat[4 * g + 2], m->geom_quat[4 * g + 3]);
     return Eigen::Matrix3d(qg.toRotationMatrix());
   };
   for (int attempt = 0; attempt < 100; ++attempt) {
@@ -44,7 +45,8 @@ Push randomPush(const RobotModel& model, std::mt19937_64& rng, int link) {
     const double r = m->geom_size[3 * g], h = m->geom_size[3 * g + 1];
     const double ang = 2 * M_PI * u(rng);
     const Eigen::Vector3d n_L = Rg * Eigen::Vector3d(std::cos(ang), std::sin(ang), 0.0);
-    const Eigen::Vector3d p_L = c + Rg * Eigen::Vector3d(0, 0, (2 * u(rng) - 1) * 0.8 * h) + r * n_L;
+    const Eigen::Vector3d p_L =
+        c + Rg * Eigen::Vector3d(0, 0, (2 * u(rng) - 1) * 0.8 * h) + r * n_L;
     bool covered = false;
     for (int o : geoms) {
       if (o == g) continue;
@@ -69,24 +71,51 @@ Push randomPush(const RobotModel& model, std::mt19937_64& rng, int link) {
   return p;
 }
 
-TEST(PaperLocalizer, FindsTheLinePointOfANormalPush) {
+// Pushes as the paper's model has them: on the skeleton line, normal to it. The method must
+// recover s, the link and the force (noise-free, links 4-7, where four or more joints feel it).
+TEST(PaperLocalizer, RecoversPushesThatFollowItsModel) {
   const RobotModel model = RobotModel::load("iiwa14");
   PaperLocalizer loc(model);
   Skeleton skel(model);
   Dynamics dyn(model);
   std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
   int good = 0, total = 0;
+  PointJacobian J;
+  JointVector q, dq;
   for (int i = 0; i < 40; ++i) {
-    const Push p = randomPush(model, rng, 3 + i % 5);
-    const ContactEstimate e = loc.estimate(p.q, p.tau);
+    const int link = 4 + i % 4;
+    test::randomState(model, rng, q, dq);
+    dyn.updateKinematics(q);
+    const double s =
+        (skel.segmentStart(link) + (0.1 + 0.8 * u(rng)) * skel.segmentLength(link)) / skel.length();
+    int on = 0;
+    const Eigen::Vector3d p = skel.pointOfS(dyn, s, &on);
+    ASSERT_EQ(on, link);
+    const Eigen::Vector3d a =
+        (link < 7 ? dyn.jointOrigin(link + 1) : dyn.flange()) - dyn.jointOrigin(link);
+    Eigen::Vector3d n =
+        a.cross(Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5)).normalized();
+    const Eigen::Vector3d F = (20.0 + 60.0 * u(rng)) * n;
+    dyn.pointJacobianWorld(link, p, J);
+    const ContactEstimate e = loc.estimate(q, J.transpose() * F);
     ASSERT_TRUE(e.valid);
-    dyn.updateKinematics(p.q);
-    const double s_true = skel.sOfPoint(dyn, p.link, p.point);
-    // The paper's model puts the point on the axis: 7 cm from the surface point.
-    total++;
-    good += std::abs(e.s - s_true) * skel.length() < 0.03 && e.link == p.link ? 1 : 0;
+    ++total;
+    good += e.link == link && std::abs(e.s - s) * skel.length() < 0.01 &&
+                    (e.force - F).norm() < 0.05 * F.norm()
+                ? 1
+                : 0;
   }
-  EXPECT_GT(good, total * 6 / 10);
+  EXPECT_GE(good, total * 85 / 100);
+}
+
+TEST(Localizers, BelowTheNoiseFloorMakeNoEstimate) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  PaperLocalizer paper(model);
+  SurfaceLocalizer surface(model);
+  const JointVector q = JointVector::Zero(7), tiny = JointVector::Constant(7, 0.1);
+  EXPECT_FALSE(paper.estimate(q, tiny).valid);
+  EXPECT_FALSE(surface.estimate(q, tiny).valid);
 }
 
 TEST(SurfaceLocalizer, RecoversPointAndForceOfSurfacePushes) {
@@ -94,20 +123,65 @@ TEST(SurfaceLocalizer, RecoversPointAndForceOfSurfacePushes) {
   SurfaceLocalizer loc(model);
   EXPECT_GT(loc.candidateCount(), 500u);
   std::mt19937_64 rng(2);
-  int good = 0, total = 0;
-  for (int i = 0; i < 40; ++i) {
+  int good = 0, flagged = 0, total = 0;
+  for (int i = 0; i < 60; ++i) {
     const Push p = randomPush(model, rng, 4 + i % 4);
     const ContactEstimate e = loc.estimate(p.q, p.tau);
     ASSERT_TRUE(e.valid);
     ++total;
-    if (e.link == p.link && (e.point - p.point).norm() < 0.03 &&
-        (e.force - p.force).norm() < 0.1 * p.force.norm())
+    if (e.link == p.link && (e.point - p.point).norm() < 0.01 &&
+        (e.force - p.force).norm() < 0.02 * p.force.norm())
       ++good;
-    else
-      std::printf("miss: link %d/%d dist %.3f F %.1f/%.1f res %.3f amb %d\n", e.link, p.link,
-                  (e.point - p.point).norm(), e.force.norm(), p.force.norm(), e.residual, e.ambiguous);
+    else if (e.ambiguous)
+      ++flagged;  // wrong, but it says so: another point fits about as well
+    if (std::getenv("PROPRIO_TEST_DEBUG"))
+      std::printf("%s link %d/%d dist %.3f F %.1f/%.1f res %.4f amb %d alt %zu\n",
+                  e.link == p.link && (e.point - p.point).norm() < 0.01 ? "ok  " : "MISS", e.link,
+                  p.link, (e.point - p.point).norm(), e.force.norm(), p.force.norm(), e.residual,
+                  e.ambiguous, e.alternatives.size());
   }
-  EXPECT_GT(good, total * 8 / 10);
+  // Noise-free: most pushes found to a centimetre and 2 % of the force; nearly every miss is one
+  // the localizer itself calls ambiguous.
+  EXPECT_GE(good, total * 8 / 10);
+  EXPECT_GE(good + flagged, total * 95 / 100);
+}
+
+}  // namespace
+}  // namespace proprio
+
+namespace proprio {
+namespace {
+
+// A push on link 2 moves two joints: three unknowns, two equations. The surface method must say
+// it cannot tell.
+TEST(SurfaceLocalizer, CallsAnUnderdeterminedPushAmbiguous) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SurfaceLocalizer loc(model);
+  std::mt19937_64 rng(4);
+  int flagged = 0;
+  for (int i = 0; i < 10; ++i) {
+    const Push p = randomPush(model, rng, 2);
+    if (p.tau.norm() < 2.0) continue;
+    const ContactEstimate e = loc.estimate(p.q, p.tau);
+    flagged += e.ambiguous ? 1 : 0;
+  }
+  EXPECT_GE(flagged, 8);
+}
+
+// With a warm start from the previous estimate of the same contact, the answer stays.
+TEST(SurfaceLocalizer, WarmStartKeepsTheAnswer) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SurfaceLocalizer loc(model);
+  std::mt19937_64 rng(6);
+  int same = 0, total = 0;
+  for (int i = 0; i < 20; ++i) {
+    const Push p = randomPush(model, rng, 5 + i % 3);
+    const ContactEstimate cold = loc.estimate(p.q, p.tau);
+    const ContactEstimate warm = loc.estimate(p.q, p.tau, &cold);
+    ++total;
+    same += warm.link == cold.link && (warm.point - cold.point).norm() < 0.005 ? 1 : 0;
+  }
+  EXPECT_GE(same, total - 1);
 }
 
 }  // namespace
