@@ -431,6 +431,9 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
   for (size_t i = 1; i < refined.size() && e.alternatives.size() < 3; ++i) {
     const Refined& r = refined[i];
     if (r.link == best.link && (r.point - best.point).norm() < 0.1) continue;
+    bool repeated = false;  // seeds that converged to one point
+    for (const auto& a : e.alternatives) repeated = repeated || (a.point - r.point).norm() < 0.02;
+    if (repeated) continue;
     e.alternatives.push_back({r.link, r.point, std::sqrt(r.r2) / tau_norm});
   }
   if (!e.alternatives.empty())

@@ -158,14 +158,23 @@ TEST(SurfaceLocalizer, CallsAnUnderdeterminedPushAmbiguous) {
   const RobotModel model = RobotModel::load("iiwa14");
   SurfaceLocalizer loc(model);
   std::mt19937_64 rng(4);
-  int flagged = 0;
-  for (int i = 0; i < 10; ++i) {
+  int flagged = 0, evaluated = 0;
+  for (int i = 0; i < 20; ++i) {
     const Push p = randomPush(model, rng, 2);
     if (p.tau.norm() < 2.0) continue;
+    ++evaluated;
     const ContactEstimate e = loc.estimate(p.q, p.tau);
     flagged += e.ambiguous ? 1 : 0;
+    if (std::getenv("PROPRIO_TEST_DEBUG")) {
+      std::printf(
+          "link %d res %.4f amb %d tau %s\n", e.link, e.residual, e.ambiguous,
+          ::testing::PrintToString(std::vector<double>(p.tau.data(), p.tau.data() + 7)).c_str());
+      for (const auto& a : e.alternatives)
+        std::printf("   alt link %d res %.4f\n", a.link, a.residual);
+    }
   }
-  EXPECT_GE(flagged, 8);
+  EXPECT_GE(evaluated, 8);
+  EXPECT_EQ(flagged, evaluated);
 }
 
 // With a warm start from the previous estimate of the same contact, the answer stays.
