@@ -12,6 +12,7 @@ add_library(proprio_core
   io/events_json.cpp
   io/validate.cpp
   eval/detection_eval.cpp
+  eval/localization_eval.cpp
   eval/stats.cpp
   synthetic/synthetic.cpp
   sim/geometry.cpp

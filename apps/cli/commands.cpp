@@ -415,6 +415,75 @@ int runValidate(const std::vector<std::string>& dirs) {
   return all_valid ? 0 : 1;
 }
 
+int runLocalize(const LocalizeArgs& a) {
+  // The paper's Table 3: analytical method, RMSE of the contact point along the robot.
+  constexpr double kPaperRmseCm = 5.37;
+  const Recording rec = loadWithProgress(a.data);
+  const RobotModel model = robotFor(a.data, rec, a.robot);
+  OfflineOptions options = makeOptions(model, a.common);
+  checkEstimatorInputs(a.data, rec, options);
+  options.keep_tau_ext = true;
+  const OfflineResult det = runWithProgress(model, rec, options, "detecting");
+  const JointVector th = withModelDefaults(model, options.monitor.detector).thresholds;
+  LocalizerOptions lo;
+  lo.friction = a.friction;
+  std::vector<LocalizationMethod> methods;
+  if (a.method != "paper") methods.push_back(LocalizationMethod::kSurface);
+  if (a.method != "surface") methods.push_back(LocalizationMethod::kPaper);
+  std::vector<ResultRow> rows;
+  std::string lines;
+  for (size_t mi = 0; mi < methods.size(); ++mi) {
+    const LocalizationMethod method = methods[mi];
+    Progress p(std::string("localizing (") + toString(method) + ")");
+    const LocalizationRun run = localizeEvents(model, rec, det, th, method, lo, a.track);
+    p.done();
+    if (mi == 0) {
+      const double t_last = rec.samples.back().t;
+      for (size_t i = 0; i < det.events.size(); ++i)
+        lines += eventToJson(det.events[i], model.dof(), toString(method), a.common.estimator,
+                             options.monitor.detector.continuous_after_s, t_last,
+                             i < run.estimates.size() ? &run.estimates[i] : nullptr) +
+                 "\n";
+    }
+    auto add = [&](const char* task, const char* metric, double v, std::optional<double> paper,
+                   long n) {
+      rows.push_back({task, toString(method), metric, v, paper, rec.meta.scenario, n, ""});
+    };
+    const bool paper_method = method == LocalizationMethod::kPaper;
+    if (rec.meta.labelled) {
+      add("localization", "link_accuracy", run.link_accuracy, std::nullopt, run.evaluated);
+      add("localization", "rmse_point_cm", run.rmse_point_cm, std::nullopt, run.point_evaluated);
+      add("localization", "rmse_l_cm", run.rmse_l_cm,
+          paper_method ? std::optional<double>(kPaperRmseCm) : std::nullopt, run.point_evaluated);
+      add("localization", "force_rmse_n", run.force_rmse_n, std::nullopt, run.point_evaluated);
+      add("localization", "force_angle_deg_median", run.force_angle_deg_median, std::nullopt,
+          run.point_evaluated);
+    }
+    add("localization", "ambiguous_fraction",
+        run.estimated ? static_cast<double>(run.ambiguous) / run.estimated : std::nan(""),
+        std::nullopt, run.estimated);
+    add("timing", "us_per_estimate", run.us_median, std::nullopt, run.estimates_made);
+    add("timing", "us_per_estimate_p95", run.us_p95, std::nullopt, run.estimates_made);
+    add("timing", "us_per_estimate_max", run.us_max, std::nullopt, run.estimates_made);
+    std::cerr << "localize (" << toString(method) << "): " << run.events << " events, "
+              << run.estimated << " estimated (" << run.ambiguous << " ambiguous)";
+    if (rec.meta.labelled)
+      std::cerr << "; link " << fmt("%.3f", run.link_accuracy) << " of " << run.evaluated
+                << ", point RMSE " << fmt("%.1f", run.rmse_point_cm) << " cm, l RMSE "
+                << fmt("%.1f", run.rmse_l_cm) << " cm (paper " << kPaperRmseCm << "), force RMSE "
+                << fmt("%.1f", run.force_rmse_n) << " N, direction error median "
+                << fmt("%.1f", run.force_angle_deg_median) << " deg";
+    std::cerr << "; " << fmt("%.0f", run.us_median) << " us per estimate (p95 "
+              << fmt("%.0f", run.us_p95) << ", max " << fmt("%.0f", run.us_max) << ")\n";
+  }
+  if (!a.events_file.empty()) writeAtomically(a.events_file, lines);
+  if (a.json)
+    writeResults(std::cout, rows);
+  else
+    std::cout << lines;
+  return 0;
+}
+
 int runSummary(const std::vector<std::string>& dirs) {
   // Recordings of one scenario add up into one row.
   std::map<std::string, RecordingSummary> rows;

@@ -66,6 +66,17 @@ struct SimulateArgs {
   unsigned long robot_seed = 0;
 };
 
+struct LocalizeArgs {
+  std::string data;
+  std::string robot;
+  std::string method = "surface";  // paper, surface, both
+  std::string events_file;
+  bool json = false;
+  bool track = false;
+  double friction = 0.0;
+  CommonDetectOptions common;
+};
+
 struct ThresholdArgs {
   std::vector<std::string> data;
   std::string robot;
@@ -79,6 +90,7 @@ int runThresholds(const ThresholdArgs& a);
 int runSimulate(const SimulateArgs& a);
 int runValidate(const std::vector<std::string>& dirs);
 int runSummary(const std::vector<std::string>& dirs);
+int runLocalize(const LocalizeArgs& a);
 int runDemo(const DemoArgs& a);
 int runSynth(const SynthArgs& a);
 int runInfo(const std::string& robot);

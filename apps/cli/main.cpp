@@ -80,6 +80,32 @@ int main(int argc, char** argv) {
                      "stdout carries only the results object (events go to --events FILE)");
   addDetectorOptions(c_detect, detect.common);
 
+  proprio::cli::LocalizeArgs loc;
+  auto* c_loc = app.add_subcommand(
+      "localize",
+      "Detect every contact of a recording and estimate where and how hard it hit (at each "
+      "event's torque peak). stdout: the events as JSON Lines with point, force, s and link; "
+      "with --json, the results object (point and force errors, link accuracy, time per "
+      "estimate); stderr: a summary.");
+  c_loc->add_option("--data", loc.data, "Recording directory")->required();
+  c_loc->add_option("--robot", loc.robot, "Robot model overriding meta.json's");
+  c_loc
+      ->add_option("--method", loc.method,
+                   "surface (proprio's: the collision surface, the force solved in closed form), "
+                   "paper (the skeleton line, DIRECT-L + BOBYQA), or both (events from surface)")
+      ->check(CLI::IsMember({"paper", "surface", "both"}))
+      ->capture_default_str();
+  c_loc->add_option("--events", loc.events_file, "Also write the events to this file");
+  c_loc->add_flag("--json", loc.json, "stdout carries only the results object");
+  c_loc->add_flag("--track", loc.track,
+                  "Surface method: also estimate every sample of each contact, warm-started "
+                  "(for the time per estimate while a contact lasts)");
+  c_loc
+      ->add_option("--friction", loc.friction,
+                   "Surface method: friction coefficient of the force cone (0: normal force)")
+      ->capture_default_str();
+  addDetectorOptions(c_loc, loc.common);
+
   proprio::cli::ThresholdArgs thr;
   auto* c_thr = app.add_subcommand(
       "thresholds",
@@ -188,6 +214,7 @@ int main(int argc, char** argv) {
       return proprio::cli::runSimulate(sim);
     }
     if (*c_sum) return proprio::cli::runSummary(summary_dirs);
+    if (*c_loc) return proprio::cli::runLocalize(loc);
     if (*c_val) return proprio::cli::runValidate(validate_dirs);
     if (*c_synth) return proprio::cli::runSynth(synth);
     if (*c_info) return proprio::cli::runInfo(info_robot);

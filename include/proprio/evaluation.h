@@ -8,6 +8,8 @@
 #include <string>
 
 #include "proprio/detector.h"
+#include "proprio/localization.h"
+#include "proprio/offline.h"
 #include "proprio/recording.h"
 #include "proprio/robot_model.h"
 
@@ -79,5 +81,29 @@ RecordingSummary summarize(const Recording& rec, double continuous_after_s = 1.0
 /// contact (the estimate decays): with q = 1, the paper's rule for thresholds.
 JointVector noContactQuantile(const Recording& rec, const std::vector<JointVector>& tau_ext,
                               double q, double skip_after_contact_s, long* samples_used = nullptr);
+
+enum class LocalizationMethod { kPaper, kSurface };
+const char* toString(LocalizationMethod m);
+
+/// Localization of every detected event, and its figures against ground truth.
+struct LocalizationRun {
+  std::vector<ContactEstimate> estimates;  ///< per detected event, at its torque peak
+  std::vector<size_t> sample;              ///< the sample each estimate was made at
+  // Figures (over events whose peak sample is in labelled contact).
+  int events = 0, estimated = 0, evaluated = 0, link_right = 0, ambiguous = 0;
+  int point_evaluated = 0;
+  double rmse_point_cm = 0.0, rmse_l_cm = 0.0, force_rmse_n = 0.0, force_angle_deg_median = 0.0;
+  double link_accuracy = 0.0;
+  double us_median = 0.0, us_p95 = 0.0, us_max = 0.0;  ///< per estimate
+  long estimates_made = 0;
+};
+
+/// Estimates each detected event's contact at the sample of its largest |τ_ext,i| / th_i
+/// (`detection` from runOffline with keep_tau_ext). With `track`, the surface method also
+/// estimates every sample of each event, warm-started from the previous one (for timing).
+LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
+                               const OfflineResult& detection, const JointVector& thresholds,
+                               LocalizationMethod method, const LocalizerOptions& options = {},
+                               bool track = false);
 
 }  // namespace proprio

@@ -7,13 +7,17 @@
 #include <vector>
 
 #include "proprio/detector.h"
+#include "proprio/localization.h"
 
 namespace proprio {
 
 /// One event as a JSON object (one line, no newline). `method` names what produced it.
 /// Extra keys beyond the contract: id, t_detect, peak_tau_ext, peak_ratio, estimator.
+/// With a valid `estimate`, its link, point, force and s fill the event (added keys: residual,
+/// ambiguous, alternatives).
 std::string eventToJson(const Event& e, int dof, const std::string& method,
-                        const std::string& estimator, double continuous_after_s, double t_now);
+                        const std::string& estimator, double continuous_after_s, double t_now,
+                        const ContactEstimate* estimate = nullptr);
 
 /// A row of the results object: {task, method, metric, value, paper} plus optional extras.
 struct ResultRow {

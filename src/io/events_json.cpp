@@ -7,7 +7,8 @@ namespace proprio {
 using nlohmann::json;
 
 std::string eventToJson(const Event& e, int dof, const std::string& method,
-                        const std::string& estimator, double continuous_after_s, double t_now) {
+                        const std::string& estimator, double continuous_after_s, double t_now,
+                        const ContactEstimate* estimate) {
   json j;
   j["t_start"] = e.t_start;
   j["t_end"] = e.ongoing() ? json(nullptr) : json(e.t_end);
@@ -25,6 +26,19 @@ std::string eventToJson(const Event& e, int dof, const std::string& method,
   else
     j["duration"] = e.ongoing() ? json(nullptr) : json("single");
   j["method"] = method;
+  if (estimate && estimate->valid) {
+    auto vec = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
+    j["link"] = estimate->link;
+    j["point"] = vec(estimate->point);
+    j["force"] = vec(estimate->force);
+    j["s"] = estimate->s;
+    j["residual"] = estimate->residual;
+    j["ambiguous"] = estimate->ambiguous;
+    json alts = json::array();
+    for (const auto& a : estimate->alternatives)
+      alts.push_back({{"link", a.link}, {"point", vec(a.point)}, {"residual", a.residual}});
+    j["alternatives"] = alts;
+  }
   // Extensions (documented in docs/formats.md).
   j["id"] = e.id;
   j["t_detect"] = e.t_detect;

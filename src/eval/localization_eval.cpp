@@ -1,0 +1,103 @@
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "eval/stats.h"
+#include "proprio/evaluation.h"
+
+namespace proprio {
+
+const char* toString(LocalizationMethod m) {
+  return m == LocalizationMethod::kPaper ? "paper" : "surface";
+}
+
+LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
+                               const OfflineResult& detection, const JointVector& thresholds,
+                               LocalizationMethod method, const LocalizerOptions& options,
+                               bool track) {
+  LocalizationRun run;
+  PaperLocalizer paper(model, options);
+  SurfaceLocalizer surface(model, options);
+  Dynamics dyn(model);
+  const Skeleton skel(model);
+  auto estimate = [&](size_t i, const ContactEstimate* previous) {
+    const Sample& s = rec.samples[i];
+    return method == LocalizationMethod::kPaper
+               ? paper.estimate(s.q, detection.tau_ext[i])
+               : surface.estimate(s.q, detection.tau_ext[i], previous);
+  };
+  auto indexAt = [&](double t) {
+    return static_cast<size_t>(std::lower_bound(rec.samples.begin(), rec.samples.end(), t,
+                                                [](const Sample& s, double v) { return s.t < v; }) -
+                               rec.samples.begin());
+  };
+  std::vector<double> times, point_err2, l_err2, force_err2, angles;
+  for (const Event& e : detection.events) {
+    ++run.events;
+    const size_t first = indexAt(e.t_start);
+    const size_t last =
+        std::min(indexAt(e.ongoing() ? rec.samples.back().t : e.t_end) + 1, rec.samples.size());
+    // The torque peak: the largest |τ_ext,i| / th_i within the event.
+    size_t peak = first;
+    double best = -1.0;
+    for (size_t i = first; i < last && i < detection.tau_ext.size(); ++i) {
+      const double r = detection.tau_ext[i].cwiseAbs().cwiseQuotient(thresholds).maxCoeff();
+      if (r > best) {
+        best = r;
+        peak = i;
+      }
+    }
+    if (peak >= detection.tau_ext.size()) continue;
+    if (track && method == LocalizationMethod::kSurface) {
+      ContactEstimate previous;
+      for (size_t i = first; i < last; ++i) {
+        previous = estimate(i, previous.valid ? &previous : nullptr);
+        times.push_back(previous.us);
+      }
+    }
+    const ContactEstimate est = estimate(peak, nullptr);
+    times.push_back(est.us);
+    run.estimates.push_back(est);
+    run.sample.push_back(peak);
+    if (!est.valid) continue;
+    ++run.estimated;
+    run.ambiguous += est.ambiguous ? 1 : 0;
+    if (!rec.meta.labelled || peak >= rec.truth.size()) continue;
+    const TruthSample& t = rec.truth[peak];
+    if (!t.contact || t.link < 1) continue;
+    ++run.evaluated;
+    run.link_right += est.link == t.link ? 1 : 0;
+    if (!t.has_point) continue;
+    ++run.point_evaluated;
+    point_err2.push_back((est.point - t.point).squaredNorm());
+    dyn.updateKinematics(rec.samples[peak].q);
+    const double s_true = t.has_s ? t.s : skel.sOfPoint(dyn, t.link, t.point);
+    l_err2.push_back(std::pow((est.s - s_true) * skel.length(), 2));
+    if (t.has_force && t.force.norm() > 1e-6 && est.force.norm() > 1e-9) {
+      force_err2.push_back(std::pow(est.force.norm() - t.force.norm(), 2));
+      angles.push_back(
+          std::acos(std::clamp(est.force.normalized().dot(t.force.normalized()), -1.0, 1.0)) *
+          180.0 / M_PI);
+    }
+  }
+  auto rms = [](const std::vector<double>& v) {
+    if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+    double sum = 0.0;
+    for (double x : v) sum += x;
+    return std::sqrt(sum / static_cast<double>(v.size()));
+  };
+  run.rmse_point_cm = 100.0 * rms(point_err2);
+  run.rmse_l_cm = 100.0 * rms(l_err2);
+  run.force_rmse_n = rms(force_err2);
+  run.force_angle_deg_median = stats::quantile(angles, 0.5);
+  run.link_accuracy = run.evaluated ? static_cast<double>(run.link_right) / run.evaluated
+                                    : std::numeric_limits<double>::quiet_NaN();
+  run.us_median = stats::quantile(times, 0.5);
+  run.us_p95 = stats::quantile(times, 0.95);
+  run.us_max = times.empty() ? std::numeric_limits<double>::quiet_NaN()
+                             : *std::max_element(times.begin(), times.end());
+  run.estimates_made = static_cast<long>(times.size());
+  return run;
+}
+
+}  // namespace proprio
