@@ -4,6 +4,7 @@
 
 #include "proprio/dynamics.h"
 #include "proprio/estimator.h"
+#include "proprio/localization.h"
 #include "proprio/monitor.h"
 #include "proprio/synthetic.h"
 
@@ -104,5 +105,49 @@ BENCHMARK(BM_MonitorUpdate)
     ->Arg(static_cast<int>(EstimatorKind::kDirect))
     ->Arg(static_cast<int>(EstimatorKind::kMomentum))
     ->Arg(static_cast<int>(EstimatorKind::kRobot));
+
+}  // namespace
+
+namespace {
+
+// Localization of a push on link 5 of the iiwa 14 (a point of its collision surface, 50 N normal
+// force), from one external-torque vector.
+struct PushFixture {
+  proprio::JointVector q, tau;
+  PushFixture() {
+    using namespace proprio;
+    Dynamics dyn(iiwa());
+    q = JointVector::Zero(7);
+    q << 0.3, 0.6, -0.2, -1.1, 0.4, 0.8, 0.1;
+    dyn.updateKinematics(q);
+    PointJacobian J;
+    const Eigen::Vector3d p_L(0.075, 0.0, 0.1), n_L(1.0, 0.0, 0.0);  // link 5's capsule side
+    const Eigen::Vector3d p = dyn.linkPosition(5) + dyn.linkRotation(5) * p_L;
+    dyn.pointJacobianWorld(5, p, J);
+    tau = J.transpose() * (-50.0 * (dyn.linkRotation(5) * n_L));
+  }
+};
+
+void BM_LocalizePaper(benchmark::State& state) {
+  static const PushFixture f;
+  proprio::PaperLocalizer loc(iiwa());
+  for (auto _ : state) benchmark::DoNotOptimize(loc.estimate(f.q, f.tau).point.data());
+}
+BENCHMARK(BM_LocalizePaper)->Unit(benchmark::kMicrosecond);
+
+void BM_LocalizeSurface(benchmark::State& state) {
+  static const PushFixture f;
+  proprio::SurfaceLocalizer loc(iiwa());
+  for (auto _ : state) benchmark::DoNotOptimize(loc.estimate(f.q, f.tau).point.data());
+}
+BENCHMARK(BM_LocalizeSurface)->Unit(benchmark::kMicrosecond);
+
+void BM_LocalizeSurfaceWarm(benchmark::State& state) {
+  static const PushFixture f;
+  proprio::SurfaceLocalizer loc(iiwa());
+  const proprio::ContactEstimate previous = loc.estimate(f.q, f.tau);
+  for (auto _ : state) benchmark::DoNotOptimize(loc.estimate(f.q, f.tau, &previous).point.data());
+}
+BENCHMARK(BM_LocalizeSurfaceWarm)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

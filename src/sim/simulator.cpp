@@ -45,7 +45,7 @@ const char* kObstacleXml = R"(
       <body name="proprio_post">
         <joint name="proprio_post_slide" type="slide" axis="1 0 0" limited="false"
                stiffness="20000" damping="490" springref="0"/>
-        <geom name="proprio_post_g" margin="0.002" gap="0.002" type="capsule" size="0.03 0.12"
+        <geom name="proprio_post_g" margin="0.002" gap="0.002" friction="0.3 0.005 0.0001" priority="1" type="capsule" size="0.03 0.12"
               mass="3" contype="0" conaffinity="1" solref="0.01 1.5" rgba="0.6 0.3 0.2 1"
               group="1"/>
       </body>
@@ -54,7 +54,7 @@ const char* kObstacleXml = R"(
       <body name="proprio_object">
         <joint name="proprio_object_slide" type="slide" axis="1 0 0" limited="false"
                stiffness="5000" damping="90" springref="0"/>
-        <geom name="proprio_object_g" margin="0.002" gap="0.002" type="capsule" size="0.04 0.06" mass="2" contype="0"
+        <geom name="proprio_object_g" margin="0.002" gap="0.002" friction="0.3 0.005 0.0001" priority="1" type="capsule" size="0.04 0.06" mass="2" contype="0"
               conaffinity="1" solref="0.01 1.5" rgba="0.3 0.3 0.7 1" group="1"/>
       </body>
     </body>
@@ -62,7 +62,7 @@ const char* kObstacleXml = R"(
       <body name="proprio_pusher">
         <joint name="proprio_pusher_slide" type="slide" axis="1 0 0" limited="false"
                stiffness="800" damping="40" springref="0"/>
-        <geom name="proprio_pusher_g" margin="0.002" gap="0.002" type="sphere" size="0.05" mass="1" contype="0"
+        <geom name="proprio_pusher_g" margin="0.002" gap="0.002" friction="0.5 0.005 0.0001" priority="1" type="sphere" size="0.05" mass="1" contype="0"
               conaffinity="1" solref="0.03 1.5" solimp="0.8 0.95 0.01" rgba="0.9 0.7 0.6 1"
               group="1"/>
       </body>
