@@ -237,12 +237,10 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
   }
   // Robot geoms touch obstacles but not each other (the planner keeps links apart).
   for (int g = 0; g < m->ngeom; ++g) {
-    const int b = m->geom_bodyid[g];
     const std::string gname = mj_id2name(m, mjOBJ_GEOM, g) ? mj_id2name(m, mjOBJ_GEOM, g) : "";
     if (gname.rfind("proprio_", 0) == 0) continue;
     m->geom_contype[g] = 1;
     m->geom_conaffinity[g] = 0;
-    (void)b;
   }
   const int post_mocap = m->body_mocapid[mj_name2id(m, mjOBJ_BODY, "proprio_post_base")];
   const int object_mocap = m->body_mocapid[mj_name2id(m, mjOBJ_BODY, "proprio_object_base")];
@@ -562,8 +560,6 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
         }
         if (!backing) ep->gap_at_back_off = gap;
         if (ep->kind == Kind::kHardObject) {
-          Vec3 side = sim::perpendicular(nrm);
-          (void)side;
           place(object_mocap, p + nrm * (kObjectRadius + gap), sim::quatFromX(-nrm));
         } else {
           place(pusher_mocap, p + nrm * (kPusherRadius + gap), sim::quatFromX(-nrm));
