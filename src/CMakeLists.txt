@@ -19,6 +19,7 @@ add_library(proprio_core
   sim/planner.cpp
   sim/simulator.cpp
   localization/localization.cpp
+  learn/detection_learning.cpp
 )
 add_library(proprio::core ALIAS proprio_core)
 target_include_directories(proprio_core
@@ -30,6 +31,12 @@ if(TARGET NLopt::nlopt_cxx)
 else()
   set(PROPRIO_NLOPT NLopt::nlopt)
 endif()
+# OpenCV ml + core (libopencv-ml-dev ships no CMake package of its own).
+find_path(PROPRIO_OPENCV_INCLUDE opencv2/ml.hpp PATH_SUFFIXES opencv4 REQUIRED)
+find_library(PROPRIO_OPENCV_ML opencv_ml REQUIRED)
+find_library(PROPRIO_OPENCV_CORE opencv_core REQUIRED)
+target_include_directories(proprio_core SYSTEM PRIVATE ${PROPRIO_OPENCV_INCLUDE})
+target_link_libraries(proprio_core PRIVATE ${PROPRIO_OPENCV_ML} ${PROPRIO_OPENCV_CORE})
 target_link_libraries(proprio_core PUBLIC Eigen3::Eigen
   PRIVATE mujoco::mujoco nlohmann_json::nlohmann_json ${PROPRIO_NLOPT})
 target_compile_definitions(proprio_core PRIVATE PROPRIO_SOURCE_MODELS_DIR="${PROPRIO_SOURCE_MODELS_DIR}")

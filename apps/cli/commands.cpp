@@ -19,6 +19,7 @@
 #include "proprio/error.h"
 #include "proprio/evaluation.h"
 #include "proprio/events_json.h"
+#include "proprio/learning.h"
 #include "proprio/monitor.h"
 #include "proprio/offline.h"
 #include "proprio/robot_model.h"
@@ -481,6 +482,60 @@ int runLocalize(const LocalizeArgs& a) {
     writeResults(std::cout, rows);
   else
     std::cout << lines;
+  return 0;
+}
+
+namespace {
+RobotModel learnRobot(const LearnArgs& a) {
+  if (!a.robot.empty()) return RobotModel::load(a.robot);
+  const std::string dir = a.data.front();
+  std::ifstream in(fs::path(dir) / "meta.json");
+  const Recording first = Recording::load(dir);  // validates; the robot comes from its meta
+  return RobotModel::load(Recording::resolveRobot(dir, first.meta.robot));
+}
+void say(const std::string& message) { std::cerr << message << "\n"; }
+}  // namespace
+
+int runTrain(const LearnArgs& a) {
+  const RobotModel model = learnRobot(a);
+  LearningOptions o;
+  o.seed = a.seed;
+  const auto t0 = std::chrono::steady_clock::now();
+  trainDetectors(model, a.data, a.out, o, say);
+  std::cerr << "train: wrote " << a.out << " in "
+            << fmt("%.1f",
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count())
+            << " s\n";
+  return 0;
+}
+
+int runEvaluate(const LearnArgs& a) {
+  const RobotModel model = learnRobot(a);
+  const std::vector<ResultRow> rows = evaluateDetectors(
+      model, a.data, a.models, a.json ? std::function<void(const std::string&)>{} : say);
+  if (a.json) {
+    writeResults(std::cout, rows);
+    return 0;
+  }
+  std::map<std::string, std::map<std::string, ResultRow>> by;
+  std::vector<std::string> order;
+  for (const auto& r : rows) {
+    if (!by.count(r.method)) order.push_back(r.method);
+    by[r.method][r.metric] = r;
+  }
+  std::cout << "Table 1, detection on the test split (by trajectory)\n";
+  std::cout << "| method | frame accuracy | paper | event recall | false alarms / h | delay median "
+               "/ p95 (ms) | us per sample |\n";
+  std::cout << "|---|---|---|---|---|---|---|\n";
+  for (const auto& m : order) {
+    auto& r = by[m];
+    std::cout << "| " << m << " | " << fmt("%.3f", r["accuracy"].value) << " | "
+              << fmt("%.3f", *r["accuracy"].paper) << " | " << fmt("%.3f", r["event_recall"].value)
+              << " | " << fmt("%.1f", r["false_alarms_per_hour"].value) << " | "
+              << fmt("%.0f", r["delay_ms_median"].value) << " / "
+              << fmt("%.0f", r["delay_ms_p95"].value) << " | "
+              << fmt("%.2f", r["us_per_sample"].value) << " |\n";
+  }
   return 0;
 }
 

@@ -77,6 +77,15 @@ struct LocalizeArgs {
   CommonDetectOptions common;
 };
 
+struct LearnArgs {
+  std::vector<std::string> data;
+  std::string robot;
+  std::string out;     // train
+  std::string models;  // evaluate
+  unsigned long seed = 1;
+  bool json = false;
+};
+
 struct ThresholdArgs {
   std::vector<std::string> data;
   std::string robot;
@@ -91,6 +100,8 @@ int runSimulate(const SimulateArgs& a);
 int runValidate(const std::vector<std::string>& dirs);
 int runSummary(const std::vector<std::string>& dirs);
 int runLocalize(const LocalizeArgs& a);
+int runTrain(const LearnArgs& a);
+int runEvaluate(const LearnArgs& a);
 int runDemo(const DemoArgs& a);
 int runSynth(const SynthArgs& a);
 int runInfo(const std::string& robot);

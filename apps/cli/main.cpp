@@ -106,6 +106,27 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   addDetectorOptions(c_loc, loc.common);
 
+  proprio::cli::LearnArgs train;
+  auto* c_train = app.add_subcommand(
+      "train",
+      "Train the learned detectors (logistic regression, decision tree, kNN, SVM, MLP; the "
+      "paper's Table 1) on labelled recordings, split by trajectory; writes MODELDIR.");
+  c_train->add_option("--data", train.data, "Labelled recording directories")->required();
+  c_train->add_option("--out", train.out, "Model directory to write")->required();
+  c_train->add_option("--robot", train.robot, "Robot model (default: the first recording's)");
+  c_train->add_option("--seed", train.seed, "Seed of the split by trajectory")
+      ->capture_default_str();
+
+  proprio::cli::LearnArgs eval;
+  auto* c_eval = app.add_subcommand(
+      "evaluate",
+      "Evaluate the learned detectors and the threshold method on the test split (by "
+      "trajectory): the paper's Table 1 with its numbers beside ours, and event figures.");
+  c_eval->add_option("--data", eval.data, "Labelled recording directories")->required();
+  c_eval->add_option("--models", eval.models, "Model directory from proprio train")->required();
+  c_eval->add_option("--robot", eval.robot, "Robot model (default: the first recording's)");
+  c_eval->add_flag("--json", eval.json, "stdout carries only the results object");
+
   proprio::cli::ThresholdArgs thr;
   auto* c_thr = app.add_subcommand(
       "thresholds",
@@ -215,6 +236,8 @@ int main(int argc, char** argv) {
     }
     if (*c_sum) return proprio::cli::runSummary(summary_dirs);
     if (*c_loc) return proprio::cli::runLocalize(loc);
+    if (*c_train) return proprio::cli::runTrain(train);
+    if (*c_eval) return proprio::cli::runEvaluate(eval);
     if (*c_val) return proprio::cli::runValidate(validate_dirs);
     if (*c_synth) return proprio::cli::runSynth(synth);
     if (*c_info) return proprio::cli::runInfo(info_robot);

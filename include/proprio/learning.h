@@ -1,0 +1,46 @@
+// Learned collision detection (the paper's Table 1): per-sample classifiers from OpenCV's ml
+// module (logistic regression, decision tree, kNN, SVM, MLP) on features of the external-torque
+// estimate, trained and tested on splits by trajectory, never by frame.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "proprio/events_json.h"
+#include "proprio/robot_model.h"
+
+namespace proprio {
+
+struct LearningOptions {
+  std::uint64_t seed = 1;
+  /// Trajectories go to train / validation / test by a seeded hash: these are the shares of
+  /// train and validation (the rest is test).
+  double train_share = 0.6, validation_share = 0.2;
+  /// Training samples drawn (evenly over the training split) for each learner; kNN and the SVM
+  /// take fewer, their cost grows faster with the data.
+  std::size_t max_train_samples = 60000;
+  std::size_t max_train_samples_knn_svm = 15000;
+  /// The feature window: τ_ext now and its change over this many seconds.
+  double window_s = 0.02;
+};
+
+/// The names of the learners trained, in order: lr, dtree, knn, svm, mlp.
+std::vector<std::string> detectionLearners();
+
+/// Builds the dataset from recordings (momentum-observer τ_ext, the model's thresholds), trains
+/// every learner and writes them to `out_dir` (OpenCV YAML per learner plus model.json with the
+/// feature definition, robot, split and training data). `progress(message)` may be empty.
+void trainDetectors(const RobotModel& model, const std::vector<std::string>& dirs,
+                    const std::string& out_dir, const LearningOptions& options,
+                    const std::function<void(const std::string&)>& progress = {});
+
+/// Evaluates the learners in `models_dir` and the threshold method on the test split of the
+/// recordings: frame accuracy and event figures. Refuses models trained for another robot or
+/// feature set, naming what differs.
+std::vector<ResultRow> evaluateDetectors(
+    const RobotModel& model, const std::vector<std::string>& dirs, const std::string& models_dir,
+    const std::function<void(const std::string&)>& progress = {});
+
+}  // namespace proprio

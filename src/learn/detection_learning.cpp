@@ -1,0 +1,426 @@
+#include <opencv2/core.hpp>
+#include <opencv2/ml.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "proprio/error.h"
+#include "proprio/evaluation.h"
+#include "proprio/learning.h"
+#include "proprio/monitor.h"
+#include "proprio/offline.h"
+
+namespace proprio {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kFeatureName = "tau_ext, its change over the window, max |tau_ext|/th";
+constexpr int kFormatVersion = 1;
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// FNV-1a: a stable hash of a recording's name.
+std::uint64_t fnv1a(const std::string& s) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ULL;
+  return h;
+}
+
+// 0 train, 1 validation, 2 test: by trajectory of a recording (ids may repeat across
+// recordings), never by frame.
+int splitOf(const std::string& recording, long long traj, const LearningOptions& o) {
+  const std::uint64_t key =
+      fnv1a(recording) ^ splitmix64(static_cast<std::uint64_t>(traj)) ^ (o.seed * 0x9e37ULL);
+  const double u = static_cast<double>(splitmix64(key) >> 11) * (1.0 / 9007199254740992.0);
+  return u < o.train_share ? 0 : u < o.train_share + o.validation_share ? 1 : 2;
+}
+
+// One recording, estimated and featurised.
+struct Prepared {
+  Recording rec;
+  OfflineResult det;  // the threshold method's run, with τ_ext kept
+  cv::Mat X;          // one float row per sample
+  std::vector<int> split;
+};
+
+Prepared prepare(const RobotModel& model, const std::string& dir, const LearningOptions& o) {
+  Prepared p{Recording::load(dir), {}, {}, {}};
+  if (!p.rec.meta.labelled)
+    throw Error((fs::path(dir) / "meta.json").string() +
+                ": not labelled; learning needs ground truth");
+  if (p.rec.meta.joints != model.dof())
+    throw Error((fs::path(dir) / "meta.json").string() +
+                ": joints = " + std::to_string(p.rec.meta.joints) + " but robot '" + model.name() +
+                "' has " + std::to_string(model.dof()));
+  OfflineOptions oo;
+  oo.monitor.estimator = EstimatorKind::kMomentum;
+  oo.keep_tau_ext = true;
+  p.det = runOffline(model, p.rec, oo);
+  const int n = model.dof();
+  const JointVector& th = model.defaults().thresholds;
+  const size_t count = p.rec.samples.size();
+  p.X.create(static_cast<int>(count), 2 * n + 1, CV_32F);
+  size_t back = 0;  // index of the sample one window ago
+  for (size_t i = 0; i < count; ++i) {
+    while (back + 1 < i && p.rec.samples[i].t - p.rec.samples[back + 1].t >= o.window_s) ++back;
+    const JointVector& tau = p.det.tau_ext[i];
+    const JointVector& old = p.det.tau_ext[back];
+    float* row = p.X.ptr<float>(static_cast<int>(i));
+    double ratio = 0.0;
+    for (int j = 0; j < n; ++j) {
+      row[j] = static_cast<float>(tau[j]);
+      row[n + j] = static_cast<float>(tau[j] - old[j]);
+      ratio = std::max(ratio, std::abs(tau[j]) / th[j]);
+    }
+    row[2 * n] = static_cast<float>(ratio);
+    p.split.push_back(splitOf(fs::path(dir).filename().string(), p.rec.traj[i], o));
+  }
+  return p;
+}
+
+std::vector<Prepared> prepareAll(const RobotModel& model, const std::vector<std::string>& dirs,
+                                 const LearningOptions& o,
+                                 const std::function<void(const std::string&)>& progress) {
+  std::vector<Prepared> out(dirs.size());
+  const size_t workers = std::max(1u, std::thread::hardware_concurrency());
+  for (size_t first = 0; first < dirs.size(); first += workers) {
+    std::vector<std::future<Prepared>> batch;
+    for (size_t i = first; i < std::min(dirs.size(), first + workers); ++i)
+      batch.push_back(
+          std::async(std::launch::async, prepare, std::cref(model), dirs[i], std::cref(o)));
+    for (size_t k = 0; k < batch.size(); ++k) {
+      out[first + k] = batch[k].get();
+      if (progress) progress("prepared " + dirs[first + k]);
+    }
+  }
+  return out;
+}
+
+// Rows of one split (evenly thinned to at most `limit`), standardised.
+void gather(const std::vector<Prepared>& data, int split, std::size_t limit, cv::Mat& X,
+            cv::Mat& y) {
+  std::size_t total = 0;
+  for (const auto& p : data)
+    for (int s : p.split) total += s == split ? 1 : 0;
+  const double stride =
+      limit > 0 && total > limit ? static_cast<double>(total) / static_cast<double>(limit) : 1.0;
+  X.release();
+  y.release();
+  double next = 0.0;
+  std::size_t seen = 0;
+  for (const auto& p : data)
+    for (std::size_t i = 0; i < p.split.size(); ++i) {
+      if (p.split[i] != split) continue;
+      if (static_cast<double>(seen++) < next) continue;
+      next += stride;
+      X.push_back(p.X.row(static_cast<int>(i)));
+      y.push_back(p.rec.truth[i].contact ? 1 : 0);
+    }
+}
+
+struct Scaler {
+  std::vector<float> mean, scale;
+  void fit(const cv::Mat& X) {
+    mean.assign(static_cast<size_t>(X.cols), 0.f);
+    scale.assign(static_cast<size_t>(X.cols), 1.f);
+    for (int c = 0; c < X.cols; ++c) {
+      cv::Scalar m, s;
+      cv::meanStdDev(X.col(c), m, s);
+      mean[static_cast<size_t>(c)] = static_cast<float>(m[0]);
+      scale[static_cast<size_t>(c)] = s[0] > 1e-9 ? static_cast<float>(1.0 / s[0]) : 1.f;
+    }
+  }
+  cv::Mat apply(const cv::Mat& X) const {
+    cv::Mat out = X.clone();
+    for (int r = 0; r < out.rows; ++r) {
+      float* row = out.ptr<float>(r);
+      for (int c = 0; c < out.cols; ++c)
+        row[c] = (row[c] - mean[static_cast<size_t>(c)]) * scale[static_cast<size_t>(c)];
+    }
+    return out;
+  }
+};
+
+cv::Ptr<cv::ml::StatModel> makeLearner(const std::string& name) {
+  using namespace cv::ml;
+  if (name == "lr") {
+    auto m = LogisticRegression::create();
+    m->setLearningRate(0.1);
+    m->setIterations(500);
+    m->setRegularization(LogisticRegression::REG_L2);
+    m->setTrainMethod(LogisticRegression::MINI_BATCH);
+    m->setMiniBatchSize(256);
+    return m;
+  }
+  if (name == "dtree") {
+    auto m = DTrees::create();
+    m->setMaxDepth(12);
+    m->setMinSampleCount(20);
+    m->setCVFolds(0);
+    return m;
+  }
+  if (name == "knn") {
+    auto m = KNearest::create();
+    m->setDefaultK(7);
+    m->setIsClassifier(true);
+    return m;
+  }
+  if (name == "svm") {
+    auto m = SVM::create();
+    m->setType(SVM::C_SVC);
+    m->setKernel(SVM::RBF);
+    m->setC(10.0);
+    m->setGamma(1.0 / 15.0);
+    m->setTermCriteria(
+        cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 20000, 1e-3));
+    return m;
+  }
+  auto m = ANN_MLP::create();  // "mlp"
+  cv::Mat layers = (cv::Mat_<int>(1, 4) << 15, 32, 16, 2);
+  m->setLayerSizes(layers);
+  m->setActivationFunction(ANN_MLP::SIGMOID_SYM, 1.0, 1.0);
+  m->setTrainMethod(ANN_MLP::RPROP);
+  m->setTermCriteria(
+      cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 300, 1e-5));
+  return m;
+}
+
+cv::Ptr<cv::ml::StatModel> loadLearner(const std::string& name, const std::string& path) {
+  using namespace cv::ml;
+  if (name == "lr") return cv::Algorithm::load<LogisticRegression>(path);
+  if (name == "dtree") return cv::Algorithm::load<DTrees>(path);
+  if (name == "knn") return cv::Algorithm::load<KNearest>(path);
+  if (name == "svm") return cv::Algorithm::load<SVM>(path);
+  return cv::Algorithm::load<ANN_MLP>(path);
+}
+
+// Class 0/1 per row.
+std::vector<char> predict(const std::string& name, const cv::Ptr<cv::ml::StatModel>& m,
+                          const cv::Mat& X) {
+  cv::Mat out;
+  if (name == "knn") {
+    cv::Mat res;
+    m.dynamicCast<cv::ml::KNearest>()->findNearest(X, 7, res);
+    out = res;
+  } else {
+    m->predict(X, out);
+  }
+  std::vector<char> cls(static_cast<size_t>(X.rows));
+  for (int r = 0; r < X.rows; ++r) {
+    if (name == "mlp")
+      cls[static_cast<size_t>(r)] = out.at<float>(r, 1) > out.at<float>(r, 0) ? 1 : 0;
+    else if (out.type() == CV_32S)
+      cls[static_cast<size_t>(r)] = out.at<int>(r, 0) > 0 ? 1 : 0;
+    else
+      cls[static_cast<size_t>(r)] = out.at<float>(r, 0) > 0.5f ? 1 : 0;
+  }
+  return cls;
+}
+
+}  // namespace
+
+std::vector<std::string> detectionLearners() { return {"lr", "dtree", "knn", "svm", "mlp"}; }
+
+void trainDetectors(const RobotModel& model, const std::vector<std::string>& dirs,
+                    const std::string& out_dir, const LearningOptions& o,
+                    const std::function<void(const std::string&)>& progress) {
+  if (dirs.empty()) throw Error("train: no recordings given");
+  const std::vector<Prepared> data = prepareAll(model, dirs, o, progress);
+  cv::Mat X, y, Xs, ys;
+  gather(data, 0, o.max_train_samples, X, y);
+  gather(data, 0, o.max_train_samples_knn_svm, Xs, ys);
+  if (X.rows < 100)
+    throw Error("train: the training split has only " + std::to_string(X.rows) + " samples");
+  Scaler scaler;
+  scaler.fit(X);
+  const cv::Mat Xn = scaler.apply(X), Xsn = scaler.apply(Xs);
+  fs::create_directories(out_dir);
+  // Learners in parallel (both cores); each writes its own file.
+  std::vector<std::future<void>> jobs;
+  std::mutex log;
+  for (const std::string& name : detectionLearners()) {
+    jobs.push_back(std::async(std::launch::async, [&, name] {
+      const auto t0 = std::chrono::steady_clock::now();
+      auto m = makeLearner(name);
+      const bool small = name == "knn" || name == "svm";
+      const cv::Mat& features = small ? Xsn : Xn;
+      const cv::Mat& labels = small ? ys : y;
+      cv::Mat responses;
+      if (name == "lr") {
+        labels.convertTo(responses, CV_32F);
+      } else if (name == "mlp") {
+        responses = cv::Mat::zeros(labels.rows, 2, CV_32F);
+        for (int r = 0; r < labels.rows; ++r) responses.at<float>(r, labels.at<int>(r, 0)) = 1.f;
+      } else {
+        responses = labels;
+      }
+      m->train(cv::ml::TrainData::create(features, cv::ml::ROW_SAMPLE, responses));
+      m->save((fs::path(out_dir) / (name + ".yml")).string());
+      std::lock_guard<std::mutex> lock(log);
+      if (progress)
+        progress("trained " + name + " on " + std::to_string(features.rows) + " samples in " +
+                 std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                    std::chrono::steady_clock::now() - t0)
+                                    .count()) +
+                 " ms");
+    }));
+  }
+  for (auto& j : jobs) j.get();
+  json meta = {{"format", "proprio-detection-models"},
+               {"version", kFormatVersion},
+               {"robot", model.name()},
+               {"joints", model.dof()},
+               {"features", kFeatureName},
+               {"feature_count", 2 * model.dof() + 1},
+               {"window_s", o.window_s},
+               {"estimator", "momentum"},
+               {"seed", o.seed},
+               {"train_share", o.train_share},
+               {"validation_share", o.validation_share},
+               {"train_samples", X.rows},
+               {"train_samples_knn_svm", Xs.rows},
+               {"learners", detectionLearners()},
+               {"mean", scaler.mean},
+               {"scale", scaler.scale},
+               {"data", dirs}};
+  std::ofstream(fs::path(out_dir) / "model.json") << meta.dump(2) << "\n";
+}
+
+std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
+                                         const std::vector<std::string>& dirs,
+                                         const std::string& models_dir,
+                                         const std::function<void(const std::string&)>& progress) {
+  const fs::path meta_path = fs::path(models_dir) / "model.json";
+  std::ifstream in(meta_path);
+  if (!in) throw Error(meta_path.string() + ": cannot open (train models first: proprio train)");
+  json meta;
+  try {
+    meta = json::parse(in);
+  } catch (const json::exception& e) {
+    throw Error(meta_path.string() + ": " + e.what());
+  }
+  if (meta.value("format", "") != "proprio-detection-models")
+    throw Error(meta_path.string() + ": not a proprio detection model set");
+  if (meta.value("robot", "") != model.name() || meta.value("joints", 0) != model.dof())
+    throw Error(meta_path.string() + ": trained for robot '" +
+                meta.value("robot", std::string("?")) + "' (" +
+                std::to_string(meta.value("joints", 0)) + " joints), not '" + model.name() + "'");
+  if (meta.value("features", "") != kFeatureName)
+    throw Error(meta_path.string() + ": trained on features '" +
+                meta.value("features", std::string("?")) + "', this build computes '" +
+                kFeatureName + "'");
+  LearningOptions o;
+  o.seed = meta.value("seed", 1ULL);
+  o.train_share = meta.value("train_share", 0.6);
+  o.validation_share = meta.value("validation_share", 0.2);
+  o.window_s = meta.value("window_s", 0.02);
+  Scaler scaler;
+  scaler.mean = meta.at("mean").get<std::vector<float>>();
+  scaler.scale = meta.at("scale").get<std::vector<float>>();
+  const std::vector<Prepared> data = prepareAll(model, dirs, o, progress);
+
+  // The test split as one recording (its samples in order), for the event figures.
+  Recording test;
+  test.meta = data.front().rec.meta;
+  test.meta.scenario = "test split";
+  cv::Mat Xtest;
+  std::vector<char> threshold_frame;
+  double rate = data.front().rec.meta.rate_hz;
+  double offset = 0.0;
+  for (const auto& p : data) {
+    for (size_t i = 0; i < p.split.size(); ++i) {
+      if (p.split[i] != 2) continue;
+      Sample s = p.rec.samples[i];
+      s.t += offset;  // recordings one after another, each trajectory apart by its own gaps
+      test.samples.push_back(s);
+      TruthSample t = p.rec.truth[i];
+      if (t.event > 0) t.event += static_cast<int>(offset);  // distinct ids across recordings
+      test.truth.push_back(t);
+      test.traj.push_back(p.rec.traj[i]);
+      Xtest.push_back(p.X.row(static_cast<int>(i)));
+      threshold_frame.push_back(p.det.over_threshold[i]);
+    }
+    offset += p.rec.samples.back().t + 10.0;
+  }
+  if (test.samples.empty()) throw Error("evaluate: the test split is empty");
+  const double hours = static_cast<double>(test.samples.size()) / rate / 3600.0;
+  const cv::Mat Xn = scaler.apply(Xtest);
+
+  // Per-frame decisions into events, as the threshold detector makes them (a 1-channel detector
+  // on the 0/1 stream: minimum duration, release hold).
+  auto events = [&](const std::vector<char>& frame, std::vector<char>& state) {
+    DetectorOptions d;
+    d.thresholds = JointVector::Constant(1, 0.5);
+    ThresholdDetector det(d);
+    std::vector<Event> out;
+    state.assign(frame.size(), 0);
+    JointVector v(1);
+    double prev_t = -1e9;
+    for (size_t i = 0; i < frame.size(); ++i) {
+      const double t = test.samples[i].t;
+      if (t - prev_t > 0.1) {  // a gap between trajectories of the split
+        if (!out.empty() && out.back().ongoing()) out.back().t_end = prev_t;
+        det.reset();
+      }
+      prev_t = t;
+      v[0] = frame[i];
+      const DetectionState s = det.update(t, v);
+      state[i] = s.in_collision;
+      if (s.transition == Transition::kStarted) out.push_back(det.event());
+      if (s.transition == Transition::kEnded) out.back() = det.event();
+    }
+    return out;
+  };
+  std::vector<ResultRow> rows;
+  const std::map<std::string, double> paper = {{"lr", 0.825},  {"dtree", 0.981},
+                                               {"knn", 0.987}, {"svm", 0.990},
+                                               {"mlp", 0.992}, {"threshold", 0.978}};
+  auto report = [&](const std::string& method, const std::vector<char>& frame, double us) {
+    std::vector<char> state;
+    const std::vector<Event> ev = events(frame, state);
+    DetectionMetrics m = evaluateDetection(test, ev, state);
+    const long n = static_cast<long>(frame.size());
+    auto add = [&](const char* metric, double v, std::optional<double> p, long count) {
+      rows.push_back({"detection", method, metric, v, p, "", count, "test"});
+    };
+    add("accuracy", frameAccuracy(test, frame), paper.at(method), n);
+    add("event_recall", m.event_recall, std::nullopt, m.truth_events);
+    add("missed_events", m.missed_events, std::nullopt, m.truth_events);
+    add("false_alarms_per_hour", m.false_alarms / hours, std::nullopt, m.detected_events);
+    add("delay_ms_median", m.delay_ms_median, std::nullopt, m.detected_truth_events);
+    add("delay_ms_p95", m.delay_ms_p95, std::nullopt, m.detected_truth_events);
+    rows.push_back({"timing", method, "us_per_sample", us, std::nullopt, "", n, "test"});
+  };
+  double threshold_us = 0.0;
+  for (const auto& p : data) threshold_us += p.det.us_per_sample / static_cast<double>(data.size());
+  report("threshold", threshold_frame, threshold_us);
+  for (const std::string& name : detectionLearners()) {
+    const auto m = loadLearner(name, (fs::path(models_dir) / (name + ".yml")).string());
+    if (!m || !m->isTrained())
+      throw Error((fs::path(models_dir) / (name + ".yml")).string() + ": cannot load the model");
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<char> frame = predict(name, m, Xn);
+    const double us = static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                              std::chrono::steady_clock::now() - t0)
+                                              .count()) /
+                      1000.0 / static_cast<double>(Xn.rows);
+    report(name, frame, us);
+    if (progress) progress("evaluated " + name);
+  }
+  return rows;
+}
+
+}  // namespace proprio

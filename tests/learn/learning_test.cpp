@@ -1,0 +1,82 @@
+// Learned detectors on small simulated recordings: they train, persist, load, beat chance, and
+// refuse inputs they were not trained for.
+#include "proprio/learning.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "proprio/error.h"
+#include "proprio/simulator.h"
+
+namespace proprio {
+namespace {
+namespace fs = std::filesystem;
+
+class Learning : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = fs::temp_directory_path() / ("proprio_learn_" + std::to_string(::getpid()));
+    const RobotModel model = RobotModel::load("iiwa14");
+    int seed = 1;
+    for (const char* scenario : {"mixed", "hard_static", "soft_dynamic", "free"}) {
+      SimulationOptions o;
+      o.scenario = scenario;
+      o.duration_s = 60.0;
+      o.output_rate_hz = 100.0;
+      o.seed = static_cast<std::uint64_t>(seed++);
+      const fs::path dir = root_ / scenario;
+      simulate(model, "iiwa14", o).save(dir.string());
+      dirs_.push_back(dir.string());
+    }
+  }
+  static void TearDownTestSuite() { fs::remove_all(root_); }
+  static fs::path root_;
+  static std::vector<std::string> dirs_;
+};
+fs::path Learning::root_;
+std::vector<std::string> Learning::dirs_;
+
+TEST_F(Learning, TrainsPersistsAndEvaluatesEveryLearner) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  const std::string models = (root_ / "models").string();
+  trainDetectors(model, dirs_, models, LearningOptions{});
+  for (const auto& name : detectionLearners())
+    EXPECT_TRUE(fs::exists(fs::path(models) / (name + ".yml"))) << name;
+  ASSERT_TRUE(fs::exists(fs::path(models) / "model.json"));
+  const auto rows = evaluateDetectors(model, dirs_, models);
+  std::map<std::string, double> accuracy;
+  for (const auto& r : rows) {
+    EXPECT_EQ(r.split, "test");
+    if (r.metric == "accuracy") accuracy[r.method] = r.value;
+  }
+  ASSERT_EQ(accuracy.size(), detectionLearners().size() + 1);  // + the threshold method
+  // Contact is a minority class: a learner must do better than "never in contact".
+  for (const char* m : {"dtree", "mlp", "threshold"}) EXPECT_GT(accuracy[m], 0.85) << m;
+}
+
+TEST_F(Learning, RefusesModelsForAnotherRobotOrAMissingSet) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  const std::string models = (root_ / "models_refuse").string();
+  LearningOptions o;
+  o.max_train_samples = 3000;
+  o.max_train_samples_knn_svm = 1000;
+  trainDetectors(model, {dirs_[0]}, models, o);
+  const RobotModel panda = RobotModel::load("panda");
+  try {
+    evaluateDetectors(panda, {dirs_[0]}, models);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("trained for robot 'iiwa14'"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(evaluateDetectors(model, {dirs_[0]}, (root_ / "nothing").string()), Error);
+  std::ofstream(fs::path(models) / "model.json") << "{\"format\": \"something else\"}";
+  EXPECT_THROW(evaluateDetectors(model, {dirs_[0]}, models), Error);
+}
+
+}  // namespace
+}  // namespace proprio
