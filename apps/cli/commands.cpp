@@ -529,6 +529,7 @@ int runEvaluate(const LearnArgs& a) {
   std::cout << "|---|---|---|---|---|---|---|\n";
   for (const auto& m : order) {
     auto& r = by[m];
+    if (!r.count("accuracy")) continue;
     std::cout << "| " << m << " | " << fmt("%.3f", r["accuracy"].value) << " | "
               << fmt("%.3f", *r["accuracy"].paper) << " | " << fmt("%.3f", r["event_recall"].value)
               << " | " << fmt("%.1f", r["false_alarms_per_hour"].value) << " | "
@@ -536,6 +537,18 @@ int runEvaluate(const LearnArgs& a) {
               << fmt("%.0f", r["delay_ms_p95"].value) << " | "
               << fmt("%.2f", r["us_per_sample"].value) << " |\n";
   }
+  std::cout << "\nTable 2, link isolation on the test samples in contact\n"
+               "| method | link accuracy | paper |\n|---|---|---|\n";
+  for (const auto& row : rows)
+    if (row.task == "isolation")
+      std::cout << "| " << row.method << " | " << fmt("%.3f", row.value) << " | "
+                << fmt("%.3f", *row.paper) << " |\n";
+  std::cout << "\nTable 3, contact point along the robot, RMSE of l = s*L, test samples in "
+               "contact\n| method | RMSE (cm) | paper (cm) |\n|---|---|---|\n";
+  for (const auto& row : rows)
+    if (row.task == "localization")
+      std::cout << "| " << row.method << " | " << fmt("%.2f", row.value) << " | "
+                << fmt("%.2f", *row.paper) << " |\n";
   return 0;
 }
 

@@ -2,11 +2,13 @@
 #include <opencv2/ml.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -15,6 +17,7 @@
 #include "proprio/learning.h"
 #include "proprio/monitor.h"
 #include "proprio/offline.h"
+#include "proprio/skeleton.h"
 
 namespace proprio {
 namespace fs = std::filesystem;
@@ -110,11 +113,16 @@ std::vector<Prepared> prepareAll(const RobotModel& model, const std::vector<std:
 }
 
 // Rows of one split (evenly thinned to at most `limit`), standardised.
-void gather(const std::vector<Prepared>& data, int split, std::size_t limit, cv::Mat& X,
-            cv::Mat& y) {
+// Rows of one split that `keep` selects (evenly thinned to at most `limit`), with the label
+// `label` gives, as a float column.
+using Keep = std::function<bool(const Prepared&, std::size_t)>;
+using Label = std::function<float(const Prepared&, std::size_t)>;
+void gather(const std::vector<Prepared>& data, int split, std::size_t limit, const Keep& keep,
+            const Label& label, cv::Mat& X, cv::Mat& y) {
   std::size_t total = 0;
   for (const auto& p : data)
-    for (int s : p.split) total += s == split ? 1 : 0;
+    for (std::size_t i = 0; i < p.split.size(); ++i)
+      total += p.split[i] == split && keep(p, i) ? 1 : 0;
   const double stride =
       limit > 0 && total > limit ? static_cast<double>(total) / static_cast<double>(limit) : 1.0;
   X.release();
@@ -123,13 +131,30 @@ void gather(const std::vector<Prepared>& data, int split, std::size_t limit, cv:
   std::size_t seen = 0;
   for (const auto& p : data)
     for (std::size_t i = 0; i < p.split.size(); ++i) {
-      if (p.split[i] != split) continue;
+      if (p.split[i] != split || !keep(p, i)) continue;
       if (static_cast<double>(seen++) < next) continue;
       next += stride;
       X.push_back(p.X.row(static_cast<int>(i)));
-      y.push_back(p.rec.truth[i].contact ? 1 : 0);
+      y.push_back(label(p, i));
     }
 }
+
+const Keep kAll = [](const Prepared&, std::size_t) { return true; };
+const Keep kInContact = [](const Prepared& p, std::size_t i) {
+  return p.rec.truth[i].contact && p.rec.truth[i].link > 0;
+};
+const Keep kWithS = [](const Prepared& p, std::size_t i) {
+  return p.rec.truth[i].contact && p.rec.truth[i].has_s;
+};
+const Label kContact = [](const Prepared& p, std::size_t i) {
+  return p.rec.truth[i].contact ? 1.f : 0.f;
+};
+const Label kLink = [](const Prepared& p, std::size_t i) {
+  return static_cast<float>(p.rec.truth[i].link);
+};
+const Label kS = [](const Prepared& p, std::size_t i) {
+  return static_cast<float>(p.rec.truth[i].s);
+};
 
 struct Scaler {
   std::vector<float> mean, scale;
@@ -239,45 +264,98 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
                     const std::function<void(const std::string&)>& progress) {
   if (dirs.empty()) throw Error("train: no recordings given");
   const std::vector<Prepared> data = prepareAll(model, dirs, o, progress);
-  cv::Mat X, y, Xs, ys;
-  gather(data, 0, o.max_train_samples, X, y);
-  gather(data, 0, o.max_train_samples_knn_svm, Xs, ys);
+  cv::Mat X, y, Xs, ys, yf, ysf;
+  gather(data, 0, o.max_train_samples, kAll, kContact, X, yf);
+  gather(data, 0, o.max_train_samples_knn_svm, kAll, kContact, Xs, ysf);
+  yf.convertTo(y, CV_32S);
+  ysf.convertTo(ys, CV_32S);
   if (X.rows < 100)
     throw Error("train: the training split has only " + std::to_string(X.rows) + " samples");
   Scaler scaler;
   scaler.fit(X);
   const cv::Mat Xn = scaler.apply(X), Xsn = scaler.apply(Xs);
   fs::create_directories(out_dir);
-  // Learners in parallel (both cores); each writes its own file.
+  // Every model a job: its learner, features and responses, trained in parallel (both cores).
+  struct Job {
+    std::string name;
+    cv::Ptr<cv::ml::StatModel> model;
+    cv::Mat X, responses;
+  };
+  std::vector<Job> todo;
+  auto oneHot = [](const cv::Mat& labels, int classes, int offset) {
+    cv::Mat r = cv::Mat::zeros(labels.rows, classes, CV_32F);
+    for (int i = 0; i < labels.rows; ++i) r.at<float>(i, labels.at<int>(i, 0) - offset) = 1.f;
+    return r;
+  };
+  for (const std::string& name : detectionLearners()) {
+    const bool small = name == "knn" || name == "svm";
+    const cv::Mat& labels = small ? ys : y;
+    cv::Mat responses;
+    if (name == "lr")
+      labels.convertTo(responses, CV_32F);
+    else if (name == "mlp")
+      responses = oneHot(labels, 2, 0);
+    else
+      responses = labels;
+    todo.push_back({name, makeLearner(name), small ? Xsn : Xn, responses});
+  }
+  // Link isolation (Table 2) on samples in contact.
+  {
+    cv::Mat Xi, yi, Xk, yk, tmp;
+    gather(data, 0, o.max_train_samples, kInContact, kLink, Xi, tmp);
+    tmp.convertTo(yi, CV_32S);
+    gather(data, 0, o.max_train_samples_knn_svm, kInContact, kLink, Xk, tmp);
+    tmp.convertTo(yk, CV_32S);
+    if (Xi.rows >= 50) {
+      const int n = model.dof();
+      todo.push_back({"iso_dtree", makeLearner("dtree"), scaler.apply(Xi), yi});
+      todo.push_back({"iso_knn", makeLearner("knn"), scaler.apply(Xk), yk});
+      auto mlp = makeLearner("mlp").dynamicCast<cv::ml::ANN_MLP>();
+      cv::Mat layers = (cv::Mat_<int>(1, 4) << 2 * n + 1, 64, 32, n);
+      mlp->setLayerSizes(layers);
+      mlp->setActivationFunction(cv::ml::ANN_MLP::SIGMOID_SYM, 1.0, 1.0);  // after the layers
+      todo.push_back({"iso_mlp", mlp, scaler.apply(Xk), oneHot(yk, n, 1)});
+    }
+  }
+  // Point regression (Table 3): s on samples in contact, NN 1 (28, 14) and NN 2 (56, 28, 14).
+  {
+    cv::Mat Xp, sp;
+    gather(data, 0, o.max_train_samples, kWithS, kS, Xp, sp);
+    if (Xp.rows >= 50) {
+      const int f = 2 * model.dof() + 1;
+      auto nn1 = makeLearner("mlp").dynamicCast<cv::ml::ANN_MLP>();
+      cv::Mat l1 = (cv::Mat_<int>(1, 4) << f, 28, 14, 1);
+      nn1->setLayerSizes(l1);
+      nn1->setActivationFunction(cv::ml::ANN_MLP::SIGMOID_SYM, 1.0, 1.0);
+      auto nn2 = makeLearner("mlp").dynamicCast<cv::ml::ANN_MLP>();
+      cv::Mat l2 = (cv::Mat_<int>(1, 5) << f, 56, 28, 14, 1);
+      nn2->setLayerSizes(l2);
+      nn2->setActivationFunction(cv::ml::ANN_MLP::SIGMOID_SYM, 1.0, 1.0);
+      const cv::Mat Xpn = scaler.apply(Xp);
+      todo.push_back({"point_nn1", nn1, Xpn, sp});
+      todo.push_back({"point_nn2", nn2, Xpn, sp});
+    }
+  }
   std::vector<std::future<void>> jobs;
   std::mutex log;
-  for (const std::string& name : detectionLearners()) {
-    jobs.push_back(std::async(std::launch::async, [&, name] {
-      const auto t0 = std::chrono::steady_clock::now();
-      auto m = makeLearner(name);
-      const bool small = name == "knn" || name == "svm";
-      const cv::Mat& features = small ? Xsn : Xn;
-      const cv::Mat& labels = small ? ys : y;
-      cv::Mat responses;
-      if (name == "lr") {
-        labels.convertTo(responses, CV_32F);
-      } else if (name == "mlp") {
-        responses = cv::Mat::zeros(labels.rows, 2, CV_32F);
-        for (int r = 0; r < labels.rows; ++r) responses.at<float>(r, labels.at<int>(r, 0)) = 1.f;
-      } else {
-        responses = labels;
+  std::atomic<size_t> next{0};
+  const unsigned workers = std::max(1u, std::thread::hardware_concurrency());
+  for (unsigned w = 0; w < workers; ++w)
+    jobs.push_back(std::async(std::launch::async, [&] {
+      for (size_t k = next++; k < todo.size(); k = next++) {
+        Job& job = todo[k];
+        const auto t0 = std::chrono::steady_clock::now();
+        job.model->train(cv::ml::TrainData::create(job.X, cv::ml::ROW_SAMPLE, job.responses));
+        job.model->save((fs::path(out_dir) / (job.name + ".yml")).string());
+        std::lock_guard<std::mutex> lock(log);
+        if (progress)
+          progress("trained " + job.name + " on " + std::to_string(job.X.rows) + " samples in " +
+                   std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                      std::chrono::steady_clock::now() - t0)
+                                      .count()) +
+                   " ms");
       }
-      m->train(cv::ml::TrainData::create(features, cv::ml::ROW_SAMPLE, responses));
-      m->save((fs::path(out_dir) / (name + ".yml")).string());
-      std::lock_guard<std::mutex> lock(log);
-      if (progress)
-        progress("trained " + name + " on " + std::to_string(features.rows) + " samples in " +
-                 std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(
-                                    std::chrono::steady_clock::now() - t0)
-                                    .count()) +
-                 " ms");
     }));
-  }
   for (auto& j : jobs) j.get();
   json meta = {{"format", "proprio-detection-models"},
                {"version", kFormatVersion},
@@ -338,6 +416,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
   test.meta.scenario = "test split";
   cv::Mat Xtest;
   std::vector<char> threshold_frame;
+  std::vector<int> threshold_link;
   double rate = data.front().rec.meta.rate_hz;
   double offset = 0.0;
   for (const auto& p : data) {
@@ -352,6 +431,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
       test.traj.push_back(p.rec.traj[i]);
       Xtest.push_back(p.X.row(static_cast<int>(i)));
       threshold_frame.push_back(p.det.over_threshold[i]);
+      threshold_link.push_back(p.det.link[i]);
     }
     offset += p.rec.samples.back().t + 10.0;
   }
@@ -419,6 +499,76 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
                       1000.0 / static_cast<double>(Xn.rows);
     report(name, frame, us);
     if (progress) progress("evaluated " + name);
+  }
+
+  // Link isolation (Table 2) and point regression (Table 3) on the test samples in contact.
+  std::vector<int> contact_rows, s_rows;
+  for (size_t i = 0; i < test.truth.size(); ++i) {
+    if (test.truth[i].contact && test.truth[i].link > 0)
+      contact_rows.push_back(static_cast<int>(i));
+    if (test.truth[i].contact && test.truth[i].has_s) s_rows.push_back(static_cast<int>(i));
+  }
+  auto subset = [&](const std::vector<int>& idx) {
+    cv::Mat out;
+    for (int i : idx) out.push_back(Xn.row(i));
+    return out;
+  };
+  const std::map<std::string, double> paper_iso = {
+      {"threshold", 0.165}, {"iso_dtree", 0.700}, {"iso_knn", 0.921}, {"iso_mlp", 0.943}};
+  if (!contact_rows.empty()) {
+    long right = 0;
+    for (int i : contact_rows)
+      right += threshold_link[static_cast<size_t>(i)] == test.truth[static_cast<size_t>(i)].link;
+    rows.push_back({"isolation", "threshold", "link_accuracy",
+                    static_cast<double>(right) / contact_rows.size(), paper_iso.at("threshold"), "",
+                    static_cast<long>(contact_rows.size()), "test"});
+    const cv::Mat Xc = subset(contact_rows);
+    for (const std::string name : {"iso_dtree", "iso_knn", "iso_mlp"}) {
+      const fs::path file = fs::path(models_dir) / (name + ".yml");
+      if (!fs::exists(file)) continue;
+      const std::string kind = name.substr(4);
+      const auto m = loadLearner(kind, file.string());
+      cv::Mat out;
+      if (kind == "knn")
+        m.dynamicCast<cv::ml::KNearest>()->findNearest(Xc, 7, out);
+      else
+        m->predict(Xc, out);
+      long ok = 0;
+      for (int r = 0; r < Xc.rows; ++r) {
+        int link;
+        if (kind == "mlp") {
+          cv::Point maxp;
+          cv::minMaxLoc(out.row(r), nullptr, nullptr, nullptr, &maxp);
+          link = maxp.x + 1;
+        } else {
+          link = static_cast<int>(std::lround(out.at<float>(r, 0)));
+        }
+        ok += link == test.truth[static_cast<size_t>(contact_rows[static_cast<size_t>(r)])].link;
+      }
+      rows.push_back({"isolation", name, "link_accuracy", static_cast<double>(ok) / Xc.rows,
+                      paper_iso.at(name), "", Xc.rows, "test"});
+    }
+  }
+  const std::map<std::string, double> paper_point = {{"point_nn1", 8.43}, {"point_nn2", 9.17}};
+  if (!s_rows.empty()) {
+    const double L = Skeleton(model).length();
+    const cv::Mat Xs = subset(s_rows);
+    for (const std::string name : {"point_nn1", "point_nn2"}) {
+      const fs::path file = fs::path(models_dir) / (name + ".yml");
+      if (!fs::exists(file)) continue;
+      const auto m = loadLearner("mlp", file.string());
+      cv::Mat out;
+      m->predict(Xs, out);
+      double sum = 0.0;
+      for (int r = 0; r < Xs.rows; ++r) {
+        const double e = (out.at<float>(r, 0) -
+                          test.truth[static_cast<size_t>(s_rows[static_cast<size_t>(r)])].s) *
+                         L;
+        sum += e * e;
+      }
+      rows.push_back({"localization", name, "rmse_l_cm", 100.0 * std::sqrt(sum / Xs.rows),
+                      paper_point.at(name), "", Xs.rows, "test"});
+    }
   }
   return rows;
 }

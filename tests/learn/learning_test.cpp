@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -56,6 +57,23 @@ TEST_F(Learning, TrainsPersistsAndEvaluatesEveryLearner) {
   ASSERT_EQ(accuracy.size(), detectionLearners().size() + 1);  // + the threshold method
   // Contact is a minority class: a learner must do better than "never in contact".
   for (const char* m : {"dtree", "mlp", "threshold"}) EXPECT_GT(accuracy[m], 0.85) << m;
+  // Link isolation and point regression rows, finite, for every model trained.
+  std::map<std::string, double> isolation, point;
+  for (const auto& r : rows) {
+    if (r.task == "isolation") isolation[r.method] = r.value;
+    if (r.task == "localization") point[r.method] = r.value;
+  }
+  for (const char* m : {"threshold", "iso_dtree", "iso_knn", "iso_mlp"}) {
+    ASSERT_TRUE(isolation.count(m)) << m;
+    EXPECT_TRUE(std::isfinite(isolation[m])) << m;
+  }
+  // (Four minutes of data leave a handful of test trajectories: their quality is measured on the
+  // paper corpus by `proprio evaluate`, docs/learning.md; here the models must be usable: a
+  // network whose training diverged predicts NaN.)
+  for (const char* m : {"point_nn1", "point_nn2"}) {
+    ASSERT_TRUE(point.count(m)) << m;
+    EXPECT_TRUE(std::isfinite(point[m])) << m;
+  }
 }
 
 TEST_F(Learning, RefusesModelsForAnotherRobotOrAMissingSet) {
