@@ -489,7 +489,6 @@ namespace {
 RobotModel learnRobot(const LearnArgs& a) {
   if (!a.robot.empty()) return RobotModel::load(a.robot);
   const std::string dir = a.data.front();
-  std::ifstream in(fs::path(dir) / "meta.json");
   const Recording first = Recording::load(dir);  // validates; the robot comes from its meta
   return RobotModel::load(Recording::resolveRobot(dir, first.meta.robot));
 }

@@ -1,6 +1,7 @@
-// Learned collision detection (the paper's Table 1): per-sample classifiers from OpenCV's ml
-// module (logistic regression, decision tree, kNN, SVM, MLP) on features of the external-torque
-// estimate, trained and tested on splits by trajectory, never by frame.
+// Learned collision detection, link isolation and contact point (the paper's Tables 1-3):
+// per-sample models from OpenCV's ml module (logistic regression, decision tree, kNN, SVM, MLP)
+// on features of the external-torque estimate, trained and tested on splits by trajectory,
+// never by frame.
 #pragma once
 
 #include <cstdint>
@@ -30,15 +31,17 @@ struct LearningOptions {
 std::vector<std::string> detectionLearners();
 
 /// Builds the dataset from recordings (momentum-observer τ_ext, the model's thresholds), trains
-/// every learner and writes them to `out_dir` (OpenCV YAML per learner plus model.json with the
-/// feature definition, robot, split and training data). `progress(message)` may be empty.
+/// every detection learner, the isolation models (iso_dtree, iso_knn, iso_mlp) and the point
+/// regressors (point_nn1, point_nn2), and writes them to `out_dir` (OpenCV YAML per model plus
+/// model.json with the feature definition, robot, scaler, split and training data), on every
+/// core. `progress(message)` may be empty.
 void trainDetectors(const RobotModel& model, const std::vector<std::string>& dirs,
                     const std::string& out_dir, const LearningOptions& options,
                     const std::function<void(const std::string&)>& progress = {});
 
-/// Evaluates the learners in `models_dir` and the threshold method on the test split of the
-/// recordings: frame accuracy and event figures. Refuses models trained for another robot or
-/// feature set, naming what differs.
+/// Evaluates the models in `models_dir` and the threshold method on the test split of the
+/// recordings: detection frame accuracy and event figures, link accuracy, RMSE of l = s·L.
+/// Refuses models trained for another robot or feature set, naming what differs.
 std::vector<ResultRow> evaluateDetectors(
     const RobotModel& model, const std::vector<std::string>& dirs, const std::string& models_dir,
     const std::function<void(const std::string&)>& progress = {});
