@@ -528,7 +528,7 @@ int runEvaluate(const LearnArgs& a) {
   std::cout << "|---|---|---|---|---|---|---|\n";
   for (const auto& m : order) {
     auto& r = by[m];
-    if (!r.count("accuracy")) continue;
+    if (!r.count("accuracy") || !r.count("event_recall")) continue;
     std::cout << "| " << m << " | " << fmt("%.3f", r["accuracy"].value) << " | "
               << fmt("%.3f", *r["accuracy"].paper) << " | " << fmt("%.3f", r["event_recall"].value)
               << " | " << fmt("%.1f", r["false_alarms_per_hour"].value) << " | "
@@ -542,6 +542,19 @@ int runEvaluate(const LearnArgs& a) {
     if (row.task == "isolation")
       std::cout << "| " << row.method << " | " << fmt("%.3f", row.value) << " | "
                 << fmt("%.3f", *row.paper) << " |\n";
+  std::cout << "\nFig. 8, hard vs soft on the test split's detected events (1 s of tau_ext, "
+               "256-point FFT, MLP 896-100-2; * = the window chosen on validation)\n"
+               "| window | accuracy | paper | hard as hard | hard as soft | soft as soft | soft "
+               "as hard |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& m : order) {
+    auto& r = by[m];
+    if (!r.count("hard_as_hard")) continue;
+    std::cout << "| " << m << " | " << fmt("%.3f", r["accuracy"].value) << " | "
+              << fmt("%.3f", *r["accuracy"].paper) << " | " << fmt("%.0f", r["hard_as_hard"].value)
+              << " | " << fmt("%.0f", r["hard_as_soft"].value) << " | "
+              << fmt("%.0f", r["soft_as_soft"].value) << " | "
+              << fmt("%.0f", r["soft_as_hard"].value) << " |\n";
+  }
   std::cout << "\nTable 3, contact point along the robot, RMSE of l = s*L, test samples in "
                "contact\n| method | RMSE (cm) | paper (cm) |\n|---|---|---|\n";
   for (const auto& row : rows)

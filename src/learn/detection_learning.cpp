@@ -10,6 +10,7 @@
 #include <future>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <thread>
 
 #include "proprio/error.h"
@@ -255,6 +256,103 @@ std::vector<char> predict(const std::string& name, const cv::Ptr<cv::ml::StatMod
   return cls;
 }
 
+// --- Hard vs soft (Fig. 8): 1 s of tau_ext of all joints, a 256-point FFT, 128 magnitudes each.
+constexpr int kFftPoints = 256;
+constexpr int kFftBins = 128;
+const std::vector<std::string> kPlacements = {"before", "after", "centred"};
+
+struct HardnessSet {
+  cv::Mat X;                      // one row per detected event with a labelled hardness
+  std::vector<int> label, split;  // label: 1 hard, 0 soft
+};
+
+// The window [t0, t0 + 1 s) of a placement: before detection, after onset, centred on detection.
+double windowStart(const std::string& placement, const Event& e) {
+  if (placement == "before") return e.t_detect - 1.0;
+  if (placement == "after") return e.t_start;
+  return e.t_detect - 0.5;
+}
+
+HardnessSet hardnessSet(const std::vector<Prepared>& data, const std::string& placement, int dof) {
+  HardnessSet h;
+  for (const auto& p : data) {
+    const auto& samples = p.rec.samples;
+    auto at = [&](double t) {
+      return static_cast<size_t>(
+          std::lower_bound(samples.begin(), samples.end(), t,
+                           [](const Sample& s, double v) { return s.t < v; }) -
+          samples.begin());
+    };
+    for (const Event& e : p.det.events) {
+      // The true hardness: the first labelled contact sample of the event.
+      const size_t i_start = at(e.t_start), i_end = at(e.ongoing() ? samples.back().t : e.t_end);
+      int label = -1;
+      for (size_t i = i_start; i <= i_end && i < p.rec.truth.size() && label < 0; ++i)
+        if (p.rec.truth[i].contact && !p.rec.truth[i].hardness.empty())
+          label = p.rec.truth[i].hardness == "hard" ? 1 : 0;
+      if (label < 0) continue;  // a false alarm or an unlabelled contact
+      const double t0 = windowStart(placement, e);
+      const size_t a = at(t0), b = at(t0 + 1.0);
+      if (b <= a || b > samples.size()) continue;
+      // At most 256 samples of the window, evenly (a 1 kHz recording keeps every fourth).
+      const size_t step = std::max<size_t>(1, (b - a + kFftPoints - 1) / kFftPoints);
+      cv::Mat row(1, dof * kFftBins, CV_32F);
+      for (int j = 0; j < dof; ++j) {
+        cv::Mat signal = cv::Mat::zeros(1, kFftPoints, CV_32F), spectrum;
+        int k = 0;
+        for (size_t i = a; i < b && k < kFftPoints; i += step)
+          signal.at<float>(0, k++) = static_cast<float>(p.det.tau_ext[i][j]);
+        cv::dft(signal, spectrum, cv::DFT_COMPLEX_OUTPUT);
+        for (int f = 0; f < kFftBins; ++f) {
+          const cv::Vec2f c = spectrum.at<cv::Vec2f>(0, f);
+          row.at<float>(0, j * kFftBins + f) = std::log1p(std::hypot(c[0], c[1]));
+        }
+      }
+      h.X.push_back(row);
+      h.label.push_back(label);
+      h.split.push_back(p.split[std::min(at(e.t_detect), p.split.size() - 1)]);
+    }
+  }
+  return h;
+}
+
+cv::Mat rowsOf(const HardnessSet& h, int split, std::vector<int>* labels) {
+  cv::Mat out;
+  for (int r = 0; r < h.X.rows; ++r)
+    if (h.split[static_cast<size_t>(r)] == split) {
+      out.push_back(h.X.row(r));
+      if (labels) labels->push_back(h.label[static_cast<size_t>(r)]);
+    }
+  return out;
+}
+
+cv::Ptr<cv::ml::ANN_MLP> hardnessNetwork(int inputs) {
+  auto m = cv::ml::ANN_MLP::create();
+  cv::Mat layers = (cv::Mat_<int>(1, 3) << inputs, 100, 2);  // the paper's: one hidden layer of 100
+  m->setLayerSizes(layers);
+  m->setActivationFunction(cv::ml::ANN_MLP::SIGMOID_SYM, 1.0, 1.0);
+  m->setTrainMethod(cv::ml::ANN_MLP::RPROP);
+  m->setTermCriteria(
+      cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 300, 1e-5));
+  return m;
+}
+
+std::vector<int> hardnessPredict(const cv::Ptr<cv::ml::StatModel>& m, const cv::Mat& X) {
+  cv::Mat out;
+  m->predict(X, out);
+  std::vector<int> cls(static_cast<size_t>(X.rows));
+  for (int r = 0; r < X.rows; ++r)
+    cls[static_cast<size_t>(r)] = out.at<float>(r, 1) > out.at<float>(r, 0) ? 1 : 0;
+  return cls;
+}
+
+double agreement(const std::vector<int>& a, const std::vector<int>& b) {
+  if (a.empty()) return std::nan("");
+  long ok = 0;
+  for (size_t i = 0; i < a.size(); ++i) ok += a[i] == b[i];
+  return static_cast<double>(ok) / static_cast<double>(a.size());
+}
+
 }  // namespace
 
 std::vector<std::string> detectionLearners() { return {"lr", "dtree", "knn", "svm", "mlp"}; }
@@ -357,7 +455,42 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
       }
     }));
   for (auto& j : jobs) j.get();
+  // Hard vs soft, one network per window placement; the default is the best on validation.
+  json hardness = json::object();
+  std::string best_placement;
+  double best_validation = -1.0;
+  for (const std::string& placement : kPlacements) {
+    const HardnessSet h = hardnessSet(data, placement, model.dof());
+    std::vector<int> train_labels, val_labels;
+    const cv::Mat Xtr = rowsOf(h, 0, &train_labels), Xval = rowsOf(h, 1, &val_labels);
+    if (Xtr.rows < 20 || std::set<int>(train_labels.begin(), train_labels.end()).size() < 2)
+      continue;
+    Scaler hs;
+    hs.fit(Xtr);
+    cv::Mat responses = cv::Mat::zeros(Xtr.rows, 2, CV_32F);
+    for (int r = 0; r < Xtr.rows; ++r)
+      responses.at<float>(r, train_labels[static_cast<size_t>(r)]) = 1.f;
+    auto net = hardnessNetwork(Xtr.cols);
+    net->train(cv::ml::TrainData::create(hs.apply(Xtr), cv::ml::ROW_SAMPLE, responses));
+    net->save((fs::path(out_dir) / ("hardness_" + placement + ".yml")).string());
+    const double val =
+        Xval.rows ? agreement(hardnessPredict(net, hs.apply(Xval)), val_labels) : std::nan("");
+    hardness[placement] = {{"mean", hs.mean},
+                           {"scale", hs.scale},
+                           {"train_events", Xtr.rows},
+                           {"validation_events", Xval.rows},
+                           {"validation_accuracy", std::isfinite(val) ? json(val) : json(nullptr)}};
+    if (std::isfinite(val) && val > best_validation) {
+      best_validation = val;
+      best_placement = placement;
+    }
+    if (progress)
+      progress("trained hardness (" + placement + ") on " + std::to_string(Xtr.rows) +
+               " events, validation accuracy " + std::to_string(val));
+  }
   json meta = {{"format", "proprio-detection-models"},
+               {"hardness", hardness},
+               {"hardness_default", best_placement},
                {"version", kFormatVersion},
                {"robot", model.name()},
                {"joints", model.dof()},
@@ -547,6 +680,35 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
       }
       rows.push_back({"isolation", name, "link_accuracy", static_cast<double>(ok) / Xc.rows,
                       paper_iso.at(name), "", Xc.rows, "test"});
+    }
+  }
+  // Hard vs soft on the test split's detected events (Fig. 8: 89.5 %, over windows there).
+  if (meta.contains("hardness")) {
+    for (const std::string& placement : kPlacements) {
+      if (!meta["hardness"].contains(placement)) continue;
+      const fs::path file = fs::path(models_dir) / ("hardness_" + placement + ".yml");
+      const auto net = cv::Algorithm::load<cv::ml::ANN_MLP>(file.string());
+      if (!net || !net->isTrained()) throw Error(file.string() + ": cannot load the model");
+      Scaler hs;
+      hs.mean = meta["hardness"][placement].at("mean").get<std::vector<float>>();
+      hs.scale = meta["hardness"][placement].at("scale").get<std::vector<float>>();
+      const HardnessSet h = hardnessSet(data, placement, model.dof());
+      std::vector<int> labels;
+      const cv::Mat X = rowsOf(h, 2, &labels);
+      if (X.rows == 0) continue;
+      const std::vector<int> pred = hardnessPredict(net, hs.apply(X));
+      long cm[2][2] = {{0, 0}, {0, 0}};  // [true][predicted], 0 soft, 1 hard
+      for (size_t i = 0; i < pred.size(); ++i) ++cm[labels[i]][pred[i]];
+      const bool chosen = meta.value("hardness_default", std::string()) == placement;
+      const std::string method = "fft_mlp_" + placement + (chosen ? "*" : "");
+      auto add = [&](const char* metric, double v, std::optional<double> paper) {
+        rows.push_back({"hardness", method, metric, v, paper, "", X.rows, "test"});
+      };
+      add("accuracy", agreement(pred, labels), 0.895);
+      add("hard_as_hard", static_cast<double>(cm[1][1]), std::nullopt);
+      add("hard_as_soft", static_cast<double>(cm[1][0]), std::nullopt);
+      add("soft_as_soft", static_cast<double>(cm[0][0]), std::nullopt);
+      add("soft_as_hard", static_cast<double>(cm[0][1]), std::nullopt);
     }
   }
   const std::map<std::string, double> paper_point = {{"point_nn1", 8.43}, {"point_nn2", 9.17}};

@@ -23,13 +23,14 @@ class Learning : public ::testing::Test {
     root_ = fs::temp_directory_path() / ("proprio_learn_" + std::to_string(::getpid()));
     const RobotModel model = RobotModel::load("iiwa14");
     int seed = 1;
-    for (const char* scenario : {"mixed", "hard_static", "soft_dynamic", "free"}) {
+    for (const char* scenario : {"mixed", "mixed", "hard_static", "hard_static", "soft_dynamic",
+                                 "soft_dynamic", "hard_dynamic", "free"}) {
       SimulationOptions o;
       o.scenario = scenario;
       o.duration_s = 60.0;
       o.output_rate_hz = 100.0;
       o.seed = static_cast<std::uint64_t>(seed++);
-      const fs::path dir = root_ / scenario;
+      const fs::path dir = root_ / (std::string(scenario) + "_" + std::to_string(seed));
       simulate(model, "iiwa14", o).save(dir.string());
       dirs_.push_back(dir.string());
     }
@@ -44,7 +45,10 @@ std::vector<std::string> Learning::dirs_;
 TEST_F(Learning, TrainsPersistsAndEvaluatesEveryLearner) {
   const RobotModel model = RobotModel::load("iiwa14");
   const std::string models = (root_ / "models").string();
-  trainDetectors(model, dirs_, models, LearningOptions{});
+  LearningOptions o;
+  o.max_train_samples = 8000;  // enough for the test, quick to train
+  o.max_train_samples_knn_svm = 3000;
+  trainDetectors(model, dirs_, models, o);
   for (const auto& name : detectionLearners())
     EXPECT_TRUE(fs::exists(fs::path(models) / (name + ".yml"))) << name;
   ASSERT_TRUE(fs::exists(fs::path(models) / "model.json"));
@@ -52,7 +56,7 @@ TEST_F(Learning, TrainsPersistsAndEvaluatesEveryLearner) {
   std::map<std::string, double> accuracy;
   for (const auto& r : rows) {
     EXPECT_EQ(r.split, "test");
-    if (r.metric == "accuracy") accuracy[r.method] = r.value;
+    if (r.task == "detection" && r.metric == "accuracy") accuracy[r.method] = r.value;
   }
   ASSERT_EQ(accuracy.size(), detectionLearners().size() + 1);  // + the threshold method
   // Contact is a minority class: a learner must do better than "never in contact".
@@ -70,6 +74,21 @@ TEST_F(Learning, TrainsPersistsAndEvaluatesEveryLearner) {
   // (Four minutes of data leave a handful of test trajectories: their quality is measured on the
   // paper corpus by `proprio evaluate`, docs/learning.md; here the models must be usable: a
   // network whose training diverged predicts NaN.)
+  // Hard vs soft: a confusion matrix per window placement that adds up to its events.
+  std::map<std::string, std::map<std::string, ResultRow>> hardness;
+  for (const auto& r : rows)
+    if (r.task == "hardness") hardness[r.method][r.metric] = r;
+  ASSERT_FALSE(hardness.empty());
+  int chosen = 0;
+  for (auto& [method, m] : hardness) {
+    chosen += method.back() == '*' ? 1 : 0;
+    const double sum = m["hard_as_hard"].value + m["hard_as_soft"].value + m["soft_as_soft"].value +
+                       m["soft_as_hard"].value;
+    EXPECT_EQ(sum, static_cast<double>(*m["accuracy"].n)) << method;
+    EXPECT_NEAR(m["accuracy"].value, (m["hard_as_hard"].value + m["soft_as_soft"].value) / sum,
+                1e-12);
+  }
+  EXPECT_EQ(chosen, 1);  // one default, chosen on the validation split
   for (const char* m : {"point_nn1", "point_nn2"}) {
     ASSERT_TRUE(point.count(m)) << m;
     EXPECT_TRUE(std::isfinite(point[m])) << m;
