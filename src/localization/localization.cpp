@@ -21,6 +21,11 @@ double microsSince(Clock::time_point t0) {
          1000.0;
 }
 
+// Below the noise floor the torque says nothing reliable: no estimate (NaN counts as below).
+bool belowNoiseFloor(double tau_norm, const LocalizerOptions& o) {
+  return !(tau_norm >= o.min_torque_nm);
+}
+
 // Two unit vectors perpendicular to a and to each other: the force frame about a line.
 void lineFrame(const Vec3& a, Vec3& e1, Vec3& e2) {
   e1 = sim::perpendicular(a);
@@ -78,7 +83,7 @@ ContactEstimate PaperLocalizer::estimate(const JointVector& q, const JointVector
   Impl& m = *impl_;
   ContactEstimate e;
   const double tau_norm = tau_ext.norm();
-  if (!(tau_norm >= m.o.min_torque_nm)) {
+  if (belowNoiseFloor(tau_norm, m.o)) {
     e.us = microsSince(t0);
     return e;
   }
@@ -308,7 +313,7 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
   Impl& m = *impl_;
   ContactEstimate e;
   const double tau_norm = tau_ext.norm();
-  if (!(tau_norm >= m.o.min_torque_nm)) {
+  if (belowNoiseFloor(tau_norm, m.o)) {
     e.us = microsSince(t0);
     return e;
   }
@@ -411,8 +416,7 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
         step_th *= 0.5;
       }
     }
-    const std::vector<double> v = {t, theta};
-    finish(surf.link, surf, v[0], v[1]);
+    finish(surf.link, surf, t, theta);
   }
   std::sort(refined.begin(), refined.end(),
             [](const Refined& a, const Refined& b) { return a.r2 < b.r2; });
