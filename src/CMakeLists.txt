@@ -20,6 +20,7 @@ add_library(proprio_core
   sim/simulator.cpp
   localization/localization.cpp
   learn/detection_learning.cpp
+  live/live_input.cpp
 )
 add_library(proprio::core ALIAS proprio_core)
 target_include_directories(proprio_core

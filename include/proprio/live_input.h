@@ -1,0 +1,121 @@
+// Live input: what a middleware adapter (the ROS node, a ROS 2 node later, a user's own bridge)
+// gets from the robot — named joint arrays with a time stamp — turned into Samples for the
+// CollisionMonitor, with what real systems do to a stream handled in one place: joints in
+// another order or with extra joints (a gripper), missing velocities, repeated or backward time
+// (a bag played in a loop), gaps (dropped messages, a restarted publisher), an external-torque
+// stream that stops. Free of any middleware; the adapter only copies its message fields in.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "proprio/robot_model.h"
+#include "proprio/sample.h"
+
+namespace proprio {
+
+/// Message index of each model joint. Names match the model's exactly, else the given list
+/// (the message name of each model joint, in model order), else by their trailing number
+/// ("iiwa_joint_3", "panda_joint3" and "joint3" are all joint 3). Extra names are ignored.
+class JointMapping {
+ public:
+  /// Throws proprio::Error naming the model joint that no message name matches.
+  static JointMapping build(const std::vector<std::string>& model_names,
+                            std::span<const std::string> message_names,
+                            const std::vector<std::string>& configured_names = {});
+  /// The identity mapping for messages without names (then they must be in model order).
+  static JointMapping identity(int dof);
+  int messageIndex(int joint) const { return index_[static_cast<size_t>(joint)]; }
+  int dof() const { return static_cast<int>(index_.size()); }
+  /// Every model joint j is message entry j.
+  bool isIdentity() const;
+  /// The message needs at least this many entries.
+  int minimumSize() const;
+
+ private:
+  std::vector<int> index_;
+};
+
+/// What happened to a stream, each reported once by the adapter (first()) and counted.
+enum class InputIssue : std::uint8_t {
+  kJointOrder,           ///< names in another order than the model's, or extra joints: remapped
+  kUnmappedJoints,       ///< a model joint is not in the message: sample dropped
+  kWrongSize,            ///< position or effort shorter than the names or the model: dropped
+  kMissingVelocity,      ///< no velocity in the message: derived from positions
+  kNonFinite,            ///< NaN or Inf in a field: dropped
+  kDuplicateTime,        ///< same stamp as the previous sample: dropped
+  kTimeBackwards,        ///< stamp before the previous one (a bag loop, a clock reset): restarted
+  kGap,                  ///< longer than LiveInputOptions::gap_reset_s since the last sample:
+                         ///< restarted (dropped messages, a restarted publisher)
+  kExternalTorqueStale,  ///< the external-torque stream is older than external_max_age_s
+  kExternalTorqueBad,    ///< an external-torque message that cannot be mapped or is not finite
+};
+inline constexpr int kInputIssueCount = 10;
+/// One line describing the issue and what is done about it.
+const char* describe(InputIssue issue);
+const char* toString(InputIssue issue);
+
+struct LiveInputOptions {
+  /// Message name of each model joint, in model order; empty: automatic (see JointMapping).
+  std::vector<std::string> joint_names;
+  /// A gap longer than this restarts the estimator and detector, s.
+  double gap_reset_s = 0.2;
+  /// The robot's external-torque estimate is used only while younger than this, s.
+  double external_max_age_s = 0.05;
+  /// Whether an external-torque stream is expected (then its absence is an issue).
+  bool expect_external_torque = false;
+};
+
+struct LiveVerdict {
+  bool accept = false;  ///< sample() holds a sample for CollisionMonitor::update
+  bool reset = false;   ///< call CollisionMonitor::reset() before that update
+  bool has_issue = false;
+  InputIssue issue = InputIssue::kJointOrder;
+  bool first = false;  ///< the first time this issue happened: log it now (and only now)
+};
+
+class LiveInput {
+ public:
+  /// Throws proprio::Error if joint_names is given with the wrong count.
+  LiveInput(const RobotModel& model, LiveInputOptions options = {});
+
+  /// A joint-state message: time stamp (s), names (may be empty), position, velocity (may be
+  /// empty), effort = measured joint torque. The mapping is rebuilt only when names change.
+  LiveVerdict jointState(double t, std::span<const std::string> names,
+                         std::span<const double> position, std::span<const double> velocity,
+                         std::span<const double> effort);
+  /// The robot's own external-torque estimate (effort of a joint-state message), held and
+  /// attached to the following joint states while younger than external_max_age_s.
+  LiveVerdict externalTorque(double t, std::span<const std::string> names,
+                             std::span<const double> effort);
+
+  const Sample& sample() const { return sample_; }
+  /// How many times each issue happened so far.
+  std::uint64_t count(InputIssue issue) const { return counts_[static_cast<size_t>(issue)]; }
+  std::uint64_t accepted() const { return accepted_; }
+
+ private:
+  LiveVerdict report(LiveVerdict v, InputIssue issue);
+  /// Rebuilds `mapping` when `names` differ from `cached`; false if a model joint is missing.
+  bool remap(std::span<const std::string> names, JointMapping& mapping,
+             std::vector<std::string>& cached, bool& ok);
+
+  const RobotModel& model_;
+  LiveInputOptions options_;
+  Sample sample_;
+  JointMapping mapping_, ext_mapping_;
+  std::vector<std::string> names_, ext_names_;
+  bool mapping_ok_ = false, ext_mapping_ok_ = false;
+  bool have_prev_ = false;
+  double prev_t_ = 0.0;
+  JointVector ext_;
+  bool have_ext_ = false;
+  double ext_t_ = 0.0;
+  std::array<std::uint64_t, kInputIssueCount> counts_{};
+  std::uint64_t accepted_ = 0;
+};
+
+}  // namespace proprio
