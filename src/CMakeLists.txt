@@ -21,6 +21,7 @@ add_library(proprio_core
   localization/localization.cpp
   learn/detection_learning.cpp
   live/live_input.cpp
+  live/event_localizer.cpp
 )
 add_library(proprio::core ALIAS proprio_core)
 target_include_directories(proprio_core
