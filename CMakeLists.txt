@@ -11,6 +11,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(PROPRIO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PROPRIO_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(PROPRIO_BUILD_ROS "Build the ROS 1 node and bag commands when ROS 1 is installed" ON)
 if(PROPRIO_BUILD_TESTS)
   enable_testing()
 endif()
@@ -27,6 +28,10 @@ find_package(Threads REQUIRED)
 set(PROPRIO_SOURCE_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
 
 add_subdirectory(src)
+set(PROPRIO_HAVE_ROS OFF)
+if(PROPRIO_BUILD_ROS)
+  add_subdirectory(apps/ros)
+endif()
 add_subdirectory(apps/cli)
 add_subdirectory(examples)
 

@@ -38,3 +38,11 @@ proprio_add_test(test_localization localization/localization_test.cpp)
 target_link_libraries(test_localization PRIVATE mujoco::mujoco)
 proprio_add_test(test_learn learn/learning_test.cpp)
 proprio_add_test(test_live live/live_input_test.cpp live/event_localizer_test.cpp)
+
+# ROS 1: bags and the live node (built when apps/ros is).
+if(PROPRIO_HAVE_ROS)
+  proprio_add_test(test_bag ros/bag_test.cpp)
+  target_link_libraries(test_bag PRIVATE proprio_bag ${PROPRIO_ROS_BAG_LIBRARIES})
+  target_include_directories(test_bag SYSTEM PRIVATE ${PROPRIO_ROS_BAG_INCLUDES})
+  set_target_properties(test_bag PROPERTIES CXX_STANDARD 17)
+endif()

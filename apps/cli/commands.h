@@ -98,6 +98,22 @@ int runDetect(const DetectArgs& a);
 int runThresholds(const ThresholdArgs& a);
 int runSimulate(const SimulateArgs& a);
 int runValidate(const std::vector<std::string>& dirs);
+
+struct ImportBagArgs {
+  std::string bag, out, robot;
+  std::string joint_states_topic;  // "": the bag's proprio metadata, else /joint_states
+  std::string external_torque_topic;
+  std::vector<std::string> joint_names;
+};
+struct ExportBagArgs {
+  std::string data, out;
+  std::string joint_states_topic = "/joint_states";
+  std::string external_torque_topic = "/external_torque";
+  std::vector<std::string> joint_names;
+};
+// Built with ROS 1 only (bag_commands.cpp).
+int runImportBag(const ImportBagArgs& a);
+int runExportBag(const ExportBagArgs& a);
 int runSummary(const std::vector<std::string>& dirs);
 int runLocalize(const LocalizeArgs& a);
 int runTrain(const LearnArgs& a);

@@ -5,6 +5,12 @@
 #include "commands.h"
 #include "proprio/error.h"
 
+#ifdef PROPRIO_WITH_ROSBAG
+#define PROPRIO_BAG_NOTE "."
+#else
+#define PROPRIO_BAG_NOTE " (needs a build with ROS 1; this one has none)."
+#endif
+
 namespace {
 
 void addDetectorOptions(CLI::App* app, proprio::cli::CommonDetectOptions& o) {
@@ -225,6 +231,44 @@ int main(int argc, char** argv) {
   c_info->add_option("--robot", info_robot, "Built-in name or .xml/.urdf path")
       ->capture_default_str();
 
+  proprio::cli::ImportBagArgs ibag;
+  auto* c_ibag = app.add_subcommand(
+      "import-bag",
+      "Convert a ROS 1 bag of sensor_msgs/JointState (position, velocity, effort = joint "
+      "torque) into a recording" PROPRIO_BAG_NOTE);
+  c_ibag->add_option("bag", ibag.bag, "The .bag file")->required();
+  c_ibag->add_option("--out", ibag.out, "Recording directory to write")->required();
+  c_ibag->add_option("--joint-states", ibag.joint_states_topic,
+                     "JointState topic (default: as the bag's proprio metadata says, else "
+                     "/joint_states)");
+  c_ibag->add_option("--external-torque", ibag.external_torque_topic,
+                     "JointState topic whose effort is the robot's own external-torque estimate "
+                     "(becomes tau_ext_robot; default: the metadata's, else none)");
+  c_ibag->add_option("--robot", ibag.robot,
+                     "Robot model (default: the bag's proprio metadata, else iiwa14)");
+  c_ibag
+      ->add_option("--joint-names", ibag.joint_names,
+                   "Message name of each model joint, comma-separated (default: by name, "
+                   "else by trailing number)")
+      ->delimiter(',');
+  proprio::cli::ExportBagArgs ebag;
+  auto* c_ebag = app.add_subcommand(
+      "export-bag",
+      "Write a recording as a ROS 1 bag of sensor_msgs/JointState (+ external torque) "
+      "messages, for rosbag play" PROPRIO_BAG_NOTE);
+  c_ebag->add_option("data", ebag.data, "Recording directory")->required();
+  c_ebag->add_option("--out", ebag.out, "The .bag file to write")->required();
+  c_ebag->add_option("--joint-states", ebag.joint_states_topic, "JointState topic")
+      ->capture_default_str();
+  c_ebag
+      ->add_option("--external-torque", ebag.external_torque_topic,
+                   "Topic for tau_ext_robot (as JointState effort), when the recording has it")
+      ->capture_default_str();
+  c_ebag
+      ->add_option("--joint-names", ebag.joint_names,
+                   "Joint names in the messages, comma-separated (default: the model's)")
+      ->delimiter(',');
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*c_detect) return proprio::cli::runDetect(detect);
@@ -241,6 +285,15 @@ int main(int argc, char** argv) {
     if (*c_val) return proprio::cli::runValidate(validate_dirs);
     if (*c_synth) return proprio::cli::runSynth(synth);
     if (*c_info) return proprio::cli::runInfo(info_robot);
+    if (*c_ibag || *c_ebag) {
+#ifdef PROPRIO_WITH_ROSBAG
+      return *c_ibag ? proprio::cli::runImportBag(ibag) : proprio::cli::runExportBag(ebag);
+#else
+      std::cerr << "proprio: error: this proprio was built without ROS 1 (install the ROS "
+                   "packages of scripts/install-deps.sh and rebuild)\n";
+      return 2;
+#endif
+    }
   } catch (const proprio::Error& e) {
     std::cerr << "proprio: error: " << e.what() << "\n";
     return 2;

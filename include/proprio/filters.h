@@ -2,7 +2,6 @@
 #pragma once
 
 #include <cmath>
-#include <numbers>
 
 #include "proprio/types.h"
 
@@ -21,7 +20,8 @@ class LowPass {
       y_ = x;
       initialized_ = true;
     } else {
-      const double a = 1.0 - std::exp(-2.0 * std::numbers::pi * cutoff_hz_ * dt);
+      constexpr double kPi = 3.14159265358979323846;  // public headers stay C++17: no std::numbers
+      const double a = 1.0 - std::exp(-2.0 * kPi * cutoff_hz_ * dt);
       y_ += a * (x - y_);
     }
     return y_;

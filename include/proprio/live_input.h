@@ -8,7 +8,6 @@
 
 #include <array>
 #include <cstdint>
-#include <span>
 #include <string>
 #include <vector>
 
@@ -17,6 +16,27 @@
 
 namespace proprio {
 
+/// A read-only view of a message's array (a std::vector, or a pointer and a size). Public
+/// headers stay C++17 (ROS 1 message headers do not compile as C++20), so no std::span.
+template <typename T>
+class ArrayRef {
+ public:
+  ArrayRef() = default;
+  ArrayRef(const T* data, size_t size) : data_(data), size_(size) {}
+  template <typename Alloc>
+  ArrayRef(const std::vector<T, Alloc>& v)  // NOLINT: implicit, as std::span
+      : data_(v.data()), size_(v.size()) {}
+  const T* begin() const { return data_; }
+  const T* end() const { return data_ + size_; }
+  size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  const T& operator[](size_t i) const { return data_[i]; }
+
+ private:
+  const T* data_ = nullptr;
+  size_t size_ = 0;
+};
+
 /// Message index of each model joint. Names match the model's exactly, else the given list
 /// (the message name of each model joint, in model order), else by their trailing number
 /// ("iiwa_joint_3", "panda_joint3" and "joint3" are all joint 3). Extra names are ignored.
@@ -24,7 +44,7 @@ class JointMapping {
  public:
   /// Throws proprio::Error naming the model joint that no message name matches.
   static JointMapping build(const std::vector<std::string>& model_names,
-                            std::span<const std::string> message_names,
+                            ArrayRef<std::string> message_names,
                             const std::vector<std::string>& configured_names = {});
   /// The identity mapping for messages without names (then they must be in model order).
   static JointMapping identity(int dof);
@@ -84,13 +104,11 @@ class LiveInput {
 
   /// A joint-state message: time stamp (s), names (may be empty), position, velocity (may be
   /// empty), effort = measured joint torque. The mapping is rebuilt only when names change.
-  LiveVerdict jointState(double t, std::span<const std::string> names,
-                         std::span<const double> position, std::span<const double> velocity,
-                         std::span<const double> effort);
+  LiveVerdict jointState(double t, ArrayRef<std::string> names, ArrayRef<double> position,
+                         ArrayRef<double> velocity, ArrayRef<double> effort);
   /// The robot's own external-torque estimate (effort of a joint-state message), held and
   /// attached to the following joint states while younger than external_max_age_s.
-  LiveVerdict externalTorque(double t, std::span<const std::string> names,
-                             std::span<const double> effort);
+  LiveVerdict externalTorque(double t, ArrayRef<std::string> names, ArrayRef<double> effort);
 
   const Sample& sample() const { return sample_; }
   /// How many times each issue happened so far.
@@ -100,8 +118,8 @@ class LiveInput {
  private:
   LiveVerdict report(LiveVerdict v, InputIssue issue);
   /// Rebuilds `mapping` when `names` differ from `cached`; false if a model joint is missing.
-  bool remap(std::span<const std::string> names, JointMapping& mapping,
-             std::vector<std::string>& cached, bool& ok);
+  bool remap(ArrayRef<std::string> names, JointMapping& mapping, std::vector<std::string>& cached,
+             bool& ok);
 
   const RobotModel& model_;
   LiveInputOptions options_;

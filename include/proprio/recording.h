@@ -23,6 +23,11 @@ struct RecordingMeta {
   std::optional<long long> seed;
   bool labelled = false;
   std::string notes;  ///< optional free text (an extension: DATASET.md allows added keys)
+
+  /// meta.json's text.
+  std::string toJson() const;
+  /// Parses and checks meta.json's text; errors name `where` (a file, a bag topic).
+  static RecordingMeta fromJson(const std::string& text, const std::string& where);
 };
 
 /// Ground truth of one sample (filled when meta.labelled).

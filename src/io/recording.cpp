@@ -20,9 +20,17 @@ namespace {
 RecordingMeta parseMeta(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open (is this a recording directory?)");
+  std::stringstream text;
+  text << in.rdbuf();
+  return RecordingMeta::fromJson(text.str(), path);
+}
+
+}  // namespace
+
+RecordingMeta RecordingMeta::fromJson(const std::string& text, const std::string& path) {
   json j;
   try {
-    j = json::parse(in);
+    j = json::parse(text);
   } catch (const json::parse_error& e) {
     throw Error(path + ": malformed JSON: " + e.what());
   }
@@ -63,6 +71,17 @@ RecordingMeta parseMeta(const std::string& path) {
   if (j.contains("notes") && j["notes"].is_string()) m.notes = j["notes"];
   return m;
 }
+
+std::string RecordingMeta::toJson() const {
+  json j = {{"format", format},     {"version", version},  {"robot", robot},
+            {"joints", joints},     {"rate_hz", rate_hz},  {"source", source},
+            {"scenario", scenario}, {"labelled", labelled}};
+  j["seed"] = seed ? json(*seed) : json(nullptr);
+  if (!notes.empty()) j["notes"] = notes;
+  return j.dump(2);
+}
+
+namespace {
 
 // Column indices of one group (q1..qn and the like): -1 where absent.
 std::vector<int> group(const std::map<std::string, int>& cols, const std::string& prefix, int n) {
@@ -289,13 +308,8 @@ void Recording::save(const std::string& dir) const {
   const fs::path meta_tmp = fs::path(dir) / ".meta.json.tmp",
                  csv_tmp = fs::path(dir) / ".samples.csv.tmp";
   {
-    json j = {{"format", meta.format},     {"version", meta.version},  {"robot", meta.robot},
-              {"joints", meta.joints},     {"rate_hz", meta.rate_hz},  {"source", meta.source},
-              {"scenario", meta.scenario}, {"labelled", meta.labelled}};
-    j["seed"] = meta.seed ? json(*meta.seed) : json(nullptr);
-    if (!meta.notes.empty()) j["notes"] = meta.notes;
     std::ofstream out(meta_tmp);
-    out << j.dump(2) << "\n";
+    out << meta.toJson() << "\n";
     if (!out) throw Error(meta_tmp.string() + ": write failed");
   }
   {

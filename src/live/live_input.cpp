@@ -18,11 +18,11 @@ int trailingNumber(const std::string& name) {
   return std::stoi(name.substr(i));
 }
 
-bool allFinite(std::span<const double> v) {
+bool allFinite(ArrayRef<double> v) {
   return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
 }
 
-bool sameNames(std::span<const std::string> a, const std::vector<std::string>& b) {
+bool sameNames(ArrayRef<std::string> a, const std::vector<std::string>& b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin());
 }
 
@@ -36,7 +36,7 @@ JointMapping JointMapping::identity(int dof) {
 }
 
 JointMapping JointMapping::build(const std::vector<std::string>& model_names,
-                                 std::span<const std::string> message_names,
+                                 ArrayRef<std::string> message_names,
                                  const std::vector<std::string>& configured_names) {
   const auto find = [&](const std::string& name) {
     const auto it = std::find(message_names.begin(), message_names.end(), name);
@@ -159,7 +159,7 @@ LiveVerdict LiveInput::report(LiveVerdict v, InputIssue issue) {
   return v;
 }
 
-bool LiveInput::remap(std::span<const std::string> names, JointMapping& mapping,
+bool LiveInput::remap(ArrayRef<std::string> names, JointMapping& mapping,
                       std::vector<std::string>& cached, bool& ok) {
   if (!cached.empty() && sameNames(names, cached)) return ok;
   cached.assign(names.begin(), names.end());
@@ -173,10 +173,8 @@ bool LiveInput::remap(std::span<const std::string> names, JointMapping& mapping,
   return ok;
 }
 
-LiveVerdict LiveInput::jointState(double t, std::span<const std::string> names,
-                                  std::span<const double> position,
-                                  std::span<const double> velocity,
-                                  std::span<const double> effort) {
+LiveVerdict LiveInput::jointState(double t, ArrayRef<std::string> names, ArrayRef<double> position,
+                                  ArrayRef<double> velocity, ArrayRef<double> effort) {
   LiveVerdict v;
   const int n = model_.dof();
   if (names.empty() && (static_cast<int>(position.size()) != n))
@@ -224,8 +222,8 @@ LiveVerdict LiveInput::jointState(double t, std::span<const std::string> names,
   return v;
 }
 
-LiveVerdict LiveInput::externalTorque(double t, std::span<const std::string> names,
-                                      std::span<const double> effort) {
+LiveVerdict LiveInput::externalTorque(double t, ArrayRef<std::string> names,
+                                      ArrayRef<double> effort) {
   LiveVerdict v;
   const int n = model_.dof();
   if (!remap(names, ext_mapping_, ext_names_, ext_mapping_ok_))

@@ -1,0 +1,265 @@
+#include "bag_io.h"
+
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/String.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "proprio/error.h"
+#include "proprio/live_input.h"
+#include "proprio/robot_model.h"
+
+namespace proprio::bag {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+/// Nanoseconds of the header stamp, or of the bag's receive time when the stamp is zero.
+std::int64_t stampOf(const rosbag::MessageInstance& m, const std_msgs::Header& h) {
+  return static_cast<std::int64_t>(h.stamp.isZero() ? m.getTime().toNSec() : h.stamp.toNSec());
+}
+
+/// Seconds since `offset_ns`, exact to the nanosecond (so 0.001 stays 0.001).
+double secondsSince(std::int64_t ns, std::int64_t offset_ns) {
+  return static_cast<double>(ns - offset_ns) / 1e9;
+}
+
+struct ExternalTorque {
+  std::int64_t ns;
+  std::vector<std::string> names;
+  std::vector<double> effort;
+};
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.9g", v);
+  return b;
+}
+
+}  // namespace
+
+Recording importBag(const std::string& bag_path, const ImportOptions& options,
+                    const std::function<void(double)>& progress) {
+  if (!fs::exists(bag_path)) throw Error(bag_path + ": no such bag file");
+  rosbag::Bag bag;
+  try {
+    bag.open(bag_path, rosbag::bagmode::Read);
+  } catch (const rosbag::BagException& e) {
+    throw Error(bag_path + ": not a readable ROS 1 bag: " + e.what());
+  }
+
+  // The recording's own meta and trajectory ids, when proprio wrote the bag.
+  Recording rec;
+  std::string js_topic = "/joint_states", ext_topic;
+  rec.meta.source = "robot";
+  rec.meta.labelled = false;
+  std::int64_t offset_ns = 0;
+  bool have_offset = false, have_meta = false;
+  std::vector<std::pair<double, long long>> traj_starts;
+  {
+    rosbag::View meta_view(bag, rosbag::TopicQuery(std::vector<std::string>{kMetaTopic}));
+    for (const rosbag::MessageInstance& m : meta_view) {
+      const auto s = m.instantiate<std_msgs::String>();
+      if (!s) continue;
+      const std::string where = bag_path + ": topic " + kMetaTopic;
+      json j;
+      try {
+        j = json::parse(s->data);
+      } catch (const json::parse_error& e) {
+        throw Error(where + ": malformed JSON: " + e.what());
+      }
+      rec.meta = RecordingMeta::fromJson(j.at("meta").dump(), where);
+      rec.meta.labelled = false;  // labels are not carried by the bag
+      offset_ns = std::llround(j.value("stamp_offset_s", 0.0) * 1e9);
+      have_offset = have_meta = true;
+      js_topic = j.value("joint_states_topic", js_topic);
+      ext_topic = j.value("external_torque_topic", ext_topic);
+      for (const auto& p : j.value("traj", json::array()))
+        traj_starts.emplace_back(p.at(0).get<double>(), p.at(1).get<long long>());
+      break;
+    }
+  }
+  if (!options.joint_states_topic.empty()) js_topic = options.joint_states_topic;
+  if (!options.external_torque_topic.empty()) ext_topic = options.external_torque_topic;
+  if (!options.robot.empty()) rec.meta.robot = options.robot;
+  if (rec.meta.robot.empty()) rec.meta.robot = "iiwa14";
+  const RobotModel model = RobotModel::load(rec.meta.robot);
+  rec.meta.joints = model.dof();
+
+  LiveInputOptions lo;
+  lo.joint_names = options.joint_names;
+  lo.gap_reset_s = options.new_traj_gap_s;
+  lo.external_max_age_s = 0.05;
+  LiveInput input(model, lo);
+
+  // The external torque first, all of it: each joint state takes the latest one not after it
+  // (messages of equal stamps on two topics come out of a bag in either order).
+  std::vector<ExternalTorque> ext;
+  if (!ext_topic.empty()) {
+    rosbag::View ext_view(bag, rosbag::TopicQuery(ext_topic));
+    for (const rosbag::MessageInstance& m : ext_view) {
+      const auto js = m.instantiate<sensor_msgs::JointState>();
+      if (!js) {
+        throw Error(bag_path + ": topic " + m.getTopic() + " carries " + m.getDataType() +
+                    ", expected sensor_msgs/JointState");
+      }
+      ext.push_back({stampOf(m, js->header), js->name, js->effort});
+    }
+    std::stable_sort(ext.begin(), ext.end(),
+                     [](const ExternalTorque& a, const ExternalTorque& b) { return a.ns < b.ns; });
+  }
+  rosbag::View view(bag, rosbag::TopicQuery(js_topic));
+  const size_t total = view.size();
+  if (total == 0) {
+    std::string have;
+    rosbag::View all(bag);
+    for (const rosbag::ConnectionInfo* c : all.getConnections())
+      have += (have.empty() ? "" : ", ") + c->topic + " (" + c->datatype + ")";
+    throw Error(bag_path + ": no messages on " + js_topic +
+                "; the bag has: " + (have.empty() ? "nothing" : have));
+  }
+  size_t seen = 0, js_count = 0, next_ext = 0;
+  long long traj = 0;
+  size_t next_traj = 0;
+  for (const rosbag::MessageInstance& m : view) {
+    ++seen;
+    if (progress && seen % 2000 == 0) progress(static_cast<double>(seen) / total);
+    const auto js = m.instantiate<sensor_msgs::JointState>();
+    if (!js) {
+      throw Error(bag_path + ": topic " + m.getTopic() + " carries " + m.getDataType() +
+                  ", expected sensor_msgs/JointState");
+    }
+    const std::int64_t stamp = stampOf(m, js->header);
+    if (!have_offset) {
+      offset_ns = stamp;
+      have_offset = true;
+    }
+    const double t = secondsSince(stamp, offset_ns);
+    const std::string where = bag_path + ": topic " + m.getTopic() + ", message " +
+                              std::to_string(seen) + " (t = " + fmt(t) + " s)";
+    // The latest external torque at or before this stamp.
+    while (next_ext < ext.size() && ext[next_ext].ns <= stamp) {
+      const ExternalTorque& e = ext[next_ext++];
+      const double te = secondsSince(e.ns, offset_ns);
+      const LiveVerdict ve = input.externalTorque(te, e.names, e.effort);
+      if (!ve.accept) {
+        throw Error(bag_path + ": topic " + ext_topic + ", message " + std::to_string(next_ext) +
+                    " (t = " + fmt(te) + " s): " + describe(ve.issue));
+      }
+    }
+    ++js_count;
+    const LiveVerdict v = input.jointState(t, js->name, js->position, js->velocity, js->effort);
+    if (!v.accept || (v.has_issue && v.issue == InputIssue::kTimeBackwards)) {
+      std::string detail = describe(v.issue);
+      if (v.issue == InputIssue::kUnmappedJoints) {
+        try {
+          JointMapping::build(model.jointNames(), js->name, options.joint_names);
+        } catch (const Error& e) {
+          detail = e.what();
+        }
+      }
+      if (v.issue == InputIssue::kTimeBackwards || v.issue == InputIssue::kDuplicateTime)
+        detail += " (previous t = " + fmt(rec.samples.back().t) + " s)";
+      throw Error(where + ": " + detail);
+    }
+    Sample s = input.sample();
+    s.t = t;
+    // Trajectory ids: the bag's own, else a new id after each long gap.
+    if (!traj_starts.empty()) {
+      while (next_traj < traj_starts.size() && traj_starts[next_traj].first <= t + 1e-9)
+        traj = traj_starts[next_traj++].second;
+    } else if (v.has_issue && v.issue == InputIssue::kGap) {
+      ++traj;
+    }
+    rec.samples.push_back(s);
+    rec.traj.push_back(traj);
+  }
+  if (js_count == 0) throw Error(bag_path + ": no messages on " + js_topic);
+  if (!have_meta) {
+    // Nominal rate from the median step, when the bag does not say.
+    std::vector<double> dt;
+    for (size_t i = 1; i < rec.samples.size(); ++i)
+      dt.push_back(rec.samples[i].t - rec.samples[i - 1].t);
+    if (!dt.empty()) {
+      std::nth_element(dt.begin(), dt.begin() + dt.size() / 2, dt.end());
+      rec.meta.rate_hz = std::round(1.0 / dt[dt.size() / 2]);
+    }
+  }
+  if (progress) progress(1.0);
+  return rec;
+}
+
+void exportBag(const Recording& rec, const std::vector<std::string>& model_joint_names,
+               const std::string& bag_path, const ExportOptions& options) {
+  const int n = rec.meta.joints;
+  const std::vector<std::string>& names =
+      options.joint_names.empty() ? model_joint_names : options.joint_names;
+  if (static_cast<int>(names.size()) != n)
+    throw Error("export-bag: " + std::to_string(names.size()) + " joint names for " +
+                std::to_string(n) + " joints");
+  if (!rec.samples.empty() && rec.samples.front().t + options.stamp_offset_s <= 0.0)
+    throw Error("export-bag: the first sample's time plus the stamp offset must be positive");
+  const fs::path final_path(bag_path);
+  const fs::path tmp = final_path.parent_path() / ("." + final_path.filename().string() + ".tmp");
+  try {
+    rosbag::Bag bag;
+    bag.open(tmp.string(), rosbag::bagmode::Write);
+    const double t0 = rec.samples.empty() ? 0.0 : rec.samples.front().t;
+    json meta = {{"meta", json::parse(rec.meta.toJson())},
+                 {"stamp_offset_s", options.stamp_offset_s},
+                 {"joint_states_topic", options.joint_states_topic},
+                 {"external_torque_topic", options.external_torque_topic},
+                 {"traj", json::array()}};
+    for (size_t i = 0; i < rec.samples.size(); ++i)
+      if (i == 0 || rec.traj[i] != rec.traj[i - 1])
+        meta["traj"].push_back({rec.samples[i].t, rec.traj[i]});
+    std_msgs::String meta_msg;
+    meta_msg.data = meta.dump();
+    const std::int64_t offset_ns = std::llround(options.stamp_offset_s * 1e9);
+    auto stampAt = [&](double t) {
+      ros::Time stamp;
+      stamp.fromNSec(static_cast<std::uint64_t>(std::llround(t * 1e9) + offset_ns));
+      return stamp;
+    };
+    bag.write(kMetaTopic, stampAt(t0), meta_msg);
+
+    sensor_msgs::JointState js, ext;
+    js.name = names;
+    ext.name = names;
+    js.position.resize(static_cast<size_t>(n));
+    js.effort.resize(static_cast<size_t>(n));
+    ext.effort.resize(static_cast<size_t>(n));
+    for (const Sample& s : rec.samples) {
+      const ros::Time stamp = stampAt(s.t);
+      js.header.stamp = stamp;
+      js.velocity.resize(s.has_dq ? static_cast<size_t>(n) : 0);
+      for (int j = 0; j < n; ++j) {
+        const auto k = static_cast<size_t>(j);
+        js.position[k] = s.q[j];
+        js.effort[k] = s.tau[j];
+        if (s.has_dq) js.velocity[k] = s.dq[j];
+      }
+      if (s.has_tau_ext_robot && !options.external_torque_topic.empty()) {
+        ext.header.stamp = stamp;
+        for (int j = 0; j < n; ++j) ext.effort[static_cast<size_t>(j)] = s.tau_ext_robot[j];
+        bag.write(options.external_torque_topic, stamp, ext);  // before the joint state
+      }
+      bag.write(options.joint_states_topic, stamp, js);
+    }
+    bag.close();
+  } catch (const rosbag::BagException& e) {
+    fs::remove(tmp);
+    throw Error(bag_path + ": cannot write the bag: " + e.what());
+  }
+  fs::rename(tmp, final_path);
+}
+
+}  // namespace proprio::bag

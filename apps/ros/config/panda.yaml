@@ -1,0 +1,17 @@
+# proprio_node parameters for the Franka Emika Panda (franka_ros's topics).
+robot: panda
+joint_states_topic: /franka_state_controller/joint_states
+external_torque_topic: ""          # franka_ros publishes tau_ext_hat_filtered in FrankaState only
+frame_id: panda_link0
+estimator: momentum
+# thresholds: default: the model's (models/panda/robot.json)
+release_ratio: 0.7
+min_duration: 0.01
+release_hold: 0.15
+continuous_after: 1.0
+localizer: surface
+localize_period: 0.05
+gap_reset: 0.2
+external_max_age: 0.05
+queue_size: 1000
+marker_scale: 0.005

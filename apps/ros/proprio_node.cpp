@@ -1,0 +1,266 @@
+// proprio_node: the ROS 1 adapter over proprio's core. JointState in (position, velocity,
+// effort = measured joint torque; optionally a second JointState whose effort is the robot's own
+// external-torque estimate); out: ~state per accepted sample, ~events (start, updates, end),
+// ~wrench, ~contact_point and ~marker at each contact estimate. Parameters: config/*.yaml.
+// Everything that decides anything lives in the core (LiveInput, CollisionMonitor,
+// EventLocalizer); this file copies message fields in and out.
+#include <geometry_msgs/PointStamped.h>
+#include <geometry_msgs/WrenchStamped.h>
+#include <proprio_msgs/CollisionEvent.h>
+#include <proprio_msgs/CollisionState.h>
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+#include <visualization_msgs/Marker.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "proprio/error.h"
+#include "proprio/event_localizer.h"
+#include "proprio/events_json.h"
+#include "proprio/live_input.h"
+#include "proprio/monitor.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+template <typename T>
+T param(const ros::NodeHandle& nh, const std::string& name, const T& fallback) {
+  T v;
+  return nh.getParam(name, v) ? v : fallback;
+}
+
+proprio::EstimatorKind estimatorKind(const std::string& s) {
+  if (s == "momentum") return proprio::EstimatorKind::kMomentum;
+  if (s == "direct") return proprio::EstimatorKind::kDirect;
+  if (s == "robot") return proprio::EstimatorKind::kRobot;
+  throw proprio::Error("parameter ~estimator: '" + s + "' is not momentum, direct or robot");
+}
+
+class CollisionNode {
+ public:
+  explicit CollisionNode(ros::NodeHandle& nh, ros::NodeHandle& pnh)
+      : model_(proprio::RobotModel::load(param<std::string>(pnh, "robot", "iiwa14"))) {
+    estimator_name_ = param<std::string>(pnh, "estimator", "momentum");
+    proprio::MonitorOptions mo;
+    mo.estimator = estimatorKind(estimator_name_);
+    const std::vector<double> th = param<std::vector<double>>(pnh, "thresholds", {});
+    if (!th.empty()) {
+      mo.detector.thresholds.resize(static_cast<int>(th.size()));
+      for (size_t i = 0; i < th.size(); ++i) mo.detector.thresholds[static_cast<int>(i)] = th[i];
+    }
+    mo.detector.release_ratio = param(pnh, "release_ratio", 0.7);
+    mo.detector.min_duration_s = param(pnh, "min_duration", 0.01);
+    mo.detector.release_hold_s = param(pnh, "release_hold", 0.15);
+    mo.detector.continuous_after_s = param(pnh, "continuous_after", 1.0);
+    monitor_ = std::make_unique<proprio::CollisionMonitor>(model_, mo);
+
+    proprio::LiveInputOptions lo;
+    lo.joint_names = param<std::vector<std::string>>(pnh, "joint_names", {});
+    lo.gap_reset_s = param(pnh, "gap_reset", 0.2);
+    lo.external_max_age_s = param(pnh, "external_max_age", 0.05);
+    const std::string ext_topic = param<std::string>(pnh, "external_torque_topic", "");
+    lo.expect_external_torque = !ext_topic.empty();
+    input_ = std::make_unique<proprio::LiveInput>(model_, lo);
+
+    const std::string loc = param<std::string>(pnh, "localizer", "surface");
+    if (loc != "none") {
+      if (loc != "surface" && loc != "paper")
+        throw proprio::Error("parameter ~localizer: '" + loc + "' is not surface, paper or none");
+      proprio::EventLocalizerOptions eo;
+      eo.method = loc == "paper" ? proprio::LocalizationMethod::kPaper
+                                 : proprio::LocalizationMethod::kSurface;
+      eo.period_s = param(pnh, "localize_period", 0.05);
+      localizer_ = std::make_unique<proprio::EventLocalizer>(
+          model_, monitor_->options().detector.thresholds, eo);
+    }
+    method_ = "threshold" + (loc == "none" ? std::string() : "+" + loc);
+    frame_id_ = param<std::string>(pnh, "frame_id", "world");
+    marker_scale_ = param(pnh, "marker_scale", 0.005);
+
+    const int queue = param(pnh, "queue_size", 1000);
+    state_pub_ = pnh.advertise<proprio_msgs::CollisionState>("state", queue);
+    event_pub_ = pnh.advertise<proprio_msgs::CollisionEvent>("events", 100);
+    wrench_pub_ = pnh.advertise<geometry_msgs::WrenchStamped>("wrench", 100);
+    point_pub_ = pnh.advertise<geometry_msgs::PointStamped>("contact_point", 100);
+    marker_pub_ = pnh.advertise<visualization_msgs::Marker>("marker", 100);
+    const std::string js_topic = param<std::string>(pnh, "joint_states_topic", "joint_states");
+    js_sub_ = nh.subscribe(js_topic, queue, &CollisionNode::onJointState, this,
+                           ros::TransportHints().tcpNoDelay());
+    if (!ext_topic.empty())
+      ext_sub_ = nh.subscribe(ext_topic, queue, &CollisionNode::onExternalTorque, this,
+                              ros::TransportHints().tcpNoDelay());
+    state_.tau_ext.resize(static_cast<size_t>(model_.dof()));
+    ROS_INFO("proprio: robot %s (%d joints), estimator %s, method %s; joint states on %s%s%s",
+             model_.name().c_str(), model_.dof(), estimator_name_.c_str(), method_.c_str(),
+             js_sub_.getTopic().c_str(), ext_topic.empty() ? "" : ", external torque on ",
+             ext_topic.c_str());
+  }
+
+  ~CollisionNode() {
+    if (latencies_n_ == 0) return;
+    std::vector<float> v(latencies_.begin(),
+                         latencies_.begin() + std::min(latencies_n_, latencies_.size()));
+    std::sort(v.begin(), v.end());
+    ROS_INFO(
+        "proprio: %llu samples accepted; latency receive-to-publish median %.1f us, "
+        "p99 %.1f us, max %.1f us (last %zu)",
+        static_cast<unsigned long long>(input_->accepted()), v[v.size() / 2],
+        v[std::min(v.size() - 1, v.size() * 99 / 100)], v.back(), v.size());
+  }
+
+ private:
+  void logIssue(const proprio::LiveVerdict& v, const char* topic) {
+    if (v.has_issue && v.first)
+      ROS_WARN("proprio: %s: %s (logged once; counted)", topic, proprio::describe(v.issue));
+  }
+
+  static double stampOf(const std_msgs::Header& h) {
+    return h.stamp.isZero() ? ros::Time::now().toSec() : h.stamp.toSec();
+  }
+
+  void onExternalTorque(const sensor_msgs::JointState::ConstPtr& m) {
+    logIssue(input_->externalTorque(stampOf(m->header), m->name, m->effort), "external torque");
+  }
+
+  void onJointState(const sensor_msgs::JointState::ConstPtr& m) {
+    const Clock::time_point received = Clock::now();
+    const proprio::LiveVerdict v =
+        input_->jointState(stampOf(m->header), m->name, m->position, m->velocity, m->effort);
+    logIssue(v, "joint states");
+    if (!v.accept) return;
+    if (v.reset) {
+      monitor_->reset();
+      if (localizer_) localizer_->reset();
+    }
+    const proprio::Sample& s = input_->sample();
+    const proprio::MonitorOutput& out = monitor_->update(s);
+    if (out.status != proprio::Status::kOk && out.status != proprio::Status::kWarmingUp) {
+      if (!status_logged_[static_cast<size_t>(out.status)]) {
+        status_logged_[static_cast<size_t>(out.status)] = true;
+        ROS_WARN("proprio: sample rejected: %s (logged once)", proprio::toString(out.status));
+      }
+      return;
+    }
+    const ros::Time stamp = m->header.stamp.isZero() ? ros::Time::now() : m->header.stamp;
+    if (out.status == proprio::Status::kOk && out.event != nullptr) {
+      const bool estimated = localizer_ && localizer_->update(s, out);
+      const proprio::Transition tr = out.detection.transition;
+      if (tr != proprio::Transition::kNone || estimated)
+        publishEvent(*out.event, tr, estimated ? &localizer_->estimate() : nullptr, s.t, stamp);
+    }
+    state_.header.stamp = stamp;
+    state_.header.frame_id = frame_id_;
+    state_.in_collision = out.detection.in_collision;
+    state_.over_threshold = out.detection.over_threshold;
+    state_.link = static_cast<uint8_t>(out.detection.link);
+    state_.event_id = out.event && out.event->ongoing() ? static_cast<uint32_t>(out.event->id) : 0;
+    for (int j = 0; j < model_.dof(); ++j) state_.tau_ext[static_cast<size_t>(j)] = out.tau_ext[j];
+    state_.status = out.status == proprio::Status::kOk ? "ok" : "warming_up";
+    const float us = std::chrono::duration<float, std::micro>(Clock::now() - received).count();
+    state_.latency_us = us;
+    state_pub_.publish(state_);
+    latencies_[latencies_n_++ % latencies_.size()] = us;
+  }
+
+  void publishEvent(const proprio::Event& e, proprio::Transition tr,
+                    const proprio::ContactEstimate* est, double t_now, const ros::Time& stamp) {
+    const bool located = est != nullptr && est->valid;
+    proprio_msgs::CollisionEvent msg;
+    msg.header.stamp = stamp;
+    msg.header.frame_id = frame_id_;
+    msg.phase = tr == proprio::Transition::kStarted ? msg.STARTED
+                : tr == proprio::Transition::kEnded ? msg.ENDED
+                                                    : msg.UPDATED;
+    msg.id = static_cast<uint32_t>(e.id);
+    msg.t_start = e.t_start;
+    msg.t_detect = e.t_detect;
+    msg.has_t_end = !e.ongoing();
+    msg.t_end = e.ongoing() ? 0.0 : e.t_end;
+    msg.link = static_cast<uint8_t>(located ? est->link : e.link);
+    msg.has_point = msg.has_force = msg.has_s = located;
+    if (located) {
+      msg.point.x = est->point.x();
+      msg.point.y = est->point.y();
+      msg.point.z = est->point.z();
+      msg.force.x = est->force.x();
+      msg.force.y = est->force.y();
+      msg.force.z = est->force.z();
+      msg.s = est->s;
+      msg.ambiguous = est->ambiguous;
+      msg.residual = est->residual;
+    }
+    const double continuous_after = monitor_->options().detector.continuous_after_s;
+    msg.duration = e.duration(t_now) > continuous_after ? "continuous" : "single";
+    msg.method = method_;
+    msg.peak_ratio = e.peak_ratio;
+    msg.peak_tau_ext.assign(e.peak_tau_ext.data(), e.peak_tau_ext.data() + model_.dof());
+    msg.json = proprio::eventToJson(e, model_.dof(), method_, estimator_name_, continuous_after,
+                                    t_now, located ? est : nullptr);
+    event_pub_.publish(msg);
+    if (!located) return;
+
+    geometry_msgs::WrenchStamped w;
+    w.header = msg.header;
+    w.wrench.force = msg.force;
+    wrench_pub_.publish(w);
+    geometry_msgs::PointStamped p;
+    p.header = msg.header;
+    p.point = msg.point;
+    point_pub_.publish(p);
+    visualization_msgs::Marker mk;
+    mk.header = msg.header;
+    mk.ns = "proprio_contact";
+    mk.id = 0;
+    mk.type = visualization_msgs::Marker::ARROW;
+    mk.action = tr == proprio::Transition::kEnded ? visualization_msgs::Marker::DELETE
+                                                  : visualization_msgs::Marker::ADD;
+    // The arrow ends at the contact point and points along the force on the robot.
+    geometry_msgs::Point tail = msg.point;
+    tail.x -= marker_scale_ * msg.force.x;
+    tail.y -= marker_scale_ * msg.force.y;
+    tail.z -= marker_scale_ * msg.force.z;
+    mk.points = {tail, msg.point};
+    mk.scale.x = 0.01;
+    mk.scale.y = 0.02;
+    mk.scale.z = 0.03;
+    mk.color.r = 1.0f;
+    mk.color.a = 1.0f;
+    mk.pose.orientation.w = 1.0;
+    marker_pub_.publish(mk);
+  }
+
+  proprio::RobotModel model_;
+  std::unique_ptr<proprio::CollisionMonitor> monitor_;
+  std::unique_ptr<proprio::LiveInput> input_;
+  std::unique_ptr<proprio::EventLocalizer> localizer_;
+  std::string estimator_name_, method_, frame_id_;
+  double marker_scale_ = 0.005;
+  ros::Publisher state_pub_, event_pub_, wrench_pub_, point_pub_, marker_pub_;
+  ros::Subscriber js_sub_, ext_sub_;
+  proprio_msgs::CollisionState state_;
+  std::array<bool, 8> status_logged_{};
+  std::vector<float> latencies_ = std::vector<float>(100000);  // the last 100 000
+  size_t latencies_n_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "proprio");
+  ros::NodeHandle nh, pnh("~");
+  try {
+    CollisionNode node(nh, pnh);
+    ros::spin();
+  } catch (const std::exception& e) {
+    ROS_FATAL("proprio: %s", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,137 @@
+// Bags <-> recordings: the round trip keeps every sample (times to the nanosecond of ROS time); a
+// foreign bag (other joint names and order, no velocity, no stamps) imports; bad bags fail with the
+// bag, topic and message named.
+#include <gtest/gtest.h>
+#include <rosbag/bag.h>
+#include <sensor_msgs/JointState.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "bag_io.h"
+#include "proprio/error.h"
+#include "proprio/simulator.h"
+
+namespace proprio {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path tempDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("proprio_bag_test_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TEST(Bag, RoundTripGivesTheSameSamples) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SimulationOptions so;
+  so.scenario = "mixed";
+  so.duration_s = 3.0;
+  so.seed = 11;
+  const fs::path dir = tempDir("roundtrip");
+  Recording rec = simulate(model, "iiwa14", so);
+  // Two trajectories and a recording that starts late, to check ids and times survive.
+  for (size_t i = rec.samples.size() / 2; i < rec.samples.size(); ++i) rec.traj[i] = 7;
+  for (Sample& s : rec.samples) s.t += 0.25;
+  rec.save((dir / "rec").string());
+  const Recording saved = Recording::load((dir / "rec").string());
+  bag::exportBag(saved, model.jointNames(), (dir / "rec.bag").string(), {});
+  const Recording back = bag::importBag((dir / "rec.bag").string(), {});
+  back.save((dir / "back").string());
+  const Recording loaded = Recording::load((dir / "back").string());
+
+  ASSERT_EQ(loaded.samples.size(), saved.samples.size());
+  EXPECT_EQ(loaded.meta.robot, saved.meta.robot);
+  EXPECT_EQ(loaded.meta.scenario, saved.meta.scenario);
+  EXPECT_EQ(loaded.meta.seed, saved.meta.seed);
+  EXPECT_EQ(loaded.meta.rate_hz, saved.meta.rate_hz);
+  for (size_t i = 0; i < saved.samples.size(); ++i) {
+    const Sample &a = saved.samples[i], &b = loaded.samples[i];
+    ASSERT_NEAR(a.t, b.t, 0.6e-9) << i;  // ROS time has nanoseconds
+    ASSERT_EQ(saved.traj[i], loaded.traj[i]) << i;
+    ASSERT_EQ(a.q, b.q) << i;
+    ASSERT_EQ(a.dq, b.dq) << i;
+    ASSERT_EQ(a.tau, b.tau) << i;
+    ASSERT_EQ(a.has_tau_ext_robot, b.has_tau_ext_robot) << i;
+    if (a.has_tau_ext_robot) ASSERT_EQ(a.tau_ext_robot, b.tau_ext_robot) << i;
+  }
+}
+
+// A bag as another system writes it: iiwa_stack names in reverse order with a gripper joint,
+// no velocity, header stamps zero (the bag's receive time is used).
+TEST(Bag, ImportsAForeignBag) {
+  const fs::path dir = tempDir("foreign");
+  const std::string path = (dir / "foreign.bag").string();
+  {
+    rosbag::Bag bag(path, rosbag::bagmode::Write);
+    for (int i = 0; i < 200; ++i) {
+      sensor_msgs::JointState js;
+      js.name = {"gripper"};
+      js.position = {0.0};
+      js.effort = {0.0};
+      for (int j = 7; j >= 1; --j) {
+        js.name.push_back("iiwa_joint_" + std::to_string(j));
+        js.position.push_back(0.01 * j + 1e-4 * i);
+        js.effort.push_back(10.0 * j);
+      }
+      ros::Time t;
+      t.fromNSec(1'700'000'000'000'000'000ULL + static_cast<uint64_t>(i) * 1'000'000ULL);
+      bag.write("/iiwa/joint_states", t, js);
+    }
+  }
+  bag::ImportOptions o;
+  o.joint_states_topic = "/iiwa/joint_states";
+  const Recording rec = bag::importBag(path, o);
+  ASSERT_EQ(rec.samples.size(), 200u);
+  EXPECT_EQ(rec.meta.robot, "iiwa14");
+  EXPECT_EQ(rec.meta.rate_hz, 1000.0);
+  EXPECT_DOUBLE_EQ(rec.samples[0].t, 0.0);
+  EXPECT_DOUBLE_EQ(rec.samples[199].t, 0.199);
+  EXPECT_FALSE(rec.samples[0].has_dq);
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_DOUBLE_EQ(rec.samples[5].q[j], 0.01 * (j + 1) + 5e-4);
+    EXPECT_DOUBLE_EQ(rec.samples[5].tau[j], 10.0 * (j + 1));
+  }
+}
+
+TEST(Bag, BadBagsAreNamed) {
+  const fs::path dir = tempDir("bad");
+  auto expectError = [](const std::string& path, const bag::ImportOptions& o,
+                        const std::string& needle) {
+    try {
+      bag::importBag(path, o);
+      ADD_FAILURE() << "no error for " << path;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expectError((dir / "missing.bag").string(), {}, "no such bag file");
+  { std::ofstream((dir / "text.bag").string()) << "not a bag\n"; }
+  expectError((dir / "text.bag").string(), {}, "not a readable ROS 1 bag");
+  // Time going backwards and a NaN: the message and its time are named.
+  const std::string path = (dir / "backwards.bag").string();
+  {
+    rosbag::Bag bag(path, rosbag::bagmode::Write);
+    for (int i = 0; i < 10; ++i) {
+      sensor_msgs::JointState js;
+      for (int j = 1; j <= 7; ++j) js.name.push_back("joint" + std::to_string(j));
+      js.position.assign(7, 0.0);
+      js.effort.assign(7, 1.0);
+      js.header.stamp.fromSec(i == 6 ? 1.002 : 1.0 + 0.001 * i);
+      bag.write("/joint_states", ros::Time(1.0 + 0.001 * i), js);
+    }
+  }
+  expectError(path, {}, "message 7 (t = 0.002 s): time went backwards");
+  expectError(path, {}, "previous t = 0.005 s");
+  bag::ImportOptions wrong;
+  wrong.joint_states_topic = "/nothing";
+  expectError(path, wrong, "the bag has: /joint_states (sensor_msgs/JointState)");
+  bag::ImportOptions names;
+  names.joint_names = {"a", "b", "c", "d", "e", "f", "g"};
+  expectError(path, names, "no message joint for model joint 1 ('a')");
+}
+
+}  // namespace
+}  // namespace proprio
