@@ -16,6 +16,12 @@ packages=(
   libbenchmark-dev       # benchmarks
   liborocos-kdl-dev      # independent dynamics, used by the tests to cross-check ours
   libkdl-parser-dev      # KDL from our URDF files
+  # ROS 1 (Debian's own packages): the node, its messages, bags, and roscore for its tests
+  ros-core               # roscore, roslaunch, rosbag and rostopic tools
+  libroscpp-dev librosbag-dev libstd-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev
+  libvisualization-msgs-dev
+  ros-message-generation # gencpp / genpy, run at build time on apps/ros/msg
+  ros-std-msgs ros-geometry-msgs  # .msg definitions the generators read
 )
 
 missing=()

@@ -1,0 +1,296 @@
+// proprio_node in a real ROS system: a private roscore, the node from its launch file, a
+// simulated recording with collisions played into it through topics. Its events must be the
+// ones the core library finds offline on the same messages, at the right links and times, and
+// it must keep running through what real systems do to a stream, logging each case once.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "proprio/event_localizer.h"
+#include "proprio/live_input.h"
+#include "proprio/monitor.h"
+#include "proprio/simulator.h"
+#include "ros_harness.h"
+
+namespace proprio {
+namespace {
+
+namespace fs = std::filesystem;
+using rostest::Message;
+
+// One directory per test process: CTest runs the tests of this file in parallel processes,
+// each with its own roscore.
+const std::string kWork =
+    (fs::temp_directory_path() / ("proprio_ros_node_test_" + std::to_string(::getpid()))).string();
+
+// The core library over the same messages, as the node runs it (the expectation).
+struct Expected {
+  size_t states = 0;
+  struct Ev {
+    int id, link;
+    double t_start, t_end;
+  };
+  std::vector<Ev> ended;
+};
+
+Expected runOffline(const RobotModel& model, const std::vector<Message>& msgs,
+                    double stamp_offset = 1000.0) {
+  LiveInput input(model);
+  CollisionMonitor monitor(model);
+  EventLocalizer loc(model, monitor.options().detector.thresholds);
+  Expected x;
+  for (const Message& m : msgs) {
+    // The node sees the stamps, which have nanoseconds.
+    const double t = static_cast<double>(std::llround((stamp_offset + m.t) * 1e9)) / 1e9;
+    const LiveVerdict v = input.jointState(t, m.names, m.position, m.velocity, m.effort);
+    if (!v.accept) continue;
+    if (v.reset) {
+      monitor.reset();
+      loc.reset();
+    }
+    const MonitorOutput& out = monitor.update(input.sample());
+    if (out.status != Status::kOk && out.status != Status::kWarmingUp) continue;
+    ++x.states;
+    if (out.status != Status::kOk || out.event == nullptr) continue;
+    const bool est = loc.update(input.sample(), out);
+    if (out.detection.transition == Transition::kEnded) {
+      const int link = est && loc.estimate().valid ? loc.estimate().link : out.event->link;
+      x.ended.push_back({out.event->id, link, out.event->t_start, out.event->t_end});
+    }
+  }
+  return x;
+}
+
+std::vector<Message> messagesOf(const RobotModel& model, const Recording& rec) {
+  std::vector<Message> msgs;
+  for (const Sample& s : rec.samples) {
+    Message m;
+    m.t = s.t;
+    for (int j = 0; j < model.dof(); ++j) {
+      m.names.push_back("iiwa_joint_" + std::to_string(j + 1));
+      m.position.push_back(s.q[j]);
+      m.velocity.push_back(s.dq[j]);
+      m.effort.push_back(s.tau[j]);
+    }
+    msgs.push_back(std::move(m));
+  }
+  return msgs;
+}
+
+std::vector<proprio_msgs::CollisionEvent> endedOf(
+    const std::vector<proprio_msgs::CollisionEvent>& v) {
+  std::vector<proprio_msgs::CollisionEvent> out;
+  for (const auto& e : v)
+    if (e.phase == e.ENDED) out.push_back(e);
+  return out;
+}
+
+void expectSameEvents(const Expected& x, const std::vector<proprio_msgs::CollisionEvent>& got) {
+  const auto ended = endedOf(got);
+  ASSERT_EQ(ended.size(), x.ended.size());
+  for (size_t i = 0; i < ended.size(); ++i) {
+    EXPECT_EQ(static_cast<int>(ended[i].id), x.ended[i].id) << i;
+    EXPECT_EQ(static_cast<int>(ended[i].link), x.ended[i].link) << i;
+    EXPECT_NEAR(ended[i].t_start, x.ended[i].t_start, 1e-9) << i;
+    EXPECT_NEAR(ended[i].t_end, x.ended[i].t_end, 1e-9) << i;
+  }
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
+}
+
+size_t countOf(const std::string& text, const std::string& needle) {
+  size_t n = 0;
+  for (size_t p = text.find(needle); p != std::string::npos; p = text.find(needle, p + 1)) ++n;
+  return n;
+}
+
+class RosNode : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    fs::remove_all(kWork);
+    master_ = new rostest::RosMaster(kWork);
+  }
+  static void TearDownTestSuite() {
+    delete master_;
+    master_ = nullptr;
+  }
+  static Recording recording() {
+    SimulationOptions so;
+    so.scenario = "mixed";
+    so.duration_s = 12.0;
+    so.seed = 3;  // two collisions the threshold detector finds
+    return simulate(model_, "iiwa14", so);
+  }
+  static rostest::RosMaster* master_;
+  static const RobotModel model_;
+};
+rostest::RosMaster* RosNode::master_ = nullptr;
+const RobotModel RosNode::model_ = RobotModel::load("iiwa14");
+
+TEST_F(RosNode, EventsMatchTheLibraryAndTheTruth) {
+  const std::string log = kWork + "/node_clean.log";
+  auto node = rostest::launchNode("iiwa14.launch", {"joint_states:=/test/joint_states"}, log);
+  rostest::NodeClient client("/proprio", "/test/joint_states");
+  ASSERT_TRUE(client.waitConnected(60.0)) << node->log();
+
+  const Recording rec = recording();
+  const std::vector<Message> msgs = messagesOf(model_, rec);
+  const Expected x = runOffline(model_, msgs);
+  ASSERT_GE(x.ended.size(), 2u) << "the recording should have collisions";
+  client.play(msgs, 2.0);
+  ASSERT_TRUE(client.waitStates(x.states, 30.0)) << client.stateCount() << " of " << x.states;
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(client.stateCount(), x.states);
+  const auto events = client.events();
+  expectSameEvents(x, events);
+
+  // Against the ground truth: each event is a labelled contact, found within 100 ms of its
+  // onset, and carries a point and a force.
+  for (const auto& e : endedOf(events)) {
+    const double t0 = e.t_start - 1000.0;
+    bool touching = false, prompt = false;
+    for (size_t i = 0; i < rec.samples.size(); ++i) {
+      if (!rec.truth[i].contact) continue;
+      if (rec.samples[i].t >= t0 - 0.1 && rec.samples[i].t <= e.t_end - 1000.0) touching = true;
+      if (rec.samples[i].t <= t0 && rec.samples[i].t >= t0 - 0.1) prompt = true;
+    }
+    EXPECT_TRUE(touching && prompt) << "event " << e.id << " at " << t0 << " s";
+    EXPECT_TRUE(e.has_point && e.has_force) << e.json;
+    EXPECT_NE(e.json.find("\"method\":\"threshold+surface\""), std::string::npos) << e.json;
+  }
+  // Every event starts, updates while it lasts, and ends, in that order.
+  std::map<uint32_t, std::vector<uint8_t>> phases;
+  for (const auto& e : events) phases[e.id].push_back(e.phase);
+  for (const auto& [id, p] : phases) {
+    EXPECT_EQ(p.front(), proprio_msgs::CollisionEvent::STARTED) << id;
+    EXPECT_EQ(std::count(p.begin(), p.end(), proprio_msgs::CollisionEvent::STARTED), 1) << id;
+  }
+
+  const auto states = client.states();
+  std::vector<double> in_node;
+  for (const auto& s : states) in_node.push_back(s.latency_us);
+  std::printf(
+      "latency (%zu messages at 2x real time): in node median %.1f us, p99 %.1f us; "
+      "publish to receive median %.1f us, p99 %.1f us\n",
+      states.size(), quantile(in_node, 0.5), quantile(in_node, 0.99),
+      quantile(client.roundTripUs(), 0.5), quantile(client.roundTripUs(), 0.99));
+  EXPECT_TRUE(node->running());
+}
+
+TEST_F(RosNode, SurvivesWhatRealSystemsDoToAStream) {
+  const std::string log = kWork + "/node_bad.log";
+  auto node = rostest::launchNode("iiwa14.launch", {"joint_states:=/test/bad_joint_states"}, log);
+  rostest::NodeClient client("/proprio", "/test/bad_joint_states");
+  ASSERT_TRUE(client.waitConnected(60.0)) << node->log();
+
+  const Recording rec = recording();
+  const std::vector<Message> clean = messagesOf(model_, rec);
+  std::mt19937 rng(3);
+  std::vector<Message> part1, part2;
+  const size_t n = clean.size();
+  for (size_t i = 0; i < n; ++i) {
+    Message m = clean[i];
+    if (i < n / 3) {
+      // Shuffled order, a gripper joint among the arm's.
+      std::vector<size_t> perm(7);
+      for (size_t k = 0; k < 7; ++k) perm[k] = k;
+      std::shuffle(perm.begin(), perm.end(), rng);
+      Message s;
+      s.t = m.t;
+      s.names = {"gripper_finger"};
+      s.position = {0.01};
+      s.velocity = {0.0};
+      s.effort = {0.0};
+      for (size_t k : perm) {
+        s.names.push_back(m.names[k]);
+        s.position.push_back(m.position[k]);
+        s.velocity.push_back(m.velocity[k]);
+        s.effort.push_back(m.effort[k]);
+      }
+      m = s;
+    } else if (i < 2 * n / 3) {
+      m.velocity.clear();  // a driver without velocities
+    }
+    if (rng() % 20 == 0) continue;  // 5 % dropped
+    if (i == n / 2) {
+      Message bad = m;
+      bad.effort[2] = NAN;
+      part1.push_back(bad);
+      Message short_msg = m;
+      short_msg.effort.resize(3);
+      part1.push_back(short_msg);
+      part1.push_back(m);  // and the same stamp twice
+    }
+    // The publisher restarts at 2/3, after 0.5 s of silence.
+    if (i >= 2 * n / 3 && i < 2 * n / 3 + 500) continue;
+    (i < 2 * n / 3 ? part1 : part2).push_back(m);
+  }
+  client.play(part1, 2.0);
+  Expected x1 = runOffline(model_, part1);
+  ASSERT_TRUE(client.waitStates(x1.states, 30.0)) << client.stateCount() << " of " << x1.states;
+  ASSERT_TRUE(client.restartPublisher(30.0));
+  client.play(part2, 2.0);
+  // Then the bag loops: time goes back to the start.
+  client.play(clean, 2.0);
+
+  std::vector<Message> all = part1;
+  all.insert(all.end(), part2.begin(), part2.end());
+  all.insert(all.end(), clean.begin(), clean.end());
+  const Expected x = runOffline(model_, all);
+  ASSERT_GE(x.ended.size(), 4u) << "the stream should have collisions";
+  ASSERT_TRUE(client.waitStates(x.states, 30.0)) << client.stateCount() << " of " << x.states;
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(client.stateCount(), x.states);
+  expectSameEvents(x, client.events());
+  // The loop replays the clean stream: its events are the clean stream's, ids going on.
+  const Expected clean_x = runOffline(model_, clean);
+  const auto ended = endedOf(client.events());
+  ASSERT_GE(ended.size(), clean_x.ended.size());
+  for (size_t i = 0; i < clean_x.ended.size(); ++i) {
+    const auto& e = ended[ended.size() - clean_x.ended.size() + i];
+    EXPECT_NEAR(e.t_start, clean_x.ended[i].t_start, 1e-9);
+    EXPECT_EQ(static_cast<int>(e.link), clean_x.ended[i].link);
+  }
+
+  ASSERT_TRUE(node->running()) << node->log();
+  node->stop();
+  const std::string text = node->log();
+  for (InputIssue issue :
+       {InputIssue::kJointOrder, InputIssue::kMissingVelocity, InputIssue::kNonFinite,
+        InputIssue::kWrongSize, InputIssue::kDuplicateTime, InputIssue::kGap,
+        InputIssue::kTimeBackwards}) {
+    EXPECT_EQ(countOf(text, describe(issue)), 1u) << toString(issue) << "\n" << text;
+  }
+}
+
+TEST_F(RosNode, PandaLaunchFileRunsThePandaModel) {
+  const std::string log = kWork + "/node_panda.log";
+  auto node = rostest::launchNode("panda.launch", {"node_name:=proprio_panda"}, log);
+  rostest::NodeClient client("/proprio_panda", "/franka_state_controller/joint_states");
+  ASSERT_TRUE(client.waitConnected(60.0)) << node->log();
+  std::vector<Message> msgs;
+  for (int i = 0; i < 300; ++i) {
+    Message m;
+    m.t = 0.001 * i;
+    for (int j = 1; j <= 7; ++j) m.names.push_back("panda_joint" + std::to_string(j));
+    m.position = {0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785};
+    m.velocity.assign(7, 0.0);
+    m.effort.assign(7, 0.0);
+    msgs.push_back(m);
+  }
+  client.play(msgs, 1.0);
+  ASSERT_TRUE(client.waitStates(300, 20.0)) << client.stateCount() << "\n" << node->log();
+  const auto states = client.states();
+  EXPECT_EQ(states.back().tau_ext.size(), 7u);
+  EXPECT_EQ(states.back().header.frame_id, "panda_link0");
+  node->stop();  // flushes its output
+  EXPECT_NE(node->log().find("robot panda"), std::string::npos) << node->log();
+}
+
+}  // namespace
+}  // namespace proprio
