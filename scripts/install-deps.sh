@@ -22,6 +22,7 @@ packages=(
   libvisualization-msgs-dev
   ros-message-generation # gencpp / genpy, run at build time on apps/ros/msg
   ros-std-msgs ros-geometry-msgs  # .msg definitions the generators read
+  python3-std-msgs python3-geometry-msgs python3-sensor-msgs python3-visualization-msgs  # rostopic echo
 )
 
 missing=()

@@ -54,3 +54,9 @@ if(PROPRIO_HAVE_ROS)
   set_target_properties(test_ros_node PROPERTIES CXX_STANDARD 17)
   add_dependencies(test_ros_node proprio_node)
 endif()
+
+# The public headers stay C++17: built as a library in every test build.
+add_library(proprio_headers_cxx17 OBJECT support/headers_cxx17.cpp)
+target_link_libraries(proprio_headers_cxx17 PRIVATE proprio::core)
+set_target_properties(proprio_headers_cxx17 PROPERTIES CXX_STANDARD 17)
+add_dependencies(proprio_test_support proprio_headers_cxx17)

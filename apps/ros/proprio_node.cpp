@@ -197,7 +197,11 @@ class CollisionNode {
       msg.residual = est->residual;
     }
     const double continuous_after = monitor_->options().detector.continuous_after_s;
-    msg.duration = e.duration(t_now) > continuous_after ? "continuous" : "single";
+    // As the JSON: "continuous" once longer than continuous_after, "single" once ended shorter,
+    // "" (unknown) before.
+    msg.duration = e.duration(t_now) > continuous_after ? "continuous"
+                   : e.ongoing()                        ? ""
+                                                        : "single";
     msg.method = method_;
     msg.peak_ratio = e.peak_ratio;
     msg.peak_tau_ext.assign(e.peak_tau_ext.data(), e.peak_tau_ext.data() + model_.dof());

@@ -22,7 +22,7 @@ float64 s                     # position on the skeleton, [0, 1] (has_s)
 string hardness               # "hard", "soft" or "" (unknown)
 string motion                 # "static", "dynamic" or ""
 string intent                 # "accidental", "intended" or ""
-string duration               # "single" or "continuous"
+string duration               # "single", "continuous" or "" (ongoing and not yet continuous)
 string method                 # what produced the event, e.g. "threshold+surface"
 float64 peak_ratio            # max over joints and time of |tau_ext_i| / th_i
 float64[] peak_tau_ext        # per joint, the signed tau_ext of largest magnitude, N m
