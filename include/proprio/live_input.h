@@ -61,19 +61,20 @@ class JointMapping {
 
 /// What happened to a stream, each reported once by the adapter (first()) and counted.
 enum class InputIssue : std::uint8_t {
-  kJointOrder,           ///< names in another order than the model's, or extra joints: remapped
-  kUnmappedJoints,       ///< a model joint is not in the message: sample dropped
-  kWrongSize,            ///< position or effort shorter than the names or the model: dropped
-  kMissingVelocity,      ///< no velocity in the message: derived from positions
-  kNonFinite,            ///< NaN or Inf in a field: dropped
-  kDuplicateTime,        ///< same stamp as the previous sample: dropped
-  kTimeBackwards,        ///< stamp before the previous one (a bag loop, a clock reset): restarted
-  kGap,                  ///< longer than LiveInputOptions::gap_reset_s since the last sample:
-                         ///< restarted (dropped messages, a restarted publisher)
+  kJointOrder,       ///< names in another order than the model's, or extra joints: remapped
+  kUnmappedJoints,   ///< a model joint is not in the message: sample dropped
+  kWrongSize,        ///< position or effort shorter than the names or the model: dropped
+  kMissingVelocity,  ///< no velocity in the message: derived from positions
+  kNonFinite,        ///< NaN or Inf in a field: dropped
+  kDuplicateTime,    ///< same stamp as the previous sample: dropped
+  kLate,             ///< before the previous stamp by at most gap_reset_s (overtaken): dropped
+  kTimeBackwards,    ///< before the previous stamp by more (a bag loop, a clock reset): restarted
+  kGap,              ///< longer than LiveInputOptions::gap_reset_s since the last sample:
+                     ///< restarted (dropped messages, a restarted publisher)
   kExternalTorqueStale,  ///< the external-torque stream is older than external_max_age_s
   kExternalTorqueBad,    ///< an external-torque message that cannot be mapped or is not finite
 };
-inline constexpr int kInputIssueCount = 10;
+inline constexpr int kInputIssueCount = 11;
 /// One line describing the issue and what is done about it.
 const char* describe(InputIssue issue);
 const char* toString(InputIssue issue);
@@ -81,7 +82,8 @@ const char* toString(InputIssue issue);
 struct LiveInputOptions {
   /// Message name of each model joint, in model order; empty: automatic (see JointMapping).
   std::vector<std::string> joint_names;
-  /// A gap longer than this restarts the estimator and detector, s.
+  /// A gap longer than this, or time going back by more than this, restarts the estimator and
+  /// detector; a message older than the previous one by less is late and dropped, s.
   double gap_reset_s = 0.2;
   /// The robot's external-torque estimate is used only while younger than this, s.
   double external_max_age_s = 0.05;

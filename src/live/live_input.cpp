@@ -100,6 +100,8 @@ const char* toString(InputIssue issue) {
       return "non_finite";
     case InputIssue::kDuplicateTime:
       return "duplicate_time";
+    case InputIssue::kLate:
+      return "a message older than the one before it (late, overtaken): dropped";
     case InputIssue::kTimeBackwards:
       return "time_backwards";
     case InputIssue::kGap:
@@ -126,6 +128,8 @@ const char* describe(InputIssue issue) {
       return "NaN or Inf in a message: dropped";
     case InputIssue::kDuplicateTime:
       return "a message with the previous one's time stamp: dropped";
+    case InputIssue::kLate:
+      return "a message older than the one before it (late, overtaken): dropped";
     case InputIssue::kTimeBackwards:
       return "time went backwards (a bag loop or a clock reset): estimator and detector restarted";
     case InputIssue::kGap:
@@ -188,6 +192,8 @@ LiveVerdict LiveInput::jointState(double t, ArrayRef<std::string> names, ArrayRe
 
   // Time: repeated stamps are dropped, going back or a long gap restarts the estimator.
   if (have_prev_ && t == prev_t_) return report(v, InputIssue::kDuplicateTime);
+  if (have_prev_ && t < prev_t_ && prev_t_ - t <= options_.gap_reset_s)
+    return report(v, InputIssue::kLate);
   v.accept = true;
   if (have_prev_ && t < prev_t_) {
     v.reset = true;

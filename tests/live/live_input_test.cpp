@@ -128,6 +128,9 @@ TEST_F(LiveInputTest, TimeRepeatsBackwardsAndGaps) {
   LiveVerdict v = in.jointState(1.0, names, pos, vel, eff);
   EXPECT_FALSE(v.accept);
   EXPECT_EQ(v.issue, InputIssue::kDuplicateTime);
+  v = in.jointState(0.9, names, pos, vel, eff);  // late: overtaken by the message at 1.0
+  EXPECT_FALSE(v.accept);
+  EXPECT_EQ(v.issue, InputIssue::kLate);
   v = in.jointState(0.5, names, pos, vel, eff);  // a bag loop
   EXPECT_TRUE(v.accept);
   EXPECT_TRUE(v.reset);

@@ -123,7 +123,7 @@ TEST(Bag, BadBagsAreNamed) {
       bag.write("/joint_states", ros::Time(1.0 + 0.001 * i), js);
     }
   }
-  expectError(path, {}, "message 7 (t = 0.002 s): time went backwards");
+  expectError(path, {}, "message 7 (t = 0.002 s): a message older than the one before it");
   expectError(path, {}, "previous t = 0.005 s");
   bag::ImportOptions wrong;
   wrong.joint_states_topic = "/nothing";

@@ -193,6 +193,7 @@ TEST_F(RosNode, SurvivesWhatRealSystemsDoToAStream) {
   std::mt19937 rng(3);
   std::vector<Message> part1, part2;
   const size_t n = clean.size();
+  bool swapped = false;
   for (size_t i = 0; i < n; ++i) {
     Message m = clean[i];
     if (i < n / 3) {
@@ -225,6 +226,10 @@ TEST_F(RosNode, SurvivesWhatRealSystemsDoToAStream) {
       short_msg.effort.resize(3);
       part1.push_back(short_msg);
       part1.push_back(m);  // and the same stamp twice
+    }
+    if (i >= n / 2 + 100 && !swapped) {  // a message overtaken by the next one
+      std::swap(m, part1.back());
+      swapped = true;
     }
     // The publisher restarts at 2/3, after 0.5 s of silence.
     if (i >= 2 * n / 3 && i < 2 * n / 3 + 500) continue;

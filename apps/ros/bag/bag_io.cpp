@@ -158,6 +158,7 @@ Recording importBag(const std::string& bag_path, const ImportOptions& options,
     ++js_count;
     const LiveVerdict v = input.jointState(t, js->name, js->position, js->velocity, js->effort);
     if (!v.accept || (v.has_issue && v.issue == InputIssue::kTimeBackwards)) {
+      // A bag is a record: time must increase (late, repeated or backward stamps are errors).
       std::string detail = describe(v.issue);
       if (v.issue == InputIssue::kUnmappedJoints) {
         try {
@@ -166,7 +167,8 @@ Recording importBag(const std::string& bag_path, const ImportOptions& options,
           detail = e.what();
         }
       }
-      if (v.issue == InputIssue::kTimeBackwards || v.issue == InputIssue::kDuplicateTime)
+      if (v.issue == InputIssue::kTimeBackwards || v.issue == InputIssue::kDuplicateTime ||
+          v.issue == InputIssue::kLate)
         detail += " (previous t = " + fmt(rec.samples.back().t) + " s)";
       throw Error(where + ": " + detail);
     }
