@@ -519,22 +519,35 @@ int runEvaluate(const LearnArgs& a) {
   std::map<std::string, std::map<std::string, ResultRow>> by;
   std::vector<std::string> order;
   for (const auto& r : rows) {
-    if (!by.count(r.method)) order.push_back(r.method);
-    by[r.method][r.metric] = r;
+    const std::string key = r.task + "/" + r.method;
+    if (!by.count(key)) order.push_back(key);
+    by[key][r.metric] = r;
   }
+  auto methodOf = [](const std::string& key) { return key.substr(key.find('/') + 1); };
+  auto taskOf = [](const std::string& key) { return key.substr(0, key.find('/')); };
   std::cout << "Table 1, detection on the test split (by trajectory)\n";
   std::cout << "| method | frame accuracy | paper | event recall | false alarms / h | delay median "
                "/ p95 (ms) | us per sample |\n";
   std::cout << "|---|---|---|---|---|---|---|\n";
-  for (const auto& m : order) {
-    auto& r = by[m];
+  for (const auto& key : order) {
+    auto& r = by[key];
     if (!r.count("accuracy") || !r.count("event_recall")) continue;
-    std::cout << "| " << m << " | " << fmt("%.3f", r["accuracy"].value) << " | "
+    std::cout << "| " << methodOf(key) << " | " << fmt("%.3f", r["accuracy"].value) << " | "
               << fmt("%.3f", *r["accuracy"].paper) << " | " << fmt("%.3f", r["event_recall"].value)
               << " | " << fmt("%.1f", r["false_alarms_per_hour"].value) << " | "
               << fmt("%.0f", r["delay_ms_median"].value) << " / "
               << fmt("%.0f", r["delay_ms_p95"].value) << " | "
-              << fmt("%.2f", r["us_per_sample"].value) << " |\n";
+              << fmt("%.2f", by["timing/" + methodOf(key)]["us_per_sample"].value) << " |\n";
+  }
+  std::cout << "\nHow early: share of the test split's true events detected within T of onset\n"
+               "| method | 20 ms | 50 ms | 100 ms | 200 ms | 1 s |\n|---|---|---|---|---|---|\n";
+  for (const auto& key : order) {
+    auto& r = by[key];
+    if (!r.count("recall_within_20ms")) continue;
+    std::cout << "| " << methodOf(key);
+    for (const char* h : {"20ms", "50ms", "100ms", "200ms", "1000ms"})
+      std::cout << " | " << fmt("%.3f", r[std::string("recall_within_") + h].value);
+    std::cout << " |\n";
   }
   std::cout << "\nTable 2, link isolation on the test samples in contact\n"
                "| method | link accuracy | paper |\n|---|---|---|\n";
@@ -546,15 +559,48 @@ int runEvaluate(const LearnArgs& a) {
                "256-point FFT, MLP 896-100-2; * = the window chosen on validation)\n"
                "| window | accuracy | paper | hard as hard | hard as soft | soft as soft | soft "
                "as hard |\n|---|---|---|---|---|---|---|\n";
-  for (const auto& m : order) {
-    auto& r = by[m];
-    if (!r.count("hard_as_hard")) continue;
-    std::cout << "| " << m << " | " << fmt("%.3f", r["accuracy"].value) << " | "
+  for (const auto& key : order) {
+    auto& r = by[key];
+    if (!r.count("hard_as_hard") || methodOf(key).rfind("fft_mlp", 0) != 0) continue;
+    std::cout << "| " << methodOf(key) << " | " << fmt("%.3f", r["accuracy"].value) << " | "
               << fmt("%.3f", *r["accuracy"].paper) << " | " << fmt("%.0f", r["hard_as_hard"].value)
               << " | " << fmt("%.0f", r["hard_as_soft"].value) << " | "
               << fmt("%.0f", r["soft_as_soft"].value) << " | "
               << fmt("%.0f", r["soft_as_hard"].value) << " |\n";
   }
+  std::cout << "\nFig. 7's classes against the time T since the event's start (random forests "
+               "on tau_ext and dq over [t_start, t_start + T]; test split's detected events; "
+               "accuracy (balanced accuracy: the mean of the two classes' recalls))\n"
+               "| class | 20 ms | 50 ms | 100 ms | 200 ms | 1 s | events | paper |\n"
+               "|---|---|---|---|---|---|---|---|\n";
+  for (const char* cls : {"hardness", "motion", "intent"}) {
+    std::string line = std::string("| ") + cls;
+    long n = 0;
+    bool any = false;
+    for (const char* h : {"20ms", "50ms", "100ms", "200ms", "1000ms"}) {
+      const std::string key = std::string(cls) + "/event_rf@" + h;
+      if (by.count(key) && by[key].count("accuracy")) {
+        line += " | " + fmt("%.3f", by[key]["accuracy"].value) + " (" +
+                fmt("%.3f", by[key]["balanced_accuracy"].value) + ")";
+        n = *by[key]["accuracy"].n;
+        any = true;
+      } else {
+        line += " | -";
+      }
+    }
+    if (!any) {
+      std::cout << "| " << cls << " | not trained (one class only in the training data) |||||||\n";
+      continue;
+    }
+    std::cout << line << " | " << n << " | "
+              << (std::string(cls) == "hardness" ? "0.895 (FFT, 1 s)" : "not evaluated") << " |\n";
+  }
+  for (const auto& key : order)
+    if (taskOf(key) == "duration")
+      std::cout << "\nDuration class (single / continuous, 1 s) of the threshold detector's events "
+                   "against the truth: "
+                << fmt("%.3f", by[key]["accuracy"].value) << " over " << *by[key]["accuracy"].n
+                << " test events\n";
   std::cout << "\nTable 3, contact point along the robot, RMSE of l = s*L, test samples in "
                "contact\n| method | RMSE (cm) | paper (cm) |\n|---|---|---|\n";
   for (const auto& row : rows)

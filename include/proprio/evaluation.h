@@ -2,10 +2,9 @@
 // delay) and per frame (accuracy), and the threshold isolation's link accuracy.
 #pragma once
 
-#include <vector>
-
 #include <map>
 #include <string>
+#include <vector>
 
 #include "proprio/detector.h"
 #include "proprio/localization.h"
@@ -37,6 +36,8 @@ struct DetectionMetrics {
   double false_alarms_per_hour = 0.0;
   double event_recall = 0.0;
   double delay_ms_median = 0.0, delay_ms_p95 = 0.0;  ///< NaN when nothing was detected
+  /// Detection delay of each detected ground-truth event, ms (for recall within a time).
+  std::vector<double> delays_ms;
   double frame_accuracy = 0.0;
   long frames = 0;
   /// Ground-truth events whose true torque exceeds a threshold (ratio ≥ 1), and the recall

@@ -122,6 +122,7 @@ DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event
                             : std::numeric_limits<double>::quiet_NaN();
   m.delay_ms_median = stats::quantile(delays, 0.5);
   m.delay_ms_p95 = stats::quantile(delays, 0.95);
+  m.delays_ms = delays;
   m.link_accuracy = m.link_evaluated ? static_cast<double>(link_right) / m.link_evaluated
                                      : std::numeric_limits<double>::quiet_NaN();
   m.frames = static_cast<long>(std::min(predicted.size(), rec.samples.size()));

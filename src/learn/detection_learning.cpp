@@ -2,12 +2,14 @@
 #include <opencv2/ml.hpp>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -353,6 +355,131 @@ double agreement(const std::vector<int>& a, const std::vector<int>& b) {
   return static_cast<double>(ok) / static_cast<double>(a.size());
 }
 
+// --- Event classes (Fig. 7's taxonomy): hardness, motion and intent of each detected event,
+// from what the first T seconds after its start show, for several T (how early a decision is
+// good). Random forests on a small summary of τ_ext and q̇ over [t_start, t_start + T].
+const std::vector<double> kHorizons = {0.02, 0.05, 0.1, 0.2, 1.0};
+const std::vector<std::string> kEventClasses = {"hardness", "motion", "intent"};
+
+std::string horizonName(double h) { return std::to_string(std::lround(h * 1000.0)) + "ms"; }
+
+struct EventSet {
+  cv::Mat X;  // one row per detected event that overlaps a labelled contact
+  std::vector<std::array<int, 3>> label;  // per class: 1 hard/dynamic/intended, 0 the other, -1
+  std::vector<int> split;
+  std::vector<char> truth_continuous, detected_continuous;
+};
+
+int eventFeatureCount(int dof) { return 4 * dof + 5; }
+
+EventSet eventSet(const std::vector<Prepared>& data, double horizon, int dof,
+                  const JointVector& thresholds) {
+  EventSet out;
+  for (const auto& p : data) {
+    const auto& samples = p.rec.samples;
+    auto at = [&](double t) {
+      return static_cast<size_t>(
+          std::lower_bound(samples.begin(), samples.end(), t,
+                           [](const Sample& s, double v) { return s.t < v; }) -
+          samples.begin());
+    };
+    // Span of each ground-truth event id, for its true duration class.
+    std::map<int, std::pair<double, double>> span;
+    for (size_t i = 0; i < p.rec.truth.size(); ++i) {
+      const int id = p.rec.truth[i].event;
+      if (id <= 0) continue;
+      auto it = span.find(id);
+      if (it == span.end())
+        span[id] = {samples[i].t, samples[i].t};
+      else
+        it->second.second = samples[i].t;
+    }
+    for (const Event& e : p.det.events) {
+      const size_t i_start = at(e.t_start), i_end = at(e.ongoing() ? samples.back().t : e.t_end);
+      size_t first = samples.size();
+      for (size_t i = i_start; i <= i_end && i < p.rec.truth.size(); ++i)
+        if (p.rec.truth[i].contact && p.rec.truth[i].event > 0) {
+          first = i;
+          break;
+        }
+      if (first == samples.size()) continue;  // a false alarm
+      const TruthSample& t = p.rec.truth[first];
+      std::array<int, 3> label{-1, -1, -1};
+      if (!t.hardness.empty()) label[0] = t.hardness == "hard";
+      if (!t.motion.empty()) label[1] = t.motion == "dynamic";
+      if (!t.intent.empty()) label[2] = t.intent == "intended";
+      const size_t a = i_start;
+      const size_t b = std::max(a + 1, std::min(samples.size(), at(e.t_start + horizon + 1e-9)));
+      if (b > p.det.tau_ext.size()) continue;
+      cv::Mat row = cv::Mat::zeros(1, eventFeatureCount(dof), CV_32F);
+      float* r = row.ptr<float>(0);
+      const double count = static_cast<double>(b - a);
+      double peak_norm = 0.0, dq_sum = 0.0, power = 0.0, peak_ratio = 0.0;
+      for (size_t i = a; i < b; ++i) {
+        const JointVector& tau = p.det.tau_ext[i];
+        peak_norm = std::max(peak_norm, tau.norm());
+        peak_ratio = std::max(peak_ratio, tau.cwiseAbs().cwiseQuotient(thresholds).maxCoeff());
+        const Sample& s = samples[i];
+        if (s.has_dq) {
+          dq_sum += s.dq.norm();
+          power += tau.dot(s.dq);
+        }
+        for (int j = 0; j < dof; ++j) {
+          r[j] += static_cast<float>(tau[j] / count);                               // mean
+          r[dof + j] = std::max(r[dof + j], static_cast<float>(std::abs(tau[j])));  // peak
+          r[2 * dof + j] += static_cast<float>(tau[j] * tau[j] / count);            // for std
+        }
+      }
+      for (int j = 0; j < dof; ++j) {
+        r[2 * dof + j] = std::sqrt(std::max(0.f, r[2 * dof + j] - r[j] * r[j]));
+        r[3 * dof + j] = static_cast<float>(p.det.tau_ext[b - 1][j] - p.det.tau_ext[a][j]);
+      }
+      r[4 * dof] = static_cast<float>(peak_norm);
+      r[4 * dof + 1] = static_cast<float>(peak_ratio);
+      r[4 * dof + 2] = static_cast<float>(dq_sum / count);
+      r[4 * dof + 3] = static_cast<float>(power / count);
+      r[4 * dof + 4] = static_cast<float>(samples[b - 1].t - samples[a].t);
+      out.X.push_back(row);
+      out.label.push_back(label);
+      out.split.push_back(p.split[std::min(first, p.split.size() - 1)]);
+      const auto sp = span.at(t.event);
+      out.truth_continuous.push_back(sp.second - sp.first > 1.0);
+      out.detected_continuous.push_back(e.duration(samples.back().t) > 1.0);
+    }
+  }
+  return out;
+}
+
+cv::Ptr<cv::ml::RTrees> eventForest() {
+  auto f = cv::ml::RTrees::create();
+  f->setMaxDepth(10);
+  f->setMinSampleCount(3);
+  f->setCalculateVarImportance(false);
+  f->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER, 100, 0.0));
+  return f;
+}
+
+// Rows of `split` whose label for class c is known.
+cv::Mat eventRows(const EventSet& s, int split, int c, std::vector<int>* labels) {
+  cv::Mat out;
+  for (int r = 0; r < s.X.rows; ++r) {
+    const auto k = static_cast<size_t>(r);
+    if (s.split[k] != split || s.label[k][static_cast<size_t>(c)] < 0) continue;
+    out.push_back(s.X.row(r));
+    labels->push_back(s.label[k][static_cast<size_t>(c)]);
+  }
+  return out;
+}
+
+std::vector<int> forestPredict(const cv::Ptr<cv::ml::StatModel>& m, const cv::Mat& X) {
+  std::vector<int> out(static_cast<size_t>(X.rows));
+  if (X.rows == 0) return out;
+  cv::Mat y;
+  m->predict(X, y);
+  for (int r = 0; r < X.rows; ++r) out[static_cast<size_t>(r)] = y.at<float>(r, 0) > 0.5f;
+  return out;
+}
+
 }  // namespace
 
 std::vector<std::string> detectionLearners() { return {"lr", "dtree", "knn", "svm", "mlp"}; }
@@ -488,9 +615,79 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
       progress("trained hardness (" + placement + ") on " + std::to_string(Xtr.rows) +
                " events, validation accuracy " + std::to_string(val));
   }
+  // Event classes at each horizon (random forests, small and fast; both cores).
+  json event_classes = json::object();
+  {
+    struct EventJob {
+      std::string cls, file;
+      double horizon;
+      cv::Mat X, y, Xval;
+      std::vector<int> val;
+      double val_accuracy = std::nan("");
+      cv::Ptr<cv::ml::RTrees> forest;
+    };
+    std::vector<EventJob> ejobs;
+    for (double h : kHorizons) {
+      const EventSet es = eventSet(data, h, model.dof(), model.defaults().thresholds);
+      for (size_t c = 0; c < kEventClasses.size(); ++c) {
+        std::vector<int> tr, val;
+        const cv::Mat Xtr = eventRows(es, 0, static_cast<int>(c), &tr);
+        const cv::Mat Xval = eventRows(es, 1, static_cast<int>(c), &val);
+        if (Xtr.rows < 10 || std::set<int>(tr.begin(), tr.end()).size() < 2) {
+          if (progress && h == kHorizons.front())
+            progress("event class " + kEventClasses[c] + ": the training split has " +
+                     std::to_string(Xtr.rows) + " labelled events with " +
+                     std::to_string(std::set<int>(tr.begin(), tr.end()).size()) +
+                     " class(es); not trained (add recordings with both classes, e.g. "
+                     "simulate --scenario guided for intent)");
+          continue;
+        }
+        cv::Mat y(static_cast<int>(tr.size()), 1, CV_32S);
+        for (size_t k = 0; k < tr.size(); ++k) y.at<int>(static_cast<int>(k), 0) = tr[k];
+        // Classes weighted by their inverse frequency: intended contacts are rare.
+        const double ones = static_cast<double>(std::count(tr.begin(), tr.end(), 1));
+        auto forest = eventForest();
+        forest->setPriors((cv::Mat_<float>(1, 2) << static_cast<float>(ones / tr.size()),
+                           static_cast<float>(1.0 - ones / tr.size())));
+        ejobs.push_back({kEventClasses[c],
+                         "event_" + kEventClasses[c] + "_" + horizonName(h) + ".yml", h, Xtr, y,
+                         Xval, val, std::nan(""), forest});
+      }
+    }
+    std::atomic<size_t> enext{0};
+    std::vector<std::future<void>> ework;
+    for (unsigned w = 0; w < workers; ++w)
+      ework.push_back(std::async(std::launch::async, [&] {
+        for (size_t k = enext++; k < ejobs.size(); k = enext++) {
+          EventJob& j = ejobs[k];
+          j.forest->train(cv::ml::TrainData::create(j.X, cv::ml::ROW_SAMPLE, j.y));
+          j.forest->save((fs::path(out_dir) / j.file).string());
+          if (j.Xval.rows) j.val_accuracy = agreement(forestPredict(j.forest, j.Xval), j.val);
+        }
+      }));
+    for (auto& w : ework) w.get();
+    for (const EventJob& j : ejobs) {
+      event_classes[j.cls][horizonName(j.horizon)] = {
+          {"file", j.file},
+          {"horizon_s", j.horizon},
+          {"train_events", j.X.rows},
+          {"validation_events", j.Xval.rows},
+          {"validation_accuracy",
+           std::isfinite(j.val_accuracy) ? json(j.val_accuracy) : json(nullptr)}};
+    }
+    if (progress)
+      progress("trained " + std::to_string(ejobs.size()) +
+               " event-class forests (hardness, motion, intent at " +
+               std::to_string(kHorizons.size()) + " horizons)");
+  }
   json meta = {{"format", "proprio-detection-models"},
                {"hardness", hardness},
                {"hardness_default", best_placement},
+               {"event_classes", event_classes},
+               {"event_features",
+                "per joint mean, peak |.|, std and change of tau_ext; "
+                "peak |tau_ext|, peak |tau_ext|/th, mean |dq|, mean "
+                "tau_ext.dq, window length; over [t_start, t_start + T]"},
                {"version", kFormatVersion},
                {"robot", model.name()},
                {"joints", model.dof()},
@@ -615,6 +812,14 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
     add("false_alarms_per_hour", m.false_alarms / hours, std::nullopt, m.detected_events);
     add("delay_ms_median", m.delay_ms_median, std::nullopt, m.detected_truth_events);
     add("delay_ms_p95", m.delay_ms_p95, std::nullopt, m.detected_truth_events);
+    // How early: the share of true events detected within T of their onset.
+    for (double T : kHorizons) {
+      const long within = std::count_if(m.delays_ms.begin(), m.delays_ms.end(),
+                                        [&](double d) { return d <= 1000.0 * T + 1e-9; });
+      add(("recall_within_" + horizonName(T)).c_str(),
+          m.truth_events ? static_cast<double>(within) / m.truth_events : std::nan(""),
+          std::nullopt, m.truth_events);
+    }
     rows.push_back({"timing", method, "us_per_sample", us, std::nullopt, "", n, "test"});
   };
   double threshold_us = 0.0;
@@ -709,6 +914,60 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
       add("hard_as_soft", static_cast<double>(cm[1][0]), std::nullopt);
       add("soft_as_soft", static_cast<double>(cm[0][0]), std::nullopt);
       add("soft_as_hard", static_cast<double>(cm[0][1]), std::nullopt);
+    }
+  }
+  // Event classes against the time since the event's start; the duration class of the detector.
+  if (meta.contains("event_classes")) {
+    for (double h : kHorizons) {
+      const EventSet es = eventSet(data, h, model.dof(), model.defaults().thresholds);
+      if (h == kHorizons.back()) {
+        long ok = 0, n = 0;
+        for (size_t k = 0; k < es.split.size(); ++k) {
+          if (es.split[k] != 2) continue;
+          ++n;
+          ok += es.truth_continuous[k] == es.detected_continuous[k];
+        }
+        if (n > 0)
+          rows.push_back({"duration", "threshold_events", "accuracy", static_cast<double>(ok) / n,
+                          std::nullopt, "", n, "test"});
+      }
+      for (size_t c = 0; c < kEventClasses.size(); ++c) {
+        const std::string& cls = kEventClasses[c];
+        if (!meta["event_classes"].contains(cls) ||
+            !meta["event_classes"][cls].contains(horizonName(h)))
+          continue;
+        const fs::path file =
+            fs::path(models_dir) / meta["event_classes"][cls][horizonName(h)].at("file");
+        const auto forest = cv::Algorithm::load<cv::ml::RTrees>(file.string());
+        if (!forest || !forest->isTrained()) throw Error(file.string() + ": cannot load the model");
+        std::vector<int> labels;
+        const cv::Mat X = eventRows(es, 2, static_cast<int>(c), &labels);
+        if (X.rows == 0) continue;
+        const std::vector<int> pred = forestPredict(forest, X);
+        long cm[2][2] = {{0, 0}, {0, 0}};
+        for (size_t i = 0; i < pred.size(); ++i) ++cm[labels[i]][pred[i]];
+        const std::string method = "event_rf@" + horizonName(h);
+        const std::optional<double> paper =
+            cls == "hardness" && h == 1.0 ? std::optional<double>(0.895) : std::nullopt;
+        rows.push_back(
+            {cls, method, "accuracy", agreement(pred, labels), paper, "", X.rows, "test"});
+        const auto recallOf = [&](int c) {
+          const long total = cm[c][0] + cm[c][1];
+          return total ? static_cast<double>(cm[c][c]) / total : std::nan("");
+        };
+        rows.push_back({cls, method, "balanced_accuracy", 0.5 * (recallOf(0) + recallOf(1)),
+                        std::nullopt, "", X.rows, "test"});
+        const char* names[2] = {cls == "hardness" ? "soft"
+                                : cls == "motion" ? "static"
+                                                  : "accidental",
+                                cls == "hardness" ? "hard"
+                                : cls == "motion" ? "dynamic"
+                                                  : "intended"};
+        for (int a = 0; a < 2; ++a)
+          for (int b = 0; b < 2; ++b)
+            rows.push_back({cls, method, std::string(names[a]) + "_as_" + names[b],
+                            static_cast<double>(cm[a][b]), std::nullopt, "", X.rows, "test"});
+      }
     }
   }
   const std::map<std::string, double> paper_point = {{"point_nn1", 8.43}, {"point_nn2", 9.17}};

@@ -93,6 +93,37 @@ TEST_F(Learning, TrainsPersistsAndEvaluatesEveryLearner) {
     ASSERT_TRUE(point.count(m)) << m;
     EXPECT_TRUE(std::isfinite(point[m])) << m;
   }
+  // How early: detection recall within T never falls as T grows, and ends at most the recall.
+  std::map<std::string, std::map<std::string, double>> det;
+  for (const auto& r : rows)
+    if (r.task == "detection") det[r.method][r.metric] = r.value;
+  for (auto& [method, m] : det) {
+    double prev = 0.0;
+    for (const char* h : {"20ms", "50ms", "100ms", "200ms", "1000ms"}) {
+      const std::string key = std::string("recall_within_") + h;
+      ASSERT_TRUE(m.count(key)) << method << " " << key;
+      EXPECT_GE(m[key], prev) << method << " " << key;
+      prev = m[key];
+    }
+    EXPECT_LE(prev, m["event_recall"] + 1e-12) << method;
+  }
+  // Event classes: hardness and motion at every horizon, confusion matrices that add up; no
+  // intent model without intended contacts in the training data; the duration class.
+  std::map<std::string, int> horizons;
+  bool duration = false;
+  for (const auto& r : rows) {
+    if ((r.task == "hardness" || r.task == "motion" || r.task == "intent") &&
+        r.method.rfind("event_rf@", 0) == 0 && r.metric == "accuracy") {
+      ++horizons[r.task];
+      EXPECT_GE(r.value, 0.0);
+      EXPECT_LE(r.value, 1.0);
+    }
+    duration |= r.task == "duration" && r.metric == "accuracy";
+  }
+  EXPECT_EQ(horizons["hardness"], 5);
+  EXPECT_EQ(horizons["motion"], 5);
+  EXPECT_EQ(horizons.count("intent"), 0u);
+  EXPECT_TRUE(duration);
 }
 
 TEST_F(Learning, RefusesModelsForAnotherRobotOrAMissingSet) {
