@@ -4,6 +4,7 @@
 
 #include "proprio/dynamics.h"
 #include "proprio/estimator.h"
+#include "proprio/learned.h"
 #include "proprio/localization.h"
 #include "proprio/monitor.h"
 #include "proprio/synthetic.h"
@@ -127,6 +128,40 @@ struct PushFixture {
     tau = J.transpose() * (-50.0 * (dyn.linkRotation(5) * n_L));
   }
 };
+
+// The shipped learned models after the monitor, per sample: features, the learned detector
+// (range 0: svm, 1: dtree, 2: mlp when the set holds it), its events, the event classes.
+void BM_LearnedUpdate(benchmark::State& state) {
+  static const char* names[] = {"svm", "dtree", "mlp"};
+  const std::string dir = LearnedModels::defaultDirectory(iiwa());
+  if (dir.empty()) {
+    state.SkipWithError("no shipped models (scripts/train-default-models.sh)");
+    return;
+  }
+  LearnedOptions lo;
+  lo.detector = names[state.range(0)];
+  std::unique_ptr<LearnedModels> learned;
+  try {
+    learned = std::make_unique<LearnedModels>(iiwa(), dir, lo);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  CollisionMonitor mon(iiwa());
+  const auto& s = sequence().samples;
+  std::vector<MonitorOutput> outs;
+  for (const Sample& x : s) outs.push_back(mon.update(x));
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(learned->update(s[i], outs[i]).contact);
+    if (++i == s.size()) {
+      i = 0;
+      learned->reset();
+    }
+  }
+  state.SetLabel(lo.detector);
+}
+BENCHMARK(BM_LearnedUpdate)->Arg(0)->Unit(benchmark::kMicrosecond);
 
 void BM_LocalizePaper(benchmark::State& state) {
   static const PushFixture f;

@@ -22,6 +22,7 @@ add_library(proprio_core
   learn/detection_learning.cpp
   live/live_input.cpp
   live/event_localizer.cpp
+  learn/learned.cpp
 )
 add_library(proprio::core ALIAS proprio_core)
 target_include_directories(proprio_core

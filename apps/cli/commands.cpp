@@ -19,6 +19,7 @@
 #include "proprio/error.h"
 #include "proprio/evaluation.h"
 #include "proprio/events_json.h"
+#include "proprio/learned.h"
 #include "proprio/learning.h"
 #include "proprio/monitor.h"
 #include "proprio/offline.h"
@@ -116,7 +117,7 @@ void writeAtomically(const std::string& path, const std::string& text) {
   fs::rename(tmp, path);
 }
 
-void printMetrics(std::ostream& os, const DetectionMetrics& m) {
+void printMetrics(std::ostream& os, const DetectionMetrics& m, bool with_link = true) {
   os << "  ground truth: " << m.truth_events << " contact events\n"
      << "  found " << m.detected_truth_events << ", missed " << m.missed_events << " (event recall "
      << fmt("%.3f", m.event_recall) << ")\n";
@@ -128,9 +129,10 @@ void printMetrics(std::ostream& os, const DetectionMetrics& m) {
      << "  detection delay: median " << fmt("%.1f", m.delay_ms_median) << " ms, 95th percentile "
      << fmt("%.1f", m.delay_ms_p95) << " ms\n"
      << "  frame accuracy: " << fmt("%.4f", m.frame_accuracy) << " of the event state over "
-     << m.frames << " samples\n"
-     << "  threshold link isolation: " << fmt("%.3f", m.link_accuracy) << " of " << m.link_evaluated
-     << " detected events\n";
+     << m.frames << " samples\n";
+  if (with_link)
+    os << "  threshold link isolation: " << fmt("%.3f", m.link_accuracy) << " of "
+       << m.link_evaluated << " detected events\n";
 }
 
 std::vector<ResultRow> metricRows(const DetectionMetrics& m, double frame_rule_accuracy,
@@ -499,6 +501,8 @@ int runTrain(const LearnArgs& a) {
   const RobotModel model = learnRobot(a);
   LearningOptions o;
   o.seed = a.seed;
+  o.compress = a.compress;
+  o.estimator = parseEstimatorKind(a.estimator);
   const auto t0 = std::chrono::steady_clock::now();
   trainDetectors(model, a.data, a.out, o, say);
   std::cerr << "train: wrote " << a.out << " in "
@@ -510,8 +514,9 @@ int runTrain(const LearnArgs& a) {
 
 int runEvaluate(const LearnArgs& a) {
   const RobotModel model = learnRobot(a);
-  const std::vector<ResultRow> rows = evaluateDetectors(
-      model, a.data, a.models, a.json ? std::function<void(const std::string&)>{} : say);
+  const std::vector<ResultRow> rows =
+      evaluateDetectors(model, a.data, a.models,
+                        a.json ? std::function<void(const std::string&)>{} : say, a.all_test);
   if (a.json) {
     writeResults(std::cout, rows);
     return 0;
@@ -525,7 +530,8 @@ int runEvaluate(const LearnArgs& a) {
   }
   auto methodOf = [](const std::string& key) { return key.substr(key.find('/') + 1); };
   auto taskOf = [](const std::string& key) { return key.substr(0, key.find('/')); };
-  std::cout << "Table 1, detection on the test split (by trajectory)\n";
+  std::cout << (a.all_test ? "Table 1, detection on every sample (--all-test)\n"
+                           : "Table 1, detection on the test split (by trajectory)\n");
   std::cout << "| method | frame accuracy | paper | event recall | false alarms / h | delay median "
                "/ p95 (ms) | us per sample |\n";
   std::cout << "|---|---|---|---|---|---|---|\n";
@@ -723,13 +729,45 @@ int runDemo(const DemoArgs& args) {
                 << std::flush;
     }
   });
+  // The shipped learned models, when the robot has them: the SVM detector beside the threshold
+  // one, and each collision's classes 200 ms after its start.
+  std::unique_ptr<LearnedModels> learned;
+  if (const std::string dir = LearnedModels::defaultDirectory(model); !dir.empty()) {
+    learned = std::make_unique<LearnedModels>(model, dir);
+    std::cout << "learned models: " << learned->describe() << "\n";
+  }
+  std::vector<Event> learned_events;
+  std::vector<char> learned_state;
+  long class_right[3] = {0, 0, 0}, class_judged[3] = {0, 0, 0};
   so.on_sample = [&](const Sample& s, const TruthSample& ts) {
     now = s.t;
     if (ts.contact) {
       recent_truth = ts;
       recent_truth_t = s.t;
     }
-    run.step(s);
+    const MonitorOutput& out = run.step(s);
+    if (!learned) return;
+    const LearnedOutput& lo = learned->update(s, out);
+    learned_state.push_back(lo.detection.in_collision);
+    if (lo.detection.transition == Transition::kStarted) learned_events.push_back(*lo.event);
+    if (lo.detection.transition == Transition::kEnded) learned_events.back() = *lo.event;
+    if (!lo.classified) return;
+    std::cout << "  t = " << fmt("%7.3f", s.t) << " s  classes of collision " << lo.classified_event
+              << " (its first 200 ms): " << (lo.hardness ? lo.hardness : "?") << ", "
+              << (lo.motion ? lo.motion : "?") << ", " << (lo.intent ? lo.intent : "?");
+    if (now - recent_truth_t < 0.3) {
+      std::cout << "   [truth: " << recent_truth.hardness << ", " << recent_truth.motion << ", "
+                << recent_truth.intent << "]";
+      const char* got[3] = {lo.hardness, lo.motion, lo.intent};
+      const std::string* want[3] = {&recent_truth.hardness, &recent_truth.motion,
+                                    &recent_truth.intent};
+      for (int c = 0; c < 3; ++c)
+        if (got[c] && !want[c]->empty()) {
+          ++class_judged[c];
+          class_right[c] += *want[c] == got[c];
+        }
+    }
+    std::cout << "\n" << std::flush;
   };
   const Recording rec = simulate(model, a.robot, so);
   const OfflineResult r = run.finish();
@@ -739,6 +777,15 @@ int runDemo(const DemoArgs& args) {
   std::cout << "Comparison with ground truth:\n";
   printMetrics(std::cout, m);
   std::cout << "  cost: " << fmt("%.2f", r.us_per_sample) << " us per sample (estimate + detect)\n";
+  if (learned && learned_state.size() == rec.samples.size()) {
+    std::cout << "The learned detector (shipped SVM) on the same stream:\n";
+    printMetrics(std::cout, evaluateDetection(rec, learned_events, learned_state), false);
+    const char* names[3] = {"hard/soft", "static/dynamic", "accidental/intended"};
+    std::cout << "  classes of the detected collisions, against the truth:";
+    for (int c = 0; c < 3; ++c)
+      std::cout << " " << names[c] << " " << class_right[c] << "/" << class_judged[c]
+                << (c < 2 ? ";" : "\n");
+  }
   return 0;
 }
 

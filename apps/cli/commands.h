@@ -84,6 +84,9 @@ struct LearnArgs {
   std::string models;  // evaluate
   unsigned long seed = 1;
   bool json = false;
+  bool compress = false;               // train: NAME.yml.gz
+  bool all_test = false;               // evaluate: every sample is test data
+  std::string estimator = "momentum";  // train: the tau_ext the features come from
 };
 
 struct ThresholdArgs {

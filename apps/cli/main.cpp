@@ -115,13 +115,23 @@ int main(int argc, char** argv) {
   proprio::cli::LearnArgs train;
   auto* c_train = app.add_subcommand(
       "train",
-      "Train the learned detectors (logistic regression, decision tree, kNN, SVM, MLP; the "
-      "paper's Table 1) on labelled recordings, split by trajectory; writes MODELDIR.");
+      "Train the learned models on labelled recordings, split by trajectory: detectors "
+      "(logistic regression, decision tree, kNN, SVM, MLP; Table 1), link isolation (Table 2), "
+      "point (Table 3), hard/soft from the FFT (Fig. 8) and the event classes of Fig. 7; "
+      "writes MODELDIR.");
   c_train->add_option("--data", train.data, "Labelled recording directories")->required();
   c_train->add_option("--out", train.out, "Model directory to write")->required();
   c_train->add_option("--robot", train.robot, "Robot model (default: the first recording's)");
   c_train->add_option("--seed", train.seed, "Seed of the split by trajectory")
       ->capture_default_str();
+  c_train
+      ->add_option("--estimator", train.estimator,
+                   "The tau_ext the features come from: momentum (proprio's observer) or "
+                   "robot (the recordings' tau_ext_robot)")
+      ->check(CLI::IsMember({"momentum", "direct", "robot"}))
+      ->capture_default_str();
+  c_train->add_flag("--compress", train.compress,
+                    "Write the models gzip-compressed (NAME.yml.gz), as the shipped defaults");
 
   proprio::cli::LearnArgs eval;
   auto* c_eval = app.add_subcommand(
@@ -132,6 +142,8 @@ int main(int argc, char** argv) {
   c_eval->add_option("--models", eval.models, "Model directory from proprio train")->required();
   c_eval->add_option("--robot", eval.robot, "Robot model (default: the first recording's)");
   c_eval->add_flag("--json", eval.json, "stdout carries only the results object");
+  c_eval->add_flag("--all-test", eval.all_test,
+                   "Every sample is test data: for recordings the models never saw (real ones)");
 
   proprio::cli::ThresholdArgs thr;
   auto* c_thr = app.add_subcommand(

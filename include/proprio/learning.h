@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "proprio/estimator.h"
 #include "proprio/events_json.h"
 #include "proprio/robot_model.h"
 
@@ -25,6 +26,12 @@ struct LearningOptions {
   std::size_t max_train_samples_knn_svm = 15000;
   /// The feature window: τ_ext now and its change over this many seconds.
   double window_s = 0.02;
+  /// The external-torque estimate the features are computed from (momentum: proprio's
+  /// observer; robot: the recording's tau_ext_robot, for data whose model-based estimate is
+  /// off, such as the real Panda without its hand in the model).
+  EstimatorKind estimator = EstimatorKind::kMomentum;
+  /// Write the models gzip-compressed (NAME.yml.gz; about a fifth of the size).
+  bool compress = false;
 };
 
 /// The names of the learners trained, in order: lr, dtree, knn, svm, mlp.
@@ -42,8 +49,10 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
 /// Evaluates the models in `models_dir` and the threshold method on the test split of the
 /// recordings: detection frame accuracy and event figures, link accuracy, RMSE of l = s·L.
 /// Refuses models trained for another robot or feature set, naming what differs.
+/// With `all_test`, every sample of `dirs` is test data (recordings the models never saw, e.g.
+/// real ones), and the rows say split "all".
 std::vector<ResultRow> evaluateDetectors(
     const RobotModel& model, const std::vector<std::string>& dirs, const std::string& models_dir,
-    const std::function<void(const std::string&)>& progress = {});
+    const std::function<void(const std::string&)>& progress = {}, bool all_test = false);
 
 }  // namespace proprio

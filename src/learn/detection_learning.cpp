@@ -15,6 +15,7 @@
 #include <set>
 #include <thread>
 
+#include "learn/features.h"
 #include "proprio/error.h"
 #include "proprio/evaluation.h"
 #include "proprio/learning.h"
@@ -24,6 +25,8 @@
 
 namespace proprio {
 namespace fs = std::filesystem;
+using learn::horizonName;
+using learn::Scaler;
 using nlohmann::json;
 
 namespace {
@@ -72,7 +75,7 @@ Prepared prepare(const RobotModel& model, const std::string& dir, const Learning
                 ": joints = " + std::to_string(p.rec.meta.joints) + " but robot '" + model.name() +
                 "' has " + std::to_string(model.dof()));
   OfflineOptions oo;
-  oo.monitor.estimator = EstimatorKind::kMomentum;
+  oo.monitor.estimator = o.estimator;
   oo.keep_tau_ext = true;
   p.det = runOffline(model, p.rec, oo);
   const int n = model.dof();
@@ -82,16 +85,8 @@ Prepared prepare(const RobotModel& model, const std::string& dir, const Learning
   size_t back = 0;  // index of the sample one window ago
   for (size_t i = 0; i < count; ++i) {
     while (back + 1 < i && p.rec.samples[i].t - p.rec.samples[back + 1].t >= o.window_s) ++back;
-    const JointVector& tau = p.det.tau_ext[i];
-    const JointVector& old = p.det.tau_ext[back];
-    float* row = p.X.ptr<float>(static_cast<int>(i));
-    double ratio = 0.0;
-    for (int j = 0; j < n; ++j) {
-      row[j] = static_cast<float>(tau[j]);
-      row[n + j] = static_cast<float>(tau[j] - old[j]);
-      ratio = std::max(ratio, std::abs(tau[j]) / th[j]);
-    }
-    row[2 * n] = static_cast<float>(ratio);
+    learn::detectionFeatures(p.det.tau_ext[i], p.det.tau_ext[back], th,
+                             p.X.ptr<float>(static_cast<int>(i)));
     p.split.push_back(splitOf(fs::path(dir).filename().string(), p.rec.traj[i], o));
   }
   return p;
@@ -159,29 +154,6 @@ const Label kS = [](const Prepared& p, std::size_t i) {
   return static_cast<float>(p.rec.truth[i].s);
 };
 
-struct Scaler {
-  std::vector<float> mean, scale;
-  void fit(const cv::Mat& X) {
-    mean.assign(static_cast<size_t>(X.cols), 0.f);
-    scale.assign(static_cast<size_t>(X.cols), 1.f);
-    for (int c = 0; c < X.cols; ++c) {
-      cv::Scalar m, s;
-      cv::meanStdDev(X.col(c), m, s);
-      mean[static_cast<size_t>(c)] = static_cast<float>(m[0]);
-      scale[static_cast<size_t>(c)] = s[0] > 1e-9 ? static_cast<float>(1.0 / s[0]) : 1.f;
-    }
-  }
-  cv::Mat apply(const cv::Mat& X) const {
-    cv::Mat out = X.clone();
-    for (int r = 0; r < out.rows; ++r) {
-      float* row = out.ptr<float>(r);
-      for (int c = 0; c < out.cols; ++c)
-        row[c] = (row[c] - mean[static_cast<size_t>(c)]) * scale[static_cast<size_t>(c)];
-    }
-    return out;
-  }
-};
-
 cv::Ptr<cv::ml::StatModel> makeLearner(const std::string& name) {
   using namespace cv::ml;
   if (name == "lr") {
@@ -224,6 +196,15 @@ cv::Ptr<cv::ml::StatModel> makeLearner(const std::string& name) {
   m->setTermCriteria(
       cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 300, 1e-5));
   return m;
+}
+
+// A model file of a set: NAME.yml or NAME.yml.gz (OpenCV reads and writes both); "" if absent.
+std::string modelFile(const std::string& dir, const std::string& name) {
+  for (const char* ext : {".yml", ".yml.gz"}) {
+    const fs::path p = fs::path(dir) / (name + ext);
+    if (fs::exists(p)) return p.string();
+  }
+  return "";
 }
 
 cv::Ptr<cv::ml::StatModel> loadLearner(const std::string& name, const std::string& path) {
@@ -361,16 +342,12 @@ double agreement(const std::vector<int>& a, const std::vector<int>& b) {
 const std::vector<double> kHorizons = {0.02, 0.05, 0.1, 0.2, 1.0};
 const std::vector<std::string> kEventClasses = {"hardness", "motion", "intent"};
 
-std::string horizonName(double h) { return std::to_string(std::lround(h * 1000.0)) + "ms"; }
-
 struct EventSet {
   cv::Mat X;  // one row per detected event that overlaps a labelled contact
   std::vector<std::array<int, 3>> label;  // per class: 1 hard/dynamic/intended, 0 the other, -1
   std::vector<int> split;
   std::vector<char> truth_continuous, detected_continuous;
 };
-
-int eventFeatureCount(int dof) { return 4 * dof + 5; }
 
 EventSet eventSet(const std::vector<Prepared>& data, double horizon, int dof,
                   const JointVector& thresholds) {
@@ -411,34 +388,12 @@ EventSet eventSet(const std::vector<Prepared>& data, double horizon, int dof,
       const size_t a = i_start;
       const size_t b = std::max(a + 1, std::min(samples.size(), at(e.t_start + horizon + 1e-9)));
       if (b > p.det.tau_ext.size()) continue;
-      cv::Mat row = cv::Mat::zeros(1, eventFeatureCount(dof), CV_32F);
-      float* r = row.ptr<float>(0);
-      const double count = static_cast<double>(b - a);
-      double peak_norm = 0.0, dq_sum = 0.0, power = 0.0, peak_ratio = 0.0;
-      for (size_t i = a; i < b; ++i) {
-        const JointVector& tau = p.det.tau_ext[i];
-        peak_norm = std::max(peak_norm, tau.norm());
-        peak_ratio = std::max(peak_ratio, tau.cwiseAbs().cwiseQuotient(thresholds).maxCoeff());
-        const Sample& s = samples[i];
-        if (s.has_dq) {
-          dq_sum += s.dq.norm();
-          power += tau.dot(s.dq);
-        }
-        for (int j = 0; j < dof; ++j) {
-          r[j] += static_cast<float>(tau[j] / count);                               // mean
-          r[dof + j] = std::max(r[dof + j], static_cast<float>(std::abs(tau[j])));  // peak
-          r[2 * dof + j] += static_cast<float>(tau[j] * tau[j] / count);            // for std
-        }
-      }
-      for (int j = 0; j < dof; ++j) {
-        r[2 * dof + j] = std::sqrt(std::max(0.f, r[2 * dof + j] - r[j] * r[j]));
-        r[3 * dof + j] = static_cast<float>(p.det.tau_ext[b - 1][j] - p.det.tau_ext[a][j]);
-      }
-      r[4 * dof] = static_cast<float>(peak_norm);
-      r[4 * dof + 1] = static_cast<float>(peak_ratio);
-      r[4 * dof + 2] = static_cast<float>(dq_sum / count);
-      r[4 * dof + 3] = static_cast<float>(power / count);
-      r[4 * dof + 4] = static_cast<float>(samples[b - 1].t - samples[a].t);
+      learn::EventSummary sum;
+      sum.reset(dof);
+      for (size_t i = a; i < b; ++i)
+        sum.add(samples[i].t, p.det.tau_ext[i], samples[i].dq, samples[i].has_dq, thresholds);
+      cv::Mat row(1, learn::EventSummary::featureCount(dof), CV_32F);
+      sum.row(row.ptr<float>(0));
       out.X.push_back(row);
       out.label.push_back(label);
       out.split.push_back(p.split[std::min(first, p.split.size() - 1)]);
@@ -500,6 +455,7 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
   scaler.fit(X);
   const cv::Mat Xn = scaler.apply(X), Xsn = scaler.apply(Xs);
   fs::create_directories(out_dir);
+  const std::string ext = o.compress ? ".yml.gz" : ".yml";
   // Every model a job: its learner, features and responses, trained in parallel (both cores).
   struct Job {
     std::string name;
@@ -571,7 +527,7 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
         Job& job = todo[k];
         const auto t0 = std::chrono::steady_clock::now();
         job.model->train(cv::ml::TrainData::create(job.X, cv::ml::ROW_SAMPLE, job.responses));
-        job.model->save((fs::path(out_dir) / (job.name + ".yml")).string());
+        job.model->save((fs::path(out_dir) / (job.name + ext)).string());
         std::lock_guard<std::mutex> lock(log);
         if (progress)
           progress("trained " + job.name + " on " + std::to_string(job.X.rows) + " samples in " +
@@ -599,7 +555,7 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
       responses.at<float>(r, train_labels[static_cast<size_t>(r)]) = 1.f;
     auto net = hardnessNetwork(Xtr.cols);
     net->train(cv::ml::TrainData::create(hs.apply(Xtr), cv::ml::ROW_SAMPLE, responses));
-    net->save((fs::path(out_dir) / ("hardness_" + placement + ".yml")).string());
+    net->save((fs::path(out_dir) / ("hardness_" + placement + ext)).string());
     const double val =
         Xval.rows ? agreement(hardnessPredict(net, hs.apply(Xval)), val_labels) : std::nan("");
     hardness[placement] = {{"mean", hs.mean},
@@ -649,9 +605,8 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
         auto forest = eventForest();
         forest->setPriors((cv::Mat_<float>(1, 2) << static_cast<float>(ones / tr.size()),
                            static_cast<float>(1.0 - ones / tr.size())));
-        ejobs.push_back({kEventClasses[c],
-                         "event_" + kEventClasses[c] + "_" + horizonName(h) + ".yml", h, Xtr, y,
-                         Xval, val, std::nan(""), forest});
+        ejobs.push_back({kEventClasses[c], "event_" + kEventClasses[c] + "_" + horizonName(h) + ext,
+                         h, Xtr, y, Xval, val, std::nan(""), forest});
       }
     }
     std::atomic<size_t> enext{0};
@@ -694,7 +649,7 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
                {"features", kFeatureName},
                {"feature_count", 2 * model.dof() + 1},
                {"window_s", o.window_s},
-               {"estimator", "momentum"},
+               {"estimator", toString(o.estimator)},
                {"seed", o.seed},
                {"train_share", o.train_share},
                {"validation_share", o.validation_share},
@@ -710,7 +665,8 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
 std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
                                          const std::vector<std::string>& dirs,
                                          const std::string& models_dir,
-                                         const std::function<void(const std::string&)>& progress) {
+                                         const std::function<void(const std::string&)>& progress,
+                                         bool all_test) {
   const fs::path meta_path = fs::path(models_dir) / "model.json";
   std::ifstream in(meta_path);
   if (!in) throw Error(meta_path.string() + ": cannot open (train models first: proprio train)");
@@ -735,6 +691,9 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
   o.train_share = meta.value("train_share", 0.6);
   o.validation_share = meta.value("validation_share", 0.2);
   o.window_s = meta.value("window_s", 0.02);
+  if (all_test) o.train_share = o.validation_share = 0.0;
+  o.estimator = parseEstimatorKind(meta.value("estimator", std::string("momentum")));
+  const std::string split_name = all_test ? "all" : "test";
   Scaler scaler;
   scaler.mean = meta.at("mean").get<std::vector<float>>();
   scaler.scale = meta.at("scale").get<std::vector<float>>();
@@ -804,7 +763,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
     DetectionMetrics m = evaluateDetection(test, ev, state);
     const long n = static_cast<long>(frame.size());
     auto add = [&](const char* metric, double v, std::optional<double> p, long count) {
-      rows.push_back({"detection", method, metric, v, p, "", count, "test"});
+      rows.push_back({"detection", method, metric, v, p, "", count, split_name});
     };
     add("accuracy", frameAccuracy(test, frame), paper.at(method), n);
     add("event_recall", m.event_recall, std::nullopt, m.truth_events);
@@ -820,15 +779,16 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
           m.truth_events ? static_cast<double>(within) / m.truth_events : std::nan(""),
           std::nullopt, m.truth_events);
     }
-    rows.push_back({"timing", method, "us_per_sample", us, std::nullopt, "", n, "test"});
+    rows.push_back({"timing", method, "us_per_sample", us, std::nullopt, "", n, split_name});
   };
   double threshold_us = 0.0;
   for (const auto& p : data) threshold_us += p.det.us_per_sample / static_cast<double>(data.size());
   report("threshold", threshold_frame, threshold_us);
   for (const std::string& name : detectionLearners()) {
-    const auto m = loadLearner(name, (fs::path(models_dir) / (name + ".yml")).string());
-    if (!m || !m->isTrained())
-      throw Error((fs::path(models_dir) / (name + ".yml")).string() + ": cannot load the model");
+    const std::string file = modelFile(models_dir, name);
+    if (file.empty()) continue;  // a partial set (the shipped defaults hold the best only)
+    const auto m = loadLearner(name, file);
+    if (!m || !m->isTrained()) throw Error(file + ": cannot load the model");
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<char> frame = predict(name, m, Xn);
     const double us = static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -859,13 +819,13 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
       right += threshold_link[static_cast<size_t>(i)] == test.truth[static_cast<size_t>(i)].link;
     rows.push_back({"isolation", "threshold", "link_accuracy",
                     static_cast<double>(right) / contact_rows.size(), paper_iso.at("threshold"), "",
-                    static_cast<long>(contact_rows.size()), "test"});
+                    static_cast<long>(contact_rows.size()), split_name});
     const cv::Mat Xc = subset(contact_rows);
     for (const std::string name : {"iso_dtree", "iso_knn", "iso_mlp"}) {
-      const fs::path file = fs::path(models_dir) / (name + ".yml");
-      if (!fs::exists(file)) continue;
+      const std::string file = modelFile(models_dir, name);
+      if (file.empty()) continue;
       const std::string kind = name.substr(4);
-      const auto m = loadLearner(kind, file.string());
+      const auto m = loadLearner(kind, file);
       cv::Mat out;
       if (kind == "knn")
         m.dynamicCast<cv::ml::KNearest>()->findNearest(Xc, 7, out);
@@ -884,16 +844,17 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
         ok += link == test.truth[static_cast<size_t>(contact_rows[static_cast<size_t>(r)])].link;
       }
       rows.push_back({"isolation", name, "link_accuracy", static_cast<double>(ok) / Xc.rows,
-                      paper_iso.at(name), "", Xc.rows, "test"});
+                      paper_iso.at(name), "", Xc.rows, split_name});
     }
   }
   // Hard vs soft on the test split's detected events (Fig. 8: 89.5 %, over windows there).
   if (meta.contains("hardness")) {
     for (const std::string& placement : kPlacements) {
       if (!meta["hardness"].contains(placement)) continue;
-      const fs::path file = fs::path(models_dir) / ("hardness_" + placement + ".yml");
-      const auto net = cv::Algorithm::load<cv::ml::ANN_MLP>(file.string());
-      if (!net || !net->isTrained()) throw Error(file.string() + ": cannot load the model");
+      const std::string file = modelFile(models_dir, "hardness_" + placement);
+      if (file.empty()) continue;
+      const auto net = cv::Algorithm::load<cv::ml::ANN_MLP>(file);
+      if (!net || !net->isTrained()) throw Error(file + ": cannot load the model");
       Scaler hs;
       hs.mean = meta["hardness"][placement].at("mean").get<std::vector<float>>();
       hs.scale = meta["hardness"][placement].at("scale").get<std::vector<float>>();
@@ -907,7 +868,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
       const bool chosen = meta.value("hardness_default", std::string()) == placement;
       const std::string method = "fft_mlp_" + placement + (chosen ? "*" : "");
       auto add = [&](const char* metric, double v, std::optional<double> paper) {
-        rows.push_back({"hardness", method, metric, v, paper, "", X.rows, "test"});
+        rows.push_back({"hardness", method, metric, v, paper, "", X.rows, split_name});
       };
       add("accuracy", agreement(pred, labels), 0.895);
       add("hard_as_hard", static_cast<double>(cm[1][1]), std::nullopt);
@@ -929,7 +890,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
         }
         if (n > 0)
           rows.push_back({"duration", "threshold_events", "accuracy", static_cast<double>(ok) / n,
-                          std::nullopt, "", n, "test"});
+                          std::nullopt, "", n, split_name});
       }
       for (size_t c = 0; c < kEventClasses.size(); ++c) {
         const std::string& cls = kEventClasses[c];
@@ -938,6 +899,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
           continue;
         const fs::path file =
             fs::path(models_dir) / meta["event_classes"][cls][horizonName(h)].at("file");
+        if (!fs::exists(file)) continue;
         const auto forest = cv::Algorithm::load<cv::ml::RTrees>(file.string());
         if (!forest || !forest->isTrained()) throw Error(file.string() + ": cannot load the model");
         std::vector<int> labels;
@@ -950,13 +912,13 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
         const std::optional<double> paper =
             cls == "hardness" && h == 1.0 ? std::optional<double>(0.895) : std::nullopt;
         rows.push_back(
-            {cls, method, "accuracy", agreement(pred, labels), paper, "", X.rows, "test"});
+            {cls, method, "accuracy", agreement(pred, labels), paper, "", X.rows, split_name});
         const auto recallOf = [&](int c) {
           const long total = cm[c][0] + cm[c][1];
           return total ? static_cast<double>(cm[c][c]) / total : std::nan("");
         };
         rows.push_back({cls, method, "balanced_accuracy", 0.5 * (recallOf(0) + recallOf(1)),
-                        std::nullopt, "", X.rows, "test"});
+                        std::nullopt, "", X.rows, split_name});
         const char* names[2] = {cls == "hardness" ? "soft"
                                 : cls == "motion" ? "static"
                                                   : "accidental",
@@ -966,7 +928,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
         for (int a = 0; a < 2; ++a)
           for (int b = 0; b < 2; ++b)
             rows.push_back({cls, method, std::string(names[a]) + "_as_" + names[b],
-                            static_cast<double>(cm[a][b]), std::nullopt, "", X.rows, "test"});
+                            static_cast<double>(cm[a][b]), std::nullopt, "", X.rows, split_name});
       }
     }
   }
@@ -975,9 +937,9 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
     const double L = Skeleton(model).length();
     const cv::Mat Xs = subset(s_rows);
     for (const std::string name : {"point_nn1", "point_nn2"}) {
-      const fs::path file = fs::path(models_dir) / (name + ".yml");
-      if (!fs::exists(file)) continue;
-      const auto m = loadLearner("mlp", file.string());
+      const std::string file = modelFile(models_dir, name);
+      if (file.empty()) continue;
+      const auto m = loadLearner("mlp", file);
       cv::Mat out;
       m->predict(Xs, out);
       double sum = 0.0;
@@ -988,7 +950,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
         sum += e * e;
       }
       rows.push_back({"localization", name, "rmse_l_cm", 100.0 * std::sqrt(sum / Xs.rows),
-                      paper_point.at(name), "", Xs.rows, "test"});
+                      paper_point.at(name), "", Xs.rows, split_name});
     }
   }
   return rows;

@@ -1,0 +1,119 @@
+// Features of the learned models, shared by training (batch, detection_learning.cpp) and the
+// streaming path (learned.cpp), so that both compute exactly the same numbers.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "proprio/types.h"
+
+namespace proprio::learn {
+
+/// Per-sample detection features (2n + 1): τ_ext, its change over the window, max |τ_ext,i|/th_i.
+inline void detectionFeatures(const JointVector& tau, const JointVector& old,
+                              const JointVector& thresholds, float* row) {
+  const int n = static_cast<int>(tau.size());
+  double ratio = 0.0;
+  for (int j = 0; j < n; ++j) {
+    row[j] = static_cast<float>(tau[j]);
+    row[n + j] = static_cast<float>(tau[j] - old[j]);
+    ratio = std::max(ratio, std::abs(tau[j]) / thresholds[j]);
+  }
+  row[2 * n] = static_cast<float>(ratio);
+}
+
+/// Standardisation with the training split's mean and 1/deviation.
+struct Scaler {
+  std::vector<float> mean, scale;
+  void fit(const cv::Mat& X) {
+    mean.assign(static_cast<size_t>(X.cols), 0.f);
+    scale.assign(static_cast<size_t>(X.cols), 1.f);
+    for (int c = 0; c < X.cols; ++c) {
+      cv::Scalar m, s;
+      cv::meanStdDev(X.col(c), m, s);
+      mean[static_cast<size_t>(c)] = static_cast<float>(m[0]);
+      scale[static_cast<size_t>(c)] = s[0] > 1e-9 ? static_cast<float>(1.0 / s[0]) : 1.f;
+    }
+  }
+  void applyInPlace(float* row, int cols) const {
+    for (int c = 0; c < cols; ++c)
+      row[c] = (row[c] - mean[static_cast<size_t>(c)]) * scale[static_cast<size_t>(c)];
+  }
+  cv::Mat apply(const cv::Mat& X) const {
+    cv::Mat out = X.clone();
+    for (int r = 0; r < out.rows; ++r) applyInPlace(out.ptr<float>(r), out.cols);
+    return out;
+  }
+};
+
+/// "20ms", "1000ms": a horizon's name in file names and results.
+inline std::string horizonName(double h) { return std::to_string(std::lround(h * 1000.0)) + "ms"; }
+
+/// The event-class features (4n + 5) of the samples of [t_start, t_start + T], accumulated one
+/// sample at a time: per joint the mean, peak |·|, deviation and change of τ_ext; the peak
+/// ‖τ_ext‖ and max |τ_ext,i|/th_i; the mean ‖q̇‖ and mean τ_ext·q̇; the window's length.
+class EventSummary {
+ public:
+  static int featureCount(int dof) { return 4 * dof + 5; }
+  void reset(int dof) {
+    n_ = dof;
+    count_ = 0;
+    sum_.setZero(dof);
+    sq_.setZero(dof);
+    peak_.setZero(dof);
+    first_.setZero(dof);
+    last_.setZero(dof);
+    peak_norm_ = peak_ratio_ = dq_sum_ = power_ = 0.0;
+    t_first_ = t_last_ = 0.0;
+  }
+  void add(double t, const JointVector& tau, const JointVector& dq, bool has_dq,
+           const JointVector& thresholds) {
+    if (count_ == 0) {
+      first_ = tau;
+      t_first_ = t;
+    }
+    last_ = tau;
+    t_last_ = t;
+    ++count_;
+    peak_norm_ = std::max(peak_norm_, tau.norm());
+    peak_ratio_ = std::max(peak_ratio_, tau.cwiseAbs().cwiseQuotient(thresholds).maxCoeff());
+    if (has_dq) {
+      dq_sum_ += dq.norm();
+      power_ += tau.dot(dq);
+    }
+    for (int j = 0; j < n_; ++j) {
+      sum_[j] += tau[j];
+      sq_[j] += tau[j] * tau[j];
+      peak_[j] = std::max(peak_[j], std::abs(tau[j]));
+    }
+  }
+  long count() const { return count_; }
+  void row(float* r) const {
+    const double c = std::max<long>(1, count_);
+    for (int j = 0; j < n_; ++j) {
+      const double mean = sum_[j] / c;
+      r[j] = static_cast<float>(mean);
+      r[n_ + j] = static_cast<float>(peak_[j]);
+      r[2 * n_ + j] = static_cast<float>(std::sqrt(std::max(0.0, sq_[j] / c - mean * mean)));
+      r[3 * n_ + j] = static_cast<float>(last_[j] - first_[j]);
+    }
+    r[4 * n_] = static_cast<float>(peak_norm_);
+    r[4 * n_ + 1] = static_cast<float>(peak_ratio_);
+    r[4 * n_ + 2] = static_cast<float>(dq_sum_ / c);
+    r[4 * n_ + 3] = static_cast<float>(power_ / c);
+    r[4 * n_ + 4] = static_cast<float>(t_last_ - t_first_);
+  }
+
+ private:
+  int n_ = 0;
+  long count_ = 0;
+  JointVector sum_, sq_, peak_, first_, last_;
+  double peak_norm_ = 0.0, peak_ratio_ = 0.0, dq_sum_ = 0.0, power_ = 0.0;
+  double t_first_ = 0.0, t_last_ = 0.0;
+};
+
+}  // namespace proprio::learn

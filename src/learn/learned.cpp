@@ -1,0 +1,317 @@
+#include "proprio/learned.h"
+
+#include <opencv2/ml.hpp>
+
+#include <Eigen/Core>
+
+#include <array>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "learn/features.h"
+#include "proprio/error.h"
+
+namespace proprio {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kFeatureName = "tau_ext, its change over the window, max |tau_ext|/th";
+const std::array<const char*, 3> kClasses = {"hardness", "motion", "intent"};
+const std::array<std::array<const char*, 2>, 3> kClassNames = {
+    {{"soft", "hard"}, {"static", "dynamic"}, {"accidental", "intended"}}};
+
+std::string existing(const std::string& dir, const std::string& name) {
+  for (const char* ext : {"", ".yml", ".yml.gz"}) {
+    const fs::path p = fs::path(dir) / (name + ext);
+    if (fs::is_regular_file(p)) return p.string();
+  }
+  return "";
+}
+
+cv::Ptr<cv::ml::StatModel> loadDetector(const std::string& name, const std::string& path) {
+  using namespace cv::ml;
+  if (name == "lr") return cv::Algorithm::load<LogisticRegression>(path);
+  if (name == "dtree") return cv::Algorithm::load<DTrees>(path);
+  if (name == "knn") return cv::Algorithm::load<KNearest>(path);
+  if (name == "svm") return cv::Algorithm::load<SVM>(path);
+  if (name == "mlp") return cv::Algorithm::load<ANN_MLP>(path);
+  throw Error("learned models: unknown detector '" + name + "' (lr, dtree, knn, svm, mlp)");
+}
+
+// One past sample, for the feature window and for replaying an event's first samples.
+struct Past {
+  double t = 0.0;
+  JointVector tau, dq;
+  bool has_dq = false;
+};
+
+}  // namespace
+
+struct LearnedModels::Impl {
+  const RobotModel& model;
+  LearnedOptions o;
+  std::string dir;
+  int n = 0;
+  JointVector th;
+  learn::Scaler scaler;
+  double window_s = 0.02;
+  cv::Ptr<cv::ml::StatModel> detector;
+  // A two-class RBF SVM evaluated here, allocation-free: Σ α_i exp(−γ‖x − sv_i‖²) − ρ.
+  bool fast_svm = false;
+  Eigen::MatrixXf sv;  // support vectors, one per row
+  Eigen::VectorXf alpha, dist, sv_sq;
+  Eigen::VectorXf x;
+  float gamma = 0.f, rho = 0.f;
+  bool positive_is_contact = true;
+  std::array<cv::Ptr<cv::ml::RTrees>, 3> forests;
+  cv::Mat row, prediction, event_row, event_prediction, knn_neighbours, knn_dist;
+  std::vector<Past> ring;
+  size_t head = 0, size = 0;  // ring: newest at head - 1
+  ThresholdDetector events;
+  struct Pending {
+    bool active = false;
+    int id = 0;
+    double t_start = 0.0;
+    learn::EventSummary summary;
+  } pending;
+  LearnedOutput out;
+  JointVector one;
+  std::string estimator;  // the estimate the set was trained on
+
+  Impl(const RobotModel& m, const std::string& d, const LearnedOptions& opt)
+      : model(m), o(opt), dir(d), events(oneChannel(opt)) {
+    const fs::path meta_path = fs::path(dir) / "model.json";
+    std::ifstream in(meta_path);
+    if (!in) throw Error(meta_path.string() + ": cannot open (a model set from proprio train)");
+    json meta;
+    try {
+      meta = json::parse(in);
+    } catch (const json::exception& e) {
+      throw Error(meta_path.string() + ": " + e.what());
+    }
+    if (meta.value("robot", "") != model.name() || meta.value("joints", 0) != model.dof())
+      throw Error(meta_path.string() + ": trained for robot '" +
+                  meta.value("robot", std::string("?")) + "', not '" + model.name() + "'");
+    if (meta.value("features", "") != kFeatureName)
+      throw Error(meta_path.string() + ": trained on features '" +
+                  meta.value("features", std::string("?")) + "', this build computes '" +
+                  kFeatureName + "'");
+    estimator = meta.value("estimator", std::string("momentum"));
+    n = model.dof();
+    th = model.defaults().thresholds;
+    window_s = meta.value("window_s", 0.02);
+    scaler.mean = meta.at("mean").get<std::vector<float>>();
+    scaler.scale = meta.at("scale").get<std::vector<float>>();
+    const std::string file = existing(dir, o.detector);
+    if (file.empty())
+      throw Error((fs::path(dir) / (o.detector + ".yml")).string() +
+                  ": no such model in the set (train it, or choose another detector)");
+    detector = loadDetector(o.detector, file);
+    if (!detector || !detector->isTrained()) throw Error(file + ": cannot load the model");
+    const std::string h = learn::horizonName(o.class_horizon_s);
+    for (size_t c = 0; c < kClasses.size(); ++c) {
+      if (!meta.contains("event_classes") || !meta["event_classes"].contains(kClasses[c]) ||
+          !meta["event_classes"][kClasses[c]].contains(h))
+        continue;
+      const std::string f =
+          existing(dir, meta["event_classes"][kClasses[c]][h].at("file").get<std::string>());
+      if (f.empty()) continue;
+      forests[c] = cv::Algorithm::load<cv::ml::RTrees>(f);
+      if (!forests[c] || !forests[c]->isTrained()) throw Error(f + ": cannot load the model");
+    }
+    row.create(1, 2 * n + 1, CV_32F);
+    if (o.detector == "svm") prepareFastSvm();
+    event_row.create(1, learn::EventSummary::featureCount(n), CV_32F);
+    ring.resize(1024);
+    for (Past& p : ring) {
+      p.tau.setZero(n);
+      p.dq.setZero(n);
+    }
+    pending.summary.reset(n);
+    one.setZero(1);
+  }
+
+  void prepareFastSvm() {
+    const auto svm = detector.dynamicCast<cv::ml::SVM>();
+    if (!svm || svm->getKernelType() != cv::ml::SVM::RBF || svm->getType() != cv::ml::SVM::C_SVC)
+      return;
+    cv::Mat a, idx;
+    rho = static_cast<float>(svm->getDecisionFunction(0, a, idx));
+    const cv::Mat vectors = svm->getSupportVectors();
+    if (vectors.type() != CV_32F || vectors.cols != 2 * n + 1) return;
+    sv.resize(idx.rows * idx.cols, vectors.cols);
+    alpha.resize(sv.rows());
+    for (int k = 0; k < sv.rows(); ++k) {
+      const int i = idx.at<int>(k);
+      for (int c = 0; c < vectors.cols; ++c) sv(k, c) = vectors.at<float>(i, c);
+      alpha[k] = static_cast<float>(a.type() == CV_64F ? a.at<double>(k) : a.at<float>(k));
+    }
+    gamma = static_cast<float>(svm->getGamma());
+    dist.resize(sv.rows());
+    x.resize(sv.cols());
+    sv_sq = sv.rowwise().squaredNorm();
+    // The sign convention, and that both paths agree: checked on points around the data.
+    cv::RNG rng(1);
+    int agree = 0, positive_contact = 0, trials = 200;
+    for (int t = 0; t < trials; ++t) {
+      cv::Mat r(1, vectors.cols, CV_32F);
+      rng.fill(r, cv::RNG::NORMAL, 0.0, 2.0);
+      cv::Mat y;
+      svm->predict(r, y);
+      const bool contact = y.at<float>(0, 0) > 0.5f;
+      const bool positive = decision(r.ptr<float>(0)) > 0.f;
+      positive_contact += positive == contact;
+    }
+    positive_is_contact = positive_contact * 2 >= trials;
+    for (int t = 0; t < trials; ++t) {
+      cv::Mat r(1, vectors.cols, CV_32F);
+      rng.fill(r, cv::RNG::NORMAL, 0.0, 2.0);
+      cv::Mat y;
+      svm->predict(r, y);
+      agree +=
+          (y.at<float>(0, 0) > 0.5f) == ((decision(r.ptr<float>(0)) > 0.f) == positive_is_contact);
+    }
+    fast_svm = agree >= trials - 2;  // ties at the boundary aside
+  }
+
+  float decision(const float* features) {
+    // ‖x − s‖² = ‖s‖² − 2 sᵀx + ‖x‖²: one matrix-vector product, then the kernel.
+    x = Eigen::Map<const Eigen::VectorXf>(features, sv.cols());
+    dist.noalias() = sv * x;
+    dist = (sv_sq - 2.f * dist).array() + x.squaredNorm();
+    dist = (-gamma * dist.array().max(0.f)).exp();
+    return alpha.dot(dist) - rho;
+  }
+
+  static DetectorOptions oneChannel(const LearnedOptions& o) {
+    DetectorOptions d;
+    d.thresholds = JointVector::Constant(1, 0.5);
+    d.min_duration_s = o.min_duration_s;
+    d.release_hold_s = o.release_hold_s;
+    return d;
+  }
+
+  const Past& at(size_t back) const { return ring[(head + ring.size() - 1 - back) % ring.size()]; }
+
+  bool predictContact() {
+    if (fast_svm) return (decision(row.ptr<float>(0)) > 0.f) == positive_is_contact;
+    if (o.detector == "knn") {
+      detector.dynamicCast<cv::ml::KNearest>()->findNearest(row, 7, prediction, knn_neighbours,
+                                                            knn_dist);
+    } else {
+      detector->predict(row, prediction);
+    }
+    if (o.detector == "mlp") return prediction.at<float>(0, 1) > prediction.at<float>(0, 0);
+    if (prediction.type() == CV_32S) return prediction.at<int>(0, 0) > 0;
+    return prediction.at<float>(0, 0) > 0.5f;
+  }
+
+  void classify() {
+    pending.summary.row(event_row.ptr<float>(0));
+    out.classified = true;
+    out.classified_event = pending.id;
+    const char** slots[3] = {&out.hardness, &out.motion, &out.intent};
+    for (size_t c = 0; c < forests.size(); ++c) {
+      if (!forests[c]) continue;
+      forests[c]->predict(event_row, event_prediction);
+      *slots[c] = kClassNames[c][event_prediction.at<float>(0, 0) > 0.5f ? 1 : 0];
+    }
+    pending.active = false;
+  }
+
+  const LearnedOutput& update(const Sample& s, const MonitorOutput& m) {
+    out.classified = false;
+    out.detection.transition = Transition::kNone;
+    if (m.status != Status::kOk && m.status != Status::kWarmingUp) return out;
+    // The window: the newest past sample at least window_s old, else the oldest held.
+    Past& slot = ring[head];
+    slot.t = s.t;
+    slot.tau = m.tau_ext;
+    slot.has_dq = s.has_dq;
+    if (s.has_dq) slot.dq = s.dq;
+    head = (head + 1) % ring.size();
+    size = std::min(size + 1, ring.size());
+    size_t back = size - 1;
+    for (size_t k = 1; k < size; ++k)
+      if (s.t - at(k).t >= window_s) {
+        back = k;
+        break;
+      }
+    learn::detectionFeatures(m.tau_ext, at(back).tau, th, row.ptr<float>(0));
+    scaler.applyInPlace(row.ptr<float>(0), row.cols);
+    out.contact = predictContact();
+    one[0] = out.contact ? 1.0 : 0.0;
+    if (m.status == Status::kOk) out.detection = events.update(s.t, one);
+    const Event& e = events.event();
+    out.event = (e.ongoing() || out.detection.transition == Transition::kEnded) ? &e : nullptr;
+
+    // Classes of the monitor's events, from [t_start, t_start + T].
+    const double end = pending.t_start + o.class_horizon_s + 1e-9;
+    if (pending.active) {
+      if (s.t > end)
+        classify();
+      else
+        pending.summary.add(s.t, m.tau_ext, s.dq, s.has_dq, th);
+    }
+    if (m.detection.transition == Transition::kStarted && m.event != nullptr) {
+      if (pending.active) classify();  // a new event before the last was decided
+      pending.active = true;
+      pending.id = m.event->id;
+      pending.t_start = m.event->t_start;
+      pending.summary.reset(n);
+      // Replay what came since the start (the event is announced after its minimum duration).
+      size_t k = 0;
+      while (k + 1 < size && at(k + 1).t >= pending.t_start) ++k;
+      for (size_t b = k + 1; b-- > 0;) {
+        const Past& p = at(b);
+        if (p.t >= pending.t_start && p.t <= pending.t_start + o.class_horizon_s + 1e-9)
+          pending.summary.add(p.t, p.tau, p.dq, p.has_dq, th);
+      }
+    }
+    return out;
+  }
+};
+
+LearnedModels::LearnedModels(const RobotModel& model, const std::string& dir,
+                             const LearnedOptions& options)
+    : impl_(std::make_unique<Impl>(model, dir, options)) {}
+LearnedModels::~LearnedModels() = default;
+
+std::string LearnedModels::defaultDirectory(const RobotModel& model) {
+  const fs::path d = fs::path(RobotModel::modelsDirectory()) / model.name() / "learned";
+  return fs::exists(d / "model.json") ? d.string() : "";
+}
+
+const LearnedOutput& LearnedModels::update(const Sample& sample, const MonitorOutput& monitor) {
+  return impl_->update(sample, monitor);
+}
+
+void LearnedModels::reset() {
+  impl_->events.reset();
+  impl_->size = 0;
+  impl_->pending.active = false;
+}
+
+const std::string& LearnedModels::directory() const { return impl_->dir; }
+const std::string& LearnedModels::estimator() const { return impl_->estimator; }
+
+std::string LearnedModels::describe() const {
+  std::string classes;
+  for (size_t c = 0; c < kClasses.size(); ++c)
+    if (impl_->forests[c]) classes += (classes.empty() ? "" : ", ") + std::string(kClasses[c]);
+  const std::string how = impl_->fast_svm ? " (RBF on " + std::to_string(impl_->sv.rows()) +
+                                                " support vectors, evaluated allocation-free)"
+                                          : "";
+  return impl_->o.detector + " detector" + how +
+         (classes.empty()
+              ? std::string()
+              : "; " + classes + " at " + learn::horizonName(impl_->o.class_horizon_s)) +
+         " (" + impl_->dir + ")";
+}
+
+}  // namespace proprio

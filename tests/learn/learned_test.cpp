@@ -1,0 +1,127 @@
+// The shipped learned models in the streaming path: they load, detect the collisions of a
+// simulated stream, decide each collision's classes once, T after its start, and refuse
+// another robot or a missing set by name.
+#include "proprio/learned.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "proprio/error.h"
+#include "proprio/evaluation.h"
+#include "proprio/simulator.h"
+#include "support/alloc_counter.h"
+
+namespace proprio {
+namespace {
+
+TEST(LearnedModels, ShippedSetDetectsAndClassifiesAStream) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  const std::string dir = LearnedModels::defaultDirectory(model);
+  ASSERT_FALSE(dir.empty()) << "models/iiwa14/learned is missing (scripts/train-default-models.sh)";
+  LearnedModels learned(model, dir);
+  EXPECT_NE(learned.describe().find("svm"), std::string::npos) << learned.describe();
+  SimulationOptions so;
+  so.scenario = "mixed";
+  so.duration_s = 120.0;
+  so.output_rate_hz = 100.0;  // the rate the defaults were trained at
+  so.seed = 77;
+  const Recording rec = simulate(model, "iiwa14", so);
+  CollisionMonitor monitor(model);
+  std::vector<Event> events;
+  std::vector<char> state;
+  std::map<int, double> started, classified_at;
+  int classified = 0;
+  for (const Sample& s : rec.samples) {
+    const MonitorOutput& out = monitor.update(s);
+    if (out.detection.transition == Transition::kStarted)
+      started[out.event->id] = out.event->t_start;
+    const LearnedOutput& lo = learned.update(s, out);
+    state.push_back(lo.detection.in_collision);
+    if (lo.detection.transition == Transition::kStarted) events.push_back(*lo.event);
+    if (lo.detection.transition == Transition::kEnded) events.back() = *lo.event;
+    if (!lo.classified) continue;
+    ++classified;
+    EXPECT_EQ(classified_at.count(lo.classified_event), 0u) << "classified twice";
+    classified_at[lo.classified_event] = s.t;
+    ASSERT_NE(lo.hardness, nullptr);
+    ASSERT_NE(lo.motion, nullptr);
+    ASSERT_NE(lo.intent, nullptr);
+    EXPECT_TRUE(std::string(lo.hardness) == "hard" || std::string(lo.hardness) == "soft");
+  }
+  ASSERT_GE(started.size(), 5u);
+  // Every threshold event but possibly the last is classified, 200 ms (one sample more) after
+  // its start.
+  EXPECT_GE(classified, static_cast<int>(started.size()) - 1);
+  for (const auto& [id, t] : classified_at) {
+    EXPECT_GT(t, started[id] + 0.2) << id;
+    EXPECT_LE(t, started[id] + 0.2 + 0.011) << id;
+  }
+  // The SVM's events against the truth: most contacts, few false alarms.
+  const DetectionMetrics m = evaluateDetection(rec, events, state);
+  EXPECT_GE(m.event_recall, 0.6) << m.detected_truth_events << "/" << m.truth_events;
+  EXPECT_LE(m.false_alarms, 2);
+}
+
+// The learned detector's per-sample step does not allocate (the RBF SVM is evaluated in
+// Eigen); only the rare sample that decides an event's classes runs OpenCV's forests, which do.
+TEST(LearnedModels, PerSampleDetectionDoesNotAllocate) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  const std::string dir = LearnedModels::defaultDirectory(model);
+  ASSERT_FALSE(dir.empty());
+  LearnedModels learned(model, dir);
+  ASSERT_NE(learned.describe().find("allocation-free"), std::string::npos) << learned.describe();
+  SimulationOptions so;
+  so.scenario = "mixed";
+  so.duration_s = 30.0;
+  so.output_rate_hz = 100.0;
+  so.seed = 5;
+  const Recording rec = simulate(model, "iiwa14", so);
+  CollisionMonitor monitor(model);
+  long samples = 0, classifying = 0;
+  for (const Sample& s : rec.samples) {
+    const MonitorOutput& out = monitor.update(s);
+    std::size_t n = 0;
+    bool classified = false;
+    {
+      test::CountAllocations count;
+      classified = learned.update(s, out).classified;
+      n = count.count();
+    }
+    ++samples;
+    if (classified) {
+      ++classifying;
+      continue;
+    }
+    ASSERT_EQ(n, 0u) << "allocation at t = " << s.t;
+  }
+  EXPECT_GT(samples, 2000);
+  EXPECT_GT(classifying, 0);
+}
+
+TEST(LearnedModels, RefusesAnotherRobotAndAMissingSet) {
+  const RobotModel iiwa = RobotModel::load("iiwa14");
+  const RobotModel panda = RobotModel::load("panda");
+  const std::string dir = LearnedModels::defaultDirectory(iiwa);
+  ASSERT_FALSE(dir.empty());
+  try {
+    LearnedModels m(panda, dir);
+    ADD_FAILURE() << "loaded iiwa14's models for the panda";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("trained for robot 'iiwa14'"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(LearnedModels(iiwa, "/nonexistent/models"), Error);
+  LearnedOptions o;
+  o.detector = "knn";  // not in the shipped set
+  try {
+    LearnedModels m(iiwa, dir, o);
+    ADD_FAILURE() << "no error for a missing model";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("knn.yml: no such model"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(LearnedModels::defaultDirectory(panda), "");
+}
+
+}  // namespace
+}  // namespace proprio
