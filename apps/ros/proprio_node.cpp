@@ -23,6 +23,7 @@
 #include "proprio/error.h"
 #include "proprio/event_localizer.h"
 #include "proprio/events_json.h"
+#include "proprio/learned.h"
 #include "proprio/live_input.h"
 #include "proprio/monitor.h"
 
@@ -81,6 +82,16 @@ class CollisionNode {
           model_, monitor_->options().detector.thresholds, eo);
     }
     method_ = "threshold" + (loc == "none" ? std::string() : "+" + loc);
+    // Learned classes of each event (hard/soft, static/dynamic, accidental/intended), from the
+    // robot's shipped models unless ~learned_models names another set ("none": off).
+    std::string learned_dir = param<std::string>(pnh, "learned_models", "default");
+    if (learned_dir == "default") learned_dir = proprio::LearnedModels::defaultDirectory(model_);
+    if (!learned_dir.empty() && learned_dir != "none") {
+      proprio::LearnedOptions lo;
+      lo.class_horizon_s = param(pnh, "class_horizon", 0.2);
+      learned_ = std::make_unique<proprio::LearnedModels>(model_, learned_dir, lo);
+      ROS_INFO("proprio: learned models: %s", learned_->describe().c_str());
+    }
     frame_id_ = param<std::string>(pnh, "frame_id", "world");
     marker_scale_ = param(pnh, "marker_scale", 0.005);
 
@@ -138,9 +149,19 @@ class CollisionNode {
     if (v.reset) {
       monitor_->reset();
       if (localizer_) localizer_->reset();
+      if (learned_) learned_->reset();
     }
     const proprio::Sample& s = input_->sample();
     const proprio::MonitorOutput& out = monitor_->update(s);
+    bool classified_now = false;
+    if (learned_) {
+      const proprio::LearnedOutput& lo = learned_->update(s, out);
+      if (lo.classified) {
+        classes_id_ = lo.classified_event;
+        classes_ = {lo.hardness, lo.motion, lo.intent};
+        classified_now = true;
+      }
+    }
     if (out.status != proprio::Status::kOk && out.status != proprio::Status::kWarmingUp) {
       if (!status_logged_[static_cast<size_t>(out.status)]) {
         status_logged_[static_cast<size_t>(out.status)] = true;
@@ -152,8 +173,8 @@ class CollisionNode {
     if (out.status == proprio::Status::kOk && out.event != nullptr) {
       const bool estimated = localizer_ && localizer_->update(s, out);
       const proprio::Transition tr = out.detection.transition;
-      if (tr != proprio::Transition::kNone || estimated)
-        publishEvent(*out.event, tr, estimated ? &localizer_->estimate() : nullptr, s.t, stamp);
+      if (tr != proprio::Transition::kNone || estimated || classified_now)
+        publishEvent(*out.event, tr, localizer_ ? &localizer_->estimate() : nullptr, s.t, stamp);
     }
     state_.header.stamp = stamp;
     state_.header.frame_id = frame_id_;
@@ -202,11 +223,17 @@ class CollisionNode {
     msg.duration = e.duration(t_now) > continuous_after ? "continuous"
                    : e.ongoing()                        ? ""
                                                         : "single";
+    const proprio::EventClasses* classes = classes_id_ == e.id ? &classes_ : nullptr;
+    if (classes) {
+      msg.hardness = classes->hardness ? classes->hardness : "";
+      msg.motion = classes->motion ? classes->motion : "";
+      msg.intent = classes->intent ? classes->intent : "";
+    }
     msg.method = method_;
     msg.peak_ratio = e.peak_ratio;
     msg.peak_tau_ext.assign(e.peak_tau_ext.data(), e.peak_tau_ext.data() + model_.dof());
     msg.json = proprio::eventToJson(e, model_.dof(), method_, estimator_name_, continuous_after,
-                                    t_now, located ? est : nullptr);
+                                    t_now, located ? est : nullptr, classes);
     event_pub_.publish(msg);
     if (!located) return;
 
@@ -244,6 +271,9 @@ class CollisionNode {
   std::unique_ptr<proprio::CollisionMonitor> monitor_;
   std::unique_ptr<proprio::LiveInput> input_;
   std::unique_ptr<proprio::EventLocalizer> localizer_;
+  std::unique_ptr<proprio::LearnedModels> learned_;
+  proprio::EventClasses classes_;
+  int classes_id_ = 0;
   std::string estimator_name_, method_, frame_id_;
   double marker_scale_ = 0.005;
   ros::Publisher state_pub_, event_pub_, wrench_pub_, point_pub_, marker_pub_;

@@ -14,10 +14,18 @@ namespace proprio {
 /// One event as a JSON object (one line, no newline). `method` names what produced it.
 /// Extra keys beyond the contract: id, t_detect, peak_tau_ext, peak_ratio, estimator.
 /// With a valid `estimate`, its link, point, force and s fill the event (added keys: residual,
-/// ambiguous, alternatives).
+/// ambiguous, alternatives); with `classes`, its hardness, motion and intent.
+/// The classes of Fig. 7 a classifier gave the event (null members stay null in the JSON).
+struct EventClasses {
+  const char* hardness = nullptr;  ///< "hard" / "soft"
+  const char* motion = nullptr;    ///< "static" / "dynamic"
+  const char* intent = nullptr;    ///< "accidental" / "intended"
+};
+
 std::string eventToJson(const Event& e, int dof, const std::string& method,
                         const std::string& estimator, double continuous_after_s, double t_now,
-                        const ContactEstimate* estimate = nullptr);
+                        const ContactEstimate* estimate = nullptr,
+                        const EventClasses* classes = nullptr);
 
 /// A row of the results object: {task, method, metric, value, paper} plus optional extras.
 struct ResultRow {

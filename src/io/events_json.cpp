@@ -8,7 +8,7 @@ using nlohmann::json;
 
 std::string eventToJson(const Event& e, int dof, const std::string& method,
                         const std::string& estimator, double continuous_after_s, double t_now,
-                        const ContactEstimate* estimate) {
+                        const ContactEstimate* estimate, const EventClasses* classes) {
   json j;
   j["t_start"] = e.t_start;
   j["t_end"] = e.ongoing() ? json(nullptr) : json(e.t_end);
@@ -19,6 +19,11 @@ std::string eventToJson(const Event& e, int dof, const std::string& method,
   j["hardness"] = nullptr;
   j["motion"] = nullptr;
   j["intent"] = nullptr;
+  if (classes) {
+    if (classes->hardness) j["hardness"] = classes->hardness;
+    if (classes->motion) j["motion"] = classes->motion;
+    if (classes->intent) j["intent"] = classes->intent;
+  }
   // An ongoing event is "continuous" once it has lasted long enough; "single" is only final.
   const double d = e.duration(t_now);
   if (d > continuous_after_s)

@@ -11,7 +11,10 @@ min_duration: 0.01                 # s over threshold before an event is announc
 release_hold: 0.15                 # s below release before it ends
 continuous_after: 1.0              # s: longer events are "continuous"
 localizer: surface                 # surface | paper | none
-localize_period: 0.05              # s between estimates while a contact lasts
+localize_period: 0.05
+learned_models: default            # "default": the robot's shipped set (models/<robot>/learned), if any;
+                                   # a directory from proprio train; "none"
+class_horizon: 0.2                 # s after an event's start its classes are decided              # s between estimates while a contact lasts
 gap_reset: 0.2                     # s: a longer gap restarts estimator and detector
 external_max_age: 0.05             # s
 queue_size: 1000

@@ -11,6 +11,9 @@ release_hold: 0.15
 continuous_after: 1.0
 localizer: surface
 localize_period: 0.05
+learned_models: default            # "default": the robot's shipped set (models/<robot>/learned), if any;
+                                   # a directory from proprio train; "none"
+class_horizon: 0.2                 # s after an event's start its classes are decided
 gap_reset: 0.2
 external_max_age: 0.05
 queue_size: 1000
