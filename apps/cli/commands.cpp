@@ -734,7 +734,13 @@ int runDemo(const DemoArgs& args) {
   std::unique_ptr<LearnedModels> learned;
   if (const std::string dir = LearnedModels::defaultDirectory(model); !dir.empty()) {
     learned = std::make_unique<LearnedModels>(model, dir);
-    std::cout << "learned models: " << learned->describe() << "\n";
+    if (learned->estimator() == args.common.estimator) {
+      std::cout << "learned models: " << learned->describe() << "\n";
+    } else {
+      std::cout << "learned models: not used (trained on the " << learned->estimator()
+                << " estimate, this run uses " << args.common.estimator << ")\n";
+      learned.reset();
+    }
   }
   std::vector<Event> learned_events;
   std::vector<char> learned_state;
