@@ -431,8 +431,12 @@ int runLocalize(const LocalizeArgs& a) {
   LocalizerOptions lo;
   lo.friction = a.friction;
   std::vector<LocalizationMethod> methods;
-  if (a.method != "paper") methods.push_back(LocalizationMethod::kSurface);
-  if (a.method != "surface") methods.push_back(LocalizationMethod::kPaper);
+  // The first method listed gives the events on stdout.
+  if (a.method == "event" || a.method == "all") methods.push_back(LocalizationMethod::kEvent);
+  if (a.method == "surface" || a.method == "both" || a.method == "all")
+    methods.push_back(LocalizationMethod::kSurface);
+  if (a.method == "paper" || a.method == "both" || a.method == "all")
+    methods.push_back(LocalizationMethod::kPaper);
   std::vector<ResultRow> rows;
   std::string lines;
   for (size_t mi = 0; mi < methods.size(); ++mi) {

@@ -98,8 +98,10 @@ int main(int argc, char** argv) {
   c_loc
       ->add_option("--method", loc.method,
                    "surface (proprio's: the collision surface, the force solved in closed form), "
-                   "paper (the skeleton line, DIRECT-L + BOBYQA), or both (events from surface)")
-      ->check(CLI::IsMember({"paper", "surface", "both"}))
+                   "event (surface, fitted over up to 9 samples of each event), paper (the "
+                   "skeleton line, DIRECT-L + BOBYQA), both (surface and paper) or all "
+                   "(events on stdout from the first)")
+      ->check(CLI::IsMember({"paper", "surface", "event", "both", "all"}))
       ->capture_default_str();
   c_loc->add_option("--events", loc.events_file, "Also write the events to this file");
   c_loc->add_flag("--json", loc.json, "stdout carries only the results object");

@@ -83,7 +83,8 @@ RecordingSummary summarize(const Recording& rec, double continuous_after_s = 1.0
 JointVector noContactQuantile(const Recording& rec, const std::vector<JointVector>& tau_ext,
                               double q, double skip_after_contact_s, long* samples_used = nullptr);
 
-enum class LocalizationMethod { kPaper, kSurface };
+/// kEvent: the surface method over several samples of each event (SurfaceLocalizer::estimateEvent).
+enum class LocalizationMethod { kPaper, kSurface, kEvent };
 const char* toString(LocalizationMethod m);
 
 /// Localization of every detected event, and its figures against ground truth.

@@ -77,6 +77,14 @@ class SurfaceLocalizer {
   /// With `previous` (the last estimate of the same contact), searches around it only.
   ContactEstimate estimate(const JointVector& q, const JointVector& tau_ext,
                            const ContactEstimate* previous = nullptr);
+  /// One estimate for a whole event from several of its samples (q and τ_ext each; `peak` the
+  /// sample the answer is given at): every candidate point is scored over all of them, the
+  /// point and the force direction fixed in the world (a static obstacle the link moves
+  /// against), a force magnitude per sample. More samples at different configurations pin the
+  /// point down where one sample cannot. `objective` is the RMS relative residual over the
+  /// samples; alternatives' residuals are on that scale too.
+  ContactEstimate estimateEvent(const std::vector<JointVector>& qs,
+                                const std::vector<JointVector>& taus, size_t peak);
   /// Number of candidate points on the robot's surface.
   size_t candidateCount() const;
 

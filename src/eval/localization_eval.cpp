@@ -8,7 +8,9 @@
 namespace proprio {
 
 const char* toString(LocalizationMethod m) {
-  return m == LocalizationMethod::kPaper ? "paper" : "surface";
+  return m == LocalizationMethod::kPaper   ? "paper"
+         : m == LocalizationMethod::kEvent ? "event"
+                                           : "surface";
 }
 
 LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
@@ -55,7 +57,28 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
         times.push_back(previous.us);
       }
     }
-    const ContactEstimate est = estimate(peak, nullptr);
+    ContactEstimate est;
+    if (method == LocalizationMethod::kEvent) {
+      // Up to 8 samples of the event with |τ_ext,i| ≥ th_i / 2 somewhere, evenly, and the peak.
+      std::vector<size_t> strong;
+      for (size_t i = first; i < last && i < detection.tau_ext.size(); ++i)
+        if (detection.tau_ext[i].cwiseAbs().cwiseQuotient(thresholds).maxCoeff() >= 0.5)
+          strong.push_back(i);
+      std::vector<JointVector> qs, taus;
+      size_t peak_at = 0;
+      const size_t step = std::max<size_t>(1, strong.size() / 8);
+      for (size_t k = 0; k < strong.size(); k += step) {
+        if (strong[k] == peak) continue;
+        qs.push_back(rec.samples[strong[k]].q);
+        taus.push_back(detection.tau_ext[strong[k]]);
+      }
+      peak_at = qs.size();
+      qs.push_back(rec.samples[peak].q);
+      taus.push_back(detection.tau_ext[peak]);
+      est = surface.estimateEvent(qs, taus, peak_at);
+    } else {
+      est = estimate(peak, nullptr);
+    }
     times.push_back(est.us);
     run.estimates.push_back(est);
     run.sample.push_back(peak);

@@ -195,6 +195,50 @@ struct SurfaceLocalizer::Impl {
   JointVector tau;
   double tau2 = 0.0;
 
+  // Several samples of one event, for the event-wide fit: each sample's link frames and
+  // Jacobians, and its torque.
+  struct Frame {
+    std::array<PointJacobian, kMaxDof + 1> Jv, Jw;
+    std::array<Vec3, kMaxDof + 1> x;
+    std::array<Eigen::Matrix3d, kMaxDof + 1> R;
+    JointVector tau;
+    double tau2 = 0.0;
+  };
+  std::vector<Frame> frames;
+
+  void prepareFrames(const std::vector<JointVector>& qs, const std::vector<JointVector>& taus) {
+    frames.resize(qs.size());
+    for (size_t f = 0; f < qs.size(); ++f) {
+      prepare(qs[f], taus[f]);
+      Frame& fr = frames[f];
+      fr.Jv = Jv;
+      fr.Jw = Jw;
+      fr.x = x;
+      fr.R = R;
+      fr.tau = tau;
+      fr.tau2 = tau2;
+    }
+  }
+
+  // The event-wide objective of a surface point (p_L, n_L) of link k as it is at frame `ref`:
+  // the point and the force direction fixed in the world (a static obstacle the link moves
+  // against), the best normal force magnitude per frame, the mean relative squared residual.
+  // (Measured: the point fixed on the link instead, or the better of the two, fits worse.)
+  double fitEvent(int k, const Vec3& p_L, const Vec3& n_L, size_t ref) const {
+    const size_t kk = static_cast<size_t>(k);
+    const Frame& r0 = frames[ref];
+    const Vec3 p_W = r0.x[kk] + r0.R[kk] * p_L;
+    const Vec3 d_W = -(r0.R[kk] * n_L);
+    double sum = 0.0;
+    for (const Frame& fr : frames) {
+      const Vec3 r = p_W - fr.x[kk];
+      const JointVector g = fr.Jv[kk].transpose() * d_W + fr.Jw[kk].transpose() * r.cross(d_W);
+      const double gg = g.squaredNorm(), gt = g.dot(fr.tau);
+      sum += (gg < 1e-12 || gt <= 0.0) ? 1.0 : std::max(0.0, fr.tau2 - gt * gt / gg) / fr.tau2;
+    }
+    return sum / static_cast<double>(frames.size());
+  }
+
   Impl(const RobotModel& m, const LocalizerOptions& opt) : model(m), o(opt), dyn(m), skel(m) {
     const auto caps = sim::robotCapsules(m);
     for (const auto& c : caps) {
@@ -447,6 +491,119 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
   // points fit as well or equally.
   const int unknowns = m.o.friction > 0.0 ? 5 : 3;
   if (best.link <= unknowns) e.ambiguous = true;
+  e.us = microsSince(t0);
+  return e;
+}
+
+ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& qs,
+                                                const std::vector<JointVector>& taus, size_t peak) {
+  const auto t0 = Clock::now();
+  Impl& m = *impl_;
+  ContactEstimate e;
+  if (qs.empty() || qs.size() != taus.size() || peak >= qs.size() ||
+      belowNoiseFloor(taus[peak].norm(), m.o)) {
+    e.us = microsSince(t0);
+    return e;
+  }
+  // Frames above the noise floor only; the peak is the reference.
+  std::vector<JointVector> q_used, tau_used;
+  size_t ref = 0;
+  for (size_t f = 0; f < qs.size(); ++f) {
+    if (belowNoiseFloor(taus[f].norm(), m.o)) continue;
+    if (f == peak) ref = q_used.size();
+    q_used.push_back(qs[f]);
+    tau_used.push_back(taus[f]);
+  }
+  m.prepareFrames(q_used, tau_used);
+  const int n = m.model.dof();
+  // Joints distal to the contact feel nothing: the bound from the peak (the strongest sample;
+  // over every sample, the noise of weak ones pushes it too far out).
+  int first_link = 1;
+  for (int j = n; j >= 1; --j)
+    if (std::abs(taus[peak][j - 1]) > m.o.distal_floor_nm) {
+      first_link = j;
+      break;
+    }
+  std::vector<std::pair<double, size_t>> scored;
+  for (size_t i = 0; i < m.grid.size(); ++i) {
+    const GridPoint& g = m.grid[i];
+    const int k = m.surfaces[static_cast<size_t>(g.surface)].link;
+    if (k < first_link) continue;
+    scored.emplace_back(m.fitEvent(k, g.p_L, g.n_L, ref), i);
+  }
+  if (scored.empty()) {
+    e.us = microsSince(t0);
+    return e;
+  }
+  std::sort(scored.begin(), scored.end());
+  struct Refined {
+    int link;
+    double v;
+    double t, theta;
+    int surface;
+  };
+  std::vector<Refined> refined;
+  std::vector<size_t> per_link(static_cast<size_t>(n + 1), 0);
+  for (const auto& [v0, i] : scored) {
+    const GridPoint& g = m.grid[i];
+    const CapsuleSurface& surf = m.surfaces[static_cast<size_t>(g.surface)];
+    if (per_link[static_cast<size_t>(surf.link)]++ >= 2) continue;
+    // Compass search over (t, θ) on the event-wide objective.
+    double t = g.t, theta = g.theta, v = v0;
+    double step_t = 0.5 * m.o.grid_spacing_m, step_th = step_t / surf.radius;
+    const double t_lo = -surf.radius, t_hi = surf.length + surf.radius;
+    for (int iter = 0; iter < 40 && step_t > 1e-3; ++iter) {
+      double bt = t, bth = theta, bv = v;
+      for (int dt = -1; dt <= 1; ++dt)
+        for (int dth = -1; dth <= 1; ++dth) {
+          if (dt == 0 && dth == 0) continue;
+          const double tt = std::clamp(t + dt * step_t, t_lo, t_hi), th = theta + dth * step_th;
+          Vec3 p_L, n_L;
+          surf.at(tt, th, p_L, n_L);
+          const double w = m.fitEvent(surf.link, p_L, n_L, ref);
+          if (w < bv) {
+            bv = w;
+            bt = tt;
+            bth = th;
+          }
+        }
+      if (bv < v) {
+        t = bt;
+        theta = bth;
+        v = bv;
+      } else {
+        step_t *= 0.5;
+        step_th *= 0.5;
+      }
+    }
+    refined.push_back({surf.link, v, t, theta, g.surface});
+  }
+  std::sort(refined.begin(), refined.end(),
+            [](const Refined& a, const Refined& b) { return a.v < b.v; });
+  // The answer at the peak frame: its point, and the force fitted there.
+  const Refined& best = refined.front();
+  const CapsuleSurface& surf = m.surfaces[static_cast<size_t>(best.surface)];
+  Vec3 p_L, n_L, F, p_W;
+  surf.at(best.t, best.theta, p_L, n_L);
+  m.prepare(qs[peak], taus[peak]);
+  const double r2 = m.fit(best.link, p_L, n_L, F, p_W);
+  e.valid = true;
+  e.link = best.link;
+  e.point = p_W;
+  e.force = F;
+  e.residual = std::sqrt(r2) / taus[peak].norm();
+  e.objective = std::sqrt(best.v);
+  e.s = m.skel.sOfPoint(m.dyn, best.link, p_W);
+  for (size_t i = 1; i < refined.size() && e.alternatives.size() < 3; ++i) {
+    const Refined& r = refined[i];
+    Vec3 pl, nl;
+    m.surfaces[static_cast<size_t>(r.surface)].at(r.t, r.theta, pl, nl);
+    const Vec3 pw = m.x[static_cast<size_t>(r.link)] + m.R[static_cast<size_t>(r.link)] * pl;
+    if (r.link == best.link && (pw - p_W).norm() < 0.1) continue;
+    e.alternatives.push_back({r.link, pw, std::sqrt(r.v)});
+  }
+  if (!e.alternatives.empty())
+    e.ambiguous = e.alternatives.front().residual <= m.o.ambiguity_ratio * e.objective + 0.02;
   e.us = microsSince(t0);
   return e;
 }

@@ -195,3 +195,46 @@ TEST(SurfaceLocalizer, WarmStartKeepsTheAnswer) {
 
 }  // namespace
 }  // namespace proprio
+
+namespace proprio {
+namespace {
+
+// A static obstacle: the point and the force direction fixed in the world while the arm moves
+// a little. One sample of a push on link 3 leaves the point undetermined (three unknowns, three
+// joints); several samples at different configurations pin it down.
+TEST(SurfaceLocalizer, EventFitPinsDownAWorldFixedContact) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SurfaceLocalizer loc(model);
+  Dynamics dyn(model);
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> dq(0.0, 0.05);
+  int event_good = 0, single_good = 0, total = 0;
+  for (int i = 0; i < 30; ++i) {
+    const Push p = randomPush(model, rng, 3 + i % 5);
+    std::vector<JointVector> qs{p.q}, taus{p.tau};
+    for (int k = 0; k < 6; ++k) {
+      JointVector q = p.q;
+      for (int j = 0; j < model.dof(); ++j) q[j] += dq(rng);
+      dyn.updateKinematics(q);
+      PointJacobian J;
+      dyn.pointJacobianWorld(p.link, p.point, J);
+      qs.push_back(q);
+      taus.push_back(J.transpose() * p.force * (0.6 + 0.1 * k));  // the force builds up
+    }
+    const ContactEstimate ev = loc.estimateEvent(qs, taus, 0);
+    const ContactEstimate one = loc.estimate(p.q, p.tau);
+    ASSERT_TRUE(ev.valid);
+    ++total;
+    event_good += ev.link == p.link && (ev.point - p.point).norm() < 0.01;
+    single_good += one.link == p.link && (one.point - p.point).norm() < 0.01;
+    if (ev.link == p.link && (ev.point - p.point).norm() < 0.01)
+      EXPECT_LT((ev.force - p.force).norm(), 0.05 * p.force.norm());
+  }
+  EXPECT_GE(event_good, total * 8 / 10) << "single-sample: " << single_good << "/" << total;
+  EXPECT_GT(event_good, single_good);
+  // Bad input: no estimate rather than a crash.
+  EXPECT_FALSE(loc.estimateEvent({}, {}, 0).valid);
+}
+
+}  // namespace
+}  // namespace proprio
