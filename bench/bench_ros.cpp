@@ -28,18 +28,7 @@ int main(int argc, char** argv) {
   so.seed = 3;
   std::fprintf(stderr, "bench_ros: simulating %.0f s ...\n", seconds);
   const Recording rec = simulate(model, "iiwa14", so);
-  std::vector<rostest::Message> msgs;
-  for (const Sample& s : rec.samples) {
-    rostest::Message m;
-    m.t = s.t;
-    for (int j = 0; j < model.dof(); ++j) {
-      m.names.push_back("iiwa_joint_" + std::to_string(j + 1));
-      m.position.push_back(s.q[j]);
-      m.velocity.push_back(s.dq[j]);
-      m.effort.push_back(s.tau[j]);
-    }
-    msgs.push_back(std::move(m));
-  }
+  const std::vector<rostest::Message> msgs = rostest::messagesOf(model, rec);
   std::fprintf(stderr, "bench_ros: publishing %zu messages at 1 kHz ...\n", msgs.size());
   client.play(msgs, 1.0);
   client.waitStates(msgs.size(), 30.0);

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "learn/features.h"
+#include "learn/model_set.h"
 #include "proprio/error.h"
 #include "proprio/evaluation.h"
 #include "proprio/learning.h"
@@ -31,7 +32,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr const char* kFeatureName = "tau_ext, its change over the window, max |tau_ext|/th";
+using learn::kFeatureName;
 constexpr int kFormatVersion = 1;
 
 std::uint64_t splitmix64(std::uint64_t x) {
@@ -208,12 +209,7 @@ std::string modelFile(const std::string& dir, const std::string& name) {
 }
 
 cv::Ptr<cv::ml::StatModel> loadLearner(const std::string& name, const std::string& path) {
-  using namespace cv::ml;
-  if (name == "lr") return cv::Algorithm::load<LogisticRegression>(path);
-  if (name == "dtree") return cv::Algorithm::load<DTrees>(path);
-  if (name == "knn") return cv::Algorithm::load<KNearest>(path);
-  if (name == "svm") return cv::Algorithm::load<SVM>(path);
-  return cv::Algorithm::load<ANN_MLP>(path);
+  return learn::loadDetector(name, path);
 }
 
 // Class 0/1 per row.
@@ -239,6 +235,13 @@ std::vector<char> predict(const std::string& name, const cv::Ptr<cv::ml::StatMod
   return cls;
 }
 
+// Index of the first sample at or after t.
+size_t indexAt(const std::vector<Sample>& samples, double t) {
+  return static_cast<size_t>(std::lower_bound(samples.begin(), samples.end(), t,
+                                              [](const Sample& s, double v) { return s.t < v; }) -
+                             samples.begin());
+}
+
 // --- Hard vs soft (Fig. 8): 1 s of tau_ext of all joints, a 256-point FFT, 128 magnitudes each.
 constexpr int kFftPoints = 256;
 constexpr int kFftBins = 128;
@@ -260,12 +263,7 @@ HardnessSet hardnessSet(const std::vector<Prepared>& data, const std::string& pl
   HardnessSet h;
   for (const auto& p : data) {
     const auto& samples = p.rec.samples;
-    auto at = [&](double t) {
-      return static_cast<size_t>(
-          std::lower_bound(samples.begin(), samples.end(), t,
-                           [](const Sample& s, double v) { return s.t < v; }) -
-          samples.begin());
-    };
+    auto at = [&](double t) { return indexAt(samples, t); };
     for (const Event& e : p.det.events) {
       // The true hardness: the first labelled contact sample of the event.
       const size_t i_start = at(e.t_start), i_end = at(e.ongoing() ? samples.back().t : e.t_end);
@@ -354,12 +352,7 @@ EventSet eventSet(const std::vector<Prepared>& data, double horizon, int dof,
   EventSet out;
   for (const auto& p : data) {
     const auto& samples = p.rec.samples;
-    auto at = [&](double t) {
-      return static_cast<size_t>(
-          std::lower_bound(samples.begin(), samples.end(), t,
-                           [](const Sample& s, double v) { return s.t < v; }) -
-          samples.begin());
-    };
+    auto at = [&](double t) { return indexAt(samples, t); };
     // Span of each ground-truth event id, for its true duration class.
     std::map<int, std::pair<double, double>> span;
     for (size_t i = 0; i < p.rec.truth.size(); ++i) {
@@ -667,25 +660,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
                                          const std::string& models_dir,
                                          const std::function<void(const std::string&)>& progress,
                                          bool all_test) {
-  const fs::path meta_path = fs::path(models_dir) / "model.json";
-  std::ifstream in(meta_path);
-  if (!in) throw Error(meta_path.string() + ": cannot open (train models first: proprio train)");
-  json meta;
-  try {
-    meta = json::parse(in);
-  } catch (const json::exception& e) {
-    throw Error(meta_path.string() + ": " + e.what());
-  }
-  if (meta.value("format", "") != "proprio-detection-models")
-    throw Error(meta_path.string() + ": not a proprio detection model set");
-  if (meta.value("robot", "") != model.name() || meta.value("joints", 0) != model.dof())
-    throw Error(meta_path.string() + ": trained for robot '" +
-                meta.value("robot", std::string("?")) + "' (" +
-                std::to_string(meta.value("joints", 0)) + " joints), not '" + model.name() + "'");
-  if (meta.value("features", "") != kFeatureName)
-    throw Error(meta_path.string() + ": trained on features '" +
-                meta.value("features", std::string("?")) + "', this build computes '" +
-                kFeatureName + "'");
+  const json meta = learn::readModelSet(models_dir, model);
   LearningOptions o;
   o.seed = meta.value("seed", 1ULL);
   o.train_share = meta.value("train_share", 0.6);

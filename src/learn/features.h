@@ -3,9 +3,11 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <opencv2/ml.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -49,6 +51,18 @@ struct Scaler {
     return out;
   }
 };
+
+/// A per-sample learner of a set by its name (lr, dtree, knn, svm, mlp), from its file; null
+/// when OpenCV cannot read it. Throws std::invalid_argument for an unknown name.
+inline cv::Ptr<cv::ml::StatModel> loadDetector(const std::string& name, const std::string& path) {
+  using namespace cv::ml;
+  if (name == "lr") return cv::Algorithm::load<LogisticRegression>(path);
+  if (name == "dtree") return cv::Algorithm::load<DTrees>(path);
+  if (name == "knn") return cv::Algorithm::load<KNearest>(path);
+  if (name == "svm") return cv::Algorithm::load<SVM>(path);
+  if (name == "mlp") return cv::Algorithm::load<ANN_MLP>(path);
+  throw std::invalid_argument("unknown learner '" + name + "' (lr, dtree, knn, svm, mlp)");
+}
 
 /// "20ms", "1000ms": a horizon's name in file names and results.
 inline std::string horizonName(double h) { return std::to_string(std::lround(h * 1000.0)) + "ms"; }

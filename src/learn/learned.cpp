@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "learn/features.h"
+#include "learn/model_set.h"
 #include "proprio/error.h"
 
 namespace proprio {
@@ -20,7 +21,6 @@ using nlohmann::json;
 
 namespace {
 
-constexpr const char* kFeatureName = "tau_ext, its change over the window, max |tau_ext|/th";
 const std::array<const char*, 3> kClasses = {"hardness", "motion", "intent"};
 const std::array<std::array<const char*, 2>, 3> kClassNames = {
     {{"soft", "hard"}, {"static", "dynamic"}, {"accidental", "intended"}}};
@@ -31,16 +31,6 @@ std::string existing(const std::string& dir, const std::string& name) {
     if (fs::is_regular_file(p)) return p.string();
   }
   return "";
-}
-
-cv::Ptr<cv::ml::StatModel> loadDetector(const std::string& name, const std::string& path) {
-  using namespace cv::ml;
-  if (name == "lr") return cv::Algorithm::load<LogisticRegression>(path);
-  if (name == "dtree") return cv::Algorithm::load<DTrees>(path);
-  if (name == "knn") return cv::Algorithm::load<KNearest>(path);
-  if (name == "svm") return cv::Algorithm::load<SVM>(path);
-  if (name == "mlp") return cv::Algorithm::load<ANN_MLP>(path);
-  throw Error("learned models: unknown detector '" + name + "' (lr, dtree, knn, svm, mlp)");
 }
 
 // One past sample, for the feature window and for replaying an event's first samples.
@@ -85,22 +75,7 @@ struct LearnedModels::Impl {
 
   Impl(const RobotModel& m, const std::string& d, const LearnedOptions& opt)
       : model(m), o(opt), dir(d), events(oneChannel(opt)) {
-    const fs::path meta_path = fs::path(dir) / "model.json";
-    std::ifstream in(meta_path);
-    if (!in) throw Error(meta_path.string() + ": cannot open (a model set from proprio train)");
-    json meta;
-    try {
-      meta = json::parse(in);
-    } catch (const json::exception& e) {
-      throw Error(meta_path.string() + ": " + e.what());
-    }
-    if (meta.value("robot", "") != model.name() || meta.value("joints", 0) != model.dof())
-      throw Error(meta_path.string() + ": trained for robot '" +
-                  meta.value("robot", std::string("?")) + "', not '" + model.name() + "'");
-    if (meta.value("features", "") != kFeatureName)
-      throw Error(meta_path.string() + ": trained on features '" +
-                  meta.value("features", std::string("?")) + "', this build computes '" +
-                  kFeatureName + "'");
+    const json meta = learn::readModelSet(dir, model);
     estimator = meta.value("estimator", std::string("momentum"));
     n = model.dof();
     th = model.defaults().thresholds;
@@ -111,7 +86,11 @@ struct LearnedModels::Impl {
     if (file.empty())
       throw Error((fs::path(dir) / (o.detector + ".yml")).string() +
                   ": no such model in the set (train it, or choose another detector)");
-    detector = loadDetector(o.detector, file);
+    try {
+      detector = learn::loadDetector(o.detector, file);
+    } catch (const std::invalid_argument& e) {
+      throw Error("learned models: " + std::string(e.what()));
+    }
     if (!detector || !detector->isTrained()) throw Error(file + ": cannot load the model");
     const std::string h = learn::horizonName(o.class_horizon_s);
     for (size_t c = 0; c < kClasses.size(); ++c) {

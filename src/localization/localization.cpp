@@ -176,6 +176,40 @@ struct GridPoint {
   Vec3 c_L;  // p_L × d_L with d_L = −n_L: the moment arm term, precomputed
 };
 
+// A compass search over a capsule's (t, θ): the eight neighbours at a step that halves when none
+// is better, from half the grid spacing down to a millimetre. `f(p_L, n_L)` is the objective;
+// t, theta and value are updated in place.
+template <typename Objective>
+void compassSearch(const CapsuleSurface& surf, double grid_spacing, const Objective& f, double& t,
+                   double& theta, double& value) {
+  double step_t = 0.5 * grid_spacing, step_th = step_t / surf.radius;
+  const double t_lo = -surf.radius, t_hi = surf.length + surf.radius;
+  for (int iter = 0; iter < 40 && step_t > 1e-3; ++iter) {
+    double best_t = t, best_th = theta, best = value;
+    for (int dt = -1; dt <= 1; ++dt)
+      for (int dth = -1; dth <= 1; ++dth) {
+        if (dt == 0 && dth == 0) continue;
+        const double tt = std::clamp(t + dt * step_t, t_lo, t_hi), th = theta + dth * step_th;
+        Vec3 p_L, n_L;
+        surf.at(tt, th, p_L, n_L);
+        const double v = f(p_L, n_L);
+        if (v < best) {
+          best = v;
+          best_t = tt;
+          best_th = th;
+        }
+      }
+    if (best < value) {
+      t = best_t;
+      theta = best_th;
+      value = best;
+    } else {
+      step_t *= 0.5;
+      step_th *= 0.5;
+    }
+  }
+}
+
 }  // namespace
 
 struct SurfaceLocalizer::Impl {
@@ -431,35 +465,11 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
   for (size_t seed : seeds) {
     const GridPoint& g = m.grid[seed];
     const CapsuleSurface& surf = m.surfaces[static_cast<size_t>(g.surface)];
-    // Compass search over (t, θ): the eight neighbours at a step that halves when none is
-    // better, from half the grid spacing down to a millimetre.
     double t = g.t, theta = g.theta, r2 = m.fitAt(surf.link, g.p_L, g.n_L);
-    double step_t = 0.5 * m.o.grid_spacing_m, step_th = step_t / surf.radius;
-    const double t_lo = -surf.radius, t_hi = surf.length + surf.radius;
-    for (int iter = 0; iter < 40 && step_t > 1e-3; ++iter) {
-      double best_t = t, best_th = theta, best_r2 = r2;
-      for (int dt = -1; dt <= 1; ++dt)
-        for (int dth = -1; dth <= 1; ++dth) {
-          if (dt == 0 && dth == 0) continue;
-          const double tt = std::clamp(t + dt * step_t, t_lo, t_hi), th = theta + dth * step_th;
-          Vec3 p_L, n_L;
-          surf.at(tt, th, p_L, n_L);
-          const double v = m.fitAt(surf.link, p_L, n_L);
-          if (v < best_r2) {
-            best_r2 = v;
-            best_t = tt;
-            best_th = th;
-          }
-        }
-      if (best_r2 < r2) {
-        t = best_t;
-        theta = best_th;
-        r2 = best_r2;
-      } else {
-        step_t *= 0.5;
-        step_th *= 0.5;
-      }
-    }
+    compassSearch(
+        surf, m.o.grid_spacing_m,
+        [&](const Vec3& p_L, const Vec3& n_L) { return m.fitAt(surf.link, p_L, n_L); }, t, theta,
+        r2);
     finish(surf.link, surf, t, theta);
   }
   std::sort(refined.begin(), refined.end(),
@@ -548,34 +558,11 @@ ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& 
     const GridPoint& g = m.grid[i];
     const CapsuleSurface& surf = m.surfaces[static_cast<size_t>(g.surface)];
     if (per_link[static_cast<size_t>(surf.link)]++ >= 2) continue;
-    // Compass search over (t, θ) on the event-wide objective.
     double t = g.t, theta = g.theta, v = v0;
-    double step_t = 0.5 * m.o.grid_spacing_m, step_th = step_t / surf.radius;
-    const double t_lo = -surf.radius, t_hi = surf.length + surf.radius;
-    for (int iter = 0; iter < 40 && step_t > 1e-3; ++iter) {
-      double bt = t, bth = theta, bv = v;
-      for (int dt = -1; dt <= 1; ++dt)
-        for (int dth = -1; dth <= 1; ++dth) {
-          if (dt == 0 && dth == 0) continue;
-          const double tt = std::clamp(t + dt * step_t, t_lo, t_hi), th = theta + dth * step_th;
-          Vec3 p_L, n_L;
-          surf.at(tt, th, p_L, n_L);
-          const double w = m.fitEvent(surf.link, p_L, n_L, ref);
-          if (w < bv) {
-            bv = w;
-            bt = tt;
-            bth = th;
-          }
-        }
-      if (bv < v) {
-        t = bt;
-        theta = bth;
-        v = bv;
-      } else {
-        step_t *= 0.5;
-        step_th *= 0.5;
-      }
-    }
+    compassSearch(
+        surf, m.o.grid_spacing_m,
+        [&](const Vec3& p_L, const Vec3& n_L) { return m.fitEvent(surf.link, p_L, n_L, ref); }, t,
+        theta, v);
     refined.push_back({surf.link, v, t, theta, g.surface});
   }
   std::sort(refined.begin(), refined.end(),

@@ -62,21 +62,7 @@ Expected runOffline(const RobotModel& model, const std::vector<Message>& msgs,
   return x;
 }
 
-std::vector<Message> messagesOf(const RobotModel& model, const Recording& rec) {
-  std::vector<Message> msgs;
-  for (const Sample& s : rec.samples) {
-    Message m;
-    m.t = s.t;
-    for (int j = 0; j < model.dof(); ++j) {
-      m.names.push_back("iiwa_joint_" + std::to_string(j + 1));
-      m.position.push_back(s.q[j]);
-      m.velocity.push_back(s.dq[j]);
-      m.effort.push_back(s.tau[j]);
-    }
-    msgs.push_back(std::move(m));
-  }
-  return msgs;
-}
+using rostest::messagesOf;
 
 std::vector<proprio_msgs::CollisionEvent> endedOf(
     const std::vector<proprio_msgs::CollisionEvent>& v) {

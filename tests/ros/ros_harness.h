@@ -28,6 +28,9 @@
 #include <thread>
 #include <vector>
 
+#include "proprio/recording.h"
+#include "proprio/robot_model.h"
+
 extern char** environ;
 
 namespace proprio::rostest {
@@ -154,6 +157,24 @@ struct Message {
   std::vector<std::string> names;
   std::vector<double> position, velocity, effort;
 };
+
+/// A recording's samples as JointState messages named `prefix`1..n (iiwa_stack's names).
+inline std::vector<Message> messagesOf(const RobotModel& model, const Recording& rec,
+                                       const std::string& prefix = "iiwa_joint_") {
+  std::vector<Message> msgs;
+  for (const Sample& s : rec.samples) {
+    Message m;
+    m.t = s.t;
+    for (int j = 0; j < model.dof(); ++j) {
+      m.names.push_back(prefix + std::to_string(j + 1));
+      m.position.push_back(s.q[j]);
+      m.velocity.push_back(s.dq[j]);
+      m.effort.push_back(s.tau[j]);
+    }
+    msgs.push_back(std::move(m));
+  }
+  return msgs;
+}
 
 /// Collects the node's ~state and ~events; plays messages into its input topic.
 class NodeClient {
