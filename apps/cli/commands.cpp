@@ -564,7 +564,8 @@ int runEvaluate(const LearnArgs& a) {
   for (const auto& row : rows)
     if (row.task == "isolation")
       std::cout << "| " << row.method << " | " << fmt("%.3f", row.value) << " | "
-                << fmt("%.3f", *row.paper) << " |\n";
+                << (row.paper ? fmt("%.3f", *row.paper) : std::string("—")) << " |\n";
+  std::cout << "(event_rf@T: per detected event, from its first T; the others per sample)\n";
   std::cout << "\nFig. 8, hard vs soft on the test split's detected events (1 s of tau_ext, "
                "256-point FFT, MLP 896-100-2; * = the window chosen on validation)\n"
                "| window | accuracy | paper | hard as hard | hard as soft | soft as soft | soft "
@@ -748,7 +749,7 @@ int runDemo(const DemoArgs& args) {
   }
   std::vector<Event> learned_events;
   std::vector<char> learned_state;
-  long class_right[3] = {0, 0, 0}, class_judged[3] = {0, 0, 0};
+  long class_right[3] = {0, 0, 0}, class_judged[3] = {0, 0, 0}, link_right = 0, link_judged = 0;
   so.on_sample = [&](const Sample& s, const TruthSample& ts) {
     now = s.t;
     if (ts.contact) {
@@ -763,11 +764,16 @@ int runDemo(const DemoArgs& args) {
     if (lo.detection.transition == Transition::kEnded) learned_events.back() = *lo.event;
     if (!lo.classified) return;
     std::cout << "  t = " << fmt("%7.3f", s.t) << " s  classes of collision " << lo.classified_event
-              << " (its first 200 ms): " << (lo.hardness ? lo.hardness : "?") << ", "
-              << (lo.motion ? lo.motion : "?") << ", " << (lo.intent ? lo.intent : "?");
+              << " (its first 200 ms): link " << lo.link << ", "
+              << (lo.hardness ? lo.hardness : "?") << ", " << (lo.motion ? lo.motion : "?") << ", "
+              << (lo.intent ? lo.intent : "?");
     if (now - recent_truth_t < 0.3) {
-      std::cout << "   [truth: " << recent_truth.hardness << ", " << recent_truth.motion << ", "
-                << recent_truth.intent << "]";
+      std::cout << "   [truth: link " << recent_truth.link << ", " << recent_truth.hardness << ", "
+                << recent_truth.motion << ", " << recent_truth.intent << "]";
+      if (lo.link > 0) {
+        ++link_judged;
+        link_right += lo.link == recent_truth.link;
+      }
       const char* got[3] = {lo.hardness, lo.motion, lo.intent};
       const std::string* want[3] = {&recent_truth.hardness, &recent_truth.motion,
                                     &recent_truth.intent};
@@ -791,6 +797,9 @@ int runDemo(const DemoArgs& args) {
     std::cout << "The learned detector (shipped SVM) on the same stream:\n";
     printMetrics(std::cout, evaluateDetection(rec, learned_events, learned_state), false);
     const char* names[3] = {"hard/soft", "static/dynamic", "accidental/intended"};
+    std::cout << "  link of the detected collisions (event forest, first 200 ms): " << link_right
+              << "/" << link_judged << " (threshold isolation: " << fmt("%.3f", m.link_accuracy)
+              << " of " << m.link_evaluated << " events)\n";
     std::cout << "  classes of the detected collisions, against the truth:";
     for (int c = 0; c < 3; ++c)
       std::cout << " " << names[c] << " " << class_right[c] << "/" << class_judged[c]

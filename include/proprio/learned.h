@@ -36,6 +36,7 @@ struct LearnedOutput {
   const char* hardness = nullptr;  ///< "hard" / "soft", null when the set has no such model
   const char* motion = nullptr;    ///< "static" / "dynamic"
   const char* intent = nullptr;    ///< "accidental" / "intended"
+  int link = 0;                    ///< the link hit (event-level isolation), 0 without a model
 };
 
 class LearnedModels {

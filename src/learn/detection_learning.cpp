@@ -338,11 +338,14 @@ double agreement(const std::vector<int>& a, const std::vector<int>& b) {
 // from what the first T seconds after its start show, for several T (how early a decision is
 // good). Random forests on a small summary of τ_ext and q̇ over [t_start, t_start + T].
 const std::vector<double> kHorizons = {0.02, 0.05, 0.1, 0.2, 1.0};
-const std::vector<std::string> kEventClasses = {"hardness", "motion", "intent"};
+// The binary classes of Fig. 7, then the link (multi-class: event-level isolation).
+const std::vector<std::string> kEventClasses = {"hardness", "motion", "intent", "link"};
+constexpr size_t kLinkClass = 3;
 
 struct EventSet {
   cv::Mat X;  // one row per detected event that overlaps a labelled contact
-  std::vector<std::array<int, 3>> label;  // per class: 1 hard/dynamic/intended, 0 the other, -1
+  std::vector<std::array<int, 4>> label;  // per class: 1 hard/dynamic/intended, 0 the other,
+                                          // -1 unknown; the link 1..n
   std::vector<int> split;
   std::vector<char> truth_continuous, detected_continuous;
 };
@@ -374,7 +377,7 @@ EventSet eventSet(const std::vector<Prepared>& data, double horizon, int dof,
         }
       if (first == samples.size()) continue;  // a false alarm
       const TruthSample& t = p.rec.truth[first];
-      std::array<int, 3> label{-1, -1, -1};
+      std::array<int, 4> label{-1, -1, -1, t.link > 0 ? t.link : -1};
       if (!t.hardness.empty()) label[0] = t.hardness == "hard";
       if (!t.motion.empty()) label[1] = t.motion == "dynamic";
       if (!t.intent.empty()) label[2] = t.intent == "intended";
@@ -424,7 +427,8 @@ std::vector<int> forestPredict(const cv::Ptr<cv::ml::StatModel>& m, const cv::Ma
   if (X.rows == 0) return out;
   cv::Mat y;
   m->predict(X, y);
-  for (int r = 0; r < X.rows; ++r) out[static_cast<size_t>(r)] = y.at<float>(r, 0) > 0.5f;
+  for (int r = 0; r < X.rows; ++r)
+    out[static_cast<size_t>(r)] = static_cast<int>(std::lround(y.at<float>(r, 0)));
   return out;
 }
 
@@ -519,6 +523,9 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
       for (size_t k = next++; k < todo.size(); k = next++) {
         Job& job = todo[k];
         const auto t0 = std::chrono::steady_clock::now();
+        // Each job seeds OpenCV's (per-thread) generator itself: the same models whichever
+        // worker trains them, in whatever order.
+        cv::setRNGSeed(static_cast<int>(o.seed * 1000 + k));
         job.model->train(cv::ml::TrainData::create(job.X, cv::ml::ROW_SAMPLE, job.responses));
         job.model->save((fs::path(out_dir) / (job.name + ext)).string());
         std::lock_guard<std::mutex> lock(log);
@@ -547,6 +554,7 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
     for (int r = 0; r < Xtr.rows; ++r)
       responses.at<float>(r, train_labels[static_cast<size_t>(r)]) = 1.f;
     auto net = hardnessNetwork(Xtr.cols);
+    cv::setRNGSeed(static_cast<int>(o.seed * 1000 + 500 + hardness.size()));
     net->train(cv::ml::TrainData::create(hs.apply(Xtr), cv::ml::ROW_SAMPLE, responses));
     net->save((fs::path(out_dir) / ("hardness_" + placement + ext)).string());
     const double val =
@@ -593,11 +601,13 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
         }
         cv::Mat y(static_cast<int>(tr.size()), 1, CV_32S);
         for (size_t k = 0; k < tr.size(); ++k) y.at<int>(static_cast<int>(k), 0) = tr[k];
-        // Classes weighted by their inverse frequency: intended contacts are rare.
-        const double ones = static_cast<double>(std::count(tr.begin(), tr.end(), 1));
+        // Binary classes weighted by their inverse frequency: intended contacts are rare.
         auto forest = eventForest();
-        forest->setPriors((cv::Mat_<float>(1, 2) << static_cast<float>(ones / tr.size()),
-                           static_cast<float>(1.0 - ones / tr.size())));
+        if (c != kLinkClass) {
+          const double ones = static_cast<double>(std::count(tr.begin(), tr.end(), 1));
+          forest->setPriors((cv::Mat_<float>(1, 2) << static_cast<float>(ones / tr.size()),
+                             static_cast<float>(1.0 - ones / tr.size())));
+        }
         ejobs.push_back({kEventClasses[c], "event_" + kEventClasses[c] + "_" + horizonName(h) + ext,
                          h, Xtr, y, Xval, val, std::nan(""), forest});
       }
@@ -608,6 +618,7 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
       ework.push_back(std::async(std::launch::async, [&] {
         for (size_t k = enext++; k < ejobs.size(); k = enext++) {
           EventJob& j = ejobs[k];
+          cv::setRNGSeed(static_cast<int>(o.seed * 1000 + 600 + k));
           j.forest->train(cv::ml::TrainData::create(j.X, cv::ml::ROW_SAMPLE, j.y));
           j.forest->save((fs::path(out_dir) / j.file).string());
           if (j.Xval.rows) j.val_accuracy = agreement(forestPredict(j.forest, j.Xval), j.val);
@@ -881,9 +892,14 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
         const cv::Mat X = eventRows(es, 2, static_cast<int>(c), &labels);
         if (X.rows == 0) continue;
         const std::vector<int> pred = forestPredict(forest, X);
+        const std::string method = "event_rf@" + horizonName(h);
+        if (c == kLinkClass) {  // event-level isolation: which link, from the event's start
+          rows.push_back({"isolation", method, "link_accuracy", agreement(pred, labels),
+                          std::nullopt, "", X.rows, split_name});
+          continue;
+        }
         long cm[2][2] = {{0, 0}, {0, 0}};
         for (size_t i = 0; i < pred.size(); ++i) ++cm[labels[i]][pred[i]];
-        const std::string method = "event_rf@" + horizonName(h);
         const std::optional<double> paper =
             cls == "hardness" && h == 1.0 ? std::optional<double>(0.895) : std::nullopt;
         rows.push_back(

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -21,7 +22,7 @@ using nlohmann::json;
 
 namespace {
 
-const std::array<const char*, 3> kClasses = {"hardness", "motion", "intent"};
+const std::array<const char*, 4> kClasses = {"hardness", "motion", "intent", "link"};
 const std::array<std::array<const char*, 2>, 3> kClassNames = {
     {{"soft", "hard"}, {"static", "dynamic"}, {"accidental", "intended"}}};
 
@@ -58,7 +59,7 @@ struct LearnedModels::Impl {
   Eigen::VectorXf x;
   float gamma = 0.f, rho = 0.f;
   bool positive_is_contact = true;
-  std::array<cv::Ptr<cv::ml::RTrees>, 3> forests;
+  std::array<cv::Ptr<cv::ml::RTrees>, 4> forests;  // hardness, motion, intent, link
   cv::Mat row, prediction, event_row, event_prediction, knn_neighbours, knn_dist;
   std::vector<Past> ring;
   size_t head = 0, size = 0;  // ring: newest at head - 1
@@ -198,7 +199,11 @@ struct LearnedModels::Impl {
     for (size_t c = 0; c < forests.size(); ++c) {
       if (!forests[c]) continue;
       forests[c]->predict(event_row, event_prediction);
-      *slots[c] = kClassNames[c][event_prediction.at<float>(0, 0) > 0.5f ? 1 : 0];
+      const float v = event_prediction.at<float>(0, 0);
+      if (c == 3)
+        out.link = static_cast<int>(std::lround(v));
+      else
+        *slots[c] = kClassNames[c][v > 0.5f ? 1 : 0];
     }
     pending.active = false;
   }

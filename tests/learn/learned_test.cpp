@@ -48,6 +48,8 @@ TEST(LearnedModels, ShippedSetDetectsAndClassifiesAStream) {
     ASSERT_NE(lo.motion, nullptr);
     ASSERT_NE(lo.intent, nullptr);
     EXPECT_TRUE(std::string(lo.hardness) == "hard" || std::string(lo.hardness) == "soft");
+    EXPECT_GE(lo.link, 1);
+    EXPECT_LE(lo.link, 7);
   }
   ASSERT_GE(started.size(), 5u);
   // Every threshold event but possibly the last is classified, 200 ms (one sample more) after

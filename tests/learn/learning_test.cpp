@@ -120,6 +120,10 @@ TEST_F(Learning, TrainsPersistsAndEvaluatesEveryLearner) {
     }
     duration |= r.task == "duration" && r.metric == "accuracy";
   }
+  int event_isolation = 0;
+  for (const auto& r : rows)
+    event_isolation += r.task == "isolation" && r.method.rfind("event_rf@", 0) == 0;
+  EXPECT_EQ(event_isolation, 5);
   EXPECT_EQ(horizons["hardness"], 5);
   EXPECT_EQ(horizons["motion"], 5);
   EXPECT_EQ(horizons.count("intent"), 0u);
@@ -144,6 +148,35 @@ TEST_F(Learning, RefusesModelsForAnotherRobotOrAMissingSet) {
   EXPECT_THROW(evaluateDetectors(model, {dirs_[0]}, (root_ / "nothing").string()), Error);
   std::ofstream(fs::path(models) / "model.json") << "{\"format\": \"something else\"}";
   EXPECT_THROW(evaluateDetectors(model, {dirs_[0]}, models), Error);
+}
+
+}  // namespace
+}  // namespace proprio
+
+namespace proprio {
+namespace {
+
+// Fixed seeds: training twice on the same data writes the same model files, whichever worker
+// thread trains which model.
+TEST_F(Learning, SameSeedGivesTheSameModels) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  LearningOptions o;
+  o.max_train_samples = 3000;
+  o.max_train_samples_knn_svm = 1000;
+  const std::vector<std::string> some(dirs_.begin(), dirs_.begin() + 4);
+  const fs::path a = root_ / "seed_a", b = root_ / "seed_b";
+  trainDetectors(model, some, a.string(), o);
+  trainDetectors(model, some, b.string(), o);
+  int compared = 0;
+  for (const auto& entry : fs::directory_iterator(a)) {
+    if (entry.path().extension() != ".yml") continue;
+    std::ifstream fa(entry.path()), fb(b / entry.path().filename());
+    const std::string sa((std::istreambuf_iterator<char>(fa)), {}),
+        sb((std::istreambuf_iterator<char>(fb)), {});
+    EXPECT_EQ(sa, sb) << entry.path().filename();
+    ++compared;
+  }
+  EXPECT_GE(compared, 10);
 }
 
 }  // namespace
