@@ -44,7 +44,7 @@ class EventLocalizer {
   double last_t_ = 0.0;
   double peak_ratio_ = -1.0;
   JointVector peak_q_, peak_tau_;
-  bool localize(const JointVector& q, const JointVector& tau_ext, bool warm);
+  void localize(const JointVector& q, const JointVector& tau_ext, bool warm);
 };
 
 }  // namespace proprio

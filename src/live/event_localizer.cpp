@@ -21,14 +21,13 @@ void EventLocalizer::reset() {
   peak_ratio_ = -1.0;
 }
 
-bool EventLocalizer::localize(const JointVector& q, const JointVector& tau_ext, bool warm) {
+void EventLocalizer::localize(const JointVector& q, const JointVector& tau_ext, bool warm) {
   if (paper_) {
     estimate_ = paper_->estimate(q, tau_ext);
   } else {
     const ContactEstimate previous = estimate_;
     estimate_ = surface_->estimate(q, tau_ext, warm && previous.valid ? &previous : nullptr);
   }
-  return true;
 }
 
 bool EventLocalizer::update(const Sample& sample, const MonitorOutput& out) {
@@ -44,16 +43,14 @@ bool EventLocalizer::update(const Sample& sample, const MonitorOutput& out) {
     peak_q_ = sample.q;
     peak_tau_ = out.tau_ext;
   }
-  if (tr == Transition::kStarted) {
-    last_t_ = sample.t;
-    return localize(sample.q, out.tau_ext, false);
+  if (tr == Transition::kEnded) {
+    localize(peak_q_, peak_tau_, false);
+    return true;
   }
-  if (tr == Transition::kEnded) return localize(peak_q_, peak_tau_, false);
-  if (sample.t - last_t_ >= options_.period_s) {
-    last_t_ = sample.t;
-    return localize(sample.q, out.tau_ext, true);
-  }
-  return false;
+  if (tr != Transition::kStarted && sample.t - last_t_ < options_.period_s) return false;
+  last_t_ = sample.t;
+  localize(sample.q, out.tau_ext, tr != Transition::kStarted);
+  return true;
 }
 
 }  // namespace proprio
