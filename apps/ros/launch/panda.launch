@@ -4,11 +4,13 @@
   <arg name="joint_states" default="/franka_state_controller/joint_states"/>
   <arg name="external_torque" default=""/>
   <arg name="localizer" default="surface"/>
+  <arg name="learned_models" default="default"/>
   <arg name="node_name" default="proprio"/>
   <node pkg="proprio_ros" type="proprio_node" name="$(arg node_name)" output="screen" required="true">
     <rosparam command="load" file="$(find proprio_ros)/config/panda.yaml"/>
     <param name="joint_states_topic" value="$(arg joint_states)"/>
     <param name="external_torque_topic" value="$(arg external_torque)"/>
     <param name="localizer" value="$(arg localizer)"/>
+    <param name="learned_models" value="$(arg learned_models)"/>
   </node>
 </launch>
