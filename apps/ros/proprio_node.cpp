@@ -90,7 +90,15 @@ class CollisionNode {
       proprio::LearnedOptions lo;
       lo.class_horizon_s = param(pnh, "class_horizon", 0.2);
       learned_ = std::make_unique<proprio::LearnedModels>(model_, learned_dir, lo);
-      ROS_INFO("proprio: learned models: %s", learned_->describe().c_str());
+      if (learned_->estimator() != estimator_name_) {
+        ROS_WARN(
+            "proprio: learned models in %s were trained on the %s estimate, this node runs "
+            "%s: not used",
+            learned_dir.c_str(), learned_->estimator().c_str(), estimator_name_.c_str());
+        learned_.reset();
+      } else {
+        ROS_INFO("proprio: learned models: %s", learned_->describe().c_str());
+      }
     }
     frame_id_ = param<std::string>(pnh, "frame_id", "world");
     marker_scale_ = param(pnh, "marker_scale", 0.005);
