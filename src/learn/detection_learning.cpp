@@ -492,6 +492,11 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
       cv::Mat layers = (cv::Mat_<int>(1, 4) << 2 * n + 1, 64, 32, n);
       mlp->setLayerSizes(layers);
       mlp->setActivationFunction(cv::ml::ANN_MLP::SIGMOID_SYM, 1.0, 1.0);  // after the layers
+      // Back-propagation with a small rate and momentum: RPROP on seven outputs stalls at one
+      // class (measured: below chance).
+      mlp->setTrainMethod(cv::ml::ANN_MLP::BACKPROP, 0.01, 0.1);
+      mlp->setTermCriteria(
+          cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 500, 1e-6));
       todo.push_back({"iso_mlp", mlp, scaler.apply(Xk), oneHot(yk, n, 1)});
     }
   }
