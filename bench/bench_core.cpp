@@ -87,9 +87,17 @@ BENCHMARK(BM_Estimator)
     ->Arg(static_cast<int>(EstimatorKind::kMomentum))
     ->Arg(static_cast<int>(EstimatorKind::kRobot));
 
+// range(0): the estimator; range(1) = 1: with a model-error calibration (every parameter set).
 void BM_MonitorUpdate(benchmark::State& state) {
   MonitorOptions o;
   o.estimator = static_cast<EstimatorKind>(state.range(0));
+  if (state.range(1)) {
+    o.calibration.robot = iiwa().name();
+    o.calibration.joints = iiwa().dof();
+    o.calibration.estimator = toString(o.estimator);
+    o.calibration.parameters =
+        Eigen::VectorXd::Constant(Calibration::parameterCount(iiwa().dof()), 0.01);
+  }
   CollisionMonitor mon(iiwa(), o);
   const auto& s = sequence().samples;
   size_t i = 0;
@@ -100,12 +108,14 @@ void BM_MonitorUpdate(benchmark::State& state) {
       mon.reset();
     }
   }
-  state.SetLabel(toString(o.estimator));
+  state.SetLabel(std::string(toString(o.estimator)) + (state.range(1) ? ", calibrated" : ""));
 }
 BENCHMARK(BM_MonitorUpdate)
-    ->Arg(static_cast<int>(EstimatorKind::kDirect))
-    ->Arg(static_cast<int>(EstimatorKind::kMomentum))
-    ->Arg(static_cast<int>(EstimatorKind::kRobot));
+    ->Args({static_cast<int>(EstimatorKind::kDirect), 0})
+    ->Args({static_cast<int>(EstimatorKind::kMomentum), 0})
+    ->Args({static_cast<int>(EstimatorKind::kRobot), 0})
+    ->Args({static_cast<int>(EstimatorKind::kMomentum), 1})
+    ->Args({static_cast<int>(EstimatorKind::kRobot), 1});
 
 }  // namespace
 

@@ -23,6 +23,7 @@ add_library(proprio_core
   live/live_input.cpp
   live/event_localizer.cpp
   learn/learned.cpp
+  calibration/calibration.cpp
 )
 add_library(proprio::core ALIAS proprio_core)
 target_include_directories(proprio_core

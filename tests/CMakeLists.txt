@@ -28,6 +28,7 @@ target_include_directories(test_dynamics PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${PR
 target_link_libraries(test_dynamics PRIVATE ${PROPRIO_KDL_PARSER_LIB} ${orocos_kdl_LIBRARIES})
 proprio_add_test(test_estimation estimation/estimators_test.cpp estimation/filters_test.cpp)
 proprio_add_test(test_detection detection/detector_test.cpp detection/monitor_test.cpp detection/realtime_test.cpp)
+proprio_add_test(test_calibration calibration/calibration_test.cpp)
 proprio_add_test(test_io io/recording_test.cpp)
 proprio_add_test(test_eval eval/detection_eval_test.cpp)
 proprio_add_test(test_cli apps/cli_test.cpp apps/realdata_test.cpp)

@@ -16,6 +16,7 @@
 #include <sstream>
 #include <thread>
 
+#include "proprio/calibration.h"
 #include "proprio/error.h"
 #include "proprio/evaluation.h"
 #include "proprio/events_json.h"
@@ -57,6 +58,7 @@ OfflineOptions makeOptions(const RobotModel& model, const CommonDetectOptions& c
   d.min_duration_s = c.min_duration_s;
   d.release_hold_s = c.release_hold_s;
   d.continuous_after_s = c.continuous_after_s;
+  if (!c.calibration.empty()) o.monitor.calibration = Calibration::load(c.calibration, model);
   return o;
 }
 
@@ -300,6 +302,47 @@ int runThresholds(const ThresholdArgs& a) {
   return 0;
 }
 
+int runCalibrate(const CalibrateArgs& a) {
+  const Recording first = Recording::load(a.data.front());
+  const RobotModel model = robotFor(a.data.front(), first, a.robot);
+  CommonDetectOptions common = a.common;
+  common.calibration.clear();  // the fit starts from the nominal model
+  const OfflineOptions options = makeOptions(model, common);
+  checkEstimatorInputs(a.data.front(), first, options);
+  CalibrationOptions co;
+  co.skip_after_s = a.skip_after_s;
+  co.holdout_share = a.holdout_share;
+  co.ridge = a.ridge;
+  co.trim_rounds = a.trim_rounds;
+  const Calibration c = fitCalibration(model, a.data, options, co, [](const std::string& m) {
+    if (isatty(2)) std::cerr << m << "\n";
+  });
+  c.save(a.out);
+  if (a.json) {
+    std::cout << c.toJson();
+  } else {
+    std::cout << "calibration of '" << model.name() << "' on the " << a.common.estimator
+              << " estimate: " << c.samples << " contact-free samples fitted, " << c.holdout_samples
+              << " held out (by trajectory)\n"
+              << "| joint | RMS tau_ext before (N*m) | after | held out: before | after |\n"
+              << "|---|---|---|---|---|\n";
+    for (int j = 0; j < model.dof(); ++j) {
+      std::cout << "| " << j + 1 << " | " << fmt("%.3f", c.rms_before[j]) << " | "
+                << fmt("%.3f", c.rms_after[j]) << " | ";
+      if (c.holdout_samples > 0)
+        std::cout << fmt("%.3f", c.holdout_rms_before[j]) << " | "
+                  << fmt("%.3f", c.holdout_rms_after[j]) << " |\n";
+      else
+        std::cout << "- | - |\n";
+    }
+    std::cout << "torque offsets per joint (N*m):";
+    for (int j = 1; j <= model.dof(); ++j) std::cout << " " << fmt("%+.3f", c.offset(j));
+    std::cout << "\n";
+  }
+  std::cerr << "calibrate: wrote " << a.out << "\n";
+  return 0;
+}
+
 SyntheticOptions syntheticOptions(const SequenceArgs& a) {
   SyntheticOptions so;
   so.duration_s = a.duration_s;
@@ -507,6 +550,7 @@ int runTrain(const LearnArgs& a) {
   o.seed = a.seed;
   o.compress = a.compress;
   o.estimator = parseEstimatorKind(a.estimator);
+  if (!a.calibration.empty()) o.calibration = Calibration::load(a.calibration, model);
   const auto t0 = std::chrono::steady_clock::now();
   trainDetectors(model, a.data, a.out, o, say);
   std::cerr << "train: wrote " << a.out << " in "
@@ -518,9 +562,11 @@ int runTrain(const LearnArgs& a) {
 
 int runEvaluate(const LearnArgs& a) {
   const RobotModel model = learnRobot(a);
-  const std::vector<ResultRow> rows =
-      evaluateDetectors(model, a.data, a.models,
-                        a.json ? std::function<void(const std::string&)>{} : say, a.all_test);
+  Calibration calibration;
+  if (!a.calibration.empty()) calibration = Calibration::load(a.calibration, model);
+  const std::vector<ResultRow> rows = evaluateDetectors(
+      model, a.data, a.models, a.json ? std::function<void(const std::string&)>{} : say, a.all_test,
+      a.calibration.empty() ? nullptr : &calibration);
   if (a.json) {
     writeResults(std::cout, rows);
     return 0;

@@ -16,6 +16,7 @@ struct CommonDetectOptions {
   double observer_gain = 40.0;
   double acceleration_cutoff_hz = 15.0;
   double velocity_cutoff_hz = 25.0;
+  std::string calibration;  // a calibration file (proprio calibrate); empty: none
 };
 
 struct DetectArgs {
@@ -87,6 +88,7 @@ struct LearnArgs {
   bool compress = false;               // train: NAME.yml.gz
   bool all_test = false;               // evaluate: every sample is test data
   std::string estimator = "momentum";  // train: the tau_ext the features come from
+  std::string calibration;             // train: applied and stored; evaluate: overrides the set's
 };
 
 struct ThresholdArgs {
@@ -97,7 +99,20 @@ struct ThresholdArgs {
   CommonDetectOptions common;
 };
 
+struct CalibrateArgs {
+  std::vector<std::string> data;
+  std::string robot;
+  std::string out;
+  double skip_after_s = 0.3;
+  double holdout_share = 0.2;
+  double ridge = 1e-6;
+  int trim_rounds = 3;
+  bool json = false;
+  CommonDetectOptions common;
+};
+
 int runDetect(const DetectArgs& a);
+int runCalibrate(const CalibrateArgs& a);
 int runThresholds(const ThresholdArgs& a);
 int runSimulate(const SimulateArgs& a);
 int runValidate(const std::vector<std::string>& dirs);

@@ -43,6 +43,9 @@ void addDetectorOptions(CLI::App* app, proprio::cli::CommonDetectOptions& o) {
          "--vel-cutoff", o.velocity_cutoff_hz,
          "Cut-off of the filtered difference giving q' from q when a recording has no dq (Hz)")
       ->capture_default_str();
+  app->add_option("--calibration", o.calibration,
+                  "Model-error calibration to apply to the estimate (a file from proprio "
+                  "calibrate, fitted for this robot and estimator)");
 }
 
 void addSequenceOptions(CLI::App* app, proprio::cli::SequenceArgs& o, bool with_forces) {
@@ -124,6 +127,9 @@ int main(int argc, char** argv) {
   c_train->add_option("--data", train.data, "Labelled recording directories")->required();
   c_train->add_option("--out", train.out, "Model directory to write")->required();
   c_train->add_option("--robot", train.robot, "Robot model (default: the first recording's)");
+  c_train->add_option("--calibration", train.calibration,
+                      "Model-error calibration applied to the estimate (from proprio calibrate; "
+                      "stored in model.json)");
   c_train->add_option("--seed", train.seed, "Seed of the split by trajectory")
       ->capture_default_str();
   c_train
@@ -144,6 +150,9 @@ int main(int argc, char** argv) {
   c_eval->add_option("--models", eval.models, "Model directory from proprio train")->required();
   c_eval->add_option("--robot", eval.robot, "Robot model (default: the first recording's)");
   c_eval->add_flag("--json", eval.json, "stdout carries only the results object");
+  c_eval->add_option("--calibration", eval.calibration,
+                     "Model-error calibration for these recordings (default: the one the set was "
+                     "trained with, if any)");
   c_eval->add_flag("--all-test", eval.all_test,
                    "Every sample is test data: for recordings the models never saw (real ones)");
 
@@ -162,6 +171,43 @@ int main(int argc, char** argv) {
   c_thr->add_option("--margin", thr.margin, "Factor applied to the peaks for the suggestion")
       ->capture_default_str();
   addDetectorOptions(c_thr, thr.common);
+
+  proprio::cli::CalibrateArgs cal;
+  auto* c_cal = app.add_subcommand(
+      "calibrate",
+      "Fit the model-error calibration (per link a mass and first-moment correction, per joint a "
+      "torque offset) on contact-free motion, so that the corrected tau_ext vanishes without "
+      "contact; reports the residual before and after on held-out trajectories and writes the "
+      "calibration file for --calibration.");
+  c_cal
+      ->add_option("--data", cal.data,
+                   "Recording directories (labelled: the samples without contact; unlabelled: "
+                   "every sample, the outliers trimmed)")
+      ->required();
+  c_cal->add_option("--out", cal.out, "Calibration file to write (JSON)")->required();
+  c_cal->add_option("--robot", cal.robot, "Robot model overriding meta.json's");
+  c_cal
+      ->add_option("--skip-after", cal.skip_after_s,
+                   "Seconds after each contact (and after a reset) that are not used")
+      ->capture_default_str();
+  c_cal
+      ->add_option("--holdout", cal.holdout_share,
+                   "Share of trajectories held out to report the residual on unseen motion")
+      ->check(CLI::Range(0.0, 0.9))
+      ->capture_default_str();
+  c_cal
+      ->add_option("--ridge", cal.ridge,
+                   "Ridge weight relative to the mean diagonal of the normal equations")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c_cal
+      ->add_option("--trim-rounds", cal.trim_rounds,
+                   "Unlabelled recordings: rounds of setting aside outliers (contacts) and "
+                   "refitting")
+      ->check(CLI::Range(0, 10))
+      ->capture_default_str();
+  c_cal->add_flag("--json", cal.json, "stdout: the calibration file's content");
+  addDetectorOptions(c_cal, cal.common);
 
   proprio::cli::DemoArgs demo;
   auto* c_demo = app.add_subcommand(
@@ -288,6 +334,7 @@ int main(int argc, char** argv) {
     if (*c_detect) return proprio::cli::runDetect(detect);
     if (*c_demo) return proprio::cli::runDemo(demo);
     if (*c_thr) return proprio::cli::runThresholds(thr);
+    if (*c_cal) return proprio::cli::runCalibrate(cal);
     if (*c_sim) {
       sim.rate_given = c_sim->count("--rate") > 0;
       return proprio::cli::runSimulate(sim);

@@ -58,6 +58,9 @@ class LearnedModels {
   /// The external-torque estimator the set was trained on ("momentum", "robot"): run the
   /// CollisionMonitor with the same one.
   const std::string& estimator() const;
+  /// The model-error calibration the set was trained with (empty when none): run the
+  /// CollisionMonitor with it (MonitorOptions::calibration) on the robot it was fitted for.
+  const Calibration& calibration() const;
 
  private:
   struct Impl;

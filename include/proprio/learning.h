@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "proprio/calibration.h"
 #include "proprio/estimator.h"
 #include "proprio/events_json.h"
 #include "proprio/robot_model.h"
@@ -30,6 +31,9 @@ struct LearningOptions {
   /// observer; robot: the recording's tau_ext_robot, for data whose model-based estimate is
   /// off, such as the real Panda without its hand in the model).
   EstimatorKind estimator = EstimatorKind::kMomentum;
+  /// Model-error calibration applied to the estimate (calibration.h; empty: none). train
+  /// stores it in model.json, and evaluate applies the stored one unless it is given another.
+  Calibration calibration;
   /// Write the models gzip-compressed (NAME.yml.gz; about a fifth of the size).
   bool compress = false;
 };
@@ -51,8 +55,11 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
 /// Refuses models trained for another robot or feature set, naming what differs.
 /// With `all_test`, every sample of `dirs` is test data (recordings the models never saw, e.g.
 /// real ones), and the rows say split "all".
+/// `calibration`, when not null, replaces the set's own (e.g. real recordings of another robot
+/// than the simulated one the set was trained on).
 std::vector<ResultRow> evaluateDetectors(
     const RobotModel& model, const std::vector<std::string>& dirs, const std::string& models_dir,
-    const std::function<void(const std::string&)>& progress = {}, bool all_test = false);
+    const std::function<void(const std::string&)>& progress = {}, bool all_test = false,
+    const Calibration* calibration = nullptr);
 
 }  // namespace proprio

@@ -85,6 +85,13 @@ class SurfaceLocalizer {
   /// samples; alternatives' residuals are on that scale too.
   ContactEstimate estimateEvent(const std::vector<JointVector>& qs,
                                 const std::vector<JointVector>& taus, size_t peak);
+  /// Per link k = 1..n, the best normal push on that link alone over the candidate grid (no
+  /// refinement, no link bound): the relative squared residual ‖τ − J(p)ᵀF‖² / ‖τ‖² into
+  /// `residual[k − 1]` (1 when no push on the link fits, or below the noise floor) and the best
+  /// point's skeleton coordinate into `s[k − 1]`. Joints distal to link k enter as residual, so
+  /// these n numbers summarise which links can explain τ_ext at this configuration: the
+  /// physics features of the learned isolation and point models. Allocation-free.
+  void linkFits(const JointVector& q, const JointVector& tau_ext, double* residual, double* s);
   /// Number of candidate points on the robot's surface.
   size_t candidateCount() const;
 

@@ -5,6 +5,7 @@
 
 #include <memory>
 
+#include "proprio/calibration.h"
 #include "proprio/detector.h"
 #include "proprio/estimator.h"
 #include "proprio/robot_model.h"
@@ -17,6 +18,9 @@ struct MonitorOptions {
   EstimatorOptions estimator_options;
   /// Thresholds default to the model's (RobotDefaults) when left empty.
   DetectorOptions detector;
+  /// Model-error correction added to every estimate (calibration.h); empty: none. It must have
+  /// been fitted for this robot and this estimator.
+  Calibration calibration;
 };
 
 /// The detector options with the model's default thresholds filled in where none are given;
@@ -44,6 +48,7 @@ class CollisionMonitor {
   const RobotModel& model_;
   MonitorOptions options_;
   std::unique_ptr<TorqueEstimator> estimator_;
+  std::unique_ptr<CalibrationModel> calibration_;  // null without a calibration
   ThresholdDetector detector_;
   MonitorOutput out_;
   double prev_t_ = 0.0;

@@ -15,6 +15,7 @@
 #include <set>
 #include <thread>
 
+#include "eval/split.h"
 #include "learn/features.h"
 #include "learn/model_set.h"
 #include "proprio/error.h"
@@ -33,28 +34,13 @@ using nlohmann::json;
 namespace {
 
 using learn::kFeatureName;
+// Isolation figures are also given on the samples whose contact force reaches this, N.
+constexpr double kStrongForceN = 10.0;
 constexpr int kFormatVersion = 1;
 
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-// FNV-1a: a stable hash of a recording's name.
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ULL;
-  return h;
-}
-
-// 0 train, 1 validation, 2 test: by trajectory of a recording (ids may repeat across
-// recordings), never by frame.
+// 0 train, 1 validation, 2 test: by trajectory of a recording, never by frame.
 int splitOf(const std::string& recording, long long traj, const LearningOptions& o) {
-  const std::uint64_t key =
-      fnv1a(recording) ^ splitmix64(static_cast<std::uint64_t>(traj)) ^ (o.seed * 0x9e37ULL);
-  const double u = static_cast<double>(splitmix64(key) >> 11) * (1.0 / 9007199254740992.0);
+  const double u = split::unitOf(recording, traj, o.seed);
   return u < o.train_share ? 0 : u < o.train_share + o.validation_share ? 1 : 2;
 }
 
@@ -63,11 +49,12 @@ struct Prepared {
   Recording rec;
   OfflineResult det;  // the threshold method's run, with τ_ext kept
   cv::Mat X;          // one float row per sample
+  cv::Mat Xi;         // isolation features: rows of the samples in contact (others zero)
   std::vector<int> split;
 };
 
 Prepared prepare(const RobotModel& model, const std::string& dir, const LearningOptions& o) {
-  Prepared p{Recording::load(dir), {}, {}, {}};
+  Prepared p{Recording::load(dir), {}, {}, {}, {}};
   if (!p.rec.meta.labelled)
     throw Error((fs::path(dir) / "meta.json").string() +
                 ": not labelled; learning needs ground truth");
@@ -77,17 +64,25 @@ Prepared prepare(const RobotModel& model, const std::string& dir, const Learning
                 "' has " + std::to_string(model.dof()));
   OfflineOptions oo;
   oo.monitor.estimator = o.estimator;
+  oo.monitor.calibration = o.calibration;
   oo.keep_tau_ext = true;
   p.det = runOffline(model, p.rec, oo);
   const int n = model.dof();
   const JointVector& th = model.defaults().thresholds;
   const size_t count = p.rec.samples.size();
   p.X.create(static_cast<int>(count), 2 * n + 1, CV_32F);
+  // The isolation and point models learn and are tested on samples in contact only: their
+  // (costlier) features are computed there.
+  p.Xi = cv::Mat::zeros(static_cast<int>(count), learn::IsolationFeatures::featureCount(n), CV_32F);
+  learn::IsolationFeatures iso(model);
   size_t back = 0;  // index of the sample one window ago
   for (size_t i = 0; i < count; ++i) {
     while (back + 1 < i && p.rec.samples[i].t - p.rec.samples[back + 1].t >= o.window_s) ++back;
     learn::detectionFeatures(p.det.tau_ext[i], p.det.tau_ext[back], th,
                              p.X.ptr<float>(static_cast<int>(i)));
+    if (p.rec.truth[i].contact)
+      iso.row(p.rec.samples[i].q, p.det.tau_ext[i], p.det.tau_ext[back], th,
+              p.Xi.ptr<float>(static_cast<int>(i)));
     p.split.push_back(splitOf(fs::path(dir).filename().string(), p.rec.traj[i], o));
   }
   return p;
@@ -117,7 +112,8 @@ std::vector<Prepared> prepareAll(const RobotModel& model, const std::vector<std:
 using Keep = std::function<bool(const Prepared&, std::size_t)>;
 using Label = std::function<float(const Prepared&, std::size_t)>;
 void gather(const std::vector<Prepared>& data, int split, std::size_t limit, const Keep& keep,
-            const Label& label, cv::Mat& X, cv::Mat& y) {
+            const Label& label, cv::Mat& X, cv::Mat& y,
+            cv::Mat Prepared::*features = &Prepared::X) {
   std::size_t total = 0;
   for (const auto& p : data)
     for (std::size_t i = 0; i < p.split.size(); ++i)
@@ -133,7 +129,7 @@ void gather(const std::vector<Prepared>& data, int split, std::size_t limit, con
       if (p.split[i] != split || !keep(p, i)) continue;
       if (static_cast<double>(seen++) < next) continue;
       next += stride;
-      X.push_back(p.X.row(static_cast<int>(i)));
+      X.push_back((p.*features).row(static_cast<int>(i)));
       y.push_back(label(p, i));
     }
 }
@@ -350,8 +346,10 @@ struct EventSet {
   std::vector<char> truth_continuous, detected_continuous;
 };
 
-EventSet eventSet(const std::vector<Prepared>& data, double horizon, int dof,
-                  const JointVector& thresholds) {
+EventSet eventSet(const std::vector<Prepared>& data, double horizon, const RobotModel& model) {
+  const int dof = model.dof();
+  const JointVector& thresholds = model.defaults().thresholds;
+  SurfaceLocalizer fits(model, learn::linkFitOptions());
   EventSet out;
   for (const auto& p : data) {
     const auto& samples = p.rec.samples;
@@ -387,9 +385,10 @@ EventSet eventSet(const std::vector<Prepared>& data, double horizon, int dof,
       learn::EventSummary sum;
       sum.reset(dof);
       for (size_t i = a; i < b; ++i)
-        sum.add(samples[i].t, p.det.tau_ext[i], samples[i].dq, samples[i].has_dq, thresholds);
+        sum.add(samples[i].t, samples[i].q, p.det.tau_ext[i], samples[i].dq, samples[i].has_dq,
+                thresholds);
       cv::Mat row(1, learn::EventSummary::featureCount(dof), CV_32F);
-      sum.row(row.ptr<float>(0));
+      sum.row(fits, row.ptr<float>(0));
       out.X.push_back(row);
       out.label.push_back(label);
       out.split.push_back(p.split[std::min(first, p.split.size() - 1)]);
@@ -477,19 +476,22 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
       responses = labels;
     todo.push_back({name, makeLearner(name), small ? Xsn : Xn, responses});
   }
-  // Link isolation (Table 2) on samples in contact.
+  // Link isolation (Table 2) on samples in contact, on the isolation features (their own scaler).
+  const int iso_features = learn::IsolationFeatures::featureCount(model.dof());
+  Scaler iso_scaler;
   {
     cv::Mat Xi, yi, Xk, yk, tmp;
-    gather(data, 0, o.max_train_samples, kInContact, kLink, Xi, tmp);
+    gather(data, 0, o.max_train_samples, kInContact, kLink, Xi, tmp, &Prepared::Xi);
     tmp.convertTo(yi, CV_32S);
-    gather(data, 0, o.max_train_samples_knn_svm, kInContact, kLink, Xk, tmp);
+    gather(data, 0, o.max_train_samples_knn_svm, kInContact, kLink, Xk, tmp, &Prepared::Xi);
     tmp.convertTo(yk, CV_32S);
     if (Xi.rows >= 50) {
       const int n = model.dof();
-      todo.push_back({"iso_dtree", makeLearner("dtree"), scaler.apply(Xi), yi});
-      todo.push_back({"iso_knn", makeLearner("knn"), scaler.apply(Xk), yk});
+      iso_scaler.fit(Xi);
+      todo.push_back({"iso_dtree", makeLearner("dtree"), iso_scaler.apply(Xi), yi});
+      todo.push_back({"iso_knn", makeLearner("knn"), iso_scaler.apply(Xk), yk});
       auto mlp = makeLearner("mlp").dynamicCast<cv::ml::ANN_MLP>();
-      cv::Mat layers = (cv::Mat_<int>(1, 4) << 2 * n + 1, 64, 32, n);
+      cv::Mat layers = (cv::Mat_<int>(1, 4) << iso_features, 64, 32, n);
       mlp->setLayerSizes(layers);
       mlp->setActivationFunction(cv::ml::ANN_MLP::SIGMOID_SYM, 1.0, 1.0);  // after the layers
       // Back-propagation with a small rate and momentum: RPROP on seven outputs stalls at one
@@ -497,12 +499,13 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
       mlp->setTrainMethod(cv::ml::ANN_MLP::BACKPROP, 0.01, 0.1);
       mlp->setTermCriteria(
           cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 500, 1e-6));
-      todo.push_back({"iso_mlp", mlp, scaler.apply(Xk), oneHot(yk, n, 1)});
+      todo.push_back({"iso_mlp", mlp, iso_scaler.apply(Xk), oneHot(yk, n, 1)});
     }
   }
   // Point regression (Table 3): s on samples in contact, NN 1 (28, 14) and NN 2 (56, 28, 14).
   {
     cv::Mat Xp, sp;
+    // On the detection features: the per-link fits made the point worse (20.7 against 19.8 cm).
     gather(data, 0, o.max_train_samples, kWithS, kS, Xp, sp);
     if (Xp.rows >= 50) {
       const int f = 2 * model.dof() + 1;
@@ -590,7 +593,7 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
     };
     std::vector<EventJob> ejobs;
     for (double h : kHorizons) {
-      const EventSet es = eventSet(data, h, model.dof(), model.defaults().thresholds);
+      const EventSet es = eventSet(data, h, model);
       for (size_t c = 0; c < kEventClasses.size(); ++c) {
         std::vector<int> tr, val;
         const cv::Mat Xtr = eventRows(es, 0, static_cast<int>(c), &tr);
@@ -644,30 +647,33 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
                " event-class forests (hardness, motion, intent at " +
                std::to_string(kHorizons.size()) + " horizons)");
   }
-  json meta = {{"format", "proprio-detection-models"},
-               {"hardness", hardness},
-               {"hardness_default", best_placement},
-               {"event_classes", event_classes},
-               {"event_features",
-                "per joint mean, peak |.|, std and change of tau_ext; "
-                "peak |tau_ext|, peak |tau_ext|/th, mean |dq|, mean "
-                "tau_ext.dq, window length; over [t_start, t_start + T]"},
-               {"version", kFormatVersion},
-               {"robot", model.name()},
-               {"joints", model.dof()},
-               {"features", kFeatureName},
-               {"feature_count", 2 * model.dof() + 1},
-               {"window_s", o.window_s},
-               {"estimator", toString(o.estimator)},
-               {"seed", o.seed},
-               {"train_share", o.train_share},
-               {"validation_share", o.validation_share},
-               {"train_samples", X.rows},
-               {"train_samples_knn_svm", Xs.rows},
-               {"learners", detectionLearners()},
-               {"mean", scaler.mean},
-               {"scale", scaler.scale},
-               {"data", dirs}};
+  json meta = {
+      {"format", "proprio-detection-models"},
+      {"hardness", hardness},
+      {"hardness_default", best_placement},
+      {"event_classes", event_classes},
+      {"event_features", learn::kEventFeatureName},
+      {"version", kFormatVersion},
+      {"robot", model.name()},
+      {"joints", model.dof()},
+      {"features", kFeatureName},
+      {"feature_count", 2 * model.dof() + 1},
+      {"window_s", o.window_s},
+      {"estimator", toString(o.estimator)},
+      {"calibration", o.calibration.empty() ? json(nullptr) : json::parse(o.calibration.toJson())},
+      {"seed", o.seed},
+      {"train_share", o.train_share},
+      {"validation_share", o.validation_share},
+      {"train_samples", X.rows},
+      {"train_samples_knn_svm", Xs.rows},
+      {"learners", detectionLearners()},
+      {"mean", scaler.mean},
+      {"scale", scaler.scale},
+      {"isolation_features", learn::kIsolationFeatureName},
+      {"isolation_feature_count", iso_features},
+      {"isolation_mean", iso_scaler.mean},
+      {"isolation_scale", iso_scaler.scale},
+      {"data", dirs}};
   std::ofstream(fs::path(out_dir) / "model.json") << meta.dump(2) << "\n";
 }
 
@@ -675,7 +681,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
                                          const std::vector<std::string>& dirs,
                                          const std::string& models_dir,
                                          const std::function<void(const std::string&)>& progress,
-                                         bool all_test) {
+                                         bool all_test, const Calibration* calibration) {
   const json meta = learn::readModelSet(models_dir, model);
   LearningOptions o;
   o.seed = meta.value("seed", 1ULL);
@@ -684,6 +690,11 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
   o.window_s = meta.value("window_s", 0.02);
   if (all_test) o.train_share = o.validation_share = 0.0;
   o.estimator = parseEstimatorKind(meta.value("estimator", std::string("momentum")));
+  if (calibration)
+    o.calibration = *calibration;
+  else if (meta.contains("calibration") && meta["calibration"].is_object())
+    o.calibration = Calibration::fromJson(meta["calibration"].dump(),
+                                          (fs::path(models_dir) / "model.json").string(), model);
   const std::string split_name = all_test ? "all" : "test";
   Scaler scaler;
   scaler.mean = meta.at("mean").get<std::vector<float>>();
@@ -694,7 +705,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
   Recording test;
   test.meta = data.front().rec.meta;
   test.meta.scenario = "test split";
-  cv::Mat Xtest;
+  cv::Mat Xtest, Xitest;
   std::vector<char> threshold_frame;
   std::vector<int> threshold_link;
   double rate = data.front().rec.meta.rate_hz;
@@ -710,6 +721,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
       test.truth.push_back(t);
       test.traj.push_back(p.rec.traj[i]);
       Xtest.push_back(p.X.row(static_cast<int>(i)));
+      Xitest.push_back(p.Xi.row(static_cast<int>(i)));
       threshold_frame.push_back(p.det.over_threshold[i]);
       threshold_link.push_back(p.det.link[i]);
     }
@@ -757,6 +769,17 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
       rows.push_back({"detection", method, metric, v, p, "", count, split_name});
     };
     add("accuracy", frameAccuracy(test, frame), paper.at(method), n);
+    // Without the samples "in contact" whose force is below 1 N (the obstacle within a
+    // millimetre of the surface, or a sliding touch that does not press): no torque to see.
+    long bearing = 0, bearing_ok = 0;
+    for (size_t i = 0; i < frame.size(); ++i) {
+      const TruthSample& t = test.truth[i];
+      if (t.contact && (!t.has_force || t.force.norm() < 1.0)) continue;
+      ++bearing;
+      bearing_ok += (frame[i] != 0) == t.contact;
+    }
+    add("accuracy_1n", bearing ? static_cast<double>(bearing_ok) / bearing : std::nan(""),
+        std::nullopt, bearing);
     add("event_recall", m.event_recall, std::nullopt, m.truth_events);
     add("missed_events", m.missed_events, std::nullopt, m.truth_events);
     add("false_alarms_per_hour", m.false_alarms / hours, std::nullopt, m.detected_events);
@@ -797,9 +820,25 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
       contact_rows.push_back(static_cast<int>(i));
     if (test.truth[i].contact && test.truth[i].has_s) s_rows.push_back(static_cast<int>(i));
   }
+  // The isolation and point models' own features and scaler (sets from before them refused).
+  Scaler iso_scaler;
+  if (meta.contains("isolation_mean")) {
+    if (meta.value("isolation_features", "") != learn::kIsolationFeatureName)
+      throw Error((fs::path(models_dir) / "model.json").string() +
+                  ": isolation models trained on features '" +
+                  meta.value("isolation_features", std::string("?")) + "', this build computes '" +
+                  learn::kIsolationFeatureName + "' (train again)");
+    iso_scaler.mean = meta.at("isolation_mean").get<std::vector<float>>();
+    iso_scaler.scale = meta.at("isolation_scale").get<std::vector<float>>();
+  }
+  const cv::Mat Xin = iso_scaler.mean.empty() ? cv::Mat() : iso_scaler.apply(Xitest);
   auto subset = [&](const std::vector<int>& idx) {
+    for (const char* name : {"iso_dtree", "iso_knn", "iso_mlp"})
+      if (Xin.empty() && !modelFile(models_dir, name).empty())
+        throw Error((fs::path(models_dir) / "model.json").string() + ": " + name +
+                    " has no isolation feature scaler (a set from an older proprio: train again)");
     cv::Mat out;
-    for (int i : idx) out.push_back(Xn.row(i));
+    for (int i : idx) out.push_back(Xin.row(i));
     return out;
   };
   const std::map<std::string, double> paper_iso = {
@@ -811,6 +850,16 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
     rows.push_back({"isolation", "threshold", "link_accuracy",
                     static_cast<double>(right) / contact_rows.size(), paper_iso.at("threshold"), "",
                     static_cast<long>(contact_rows.size()), split_name});
+    long strong = 0, strong_ok = 0;
+    for (int i : contact_rows) {
+      const TruthSample& t = test.truth[static_cast<size_t>(i)];
+      if (!t.has_force || t.force.norm() < kStrongForceN) continue;
+      ++strong;
+      strong_ok += threshold_link[static_cast<size_t>(i)] == t.link;
+    }
+    rows.push_back({"isolation", "threshold", "link_accuracy_10n",
+                    strong ? static_cast<double>(strong_ok) / strong : std::nan(""), std::nullopt,
+                    "", strong, split_name});
     const cv::Mat Xc = subset(contact_rows);
     for (const std::string name : {"iso_dtree", "iso_knn", "iso_mlp"}) {
       const std::string file = modelFile(models_dir, name);
@@ -822,8 +871,10 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
         m.dynamicCast<cv::ml::KNearest>()->findNearest(Xc, 7, out);
       else
         m->predict(Xc, out);
-      long ok = 0;
+      long ok = 0, strong = 0, strong_ok = 0;
       for (int r = 0; r < Xc.rows; ++r) {
+        const TruthSample& t =
+            test.truth[static_cast<size_t>(contact_rows[static_cast<size_t>(r)])];
         int link;
         if (kind == "mlp") {
           cv::Point maxp;
@@ -832,10 +883,17 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
         } else {
           link = static_cast<int>(std::lround(out.at<float>(r, 0)));
         }
-        ok += link == test.truth[static_cast<size_t>(contact_rows[static_cast<size_t>(r)])].link;
+        ok += link == t.link;
+        if (t.has_force && t.force.norm() >= kStrongForceN) {
+          ++strong;
+          strong_ok += link == t.link;
+        }
       }
       rows.push_back({"isolation", name, "link_accuracy", static_cast<double>(ok) / Xc.rows,
                       paper_iso.at(name), "", Xc.rows, split_name});
+      rows.push_back({"isolation", name, "link_accuracy_10n",
+                      strong ? static_cast<double>(strong_ok) / strong : std::nan(""), std::nullopt,
+                      "", strong, split_name});
     }
   }
   // Hard vs soft on the test split's detected events (Fig. 8: 89.5 %, over windows there).
@@ -871,7 +929,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
   // Event classes against the time since the event's start; the duration class of the detector.
   if (meta.contains("event_classes")) {
     for (double h : kHorizons) {
-      const EventSet es = eventSet(data, h, model.dof(), model.defaults().thresholds);
+      const EventSet es = eventSet(data, h, model);
       if (h == kHorizons.back()) {
         long ok = 0, n = 0;
         for (size_t k = 0; k < es.split.size(); ++k) {
@@ -931,7 +989,8 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
   const std::map<std::string, double> paper_point = {{"point_nn1", 8.43}, {"point_nn2", 9.17}};
   if (!s_rows.empty()) {
     const double L = Skeleton(model).length();
-    const cv::Mat Xs = subset(s_rows);
+    cv::Mat Xs;
+    for (int i : s_rows) Xs.push_back(Xn.row(i));
     for (const std::string name : {"point_nn1", "point_nn2"}) {
       const std::string file = modelFile(models_dir, name);
       if (file.empty()) continue;

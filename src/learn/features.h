@@ -6,11 +6,13 @@
 #include <opencv2/ml.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "proprio/localization.h"
 #include "proprio/types.h"
 
 namespace proprio::learn {
@@ -27,6 +29,44 @@ inline void detectionFeatures(const JointVector& tau, const JointVector& old,
   }
   row[2 * n] = static_cast<float>(ratio);
 }
+
+/// The isolation and point models' features (4n + 1): the detection features, then per link
+/// k = 1..n how well a normal push on link k alone explains τ_ext at this configuration (the
+/// relative squared residual of the best point of a coarse surface grid, 1 when none fits) and
+/// that point's s. These carry the configuration through the Jacobians, which the torque alone
+/// does not (and q itself lets the learners memorise trajectories: docs/learning.md).
+inline constexpr const char* kIsolationFeatureName =
+    "detection features; per link the best normal push's relative residual and s (3 cm grid)";
+inline constexpr double kIsolationGridM = 0.03;
+
+/// The localizer (grid kIsolationGridM) whose linkFits are the per-link features.
+inline LocalizerOptions linkFitOptions() {
+  LocalizerOptions o;
+  o.grid_spacing_m = kIsolationGridM;
+  return o;
+}
+
+class IsolationFeatures {
+ public:
+  explicit IsolationFeatures(const RobotModel& model)
+      : n_(model.dof()), loc_(model, linkFitOptions()) {}
+  static int featureCount(int dof) { return 4 * dof + 1; }
+  /// Allocation-free.
+  void row(const JointVector& q, const JointVector& tau, const JointVector& old,
+           const JointVector& thresholds, float* r) {
+    detectionFeatures(tau, old, thresholds, r);
+    loc_.linkFits(q, tau, residual_.data(), s_.data());
+    for (int k = 0; k < n_; ++k) {
+      r[2 * n_ + 1 + k] = static_cast<float>(residual_[static_cast<size_t>(k)]);
+      r[3 * n_ + 1 + k] = static_cast<float>(s_[static_cast<size_t>(k)]);
+    }
+  }
+
+ private:
+  int n_;
+  SurfaceLocalizer loc_;
+  std::array<double, kMaxDof> residual_{}, s_{};
+};
 
 /// Standardisation with the training split's mean and 1/deviation.
 struct Scaler {
@@ -67,12 +107,18 @@ inline cv::Ptr<cv::ml::StatModel> loadDetector(const std::string& name, const st
 /// "20ms", "1000ms": a horizon's name in file names and results.
 inline std::string horizonName(double h) { return std::to_string(std::lround(h * 1000.0)) + "ms"; }
 
-/// The event-class features (4n + 5) of the samples of [t_start, t_start + T], accumulated one
+inline constexpr const char* kEventFeatureName =
+    "per joint mean, peak |.|, std and change of tau_ext; peak |tau_ext|, peak |tau_ext|/th, "
+    "mean |dq|, mean tau_ext.dq, window length; per link the best normal push's relative "
+    "residual and s at the window's peak sample (3 cm grid); over [t_start, t_start + T]";
+
+/// The event-class features (6n + 5) of the samples of [t_start, t_start + T], accumulated one
 /// sample at a time: per joint the mean, peak |·|, deviation and change of τ_ext; the peak
-/// ‖τ_ext‖ and max |τ_ext,i|/th_i; the mean ‖q̇‖ and mean τ_ext·q̇; the window's length.
+/// ‖τ_ext‖ and max |τ_ext,i|/th_i; the mean ‖q̇‖ and mean τ_ext·q̇; the window's length; then
+/// the per-link fits of IsolationFeatures at the window's peak sample (largest |τ_ext,i|/th_i).
 class EventSummary {
  public:
-  static int featureCount(int dof) { return 4 * dof + 5; }
+  static int featureCount(int dof) { return 6 * dof + 5; }
   void reset(int dof) {
     n_ = dof;
     count_ = 0;
@@ -81,11 +127,13 @@ class EventSummary {
     peak_.setZero(dof);
     first_.setZero(dof);
     last_.setZero(dof);
+    peak_q_.setZero(dof);
+    peak_tau_.setZero(dof);
     peak_norm_ = peak_ratio_ = dq_sum_ = power_ = 0.0;
     t_first_ = t_last_ = 0.0;
   }
-  void add(double t, const JointVector& tau, const JointVector& dq, bool has_dq,
-           const JointVector& thresholds) {
+  void add(double t, const JointVector& q, const JointVector& tau, const JointVector& dq,
+           bool has_dq, const JointVector& thresholds) {
     if (count_ == 0) {
       first_ = tau;
       t_first_ = t;
@@ -94,7 +142,12 @@ class EventSummary {
     t_last_ = t;
     ++count_;
     peak_norm_ = std::max(peak_norm_, tau.norm());
-    peak_ratio_ = std::max(peak_ratio_, tau.cwiseAbs().cwiseQuotient(thresholds).maxCoeff());
+    const double ratio = tau.cwiseAbs().cwiseQuotient(thresholds).maxCoeff();
+    if (count_ == 1 || ratio > peak_ratio_) {
+      peak_q_ = q;
+      peak_tau_ = tau;
+    }
+    peak_ratio_ = std::max(peak_ratio_, ratio);
     if (has_dq) {
       dq_sum_ += dq.norm();
       power_ += tau.dot(dq);
@@ -106,7 +159,8 @@ class EventSummary {
     }
   }
   long count() const { return count_; }
-  void row(float* r) const {
+  /// The row; `fits` computes the per-link part (allocation-free).
+  void row(SurfaceLocalizer& fits, float* r) {
     const double c = std::max<long>(1, count_);
     for (int j = 0; j < n_; ++j) {
       const double mean = sum_[j] / c;
@@ -120,12 +174,18 @@ class EventSummary {
     r[4 * n_ + 2] = static_cast<float>(dq_sum_ / c);
     r[4 * n_ + 3] = static_cast<float>(power_ / c);
     r[4 * n_ + 4] = static_cast<float>(t_last_ - t_first_);
+    fits.linkFits(peak_q_, peak_tau_, residual_.data(), s_.data());
+    for (int k = 0; k < n_; ++k) {
+      r[4 * n_ + 5 + k] = static_cast<float>(residual_[static_cast<size_t>(k)]);
+      r[5 * n_ + 5 + k] = static_cast<float>(s_[static_cast<size_t>(k)]);
+    }
   }
 
  private:
   int n_ = 0;
   long count_ = 0;
-  JointVector sum_, sq_, peak_, first_, last_;
+  JointVector sum_, sq_, peak_, first_, last_, peak_q_, peak_tau_;
+  std::array<double, kMaxDof> residual_{}, s_{};
   double peak_norm_ = 0.0, peak_ratio_ = 0.0, dq_sum_ = 0.0, power_ = 0.0;
   double t_first_ = 0.0, t_last_ = 0.0;
 };

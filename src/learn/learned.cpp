@@ -37,7 +37,7 @@ std::string existing(const std::string& dir, const std::string& name) {
 // One past sample, for the feature window and for replaying an event's first samples.
 struct Past {
   double t = 0.0;
-  JointVector tau, dq;
+  JointVector q, tau, dq;
   bool has_dq = false;
 };
 
@@ -72,12 +72,17 @@ struct LearnedModels::Impl {
   } pending;
   LearnedOutput out;
   JointVector one;
+  SurfaceLocalizer fits;  // the per-link part of the event features
   std::string estimator;  // the estimate the set was trained on
+  Calibration calibration;
 
   Impl(const RobotModel& m, const std::string& d, const LearnedOptions& opt)
-      : model(m), o(opt), dir(d), events(oneChannel(opt)) {
+      : model(m), o(opt), dir(d), events(oneChannel(opt)), fits(m, learn::linkFitOptions()) {
     const json meta = learn::readModelSet(dir, model);
     estimator = meta.value("estimator", std::string("momentum"));
+    if (meta.contains("calibration") && meta["calibration"].is_object())
+      calibration = Calibration::fromJson(meta["calibration"].dump(),
+                                          (fs::path(dir) / "model.json").string(), model);
     n = model.dof();
     th = model.defaults().thresholds;
     window_s = meta.value("window_s", 0.02);
@@ -109,6 +114,7 @@ struct LearnedModels::Impl {
     event_row.create(1, learn::EventSummary::featureCount(n), CV_32F);
     ring.resize(1024);
     for (Past& p : ring) {
+      p.q.setZero(n);
       p.tau.setZero(n);
       p.dq.setZero(n);
     }
@@ -192,7 +198,7 @@ struct LearnedModels::Impl {
   }
 
   void classify() {
-    pending.summary.row(event_row.ptr<float>(0));
+    pending.summary.row(fits, event_row.ptr<float>(0));
     out.classified = true;
     out.classified_event = pending.id;
     const char** slots[3] = {&out.hardness, &out.motion, &out.intent};
@@ -215,6 +221,7 @@ struct LearnedModels::Impl {
     // The window: the newest past sample at least window_s old, else the oldest held.
     Past& slot = ring[head];
     slot.t = s.t;
+    slot.q = s.q;
     slot.tau = m.tau_ext;
     slot.has_dq = s.has_dq;
     if (s.has_dq) slot.dq = s.dq;
@@ -240,7 +247,7 @@ struct LearnedModels::Impl {
       if (s.t > end)
         classify();
       else
-        pending.summary.add(s.t, m.tau_ext, s.dq, s.has_dq, th);
+        pending.summary.add(s.t, s.q, m.tau_ext, s.dq, s.has_dq, th);
     }
     if (m.detection.transition == Transition::kStarted && m.event != nullptr) {
       if (pending.active) classify();  // a new event before the last was decided
@@ -254,7 +261,7 @@ struct LearnedModels::Impl {
       for (size_t b = k + 1; b-- > 0;) {
         const Past& p = at(b);
         if (p.t >= pending.t_start && p.t <= pending.t_start + o.class_horizon_s + 1e-9)
-          pending.summary.add(p.t, p.tau, p.dq, p.has_dq, th);
+          pending.summary.add(p.t, p.q, p.tau, p.dq, p.has_dq, th);
       }
     }
     return out;
@@ -283,6 +290,7 @@ void LearnedModels::reset() {
 
 const std::string& LearnedModels::directory() const { return impl_->dir; }
 const std::string& LearnedModels::estimator() const { return impl_->estimator; }
+const Calibration& LearnedModels::calibration() const { return impl_->calibration; }
 
 std::string LearnedModels::describe() const {
   std::string classes;

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "learn/features.h"
 #include "proprio/error.h"
 #include "proprio/robot_model.h"
 
@@ -36,6 +37,11 @@ inline nlohmann::json readModelSet(const std::string& dir, const RobotModel& mod
     throw Error(path.string() + ": trained on features '" +
                 meta.value("features", std::string("?")) + "', this build computes '" +
                 kFeatureName + "'");
+  if (meta.contains("event_classes") && !meta["event_classes"].empty() &&
+      meta.value("event_features", "") != kEventFeatureName)
+    throw Error(path.string() + ": event classes trained on features '" +
+                meta.value("event_features", std::string("?")) + "', this build computes '" +
+                kEventFeatureName + "' (train again)");
   return meta;
 }
 

@@ -385,6 +385,34 @@ SurfaceLocalizer::SurfaceLocalizer(const RobotModel& model, const LocalizerOptio
 SurfaceLocalizer::~SurfaceLocalizer() = default;
 size_t SurfaceLocalizer::candidateCount() const { return impl_->grid.size(); }
 
+void SurfaceLocalizer::linkFits(const JointVector& q, const JointVector& tau_ext, double* residual,
+                                double* s) {
+  Impl& m = *impl_;
+  const int n = m.model.dof();
+  std::fill(residual, residual + n, 1.0);
+  std::fill(s, s + n, 0.0);
+  if (belowNoiseFloor(tau_ext.norm(), m.o)) return;
+  m.prepare(q, tau_ext);
+  std::array<int, kMaxDof + 1> best;
+  best.fill(-1);
+  for (size_t i = 0; i < m.grid.size(); ++i) {
+    const GridPoint& g = m.grid[i];
+    const int k = m.surfaces[static_cast<size_t>(g.surface)].link;
+    const double r = m.fitNormal(k, g.n_L, g.c_L) / m.tau2;
+    if (r < residual[k - 1]) {
+      residual[k - 1] = r;
+      best[static_cast<size_t>(k)] = static_cast<int>(i);
+    }
+  }
+  for (int k = 1; k <= n; ++k) {
+    const int i = best[static_cast<size_t>(k)];
+    if (i < 0) continue;
+    const Vec3 p_W = m.x[static_cast<size_t>(k)] +
+                     m.R[static_cast<size_t>(k)] * m.grid[static_cast<size_t>(i)].p_L;
+    s[k - 1] = m.skel.sOfPoint(m.dyn, k, p_W);
+  }
+}
+
 ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVector& tau_ext,
                                            const ContactEstimate* previous) {
   const auto t0 = Clock::now();

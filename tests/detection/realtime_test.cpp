@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <tuple>
 
 #include "proprio/monitor.h"
 #include "proprio/synthetic.h"
@@ -11,17 +12,29 @@
 namespace proprio {
 namespace {
 
-class NoAllocation : public ::testing::TestWithParam<EstimatorKind> {};
+// A calibration with every parameter non-zero (its values do not matter here, only its path).
+Calibration someCalibration(const RobotModel& model, EstimatorKind kind) {
+  Calibration c;
+  c.robot = model.name();
+  c.joints = model.dof();
+  c.estimator = toString(kind);
+  c.parameters = Eigen::VectorXd::LinSpaced(Calibration::parameterCount(model.dof()), -0.01, 0.01);
+  return c;
+}
+
+class NoAllocation : public ::testing::TestWithParam<std::tuple<EstimatorKind, bool>> {};
 
 TEST_P(NoAllocation, InCollisionMonitorUpdate) {
+  const EstimatorKind kind = std::get<0>(GetParam());
   const RobotModel model = RobotModel::load("iiwa14");
   SyntheticOptions so;
   so.duration_s = 6.0;
   so.push_interval_s = 1.0;
-  so.with_velocity = GetParam() != EstimatorKind::kDirect;  // also exercise q-differencing
+  so.with_velocity = kind != EstimatorKind::kDirect;  // also exercise q-differencing
   const Recording rec = makeSyntheticRecording(model, "iiwa14", so);
   MonitorOptions o;
-  o.estimator = GetParam();
+  o.estimator = kind;
+  if (std::get<1>(GetParam())) o.calibration = someCalibration(model, kind);
   CollisionMonitor mon(model, o);
   // The counter itself must see allocations, or a zero below would prove nothing.
   {
@@ -51,9 +64,14 @@ TEST_P(NoAllocation, InCollisionMonitorUpdate) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Estimators, NoAllocation,
-                         ::testing::Values(EstimatorKind::kMomentum, EstimatorKind::kDirect,
-                                           EstimatorKind::kRobot),
-                         [](const auto& info) { return std::string(toString(info.param)); });
+                         ::testing::Combine(::testing::Values(EstimatorKind::kMomentum,
+                                                              EstimatorKind::kDirect,
+                                                              EstimatorKind::kRobot),
+                                            ::testing::Bool()),
+                         [](const auto& info) {
+                           return std::string(toString(std::get<0>(info.param))) +
+                                  (std::get<1>(info.param) ? "_calibrated" : "");
+                         });
 
 }  // namespace
 }  // namespace proprio

@@ -1,0 +1,132 @@
+// Model-error calibration from contact-free motion. The external-torque estimate of a real arm
+// carries the error of its dynamic model: masses, centres of mass and inertias a few percent
+// off, a tool or hand the model lacks, joint torque sensor offsets. Without contact the estimate
+// should be zero, so contact-free motion measures that error. Rigid-body dynamics are linear in
+// each link's inertial parameters — mass m_k, first moment h_k = m_k c_k and inertia I_k about
+// the link frame's origin, all in the link frame — so the error of the estimate is linear in
+// their corrections δπ:
+//
+//   g(q)     = Σ_k m_k J_v,kᵀ γ + J_ω,kᵀ ((R_k h_k) × γ),                 γ = (0, 0, 9.81) m/s²
+//   M(q) q̇   = Σ_k J_v,kᵀ (m_k v_k − h_W × ω_k) + J_ω,kᵀ (h_W × v_k + I_W ω_k),
+//
+// with J_v,k, J_ω,k the Jacobians of link k's frame origin, v_k, ω_k its velocity, R_k its
+// orientation, h_W = R_k h_k, I_W = R_k I_k R_kᵀ. A calibration holds δπ and a constant offset
+// per joint, fitted by (ridge) least squares so that the corrected estimate vanishes on
+// contact-free samples; the monitor then applies it to every sample (MonitorOptions::calibration).
+// For the momentum observer the correction is itself a momentum observer of the correction model
+// (momentum δM q̇, gravity δg, offsets; run with the same gain and integration), so the inertial
+// error is corrected without q̈; the velocity-squared terms of δπ (δCᵀq̇) are left out. For the
+// other estimators only gravity and offsets are corrected. Only combinations of δπ are
+// identifiable (e.g. a mass at joint k's axis is also a first moment of link k − 1): the ridge
+// keeps the rest at zero, and the correction, not δπ itself, is what the fit guarantees.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "proprio/dynamics.h"
+#include "proprio/estimator.h"
+#include "proprio/robot_model.h"
+#include "proprio/sample.h"
+
+namespace proprio {
+
+struct OfflineOptions;
+
+/// Corrections of the nominal model, fitted for one robot and one estimator.
+struct Calibration {
+  std::string robot;  ///< the model name it was fitted for
+  int joints = 0;
+  std::string estimator;  ///< the estimate it was fitted on ("momentum", "direct", "robot")
+  /// θ: per link k = 1..n, δm_k (kg), δh_k (kg·m, 3), δI_k (kg·m²: xx, xy, xz, yy, yz, zz about
+  /// the link origin), all in the link frame; then one offset per joint (N·m). Empty: none.
+  Eigen::VectorXd parameters;
+  /// What the fit saw: samples used and the RMS of τ_ext per joint before and after, on the
+  /// fitting samples and on the held-out ones (by trajectory), N·m.
+  long samples = 0, holdout_samples = 0;
+  Eigen::VectorXd rms_before, rms_after, holdout_rms_before, holdout_rms_after;
+  std::vector<std::string> data;  ///< the recordings it was fitted on
+
+  bool empty() const { return parameters.size() == 0; }
+  static constexpr int kPerLink = 10;
+  static int parameterCount(int dof) { return (kPerLink + 1) * dof; }
+  double massCorrection(int link) const { return parameters[kPerLink * (link - 1)]; }
+  Eigen::Vector3d firstMomentCorrection(int link) const {
+    return parameters.segment<3>(kPerLink * (link - 1) + 1);
+  }
+  /// δI_k about link k's origin, link frame.
+  Eigen::Matrix3d inertiaCorrection(int link) const;
+  double offset(int joint) const { return parameters[kPerLink * joints + joint - 1]; }
+
+  std::string toJson() const;
+  /// Throws proprio::Error naming `where` on malformed text or a calibration for another robot.
+  static Calibration fromJson(const std::string& text, const std::string& where,
+                              const RobotModel& model);
+  static Calibration load(const std::string& path, const RobotModel& model);
+  /// Writes to a temporary file then renames it: nothing half-written.
+  void save(const std::string& path) const;
+};
+
+/// The correction model: its regressors and the per-sample correction. Constructed once per
+/// stream; regressor(), update() and apply() are allocation-free.
+class CalibrationModel {
+ public:
+  CalibrationModel(const RobotModel& model, const EstimatorOptions& options = {});
+  ~CalibrationModel();
+  /// The columns of the correction model at (q, q̇), n × P each (P = parameterCount, `A` and
+  /// `B` already sized): the momentum δM(q) q̇ = A θ, and β = B θ = −(δg(q) + offsets).
+  void regressor(const JointVector& q, const JointVector& dq, Eigen::Ref<Eigen::MatrixXd> A,
+                 Eigen::Ref<Eigen::MatrixXd> B);
+  /// After the estimator of kind `kind` wrote `tau_ext` for sample s (status kOk or
+  /// kWarmingUp): adds the correction. The momentum kind runs the correction observer (its
+  /// state starts with the estimator's and is reset with reset()); the others add −B θ.
+  void apply(const Calibration& calibration, EstimatorKind kind, const Sample& s,
+             JointVector& tau_ext);
+  void reset();
+  /// θ of the nominal model itself (its masses, first moments, inertias; zero offsets): A θ is
+  /// M(q) q̇ and −B θ is g(q).
+  Eigen::VectorXd nominalParameters() const;
+
+ private:
+  const RobotModel& model_;
+  EstimatorOptions options_;
+  Dynamics dyn_;
+  VelocitySource velocity_;
+  PointJacobian Jv_, Jw_;
+  JointVector dq_, p_, p0_, beta_, beta_prev_, integral_, r_;
+  bool started_ = false;
+  double prev_t_ = 0.0;
+};
+
+struct CalibrationOptions {
+  /// Seconds after a contact (or a monitor reset) whose samples are not used: the estimate
+  /// decays and the observer warms up.
+  double skip_after_s = 0.3;
+  /// Ridge weight, relative to the mean diagonal of ΦᵀΦ: keeps unobservable parameters at 0.
+  double ridge = 1e-6;
+  /// Recordings without labels: rounds of setting aside the samples whose corrected τ_ext,i
+  /// lies beyond trim_sigma robust deviations from its median (contacts), with skip_after_s
+  /// before and after each, then refitting. Labels, or free motion, are better (measured in
+  /// tests/calibration: 0.54 N·m left with labels, 1.3 without, 4.8 untrimmed).
+  int trim_rounds = 3;
+  double trim_sigma = 3.0;
+  /// Share of each recording's trajectories held out to report the residual on unseen motion.
+  double holdout_share = 0.2;
+  std::uint64_t seed = 1;
+};
+
+/// Fits a calibration on the contact-free samples of `recordings` (labelled: truth contact = 0;
+/// unlabelled: every sample, with trimming) with the monitor settings of `offline` (its
+/// estimator and estimator options; any calibration in it is ignored). For the momentum
+/// observer the regressor columns go through the observer's own filter, sample by sample.
+/// `progress(message)` may be empty. Throws proprio::Error when too few samples remain.
+Calibration fitCalibration(const RobotModel& model, const std::vector<std::string>& recordings,
+                           const OfflineOptions& offline, const CalibrationOptions& options = {},
+                           const std::function<void(const std::string&)>& progress = {});
+
+}  // namespace proprio
