@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "proprio/calibration.h"
+#include "proprio/dynamics.h"
 #include "proprio/error.h"
 #include "proprio/evaluation.h"
 #include "proprio/events_json.h"
@@ -314,6 +315,7 @@ int runCalibrate(const CalibrateArgs& a) {
   co.holdout_share = a.holdout_share;
   co.ridge = a.ridge;
   co.trim_rounds = a.trim_rounds;
+  co.inertial = !a.no_inertial;
   const Calibration c = fitCalibration(model, a.data, options, co, [](const std::string& m) {
     if (isatty(2)) std::cerr << m << "\n";
   });
@@ -469,7 +471,24 @@ int runLocalize(const LocalizeArgs& a) {
   OfflineOptions options = makeOptions(model, a.common);
   checkEstimatorInputs(a.data, rec, options);
   options.keep_tau_ext = true;
-  const OfflineResult det = runWithProgress(model, rec, options, "detecting");
+  OfflineResult det = runWithProgress(model, rec, options, "detecting");
+  if (a.oracle_torque) {
+    if (!rec.meta.labelled)
+      throw Error((fs::path(a.data) / "meta.json").string() +
+                  ": --oracle-torque needs labelled contact points and forces");
+    // The labelled contact's own joint torque (the largest-force contact when there are
+    // several), in place of the estimate; zero without contact.
+    Dynamics dyn(model);
+    PointJacobian J;
+    for (size_t i = 0; i < rec.samples.size(); ++i) {
+      const TruthSample& t = rec.truth[i];
+      det.tau_ext[i].setZero();
+      if (!t.contact || !t.has_point || !t.has_force || t.link < 1) continue;
+      dyn.updateKinematics(rec.samples[i].q);
+      dyn.pointJacobianWorld(t.link, t.point, J);
+      det.tau_ext[i].noalias() = J.transpose() * t.force;
+    }
+  }
   const JointVector th = withModelDefaults(model, options.monitor.detector).thresholds;
   LocalizerOptions lo;
   lo.friction = a.friction;

@@ -75,6 +75,7 @@ struct LocalizeArgs {
   bool json = false;
   bool track = false;
   double friction = 0.0;
+  bool oracle_torque = false;  // localize from the labels' exact J(p)^T F (a diagnostic bound)
   CommonDetectOptions common;
 };
 
@@ -107,6 +108,7 @@ struct CalibrateArgs {
   double holdout_share = 0.2;
   double ridge = 1e-6;
   int trim_rounds = 3;
+  bool no_inertial = false;
   bool json = false;
   CommonDetectOptions common;
 };

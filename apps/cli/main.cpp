@@ -108,6 +108,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   c_loc->add_option("--events", loc.events_file, "Also write the events to this file");
   c_loc->add_flag("--json", loc.json, "stdout carries only the results object");
+  c_loc->add_flag("--oracle-torque", loc.oracle_torque,
+                  "Diagnostic: detect as usual, but localize from the exact joint torque of the "
+                  "labelled contact, J(p)^T F, noise- and model-error-free: what the torques can "
+                  "tell at all");
   c_loc->add_flag("--track", loc.track,
                   "Surface method: also estimate every sample of each contact, warm-started "
                   "(for the time per estimate while a contact lasts)");
@@ -206,6 +210,8 @@ int main(int argc, char** argv) {
                    "refitting")
       ->check(CLI::Range(0, 10))
       ->capture_default_str();
+  c_cal->add_flag("--no-inertial", cal.no_inertial,
+                  "Momentum estimator: correct gravity and offsets only, not the momentum terms");
   c_cal->add_flag("--json", cal.json, "stdout: the calibration file's content");
   addDetectorOptions(c_cal, cal.common);
 

@@ -43,6 +43,13 @@ struct Calibration {
   std::string robot;  ///< the model name it was fitted for
   int joints = 0;
   std::string estimator;  ///< the estimate it was fitted on ("momentum", "direct", "robot")
+  /// Momentum estimator: the correction includes the momentum terms δM(q) q̇ (else gravity and
+  /// offsets only, still through the observer's filter).
+  bool inertial = true;
+  /// The momentum terms use q̇ through a first-order low-pass of this cut-off, Hz: with the raw
+  /// q̇ the fit would shrink δM to cancel the velocity noise that K_O M q̇ carries into the
+  /// estimate (an errors-in-variables bias; measured as transients at contact release).
+  double velocity_cutoff_hz = 5.0;
   /// θ: per link k = 1..n, δm_k (kg), δh_k (kg·m, 3), δI_k (kg·m²: xx, xy, xz, yy, yz, zz about
   /// the link origin), all in the link frame; then one offset per joint (N·m). Empty: none.
   Eigen::VectorXd parameters;
@@ -97,6 +104,8 @@ class CalibrationModel {
   EstimatorOptions options_;
   Dynamics dyn_;
   VelocitySource velocity_;
+  LowPass smooth_;  // q̇ of the momentum terms
+  double smooth_t_ = 0.0, smooth_cutoff_ = 0.0;
   PointJacobian Jv_, Jw_;
   JointVector dq_, p_, p0_, beta_, beta_prev_, integral_, r_;
   bool started_ = false;
@@ -111,13 +120,18 @@ struct CalibrationOptions {
   double ridge = 1e-6;
   /// Recordings without labels: rounds of setting aside the samples whose corrected τ_ext,i
   /// lies beyond trim_sigma robust deviations from its median (contacts), with skip_after_s
-  /// before and after each, then refitting. Labels, or free motion, are better (measured in
-  /// tests/calibration: 0.54 N·m left with labels, 1.3 without, 4.8 untrimmed).
+  /// before and after each, then refitting. Labels, or free motion, are much better (measured in
+  /// tests/calibration, N·m left on free motion: 0.52 with labels, 2.8 trimmed without, 10.2
+  /// untrimmed, 9.1 uncorrected).
   int trim_rounds = 3;
   double trim_sigma = 3.0;
   /// Share of each recording's trajectories held out to report the residual on unseen motion.
   double holdout_share = 0.2;
   std::uint64_t seed = 1;
+  /// Fit the momentum terms δM(q) q̇ too (momentum estimator only), with q̇ low-passed at
+  /// velocity_cutoff_hz (Calibration::velocity_cutoff_hz).
+  bool inertial = true;
+  double velocity_cutoff_hz = 5.0;
 };
 
 /// Fits a calibration on the contact-free samples of `recordings` (labelled: truth contact = 0;

@@ -82,6 +82,8 @@ std::string Calibration::toJson() const {
               {"robot", robot},
               {"joints", joints},
               {"estimator", estimator},
+              {"inertial", inertial},
+              {"velocity_cutoff_hz", velocity_cutoff_hz},
               {"model",
                "per link the mass, first moment and inertia about the link origin (link "
                "frame) added to the nominal model's, then a torque offset per joint; only "
@@ -115,6 +117,10 @@ Calibration Calibration::fromJson(const std::string& text, const std::string& wh
     c.robot = j.at("robot").get<std::string>();
     c.joints = j.at("joints").get<int>();
     c.estimator = j.value("estimator", std::string("momentum"));
+    c.inertial = j.value("inertial", true);
+    c.velocity_cutoff_hz = j.value("velocity_cutoff_hz", 5.0);
+    if (!(c.velocity_cutoff_hz > 0.0) || !std::isfinite(c.velocity_cutoff_hz))
+      throw Error(where + ": velocity_cutoff_hz must be a positive number");
   } catch (const json::exception& e) {
     throw Error(where + ": " + e.what());
   }
@@ -214,6 +220,7 @@ CalibrationModel::~CalibrationModel() = default;
 
 void CalibrationModel::reset() {
   velocity_.reset();
+  smooth_.reset();
   started_ = false;
 }
 
@@ -249,7 +256,17 @@ void CalibrationModel::apply(const Calibration& cal, EstimatorKind kind, const S
   const int n = model_.dof();
   const bool momentum = kind == EstimatorKind::kMomentum;
   if (momentum && !velocity_.step(s, dq_)) return;
-  if (!momentum) dq_.setZero(n);
+  if (momentum) {
+    if (!smooth_.initialized() || smooth_cutoff_ != cal.velocity_cutoff_hz) {
+      smooth_ = LowPass(cal.velocity_cutoff_hz);
+      smooth_cutoff_ = cal.velocity_cutoff_hz;
+      smooth_t_ = s.t;
+    }
+    dq_ = smooth_.step(dq_, s.t - smooth_t_);
+    smooth_t_ = s.t;
+  } else {
+    dq_.setZero(n);
+  }
   dyn_.updateKinematics(s.q);
   p_.setZero();
   beta_.setZero();
@@ -260,7 +277,7 @@ void CalibrationModel::apply(const Calibration& cal, EstimatorKind kind, const S
     const Eigen::Vector3d h = R * cal.firstMomentCorrection(k);
     beta_.noalias() -= Jv_.transpose() * (m * kUp);
     beta_.noalias() -= Jw_.transpose() * h.cross(kUp);
-    if (!momentum) continue;
+    if (!momentum || !cal.inertial) continue;
     const Eigen::Vector3d v = Jv_ * dq_, w = Jw_ * dq_;
     const Eigen::Vector3d Iw = R * (cal.inertiaCorrection(k) * (R.transpose() * w));
     p_.noalias() += Jv_.transpose() * (m * v - h.cross(w));
@@ -328,12 +345,15 @@ struct Prepared {
 // fn(i, Φ) with corrected estimate r_i + Φ θ, for the samples whose estimate is meaningful.
 class ColumnStream {
  public:
-  ColumnStream(const RobotModel& model, const OfflineOptions& o)
-      : n_(model.dof()),
+  ColumnStream(const RobotModel& model, const OfflineOptions& o, bool inertial,
+               double velocity_cutoff_hz)
+      : inertial_(inertial),
+        n_(model.dof()),
         P_(Calibration::parameterCount(model.dof())),
         o_(o),
         cm_(model, o.monitor.estimator_options),
-        velocity_(o.monitor.estimator_options.velocity_cutoff_hz) {
+        velocity_(o.monitor.estimator_options.velocity_cutoff_hz),
+        smooth_(velocity_cutoff_hz) {
     for (Eigen::MatrixXd* m : {&A_, &B_, &p0_, &integral_, &phi_, &beta_prev_}) m->setZero(n_, P_);
   }
   template <typename Fn>
@@ -341,6 +361,8 @@ class ColumnStream {
     const bool momentum = o_.monitor.estimator == EstimatorKind::kMomentum;
     bool started = false, have_prev = false;
     double prev_t = 0.0, obs_t = 0.0;
+    velocity_.reset();  // a new recording: as the monitor starts afresh
+    smooth_.reset();
     JointVector dq(n_);
     for (size_t i = 0; i < rec.samples.size(); ++i) {
       const Sample& s = rec.samples[i];
@@ -348,6 +370,7 @@ class ColumnStream {
       if (have_prev && s.t - prev_t > o_.reset_gap_s) {  // the monitor resets here
         started = false;
         velocity_.reset();
+        smooth_.reset();
       }
       prev_t = s.t;
       have_prev = true;
@@ -358,7 +381,11 @@ class ColumnStream {
         continue;
       }
       if (!velocity_.step(s, dq)) continue;
+      if (!smooth_.initialized()) smooth_t_ = s.t;
+      dq = smooth_.step(dq, s.t - smooth_t_);
+      smooth_t_ = s.t;
       cm_.regressor(s.q, dq, A_, B_);
+      if (!inertial_) A_.setZero();
       if (observerStep(s.t, o_.monitor.estimator_options.observer_gain, A_, B_, p0_, integral_,
                        phi_, beta_prev_, started, obs_t))
         fn(i, phi_);
@@ -366,10 +393,13 @@ class ColumnStream {
   }
 
  private:
+  bool inertial_;
   int n_, P_;
   OfflineOptions o_;
   CalibrationModel cm_;
   VelocitySource velocity_;
+  LowPass smooth_;
+  double smooth_t_ = 0.0;
   Eigen::MatrixXd A_, B_, p0_, integral_, phi_, beta_prev_;
 };
 
@@ -434,7 +464,7 @@ Calibration fitCalibration(const RobotModel& model, const std::vector<std::strin
   const size_t workers = std::max(1u, std::thread::hardware_concurrency());
   auto pass = [&](const auto& fn) {
     parallelFor(data.size(), [&](size_t w, size_t a, size_t b) {
-      ColumnStream stream(model, run);
+      ColumnStream stream(model, run, o.inertial, o.velocity_cutoff_hz);
       for (size_t r = a; r < b; ++r)
         stream.run(data[r].rec, [&](size_t i, const Eigen::MatrixXd& phi) {
           if (data[r].use[i]) fn(w, r, i, phi);
@@ -574,6 +604,8 @@ Calibration fitCalibration(const RobotModel& model, const std::vector<std::strin
   c.robot = model.name();
   c.joints = n;
   c.estimator = toString(offline.monitor.estimator);
+  c.inertial = o.inertial && offline.monitor.estimator == EstimatorKind::kMomentum;
+  c.velocity_cutoff_hz = o.velocity_cutoff_hz;
   c.parameters = theta;
   c.samples = stats[0].count;
   c.holdout_samples = stats[1].count;

@@ -165,11 +165,22 @@ TEST_F(CalibrationFit, UnlabelledDataIsTrimmedOfItsContacts) {
     return std::sqrt(sum / count);
   };
   const double r_clean = residual(clean), r_trim = residual(trimmed), r_raw = residual(untrimmed);
-  // Measured: clean (free motion) 0.51, labelled mixed 0.54, trimmed 1.34, untrimmed 4.80 N·m:
-  // trimming removes most of the contacts' pull, weak long contacts stay indistinguishable
-  // from model error (docs/estimators.md).
-  EXPECT_LT(r_trim, 0.4 * r_raw) << "trimmed " << r_trim << ", untrimmed " << r_raw;
+  // Measured (N·m): no calibration 9.1, fitted on free motion 0.52 (the same with the mixed
+  // recording's labels), unlabelled and trimmed 2.8, unlabelled untrimmed 10.2. Trimming keeps
+  // most contacts out; weak long ones stay indistinguishable from model error.
+  const double r_none = residual(Calibration{});
+  EXPECT_LT(r_trim, 0.4 * r_none) << "trimmed " << r_trim << ", uncorrected " << r_none;
+  EXPECT_LT(r_trim, r_raw) << "trimmed " << r_trim << ", untrimmed " << r_raw;
   EXPECT_LT(r_clean, r_trim) << "trimmed " << r_trim << ", clean " << r_clean;
+}
+
+// Several recordings per worker thread (each starts afresh, as the monitor does at a new
+// recording): a finite fit that still removes the payload's error on the free motion.
+TEST_F(CalibrationFit, SeveralRecordingsAtOnce) {
+  OfflineOptions oo;
+  const Calibration c = fitCalibration(iiwa(), {free_, load_, mixed_, free_, load_}, oo);
+  ASSERT_TRUE(c.parameters.allFinite());
+  for (int j : {1, 3, 5}) EXPECT_LT(c.holdout_rms_after[j], 0.2 * c.holdout_rms_before[j]);
 }
 
 TEST_F(CalibrationFit, FileRoundTripAndErrors) {
