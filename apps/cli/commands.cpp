@@ -341,6 +341,13 @@ int runCalibrate(const CalibrateArgs& a) {
     for (int j = 1; j <= model.dof(); ++j) std::cout << " " << fmt("%+.3f", c.offset(j));
     std::cout << "\n";
   }
+  for (int j = 0; j < model.dof() && c.holdout_samples > 0; ++j)
+    if (c.holdout_rms_after[j] > 1.1 * c.holdout_rms_before[j])
+      std::cerr << "calibrate: warning: on the held-out trajectories joint " << j + 1
+                << " is worse after the correction (" << fmt("%.3f", c.holdout_rms_before[j])
+                << " -> " << fmt("%.3f", c.holdout_rms_after[j])
+                << " N*m): the motion does not pin the model error down; record longer, more "
+                   "varied free motion\n";
   std::cerr << "calibrate: wrote " << a.out << "\n";
   return 0;
 }
@@ -504,7 +511,8 @@ int runLocalize(const LocalizeArgs& a) {
   for (size_t mi = 0; mi < methods.size(); ++mi) {
     const LocalizationMethod method = methods[mi];
     Progress p(std::string("localizing (") + toString(method) + ")");
-    const LocalizationRun run = localizeEvents(model, rec, det, th, method, lo, a.track);
+    const LocalizationRun run =
+        localizeEvents(model, rec, det, th, method, lo, a.track, a.average_ms / 1000.0);
     p.done();
     if (mi == 0) {
       const double t_last = rec.samples.back().t;

@@ -108,6 +108,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   c_loc->add_option("--events", loc.events_file, "Also write the events to this file");
   c_loc->add_flag("--json", loc.json, "stdout carries only the results object");
+  c_loc
+      ->add_option("--average", loc.average_ms,
+                   "Estimate from the mean tau_ext over +-this many ms around the torque peak "
+                   "(0: the peak sample alone)")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
   c_loc->add_flag("--oracle-torque", loc.oracle_torque,
                   "Diagnostic: detect as usual, but localize from the exact joint torque of the "
                   "labelled contact, J(p)^T F, noise- and model-error-free: what the torques can "

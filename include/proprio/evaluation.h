@@ -101,11 +101,13 @@ struct LocalizationRun {
 };
 
 /// Estimates each detected event's contact at the sample of its largest |τ_ext,i| / th_i
-/// (`detection` from runOffline with keep_tau_ext). With `track`, the surface method also
-/// estimates every sample of each event, warm-started from the previous one (for timing).
+/// (`detection` from runOffline with keep_tau_ext), from the mean τ_ext of the samples within
+/// `average_s` of it (0: that sample alone; the estimate's noise is mostly above 100 Hz). With
+/// `track`, the surface method also estimates every sample of each event, warm-started from
+/// the previous one (for timing).
 LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
                                const OfflineResult& detection, const JointVector& thresholds,
                                LocalizationMethod method, const LocalizerOptions& options = {},
-                               bool track = false);
+                               bool track = false, double average_s = 0.0);
 
 }  // namespace proprio

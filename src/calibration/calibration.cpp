@@ -9,7 +9,9 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -29,6 +31,7 @@ constexpr int kVersion = 1;
 const Eigen::Vector3d kUp(0.0, 0.0, 9.81);  // −gravity: Φ θ is the torque that holds the arm
 
 json vectorJson(const Eigen::VectorXd& v) {
+  if (v.size() == 0) return nullptr;  // e.g. no held-out trajectories
   json a = json::array();
   for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
   return a;
@@ -36,7 +39,7 @@ json vectorJson(const Eigen::VectorXd& v) {
 
 Eigen::VectorXd vectorOf(const json& j, const std::string& where, const char* key,
                          Eigen::Index size) {
-  if (!j.contains(key)) return {};
+  if (!j.contains(key) || j.at(key).is_null()) return {};
   const json& a = j.at(key);
   if (!a.is_array() || static_cast<Eigen::Index>(a.size()) != size)
     throw Error(where + ": '" + key + "' must be an array of " + std::to_string(size) + " numbers");
@@ -437,7 +440,7 @@ Calibration fitCalibration(const RobotModel& model, const std::vector<std::strin
           prev_t = t;
           if (p.rec.meta.labelled && p.rec.truth[i].contact) last_contact = t;
           if (t - segment_start < o.skip_after_s || t - last_contact < o.skip_after_s) continue;
-          p.use[i] = split::unitOf(name, p.rec.traj[i], o.seed) < o.holdout_share ? 2 : 1;
+          p.use[i] = 1;
         }
       } catch (const std::exception& e) {
         problems[r] = e.what();
@@ -446,6 +449,41 @@ Calibration fitCalibration(const RobotModel& model, const std::vector<std::strin
   });
   for (const auto& p : problems)
     if (!p.empty()) throw Error(p);
+  // Held out: whole trajectories in the order of a seeded hash, until they hold holdout_share
+  // of the contact-free samples (never every trajectory; a hash threshold alone can take most
+  // of a short recording's few trajectories).
+  {
+    struct Traj {
+      double key;
+      size_t recording;
+      long long traj;
+      long count;
+    };
+    std::vector<Traj> trajs;
+    long total = 0;
+    for (size_t r = 0; r < data.size(); ++r) {
+      std::map<long long, long> counts;
+      for (size_t i = 0; i < data[r].use.size(); ++i)
+        if (data[r].use[i]) ++counts[data[r].rec.traj[i]];
+      const std::string name = fs::path(recordings[r]).filename().string();
+      for (const auto& [traj, count] : counts) {
+        trajs.push_back({split::unitOf(name, traj, o.seed), r, traj, count});
+        total += count;
+      }
+    }
+    std::sort(trajs.begin(), trajs.end(),
+              [](const Traj& a, const Traj& b) { return a.key < b.key; });
+    long held = 0;
+    std::set<std::pair<size_t, long long>> holdout;
+    for (size_t k = 0; k + 1 < trajs.size() && held < o.holdout_share * total; ++k) {
+      if (held + trajs[k].count > 1.5 * o.holdout_share * total) continue;  // too big a piece
+      holdout.insert({trajs[k].recording, trajs[k].traj});
+      held += trajs[k].count;
+    }
+    for (size_t r = 0; r < data.size(); ++r)
+      for (size_t i = 0; i < data[r].use.size(); ++i)
+        if (data[r].use[i] && holdout.count({r, data[r].rec.traj[i]})) data[r].use[i] = 2;
+  }
   bool labelled = true;
   long candidates = 0;
   for (size_t r = 0; r < data.size(); ++r) {
@@ -455,10 +493,12 @@ Calibration fitCalibration(const RobotModel& model, const std::vector<std::strin
     if (progress)
       progress("calibrate: " + recordings[r] + ": " + std::to_string(c) + " contact-free samples");
   }
-  if (candidates < 200)
+  const long needed = std::max<long>(200, 20L * P);  // 20 equations per parameter
+  if (candidates < needed)
     throw Error("calibrate: only " + std::to_string(candidates) +
-                " contact-free samples in the recordings given (need at least 200; record free "
-                "motion)");
+                " contact-free samples in the recordings given (need at least " +
+                std::to_string(needed) + " for " + std::to_string(P) +
+                " parameters; record more free motion)");
 
   // A pass over every recording (both cores): fn(worker, recording, sample, Φ).
   const size_t workers = std::max(1u, std::thread::hardware_concurrency());

@@ -16,17 +16,31 @@ const char* toString(LocalizationMethod m) {
 LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
                                const OfflineResult& detection, const JointVector& thresholds,
                                LocalizationMethod method, const LocalizerOptions& options,
-                               bool track) {
+                               bool track, double average_s) {
   LocalizationRun run;
   PaperLocalizer paper(model, options);
   SurfaceLocalizer surface(model, options);
   Dynamics dyn(model);
   const Skeleton skel(model);
+  // τ_ext at sample i: the mean over the samples within average_s of it.
+  auto torqueAt = [&](size_t i) {
+    if (average_s <= 0.0) return detection.tau_ext[i];
+    JointVector tau = JointVector::Zero(model.dof());
+    int count = 0;
+    size_t a = i;
+    while (a > 0 && rec.samples[i].t - rec.samples[a - 1].t <= average_s + 1e-9) --a;
+    for (size_t k = a;
+         k < detection.tau_ext.size() && rec.samples[k].t - rec.samples[i].t <= average_s + 1e-9;
+         ++k) {
+      tau += detection.tau_ext[k];
+      ++count;
+    }
+    return JointVector(tau / count);
+  };
   auto estimate = [&](size_t i, const ContactEstimate* previous) {
     const Sample& s = rec.samples[i];
-    return method == LocalizationMethod::kPaper
-               ? paper.estimate(s.q, detection.tau_ext[i])
-               : surface.estimate(s.q, detection.tau_ext[i], previous);
+    return method == LocalizationMethod::kPaper ? paper.estimate(s.q, torqueAt(i))
+                                                : surface.estimate(s.q, torqueAt(i), previous);
   };
   auto indexAt = [&](double t) {
     return static_cast<size_t>(std::lower_bound(rec.samples.begin(), rec.samples.end(), t,

@@ -266,6 +266,25 @@ struct SurfaceLocalizer::Impl {
     double sum = 0.0;
     for (const Frame& fr : frames) {
       const Vec3 r = p_W - fr.x[kk];
+      if (o.friction > 0.0) {
+        // A force in the friction cone about d_W: least squares over F ∈ R³, then into the
+        // cone (as fit() does for one sample).
+        Eigen::Matrix3d skew;
+        skew << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
+        const PointJacobian Jp = fr.Jv[kk] - skew * fr.Jw[kk];
+        const Eigen::Matrix3d A = Jp * Jp.transpose() + 1e-9 * Eigen::Matrix3d::Identity();
+        Vec3 F = A.ldlt().solve(Jp * fr.tau);
+        const double fn = F.dot(d_W);
+        if (fn <= 0.0) {
+          sum += 1.0;
+          continue;
+        }
+        Vec3 t = F - fn * d_W;
+        if (t.norm() > o.friction * fn) t *= o.friction * fn / t.norm();
+        F = fn * d_W + t;
+        sum += std::min(1.0, (fr.tau - Jp.transpose() * F).squaredNorm() / fr.tau2);
+        continue;
+      }
       const JointVector g = fr.Jv[kk].transpose() * d_W + fr.Jw[kk].transpose() * r.cross(d_W);
       const double gg = g.squaredNorm(), gt = g.dot(fr.tau);
       sum += (gg < 1e-12 || gt <= 0.0) ? 1.0 : std::max(0.0, fr.tau2 - gt * gt / gg) / fr.tau2;

@@ -71,6 +71,50 @@ TEST_F(Cli, SynthThenDetectFindsThePushes) {
   EXPECT_NE(plain.err.find("event recall"), std::string::npos);
 }
 
+// calibrate on free motion, then detect with it; a bad calibration file is named, and no
+// output is written.
+TEST_F(Cli, CalibrateThenDetectWithTheCalibration) {
+  const std::string free = (dir_ / "free").string(), rec = (dir_ / "rec").string();
+  ASSERT_EQ(
+      runCli("simulate --scenario free --duration 40 --rate 200 --payload 1 --out " + free).code,
+      0);
+  ASSERT_EQ(
+      runCli("simulate --scenario mixed --duration 40 --rate 200 --payload 1 --seed 4 --out " + rec)
+          .code,
+      0);
+  const std::string cal = (dir_ / "cal.json").string();
+  const auto c = runCli("calibrate --data " + free + " --out " + cal);
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_NE(c.out.find("held out"), std::string::npos) << c.out;
+  const auto j = nlohmann::json::parse(test::slurp(cal));
+  EXPECT_EQ(j.at("format"), "proprio-calibration");
+  EXPECT_EQ(j.at("robot"), "iiwa14");
+  // With the unknown 1 kg payload the uncorrected observer sits over the thresholds from the
+  // start; calibrated, the detector finds contacts and few false alarms.
+  auto figures = [&](const std::string& extra) {
+    const auto r = runCli("detect --data " + rec + " --json " + extra);
+    EXPECT_EQ(r.code, 0) << r.err;
+    std::map<std::string, double> v;
+    const auto j =
+        nlohmann::json::parse(r.out);  // kept: a range-for over a temporary's member dangles
+    for (const auto& row : j.at("rows"))
+      if (row["value"].is_number()) v[row["metric"].get<std::string>()] = row["value"];
+    return v;
+  };
+  const auto raw = figures(""), calibrated = figures("--calibration " + cal);
+  EXPECT_GT(calibrated.at("accuracy"), raw.at("accuracy") + 0.1);
+  EXPECT_GT(calibrated.at("event_recall"), 0.5);
+  // Missing, and for another robot: named, nothing written.
+  const auto missing =
+      runCli("detect --data " + rec + " --calibration " + (dir_ / "no.json").string() +
+             " --events " + (dir_ / "ev.jsonl").string());
+  EXPECT_NE(missing.code, 0);
+  EXPECT_NE(missing.err.find("no.json"), std::string::npos) << missing.err;
+  EXPECT_FALSE(fs::exists(dir_ / "ev.jsonl"));
+  const auto other = runCli("detect --data " + rec + " --robot panda --calibration " + cal);
+  EXPECT_NE(other.code, 0);
+}
+
 TEST_F(Cli, BadRecordingFailsCleanlyWithoutPartialOutput) {
   const fs::path rec = dir_ / "bad";
   fs::create_directories(rec);

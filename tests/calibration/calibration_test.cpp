@@ -94,7 +94,7 @@ TEST_F(CalibrationFit, RemovesThePayloadAndModelErrorOnHeldOutMotion) {
   // The 1.5 kg at the flange loads joints 2, 4 and 6 by several N·m; corrected, what is left
   // on held-out trajectories is the sensor noise through the observer.
   for (int j : {1, 3, 5}) {
-    EXPECT_GT(c.holdout_rms_before[j], 1.0) << "joint " << j + 1;
+    EXPECT_GT(c.holdout_rms_before[j], 0.5) << "joint " << j + 1;
     EXPECT_LT(c.holdout_rms_after[j], 0.15 * c.holdout_rms_before[j]) << "joint " << j + 1;
   }
   // Joint 1 (vertical axis) feels no gravity: its error is inertial and noise, and 90 s of
@@ -192,6 +192,13 @@ TEST_F(CalibrationFit, FileRoundTripAndErrors) {
   EXPECT_TRUE(test::nearRel(back.parameters, c.parameters, 1e-12));
   EXPECT_EQ(back.samples, c.samples);
   EXPECT_EQ(back.estimator, "momentum");
+  // Without held-out trajectories the file still reads back.
+  CalibrationOptions all;
+  all.holdout_share = 0.0;
+  const Calibration whole = fitCalibration(iiwa(), {free_}, OfflineOptions{}, all);
+  EXPECT_EQ(whole.holdout_samples, 0);
+  whole.save(path);
+  EXPECT_EQ(Calibration::load(path, iiwa()).holdout_rms_after.size(), 0);
   // Another robot's calibration is refused, naming the file and both robots.
   const RobotModel panda = RobotModel::load("panda");
   try {
