@@ -12,14 +12,23 @@ add_library(proprio_test_support STATIC support/alloc_counter.cpp)
 target_include_directories(proprio_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(proprio_test_support PUBLIC proprio::core GTest::gtest GTest::gtest_main)
 
-function(proprio_add_test name)
+function(proprio_test_executable name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE proprio_test_support)
   target_compile_definitions(${name} PRIVATE
     PROPRIO_TEST_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
     PROPRIO_TEST_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
     PROPRIO_CLI="$<TARGET_FILE:proprio>")
+endfunction()
+function(proprio_add_test name)
+  proprio_test_executable(${name} ${ARGN})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+# Tests that stream at real time (the ROS node) run alone: beside a training test on both
+# cores the node drops messages (measured: 9455 of 12000 states under ctest -j2).
+function(proprio_add_serial_test name)
+  proprio_test_executable(${name} ${ARGN})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 endfunction()
 
 proprio_add_test(test_robot_model model/robot_model_test.cpp model/skeleton_test.cpp)
@@ -48,7 +57,7 @@ if(PROPRIO_HAVE_ROS)
   set_target_properties(test_bag PROPERTIES CXX_STANDARD 17)
 endif()
 if(PROPRIO_HAVE_ROS)
-  proprio_add_test(test_ros_node ros/node_test.cpp)
+  proprio_add_serial_test(test_ros_node ros/node_test.cpp)
   target_link_libraries(test_ros_node PRIVATE proprio_msgs ${roscpp_LIBRARIES})
   target_include_directories(test_ros_node SYSTEM PRIVATE ${sensor_msgs_INCLUDE_DIRS})
   target_compile_definitions(test_ros_node PRIVATE PROPRIO_ROS_DEVEL="${PROPRIO_ROS_DEVEL}")

@@ -60,6 +60,8 @@ class CollisionNode {
     mo.detector.min_duration_s = param(pnh, "min_duration", 0.01);
     mo.detector.release_hold_s = param(pnh, "release_hold", 0.15);
     mo.detector.continuous_after_s = param(pnh, "continuous_after", 1.0);
+    const std::string calibration = param<std::string>(pnh, "calibration", "");
+    if (!calibration.empty()) mo.calibration = proprio::Calibration::load(calibration, model_);
     monitor_ = std::make_unique<proprio::CollisionMonitor>(model_, mo);
 
     proprio::LiveInputOptions lo;

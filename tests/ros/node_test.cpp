@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <random>
 
+#include "proprio/calibration.h"
+#include "proprio/dynamics.h"
 #include "proprio/event_localizer.h"
 #include "proprio/live_input.h"
 #include "proprio/monitor.h"
@@ -257,6 +259,60 @@ TEST_F(RosNode, SurvivesWhatRealSystemsDoToAStream) {
         InputIssue::kTimeBackwards}) {
     EXPECT_EQ(countOf(text, describe(issue)), 1u) << toString(issue) << "\n" << text;
   }
+}
+
+// The ~calibration parameter: a calibration of a 3 N·m offset on joint 1 shows in the node's
+// estimate, and a missing file stops the node with a message naming it.
+TEST_F(RosNode, CalibrationParameterCorrectsTheEstimate) {
+  Calibration c;
+  c.robot = model_.name();
+  c.joints = model_.dof();
+  c.estimator = "momentum";
+  c.parameters = Eigen::VectorXd::Zero(Calibration::parameterCount(model_.dof()));
+  c.parameters[Calibration::kPerLink * model_.dof()] = 3.0;  // joint 1's offset
+  const std::string file = kWork + "/offset.calibration.json";
+  c.save(file);
+  // The arm held still, the torque sensors reading the model's gravity: uncorrected τ_ext ≈ 0.
+  Dynamics dyn(model_);
+  JointVector q(7), g;
+  q << 0.2, 0.5, -0.3, -1.2, 0.4, 0.7, 0.1;
+  dyn.updateKinematics(q);
+  dyn.gravity(g);
+  std::vector<Message> msgs;
+  for (int i = 0; i < 400; ++i) {
+    Message m;
+    m.t = 0.001 * i;
+    for (int j = 0; j < 7; ++j) {
+      m.names.push_back("iiwa_joint_" + std::to_string(j + 1));
+      m.position.push_back(q[j]);
+      m.velocity.push_back(0.0);
+      m.effort.push_back(g[j]);
+    }
+    msgs.push_back(m);
+  }
+  auto node = rostest::launchNode(
+      "iiwa14.launch",
+      {"node_name:=proprio_cal", "joint_states:=/cal/joint_states", "calibration:=" + file},
+      kWork + "/node_cal.log");
+  rostest::NodeClient client("/proprio_cal", "/cal/joint_states");
+  ASSERT_TRUE(client.waitConnected(60.0)) << node->log();
+  client.play(msgs, 1.0);
+  ASSERT_TRUE(client.waitStates(400, 20.0)) << client.stateCount() << "\n" << node->log();
+  const auto states = client.states();
+  ASSERT_EQ(states.back().tau_ext.size(), 7u);
+  EXPECT_NEAR(states.back().tau_ext[0], 3.0, 0.05);
+  for (int j = 1; j < 7; ++j) EXPECT_NEAR(states.back().tau_ext[j], 0.0, 0.05) << "joint " << j + 1;
+  node->stop();
+
+  const std::string missing = kWork + "/no_such.calibration.json";
+  auto bad =
+      rostest::launchNode("iiwa14.launch", {"node_name:=proprio_bad", "calibration:=" + missing},
+                          kWork + "/node_bad.log");
+  for (int i = 0; i < 600 && bad->running(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_FALSE(bad->running());
+  bad->stop();
+  EXPECT_NE(bad->log().find(missing), std::string::npos) << bad->log();
 }
 
 TEST_F(RosNode, PandaLaunchFileRunsThePandaModel) {

@@ -5,16 +5,17 @@ external_torque_topic: ""          # a JointState whose effort is the robot's ow
 # joint_names: [iiwa_joint_1, iiwa_joint_2, iiwa_joint_3, iiwa_joint_4, iiwa_joint_5, iiwa_joint_6, iiwa_joint_7]
 frame_id: iiwa_link_0              # the model's base frame, for point, wrench and marker
 estimator: momentum                # momentum | direct | robot
+calibration: ""                    # a model-error calibration file (proprio calibrate); "" = none
 # thresholds: [2.5, 2.5, 2.0, 2.0, 1.0, 1.0, 1.0]   # N m; default: the model's (models/iiwa14/robot.json)
 release_ratio: 0.7
 min_duration: 0.01                 # s over threshold before an event is announced
 release_hold: 0.15                 # s below release before it ends
 continuous_after: 1.0              # s: longer events are "continuous"
 localizer: surface                 # surface | paper | none
-localize_period: 0.05
+localize_period: 0.05              # s between estimates while a contact lasts
 learned_models: default            # "default": the robot's shipped set (models/<robot>/learned), if any;
                                    # a directory from proprio train; "none"
-class_horizon: 0.2                 # s after an event's start its classes are decided              # s between estimates while a contact lasts
+class_horizon: 0.2                 # s after an event's start its classes are decided
 gap_reset: 0.2                     # s: a longer gap restarts estimator and detector
 external_max_age: 0.05             # s
 queue_size: 1000

@@ -3,14 +3,15 @@ robot: panda
 joint_states_topic: /franka_state_controller/joint_states
 external_torque_topic: ""          # franka_ros publishes tau_ext_hat_filtered in FrankaState only
 frame_id: panda_link0
-estimator: momentum
+estimator: momentum                # momentum | direct | robot (the hand is not in the model: calibrate, or use robot)
+calibration: ""                    # a model-error calibration file (proprio calibrate); "" = none
 # thresholds: default: the model's (models/panda/robot.json)
 release_ratio: 0.7
 min_duration: 0.01
 release_hold: 0.15
 continuous_after: 1.0
 localizer: surface
-localize_period: 0.05
+localize_period: 0.05              # s between estimates while a contact lasts
 learned_models: default            # "default": the robot's shipped set (models/<robot>/learned), if any;
                                    # a directory from proprio train; "none"
 class_horizon: 0.2                 # s after an event's start its classes are decided

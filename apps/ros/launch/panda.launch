@@ -5,6 +5,7 @@
   <arg name="external_torque" default=""/>
   <arg name="localizer" default="surface"/>
   <arg name="learned_models" default="default"/>
+  <arg name="calibration" default=""/>
   <arg name="node_name" default="proprio"/>
   <node pkg="proprio_ros" type="proprio_node" name="$(arg node_name)" output="screen" required="true">
     <rosparam command="load" file="$(find proprio_ros)/config/panda.yaml"/>
@@ -12,5 +13,6 @@
     <param name="external_torque_topic" value="$(arg external_torque)"/>
     <param name="localizer" value="$(arg localizer)"/>
     <param name="learned_models" value="$(arg learned_models)"/>
+    <param name="calibration" value="$(arg calibration)"/>
   </node>
 </launch>
