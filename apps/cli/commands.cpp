@@ -499,6 +499,7 @@ int runLocalize(const LocalizeArgs& a) {
   const JointVector th = withModelDefaults(model, options.monitor.detector).thresholds;
   LocalizerOptions lo;
   lo.friction = a.friction;
+  lo.tangential_penalty = a.tangential_penalty;
   std::vector<LocalizationMethod> methods;
   // The first method listed gives the events on stdout.
   if (a.method == "event" || a.method == "all") methods.push_back(LocalizationMethod::kEvent);
@@ -609,15 +610,17 @@ int runEvaluate(const LearnArgs& a) {
   auto taskOf = [](const std::string& key) { return key.substr(0, key.find('/')); };
   std::cout << (a.all_test ? "Table 1, detection on every sample (--all-test)\n"
                            : "Table 1, detection on the test split (by trajectory)\n");
-  std::cout << "| method | frame accuracy | paper | event recall | false alarms / h | delay median "
-               "/ p95 (ms) | us per sample |\n";
-  std::cout << "|---|---|---|---|---|---|---|\n";
+  std::cout << "| method | frame accuracy | paper | without contacts under 1 N | event recall | "
+               "false alarms / h | delay median / p95 (ms) | us per sample |\n";
+  std::cout << "|---|---|---|---|---|---|---|---|\n";
   for (const auto& key : order) {
     auto& r = by[key];
     if (!r.count("accuracy") || !r.count("event_recall")) continue;
     std::cout << "| " << methodOf(key) << " | " << fmt("%.3f", r["accuracy"].value) << " | "
-              << fmt("%.3f", *r["accuracy"].paper) << " | " << fmt("%.3f", r["event_recall"].value)
-              << " | " << fmt("%.1f", r["false_alarms_per_hour"].value) << " | "
+              << fmt("%.3f", *r["accuracy"].paper) << " | "
+              << (r.count("accuracy_1n") ? fmt("%.3f", r["accuracy_1n"].value) : std::string("—"))
+              << " | " << fmt("%.3f", r["event_recall"].value) << " | "
+              << fmt("%.1f", r["false_alarms_per_hour"].value) << " | "
               << fmt("%.0f", r["delay_ms_median"].value) << " / "
               << fmt("%.0f", r["delay_ms_p95"].value) << " | "
               << fmt("%.2f", by["timing/" + methodOf(key)]["us_per_sample"].value) << " |\n";
@@ -633,11 +636,19 @@ int runEvaluate(const LearnArgs& a) {
     std::cout << " |\n";
   }
   std::cout << "\nTable 2, link isolation on the test samples in contact\n"
-               "| method | link accuracy | paper |\n|---|---|---|\n";
-  for (const auto& row : rows)
-    if (row.task == "isolation")
-      std::cout << "| " << row.method << " | " << fmt("%.3f", row.value) << " | "
-                << (row.paper ? fmt("%.3f", *row.paper) : std::string("—")) << " |\n";
+               "| method | link accuracy | paper | samples with force >= 10 N |\n"
+               "|---|---|---|---|\n";
+  for (const auto& key : order) {
+    if (taskOf(key) != "isolation" || !by[key].count("link_accuracy")) continue;
+    auto& r = by[key];
+    const ResultRow& row = r["link_accuracy"];
+    std::cout << "| " << methodOf(key) << " | " << fmt("%.3f", row.value) << " | "
+              << (row.paper ? fmt("%.3f", *row.paper) : std::string("—")) << " | "
+              << (r.count("link_accuracy_10n") && std::isfinite(r["link_accuracy_10n"].value)
+                      ? fmt("%.3f", r["link_accuracy_10n"].value)
+                      : std::string("—"))
+              << " |\n";
+  }
   std::cout << "(event_rf@T: per detected event, from its first T; the others per sample)\n";
   std::cout << "\nFig. 8, hard vs soft on the test split's detected events (1 s of tau_ext, "
                "256-point FFT, MLP 896-100-2; * = the window chosen on validation)\n"

@@ -75,6 +75,7 @@ struct LocalizeArgs {
   bool json = false;
   bool track = false;
   double friction = 0.0;
+  double tangential_penalty = 0.0;
   bool oracle_torque = false;  // localize from the labels' exact J(p)^T F (a diagnostic bound)
   double average_ms = 20.0;    // tau_ext averaged over +-this around the torque peak
   CommonDetectOptions common;

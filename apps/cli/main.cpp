@@ -114,6 +114,12 @@ int main(int argc, char** argv) {
                    "(0: the peak sample alone)")
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
+  c_loc
+      ->add_option("--tangential-penalty", loc.tangential_penalty,
+                   "With --friction: penalty on the tangential force, relative to the Jacobian's "
+                   "scale (0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   c_loc->add_flag("--oracle-torque", loc.oracle_torque,
                   "Diagnostic: detect as usual, but localize from the exact joint torque of the "
                   "labelled contact, J(p)^T F, noise- and model-error-free: what the torques can "

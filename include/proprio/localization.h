@@ -48,6 +48,9 @@ struct LocalizerOptions {
   /// Surface method: allow tangential force inside a friction cone of this coefficient
   /// (0: the force is normal to the surface).
   double friction = 0.0;
+  /// With friction: a penalty on the tangential force, relative to the Jacobian's scale (0:
+  /// none; large: back to a normal force). Keeps the two extra unknowns from fitting noise.
+  double tangential_penalty = 0.0;
   /// Alternatives within this factor of the best residual (plus 0.02) make the estimate ambiguous.
   double ambiguity_ratio = 1.5;
   /// Surface method: a force on link k moves joints 1..k only, so a joint whose |τ_ext| exceeds

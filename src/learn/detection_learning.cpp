@@ -772,14 +772,17 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
     // Without the samples "in contact" whose force is below 1 N (the obstacle within a
     // millimetre of the surface, or a sliding touch that does not press): no torque to see.
     long bearing = 0, bearing_ok = 0;
-    for (size_t i = 0; i < frame.size(); ++i) {
+    const bool forces = std::any_of(test.truth.begin(), test.truth.end(),
+                                    [](const TruthSample& t) { return t.contact && t.has_force; });
+    for (size_t i = 0; i < frame.size() && forces; ++i) {
       const TruthSample& t = test.truth[i];
       if (t.contact && (!t.has_force || t.force.norm() < 1.0)) continue;
       ++bearing;
       bearing_ok += (frame[i] != 0) == t.contact;
     }
-    add("accuracy_1n", bearing ? static_cast<double>(bearing_ok) / bearing : std::nan(""),
-        std::nullopt, bearing);
+    if (forces)  // recordings without force labels (the real ones) have no such figure
+      add("accuracy_1n", static_cast<double>(bearing_ok) / std::max(1L, bearing), std::nullopt,
+          bearing);
     add("event_recall", m.event_recall, std::nullopt, m.truth_events);
     add("missed_events", m.missed_events, std::nullopt, m.truth_events);
     add("false_alarms_per_hour", m.false_alarms / hours, std::nullopt, m.detected_events);

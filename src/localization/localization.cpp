@@ -385,7 +385,10 @@ struct SurfaceLocalizer::Impl {
     Eigen::Matrix3d skew;
     skew << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
     const PointJacobian Jp = Jv[kk] - skew * Jw[kk];
-    const Eigen::Matrix3d A = Jp * Jp.transpose() + 1e-9 * Eigen::Matrix3d::Identity();
+    Eigen::Matrix3d A = Jp * Jp.transpose() + 1e-9 * Eigen::Matrix3d::Identity();
+    if (o.tangential_penalty > 0.0)
+      A += o.tangential_penalty * (A.trace() / 3.0) *
+           (Eigen::Matrix3d::Identity() - d * d.transpose());
     F = A.ldlt().solve(Jp * tau);
     const double fn = F.dot(d);
     if (fn <= 0.0) {
