@@ -2,8 +2,10 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <nlopt.hpp>
 
 #include "sim/geometry.h"
@@ -228,6 +230,9 @@ struct SurfaceLocalizer::Impl {
   std::array<Eigen::Matrix3d, kMaxDof + 1> R;
   JointVector tau;
   double tau2 = 0.0;
+  // Scratch of estimate(), sized once: the grid's scores and the refinement seeds.
+  std::vector<std::pair<double, size_t>> scored;
+  std::vector<size_t> seeds;
 
   // Several samples of one event, for the event-wide fit: each sample's link frames and
   // Jacobians, and its torque.
@@ -331,6 +336,8 @@ struct SurfaceLocalizer::Impl {
         }
       }
     }
+    scored.reserve(grid.size());
+    seeds.reserve(3 * (kMaxDof + 1));
   }
 
   void prepare(const JointVector& q, const JointVector& tau_ext) {
@@ -457,7 +464,7 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
       break;
     }
   // Grid search (around the previous point when warm): every candidate's residual.
-  std::vector<std::pair<double, size_t>> scored;
+  std::vector<std::pair<double, size_t>>& scored = m.scored;
   auto search = [&](const Vec3* around) {
     scored.clear();
     Vec3 F, p_W;
@@ -490,16 +497,23 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
   // Refine the best grid points continuously on their capsules (a compass search over (t, θ)):
   // the best kSeedsPerLink of every link, so that a narrow valley on the right link is not
   // crowded out by a broad one on another.
+  // One pass keeps each link's best kSeedsPerLink (no sort of the whole grid).
   constexpr size_t kSeedsPerLink = 3;
-  std::sort(scored.begin(), scored.end());
-  std::vector<size_t> seeds;
-  {
-    std::vector<size_t> per_link(static_cast<size_t>(n + 1), 0);
-    for (const auto& [r2, i] : scored) {
-      const size_t k = static_cast<size_t>(m.surfaces[static_cast<size_t>(m.grid[i].surface)].link);
-      if (per_link[k]++ < kSeedsPerLink) seeds.push_back(i);
+  std::array<std::array<std::pair<double, size_t>, kSeedsPerLink>, kMaxDof + 1> best_of;
+  for (auto& b : best_of) b.fill({std::numeric_limits<double>::infinity(), 0});
+  for (const auto& c : scored) {
+    auto& b = best_of[static_cast<size_t>(
+        m.surfaces[static_cast<size_t>(m.grid[c.second].surface)].link)];
+    if (c < b.back()) {
+      b.back() = c;
+      std::sort(b.begin(), b.end());
     }
   }
+  std::vector<size_t>& seeds = m.seeds;
+  seeds.clear();
+  for (int k = 1; k <= n; ++k)
+    for (const auto& [r2, i] : best_of[static_cast<size_t>(k)])
+      if (std::isfinite(r2)) seeds.push_back(i);
   struct Refined {
     int link;
     double r2;
