@@ -2,7 +2,7 @@
 # Regenerates the learned models shipped for the iiwa 14 (models/iiwa14/learned/): simulates the
 # paper-sized corpus plus guided contacts, trains every model, and keeps the ones the main job
 # and the streaming API use (proprio::LearnedModels): the SVM detector, the isolation tree,
-# NN 1 for the point, and the event-class forests at 200 ms. About 3 minutes on two cores.
+# NN 1 for the point, and the event-class forests at 200 ms. About 4 minutes on two cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh

@@ -34,6 +34,9 @@ struct LearningOptions {
   /// Model-error calibration applied to the estimate (calibration.h; empty: none). train
   /// stores it in model.json, and evaluate applies the stored one unless it is given another.
   Calibration calibration;
+  /// Choose the SVM's C and γ on the validation split (a grid of six: the most validation events
+  /// found with no more validation false alarms than C = 10, γ = 1/15); false: that default.
+  bool select_svm = true;
   /// Write the models gzip-compressed (NAME.yml.gz; about a fifth of the size).
   bool compress = false;
 };

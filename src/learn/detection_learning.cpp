@@ -36,6 +36,9 @@ namespace {
 using learn::kFeatureName;
 // Isolation figures are also given on the samples whose contact force reaches this, N.
 constexpr double kStrongForceN = 10.0;
+// The SVM's C and γ are chosen among those with no more false alarms per hour on the validation
+// split than the default's, or this many if that is more.
+constexpr double kMaxValidationFalseAlarms = 1.0;
 constexpr int kFormatVersion = 1;
 
 // 0 train, 1 validation, 2 test: by trajectory of a recording, never by frame.
@@ -236,6 +239,70 @@ size_t indexAt(const std::vector<Sample>& samples, double t) {
   return static_cast<size_t>(std::lower_bound(samples.begin(), samples.end(), t,
                                               [](const Sample& s, double v) { return s.t < v; }) -
                              samples.begin());
+}
+
+// One split of every recording as one recording (its samples in order, recordings one after
+// another, event ids kept distinct), with its feature rows and the threshold method's output:
+// what the event figures are computed on.
+struct SplitView {
+  Recording rec;
+  cv::Mat X, Xi;
+  std::vector<char> threshold_frame;
+  std::vector<int> threshold_link;
+  double hours = 0.0;
+};
+
+SplitView splitView(const std::vector<Prepared>& data, int split) {
+  SplitView v;
+  v.rec.meta = data.front().rec.meta;
+  v.rec.meta.scenario = split == 2 ? "test split" : split == 1 ? "validation split" : "train split";
+  double offset = 0.0;
+  for (const auto& p : data) {
+    for (size_t i = 0; i < p.split.size(); ++i) {
+      if (p.split[i] != split) continue;
+      Sample s = p.rec.samples[i];
+      s.t += offset;  // recordings one after another, each trajectory apart by its own gaps
+      v.rec.samples.push_back(s);
+      TruthSample t = p.rec.truth[i];
+      if (t.event > 0) t.event += static_cast<int>(offset);  // distinct ids across recordings
+      v.rec.truth.push_back(t);
+      v.rec.traj.push_back(p.rec.traj[i]);
+      v.X.push_back(p.X.row(static_cast<int>(i)));
+      v.Xi.push_back(p.Xi.row(static_cast<int>(i)));
+      v.threshold_frame.push_back(p.det.over_threshold[i]);
+      v.threshold_link.push_back(p.det.link[i]);
+    }
+    offset += p.rec.samples.back().t + 10.0;
+  }
+  v.hours = static_cast<double>(v.rec.samples.size()) / data.front().rec.meta.rate_hz / 3600.0;
+  return v;
+}
+
+// Per-frame decisions into events, as the threshold detector makes them (a 1-channel detector
+// on the 0/1 stream: minimum duration, release hold); `state` gets the online event state.
+std::vector<Event> frameEvents(const Recording& rec, const std::vector<char>& frame,
+                               std::vector<char>& state) {
+  DetectorOptions d;
+  d.thresholds = JointVector::Constant(1, 0.5);
+  ThresholdDetector det(d);
+  std::vector<Event> out;
+  state.assign(frame.size(), 0);
+  JointVector v(1);
+  double prev_t = -1e9;
+  for (size_t i = 0; i < frame.size(); ++i) {
+    const double t = rec.samples[i].t;
+    if (t - prev_t > 0.1) {  // a gap between trajectories of the split
+      if (!out.empty() && out.back().ongoing()) out.back().t_end = prev_t;
+      det.reset();
+    }
+    prev_t = t;
+    v[0] = frame[i];
+    const DetectionState s = det.update(t, v);
+    state[i] = s.in_collision;
+    if (s.transition == Transition::kStarted) out.push_back(det.event());
+    if (s.transition == Transition::kEnded) out.back() = det.event();
+  }
+  return out;
 }
 
 // --- Hard vs soft (Fig. 8): 1 s of tau_ext of all joints, a 256-point FFT, 128 magnitudes each.
@@ -457,6 +524,7 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
     std::string name;
     cv::Ptr<cv::ml::StatModel> model;
     cv::Mat X, responses;
+    bool save = true;  // false: an SVM candidate, saved only if validation chooses it
   };
   std::vector<Job> todo;
   auto oneHot = [](const cv::Mat& labels, int classes, int offset) {
@@ -522,6 +590,31 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
       todo.push_back({"point_nn2", nn2, Xpn, sp});
     }
   }
+  // The SVM's C and γ, chosen on the validation split by event figures (below): the default
+  // (C = 10, γ = 1/15) is the "svm" job, the other candidates train beside it.
+  struct SvmCandidate {
+    double C, gamma;
+    size_t job;
+  };
+  std::vector<SvmCandidate> svm_grid;
+  for (size_t k = 0; k < todo.size(); ++k)
+    if (todo[k].name == "svm") svm_grid.push_back({10.0, 1.0 / 15.0, k});
+  if (!svm_grid.empty() && o.select_svm) {
+    const cv::Mat X_svm = todo[svm_grid.front().job].X,
+                  y_svm = todo[svm_grid.front().job].responses;
+    for (const auto& [C, gamma] : std::vector<std::pair<double, double>>{{10.0, 1.0 / 30.0},
+                                                                         {30.0, 1.0 / 15.0},
+                                                                         {30.0, 1.0 / 30.0},
+                                                                         {100.0, 1.0 / 15.0},
+                                                                         {100.0, 1.0 / 30.0}}) {
+      auto m = makeLearner("svm").dynamicCast<cv::ml::SVM>();
+      m->setC(C);
+      m->setGamma(gamma);
+      todo.push_back({"svm (C " + std::to_string(C) + ", gamma " + std::to_string(gamma) + ")", m,
+                      X_svm, y_svm, false});
+      svm_grid.push_back({C, gamma, todo.size() - 1});
+    }
+  }
   std::vector<std::future<void>> jobs;
   std::mutex log;
   std::atomic<size_t> next{0};
@@ -535,7 +628,7 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
         // worker trains them, in whatever order.
         cv::setRNGSeed(static_cast<int>(o.seed * 1000 + k));
         job.model->train(cv::ml::TrainData::create(job.X, cv::ml::ROW_SAMPLE, job.responses));
-        job.model->save((fs::path(out_dir) / (job.name + ext)).string());
+        if (job.save) job.model->save((fs::path(out_dir) / (job.name + ext)).string());
         std::lock_guard<std::mutex> lock(log);
         if (progress)
           progress("trained " + job.name + " on " + std::to_string(job.X.rows) + " samples in " +
@@ -546,6 +639,51 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
       }
     }));
   for (auto& j : jobs) j.get();
+  // The SVM of the grid with the most validation events found among those with no more
+  // validation false alarms than the default (or kMaxValidationFalseAlarms per hour, if more);
+  // ties: frame accuracy.
+  json svm_selection = json::array();
+  if (svm_grid.size() > 1) {
+    const SplitView val = splitView(data, 1);
+    if (!val.rec.samples.empty()) {
+      const cv::Mat Xv = scaler.apply(val.X);
+      size_t chosen = 0;
+      double best_recall = -1.0, best_accuracy = -1.0, cap = kMaxValidationFalseAlarms;
+      std::vector<std::array<double, 3>> figures;
+      for (size_t c = 0; c < svm_grid.size(); ++c) {
+        const std::vector<char> frame = predict("svm", todo[svm_grid[c].job].model, Xv);
+        std::vector<char> state;
+        const std::vector<Event> ev = frameEvents(val.rec, frame, state);
+        const DetectionMetrics m = evaluateDetection(val.rec, ev, state);
+        const double fa = val.hours > 0.0 ? m.false_alarms / val.hours : 0.0;
+        const double acc = frameAccuracy(val.rec, frame);
+        figures.push_back({m.event_recall, fa, acc});
+        if (c == 0) cap = std::max(cap, fa + 1e-9);  // the default comes first
+        const bool better =
+            m.event_recall > best_recall + 1e-12 ||
+            (std::abs(m.event_recall - best_recall) <= 1e-12 && acc > best_accuracy);
+        if (fa <= cap && better) {
+          chosen = c;
+          best_recall = m.event_recall;
+          best_accuracy = acc;
+        }
+      }
+      for (size_t c = 0; c < svm_grid.size(); ++c)
+        svm_selection.push_back({{"C", svm_grid[c].C},
+                                 {"gamma", svm_grid[c].gamma},
+                                 {"validation_event_recall", figures[c][0]},
+                                 {"validation_false_alarms_per_hour", figures[c][1]},
+                                 {"validation_accuracy", figures[c][2]},
+                                 {"chosen", c == chosen}});
+      if (chosen != 0)
+        todo[svm_grid[chosen].job].model->save((fs::path(out_dir) / ("svm" + ext)).string());
+      if (progress)
+        progress("chose the SVM with C " + std::to_string(svm_grid[chosen].C) + ", gamma " +
+                 std::to_string(svm_grid[chosen].gamma) +
+                 " on the validation split (event recall " + std::to_string(figures[chosen][0]) +
+                 ", " + std::to_string(figures[chosen][1]) + " false alarms/h)");
+    }
+  }
   // Hard vs soft, one network per window placement; the default is the best on validation.
   json hardness = json::object();
   std::string best_placement;
@@ -653,6 +791,7 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
       {"hardness_default", best_placement},
       {"event_classes", event_classes},
       {"event_features", learn::kEventFeatureName},
+      {"svm_selection", svm_selection},
       {"version", kFormatVersion},
       {"robot", model.name()},
       {"joints", model.dof()},
@@ -701,60 +840,16 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
   scaler.scale = meta.at("scale").get<std::vector<float>>();
   const std::vector<Prepared> data = prepareAll(model, dirs, o, progress);
 
-  // The test split as one recording (its samples in order), for the event figures.
-  Recording test;
-  test.meta = data.front().rec.meta;
-  test.meta.scenario = "test split";
-  cv::Mat Xtest, Xitest;
-  std::vector<char> threshold_frame;
-  std::vector<int> threshold_link;
-  double rate = data.front().rec.meta.rate_hz;
-  double offset = 0.0;
-  for (const auto& p : data) {
-    for (size_t i = 0; i < p.split.size(); ++i) {
-      if (p.split[i] != 2) continue;
-      Sample s = p.rec.samples[i];
-      s.t += offset;  // recordings one after another, each trajectory apart by its own gaps
-      test.samples.push_back(s);
-      TruthSample t = p.rec.truth[i];
-      if (t.event > 0) t.event += static_cast<int>(offset);  // distinct ids across recordings
-      test.truth.push_back(t);
-      test.traj.push_back(p.rec.traj[i]);
-      Xtest.push_back(p.X.row(static_cast<int>(i)));
-      Xitest.push_back(p.Xi.row(static_cast<int>(i)));
-      threshold_frame.push_back(p.det.over_threshold[i]);
-      threshold_link.push_back(p.det.link[i]);
-    }
-    offset += p.rec.samples.back().t + 10.0;
-  }
-  if (test.samples.empty()) throw Error("evaluate: the test split is empty");
-  const double hours = static_cast<double>(test.samples.size()) / rate / 3600.0;
-  const cv::Mat Xn = scaler.apply(Xtest);
-
-  // Per-frame decisions into events, as the threshold detector makes them (a 1-channel detector
-  // on the 0/1 stream: minimum duration, release hold).
+  const SplitView view = splitView(data, 2);
+  if (view.rec.samples.empty()) throw Error("evaluate: the test split is empty");
+  const Recording& test = view.rec;
+  const cv::Mat& Xitest = view.Xi;
+  const std::vector<char>& threshold_frame = view.threshold_frame;
+  const std::vector<int>& threshold_link = view.threshold_link;
+  const double hours = view.hours;
+  const cv::Mat Xn = scaler.apply(view.X);
   auto events = [&](const std::vector<char>& frame, std::vector<char>& state) {
-    DetectorOptions d;
-    d.thresholds = JointVector::Constant(1, 0.5);
-    ThresholdDetector det(d);
-    std::vector<Event> out;
-    state.assign(frame.size(), 0);
-    JointVector v(1);
-    double prev_t = -1e9;
-    for (size_t i = 0; i < frame.size(); ++i) {
-      const double t = test.samples[i].t;
-      if (t - prev_t > 0.1) {  // a gap between trajectories of the split
-        if (!out.empty() && out.back().ongoing()) out.back().t_end = prev_t;
-        det.reset();
-      }
-      prev_t = t;
-      v[0] = frame[i];
-      const DetectionState s = det.update(t, v);
-      state[i] = s.in_collision;
-      if (s.transition == Transition::kStarted) out.push_back(det.event());
-      if (s.transition == Transition::kEnded) out.back() = det.event();
-    }
-    return out;
+    return frameEvents(test, frame, state);
   };
   std::vector<ResultRow> rows;
   const std::map<std::string, double> paper = {{"lr", 0.825},  {"dtree", 0.981},
