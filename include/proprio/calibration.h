@@ -95,6 +95,10 @@ class CalibrationModel {
   void apply(const Calibration& calibration, EstimatorKind kind, const Sample& s,
              JointVector& tau_ext);
   void reset();
+  /// The q̇ of the momentum terms for sample s: the estimator's velocity (the sample's dq, or
+  /// derived from q) low-passed at `cutoff_hz`; false while not yet available. apply() uses it,
+  /// and the fit calls it so that both see the same numbers.
+  bool momentumVelocity(const Sample& s, double cutoff_hz, JointVector& dq);
   /// θ of the nominal model itself (its masses, first moments, inertias; zero offsets): A θ is
   /// M(q) q̇ and −B θ is g(q).
   Eigen::VectorXd nominalParameters() const;

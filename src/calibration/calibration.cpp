@@ -253,23 +253,25 @@ void CalibrationModel::regressor(const JointVector& q, const JointVector& dq,
   for (int j = 0; j < n; ++j) B(j, kL * n + j) = -1.0;
 }
 
+bool CalibrationModel::momentumVelocity(const Sample& s, double cutoff_hz, JointVector& dq) {
+  if (!velocity_.step(s, dq)) return false;
+  if (!smooth_.initialized() || smooth_cutoff_ != cutoff_hz) {
+    smooth_ = LowPass(cutoff_hz);
+    smooth_cutoff_ = cutoff_hz;
+    smooth_t_ = s.t;
+  }
+  dq = smooth_.step(dq, s.t - smooth_t_);
+  smooth_t_ = s.t;
+  return true;
+}
+
 void CalibrationModel::apply(const Calibration& cal, EstimatorKind kind, const Sample& s,
                              JointVector& tau_ext) {
   if (cal.empty()) return;
   const int n = model_.dof();
   const bool momentum = kind == EstimatorKind::kMomentum;
-  if (momentum && !velocity_.step(s, dq_)) return;
-  if (momentum) {
-    if (!smooth_.initialized() || smooth_cutoff_ != cal.velocity_cutoff_hz) {
-      smooth_ = LowPass(cal.velocity_cutoff_hz);
-      smooth_cutoff_ = cal.velocity_cutoff_hz;
-      smooth_t_ = s.t;
-    }
-    dq_ = smooth_.step(dq_, s.t - smooth_t_);
-    smooth_t_ = s.t;
-  } else {
-    dq_.setZero(n);
-  }
+  if (momentum && !momentumVelocity(s, cal.velocity_cutoff_hz, dq_)) return;
+  if (!momentum) dq_.setZero(n);
   dyn_.updateKinematics(s.q);
   p_.setZero();
   beta_.setZero();
@@ -355,8 +357,7 @@ class ColumnStream {
         P_(Calibration::parameterCount(model.dof())),
         o_(o),
         cm_(model, o.monitor.estimator_options),
-        velocity_(o.monitor.estimator_options.velocity_cutoff_hz),
-        smooth_(velocity_cutoff_hz) {
+        velocity_cutoff_hz_(velocity_cutoff_hz) {
     for (Eigen::MatrixXd* m : {&A_, &B_, &p0_, &integral_, &phi_, &beta_prev_}) m->setZero(n_, P_);
   }
   template <typename Fn>
@@ -364,16 +365,14 @@ class ColumnStream {
     const bool momentum = o_.monitor.estimator == EstimatorKind::kMomentum;
     bool started = false, have_prev = false;
     double prev_t = 0.0, obs_t = 0.0;
-    velocity_.reset();  // a new recording: as the monitor starts afresh
-    smooth_.reset();
+    cm_.reset();  // a new recording: as the monitor starts afresh
     JointVector dq(n_);
     for (size_t i = 0; i < rec.samples.size(); ++i) {
       const Sample& s = rec.samples[i];
       if (checkSample(s, n_) != Status::kOk || (have_prev && !(s.t > prev_t))) continue;
       if (have_prev && s.t - prev_t > o_.reset_gap_s) {  // the monitor resets here
         started = false;
-        velocity_.reset();
-        smooth_.reset();
+        cm_.reset();
       }
       prev_t = s.t;
       have_prev = true;
@@ -383,10 +382,7 @@ class ColumnStream {
         fn(i, phi_);
         continue;
       }
-      if (!velocity_.step(s, dq)) continue;
-      if (!smooth_.initialized()) smooth_t_ = s.t;
-      dq = smooth_.step(dq, s.t - smooth_t_);
-      smooth_t_ = s.t;
+      if (!cm_.momentumVelocity(s, velocity_cutoff_hz_, dq)) continue;
       cm_.regressor(s.q, dq, A_, B_);
       if (!inertial_) A_.setZero();
       if (observerStep(s.t, o_.monitor.estimator_options.observer_gain, A_, B_, p0_, integral_,
@@ -400,9 +396,7 @@ class ColumnStream {
   int n_, P_;
   OfflineOptions o_;
   CalibrationModel cm_;
-  VelocitySource velocity_;
-  LowPass smooth_;
-  double smooth_t_ = 0.0;
+  double velocity_cutoff_hz_;
   Eigen::MatrixXd A_, B_, p0_, integral_, phi_, beta_prev_;
 };
 
