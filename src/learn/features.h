@@ -30,7 +30,7 @@ inline void detectionFeatures(const JointVector& tau, const JointVector& old,
   row[2 * n] = static_cast<float>(ratio);
 }
 
-/// The isolation and point models' features (4n + 1): the detection features, then per link
+/// The isolation models' features (4n + 1): the detection features, then per link
 /// k = 1..n how well a normal push on link k alone explains τ_ext at this configuration (the
 /// relative squared residual of the best point of a coarse surface grid, 1 when none fits) and
 /// that point's s. These carry the configuration through the Jacobians, which the torque alone
@@ -46,6 +46,19 @@ inline LocalizerOptions linkFitOptions() {
   return o;
 }
 
+/// The per-link fits at (q, τ_ext) as 2n features: the n residuals, then the n values of s.
+/// Allocation-free.
+inline void linkFitFeatures(SurfaceLocalizer& fits, const JointVector& q, const JointVector& tau,
+                            float* out) {
+  const int n = static_cast<int>(q.size());
+  std::array<double, kMaxDof> residual{}, s{};
+  fits.linkFits(q, tau, residual.data(), s.data());
+  for (int k = 0; k < n; ++k) {
+    out[k] = static_cast<float>(residual[static_cast<size_t>(k)]);
+    out[n + k] = static_cast<float>(s[static_cast<size_t>(k)]);
+  }
+}
+
 class IsolationFeatures {
  public:
   explicit IsolationFeatures(const RobotModel& model)
@@ -55,17 +68,12 @@ class IsolationFeatures {
   void row(const JointVector& q, const JointVector& tau, const JointVector& old,
            const JointVector& thresholds, float* r) {
     detectionFeatures(tau, old, thresholds, r);
-    loc_.linkFits(q, tau, residual_.data(), s_.data());
-    for (int k = 0; k < n_; ++k) {
-      r[2 * n_ + 1 + k] = static_cast<float>(residual_[static_cast<size_t>(k)]);
-      r[3 * n_ + 1 + k] = static_cast<float>(s_[static_cast<size_t>(k)]);
-    }
+    linkFitFeatures(loc_, q, tau, r + 2 * n_ + 1);
   }
 
  private:
   int n_;
   SurfaceLocalizer loc_;
-  std::array<double, kMaxDof> residual_{}, s_{};
 };
 
 /// Standardisation with the training split's mean and 1/deviation.
@@ -160,7 +168,7 @@ class EventSummary {
   }
   long count() const { return count_; }
   /// The row; `fits` computes the per-link part (allocation-free).
-  void row(SurfaceLocalizer& fits, float* r) {
+  void row(SurfaceLocalizer& fits, float* r) const {
     const double c = std::max<long>(1, count_);
     for (int j = 0; j < n_; ++j) {
       const double mean = sum_[j] / c;
@@ -174,18 +182,13 @@ class EventSummary {
     r[4 * n_ + 2] = static_cast<float>(dq_sum_ / c);
     r[4 * n_ + 3] = static_cast<float>(power_ / c);
     r[4 * n_ + 4] = static_cast<float>(t_last_ - t_first_);
-    fits.linkFits(peak_q_, peak_tau_, residual_.data(), s_.data());
-    for (int k = 0; k < n_; ++k) {
-      r[4 * n_ + 5 + k] = static_cast<float>(residual_[static_cast<size_t>(k)]);
-      r[5 * n_ + 5 + k] = static_cast<float>(s_[static_cast<size_t>(k)]);
-    }
+    linkFitFeatures(fits, peak_q_, peak_tau_, r + 4 * n_ + 5);
   }
 
  private:
   int n_ = 0;
   long count_ = 0;
   JointVector sum_, sq_, peak_, first_, last_, peak_q_, peak_tau_;
-  std::array<double, kMaxDof> residual_{}, s_{};
   double peak_norm_ = 0.0, peak_ratio_ = 0.0, dq_sum_ = 0.0, power_ = 0.0;
   double t_first_ = 0.0, t_last_ = 0.0;
 };
