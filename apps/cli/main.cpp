@@ -191,8 +191,9 @@ int main(int argc, char** argv) {
   proprio::cli::CalibrateArgs cal;
   auto* c_cal = app.add_subcommand(
       "calibrate",
-      "Fit the model-error calibration (per link a mass and first-moment correction, per joint a "
-      "torque offset) on contact-free motion, so that the corrected tau_ext vanishes without "
+      "Fit the model-error calibration (per link mass, first-moment and inertia corrections, per "
+      "joint a torque offset) on contact-free motion, so that the corrected tau_ext vanishes "
+      "without "
       "contact; reports the residual before and after on held-out trajectories and writes the "
       "calibration file for --calibration.");
   c_cal
@@ -226,6 +227,7 @@ int main(int argc, char** argv) {
                   "Momentum estimator: correct gravity and offsets only, not the momentum terms");
   c_cal->add_flag("--json", cal.json, "stdout: the calibration file's content");
   addDetectorOptions(c_cal, cal.common);
+  c_cal->remove_option(c_cal->get_option("--calibration"));  // the fit starts from the model
 
   proprio::cli::DemoArgs demo;
   auto* c_demo = app.add_subcommand(
