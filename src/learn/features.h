@@ -118,15 +118,18 @@ inline std::string horizonName(double h) { return std::to_string(std::lround(h *
 inline constexpr const char* kEventFeatureName =
     "per joint mean, peak |.|, std and change of tau_ext; peak |tau_ext|, peak |tau_ext|/th, "
     "mean |dq|, mean tau_ext.dq, window length; per link the best normal push's relative "
-    "residual and s at the window's peak sample (3 cm grid); over [t_start, t_start + T]";
+    "residual and s at the window's peak sample and the mean residual over up to 8 samples "
+    "(3 cm grid); over [t_start, t_start + T]";
 
-/// The event-class features (6n + 5) of the samples of [t_start, t_start + T], accumulated one
+/// The event-class features (7n + 5) of the samples of [t_start, t_start + T], accumulated one
 /// sample at a time: per joint the mean, peak |·|, deviation and change of τ_ext; the peak
 /// ‖τ_ext‖ and max |τ_ext,i|/th_i; the mean ‖q̇‖ and mean τ_ext·q̇; the window's length; then
-/// the per-link fits of IsolationFeatures at the window's peak sample (largest |τ_ext,i|/th_i).
+/// the per-link fits of IsolationFeatures at the window's peak sample (largest |τ_ext,i|/th_i),
+/// and the mean per-link residual over up to 8 samples spread over the window. Fixed memory;
+/// row() runs up to 9 fits (once per event).
 class EventSummary {
  public:
-  static int featureCount(int dof) { return 6 * dof + 5; }
+  static int featureCount(int dof) { return 7 * dof + 5; }
   void reset(int dof) {
     n_ = dof;
     count_ = 0;
@@ -137,6 +140,8 @@ class EventSummary {
     last_.setZero(dof);
     peak_q_.setZero(dof);
     peak_tau_.setZero(dof);
+    kept_ = 0;
+    stride_ = 1;
     peak_norm_ = peak_ratio_ = dq_sum_ = power_ = 0.0;
     t_first_ = t_last_ = 0.0;
   }
@@ -156,6 +161,23 @@ class EventSummary {
       peak_tau_ = tau;
     }
     peak_ratio_ = std::max(peak_ratio_, ratio);
+    // Up to kKept samples spread evenly over the window: every stride_-th, the stride doubling
+    // (and every other kept sample dropped) when the buffer fills.
+    if ((count_ - 1) % stride_ == 0) {
+      if (kept_ == kKept) {
+        for (int i = 0; i < kKept / 2; ++i) {
+          kept_q_[static_cast<size_t>(i)] = kept_q_[static_cast<size_t>(2 * i)];
+          kept_tau_[static_cast<size_t>(i)] = kept_tau_[static_cast<size_t>(2 * i)];
+        }
+        kept_ = kKept / 2;
+        stride_ *= 2;
+      }
+      if ((count_ - 1) % stride_ == 0) {
+        kept_q_[static_cast<size_t>(kept_)] = q;
+        kept_tau_[static_cast<size_t>(kept_)] = tau;
+        ++kept_;
+      }
+    }
     if (has_dq) {
       dq_sum_ += dq.norm();
       power_ += tau.dot(dq);
@@ -183,12 +205,26 @@ class EventSummary {
     r[4 * n_ + 3] = static_cast<float>(power_ / c);
     r[4 * n_ + 4] = static_cast<float>(t_last_ - t_first_);
     linkFitFeatures(fits, peak_q_, peak_tau_, r + 4 * n_ + 5);
+    // The mean per-link residual over the kept samples.
+    std::array<float, 2 * kMaxDof> one{};
+    for (int k = 0; k < n_; ++k) r[6 * n_ + 5 + k] = 0.f;
+    for (int i = 0; i < kept_; ++i) {
+      linkFitFeatures(fits, kept_q_[static_cast<size_t>(i)], kept_tau_[static_cast<size_t>(i)],
+                      one.data());
+      for (int k = 0; k < n_; ++k) r[6 * n_ + 5 + k] += one[static_cast<size_t>(k)] / kept_;
+    }
+    if (kept_ == 0)
+      for (int k = 0; k < n_; ++k) r[6 * n_ + 5 + k] = 1.f;
   }
 
  private:
   int n_ = 0;
   long count_ = 0;
   JointVector sum_, sq_, peak_, first_, last_, peak_q_, peak_tau_;
+  static constexpr int kKept = 8;
+  std::array<JointVector, kKept> kept_q_, kept_tau_;
+  int kept_ = 0;
+  long stride_ = 1;
   double peak_norm_ = 0.0, peak_ratio_ = 0.0, dq_sum_ = 0.0, power_ = 0.0;
   double t_first_ = 0.0, t_last_ = 0.0;
 };
