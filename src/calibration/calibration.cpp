@@ -15,6 +15,7 @@
 #include <sstream>
 #include <thread>
 
+#include "estimation/observer_step.h"
 #include "eval/split.h"
 #include "proprio/error.h"
 #include "proprio/offline.h"
@@ -180,29 +181,6 @@ Eigen::Matrix3d Calibration::inertiaCorrection(int link) const {
 
 namespace {
 
-// One step of the momentum observer's recurrence (estimators.cpp), on vectors or on matrices
-// of regressor columns alike: r = K (p − p0 − ∫(β + r) dt), β by the trapezoid rule, r held
-// from the previous step. Returns false on the first step (the observer warms up).
-template <typename M>
-bool observerStep(double t, double gain, const M& p, const M& beta, M& p0, M& integral, M& r,
-                  M& beta_prev, bool& started, double& prev_t) {
-  if (!started) {
-    p0 = p;
-    integral.setZero();
-    r.setZero();
-    beta_prev = beta;
-    started = true;
-    prev_t = t;
-    return false;
-  }
-  const double dt = t - prev_t;
-  prev_t = t;
-  integral += (0.5 * (beta + beta_prev) + r) * dt;
-  beta_prev = beta;
-  r = gain * (p - p0 - integral);
-  return true;
-}
-
 // u = E_ab ω for the symmetric basis xx, xy, xz, yy, yz, zz of inertia tensors.
 Eigen::Vector3d inertiaBasisTimes(int idx, const Eigen::Vector3d& w) {
   static constexpr int a[6] = {0, 0, 0, 1, 1, 2}, b[6] = {0, 1, 2, 1, 2, 2};
@@ -293,8 +271,8 @@ void CalibrationModel::apply(const Calibration& cal, EstimatorKind kind, const S
     tau_ext -= beta_;
     return;
   }
-  observerStep(s.t, options_.observer_gain, p_, beta_, p0_, integral_, r_, beta_prev_, started_,
-               prev_t_);
+  estimation::observerStep(s.t, options_.observer_gain, p_, beta_, p0_, integral_, r_, beta_prev_,
+                           started_, prev_t_);
   tau_ext += r_;
 }
 
@@ -385,8 +363,8 @@ class ColumnStream {
       if (!cm_.momentumVelocity(s, velocity_cutoff_hz_, dq)) continue;
       cm_.regressor(s.q, dq, A_, B_);
       if (!inertial_) A_.setZero();
-      if (observerStep(s.t, o_.monitor.estimator_options.observer_gain, A_, B_, p0_, integral_,
-                       phi_, beta_prev_, started, obs_t))
+      if (estimation::observerStep(s.t, o_.monitor.estimator_options.observer_gain, A_, B_, p0_,
+                                   integral_, phi_, beta_prev_, started, obs_t))
         fn(i, phi_);
     }
   }

@@ -5,6 +5,8 @@
 #include "proprio/error.h"
 #include "proprio/estimator.h"
 
+#include "estimation/observer_step.h"
+
 namespace proprio {
 
 EstimatorKind parseEstimatorKind(std::string_view name) {
@@ -117,25 +119,12 @@ Status MomentumObserver::update(const Sample& s, JointVector& tau_ext) {
   // τ + Cᵀq̇ − g = τ + Ṁq̇ − (Cq̇ + g)
   dyn_.massMatrixDerivativeTimesVelocity(mdot_dq_);
   beta_ = s.tau + mdot_dq_ - dyn_.bias();
-  if (!started_) {
-    p0_ = p_;
-    integral_.setZero();
-    r_.setZero();
-    beta_prev_ = beta_;
-    started_ = true;
-    prev_t_ = s.t;
-    tau_ext = r_;
-    return Status::kWarmingUp;
-  }
-  const double dt = s.t - prev_t_;
-  prev_t_ = s.t;
   // β by the trapezoid rule (a rectangle rule leaves a bias K·dt·Δβ/2 that grows with the
   // torque's variation), r held from the previous step.
-  integral_ += (0.5 * (beta_ + beta_prev_) + r_) * dt;
-  beta_prev_ = beta_;
-  r_ = gain_ * (p_ - p0_ - integral_);
+  const bool ready = estimation::observerStep(s.t, gain_, p_, beta_, p0_, integral_, r_, beta_prev_,
+                                              started_, prev_t_);
   tau_ext = r_;
-  return Status::kOk;
+  return ready ? Status::kOk : Status::kWarmingUp;
 }
 
 // ---------------------------------------------------------------------------------------------
