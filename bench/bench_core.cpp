@@ -195,4 +195,14 @@ void BM_LocalizeSurfaceWarm(benchmark::State& state) {
 }
 BENCHMARK(BM_LocalizeSurfaceWarm)->Unit(benchmark::kMicrosecond);
 
+// The surface method with a normal force only (the model before the friction cone).
+void BM_LocalizeSurfaceNormal(benchmark::State& state) {
+  static const PushFixture f;
+  proprio::LocalizerOptions o;
+  o.friction = 0.0;
+  proprio::SurfaceLocalizer loc(iiwa(), o);
+  for (auto _ : state) benchmark::DoNotOptimize(loc.estimate(f.q, f.tau).point.data());
+}
+BENCHMARK(BM_LocalizeSurfaceNormal)->Unit(benchmark::kMicrosecond);
+
 }  // namespace

@@ -96,9 +96,20 @@ struct LocalizationRun {
   int point_evaluated = 0;
   double rmse_point_cm = 0.0, rmse_l_cm = 0.0, force_rmse_n = 0.0, force_angle_deg_median = 0.0;
   double link_accuracy = 0.0;
+  /// Per joint over the evaluated events with a labelled point and force: RMS of the torque
+  /// the localizer was given minus the labelled contact's own J(p)ᵀF (what the estimate gets
+  /// wrong), and RMS of J(p)ᵀF itself (the signal), N·m. Empty when unlabelled.
+  JointVector tau_error_rms, tau_true_rms;
   double us_median = 0.0, us_p95 = 0.0, us_max = 0.0;  ///< per estimate
   long estimates_made = 0;
 };
+
+/// Per joint, the RMS of τ_ext over the quiet samples of a recording: those at least `margin_s`
+/// away from every detected event (`detection` from runOffline with keep_tau_ext): the noise
+/// of the estimate as the localizer's link choice needs it (LocalizerOptions::joint_noise_nm).
+/// Empty when fewer than `min_samples` samples are quiet.
+JointVector quietTorqueRms(const Recording& rec, const OfflineResult& detection,
+                           double margin_s = 0.3, long min_samples = 200);
 
 /// Estimates each detected event's contact at the sample of its largest |τ_ext,i| / th_i
 /// (`detection` from runOffline with keep_tau_ext), from the mean τ_ext of the samples within

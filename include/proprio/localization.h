@@ -22,6 +22,28 @@ struct ContactCandidate {
   double residual = 0.0;                            ///< ‖τ_m − τ_s‖ / ‖τ_m‖
 };
 
+/// Up to three candidates stored in place, so that an estimate allocates nothing; the subset of
+/// std::vector's interface the callers use.
+class CandidateList {
+ public:
+  static constexpr size_t kCapacity = 3;
+  size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  const ContactCandidate& front() const { return items_[0]; }
+  const ContactCandidate& operator[](size_t i) const { return items_[i]; }
+  const ContactCandidate* begin() const { return items_.data(); }
+  const ContactCandidate* end() const { return items_.data() + size_; }
+  /// Ignored when full.
+  void push_back(const ContactCandidate& c) {
+    if (size_ < kCapacity) items_[size_++] = c;
+  }
+  void clear() { size_ = 0; }
+
+ private:
+  std::array<ContactCandidate, kCapacity> items_{};
+  size_t size_ = 0;
+};
+
 struct ContactEstimate {
   bool valid = false;  ///< false below the noise floor (no estimate made)
   int link = 0;        ///< 1..n
@@ -33,7 +55,7 @@ struct ContactEstimate {
   /// Other points that fit about as well (on another link, or 10 cm away or more); ambiguous
   /// when the best of them is within LocalizerOptions::ambiguity_ratio of the estimate.
   bool ambiguous = false;
-  std::vector<ContactCandidate> alternatives;
+  CandidateList alternatives;
   double us = 0.0;  ///< computing time of this estimate, µs
 };
 
@@ -45,9 +67,12 @@ struct LocalizerOptions {
   double local_box = 0.05;
   /// Surface method: grid spacing of candidate points on the capsules, m.
   double grid_spacing_m = 0.02;
+  /// Surface method: the best grid points are refined on their capsule down to this step, m;
+  /// then each link's best down to a twentieth of it.
+  double refine_step_m = 0.004;
   /// Surface method: allow tangential force inside a friction cone of this coefficient
   /// (0: the force is normal to the surface).
-  double friction = 0.0;
+  double friction = 0.3;
   /// With friction: a penalty on the tangential force, relative to the Jacobian's scale (0:
   /// none; large: back to a normal force). Keeps the two extra unknowns from fitting noise.
   double tangential_penalty = 0.0;
@@ -58,6 +83,13 @@ struct LocalizerOptions {
   double distal_floor_nm = 0.3;
   /// Surface method with a warm start: search this far around the previous point, m.
   double warm_radius_m = 0.12;
+  /// Surface method, choosing between links (Occam's rule): a more distal link can explain a
+  /// little noise on one more joint, so the most proximal link whose best fit has a
+  /// χ² = Σ_j (r_j / σ_j)² within `link_tolerance` of the best fit's is chosen (0: the best fit,
+  /// whatever its link). σ_j = joint_noise_nm[j − 1], the noise of the τ_ext estimate (empty:
+  /// distal_floor_nm / 2 for every joint).
+  double link_tolerance = 4.0;
+  JointVector joint_noise_nm;
 };
 
 /// The paper's method (Popov & Klimchik 2019, 2c; after Likar & Žlajpah 2014).
@@ -95,6 +127,8 @@ class SurfaceLocalizer {
   /// these n numbers summarise which links can explain τ_ext at this configuration: the
   /// physics features of the learned isolation and point models. Allocation-free.
   void linkFits(const JointVector& q, const JointVector& tau_ext, double* residual, double* s);
+  /// Replaces LocalizerOptions::joint_noise_nm (e.g. with a noise measured while running).
+  void setJointNoise(const JointVector& sigma_nm);
   /// Number of candidate points on the robot's surface.
   size_t candidateCount() const;
 

@@ -13,6 +13,28 @@ const char* toString(LocalizationMethod m) {
                                            : "surface";
 }
 
+JointVector quietTorqueRms(const Recording& rec, const OfflineResult& detection, double margin_s,
+                           long min_samples) {
+  const size_t n = std::min(rec.samples.size(), detection.tau_ext.size());
+  if (n == 0) return {};
+  const int dof = static_cast<int>(detection.tau_ext.front().size());
+  JointVector sum2 = JointVector::Zero(dof);
+  long count = 0;
+  size_t next = 0;  // the first event that ends after the sample's time − margin
+  const auto& events = detection.events;
+  for (size_t i = 0; i < n; ++i) {
+    const double t = rec.samples[i].t;
+    while (next < events.size() && !events[next].ongoing() && events[next].t_end + margin_s < t)
+      ++next;
+    if (next < events.size() && events[next].t_start - margin_s <= t) continue;
+    if (!detection.tau_ext[i].allFinite()) continue;
+    sum2.array() += detection.tau_ext[i].array().square();
+    ++count;
+  }
+  if (count < min_samples) return {};
+  return (sum2 / static_cast<double>(count)).cwiseSqrt();
+}
+
 LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
                                const OfflineResult& detection, const JointVector& thresholds,
                                LocalizationMethod method, const LocalizerOptions& options,
@@ -48,6 +70,9 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
                                rec.samples.begin());
   };
   std::vector<double> times, point_err2, l_err2, force_err2, angles;
+  JointVector tau_err2 = JointVector::Zero(model.dof()), tau_true2 = tau_err2;
+  int tau_count = 0;
+  PointJacobian J;
   for (const Event& e : detection.events) {
     ++run.events;
     const size_t first = indexAt(e.t_start);
@@ -110,6 +135,15 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
     dyn.updateKinematics(rec.samples[peak].q);
     const double s_true = t.has_s ? t.s : skel.sOfPoint(dyn, t.link, t.point);
     l_err2.push_back(std::pow((est.s - s_true) * skel.length(), 2));
+    if (t.has_force) {
+      dyn.pointJacobianWorld(t.link, t.point, J);
+      const JointVector tau_true = J.transpose() * t.force;
+      const JointVector used =
+          method == LocalizationMethod::kEvent ? detection.tau_ext[peak] : torqueAt(peak);
+      tau_err2.array() += (used - tau_true).array().square();
+      tau_true2.array() += tau_true.array().square();
+      ++tau_count;
+    }
     if (t.has_force && t.force.norm() > 1e-6 && est.force.norm() > 1e-9) {
       force_err2.push_back(std::pow(est.force.norm() - t.force.norm(), 2));
       angles.push_back(
@@ -123,6 +157,10 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
     for (double x : v) sum += x;
     return std::sqrt(sum / static_cast<double>(v.size()));
   };
+  if (tau_count > 0) {
+    run.tau_error_rms = (tau_err2 / tau_count).cwiseSqrt();
+    run.tau_true_rms = (tau_true2 / tau_count).cwiseSqrt();
+  }
   run.rmse_point_cm = 100.0 * rms(point_err2);
   run.rmse_l_cm = 100.0 * rms(l_err2);
   run.force_rmse_n = rms(force_err2);

@@ -6,7 +6,9 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+
 #include <nlopt.hpp>
+#include <string>
 
 #include "sim/geometry.h"
 
@@ -179,14 +181,14 @@ struct GridPoint {
 };
 
 // A compass search over a capsule's (t, θ): the eight neighbours at a step that halves when none
-// is better, from half the grid spacing down to a millimetre. `f(p_L, n_L)` is the objective;
-// t, theta and value are updated in place.
+// is better, from `start_step` down to `min_step`. `f(p_L, n_L)` is the objective; t, theta and
+// value are updated in place.
 template <typename Objective>
-void compassSearch(const CapsuleSurface& surf, double grid_spacing, const Objective& f, double& t,
-                   double& theta, double& value) {
-  double step_t = 0.5 * grid_spacing, step_th = step_t / surf.radius;
+void compassSearch(const CapsuleSurface& surf, double start_step, double min_step,
+                   const Objective& f, double& t, double& theta, double& value) {
+  double step_t = start_step, step_th = step_t / surf.radius;
   const double t_lo = -surf.radius, t_hi = surf.length + surf.radius;
-  for (int iter = 0; iter < 40 && step_t > 1e-3; ++iter) {
+  for (int iter = 0; iter < 40 && step_t > min_step; ++iter) {
     double best_t = t, best_th = theta, best = value;
     for (int dt = -1; dt <= 1; ++dt)
       for (int dth = -1; dth <= 1; ++dth) {
@@ -226,13 +228,29 @@ struct SurfaceLocalizer::Impl {
   // torques A d_L + B (p_L × d_L).
   using LinkMatrix = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, kMaxDof, 3>;
   std::array<LinkMatrix, kMaxDof + 1> A, B;
+  // Their 3 × 3 products AᵀA, AᵀB, BᵀB and Aᵀτ, Bᵀτ: the fit of a point costs the same for any
+  // number of joints.
+  std::array<Eigen::Matrix3d, kMaxDof + 1> AA, AB, BB;
+  std::array<Vec3, kMaxDof + 1> At, Bt;
   std::array<Vec3, kMaxDof + 1> x;
   std::array<Eigen::Matrix3d, kMaxDof + 1> R;
   JointVector tau;
   double tau2 = 0.0;
+  PointJacobian Jp;
+  JointVector residual;
   // Scratch of estimate(), sized once: the grid's scores and the refinement seeds.
   std::vector<std::pair<double, size_t>> scored;
+  std::array<std::vector<std::pair<double, size_t>>, kMaxDof + 1> buckets;  // per link
   std::vector<size_t> seeds;
+  // A refined seed: its capsule coordinates, fit and χ².
+  struct Refined {
+    int link;
+    double r2, chi2;
+    Vec3 point, force;
+    int surface;
+    double t, theta;
+  };
+  std::vector<Refined> refined;
 
   // Several samples of one event, for the event-wide fit: each sample's link frames and
   // Jacobians, and its torque.
@@ -337,75 +355,117 @@ struct SurfaceLocalizer::Impl {
       }
     }
     scored.reserve(grid.size());
+    for (auto& b : buckets) b.reserve(grid.size());
     seeds.reserve(3 * (kMaxDof + 1));
+    refined.reserve(3 * (kMaxDof + 1));
   }
 
   void prepare(const JointVector& q, const JointVector& tau_ext) {
     dyn.updateKinematics(q);
-    for (int k = 1; k <= model.dof(); ++k) {
-      dyn.linkJacobians(k, Jv[static_cast<size_t>(k)], Jw[static_cast<size_t>(k)]);
-      x[static_cast<size_t>(k)] = dyn.linkPosition(k);
-      R[static_cast<size_t>(k)] = dyn.linkRotation(k);
-      A[static_cast<size_t>(k)] =
-          Jv[static_cast<size_t>(k)].transpose() * R[static_cast<size_t>(k)];
-      B[static_cast<size_t>(k)] =
-          Jw[static_cast<size_t>(k)].transpose() * R[static_cast<size_t>(k)];
-    }
     tau = tau_ext;
     tau2 = tau.squaredNorm();
+    for (int k = 1; k <= model.dof(); ++k) {
+      const size_t kk = static_cast<size_t>(k);
+      dyn.linkJacobians(k, Jv[kk], Jw[kk]);
+      x[kk] = dyn.linkPosition(k);
+      R[kk] = dyn.linkRotation(k);
+      A[kk] = Jv[kk].transpose() * R[kk];
+      B[kk] = Jw[kk].transpose() * R[kk];
+      AA[kk] = A[kk].transpose() * A[kk];
+      AB[kk] = A[kk].transpose() * B[kk];
+      BB[kk] = B[kk].transpose() * B[kk];
+      At[kk] = A[kk].transpose() * tau;
+      Bt[kk] = B[kk].transpose() * tau;
+    }
+  }
+
+  // |τ_ext,j| above this says the contact is on link j or a more distal one: distal_floor_nm,
+  // or three times the joint's noise where that is known and larger.
+  double distalFloor(int j) const {
+    return o.joint_noise_nm.size() == model.dof()
+               ? std::max(o.distal_floor_nm, 3.0 * o.joint_noise_nm[j - 1])
+               : o.distal_floor_nm;
+  }
+
+  // Σ_j (r_j / σ_j)² of the residual r = τ − J(p)ᵀF of a force F at p_W on link k: the fit in
+  // units of the estimate's noise, for choosing between links.
+  double chi2(int k, const Vec3& p_W, const Vec3& F) {
+    dyn.pointJacobianWorld(k, p_W, Jp);
+    residual.noalias() = tau - Jp.transpose() * F;
+    if (o.joint_noise_nm.size() == residual.size())
+      return residual.cwiseQuotient(o.joint_noise_nm).squaredNorm();
+    const double sigma = std::max(1e-6, 0.5 * o.distal_floor_nm);
+    return residual.squaredNorm() / (sigma * sigma);
   }
 
   // Squared residual of the best normal force at a surface point (normal forces only), from
-  // link-frame quantities: the hot loop of the grid search.
+  // link-frame quantities: the hot loop of the grid search. With d = −n_L and c = p_L × d, the
+  // torque of a unit push is g = A d + B c, so ‖g‖² and gᵀτ come from the 3 × 3 products.
   double fitNormal(int k, const Vec3& n_L, const Vec3& c_L) const {
     const size_t kk = static_cast<size_t>(k);
-    const JointVector g = A[kk] * (-n_L) + B[kk] * c_L;
-    const double gg = g.squaredNorm(), gt = g.dot(tau);
+    const Vec3 d = -n_L;
+    const double gg = d.dot(AA[kk] * d) + 2.0 * d.dot(AB[kk] * c_L) + c_L.dot(BB[kk] * c_L);
+    const double gt = d.dot(At[kk]) + c_L.dot(Bt[kk]);
     if (gg < 1e-12 || gt <= 0.0) return tau2;
     return std::max(0.0, tau2 - gt * gt / gg);
   }
   double fitAt(int k, const Vec3& p_L, const Vec3& n_L) {
     if (o.friction <= 0.0) return fitNormal(k, n_L, p_L.cross(-n_L));
-    Vec3 F, p_W;
-    return fit(k, p_L, n_L, F, p_W);
+    Vec3 F_L;
+    return fitLink(k, p_L, n_L, F_L);
   }
 
-  // Squared residual of the best force at the surface point (p_L, n_L) of link k; F out.
-  double fit(int k, const Vec3& p_L, const Vec3& n_L, Vec3& F, Vec3& p_W) {
+  // Squared residual of the best force at the surface point (p_L, n_L) of link k, in the link
+  // frame; F_L out. A link-frame force F_L at p_L gives τ = G F_L, G = A + B [p_L]×, so
+  // GᵀG and Gᵀτ are 3 × 3 and 3 × 1 whatever the number of joints.
+  double fitLink(int k, const Vec3& p_L, const Vec3& n_L, Vec3& F_L) const {
     const size_t kk = static_cast<size_t>(k);
-    p_W = x[kk] + R[kk] * p_L;
-    const Vec3 d = -(R[kk] * n_L);  // pushing into the surface
-    const Vec3 r = p_W - x[kk];
+    const Vec3 d = -n_L;  // pushing into the surface
     if (o.friction <= 0.0) {
-      // Normal force only: τ = f g, g = J(p)ᵀ d, f ≥ 0: one-dimensional least squares.
-      const JointVector g = Jv[kk].transpose() * d + Jw[kk].transpose() * r.cross(d);
-      const double gg = g.squaredNorm(), gt = g.dot(tau);
+      // Normal force only: τ = f g, g = G d, f ≥ 0: one-dimensional least squares.
+      const Vec3 c = p_L.cross(d);
+      const double gg = d.dot(AA[kk] * d) + 2.0 * d.dot(AB[kk] * c) + c.dot(BB[kk] * c);
+      const double gt = d.dot(At[kk]) + c.dot(Bt[kk]);
       if (gg < 1e-12 || gt <= 0.0) {
-        F.setZero();
+        F_L.setZero();
         return tau2;
       }
       const double f = gt / gg;
-      F = f * d;
+      F_L = f * d;
       return std::max(0.0, tau2 - f * gt);
     }
     // A force in the friction cone: least squares over F ∈ R³, then into the cone.
-    Eigen::Matrix3d skew;
-    skew << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
-    const PointJacobian Jp = Jv[kk] - skew * Jw[kk];
-    Eigen::Matrix3d A = Jp * Jp.transpose() + 1e-9 * Eigen::Matrix3d::Identity();
+    Eigen::Matrix3d P;  // [p_L]×
+    P << 0, -p_L.z(), p_L.y(), p_L.z(), 0, -p_L.x(), -p_L.y(), p_L.x(), 0;
+    const Eigen::Matrix3d ABP = AB[kk] * P;
+    const Eigen::Matrix3d GG0 = AA[kk] + ABP + ABP.transpose() - P * BB[kk] * P;
+    const Vec3 Gt = At[kk] - P * Bt[kk];
+    Eigen::Matrix3d GG = GG0;
+    GG.diagonal().array() += 1e-9;
     if (o.tangential_penalty > 0.0)
-      A += o.tangential_penalty * (A.trace() / 3.0) *
-           (Eigen::Matrix3d::Identity() - d * d.transpose());
-    F = A.ldlt().solve(Jp * tau);
-    const double fn = F.dot(d);
+      GG += o.tangential_penalty * (GG.trace() / 3.0) *
+            (Eigen::Matrix3d::Identity() - d * d.transpose());
+    F_L = GG.inverse() * Gt;  // 3 × 3 cofactors: several times cheaper than a factorisation
+    const double fn = F_L.dot(d);
     if (fn <= 0.0) {
-      F.setZero();
+      F_L.setZero();
       return tau2;
     }
-    Vec3 t = F - fn * d;
+    Vec3 t = F_L - fn * d;
     if (t.norm() > o.friction * fn) t *= o.friction * fn / t.norm();
-    F = fn * d + t;
-    return (tau - Jp.transpose() * F).squaredNorm();
+    F_L = fn * d + t;
+    // ‖τ − G F‖² = τᵀτ − 2 Fᵀ Gᵀτ + Fᵀ GᵀG F (GᵀG without the regularisation and penalty).
+    return std::max(0.0, tau2 - 2.0 * F_L.dot(Gt) + F_L.dot(GG0 * F_L));
+  }
+
+  // fitLink with the point and force in the base frame.
+  double fit(int k, const Vec3& p_L, const Vec3& n_L, Vec3& F, Vec3& p_W) const {
+    const size_t kk = static_cast<size_t>(k);
+    Vec3 F_L;
+    const double r2 = fitLink(k, p_L, n_L, F_L);
+    p_W = x[kk] + R[kk] * p_L;
+    F = R[kk] * F_L;
+    return r2;
   }
 };
 
@@ -413,6 +473,9 @@ SurfaceLocalizer::SurfaceLocalizer(const RobotModel& model, const LocalizerOptio
     : impl_(std::make_unique<Impl>(model, options)) {}
 SurfaceLocalizer::~SurfaceLocalizer() = default;
 size_t SurfaceLocalizer::candidateCount() const { return impl_->grid.size(); }
+void SurfaceLocalizer::setJointNoise(const JointVector& sigma_nm) {
+  impl_->o.joint_noise_nm = sigma_nm;
+}
 
 void SurfaceLocalizer::linkFits(const JointVector& q, const JointVector& tau_ext, double* residual,
                                 double* s) {
@@ -459,15 +522,18 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
   // force bounds the contact's link from below.
   int first_link = 1;
   for (int j = n; j >= 1; --j)
-    if (std::abs(tau_ext[j - 1]) > m.o.distal_floor_nm) {
+    if (std::abs(tau_ext[j - 1]) > m.distalFloor(j)) {
       first_link = j;
       break;
     }
   // Grid search (around the previous point when warm): every candidate's residual.
   std::vector<std::pair<double, size_t>>& scored = m.scored;
+  // With friction, the normal push screens the grid (a few flops a point) and only each link's
+  // best kScreen points get the cone's fit.
+  constexpr size_t kScreen = 16;
   auto search = [&](const Vec3* around) {
     scored.clear();
-    Vec3 F, p_W;
+    for (auto& b : m.buckets) b.clear();
     for (size_t i = 0; i < m.grid.size(); ++i) {
       const GridPoint& g = m.grid[i];
       const int k = m.surfaces[static_cast<size_t>(g.surface)].link;
@@ -476,8 +542,19 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
         const Vec3 p = m.x[static_cast<size_t>(k)] + m.R[static_cast<size_t>(k)] * g.p_L;
         if ((p - *around).squaredNorm() > m.o.warm_radius_m * m.o.warm_radius_m) continue;
       }
-      scored.emplace_back(
-          m.o.friction <= 0.0 ? m.fitNormal(k, g.n_L, g.c_L) : m.fit(k, g.p_L, g.n_L, F, p_W), i);
+      if (m.o.friction <= 0.0)
+        scored.emplace_back(m.fitNormal(k, g.n_L, g.c_L), i);
+      else
+        m.buckets[static_cast<size_t>(k)].emplace_back(m.fitNormal(k, g.n_L, g.c_L), i);
+    }
+    if (m.o.friction <= 0.0) return;
+    for (int k = first_link; k <= n; ++k) {
+      auto& b = m.buckets[static_cast<size_t>(k)];
+      if (b.size() > kScreen) {
+        std::nth_element(b.begin(), b.begin() + kScreen, b.end());
+        b.resize(kScreen);
+      }
+      for (const auto& [v, i] : b) scored.emplace_back(m.fitAt(k, m.grid[i].p_L, m.grid[i].n_L), i);
     }
   };
   bool warm = previous && previous->valid;
@@ -486,7 +563,7 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
     double r2 = 1e300;
     for (const auto& [v, i] : scored) r2 = std::min(r2, v);
     // The contact moved or changed: search everywhere.
-    if (scored.empty() || std::sqrt(r2) / tau_norm > 2.0 * previous->residual + 0.05) warm = false;
+    if (scored.empty() || std::sqrt(r2 / m.tau2) > 2.0 * previous->residual + 0.05) warm = false;
   }
   if (!warm) search(nullptr);
   if (scored.empty()) {
@@ -509,32 +586,48 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
       std::sort(b.begin(), b.end());
     }
   }
+  double grid_best = std::numeric_limits<double>::infinity();
+  for (const auto& b : best_of) grid_best = std::min(grid_best, b.front().first);
+  const double contender = 4.0 * grid_best + 0.02 * m.tau2;
+  const double hopeless = 16.0 * grid_best + 0.1 * m.tau2;
   std::vector<size_t>& seeds = m.seeds;
   seeds.clear();
   for (int k = 1; k <= n; ++k)
-    for (const auto& [r2, i] : best_of[static_cast<size_t>(k)])
-      if (std::isfinite(r2)) seeds.push_back(i);
-  struct Refined {
-    int link;
-    double r2;
-    Vec3 point, force;
+    for (size_t q = 0; q < kSeedsPerLink; ++q) {
+      const auto& [r2, i] = best_of[static_cast<size_t>(k)][q];
+      // A link's best point unless the link is out of the running; its next ones only where
+      // the link is a contender.
+      if (!std::isfinite(r2) || r2 > (q > 0 ? contender : hopeless)) continue;
+      seeds.push_back(i);
+    }
+  using Refined = Impl::Refined;
+  std::vector<Refined>& refined = m.refined;
+  refined.clear();
+  auto refine = [&](Refined& r, double start_step, double min_step) {
+    const CapsuleSurface& surf = m.surfaces[static_cast<size_t>(r.surface)];
+    compassSearch(
+        surf, start_step, min_step,
+        [&](const Vec3& p_L, const Vec3& n_L) { return m.fitAt(surf.link, p_L, n_L); }, r.t,
+        r.theta, r.r2);
+    Vec3 p_L, n_L;
+    surf.at(r.t, r.theta, p_L, n_L);
+    r.r2 = m.fit(r.link, p_L, n_L, r.force, r.point);
+    r.chi2 = m.chi2(r.link, r.point, r.force);
   };
-  std::vector<Refined> refined;
-  auto finish = [&](int k, const CapsuleSurface& surf, double t, double theta) {
-    Vec3 p_L, n_L, F, p_W;
-    surf.at(t, theta, p_L, n_L);
-    const double r2 = m.fit(k, p_L, n_L, F, p_W);
-    refined.push_back({k, r2, p_W, F});
-  };
+  // Coarse: every seed to refine_step_m; then each link's best down to a twentieth of it.
   for (size_t seed : seeds) {
     const GridPoint& g = m.grid[seed];
-    const CapsuleSurface& surf = m.surfaces[static_cast<size_t>(g.surface)];
-    double t = g.t, theta = g.theta, r2 = m.fitAt(surf.link, g.p_L, g.n_L);
-    compassSearch(
-        surf, m.o.grid_spacing_m,
-        [&](const Vec3& p_L, const Vec3& n_L) { return m.fitAt(surf.link, p_L, n_L); }, t, theta,
-        r2);
-    finish(surf.link, surf, t, theta);
+    const int k = m.surfaces[static_cast<size_t>(g.surface)].link;
+    Refined r{k,      m.fitAt(k, g.p_L, g.n_L), 0.0, Vec3::Zero(), Vec3::Zero(), g.surface, g.t,
+              g.theta};
+    refine(r, 0.5 * m.o.grid_spacing_m, m.o.refine_step_m);
+    refined.push_back(r);
+  }
+  for (int k = 1; k <= n; ++k) {
+    Refined* best_k = nullptr;
+    for (Refined& r : refined)
+      if (r.link == k && (!best_k || r.r2 < best_k->r2)) best_k = &r;
+    if (best_k) refine(*best_k, m.o.refine_step_m, 0.05 * m.o.refine_step_m);
   }
   std::sort(refined.begin(), refined.end(),
             [](const Refined& a, const Refined& b) { return a.r2 < b.r2; });
@@ -542,21 +635,37 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
     e.us = microsSince(t0);
     return e;
   }
+  if (m.o.link_tolerance > 0.0) {
+    // Occam's rule: the most proximal link whose fit is within the tolerance of the best χ².
+    double chi2_min = std::numeric_limits<double>::infinity();
+    for (const Refined& r : refined) chi2_min = std::min(chi2_min, r.chi2);
+    size_t pick = 0;
+    for (size_t i = 0; i < refined.size(); ++i) {
+      const Refined& r = refined[i];
+      if (r.chi2 > chi2_min + m.o.link_tolerance) continue;
+      const Refined& p = refined[pick];
+      if (p.chi2 > chi2_min + m.o.link_tolerance || r.link < p.link ||
+          (r.link == p.link && r.r2 < p.r2))
+        pick = i;
+    }
+    std::rotate(refined.begin(), refined.begin() + static_cast<long>(pick),
+                refined.begin() + static_cast<long>(pick) + 1);
+  }
   const Refined& best = refined.front();
   e.valid = true;
   e.link = best.link;
   e.point = best.point;
   e.force = best.force;
-  e.residual = std::sqrt(best.r2) / tau_norm;
+  e.residual = std::sqrt(best.r2 / m.tau2);
   e.objective = e.residual;
   e.s = m.skel.sOfPoint(m.dyn, best.link, best.point);
-  for (size_t i = 1; i < refined.size() && e.alternatives.size() < 3; ++i) {
+  for (size_t i = 1; i < refined.size() && e.alternatives.size() < CandidateList::kCapacity; ++i) {
     const Refined& r = refined[i];
     if (r.link == best.link && (r.point - best.point).norm() < 0.1) continue;
     bool repeated = false;  // seeds that converged to one point
     for (const auto& a : e.alternatives) repeated = repeated || (a.point - r.point).norm() < 0.02;
     if (repeated) continue;
-    e.alternatives.push_back({r.link, r.point, std::sqrt(r.r2) / tau_norm});
+    e.alternatives.push_back({r.link, r.point, std::sqrt(r.r2 / m.tau2)});
   }
   if (!e.alternatives.empty())
     e.ambiguous = e.alternatives.front().residual <= m.o.ambiguity_ratio * e.residual + 0.02;
@@ -624,7 +733,7 @@ ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& 
     if (per_link[static_cast<size_t>(surf.link)]++ >= 2) continue;
     double t = g.t, theta = g.theta, v = v0;
     compassSearch(
-        surf, m.o.grid_spacing_m,
+        surf, 0.5 * m.o.grid_spacing_m, 0.25 * m.o.refine_step_m,
         [&](const Vec3& p_L, const Vec3& n_L) { return m.fitEvent(surf.link, p_L, n_L, ref); }, t,
         theta, v);
     refined.push_back({surf.link, v, t, theta, g.surface});
@@ -642,10 +751,10 @@ ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& 
   e.link = best.link;
   e.point = p_W;
   e.force = F;
-  e.residual = std::sqrt(r2) / taus[peak].norm();
+  e.residual = std::sqrt(r2 / m.tau2);
   e.objective = std::sqrt(best.v);
   e.s = m.skel.sOfPoint(m.dyn, best.link, p_W);
-  for (size_t i = 1; i < refined.size() && e.alternatives.size() < 3; ++i) {
+  for (size_t i = 1; i < refined.size() && e.alternatives.size() < CandidateList::kCapacity; ++i) {
     const Refined& r = refined[i];
     Vec3 pl, nl;
     m.surfaces[static_cast<size_t>(r.surface)].at(r.t, r.theta, pl, nl);

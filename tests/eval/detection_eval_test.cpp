@@ -120,3 +120,35 @@ TEST(TruthTorqueRatio, MatchesTheTorqueTheLabelsImply) {
 
 }  // namespace
 }  // namespace proprio
+
+namespace proprio {
+namespace {
+
+// The noise per joint of τ_ext on the quiet samples: the samples within the margin of an event
+// do not count, NaNs do not count, and too few quiet samples give no answer.
+TEST(QuietTorqueRms, MeasuresTheNoiseAwayFromEvents) {
+  const Recording rec = twoContacts();
+  OfflineResult det;
+  det.events = {ev(2.0, 2.05, 3.0, 4), ev(6.0, 6.05, 6.5, 2)};
+  for (const Sample& s : rec.samples) {
+    JointVector tau(7);
+    for (int j = 0; j < 7; ++j)
+      tau[j] = (j + 1) * 0.1 * (static_cast<int>(s.t * 100.0 + 0.5) % 2 ? 1 : -1);
+    const bool near_event = (s.t > 1.7 && s.t < 3.3) || (s.t > 5.7 && s.t < 6.8);
+    if (near_event) tau.setConstant(50.0);  // contact torques: must not count
+    det.tau_ext.push_back(tau);
+  }
+  det.tau_ext[10][0] = std::numeric_limits<double>::quiet_NaN();
+  const JointVector rms = quietTorqueRms(rec, det, 0.3);
+  ASSERT_EQ(rms.size(), 7);
+  for (int j = 0; j < 7; ++j) EXPECT_NEAR(rms[j], (j + 1) * 0.1, 1e-9) << "joint " << j + 1;
+  // A margin that leaves fewer quiet samples than asked for: no answer.
+  EXPECT_EQ(quietTorqueRms(rec, det, 0.3, 100000).size(), 0);
+  // An ongoing event hides everything after its start (and its margin).
+  det.events.back().t_end = Event::kOpen;
+  EXPECT_EQ(quietTorqueRms(rec, det, 0.3, 1).size(), 7);
+  EXPECT_EQ(quietTorqueRms(rec, det, 6.0, 1).size(), 0);
+}
+
+}  // namespace
+}  // namespace proprio

@@ -6,8 +6,10 @@
 
 #include <Eigen/Geometry>
 
+#include <cstdlib>
 #include <random>
 
+#include "support/alloc_counter.h"
 #include "support/helpers.h"
 
 namespace proprio {
@@ -118,9 +120,13 @@ TEST(Localizers, BelowTheNoiseFloorMakeNoEstimate) {
   EXPECT_FALSE(surface.estimate(q, tiny).valid);
 }
 
+// The normal-force model (friction 0) on pushes that follow it.
 TEST(SurfaceLocalizer, RecoversPointAndForceOfSurfacePushes) {
   const RobotModel model = RobotModel::load("iiwa14");
-  SurfaceLocalizer loc(model);
+  LocalizerOptions o;
+  o.friction = 0.0;
+  o.joint_noise_nm = JointVector::Constant(7, 0.01);  // noise-free torques
+  SurfaceLocalizer loc(model, o);
   EXPECT_GT(loc.candidateCount(), 500u);
   std::mt19937_64 rng(2);
   int good = 0, flagged = 0, total = 0;
@@ -204,7 +210,9 @@ namespace {
 // joints); several samples at different configurations pin it down.
 TEST(SurfaceLocalizer, EventFitPinsDownAWorldFixedContact) {
   const RobotModel model = RobotModel::load("iiwa14");
-  SurfaceLocalizer loc(model);
+  LocalizerOptions o;
+  o.friction = 0.0;  // the event fit's model: a normal force
+  SurfaceLocalizer loc(model, o);
   Dynamics dyn(model);
   std::mt19937_64 rng(9);
   std::normal_distribution<double> dq(0.0, 0.05);
@@ -234,6 +242,175 @@ TEST(SurfaceLocalizer, EventFitPinsDownAWorldFixedContact) {
   EXPECT_GT(event_good, single_good);
   // Bad input: no estimate rather than a crash.
   EXPECT_FALSE(loc.estimateEvent({}, {}, 0).valid);
+}
+
+}  // namespace
+}  // namespace proprio
+
+namespace proprio {
+namespace {
+
+// A push as randomPush makes it, with a tangential force of up to `mu` times the normal one.
+Push withFriction(const RobotModel& model, Push p, double mu, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Eigen::Vector3d d = p.force.normalized();
+  Eigen::Vector3d t = d.cross(Eigen::Vector3d(u(rng), u(rng), u(rng))).normalized();
+  p.force += mu * 0.5 * (1.0 + u(rng)) * p.force.norm() * t;
+  Dynamics dyn(model);
+  dyn.updateKinematics(p.q);
+  PointJacobian J;
+  dyn.pointJacobianWorld(p.link, p.point, J);
+  p.tau = J.transpose() * p.force;
+  return p;
+}
+
+// The fit works in link-frame 3 × 3 products; its residual must be that of the force it reports
+// at the point it reports, through MuJoCo's own point Jacobian.
+TEST(SurfaceLocalizer, ReportedFitMatchesThePointJacobian) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  Dynamics dyn(model);
+  PointJacobian J;
+  std::mt19937_64 rng(11);
+  for (const double friction : {0.0, 0.3}) {
+    LocalizerOptions o;
+    o.friction = friction;
+    SurfaceLocalizer loc(model, o);
+    for (int i = 0; i < 12; ++i) {
+      const Push p = withFriction(model, randomPush(model, rng, 3 + i % 5), 0.3, rng);
+      if (p.tau.norm() < 2.0) continue;  // a push nearly through the joint axes
+      const ContactEstimate e = loc.estimate(p.q, p.tau);
+      ASSERT_TRUE(e.valid) << "friction " << friction << " push " << i;
+      dyn.updateKinematics(p.q);
+      dyn.pointJacobianWorld(e.link, e.point, J);
+      const double residual = (p.tau - J.transpose() * e.force).norm() / p.tau.norm();
+      EXPECT_NEAR(e.residual, residual, 1e-6) << "friction " << friction << " push " << i;
+    }
+  }
+}
+
+// Contacts with friction: the cone finds pushes with a tangential force on the wrist links
+// (six or seven joints for five unknowns), where a normal-force model misfits them.
+TEST(SurfaceLocalizer, FrictionConeFindsPushesWithTangentialForce) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  LocalizerOptions cone;
+  cone.joint_noise_nm = JointVector::Constant(7, 0.01);  // noise-free torques
+  LocalizerOptions normal = cone;
+  normal.friction = 0.0;
+  ASSERT_GT(cone.friction, 0.2);  // the default model has a cone
+  SurfaceLocalizer with_cone(model, cone), without(model, normal);
+  std::mt19937_64 rng(12);
+  int cone_good = 0, normal_good = 0, total = 0;
+  for (int i = 0; i < 30; ++i) {
+    const Push p = withFriction(model, randomPush(model, rng, 6 + i % 2), 0.25, rng);
+    auto good = [&](const ContactEstimate& e) {
+      return e.valid && e.link == p.link && (e.point - p.point).norm() < 0.01 &&
+             (e.force - p.force).norm() < 0.05 * p.force.norm();
+    };
+    ++total;
+    cone_good += good(with_cone.estimate(p.q, p.tau)) ? 1 : 0;
+    normal_good += good(without.estimate(p.q, p.tau)) ? 1 : 0;
+  }
+  EXPECT_GE(cone_good, total * 7 / 10);
+  EXPECT_GT(cone_good, normal_good + total / 5) << "normal force: " << normal_good << "/" << total;
+}
+
+// Noise on the joints distal to a contact lets a more distal link fit "better" (it can explain
+// one more joint with the same unknowns): pushes on link 3 come out on link 4. Occam's rule, in
+// units of the stated noise, keeps them on link 3, at the price of some pushes on more distal
+// links whose own torque on their joint is within the noise: still more right overall.
+TEST(SurfaceLocalizer, OccamRuleKeepsNoiseFromMovingTheContactOutward) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  JointVector sigma(7);
+  sigma << 0.2, 0.4, 0.1, 0.15, 0.05, 0.05, 0.04;
+  LocalizerOptions occam;
+  occam.joint_noise_nm = sigma;
+  LocalizerOptions best_fit = occam;
+  best_fit.link_tolerance = 0.0;
+  ASSERT_GT(occam.link_tolerance, 0.0);  // on by default
+  SurfaceLocalizer with_rule(model, occam), without(model, best_fit);
+  std::mt19937_64 rng(13);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  int rule_right = 0, fit_right = 0, total = 0, rule_3 = 0, fit_3 = 0, total_3 = 0;
+  for (int i = 0; i < 60; ++i) {
+    Push p = withFriction(model, randomPush(model, rng, 3 + i % 4), 0.25, rng);
+    for (int j = 0; j < 7; ++j) p.tau[j] += sigma[j] * noise(rng);
+    const int a = with_rule.estimate(p.q, p.tau).link, b = without.estimate(p.q, p.tau).link;
+    ++total;
+    rule_right += a == p.link ? 1 : 0;
+    fit_right += b == p.link ? 1 : 0;
+    if (p.link != 3) continue;
+    ++total_3;
+    rule_3 += a == 3 ? 1 : 0;
+    fit_3 += b == 3 ? 1 : 0;
+  }
+  EXPECT_GE(rule_3, total_3 * 7 / 10);
+  EXPECT_LE(fit_3, total_3 * 3 / 10);
+  EXPECT_GT(rule_right, fit_right) << "best fit: " << fit_right << "/" << total;
+}
+
+// A joint whose estimate carries more than distal_floor_nm of noise (an offset, say) must not
+// pin every contact to its link: with the noise stated, the floor rises to three times it.
+TEST(SurfaceLocalizer, DistalFloorFollowsTheStatedNoise) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  LocalizerOptions stated;
+  stated.joint_noise_nm = JointVector::Constant(7, 0.02);
+  stated.joint_noise_nm[6] = 0.3;
+  LocalizerOptions unstated;
+  SurfaceLocalizer knows(model, stated), does_not(model, unstated);
+  std::mt19937_64 rng(14);
+  int right = 0, total = 0, on_seven = 0;
+  for (int i = 0; i < 20; ++i) {
+    Push p = randomPush(model, rng, 5 + i % 2);
+    p.tau[6] += 0.4;  // over the 0.3 N·m floor
+    ++total;
+    right += knows.estimate(p.q, p.tau).link == p.link ? 1 : 0;
+    on_seven += does_not.estimate(p.q, p.tau).link == 7 ? 1 : 0;
+  }
+  EXPECT_EQ(on_seven, total);  // the fixed floor: joint 7 "feels" every push
+  EXPECT_GE(right, total * 7 / 10);
+}
+
+}  // namespace
+}  // namespace proprio
+
+namespace proprio {
+namespace {
+
+// The surface method's estimate allocates nothing once constructed: cold, warm-started, below
+// the noise floor, and the per-link fits of the learned models.
+TEST(SurfaceLocalizer, EstimateAllocatesNothing) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  LocalizerOptions o;
+  o.joint_noise_nm = JointVector::Constant(7, 0.1);
+  SurfaceLocalizer loc(model, o);
+  std::mt19937_64 rng(15);
+  std::vector<Push> pushes;
+  for (int i = 0; i < 12; ++i)
+    pushes.push_back(withFriction(model, randomPush(model, rng, 2 + i % 6), 0.2, rng));
+  std::array<double, 7> residual, s;
+  loc.estimate(pushes[0].q, pushes[0].tau);  // nothing is sized lazily, but be fair
+  {
+    // The counter itself must see allocations, or a zero below would prove nothing.
+    test::CountAllocations probe;
+    static void* (*volatile allocate)(std::size_t) = std::malloc;
+    std::free(allocate(16));
+    ASSERT_GE(probe.count(), 1u);
+  }
+  size_t allocations = 0;
+  int valid = 0;
+  {
+    test::CountAllocations guard;
+    for (const Push& p : pushes) {
+      const ContactEstimate cold = loc.estimate(p.q, p.tau);
+      const ContactEstimate warm = loc.estimate(p.q, p.tau, &cold);
+      loc.estimate(p.q, JointVector::Constant(7, 0.01));
+      loc.linkFits(p.q, p.tau, residual.data(), s.data());
+      valid += cold.valid && warm.valid ? 1 : 0;
+    }
+    allocations = guard.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_GE(valid, 10);
 }
 
 }  // namespace
