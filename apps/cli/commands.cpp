@@ -479,6 +479,9 @@ int runLocalize(const LocalizeArgs& a) {
   checkEstimatorInputs(a.data, rec, options);
   options.keep_tau_ext = true;
   OfflineResult det = runWithProgress(model, rec, options, "detecting");
+  // The estimate's noise per joint, for the link choice: the RMS of τ_ext on the recording's
+  // quiet samples (before --oracle-torque replaces τ_ext).
+  const JointVector quiet_rms = quietTorqueRms(rec, det);
   if (a.oracle_torque) {
     if (!rec.meta.labelled)
       throw Error((fs::path(a.data) / "meta.json").string() +
@@ -500,6 +503,23 @@ int runLocalize(const LocalizeArgs& a) {
   LocalizerOptions lo;
   lo.friction = a.friction;
   lo.tangential_penalty = a.tangential_penalty;
+  lo.distal_floor_nm = a.distal_floor_nm;
+  lo.link_tolerance = a.link_tolerance;
+  if (a.joint_noise.empty() && quiet_rms.size() == model.dof()) {
+    lo.joint_noise_nm = quiet_rms;
+    std::cerr << "localize: tau_ext noise per joint (RMS over the samples 0.3 s or more from "
+                 "any event), N*m:";
+    for (int j = 0; j < model.dof(); ++j) std::cerr << " " << fmt("%.3f", quiet_rms[j]);
+    std::cerr << "\n";
+  }
+  if (!a.joint_noise.empty()) {
+    if (static_cast<int>(a.joint_noise.size()) != model.dof())
+      throw Error("--joint-noise: " + std::to_string(a.joint_noise.size()) + " values for a " +
+                  std::to_string(model.dof()) + "-joint robot");
+    lo.joint_noise_nm.resize(model.dof());
+    for (int j = 0; j < model.dof(); ++j)
+      lo.joint_noise_nm[j] = a.joint_noise[static_cast<size_t>(j)];
+  }
   std::vector<LocalizationMethod> methods;
   // The first method listed gives the events on stdout.
   if (a.method == "event" || a.method == "all") methods.push_back(LocalizationMethod::kEvent);
@@ -536,6 +556,15 @@ int runLocalize(const LocalizeArgs& a) {
       add("localization", "force_rmse_n", run.force_rmse_n, std::nullopt, run.point_evaluated);
       add("localization", "force_angle_deg_median", run.force_angle_deg_median, std::nullopt,
           run.point_evaluated);
+      for (int j = 0; j < run.tau_error_rms.size(); ++j) {
+        const std::string joint = std::to_string(j + 1);
+        rows.push_back({"localization", toString(method), "tau_error_rms_nm_joint" + joint,
+                        run.tau_error_rms[j], std::nullopt, rec.meta.scenario, run.point_evaluated,
+                        ""});
+        rows.push_back({"localization", toString(method), "tau_contact_rms_nm_joint" + joint,
+                        run.tau_true_rms[j], std::nullopt, rec.meta.scenario, run.point_evaluated,
+                        ""});
+      }
     }
     add("localization", "ambiguous_fraction",
         run.estimated ? static_cast<double>(run.ambiguous) / run.estimated : std::nan(""),

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "proprio/localization.h"
+
 namespace proprio::cli {
 
 struct CommonDetectOptions {
@@ -74,10 +76,13 @@ struct LocalizeArgs {
   std::string events_file;
   bool json = false;
   bool track = false;
-  double friction = 0.0;
-  double tangential_penalty = 0.0;
-  bool oracle_torque = false;  // localize from the labels' exact J(p)^T F (a diagnostic bound)
-  double average_ms = 20.0;    // tau_ext averaged over +-this around the torque peak
+  double friction = LocalizerOptions{}.friction;
+  double tangential_penalty = LocalizerOptions{}.tangential_penalty;
+  double distal_floor_nm = LocalizerOptions{}.distal_floor_nm;
+  double link_tolerance = LocalizerOptions{}.link_tolerance;
+  std::vector<double> joint_noise;  // LocalizerOptions::joint_noise_nm; empty: the default
+  bool oracle_torque = false;       // localize from the labels' exact J(p)^T F (a diagnostic bound)
+  double average_ms = 20.0;         // tau_ext averaged over +-this around the torque peak
   CommonDetectOptions common;
 };
 

@@ -120,6 +120,24 @@ int main(int argc, char** argv) {
                    "scale (0: none)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  c_loc
+      ->add_option("--distal-floor", loc.distal_floor_nm,
+                   "Surface and event methods: the most distal joint with |tau_ext| above this "
+                   "(N*m) bounds the contact's link from below")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c_loc
+      ->add_option("--link-tolerance", loc.link_tolerance,
+                   "Surface method: choose the most proximal link whose best fit's chi^2 (in "
+                   "units of --joint-noise) is within this of the best fit's (0: the best fit)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c_loc
+      ->add_option("--joint-noise", loc.joint_noise,
+                   "Surface method: per joint noise of tau_ext, N*m, comma-separated, for "
+                   "--link-tolerance (default: --distal-floor / 2 for every joint)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
   c_loc->add_flag("--oracle-torque", loc.oracle_torque,
                   "Diagnostic: detect as usual, but localize from the exact joint torque of the "
                   "labelled contact, J(p)^T F, noise- and model-error-free: what the torques can "
