@@ -1,8 +1,8 @@
 // Localization of the events a CollisionMonitor reports, as a live system needs it: an estimate
 // when an event starts, refreshed while it lasts (warm-started for the surface method), and a
-// final one at the event's torque peak when it ends. For adapters (the ROS node) and the CLI;
-// it runs on events only, and the localizers allocate for their alternatives, so it belongs
-// beside the control loop, not inside it.
+// final one at the event's torque peak when it ends. For adapters (the ROS node) and the CLI.
+// With the surface method it allocates nothing per sample; an estimate takes tens of µs (up to a
+// few hundred), so at 1 kHz it belongs beside the control loop rather than inside it.
 #pragma once
 
 #include <memory>
@@ -18,6 +18,13 @@ struct EventLocalizerOptions {
   LocalizerOptions localizer;
   /// While an event lasts, a new estimate at most this often, s.
   double period_s = 0.05;
+  /// Surface method: measure the noise of τ_ext per joint on the quiet samples (0.3 s or more
+  /// from any event; an exponential mean of τ_ext² over noise_window_s) and
+  /// hand it to the localizer (LocalizerOptions::joint_noise_nm) once noise_min_s of quiet
+  /// samples were seen; before that, the options' own joint_noise_nm.
+  bool measure_noise = true;
+  double noise_window_s = 10.0;
+  double noise_min_s = 2.0;
 };
 
 class EventLocalizer {
@@ -33,6 +40,9 @@ class EventLocalizer {
   /// its end (then at the event's torque peak).
   bool update(const Sample& sample, const MonitorOutput& out);
   const ContactEstimate& estimate() const { return estimate_; }
+  /// The measured noise per joint, N·m (empty until noise_min_s of quiet samples were seen).
+  JointVector jointNoise() const;
+  /// Forgets the current event (not the measured noise).
   void reset();
 
  private:
@@ -44,6 +54,18 @@ class EventLocalizer {
   double last_t_ = 0.0;
   double peak_ratio_ = -1.0;
   JointVector peak_q_, peak_tau_;
+  // The noise estimate: an exponential mean of τ_ext² over quiet samples, fed by blocks of
+  // 0.3 s that enter it only once the next block passed without an event (so the rise before
+  // an event is announced stays out).
+  struct Block {
+    JointVector sum2;  // Σ τ_ext² dt
+    double s = 0.0;
+  };
+  JointVector noise2_;
+  Block current_, previous_;
+  double quiet_s_ = 0.0, last_t_quiet_ = 0.0, last_event_t_ = -1e300;
+  bool quiet_before_ = false;
+  void addQuiet(const Sample& sample, const JointVector& tau_ext);
   void localize(const JointVector& q, const JointVector& tau_ext, bool warm);
 };
 

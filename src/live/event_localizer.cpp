@@ -1,5 +1,7 @@
 #include "proprio/event_localizer.h"
 
+#include <algorithm>
+
 namespace proprio {
 
 EventLocalizer::EventLocalizer(const RobotModel& model, const JointVector& thresholds,
@@ -12,6 +14,34 @@ EventLocalizer::EventLocalizer(const RobotModel& model, const JointVector& thres
   inv_thresholds_ = thresholds.cwiseInverse();
   peak_q_.setZero(model.dof());
   peak_tau_.setZero(model.dof());
+  noise2_.setZero(model.dof());
+  current_.sum2.setZero(model.dof());
+  previous_.sum2.setZero(model.dof());
+}
+
+void EventLocalizer::addQuiet(const Sample& sample, const JointVector& tau_ext) {
+  constexpr double kMargin = 0.3;  // s, as quietTorqueRms
+  const double dt = quiet_before_ ? std::clamp(sample.t - last_t_quiet_, 0.0, 1.0) : 0.0;
+  last_t_quiet_ = sample.t;
+  quiet_before_ = true;
+  current_.sum2.array() += dt * tau_ext.array().square();
+  current_.s += dt;
+  if (current_.s < kMargin) return;
+  if (previous_.s > 0.0) {
+    // The block before the current one is now 0.3 s or more from any event: into the mean
+    // (a running mean over the first window, then exponential).
+    quiet_s_ += previous_.s;
+    const double alpha = std::min(1.0, previous_.s / std::min(quiet_s_, options_.noise_window_s));
+    noise2_.array() += alpha * (previous_.sum2.array() / previous_.s - noise2_.array());
+  }
+  std::swap(previous_, current_);
+  current_.sum2.setZero();
+  current_.s = 0.0;
+}
+
+JointVector EventLocalizer::jointNoise() const {
+  if (quiet_s_ < options_.noise_min_s) return {};
+  return noise2_.cwiseSqrt();
 }
 
 EventLocalizer::~EventLocalizer() = default;
@@ -25,13 +55,32 @@ void EventLocalizer::localize(const JointVector& q, const JointVector& tau_ext, 
   if (paper_) {
     estimate_ = paper_->estimate(q, tau_ext);
   } else {
+    if (options_.measure_noise && quiet_s_ >= options_.noise_min_s)
+      surface_->setJointNoise(noise2_.cwiseSqrt());
     const ContactEstimate previous = estimate_;
     estimate_ = surface_->estimate(q, tau_ext, warm && previous.valid ? &previous : nullptr);
   }
 }
 
 bool EventLocalizer::update(const Sample& sample, const MonitorOutput& out) {
-  if (out.status != Status::kOk || out.event == nullptr) return false;
+  if (out.status != Status::kOk) {
+    quiet_before_ = false;
+    return false;
+  }
+  if (out.event == nullptr) {
+    if (options_.measure_noise && sample.t - last_event_t_ >= 0.3)
+      addQuiet(sample, out.tau_ext);
+    else
+      quiet_before_ = false;
+    return false;
+  }
+  // In an event: the blocks not yet counted were too close to it.
+  last_event_t_ = sample.t;
+  current_.sum2.setZero();
+  current_.s = 0.0;
+  previous_.sum2.setZero();
+  previous_.s = 0.0;
+  quiet_before_ = false;
   const double ratio = out.tau_ext.cwiseAbs().cwiseProduct(inv_thresholds_).maxCoeff();
   const Transition tr = out.detection.transition;
   if (tr == Transition::kStarted) {

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <tuple>
 
+#include "proprio/event_localizer.h"
 #include "proprio/monitor.h"
 #include "proprio/synthetic.h"
 #include "support/alloc_counter.h"
@@ -72,6 +73,32 @@ INSTANTIATE_TEST_SUITE_P(Estimators, NoAllocation,
                            return std::string(toString(std::get<0>(info.param))) +
                                   (std::get<1>(info.param) ? "_calibrated" : "");
                          });
+
+// The monitor with the surface method's event localizer behind it (as the ROS node runs them):
+// estimates at each event's start, while it lasts and at its end, the noise measured on the
+// quiet samples, all without an allocation.
+TEST(NoAllocation, InEventLocalizerUpdateWithTheSurfaceMethod) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SyntheticOptions so;
+  so.duration_s = 12.0;
+  so.push_interval_s = 3.0;
+  so.links = {4, 6};
+  const Recording rec = makeSyntheticRecording(model, "iiwa14", so);
+  CollisionMonitor mon(model);
+  EventLocalizerOptions eo;
+  eo.noise_min_s = 0.5;
+  EventLocalizer loc(model, mon.options().detector.thresholds, eo);
+  int estimates = 0;
+  size_t allocations = 0;
+  {
+    test::CountAllocations guard;
+    for (const Sample& s : rec.samples) estimates += loc.update(s, mon.update(s)) ? 1 : 0;
+    allocations = guard.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_GT(estimates, 4);
+  EXPECT_EQ(loc.jointNoise().size(), 7);  // the measured noise was in use
+}
 
 }  // namespace
 }  // namespace proprio

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "proprio/evaluation.h"
+#include "proprio/offline.h"
 #include "proprio/synthetic.h"
 
 namespace proprio {
@@ -43,6 +45,42 @@ TEST(EventLocalizer, EstimatesAtStartWhileOngoingAndAtThePeak) {
     ASSERT_GT(judged, 0);
     EXPECT_GE(static_cast<double>(right) / judged, 0.8) << right << "/" << judged;
   }
+}
+
+// The noise it measures on the quiet samples while streaming is the offline measure's
+// (quietTorqueRms over the same monitor's τ_ext), up to the exponential window.
+TEST(EventLocalizer, MeasuresTheJointNoiseOnQuietSamples) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SyntheticOptions so;
+  so.duration_s = 30.0;
+  so.push_interval_s = 4.0;
+  so.seed = 7;
+  so.torque_noise = 0.2;
+  const Recording rec = makeSyntheticRecording(model, "iiwa14", so);
+  CollisionMonitor monitor(model);
+  EventLocalizerOptions eo;
+  eo.noise_window_s = 1000.0;  // a plain mean, as offline
+  EventLocalizer loc(model, monitor.options().detector.thresholds, eo);
+  EXPECT_EQ(loc.jointNoise().size(), 0);
+  for (const Sample& s : rec.samples) loc.update(s, monitor.update(s));
+  OfflineOptions oo;
+  oo.keep_tau_ext = true;
+  const OfflineResult det = runOffline(model, rec, oo);
+  ASSERT_GE(det.events.size(), 2u);
+  const JointVector offline = quietTorqueRms(rec, det);
+  const JointVector online = loc.jointNoise();
+  ASSERT_EQ(online.size(), 7);
+  ASSERT_EQ(offline.size(), 7);
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_NEAR(online[j], offline[j], 0.1 * offline[j]) << "joint " << j + 1;
+    EXPECT_GT(online[j], 0.01);  // it sees the sensor noise (the observer filters it)
+  }
+  // Without measuring, nothing.
+  eo.measure_noise = false;
+  EventLocalizer off(model, monitor.options().detector.thresholds, eo);
+  monitor.reset();
+  for (const Sample& s : rec.samples) off.update(s, monitor.update(s));
+  EXPECT_EQ(off.jointNoise().size(), 0);
 }
 
 }  // namespace
