@@ -71,6 +71,40 @@ TEST_F(Cli, SynthThenDetectFindsThePushes) {
   EXPECT_NE(plain.err.find("event recall"), std::string::npos);
 }
 
+// localize: the events with a point and force on stdout, the results rows with --json (with
+// the noise measured on the recording), and a wrong --joint-noise named.
+TEST_F(Cli, LocalizeEstimatesEachEventAndNamesBadOptions) {
+  const std::string rec = (dir_ / "rec").string();
+  ASSERT_EQ(runCli("synth --out " + rec + " --duration 30 --seed 3 --force-min 40").code, 0);
+  const auto r =
+      runCli("localize --data " + rec + " --json --events " + (dir_ / "ev.jsonl").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("tau_ext noise per joint"), std::string::npos) << r.err;
+  std::map<std::string, double> v;
+  const auto results = nlohmann::json::parse(r.out);  // not a temporary in the range-for
+  for (const auto& row : results.at("rows"))
+    if (row["method"] == "surface" && row["value"].is_number())
+      v[row["metric"].get<std::string>()] = row["value"].get<double>();
+  EXPECT_GT(v.at("link_accuracy"), 0.5);
+  EXPECT_GT(v.at("us_per_estimate"), 0.0);
+  EXPECT_GE(v.at("tau_error_rms_nm_joint1"), 0.0);
+  EXPECT_GT(v.at("tau_contact_rms_nm_joint1"), v.at("tau_error_rms_nm_joint1"));
+  std::ifstream in(dir_ / "ev.jsonl");
+  std::string line;
+  int with_point = 0;
+  while (std::getline(in, line)) {
+    const auto e = nlohmann::json::parse(line);
+    EXPECT_EQ(e.at("method"), "surface");
+    with_point += e.at("point").is_array() ? 1 : 0;
+  }
+  EXPECT_GT(with_point, 0);
+  const auto bad = runCli("localize --data " + rec + " --joint-noise 0.1,0.2");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.err.find("--joint-noise: 2 values for a 7-joint robot"), std::string::npos)
+      << bad.err;
+  EXPECT_EQ(bad.out, "");
+}
+
 // calibrate on free motion, then detect with it; a bad calibration file is named, and no
 // output is written.
 TEST_F(Cli, CalibrateThenDetectWithTheCalibration) {
