@@ -279,40 +279,47 @@ struct SurfaceLocalizer::Impl {
 
   // The event-wide objective of a surface point (p_L, n_L) of link k as it is at frame `ref`:
   // the point and the force direction fixed in the world (a static obstacle the link moves
-  // against), the best normal force magnitude per frame, the mean relative squared residual.
+  // against), the best force per frame (normal, or in the cone), the mean relative squared
+  // residual; with `chi2`, also the mean over frames of Σ_j (r_j / σ_j)².
   // (Measured: the point fixed on the link instead, or the better of the two, fits worse.)
-  double fitEvent(int k, const Vec3& p_L, const Vec3& n_L, size_t ref) const {
+  double fitEvent(int k, const Vec3& p_L, const Vec3& n_L, size_t ref,
+                  double* chi2 = nullptr) const {
     const size_t kk = static_cast<size_t>(k);
     const Frame& r0 = frames[ref];
     const Vec3 p_W = r0.x[kk] + r0.R[kk] * p_L;
     const Vec3 d_W = -(r0.R[kk] * n_L);
-    double sum = 0.0;
+    double sum = 0.0, chi2_sum = 0.0;
     for (const Frame& fr : frames) {
       const Vec3 r = p_W - fr.x[kk];
+      Eigen::Matrix3d skew;
+      skew << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
+      const PointJacobian Jp = fr.Jv[kk] - skew * fr.Jw[kk];  // τ = Jpᵀ F
+      Vec3 F = Vec3::Zero();
       if (o.friction > 0.0) {
         // A force in the friction cone about d_W: least squares over F ∈ R³, then into the
         // cone (as fit() does for one sample).
-        Eigen::Matrix3d skew;
-        skew << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
-        const PointJacobian Jp = fr.Jv[kk] - skew * fr.Jw[kk];
         const Eigen::Matrix3d A = Jp * Jp.transpose() + 1e-9 * Eigen::Matrix3d::Identity();
-        Vec3 F = A.ldlt().solve(Jp * fr.tau);
+        F = A.inverse() * (Jp * fr.tau);
         const double fn = F.dot(d_W);
         if (fn <= 0.0) {
-          sum += 1.0;
-          continue;
+          F.setZero();
+        } else {
+          Vec3 t = F - fn * d_W;
+          if (t.norm() > o.friction * fn) t *= o.friction * fn / t.norm();
+          F = fn * d_W + t;
         }
-        Vec3 t = F - fn * d_W;
-        if (t.norm() > o.friction * fn) t *= o.friction * fn / t.norm();
-        F = fn * d_W + t;
-        sum += std::min(1.0, (fr.tau - Jp.transpose() * F).squaredNorm() / fr.tau2);
-        continue;
+      } else {
+        const JointVector g = Jp.transpose() * d_W;
+        const double gg = g.squaredNorm(), gt = g.dot(fr.tau);
+        if (gg >= 1e-12 && gt > 0.0) F = (gt / gg) * d_W;
       }
-      const JointVector g = fr.Jv[kk].transpose() * d_W + fr.Jw[kk].transpose() * r.cross(d_W);
-      const double gg = g.squaredNorm(), gt = g.dot(fr.tau);
-      sum += (gg < 1e-12 || gt <= 0.0) ? 1.0 : std::max(0.0, fr.tau2 - gt * gt / gg) / fr.tau2;
+      const JointVector res = fr.tau - Jp.transpose() * F;
+      sum += std::min(1.0, res.squaredNorm() / fr.tau2);
+      if (chi2) chi2_sum += chi2Of(res);
     }
-    return sum / static_cast<double>(frames.size());
+    const double count = static_cast<double>(frames.size());
+    if (chi2) *chi2 = chi2_sum / count;
+    return sum / count;
   }
 
   Impl(const RobotModel& m, const LocalizerOptions& opt) : model(m), o(opt), dyn(m), skel(m) {
@@ -392,10 +399,12 @@ struct SurfaceLocalizer::Impl {
   double chi2(int k, const Vec3& p_W, const Vec3& F) {
     dyn.pointJacobianWorld(k, p_W, Jp);
     residual.noalias() = tau - Jp.transpose() * F;
-    if (o.joint_noise_nm.size() == residual.size())
-      return residual.cwiseQuotient(o.joint_noise_nm).squaredNorm();
+    return chi2Of(residual);
+  }
+  double chi2Of(const JointVector& r) const {
+    if (o.joint_noise_nm.size() == r.size()) return r.cwiseQuotient(o.joint_noise_nm).squaredNorm();
     const double sigma = std::max(1e-6, 0.5 * o.distal_floor_nm);
-    return residual.squaredNorm() / (sigma * sigma);
+    return r.squaredNorm() / (sigma * sigma);
   }
 
   // Squared residual of the best normal force at a surface point (normal forces only), from
@@ -703,7 +712,7 @@ ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& 
   // over every sample, the noise of weak ones pushes it too far out).
   int first_link = 1;
   for (int j = n; j >= 1; --j)
-    if (std::abs(taus[peak][j - 1]) > m.o.distal_floor_nm) {
+    if (std::abs(taus[peak][j - 1]) > m.distalFloor(j)) {
       first_link = j;
       break;
     }
@@ -724,6 +733,7 @@ ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& 
     double v;
     double t, theta;
     int surface;
+    double chi2;
   };
   std::vector<Refined> refined;
   std::vector<size_t> per_link(static_cast<size_t>(n + 1), 0);
@@ -736,10 +746,30 @@ ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& 
         surf, 0.5 * m.o.grid_spacing_m, 0.25 * m.o.refine_step_m,
         [&](const Vec3& p_L, const Vec3& n_L) { return m.fitEvent(surf.link, p_L, n_L, ref); }, t,
         theta, v);
-    refined.push_back({surf.link, v, t, theta, g.surface});
+    Vec3 p_L, n_L;
+    surf.at(t, theta, p_L, n_L);
+    double chi2 = 0.0;
+    m.fitEvent(surf.link, p_L, n_L, ref, &chi2);
+    refined.push_back({surf.link, v, t, theta, g.surface, chi2});
   }
   std::sort(refined.begin(), refined.end(),
             [](const Refined& a, const Refined& b) { return a.v < b.v; });
+  if (m.o.link_tolerance > 0.0) {
+    // Occam's rule as for one sample, on the mean χ² per frame.
+    double chi2_min = std::numeric_limits<double>::infinity();
+    for (const Refined& r : refined) chi2_min = std::min(chi2_min, r.chi2);
+    size_t pick = 0;
+    for (size_t i = 0; i < refined.size(); ++i) {
+      const Refined& r = refined[i];
+      if (r.chi2 > chi2_min + m.o.link_tolerance) continue;
+      const Refined& p = refined[pick];
+      if (p.chi2 > chi2_min + m.o.link_tolerance || r.link < p.link ||
+          (r.link == p.link && r.v < p.v))
+        pick = i;
+    }
+    std::rotate(refined.begin(), refined.begin() + static_cast<long>(pick),
+                refined.begin() + static_cast<long>(pick) + 1);
+  }
   // The answer at the peak frame: its point, and the force fitted there.
   const Refined& best = refined.front();
   const CapsuleSurface& surf = m.surfaces[static_cast<size_t>(best.surface)];
