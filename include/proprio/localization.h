@@ -125,8 +125,11 @@ class SurfaceLocalizer {
   /// `residual[k − 1]` (1 when no push on the link fits, or below the noise floor) and the best
   /// point's skeleton coordinate into `s[k − 1]`. Joints distal to link k enter as residual, so
   /// these n numbers summarise which links can explain τ_ext at this configuration: the
-  /// physics features of the learned isolation and point models. Allocation-free.
-  void linkFits(const JointVector& q, const JointVector& tau_ext, double* residual, double* s);
+  /// physics features of the learned isolation and point models. With `friction` > 0, the best
+  /// force in a cone of that coefficient instead (on each link's 16 best points by the normal
+  /// push). Allocation-free.
+  void linkFits(const JointVector& q, const JointVector& tau_ext, double* residual, double* s,
+                double friction = 0.0);
   /// Replaces LocalizerOptions::joint_noise_nm (e.g. with a noise measured while running).
   void setJointNoise(const JointVector& sigma_nm);
   /// Number of candidate points on the robot's surface.

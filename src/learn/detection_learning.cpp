@@ -411,6 +411,7 @@ struct EventSet {
                                           // -1 unknown; the link 1..n
   std::vector<int> split;
   std::vector<char> truth_continuous, detected_continuous;
+  std::vector<int> surface_link;  // the surface localizer's link at the window's peak (0: none)
 };
 
 EventSet eventSet(const std::vector<Prepared>& data, double horizon, const RobotModel& model) {
@@ -419,6 +420,10 @@ EventSet eventSet(const std::vector<Prepared>& data, double horizon, const Robot
   SurfaceLocalizer fits(model, learn::linkFitOptions());
   EventSet out;
   for (const auto& p : data) {
+    // The localization issue's surface method beside the forests, with the recording's noise.
+    LocalizerOptions lo;
+    lo.joint_noise_nm = quietTorqueRms(p.rec, p.det);
+    SurfaceLocalizer surface(model, lo);
     const auto& samples = p.rec.samples;
     auto at = [&](double t) { return indexAt(samples, t); };
     // Span of each ground-truth event id, for its true duration class.
@@ -456,6 +461,8 @@ EventSet eventSet(const std::vector<Prepared>& data, double horizon, const Robot
                 thresholds);
       cv::Mat row(1, learn::EventSummary::featureCount(dof), CV_32F);
       sum.row(fits, row.ptr<float>(0));
+      const ContactEstimate est = surface.estimate(sum.peakQ(), sum.peakTau());
+      out.surface_link.push_back(est.valid ? est.link : 0);
       out.X.push_back(row);
       out.label.push_back(label);
       out.split.push_back(p.split[std::min(first, p.split.size() - 1)]);
@@ -1057,6 +1064,16 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
         if (c == kLinkClass) {  // event-level isolation: which link, from the event's start
           rows.push_back({"isolation", method, "link_accuracy", agreement(pred, labels),
                           std::nullopt, "", X.rows, split_name});
+          // The surface localizer at the same window's peak, on the same events.
+          long right = 0, n = 0;
+          for (size_t k = 0; k < es.split.size(); ++k) {
+            if (es.split[k] != 2 || es.label[k][kLinkClass] < 0) continue;
+            ++n;
+            right += es.surface_link[k] == es.label[k][kLinkClass] ? 1 : 0;
+          }
+          if (n > 0)
+            rows.push_back({"isolation", "surface@" + horizonName(h), "link_accuracy",
+                            static_cast<double>(right) / n, std::nullopt, "", n, split_name});
           continue;
         }
         long cm[2][2] = {{0, 0}, {0, 0}};

@@ -119,17 +119,20 @@ inline constexpr const char* kEventFeatureName =
     "per joint mean, peak |.|, std and change of tau_ext; peak |tau_ext|, peak |tau_ext|/th, "
     "mean |dq|, mean tau_ext.dq, window length; per link the best normal push's relative "
     "residual and s at the window's peak sample and the mean residual over up to 8 samples "
-    "(3 cm grid); over [t_start, t_start + T]";
+    "(3 cm grid), and the best push's residual in a friction cone (mu 0.3) at the peak; over "
+    "[t_start, t_start + T]";
 
-/// The event-class features (7n + 5) of the samples of [t_start, t_start + T], accumulated one
+/// The event-class features (8n + 5) of the samples of [t_start, t_start + T], accumulated one
 /// sample at a time: per joint the mean, peak |·|, deviation and change of τ_ext; the peak
 /// ‖τ_ext‖ and max |τ_ext,i|/th_i; the mean ‖q̇‖ and mean τ_ext·q̇; the window's length; then
 /// the per-link fits of IsolationFeatures at the window's peak sample (largest |τ_ext,i|/th_i),
-/// and the mean per-link residual over up to 8 samples spread over the window. Fixed memory;
-/// row() runs up to 9 fits (once per event).
+/// the mean per-link residual over up to 8 samples spread over the window, and per link the
+/// best push's residual in a friction cone (μ = kEventConeFriction) at the peak. Fixed memory;
+/// row() runs up to 10 fits (once per event).
+inline constexpr double kEventConeFriction = 0.3;
 class EventSummary {
  public:
-  static int featureCount(int dof) { return 7 * dof + 5; }
+  static int featureCount(int dof) { return 8 * dof + 5; }
   void reset(int dof) {
     n_ = dof;
     count_ = 0;
@@ -189,6 +192,9 @@ class EventSummary {
     }
   }
   long count() const { return count_; }
+  /// The window's peak sample (largest |τ_ext,i| / th_i).
+  const JointVector& peakQ() const { return peak_q_; }
+  const JointVector& peakTau() const { return peak_tau_; }
   /// The row; `fits` computes the per-link part (allocation-free).
   void row(SurfaceLocalizer& fits, float* r) const {
     const double c = std::max<long>(1, count_);
@@ -215,6 +221,11 @@ class EventSummary {
     }
     if (kept_ == 0)
       for (int k = 0; k < n_; ++k) r[6 * n_ + 5 + k] = 1.f;
+    // The cone's per-link residual at the peak.
+    std::array<double, kMaxDof> cone{}, cone_s{};
+    fits.linkFits(peak_q_, peak_tau_, cone.data(), cone_s.data(), kEventConeFriction);
+    for (int k = 0; k < n_; ++k)
+      r[7 * n_ + 5 + k] = static_cast<float>(cone[static_cast<size_t>(k)]);
   }
 
  private:

@@ -487,7 +487,7 @@ void SurfaceLocalizer::setJointNoise(const JointVector& sigma_nm) {
 }
 
 void SurfaceLocalizer::linkFits(const JointVector& q, const JointVector& tau_ext, double* residual,
-                                double* s) {
+                                double* s, double friction) {
   Impl& m = *impl_;
   const int n = m.model.dof();
   std::fill(residual, residual + n, 1.0);
@@ -496,14 +496,35 @@ void SurfaceLocalizer::linkFits(const JointVector& q, const JointVector& tau_ext
   m.prepare(q, tau_ext);
   std::array<int, kMaxDof + 1> best;
   best.fill(-1);
+  for (auto& b : m.buckets) b.clear();
   for (size_t i = 0; i < m.grid.size(); ++i) {
     const GridPoint& g = m.grid[i];
     const int k = m.surfaces[static_cast<size_t>(g.surface)].link;
     const double r = m.fitNormal(k, g.n_L, g.c_L) / m.tau2;
+    if (friction > 0.0) m.buckets[static_cast<size_t>(k)].emplace_back(r, i);
     if (r < residual[k - 1]) {
       residual[k - 1] = r;
       best[static_cast<size_t>(k)] = static_cast<int>(i);
     }
+  }
+  if (friction > 0.0) {
+    // The cone's fit on each link's best points by the normal push (as estimate() screens).
+    const double saved = m.o.friction;
+    m.o.friction = friction;
+    for (int k = 1; k <= n; ++k) {
+      auto& b = m.buckets[static_cast<size_t>(k)];
+      const size_t keep = std::min<size_t>(b.size(), 16);
+      std::nth_element(b.begin(), b.begin() + static_cast<long>(keep), b.end());
+      for (size_t c = 0; c < keep; ++c) {
+        const GridPoint& g = m.grid[b[c].second];
+        const double r = m.fitAt(k, g.p_L, g.n_L) / m.tau2;
+        if (r < residual[k - 1]) {
+          residual[k - 1] = r;
+          best[static_cast<size_t>(k)] = static_cast<int>(b[c].second);
+        }
+      }
+    }
+    m.o.friction = saved;
   }
   for (int k = 1; k <= n; ++k) {
     const int i = best[static_cast<size_t>(k)];

@@ -415,3 +415,33 @@ TEST(SurfaceLocalizer, EstimateAllocatesNothing) {
 
 }  // namespace
 }  // namespace proprio
+
+namespace proprio {
+namespace {
+
+// linkFits with a friction cone (the event features): on pushes with tangential force the
+// pushed link's residual is well below the normal push's.
+TEST(SurfaceLocalizer, LinkFitsWithAConeExplainTangentialPushes) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  LocalizerOptions o;
+  o.grid_spacing_m = 0.03;
+  SurfaceLocalizer loc(model, o);
+  std::mt19937_64 rng(16);
+  double normal_sum = 0.0, cone_sum = 0.0;
+  for (int i = 0; i < 20; ++i) {
+    const Push p = withFriction(model, randomPush(model, rng, 4 + i % 4), 0.3, rng);
+    std::array<double, 7> normal{}, cone{}, s{};
+    loc.linkFits(p.q, p.tau, normal.data(), s.data());
+    loc.linkFits(p.q, p.tau, cone.data(), s.data(), 0.3);
+    normal_sum += normal[static_cast<size_t>(p.link - 1)];
+    cone_sum += cone[static_cast<size_t>(p.link - 1)];
+    for (int k = 0; k < 7; ++k) {
+      EXPECT_GE(cone[static_cast<size_t>(k)], 0.0);
+      EXPECT_LE(cone[static_cast<size_t>(k)], 1.0);
+    }
+  }
+  EXPECT_LT(cone_sum, 0.5 * normal_sum) << "normal " << normal_sum << ", cone " << cone_sum;
+}
+
+}  // namespace
+}  // namespace proprio
