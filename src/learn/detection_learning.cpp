@@ -249,17 +249,39 @@ struct SplitView {
   cv::Mat X, Xi;
   std::vector<char> threshold_frame;
   std::vector<int> threshold_link;
+  // With `surface`: per sample in labelled contact, the localization issue's surface method
+  // (the recording's quiet-sample noise, warm-started while a contact lasts); 0 elsewhere.
+  std::vector<int> surface_link;
   double hours = 0.0;
 };
 
-SplitView splitView(const std::vector<Prepared>& data, int split) {
+SplitView splitView(const std::vector<Prepared>& data, int split,
+                    const RobotModel* surface = nullptr) {
   SplitView v;
   v.rec.meta = data.front().rec.meta;
   v.rec.meta.scenario = split == 2 ? "test split" : split == 1 ? "validation split" : "train split";
   double offset = 0.0;
   for (const auto& p : data) {
+    std::unique_ptr<SurfaceLocalizer> loc;
+    if (surface) {
+      LocalizerOptions lo;
+      lo.joint_noise_nm = quietTorqueRms(p.rec, p.det);
+      loc = std::make_unique<SurfaceLocalizer>(*surface, lo);
+    }
+    ContactEstimate previous;
     for (size_t i = 0; i < p.split.size(); ++i) {
       if (p.split[i] != split) continue;
+      if (loc) {
+        int link = 0;
+        if (p.rec.truth[i].contact && p.rec.truth[i].link > 0) {
+          previous = loc->estimate(p.rec.samples[i].q, p.det.tau_ext[i],
+                                   previous.valid ? &previous : nullptr);
+          link = previous.valid ? previous.link : 0;
+        } else {
+          previous = ContactEstimate{};
+        }
+        v.surface_link.push_back(link);
+      }
       Sample s = p.rec.samples[i];
       s.t += offset;  // recordings one after another, each trajectory apart by its own gaps
       v.rec.samples.push_back(s);
@@ -847,7 +869,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
   scaler.scale = meta.at("scale").get<std::vector<float>>();
   const std::vector<Prepared> data = prepareAll(model, dirs, o, progress);
 
-  const SplitView view = splitView(data, 2);
+  const SplitView view = splitView(data, 2, &model);
   if (view.rec.samples.empty()) throw Error("evaluate: the test split is empty");
   const Recording& test = view.rec;
   const cv::Mat& Xitest = view.Xi;
@@ -965,6 +987,23 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
     rows.push_back({"isolation", "threshold", "link_accuracy_10n",
                     strong ? static_cast<double>(strong_ok) / strong : std::nan(""), std::nullopt,
                     "", strong, split_name});
+    // The surface localizer on the same samples (beyond the paper's table: the analytical
+    // method of the localization issue, per sample, warm-started).
+    long surf_ok = 0, surf_strong = 0, surf_strong_ok = 0;
+    for (int i : contact_rows) {
+      const TruthSample& t = test.truth[static_cast<size_t>(i)];
+      const bool ok = view.surface_link[static_cast<size_t>(i)] == t.link;
+      surf_ok += ok;
+      if (!t.has_force || t.force.norm() < kStrongForceN) continue;
+      ++surf_strong;
+      surf_strong_ok += ok;
+    }
+    rows.push_back({"isolation", "surface", "link_accuracy",
+                    static_cast<double>(surf_ok) / contact_rows.size(), std::nullopt, "",
+                    static_cast<long>(contact_rows.size()), split_name});
+    rows.push_back({"isolation", "surface", "link_accuracy_10n",
+                    surf_strong ? static_cast<double>(surf_strong_ok) / surf_strong : std::nan(""),
+                    std::nullopt, "", surf_strong, split_name});
     const cv::Mat Xc = subset(contact_rows);
     for (const std::string name : {"iso_dtree", "iso_knn", "iso_mlp"}) {
       const std::string file = modelFile(models_dir, name);
