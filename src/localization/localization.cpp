@@ -180,7 +180,7 @@ struct GridPoint {
   Vec3 c_L;  // p_L × d_L with d_L = −n_L: the moment arm term, precomputed
 };
 
-// A compass search over a capsule's (t, θ): the eight neighbours at a step that halves when none
+// A compass search over a capsule's (t, θ): the four neighbours at a step that halves when none
 // is better, from `start_step` down to `min_step`. `f(p_L, n_L)` is the objective; t, theta and
 // value are updated in place.
 template <typename Objective>
@@ -190,19 +190,19 @@ void compassSearch(const CapsuleSurface& surf, double start_step, double min_ste
   const double t_lo = -surf.radius, t_hi = surf.length + surf.radius;
   for (int iter = 0; iter < 40 && step_t > min_step; ++iter) {
     double best_t = t, best_th = theta, best = value;
-    for (int dt = -1; dt <= 1; ++dt)
-      for (int dth = -1; dth <= 1; ++dth) {
-        if (dt == 0 && dth == 0) continue;
-        const double tt = std::clamp(t + dt * step_t, t_lo, t_hi), th = theta + dth * step_th;
-        Vec3 p_L, n_L;
-        surf.at(tt, th, p_L, n_L);
-        const double v = f(p_L, n_L);
-        if (v < best) {
-          best = v;
-          best_t = tt;
-          best_th = th;
-        }
+    // The four neighbours along the axes (the diagonals measured no better, at twice the cost).
+    constexpr int kSteps[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
+    for (const auto& d : kSteps) {
+      const double tt = std::clamp(t + d[0] * step_t, t_lo, t_hi), th = theta + d[1] * step_th;
+      Vec3 p_L, n_L;
+      surf.at(tt, th, p_L, n_L);
+      const double v = f(p_L, n_L);
+      if (v < best) {
+        best = v;
+        best_t = tt;
+        best_th = th;
       }
+    }
     if (best < value) {
       t = best_t;
       theta = best_th;

@@ -30,7 +30,7 @@ TEST(RealPandaData, RobotEstimateDetectsTheTouches) {
 
 // Which link a person touched, from the robot's own estimate: the surface method (the noise
 // measured on the quiet samples, Occam's link rule) against the paper's method, over all
-// recordings. Measured: 85/91 against 59/91.
+// recordings. Measured: 84/91 against 59/91.
 TEST(RealPandaData, SurfaceMethodFindsTheTouchedLink) {
   const fs::path root = fs::path(PROPRIO_TEST_SHARED_DIR) / "realdata";
   if (!fs::exists(root)) GTEST_SKIP() << root << " is absent (it is not part of a user's clone)";
