@@ -550,6 +550,11 @@ int runLocalize(const LocalizeArgs& a) {
     const bool paper_method = method == LocalizationMethod::kPaper;
     if (rec.meta.labelled) {
       add("localization", "link_accuracy", run.link_accuracy, std::nullopt, run.evaluated);
+      add("localization", "link_accuracy_unambiguous",
+          run.unambiguous_evaluated
+              ? static_cast<double>(run.unambiguous_right) / run.unambiguous_evaluated
+              : std::nan(""),
+          std::nullopt, run.unambiguous_evaluated);
       add("localization", "rmse_point_cm", run.rmse_point_cm, std::nullopt, run.point_evaluated);
       add("localization", "rmse_l_cm", run.rmse_l_cm,
           paper_method ? std::optional<double>(kPaperRmseCm) : std::nullopt, run.point_evaluated);
@@ -575,7 +580,9 @@ int runLocalize(const LocalizeArgs& a) {
     std::cerr << "localize (" << toString(method) << "): " << run.events << " events, "
               << run.estimated << " estimated (" << run.ambiguous << " ambiguous)";
     if (rec.meta.labelled)
-      std::cerr << "; link " << fmt("%.3f", run.link_accuracy) << " of " << run.evaluated
+      std::cerr << "; link " << fmt("%.3f", run.link_accuracy) << " of " << run.evaluated << " ("
+                << run.unambiguous_right << " of " << run.unambiguous_evaluated
+                << " not flagged ambiguous)"
                 << ", point RMSE " << fmt("%.1f", run.rmse_point_cm) << " cm, l RMSE "
                 << fmt("%.1f", run.rmse_l_cm) << " cm (paper " << kPaperRmseCm << "), force RMSE "
                 << fmt("%.1f", run.force_rmse_n) << " N, direction error median "

@@ -94,6 +94,9 @@ struct LocalizationRun {
   // Figures (over events whose peak sample is in labelled contact).
   int events = 0, estimated = 0, evaluated = 0, link_right = 0, ambiguous = 0;
   int point_evaluated = 0;
+  /// Of the evaluated events, those whose estimate is not flagged ambiguous, and how many of
+  /// them have the right link: how far the flag can be trusted.
+  int unambiguous_evaluated = 0, unambiguous_right = 0;
   double rmse_point_cm = 0.0, rmse_l_cm = 0.0, force_rmse_n = 0.0, force_angle_deg_median = 0.0;
   double link_accuracy = 0.0;
   /// Per joint over the evaluated events with a labelled point and force: RMS of the torque

@@ -129,6 +129,10 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
     if (!t.contact || t.link < 1) continue;
     ++run.evaluated;
     run.link_right += est.link == t.link ? 1 : 0;
+    if (!est.ambiguous) {
+      ++run.unambiguous_evaluated;
+      run.unambiguous_right += est.link == t.link ? 1 : 0;
+    }
     if (!t.has_point) continue;
     ++run.point_evaluated;
     point_err2.push_back((est.point - t.point).squaredNorm());

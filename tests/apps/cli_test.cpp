@@ -86,6 +86,7 @@ TEST_F(Cli, LocalizeEstimatesEachEventAndNamesBadOptions) {
     if (row["method"] == "surface" && row["value"].is_number())
       v[row["metric"].get<std::string>()] = row["value"].get<double>();
   EXPECT_GT(v.at("link_accuracy"), 0.5);
+  EXPECT_TRUE(results.dump().find("link_accuracy_unambiguous") != std::string::npos);
   EXPECT_GT(v.at("us_per_estimate"), 0.0);
   EXPECT_GE(v.at("tau_error_rms_nm_joint1"), 0.0);
   EXPECT_GT(v.at("tau_contact_rms_nm_joint1"), v.at("tau_error_rms_nm_joint1"));
