@@ -214,6 +214,26 @@ void compassSearch(const CapsuleSurface& surf, double start_step, double min_ste
   }
 }
 
+// Occam's rule between links: moves to the front of `candidates` (each with `link` and `chi2`)
+// the most proximal link's candidate whose χ² is within `tolerance` of the smallest (the best
+// `fit` among that link's); nothing when the tolerance is 0.
+template <typename Candidate, typename Fit>
+void occamFirst(std::vector<Candidate>& candidates, double tolerance, const Fit& fit) {
+  if (tolerance <= 0.0 || candidates.empty()) return;
+  double chi2_min = std::numeric_limits<double>::infinity();
+  for (const Candidate& c : candidates) chi2_min = std::min(chi2_min, c.chi2);
+  size_t pick = 0;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const Candidate& c = candidates[i];
+    if (c.chi2 > chi2_min + tolerance) continue;
+    const Candidate& p = candidates[pick];
+    if (p.chi2 > chi2_min + tolerance || c.link < p.link || (c.link == p.link && fit(c) < fit(p)))
+      pick = i;
+  }
+  std::rotate(candidates.begin(), candidates.begin() + static_cast<long>(pick),
+              candidates.begin() + static_cast<long>(pick) + 1);
+}
+
 }  // namespace
 
 struct SurfaceLocalizer::Impl {
@@ -665,22 +685,7 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
     e.us = microsSince(t0);
     return e;
   }
-  if (m.o.link_tolerance > 0.0) {
-    // Occam's rule: the most proximal link whose fit is within the tolerance of the best χ².
-    double chi2_min = std::numeric_limits<double>::infinity();
-    for (const Refined& r : refined) chi2_min = std::min(chi2_min, r.chi2);
-    size_t pick = 0;
-    for (size_t i = 0; i < refined.size(); ++i) {
-      const Refined& r = refined[i];
-      if (r.chi2 > chi2_min + m.o.link_tolerance) continue;
-      const Refined& p = refined[pick];
-      if (p.chi2 > chi2_min + m.o.link_tolerance || r.link < p.link ||
-          (r.link == p.link && r.r2 < p.r2))
-        pick = i;
-    }
-    std::rotate(refined.begin(), refined.begin() + static_cast<long>(pick),
-                refined.begin() + static_cast<long>(pick) + 1);
-  }
+  occamFirst(refined, m.o.link_tolerance, [](const Refined& r) { return r.r2; });
   const Refined& best = refined.front();
   e.valid = true;
   e.link = best.link;
@@ -775,22 +780,8 @@ ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& 
   }
   std::sort(refined.begin(), refined.end(),
             [](const Refined& a, const Refined& b) { return a.v < b.v; });
-  if (m.o.link_tolerance > 0.0) {
-    // Occam's rule as for one sample, on the mean χ² per frame.
-    double chi2_min = std::numeric_limits<double>::infinity();
-    for (const Refined& r : refined) chi2_min = std::min(chi2_min, r.chi2);
-    size_t pick = 0;
-    for (size_t i = 0; i < refined.size(); ++i) {
-      const Refined& r = refined[i];
-      if (r.chi2 > chi2_min + m.o.link_tolerance) continue;
-      const Refined& p = refined[pick];
-      if (p.chi2 > chi2_min + m.o.link_tolerance || r.link < p.link ||
-          (r.link == p.link && r.v < p.v))
-        pick = i;
-    }
-    std::rotate(refined.begin(), refined.begin() + static_cast<long>(pick),
-                refined.begin() + static_cast<long>(pick) + 1);
-  }
+  // Occam's rule as for one sample, on the mean χ² per frame.
+  occamFirst(refined, m.o.link_tolerance, [](const Refined& r) { return r.v; });
   // The answer at the peak frame: its point, and the force fitted there.
   const Refined& best = refined.front();
   const CapsuleSurface& surf = m.surfaces[static_cast<size_t>(best.surface)];
