@@ -119,20 +119,22 @@ inline constexpr const char* kEventFeatureName =
     "per joint mean, peak |.|, std and change of tau_ext; peak |tau_ext|, peak |tau_ext|/th, "
     "mean |dq|, mean tau_ext.dq, window length; per link the best normal push's relative "
     "residual and s at the window's peak sample and the mean residual over up to 8 samples "
-    "(3 cm grid), and the best push's residual in a friction cone (mu 0.3) at the peak; over "
+    "(3 cm grid), and the best push's residual in a friction cone (mu 0.3) at the peak; the "
+    "fastest rise of |d tau_ext| over 10 ms steps and the peak's time; over "
     "[t_start, t_start + T]";
 
-/// The event-class features (8n + 5) of the samples of [t_start, t_start + T], accumulated one
+/// The event-class features (8n + 7) of the samples of [t_start, t_start + T], accumulated one
 /// sample at a time: per joint the mean, peak |·|, deviation and change of τ_ext; the peak
 /// ‖τ_ext‖ and max |τ_ext,i|/th_i; the mean ‖q̇‖ and mean τ_ext·q̇; the window's length; then
 /// the per-link fits of IsolationFeatures at the window's peak sample (largest |τ_ext,i|/th_i),
 /// the mean per-link residual over up to 8 samples spread over the window, and per link the
-/// best push's residual in a friction cone (μ = kEventConeFriction) at the peak. Fixed memory;
+/// best push's residual in a friction cone (μ = kEventConeFriction) at the peak; the fastest rise
+/// of ‖Δτ_ext‖ over steps of 10 ms and the peak's time since the window's start. Fixed memory;
 /// row() runs up to 10 fits (once per event).
 inline constexpr double kEventConeFriction = 0.3;
 class EventSummary {
  public:
-  static int featureCount(int dof) { return 8 * dof + 5; }
+  static int featureCount(int dof) { return 8 * dof + 7; }
   void reset(int dof) {
     n_ = dof;
     count_ = 0;
@@ -146,13 +148,24 @@ class EventSummary {
     kept_ = 0;
     stride_ = 1;
     peak_norm_ = peak_ratio_ = dq_sum_ = power_ = 0.0;
-    t_first_ = t_last_ = 0.0;
+    t_first_ = t_last_ = t_peak_ = 0.0;
+    ref_tau_.setZero(dof);
+    t_ref_ = 0.0;
+    max_rate_ = 0.0;
   }
   void add(double t, const JointVector& q, const JointVector& tau, const JointVector& dq,
            bool has_dq, const JointVector& thresholds) {
     if (count_ == 0) {
       first_ = tau;
       t_first_ = t;
+      ref_tau_ = tau;
+      t_ref_ = t;
+    }
+    // The fastest rise of ‖Δτ_ext‖ over steps of at least kRateStepS (the same at any rate).
+    if (t - t_ref_ >= kRateStepS) {
+      max_rate_ = std::max(max_rate_, (tau - ref_tau_).norm() / (t - t_ref_));
+      ref_tau_ = tau;
+      t_ref_ = t;
     }
     last_ = tau;
     t_last_ = t;
@@ -162,6 +175,7 @@ class EventSummary {
     if (count_ == 1 || ratio > peak_ratio_) {
       peak_q_ = q;
       peak_tau_ = tau;
+      t_peak_ = t;
     }
     peak_ratio_ = std::max(peak_ratio_, ratio);
     // Up to kKept samples spread evenly over the window: every stride_-th, the stride doubling
@@ -226,6 +240,9 @@ class EventSummary {
     fits.linkFits(peak_q_, peak_tau_, cone.data(), cone_s.data(), kEventConeFriction);
     for (int k = 0; k < n_; ++k)
       r[7 * n_ + 5 + k] = static_cast<float>(cone[static_cast<size_t>(k)]);
+    // How sharp the onset is: the fastest rise, and when the peak came.
+    r[8 * n_ + 5] = static_cast<float>(max_rate_);
+    r[8 * n_ + 6] = static_cast<float>(t_peak_ - t_first_);
   }
 
  private:
@@ -237,7 +254,10 @@ class EventSummary {
   int kept_ = 0;
   long stride_ = 1;
   double peak_norm_ = 0.0, peak_ratio_ = 0.0, dq_sum_ = 0.0, power_ = 0.0;
-  double t_first_ = 0.0, t_last_ = 0.0;
+  double t_first_ = 0.0, t_last_ = 0.0, t_peak_ = 0.0;
+  static constexpr double kRateStepS = 0.01;
+  JointVector ref_tau_;
+  double t_ref_ = 0.0, max_rate_ = 0.0;
 };
 
 }  // namespace proprio::learn
