@@ -630,11 +630,13 @@ int runEvaluate(const LearnArgs& a) {
   if (!a.calibration.empty()) calibration = Calibration::load(a.calibration, model);
   const std::vector<ResultRow> rows = evaluateDetectors(
       model, a.data, a.models, a.json ? std::function<void(const std::string&)>{} : say, a.all_test,
-      a.calibration.empty() ? nullptr : &calibration);
+      a.calibration.empty() ? nullptr : &calibration, a.validation);
   if (a.json) {
     writeResults(std::cout, rows);
     return 0;
   }
+  if (a.validation && !a.all_test)
+    std::cout << "(--validation: every \"test\" below is the validation split)\n\n";
   std::map<std::string, std::map<std::string, ResultRow>> by;
   std::vector<std::string> order;
   for (const auto& r : rows) {

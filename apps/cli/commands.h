@@ -95,6 +95,7 @@ struct LearnArgs {
   bool json = false;
   bool compress = false;               // train: NAME.yml.gz
   bool all_test = false;               // evaluate: every sample is test data
+  bool validation = false;             // evaluate: the validation split instead of the test split
   std::string estimator = "momentum";  // train: the tau_ext the features come from
   std::string calibration;             // train: applied and stored; evaluate: overrides the set's
 };

@@ -189,6 +189,9 @@ int main(int argc, char** argv) {
                      "trained with, if any)");
   c_eval->add_flag("--all-test", eval.all_test,
                    "Every sample is test data: for recordings the models never saw (real ones)");
+  c_eval->add_flag("--validation", eval.validation,
+                   "The validation split instead of the test split: to choose between variants "
+                   "of the models without looking at the test split");
 
   proprio::cli::ThresholdArgs thr;
   auto* c_thr = app.add_subcommand(

@@ -59,10 +59,12 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
 /// With `all_test`, every sample of `dirs` is test data (recordings the models never saw, e.g.
 /// real ones), and the rows say split "all".
 /// `calibration`, when not null, replaces the set's own (e.g. real recordings of another robot
-/// than the simulated one the set was trained on).
+/// than the simulated one the set was trained on). With `validation`, the validation split
+/// instead of the test split (rows say split "validation"): for choosing between variants of
+/// the models without looking at the test split.
 std::vector<ResultRow> evaluateDetectors(
     const RobotModel& model, const std::vector<std::string>& dirs, const std::string& models_dir,
     const std::function<void(const std::string&)>& progress = {}, bool all_test = false,
-    const Calibration* calibration = nullptr);
+    const Calibration* calibration = nullptr, bool validation = false);
 
 }  // namespace proprio

@@ -849,7 +849,8 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
                                          const std::vector<std::string>& dirs,
                                          const std::string& models_dir,
                                          const std::function<void(const std::string&)>& progress,
-                                         bool all_test, const Calibration* calibration) {
+                                         bool all_test, const Calibration* calibration,
+                                         bool validation) {
   const json meta = learn::readModelSet(models_dir, model);
   LearningOptions o;
   o.seed = meta.value("seed", 1ULL);
@@ -863,13 +864,14 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
   else if (meta.contains("calibration") && meta["calibration"].is_object())
     o.calibration = Calibration::fromJson(meta["calibration"].dump(),
                                           (fs::path(models_dir) / "model.json").string(), model);
-  const std::string split_name = all_test ? "all" : "test";
+  const int split = validation && !all_test ? 1 : 2;
+  const std::string split_name = all_test ? "all" : split == 1 ? "validation" : "test";
   Scaler scaler;
   scaler.mean = meta.at("mean").get<std::vector<float>>();
   scaler.scale = meta.at("scale").get<std::vector<float>>();
   const std::vector<Prepared> data = prepareAll(model, dirs, o, progress);
 
-  const SplitView view = splitView(data, 2, &model);
+  const SplitView view = splitView(data, split, &model);
   if (view.rec.samples.empty()) throw Error("evaluate: the test split is empty");
   const Recording& test = view.rec;
   const cv::Mat& Xitest = view.Xi;
@@ -1053,7 +1055,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
       hs.scale = meta["hardness"][placement].at("scale").get<std::vector<float>>();
       const HardnessSet h = hardnessSet(data, placement, model.dof());
       std::vector<int> labels;
-      const cv::Mat X = rowsOf(h, 2, &labels);
+      const cv::Mat X = rowsOf(h, split, &labels);
       if (X.rows == 0) continue;
       const std::vector<int> pred = hardnessPredict(net, hs.apply(X));
       long cm[2][2] = {{0, 0}, {0, 0}};  // [true][predicted], 0 soft, 1 hard
@@ -1077,7 +1079,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
       if (h == kHorizons.back()) {
         long ok = 0, n = 0;
         for (size_t k = 0; k < es.split.size(); ++k) {
-          if (es.split[k] != 2) continue;
+          if (es.split[k] != split) continue;
           ++n;
           ok += es.truth_continuous[k] == es.detected_continuous[k];
         }
@@ -1096,7 +1098,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
         const auto forest = cv::Algorithm::load<cv::ml::RTrees>(file.string());
         if (!forest || !forest->isTrained()) throw Error(file.string() + ": cannot load the model");
         std::vector<int> labels;
-        const cv::Mat X = eventRows(es, 2, static_cast<int>(c), &labels);
+        const cv::Mat X = eventRows(es, split, static_cast<int>(c), &labels);
         if (X.rows == 0) continue;
         const std::vector<int> pred = forestPredict(forest, X);
         const std::string method = "event_rf@" + horizonName(h);
@@ -1106,7 +1108,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
           // The surface localizer at the same window's peak, on the same events.
           long right = 0, n = 0;
           for (size_t k = 0; k < es.split.size(); ++k) {
-            if (es.split[k] != 2 || es.label[k][kLinkClass] < 0) continue;
+            if (es.split[k] != split || es.label[k][kLinkClass] < 0) continue;
             ++n;
             right += es.surface_link[k] == es.label[k][kLinkClass] ? 1 : 0;
           }

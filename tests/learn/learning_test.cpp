@@ -128,6 +128,17 @@ TEST_F(Learning, TrainsPersistsAndEvaluatesEveryLearner) {
   EXPECT_EQ(horizons["motion"], 5);
   EXPECT_EQ(horizons.count("intent"), 0u);
   EXPECT_TRUE(duration);
+  // The validation split instead: other samples (the split is by trajectory), said so.
+  const auto val = evaluateDetectors(model, dirs_, models, {}, false, nullptr, true);
+  long test_n = 0, val_n = 0;
+  for (const auto& r : rows)
+    if (r.task == "detection" && r.method == "threshold" && r.metric == "accuracy") test_n = *r.n;
+  for (const auto& r : val) {
+    EXPECT_EQ(r.split, "validation");
+    if (r.task == "detection" && r.method == "threshold" && r.metric == "accuracy") val_n = *r.n;
+  }
+  EXPECT_GT(val_n, 0);
+  EXPECT_NE(val_n, test_n);
 }
 
 TEST_F(Learning, RefusesModelsForAnotherRobotOrAMissingSet) {
