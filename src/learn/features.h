@@ -36,7 +36,8 @@ inline void detectionFeatures(const JointVector& tau, const JointVector& old,
 /// that point's s. These carry the configuration through the Jacobians, which the torque alone
 /// does not (and q itself lets the learners memorise trajectories: docs/learning.md).
 inline constexpr const char* kIsolationFeatureName =
-    "detection features; per link the best normal push's relative residual and s (3 cm grid)";
+    "detection features; per link the best normal push's relative residual and s (3 cm grid), "
+    "and the best push's residual in a friction cone (mu 0.3)";
 inline constexpr double kIsolationGridM = 0.03;
 
 /// The localizer (grid kIsolationGridM) whose linkFits are the per-link features.
@@ -63,12 +64,16 @@ class IsolationFeatures {
  public:
   explicit IsolationFeatures(const RobotModel& model)
       : n_(model.dof()), loc_(model, linkFitOptions()) {}
-  static int featureCount(int dof) { return 4 * dof + 1; }
+  static int featureCount(int dof) { return 5 * dof + 1; }
   /// Allocation-free.
   void row(const JointVector& q, const JointVector& tau, const JointVector& old,
            const JointVector& thresholds, float* r) {
     detectionFeatures(tau, old, thresholds, r);
     linkFitFeatures(loc_, q, tau, r + 2 * n_ + 1);
+    std::array<double, kMaxDof> cone{}, s{};
+    loc_.linkFits(q, tau, cone.data(), s.data(), 0.3);
+    for (int k = 0; k < n_; ++k)
+      r[4 * n_ + 1 + k] = static_cast<float>(cone[static_cast<size_t>(k)]);
   }
 
  private:
