@@ -438,19 +438,35 @@ struct SurfaceLocalizer::Impl {
     if (gg < 1e-12 || gt <= 0.0) return tau2;
     return std::max(0.0, tau2 - gt * gt / gg);
   }
-  double fitAt(int k, const Vec3& p_L, const Vec3& n_L) {
-    if (o.friction <= 0.0) return fitNormal(k, n_L, p_L.cross(-n_L));
+  double fitAt(int k, const Vec3& p_L, const Vec3& n_L) const {
+    return fitAt(k, p_L, n_L, o.friction);
+  }
+  double fitAt(int k, const Vec3& p_L, const Vec3& n_L, double mu) const {
+    if (mu <= 0.0) return fitNormal(k, n_L, p_L.cross(-n_L));
     Vec3 F_L;
-    return fitLink(k, p_L, n_L, F_L);
+    return fitLink(k, p_L, n_L, F_L, mu);
+  }
+
+  // With a cone, the normal push screens the grid (a few flops a point): link k's bucket of
+  // (normal residual, grid index) is cut to its kScreen best, each rescored with the cone of
+  // coefficient mu (residuals in N·m², as fitAt).
+  static constexpr size_t kScreen = 16;
+  void coneOfBest(int k, double mu) {
+    auto& b = buckets[static_cast<size_t>(k)];
+    if (b.size() > kScreen) {
+      std::nth_element(b.begin(), b.begin() + kScreen, b.end());
+      b.resize(kScreen);
+    }
+    for (auto& [v, i] : b) v = fitAt(k, grid[i].p_L, grid[i].n_L, mu);
   }
 
   // Squared residual of the best force at the surface point (p_L, n_L) of link k, in the link
   // frame; F_L out. A link-frame force F_L at p_L gives τ = G F_L, G = A + B [p_L]×, so
   // GᵀG and Gᵀτ are 3 × 3 and 3 × 1 whatever the number of joints.
-  double fitLink(int k, const Vec3& p_L, const Vec3& n_L, Vec3& F_L) const {
+  double fitLink(int k, const Vec3& p_L, const Vec3& n_L, Vec3& F_L, double mu) const {
     const size_t kk = static_cast<size_t>(k);
     const Vec3 d = -n_L;  // pushing into the surface
-    if (o.friction <= 0.0) {
+    if (mu <= 0.0) {
       // Normal force only: τ = f g, g = G d, f ≥ 0: one-dimensional least squares.
       const Vec3 c = p_L.cross(d);
       const double gg = d.dot(AA[kk] * d) + 2.0 * d.dot(AB[kk] * c) + c.dot(BB[kk] * c);
@@ -481,7 +497,7 @@ struct SurfaceLocalizer::Impl {
       return tau2;
     }
     Vec3 t = F_L - fn * d;
-    if (t.norm() > o.friction * fn) t *= o.friction * fn / t.norm();
+    if (t.norm() > mu * fn) t *= mu * fn / t.norm();
     F_L = fn * d + t;
     // ‖τ − G F‖² = τᵀτ − 2 Fᵀ Gᵀτ + Fᵀ GᵀG F (GᵀG without the regularisation and penalty).
     return std::max(0.0, tau2 - 2.0 * F_L.dot(Gt) + F_L.dot(GG0 * F_L));
@@ -491,7 +507,7 @@ struct SurfaceLocalizer::Impl {
   double fit(int k, const Vec3& p_L, const Vec3& n_L, Vec3& F, Vec3& p_W) const {
     const size_t kk = static_cast<size_t>(k);
     Vec3 F_L;
-    const double r2 = fitLink(k, p_L, n_L, F_L);
+    const double r2 = fitLink(k, p_L, n_L, F_L, o.friction);
     p_W = x[kk] + R[kk] * p_L;
     F = R[kk] * F_L;
     return r2;
@@ -520,32 +536,22 @@ void SurfaceLocalizer::linkFits(const JointVector& q, const JointVector& tau_ext
   for (size_t i = 0; i < m.grid.size(); ++i) {
     const GridPoint& g = m.grid[i];
     const int k = m.surfaces[static_cast<size_t>(g.surface)].link;
-    const double r = m.fitNormal(k, g.n_L, g.c_L) / m.tau2;
-    if (friction > 0.0) m.buckets[static_cast<size_t>(k)].emplace_back(r, i);
+    const double r2 = m.fitNormal(k, g.n_L, g.c_L), r = r2 / m.tau2;
+    if (friction > 0.0) m.buckets[static_cast<size_t>(k)].emplace_back(r2, i);
     if (r < residual[k - 1]) {
       residual[k - 1] = r;
       best[static_cast<size_t>(k)] = static_cast<int>(i);
     }
   }
-  if (friction > 0.0) {
-    // The cone's fit on each link's best points by the normal push (as estimate() screens).
-    const double saved = m.o.friction;
-    m.o.friction = friction;
+  if (friction > 0.0)
     for (int k = 1; k <= n; ++k) {
-      auto& b = m.buckets[static_cast<size_t>(k)];
-      const size_t keep = std::min<size_t>(b.size(), 16);
-      std::nth_element(b.begin(), b.begin() + static_cast<long>(keep), b.end());
-      for (size_t c = 0; c < keep; ++c) {
-        const GridPoint& g = m.grid[b[c].second];
-        const double r = m.fitAt(k, g.p_L, g.n_L) / m.tau2;
-        if (r < residual[k - 1]) {
-          residual[k - 1] = r;
-          best[static_cast<size_t>(k)] = static_cast<int>(b[c].second);
+      m.coneOfBest(k, friction);
+      for (const auto& [r2, i] : m.buckets[static_cast<size_t>(k)])
+        if (r2 / m.tau2 < residual[k - 1]) {
+          residual[k - 1] = r2 / m.tau2;
+          best[static_cast<size_t>(k)] = static_cast<int>(i);
         }
-      }
     }
-    m.o.friction = saved;
-  }
   for (int k = 1; k <= n; ++k) {
     const int i = best[static_cast<size_t>(k)];
     if (i < 0) continue;
@@ -578,9 +584,7 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
     }
   // Grid search (around the previous point when warm): every candidate's residual.
   std::vector<std::pair<double, size_t>>& scored = m.scored;
-  // With friction, the normal push screens the grid (a few flops a point) and only each link's
-  // best kScreen points get the cone's fit.
-  constexpr size_t kScreen = 16;
+  // With friction, the normal push screens the grid and each link's best get the cone's fit.
   auto search = [&](const Vec3* around) {
     scored.clear();
     for (auto& b : m.buckets) b.clear();
@@ -599,12 +603,9 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
     }
     if (m.o.friction <= 0.0) return;
     for (int k = first_link; k <= n; ++k) {
-      auto& b = m.buckets[static_cast<size_t>(k)];
-      if (b.size() > kScreen) {
-        std::nth_element(b.begin(), b.begin() + kScreen, b.end());
-        b.resize(kScreen);
-      }
-      for (const auto& [v, i] : b) scored.emplace_back(m.fitAt(k, m.grid[i].p_L, m.grid[i].n_L), i);
+      m.coneOfBest(k, m.o.friction);
+      const auto& b = m.buckets[static_cast<size_t>(k)];
+      scored.insert(scored.end(), b.begin(), b.end());
     }
   };
   bool warm = previous && previous->valid;
