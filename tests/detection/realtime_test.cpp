@@ -38,12 +38,7 @@ TEST_P(NoAllocation, InCollisionMonitorUpdate) {
   if (std::get<1>(GetParam())) o.calibration = someCalibration(model, kind);
   CollisionMonitor mon(model, o);
   // The counter itself must see allocations, or a zero below would prove nothing.
-  {
-    test::CountAllocations probe;
-    static void* (*volatile allocate)(std::size_t) = std::malloc;
-    std::free(allocate(16));
-    ASSERT_GE(probe.count(), 1u);
-  }
+  ASSERT_TRUE(test::counterSeesAllocations());
   int events = 0;
   size_t allocations = 0;
   {

@@ -389,13 +389,8 @@ TEST(SurfaceLocalizer, EstimateAllocatesNothing) {
     pushes.push_back(withFriction(model, randomPush(model, rng, 2 + i % 6), 0.2, rng));
   std::array<double, 7> residual, s;
   loc.estimate(pushes[0].q, pushes[0].tau);  // nothing is sized lazily, but be fair
-  {
-    // The counter itself must see allocations, or a zero below would prove nothing.
-    test::CountAllocations probe;
-    static void* (*volatile allocate)(std::size_t) = std::malloc;
-    std::free(allocate(16));
-    ASSERT_GE(probe.count(), 1u);
-  }
+  // The counter itself must see allocations, or a zero below would prove nothing.
+  ASSERT_TRUE(test::counterSeesAllocations());
   size_t allocations = 0;
   int valid = 0;
   {

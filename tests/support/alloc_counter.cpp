@@ -51,4 +51,10 @@ std::size_t allocationCount() { return g_count.load(); }
 CountAllocations::CountAllocations() : start_(g_count.load()) { g_depth.fetch_add(1); }
 CountAllocations::~CountAllocations() { g_depth.fetch_sub(1); }
 std::size_t CountAllocations::count() const { return g_count.load() - start_; }
+bool counterSeesAllocations() {
+  CountAllocations probe;
+  static void* (*volatile allocate)(std::size_t) = std::malloc;  // not optimised away
+  std::free(allocate(16));
+  return probe.count() >= 1;
+}
 }  // namespace proprio::test

@@ -10,6 +10,9 @@ namespace proprio::test {
 /// Number of allocations since the last reset while counting was on.
 std::size_t allocationCount();
 
+/// Whether the counter sees an allocation made now (else a count of zero would prove nothing).
+bool counterSeesAllocations();
+
 class CountAllocations {
  public:
   CountAllocations();
