@@ -505,6 +505,7 @@ int runLocalize(const LocalizeArgs& a) {
   lo.tangential_penalty = a.tangential_penalty;
   lo.distal_floor_nm = a.distal_floor_nm;
   lo.link_tolerance = a.link_tolerance;
+  lo.posterior_temperature = a.posterior_temperature;
   if (a.joint_noise.empty() && quiet_rms.size() == model.dof()) {
     lo.joint_noise_nm = quiet_rms;
     std::cerr << "localize: tau_ext noise per joint (RMS over the samples 0.3 s or more from "

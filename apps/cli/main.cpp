@@ -133,6 +133,13 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   c_loc
+      ->add_option("--posterior-temperature", loc.posterior_temperature,
+                   "Surface method: report the mean of the chosen link's candidate points "
+                   "weighted by exp(-(chi^2 - chi^2_min) / 2T), moved onto the surface (where "
+                   "several points fit, their middle is nearer on average; 0: the best fit)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c_loc
       ->add_option("--joint-noise", loc.joint_noise,
                    "Surface method: per joint noise of tau_ext, N*m, comma-separated, for "
                    "--link-tolerance (default: --distal-floor / 2 for every joint)")

@@ -90,6 +90,12 @@ struct LocalizerOptions {
   /// distal_floor_nm / 2 for every joint).
   double link_tolerance = 4.0;
   JointVector joint_noise_nm;
+  /// Surface method, the point reported on the chosen link: where the torques fit a family of
+  /// points about equally (links with few joints proximal to them), the family's middle is
+  /// nearer the contact on average than its best-fitting member. The point is the mean of the
+  /// link's candidate points weighted by exp(−(χ² − χ²_min) / 2T), T this temperature (χ² as
+  /// for link_tolerance), moved onto the surface; the force is refitted there. 0: the best fit.
+  double posterior_temperature = 8.0;
 };
 
 /// The paper's method (Popov & Klimchik 2019, 2c; after Likar & Žlajpah 2014).

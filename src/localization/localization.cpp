@@ -271,6 +271,9 @@ struct SurfaceLocalizer::Impl {
     double t, theta;
   };
   std::vector<Refined> refined;
+  // Per link, its grid points' indices; scratch of the posterior mean.
+  std::array<std::vector<size_t>, kMaxDof + 1> link_points;
+  std::vector<std::pair<double, size_t>> posterior;
 
   // Several samples of one event, for the event-wide fit: each sample's link frames and
   // Jacobians, and its torque.
@@ -385,6 +388,10 @@ struct SurfaceLocalizer::Impl {
     for (auto& b : buckets) b.reserve(grid.size());
     seeds.reserve(3 * (kMaxDof + 1));
     refined.reserve(3 * (kMaxDof + 1));
+    for (size_t i = 0; i < grid.size(); ++i)
+      link_points[static_cast<size_t>(surfaces[static_cast<size_t>(grid[i].surface)].link)]
+          .push_back(i);
+    posterior.reserve(grid.size());
   }
 
   void prepare(const JointVector& q, const JointVector& tau_ext) {
@@ -501,6 +508,67 @@ struct SurfaceLocalizer::Impl {
     F_L = fn * d + t;
     // ‖τ − G F‖² = τᵀτ − 2 Fᵀ Gᵀτ + Fᵀ GᵀG F (GᵀG without the regularisation and penalty).
     return std::max(0.0, tau2 - 2.0 * F_L.dot(Gt) + F_L.dot(GG0 * F_L));
+  }
+
+  // χ² of a link-frame force F_L at p_L of link k: the residual τ − A F_L − B (p_L × F_L).
+  double chi2Link(int k, const Vec3& p_L, const Vec3& F_L) {
+    const size_t kk = static_cast<size_t>(k);
+    residual.noalias() = tau - A[kk] * F_L - B[kk] * p_L.cross(F_L);
+    return chi2Of(residual);
+  }
+
+  // Where the torques fit a family of points about equally (a link with few joints proximal to
+  // it), the family's middle is nearer the contact on average than any one member: the mean of
+  // link k's grid points and of the refined best `best_L` (its χ² `chi2_best`), each weighted by
+  // exp(−(χ² − χ²_min) / 2T), T = o.posterior_temperature. The normal push screens the link's
+  // points, its kPosterior best get the cone's fit. Link frame.
+  static constexpr size_t kPosterior = 32;
+  bool posteriorMean(int k, const Vec3& best_L, double chi2_best, Vec3& mean_L) {
+    auto& b = posterior;
+    b.clear();
+    for (size_t i : link_points[static_cast<size_t>(k)])
+      b.emplace_back(fitNormal(k, grid[i].n_L, grid[i].c_L), i);
+    if (b.size() > kPosterior) {
+      std::nth_element(b.begin(), b.begin() + kPosterior, b.end());
+      b.resize(kPosterior);
+    }
+    double chi2_min = chi2_best;
+    for (auto& [v, i] : b) {
+      Vec3 F_L;
+      const double r2 = fitLink(k, grid[i].p_L, grid[i].n_L, F_L, o.friction);
+      v = r2 >= tau2 ? std::numeric_limits<double>::infinity()  // no push fits there
+                     : chi2Link(k, grid[i].p_L, F_L);
+      chi2_min = std::min(chi2_min, v);
+    }
+    double w_sum = std::exp(-(chi2_best - chi2_min) / (2.0 * o.posterior_temperature));
+    mean_L = w_sum * best_L;
+    for (const auto& [v, i] : b) {
+      if (!std::isfinite(v)) continue;
+      const double w = std::exp(-(v - chi2_min) / (2.0 * o.posterior_temperature));
+      mean_L += w * grid[i].p_L;
+      w_sum += w;
+    }
+    if (w_sum <= 0.0) return false;
+    mean_L /= w_sum;
+    return true;
+  }
+
+  // The surface point of link k nearest p_L (link frame), with its outward normal; false when
+  // p_L lies on every capsule's axis.
+  bool nearestSurface(int k, const Vec3& p_L, Vec3& s_L, Vec3& n_L) const {
+    double best = std::numeric_limits<double>::infinity();
+    for (const CapsuleSurface& c : surfaces) {
+      if (c.link != k) continue;
+      const Vec3 d = p_L - sim::closestOnSegment(c.a, c.a + c.length * c.axis, p_L);
+      if (d.norm() < 1e-6) continue;
+      const double gap = std::abs(d.norm() - c.radius);
+      if (gap < best) {
+        best = gap;
+        n_L = d.normalized();
+        s_L = p_L + (c.radius - d.norm()) * n_L;
+      }
+    }
+    return std::isfinite(best);
   }
 
   // fitLink with the point and force in the base frame.
@@ -694,7 +762,14 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
   e.force = best.force;
   e.residual = std::sqrt(best.r2 / m.tau2);
   e.objective = e.residual;
-  e.s = m.skel.sOfPoint(m.dyn, best.link, best.point);
+  Vec3 best_L, mean_L, s_L, n_L;
+  m.surfaces[static_cast<size_t>(best.surface)].at(best.t, best.theta, best_L, n_L);
+  if (m.o.posterior_temperature > 0.0 && m.posteriorMean(best.link, best_L, best.chi2, mean_L) &&
+      m.nearestSurface(best.link, mean_L, s_L, n_L)) {
+    const double r2 = m.fit(best.link, s_L, n_L, e.force, e.point);
+    e.residual = std::sqrt(r2 / m.tau2);
+  }
+  e.s = m.skel.sOfPoint(m.dyn, best.link, e.point);
   for (size_t i = 1; i < refined.size() && e.alternatives.size() < CandidateList::kCapacity; ++i) {
     const Refined& r = refined[i];
     if (r.link == best.link && (r.point - best.point).norm() < 0.1) continue;
@@ -704,7 +779,8 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
     e.alternatives.push_back({r.link, r.point, std::sqrt(r.r2 / m.tau2)});
   }
   if (!e.alternatives.empty())
-    e.ambiguous = e.alternatives.front().residual <= m.o.ambiguity_ratio * e.residual + 0.02;
+    e.ambiguous =
+        e.alternatives.front().residual <= m.o.ambiguity_ratio * std::sqrt(best.r2 / m.tau2) + 0.02;
   // Too few joints proximal to the contact: link k gives k equations, the point on the surface
   // and the force have 3 unknowns (5 with friction); with no more equations than that, other
   // points fit as well or equally.

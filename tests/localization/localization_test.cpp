@@ -440,3 +440,66 @@ TEST(SurfaceLocalizer, LinkFitsWithAConeExplainTangentialPushes) {
 
 }  // namespace
 }  // namespace proprio
+
+namespace proprio {
+namespace {
+
+// A push on link 3 with friction: three joints, five unknowns, so a family of points fits the
+// noisy torques about equally. The family's weighted middle (posterior_temperature) is nearer
+// the contact on average than its best-fitting member; on the surface, with the force refitted.
+TEST(SurfaceLocalizer, PosteriorMeanIsNearerThanTheBestFitWhereSeveralPointsFit) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  JointVector sigma(7);
+  sigma << 0.2, 0.4, 0.1, 0.15, 0.05, 0.05, 0.04;
+  LocalizerOptions mean_o;
+  mean_o.joint_noise_nm = sigma;
+  LocalizerOptions best_o = mean_o;
+  best_o.posterior_temperature = 0.0;
+  ASSERT_GT(mean_o.posterior_temperature, 0.0);  // on by default
+  SurfaceLocalizer with_mean(model, mean_o), best_fit(model, best_o);
+  Dynamics dyn(model);
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  double mean_sq = 0.0, best_sq = 0.0;
+  int total = 0;
+  for (int i = 0; i < 40; ++i) {
+    Push p = withFriction(model, randomPush(model, rng, 2 + i % 2), 0.25, rng);
+    if (p.tau.norm() < 2.0) continue;
+    for (int j = 0; j < 7; ++j) p.tau[j] += sigma[j] * noise(rng);
+    const ContactEstimate a = with_mean.estimate(p.q, p.tau), b = best_fit.estimate(p.q, p.tau);
+    ASSERT_TRUE(a.valid && b.valid);
+    ASSERT_EQ(a.link, b.link);  // the link is chosen before the point
+    if (a.link != p.link) continue;
+    ++total;
+    mean_sq += (a.point - p.point).squaredNorm();
+    best_sq += (b.point - p.point).squaredNorm();
+    // On the link's surface, and the residual is that of the refitted force there.
+    dyn.updateKinematics(p.q);
+    const Eigen::Vector3d p_L =
+        dyn.linkRotation(a.link).transpose() * (a.point - dyn.linkPosition(a.link));
+    double gap = 1e9;  // to the nearest of the link's capsules (MuJoCo's geoms, body frame)
+    const mjModel* m = model.mj();
+    for (int g = 0; g < m->ngeom; ++g) {
+      if (m->geom_bodyid[g] != model.linkBody(a.link) || m->geom_type[g] != mjGEOM_CAPSULE)
+        continue;
+      const Eigen::Quaterniond qg(m->geom_quat[4 * g], m->geom_quat[4 * g + 1],
+                                  m->geom_quat[4 * g + 2], m->geom_quat[4 * g + 3]);
+      const Eigen::Vector3d c(m->geom_pos + 3 * g), axis = qg.toRotationMatrix().col(2);
+      const double h = m->geom_size[3 * g + 1];
+      const double t = std::clamp((p_L - c).dot(axis), -h, h);
+      gap = std::min(gap, std::abs((p_L - (c + t * axis)).norm() - m->geom_size[3 * g]));
+    }
+    EXPECT_LT(gap, 1e-6);
+    PointJacobian J;
+    dyn.pointJacobianWorld(a.link, a.point, J);
+    EXPECT_NEAR(a.residual, (p.tau - J.transpose() * a.force).norm() / p.tau.norm(), 1e-6);
+  }
+  ASSERT_GE(total, 15);
+  const double rms_mean = std::sqrt(mean_sq / total), rms_best = std::sqrt(best_sq / total);
+  if (std::getenv("PROPRIO_TEST_DEBUG"))
+    std::printf("%d pushes: rms mean %.3f best %.3f\n", total, rms_mean, rms_best);
+  EXPECT_LT(rms_mean, 0.8 * rms_best) << "best fit " << rms_best << " m, mean " << rms_mean;
+}
+
+}  // namespace
+}  // namespace proprio
