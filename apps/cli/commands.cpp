@@ -738,9 +738,13 @@ int runEvaluate(const LearnArgs& a) {
   std::cout << "\nTable 3, contact point along the robot, RMSE of l = s*L, test samples in "
                "contact\n| method | RMSE (cm) | paper (cm) |\n|---|---|---|\n";
   for (const auto& row : rows)
-    if (row.task == "localization")
-      std::cout << "| " << row.method << " | " << fmt("%.2f", row.value) << " | "
-                << fmt("%.2f", *row.paper) << " |\n";
+    if (row.task == "localization" && row.metric == "rmse_l_cm")
+      std::cout << "| " << row.method << (row.method == "surface" ? " (where it estimates)" : "")
+                << " | " << fmt("%.2f", row.value) << " | " << fmt("%.2f", *row.paper) << " |\n";
+  for (const auto& row : rows)
+    if (row.task == "localization" && row.metric == "rmse_l_cm_surface_samples")
+      std::cout << "| " << row.method << ", on the surface method's samples | "
+                << fmt("%.2f", row.value) << " | |\n";
   return 0;
 }
 

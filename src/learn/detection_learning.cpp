@@ -252,6 +252,7 @@ struct SplitView {
   // With `surface`: per sample in labelled contact, the localization issue's surface method
   // (the recording's quiet-sample noise, warm-started while a contact lasts); 0 elsewhere.
   std::vector<int> surface_link;
+  std::vector<double> surface_s;  // its s (NaN: no estimate)
   double hours = 0.0;
 };
 
@@ -273,14 +274,17 @@ SplitView splitView(const std::vector<Prepared>& data, int split,
       if (p.split[i] != split) continue;
       if (loc) {
         int link = 0;
+        double s_est = std::nan("");
         if (p.rec.truth[i].contact && p.rec.truth[i].link > 0) {
           previous = loc->estimate(p.rec.samples[i].q, p.det.tau_ext[i],
                                    previous.valid ? &previous : nullptr);
           link = previous.valid ? previous.link : 0;
+          if (previous.valid) s_est = previous.s;
         } else {
           previous = ContactEstimate{};
         }
         v.surface_link.push_back(link);
+        v.surface_s.push_back(s_est);
       }
       Sample s = p.rec.samples[i];
       s.t += offset;  // recordings one after another, each trajectory apart by its own gaps
@@ -1153,16 +1157,36 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
       const auto m = loadLearner("mlp", file);
       cv::Mat out;
       m->predict(Xs, out);
-      double sum = 0.0;
+      double sum = 0.0, sum_where = 0.0;
+      long where = 0;  // on the samples the surface localizer estimates too
       for (int r = 0; r < Xs.rows; ++r) {
-        const double e = (out.at<float>(r, 0) -
-                          test.truth[static_cast<size_t>(s_rows[static_cast<size_t>(r)])].s) *
-                         L;
+        const size_t i = static_cast<size_t>(s_rows[static_cast<size_t>(r)]);
+        const double e = (out.at<float>(r, 0) - test.truth[i].s) * L;
         sum += e * e;
+        if (!std::isfinite(view.surface_s[i])) continue;
+        sum_where += e * e;
+        ++where;
       }
       rows.push_back({"localization", name, "rmse_l_cm", 100.0 * std::sqrt(sum / Xs.rows),
                       paper_point.at(name), "", Xs.rows, split_name});
+      if (where > 0)
+        rows.push_back({"localization", name, "rmse_l_cm_surface_samples",
+                        100.0 * std::sqrt(sum_where / where), std::nullopt, "", where, split_name});
     }
+    // The surface localizer on the same samples, where it makes an estimate (beside it the
+    // paper's analytical 5.37 cm).
+    double sum = 0.0;
+    long count = 0;
+    for (int i : s_rows) {
+      const double s_est = view.surface_s[static_cast<size_t>(i)];
+      if (!std::isfinite(s_est)) continue;
+      const double e = (s_est - test.truth[static_cast<size_t>(i)].s) * L;
+      sum += e * e;
+      ++count;
+    }
+    if (count > 0)
+      rows.push_back({"localization", "surface", "rmse_l_cm", 100.0 * std::sqrt(sum / count), 5.37,
+                      "", count, split_name});
   }
   return rows;
 }

@@ -65,7 +65,7 @@ TEST_F(Learning, TrainsPersistsAndEvaluatesEveryLearner) {
   std::map<std::string, double> isolation, point;
   for (const auto& r : rows) {
     if (r.task == "isolation") isolation[r.method] = r.value;
-    if (r.task == "localization") point[r.method] = r.value;
+    if (r.task == "localization" && r.metric == "rmse_l_cm") point[r.method] = r.value;
   }
   for (const char* m : {"threshold", "iso_dtree", "iso_knn", "iso_mlp"}) {
     ASSERT_TRUE(isolation.count(m)) << m;
@@ -89,10 +89,19 @@ TEST_F(Learning, TrainsPersistsAndEvaluatesEveryLearner) {
                 1e-12);
   }
   EXPECT_EQ(chosen, 1);  // one default, chosen on the validation split
-  for (const char* m : {"point_nn1", "point_nn2"}) {
+  for (const char* m : {"point_nn1", "point_nn2", "surface"}) {
     ASSERT_TRUE(point.count(m)) << m;
     EXPECT_TRUE(std::isfinite(point[m])) << m;
   }
+  // The surface method beside the networks: on the samples where it estimates (no more than
+  // the networks'), and the networks again on exactly those.
+  std::map<std::string, long> point_n;
+  for (const auto& r : rows)
+    if (r.task == "localization") point_n[r.method + "/" + r.metric] = r.n.value_or(-1);
+  const long surface_n = point_n["surface/rmse_l_cm"];
+  EXPECT_GT(surface_n, 0);
+  EXPECT_LE(surface_n, point_n["point_nn1/rmse_l_cm"]);
+  EXPECT_EQ(point_n["point_nn1/rmse_l_cm_surface_samples"], surface_n);
   // How early: detection recall within T never falls as T grows, and ends at most the recall.
   std::map<std::string, std::map<std::string, double>> det;
   for (const auto& r : rows)
