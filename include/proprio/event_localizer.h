@@ -1,10 +1,12 @@
 // Localization of the events a CollisionMonitor reports, as a live system needs it: an estimate
 // when an event starts, refreshed while it lasts (warm-started for the surface method), and a
-// final one at the event's torque peak when it ends. For adapters (the ROS node) and the CLI.
+// final one at the event's torque peak when it ends (from the mean τ_ext around the peak, as
+// `proprio localize`). For adapters (the ROS node) and the CLI.
 // With the surface method it allocates nothing per sample; an estimate takes tens of µs (up to a
 // few hundred), so at 1 kHz it belongs beside the control loop rather than inside it.
 #pragma once
 
+#include <array>
 #include <memory>
 
 #include "proprio/evaluation.h"
@@ -25,6 +27,11 @@ struct EventLocalizerOptions {
   bool measure_noise = true;
   double noise_window_s = 10.0;
   double noise_min_s = 2.0;
+  /// The final estimate uses the mean τ_ext over the samples within this of the torque peak, s
+  /// (as `proprio localize --average`, 20 ms; the estimate's noise lies mostly above 100 Hz);
+  /// 0: the peak sample alone. At most kRing samples before the peak are kept.
+  double average_s = 0.02;
+  static constexpr int kRing = 256;
 };
 
 class EventLocalizer {
@@ -37,7 +44,7 @@ class EventLocalizer {
 
   /// After each CollisionMonitor::update with the same sample. True when a new estimate was
   /// made (estimate() holds it): at the start, every period_s while the event lasts, and at
-  /// its end (then at the event's torque peak).
+  /// its end (then at the event's torque peak, from the mean τ_ext within average_s of it).
   bool update(const Sample& sample, const MonitorOutput& out);
   const ContactEstimate& estimate() const { return estimate_; }
   /// The measured noise per joint, N·m (empty until noise_min_s of quiet samples were seen).
@@ -54,6 +61,13 @@ class EventLocalizer {
   double last_t_ = 0.0;
   double peak_ratio_ = -1.0;
   JointVector peak_q_, peak_tau_;
+  // The last kRing samples' τ_ext and times, and the sum of τ_ext within average_s of the peak.
+  std::array<JointVector, EventLocalizerOptions::kRing> ring_tau_;
+  std::array<double, EventLocalizerOptions::kRing> ring_t_{};
+  int ring_head_ = 0, ring_size_ = 0;
+  JointVector peak_sum_;
+  int peak_count_ = 0;
+  double peak_t_ = 0.0;
   // The noise estimate: an exponential mean of τ_ext² over quiet samples, fed by blocks of
   // 0.3 s that enter it only once the next block passed without an event (so the rise before
   // an event is announced stays out).

@@ -14,6 +14,8 @@ EventLocalizer::EventLocalizer(const RobotModel& model, const JointVector& thres
   inv_thresholds_ = thresholds.cwiseInverse();
   peak_q_.setZero(model.dof());
   peak_tau_.setZero(model.dof());
+  peak_sum_.setZero(model.dof());
+  for (auto& t : ring_tau_) t.setZero(model.dof());
   noise2_.setZero(model.dof());
   current_.sum2.setZero(model.dof());
   previous_.sum2.setZero(model.dof());
@@ -67,6 +69,10 @@ bool EventLocalizer::update(const Sample& sample, const MonitorOutput& out) {
     quiet_before_ = false;
     return false;
   }
+  ring_head_ = (ring_head_ + 1) % EventLocalizerOptions::kRing;
+  ring_tau_[static_cast<size_t>(ring_head_)] = out.tau_ext;
+  ring_t_[static_cast<size_t>(ring_head_)] = sample.t;
+  ring_size_ = std::min(ring_size_ + 1, EventLocalizerOptions::kRing);
   if (out.event == nullptr) {
     if (options_.measure_noise && sample.t - last_event_t_ >= 0.3)
       addQuiet(sample, out.tau_ext);
@@ -87,12 +93,29 @@ bool EventLocalizer::update(const Sample& sample, const MonitorOutput& out) {
     peak_ratio_ = -1.0;
     estimate_ = ContactEstimate{};
   }
+  const double w = options_.average_s + 1e-9;
   if (tr != Transition::kEnded && ratio > peak_ratio_) {
     peak_ratio_ = ratio;
     peak_q_ = sample.q;
     peak_tau_ = out.tau_ext;
+    peak_t_ = sample.t;
+    // The mean around the peak: the samples up to average_s before it (this one included) ...
+    peak_sum_.setZero();
+    peak_count_ = 0;
+    for (int k = 0; k < ring_size_; ++k) {
+      const size_t i = static_cast<size_t>((ring_head_ - k + EventLocalizerOptions::kRing) %
+                                           EventLocalizerOptions::kRing);
+      if (sample.t - ring_t_[i] > w) break;
+      peak_sum_ += ring_tau_[i];
+      ++peak_count_;
+    }
+  } else if (sample.t - peak_t_ <= w) {
+    // ... and those up to average_s after it.
+    peak_sum_ += out.tau_ext;
+    ++peak_count_;
   }
   if (tr == Transition::kEnded) {
+    if (peak_count_ > 0) peak_tau_ = peak_sum_ / peak_count_;
     localize(peak_q_, peak_tau_, false);
     return true;
   }

@@ -83,5 +83,45 @@ TEST(EventLocalizer, MeasuresTheJointNoiseOnQuietSamples) {
   EXPECT_EQ(off.jointNoise().size(), 0);
 }
 
+// The final estimate of each event is the offline one (`proprio localize`): the same torque
+// peak and the same mean τ_ext within average_s of it, the noise left at the options' own.
+TEST(EventLocalizer, FinalEstimateIsTheOfflineOneAtTheAveragedPeak) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SyntheticOptions so;
+  so.duration_s = 30.0;
+  so.links = {4, 5, 6, 7};
+  so.seed = 9;
+  so.torque_noise = 0.2;
+  const Recording rec = makeSyntheticRecording(model, "iiwa14", so);
+  CollisionMonitor monitor(model);
+  const JointVector& th = monitor.options().detector.thresholds;
+  OfflineOptions oo;
+  oo.keep_tau_ext = true;
+  const OfflineResult det = runOffline(model, rec, oo);
+  ASSERT_GE(det.events.size(), 3u);
+  for (const double average_s : {0.0, 0.02}) {
+    SCOPED_TRACE(average_s);
+    EventLocalizerOptions eo;
+    eo.measure_noise = false;
+    eo.average_s = average_s;
+    EventLocalizer loc(model, th, eo);
+    monitor.reset();
+    std::vector<ContactEstimate> finals;
+    for (const Sample& s : rec.samples) {
+      const MonitorOutput& out = monitor.update(s);
+      if (loc.update(s, out) && out.detection.transition == Transition::kEnded)
+        finals.push_back(loc.estimate());
+    }
+    const LocalizationRun run =
+        localizeEvents(model, rec, det, th, LocalizationMethod::kSurface, {}, false, average_s);
+    ASSERT_EQ(finals.size(), run.estimates.size());
+    for (size_t i = 0; i < finals.size(); ++i) {
+      ASSERT_EQ(finals[i].valid, run.estimates[i].valid) << "event " << i;
+      EXPECT_EQ(finals[i].link, run.estimates[i].link) << "event " << i;
+      EXPECT_LT((finals[i].point - run.estimates[i].point).norm(), 1e-9) << "event " << i;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace proprio
