@@ -105,7 +105,20 @@ struct LocalizationRun {
   JointVector tau_error_rms, tau_true_rms;
   double us_median = 0.0, us_p95 = 0.0, us_max = 0.0;  ///< per estimate
   long estimates_made = 0;
+  /// The raw values behind the figures (squared errors per evaluated event, m² and N²; force
+  /// direction errors, degrees; time of every estimate, µs; per joint sums of squares), so that
+  /// runs over several recordings combine exactly (combineRuns).
+  std::vector<double> point_err2, l_err2, force_err2, angle_deg, us;
+  JointVector tau_err2_sum, tau_true2_sum;
+  int tau_count = 0;
 };
+
+/// The figures of a run (rmse_*, link_accuracy, medians, timing) from its counts and raw values.
+void computeFigures(LocalizationRun& run);
+
+/// Several runs (e.g. the recordings of one scenario) as one: counts and raw values added up,
+/// figures computed over all of them; `estimates` and `sample` concatenated.
+LocalizationRun combineRuns(const std::vector<LocalizationRun>& runs);
 
 /// Per joint, the RMS of τ_ext over the quiet samples of a recording: those at least `margin_s`
 /// away from every detected event (`detection` from runOffline with keep_tau_ext): the noise

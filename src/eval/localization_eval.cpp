@@ -69,9 +69,13 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
                                                 [](const Sample& s, double v) { return s.t < v; }) -
                                rec.samples.begin());
   };
-  std::vector<double> times, point_err2, l_err2, force_err2, angles;
-  JointVector tau_err2 = JointVector::Zero(model.dof()), tau_true2 = tau_err2;
-  int tau_count = 0;
+  std::vector<double>&times = run.us, &point_err2 = run.point_err2, &l_err2 = run.l_err2,
+  &force_err2 = run.force_err2, &angles = run.angle_deg;
+  JointVector& tau_err2 = run.tau_err2_sum;
+  JointVector& tau_true2 = run.tau_true2_sum;
+  tau_err2 = JointVector::Zero(model.dof());
+  tau_true2 = tau_err2;
+  int& tau_count = run.tau_count;
   PointJacobian J;
   for (const Event& e : detection.events) {
     ++run.events;
@@ -155,28 +159,72 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
           180.0 / M_PI);
     }
   }
+  computeFigures(run);
+  return run;
+}
+
+void computeFigures(LocalizationRun& run) {
   auto rms = [](const std::vector<double>& v) {
     if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
     double sum = 0.0;
     for (double x : v) sum += x;
     return std::sqrt(sum / static_cast<double>(v.size()));
   };
-  if (tau_count > 0) {
-    run.tau_error_rms = (tau_err2 / tau_count).cwiseSqrt();
-    run.tau_true_rms = (tau_true2 / tau_count).cwiseSqrt();
+  run.tau_error_rms.resize(0);
+  run.tau_true_rms.resize(0);
+  if (run.tau_count > 0) {
+    run.tau_error_rms = (run.tau_err2_sum / run.tau_count).cwiseSqrt();
+    run.tau_true_rms = (run.tau_true2_sum / run.tau_count).cwiseSqrt();
   }
-  run.rmse_point_cm = 100.0 * rms(point_err2);
-  run.rmse_l_cm = 100.0 * rms(l_err2);
-  run.force_rmse_n = rms(force_err2);
-  run.force_angle_deg_median = stats::quantile(angles, 0.5);
+  run.rmse_point_cm = 100.0 * rms(run.point_err2);
+  run.rmse_l_cm = 100.0 * rms(run.l_err2);
+  run.force_rmse_n = rms(run.force_err2);
+  run.force_angle_deg_median = stats::quantile(run.angle_deg, 0.5);
   run.link_accuracy = run.evaluated ? static_cast<double>(run.link_right) / run.evaluated
                                     : std::numeric_limits<double>::quiet_NaN();
-  run.us_median = stats::quantile(times, 0.5);
-  run.us_p95 = stats::quantile(times, 0.95);
-  run.us_max = times.empty() ? std::numeric_limits<double>::quiet_NaN()
-                             : *std::max_element(times.begin(), times.end());
-  run.estimates_made = static_cast<long>(times.size());
-  return run;
+  run.us_median = stats::quantile(run.us, 0.5);
+  run.us_p95 = stats::quantile(run.us, 0.95);
+  run.us_max = run.us.empty() ? std::numeric_limits<double>::quiet_NaN()
+                              : *std::max_element(run.us.begin(), run.us.end());
+  run.estimates_made = static_cast<long>(run.us.size());
+}
+
+LocalizationRun combineRuns(const std::vector<LocalizationRun>& runs) {
+  LocalizationRun all;
+  auto append = [](std::vector<double>& to, const std::vector<double>& from) {
+    to.insert(to.end(), from.begin(), from.end());
+  };
+  for (const LocalizationRun& r : runs) {
+    all.estimates.insert(all.estimates.end(), r.estimates.begin(), r.estimates.end());
+    all.sample.insert(all.sample.end(), r.sample.begin(), r.sample.end());
+    all.events += r.events;
+    all.estimated += r.estimated;
+    all.evaluated += r.evaluated;
+    all.link_right += r.link_right;
+    all.ambiguous += r.ambiguous;
+    all.point_evaluated += r.point_evaluated;
+    all.unambiguous_evaluated += r.unambiguous_evaluated;
+    all.unambiguous_right += r.unambiguous_right;
+    append(all.point_err2, r.point_err2);
+    append(all.l_err2, r.l_err2);
+    append(all.force_err2, r.force_err2);
+    append(all.angle_deg, r.angle_deg);
+    append(all.us, r.us);
+    if (r.tau_count > 0) {
+      if (all.tau_count == 0) {
+        all.tau_err2_sum = r.tau_err2_sum;
+        all.tau_true2_sum = r.tau_true2_sum;
+      } else if (all.tau_err2_sum.size() == r.tau_err2_sum.size()) {
+        all.tau_err2_sum += r.tau_err2_sum;
+        all.tau_true2_sum += r.tau_true2_sum;
+      } else {
+        continue;  // robots of different joint counts: no per-joint figure across them
+      }
+      all.tau_count += r.tau_count;
+    }
+  }
+  computeFigures(all);
+  return all;
 }
 
 }  // namespace proprio

@@ -150,5 +150,49 @@ TEST(QuietTorqueRms, MeasuresTheNoiseAwayFromEvents) {
   EXPECT_EQ(quietTorqueRms(rec, det, 6.0, 1).size(), 0);
 }
 
+// Runs over several recordings combine exactly: counts add up, the RMSEs and medians are over
+// all the events, the per-joint RMS over all the contacts, the timing over all estimates.
+TEST(CombineRuns, FiguresAreThoseOverAllEvents) {
+  LocalizationRun a, b;
+  a.events = 3;
+  a.evaluated = 2;
+  a.link_right = 1;
+  a.point_evaluated = 2;
+  a.point_err2 = {0.01, 0.04};  // 10 and 20 cm
+  a.angle_deg = {1.0, 3.0};
+  a.us = {10.0, 30.0};
+  a.tau_err2_sum = JointVector::Constant(2, 2.0);
+  a.tau_true2_sum = JointVector::Constant(2, 8.0);
+  a.tau_count = 2;
+  b.events = 1;
+  b.evaluated = 1;
+  b.link_right = 1;
+  b.point_evaluated = 1;
+  b.point_err2 = {0.09};  // 30 cm
+  b.angle_deg = {2.0};
+  b.us = {20.0};
+  b.tau_err2_sum = JointVector::Constant(2, 1.0);
+  b.tau_true2_sum = JointVector::Constant(2, 4.0);
+  b.tau_count = 1;
+  computeFigures(a);
+  EXPECT_NEAR(a.rmse_point_cm, 100.0 * std::sqrt(0.025), 1e-9);
+  const LocalizationRun all = combineRuns({a, b});
+  EXPECT_EQ(all.events, 4);
+  EXPECT_EQ(all.evaluated, 3);
+  EXPECT_NEAR(all.link_accuracy, 2.0 / 3.0, 1e-12);
+  EXPECT_NEAR(all.rmse_point_cm, 100.0 * std::sqrt((0.01 + 0.04 + 0.09) / 3.0), 1e-9);
+  EXPECT_NEAR(all.force_angle_deg_median, 2.0, 1e-12);
+  EXPECT_NEAR(all.us_median, 20.0, 1e-12);
+  EXPECT_NEAR(all.us_max, 30.0, 1e-12);
+  EXPECT_EQ(all.estimates_made, 3);
+  ASSERT_EQ(all.tau_error_rms.size(), 2);
+  EXPECT_NEAR(all.tau_error_rms[0], 1.0, 1e-12);  // sqrt(3 / 3)
+  EXPECT_NEAR(all.tau_true_rms[1], 2.0, 1e-12);   // sqrt(12 / 3)
+  // One run combined alone is itself.
+  const LocalizationRun same = combineRuns({a});
+  EXPECT_EQ(same.rmse_point_cm, a.rmse_point_cm);
+  EXPECT_EQ(same.link_accuracy, a.link_accuracy);
+}
+
 }  // namespace
 }  // namespace proprio
