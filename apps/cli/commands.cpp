@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -12,6 +13,7 @@
 #include <future>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -31,6 +33,8 @@
 #include "proprio/synthetic.h"
 #include "proprio/validate.h"
 
+#include <nlohmann/json.hpp>
+
 namespace proprio::cli {
 namespace fs = std::filesystem;
 
@@ -39,6 +43,29 @@ namespace {
 // Paper figures for the rows we reproduce (../shared/PAPER.md).
 constexpr double kPaperThresholdAccuracy = 0.978;   // Table 1, threshold method
 constexpr double kPaperThresholdIsolation = 0.165;  // Table 2, threshold method
+
+// job(i) for i = 0 .. count − 1 on every core (one thread a core, each taking the next i); the
+// first exception, if any, is rethrown once all threads have stopped (the others stop taking
+// new work).
+void onAllCores(size_t count, const std::function<void(size_t)>& job) {
+  std::atomic<size_t> next{0};
+  const unsigned workers = static_cast<unsigned>(std::min<size_t>(
+      std::max(1u, std::thread::hardware_concurrency()), std::max<size_t>(1, count)));
+  std::vector<std::thread> pool;
+  std::vector<std::exception_ptr> errors(workers);
+  for (unsigned w = 0; w < workers; ++w)
+    pool.emplace_back([&, w] {
+      try {
+        for (size_t i = next++; i < count; i = next++) job(i);
+      } catch (...) {
+        errors[w] = std::current_exception();
+        next = count;
+      }
+    });
+  for (auto& t : pool) t.join();
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
 
 OfflineOptions makeOptions(const RobotModel& model, const CommonDetectOptions& c) {
   OfflineOptions o;
@@ -415,40 +442,23 @@ int runSimulate(const SimulateArgs& a) {
     }
   }
   fs::create_directories(a.out);
-  std::atomic<size_t> next{0}, done{0};
+  size_t done = 0;
   std::mutex io;
   const bool tty = ::isatty(STDERR_FILENO) != 0;
-  auto worker = [&] {
-    for (size_t i = next++; i < parts.size(); i = next++) {
-      const Part& part = parts[i];
-      SimulationOptions o = base;
-      o.scenario = part.scenario;
-      o.duration_s = part.seconds;
-      o.seed = part.seed;
-      o.first_traj_id = part.first_traj;
-      const Recording rec = simulate(model, a.robot, o);
-      rec.save(part.dir);
-      std::lock_guard<std::mutex> lock(io);
-      ++done;
-      std::cerr << (tty ? "\r" : "") << "simulate: " << done << "/" << parts.size() << " "
-                << part.dir << (tty ? "          " : "\n");
-    }
-  };
-  std::vector<std::thread> pool;
-  const unsigned workers = std::max(1u, std::thread::hardware_concurrency());
-  std::vector<std::exception_ptr> errors(workers);
-  for (unsigned w = 0; w < workers; ++w)
-    pool.emplace_back([&, w] {
-      try {
-        worker();
-      } catch (...) {
-        errors[w] = std::current_exception();
-        next = parts.size();
-      }
-    });
-  for (auto& t : pool) t.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  onAllCores(parts.size(), [&](size_t i) {
+    const Part& part = parts[i];
+    SimulationOptions o = base;
+    o.scenario = part.scenario;
+    o.duration_s = part.seconds;
+    o.seed = part.seed;
+    o.first_traj_id = part.first_traj;
+    const Recording rec = simulate(model, a.robot, o);
+    rec.save(part.dir);
+    std::lock_guard<std::mutex> lock(io);
+    ++done;
+    std::cerr << (tty ? "\r" : "") << "simulate: " << done << "/" << parts.size() << " " << part.dir
+              << (tty ? "          " : "\n");
+  });
   if (tty) std::cerr << "\n";
   std::cerr << "simulate: wrote the paper preset, " << parts.size() << " recordings under " << a.out
             << "\n";
@@ -470,21 +480,65 @@ int runValidate(const std::vector<std::string>& dirs) {
   return all_valid ? 0 : 1;
 }
 
-int runLocalize(const LocalizeArgs& a) {
-  // The paper's Table 3: analytical method, RMSE of the contact point along the robot.
-  constexpr double kPaperRmseCm = 5.37;
-  const Recording rec = loadWithProgress(a.data);
-  const RobotModel model = robotFor(a.data, rec, a.robot);
+namespace {
+
+// The paper's Table 3: analytical method, RMSE of the contact point along the robot.
+constexpr double kPaperRmseCm = 5.37;
+
+// One recording localized: per method its run, the events as JSON Lines (from the first
+// method), and the stderr summary.
+struct LocalizedRecording {
+  std::string scenario;
+  bool labelled = false;
+  std::vector<LocalizationRun> runs;  // per method, in the order asked
+  std::string lines, summary;
+};
+
+std::vector<LocalizationMethod> localizeMethods(const std::string& method) {
+  std::vector<LocalizationMethod> methods;
+  // The first method listed gives the events on stdout.
+  if (method == "event" || method == "all") methods.push_back(LocalizationMethod::kEvent);
+  if (method == "surface" || method == "both" || method == "all")
+    methods.push_back(LocalizationMethod::kSurface);
+  if (method == "paper" || method == "both" || method == "all")
+    methods.push_back(LocalizationMethod::kPaper);
+  return methods;
+}
+
+std::string runSummaryLine(LocalizationMethod method, const LocalizationRun& run, bool labelled) {
+  std::ostringstream out;
+  out << "localize (" << toString(method) << "): " << run.events << " events, " << run.estimated
+      << " estimated (" << run.ambiguous << " ambiguous)";
+  if (labelled)
+    out << "; link " << fmt("%.3f", run.link_accuracy) << " of " << run.evaluated << " ("
+        << run.unambiguous_right << " of " << run.unambiguous_evaluated << " not flagged ambiguous)"
+        << ", point RMSE " << fmt("%.1f", run.rmse_point_cm) << " cm, l RMSE "
+        << fmt("%.1f", run.rmse_l_cm) << " cm (paper " << kPaperRmseCm << "), force RMSE "
+        << fmt("%.1f", run.force_rmse_n) << " N, direction error median "
+        << fmt("%.1f", run.force_angle_deg_median) << " deg";
+  out << "; " << fmt("%.0f", run.us_median) << " us per estimate (p95 " << fmt("%.0f", run.us_p95)
+      << ", max " << fmt("%.0f", run.us_max) << ")\n";
+  return out.str();
+}
+
+LocalizedRecording localizeRecording(const LocalizeArgs& a, const std::string& dir,
+                                     bool show_progress, bool tag_events) {
+  LocalizedRecording out;
+  const Recording rec = show_progress ? loadWithProgress(dir) : Recording::load(dir);
+  out.scenario = rec.meta.scenario;
+  out.labelled = rec.meta.labelled;
+  const RobotModel model = robotFor(dir, rec, a.robot);
   OfflineOptions options = makeOptions(model, a.common);
-  checkEstimatorInputs(a.data, rec, options);
+  checkEstimatorInputs(dir, rec, options);
   options.keep_tau_ext = true;
-  OfflineResult det = runWithProgress(model, rec, options, "detecting");
+  OfflineResult det = show_progress ? runWithProgress(model, rec, options, "detecting")
+                                    : runOffline(model, rec, options);
   // The estimate's noise per joint, for the link choice: the RMS of τ_ext on the recording's
   // quiet samples (before --oracle-torque replaces τ_ext).
   const JointVector quiet_rms = quietTorqueRms(rec, det);
   if (a.oracle_torque) {
     if (!rec.meta.labelled)
-      throw Error((fs::path(a.data) / "meta.json").string() +
+      throw Error((fs::path(dir) / "meta.json").string() +
                   ": --oracle-torque needs labelled contact points and forces");
     // The labelled contact's own joint torque (the largest-force contact when there are
     // several), in place of the estimate; zero without contact.
@@ -506,91 +560,137 @@ int runLocalize(const LocalizeArgs& a) {
   lo.distal_floor_nm = a.distal_floor_nm;
   lo.link_tolerance = a.link_tolerance;
   lo.posterior_temperature = a.posterior_temperature;
+  std::ostringstream summary;
+  if (!a.data.empty() && a.data.size() > 1) summary << "localize: " << dir << "\n";
   if (a.joint_noise.empty() && quiet_rms.size() == model.dof()) {
     lo.joint_noise_nm = quiet_rms;
-    std::cerr << "localize: tau_ext noise per joint (RMS over the samples 0.3 s or more from "
-                 "any event), N*m:";
-    for (int j = 0; j < model.dof(); ++j) std::cerr << " " << fmt("%.3f", quiet_rms[j]);
-    std::cerr << "\n";
+    summary << "localize: tau_ext noise per joint (RMS over the samples 0.3 s or more from "
+               "any event), N*m:";
+    for (int j = 0; j < model.dof(); ++j) summary << " " << fmt("%.3f", quiet_rms[j]);
+    summary << "\n";
   }
   if (!a.joint_noise.empty()) {
     if (static_cast<int>(a.joint_noise.size()) != model.dof())
       throw Error("--joint-noise: " + std::to_string(a.joint_noise.size()) + " values for a " +
-                  std::to_string(model.dof()) + "-joint robot");
+                  std::to_string(model.dof()) + "-joint robot (" + dir + ")");
     lo.joint_noise_nm.resize(model.dof());
     for (int j = 0; j < model.dof(); ++j)
       lo.joint_noise_nm[j] = a.joint_noise[static_cast<size_t>(j)];
   }
-  std::vector<LocalizationMethod> methods;
-  // The first method listed gives the events on stdout.
-  if (a.method == "event" || a.method == "all") methods.push_back(LocalizationMethod::kEvent);
-  if (a.method == "surface" || a.method == "both" || a.method == "all")
-    methods.push_back(LocalizationMethod::kSurface);
-  if (a.method == "paper" || a.method == "both" || a.method == "all")
-    methods.push_back(LocalizationMethod::kPaper);
-  std::vector<ResultRow> rows;
-  std::string lines;
+  const std::vector<LocalizationMethod> methods = localizeMethods(a.method);
   for (size_t mi = 0; mi < methods.size(); ++mi) {
     const LocalizationMethod method = methods[mi];
-    Progress p(std::string("localizing (") + toString(method) + ")");
-    const LocalizationRun run =
-        localizeEvents(model, rec, det, th, method, lo, a.track, a.average_ms / 1000.0);
-    p.done();
+    std::unique_ptr<Progress> p;
+    if (show_progress)
+      p = std::make_unique<Progress>(std::string("localizing (") + toString(method) + ")");
+    out.runs.push_back(
+        localizeEvents(model, rec, det, th, method, lo, a.track, a.average_ms / 1000.0));
+    if (p) p->done();
+    const LocalizationRun& run = out.runs.back();
     if (mi == 0) {
       const double t_last = rec.samples.back().t;
-      for (size_t i = 0; i < det.events.size(); ++i)
-        lines += eventToJson(det.events[i], model.dof(), toString(method), a.common.estimator,
-                             options.monitor.detector.continuous_after_s, t_last,
-                             i < run.estimates.size() ? &run.estimates[i] : nullptr) +
-                 "\n";
-    }
-    auto add = [&](const char* task, const char* metric, double v, std::optional<double> paper,
-                   long n) {
-      rows.push_back({task, toString(method), metric, v, paper, rec.meta.scenario, n, ""});
-    };
-    const bool paper_method = method == LocalizationMethod::kPaper;
-    if (rec.meta.labelled) {
-      add("localization", "link_accuracy", run.link_accuracy, std::nullopt, run.evaluated);
-      add("localization", "link_accuracy_unambiguous",
-          run.unambiguous_evaluated
-              ? static_cast<double>(run.unambiguous_right) / run.unambiguous_evaluated
-              : std::nan(""),
-          std::nullopt, run.unambiguous_evaluated);
-      add("localization", "rmse_point_cm", run.rmse_point_cm, std::nullopt, run.point_evaluated);
-      add("localization", "rmse_l_cm", run.rmse_l_cm,
-          paper_method ? std::optional<double>(kPaperRmseCm) : std::nullopt, run.point_evaluated);
-      add("localization", "force_rmse_n", run.force_rmse_n, std::nullopt, run.point_evaluated);
-      add("localization", "force_angle_deg_median", run.force_angle_deg_median, std::nullopt,
-          run.point_evaluated);
-      for (int j = 0; j < run.tau_error_rms.size(); ++j) {
-        const std::string joint = std::to_string(j + 1);
-        rows.push_back({"localization", toString(method), "tau_error_rms_nm_joint" + joint,
-                        run.tau_error_rms[j], std::nullopt, rec.meta.scenario, run.point_evaluated,
-                        ""});
-        rows.push_back({"localization", toString(method), "tau_contact_rms_nm_joint" + joint,
-                        run.tau_true_rms[j], std::nullopt, rec.meta.scenario, run.point_evaluated,
-                        ""});
+      for (size_t i = 0; i < det.events.size(); ++i) {
+        std::string line =
+            eventToJson(det.events[i], model.dof(), toString(method), a.common.estimator,
+                        options.monitor.detector.continuous_after_s, t_last,
+                        i < run.estimates.size() ? &run.estimates[i] : nullptr);
+        if (tag_events) {  // several recordings: which one each event is from
+          nlohmann::json j = nlohmann::json::parse(line);
+          j["recording"] = dir;
+          line = j.dump();
+        }
+        out.lines += line + "\n";
       }
     }
-    add("localization", "ambiguous_fraction",
-        run.estimated ? static_cast<double>(run.ambiguous) / run.estimated : std::nan(""),
-        std::nullopt, run.estimated);
-    add("timing", "us_per_estimate", run.us_median, std::nullopt, run.estimates_made);
-    add("timing", "us_per_estimate_p95", run.us_p95, std::nullopt, run.estimates_made);
-    add("timing", "us_per_estimate_max", run.us_max, std::nullopt, run.estimates_made);
-    std::cerr << "localize (" << toString(method) << "): " << run.events << " events, "
-              << run.estimated << " estimated (" << run.ambiguous << " ambiguous)";
-    if (rec.meta.labelled)
-      std::cerr << "; link " << fmt("%.3f", run.link_accuracy) << " of " << run.evaluated << " ("
-                << run.unambiguous_right << " of " << run.unambiguous_evaluated
-                << " not flagged ambiguous)"
-                << ", point RMSE " << fmt("%.1f", run.rmse_point_cm) << " cm, l RMSE "
-                << fmt("%.1f", run.rmse_l_cm) << " cm (paper " << kPaperRmseCm << "), force RMSE "
-                << fmt("%.1f", run.force_rmse_n) << " N, direction error median "
-                << fmt("%.1f", run.force_angle_deg_median) << " deg";
-    std::cerr << "; " << fmt("%.0f", run.us_median) << " us per estimate (p95 "
-              << fmt("%.0f", run.us_p95) << ", max " << fmt("%.0f", run.us_max) << ")\n";
+    summary << runSummaryLine(method, run, rec.meta.labelled);
   }
+  out.summary = summary.str();
+  return out;
+}
+
+void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method,
+                         const LocalizationRun& run, const std::string& scenario, bool labelled) {
+  auto add = [&](const char* task, const std::string& metric, double v, std::optional<double> paper,
+                 long n) {
+    rows.push_back({task, toString(method), metric, v, paper, scenario, n, ""});
+  };
+  if (labelled) {
+    add("localization", "link_accuracy", run.link_accuracy, std::nullopt, run.evaluated);
+    add("localization", "link_accuracy_unambiguous",
+        run.unambiguous_evaluated
+            ? static_cast<double>(run.unambiguous_right) / run.unambiguous_evaluated
+            : std::nan(""),
+        std::nullopt, run.unambiguous_evaluated);
+    add("localization", "rmse_point_cm", run.rmse_point_cm, std::nullopt, run.point_evaluated);
+    add("localization", "rmse_l_cm", run.rmse_l_cm,
+        method == LocalizationMethod::kPaper ? std::optional<double>(kPaperRmseCm) : std::nullopt,
+        run.point_evaluated);
+    add("localization", "force_rmse_n", run.force_rmse_n, std::nullopt, run.point_evaluated);
+    add("localization", "force_angle_deg_median", run.force_angle_deg_median, std::nullopt,
+        run.point_evaluated);
+    for (int j = 0; j < run.tau_error_rms.size(); ++j) {
+      const std::string joint = std::to_string(j + 1);
+      add("localization", "tau_error_rms_nm_joint" + joint, run.tau_error_rms[j], std::nullopt,
+          run.point_evaluated);
+      add("localization", "tau_contact_rms_nm_joint" + joint, run.tau_true_rms[j], std::nullopt,
+          run.point_evaluated);
+    }
+  }
+  add("localization", "ambiguous_fraction",
+      run.estimated ? static_cast<double>(run.ambiguous) / run.estimated : std::nan(""),
+      std::nullopt, run.estimated);
+  add("timing", "us_per_estimate", run.us_median, std::nullopt, run.estimates_made);
+  add("timing", "us_per_estimate_p95", run.us_p95, std::nullopt, run.estimates_made);
+  add("timing", "us_per_estimate_max", run.us_max, std::nullopt, run.estimates_made);
+}
+
+}  // namespace
+
+int runLocalize(const LocalizeArgs& a) {
+  const bool several = a.data.size() > 1;
+  std::vector<LocalizedRecording> done(a.data.size());
+  if (!several) {
+    done[0] = localizeRecording(a, a.data[0], true, false);
+    std::cerr << done[0].summary;
+  } else {
+    // Both cores, one recording each; a line as each finishes (timing figures then share the
+    // machine, as they would beside a control loop).
+    std::mutex io;
+    size_t finished = 0;
+    onAllCores(a.data.size(), [&](size_t i) {
+      done[i] = localizeRecording(a, a.data[i], false, true);
+      std::lock_guard<std::mutex> lock(io);
+      std::cerr << done[i].summary << "localize: " << ++finished << "/" << a.data.size()
+                << " recordings\n";
+    });
+  }
+  // Results per scenario (the recordings of one scenario combined), in the order first seen;
+  // with several scenarios, all of them combined too (scenario "all").
+  const std::vector<LocalizationMethod> methods = localizeMethods(a.method);
+  std::vector<std::string> scenarios;
+  for (const auto& d : done)
+    if (std::find(scenarios.begin(), scenarios.end(), d.scenario) == scenarios.end())
+      scenarios.push_back(d.scenario);
+  if (scenarios.size() > 1) scenarios.push_back("all");
+  std::vector<ResultRow> rows;
+  for (const std::string& scenario : scenarios) {
+    bool labelled = true;
+    for (size_t mi = 0; mi < methods.size(); ++mi) {
+      std::vector<LocalizationRun> runs;
+      for (const auto& d : done)
+        if (scenario == "all" || d.scenario == scenario) {
+          runs.push_back(d.runs[mi]);
+          labelled = labelled && d.labelled;
+        }
+      const LocalizationRun run = runs.size() == 1 ? runs.front() : combineRuns(runs);
+      addLocalizationRows(rows, methods[mi], run, scenario, labelled);
+      if (several)
+        std::cerr << "localize, " << scenario << " (" << runs.size()
+                  << " recordings): " << runSummaryLine(methods[mi], run, labelled).substr(9);
+    }
+  }
+  std::string lines;
+  for (const auto& d : done) lines += d.lines;
   if (!a.events_file.empty()) writeAtomically(a.events_file, lines);
   if (a.json)
     writeResults(std::cout, rows);

@@ -70,7 +70,7 @@ struct SimulateArgs {
 };
 
 struct LocalizeArgs {
-  std::string data;
+  std::vector<std::string> data;
   std::string robot;
   std::string method = "surface";  // paper, surface, both
   std::string events_file;

@@ -96,7 +96,11 @@ int main(int argc, char** argv) {
       "event's torque peak). stdout: the events as JSON Lines with point, force, s and link; "
       "with --json, the results object (point and force errors, link accuracy, time per "
       "estimate); stderr: a summary.");
-  c_loc->add_option("--data", loc.data, "Recording directory")->required();
+  c_loc
+      ->add_option("--data", loc.data,
+                   "Recording directories; with several, the results per scenario (their "
+                   "recordings combined) and over all, and each event tagged with its recording")
+      ->required();
   c_loc->add_option("--robot", loc.robot, "Robot model overriding meta.json's");
   c_loc
       ->add_option("--method", loc.method,

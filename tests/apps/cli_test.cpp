@@ -106,6 +106,52 @@ TEST_F(Cli, LocalizeEstimatesEachEventAndNamesBadOptions) {
   EXPECT_EQ(bad.out, "");
 }
 
+// localize over several recordings: one set of rows per scenario, the recordings combined
+// (counts add up, the figures are over all events), and each event names its recording.
+TEST_F(Cli, LocalizeCombinesTheRecordingsOfAScenario) {
+  std::vector<std::string> recs;
+  for (const char* seed : {"3", "4"}) {
+    recs.push_back((dir_ / (std::string("rec") + seed)).string());
+    ASSERT_EQ(
+        runCli("synth --out " + recs.back() + " --duration 30 --force-min 40 --seed " + seed).code,
+        0);
+  }
+  auto rowsOf = [](const std::string& out) {
+    std::map<std::string, std::pair<double, long>> v;  // metric -> (value, n)
+    const auto results = nlohmann::json::parse(out);
+    for (const auto& row : results.at("rows"))
+      if (row["method"] == "surface" && row["value"].is_number())
+        v[row["metric"].get<std::string>()] = {row["value"].get<double>(), row["n"].get<long>()};
+    return v;
+  };
+  const auto one = runCli("localize --json --data " + recs[0]);
+  const auto two = runCli("localize --json --data " + recs[1]);
+  const auto both = runCli("localize --json --data " + recs[0] + " " + recs[1] + " --events " +
+                           (dir_ / "ev.jsonl").string());
+  ASSERT_EQ(both.code, 0) << both.err;
+  const auto a = rowsOf(one.out), b = rowsOf(two.out), ab = rowsOf(both.out);
+  const auto [acc_a, n_a] = a.at("link_accuracy");
+  const auto [acc_b, n_b] = b.at("link_accuracy");
+  EXPECT_EQ(ab.at("link_accuracy").second, n_a + n_b);
+  EXPECT_NEAR(ab.at("link_accuracy").first, (acc_a * n_a + acc_b * n_b) / (n_a + n_b), 1e-9);
+  const auto [rms_a, m_a] = a.at("rmse_point_cm");
+  const auto [rms_b, m_b] = b.at("rmse_point_cm");
+  EXPECT_NEAR(ab.at("rmse_point_cm").first,
+              std::sqrt((rms_a * rms_a * m_a + rms_b * rms_b * m_b) / (m_a + m_b)), 1e-6);
+  EXPECT_NE(both.err.find("2 recordings"), std::string::npos) << both.err;
+  std::ifstream in(dir_ / "ev.jsonl");
+  std::string line;
+  std::map<std::string, int> per_recording;
+  while (std::getline(in, line)) ++per_recording[nlohmann::json::parse(line).at("recording")];
+  EXPECT_EQ(per_recording.size(), 2u);
+  EXPECT_GT(per_recording[recs[0]], 0);
+  // A missing recording among several is named, and nothing is written.
+  const auto bad = runCli("localize --data " + recs[0] + " " + (dir_ / "nope").string());
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.err.find("nope"), std::string::npos) << bad.err;
+  EXPECT_EQ(bad.out, "");
+}
+
 // calibrate on free motion, then detect with it; a bad calibration file is named, and no
 // output is written.
 TEST_F(Cli, CalibrateThenDetectWithTheCalibration) {
