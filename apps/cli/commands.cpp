@@ -560,6 +560,7 @@ LocalizedRecording localizeRecording(const LocalizeArgs& a, const std::string& d
   lo.distal_floor_nm = a.distal_floor_nm;
   lo.link_tolerance = a.link_tolerance;
   lo.posterior_temperature = a.posterior_temperature;
+  lo.min_joint_noise_nm = a.min_joint_noise;
   std::ostringstream summary;
   if (!a.data.empty() && a.data.size() > 1) summary << "localize: " << dir << "\n";
   if (a.joint_noise.empty() && quiet_rms.size() == model.dof()) {

@@ -81,6 +81,7 @@ struct LocalizeArgs {
   double distal_floor_nm = LocalizerOptions{}.distal_floor_nm;
   double link_tolerance = LocalizerOptions{}.link_tolerance;
   double posterior_temperature = LocalizerOptions{}.posterior_temperature;
+  double min_joint_noise = LocalizerOptions{}.min_joint_noise_nm;
   std::vector<double> joint_noise;  // LocalizerOptions::joint_noise_nm; empty: the default
   bool oracle_torque = false;       // localize from the labels' exact J(p)^T F (a diagnostic bound)
   double average_ms = 20.0;         // tau_ext averaged over +-this around the torque peak

@@ -144,6 +144,12 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   c_loc
+      ->add_option("--min-joint-noise", loc.min_joint_noise,
+                   "Surface method: no joint's noise below this, N*m, however it was measured "
+                   "(0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c_loc
       ->add_option("--joint-noise", loc.joint_noise,
                    "Surface method: per joint noise of tau_ext, N*m, comma-separated, for "
                    "--link-tolerance (default: --distal-floor / 2 for every joint)")

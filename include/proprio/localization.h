@@ -90,6 +90,11 @@ struct LocalizerOptions {
   /// distal_floor_nm / 2 for every joint).
   double link_tolerance = 4.0;
   JointVector joint_noise_nm;
+  /// Surface method: no joint's noise is taken below this, N·m (a floor on joint_noise_nm
+  /// however it was measured: the quiet samples of a robot standing still understate what its
+  /// estimate errs by in contact — on the real Panda 0.01 N·m quiet, about 0.1 N·m in contact
+  /// on joints distal to the touch). 0: none.
+  double min_joint_noise_nm = 0.05;
   /// Surface method, the point reported on the chosen link: where the torques fit a family of
   /// points about equally (links with few joints proximal to them), the family's middle is
   /// nearer the contact on average than its best-fitting member. The point is the mean of the

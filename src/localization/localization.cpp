@@ -345,7 +345,14 @@ struct SurfaceLocalizer::Impl {
     return sum / count;
   }
 
+  // joint_noise_nm no lower than min_joint_noise_nm.
+  void floorNoise() {
+    if (o.min_joint_noise_nm > 0.0 && o.joint_noise_nm.size() > 0)
+      o.joint_noise_nm = o.joint_noise_nm.cwiseMax(o.min_joint_noise_nm);
+  }
+
   Impl(const RobotModel& m, const LocalizerOptions& opt) : model(m), o(opt), dyn(m), skel(m) {
+    floorNoise();
     const auto caps = sim::robotCapsules(m);
     for (const auto& c : caps) {
       if (c.link < 1) continue;
@@ -588,6 +595,7 @@ SurfaceLocalizer::~SurfaceLocalizer() = default;
 size_t SurfaceLocalizer::candidateCount() const { return impl_->grid.size(); }
 void SurfaceLocalizer::setJointNoise(const JointVector& sigma_nm) {
   impl_->o.joint_noise_nm = sigma_nm;
+  impl_->floorNoise();
 }
 
 void SurfaceLocalizer::linkFits(const JointVector& q, const JointVector& tau_ext, double* residual,

@@ -126,6 +126,7 @@ TEST(SurfaceLocalizer, RecoversPointAndForceOfSurfacePushes) {
   LocalizerOptions o;
   o.friction = 0.0;
   o.joint_noise_nm = JointVector::Constant(7, 0.01);  // noise-free torques
+  o.min_joint_noise_nm = 0.0;
   SurfaceLocalizer loc(model, o);
   EXPECT_GT(loc.candidateCount(), 500u);
   std::mt19937_64 rng(2);
@@ -368,6 +369,36 @@ TEST(SurfaceLocalizer, DistalFloorFollowsTheStatedNoise) {
   }
   EXPECT_EQ(on_seven, total);  // the fixed floor: joint 7 "feels" every push
   EXPECT_GE(right, total * 7 / 10);
+}
+
+// A robot standing still shows its estimate's quiet noise as a hundredth of a N·m, while in
+// contact the estimate errs by several hundredths (on the real Panda about a tenth on the joints
+// distal to a touch): with the noise taken at face value
+// Occam's tolerance shrinks to nothing and the contact drifts outward to the link that fits
+// the errors best. The floor on the noise (min_joint_noise_nm, on by default) keeps it.
+TEST(SurfaceLocalizer, NoiseFloorKeepsAStillRobotsSmallErrorsFromMovingTheContact) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  LocalizerOptions floored;
+  floored.joint_noise_nm = JointVector::Constant(7, 0.01);  // measured on a still robot
+  ASSERT_GE(floored.min_joint_noise_nm, 0.05);              // on by default
+  LocalizerOptions face_value = floored;
+  face_value.min_joint_noise_nm = 0.0;
+  SurfaceLocalizer with_floor(model, floored), without(model, face_value);
+  std::mt19937_64 rng(18);
+  std::normal_distribution<double> in_contact(0.0, 0.05);
+  int right = 0, right_without = 0, total = 0;
+  for (int i = 0; i < 40; ++i) {
+    Push p = withFriction(model, randomPush(model, rng, 3 + i % 3), 0.25, rng);
+    if (p.tau.norm() < 2.0) continue;
+    for (int j = 0; j < 7; ++j) p.tau[j] += in_contact(rng);
+    ++total;
+    right += with_floor.estimate(p.q, p.tau).link == p.link ? 1 : 0;
+    right_without += without.estimate(p.q, p.tau).link == p.link ? 1 : 0;
+  }
+  ASSERT_GE(total, 20);
+  if (std::getenv("PROPRIO_TEST_DEBUG"))
+    std::printf("right %d, without the floor %d, of %d\n", right, right_without, total);
+  EXPECT_GE(right, right_without + total / 10);  // measured: 35 against 29 of 40
 }
 
 }  // namespace
