@@ -22,6 +22,7 @@
 #include "proprio/dynamics.h"
 #include "proprio/error.h"
 #include "proprio/evaluation.h"
+#include "proprio/event_localizer.h"
 #include "proprio/events_json.h"
 #include "proprio/learned.h"
 #include "proprio/learning.h"
@@ -975,6 +976,13 @@ int runDemo(const DemoArgs& args) {
       learned.reset();
     }
   }
+  // Where and how hard: the surface localizer on the same stream (EventLocalizer, the noise
+  // measured as it goes); each collision's final estimate at its torque peak, against the truth
+  // there.
+  EventLocalizer where(model, withModelDefaults(model, options.monitor.detector).thresholds);
+  std::vector<std::pair<double, TruthSample>> truth_log;  // for the truth at a past peak
+  long where_judged = 0, where_right = 0;
+  std::vector<double> where_err_cm;
   std::vector<Event> learned_events;
   std::vector<char> learned_state;
   long class_right[3] = {0, 0, 0}, class_judged[3] = {0, 0, 0}, link_right = 0, link_judged = 0;
@@ -985,6 +993,29 @@ int runDemo(const DemoArgs& args) {
       recent_truth_t = s.t;
     }
     const MonitorOutput& out = run.step(s);
+    truth_log.emplace_back(s.t, ts);
+    if (where.update(s, out) && out.detection.transition == Transition::kEnded &&
+        where.estimate().valid) {
+      const ContactEstimate& e = where.estimate();
+      const auto at = std::lower_bound(
+          truth_log.begin(), truth_log.end(), where.peakTime() - 1e-9,
+          [](const std::pair<double, TruthSample>& x, double t) { return x.first < t; });
+      std::cout << "  t = " << fmt("%7.3f", s.t) << " s  where (surface method, at the torque "
+                << "peak t = " << fmt("%.3f", where.peakTime()) << " s): link " << e.link
+                << ", point (" << fmt("%.3f", e.point.x()) << ", " << fmt("%.3f", e.point.y())
+                << ", " << fmt("%.3f", e.point.z()) << ") m, " << fmt("%.0f", e.force.norm())
+                << " N" << (e.ambiguous ? " (ambiguous)" : "");
+      if (at != truth_log.end() && at->second.contact && at->second.has_point) {
+        const TruthSample& t = at->second;
+        const double err = 100.0 * (e.point - t.point).norm();
+        std::cout << "   [truth: link " << t.link << ", " << fmt("%.1f", err) << " cm away, "
+                  << fmt("%.0f", t.force.norm()) << " N]";
+        ++where_judged;
+        where_right += e.link == t.link;
+        where_err_cm.push_back(err);
+      }
+      std::cout << "\n" << std::flush;
+    }
     if (!learned) return;
     const LearnedOutput& lo = learned->update(s, out);
     learned_state.push_back(lo.detection.in_collision);
@@ -1021,6 +1052,17 @@ int runDemo(const DemoArgs& args) {
   std::cout << "Comparison with ground truth:\n";
   printMetrics(std::cout, m);
   std::cout << "  cost: " << fmt("%.2f", r.us_per_sample) << " us per sample (estimate + detect)\n";
+  if (where_judged > 0) {
+    double sq = 0.0;
+    for (double e : where_err_cm) sq += e * e;
+    std::vector<double> sorted = where_err_cm;
+    std::sort(sorted.begin(), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    std::cout << "  where (surface method, at each detected collision's torque peak in contact): "
+              << "link " << where_right << "/" << where_judged << ", point error median "
+              << fmt("%.1f", median) << " cm, RMS "
+              << fmt("%.1f", std::sqrt(sq / static_cast<double>(where_err_cm.size()))) << " cm\n";
+  }
   if (learned && learned_state.size() == rec.samples.size()) {
     std::cout << "The learned detector (shipped SVM) on the same stream:\n";
     printMetrics(std::cout, evaluateDetection(rec, learned_events, learned_state), false);

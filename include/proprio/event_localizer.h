@@ -47,6 +47,8 @@ class EventLocalizer {
   /// its end (then at the event's torque peak, from the mean τ_ext within average_s of it).
   bool update(const Sample& sample, const MonitorOutput& out);
   const ContactEstimate& estimate() const { return estimate_; }
+  /// The time of the current (or last) event's torque peak so far: where the final estimate is.
+  double peakTime() const { return peak_t_; }
   /// The measured noise per joint, N·m (empty until noise_min_s of quiet samples were seen).
   JointVector jointNoise() const;
   /// Forgets the current event (not the measured noise).

@@ -260,6 +260,9 @@ TEST_F(Cli, DemoPrintsDetectionsAndTheComparison) {
   EXPECT_NE(r.out.find("collision: link"), std::string::npos);
   EXPECT_NE(r.out.find("Comparison with ground truth"), std::string::npos);
   EXPECT_NE(r.out.find("false alarms"), std::string::npos);
+  // Where and how hard, per collision and summed up against the truth.
+  EXPECT_NE(r.out.find("where (surface method, at the torque peak"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("point error median"), std::string::npos) << r.out;
 }
 
 }  // namespace
