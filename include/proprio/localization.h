@@ -50,8 +50,10 @@ struct ContactEstimate {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< base frame, m
   Eigen::Vector3d force = Eigen::Vector3d::Zero();  ///< on the robot, base frame, N
   double s = 0.0;                                   ///< on the skeleton, [0, 1]
-  double residual = 1.0;                            ///< ‖τ_m − J(p)ᵀF‖ / ‖τ_m‖
-  double objective = 0.0;  ///< the method's own objective (the paper's eq. 12)
+  double residual = 1.0;  ///< ‖τ_m − J(p)ᵀF‖ / ‖τ_m‖ at point, force
+  /// The method's own objective: the paper's eq. 12; for the surface method the best fit's
+  /// residual (the reported point, the posterior mean, may fit a little worse).
+  double objective = 0.0;
   /// Other points that fit about as well (on another link, or 10 cm away or more); ambiguous
   /// when the best of them is within LocalizerOptions::ambiguity_ratio of the estimate.
   bool ambiguous = false;

@@ -69,8 +69,12 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
                                                 [](const Sample& s, double v) { return s.t < v; }) -
                                rec.samples.begin());
   };
-  std::vector<double>&times = run.us, &point_err2 = run.point_err2, &l_err2 = run.l_err2,
-  &force_err2 = run.force_err2, &angles = run.angle_deg;
+  // The raw values go into the run itself (computeFigures, combineRuns).
+  std::vector<double>& times = run.us;
+  std::vector<double>& point_err2 = run.point_err2;
+  std::vector<double>& l_err2 = run.l_err2;
+  std::vector<double>& force_err2 = run.force_err2;
+  std::vector<double>& angles = run.angle_deg;
   JointVector& tau_err2 = run.tau_err2_sum;
   JointVector& tau_true2 = run.tau_true2_sum;
   tau_err2 = JointVector::Zero(model.dof());

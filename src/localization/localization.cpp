@@ -769,7 +769,7 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
   e.point = best.point;
   e.force = best.force;
   e.residual = std::sqrt(best.r2 / m.tau2);
-  e.objective = e.residual;
+  e.objective = e.residual;  // the best fit's, also when the posterior mean moves the point
   Vec3 best_L, mean_L, s_L, n_L;
   m.surfaces[static_cast<size_t>(best.surface)].at(best.t, best.theta, best_L, n_L);
   if (m.o.posterior_temperature > 0.0 && m.posteriorMean(best.link, best_L, best.chi2, mean_L) &&
@@ -787,8 +787,7 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
     e.alternatives.push_back({r.link, r.point, std::sqrt(r.r2 / m.tau2)});
   }
   if (!e.alternatives.empty())
-    e.ambiguous =
-        e.alternatives.front().residual <= m.o.ambiguity_ratio * std::sqrt(best.r2 / m.tau2) + 0.02;
+    e.ambiguous = e.alternatives.front().residual <= m.o.ambiguity_ratio * e.objective + 0.02;
   // Too few joints proximal to the contact: link k gives k equations, the point on the surface
   // and the force have 3 unknowns (5 with friction); with no more equations than that, other
   // points fit as well or equally.

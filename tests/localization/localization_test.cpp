@@ -252,6 +252,14 @@ namespace proprio {
 namespace {
 
 // A push as randomPush makes it, with a tangential force of up to `mu` times the normal one.
+// A τ_ext estimate's noise per joint about as the simulated iiwa's momentum observer shows it on
+// quiet samples, N·m: what the noisy-push tests add and state.
+JointVector observerNoise() {
+  JointVector sigma(7);
+  sigma << 0.2, 0.4, 0.1, 0.15, 0.05, 0.05, 0.04;
+  return sigma;
+}
+
 Push withFriction(const RobotModel& model, Push p, double mu, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const Eigen::Vector3d d = p.force.normalized();
@@ -321,8 +329,7 @@ TEST(SurfaceLocalizer, FrictionConeFindsPushesWithTangentialForce) {
 // links whose own torque on their joint is within the noise: still more right overall.
 TEST(SurfaceLocalizer, OccamRuleKeepsNoiseFromMovingTheContactOutward) {
   const RobotModel model = RobotModel::load("iiwa14");
-  JointVector sigma(7);
-  sigma << 0.2, 0.4, 0.1, 0.15, 0.05, 0.05, 0.04;
+  const JointVector sigma = observerNoise();
   LocalizerOptions occam;
   occam.joint_noise_nm = sigma;
   LocalizerOptions best_fit = occam;
@@ -475,13 +482,13 @@ TEST(SurfaceLocalizer, LinkFitsWithAConeExplainTangentialPushes) {
 namespace proprio {
 namespace {
 
-// A push on link 3 with friction: three joints, five unknowns, so a family of points fits the
-// noisy torques about equally. The family's weighted middle (posterior_temperature) is nearer
-// the contact on average than its best-fitting member; on the surface, with the force refitted.
+// Pushes on links 2–3 with friction: two or three joints, five unknowns, so a family of points
+// fits the noisy torques about equally. The family's weighted middle (posterior_temperature) is
+// nearer the contact on average than its best-fitting member; on the surface, with the force
+// refitted.
 TEST(SurfaceLocalizer, PosteriorMeanIsNearerThanTheBestFitWhereSeveralPointsFit) {
   const RobotModel model = RobotModel::load("iiwa14");
-  JointVector sigma(7);
-  sigma << 0.2, 0.4, 0.1, 0.15, 0.05, 0.05, 0.04;
+  const JointVector sigma = observerNoise();
   LocalizerOptions mean_o;
   mean_o.joint_noise_nm = sigma;
   LocalizerOptions best_o = mean_o;
