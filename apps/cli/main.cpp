@@ -92,10 +92,10 @@ int main(int argc, char** argv) {
   proprio::cli::LocalizeArgs loc;
   auto* c_loc = app.add_subcommand(
       "localize",
-      "Detect every contact of a recording and estimate where and how hard it hit (at each "
-      "event's torque peak). stdout: the events as JSON Lines with point, force, s and link; "
-      "with --json, the results object (point and force errors, link accuracy, time per "
-      "estimate); stderr: a summary.");
+      "Detect every contact of one or more recordings and estimate where and how hard it hit "
+      "(at each event's torque peak). stdout: the events as JSON Lines with point, force, s and "
+      "link; with --json, the results object (point and force errors, link accuracy, time per "
+      "estimate; per scenario with several recordings); stderr: a summary.");
   c_loc
       ->add_option("--data", loc.data,
                    "Recording directories; with several, the results per scenario (their "
