@@ -80,6 +80,11 @@ class CollisionNode {
       eo.method = loc == "paper" ? proprio::LocalizationMethod::kPaper
                                  : proprio::LocalizationMethod::kSurface;
       eo.period_s = param(pnh, "localize_period", 0.05);
+      eo.average_s = param(pnh, "localize_average", eo.average_s);
+      eo.localizer.min_joint_noise_nm =
+          param(pnh, "min_joint_noise", eo.localizer.min_joint_noise_nm);
+      if (!(eo.average_s >= 0.0) || !(eo.localizer.min_joint_noise_nm >= 0.0))
+        throw proprio::Error("parameters ~localize_average and ~min_joint_noise must be >= 0");
       localizer_ = std::make_unique<proprio::EventLocalizer>(
           model_, monitor_->options().detector.thresholds, eo);
     }

@@ -13,6 +13,8 @@ release_hold: 0.15                 # s below release before it ends
 continuous_after: 1.0              # s: longer events are "continuous"
 localizer: surface                 # surface | paper | none
 localize_period: 0.05              # s between estimates while a contact lasts
+localize_average: 0.02             # s: the final estimate from the mean tau_ext this close to the peak
+min_joint_noise: 0.05              # N*m: floor under the tau_ext noise the node measures
 learned_models: default            # "default": the robot's shipped set (models/<robot>/learned), if any;
                                    # a directory from proprio train; "none"
 class_horizon: 0.2                 # s after an event's start its classes are decided
