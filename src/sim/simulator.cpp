@@ -102,6 +102,7 @@ struct Episode {
   Vec3 post_center;  // static post: fixed pose
   Eigen::Vector4d post_quat;
   double approach_gap;           // m, start distance of moving objects
+  double approach_speed = 0.0;   // m/s: a moving object's speed when it reaches the link (0: eased)
   double depth;                  // m, commanded depth past the surface
   double force_cap = kForceCap;  // N: beyond this it backs off (the robot's or the person's limit)
   double backed_off_at = -1.0;   // time the force cap made it withdraw
@@ -416,12 +417,12 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
         case Kind::kHardObject:
         case Kind::kSoftPusher: {
           e.approach_gap = 0.15 + 0.1 * U(rng);
-          e.t_appear = e.t_contact - e.approach_gap / (0.2 + 0.4 * U(rng));
+          e.approach_speed = 0.2 + 0.4 * U(rng);
+          e.t_appear = e.t_contact - e.approach_gap / e.approach_speed;
           if (!pathClear(kind == Kind::kHardObject ? kObjectRadius : kPusherRadius, e.approach_gap))
             continue;
-          e.t_press_end = e.t_contact + 0.05 + 0.1 * U(rng);
-          e.t_hold_end = e.t_press_end + (U(rng) < 0.6 ? 0.1 + 0.6 * U(rng) : 1.0 + 1.5 * U(rng));
-          e.t_end = e.t_hold_end + 0.3;
+          e.t_press_end = e.t_contact;  // set below, from the depth and the speed
+          e.t_hold_end = U(rng) < 0.6 ? 0.1 + 0.6 * U(rng) : 1.0 + 1.5 * U(rng);  // hold, for now
           e.depth = kind == Kind::kHardObject ? 0.003 + 0.02 * U(rng) : 0.02 + 0.1 * U(rng);
           break;
         }
@@ -459,6 +460,14 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
         m->dof_damping[m->jnt_dofadr[jnt]] = 2.0 * std::sqrt(k * mass);
         // Peak force k · depth between 10 and 150 N.
         e.depth = std::clamp(e.depth, 10.0 / k, 150.0 / k);
+      }
+      if (e.approach_speed > 0.0) {
+        // A moving object reaches the link at its approach speed (an impact) and its mount
+        // decelerates uniformly over the commanded depth past the surface, then holds.
+        e.t_press_end = e.t_contact + 2.0 * e.depth / e.approach_speed;
+        e.t_hold_end += e.t_press_end;
+        e.t_end = e.t_hold_end + 0.3;
+        if (e.t_end > o.duration_s - 0.2) return false;
       }
       episodes.push_back(e);
       return true;
@@ -553,8 +562,14 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
           const double from = backing ? ep->gap_at_back_off : -ep->depth;
           gap = from + (ep->approach_gap - from) * smoothStep((t - t_back) / (ep->t_end - t_back));
         } else if (t < ep->t_contact) {
-          gap = ep->approach_gap *
-                (1.0 - smoothStep((t - ep->t_appear) / (ep->t_contact - ep->t_appear)));
+          gap = ep->approach_speed > 0.0
+                    ? ep->approach_speed * (ep->t_contact - t)
+                    : ep->approach_gap *
+                          (1.0 - smoothStep((t - ep->t_appear) / (ep->t_contact - ep->t_appear)));
+        } else if (ep->approach_speed > 0.0) {
+          const double x =
+              std::clamp((t - ep->t_contact) / (ep->t_press_end - ep->t_contact), 0.0, 1.0);
+          gap = -ep->depth * (1.0 - (1.0 - x) * (1.0 - x));
         } else {
           gap = -ep->depth * smoothStep((t - ep->t_contact) / (ep->t_press_end - ep->t_contact));
         }

@@ -156,6 +156,43 @@ TEST(Simulator, ContactPointsLieOnTheRobotsSurface) {
   EXPECT_LT(worst, 1e-3);  // within a millimetre of the capsule surface
 }
 
+// Moving objects strike: they reach the link at their approach speed, and a rigid object's
+// stiff contact turns that into a sharp rise of force, a soft pusher's into a slow one. (When
+// both arrived at rest and pressed over the same time, both rose in about 70 ms.)
+TEST(Simulator, HardObjectsStrikeSharplySoftPushersPressSlowly) {
+  const Recording rec = simulate(iiwa(), "iiwa14", idealSensors("mixed", 120.0, 5));
+  // Per labelled event: its hardness and the 10-90 % rise time of the contact force.
+  std::map<int, std::vector<std::pair<double, double>>> force;  // event -> (t, |F|)
+  std::map<int, std::string> hardness;
+  for (size_t i = 0; i < rec.truth.size(); ++i) {
+    const TruthSample& t = rec.truth[i];
+    if (t.event <= 0) continue;
+    force[t.event].push_back({rec.samples[i].t, t.force.norm()});
+    hardness[t.event] = t.hardness;
+  }
+  std::map<std::string, std::vector<double>> rise;
+  for (const auto& [id, f] : force) {
+    double peak = 0.0;
+    for (const auto& [t, F] : f) peak = std::max(peak, F);
+    if (peak < 5.0) continue;
+    double t10 = -1.0, t90 = -1.0;
+    for (const auto& [t, F] : f) {
+      if (t10 < 0.0 && F >= 0.1 * peak) t10 = t;
+      if (t90 < 0.0 && F >= 0.9 * peak) t90 = t;
+    }
+    rise[hardness[id]].push_back(t90 - t10);
+  }
+  ASSERT_GE(rise["hard"].size(), 5u);
+  ASSERT_GE(rise["soft"].size(), 5u);
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  const double hard = median(rise["hard"]), soft = median(rise["soft"]);
+  EXPECT_LT(hard, 0.04) << "hard objects' median rise, s";
+  EXPECT_GT(soft, 3.0 * hard) << "soft pushers' median rise " << soft << " s against " << hard;
+}
+
 TEST(Simulator, RecordingsPassTheValidatorAndEventsAreWellFormed) {
   const fs::path dir = fs::temp_directory_path() / ("proprio_sim_" + std::to_string(::getpid()));
   for (const std::string& scenario : scenarioNames()) {
