@@ -758,7 +758,8 @@ int runEvaluate(const LearnArgs& a) {
     auto& r = by[key];
     if (!r.count("accuracy") || !r.count("event_recall")) continue;
     std::cout << "| " << methodOf(key) << " | " << fmt("%.3f", r["accuracy"].value) << " | "
-              << fmt("%.3f", *r["accuracy"].paper) << " | "
+              << (r["accuracy"].paper ? fmt("%.3f", *r["accuracy"].paper) : std::string("—"))
+              << " | "
               << (r.count("accuracy_1n") ? fmt("%.3f", r["accuracy_1n"].value) : std::string("—"))
               << " | " << fmt("%.3f", r["event_recall"].value) << " | "
               << fmt("%.1f", r["false_alarms_per_hour"].value) << " | "
@@ -842,7 +843,8 @@ int runEvaluate(const LearnArgs& a) {
   for (const auto& row : rows)
     if (row.task == "localization" && row.metric == "rmse_l_cm")
       std::cout << "| " << row.method << (row.method == "surface" ? " (where it estimates)" : "")
-                << " | " << fmt("%.2f", row.value) << " | " << fmt("%.2f", *row.paper) << " |\n";
+                << " | " << fmt("%.2f", row.value) << " | "
+                << (row.paper ? fmt("%.2f", *row.paper) : std::string("—")) << " |\n";
   for (const auto& row : rows)
     if (row.task == "localization" && row.metric == "rmse_l_cm_surface_samples")
       std::cout << "| " << row.method << ", on the surface method's samples | "

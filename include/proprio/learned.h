@@ -17,7 +17,7 @@
 namespace proprio {
 
 struct LearnedOptions {
-  /// The per-sample detector: a learner of the set (lr, dtree, knn, svm, mlp).
+  /// The per-sample detector: a learner of the set (lr, dtree, knn, svm, mlp, rf).
   std::string detector = "svm";
   /// Classes are decided this long after the event's start, s (a horizon the set was trained
   /// for: 0.02, 0.05, 0.1, 0.2 or 1; the shipped defaults hold 0.2).

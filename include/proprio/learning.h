@@ -41,7 +41,8 @@ struct LearningOptions {
   bool compress = false;
 };
 
-/// The names of the learners trained, in order: lr, dtree, knn, svm, mlp.
+/// The names of the per-sample detectors trained, in order: lr, dtree, knn, svm, mlp (the
+/// paper's Table 1), then rf (a random forest, beyond it).
 std::vector<std::string> detectionLearners();
 
 /// Builds the dataset from recordings (momentum-observer τ_ext, the model's thresholds), trains

@@ -178,6 +178,14 @@ cv::Ptr<cv::ml::StatModel> makeLearner(const std::string& name) {
     m->setIsClassifier(true);
     return m;
   }
+  if (name == "rf") {  // beyond the paper: a random forest of such trees
+    auto m = RTrees::create();
+    m->setMaxDepth(16);
+    m->setMinSampleCount(10);
+    m->setCalculateVarImportance(false);
+    m->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER, 60, 0.0));
+    return m;
+  }
   if (name == "svm") {
     auto m = SVM::create();
     m->setType(SVM::C_SVC);
@@ -533,7 +541,7 @@ std::vector<int> forestPredict(const cv::Ptr<cv::ml::StatModel>& m, const cv::Ma
 
 }  // namespace
 
-std::vector<std::string> detectionLearners() { return {"lr", "dtree", "knn", "svm", "mlp"}; }
+std::vector<std::string> detectionLearners() { return {"lr", "dtree", "knn", "svm", "mlp", "rf"}; }
 
 void trainDetectors(const RobotModel& model, const std::vector<std::string>& dirs,
                     const std::string& out_dir, const LearningOptions& o,
@@ -591,6 +599,7 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
       iso_scaler.fit(Xi);
       todo.push_back({"iso_dtree", makeLearner("dtree"), iso_scaler.apply(Xi), yi});
       todo.push_back({"iso_knn", makeLearner("knn"), iso_scaler.apply(Xk), yk});
+      todo.push_back({"iso_rf", makeLearner("rf"), iso_scaler.apply(Xi), yi});
       auto mlp = makeLearner("mlp").dynamicCast<cv::ml::ANN_MLP>();
       cv::Mat layers = (cv::Mat_<int>(1, 4) << iso_features, 64, 32, n);
       mlp->setLayerSizes(layers);
@@ -622,6 +631,11 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
       todo.push_back({"point_nn1", nn1, Xpn, sp});
       todo.push_back({"point_nn2", nn2, Xpn, sp});
     }
+    // Beyond the paper: a regression forest on the isolation features (the per-link fits).
+    cv::Mat Xq, sq;
+    gather(data, 0, o.max_train_samples, kWithS, kS, Xq, sq, &Prepared::Xi);
+    if (Xq.rows >= 50 && !iso_scaler.mean.empty())
+      todo.push_back({"point_rf", makeLearner("rf"), iso_scaler.apply(Xq), sq});
   }
   // The SVM's C and γ, chosen on the validation split by event figures (below): the default
   // (C = 10, γ = 1/15) is the "svm" job, the other candidates train beside it.
@@ -898,7 +912,9 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
     auto add = [&](const char* metric, double v, std::optional<double> p, long count) {
       rows.push_back({"detection", method, metric, v, p, "", count, split_name});
     };
-    add("accuracy", frameAccuracy(test, frame), paper.at(method), n);
+    const auto p = paper.find(method);
+    add("accuracy", frameAccuracy(test, frame),
+        p == paper.end() ? std::nullopt : std::optional<double>(p->second), n);
     // Without the samples "in contact" whose force is below 1 N (the obstacle within a
     // millimetre of the surface, or a sliding touch that does not press): no torque to see.
     long bearing = 0, bearing_ok = 0;
@@ -966,7 +982,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
   }
   const cv::Mat Xin = iso_scaler.mean.empty() ? cv::Mat() : iso_scaler.apply(Xitest);
   auto subset = [&](const std::vector<int>& idx) {
-    for (const char* name : {"iso_dtree", "iso_knn", "iso_mlp"})
+    for (const char* name : {"iso_dtree", "iso_knn", "iso_mlp", "iso_rf"})
       if (Xin.empty() && !modelFile(models_dir, name).empty())
         throw Error((fs::path(models_dir) / "model.json").string() + ": " + name +
                     " has no isolation feature scaler (a set from an older proprio: train again)");
@@ -1011,7 +1027,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
                     surf_strong ? static_cast<double>(surf_strong_ok) / surf_strong : std::nan(""),
                     std::nullopt, "", surf_strong, split_name});
     const cv::Mat Xc = subset(contact_rows);
-    for (const std::string name : {"iso_dtree", "iso_knn", "iso_mlp"}) {
+    for (const std::string name : {"iso_dtree", "iso_knn", "iso_mlp", "iso_rf"}) {
       const std::string file = modelFile(models_dir, name);
       if (file.empty()) continue;
       const std::string kind = name.substr(4);
@@ -1039,8 +1055,10 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
           strong_ok += link == t.link;
         }
       }
+      const auto p = paper_iso.find(name);
       rows.push_back({"isolation", name, "link_accuracy", static_cast<double>(ok) / Xc.rows,
-                      paper_iso.at(name), "", Xc.rows, split_name});
+                      p == paper_iso.end() ? std::nullopt : std::optional<double>(p->second), "",
+                      Xc.rows, split_name});
       rows.push_back({"isolation", name, "link_accuracy_10n",
                       strong ? static_cast<double>(strong_ok) / strong : std::nan(""), std::nullopt,
                       "", strong, split_name});
@@ -1151,12 +1169,17 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
     const double L = Skeleton(model).length();
     cv::Mat Xs;
     for (int i : s_rows) Xs.push_back(Xn.row(i));
-    for (const std::string name : {"point_nn1", "point_nn2"}) {
+    cv::Mat Xsi;  // the isolation features of the same samples (point_rf)
+    if (!Xin.empty())
+      for (int i : s_rows) Xsi.push_back(Xin.row(i));
+    for (const std::string name : {"point_nn1", "point_nn2", "point_rf"}) {
       const std::string file = modelFile(models_dir, name);
       if (file.empty()) continue;
-      const auto m = loadLearner("mlp", file);
+      const bool forest = name == "point_rf";
+      if (forest && Xsi.empty()) continue;
+      const auto m = loadLearner(forest ? "rf" : "mlp", file);
       cv::Mat out;
-      m->predict(Xs, out);
+      m->predict(forest ? Xsi : Xs, out);
       double sum = 0.0, sum_where = 0.0;
       long where = 0;  // on the samples the surface localizer estimates too
       for (int r = 0; r < Xs.rows; ++r) {
@@ -1167,8 +1190,10 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
         sum_where += e * e;
         ++where;
       }
-      rows.push_back({"localization", name, "rmse_l_cm", 100.0 * std::sqrt(sum / Xs.rows),
-                      paper_point.at(name), "", Xs.rows, split_name});
+      rows.push_back(
+          {"localization", name, "rmse_l_cm", 100.0 * std::sqrt(sum / Xs.rows),
+           paper_point.count(name) ? std::optional<double>(paper_point.at(name)) : std::nullopt, "",
+           Xs.rows, split_name});
       if (where > 0)
         rows.push_back({"localization", name, "rmse_l_cm_surface_samples",
                         100.0 * std::sqrt(sum_where / where), std::nullopt, "", where, split_name});

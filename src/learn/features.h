@@ -114,7 +114,8 @@ inline cv::Ptr<cv::ml::StatModel> loadDetector(const std::string& name, const st
   if (name == "knn") return cv::Algorithm::load<KNearest>(path);
   if (name == "svm") return cv::Algorithm::load<SVM>(path);
   if (name == "mlp") return cv::Algorithm::load<ANN_MLP>(path);
-  throw std::invalid_argument("unknown learner '" + name + "' (lr, dtree, knn, svm, mlp)");
+  if (name == "rf") return cv::Algorithm::load<RTrees>(path);
+  throw std::invalid_argument("unknown learner '" + name + "' (lr, dtree, knn, svm, mlp, rf)");
 }
 
 /// "20ms", "1000ms": a horizon's name in file names and results.

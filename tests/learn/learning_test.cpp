@@ -60,14 +60,18 @@ TEST_F(Learning, TrainsPersistsAndEvaluatesEveryLearner) {
   }
   ASSERT_EQ(accuracy.size(), detectionLearners().size() + 1);  // + the threshold method
   // Contact is a minority class: a learner must do better than "never in contact".
-  for (const char* m : {"dtree", "mlp", "threshold"}) EXPECT_GT(accuracy[m], 0.85) << m;
+  for (const char* m : {"dtree", "mlp", "rf", "threshold"}) EXPECT_GT(accuracy[m], 0.85) << m;
+  // The paper's figure stands beside its learners only; the forest is beyond its table.
+  for (const auto& r : rows)
+    if (r.task == "detection" && r.metric == "accuracy")
+      EXPECT_EQ(r.paper.has_value(), r.method != "rf") << r.method;
   // Link isolation and point regression rows, finite, for every model trained.
   std::map<std::string, double> isolation, point;
   for (const auto& r : rows) {
     if (r.task == "isolation") isolation[r.method] = r.value;
     if (r.task == "localization" && r.metric == "rmse_l_cm") point[r.method] = r.value;
   }
-  for (const char* m : {"threshold", "iso_dtree", "iso_knn", "iso_mlp"}) {
+  for (const char* m : {"threshold", "iso_dtree", "iso_knn", "iso_mlp", "iso_rf"}) {
     ASSERT_TRUE(isolation.count(m)) << m;
     EXPECT_TRUE(std::isfinite(isolation[m])) << m;
   }
@@ -89,7 +93,7 @@ TEST_F(Learning, TrainsPersistsAndEvaluatesEveryLearner) {
                 1e-12);
   }
   EXPECT_EQ(chosen, 1);  // one default, chosen on the validation split
-  for (const char* m : {"point_nn1", "point_nn2", "surface"}) {
+  for (const char* m : {"point_nn1", "point_nn2", "point_rf", "surface"}) {
     ASSERT_TRUE(point.count(m)) << m;
     EXPECT_TRUE(std::isfinite(point[m])) << m;
   }
