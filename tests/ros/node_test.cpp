@@ -303,16 +303,25 @@ TEST_F(RosNode, CalibrationParameterCorrectsTheEstimate) {
   EXPECT_NEAR(states.back().tau_ext[0], 3.0, 0.05);
   for (int j = 1; j < 7; ++j) EXPECT_NEAR(states.back().tau_ext[j], 0.0, 0.05) << "joint " << j + 1;
   node->stop();
+}
 
+TEST_F(RosNode, RefusesBadParametersNamingThem) {
+  // Bad parameters: the node stops at once (required="true" takes the launch down) and its log
+  // names what is wrong.
+  auto refuses = [&](const std::string& arg, const std::string& expected) {
+    auto bad = rostest::launchNode("iiwa14.launch", {"node_name:=proprio_bad", arg},
+                                   kWork + "/node_bad.log");
+    for (int i = 0; i < 600 && bad->running(); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    EXPECT_FALSE(bad->running()) << arg;
+    bad->stop();
+    EXPECT_NE(bad->log().find(expected), std::string::npos) << arg << "\n" << bad->log();
+  };
   const std::string missing = kWork + "/no_such.calibration.json";
-  auto bad =
-      rostest::launchNode("iiwa14.launch", {"node_name:=proprio_bad", "calibration:=" + missing},
-                          kWork + "/node_bad.log");
-  for (int i = 0; i < 600 && bad->running(); ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  EXPECT_FALSE(bad->running());
-  bad->stop();
-  EXPECT_NE(bad->log().find(missing), std::string::npos) << bad->log();
+  refuses("calibration:=" + missing, missing);
+  refuses("localizer:=nowhere", "parameter ~localizer: 'nowhere' is not surface, paper or none");
+  const std::string no_models = kWork + "/no_such_models";
+  refuses("learned_models:=" + no_models, no_models);
 }
 
 TEST_F(RosNode, PandaLaunchFileRunsThePandaModel) {
