@@ -39,6 +39,9 @@ constexpr double kForceCap = 150.0;  // N: an episode backs off beyond this
 // detected from 2 mm (geom margin) but push only when the surfaces overlap (geom gap), so a
 // rattle of sub-millimetre separations during an impact stays one contact.
 constexpr double kTouchDistance = 0.001;
+// A contact that begins and ends between two output instants is labelled (on the second) when
+// its impulse reaches this, N·s: 10 N for 2 ms, what the momentum observer can feel.
+constexpr double kStrikeImpulse = 0.02;
 
 const char* kObstacleXml = R"(
     <body name="proprio_post_base" mocap="true" pos="0 0 -10">
@@ -527,6 +530,15 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
   int event_id = 0;
   double last_contact_t = -1e9;
   int last_contact_episode = -1;
+  // A strike that comes and goes between two output instants (a bounce of a few milliseconds at
+  // 100 Hz): the strongest step of such an output period, and the impulse of its contact.
+  TruthSample period_best;
+  double period_best_force = -1.0, period_impulse = 0.0;
+  bool instant_contact_before = false;  // at the previous output instant
+  std::vector<char> strike;             // per output sample: its period holds a strike's impulse
+  strike.reserve(expected);
+  std::vector<double> period_peak;  // per output sample: the largest contact force of its period
+  period_peak.reserve(expected);
   const long progress_every = std::max(1L, steps / 100);
 
   for (long step = 0; step < steps; ++step) {
@@ -691,8 +703,27 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
       }
     }
     robot_estimate.step(tau_ext, dt);
+    if (contact) {
+      period_impulse += F_total.norm() * dt;
+      if (F_total.norm() > period_best_force) {
+        period_best_force = F_total.norm();
+        period_best = ts;
+      }
+    }
 
     if (step % decimation != 0) continue;
+    // No contact at this instant nor at the previous one, but a strike in between: the sample
+    // carries the strike's strongest step (kept below if its impulse is enough to be felt).
+    const bool between = !ts.contact && !instant_contact_before && period_best_force >= 0.0 &&
+                         period_impulse >= kStrikeImpulse;
+    instant_contact_before = ts.contact;
+    if (between) ts = period_best;
+    // A strike felt in this period (with contact at the instant or not): a stretch of one sample
+    // is kept for it.
+    strike.push_back(period_impulse >= kStrikeImpulse ? 1 : 0);
+    period_peak.push_back(std::max(0.0, period_best_force));
+    period_best_force = -1.0;
+    period_impulse = 0.0;
     Sample s = Sample::zeros(n);
     s.t = t;
     for (int j = 0; j < n; ++j) {
@@ -715,8 +746,9 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
 
   // Events as the output samples see them: contiguous stretches of one physics event, numbered
   // 1, 2, ... in order. Dropped from the labels: a stretch that shows in a single sample (shorter
-  // than one output period, it has no duration to speak of) and one whose force never exceeds
-  // 1 N (a graze within the touch distance, no collision).
+  // than one output period, it has no duration to speak of) unless its period holds a strike
+  // (above), and one whose force, over every physics step of its periods, never exceeds 1 N (a
+  // graze within the touch distance, no collision).
   std::vector<int> stretch(rec.truth.size(), 0);  // output-level stretches of one physics event
   std::vector<double> peak(1, 0.0);
   std::vector<int> length(1, 0);
@@ -728,13 +760,16 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
       length.push_back(0);
     }
     stretch[i] = static_cast<int>(peak.size()) - 1;
-    peak.back() = std::max(peak.back(), rec.truth[i].force.norm());
+    peak.back() = std::max(peak.back(), period_peak[i]);  // the steps between instants too
     ++length.back();
   }
   std::vector<int> id(peak.size(), 0);
   int next_id = 0;
+  std::vector<char> stretch_strike(peak.size(), 0);
+  for (size_t i = 0; i < rec.truth.size(); ++i)
+    if (strike[i]) stretch_strike[static_cast<size_t>(stretch[i])] = 1;
   for (size_t k = 1; k < peak.size(); ++k)
-    if (length[k] > 1 && peak[k] >= 1.0) id[k] = ++next_id;
+    if ((length[k] > 1 || stretch_strike[k]) && peak[k] >= 1.0) id[k] = ++next_id;
   for (size_t i = 0; i < rec.truth.size(); ++i) {
     if (stretch[i] == 0) continue;
     if (id[static_cast<size_t>(stretch[i])] == 0)

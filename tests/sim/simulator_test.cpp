@@ -13,6 +13,8 @@
 
 #include "proprio/dynamics.h"
 #include "proprio/error.h"
+#include "proprio/evaluation.h"
+#include "proprio/offline.h"
 #include "proprio/skeleton.h"
 #include "proprio/validate.h"
 #include "support/helpers.h"
@@ -191,6 +193,28 @@ TEST(Simulator, HardObjectsStrikeSharplySoftPushersPressSlowly) {
   const double hard = median(rise["hard"]), soft = median(rise["soft"]);
   EXPECT_LT(hard, 0.04) << "hard objects' median rise, s";
   EXPECT_GT(soft, 3.0 * hard) << "soft pushers' median rise " << soft << " s against " << hard;
+}
+
+// A strike that bounces off between two output instants is a collision the arm feels, and is
+// labelled: seed 9's first hard object strikes link 6 for 3 ms at 96-123 N (t = 9.824-9.826 s),
+// between the 100 Hz instants, whose labels show at most a touch without force. The labels used
+// to drop it as a graze, and the detector's event on it counted as a false alarm.
+TEST(Simulator, StrikesBetweenOutputInstantsAreLabelled) {
+  SimulationOptions o;
+  o.scenario = "hard_dynamic";
+  o.duration_s = 12.0;
+  o.seed = 9;
+  o.output_rate_hz = 100.0;
+  const Recording rec = simulate(iiwa(), "iiwa14", o);
+  bool strike = false;
+  for (size_t i = 0; i < rec.samples.size(); ++i)
+    if (std::abs(rec.samples[i].t - 9.83) < 1e-6)
+      strike = rec.truth[i].contact && rec.truth[i].event > 0 && rec.truth[i].link == 6;
+  EXPECT_TRUE(strike) << "the strike at t = 9.83 s is not labelled";
+  const OfflineResult det = runOffline(iiwa(), rec, OfflineOptions{});
+  const DetectionMetrics m = evaluateDetection(rec, det.events, det.in_collision);
+  EXPECT_GE(m.truth_events, 2);
+  EXPECT_EQ(m.false_alarms, 0) << "a detection away from every labelled contact";
 }
 
 TEST(Simulator, RecordingsPassTheValidatorAndEventsAreWellFormed) {
