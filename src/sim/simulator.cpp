@@ -39,8 +39,9 @@ constexpr double kForceCap = 150.0;  // N: an episode backs off beyond this
 // detected from 2 mm (geom margin) but push only when the surfaces overlap (geom gap), so a
 // rattle of sub-millimetre separations during an impact stays one contact.
 constexpr double kTouchDistance = 0.001;
-// A contact that begins and ends between two output instants is labelled (on the second) when
-// its impulse reaches this, N·s: 10 N for 2 ms, what the momentum observer can feel.
+// A strike within one output period, when the period's contact impulse reaches this (N·s: 10 N
+// for 2 ms, what the momentum observer can feel): a stretch of one sample is kept for it, and a
+// contact that begins and ends between two output instants is labelled on the second.
 constexpr double kStrikeImpulse = 0.02;
 
 const char* kObstacleXml = R"(
@@ -714,13 +715,13 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
     if (step % decimation != 0) continue;
     // No contact at this instant nor at the previous one, but a strike in between: the sample
     // carries the strike's strongest step (kept below if its impulse is enough to be felt).
-    const bool between = !ts.contact && !instant_contact_before && period_best_force >= 0.0 &&
-                         period_impulse >= kStrikeImpulse;
+    const bool felt = period_impulse >= kStrikeImpulse;
+    const bool between = felt && !ts.contact && !instant_contact_before;
     instant_contact_before = ts.contact;
     if (between) ts = period_best;
     // A strike felt in this period (with contact at the instant or not): a stretch of one sample
     // is kept for it.
-    strike.push_back(period_impulse >= kStrikeImpulse ? 1 : 0);
+    strike.push_back(felt ? 1 : 0);
     period_peak.push_back(std::max(0.0, period_best_force));
     period_best_force = -1.0;
     period_impulse = 0.0;
