@@ -539,6 +539,16 @@ std::vector<int> forestPredict(const cv::Ptr<cv::ml::StatModel>& m, const cv::Ma
   return out;
 }
 
+// The paper's figure for a method, where its table has one.
+std::optional<double> paperFigure(const std::map<std::string, double>& table,
+                                  const std::string& method) {
+  const auto it = table.find(method);
+  return it == table.end() ? std::nullopt : std::optional<double>(it->second);
+}
+
+// The per-sample isolation models of a set (Table 2), the forest beyond the paper's.
+const std::array<const char*, 4> kIsolationModels = {"iso_dtree", "iso_knn", "iso_mlp", "iso_rf"};
+
 }  // namespace
 
 std::vector<std::string> detectionLearners() { return {"lr", "dtree", "knn", "svm", "mlp", "rf"}; }
@@ -912,9 +922,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
     auto add = [&](const char* metric, double v, std::optional<double> p, long count) {
       rows.push_back({"detection", method, metric, v, p, "", count, split_name});
     };
-    const auto p = paper.find(method);
-    add("accuracy", frameAccuracy(test, frame),
-        p == paper.end() ? std::nullopt : std::optional<double>(p->second), n);
+    add("accuracy", frameAccuracy(test, frame), paperFigure(paper, method), n);
     // Without the samples "in contact" whose force is below 1 N (the obstacle within a
     // millimetre of the surface, or a sliding touch that does not press): no torque to see.
     long bearing = 0, bearing_ok = 0;
@@ -982,7 +990,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
   }
   const cv::Mat Xin = iso_scaler.mean.empty() ? cv::Mat() : iso_scaler.apply(Xitest);
   auto subset = [&](const std::vector<int>& idx) {
-    for (const char* name : {"iso_dtree", "iso_knn", "iso_mlp", "iso_rf"})
+    for (const char* name : kIsolationModels)
       if (Xin.empty() && !modelFile(models_dir, name).empty())
         throw Error((fs::path(models_dir) / "model.json").string() + ": " + name +
                     " has no isolation feature scaler (a set from an older proprio: train again)");
@@ -1027,7 +1035,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
                     surf_strong ? static_cast<double>(surf_strong_ok) / surf_strong : std::nan(""),
                     std::nullopt, "", surf_strong, split_name});
     const cv::Mat Xc = subset(contact_rows);
-    for (const std::string name : {"iso_dtree", "iso_knn", "iso_mlp", "iso_rf"}) {
+    for (const std::string name : kIsolationModels) {
       const std::string file = modelFile(models_dir, name);
       if (file.empty()) continue;
       const std::string kind = name.substr(4);
@@ -1055,10 +1063,8 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
           strong_ok += link == t.link;
         }
       }
-      const auto p = paper_iso.find(name);
       rows.push_back({"isolation", name, "link_accuracy", static_cast<double>(ok) / Xc.rows,
-                      p == paper_iso.end() ? std::nullopt : std::optional<double>(p->second), "",
-                      Xc.rows, split_name});
+                      paperFigure(paper_iso, name), "", Xc.rows, split_name});
       rows.push_back({"isolation", name, "link_accuracy_10n",
                       strong ? static_cast<double>(strong_ok) / strong : std::nan(""), std::nullopt,
                       "", strong, split_name});
@@ -1190,10 +1196,8 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
         sum_where += e * e;
         ++where;
       }
-      rows.push_back(
-          {"localization", name, "rmse_l_cm", 100.0 * std::sqrt(sum / Xs.rows),
-           paper_point.count(name) ? std::optional<double>(paper_point.at(name)) : std::nullopt, "",
-           Xs.rows, split_name});
+      rows.push_back({"localization", name, "rmse_l_cm", 100.0 * std::sqrt(sum / Xs.rows),
+                      paperFigure(paper_point, name), "", Xs.rows, split_name});
       if (where > 0)
         rows.push_back({"localization", name, "rmse_l_cm_surface_samples",
                         100.0 * std::sqrt(sum_where / where), std::nullopt, "", where, split_name});
