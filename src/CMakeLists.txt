@@ -7,6 +7,7 @@ add_library(proprio_core
   detection/threshold_detector.cpp
   detection/monitor.cpp
   detection/offline.cpp
+  io/atomic_file.cpp
   io/recording.cpp
   io/csv.cpp
   io/events_json.cpp

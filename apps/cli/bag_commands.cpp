@@ -4,12 +4,16 @@
 
 #include "bag_io.h"
 #include "commands.h"
+#include "proprio/atomic_file.h"
 #include "proprio/error.h"
 #include "proprio/robot_model.h"
 
 namespace proprio::cli {
 
 int runImportBag(const ImportBagArgs& a) {
+  refuseInputAsOutput("--out", a.out, {a.bag});
+  refuseInputAsOutput("--out", (std::filesystem::path(a.out) / "meta.json").string(), {a.bag});
+  refuseInputAsOutput("--out", (std::filesystem::path(a.out) / "samples.csv").string(), {a.bag});
   bag::ImportOptions o;
   o.joint_states_topic = a.joint_states_topic;
   o.external_torque_topic = a.external_torque_topic;
@@ -31,6 +35,7 @@ int runImportBag(const ImportBagArgs& a) {
 }
 
 int runExportBag(const ExportBagArgs& a) {
+  refuseInputAsOutput("--out", a.out, {a.data});
   const Recording rec = Recording::load(a.data);
   const RobotModel model = RobotModel::load(Recording::resolveRobot(a.data, rec.meta.robot));
   bag::ExportOptions o;

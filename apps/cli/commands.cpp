@@ -18,6 +18,7 @@
 #include <sstream>
 #include <thread>
 
+#include "proprio/atomic_file.h"
 #include "proprio/calibration.h"
 #include "proprio/dynamics.h"
 #include "proprio/error.h"
@@ -68,7 +69,37 @@ void onAllCores(size_t count, const std::function<void(size_t)>& job) {
     if (e) std::rethrow_exception(e);
 }
 
-OfflineOptions makeOptions(const RobotModel& model, const CommonDetectOptions& c) {
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+// The filters' cut-offs must lie below the Nyquist frequency of the data they filter.
+void checkCutoffs(const CommonDetectOptions& c, double rate_hz) {
+  const double nyquist = 0.5 * rate_hz;
+  auto below = [&](const char* option, double hz) {
+    if (!(hz < nyquist))
+      throw Error(std::string(option) + " " + fmt("%g", hz) + " Hz: not below the Nyquist " +
+                  "frequency " + fmt("%g", nyquist) + " Hz of data sampled at " +
+                  fmt("%g", rate_hz) + " Hz");
+  };
+  below("--acc-cutoff", c.acceleration_cutoff_hz);
+  below("--vel-cutoff", c.velocity_cutoff_hz);
+}
+
+// A recording of duration × rate samples is held in memory: at most this many.
+constexpr double kMaxGeneratedSamples = 1e7;
+
+void checkSampleCount(double duration_s, double rate_hz) {
+  const double n = duration_s * rate_hz;
+  if (n > kMaxGeneratedSamples)
+    throw Error("--duration " + fmt("%g", duration_s) + " s at --rate " + fmt("%g", rate_hz) +
+                " Hz is " + fmt("%.3g", n) + " samples; at most 1e7 in one recording");
+}
+
+OfflineOptions makeOptions(const RobotModel& model, const CommonDetectOptions& c, double rate_hz) {
+  checkCutoffs(c, rate_hz);
   OfflineOptions o;
   o.monitor.estimator = parseEstimatorKind(c.estimator);
   o.monitor.estimator_options.observer_gain = c.observer_gain;
@@ -89,12 +120,6 @@ OfflineOptions makeOptions(const RobotModel& model, const CommonDetectOptions& c
   d.continuous_after_s = c.continuous_after_s;
   if (!c.calibration.empty()) o.monitor.calibration = Calibration::load(c.calibration, model);
   return o;
-}
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
 }
 
 // Progress on stderr, only when it is a terminal (pipes and logs stay clean).
@@ -136,16 +161,9 @@ OfflineResult runWithProgress(const RobotModel& model, const Recording& rec,
   return runOffline(model, rec, o, {}, p.callback());
 }
 
-// Writes text to path through a temporary file renamed at the end (nothing half-written).
+// Writes text to path through the one atomic writer (nothing half-written, links kept).
 void writeAtomically(const std::string& path, const std::string& text) {
-  const fs::path tmp = fs::path(path).string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw Error(path + ": cannot create");
-    out << text;
-    if (!out) throw Error(path + ": write failed");
-  }
-  fs::rename(tmp, path);
+  writeFileAtomically(path, text);
 }
 
 void printMetrics(std::ostream& os, const DetectionMetrics& m, bool with_link = true) {
@@ -221,9 +239,11 @@ void checkEstimatorInputs(const std::string& dir, const Recording& rec,
 }
 
 int runDetect(const DetectArgs& a) {
+  refuseInputAsOutput("--events", a.events_file, {a.data, a.common.calibration});
+  refuseInputAsOutput("--trace", a.trace_file, {a.data, a.common.calibration, a.events_file});
   const Recording rec = loadWithProgress(a.data);
   const RobotModel model = robotFor(a.data, rec, a.robot);
-  OfflineOptions options = makeOptions(model, a.common);
+  OfflineOptions options = makeOptions(model, a.common, rec.meta.rate_hz);
   checkEstimatorInputs(a.data, rec, options);
   options.keep_tau_ext = !a.trace_file.empty();
   const OfflineResult r = runWithProgress(model, rec, options, "detecting");
@@ -286,7 +306,7 @@ int runThresholds(const ThresholdArgs& a) {
       throw Error((fs::path(dir) / "meta.json").string() +
                   ": not labelled; the rule needs to know when there is no contact");
     const RobotModel model = robotFor(dir, rec, a.robot);
-    OfflineOptions options = makeOptions(model, a.common);
+    OfflineOptions options = makeOptions(model, a.common, rec.meta.rate_hz);
     checkEstimatorInputs(dir, rec, options);
     options.keep_tau_ext = true;
     const OfflineResult r = runOffline(model, rec, options);
@@ -331,12 +351,36 @@ int runThresholds(const ThresholdArgs& a) {
   return 0;
 }
 
+// Every recording of one command must be of the robot of the first (as thresholds requires).
+void requireOneRobot(const std::vector<std::string>& dirs, const std::string& override_robot) {
+  if (!override_robot.empty() || dirs.size() < 2) return;
+  auto robotOf = [](const std::string& dir) {
+    const std::string path = (fs::path(dir) / "meta.json").string();
+    std::ifstream in(path);
+    if (!in) throw Error(path + ": cannot open (is this a recording directory?)");
+    std::stringstream text;
+    text << in.rdbuf();
+    const RecordingMeta m = RecordingMeta::fromJson(text.str(), path);
+    return std::make_pair(Recording::resolveRobot(dir, m.robot), m.joints);
+  };
+  const auto first = robotOf(dirs.front());
+  for (size_t i = 1; i < dirs.size(); ++i) {
+    const auto r = robotOf(dirs[i]);
+    if (r != first)
+      throw Error((fs::path(dirs[i]) / "meta.json").string() + ": robot '" + r.first + "' (" +
+                  std::to_string(r.second) + " joints) differs from the first recording's '" +
+                  first.first + "' (" + std::to_string(first.second) + ")");
+  }
+}
+
 int runCalibrate(const CalibrateArgs& a) {
+  refuseInputAsOutput("--out", a.out, a.data);
+  requireOneRobot(a.data, a.robot);
   const Recording first = Recording::load(a.data.front());
   const RobotModel model = robotFor(a.data.front(), first, a.robot);
   CommonDetectOptions common = a.common;
   common.calibration.clear();  // the fit starts from the nominal model
-  const OfflineOptions options = makeOptions(model, common);
+  const OfflineOptions options = makeOptions(model, common, first.meta.rate_hz);
   checkEstimatorInputs(a.data.front(), first, options);
   CalibrationOptions co;
   co.skip_after_s = a.skip_after_s;
@@ -404,6 +448,7 @@ int runSimulate(const SimulateArgs& a) {
   base.payload_kg = a.payload_kg;
   base.robot_seed = a.robot_seed;
   if (a.preset.empty()) {
+    checkSampleCount(a.duration_s, a.rate_hz);
     SimulationOptions o = base;
     o.scenario = a.scenario;
     o.duration_s = a.duration_s;
@@ -529,7 +574,7 @@ LocalizedRecording localizeRecording(const LocalizeArgs& a, const std::string& d
   out.scenario = rec.meta.scenario;
   out.labelled = rec.meta.labelled;
   const RobotModel model = robotFor(dir, rec, a.robot);
-  OfflineOptions options = makeOptions(model, a.common);
+  OfflineOptions options = makeOptions(model, a.common, rec.meta.rate_hz);
   checkEstimatorInputs(dir, rec, options);
   options.keep_tau_ext = true;
   OfflineResult det = show_progress ? runWithProgress(model, rec, options, "detecting")
@@ -649,6 +694,11 @@ void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method
 }  // namespace
 
 int runLocalize(const LocalizeArgs& a) {
+  {
+    std::vector<std::string> inputs = a.data;
+    inputs.push_back(a.common.calibration);
+    refuseInputAsOutput("--events", a.events_file, inputs);
+  }
   const bool several = a.data.size() > 1;
   std::vector<LocalizedRecording> done(a.data.size());
   if (!several) {
@@ -712,6 +762,7 @@ void say(const std::string& message) { std::cerr << message << "\n"; }
 }  // namespace
 
 int runTrain(const LearnArgs& a) {
+  refuseInputAsOutput("--out", a.out, a.data);
   const RobotModel model = learnRobot(a);
   LearningOptions o;
   o.seed = a.seed;
@@ -926,6 +977,7 @@ int runSummary(const std::vector<std::string>& dirs) {
 
 int runDemo(const DemoArgs& args) {
   const SequenceArgs& a = args.sequence;
+  checkSampleCount(a.duration_s, a.rate_hz);
   const RobotModel model = RobotModel::load(a.robot);
   SimulationOptions so;
   so.scenario = "mixed";
@@ -933,7 +985,7 @@ int runDemo(const DemoArgs& args) {
   so.output_rate_hz = a.rate_hz;
   so.seed = a.seed;
   so.with_velocity = !a.no_velocity;
-  const OfflineOptions options = makeOptions(model, args.common);
+  const OfflineOptions options = makeOptions(model, args.common, a.rate_hz);
   std::cout << "proprio demo: simulating " << model.name() << " for " << fmt("%.0f", a.duration_s)
             << " s at " << fmt("%.0f", a.rate_hz)
             << " Hz (MuJoCo; mixed hard and soft collisions on random links; joint impedance 200 "
@@ -1081,6 +1133,7 @@ int runDemo(const DemoArgs& args) {
 }
 
 int runSynth(const SynthArgs& a) {
+  checkSampleCount(a.sequence.duration_s, a.sequence.rate_hz);
   const RobotModel model = RobotModel::load(a.sequence.robot);
   const SyntheticOptions so = syntheticOptions(a.sequence);
   const Recording rec = makeSyntheticRecording(model, a.sequence.robot, so);

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "option_ranges.h"
 #include "proprio/error.h"
 
 #ifdef PROPRIO_WITH_ROSBAG
@@ -387,6 +388,7 @@ int main(int argc, char** argv) {
                    "Joint names in the messages, comma-separated (default: the model's)")
       ->delimiter(',');
 
+  proprio::cli::addRangeChecks(app);
   CLI11_PARSE(app, argc, argv);
   try {
     if (*c_detect) return proprio::cli::runDetect(detect);

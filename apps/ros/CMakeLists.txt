@@ -112,7 +112,7 @@ find_library(PROPRIO_CLASS_LOADER_LIB class_loader REQUIRED)
 find_library(PROPRIO_AMENT_INDEX_LIB ament_index_cpp REQUIRED)
 find_library(PROPRIO_RCPPUTILS_LIB rcpputils REQUIRED)
 find_library(PROPRIO_RCUTILS_LIB rcutils REQUIRED)
-add_library(proprio_bag STATIC bag/bag_io.cpp)
+add_library(proprio_bag STATIC bag/bag_io.cpp bag/bag_check.cpp)
 target_include_directories(proprio_bag PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bag)
 set(PROPRIO_ROS_BAG_INCLUDES ${rosbag_storage_INCLUDE_DIRS}
   ${PROPRIO_PLUGINLIB_INCLUDE} ${PROPRIO_CLASS_LOADER_INCLUDE} ${PROPRIO_RCPPUTILS_INCLUDE}

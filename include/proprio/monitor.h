@@ -21,6 +21,13 @@ struct MonitorOptions {
   /// Model-error correction added to every estimate (calibration.h); empty: none. It must have
   /// been fitted for this robot and this estimator.
   Calibration calibration;
+  /// A sample more than this after the previous accepted one is a time jump (Status::kTimeJump):
+  /// rejected, and taken as a restart (reset, then accepted) only when the next sample
+  /// continues from it within this step; a single corrupt stamp is thus dropped, s.
+  double max_time_step_s = 1.0;
+  /// Samples whose fields exceed these are rejected as kImplausible; empty (the default): the
+  /// model's SampleLimits::of(model).
+  SampleLimits limits;
 };
 
 /// The detector options with the model's default thresholds filled in where none are given;
@@ -50,9 +57,15 @@ class CollisionMonitor {
   std::unique_ptr<TorqueEstimator> estimator_;
   std::unique_ptr<CalibrationModel> calibration_;  // null without a calibration
   ThresholdDetector detector_;
+  // The sample's own checks and the time: a status, the state untouched unless kOk.
+  Status admit(const Sample& sample);
+
   MonitorOutput out_;
+  SampleLimits limits_;
   double prev_t_ = 0.0;
   bool have_prev_ = false;
+  double jump_t_ = 0.0;  // the stamp a time jump went to, awaiting the next sample
+  bool jump_pending_ = false;
 };
 
 }  // namespace proprio

@@ -15,6 +15,9 @@ enum class Status : std::uint8_t {
   kNonIncreasingTime,  ///< t not greater than the previous sample's
   kMissingEstimate,    ///< the robot-estimate pass-through got a sample without tau_ext_robot
   kWarmingUp,          ///< accepted, but the estimator has no valid output yet (first samples)
+  kImplausible,        ///< finite, but beyond what the robot can measure (SampleLimits)
+  kTimeJump,           ///< t jumped ahead by more than the monitor's max_time_step_s; taken as
+                       ///< a restart only when the next sample continues from it
 };
 
 const char* toString(Status status);
@@ -39,5 +42,24 @@ struct Sample {
 
 /// Checks sizes and finiteness of the fields the sample says it has (no time check).
 Status checkSample(const Sample& s, int dof);
+
+class RobotModel;
+
+/// Bounds on the magnitude of each field beyond which a finite value is no measurement of the
+/// robot but a corrupt one (1e160 rad/s, 1e308 N·m): such a sample would poison the
+/// estimator's state for seconds or for good. Generous on purpose: ten times the model's
+/// velocity and torque limits, the position limits plus a turn (where the model gives none:
+/// 1e3 rad, 1e2 rad/s, 1e5 N·m). |t| is bounded by 1e9 s.
+struct SampleLimits {
+  JointVector q, dq, tau;  ///< |value| must be at most this, per joint
+  double t = 1e9;
+  static constexpr double kLimitFactor = 10.0;
+  /// The limits of a model (its position, velocity and torque limits).
+  static SampleLimits of(const RobotModel& model);
+};
+
+/// checkSample(s, dof), then the limits: kImplausible when a field exceeds them
+/// (tau_ext_robot is held to the torque limits). Allocation-free.
+Status checkSample(const Sample& s, const SampleLimits& limits);
 
 }  // namespace proprio

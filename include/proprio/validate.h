@@ -20,4 +20,11 @@ struct ValidationReport {
 /// skeleton; each event a single stretch with start < end and one label set.
 ValidationReport validateRecording(const std::string& dir, size_t max_violations = 50);
 
+struct Recording;
+/// The ground truth's checks of validateRecording except the skeleton's (contact, link, event,
+/// labels and s agree; each event one stretch): Recording::load runs them, so every command
+/// refuses what validate refuses. Throws proprio::Error naming the file, the line and the
+/// first violation.
+void requireConsistent(const Recording& rec, const std::string& dir);
+
 }  // namespace proprio

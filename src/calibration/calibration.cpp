@@ -1,5 +1,7 @@
 #include "proprio/calibration.h"
 
+#include "proprio/atomic_file.h"
+
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Cholesky>
@@ -53,6 +55,17 @@ Eigen::VectorXd vectorOf(const json& j, const std::string& where, const char* ke
       throw Error(where + ": '" + key + "'[" + std::to_string(i) + "] is not finite");
   }
   return v;
+}
+
+// A correction beyond any real model error (kg, kg·m, kg·m², N·m): a corrupt file or a fit that
+// diverged. Every entry of θ and of the fit's RMS must be finite and at most this in magnitude.
+constexpr double kMaxCorrection = 1e4;
+
+void checkMagnitudes(const Eigen::VectorXd& v, const std::string& where, const char* key) {
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v[i]) || std::abs(v[i]) > kMaxCorrection)
+      throw Error(where + ": '" + key + "'[" + std::to_string(i) + "] = " + std::to_string(v[i]) +
+                  " is not a plausible model correction (|value| <= 1e4)");
 }
 
 // Runs fn(worker, begin, end) over [0, count) on every core.
@@ -119,7 +132,11 @@ Calibration Calibration::fromJson(const std::string& text, const std::string& wh
   Calibration c;
   try {
     c.robot = j.at("robot").get<std::string>();
-    c.joints = j.at("joints").get<int>();
+    const long long joints = j.at("joints").get<long long>();
+    if (joints < 1 || joints > kMaxDof)
+      throw Error(where + ": joints = " + std::to_string(joints) + " is not in 1.." +
+                  std::to_string(kMaxDof));
+    c.joints = static_cast<int>(joints);
     c.estimator = j.value("estimator", std::string("momentum"));
     c.inertial = j.value("inertial", true);
     c.velocity_cutoff_hz = j.value("velocity_cutoff_hz", 5.0);
@@ -133,6 +150,7 @@ Calibration Calibration::fromJson(const std::string& text, const std::string& wh
                 " joints), not '" + model.name() + "' (" + std::to_string(model.dof()) + ")");
   c.parameters = vectorOf(j, where, "parameters", parameterCount(c.joints));
   if (c.parameters.size() == 0) throw Error(where + ": no 'parameters'");
+  checkMagnitudes(c.parameters, where, "parameters");
   if (j.contains("fit") && j["fit"].is_object()) {
     const json& f = j["fit"];
     c.samples = f.value("samples", 0L);
@@ -157,16 +175,12 @@ Calibration Calibration::load(const std::string& path, const RobotModel& model) 
 }
 
 void Calibration::save(const std::string& path) const {
-  const fs::path target(path);
-  if (target.has_parent_path()) fs::create_directories(target.parent_path());
-  const fs::path tmp = target.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw Error(path + ": cannot write");
-    out << toJson();
-    if (!out) throw Error(path + ": cannot write");
-  }
-  fs::rename(tmp, target);
+  // What is written must load again: a full θ of finite, plausible corrections.
+  if (parameters.size() != parameterCount(joints))
+    throw Error(path + ": not written: the calibration has " + std::to_string(parameters.size()) +
+                " parameters, " + std::to_string(parameterCount(joints)) + " expected");
+  checkMagnitudes(parameters, path + ": not written", "parameters");
+  writeFileAtomically(path, toJson());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -335,6 +349,7 @@ class ColumnStream {
         P_(Calibration::parameterCount(model.dof())),
         o_(o),
         cm_(model, o.monitor.estimator_options),
+        limits_(SampleLimits::of(model)),
         velocity_cutoff_hz_(velocity_cutoff_hz) {
     for (Eigen::MatrixXd* m : {&A_, &B_, &p0_, &integral_, &phi_, &beta_prev_}) m->setZero(n_, P_);
   }
@@ -347,7 +362,7 @@ class ColumnStream {
     JointVector dq(n_);
     for (size_t i = 0; i < rec.samples.size(); ++i) {
       const Sample& s = rec.samples[i];
-      if (checkSample(s, n_) != Status::kOk || (have_prev && !(s.t > prev_t))) continue;
+      if (checkSample(s, limits_) != Status::kOk || (have_prev && !(s.t > prev_t))) continue;
       if (have_prev && s.t - prev_t > o_.reset_gap_s) {  // the monitor resets here
         started = false;
         cm_.reset();
@@ -374,6 +389,7 @@ class ColumnStream {
   int n_, P_;
   OfflineOptions o_;
   CalibrationModel cm_;
+  SampleLimits limits_;  // samples the monitor would reject are not fitted either
   double velocity_cutoff_hz_;
   Eigen::MatrixXd A_, B_, p0_, integral_, phi_, beta_prev_;
 };

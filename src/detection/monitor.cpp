@@ -37,6 +37,14 @@ CollisionMonitor::CollisionMonitor(const RobotModel& model, const MonitorOptions
   if (!options_.calibration.empty())
     calibration_ = std::make_unique<CalibrationModel>(model, options_.estimator_options);
   out_.tau_ext.setZero(model.dof());
+  limits_ = options_.limits.q.size() == 0 ? SampleLimits::of(model) : options_.limits;
+  if (limits_.q.size() != model.dof() || limits_.dq.size() != model.dof() ||
+      limits_.tau.size() != model.dof())
+    throw Error("monitor: sample limits sized for " + std::to_string(limits_.q.size()) +
+                " joints, robot '" + model.name() + "' has " + std::to_string(model.dof()));
+  if (!(options_.max_time_step_s > 0.0))
+    throw Error("monitor: max_time_step_s must be positive, got " +
+                std::to_string(options_.max_time_step_s));
 }
 
 void CollisionMonitor::reset() {
@@ -44,13 +52,30 @@ void CollisionMonitor::reset() {
   if (calibration_) calibration_->reset();
   detector_.reset();
   have_prev_ = false;
+  jump_pending_ = false;
+}
+
+Status CollisionMonitor::admit(const Sample& sample) {
+  const Status st = checkSample(sample, limits_);
+  if (st != Status::kOk || !have_prev_) return st;
+  if (!(sample.t > prev_t_)) return Status::kNonIncreasingTime;
+  if (sample.t - prev_t_ <= options_.max_time_step_s) {
+    jump_pending_ = false;
+    return Status::kOk;
+  }
+  // A jump ahead: a restart if this sample continues from the one before it, else held.
+  if (jump_pending_ && sample.t > jump_t_ && sample.t - jump_t_ <= options_.max_time_step_s) {
+    reset();
+    return Status::kOk;
+  }
+  jump_pending_ = true;
+  jump_t_ = sample.t;
+  return Status::kTimeJump;
 }
 
 const MonitorOutput& CollisionMonitor::update(const Sample& sample) {
   out_.detection.transition = Transition::kNone;
-  out_.status = checkSample(sample, model_.dof());
-  if (out_.status == Status::kOk && have_prev_ && !(sample.t > prev_t_))
-    out_.status = Status::kNonIncreasingTime;
+  out_.status = admit(sample);
   if (out_.status != Status::kOk) return out_;  // rejected: state unchanged
   prev_t_ = sample.t;
   have_prev_ = true;

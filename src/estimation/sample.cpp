@@ -1,6 +1,9 @@
 #include "proprio/sample.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "proprio/robot_model.h"
 
 namespace proprio {
 
@@ -18,6 +21,10 @@ const char* toString(Status status) {
       return "missing tau_ext_robot";
     case Status::kWarmingUp:
       return "warming up";
+    case Status::kImplausible:
+      return "implausible value (beyond the robot's limits)";
+    case Status::kTimeJump:
+      return "time jump";
   }
   return "unknown";
 }
@@ -38,6 +45,36 @@ Status checkSample(const Sample& s, int dof) {
   if (!std::isfinite(s.t) || !s.q.allFinite() || !s.tau.allFinite()) return Status::kNonFinite;
   if (s.has_dq && !s.dq.allFinite()) return Status::kNonFinite;
   if (s.has_tau_ext_robot && !s.tau_ext_robot.allFinite()) return Status::kNonFinite;
+  return Status::kOk;
+}
+
+SampleLimits SampleLimits::of(const RobotModel& model) {
+  const int n = model.dof();
+  SampleLimits l;
+  l.q.resize(n);
+  l.dq.resize(n);
+  l.tau.resize(n);
+  constexpr double kTurn = 6.283185307179586;
+  for (int j = 0; j < n; ++j) {
+    const double lo = model.positionLower()[j], hi = model.positionUpper()[j];
+    l.q[j] =
+        std::isfinite(lo) && std::isfinite(hi) ? std::max(std::abs(lo), std::abs(hi)) + kTurn : 1e3;
+    const double v = model.velocityLimit()[j], f = model.torqueLimit()[j];
+    l.dq[j] = std::isfinite(v) && v > 0.0 ? kLimitFactor * v : 1e2;
+    l.tau[j] = std::isfinite(f) && f > 0.0 ? kLimitFactor * f : 1e5;
+  }
+  return l;
+}
+
+Status checkSample(const Sample& s, const SampleLimits& limits) {
+  const Status basic = checkSample(s, static_cast<int>(limits.q.size()));
+  if (basic != Status::kOk) return basic;
+  if (std::abs(s.t) > limits.t) return Status::kImplausible;
+  if ((s.q.cwiseAbs().array() > limits.q.array()).any()) return Status::kImplausible;
+  if ((s.tau.cwiseAbs().array() > limits.tau.array()).any()) return Status::kImplausible;
+  if (s.has_dq && (s.dq.cwiseAbs().array() > limits.dq.array()).any()) return Status::kImplausible;
+  if (s.has_tau_ext_robot && (s.tau_ext_robot.cwiseAbs().array() > limits.tau.array()).any())
+    return Status::kImplausible;
   return Status::kOk;
 }
 

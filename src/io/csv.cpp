@@ -1,6 +1,7 @@
 #include "io/csv.h"
 
 #include <cmath>
+#include <cstdio>
 
 namespace proprio::csv {
 
@@ -19,9 +20,29 @@ void splitLine(std::string_view line, std::vector<std::string_view>& fields) {
   }
 }
 
+std::string printable(std::string_view text) {
+  std::string out;
+  constexpr size_t kMax = 60;
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (out.size() >= kMax) {
+      out += "...";
+      break;
+    }
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f && c != '\\') {
+      out += static_cast<char>(c);
+    } else {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\x%02X", c);
+      out += b;
+    }
+  }
+  return out;
+}
+
 std::string Where::str() const {
   return file + ":" + std::to_string(line) + ":" + std::to_string(column) + " (column '" +
-         std::string(name) + "')";
+         printable(name) + "')";
 }
 
 namespace {
@@ -40,9 +61,9 @@ double parseDouble(std::string_view text, const Where& where) {
   if (*first == '+') ++first;
   const auto [ptr, ec] = std::from_chars(first, t.data() + t.size(), v);
   if (ec != std::errc() || ptr != t.data() + t.size())
-    throw Error(where.str() + ": '" + std::string(text) + "' is not a number");
+    throw Error(where.str() + ": '" + printable(text) + "' is not a number");
   if (!std::isfinite(v))
-    throw Error(where.str() + ": '" + std::string(text) + "' is not a finite number");
+    throw Error(where.str() + ": '" + printable(text) + "' is not a finite number");
   return v;
 }
 
@@ -58,7 +79,7 @@ long long parseInt(std::string_view text, const Where& where) {
   if (ec2 == std::errc() && p2 == t.data() + t.size() && std::isfinite(d) && d == std::floor(d) &&
       std::abs(d) < 9e15)
     return static_cast<long long>(d);
-  throw Error(where.str() + ": '" + std::string(text) + "' is not an integer");
+  throw Error(where.str() + ": '" + printable(text) + "' is not an integer");
 }
 
 std::string formatDouble(double v) {

@@ -28,6 +28,10 @@ double parseDouble(std::string_view text, const Where& where);
 /// An integer; throws proprio::Error naming the place otherwise.
 long long parseInt(std::string_view text, const Where& where);
 
+/// Text from a file made safe to print: control and non-ASCII bytes as \xNN, cut after 60
+/// characters ("...").
+std::string printable(std::string_view text);
+
 /// Shortest text that reads back to the same double.
 std::string formatDouble(double v);
 

@@ -1,5 +1,7 @@
 #include "proprio/recording.h"
 
+#include "proprio/atomic_file.h"
+
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -8,8 +10,10 @@
 #include <sstream>
 
 #include "io/csv.h"
+#include "io/recording_detail.h"
 #include "proprio/error.h"
 #include "proprio/robot_model.h"
+#include "proprio/validate.h"
 
 namespace proprio {
 namespace fs = std::filesystem;
@@ -31,7 +35,7 @@ RecordingMeta RecordingMeta::fromJson(const std::string& text, const std::string
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw Error(path + ": malformed JSON: " + e.what());
   }
   if (!j.is_object()) throw Error(path + ": top level must be a JSON object");
@@ -48,22 +52,31 @@ RecordingMeta RecordingMeta::fromJson(const std::string& text, const std::string
   if (!need("version").is_number_integer() || j["version"] != 1) throw bad("version", "must be 1");
   if (!need("robot").is_string() || j["robot"].get<std::string>().empty())
     throw bad("robot", "must be a non-empty string");
+  for (const char c : j["robot"].get<std::string>())
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      throw bad("robot", "must not hold control characters (NUL, newline, ...)");
   m.robot = j["robot"];
-  if (!need("joints").is_number_integer() || j["joints"].get<int>() < 1 ||
-      j["joints"].get<int>() > kMaxDof)
+  if (!need("joints").is_number_integer() || j["joints"].get<long long>() < 1 ||
+      j["joints"].get<long long>() > kMaxDof)
     throw bad("joints", "must be an integer in 1.." + std::to_string(kMaxDof));
   m.joints = j["joints"];
-  if (!need("rate_hz").is_number() || !(j["rate_hz"].get<double>() > 0.0))
-    throw bad("rate_hz", "must be a positive number");
+  if (!need("rate_hz").is_number() || !(j["rate_hz"].get<double>() > 0.0) ||
+      !(j["rate_hz"].get<double>() <= 1e6))
+    throw bad("rate_hz", "must be a positive number of at most 1e6 Hz");
   m.rate_hz = j["rate_hz"];
-  if (!need("source").is_string()) throw bad("source", "must be a string");
+  if (!need("source").is_string() || (j["source"] != "simulation" && j["source"] != "robot"))
+    throw bad("source", "must be \"simulation\" or \"robot\"");
   m.source = j["source"];
   if (j.contains("scenario")) {
     if (!j["scenario"].is_string()) throw bad("scenario", "must be a string");
     m.scenario = j["scenario"];
   }
   if (j.contains("seed") && !j["seed"].is_null()) {
-    if (!j["seed"].is_number_integer()) throw bad("seed", "must be an integer or null");
+    if (!j["seed"].is_number_integer() ||
+        (j["seed"].is_number_unsigned() &&
+         j["seed"].get<unsigned long long>() >
+             static_cast<unsigned long long>(std::numeric_limits<long long>::max())))
+      throw bad("seed", "must be an integer in -2^63..2^63-1 or null");
     m.seed = j["seed"].get<long long>();
   }
   if (!need("labelled").is_boolean()) throw bad("labelled", "must be true or false");
@@ -84,6 +97,24 @@ std::string RecordingMeta::toJson() const {
 namespace {
 
 // Column indices of one group (q1..qn and the like): -1 where absent.
+// What a header that is not of this format looks like, said before any column is missed.
+void checkHeaderLine(const std::string& line, const std::string& file) {
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0)
+    throw Error(file +
+                ":1:1: the file starts with a UTF-8 byte-order mark (EF BB BF); "
+                "samples.csv is plain ASCII: write it without the mark");
+  if (line.find(',') == std::string::npos) {
+    for (const char sep : {'\t', ';', ' '})
+      if (line.find(sep) != std::string::npos)
+        throw Error(file + ":1: the header has no comma but is separated by " +
+                    (sep == '\t' ? std::string("tabs") : "'" + std::string(1, sep) + "'") + " ('" +
+                    csv::printable(line) + "'); samples.csv is comma-separated");
+  }
+  for (const char c : line)
+    if ((static_cast<unsigned char>(c) < 0x20 && c != '\r') || c == 0x7f)
+      throw Error(file + ":1: the header holds a control byte ('" + csv::printable(line) + "')");
+}
+
 std::vector<int> group(const std::map<std::string, int>& cols, const std::string& prefix, int n) {
   std::vector<int> idx(static_cast<size_t>(n), -1);
   for (int j = 0; j < n; ++j) {
@@ -109,6 +140,13 @@ std::string Recording::resolveRobot(const std::string& dir, const std::string& r
 }
 
 Recording Recording::load(const std::string& dir, const std::function<void(double)>& progress) {
+  Recording rec = detail::loadRecordingFiles(dir, progress);
+  requireConsistent(rec, dir);  // the ground truth's checks that every command relies on
+  return rec;
+}
+
+Recording detail::loadRecordingFiles(const std::string& dir,
+                                     const std::function<void(double)>& progress) {
   if (!fs::is_directory(dir))
     throw Error(dir +
                 ": not a directory (a recording is a directory with meta.json and samples.csv)");
@@ -125,6 +163,7 @@ Recording Recording::load(const std::string& dir, const std::function<void(doubl
   std::vector<std::string_view> f;
   long lineno = 1;
   if (!std::getline(in, line)) throw Error(file + ":1: empty file, a header row is required");
+  checkHeaderLine(line, file);
   csv::splitLine(line, f);
   std::map<std::string, int> cols;
   std::vector<std::string> header;  // column names, for error messages
@@ -132,15 +171,16 @@ Recording Recording::load(const std::string& dir, const std::function<void(doubl
     header.emplace_back(f[i]);
     std::string name(f[i]);
     if (cols.count(name))
-      throw Error(file + ":1:" + std::to_string(i + 1) + ": duplicate column '" + name + "'");
+      throw Error(file + ":1:" + std::to_string(i + 1) + ": duplicate column '" +
+                  csv::printable(name) + "'");
     cols[name] = static_cast<int>(i);
   }
   const size_t nfields = f.size();
   auto required = [&](const std::string& name) {
     auto it = cols.find(name);
     if (it == cols.end())
-      throw Error(file + ":1: missing column '" + name +
-                  "' (meta.json says joints = " + std::to_string(n) + ")");
+      throw Error(file + ":1: missing column '" + name + "' (meta.json says joints = " +
+                  std::to_string(n) + "; the header has '" + csv::printable(line) + "')");
     return it->second;
   };
   const int c_t = required("t"), c_traj = required("traj");
@@ -289,7 +329,8 @@ Recording Recording::load(const std::string& dir, const std::function<void(doubl
         if (v.empty()) return;
         for (const char* o : ok)
           if (v == o) return;
-        throw Error(csv::Where{file, lineno, c + 1, name}.str() + ": unknown value '" + v + "'");
+        throw Error(csv::Where{file, lineno, c + 1, name}.str() + ": unknown value '" +
+                    csv::printable(v) + "'");
       };
       oneOf(ts.hardness, tc.hardness, "hardness", {"hard", "soft"});
       oneOf(ts.motion, tc.motion, "motion", {"static", "dynamic"});
@@ -302,19 +343,43 @@ Recording Recording::load(const std::string& dir, const std::function<void(doubl
   return rec;
 }
 
+namespace {
+
+// What save() is about to write must load again: samples, sizes, finite values, rising time.
+void checkWritable(const Recording& rec, const std::string& dir) {
+  const int n = rec.meta.joints;
+  const std::string where = dir + ": not written: ";
+  if (rec.samples.empty()) throw Error(where + "the recording has no samples");
+  if (rec.traj.size() != rec.samples.size() ||
+      (rec.meta.labelled && rec.truth.size() != rec.samples.size()) ||
+      (rec.has_q_cmd && rec.q_cmd.size() != rec.samples.size()))
+    throw Error(where + "per-sample columns of different lengths");
+  for (size_t i = 0; i < rec.samples.size(); ++i) {
+    const Sample& s = rec.samples[i];
+    const Status st = checkSample(s, n);
+    if (st != Status::kOk)
+      throw Error(where + "sample " + std::to_string(i) + " (t = " + csv::formatDouble(s.t) +
+                  "): " + toString(st));
+    if (i > 0 && !(s.t > rec.samples[i - 1].t))
+      throw Error(where + "sample " + std::to_string(i) + ": time " + csv::formatDouble(s.t) +
+                  " does not increase");
+  }
+}
+
+}  // namespace
+
 void Recording::save(const std::string& dir) const {
   const int n = meta.joints;
-  fs::create_directories(dir);
-  const fs::path meta_tmp = fs::path(dir) / ".meta.json.tmp",
-                 csv_tmp = fs::path(dir) / ".samples.csv.tmp";
+  checkWritable(*this, dir);
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw Error(dir + ": exists and is not a directory (a recording is a directory)");
+  fs::create_directories(dir, ec);
+  if (ec) throw Error(dir + ": cannot create the directory: " + ec.message());
+  AtomicFile meta_file((fs::path(dir) / "meta.json").string(), AtomicFile::Target::kRegular);
+  AtomicFile csv_file((fs::path(dir) / "samples.csv").string(), AtomicFile::Target::kRegular);
+  meta_file.write(meta.toJson() + "\n");
   {
-    std::ofstream out(meta_tmp);
-    out << meta.toJson() << "\n";
-    if (!out) throw Error(meta_tmp.string() + ": write failed");
-  }
-  {
-    std::ofstream out(csv_tmp, std::ios::binary);
-    if (!out) throw Error(csv_tmp.string() + ": cannot create");
     bool any_dq = false, any_ext = false;
     for (const auto& s : samples) {
       any_dq |= s.has_dq;
@@ -331,7 +396,7 @@ void Recording::save(const std::string& dir) const {
     if (any_ext) hdr("tau_ext_robot");
     if (meta.labelled)
       h += ",contact,n_contacts,link,px,py,pz,fx,fy,fz,s,hardness,motion,intent,event";
-    out << h << "\n";
+    csv_file.write(h + "\n");
     std::string row;
     for (size_t i = 0; i < samples.size(); ++i) {
       const Sample& s = samples[i];
@@ -366,12 +431,11 @@ void Recording::save(const std::string& dir) const {
         row += "," + t.hardness + "," + t.motion + "," + t.intent + "," + std::to_string(t.event);
       }
       row += '\n';
-      out << row;
+      csv_file.write(row);
     }
-    if (!out) throw Error(csv_tmp.string() + ": write failed");
   }
-  fs::rename(csv_tmp, fs::path(dir) / "samples.csv");
-  fs::rename(meta_tmp, fs::path(dir) / "meta.json");
+  csv_file.commit();
+  meta_file.commit();
 }
 
 }  // namespace proprio

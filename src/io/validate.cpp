@@ -1,6 +1,9 @@
 #include "proprio/validate.h"
 
+#include "io/recording_detail.h"
+
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -9,6 +12,8 @@
 #include "proprio/dynamics.h"
 #include "proprio/error.h"
 #include "proprio/recording.h"
+#include "proprio/robot_model.h"
+#include "proprio/sample.h"
 #include "proprio/skeleton.h"
 
 namespace proprio {
@@ -16,49 +21,46 @@ namespace fs = std::filesystem;
 
 namespace {
 constexpr double kSTolerance = 0.01;  // s from the point vs the label
+
+std::string shortNumber(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
 }
 
-ValidationReport validateRecording(const std::string& dir, size_t max_violations) {
-  ValidationReport rep;
-  Recording rec;
-  try {
-    rec = Recording::load(dir);
-  } catch (const Error& e) {
-    rep.violations.push_back(e.what());
-    return rep;
+// Finite values no robot measures (the monitor rejects such samples as kImplausible).
+template <typename Add>
+void checkPlausible(const Recording& rec, const SampleLimits& limits, Add add) {
+  for (size_t i = 0; i < rec.samples.size(); ++i) {
+    const Sample& s = rec.samples[i];
+    if (checkSample(s, limits) != Status::kImplausible) continue;
+    auto over = [&](const char* name, const JointVector& v, const JointVector& lim, bool present) {
+      for (int j = 0; present && j < v.size(); ++j)
+        if (std::abs(v[j]) > lim[j]) {
+          add(i, std::string(name) + std::to_string(j + 1) + " = " + shortNumber(v[j]) +
+                     " is beyond anything the robot measures (|value| <= " + shortNumber(lim[j]) +
+                     "); the monitor rejects this sample");
+          return;
+        }
+    };
+    if (std::abs(s.t) > limits.t) add(i, "t = " + shortNumber(s.t) + " beyond 1e9 s");
+    over("q", s.q, limits.q, true);
+    over("dq", s.dq, limits.dq, s.has_dq);
+    over("tau", s.tau, limits.tau, true);
+    over("tau_ext_robot", s.tau_ext_robot, limits.tau, s.has_tau_ext_robot);
   }
-  rep.samples = static_cast<long>(rec.samples.size());
-  const std::string csv = (fs::path(dir) / "samples.csv").string();
-  auto add = [&](size_t i, const std::string& what) {
-    if (rep.violations.size() >= max_violations) {
-      rep.truncated = true;
-      return;
-    }
-    rep.violations.push_back(csv + ":" + std::to_string(i + 2) + ": " + what);
-  };
-
-  // The robot, for the skeleton check (a recording may name a robot this machine lacks).
-  std::optional<RobotModel> model;
-  try {
-    model = RobotModel::load(Recording::resolveRobot(dir, rec.meta.robot));
-    if (model->dof() != rec.meta.joints) {
-      rep.violations.push_back((fs::path(dir) / "meta.json").string() +
-                               ": joints = " + std::to_string(rec.meta.joints) + " but robot '" +
-                               rec.meta.robot + "' has " + std::to_string(model->dof()));
-      model.reset();
-    }
-  } catch (const Error& e) {
-    rep.violations.push_back((fs::path(dir) / "meta.json").string() + ": robot: " + e.what());
-  }
-  if (rec.meta.source != "simulation" && rec.meta.source != "robot")
-    rep.violations.push_back((fs::path(dir) / "meta.json").string() +
-                             ": source must be \"simulation\" or \"robot\", got \"" +
-                             rec.meta.source + "\"");
-  if (!rec.meta.labelled) return rep;
+}
+// The ground truth sample by sample (validateRecording's checks; the skeleton's only with a
+// model): add(i, what) for each violation at sample i.
+template <typename Add>
+void checkTruth(const Recording& rec, const std::string& dir, const RobotModel* model, Add add,
+                int* event_count) {
+  (void)dir;
+  if (!rec.meta.labelled) return;
 
   std::unique_ptr<Dynamics> dyn;
   std::unique_ptr<Skeleton> skel;
-  if (model) {
+  if (model) {  // the skeleton check (validate only: it costs a forward kinematics a sample)
     dyn = std::make_unique<Dynamics>(*model);
     skel = std::make_unique<Skeleton>(*model);
   }
@@ -106,11 +108,63 @@ ValidationReport validateRecording(const std::string& dir, size_t max_violations
     }
     previous_event = t.event;
   }
-  for (const auto& [id, e] : events)
-    if (!(rec.samples[e.last].t > rec.samples[e.first].t))
-      add(e.first, "event " + std::to_string(id) + " has start = end (a single sample)");
-  rep.events = static_cast<int>(events.size());
+  // An event of one sample is allowed: a strike that bounces off between two output instants
+  // (docs/simulator.md) is seen at one sample.
+  if (event_count) *event_count = static_cast<int>(events.size());
+}
+
+}  // namespace
+
+ValidationReport validateRecording(const std::string& dir, size_t max_violations) {
+  ValidationReport rep;
+  Recording rec;
+  try {
+    rec = detail::loadRecordingFiles(dir, {});
+  } catch (const Error& e) {
+    rep.violations.push_back(e.what());
+    return rep;
+  }
+  rep.samples = static_cast<long>(rec.samples.size());
+  const std::string csv = (fs::path(dir) / "samples.csv").string();
+  auto add = [&](size_t i, const std::string& what) {
+    if (rep.violations.size() >= max_violations) {
+      rep.truncated = true;
+      return;
+    }
+    rep.violations.push_back(csv + ":" + std::to_string(i + 2) + ": " + what);
+  };
+
+  // The robot, for the skeleton check (a recording may name a robot this machine lacks).
+  std::optional<RobotModel> model;
+  try {
+    model = RobotModel::load(Recording::resolveRobot(dir, rec.meta.robot));
+    if (model->dof() != rec.meta.joints) {
+      rep.violations.push_back((fs::path(dir) / "meta.json").string() +
+                               ": joints = " + std::to_string(rec.meta.joints) + " but robot '" +
+                               rec.meta.robot + "' has " + std::to_string(model->dof()));
+      model.reset();
+    }
+  } catch (const Error& e) {
+    rep.violations.push_back((fs::path(dir) / "meta.json").string() + ": robot: " + e.what());
+  }
+  if (model) checkPlausible(rec, SampleLimits::of(*model), add);
+  checkTruth(rec, dir, model ? &*model : nullptr, add, &rep.events);
   return rep;
+}
+
+void requireConsistent(const Recording& rec, const std::string& dir) {
+  std::string first;
+  int more = 0;
+  auto add = [&](size_t i, const std::string& what) {
+    if (first.empty())
+      first = (fs::path(dir) / "samples.csv").string() + ":" + std::to_string(i + 2) + ": " + what;
+    else
+      ++more;
+  };
+  checkTruth(rec, dir, nullptr, add, nullptr);
+  if (!first.empty())
+    throw Error(first + (more ? " (and " + std::to_string(more) + " more" : " (") +
+                "; proprio validate " + dir + " lists them)");
 }
 
 }  // namespace proprio

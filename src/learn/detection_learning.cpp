@@ -6,6 +6,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <future>
@@ -21,6 +23,8 @@
 #include "proprio/error.h"
 #include "proprio/evaluation.h"
 #include "proprio/learning.h"
+
+#include "proprio/atomic_file.h"
 #include "proprio/monitor.h"
 #include "proprio/offline.h"
 #include "proprio/skeleton.h"
@@ -215,8 +219,9 @@ std::string modelFile(const std::string& dir, const std::string& name) {
   return "";
 }
 
-cv::Ptr<cv::ml::StatModel> loadLearner(const std::string& name, const std::string& path) {
-  return learn::loadDetector(name, path);
+cv::Ptr<cv::ml::StatModel> loadLearner(const std::string& name, const std::string& path,
+                                       int inputs) {
+  return learn::loadDetector(name, path, inputs);
 }
 
 // Class 0/1 per row.
@@ -553,10 +558,11 @@ const std::array<const char*, 4> kIsolationModels = {"iso_dtree", "iso_knn", "is
 
 std::vector<std::string> detectionLearners() { return {"lr", "dtree", "knn", "svm", "mlp", "rf"}; }
 
-void trainDetectors(const RobotModel& model, const std::vector<std::string>& dirs,
-                    const std::string& out_dir, const LearningOptions& o,
-                    const std::function<void(const std::string&)>& progress) {
-  if (dirs.empty()) throw Error("train: no recordings given");
+namespace {
+
+void trainInto(const RobotModel& model, const std::vector<std::string>& dirs,
+               const std::string& out_dir, const LearningOptions& o,
+               const std::function<void(const std::string&)>& progress) {
   const std::vector<Prepared> data = prepareAll(model, dirs, o, progress);
   cv::Mat X, y, Xs, ys, yf, ysf;
   gather(data, 0, o.max_train_samples, kAll, kContact, X, yf);
@@ -870,8 +876,69 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
       {"isolation_mean", iso_scaler.mean},
       {"isolation_scale", iso_scaler.scale},
       {"data", dirs}};
-  std::ofstream(fs::path(out_dir) / "model.json") << meta.dump(2) << "\n";
+  writeFileAtomically((fs::path(out_dir) / "model.json").string(), meta.dump(2) + "\n");
 }
+
+// A directory beside `out` to train into: `out` changes only once the whole set is written.
+fs::path stagingDirectory(const fs::path& out) {
+  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  std::string tmpl = (parent / ("." + out.filename().string() + ".train.XXXXXX")).string();
+  if (!::mkdtemp(tmpl.data()))
+    throw Error(out.string() + ": cannot create a directory beside it: " + std::strerror(errno));
+  return tmpl;
+}
+
+// Puts the finished set `staged` in the place of `out` (a former set is removed only after).
+void replaceDirectory(const fs::path& staged, const fs::path& out) {
+  std::error_code ec;
+  fs::path old;
+  if (fs::exists(out, ec)) {
+    old = staged.string() + ".old";
+    fs::rename(out, old, ec);
+    if (ec) throw Error(out.string() + ": cannot move the former set aside: " + ec.message());
+  }
+  fs::rename(staged, out, ec);
+  if (ec) {
+    if (!old.empty()) fs::rename(old, out);
+    throw Error(out.string() + ": cannot put the new set in place: " + ec.message());
+  }
+  if (!old.empty()) fs::remove_all(old, ec);
+}
+
+}  // namespace
+
+void trainDetectors(const RobotModel& model, const std::vector<std::string>& dirs,
+                    const std::string& out_dir, const LearningOptions& o,
+                    const std::function<void(const std::string&)>& progress) {
+  if (dirs.empty()) throw Error("train: no recordings given");
+  const fs::path out(out_dir);
+  std::error_code ec;
+  if (fs::exists(out, ec)) {
+    if (!fs::is_directory(out, ec))
+      throw Error(out_dir + ": exists and is not a directory (a model set is a directory)");
+    if (!fs::is_empty(out, ec) && !fs::exists(out / "model.json", ec))
+      throw Error(out_dir +
+                  ": a non-empty directory that is not a model set (no model.json); "
+                  "train into a new or empty directory");
+  }
+  const fs::path staged = stagingDirectory(out);
+  try {
+    trainInto(model, dirs, staged.string(), o, progress);
+    replaceDirectory(staged, out);
+  } catch (...) {
+    fs::remove_all(staged, ec);
+    throw;
+  }
+}
+
+namespace {
+std::vector<ResultRow> evaluateSet(const RobotModel& model, const std::vector<std::string>& dirs,
+                                   const std::string& models_dir,
+                                   const std::function<void(const std::string&)>& progress,
+                                   bool all_test, const Calibration* calibration, bool validation);
+}  // namespace
 
 std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
                                          const std::vector<std::string>& dirs,
@@ -879,6 +946,18 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
                                          const std::function<void(const std::string&)>& progress,
                                          bool all_test, const Calibration* calibration,
                                          bool validation) {
+  try {
+    return evaluateSet(model, dirs, models_dir, progress, all_test, calibration, validation);
+  } catch (const json::exception& e) {  // a key of the wrong type in model.json
+    throw Error((fs::path(models_dir) / "model.json").string() + ": " + e.what());
+  }
+}
+
+namespace {
+std::vector<ResultRow> evaluateSet(const RobotModel& model, const std::vector<std::string>& dirs,
+                                   const std::string& models_dir,
+                                   const std::function<void(const std::string&)>& progress,
+                                   bool all_test, const Calibration* calibration, bool validation) {
   const json meta = learn::readModelSet(models_dir, model);
   LearningOptions o;
   o.seed = meta.value("seed", 1ULL);
@@ -958,8 +1037,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
   for (const std::string& name : detectionLearners()) {
     const std::string file = modelFile(models_dir, name);
     if (file.empty()) continue;  // a partial set (the shipped defaults hold the best only)
-    const auto m = loadLearner(name, file);
-    if (!m || !m->isTrained()) throw Error(file + ": cannot load the model");
+    const auto m = loadLearner(name, file, Xn.cols);
     const auto t0 = std::chrono::steady_clock::now();
     const std::vector<char> frame = predict(name, m, Xn);
     const double us = static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -1039,7 +1117,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
       const std::string file = modelFile(models_dir, name);
       if (file.empty()) continue;
       const std::string kind = name.substr(4);
-      const auto m = loadLearner(kind, file);
+      const auto m = loadLearner(kind, file, Xc.cols);
       cv::Mat out;
       if (kind == "knn")
         m.dynamicCast<cv::ml::KNearest>()->findNearest(Xc, 7, out);
@@ -1076,8 +1154,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
       if (!meta["hardness"].contains(placement)) continue;
       const std::string file = modelFile(models_dir, "hardness_" + placement);
       if (file.empty()) continue;
-      const auto net = cv::Algorithm::load<cv::ml::ANN_MLP>(file);
-      if (!net || !net->isTrained()) throw Error(file + ": cannot load the model");
+      const auto net = learn::loadModel<cv::ml::ANN_MLP>(file);
       Scaler hs;
       hs.mean = meta["hardness"][placement].at("mean").get<std::vector<float>>();
       hs.scale = meta["hardness"][placement].at("scale").get<std::vector<float>>();
@@ -1123,11 +1200,10 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
         const fs::path file =
             fs::path(models_dir) / meta["event_classes"][cls][horizonName(h)].at("file");
         if (!fs::exists(file)) continue;
-        const auto forest = cv::Algorithm::load<cv::ml::RTrees>(file.string());
-        if (!forest || !forest->isTrained()) throw Error(file.string() + ": cannot load the model");
         std::vector<int> labels;
         const cv::Mat X = eventRows(es, split, static_cast<int>(c), &labels);
         if (X.rows == 0) continue;
+        const auto forest = learn::loadModel<cv::ml::RTrees>(file.string(), X.cols);
         const std::vector<int> pred = forestPredict(forest, X);
         const std::string method = "event_rf@" + horizonName(h);
         if (c == kLinkClass) {  // event-level isolation: which link, from the event's start
@@ -1183,7 +1259,7 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
       if (file.empty()) continue;
       const bool forest = name == "point_rf";
       if (forest && Xsi.empty()) continue;
-      const auto m = loadLearner(forest ? "rf" : "mlp", file);
+      const auto m = loadLearner(forest ? "rf" : "mlp", file, forest ? Xsi.cols : Xs.cols);
       cv::Mat out;
       m->predict(forest ? Xsi : Xs, out);
       double sum = 0.0, sum_where = 0.0;
@@ -1219,5 +1295,6 @@ std::vector<ResultRow> evaluateDetectors(const RobotModel& model,
   }
   return rows;
 }
+}  // namespace
 
 }  // namespace proprio

@@ -5,6 +5,10 @@
 #include <opencv2/core.hpp>
 #include <opencv2/ml.hpp>
 
+#include <type_traits>
+
+#include "proprio/error.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -105,17 +109,48 @@ struct Scaler {
   }
 };
 
-/// A per-sample learner of a set by its name (lr, dtree, knn, svm, mlp), from its file; null
-/// when OpenCV cannot read it. Throws std::invalid_argument for an unknown name.
-inline cv::Ptr<cv::ml::StatModel> loadDetector(const std::string& name, const std::string& path) {
+/// A model file of a set, checked before OpenCV reads it: the file must hold a model of class
+/// T (its top-level node, e.g. "opencv_ml_svm"), trained, and taking `inputs` features (when
+/// inputs >= 0). Throws proprio::Error naming the file otherwise: OpenCV reads another
+/// learner's file as T without complaint and crashes on the first prediction.
+template <typename T>
+cv::Ptr<T> loadModel(const std::string& path, int inputs = -1) {
+  const std::string expected = T::create()->getDefaultName();
+  std::string node;
+  cv::Ptr<T> m;
+  try {
+    cv::FileStorage fs(path, cv::FileStorage::READ);
+    if (!fs.isOpened()) throw Error(path + ": cannot open the model file");
+    node = fs.getFirstTopLevelNode().name();
+    if (node != expected)
+      throw Error(path + ": holds a model '" + node + "', expected '" + expected +
+                  "' (a file of another learner or task in its place)");
+    m = cv::Algorithm::load<T>(path);
+  } catch (const cv::Exception& e) {
+    throw Error(path + ": not a readable OpenCV model: " + e.msg);
+  }
+  if (!m || !m->isTrained()) throw Error(path + ": cannot load the model");
+  // OpenCV's logistic regression counts its bias as one more variable.
+  const int vars = m->getVarCount() - (std::is_same_v<T, cv::ml::LogisticRegression> ? 1 : 0);
+  if (inputs >= 0 && vars != inputs)
+    throw Error(path + ": the model takes " + std::to_string(vars) +
+                " inputs, the set's features have " + std::to_string(inputs) +
+                " (a file of another task in its place)");
+  return m;
+}
+
+/// A per-sample learner of a set by its name (lr, dtree, knn, svm, mlp, rf), from its file,
+/// checked as loadModel does. Throws proprio::Error for an unknown name or a bad file.
+inline cv::Ptr<cv::ml::StatModel> loadDetector(const std::string& name, const std::string& path,
+                                               int inputs = -1) {
   using namespace cv::ml;
-  if (name == "lr") return cv::Algorithm::load<LogisticRegression>(path);
-  if (name == "dtree") return cv::Algorithm::load<DTrees>(path);
-  if (name == "knn") return cv::Algorithm::load<KNearest>(path);
-  if (name == "svm") return cv::Algorithm::load<SVM>(path);
-  if (name == "mlp") return cv::Algorithm::load<ANN_MLP>(path);
-  if (name == "rf") return cv::Algorithm::load<RTrees>(path);
-  throw std::invalid_argument("unknown learner '" + name + "' (lr, dtree, knn, svm, mlp, rf)");
+  if (name == "lr") return loadModel<LogisticRegression>(path, inputs);
+  if (name == "dtree") return loadModel<DTrees>(path, inputs);
+  if (name == "knn") return loadModel<KNearest>(path, inputs);
+  if (name == "svm") return loadModel<SVM>(path, inputs);
+  if (name == "mlp") return loadModel<ANN_MLP>(path, inputs);
+  if (name == "rf") return loadModel<RTrees>(path, inputs);
+  throw Error("unknown learner '" + name + "' (lr, dtree, knn, svm, mlp, rf)");
 }
 
 /// "20ms", "1000ms": a horizon's name in file names and results.

@@ -92,12 +92,7 @@ struct LearnedModels::Impl {
     if (file.empty())
       throw Error((fs::path(dir) / (o.detector + ".yml")).string() +
                   ": no such model in the set (train it, or choose another detector)");
-    try {
-      detector = learn::loadDetector(o.detector, file);
-    } catch (const std::invalid_argument& e) {
-      throw Error("learned models: " + std::string(e.what()));
-    }
-    if (!detector || !detector->isTrained()) throw Error(file + ": cannot load the model");
+    detector = learn::loadDetector(o.detector, file, 2 * n + 1);
     const std::string h = learn::horizonName(o.class_horizon_s);
     for (size_t c = 0; c < kClasses.size(); ++c) {
       if (!meta.contains("event_classes") || !meta["event_classes"].contains(kClasses[c]) ||
@@ -106,8 +101,7 @@ struct LearnedModels::Impl {
       const std::string f =
           existing(dir, meta["event_classes"][kClasses[c]][h].at("file").get<std::string>());
       if (f.empty()) continue;
-      forests[c] = cv::Algorithm::load<cv::ml::RTrees>(f);
-      if (!forests[c] || !forests[c]->isTrained()) throw Error(f + ": cannot load the model");
+      forests[c] = learn::loadModel<cv::ml::RTrees>(f, learn::EventSummary::featureCount(n));
     }
     row.create(1, 2 * n + 1, CV_32F);
     if (o.detector == "svm") prepareFastSvm();
@@ -269,8 +263,11 @@ struct LearnedModels::Impl {
 };
 
 LearnedModels::LearnedModels(const RobotModel& model, const std::string& dir,
-                             const LearnedOptions& options)
-    : impl_(std::make_unique<Impl>(model, dir, options)) {}
+                             const LearnedOptions& options) try
+    : impl_(std::make_unique<Impl>(model, dir, options)) {
+} catch (const nlohmann::json::exception& e) {  // a key of the wrong type in model.json
+  throw Error((fs::path(dir) / "model.json").string() + ": " + e.what());
+}
 LearnedModels::~LearnedModels() = default;
 
 std::string LearnedModels::defaultDirectory(const RobotModel& model) {

@@ -54,7 +54,7 @@ TEST(Validate, NamesEachKindOfViolation) {
   expectViolation(r, "resumes after other samples");
   r = good;
   r.meta.source = "lab";
-  expectViolation(r, "source must be");
+  expectViolation(r, "'source' must be");
   fs::remove_all(dir);
 }
 

@@ -1,5 +1,7 @@
 #include "bag_io.h"
 
+#include "bag_check.h"
+
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/JointState.h>
@@ -9,8 +11,10 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 
+#include "proprio/atomic_file.h"
 #include "proprio/error.h"
 #include "proprio/live_input.h"
 #include "proprio/robot_model.h"
@@ -46,9 +50,10 @@ std::string fmt(double v) {
 
 }  // namespace
 
-Recording importBag(const std::string& bag_path, const ImportOptions& options,
-                    const std::function<void(double)>& progress) {
-  if (!fs::exists(bag_path)) throw Error(bag_path + ": no such bag file");
+namespace {
+
+Recording readBag(const std::string& bag_path, const ImportOptions& options,
+                  const std::function<void(double)>& progress) {
   rosbag::Bag bag;
   try {
     bag.open(bag_path, rosbag::bagmode::Read);
@@ -73,7 +78,7 @@ Recording importBag(const std::string& bag_path, const ImportOptions& options,
       json j;
       try {
         j = json::parse(s->data);
-      } catch (const json::parse_error& e) {
+      } catch (const json::exception& e) {
         throw Error(where + ": malformed JSON: " + e.what());
       }
       rec.meta = RecordingMeta::fromJson(j.at("meta").dump(), where);
@@ -199,6 +204,71 @@ Recording importBag(const std::string& bag_path, const ImportOptions& options,
   return rec;
 }
 
+}  // namespace
+
+Recording importBag(const std::string& bag_path, const ImportOptions& options,
+                    const std::function<void(double)>& progress) {
+  if (!fs::exists(bag_path)) throw Error(bag_path + ": no such bag file");
+  if (!fs::is_regular_file(bag_path)) throw Error(bag_path + ": not a regular file");
+  checkBagStructure(bag_path);  // rosbag trusts the sizes and counts it reads
+  try {
+    return readBag(bag_path, options, progress);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {  // rosbag's and the message deserializers' errors
+    throw Error(bag_path + ": cannot read the bag: " + e.what());
+  }
+}
+
+// The recording's messages: the proprio metadata, then per sample the external torque (when
+// carried) and the joint state.
+static void writeMessages(rosbag::Bag& bag, const Recording& rec,
+                          const std::vector<std::string>& names, const ExportOptions& options) {
+  const int n = rec.meta.joints;
+  const double t0 = rec.samples.empty() ? 0.0 : rec.samples.front().t;
+  json meta = {{"meta", json::parse(rec.meta.toJson())},
+               {"stamp_offset_s", options.stamp_offset_s},
+               {"joint_states_topic", options.joint_states_topic},
+               {"external_torque_topic", options.external_torque_topic},
+               {"traj", json::array()}};
+  for (size_t i = 0; i < rec.samples.size(); ++i)
+    if (i == 0 || rec.traj[i] != rec.traj[i - 1])
+      meta["traj"].push_back({rec.samples[i].t, rec.traj[i]});
+  std_msgs::String meta_msg;
+  meta_msg.data = meta.dump();
+  const std::int64_t offset_ns = std::llround(options.stamp_offset_s * 1e9);
+  auto stampAt = [&](double t) {
+    ros::Time stamp;
+    stamp.fromNSec(static_cast<std::uint64_t>(std::llround(t * 1e9) + offset_ns));
+    return stamp;
+  };
+  bag.write(kMetaTopic, stampAt(t0), meta_msg);
+
+  sensor_msgs::JointState js, ext;
+  js.name = names;
+  ext.name = names;
+  js.position.resize(static_cast<size_t>(n));
+  js.effort.resize(static_cast<size_t>(n));
+  ext.effort.resize(static_cast<size_t>(n));
+  for (const Sample& s : rec.samples) {
+    const ros::Time stamp = stampAt(s.t);
+    js.header.stamp = stamp;
+    js.velocity.resize(s.has_dq ? static_cast<size_t>(n) : 0);
+    for (int j = 0; j < n; ++j) {
+      const auto k = static_cast<size_t>(j);
+      js.position[k] = s.q[j];
+      js.effort[k] = s.tau[j];
+      if (s.has_dq) js.velocity[k] = s.dq[j];
+    }
+    if (s.has_tau_ext_robot && !options.external_torque_topic.empty()) {
+      ext.header.stamp = stamp;
+      for (int j = 0; j < n; ++j) ext.effort[static_cast<size_t>(j)] = s.tau_ext_robot[j];
+      bag.write(options.external_torque_topic, stamp, ext);  // before the joint state
+    }
+    bag.write(options.joint_states_topic, stamp, js);
+  }
+}
+
 void exportBag(const Recording& rec, const std::vector<std::string>& model_joint_names,
                const std::string& bag_path, const ExportOptions& options) {
   const int n = rec.meta.joints;
@@ -209,59 +279,22 @@ void exportBag(const Recording& rec, const std::vector<std::string>& model_joint
                 std::to_string(n) + " joints");
   if (!rec.samples.empty() && rec.samples.front().t + options.stamp_offset_s <= 0.0)
     throw Error("export-bag: the first sample's time plus the stamp offset must be positive");
-  const fs::path final_path(bag_path);
-  const fs::path tmp = final_path.parent_path() / ("." + final_path.filename().string() + ".tmp");
+  // rosbag writes the file itself (it seeks back to its header): a regular file only.
+  AtomicFile out(bag_path, AtomicFile::Target::kRegular);
+  // A failed write leaves rosbag's Bag unable to close without throwing again, and its
+  // destructor would then end the process; such a Bag is kept (reachable, never destroyed)
+  // once its error has been reported.
+  static std::vector<std::unique_ptr<rosbag::Bag>> abandoned;
+  auto bag = std::make_unique<rosbag::Bag>();
   try {
-    rosbag::Bag bag;
-    bag.open(tmp.string(), rosbag::bagmode::Write);
-    const double t0 = rec.samples.empty() ? 0.0 : rec.samples.front().t;
-    json meta = {{"meta", json::parse(rec.meta.toJson())},
-                 {"stamp_offset_s", options.stamp_offset_s},
-                 {"joint_states_topic", options.joint_states_topic},
-                 {"external_torque_topic", options.external_torque_topic},
-                 {"traj", json::array()}};
-    for (size_t i = 0; i < rec.samples.size(); ++i)
-      if (i == 0 || rec.traj[i] != rec.traj[i - 1])
-        meta["traj"].push_back({rec.samples[i].t, rec.traj[i]});
-    std_msgs::String meta_msg;
-    meta_msg.data = meta.dump();
-    const std::int64_t offset_ns = std::llround(options.stamp_offset_s * 1e9);
-    auto stampAt = [&](double t) {
-      ros::Time stamp;
-      stamp.fromNSec(static_cast<std::uint64_t>(std::llround(t * 1e9) + offset_ns));
-      return stamp;
-    };
-    bag.write(kMetaTopic, stampAt(t0), meta_msg);
-
-    sensor_msgs::JointState js, ext;
-    js.name = names;
-    ext.name = names;
-    js.position.resize(static_cast<size_t>(n));
-    js.effort.resize(static_cast<size_t>(n));
-    ext.effort.resize(static_cast<size_t>(n));
-    for (const Sample& s : rec.samples) {
-      const ros::Time stamp = stampAt(s.t);
-      js.header.stamp = stamp;
-      js.velocity.resize(s.has_dq ? static_cast<size_t>(n) : 0);
-      for (int j = 0; j < n; ++j) {
-        const auto k = static_cast<size_t>(j);
-        js.position[k] = s.q[j];
-        js.effort[k] = s.tau[j];
-        if (s.has_dq) js.velocity[k] = s.dq[j];
-      }
-      if (s.has_tau_ext_robot && !options.external_torque_topic.empty()) {
-        ext.header.stamp = stamp;
-        for (int j = 0; j < n; ++j) ext.effort[static_cast<size_t>(j)] = s.tau_ext_robot[j];
-        bag.write(options.external_torque_topic, stamp, ext);  // before the joint state
-      }
-      bag.write(options.joint_states_topic, stamp, js);
-    }
-    bag.close();
-  } catch (const rosbag::BagException& e) {
-    fs::remove(tmp);
+    bag->open(out.writingPath(), rosbag::bagmode::Write);
+    writeMessages(*bag, rec, names, options);
+    bag->close();
+  } catch (const std::exception& e) {
+    abandoned.push_back(std::move(bag));
     throw Error(bag_path + ": cannot write the bag: " + e.what());
   }
-  fs::rename(tmp, final_path);
+  out.commit();
 }
 
 }  // namespace proprio::bag
