@@ -48,6 +48,7 @@ proprio_add_test(test_localization localization/localization_test.cpp)
 target_link_libraries(test_localization PRIVATE mujoco::mujoco)
 proprio_add_test(test_learn learn/learning_test.cpp learn/learned_test.cpp)
 proprio_add_test(test_live live/live_input_test.cpp live/event_localizer_test.cpp)
+proprio_add_test(test_soak live/soak_test.cpp)
 
 # ROS 1: bags and the live node (built when apps/ros is).
 if(PROPRIO_HAVE_ROS)

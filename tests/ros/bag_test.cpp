@@ -5,8 +5,12 @@
 #include <rosbag/bag.h>
 #include <sensor_msgs/JointState.h>
 
+#include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <sstream>
 
 #include "bag_io.h"
 #include "proprio/error.h"
@@ -131,6 +135,67 @@ TEST(Bag, BadBagsAreNamed) {
   bag::ImportOptions names;
   names.joint_names = {"a", "b", "c", "d", "e", "f", "g"};
   expectError(path, names, "no message joint for model joint 1 ('a')");
+}
+
+// One corrupted byte anywhere in a bag: import ends quickly with an error naming the bag, or
+// imports (a byte of a value); it never crashes, hangs or allocates without bound (rosbag alone
+// grew past 3 GB on a corrupted count). Every byte of the headers and index is tried with
+// several values, and a stride of the message data.
+TEST(Bag, EveryCorruptedByteEndsInAnErrorOrARecording) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SimulationOptions so;
+  so.scenario = "free";
+  so.duration_s = 0.2;
+  so.seed = 5;
+  const fs::path dir = tempDir("corrupt");
+  const Recording rec = simulate(model, "iiwa14", so);
+  const std::string good = (dir / "good.bag").string();
+  bag::exportBag(rec, model.jointNames(), good, {});
+  std::string bytes;
+  {
+    std::ifstream in(good, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    bytes = ss.str();
+  }
+  ASSERT_GT(bytes.size(), 4096u);
+  // Every byte of the bag header's fields, of the first chunk's header and first messages, and
+  // of the connection, chunk-info and index records at the end; a stride through the messages.
+  std::vector<size_t> positions;
+  auto every = [&](size_t from, size_t to) {
+    for (size_t p = from; p < std::min(to, bytes.size()); ++p) positions.push_back(p);
+  };
+  every(0, 600);
+  every(4096, 4500);
+  for (size_t p = 4500; p + 1500 < bytes.size(); p += 97) positions.push_back(p);
+  every(bytes.size() - 1500, bytes.size());
+  const std::string bad = (dir / "bad.bag").string();
+  int errors = 0, imported = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (size_t p : positions) {
+    const unsigned char flipped = static_cast<unsigned char>(bytes[p] ^ 0x40);
+    for (const unsigned char v :
+         {static_cast<unsigned char>(0x00), static_cast<unsigned char>(0xFF), flipped}) {
+      if (static_cast<unsigned char>(bytes[p]) == v) continue;
+      std::string copy = bytes;
+      copy[p] = static_cast<char>(v);
+      { std::ofstream(bad, std::ios::binary) << copy; }
+      try {
+        bag::importBag(bad, {});
+        ++imported;
+      } catch (const Error& e) {
+        ++errors;
+        ASSERT_NE(std::string(e.what()).find(bad), std::string::npos)
+            << "byte " << p << ": " << e.what();
+      }
+    }
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_GT(errors, 1000);
+  EXPECT_GT(imported, 0);  // a flipped bit of a joint angle is still a bag
+  std::cout << positions.size() << " positions, " << errors << " errors, " << imported
+            << " imported in " << s << " s\n";
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "proprio/error.h"
@@ -82,7 +83,9 @@ class Walker {
   }
 
   // The records in [begin, end); inside a chunk only message data and connections may appear.
+  // (begin: where the chunk's data starts, so that offsets inside it are relative to it.)
   void records(size_t begin, size_t end, bool in_chunk) {
+    const size_t base = begin;
     size_t p = begin;
     while (p < end) {
       const size_t at = p;
@@ -100,12 +103,13 @@ class Walker {
       if (dlen > end - p)
         fail(at, "record data of " + std::to_string(dlen) + " bytes, " + std::to_string(end - p) +
                      " are left");
-      record(f, at, p, dlen, in_chunk);
+      record(f, at, p, dlen, in_chunk, at - base);
       p += dlen;
     }
   }
 
-  void record(const Fields& f, size_t at, size_t data, std::uint32_t dlen, bool in_chunk) {
+  void record(const Fields& f, size_t at, size_t data, std::uint32_t dlen, bool in_chunk,
+              size_t offset_in_chunk) {
     const auto op = static_cast<std::uint8_t>(field(f, "op", 1, at));
     if (in_chunk && op != kMessageData && op != kConnection)
       fail(at, "record of op " + std::to_string(op) + " inside a chunk");
@@ -130,6 +134,10 @@ class Walker {
           fail(at, "unknown chunk compression '" + comp + "'");
         if (size > kMaxChunkBytes)
           fail(at, "chunk of " + std::to_string(size) + " bytes uncompressed");
+        chunk_starts_.insert(at);
+        chunk_messages_.clear();
+        chunk_size_ = size;
+        chunk_known_ = comp == "none";
         if (comp == "none") {
           if (size != dlen)
             fail(at, "uncompressed chunk of " + std::to_string(dlen) + " bytes says size " +
@@ -145,6 +153,17 @@ class Walker {
         if (count * 12 != dlen)
           fail(at, "index data of " + std::to_string(count) + " entries in " +
                        std::to_string(dlen) + " bytes (12 each)");
+        const std::uint64_t conn = field(f, "conn", 4, at);
+        for (std::uint64_t k = 0; k < count; ++k) {
+          // Each entry points at a message of this connection in the chunk before it.
+          const std::uint32_t off = u32(data + 12 * k + 8);
+          auto it = chunk_messages_.find(off);
+          if (off >= chunk_size_ ||
+              (chunk_known_ && (it == chunk_messages_.end() || it->second != conn)))
+            fail(data + 12 * k, "index entry points at offset " + std::to_string(off) +
+                                    ", where the chunk holds no message of connection " +
+                                    std::to_string(conn));
+        }
         return;
       }
       case kChunkInfo: {
@@ -153,7 +172,8 @@ class Walker {
         field(f, "start_time", 8, at);
         field(f, "end_time", 8, at);
         const std::uint64_t count = field(f, "count", 4, at);
-        if (pos >= b_.size()) fail(at, "chunk_pos " + std::to_string(pos) + " past the end");
+        if (!chunk_starts_.count(pos))
+          fail(at, "chunk_pos " + std::to_string(pos) + " is not where a chunk starts");
         if (count * 8 != dlen)
           fail(at, "chunk info of " + std::to_string(count) + " connections in " +
                        std::to_string(dlen) + " bytes (8 each)");
@@ -168,6 +188,7 @@ class Walker {
       case kMessageData:
         connection(field(f, "conn", 4, at), at);
         field(f, "time", 8, at);
+        if (in_chunk) chunk_messages_[offset_in_chunk] = field(f, "conn", 4, at);
         return;
       default:
         fail(at, "unknown record op " + std::to_string(op));
@@ -184,6 +205,10 @@ class Walker {
   std::string name_;
   std::uint64_t conn_count_ = 0;
   bool have_header_ = false;
+  std::set<size_t> chunk_starts_;                          // file offsets of chunk records
+  std::map<std::uint64_t, std::uint64_t> chunk_messages_;  // last chunk: offset -> connection
+  std::uint64_t chunk_size_ = 0;
+  bool chunk_known_ = false;  // the last chunk was uncompressed, its messages known
 };
 
 }  // namespace
