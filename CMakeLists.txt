@@ -12,7 +12,8 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(PROPRIO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PROPRIO_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(PROPRIO_BUILD_ROS "Build the ROS 1 node and bag commands when ROS 1 is installed" ON)
-if(PROPRIO_BUILD_TESTS)
+option(PROPRIO_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang; scripts/fuzz.sh)" OFF)
+if(PROPRIO_BUILD_TESTS OR PROPRIO_BUILD_FUZZERS)
   enable_testing()
 endif()
 
@@ -34,6 +35,9 @@ if(PROPRIO_BUILD_ROS)
 endif()
 add_subdirectory(apps/cli)
 add_subdirectory(examples)
+if(PROPRIO_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
 
 if(PROPRIO_BUILD_TESTS)
   add_subdirectory(tests)
@@ -44,7 +48,8 @@ if(PROPRIO_BUILD_TESTS)
          ${PROJECT_SOURCE_DIR}/include/*.h ${PROJECT_SOURCE_DIR}/src/*.h ${PROJECT_SOURCE_DIR}/src/*.cpp
          ${PROJECT_SOURCE_DIR}/apps/*.h ${PROJECT_SOURCE_DIR}/apps/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.h
          ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/bench/*.cpp
-         ${PROJECT_SOURCE_DIR}/examples/*.cpp)
+         ${PROJECT_SOURCE_DIR}/examples/*.cpp ${PROJECT_SOURCE_DIR}/fuzz/*.cpp
+         ${PROJECT_SOURCE_DIR}/fuzz/*.h)
     add_test(NAME Style.ClangFormat
              COMMAND ${PROPRIO_CLANG_FORMAT} --dry-run --Werror ${PROPRIO_FORMATTED_SOURCES})
   endif()

@@ -14,6 +14,7 @@ packages=(
   libcli11-dev           # the command line
   libgtest-dev           # tests
   libbenchmark-dev       # benchmarks
+  clang libfuzzer-14-dev libclang-rt-14-dev  # the sanitizer build and the fuzz targets
   liborocos-kdl-dev      # independent dynamics, used by the tests to cross-check ours
   libkdl-parser-dev      # KDL from our URDF files
   # ROS 1 (Debian's own packages): the node, its messages, bags, and roscore for its tests

@@ -52,7 +52,7 @@ std::string eventToJson(const Event& e, int dof, const std::string& method,
   for (int k = 0; k < dof; ++k) peak.push_back(e.peak_tau_ext[k]);
   j["peak_tau_ext"] = peak;
   j["peak_ratio"] = e.peak_ratio;
-  return j.dump();
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);  // bad UTF-8 from a file: U+FFFD
 }
 
 void writeResults(std::ostream& os, const std::vector<ResultRow>& rows) {
@@ -66,7 +66,7 @@ void writeResults(std::ostream& os, const std::vector<ResultRow>& rows) {
     if (!r.split.empty()) j["split"] = r.split;
     arr.push_back(j);
   }
-  os << json{{"rows", arr}}.dump(2) << "\n";
+  os << json{{"rows", arr}}.dump(2, ' ', false, json::error_handler_t::replace) << "\n";
 }
 
 }  // namespace proprio

@@ -5,7 +5,10 @@
 #include <rosbag/bag.h>
 #include <sensor_msgs/JointState.h>
 
+#include <sys/resource.h>
+
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -195,6 +198,42 @@ TEST(Bag, EveryCorruptedByteEndsInAnErrorOrARecording) {
   EXPECT_GT(imported, 0);  // a flipped bit of a joint angle is still a bag
   std::cout << positions.size() << " positions, " << errors << " errors, " << imported
             << " imported in " << s << " s\n";
+  fs::remove_all(dir);
+}
+
+// A full disk (a file size limit, SIGXFSZ ignored) while rosbag writes: an error naming the
+// bag, no abort (rosbag's Bag threw again from its destructor), no temporary file, the old bag
+// kept.
+TEST(Bag, ExportOnAFullDiskFailsCleanly) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SimulationOptions so;
+  so.scenario = "free";
+  so.duration_s = 2.0;
+  const Recording rec = simulate(model, "iiwa14", so);
+  const fs::path dir = tempDir("full");
+  const std::string path = (dir / "rec.bag").string();
+  { std::ofstream(path) << "old"; }
+  struct rlimit old {};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+  const auto previous = std::signal(SIGXFSZ, SIG_IGN);
+  struct rlimit small = old;
+  small.rlim_cur = 64 * 1024;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  std::string what;
+  try {
+    bag::exportBag(rec, model.jointNames(), path, {});
+  } catch (const Error& e) {
+    what = e.what();
+  }
+  ::setrlimit(RLIMIT_FSIZE, &old);
+  std::signal(SIGXFSZ, previous);
+  EXPECT_NE(what.find(path + ": cannot write the bag"), std::string::npos) << what;
+  std::ifstream in(path);
+  std::string content;
+  std::getline(in, content);
+  EXPECT_EQ(content, "old");
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string(), "rec.bag") << "left over: " << e.path();
   fs::remove_all(dir);
 }
 

@@ -1,0 +1,30 @@
+# libFuzzer targets (clang: configure with CMAKE_CXX_COMPILER=clang++ and
+# -DPROPRIO_BUILD_FUZZERS=ON; scripts/fuzz.sh does it). The library is compiled with
+# -fsanitize=fuzzer-no-link,address,undefined by that script, so coverage guides the fuzzer
+# through proprio's own code. Each target is also a CTest (Fuzz.NAME) that runs for
+# PROPRIO_FUZZ_SECONDS from the seed corpus in fuzz/corpus/NAME.
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "proprio: PROPRIO_BUILD_FUZZERS needs clang (CMAKE_CXX_COMPILER=clang++)")
+endif()
+set(PROPRIO_FUZZ_SECONDS 20 CACHE STRING "Seconds each Fuzz.* CTest runs its target")
+
+function(proprio_fuzzer name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus/${name})
+  file(MAKE_DIRECTORY ${work})
+  add_test(NAME Fuzz.${name}
+           COMMAND ${name} -max_total_time=${PROPRIO_FUZZ_SECONDS} -rss_limit_mb=2048 -timeout=10
+                   -print_final_stats=1 ${work} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+endfunction()
+
+proprio_fuzzer(fuzz_recording proprio::core)
+proprio_fuzzer(fuzz_calibration proprio::core)
+proprio_fuzzer(fuzz_model_set proprio::core nlohmann_json::nlohmann_json)
+proprio_fuzzer(fuzz_events_json proprio::core nlohmann_json::nlohmann_json)
+if(PROPRIO_HAVE_ROS)
+  proprio_fuzzer(fuzz_bag proprio_bag)
+  set_target_properties(fuzz_bag PROPERTIES CXX_STANDARD 17)
+endif()

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# One instrumented build (clang, AddressSanitizer + UndefinedBehaviorSanitizer, and libFuzzer's
+# coverage) in build-sanitize/, serving two checks:
+#   - the whole test suite under the sanitizers: any invalid access, leak or undefined
+#     behaviour fails the test it happens in;
+#   - the fuzz targets of fuzz/, each for PROPRIO_FUZZ_SECONDS (20) from its seed corpus.
+# Called by scripts/test.sh after the plain build's tests; PROPRIO_SANITIZE=0 there skips it.
+# Extra arguments go to ctest.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+flags="-fsanitize=address,undefined,fuzzer-no-link -fno-omit-frame-pointer"
+flags+=" -fno-sanitize-recover=undefined -fno-sanitize=vptr -g1"
+cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+  -DPROPRIO_BUILD_BENCHMARKS=OFF -DPROPRIO_BUILD_FUZZERS=ON \
+  -DPROPRIO_FUZZ_SECONDS="${PROPRIO_FUZZ_SECONDS:-20}" -DCMAKE_CXX_FLAGS="$flags" \
+  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" >&2
+cmake --build build-sanitize -j"$(nproc)" >&2
+export ASAN_OPTIONS="detect_leaks=1:check_initialization_order=1"
+export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+# The soak streams 10 minutes here (an hour in the plain build).
+export PROPRIO_SOAK_MINUTES=10
+ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)" -E "^Style\." "$@"
