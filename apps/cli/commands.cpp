@@ -778,8 +778,23 @@ int runTrain(const LearnArgs& a) {
   return 0;
 }
 
+// The per-sample models a set may hold that this one lacks: evaluate skips them (the shipped
+// set holds the best of each task only), and says so.
+void noteAbsentModels(const std::string& dir) {
+  std::string absent;
+  std::vector<std::string> names = detectionLearners();
+  for (const char* n :
+       {"iso_dtree", "iso_knn", "iso_mlp", "iso_rf", "point_nn1", "point_nn2", "point_rf"})
+    names.push_back(n);
+  for (const std::string& n : names)
+    if (!fs::exists(fs::path(dir) / (n + ".yml")) && !fs::exists(fs::path(dir) / (n + ".yml.gz")))
+      absent += (absent.empty() ? "" : ", ") + n;
+  if (!absent.empty()) std::cerr << "evaluate: " << dir << " holds no " << absent << " (skipped)\n";
+}
+
 int runEvaluate(const LearnArgs& a) {
   const RobotModel model = learnRobot(a);
+  noteAbsentModels(a.models);
   Calibration calibration;
   if (!a.calibration.empty()) calibration = Calibration::load(a.calibration, model);
   const std::vector<ResultRow> rows = evaluateDetectors(

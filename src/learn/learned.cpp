@@ -98,9 +98,11 @@ struct LearnedModels::Impl {
       if (!meta.contains("event_classes") || !meta["event_classes"].contains(kClasses[c]) ||
           !meta["event_classes"][kClasses[c]].contains(h))
         continue;
-      const std::string f =
-          existing(dir, meta["event_classes"][kClasses[c]][h].at("file").get<std::string>());
-      if (f.empty()) continue;
+      const std::string listed = meta["event_classes"][kClasses[c]][h].at("file");
+      const std::string f = existing(dir, listed);
+      if (f.empty())  // model.json names it: the set is incomplete, not partial by design
+        throw Error((fs::path(dir) / listed).string() + ": listed in model.json for the " +
+                    kClasses[c] + " class at " + h + ", but not in the set");
       forests[c] = learn::loadModel<cv::ml::RTrees>(f, learn::EventSummary::featureCount(n));
     }
     row.create(1, 2 * n + 1, CV_32F);

@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <map>
 
 #include "proprio/error.h"
@@ -123,6 +126,36 @@ TEST(LearnedModels, RefusesAnotherRobotAndAMissingSet) {
     EXPECT_NE(std::string(e.what()).find("knn.yml: no such model"), std::string::npos) << e.what();
   }
   EXPECT_EQ(LearnedModels::defaultDirectory(panda), "");
+}
+
+// A set whose model.json names a file it lacks, or holds another learner's file in its place,
+// is refused with the file named (it ran silently without classes, or crashed).
+TEST(LearnedModels, RefusesAnIncompleteOrSwappedSet) {
+  namespace fs = std::filesystem;
+  const RobotModel model = RobotModel::load("iiwa14");
+  const fs::path set =
+      fs::temp_directory_path() / ("proprio_learned_set_" + std::to_string(::getpid()));
+  fs::remove_all(set);
+  fs::copy(LearnedModels::defaultDirectory(model), set, fs::copy_options::recursive);
+  EXPECT_NO_THROW(LearnedModels(model, set.string()));
+  fs::remove(set / "event_intent_200ms.yml.gz");
+  try {
+    LearnedModels m(model, set.string());
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("event_intent_200ms.yml.gz: listed in model.json"),
+              std::string::npos)
+        << e.what();
+  }
+  fs::copy_file(set / "iso_dtree.yml.gz", set / "event_intent_200ms.yml.gz");
+  try {
+    LearnedModels m(model, set.string());
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("holds a model 'opencv_ml_dtree'"), std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(set);
 }
 
 }  // namespace
