@@ -22,7 +22,9 @@ endfunction()
 
 proprio_fuzzer(fuzz_recording proprio::core)
 proprio_fuzzer(fuzz_calibration proprio::core)
-proprio_fuzzer(fuzz_model_set proprio::core nlohmann_json::nlohmann_json)
+proprio_fuzzer(fuzz_model_set proprio::core nlohmann_json::nlohmann_json ${PROPRIO_OPENCV_ML}
+               ${PROPRIO_OPENCV_CORE})
+target_include_directories(fuzz_model_set SYSTEM PRIVATE ${PROPRIO_OPENCV_INCLUDE})
 proprio_fuzzer(fuzz_events_json proprio::core nlohmann_json::nlohmann_json)
 if(PROPRIO_HAVE_ROS)
   proprio_fuzzer(fuzz_bag proprio_bag)
