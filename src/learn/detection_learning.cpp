@@ -95,6 +95,20 @@ Prepared prepare(const RobotModel& model, const std::string& dir, const Learning
   return p;
 }
 
+// Waits for every job, then rethrows the first failure (a job that throws must not leave the
+// others running on state its caller is about to destroy).
+void waitAll(std::vector<std::future<void>>& jobs) {
+  std::exception_ptr first;
+  for (auto& j : jobs) {
+    try {
+      j.get();
+    } catch (...) {
+      if (!first) first = std::current_exception();
+    }
+  }
+  if (first) std::rethrow_exception(first);
+}
+
 std::vector<Prepared> prepareAll(const RobotModel& model, const std::vector<std::string>& dirs,
                                  const LearningOptions& o,
                                  const std::function<void(const std::string&)>& progress) {
@@ -678,9 +692,10 @@ void trainInto(const RobotModel& model, const std::vector<std::string>& dirs,
       svm_grid.push_back({C, gamma, todo.size() - 1});
     }
   }
-  std::vector<std::future<void>> jobs;
+  // The workers' shared state outlives them: declared before the futures that wait for them.
   std::mutex log;
   std::atomic<size_t> next{0};
+  std::vector<std::future<void>> jobs;
   const unsigned workers = std::max(1u, std::thread::hardware_concurrency());
   for (unsigned w = 0; w < workers; ++w)
     jobs.push_back(std::async(std::launch::async, [&] {
@@ -690,7 +705,12 @@ void trainInto(const RobotModel& model, const std::vector<std::string>& dirs,
         // Each job seeds OpenCV's (per-thread) generator itself: the same models whichever
         // worker trains them, in whatever order.
         cv::setRNGSeed(static_cast<int>(o.seed * 1000 + k));
-        job.model->train(cv::ml::TrainData::create(job.X, cv::ml::ROW_SAMPLE, job.responses));
+        try {
+          job.model->train(cv::ml::TrainData::create(job.X, cv::ml::ROW_SAMPLE, job.responses));
+        } catch (...) {
+          next = todo.size();  // the others stop taking new jobs
+          throw;
+        }
         if (job.save) job.model->save((fs::path(out_dir) / (job.name + ext)).string());
         std::lock_guard<std::mutex> lock(log);
         if (progress)
@@ -701,7 +721,7 @@ void trainInto(const RobotModel& model, const std::vector<std::string>& dirs,
                    " ms");
       }
     }));
-  for (auto& j : jobs) j.get();
+  waitAll(jobs);
   // The SVM of the grid with the most validation events found among those with no more
   // validation false alarms than the default (or kMaxValidationFalseAlarms per hour, if more);
   // ties: frame accuracy.
@@ -833,7 +853,7 @@ void trainInto(const RobotModel& model, const std::vector<std::string>& dirs,
           if (j.Xval.rows) j.val_accuracy = agreement(forestPredict(j.forest, j.Xval), j.val);
         }
       }));
-    for (auto& w : ework) w.get();
+    waitAll(ework);
     for (const EventJob& j : ejobs) {
       event_classes[j.cls][horizonName(j.horizon)] = {
           {"file", j.file},

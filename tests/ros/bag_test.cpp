@@ -237,5 +237,39 @@ TEST(Bag, ExportOnAFullDiskFailsCleanly) {
   fs::remove_all(dir);
 }
 
+// A JointState whose array count is corrupted: ROS's deserializer would size its vector from it
+// (21 GB for this one, found by fuzz_bag); the count is checked against the message's bytes.
+TEST(Bag, ACorruptedArrayCountIsRefusedBeforeDeserializing) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SimulationOptions so;
+  so.scenario = "free";
+  so.duration_s = 0.05;
+  const Recording rec = simulate(model, "iiwa14", so);
+  const fs::path dir = tempDir("count");
+  const std::string path = (dir / "rec.bag").string();
+  bag::exportBag(rec, model.jointNames(), path, {});
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    bytes = ss.str();
+  }
+  // The first message's position count follows its last joint name.
+  const std::string last = model.jointNames().back() + std::string("\x07\0\0\0", 4);
+  const size_t at = bytes.find(last);
+  ASSERT_NE(at, std::string::npos);
+  bytes.replace(at + last.size() - 4, 4, std::string("\xF0\xFF\xFF\xFF", 4));
+  { std::ofstream(path, std::ios::binary) << bytes; }
+  try {
+    bag::importBag(path, {});
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("corrupt message: field 'position'"), std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace proprio

@@ -213,6 +213,73 @@ class Walker {
 
 }  // namespace
 
+namespace {
+
+// Reads a serialized ROS message field by field, each length checked against what is left.
+class MessageReader {
+ public:
+  MessageReader(const unsigned char* data, size_t size, const std::string& where)
+      : p_(data), left_(size), where_(where) {}
+  std::uint32_t u32(const char* field) {
+    need(4, field);
+    std::uint32_t v;
+    std::memcpy(&v, p_, 4);
+    skip(4);
+    return v;
+  }
+  void bytes(size_t n, const char* field) {
+    need(n, field);
+    skip(n);
+  }
+  void string(const char* field) { bytes(u32(field), field); }
+  // An array of `element` bytes each (0: strings).
+  void array(size_t element, const char* field) {
+    const std::uint32_t count = u32(field);
+    if (element == 0) {
+      if (count > left_ / 4) fail(field, count);
+      for (std::uint32_t k = 0; k < count; ++k) string(field);
+    } else {
+      if (count > left_ / element) fail(field, count);
+      skip(count * element);
+    }
+  }
+
+ private:
+  void need(size_t n, const char* field) const {
+    if (n > left_) fail(field, n);
+  }
+  [[noreturn]] void fail(const char* field, size_t n) const {
+    throw Error(where_ + ": corrupt message: field '" + field + "' claims " + std::to_string(n) +
+                (n == 1 ? " entry" : " entries or bytes") + ", " + std::to_string(left_) +
+                " bytes are left");
+  }
+  void skip(size_t n) {
+    p_ += n;
+    left_ -= n;
+  }
+  const unsigned char* p_;
+  size_t left_;
+  const std::string& where_;
+};
+
+}  // namespace
+
+void checkJointStateBytes(const unsigned char* data, size_t size, const std::string& where) {
+  MessageReader r(data, size, where);
+  r.u32("header.seq");
+  r.bytes(8, "header.stamp");
+  r.string("header.frame_id");
+  r.array(0, "name");
+  r.array(8, "position");
+  r.array(8, "velocity");
+  r.array(8, "effort");
+}
+
+void checkStringBytes(const unsigned char* data, size_t size, const std::string& where) {
+  MessageReader r(data, size, where);
+  r.string("data");
+}
+
 void checkBagBytes(const std::string& bytes, const std::string& name) { Walker(bytes, name).run(); }
 
 void checkBagStructure(const std::string& path) {

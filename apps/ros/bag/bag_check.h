@@ -18,4 +18,13 @@ void checkBagStructure(const std::string& path);
 /// The same over the bytes of a bag held in memory (`name` is used in messages).
 void checkBagBytes(const std::string& bytes, const std::string& name);
 
+/// Checks a serialized sensor_msgs/JointState (header, name, position, velocity, effort): every
+/// length and count must fit in the bytes that remain. ROS's deserializer sizes its vectors from
+/// these counts before it reads them, so a corrupted count asks for gigabytes. Throws
+/// proprio::Error naming `where` and the field.
+void checkJointStateBytes(const unsigned char* data, size_t size, const std::string& where);
+
+/// The same for a serialized std_msgs/String.
+void checkStringBytes(const unsigned char* data, size_t size, const std::string& where);
+
 }  // namespace proprio::bag

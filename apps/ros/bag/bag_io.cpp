@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <type_traits>
 
 #include "proprio/atomic_file.h"
 #include "proprio/error.h"
@@ -48,6 +49,24 @@ std::string fmt(double v) {
   return b;
 }
 
+// The message, its serialized bytes checked first (the deserializer trusts the counts in them);
+// null when it is of another type, as instantiate() gives.
+template <typename T>
+boost::shared_ptr<T> instantiateChecked(const rosbag::MessageInstance& m, const std::string& bag) {
+  const std::string md5 = m.getMD5Sum();
+  if (md5 != ros::message_traits::MD5Sum<T>::value() && md5 != "*") return {};
+  std::vector<std::uint8_t> bytes(m.size());
+  ros::serialization::OStream out(bytes.data(), static_cast<std::uint32_t>(bytes.size()));
+  m.write(out);
+  const std::string where =
+      bag + ": topic " + m.getTopic() + " at " + fmt(m.getTime().toSec()) + " s";
+  if constexpr (std::is_same_v<T, sensor_msgs::JointState>)
+    checkJointStateBytes(bytes.data(), bytes.size(), where);
+  else
+    checkStringBytes(bytes.data(), bytes.size(), where);
+  return m.instantiate<T>();
+}
+
 }  // namespace
 
 namespace {
@@ -72,7 +91,7 @@ Recording readBag(const std::string& bag_path, const ImportOptions& options,
   {
     rosbag::View meta_view(bag, rosbag::TopicQuery(std::vector<std::string>{kMetaTopic}));
     for (const rosbag::MessageInstance& m : meta_view) {
-      const auto s = m.instantiate<std_msgs::String>();
+      const auto s = instantiateChecked<std_msgs::String>(m, bag_path);
       if (!s) continue;
       const std::string where = bag_path + ": topic " + kMetaTopic;
       json j;
@@ -111,7 +130,7 @@ Recording readBag(const std::string& bag_path, const ImportOptions& options,
   if (!ext_topic.empty()) {
     rosbag::View ext_view(bag, rosbag::TopicQuery(ext_topic));
     for (const rosbag::MessageInstance& m : ext_view) {
-      const auto js = m.instantiate<sensor_msgs::JointState>();
+      const auto js = instantiateChecked<sensor_msgs::JointState>(m, bag_path);
       if (!js) {
         throw Error(bag_path + ": topic " + m.getTopic() + " carries " + m.getDataType() +
                     ", expected sensor_msgs/JointState");
@@ -137,7 +156,7 @@ Recording readBag(const std::string& bag_path, const ImportOptions& options,
   for (const rosbag::MessageInstance& m : view) {
     ++seen;
     if (progress && seen % 2000 == 0) progress(static_cast<double>(seen) / total);
-    const auto js = m.instantiate<sensor_msgs::JointState>();
+    const auto js = instantiateChecked<sensor_msgs::JointState>(m, bag_path);
     if (!js) {
       throw Error(bag_path + ": topic " + m.getTopic() + " carries " + m.getDataType() +
                   ", expected sensor_msgs/JointState");
@@ -284,14 +303,14 @@ void exportBag(const Recording& rec, const std::vector<std::string>& model_joint
   // A failed write leaves rosbag's Bag unable to close without throwing again, and its
   // destructor would then end the process; such a Bag is kept (reachable, never destroyed)
   // once its error has been reported.
-  static std::vector<std::unique_ptr<rosbag::Bag>> abandoned;
+  static auto* const abandoned = new std::vector<rosbag::Bag*>;  // never destroyed, by design
   auto bag = std::make_unique<rosbag::Bag>();
   try {
     bag->open(out.writingPath(), rosbag::bagmode::Write);
     writeMessages(*bag, rec, names, options);
     bag->close();
   } catch (const std::exception& e) {
-    abandoned.push_back(std::move(bag));
+    abandoned->push_back(bag.release());
     throw Error(bag_path + ": cannot write the bag: " + e.what());
   }
   out.commit();
