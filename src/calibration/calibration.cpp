@@ -127,7 +127,7 @@ Calibration Calibration::fromJson(const std::string& text, const std::string& wh
   } catch (const json::exception& e) {
     throw Error(where + ": " + e.what());
   }
-  if (!j.is_object() || j.value("format", "") != kFormat)
+  if (!j.is_object() || !j.contains("format") || j["format"] != kFormat)
     throw Error(where + ": not a proprio calibration (format \"" + std::string(kFormat) + "\")");
   Calibration c;
   try {
@@ -153,8 +153,12 @@ Calibration Calibration::fromJson(const std::string& text, const std::string& wh
   checkMagnitudes(c.parameters, where, "parameters");
   if (j.contains("fit") && j["fit"].is_object()) {
     const json& f = j["fit"];
-    c.samples = f.value("samples", 0L);
-    c.holdout_samples = f.value("holdout_samples", 0L);
+    try {
+      c.samples = f.value("samples", 0L);
+      c.holdout_samples = f.value("holdout_samples", 0L);
+    } catch (const json::exception& e) {
+      throw Error(where + ": fit: " + e.what());
+    }
     c.rms_before = vectorOf(f, where, "rms_before_nm", c.joints);
     c.rms_after = vectorOf(f, where, "rms_after_nm", c.joints);
     c.holdout_rms_before = vectorOf(f, where, "holdout_rms_before_nm", c.joints);

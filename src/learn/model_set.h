@@ -38,19 +38,10 @@ inline void checkScaler(const nlohmann::json& meta, const char* mean, const char
   }
 }
 
-/// Throws proprio::Error naming the file when it is missing, malformed, not a model set, or
-/// trained for another robot or feature set.
-inline nlohmann::json readModelSet(const std::string& dir, const RobotModel& model) {
-  const std::filesystem::path path = std::filesystem::path(dir) / "model.json";
-  std::ifstream in(path);
-  if (!in) throw Error(path.string() + ": cannot open (a model set from proprio train)");
-  nlohmann::json meta;
-  try {
-    meta = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path.string() + ": " + e.what());
-  }
-  if (!meta.is_object()) throw Error(path.string() + ": top level must be a JSON object");
+/// The checks of readModelSet on parsed metadata; `path` names the file in errors.
+inline void checkModelSetMeta(const nlohmann::json& meta, const std::string& path_text,
+                              const RobotModel& model) {
+  const std::filesystem::path path(path_text);
   if (meta.value("format", "") != "proprio-detection-models")
     throw Error(path.string() + ": not a proprio detection model set");
   if (meta.value("robot", "") != model.name() || meta.value("joints", 0) != model.dof())
@@ -83,6 +74,26 @@ inline nlohmann::json readModelSet(const std::string& dir, const RobotModel& mod
     if (meta.contains(key) &&
         (meta[key].is_null() || meta[key].is_object() || meta[key].is_array()))
       throw Error(path.string() + ": '" + key + "' has the wrong type, got " + meta[key].dump());
+}
+
+/// Throws proprio::Error naming the file when it is missing, malformed, not a model set, or
+/// trained for another robot or feature set.
+inline nlohmann::json readModelSet(const std::string& dir, const RobotModel& model) {
+  const std::filesystem::path path = std::filesystem::path(dir) / "model.json";
+  std::ifstream in(path);
+  if (!in) throw Error(path.string() + ": cannot open (a model set from proprio train)");
+  nlohmann::json meta;
+  try {
+    meta = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path.string() + ": " + e.what());
+  }
+  if (!meta.is_object()) throw Error(path.string() + ": top level must be a JSON object");
+  try {
+    checkModelSetMeta(meta, path.string(), model);
+  } catch (const nlohmann::json::exception& e) {  // a key of the wrong type
+    throw Error(path.string() + ": " + e.what());
+  }
   return meta;
 }
 
