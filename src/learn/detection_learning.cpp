@@ -910,6 +910,16 @@ fs::path stagingDirectory(const fs::path& out) {
   return tmpl;
 }
 
+// What train wrote must load: model.json as evaluate reads it, each per-sample detector with the
+// set's feature count.
+void checkWrittenSet(const RobotModel& model, const std::string& dir) {
+  learn::readModelSet(dir, model);
+  for (const std::string& name : detectionLearners()) {
+    const std::string file = modelFile(dir, name);
+    if (!file.empty()) learn::loadDetector(name, file, 2 * model.dof() + 1);
+  }
+}
+
 // Puts the finished set `staged` in the place of `out` (a former set is removed only after).
 void replaceDirectory(const fs::path& staged, const fs::path& out) {
   std::error_code ec;
@@ -946,6 +956,7 @@ void trainDetectors(const RobotModel& model, const std::vector<std::string>& dir
   const fs::path staged = stagingDirectory(out);
   try {
     trainInto(model, dirs, staged.string(), o, progress);
+    checkWrittenSet(model, staged.string());
     replaceDirectory(staged, out);
   } catch (...) {
     fs::remove_all(staged, ec);
