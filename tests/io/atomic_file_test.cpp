@@ -2,17 +2,16 @@
 #include "proprio/atomic_file.h"
 
 #include <gtest/gtest.h>
-#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <thread>
 
 #include "proprio/error.h"
+#include "support/file_size_limit.h"
 
 namespace proprio {
 namespace {
@@ -111,22 +110,18 @@ TEST_F(AtomicFileTest, RefusesADirectoryAndRegularOnlyTargets) {
 TEST_F(AtomicFileTest, AFailedWriteLeavesTheOldFileAndNoTemporaryFile) {
   const fs::path p = dir_ / "out.txt";
   { std::ofstream(p) << "old"; }
-  struct rlimit old {};
-  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
-  const auto previous = std::signal(SIGXFSZ, SIG_IGN);
-  struct rlimit small = old;
-  small.rlim_cur = 1024;
-  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
   bool threw = false;
   std::string what;
-  try {
-    writeFileAtomically(p.string(), std::string(1 << 21, 'x'));  // past the 1 MiB buffer too
-  } catch (const Error& e) {
-    threw = true;
-    what = e.what();
+  {
+    test::FileSizeLimit full(1024);
+    ASSERT_TRUE(full.ok());
+    try {
+      writeFileAtomically(p.string(), std::string(1 << 21, 'x'));  // past the 1 MiB buffer too
+    } catch (const Error& e) {
+      threw = true;
+      what = e.what();
+    }
   }
-  ::setrlimit(RLIMIT_FSIZE, &old);
-  std::signal(SIGXFSZ, previous);
   EXPECT_TRUE(threw);
   EXPECT_NE(what.find("write failed"), std::string::npos) << what;
   EXPECT_EQ(read(p), "old");

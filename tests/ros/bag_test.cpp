@@ -5,10 +5,7 @@
 #include <rosbag/bag.h>
 #include <sensor_msgs/JointState.h>
 
-#include <sys/resource.h>
-
 #include <chrono>
-#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +15,7 @@
 #include "bag_io.h"
 #include "proprio/error.h"
 #include "proprio/simulator.h"
+#include "support/file_size_limit.h"
 
 namespace proprio {
 namespace {
@@ -29,6 +27,21 @@ fs::path tempDir(const std::string& name) {
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
+}
+
+// A bag exported from `seconds` of simulated free motion (seed 5) in dir: its path and bytes.
+std::pair<std::string, std::string> exportedFreeMotion(const fs::path& dir, double seconds) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SimulationOptions so;
+  so.scenario = "free";
+  so.duration_s = seconds;
+  so.seed = 5;
+  const std::string path = (dir / "good.bag").string();
+  bag::exportBag(simulate(model, "iiwa14", so), model.jointNames(), path, {});
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return {path, ss.str()};
 }
 
 TEST(Bag, RoundTripGivesTheSameSamples) {
@@ -145,22 +158,8 @@ TEST(Bag, BadBagsAreNamed) {
 // grew past 3 GB on a corrupted count). Every byte of the headers and index is tried with
 // several values, and a stride of the message data.
 TEST(Bag, EveryCorruptedByteEndsInAnErrorOrARecording) {
-  const RobotModel model = RobotModel::load("iiwa14");
-  SimulationOptions so;
-  so.scenario = "free";
-  so.duration_s = 0.2;
-  so.seed = 5;
   const fs::path dir = tempDir("corrupt");
-  const Recording rec = simulate(model, "iiwa14", so);
-  const std::string good = (dir / "good.bag").string();
-  bag::exportBag(rec, model.jointNames(), good, {});
-  std::string bytes;
-  {
-    std::ifstream in(good, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    bytes = ss.str();
-  }
+  const std::string bytes = exportedFreeMotion(dir, 0.2).second;
   ASSERT_GT(bytes.size(), 4096u);
   // Every byte of the bag header's fields, of the first chunk's header and first messages, and
   // of the connection, chunk-info and index records at the end; a stride through the messages.
@@ -213,20 +212,16 @@ TEST(Bag, ExportOnAFullDiskFailsCleanly) {
   const fs::path dir = tempDir("full");
   const std::string path = (dir / "rec.bag").string();
   { std::ofstream(path) << "old"; }
-  struct rlimit old {};
-  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
-  const auto previous = std::signal(SIGXFSZ, SIG_IGN);
-  struct rlimit small = old;
-  small.rlim_cur = 64 * 1024;
-  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
   std::string what;
-  try {
-    bag::exportBag(rec, model.jointNames(), path, {});
-  } catch (const Error& e) {
-    what = e.what();
+  {
+    test::FileSizeLimit full(64 * 1024);
+    ASSERT_TRUE(full.ok());
+    try {
+      bag::exportBag(rec, model.jointNames(), path, {});
+    } catch (const Error& e) {
+      what = e.what();
+    }
   }
-  ::setrlimit(RLIMIT_FSIZE, &old);
-  std::signal(SIGXFSZ, previous);
   EXPECT_NE(what.find(path + ": cannot write the bag"), std::string::npos) << what;
   std::ifstream in(path);
   std::string content;
@@ -241,20 +236,8 @@ TEST(Bag, ExportOnAFullDiskFailsCleanly) {
 // (21 GB for this one, found by fuzz_bag); the count is checked against the message's bytes.
 TEST(Bag, ACorruptedArrayCountIsRefusedBeforeDeserializing) {
   const RobotModel model = RobotModel::load("iiwa14");
-  SimulationOptions so;
-  so.scenario = "free";
-  so.duration_s = 0.05;
-  const Recording rec = simulate(model, "iiwa14", so);
   const fs::path dir = tempDir("count");
-  const std::string path = (dir / "rec.bag").string();
-  bag::exportBag(rec, model.jointNames(), path, {});
-  std::string bytes;
-  {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    bytes = ss.str();
-  }
+  auto [path, bytes] = exportedFreeMotion(dir, 0.05);
   // The first message's position count follows its last joint name.
   const std::string last = model.jointNames().back() + std::string("\x07\0\0\0", 4);
   const size_t at = bytes.find(last);
