@@ -19,6 +19,12 @@ cmake --build build-sanitize -j"$(nproc)" >&2
 export ASAN_OPTIONS="detect_leaks=1:check_initialization_order=1"
 export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-# The soak streams 10 minutes here (an hour in the plain build).
+# The soak streams 10 minutes here (an hour in the plain build), and the bag corruption sweep
+# takes every 4th byte (every byte in the plain build).
 export PROPRIO_SOAK_MINUTES=10
-ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)" -E "^Style\." "$@"
+export PROPRIO_BAG_SWEEP_STEP=4
+# Left out here: the formatting check, and the two node tests whose criterion is keeping up
+# with a 1 kHz stream in real time, which an instrumented node (3-10x slower) need not do; the
+# other node tests run the node under the sanitizers, and the plain build runs all of them.
+ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)" \
+  -E "^Style\.|^RosNode\.(EventsMatchTheLibraryAndTheTruth|SurvivesWhatRealSystemsDoToAStream)$" "$@"

@@ -164,8 +164,11 @@ TEST(Bag, EveryCorruptedByteEndsInAnErrorOrARecording) {
   // Every byte of the bag header's fields, of the first chunk's header and first messages, and
   // of the connection, chunk-info and index records at the end; a stride through the messages.
   std::vector<size_t> positions;
+  // PROPRIO_BAG_SWEEP_STEP > 1 (the sanitizer build, ~10x slower) takes every n-th byte.
+  const char* step_env = std::getenv("PROPRIO_BAG_SWEEP_STEP");
+  const size_t step = step_env ? std::max(1, std::atoi(step_env)) : 1;
   auto every = [&](size_t from, size_t to) {
-    for (size_t p = from; p < std::min(to, bytes.size()); ++p) positions.push_back(p);
+    for (size_t p = from; p < std::min(to, bytes.size()); p += step) positions.push_back(p);
   };
   every(0, 600);
   every(4096, 4500);
@@ -193,7 +196,7 @@ TEST(Bag, EveryCorruptedByteEndsInAnErrorOrARecording) {
     }
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_GT(errors, 1000);
+  EXPECT_GT(errors, static_cast<int>(1000 / step));
   EXPECT_GT(imported, 0);  // a flipped bit of a joint angle is still a bag
   std::cout << positions.size() << " positions, " << errors << " errors, " << imported
             << " imported in " << s << " s\n";

@@ -232,7 +232,9 @@ Recording importBag(const std::string& bag_path, const ImportOptions& options,
   checkBagStructure(bag_path);  // rosbag trusts the sizes and counts it reads
   try {
     return readBag(bag_path, options, progress);
-  } catch (const Error&) {
+  } catch (const Error& e) {  // every error names the bag (e.g. the robot its metadata names)
+    if (std::string(e.what()).find(bag_path) == std::string::npos)
+      throw Error(bag_path + ": " + e.what());
     throw;
   } catch (const std::exception& e) {  // rosbag's and the message deserializers' errors
     throw Error(bag_path + ": cannot read the bag: " + e.what());
