@@ -36,6 +36,11 @@ class Walker {
       throw Error(name_ + ": not a readable ROS 1 bag: the file does not start with the " +
                   "format 2.0 line '#ROSBAG V2.0'");
     records(kMagicSize, b_.size(), false);
+    // rosbag reads its connection and chunk-info records from index_pos on: it must be where a
+    // record starts (else rosbag takes whatever bytes lie there as a header length).
+    if (have_header_ && !top_starts_.count(index_pos_))
+      fail(kMagicSize, "index_pos " + std::to_string(index_pos_) +
+                           " is not where a record starts (0: the bag was not closed, unindexed)");
   }
 
  private:
@@ -103,6 +108,7 @@ class Walker {
       if (dlen > end - p)
         fail(at, "record data of " + std::to_string(dlen) + " bytes, " + std::to_string(end - p) +
                      " are left");
+      if (!in_chunk) top_starts_.insert(at);
       record(f, at, p, dlen, in_chunk, at - base);
       p += dlen;
     }
@@ -117,6 +123,7 @@ class Walker {
       case kBagHeader: {
         if (at != kMagicSize) fail(at, "a second bag header");
         const std::uint64_t index = field(f, "index_pos", 8, at);
+        index_pos_ = index;
         conn_count_ = field(f, "conn_count", 4, at);
         const std::uint64_t chunks = field(f, "chunk_count", 4, at);
         if (index > b_.size()) fail(at, "index_pos " + std::to_string(index) + " past the end");
@@ -208,7 +215,9 @@ class Walker {
   std::set<size_t> chunk_starts_;                          // file offsets of chunk records
   std::map<std::uint64_t, std::uint64_t> chunk_messages_;  // last chunk: offset -> connection
   std::uint64_t chunk_size_ = 0;
-  bool chunk_known_ = false;  // the last chunk was uncompressed, its messages known
+  bool chunk_known_ = false;     // the last chunk was uncompressed, its messages known
+  std::set<size_t> top_starts_;  // file offsets of the records outside chunks
+  std::uint64_t index_pos_ = 0;
 };
 
 }  // namespace
