@@ -564,6 +564,18 @@ std::string runSummaryLine(LocalizationMethod method, const LocalizationRun& run
         << fmt("%.1f", run.force_angle_deg_median) << " deg";
   out << "; " << fmt("%.0f", run.us_median) << " us per estimate (p95 " << fmt("%.0f", run.us_p95)
       << ", max " << fmt("%.0f", run.us_max) << ")\n";
+  // Per true link, where its events went (the links that had any).
+  for (size_t k = 1; k < run.confusion.size(); ++k) {
+    int total = 0;
+    for (int c : run.confusion[k]) total += c;
+    if (total == 0) continue;
+    out << "  true link " << k << " (" << total << "): as";
+    for (size_t m = 1; m < run.confusion[k].size(); ++m)
+      if (run.confusion[k][m] > 0) out << " " << m << ":" << run.confusion[k][m];
+    if (k < run.rmse_point_cm_by_link.size() && std::isfinite(run.rmse_point_cm_by_link[k]))
+      out << "; point RMSE " << fmt("%.1f", run.rmse_point_cm_by_link[k]) << " cm";
+    out << "\n";
+  }
   return out.str();
 }
 
@@ -581,7 +593,11 @@ LocalizedRecording localizeRecording(const LocalizeArgs& a, const std::string& d
                                     : runOffline(model, rec, options);
   // The estimate's noise per joint, for the link choice: the RMS of τ_ext on the recording's
   // quiet samples (before --oracle-torque replaces τ_ext).
-  const JointVector quiet_rms = quietTorqueRms(rec, det);
+  EventTorqueOptions torque;
+  torque.average_s = a.average_ms / 1000.0;
+  torque.baseline = {a.baseline_ms / 1000.0, a.baseline_gap_ms / 1000.0};
+  torque.track = a.track;
+  const JointVector quiet_rms = quietTorqueRms(rec, det, 0.3, 200, torque.baseline);
   if (a.oracle_torque) {
     if (!rec.meta.labelled)
       throw Error((fs::path(dir) / "meta.json").string() +
@@ -607,12 +623,14 @@ LocalizedRecording localizeRecording(const LocalizeArgs& a, const std::string& d
   lo.link_tolerance = a.link_tolerance;
   lo.posterior_temperature = a.posterior_temperature;
   lo.min_joint_noise_nm = a.min_joint_noise;
+  lo.relative_noise = a.relative_noise;
   std::ostringstream summary;
   if (!a.data.empty() && a.data.size() > 1) summary << "localize: " << dir << "\n";
   if (a.joint_noise.empty() && quiet_rms.size() == model.dof()) {
     lo.joint_noise_nm = quiet_rms;
     summary << "localize: tau_ext noise per joint (RMS over the samples 0.3 s or more from "
-               "any event), N*m:";
+               "any event"
+            << (a.baseline_ms > 0.0 ? ", less its baseline" : "") << "), N*m:";
     for (int j = 0; j < model.dof(); ++j) summary << " " << fmt("%.3f", quiet_rms[j]);
     summary << "\n";
   }
@@ -630,8 +648,7 @@ LocalizedRecording localizeRecording(const LocalizeArgs& a, const std::string& d
     std::unique_ptr<Progress> p;
     if (show_progress)
       p = std::make_unique<Progress>(std::string("localizing (") + toString(method) + ")");
-    out.runs.push_back(
-        localizeEvents(model, rec, det, th, method, lo, a.track, a.average_ms / 1000.0));
+    out.runs.push_back(localizeEvents(model, rec, det, th, method, lo, torque));
     if (p) p->done();
     const LocalizationRun& run = out.runs.back();
     if (mi == 0) {
@@ -675,6 +692,16 @@ void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method
     add("localization", "force_rmse_n", run.force_rmse_n, std::nullopt, run.point_evaluated);
     add("localization", "force_angle_deg_median", run.force_angle_deg_median, std::nullopt,
         run.point_evaluated);
+    for (size_t k = 1; k < run.rmse_point_cm_by_link.size(); ++k)
+      if (!run.point_err2_by_link[k].empty())
+        add("localization", "rmse_point_cm_link" + std::to_string(k), run.rmse_point_cm_by_link[k],
+            std::nullopt, static_cast<long>(run.point_err2_by_link[k].size()));
+    // The confusion matrix: events of true link k estimated as link m.
+    for (size_t k = 1; k < run.confusion.size(); ++k)
+      for (size_t m = 1; m < run.confusion[k].size(); ++m)
+        if (run.confusion[k][m] > 0)
+          add("localization", "link_confusion_true" + std::to_string(k) + "_as" + std::to_string(m),
+              run.confusion[k][m], std::nullopt, run.evaluated);
     for (int j = 0; j < run.tau_error_rms.size(); ++j) {
       const std::string joint = std::to_string(j + 1);
       add("localization", "tau_error_rms_nm_joint" + joint, run.tau_error_rms[j], std::nullopt,

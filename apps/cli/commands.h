@@ -85,6 +85,11 @@ struct LocalizeArgs {
   std::vector<double> joint_noise;  // LocalizerOptions::joint_noise_nm; empty: the default
   bool oracle_torque = false;       // localize from the labels' exact J(p)^T F (a diagnostic bound)
   double average_ms = 20.0;         // tau_ext averaged over +-this around the torque peak
+  // The mean tau_ext over baseline_ms before an event, ending baseline_gap_ms before its start,
+  // is subtracted.
+  double baseline_ms = 1000.0 * TorqueBaseline{}.window_s;
+  double baseline_gap_ms = 1000.0 * TorqueBaseline{}.gap_s;
+  double relative_noise = LocalizerOptions{}.relative_noise;
   CommonDetectOptions common;
 };
 

@@ -120,6 +120,22 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
   c_loc
+      ->add_option("--baseline", loc.baseline_ms,
+                   "Subtract from each event's tau_ext its mean over this many ms before the "
+                   "event (the pose's offset: the model's error, not the contact's torque; 0: "
+                   "none); the noise per joint is then measured on tau_ext minus that baseline")
+      ->capture_default_str();
+  c_loc
+      ->add_option("--baseline-gap", loc.baseline_gap_ms,
+                   "The --baseline window ends this many ms before the event's first sample "
+                   "over threshold (the contact's rise comes before it)")
+      ->capture_default_str();
+  c_loc
+      ->add_option("--relative-noise", loc.relative_noise,
+                   "Surface method: an error of tau_ext in proportion to each joint's torque "
+                   "(0.1 = 10 %), added to the joint noise for the link choice and the point")
+      ->capture_default_str();
+  c_loc
       ->add_option("--tangential-penalty", loc.tangential_penalty,
                    "With --friction: penalty on the tangential force, relative to the Jacobian's "
                    "scale (0: none)")

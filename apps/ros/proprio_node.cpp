@@ -231,6 +231,7 @@ class CollisionNode {
       msg.s = est->s;
       msg.ambiguous = est->ambiguous;
       msg.residual = est->residual;
+      msg.t_peak = est->t;
     }
     const double continuous_after = monitor_->options().detector.continuous_after_s;
     // As the JSON: "continuous" once longer than continuous_after, "single" once ended shorter,

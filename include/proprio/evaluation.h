@@ -109,6 +109,13 @@ struct LocalizationRun {
   /// direction errors, degrees; time of every estimate, µs; per joint sums of squares), so that
   /// runs over several recordings combine exactly (combineRuns).
   std::vector<double> point_err2, l_err2, force_err2, angle_deg, us;
+  /// confusion[true link][estimated link] over the evaluated events (0: no estimate); sized
+  /// dof + 1 in both indices once an event was evaluated.
+  std::vector<std::vector<int>> confusion;
+  /// Per true link k (index k, 0 unused), the squared point errors of its events, m² (whatever
+  /// link they were given), and their RMSE, cm (NaN without any).
+  std::vector<std::vector<double>> point_err2_by_link;
+  std::vector<double> rmse_point_cm_by_link;
   JointVector tau_err2_sum, tau_true2_sum;
   int tau_count = 0;
 };
@@ -120,21 +127,40 @@ void computeFigures(LocalizationRun& run);
 /// figures computed over all of them; `estimates` and `sample` concatenated.
 LocalizationRun combineRuns(const std::vector<LocalizationRun>& runs);
 
+/// The mean τ_ext (per sample of `rec`) over the TorqueBaseline window before time t
+/// (localization.h), none of its samples earlier than `not_before`; zero when no sample lies
+/// in the window (or window_s is 0).
+JointVector baselineBefore(const Recording& rec, const std::vector<JointVector>& tau_ext, double t,
+                           double not_before, const TorqueBaseline& baseline);
+
 /// Per joint, the RMS of τ_ext over the quiet samples of a recording: those at least `margin_s`
 /// away from every detected event (`detection` from runOffline with keep_tau_ext): the noise
 /// of the estimate as the localizer's link choice needs it (LocalizerOptions::joint_noise_nm).
+/// With a baseline (window_s > 0), the RMS of τ_ext minus its baseline at each quiet sample
+/// (the baseline's window quiet too): the noise of what the localizer is given then.
 /// Empty when fewer than `min_samples` samples are quiet.
 JointVector quietTorqueRms(const Recording& rec, const OfflineResult& detection,
-                           double margin_s = 0.3, long min_samples = 200);
+                           double margin_s = 0.3, long min_samples = 200,
+                           const TorqueBaseline& baseline = {0.0, 0.0});
+
+/// How localizeEvents takes each event's torque.
+struct EventTorqueOptions {
+  /// The mean τ_ext of the samples within this of the torque peak, s (0: that sample alone;
+  /// the estimate's noise is mostly above 100 Hz).
+  double average_s = 0.0;
+  /// Subtracted from every τ_ext of the event (window_s 0: nothing).
+  TorqueBaseline baseline;
+  /// Surface method: also estimate every sample of each event, warm-started (for timing).
+  bool track = false;
+};
 
 /// Estimates each detected event's contact at the sample of its largest |τ_ext,i| / th_i
-/// (`detection` from runOffline with keep_tau_ext), from the mean τ_ext of the samples within
-/// `average_s` of it (0: that sample alone; the estimate's noise is mostly above 100 Hz). With
-/// `track`, the surface method also estimates every sample of each event, warm-started from
-/// the previous one (for timing).
+/// (`detection` from runOffline with keep_tau_ext), from its torque taken as `torque` says.
+/// Each estimate's `t` is its sample's time; `LocalizationRun::confusion` counts true against
+/// estimated links.
 LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
                                const OfflineResult& detection, const JointVector& thresholds,
                                LocalizationMethod method, const LocalizerOptions& options = {},
-                               bool track = false, double average_s = 0.0);
+                               const EventTorqueOptions& torque = {});
 
 }  // namespace proprio

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <memory>
+#include <vector>
 
 #include "proprio/evaluation.h"
 #include "proprio/localization.h"
@@ -31,7 +32,12 @@ struct EventLocalizerOptions {
   /// (as `proprio localize --average`, 20 ms; the estimate's noise lies mostly above 100 Hz);
   /// 0: the peak sample alone. At most kRing samples before the peak are kept.
   double average_s = 0.02;
-  static constexpr int kRing = 256;
+  /// Subtracted from τ_ext before every estimate of an event: its mean over the window before
+  /// the event (as `proprio localize --baseline`; window_s 0: none). With it, the noise
+  /// measured is that of τ_ext less its baseline at each quiet sample. The window holds at
+  /// most the last kRing samples (1 s at 1 kHz).
+  TorqueBaseline baseline;
+  static constexpr int kRing = 1024;
 };
 
 class EventLocalizer {
@@ -64,9 +70,13 @@ class EventLocalizer {
   double peak_ratio_ = -1.0;
   JointVector peak_q_, peak_tau_;
   // The last kRing samples' τ_ext and times, and the sum of τ_ext within average_s of the peak.
-  std::array<JointVector, EventLocalizerOptions::kRing> ring_tau_;
-  std::array<double, EventLocalizerOptions::kRing> ring_t_{};
-  int ring_head_ = 0, ring_size_ = 0;
+  // (On the heap, allocated once: 1024 samples.)
+  std::vector<JointVector> ring_tau_;
+  std::vector<double> ring_t_;
+  long seq_ = 0;  // samples pushed; sample k sits at k % kRing
+  void push(double t, const JointVector& tau_ext);
+  JointVector& ringTau(long seq);
+  double ringT(long seq) const;
   JointVector peak_sum_;
   int peak_count_ = 0;
   double peak_t_ = 0.0;
@@ -81,6 +91,15 @@ class EventLocalizer {
   Block current_, previous_;
   double quiet_s_ = 0.0, last_t_quiet_ = 0.0, last_event_t_ = -1e300;
   bool quiet_before_ = false;
+  // The baseline: the sum and count of the ring's samples within the baseline window before
+  // the newest sample (a sliding window: [tail, head] of the ring), and the baseline of the
+  // current event.
+  JointVector window_sum_, baseline_;
+  long window_head_ = 0, window_tail_ = 0;  // samples [tail, head) by seq
+  void endWindow(double t_end);
+  double last_event_end_ = -1e300;
+  void slideWindow(double t);
+  void startBaseline(double t_start);
   void addQuiet(const Sample& sample, const JointVector& tau_ext);
   void localize(const JointVector& q, const JointVector& tau_ext, bool warm);
 };

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -59,6 +60,9 @@ struct ContactEstimate {
   bool ambiguous = false;
   CandidateList alternatives;
   double us = 0.0;  ///< computing time of this estimate, µs
+  /// The time at which point and force hold (the sample the torque was taken at; an event's
+  /// torque peak), s; NaN when the caller gave none (SurfaceLocalizer knows no time).
+  double t = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct LocalizerOptions {
@@ -97,12 +101,28 @@ struct LocalizerOptions {
   /// estimate errs by in contact — on the real Panda 0.01 N·m quiet, about 0.1 N·m in contact
   /// on joints distal to the touch). 0: none.
   double min_joint_noise_nm = 0.05;
+  /// Surface method, χ² of the link choice and the point's posterior: an error of the torque
+  /// estimate in proportion to the torque a joint carries (a fraction: 0.1 = 10 %), added to
+  /// joint_noise_nm in quadrature. In contact the estimate errs by more than its quiet noise
+  /// (sensor gains, the model's inertia), most on the joints that carry the most. 0: none.
+  double relative_noise = 0.05;
   /// Surface method, the point reported on the chosen link: where the torques fit a family of
   /// points about equally (links with few joints proximal to them), the family's middle is
   /// nearer the contact on average than its best-fitting member. The point is the mean of the
   /// link's candidate points weighted by exp(−(χ² − χ²_min) / 2T), T this temperature (χ² as
   /// for link_tolerance), moved onto the surface; the force is refitted there. 0: the best fit.
   double posterior_temperature = 8.0;
+};
+
+/// The pose's offset of τ_ext before an event, subtracted from the torque the localizer is
+/// given: the mean τ_ext over the samples of [t − gap_s − window_s, t − gap_s], t the event's
+/// first sample over threshold. At a pose the
+/// model-based estimate (the robot's own, or an observer with a model error) is off by an
+/// offset that changes with the configuration, slowly where the arm moves slowly; taken from
+/// the moments before a contact, it is the model's error, not the contact's torque.
+struct TorqueBaseline {
+  double window_s = 0.2;  ///< 0: no baseline
+  double gap_s = 0.1;     ///< before the event's first sample over threshold (its rise)
 };
 
 /// The paper's method (Popov & Klimchik 2019, 2c; after Likar & Žlajpah 2014).

@@ -13,8 +13,125 @@ const char* toString(LocalizationMethod m) {
                                            : "surface";
 }
 
+namespace {
+
+size_t indexAt(const Recording& rec, double t) {
+  return static_cast<size_t>(std::lower_bound(rec.samples.begin(), rec.samples.end(), t,
+                                              [](const Sample& s, double v) { return s.t < v; }) -
+                             rec.samples.begin());
+}
+
+// The torque peak of the samples [first, last): the largest |τ_ext,i| / th_i.
+size_t torquePeak(const std::vector<JointVector>& tau_ext, const JointVector& thresholds,
+                  size_t first, size_t last) {
+  size_t peak = first;
+  double best = -1.0;
+  for (size_t i = first; i < last && i < tau_ext.size(); ++i) {
+    const double r = tau_ext[i].cwiseAbs().cwiseQuotient(thresholds).maxCoeff();
+    if (r > best) {
+      best = r;
+      peak = i;
+    }
+  }
+  return peak;
+}
+
+// τ_ext at sample i: the mean over the samples within average_s of it.
+JointVector meanAround(const Recording& rec, const std::vector<JointVector>& tau_ext, size_t i,
+                       double average_s) {
+  if (average_s <= 0.0) return tau_ext[i];
+  JointVector tau = JointVector::Zero(tau_ext[i].size());
+  int count = 0;
+  size_t a = i;
+  while (a > 0 && rec.samples[i].t - rec.samples[a - 1].t <= average_s + 1e-9) --a;
+  for (size_t k = a; k < tau_ext.size() && rec.samples[k].t - rec.samples[i].t <= average_s + 1e-9;
+       ++k) {
+    tau += tau_ext[k];
+    ++count;
+  }
+  return tau / count;
+}
+
+// Up to 8 samples of the event [first, last) with |τ_ext,i| ≥ th_i / 2 somewhere, evenly, and
+// the peak last: the frames of the event method.
+std::vector<size_t> eventFrames(const std::vector<JointVector>& tau_ext,
+                                const JointVector& thresholds, size_t first, size_t last,
+                                size_t peak) {
+  std::vector<size_t> strong, frames;
+  for (size_t i = first; i < last && i < tau_ext.size(); ++i)
+    if (tau_ext[i].cwiseAbs().cwiseQuotient(thresholds).maxCoeff() >= 0.5) strong.push_back(i);
+  const size_t step = std::max<size_t>(1, strong.size() / 8);
+  for (size_t k = 0; k < strong.size(); k += step)
+    if (strong[k] != peak) frames.push_back(strong[k]);
+  frames.push_back(peak);
+  return frames;
+}
+
+// The estimate `est` of an event at sample `peak` against the labels there: counts, errors
+// and the confusion matrix into `run`; `used` is the torque the estimate was given.
+void scoreEstimate(LocalizationRun& run, const RobotModel& model, const Recording& rec, size_t peak,
+                   const ContactEstimate& est, const JointVector& used, Dynamics& dyn,
+                   const Skeleton& skel) {
+  if (!est.valid) return;
+  ++run.estimated;
+  run.ambiguous += est.ambiguous ? 1 : 0;
+  if (!rec.meta.labelled || peak >= rec.truth.size()) return;
+  const TruthSample& t = rec.truth[peak];
+  if (!t.contact || t.link < 1) return;
+  ++run.evaluated;
+  const size_t links = static_cast<size_t>(model.dof()) + 1;
+  if (run.confusion.empty()) run.confusion.assign(links, std::vector<int>(links, 0));
+  if (t.link < static_cast<int>(links) && est.link < static_cast<int>(links))
+    ++run.confusion[static_cast<size_t>(t.link)][static_cast<size_t>(est.link)];
+  run.link_right += est.link == t.link ? 1 : 0;
+  if (!est.ambiguous) {
+    ++run.unambiguous_evaluated;
+    run.unambiguous_right += est.link == t.link ? 1 : 0;
+  }
+  if (!t.has_point) return;
+  ++run.point_evaluated;
+  run.point_err2.push_back((est.point - t.point).squaredNorm());
+  if (run.point_err2_by_link.size() < links) run.point_err2_by_link.resize(links);
+  if (t.link < static_cast<int>(links))
+    run.point_err2_by_link[static_cast<size_t>(t.link)].push_back(run.point_err2.back());
+  dyn.updateKinematics(rec.samples[peak].q);
+  const double s_true = t.has_s ? t.s : skel.sOfPoint(dyn, t.link, t.point);
+  run.l_err2.push_back(std::pow((est.s - s_true) * skel.length(), 2));
+  if (!t.has_force) return;
+  PointJacobian J;
+  dyn.pointJacobianWorld(t.link, t.point, J);
+  const JointVector tau_true = J.transpose() * t.force;
+  run.tau_err2_sum.array() += (used - tau_true).array().square();
+  run.tau_true2_sum.array() += tau_true.array().square();
+  ++run.tau_count;
+  if (t.force.norm() > 1e-6 && est.force.norm() > 1e-9) {
+    run.force_err2.push_back(std::pow(est.force.norm() - t.force.norm(), 2));
+    run.angle_deg.push_back(
+        std::acos(std::clamp(est.force.normalized().dot(t.force.normalized()), -1.0, 1.0)) * 180.0 /
+        M_PI);
+  }
+}
+
+}  // namespace
+
+JointVector baselineBefore(const Recording& rec, const std::vector<JointVector>& tau_ext, double t,
+                           double not_before, const TorqueBaseline& baseline) {
+  const int dof = tau_ext.empty() ? 0 : static_cast<int>(tau_ext.front().size());
+  JointVector sum = JointVector::Zero(dof);
+  if (baseline.window_s <= 0.0) return sum;
+  const double to = t - baseline.gap_s;
+  const double from = std::max(to - baseline.window_s, not_before);
+  int count = 0;
+  for (size_t i = indexAt(rec, from); i < tau_ext.size() && rec.samples[i].t <= to; ++i) {
+    if (!tau_ext[i].allFinite()) continue;
+    sum += tau_ext[i];
+    ++count;
+  }
+  return count > 0 ? JointVector(sum / count) : sum;
+}
+
 JointVector quietTorqueRms(const Recording& rec, const OfflineResult& detection, double margin_s,
-                           long min_samples) {
+                           long min_samples, const TorqueBaseline& baseline) {
   const size_t n = std::min(rec.samples.size(), detection.tau_ext.size());
   if (n == 0) return {};
   const int dof = static_cast<int>(detection.tau_ext.front().size());
@@ -22,13 +139,24 @@ JointVector quietTorqueRms(const Recording& rec, const OfflineResult& detection,
   long count = 0;
   size_t next = 0;  // the first event that ends after the sample's time − margin
   const auto& events = detection.events;
+  const bool with_baseline = baseline.window_s > 0.0;
   for (size_t i = 0; i < n; ++i) {
     const double t = rec.samples[i].t;
     while (next < events.size() && !events[next].ongoing() && events[next].t_end + margin_s < t)
       ++next;
     if (next < events.size() && events[next].t_start - margin_s <= t) continue;
     if (!detection.tau_ext[i].allFinite()) continue;
-    sum2.array() += detection.tau_ext[i].array().square();
+    if (!with_baseline) {
+      sum2.array() += detection.tau_ext[i].array().square();
+      ++count;
+      continue;
+    }
+    // The baseline's whole window quiet too: after the last event's end + margin.
+    const double quiet_since = next > 0 ? events[next - 1].t_end + margin_s : rec.samples[0].t;
+    const double from = t - baseline.gap_s - baseline.window_s;
+    if (from < quiet_since) continue;
+    const JointVector b = baselineBefore(rec, detection.tau_ext, t, from, baseline);
+    sum2.array() += (detection.tau_ext[i] - b).array().square();
     ++count;
   }
   if (count < min_samples) return {};
@@ -38,130 +166,61 @@ JointVector quietTorqueRms(const Recording& rec, const OfflineResult& detection,
 LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
                                const OfflineResult& detection, const JointVector& thresholds,
                                LocalizationMethod method, const LocalizerOptions& options,
-                               bool track, double average_s) {
+                               const EventTorqueOptions& torque) {
   LocalizationRun run;
   PaperLocalizer paper(model, options);
   SurfaceLocalizer surface(model, options);
   Dynamics dyn(model);
   const Skeleton skel(model);
-  // τ_ext at sample i: the mean over the samples within average_s of it.
+  const std::vector<JointVector>& tau_ext = detection.tau_ext;
+  JointVector baseline = JointVector::Zero(model.dof());
   auto torqueAt = [&](size_t i) {
-    if (average_s <= 0.0) return detection.tau_ext[i];
-    JointVector tau = JointVector::Zero(model.dof());
-    int count = 0;
-    size_t a = i;
-    while (a > 0 && rec.samples[i].t - rec.samples[a - 1].t <= average_s + 1e-9) --a;
-    for (size_t k = a;
-         k < detection.tau_ext.size() && rec.samples[k].t - rec.samples[i].t <= average_s + 1e-9;
-         ++k) {
-      tau += detection.tau_ext[k];
-      ++count;
-    }
-    return JointVector(tau / count);
+    return JointVector(meanAround(rec, tau_ext, i, torque.average_s) - baseline);
   };
   auto estimate = [&](size_t i, const ContactEstimate* previous) {
     const Sample& s = rec.samples[i];
     return method == LocalizationMethod::kPaper ? paper.estimate(s.q, torqueAt(i))
                                                 : surface.estimate(s.q, torqueAt(i), previous);
   };
-  auto indexAt = [&](double t) {
-    return static_cast<size_t>(std::lower_bound(rec.samples.begin(), rec.samples.end(), t,
-                                                [](const Sample& s, double v) { return s.t < v; }) -
-                               rec.samples.begin());
-  };
-  // The raw values go into the run itself (computeFigures, combineRuns).
-  std::vector<double>& times = run.us;
-  std::vector<double>& point_err2 = run.point_err2;
-  std::vector<double>& l_err2 = run.l_err2;
-  std::vector<double>& force_err2 = run.force_err2;
-  std::vector<double>& angles = run.angle_deg;
-  JointVector& tau_err2 = run.tau_err2_sum;
-  JointVector& tau_true2 = run.tau_true2_sum;
-  tau_err2 = JointVector::Zero(model.dof());
-  tau_true2 = tau_err2;
-  int& tau_count = run.tau_count;
-  PointJacobian J;
+  run.tau_err2_sum = JointVector::Zero(model.dof());
+  run.tau_true2_sum = run.tau_err2_sum;
+  double previous_end = -std::numeric_limits<double>::infinity();
   for (const Event& e : detection.events) {
     ++run.events;
-    const size_t first = indexAt(e.t_start);
-    const size_t last =
-        std::min(indexAt(e.ongoing() ? rec.samples.back().t : e.t_end) + 1, rec.samples.size());
-    // The torque peak: the largest |τ_ext,i| / th_i within the event.
-    size_t peak = first;
-    double best = -1.0;
-    for (size_t i = first; i < last && i < detection.tau_ext.size(); ++i) {
-      const double r = detection.tau_ext[i].cwiseAbs().cwiseQuotient(thresholds).maxCoeff();
-      if (r > best) {
-        best = r;
-        peak = i;
-      }
-    }
-    if (peak >= detection.tau_ext.size()) continue;
-    if (track && method == LocalizationMethod::kSurface) {
+    const size_t first = indexAt(rec, e.t_start);
+    const size_t last = std::min(indexAt(rec, e.ongoing() ? rec.samples.back().t : e.t_end) + 1,
+                                 rec.samples.size());
+    baseline = baselineBefore(rec, tau_ext, e.t_start, previous_end + torque.baseline.gap_s,
+                              torque.baseline);
+    previous_end = e.ongoing() ? std::numeric_limits<double>::infinity() : e.t_end;
+    const size_t peak = torquePeak(tau_ext, thresholds, first, last);
+    if (peak >= tau_ext.size()) continue;
+    if (torque.track && method == LocalizationMethod::kSurface) {
       ContactEstimate previous;
       for (size_t i = first; i < last; ++i) {
         previous = estimate(i, previous.valid ? &previous : nullptr);
-        times.push_back(previous.us);
+        run.us.push_back(previous.us);
       }
     }
     ContactEstimate est;
+    JointVector used;  // the torque the estimate at the peak was given
     if (method == LocalizationMethod::kEvent) {
-      // Up to 8 samples of the event with |τ_ext,i| ≥ th_i / 2 somewhere, evenly, and the peak.
-      std::vector<size_t> strong;
-      for (size_t i = first; i < last && i < detection.tau_ext.size(); ++i)
-        if (detection.tau_ext[i].cwiseAbs().cwiseQuotient(thresholds).maxCoeff() >= 0.5)
-          strong.push_back(i);
       std::vector<JointVector> qs, taus;
-      size_t peak_at = 0;
-      const size_t step = std::max<size_t>(1, strong.size() / 8);
-      for (size_t k = 0; k < strong.size(); k += step) {
-        if (strong[k] == peak) continue;
-        qs.push_back(rec.samples[strong[k]].q);
-        taus.push_back(detection.tau_ext[strong[k]]);
+      for (size_t i : eventFrames(tau_ext, thresholds, first, last, peak)) {
+        qs.push_back(rec.samples[i].q);
+        taus.push_back(tau_ext[i] - baseline);
       }
-      peak_at = qs.size();
-      qs.push_back(rec.samples[peak].q);
-      taus.push_back(detection.tau_ext[peak]);
-      est = surface.estimateEvent(qs, taus, peak_at);
+      used = taus.back();
+      est = surface.estimateEvent(qs, taus, qs.size() - 1);
     } else {
+      used = torqueAt(peak);
       est = estimate(peak, nullptr);
     }
-    times.push_back(est.us);
+    est.t = rec.samples[peak].t;
+    run.us.push_back(est.us);
     run.estimates.push_back(est);
     run.sample.push_back(peak);
-    if (!est.valid) continue;
-    ++run.estimated;
-    run.ambiguous += est.ambiguous ? 1 : 0;
-    if (!rec.meta.labelled || peak >= rec.truth.size()) continue;
-    const TruthSample& t = rec.truth[peak];
-    if (!t.contact || t.link < 1) continue;
-    ++run.evaluated;
-    run.link_right += est.link == t.link ? 1 : 0;
-    if (!est.ambiguous) {
-      ++run.unambiguous_evaluated;
-      run.unambiguous_right += est.link == t.link ? 1 : 0;
-    }
-    if (!t.has_point) continue;
-    ++run.point_evaluated;
-    point_err2.push_back((est.point - t.point).squaredNorm());
-    dyn.updateKinematics(rec.samples[peak].q);
-    const double s_true = t.has_s ? t.s : skel.sOfPoint(dyn, t.link, t.point);
-    l_err2.push_back(std::pow((est.s - s_true) * skel.length(), 2));
-    if (t.has_force) {
-      dyn.pointJacobianWorld(t.link, t.point, J);
-      const JointVector tau_true = J.transpose() * t.force;
-      const JointVector used =
-          method == LocalizationMethod::kEvent ? detection.tau_ext[peak] : torqueAt(peak);
-      tau_err2.array() += (used - tau_true).array().square();
-      tau_true2.array() += tau_true.array().square();
-      ++tau_count;
-    }
-    if (t.has_force && t.force.norm() > 1e-6 && est.force.norm() > 1e-9) {
-      force_err2.push_back(std::pow(est.force.norm() - t.force.norm(), 2));
-      angles.push_back(
-          std::acos(std::clamp(est.force.normalized().dot(t.force.normalized()), -1.0, 1.0)) *
-          180.0 / M_PI);
-    }
+    scoreEstimate(run, model, rec, peak, est, used, dyn, skel);
   }
   computeFigures(run);
   return run;
@@ -181,6 +240,8 @@ void computeFigures(LocalizationRun& run) {
     run.tau_true_rms = (run.tau_true2_sum / run.tau_count).cwiseSqrt();
   }
   run.rmse_point_cm = 100.0 * rms(run.point_err2);
+  run.rmse_point_cm_by_link.clear();
+  for (const auto& e : run.point_err2_by_link) run.rmse_point_cm_by_link.push_back(100.0 * rms(e));
   run.rmse_l_cm = 100.0 * rms(run.l_err2);
   run.force_rmse_n = rms(run.force_err2);
   run.force_angle_deg_median = stats::quantile(run.angle_deg, 0.5);
@@ -214,6 +275,17 @@ LocalizationRun combineRuns(const std::vector<LocalizationRun>& runs) {
     append(all.force_err2, r.force_err2);
     append(all.angle_deg, r.angle_deg);
     append(all.us, r.us);
+    if (all.point_err2_by_link.size() < r.point_err2_by_link.size())
+      all.point_err2_by_link.resize(r.point_err2_by_link.size());
+    for (size_t k = 0; k < r.point_err2_by_link.size(); ++k)
+      append(all.point_err2_by_link[k], r.point_err2_by_link[k]);
+    if (!r.confusion.empty()) {
+      if (all.confusion.empty())
+        all.confusion = r.confusion;
+      else if (all.confusion.size() == r.confusion.size())
+        for (size_t a = 0; a < r.confusion.size(); ++a)
+          for (size_t b = 0; b < r.confusion.size(); ++b) all.confusion[a][b] += r.confusion[a][b];
+    }
     if (r.tau_count > 0) {
       if (all.tau_count == 0) {
         all.tau_err2_sum = r.tau_err2_sum;

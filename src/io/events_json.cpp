@@ -38,6 +38,8 @@ std::string eventToJson(const Event& e, int dof, const std::string& method,
     j["force"] = vec(estimate->force);
     j["s"] = estimate->s;
     j["residual"] = estimate->residual;
+    // When the point and force hold (the arm moves during a contact).
+    if (std::isfinite(estimate->t)) j["t_peak"] = estimate->t;
     j["ambiguous"] = estimate->ambiguous;
     json alts = json::array();
     for (const auto& a : estimate->alternatives)

@@ -15,14 +15,90 @@ EventLocalizer::EventLocalizer(const RobotModel& model, const JointVector& thres
   peak_q_.setZero(model.dof());
   peak_tau_.setZero(model.dof());
   peak_sum_.setZero(model.dof());
-  for (auto& t : ring_tau_) t.setZero(model.dof());
+  ring_tau_.assign(EventLocalizerOptions::kRing, JointVector::Zero(model.dof()));
+  ring_t_.assign(EventLocalizerOptions::kRing, 0.0);
+  window_sum_.setZero(model.dof());
+  baseline_.setZero(model.dof());
   noise2_.setZero(model.dof());
   current_.sum2.setZero(model.dof());
   previous_.sum2.setZero(model.dof());
 }
 
-void EventLocalizer::addQuiet(const Sample& sample, const JointVector& tau_ext) {
-  constexpr double kMargin = 0.3;  // s, as quietTorqueRms
+namespace {
+constexpr double kMargin = 0.3;  // s, as quietTorqueRms
+}
+
+void EventLocalizer::push(double t, const JointVector& tau_ext) {
+  const long slot = seq_ % EventLocalizerOptions::kRing;
+  // The slot about to be overwritten leaves the baseline window first.
+  if (window_tail_ < window_head_ && window_tail_ <= seq_ - EventLocalizerOptions::kRing) {
+    window_sum_ -= ring_tau_[static_cast<size_t>(slot)];
+    ++window_tail_;
+  }
+  ring_tau_[static_cast<size_t>(slot)] = tau_ext;
+  ring_t_[static_cast<size_t>(slot)] = t;
+  ++seq_;
+}
+
+JointVector& EventLocalizer::ringTau(long seq) {
+  return ring_tau_[static_cast<size_t>(seq % EventLocalizerOptions::kRing)];
+}
+double EventLocalizer::ringT(long seq) const {
+  return ring_t_[static_cast<size_t>(seq % EventLocalizerOptions::kRing)];
+}
+
+void EventLocalizer::slideWindow(double t) {
+  const TorqueBaseline& b = options_.baseline;
+  const double to = t - b.gap_s, from = to - b.window_s;
+  if (window_head_ < seq_ - EventLocalizerOptions::kRing) {  // the window outgrew the ring
+    window_head_ = window_tail_ = seq_ - EventLocalizerOptions::kRing;
+    window_sum_.setZero();
+  }
+  while (window_head_ < seq_ && ringT(window_head_) <= to) window_sum_ += ringTau(window_head_++);
+  while (window_tail_ < window_head_ && ringT(window_tail_) < from)
+    window_sum_ -= ringTau(window_tail_++);
+}
+
+void EventLocalizer::endWindow(double t_end) {
+  // The baseline window restarts with the first sample after the event's end + gap (as
+  // localizeEvents' `not_before`).
+  last_event_end_ = t_end;
+  long k = seq_;
+  while (k > std::max(0L, seq_ - EventLocalizerOptions::kRing) &&
+         ringT(k - 1) >= t_end + options_.baseline.gap_s)
+    --k;
+  window_head_ = window_tail_ = k;
+  window_sum_.setZero();
+}
+
+void EventLocalizer::startBaseline(double t_start) {
+  baseline_.setZero();
+  const TorqueBaseline& b = options_.baseline;
+  if (b.window_s <= 0.0) return;
+  const double to = t_start - b.gap_s;
+  const double from = std::max(to - b.window_s, last_event_end_ + b.gap_s);
+  int count = 0;
+  for (long k = std::max(0L, seq_ - EventLocalizerOptions::kRing); k < seq_; ++k) {
+    const double t = ringT(k);
+    if (t < from || t > to) continue;
+    baseline_ += ringTau(k);
+    ++count;
+  }
+  if (count > 0) baseline_ /= count;
+}
+
+void EventLocalizer::addQuiet(const Sample& sample, const JointVector& tau_ext_in) {
+  JointVector tau_ext = tau_ext_in;
+  const TorqueBaseline& b = options_.baseline;
+  if (b.window_s > 0.0) {
+    // Less its baseline, the window wholly quiet (as quietTorqueRms with a baseline).
+    if (window_head_ == window_tail_ ||
+        sample.t - b.gap_s - b.window_s < last_event_end_ + kMargin) {
+      quiet_before_ = false;
+      return;
+    }
+    tau_ext -= window_sum_ / static_cast<double>(window_head_ - window_tail_);
+  }
   const double dt = quiet_before_ ? std::clamp(sample.t - last_t_quiet_, 0.0, 1.0) : 0.0;
   last_t_quiet_ = sample.t;
   quiet_before_ = true;
@@ -51,6 +127,7 @@ EventLocalizer::~EventLocalizer() = default;
 void EventLocalizer::reset() {
   estimate_ = ContactEstimate{};
   peak_ratio_ = -1.0;
+  baseline_.setZero();
 }
 
 void EventLocalizer::localize(const JointVector& q, const JointVector& tau_ext, bool warm) {
@@ -69,10 +146,8 @@ bool EventLocalizer::update(const Sample& sample, const MonitorOutput& out) {
     quiet_before_ = false;
     return false;
   }
-  ring_head_ = (ring_head_ + 1) % EventLocalizerOptions::kRing;
-  ring_tau_[static_cast<size_t>(ring_head_)] = out.tau_ext;
-  ring_t_[static_cast<size_t>(ring_head_)] = sample.t;
-  ring_size_ = std::min(ring_size_ + 1, EventLocalizerOptions::kRing);
+  push(sample.t, out.tau_ext);
+  if (options_.baseline.window_s > 0.0) slideWindow(sample.t);
   if (out.event == nullptr) {
     if (options_.measure_noise && sample.t - last_event_t_ >= 0.3)
       addQuiet(sample, out.tau_ext);
@@ -92,6 +167,7 @@ bool EventLocalizer::update(const Sample& sample, const MonitorOutput& out) {
   if (tr == Transition::kStarted) {
     peak_ratio_ = -1.0;
     estimate_ = ContactEstimate{};
+    startBaseline(out.event->t_start);
   }
   const double w = options_.average_s + 1e-9;
   if (tr != Transition::kEnded && ratio > peak_ratio_) {
@@ -102,11 +178,9 @@ bool EventLocalizer::update(const Sample& sample, const MonitorOutput& out) {
     // The mean around the peak: the samples up to average_s before it (this one included) ...
     peak_sum_.setZero();
     peak_count_ = 0;
-    for (int k = 0; k < ring_size_; ++k) {
-      const size_t i = static_cast<size_t>((ring_head_ - k + EventLocalizerOptions::kRing) %
-                                           EventLocalizerOptions::kRing);
-      if (sample.t - ring_t_[i] > w) break;
-      peak_sum_ += ring_tau_[i];
+    for (long k = seq_ - 1; k >= std::max(0L, seq_ - EventLocalizerOptions::kRing); --k) {
+      if (sample.t - ringT(k) > w) break;
+      peak_sum_ += ringTau(k);
       ++peak_count_;
     }
   } else if (sample.t - peak_t_ <= w) {
@@ -116,12 +190,15 @@ bool EventLocalizer::update(const Sample& sample, const MonitorOutput& out) {
   }
   if (tr == Transition::kEnded) {
     if (peak_count_ > 0) peak_tau_ = peak_sum_ / peak_count_;
-    localize(peak_q_, peak_tau_, false);
+    localize(peak_q_, peak_tau_ - baseline_, false);
+    estimate_.t = peak_t_;
+    endWindow(out.event->t_end);
     return true;
   }
   if (tr != Transition::kStarted && sample.t - last_t_ < options_.period_s) return false;
   last_t_ = sample.t;
-  localize(sample.q, out.tau_ext, tr != Transition::kStarted);
+  localize(sample.q, out.tau_ext - baseline_, tr != Transition::kStarted);
+  estimate_.t = sample.t;
   return true;
 }
 

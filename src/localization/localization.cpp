@@ -338,7 +338,7 @@ struct SurfaceLocalizer::Impl {
       }
       const JointVector res = fr.tau - Jp.transpose() * F;
       sum += std::min(1.0, res.squaredNorm() / fr.tau2);
-      if (chi2) chi2_sum += chi2Of(res);
+      if (chi2) chi2_sum += chi2Of(res, &fr.tau);
     }
     const double count = static_cast<double>(frames.size());
     if (chi2) *chi2 = chi2_sum / count;
@@ -429,16 +429,27 @@ struct SurfaceLocalizer::Impl {
   }
 
   // Σ_j (r_j / σ_j)² of the residual r = τ − J(p)ᵀF of a force F at p_W on link k: the fit in
-  // units of the estimate's noise, for choosing between links.
-  double chi2(int k, const Vec3& p_W, const Vec3& F) {
+  // units of the estimate's noise. For choosing between links (`for_link_choice`) each joint's
+  // noise also carries the in-contact error (relative_noise, chi2Of).
+  double chi2(int k, const Vec3& p_W, const Vec3& F, bool for_link_choice) {
     dyn.pointJacobianWorld(k, p_W, Jp);
     residual.noalias() = tau - Jp.transpose() * F;
-    return chi2Of(residual);
+    return for_link_choice ? chi2Of(residual, &tau) : chi2Of(residual, nullptr);
   }
-  double chi2Of(const JointVector& r) const {
-    if (o.joint_noise_nm.size() == r.size()) return r.cwiseQuotient(o.joint_noise_nm).squaredNorm();
+  // Σ_j r_j² / (σ_j² + (ε τ_j)²): the noise of joint j, σ_j, and, with `tau_of` (the torque
+  // the fit explains), an error relative to the torque the joint carries, ε = relative_noise
+  // (a contact's torque comes with an error in proportion: sensor gains, the model's inertia).
+  double chi2Of(const JointVector& r, const JointVector* tau_of) const {
+    const double eps2 = tau_of ? o.relative_noise * o.relative_noise : 0.0;
+    const bool known = o.joint_noise_nm.size() == r.size();
     const double sigma = std::max(1e-6, 0.5 * o.distal_floor_nm);
-    return r.squaredNorm() / (sigma * sigma);
+    double sum = 0.0;
+    for (int j = 0; j < r.size(); ++j) {
+      const double s = known ? o.joint_noise_nm[j] : sigma;
+      const double t = tau_of ? (*tau_of)[j] : 0.0;
+      sum += r[j] * r[j] / (s * s + eps2 * t * t);
+    }
+    return sum;
   }
 
   // Squared residual of the best normal force at a surface point (normal forces only), from
@@ -521,7 +532,7 @@ struct SurfaceLocalizer::Impl {
   double chi2Link(int k, const Vec3& p_L, const Vec3& F_L) {
     const size_t kk = static_cast<size_t>(k);
     residual.noalias() = tau - A[kk] * F_L - B[kk] * p_L.cross(F_L);
-    return chi2Of(residual);
+    return chi2Of(residual, nullptr);
   }
 
   // Where the torques fit a family of points about equally (a link with few joints proximal to
@@ -739,7 +750,7 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
     Vec3 p_L, n_L;
     surf.at(r.t, r.theta, p_L, n_L);
     r.r2 = m.fit(r.link, p_L, n_L, r.force, r.point);
-    r.chi2 = m.chi2(r.link, r.point, r.force);
+    r.chi2 = m.chi2(r.link, r.point, r.force, true);
   };
   // Coarse: every seed to refine_step_m; then each link's best down to a twentieth of it.
   for (size_t seed : seeds) {
@@ -772,7 +783,9 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
   e.objective = e.residual;  // the best fit's, also when the posterior mean moves the point
   Vec3 best_L, mean_L, s_L, n_L;
   m.surfaces[static_cast<size_t>(best.surface)].at(best.t, best.theta, best_L, n_L);
-  if (m.o.posterior_temperature > 0.0 && m.posteriorMean(best.link, best_L, best.chi2, mean_L) &&
+  if (m.o.posterior_temperature > 0.0 &&
+      m.posteriorMean(best.link, best_L, m.chi2(best.link, best.point, best.force, false),
+                      mean_L) &&
       m.nearestSurface(best.link, mean_L, s_L, n_L)) {
     const double r2 = m.fit(best.link, s_L, n_L, e.force, e.point);
     e.residual = std::sqrt(r2 / m.tau2);

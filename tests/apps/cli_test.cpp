@@ -90,13 +90,22 @@ TEST_F(Cli, LocalizeEstimatesEachEventAndNamesBadOptions) {
   EXPECT_GT(v.at("us_per_estimate"), 0.0);
   EXPECT_GE(v.at("tau_error_rms_nm_joint1"), 0.0);
   EXPECT_GT(v.at("tau_contact_rms_nm_joint1"), v.at("tau_error_rms_nm_joint1"));
+  // The confusion matrix: its cells add up to the evaluated events.
+  double cells = 0.0;
+  for (const auto& [metric, value] : v)
+    if (metric.rfind("link_confusion_true", 0) == 0) cells += value;
+  EXPECT_EQ(cells, results.at("rows")[0].at("n").get<double>());
   std::ifstream in(dir_ / "ev.jsonl");
   std::string line;
   int with_point = 0;
   while (std::getline(in, line)) {
     const auto e = nlohmann::json::parse(line);
     EXPECT_EQ(e.at("method"), "surface");
-    with_point += e.at("point").is_array() ? 1 : 0;
+    if (!e.at("point").is_array()) continue;
+    ++with_point;
+    // The time the point holds: within the event.
+    EXPECT_GE(e.at("t_peak").get<double>(), e.at("t_start").get<double>());
+    EXPECT_LE(e.at("t_peak").get<double>(), e.at("t_end").get<double>());
   }
   EXPECT_GT(with_point, 0);
   const auto bad = runCli("localize --data " + rec + " --joint-noise 0.1,0.2");

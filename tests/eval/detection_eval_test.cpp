@@ -1,7 +1,10 @@
 #include "proprio/evaluation.h"
 
 #include <gtest/gtest.h>
+#include <cstdio>
+#include <cstdlib>
 
+#include "proprio/monitor.h"
 #include "proprio/synthetic.h"
 
 namespace proprio {
@@ -148,6 +151,72 @@ TEST(QuietTorqueRms, MeasuresTheNoiseAwayFromEvents) {
   det.events.back().t_end = Event::kOpen;
   EXPECT_EQ(quietTorqueRms(rec, det, 0.3, 1).size(), 7);
   EXPECT_EQ(quietTorqueRms(rec, det, 6.0, 1).size(), 0);
+}
+
+// Less its baseline, the noise is that of what changes: a constant offset of τ_ext (the model's
+// error at a still pose) is not noise; the baseline's window must itself be quiet.
+TEST(QuietTorqueRms, LessItsBaselineAnOffsetIsNotNoise) {
+  const Recording rec = twoContacts();
+  OfflineResult det;
+  det.events = {ev(2.0, 2.05, 3.0, 4), ev(6.0, 6.05, 6.5, 2)};
+  for (const Sample& s : rec.samples) {
+    JointVector tau = JointVector::Constant(7, 0.3);  // the offset
+    tau[0] += 0.05 * (static_cast<int>(s.t * 100.0 + 0.5) % 2 ? 1 : -1);
+    const bool near_event = (s.t > 1.7 && s.t < 3.3) || (s.t > 5.7 && s.t < 6.8);
+    if (near_event) tau.setConstant(50.0);
+    det.tau_ext.push_back(tau);
+  }
+  const JointVector plain = quietTorqueRms(rec, det, 0.3, 10);
+  const JointVector less = quietTorqueRms(rec, det, 0.3, 10, TorqueBaseline{0.2, 0.1});
+  ASSERT_EQ(less.size(), 7);
+  EXPECT_NEAR(plain[1], 0.3, 1e-9);
+  EXPECT_NEAR(less[1], 0.0, 1e-9);    // the offset is gone
+  EXPECT_NEAR(less[0], 0.05, 0.005);  // the alternating part stays
+  EXPECT_NEAR(baselineBefore(rec, det.tau_ext, 5.0, -1e9, TorqueBaseline{0.2, 0.1})[3], 0.3, 1e-12);
+  // A window reaching into an event's samples is cut at `not_before`.
+  EXPECT_NEAR(baselineBefore(rec, det.tau_ext, 3.5, 3.3, TorqueBaseline{1.0, 0.1})[3], 0.3, 1e-12);
+  EXPECT_EQ(baselineBefore(rec, det.tau_ext, 3.5, 3.3, TorqueBaseline{0.0, 0.1})[3], 0.0);
+}
+
+// An offset on the wrist joints, as the real Panda's estimate carries at a pose, pins contacts
+// to the distal links; the baseline removes it and the link choice returns to what it is
+// without the offset.
+TEST(LocalizeEvents, TheBaselineRemovesAnOffsetOfTheEstimate) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SyntheticOptions so;
+  so.duration_s = 60.0;
+  so.links = {3, 4, 5};
+  so.seed = 21;
+  so.torque_noise = 0.02;
+  so.amplitude = 0.0;  // a still pose: the offset is constant
+  const Recording rec = makeSyntheticRecording(model, "iiwa14", so);
+  OfflineOptions oo;
+  oo.keep_tau_ext = true;
+  OfflineResult det = runOffline(model, rec, oo);
+  const JointVector th = CollisionMonitor(model).options().detector.thresholds;
+  LocalizerOptions lo;
+  lo.joint_noise_nm = JointVector::Constant(7, 0.05);
+  const EventTorqueOptions none{0.02, TorqueBaseline{0.0, 0.1}, false};
+  const EventTorqueOptions with{0.02, TorqueBaseline{}, false};
+  const LocalizationRun clean =
+      localizeEvents(model, rec, det, th, LocalizationMethod::kSurface, lo, none);
+  for (JointVector& t : det.tau_ext) {
+    t[5] += 0.3;
+    t[6] -= 0.4;
+  }
+  const LocalizationRun offset =
+      localizeEvents(model, rec, det, th, LocalizationMethod::kSurface, lo, none);
+  const LocalizationRun removed =
+      localizeEvents(model, rec, det, th, LocalizationMethod::kSurface, lo, with);
+  ASSERT_GE(clean.evaluated, 8);
+  if (std::getenv("PROPRIO_TEST_DEBUG"))
+    std::printf("clean %d offset %d removed %d of %d\n", clean.link_right, offset.link_right,
+                removed.link_right, clean.evaluated);
+  EXPECT_LE(offset.link_right, clean.evaluated / 4);  // the offset puts them on link 7
+  EXPECT_GE(removed.link_right, clean.link_right - 1);
+  // Every estimate says when its point holds: its event's torque peak.
+  for (size_t i = 0; i < removed.estimates.size(); ++i)
+    EXPECT_EQ(removed.estimates[i].t, rec.samples[removed.sample[i]].t);
 }
 
 // Runs over several recordings combine exactly: counts add up, the RMSEs and medians are over

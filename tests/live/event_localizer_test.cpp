@@ -67,7 +67,7 @@ TEST(EventLocalizer, MeasuresTheJointNoiseOnQuietSamples) {
   oo.keep_tau_ext = true;
   const OfflineResult det = runOffline(model, rec, oo);
   ASSERT_GE(det.events.size(), 2u);
-  const JointVector offline = quietTorqueRms(rec, det);
+  const JointVector offline = quietTorqueRms(rec, det, 0.3, 200, eo.baseline);
   const JointVector online = loc.jointNoise();
   ASSERT_EQ(online.size(), 7);
   ASSERT_EQ(offline.size(), 7);
@@ -99,28 +99,33 @@ TEST(EventLocalizer, FinalEstimateIsTheOfflineOneAtTheAveragedPeak) {
   oo.keep_tau_ext = true;
   const OfflineResult det = runOffline(model, rec, oo);
   ASSERT_GE(det.events.size(), 3u);
-  for (const double average_s : {0.0, 0.02}) {
-    SCOPED_TRACE(average_s);
-    EventLocalizerOptions eo;
-    eo.measure_noise = false;
-    eo.average_s = average_s;
-    EventLocalizer loc(model, th, eo);
-    monitor.reset();
-    std::vector<ContactEstimate> finals;
-    for (const Sample& s : rec.samples) {
-      const MonitorOutput& out = monitor.update(s);
-      if (loc.update(s, out) && out.detection.transition == Transition::kEnded)
-        finals.push_back(loc.estimate());
+  for (const double average_s : {0.0, 0.02})
+    for (const TorqueBaseline baseline : {TorqueBaseline{0.0, 0.1}, TorqueBaseline{}}) {
+      SCOPED_TRACE(average_s);
+      SCOPED_TRACE(baseline.window_s);
+      EventLocalizerOptions eo;
+      eo.measure_noise = false;
+      eo.average_s = average_s;
+      eo.baseline = baseline;
+      EventLocalizer loc(model, th, eo);
+      monitor.reset();
+      std::vector<ContactEstimate> finals;
+      for (const Sample& s : rec.samples) {
+        const MonitorOutput& out = monitor.update(s);
+        if (loc.update(s, out) && out.detection.transition == Transition::kEnded)
+          finals.push_back(loc.estimate());
+      }
+      const LocalizationRun run =
+          localizeEvents(model, rec, det, th, LocalizationMethod::kSurface, {},
+                         EventTorqueOptions{average_s, baseline, false});
+      ASSERT_EQ(finals.size(), run.estimates.size());
+      for (size_t i = 0; i < finals.size(); ++i) {
+        ASSERT_EQ(finals[i].valid, run.estimates[i].valid) << "event " << i;
+        EXPECT_EQ(finals[i].link, run.estimates[i].link) << "event " << i;
+        EXPECT_LT((finals[i].point - run.estimates[i].point).norm(), 1e-9) << "event " << i;
+        EXPECT_EQ(finals[i].t, run.estimates[i].t) << "event " << i;
+      }
     }
-    const LocalizationRun run =
-        localizeEvents(model, rec, det, th, LocalizationMethod::kSurface, {}, false, average_s);
-    ASSERT_EQ(finals.size(), run.estimates.size());
-    for (size_t i = 0; i < finals.size(); ++i) {
-      ASSERT_EQ(finals[i].valid, run.estimates[i].valid) << "event " << i;
-      EXPECT_EQ(finals[i].link, run.estimates[i].link) << "event " << i;
-      EXPECT_LT((finals[i].point - run.estimates[i].point).norm(), 1e-9) << "event " << i;
-    }
-  }
 }
 
 }  // namespace

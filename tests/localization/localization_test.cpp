@@ -332,6 +332,7 @@ TEST(SurfaceLocalizer, OccamRuleKeepsNoiseFromMovingTheContactOutward) {
   const JointVector sigma = observerNoise();
   LocalizerOptions occam;
   occam.joint_noise_nm = sigma;
+  occam.relative_noise = 0.0;  // the noise here is additive only
   LocalizerOptions best_fit = occam;
   best_fit.link_tolerance = 0.0;
   ASSERT_GT(occam.link_tolerance, 0.0);  // on by default
@@ -354,6 +355,36 @@ TEST(SurfaceLocalizer, OccamRuleKeepsNoiseFromMovingTheContactOutward) {
   EXPECT_GE(rule_3, total_3 * 7 / 10);
   EXPECT_LE(fit_3, total_3 * 3 / 10);
   EXPECT_GT(rule_right, fit_right) << "best fit: " << fit_right << "/" << total;
+}
+
+// A torque estimate whose error grows with the torque (a gain error of each joint's sensor or
+// model, here 10 %) makes a large joint torque misfit by more than the quiet noise: with the
+// relative error in the noise model, the link choice holds up better than without it.
+TEST(SurfaceLocalizer, RelativeNoiseHoldsTheLinkChoiceUnderGainErrors) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  const JointVector sigma = JointVector::Constant(7, 0.05);
+  LocalizerOptions with_o;
+  with_o.joint_noise_nm = sigma;
+  ASSERT_GT(with_o.relative_noise, 0.0);  // on by default
+  LocalizerOptions without_o = with_o;
+  without_o.relative_noise = 0.0;
+  SurfaceLocalizer with_rel(model, with_o), without(model, without_o);
+  std::mt19937_64 rng(23);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  int with_right = 0, without_right = 0, total = 0;
+  for (int i = 0; i < 80; ++i) {
+    Push p = withFriction(model, randomPush(model, rng, 2 + i % 6), 0.25, rng);
+    if (p.tau.norm() < 2.0) continue;
+    for (int j = 0; j < 7; ++j) p.tau[j] *= 1.0 + 0.1 * noise(rng);
+    for (int j = 0; j < 7; ++j) p.tau[j] += sigma[j] * noise(rng);
+    ++total;
+    with_right += with_rel.estimate(p.q, p.tau).link == p.link ? 1 : 0;
+    without_right += without.estimate(p.q, p.tau).link == p.link ? 1 : 0;
+  }
+  ASSERT_GE(total, 40);
+  if (std::getenv("PROPRIO_TEST_DEBUG"))
+    std::printf("%d pushes: with %d without %d\n", total, with_right, without_right);
+  EXPECT_GT(with_right, without_right);
 }
 
 // A joint whose estimate carries more than distal_floor_nm of noise (an offset, say) must not
@@ -491,6 +522,7 @@ TEST(SurfaceLocalizer, PosteriorMeanIsNearerThanTheBestFitWhereSeveralPointsFit)
   const JointVector sigma = observerNoise();
   LocalizerOptions mean_o;
   mean_o.joint_noise_nm = sigma;
+  mean_o.relative_noise = 0.0;  // the noise here is additive only
   LocalizerOptions best_o = mean_o;
   best_o.posterior_temperature = 0.0;
   ASSERT_GT(mean_o.posterior_temperature, 0.0);  // on by default

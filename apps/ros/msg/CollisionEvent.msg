@@ -28,4 +28,5 @@ float64 peak_ratio            # max over joints and time of |tau_ext_i| / th_i
 float64[] peak_tau_ext        # per joint, the signed tau_ext of largest magnitude, N m
 bool ambiguous                # the localizer found other points that fit about as well
 float64 residual              # localizer residual |tau - J^T F| / |tau|
+float64 t_peak                # when point and force hold, s (input time; has_point): the arm moves during a contact
 string json                   # the same event as a JSON Lines object (DATASET.md section 2)
