@@ -87,11 +87,13 @@ BENCHMARK(BM_Estimator)
     ->Arg(static_cast<int>(EstimatorKind::kMomentum))
     ->Arg(static_cast<int>(EstimatorKind::kRobot));
 
-// range(0): the estimator; range(1) = 1: with a model-error calibration (every parameter set).
+// range(0): the estimator; range(1) = 1: with a model-error calibration (every parameter set),
+// 2: with adaptive thresholds.
 void BM_MonitorUpdate(benchmark::State& state) {
   MonitorOptions o;
   o.estimator = static_cast<EstimatorKind>(state.range(0));
-  if (state.range(1)) {
+  o.detector.adaptive.enabled = state.range(1) == 2;
+  if (state.range(1) == 1) {
     o.calibration.robot = iiwa().name();
     o.calibration.joints = iiwa().dof();
     o.calibration.estimator = toString(o.estimator);
@@ -108,14 +110,18 @@ void BM_MonitorUpdate(benchmark::State& state) {
       mon.reset();
     }
   }
-  state.SetLabel(std::string(toString(o.estimator)) + (state.range(1) ? ", calibrated" : ""));
+  state.SetLabel(std::string(toString(o.estimator)) + (state.range(1) == 1   ? ", calibrated"
+                                                       : state.range(1) == 2 ? ", adaptive"
+                                                                             : ""));
 }
 BENCHMARK(BM_MonitorUpdate)
     ->Args({static_cast<int>(EstimatorKind::kDirect), 0})
     ->Args({static_cast<int>(EstimatorKind::kMomentum), 0})
     ->Args({static_cast<int>(EstimatorKind::kRobot), 0})
     ->Args({static_cast<int>(EstimatorKind::kMomentum), 1})
-    ->Args({static_cast<int>(EstimatorKind::kRobot), 1});
+    ->Args({static_cast<int>(EstimatorKind::kRobot), 1})
+    ->Args({static_cast<int>(EstimatorKind::kMomentum), 2})
+    ->Args({static_cast<int>(EstimatorKind::kRobot), 2});
 
 }  // namespace
 

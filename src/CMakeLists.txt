@@ -5,6 +5,7 @@ add_library(proprio_core
   estimation/estimators.cpp
   estimation/sample.cpp
   detection/threshold_detector.cpp
+  detection/adaptive_thresholds.cpp
   detection/monitor.cpp
   detection/offline.cpp
   io/atomic_file.cpp

@@ -118,6 +118,9 @@ OfflineOptions makeOptions(const RobotModel& model, const CommonDetectOptions& c
   d.min_duration_s = c.min_duration_s;
   d.release_hold_s = c.release_hold_s;
   d.continuous_after_s = c.continuous_after_s;
+  if (c.adaptive != "auto") d.adaptive.enabled = c.adaptive == "on";
+  d.adaptive.multiple = c.adaptive_multiple;
+  d.adaptive.floor_fraction = c.adaptive_floor_fraction;
   if (!c.calibration.empty()) o.monitor.calibration = Calibration::load(c.calibration, model);
   return o;
 }
@@ -285,6 +288,15 @@ int runDetect(const DetectArgs& a) {
   if (r.rejected) std::cerr << "; " << r.rejected << " samples rejected";
   if (r.resets) std::cerr << "; " << r.resets << " resets at time gaps";
   std::cerr << "\n";
+  if (r.final_offset.size() > 0) {
+    auto row = [](const char* what, const JointVector& v) {
+      std::cerr << "  " << what;
+      for (int j = 0; j < v.size(); ++j) std::cerr << " " << fmt("%.3f", v[j]);
+      std::cerr << "\n";
+    };
+    row("adaptive thresholds at the end, N*m:", r.final_thresholds);
+    row("offset subtracted at the end, N*m:", r.final_offset);
+  }
   if (rec.meta.labelled) {
     printMetrics(std::cerr, m);
     std::cerr << "  frame accuracy of the paper's per-frame rule: "
@@ -297,7 +309,7 @@ int runThresholds(const ThresholdArgs& a) {
   struct Peak {
     std::string robot;
     long used = 0;
-    JointVector peak, p99, p999;
+    JointVector peak, p99, p999, sigma, median, floor;
   };
   // One recording: load, run, and take the no-contact peak (recordings run in parallel).
   auto study = [&](const std::string& dir) {
@@ -315,6 +327,8 @@ int runThresholds(const ThresholdArgs& a) {
     p.peak = noContactQuantile(rec, r.tau_ext, 1.0, a.skip_after_s, &p.used);
     p.p99 = noContactQuantile(rec, r.tau_ext, 0.99, a.skip_after_s);
     p.p999 = noContactQuantile(rec, r.tau_ext, 0.999, a.skip_after_s);
+    p.sigma = noContactSpread(rec, r.tau_ext, a.skip_after_s, &p.median);
+    p.floor = adaptiveFloor(model, withModelDefaults(model, options.monitor.detector));
     return p;
   };
   const size_t workers = std::max(1u, std::thread::hardware_concurrency());
@@ -341,12 +355,25 @@ int runThresholds(const ThresholdArgs& a) {
     row("p99  ", peaks[i].p99);
     row("p99.9", peaks[i].p999);
     row("max  ", peaks[i].peak);
+    row("median (offset)", peaks[i].median);
+    row("robust sigma   ", peaks[i].sigma);
   }
   std::cout << "largest |tau_ext| without contact, estimator " << a.common.estimator << ":";
   for (int j = 0; j < overall.size(); ++j) std::cout << " " << fmt("%.3f", overall[j]);
   std::cout << "\nsuggested --thresholds ";
   for (int j = 0; j < overall.size(); ++j)
     std::cout << (j ? "," : "") << fmt("%.2f", a.margin * overall[j]);
+  // What --adaptive on would settle at: the multiple of the largest robust sigma, above the
+  // floor, on tau_ext less its offset.
+  JointVector sigma = peaks.front().sigma;
+  for (const Peak& p : peaks) sigma = sigma.cwiseMax(p.sigma);
+  std::cout << "\nadaptive thresholds (--adaptive on: " << fmt("%g", a.common.adaptive_multiple)
+            << " x the largest robust sigma, floor " << fmt("%g", a.common.adaptive_floor_fraction)
+            << " x the torque limit, on tau_ext less its offset):";
+  for (int j = 0; j < sigma.size(); ++j)
+    std::cout << " "
+              << fmt("%.3f",
+                     std::max(peaks.front().floor[j], a.common.adaptive_multiple * sigma[j]));
   std::cout << "\n";
   return 0;
 }

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "proprio/detector.h"
 #include "proprio/localization.h"
 
 namespace proprio::cli {
@@ -18,7 +19,10 @@ struct CommonDetectOptions {
   double observer_gain = 40.0;
   double acceleration_cutoff_hz = 15.0;
   double velocity_cutoff_hz = 25.0;
-  std::string calibration;  // a calibration file (proprio calibrate); empty: none
+  std::string calibration;        // a calibration file (proprio calibrate); empty: none
+  std::string adaptive = "auto";  // adaptive thresholds: auto (the robot's default), on, off
+  double adaptive_multiple = AdaptiveThresholdOptions{}.multiple;
+  double adaptive_floor_fraction = AdaptiveThresholdOptions{}.floor_fraction;
 };
 
 struct DetectArgs {

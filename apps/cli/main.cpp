@@ -47,6 +47,19 @@ void addDetectorOptions(CLI::App* app, proprio::cli::CommonDetectOptions& o) {
   app->add_option("--calibration", o.calibration,
                   "Model-error calibration to apply to the estimate (a file from proprio "
                   "calibrate, fitted for this robot and estimator)");
+  app->add_option("--adaptive", o.adaptive,
+                  "Thresholds from the estimate's own noise on its quiet samples, learned while "
+                  "running (on), the fixed ones (off), or the robot's default (auto: the Panda "
+                  "on, the iiwa 14 off); --thresholds then serve until they are learned")
+      ->check(CLI::IsMember({"auto", "on", "off"}))
+      ->capture_default_str();
+  app->add_option("--adaptive-multiple", o.adaptive_multiple,
+                  "Adaptive thresholds: this multiple of each joint's robust noise sigma")
+      ->capture_default_str();
+  app->add_option("--adaptive-floor", o.adaptive_floor_fraction,
+                  "Adaptive thresholds: no threshold below this fraction of the joint's torque "
+                  "limit")
+      ->capture_default_str();
 }
 
 void addSequenceOptions(CLI::App* app, proprio::cli::SequenceArgs& o, bool with_forces) {

@@ -36,6 +36,8 @@ const std::map<std::string, Range>& table() {
       {"--force-max", {0.0, 1e4, true}},
       {"--average", {0.0, 1000.0}},
       {"--baseline", {0.0, 10000.0}},
+      {"--adaptive-multiple", {0.0, 1e6, true}},
+      {"--adaptive-floor", {0.0, 1.0, true}},
       {"--baseline-gap", {0.0, 10000.0}},
       {"--relative-noise", {0.0, 10.0}},
       {"--tangential-penalty", {0.0, 1e6}},

@@ -6,14 +6,55 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 
 #include "proprio/types.h"
 
 namespace proprio {
 
+/// Thresholds from the estimate's own noise, measured on its quiet samples while running
+/// (AdaptiveThresholds): a stated multiple of a robust spread per joint, above a floor, on
+/// τ_ext less its quiet mean (the pose's offset: the model's error).
+struct AdaptiveThresholdOptions {
+  /// Unset: the robot's default (RobotDefaults::adaptive_thresholds, from robot.json).
+  std::optional<bool> enabled;
+  /// th_j = max(floor_j, multiple · σ_j), σ_j = 1.2533 × the mean absolute deviation of
+  /// τ_ext,j from its quiet mean μ_j (the standard deviation for Gaussian noise; deviations are
+  /// clipped at 4 σ_j, so that an outlier moves it little).
+  double multiple = 6.0;
+  /// floor_j = floor_fraction × the joint's torque limit (the fixed threshold where the model
+  /// gives no finite limit), unless floor_nm gives it, N·m.
+  double floor_fraction = 0.005;
+  JointVector floor_nm;
+  /// μ and σ are exponential means over this much quiet time (a running mean before), s.
+  double window_s = 10.0;
+  /// Quiet time before the adaptive thresholds are used; the fixed ones until then, s.
+  double warmup_s = 2.0;
+  /// Samples are learned from in blocks of this length, and a block only once the next one
+  /// also ended quiet (no event, nothing over threshold): the rise before a contact is
+  /// announced stays out, s.
+  double block_s = 0.3;
+  /// Detect on |τ_ext − μ| (the pose's offset removed), not on |τ_ext|.
+  bool remove_offset = true;
+  /// An event whose largest |τ_ext,j − μ_j| / th_j has stayed below settle_fraction of its
+  /// peak for settle_s has settled at a new offset (a torque sensor's hysteresis after a
+  /// touch, a hand left resting lightly): μ is re-taken as the mean over that time, so the
+  /// event can end. A static load keeps most of its peak and is not touched. settle_s 0: never.
+  /// Each such shift of μ_j also lifts th_j to at least hysteresis_multiple × the largest shift
+  /// seen on that joint (forgotten over window_s of quiet time): an offset that moves by that
+  /// much after a contact is not a contact.
+  double settle_fraction = 0.3;
+  double settle_s = 0.3;
+  double hysteresis_multiple = 2.0;
+};
+
 struct DetectorOptions {
-  /// Threshold on |τ_ext,i|, N·m (size = dof).
+  /// Threshold on |τ_ext,i|, N·m (size = dof). With adaptive thresholds: those used until
+  /// they are ready.
   JointVector thresholds;
+  /// The robot's default unless set (the iiwa 14: off, the paper's fixed thresholds; the Panda:
+  /// on).
+  AdaptiveThresholdOptions adaptive;
   /// An event ends once every |τ_ext,i| stays below release_ratio·th_i (hysteresis).
   double release_ratio = 0.7;
   /// An over-threshold stretch is announced as an event once it has lasted this long, s.
@@ -48,6 +89,50 @@ struct DetectionState {
   Transition transition = Transition::kNone;
 };
 
+/// The adaptive thresholds' state: constructed once, allocation-free per sample.
+class AdaptiveThresholds {
+ public:
+  /// `fixed`: the thresholds until ready; `floor`: per joint, N·m. Throws proprio::Error on bad
+  /// options.
+  AdaptiveThresholds(const AdaptiveThresholdOptions& options, const JointVector& fixed,
+                     const JointVector& floor);
+  /// What the detector is to compare with the thresholds: τ_ext less the quiet mean (once
+  /// ready and with remove_offset), else τ_ext.
+  void residual(const JointVector& tau_ext, JointVector& out) const;
+  /// After the detector saw this sample: learn from it if it is quiet; in an event (its peak
+  /// ratio so far `event_peak_ratio`), watch whether it settled (settle_s).
+  void learn(double t, const JointVector& tau_ext, const DetectionState& state,
+             double event_peak_ratio = 0.0);
+  bool ready() const { return quiet_s_ >= options_.warmup_s; }
+  /// The thresholds in force, N·m.
+  const JointVector& thresholds() const { return thresholds_; }
+  const JointVector& offset() const { return mean_; }
+  /// The largest shift of μ_j at a settled event so far, N·m.
+  const JointVector& hysteresis() const { return hysteresis_; }
+  /// σ_j, N·m (zeros before any block was learned).
+  JointVector sigma() const { return kMadToSigma * absdev_; }
+  void reset();
+
+  static constexpr double kMadToSigma = 1.2533;  // sqrt(pi / 2)
+
+ private:
+  AdaptiveThresholdOptions options_;
+  JointVector fixed_, floor_, thresholds_;
+  JointVector mean_, absdev_;
+  struct Block {
+    JointVector sum, abs_sum;
+    double s = 0.0;
+  };
+  Block current_, previous_;
+  JointVector settle_sum_, hysteresis_;
+  double settle_time_ = 0.0;
+  double quiet_s_ = 0.0, last_t_ = 0.0;
+  void settle(double dt, const JointVector& tau_ext, double event_peak_ratio);
+  bool have_last_ = false;
+  void commit(const Block& b);
+  void updateThresholds();
+};
+
 class ThresholdDetector {
  public:
   /// Throws proprio::Error if the thresholds are missing, non-positive or non-finite.
@@ -55,6 +140,8 @@ class ThresholdDetector {
   /// Allocation-free. The event that started or ended at this sample, or is ongoing, is event().
   DetectionState update(double t, const JointVector& tau_ext);
   void reset();
+  /// Replaces the thresholds (same size, positive; e.g. AdaptiveThresholds'); allocation-free.
+  void setThresholds(const JointVector& thresholds) { options_.thresholds = thresholds; }
   /// The current event, or the last one that ended.
   const Event& event() const { return event_; }
   const DetectorOptions& options() const { return options_; }

@@ -83,6 +83,12 @@ RecordingSummary summarize(const Recording& rec, double continuous_after_s = 1.0
 JointVector noContactQuantile(const Recording& rec, const std::vector<JointVector>& tau_ext,
                               double q, double skip_after_contact_s, long* samples_used = nullptr);
 
+/// Per joint, a robust spread of τ_ext over the samples noContactQuantile uses: 1.4826 × the
+/// median absolute deviation from the median (σ for Gaussian noise), N·m; the median itself into
+/// `median` (the offset). What adaptive thresholds learn online, measured offline.
+JointVector noContactSpread(const Recording& rec, const std::vector<JointVector>& tau_ext,
+                            double skip_after_contact_s, JointVector* median = nullptr);
+
 /// kEvent: the surface method over several samples of each event (SurfaceLocalizer::estimateEvent).
 enum class LocalizationMethod { kPaper, kSurface, kEvent };
 const char* toString(LocalizationMethod m);

@@ -33,12 +33,20 @@ struct MonitorOptions {
 /// The detector options with the model's default thresholds filled in where none are given;
 /// throws proprio::Error if their count is not the model's dof.
 DetectorOptions withModelDefaults(const RobotModel& model, DetectorOptions d);
+/// The adaptive thresholds' floor per joint: AdaptiveThresholdOptions::floor_nm, else
+/// floor_fraction × the model's torque limit (the fixed threshold where it has none).
+JointVector adaptiveFloor(const RobotModel& model, const DetectorOptions& d);
 
 struct MonitorOutput {
   Status status = Status::kOk;  ///< anything but kOk/kWarmingUp: the sample was rejected
   JointVector tau_ext;          ///< N·m, proprio's convention (estimator.h)
   DetectionState detection;
   const Event* event = nullptr;  ///< the event that started/ended here or is ongoing, else null
+  /// The thresholds the detector compared with (the adaptive ones once ready), N·m.
+  const JointVector* thresholds = nullptr;
+  /// With adaptive thresholds: the quiet mean subtracted before detection (zeros before it is
+  /// ready or without remove_offset); null without adaptive thresholds.
+  const JointVector* offset = nullptr;
 };
 
 class CollisionMonitor {
@@ -57,6 +65,8 @@ class CollisionMonitor {
   std::unique_ptr<TorqueEstimator> estimator_;
   std::unique_ptr<CalibrationModel> calibration_;  // null without a calibration
   ThresholdDetector detector_;
+  std::unique_ptr<AdaptiveThresholds> adaptive_;  // null unless options.detector.adaptive
+  JointVector residual_, zero_offset_;
   // The sample's own checks and the time: a status, the state untouched unless kOk.
   Status admit(const Sample& sample);
 

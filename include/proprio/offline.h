@@ -25,6 +25,9 @@ struct OfflineResult {
   std::vector<int> link;  ///< per sample: threshold isolation (0 = none)
   std::vector<JointVector> tau_ext;  ///< per sample, when OfflineOptions::keep_tau_ext
   long rejected = 0;                 ///< samples the monitor refused (status other than ok)
+  /// The thresholds in force at the last sample, and with adaptive thresholds the offset
+  /// subtracted then (empty without), N·m.
+  JointVector final_thresholds, final_offset;
   long warming_up = 0;
   long resets = 0;
   double us_per_sample = 0.0;  ///< measured wall time of CollisionMonitor::update

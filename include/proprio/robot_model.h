@@ -18,6 +18,9 @@ namespace proprio {
 struct RobotDefaults {
   /// Detection thresholds on |τ_ext,i|, N·m.
   JointVector thresholds;
+  /// Whether detection uses thresholds from the estimate's measured noise by default
+  /// (DetectorOptions::adaptive; robot.json `adaptive_thresholds`).
+  bool adaptive_thresholds = false;
   /// Sign that turns the robot controller's own external-torque estimate (`tau_ext_robot`)
   /// into proprio's convention τ_ext = Jᵀ F (F the force on the robot): +1 or −1.
   double robot_estimate_sign = 1.0;

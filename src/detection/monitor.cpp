@@ -1,15 +1,34 @@
 #include "proprio/monitor.h"
 
+#include <cmath>
+
 #include "proprio/error.h"
 
 namespace proprio {
 
 DetectorOptions withModelDefaults(const RobotModel& model, DetectorOptions d) {
   if (d.thresholds.size() == 0) d.thresholds = model.defaults().thresholds;
+  if (!d.adaptive.enabled) d.adaptive.enabled = model.defaults().adaptive_thresholds;
   if (d.thresholds.size() != model.dof())
     throw Error("detector: " + std::to_string(d.thresholds.size()) + " thresholds given, robot '" +
                 model.name() + "' has " + std::to_string(model.dof()) + " joints");
   return d;
+}
+
+JointVector adaptiveFloor(const RobotModel& model, const DetectorOptions& d) {
+  const AdaptiveThresholdOptions& a = d.adaptive;
+  if (a.floor_nm.size() > 0) {
+    if (a.floor_nm.size() != model.dof())
+      throw Error("adaptive thresholds: " + std::to_string(a.floor_nm.size()) +
+                  " floors given, robot '" + model.name() + "' has " + std::to_string(model.dof()) +
+                  " joints");
+    return a.floor_nm;
+  }
+  JointVector floor = d.thresholds;
+  for (int j = 0; j < model.dof(); ++j)
+    if (std::isfinite(model.torqueLimit()[j]) && model.torqueLimit()[j] > 0.0)
+      floor[j] = a.floor_fraction * model.torqueLimit()[j];
+  return floor;
 }
 
 namespace {
@@ -37,6 +56,13 @@ CollisionMonitor::CollisionMonitor(const RobotModel& model, const MonitorOptions
   if (!options_.calibration.empty())
     calibration_ = std::make_unique<CalibrationModel>(model, options_.estimator_options);
   out_.tau_ext.setZero(model.dof());
+  out_.thresholds = &detector_.options().thresholds;
+  if (*options_.detector.adaptive.enabled) {
+    adaptive_ = std::make_unique<AdaptiveThresholds>(options_.detector.adaptive,
+                                                     options_.detector.thresholds,
+                                                     adaptiveFloor(model, options_.detector));
+    zero_offset_.setZero(model.dof());
+  }
   limits_ = options_.limits.q.size() == 0 ? SampleLimits::of(model) : options_.limits;
   if (limits_.q.size() != model.dof() || limits_.dq.size() != model.dof() ||
       limits_.tau.size() != model.dof())
@@ -51,6 +77,7 @@ void CollisionMonitor::reset() {
   estimator_->reset();
   if (calibration_) calibration_->reset();
   detector_.reset();
+  if (adaptive_) adaptive_->reset();  // what it learned stays: the same robot
   have_prev_ = false;
   jump_pending_ = false;
 }
@@ -82,7 +109,19 @@ const MonitorOutput& CollisionMonitor::update(const Sample& sample) {
   out_.status = estimator_->update(sample, out_.tau_ext);
   if (calibration_ && (out_.status == Status::kOk || out_.status == Status::kWarmingUp))
     calibration_->apply(options_.calibration, options_.estimator, sample, out_.tau_ext);
-  if (out_.status == Status::kOk) out_.detection = detector_.update(sample.t, out_.tau_ext);
+  if (out_.status == Status::kOk) {
+    if (adaptive_) {
+      adaptive_->residual(out_.tau_ext, residual_);
+      detector_.setThresholds(adaptive_->thresholds());
+      out_.detection = detector_.update(sample.t, residual_);
+      adaptive_->learn(sample.t, out_.tau_ext, out_.detection, detector_.event().peak_ratio);
+      out_.offset = adaptive_->ready() && options_.detector.adaptive.remove_offset
+                        ? &adaptive_->offset()
+                        : &zero_offset_;
+    } else {
+      out_.detection = detector_.update(sample.t, out_.tau_ext);
+    }
+  }
   const Event& e = detector_.event();
   out_.event = (e.ongoing() || out_.detection.transition == Transition::kEnded) ? &e : nullptr;
   return out_;

@@ -30,6 +30,8 @@ const MonitorOutput& StreamRun::step(const Sample& s) {
     ++r_.warming_up;
   else if (out.status != Status::kOk)
     ++r_.rejected;
+  if (out.thresholds) r_.final_thresholds = *out.thresholds;
+  if (out.offset) r_.final_offset = *out.offset;
   r_.in_collision.push_back(out.detection.in_collision ? 1 : 0);
   r_.link.push_back(out.detection.link);
   r_.over_threshold.push_back(out.detection.over_threshold ? 1 : 0);

@@ -183,8 +183,12 @@ RecordingSummary summarize(const Recording& rec, double continuous_after_s) {
   return sum;
 }
 
-JointVector noContactQuantile(const Recording& rec, const std::vector<JointVector>& tau_ext,
-                              double q, double skip_after_contact_s, long* samples_used) {
+namespace {
+
+// Per joint, τ_ext (its magnitude with `magnitude`) at the samples noContactQuantile uses.
+std::vector<std::vector<double>> noContactValues(const Recording& rec,
+                                                 const std::vector<JointVector>& tau_ext,
+                                                 double skip_after_contact_s, bool magnitude) {
   const int n = rec.meta.joints;
   std::vector<std::vector<double>> per_joint(static_cast<size_t>(n));
   double last_contact = -1e300;
@@ -197,8 +201,18 @@ JointVector noContactQuantile(const Recording& rec, const std::vector<JointVecto
     }
     if (t - t0 < 0.5 || t - last_contact < skip_after_contact_s) continue;
     for (int j = 0; j < n; ++j)
-      per_joint[static_cast<size_t>(j)].push_back(std::abs(tau_ext[i][j]));
+      per_joint[static_cast<size_t>(j)].push_back(magnitude ? std::abs(tau_ext[i][j])
+                                                            : tau_ext[i][j]);
   }
+  return per_joint;
+}
+
+}  // namespace
+
+JointVector noContactQuantile(const Recording& rec, const std::vector<JointVector>& tau_ext,
+                              double q, double skip_after_contact_s, long* samples_used) {
+  const auto per_joint = noContactValues(rec, tau_ext, skip_after_contact_s, true);
+  const int n = static_cast<int>(per_joint.size());
   if (samples_used) *samples_used = per_joint.empty() ? 0 : static_cast<long>(per_joint[0].size());
   JointVector out = JointVector::Zero(n);
   for (int j = 0; j < n; ++j) {
@@ -206,6 +220,23 @@ JointVector noContactQuantile(const Recording& rec, const std::vector<JointVecto
     out[j] = std::isfinite(v) ? v : 0.0;
   }
   return out;
+}
+
+JointVector noContactSpread(const Recording& rec, const std::vector<JointVector>& tau_ext,
+                            double skip_after_contact_s, JointVector* median) {
+  auto per_joint = noContactValues(rec, tau_ext, skip_after_contact_s, false);
+  const int n = static_cast<int>(per_joint.size());
+  JointVector sigma = JointVector::Zero(n), mid = JointVector::Zero(n);
+  for (int j = 0; j < n; ++j) {
+    std::vector<double>& v = per_joint[static_cast<size_t>(j)];
+    const double m = stats::quantile(v, 0.5);
+    for (double& x : v) x = std::abs(x - m);
+    const double mad = stats::quantile(v, 0.5);
+    mid[j] = std::isfinite(m) ? m : 0.0;
+    sigma[j] = std::isfinite(mad) ? 1.4826 * mad : 0.0;
+  }
+  if (median) *median = mid;
+  return sigma;
 }
 
 }  // namespace proprio

@@ -185,6 +185,7 @@ RobotModel RobotModel::load(const std::string& name_or_path) {
     for (int j = 0; j < n; ++j)
       rm.defaults_.thresholds[j] = th[static_cast<size_t>(j)].get<double>();
     rm.defaults_.robot_estimate_sign = defaults_json.value("robot_estimate_sign", 1.0);
+    rm.defaults_.adaptive_thresholds = defaults_json.value("adaptive_thresholds", false);
   }
   return rm;
 }

@@ -69,6 +69,35 @@ INSTANTIATE_TEST_SUITE_P(Estimators, NoAllocation,
                                   (std::get<1>(info.param) ? "_calibrated" : "");
                          });
 
+// With adaptive thresholds (learning on quiet samples, settling, the offset removed): still no
+// allocation, and they do take over from the fixed ones.
+TEST(NoAllocation, InCollisionMonitorUpdateWithAdaptiveThresholds) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SyntheticOptions so;
+  so.duration_s = 20.0;
+  so.push_interval_s = 3.0;
+  const Recording rec = makeSyntheticRecording(model, "iiwa14", so);
+  MonitorOptions o;
+  o.detector.adaptive.enabled = true;
+  CollisionMonitor mon(model, o);
+  ASSERT_TRUE(test::counterSeesAllocations());
+  int events = 0;
+  size_t allocations = 0;
+  {
+    test::CountAllocations guard;
+    for (const Sample& s : rec.samples) {
+      const MonitorOutput& out = mon.update(s);
+      events += out.detection.transition == Transition::kStarted ? 1 : 0;
+    }
+    mon.reset();
+    mon.update(rec.samples.front());
+    allocations = guard.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_GT(events, 0);
+  ASSERT_NE(mon.update(rec.samples.back()).offset, nullptr);
+}
+
 // The monitor with the surface method's event localizer behind it (as the ROS node runs them):
 // estimates at each event's start, while it lasts and at its end, the noise measured on the
 // quiet samples, all without an allocation.

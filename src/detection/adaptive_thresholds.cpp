@@ -1,0 +1,124 @@
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "proprio/detector.h"
+#include "proprio/error.h"
+
+namespace proprio {
+
+AdaptiveThresholds::AdaptiveThresholds(const AdaptiveThresholdOptions& options,
+                                       const JointVector& fixed, const JointVector& floor)
+    : options_(options), fixed_(fixed), floor_(floor), thresholds_(fixed) {
+  const AdaptiveThresholdOptions& o = options;
+  if (!(o.multiple > 0.0) || !std::isfinite(o.multiple))
+    throw Error("adaptive thresholds: multiple must be positive, got " +
+                std::to_string(o.multiple));
+  if (!(o.window_s > 0.0) || !(o.block_s > 0.0) || !(o.warmup_s >= 0.0) ||
+      !std::isfinite(o.window_s) || !std::isfinite(o.block_s) || !std::isfinite(o.warmup_s))
+    throw Error("adaptive thresholds: window and block must be positive, warm-up non-negative");
+  if (floor.size() != fixed.size())
+    throw Error("adaptive thresholds: " + std::to_string(floor.size()) + " floors for " +
+                std::to_string(fixed.size()) + " joints");
+  for (int j = 0; j < floor.size(); ++j)
+    if (!(floor[j] > 0.0) || !std::isfinite(floor[j]))
+      throw Error("adaptive thresholds: floor of joint " + std::to_string(j + 1) +
+                  " must be positive and finite, got " + std::to_string(floor[j]));
+  mean_.setZero(fixed.size());
+  absdev_.setZero(fixed.size());
+  settle_sum_.setZero(fixed.size());
+  hysteresis_.setZero(fixed.size());
+  current_.sum.setZero(fixed.size());
+  current_.abs_sum.setZero(fixed.size());
+  previous_ = current_;
+}
+
+void AdaptiveThresholds::residual(const JointVector& tau_ext, JointVector& out) const {
+  if (ready() && options_.remove_offset)
+    out = tau_ext - mean_;
+  else
+    out = tau_ext;
+}
+
+void AdaptiveThresholds::reset() {
+  current_.sum.setZero();
+  current_.abs_sum.setZero();
+  current_.s = 0.0;
+  previous_ = current_;
+  have_last_ = false;
+}
+
+void AdaptiveThresholds::settle(double dt, const JointVector& tau_ext, double event_peak_ratio) {
+  double ratio = 0.0;
+  for (int j = 0; j < tau_ext.size(); ++j)
+    ratio = std::max(ratio, std::abs(tau_ext[j] - mean_[j]) / thresholds_[j]);
+  if (!(ratio < options_.settle_fraction * event_peak_ratio)) {
+    settle_sum_.setZero();
+    settle_time_ = 0.0;
+    return;
+  }
+  settle_sum_ += dt * tau_ext;
+  settle_time_ += dt;
+  if (settle_time_ < options_.settle_s) return;
+  // The level it settled at is the new offset; the shift says how far the offset moves.
+  const JointVector settled = settle_sum_ / settle_time_;
+  hysteresis_ = hysteresis_.cwiseMax((settled - mean_).cwiseAbs());
+  mean_ = settled;
+  updateThresholds();
+  settle_sum_.setZero();
+  settle_time_ = 0.0;
+}
+
+void AdaptiveThresholds::learn(double t, const JointVector& tau_ext, const DetectionState& state,
+                               double event_peak_ratio) {
+  const double dt = have_last_ ? std::clamp(t - last_t_, 0.0, 1.0) : 0.0;
+  last_t_ = t;
+  have_last_ = true;
+  if (state.in_collision && ready() && options_.remove_offset && options_.settle_s > 0.0 &&
+      tau_ext.allFinite())
+    settle(dt, tau_ext, event_peak_ratio);
+  else if (!state.in_collision) {
+    settle_sum_.setZero();
+    settle_time_ = 0.0;
+  }
+  if (state.in_collision || state.over_threshold || !tau_ext.allFinite()) {
+    // Neither the block under way nor the one before it is quiet enough to learn from.
+    reset();
+    have_last_ = true;
+    return;
+  }
+  // Deviations from the learned mean (before any, from the block's first sample), clipped at
+  // 4 σ once σ is known.
+  if (current_.s == 0.0 && quiet_s_ == 0.0) mean_ = tau_ext;
+  const bool known = quiet_s_ > 0.0;
+  for (int j = 0; j < tau_ext.size(); ++j) {
+    double d = std::abs(tau_ext[j] - mean_[j]);
+    if (known) d = std::min(d, 4.0 * kMadToSigma * absdev_[j]);
+    current_.abs_sum[j] += dt * d;
+  }
+  current_.sum += dt * tau_ext;
+  current_.s += dt;
+  hysteresis_ *= std::exp(-dt / options_.window_s);  // forgotten over quiet time
+  if (current_.s < options_.block_s) return;
+  if (previous_.s > 0.0) commit(previous_);
+  std::swap(previous_, current_);
+  current_.sum.setZero();
+  current_.abs_sum.setZero();
+  current_.s = 0.0;
+}
+
+void AdaptiveThresholds::commit(const Block& b) {
+  quiet_s_ += b.s;
+  const double alpha = std::min(1.0, b.s / std::min(quiet_s_, options_.window_s));
+  mean_ += alpha * (b.sum / b.s - mean_);
+  absdev_ += alpha * (b.abs_sum / b.s - absdev_);
+  updateThresholds();
+}
+
+void AdaptiveThresholds::updateThresholds() {
+  if (!ready()) return;
+  thresholds_ = floor_.cwiseMax(options_.multiple * kMadToSigma * absdev_)
+                    .cwiseMax(options_.hysteresis_multiple * hysteresis_);
+}
+
+}  // namespace proprio

@@ -1,0 +1,146 @@
+// Adaptive thresholds through the monitor, on the robot's own estimate passed through (so that
+// τ_ext is exactly what the test writes): what they learn on quiet samples, what they leave out,
+// and how an event that settled at a new offset ends.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <random>
+
+#include "proprio/error.h"
+#include "proprio/monitor.h"
+
+namespace proprio {
+namespace {
+
+struct Transitions {
+  std::vector<Event> started, ended;
+};
+
+class Adaptive : public ::testing::Test {
+ protected:
+  Adaptive() : model_(RobotModel::load("iiwa14")) {
+    options_.estimator = EstimatorKind::kRobot;
+    options_.detector.adaptive.enabled = true;
+  }
+  // τ_ext(t) plus Gaussian noise of `sigma` on every joint at 1 kHz from t0 to t1.
+  void feed(CollisionMonitor& m, double t0, double t1, double sigma,
+            const std::function<JointVector(double)>& tau, Transitions& run) {
+    std::normal_distribution<double> n(0.0, sigma);
+    for (double t = t0; t < t1 - 1e-12; t += 0.001) {
+      Sample s = Sample::zeros(7);
+      s.t = t;
+      s.has_tau_ext_robot = true;
+      s.tau_ext_robot = tau(t);
+      for (int j = 0; j < 7; ++j) s.tau_ext_robot[j] += n(rng_);
+      const MonitorOutput& out = m.update(s);
+      ASSERT_EQ(out.status, Status::kOk);
+      if (out.detection.transition == Transition::kStarted) run.started.push_back(*out.event);
+      if (out.detection.transition == Transition::kEnded) run.ended.push_back(*out.event);
+      last_ = out;
+    }
+  }
+  static JointVector offset(double j1) {
+    JointVector v = JointVector::Zero(7);
+    v[0] = j1;
+    v[6] = 0.3;
+    return v;
+  }
+  RobotModel model_;
+  MonitorOptions options_;
+  std::mt19937_64 rng_{5};
+  MonitorOutput last_;
+};
+
+// On quiet samples: the offset is learned and removed, the thresholds are the stated multiple of
+// the noise (above the floor), and a contact between quiet stretches changes neither.
+TEST_F(Adaptive, LearnTheNoiseAndOffsetOnQuietSamplesOnly) {
+  options_.detector.adaptive.floor_nm = JointVector::Constant(7, 0.01);
+  CollisionMonitor m(model_, options_);
+  Transitions run;
+  const double sigma = 0.05;
+  feed(
+      m, 0.0, 20.0, sigma, [](double) { return offset(0.8); }, run);
+  EXPECT_TRUE(run.started.empty());  // the offset of 0.8 on joint 1 is no contact
+  const JointVector th = *last_.thresholds, mu = *last_.offset;
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_NEAR(th[j], 6.0 * sigma, 0.1 * 6.0 * sigma) << "joint " << j + 1;
+  }
+  EXPECT_NEAR(mu[0], 0.8, 0.01);
+  EXPECT_NEAR(mu[6], 0.3, 0.01);
+  // A 1 s contact of 3 N·m on joint 1, rising over 0.2 s: one event; afterwards the learned
+  // noise and offset are what they were (the rise before the announcement stays out).
+  auto push = [](double t) {
+    JointVector v = offset(0.8);
+    if (t >= 21.0 && t < 22.0) v[0] += 3.0 * std::min(1.0, (t - 21.0) / 0.2);
+    return v;
+  };
+  feed(m, 20.0, 30.0, sigma, push, run);
+  ASSERT_EQ(run.started.size(), 1u);
+  EXPECT_EQ(run.ended.size(), 1u);
+  for (int j = 0; j < 7; ++j) EXPECT_NEAR((*last_.thresholds)[j], th[j], 0.1 * th[j]);
+  EXPECT_NEAR((*last_.offset)[0], 0.8, 0.01);
+}
+
+// The floor holds where the noise is smaller; until warmed up, the fixed thresholds serve.
+TEST_F(Adaptive, TheFloorAndTheFixedThresholdsBeforeWarmUp) {
+  CollisionMonitor m(model_, options_);
+  const JointVector floor = adaptiveFloor(model_, m.options().detector);
+  for (int j = 0; j < 7; ++j) EXPECT_NEAR(floor[j], 0.005 * model_.torqueLimit()[j], 1e-12);
+  Transitions run;
+  feed(
+      m, 0.0, 1.0, 0.001, [](double) { return offset(0.0); }, run);
+  EXPECT_EQ(*last_.thresholds, m.options().detector.thresholds);  // not yet: the paper's
+  feed(
+      m, 1.0, 5.0, 0.001, [](double) { return offset(0.0); }, run);
+  EXPECT_EQ(*last_.thresholds, floor);
+}
+
+// After a touch the estimate can stay at a new level (a sensor's hysteresis): the event ends
+// once it has settled, the new level becomes the offset, and the threshold of that joint rises
+// above the shift. A static load, which keeps its peak, stays one event.
+TEST_F(Adaptive, AnEventThatSettledAtANewOffsetEnds) {
+  options_.detector.adaptive.floor_nm = JointVector::Constant(7, 0.05);
+  CollisionMonitor m(model_, options_);
+  Transitions run;
+  const double sigma = 0.002;
+  feed(
+      m, 0.0, 5.0, sigma, [](double) { return offset(0.0); }, run);
+  auto touch = [](double t) {
+    JointVector v = offset(0.0);
+    if (t >= 5.0 && t < 5.3) v[0] += 4.0;
+    if (t >= 5.3) v[4] += 0.2;  // joint 5 stays 0.2 N·m off after the touch
+    return v;
+  };
+  feed(m, 5.0, 8.0, sigma, touch, run);
+  ASSERT_EQ(run.started.size(), 1u);
+  ASSERT_EQ(run.ended.size(), 1u);
+  EXPECT_LT(run.ended[0].t_end, 5.3 + 0.3 + 0.2);
+  EXPECT_NEAR((*last_.offset)[4], 0.2, 0.01);
+  // Twice the shift, forgotten over the 2.4 s of quiet since (window 10 s): well above the floor.
+  EXPECT_GT((*last_.thresholds)[4], 2.0 * 0.2 * std::exp(-2.5 / 10.0) - 0.01);
+  // A static load of 2 N·m on joint 1 for 6 s: one event, still on at its end.
+  auto load = [](double t) {
+    JointVector v = offset(0.0);
+    v[4] += 0.2;
+    if (t >= 10.0 && t < 16.0) v[0] += 2.0;
+    return v;
+  };
+  feed(m, 8.0, 16.0, sigma, load, run);
+  ASSERT_EQ(run.started.size(), 2u);
+  EXPECT_EQ(run.ended.size(), 1u);
+  EXPECT_TRUE(last_.detection.in_collision);
+}
+
+TEST_F(Adaptive, RejectsBadOptions) {
+  options_.detector.adaptive.multiple = 0.0;
+  EXPECT_THROW(CollisionMonitor(model_, options_), Error);
+  options_.detector.adaptive.multiple = 6.0;
+  options_.detector.adaptive.floor_nm = JointVector::Constant(3, 0.1);
+  EXPECT_THROW(CollisionMonitor(model_, options_), Error);
+  options_.detector.adaptive.floor_nm = JointVector::Constant(7, -0.1);
+  EXPECT_THROW(CollisionMonitor(model_, options_), Error);
+}
+
+}  // namespace
+}  // namespace proprio
