@@ -651,6 +651,7 @@ LocalizedRecording localizeRecording(const LocalizeArgs& a, const std::string& d
   lo.posterior_temperature = a.posterior_temperature;
   lo.min_joint_noise_nm = a.min_joint_noise;
   lo.relative_noise = a.relative_noise;
+  lo.link_temperature = a.link_temperature;
   std::ostringstream summary;
   if (!a.data.empty() && a.data.size() > 1) summary << "localize: " << dir << "\n";
   if (a.joint_noise.empty() && quiet_rms.size() == model.dof()) {
@@ -713,6 +714,10 @@ void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method
             : std::nan(""),
         std::nullopt, run.unambiguous_evaluated);
     add("localization", "rmse_point_cm", run.rmse_point_cm, std::nullopt, run.point_evaluated);
+    add("localization", "link_log_loss", run.link_log_loss, std::nullopt,
+        run.probability_evaluated);
+    add("localization", "link_confidence_mean", run.link_confidence, std::nullopt,
+        run.probability_evaluated);
     add("localization", "rmse_l_cm", run.rmse_l_cm,
         method == LocalizationMethod::kPaper ? std::optional<double>(kPaperRmseCm) : std::nullopt,
         run.point_evaluated);

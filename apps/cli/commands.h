@@ -94,6 +94,7 @@ struct LocalizeArgs {
   double baseline_ms = 1000.0 * TorqueBaseline{}.window_s;
   double baseline_gap_ms = 1000.0 * TorqueBaseline{}.gap_s;
   double relative_noise = LocalizerOptions{}.relative_noise;
+  double link_temperature = LocalizerOptions{}.link_temperature;
   CommonDetectOptions common;
 };
 

@@ -149,6 +149,11 @@ int main(int argc, char** argv) {
                    "(0.1 = 10 %), added to the joint noise for the link choice and the point")
       ->capture_default_str();
   c_loc
+      ->add_option("--link-temperature", loc.link_temperature,
+                   "Surface and event methods: the temperature T of the link probabilities, "
+                   "exp(-(chi^2_k - chi^2_min) / 2T) (the events' link_probabilities)")
+      ->capture_default_str();
+  c_loc
       ->add_option("--tangential-penalty", loc.tangential_penalty,
                    "With --friction: penalty on the tangential force, relative to the Jacobian's "
                    "scale (0: none)")

@@ -232,6 +232,11 @@ class CollisionNode {
       msg.ambiguous = est->ambiguous;
       msg.residual = est->residual;
       msg.t_peak = est->t;
+      double total = 0.0;
+      for (int k = 0; k < model_.dof(); ++k) total += est->link_probability[static_cast<size_t>(k)];
+      if (total > 0.0)
+        msg.link_probabilities.assign(est->link_probability.begin(),
+                                      est->link_probability.begin() + model_.dof());
     }
     const double continuous_after = monitor_->options().detector.continuous_after_s;
     // As the JSON: "continuous" once longer than continuous_after, "single" once ended shorter,

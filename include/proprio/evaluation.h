@@ -122,6 +122,12 @@ struct LocalizationRun {
   /// link they were given), and their RMSE, cm (NaN without any).
   std::vector<std::vector<double>> point_err2_by_link;
   std::vector<double> rmse_point_cm_by_link;
+  /// Over the evaluated events with link probabilities: their count, the sum of −ln p(true
+  /// link) (p clipped at 1e-6) and of the chosen link's p; their means (NaN without any). A
+  /// calibrated posterior has a mean confidence near the link accuracy.
+  int probability_evaluated = 0;
+  double log_loss_sum = 0.0, confidence_sum = 0.0;
+  double link_log_loss = 0.0, link_confidence = 0.0;
   JointVector tau_err2_sum, tau_true2_sum;
   int tau_count = 0;
 };

@@ -14,6 +14,7 @@
 
 #include "proprio/dynamics.h"
 #include "proprio/skeleton.h"
+#include "proprio/types.h"
 
 namespace proprio {
 
@@ -59,6 +60,11 @@ struct ContactEstimate {
   /// when the best of them is within LocalizerOptions::ambiguity_ratio of the estimate.
   bool ambiguous = false;
   CandidateList alternatives;
+  /// Surface and event methods: the probability of each link k (index k − 1), from each
+  /// link's best fit: ∝ exp(−(χ²_k − χ²_min) / 2T), T = LocalizerOptions::link_temperature;
+  /// 0 for links no push fits (or distal-bounded out). `link` is Occam's choice, not
+  /// necessarily the most probable. All zero without an estimate or for the paper method.
+  std::array<double, kMaxDof> link_probability{};
   double us = 0.0;  ///< computing time of this estimate, µs
   /// The time at which point and force hold (the sample the torque was taken at; an event's
   /// torque peak), s; NaN when the caller gave none (SurfaceLocalizer knows no time).
@@ -112,6 +118,9 @@ struct LocalizerOptions {
   /// link's candidate points weighted by exp(−(χ² − χ²_min) / 2T), T this temperature (χ² as
   /// for link_tolerance), moved onto the surface; the force is refitted there. 0: the best fit.
   double posterior_temperature = 8.0;
+  /// Surface and event methods: the temperature of ContactEstimate::link_probability (χ² as for
+  /// link_tolerance).
+  double link_temperature = 8.0;
 };
 
 /// The pose's offset of τ_ext before an event, subtracted from the torque the localizer is

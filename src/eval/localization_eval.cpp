@@ -84,6 +84,14 @@ void scoreEstimate(LocalizationRun& run, const RobotModel& model, const Recordin
   if (t.link < static_cast<int>(links) && est.link < static_cast<int>(links))
     ++run.confusion[static_cast<size_t>(t.link)][static_cast<size_t>(est.link)];
   run.link_right += est.link == t.link ? 1 : 0;
+  double total = 0.0;
+  for (double p : est.link_probability) total += p;
+  if (total > 0.0 && t.link <= kMaxDof && est.link >= 1 && est.link <= kMaxDof) {
+    ++run.probability_evaluated;
+    run.log_loss_sum -=
+        std::log(std::max(1e-6, est.link_probability[static_cast<size_t>(t.link - 1)]));
+    run.confidence_sum += est.link_probability[static_cast<size_t>(est.link - 1)];
+  }
   if (!est.ambiguous) {
     ++run.unambiguous_evaluated;
     run.unambiguous_right += est.link == t.link ? 1 : 0;
@@ -247,6 +255,9 @@ void computeFigures(LocalizationRun& run) {
   run.force_angle_deg_median = stats::quantile(run.angle_deg, 0.5);
   run.link_accuracy = run.evaluated ? static_cast<double>(run.link_right) / run.evaluated
                                     : std::numeric_limits<double>::quiet_NaN();
+  const double np = run.probability_evaluated;
+  run.link_log_loss = np > 0 ? run.log_loss_sum / np : std::numeric_limits<double>::quiet_NaN();
+  run.link_confidence = np > 0 ? run.confidence_sum / np : std::numeric_limits<double>::quiet_NaN();
   run.us_median = stats::quantile(run.us, 0.5);
   run.us_p95 = stats::quantile(run.us, 0.95);
   run.us_max = run.us.empty() ? std::numeric_limits<double>::quiet_NaN()
@@ -270,6 +281,9 @@ LocalizationRun combineRuns(const std::vector<LocalizationRun>& runs) {
     all.point_evaluated += r.point_evaluated;
     all.unambiguous_evaluated += r.unambiguous_evaluated;
     all.unambiguous_right += r.unambiguous_right;
+    all.probability_evaluated += r.probability_evaluated;
+    all.log_loss_sum += r.log_loss_sum;
+    all.confidence_sum += r.confidence_sum;
     append(all.point_err2, r.point_err2);
     append(all.l_err2, r.l_err2);
     append(all.force_err2, r.force_err2);

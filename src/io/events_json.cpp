@@ -45,6 +45,15 @@ std::string eventToJson(const Event& e, int dof, const std::string& method,
     for (const auto& a : estimate->alternatives)
       alts.push_back({{"link", a.link}, {"point", vec(a.point)}, {"residual", a.residual}});
     j["alternatives"] = alts;
+    double total = 0.0;
+    for (int k = 0; k < dof && k < kMaxDof; ++k)
+      total += estimate->link_probability[static_cast<size_t>(k)];
+    if (total > 0.0) {
+      json probabilities = json::array();
+      for (int k = 0; k < dof && k < kMaxDof; ++k)
+        probabilities.push_back(estimate->link_probability[static_cast<size_t>(k)]);
+      j["link_probabilities"] = probabilities;
+    }
   }
   // Extensions (documented in docs/formats.md).
   j["id"] = e.id;

@@ -234,6 +234,31 @@ void occamFirst(std::vector<Candidate>& candidates, double tolerance, const Fit&
               candidates.begin() + static_cast<long>(pick) + 1);
 }
 
+// Each link's probability from its best candidate's χ² (`candidates` with `link` and `chi2`):
+// ∝ exp(−(χ²_k − χ²_min) / 2T), normalized; links without a candidate 0.
+template <typename Candidate>
+void linkPosterior(const std::vector<Candidate>& candidates, double temperature,
+                   std::array<double, kMaxDof>& p) {
+  p.fill(0.0);
+  std::array<double, kMaxDof + 1> best;
+  best.fill(std::numeric_limits<double>::infinity());
+  double chi2_min = std::numeric_limits<double>::infinity();
+  for (const Candidate& c : candidates) {
+    if (c.link < 1 || c.link > kMaxDof || !std::isfinite(c.chi2)) continue;
+    best[static_cast<size_t>(c.link)] = std::min(best[static_cast<size_t>(c.link)], c.chi2);
+    chi2_min = std::min(chi2_min, c.chi2);
+  }
+  if (!std::isfinite(chi2_min)) return;
+  double sum = 0.0;
+  for (int k = 1; k <= kMaxDof; ++k) {
+    const double b = best[static_cast<size_t>(k)];
+    if (!std::isfinite(b)) continue;
+    p[static_cast<size_t>(k - 1)] = std::exp(-(b - chi2_min) / (2.0 * std::max(temperature, 1e-9)));
+    sum += p[static_cast<size_t>(k - 1)];
+  }
+  for (double& x : p) x /= sum;
+}
+
 }  // namespace
 
 struct SurfaceLocalizer::Impl {
@@ -773,6 +798,7 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
     e.us = microsSince(t0);
     return e;
   }
+  linkPosterior(refined, m.o.link_temperature, e.link_probability);
   occamFirst(refined, m.o.link_tolerance, [](const Refined& r) { return r.r2; });
   const Refined& best = refined.front();
   e.valid = true;
@@ -878,6 +904,7 @@ ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& 
   std::sort(refined.begin(), refined.end(),
             [](const Refined& a, const Refined& b) { return a.v < b.v; });
   // Occam's rule as for one sample, on the mean χ² per frame.
+  linkPosterior(refined, m.o.link_temperature, e.link_probability);
   occamFirst(refined, m.o.link_tolerance, [](const Refined& r) { return r.v; });
   // The answer at the peak frame: its point, and the force fitted there.
   const Refined& best = refined.front();

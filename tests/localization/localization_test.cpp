@@ -357,6 +357,33 @@ TEST(SurfaceLocalizer, OccamRuleKeepsNoiseFromMovingTheContactOutward) {
   EXPECT_GT(rule_right, fit_right) << "best fit: " << fit_right << "/" << total;
 }
 
+// The link probabilities: a distribution over the links (zero where no push fits or below the
+// distal bound), and on noise-free pushes on the wrist links most of it on the pushed link.
+TEST(SurfaceLocalizer, LinkProbabilitiesArePeakedOnThePushedLink) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  LocalizerOptions o;
+  o.joint_noise_nm = JointVector::Constant(7, 0.02);
+  SurfaceLocalizer loc(model, o);
+  std::mt19937_64 rng(29);
+  int peaked = 0, total = 0;
+  for (int i = 0; i < 30; ++i) {
+    const Push p = randomPush(model, rng, 6 + i % 2);
+    const ContactEstimate e = loc.estimate(p.q, p.tau);
+    ASSERT_TRUE(e.valid);
+    double sum = 0.0;
+    for (double x : e.link_probability) {
+      EXPECT_GE(x, 0.0);
+      sum += x;
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-9);
+    for (int k = 8; k <= kMaxDof; ++k)
+      EXPECT_EQ(e.link_probability[static_cast<size_t>(k - 1)], 0.0);
+    ++total;
+    peaked += e.link_probability[static_cast<size_t>(p.link - 1)] >= 0.5 ? 1 : 0;
+  }
+  EXPECT_GE(peaked, total * 8 / 10) << peaked << "/" << total;
+}
+
 // A torque estimate whose error grows with the torque (a gain error of each joint's sensor or
 // model, here 10 %) makes a large joint torque misfit by more than the quiet noise: with the
 // relative error in the noise model, the link choice holds up better than without it.

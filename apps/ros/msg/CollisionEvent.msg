@@ -29,4 +29,5 @@ float64[] peak_tau_ext        # per joint, the signed tau_ext of largest magnitu
 bool ambiguous                # the localizer found other points that fit about as well
 float64 residual              # localizer residual |tau - J^T F| / |tau|
 float64 t_peak                # when point and force hold, s (input time; has_point): the arm moves during a contact
+float64[] link_probabilities  # per link 1..n, the localizer's probability (has_point; empty for the paper method)
 string json                   # the same event as a JSON Lines object (DATASET.md section 2)
