@@ -606,14 +606,17 @@ std::string runSummaryLine(LocalizationMethod method, const LocalizationRun& run
   return out.str();
 }
 
+// `held_out`: a calibration to use in place of --calibration's (fitted without this recording).
 LocalizedRecording localizeRecording(const LocalizeArgs& a, const std::string& dir,
-                                     bool show_progress, bool tag_events) {
+                                     bool show_progress, bool tag_events,
+                                     const Calibration* held_out = nullptr) {
   LocalizedRecording out;
   const Recording rec = show_progress ? loadWithProgress(dir) : Recording::load(dir);
   out.scenario = rec.meta.scenario;
   out.labelled = rec.meta.labelled;
   const RobotModel model = robotFor(dir, rec, a.robot);
   OfflineOptions options = makeOptions(model, a.common, rec.meta.rate_hz);
+  if (held_out) options.monitor.calibration = *held_out;
   checkEstimatorInputs(dir, rec, options);
   options.keep_tau_ext = true;
   OfflineResult det = show_progress ? runWithProgress(model, rec, options, "detecting")
@@ -752,16 +755,46 @@ void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method
 
 }  // namespace
 
+// For --calibrate-held-out: per recording, the calibration fitted on all the others (labelled
+// contact-free samples, every trajectory fitted), as `proprio calibrate --holdout 0` would.
+std::vector<Calibration> heldOutCalibrations(const LocalizeArgs& a) {
+  if (a.data.size() < 2)
+    throw Error("--calibrate-held-out: needs two or more --data recordings, got " +
+                std::to_string(a.data.size()));
+  if (!a.common.calibration.empty())
+    throw Error("--calibrate-held-out: fits its own calibrations; drop --calibration " +
+                a.common.calibration);
+  requireOneRobot(a.data, a.robot);
+  const Recording first = Recording::load(a.data.front());
+  const RobotModel model = robotFor(a.data.front(), first, a.robot);
+  const OfflineOptions options = makeOptions(model, a.common, first.meta.rate_hz);
+  CalibrationOptions co;
+  co.holdout_share = 0.0;
+  std::vector<Calibration> out;
+  for (size_t i = 0; i < a.data.size(); ++i) {
+    std::vector<std::string> others;
+    for (size_t k = 0; k < a.data.size(); ++k)
+      if (k != i) others.push_back(a.data[k]);
+    std::cerr << "localize: calibrating without " << a.data[i] << " (" << i + 1 << "/"
+              << a.data.size() << ")\n";
+    out.push_back(fitCalibration(model, others, options, co));
+  }
+  return out;
+}
+
 int runLocalize(const LocalizeArgs& a) {
   {
     std::vector<std::string> inputs = a.data;
     inputs.push_back(a.common.calibration);
     refuseInputAsOutput("--events", a.events_file, inputs);
   }
+  const std::vector<Calibration> held_out =
+      a.calibrate_held_out ? heldOutCalibrations(a) : std::vector<Calibration>{};
+  auto calibrationFor = [&](size_t i) { return held_out.empty() ? nullptr : &held_out[i]; };
   const bool several = a.data.size() > 1;
   std::vector<LocalizedRecording> done(a.data.size());
   if (!several) {
-    done[0] = localizeRecording(a, a.data[0], true, false);
+    done[0] = localizeRecording(a, a.data[0], true, false, calibrationFor(0));
     std::cerr << done[0].summary;
   } else {
     // Both cores, one recording each; a line as each finishes (timing figures then share the
@@ -769,7 +802,7 @@ int runLocalize(const LocalizeArgs& a) {
     std::mutex io;
     size_t finished = 0;
     onAllCores(a.data.size(), [&](size_t i) {
-      done[i] = localizeRecording(a, a.data[i], false, true);
+      done[i] = localizeRecording(a, a.data[i], false, true, calibrationFor(i));
       std::lock_guard<std::mutex> lock(io);
       std::cerr << done[i].summary << "localize: " << ++finished << "/" << a.data.size()
                 << " recordings\n";

@@ -95,6 +95,7 @@ struct LocalizeArgs {
   double baseline_gap_ms = 1000.0 * TorqueBaseline{}.gap_s;
   double relative_noise = LocalizerOptions{}.relative_noise;
   double link_temperature = LocalizerOptions{}.link_temperature;
+  bool calibrate_held_out = false;  // each recording with a calibration fitted on the others
   CommonDetectOptions common;
 };
 

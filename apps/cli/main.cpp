@@ -194,6 +194,10 @@ int main(int argc, char** argv) {
                   "Diagnostic: detect as usual, but localize from the exact joint torque of the "
                   "labelled contact, J(p)^T F, noise- and model-error-free: what the torques can "
                   "tell at all");
+  c_loc->add_flag("--calibrate-held-out", loc.calibrate_held_out,
+                  "With several recordings: localize each with a model-error calibration fitted "
+                  "on all the others (leave one recording out; as proprio calibrate --holdout "
+                  "0), so that no recording is scored with a correction fitted on it");
   c_loc->add_flag("--track", loc.track,
                   "Surface method: also estimate every sample of each contact, warm-started "
                   "(for the time per estimate while a contact lasts)");

@@ -154,6 +154,16 @@ TEST_F(Cli, LocalizeCombinesTheRecordingsOfAScenario) {
   while (std::getline(in, line)) ++per_recording[nlohmann::json::parse(line).at("recording")];
   EXPECT_EQ(per_recording.size(), 2u);
   EXPECT_GT(per_recording[recs[0]], 0);
+  // Leave one recording out: each localized with a calibration fitted on the other.
+  const auto held =
+      runCli("localize --json --calibrate-held-out --data " + recs[0] + " " + recs[1]);
+  ASSERT_EQ(held.code, 0) << held.err;
+  EXPECT_NE(held.err.find("calibrating without " + recs[0]), std::string::npos) << held.err;
+  EXPECT_NE(held.err.find("calibrating without " + recs[1]), std::string::npos) << held.err;
+  EXPECT_EQ(rowsOf(held.out).at("link_accuracy").second, n_a + n_b);
+  const auto alone = runCli("localize --calibrate-held-out --data " + recs[0]);
+  EXPECT_NE(alone.code, 0);
+  EXPECT_NE(alone.err.find("needs two or more --data recordings"), std::string::npos) << alone.err;
   // A missing recording among several is named, and nothing is written.
   const auto bad = runCli("localize --data " + recs[0] + " " + (dir_ / "nope").string());
   EXPECT_NE(bad.code, 0);
