@@ -20,6 +20,7 @@ add_library(proprio_core
   sim/geometry.cpp
   sim/planner.cpp
   sim/simulator.cpp
+  sim/randomize.cpp
   localization/localization.cpp
   learn/detection_learning.cpp
   live/live_input.cpp

@@ -462,6 +462,17 @@ SyntheticOptions syntheticOptions(const SequenceArgs& a) {
   return so;
 }
 
+// One recording: `o` as given, or with --randomize drawn from its seed (what was drawn goes into
+// meta.json's "randomization").
+Recording simulateOne(const RobotModel& model, const SimulateArgs& a, const SimulationOptions& o) {
+  if (!a.randomize) return simulate(model, a.robot, o);
+  Randomization drawn;
+  const SimulationOptions r = randomize(o, o.seed, &drawn);
+  Recording rec = simulate(model, a.robot, r);
+  rec.meta.randomization = drawn;
+  return rec;
+}
+
 int runSimulate(const SimulateArgs& a) {
   const RobotModel model = RobotModel::load(a.robot);
   SimulationOptions base;
@@ -482,7 +493,7 @@ int runSimulate(const SimulateArgs& a) {
     o.seed = a.seed;
     Progress p("simulating " + a.scenario);
     o.progress = p.callback();
-    const Recording rec = simulate(model, a.robot, o);
+    const Recording rec = simulateOne(model, a, o);
     p.done();
     rec.save(a.out);
     int events = 0;
@@ -525,7 +536,7 @@ int runSimulate(const SimulateArgs& a) {
     o.duration_s = part.seconds;
     o.seed = part.seed;
     o.first_traj_id = part.first_traj;
-    const Recording rec = simulate(model, a.robot, o);
+    const Recording rec = simulateOne(model, a, o);
     rec.save(part.dir);
     std::lock_guard<std::mutex> lock(io);
     ++done;

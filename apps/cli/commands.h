@@ -71,6 +71,7 @@ struct SimulateArgs {
   double com_error_m = 0.003;
   double payload_kg = 0.0;
   unsigned long robot_seed = 0;
+  bool randomize = false;  // draw the robot, sensors, controller and contacts per recording
 };
 
 struct LocalizeArgs {

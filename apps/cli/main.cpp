@@ -369,6 +369,11 @@ int main(int argc, char** argv) {
       ->add_option("--robot-seed", sim.robot_seed,
                    "Seed of the simulated robot's model error and sensor offsets")
       ->capture_default_str();
+  c_sim->add_flag("--randomize", sim.randomize,
+                  "Per recording, draw from its seed the robot (model error, payload, a robot of "
+                  "its own), its sensors, its controller and the contacts (stiffness, speeds, "
+                  "forces) over wide ranges (docs/simulator.md; written to meta.json's "
+                  "randomization), in place of the options above");
 
   std::vector<std::string> validate_dirs;
   auto* c_val = app.add_subcommand(

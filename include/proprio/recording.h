@@ -4,6 +4,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -23,6 +24,9 @@ struct RecordingMeta {
   std::optional<long long> seed;
   bool labelled = false;
   std::string notes;  ///< optional free text (an extension: DATASET.md allows added keys)
+  /// `proprio simulate --randomize`: what was drawn for this recording, by option name (an
+  /// extension, meta.json's "randomization" object); empty otherwise.
+  std::vector<std::pair<std::string, double>> randomization;
 
   /// meta.json's text.
   std::string toJson() const;

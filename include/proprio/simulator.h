@@ -53,7 +53,13 @@ struct SimulationOptions {
   std::uint64_t robot_seed = 0;
 
   // Contacts.
-  double contact_gap_s = 2.5;   ///< mean free time between two contact episodes
+  double contact_gap_s = 2.5;  ///< mean free time between two contact episodes
+  /// Scales the obstacles' contact time constant (MuJoCo solref; stiffness ∝ 1 / scale²).
+  double contact_timeconst_scale = 1.0;
+  /// Scales the moving objects' approach speeds (how fast a strike's force rises).
+  double approach_speed_scale = 1.0;
+  /// Scales the episodes' force levels (the force cap and the 10-150 N range of a push).
+  double force_scale = 1.0;
   long long first_traj_id = 1;  ///< trajectory ids start here (presets concatenate)
   /// Called with the fraction done, about every 1 % (may be empty).
   std::function<void(double)> progress;
@@ -61,6 +67,17 @@ struct SimulationOptions {
   /// sees it (event ids are renumbered in the returned recording), for online use (may be empty).
   std::function<void(const Sample&, const TruthSample&)> on_sample;
 };
+
+/// What randomize() drew, by option name (SimulationOptions' field names), for meta.json.
+using Randomization = decltype(RecordingMeta::randomization);
+
+/// `base` with the robot, its sensors, its controller and the contacts drawn at random from
+/// `seed` (docs/simulator.md gives the ranges): model error (mass, centre of mass, an
+/// unmodelled payload, a robot of its own), torque noise, offset and ripple, velocity noise, the
+/// emulated robot estimate's cut-off and noise, joint stiffness and damping, speed, contact
+/// stiffness, approach speeds and force levels. What was drawn goes into `drawn`.
+SimulationOptions randomize(const SimulationOptions& base, std::uint64_t seed,
+                            Randomization* drawn = nullptr);
 
 /// The scenario names simulate() accepts.
 std::vector<std::string> scenarioNames();

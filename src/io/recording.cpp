@@ -82,6 +82,15 @@ RecordingMeta RecordingMeta::fromJson(const std::string& text, const std::string
   if (!need("labelled").is_boolean()) throw bad("labelled", "must be true or false");
   m.labelled = j["labelled"];
   if (j.contains("notes") && j["notes"].is_string()) m.notes = j["notes"];
+  if (j.contains("randomization")) {
+    if (!j["randomization"].is_object()) throw bad("randomization", "must be an object");
+    for (const auto& [key, value] : j["randomization"].items()) {
+      if (!value.is_number())
+        throw Error(path + ": key 'randomization'." + key + " must be a number, got " +
+                    value.dump());
+      m.randomization.emplace_back(key, value.get<double>());
+    }
+  }
   return m;
 }
 
@@ -91,6 +100,11 @@ std::string RecordingMeta::toJson() const {
             {"scenario", scenario}, {"labelled", labelled}};
   j["seed"] = seed ? json(*seed) : json(nullptr);
   if (!notes.empty()) j["notes"] = notes;
+  if (!randomization.empty()) {
+    json r = json::object();
+    for (const auto& [key, value] : randomization) r[key] = value;
+    j["randomization"] = r;
+  }
   return j.dump(2);
 }
 

@@ -226,6 +226,11 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
   mjModel* m = model.get();
   m->opt.timestep = 1.0 / o.physics_rate_hz;
   applyModelError(m, nominal, o);
+  // Contact stiffness of the obstacles: MuJoCo's time constant (stiffness ∝ 1 / timeconst²).
+  for (const char* g : {"proprio_post_g", "proprio_object_g", "proprio_pusher_g"}) {
+    const int id = mj_name2id(m, mjOBJ_GEOM, g);
+    if (id >= 0) m->geom_solref[mjNREF * id] *= o.contact_timeconst_scale;
+  }
   std::unique_ptr<mjData, void (*)(mjData*)> data(mj_makeData(m), mj_deleteData);
   mjData* d = data.get();
 
@@ -421,7 +426,7 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
         case Kind::kHardObject:
         case Kind::kSoftPusher: {
           e.approach_gap = 0.15 + 0.1 * U(rng);
-          e.approach_speed = 0.2 + 0.4 * U(rng);
+          e.approach_speed = (0.2 + 0.4 * U(rng)) * o.approach_speed_scale;
           e.t_appear = e.t_contact - e.approach_gap / e.approach_speed;
           if (!pathClear(kind == Kind::kHardObject ? kObjectRadius : kPusherRadius, e.approach_gap))
             continue;
@@ -452,7 +457,7 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
         }
       }
       if (e.t_end > o.duration_s - 0.2) return false;
-      e.force_cap = 40.0 + (kForceCap - 40.0) * U(rng);
+      e.force_cap = (40.0 + (kForceCap - 40.0) * U(rng)) * o.force_scale;
       // The driver of a moving object is a spring: the force stays near k · depth.
       if (kind != Kind::kPost) {
         const int jnt = kind == Kind::kHardObject ? object_joint : pusher_joint;
@@ -463,7 +468,7 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
         m->jnt_stiffness[jnt] = k;
         m->dof_damping[m->jnt_dofadr[jnt]] = 2.0 * std::sqrt(k * mass);
         // Peak force k · depth between 10 and 150 N.
-        e.depth = std::clamp(e.depth, 10.0 / k, 150.0 / k);
+        e.depth = std::clamp(e.depth, 10.0 * o.force_scale / k, 150.0 * o.force_scale / k);
       }
       if (e.approach_speed > 0.0) {
         // A moving object reaches the link at its approach speed (an impact) and its mount

@@ -160,5 +160,26 @@ TEST_F(RecordingFiles, SaveThenLoadGivesTheSameSamples) {
   EXPECT_TRUE(any_contact);
 }
 
+// meta.json's randomization (an extension) goes out and comes back; a value that is not a number
+// is named.
+TEST(RecordingMeta, RandomizationRoundTripsAndBadValuesAreNamed) {
+  RecordingMeta m;
+  m.scenario = "mixed";
+  m.randomization = {{"force_scale", 0.75}, {"stiffness", 250.0}};
+  const RecordingMeta back = RecordingMeta::fromJson(m.toJson(), "meta.json");
+  EXPECT_EQ(back.randomization, m.randomization);
+  EXPECT_TRUE(RecordingMeta::fromJson(RecordingMeta{}.toJson(), "m").randomization.empty());
+  std::string text = m.toJson();
+  text.replace(text.find("0.75"), 4, "\"x\"");
+  try {
+    RecordingMeta::fromJson(text, "dir/meta.json");
+    FAIL() << "accepted a string";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("dir/meta.json: key 'randomization'.force_scale"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace proprio

@@ -195,6 +195,88 @@ TEST(Simulator, HardObjectsStrikeSharplySoftPushersPressSlowly) {
   EXPECT_GT(soft, 3.0 * hard) << "soft pushers' median rise " << soft << " s against " << hard;
 }
 
+// --randomize: the same seed draws the same robot, sensors and contacts, another seed others,
+// every value inside its documented range, and the options carry what was drawn.
+TEST(Randomize, DrawsEveryParameterInItsRangeFromTheSeed) {
+  const SimulationOptions base;
+  Randomization a, b, c;
+  const SimulationOptions oa = randomize(base, 11, &a);
+  randomize(base, 11, &b);
+  randomize(base, 12, &c);
+  ASSERT_EQ(a, b);
+  EXPECT_NE(a, c);
+  const std::map<std::string, std::pair<double, double>> range = {
+      {"mass_error", {0.0, 0.08}},
+      {"com_error_m", {0.0, 0.008}},
+      {"payload_kg", {0.0, 1.0}},
+      {"torque_noise", {0.01, 0.15}},
+      {"torque_offset", {0.0, 0.3}},
+      {"ripple_amplitude", {0.0, 0.1}},
+      {"velocity_noise", {0.0005, 0.005}},
+      {"robot_estimate_cutoff_hz", {10.0, 40.0}},
+      {"robot_estimate_noise", {0.01, 0.1}},
+      {"stiffness", {100.0, 400.0}},
+      {"damping_ratio", {0.5, 1.0}},
+      {"speed_scale", {0.2, 0.5}},
+      {"contact_timeconst_scale", {0.5, 2.0}},
+      {"approach_speed_scale", {0.5, 1.5}},
+      {"force_scale", {0.6, 1.3}},
+      {"robot_seed", {11.0, 11.0}}};
+  ASSERT_EQ(a.size(), range.size());
+  for (const auto& [name, value] : a) {
+    ASSERT_TRUE(range.count(name)) << name;
+    EXPECT_GE(value, range.at(name).first) << name;
+    EXPECT_LE(value, range.at(name).second) << name;
+  }
+  EXPECT_EQ(oa.stiffness, a[9].second);
+  EXPECT_EQ(oa.robot_seed, 11u);
+  EXPECT_EQ(oa.scenario, base.scenario);  // the scenario and the run are the caller's
+}
+
+// The contact options act on the physics.
+// A smaller force scale gives soft pushers (whose force is their spring times its depth)
+// smaller forces; faster objects' strikes rise faster.
+TEST(Randomize, ForceAndSpeedScaleTheContacts) {
+  // Median over the events of the peak force and of its 10-90 % rise time.
+  auto medians = [](const char* scenario, double speed, double force) {
+    SimulationOptions o = idealSensors(scenario, 90.0, 7);
+    o.approach_speed_scale = speed;
+    o.force_scale = force;
+    const Recording rec = simulate(iiwa(), "iiwa14", o);
+    std::map<int, std::vector<std::pair<double, double>>> f;  // event -> (t, |F|)
+    for (size_t i = 0; i < rec.truth.size(); ++i)
+      if (rec.truth[i].event > 0)
+        f[rec.truth[i].event].push_back({rec.samples[i].t, rec.truth[i].force.norm()});
+    std::vector<double> peaks, rises;
+    for (const auto& [id, series] : f) {
+      double peak = 0.0;
+      for (const auto& [t, F] : series) peak = std::max(peak, F);
+      if (peak < 5.0) continue;
+      double t10 = -1.0, t90 = -1.0;
+      for (const auto& [t, F] : series) {
+        if (t10 < 0.0 && F >= 0.1 * peak) t10 = t;
+        if (t90 < 0.0 && F >= 0.9 * peak) t90 = t;
+      }
+      peaks.push_back(peak);
+      rises.push_back(t90 - t10);
+    }
+    auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      return v.empty() ? 0.0 : v[v.size() / 2];
+    };
+    return std::make_pair(median(peaks), median(rises));
+  };
+  const auto nominal = medians("soft_dynamic", 1.0, 1.0);
+  const auto gentle = medians("soft_dynamic", 1.0, 0.5);
+  ASSERT_GT(nominal.first, 10.0);
+  EXPECT_LT(gentle.first, 0.8 * nominal.first)
+      << "median peak force " << gentle.first << " against " << nominal.first;
+  const auto slow = medians("hard_dynamic", 0.5, 1.0);
+  const auto fast = medians("hard_dynamic", 1.5, 1.0);
+  EXPECT_LT(fast.second, slow.second)
+      << "median strike rise " << fast.second << " s against " << slow.second;
+}
+
 // A strike that bounces off between two output instants is a collision the arm feels, and is
 // labelled: seed 9's first hard object strikes link 6 for 3 ms at 96-123 N (t = 9.824-9.826 s),
 // between the 100 Hz instants, whose labels show at most a touch without force. The labels used
