@@ -60,6 +60,12 @@ class CollisionNode {
     mo.detector.min_duration_s = param(pnh, "min_duration", 0.01);
     mo.detector.release_hold_s = param(pnh, "release_hold", 0.15);
     mo.detector.continuous_after_s = param(pnh, "continuous_after", 1.0);
+    const std::string adaptive = param<std::string>(pnh, "adaptive_thresholds", "auto");
+    if (adaptive != "auto" && adaptive != "on" && adaptive != "off")
+      throw proprio::Error("parameter ~adaptive_thresholds: '" + adaptive +
+                           "' is not auto, on or off");
+    if (adaptive != "auto") mo.detector.adaptive.enabled = adaptive == "on";
+    mo.detector.adaptive.multiple = param(pnh, "adaptive_multiple", mo.detector.adaptive.multiple);
     const std::string calibration = param<std::string>(pnh, "calibration", "");
     if (!calibration.empty()) mo.calibration = proprio::Calibration::load(calibration, model_);
     monitor_ = std::make_unique<proprio::CollisionMonitor>(model_, mo);
@@ -81,10 +87,13 @@ class CollisionNode {
                                  : proprio::LocalizationMethod::kSurface;
       eo.period_s = param(pnh, "localize_period", 0.05);
       eo.average_s = param(pnh, "localize_average", eo.average_s);
+      eo.baseline.window_s = param(pnh, "localize_baseline", eo.baseline.window_s);
       eo.localizer.min_joint_noise_nm =
           param(pnh, "min_joint_noise", eo.localizer.min_joint_noise_nm);
-      if (!(eo.average_s >= 0.0) || !(eo.localizer.min_joint_noise_nm >= 0.0))
-        throw proprio::Error("parameters ~localize_average and ~min_joint_noise must be >= 0");
+      if (!(eo.average_s >= 0.0) || !(eo.localizer.min_joint_noise_nm >= 0.0) ||
+          !(eo.baseline.window_s >= 0.0))
+        throw proprio::Error(
+            "parameters ~localize_average, ~localize_baseline and ~min_joint_noise must be >= 0");
       localizer_ = std::make_unique<proprio::EventLocalizer>(
           model_, monitor_->options().detector.thresholds, eo);
     }

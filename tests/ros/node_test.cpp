@@ -320,6 +320,8 @@ TEST_F(RosNode, RefusesBadParametersNamingThem) {
   const std::string missing = kWork + "/no_such.calibration.json";
   refuses("calibration:=" + missing, missing);
   refuses("localizer:=nowhere", "parameter ~localizer: 'nowhere' is not surface, paper or none");
+  refuses("adaptive_thresholds:=sometimes",
+          "parameter ~adaptive_thresholds: 'sometimes' is not auto, on or off");
   const std::string no_models = kWork + "/no_such_models";
   refuses("learned_models:=" + no_models, no_models);
 }

@@ -6,6 +6,7 @@
   <arg name="localizer" default="surface"/>
   <arg name="learned_models" default="default"/>
   <arg name="calibration" default=""/>
+  <arg name="adaptive_thresholds" default="auto"/>
   <arg name="node_name" default="proprio"/>
   <node pkg="proprio_ros" type="proprio_node" name="$(arg node_name)" output="screen" required="true">
     <rosparam command="load" file="$(find proprio_ros)/config/iiwa14.yaml"/>
@@ -14,5 +15,6 @@
     <param name="localizer" value="$(arg localizer)"/>
     <param name="learned_models" value="$(arg learned_models)"/>
     <param name="calibration" value="$(arg calibration)"/>
+    <param name="adaptive_thresholds" value="$(arg adaptive_thresholds)"/>
   </node>
 </launch>
