@@ -335,7 +335,8 @@ int main(int argc, char** argv) {
       ->required();
   c_sim
       ->add_option("--scenario", sim.scenario,
-                   "free, hard_static, hard_dynamic, soft_dynamic, static_load, mixed, guided")
+                   "free, hard_static, hard_dynamic, soft_dynamic, static_load, mixed, guided, "
+                   "force_push (a force at a body-fixed point, no obstacle)")
       ->capture_default_str();
   c_sim->add_option("--preset", sim.preset, "paper: the paper's six kinds with its durations")
       ->check(CLI::IsMember({"paper"}));

@@ -21,7 +21,8 @@
 namespace proprio {
 
 struct SimulationOptions {
-  /// free, hard_static, hard_dynamic, soft_dynamic, static_load, mixed, guided.
+  /// free, hard_static, hard_dynamic, soft_dynamic, static_load, mixed, guided, force_push (a
+  /// force at a body-fixed point of a link, no obstacle: docs/simulator.md).
   std::string scenario = "mixed";
   double duration_s = 120.0;
   std::uint64_t seed = 1;

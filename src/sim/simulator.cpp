@@ -73,7 +73,13 @@ const char* kObstacleXml = R"(
     </body>
 )";
 
-enum class Kind { kPost, kHardObject, kSoftPusher, kSoftHold, kGuided };
+// kForcePush: no obstacle, a force applied at a body-fixed point of the link (a force-controlled
+// pusher), its profile a ramp up, a hold and a ramp down; hard or soft by its rise time.
+enum class Kind { kPost, kHardObject, kSoftPusher, kSoftHold, kGuided, kForcePush };
+
+// A force push is "hard" when its force's 10-90 % rise is shorter than this, s (its pushes
+// rise in 5-25 ms or in 60-200 ms, as the independent generator of issue #14 does).
+constexpr double kHardRiseS = 0.04;
 
 struct Labels {
   const char* hardness;
@@ -93,6 +99,8 @@ Labels labelsOf(Kind k) {
       return {"soft", "static", "accidental"};
     case Kind::kGuided:
       return {"soft", "dynamic", "intended"};
+    case Kind::kForcePush:
+      return {"soft", "dynamic", "accidental"};  // hardness: the episode's rise (kHardRiseS)
   }
   return {"", "", ""};
 }
@@ -110,7 +118,9 @@ struct Episode {
   double depth;                  // m, commanded depth past the surface
   double force_cap = kForceCap;  // N: beyond this it backs off (the robot's or the person's limit)
   double backed_off_at = -1.0;   // time the force cap made it withdraw
-  double gap_at_back_off = 0.0;  // the object's gap when it started to withdraw, m
+  Vec3 push_force_L = Vec3::Zero();  // force push: its peak force, link frame, N
+  double rise_s = 0.0;               // force push: the 10-90 % rise of its force, s
+  double gap_at_back_off = 0.0;      // the object's gap when it started to withdraw, m
   bool active(double t) const { return t >= t_appear && t < t_end; }
 };
 
@@ -201,7 +211,8 @@ double smoothStep(double x) {
 }  // namespace
 
 std::vector<std::string> scenarioNames() {
-  return {"free", "hard_static", "hard_dynamic", "soft_dynamic", "static_load", "mixed", "guided"};
+  return {"free",        "hard_static", "hard_dynamic", "soft_dynamic",
+          "static_load", "mixed",       "guided",       "force_push"};
 }
 
 Recording simulate(const RobotModel& nominal, const std::string& robot_name,
@@ -237,6 +248,7 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
   // Robot joints, bodies and geoms in the scene (same names as in the nominal model).
   std::vector<int> qadr(static_cast<size_t>(n)), vadr(static_cast<size_t>(n));
   std::vector<int> body_link(static_cast<size_t>(m->nbody), 0);
+  std::vector<int> link_body(static_cast<size_t>(n + 1), 0);  // link k's body (k = 1..n)
   for (int k = 1; k <= n; ++k) {
     const std::string& jn = nominal.jointNames()[static_cast<size_t>(k - 1)];
     const int j = mj_name2id(m, mjOBJ_JOINT, jn.c_str());
@@ -244,6 +256,7 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
     qadr[static_cast<size_t>(k - 1)] = m->jnt_qposadr[j];
     vadr[static_cast<size_t>(k - 1)] = m->jnt_dofadr[j];
     body_link[static_cast<size_t>(m->jnt_bodyid[j])] = k;
+    link_body[static_cast<size_t>(k)] = m->jnt_bodyid[j];
   }
   // Robot geoms touch obstacles but not each other (the planner keeps links apart).
   for (int g = 0; g < m->ngeom; ++g) {
@@ -313,6 +326,7 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
   if (o.scenario == "static_load") kinds = {Kind::kSoftHold};
   if (o.scenario == "mixed") kinds = {Kind::kHardObject, Kind::kSoftPusher};
   if (o.scenario == "guided") kinds = {Kind::kGuided};
+  if (o.scenario == "force_push") kinds = {Kind::kForcePush};
   std::vector<Episode> episodes;
   double next_episode = 1.0 + o.contact_gap_s * U(rng);
 
@@ -445,6 +459,21 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
           e.depth = 0.04 + 0.06 * U(rng);
           break;
         }
+        case Kind::kForcePush: {
+          // A linear ramp of duration T rises 10-90 % in 0.8 T.
+          e.rise_s = U(rng) < 0.5 ? 0.005 + 0.02 * U(rng) : 0.06 + 0.14 * U(rng);
+          e.t_appear = e.t_contact;
+          e.t_press_end = e.t_contact + e.rise_s / 0.8;
+          e.t_hold_end = e.t_press_end + 0.1 + 1.4 * U(rng);
+          e.t_end = e.t_hold_end + 0.05 + 0.25 * U(rng);
+          const Vec3 tangent = sim::perpendicular(e.n_L);
+          const double turn = 2.0 * M_PI * U(rng);
+          const Vec3 t_dir = std::cos(turn) * tangent + std::sin(turn) * e.n_L.cross(tangent);
+          e.push_force_L =
+              (10.0 + 90.0 * U(rng)) * o.force_scale * (-e.n_L + 0.3 * U(rng) * t_dir).normalized();
+          e.force_cap = 1e9;  // the force is what it is
+          break;
+        }
         case Kind::kGuided: {
           e.approach_gap = 0.08;
           e.t_appear = e.t_contact - 1.0;
@@ -457,9 +486,10 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
         }
       }
       if (e.t_end > o.duration_s - 0.2) return false;
-      e.force_cap = (40.0 + (kForceCap - 40.0) * U(rng)) * o.force_scale;
+      if (kind != Kind::kForcePush)
+        e.force_cap = (40.0 + (kForceCap - 40.0) * U(rng)) * o.force_scale;
       // The driver of a moving object is a spring: the force stays near k · depth.
-      if (kind != Kind::kPost) {
+      if (kind != Kind::kPost && kind != Kind::kForcePush) {
         const int jnt = kind == Kind::kHardObject ? object_joint : pusher_joint;
         const double k = kind == Kind::kHardObject ? 3000 + 5000 * U(rng)
                          : kind == Kind::kGuided   ? 300 + 500 * U(rng)
@@ -567,7 +597,7 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
       next_episode = t + o.contact_gap_s * (0.5 + U(rng));
       ep = nullptr;
     }
-    if (ep && ep->active(t)) {
+    if (ep && ep->active(t) && ep->kind != Kind::kForcePush) {
       if (ep->kind == Kind::kPost) {
         place(post_mocap, ep->post_center, ep->post_quat);
       } else {
@@ -612,6 +642,30 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
     for (int j = 0; j < n; ++j) {
       tau[j] = std::clamp(tau[j], -nominal.torqueLimit()[j], nominal.torqueLimit()[j]);
       d->qfrc_applied[vadr[static_cast<size_t>(j)]] = tau[j];
+    }
+    // A force push: its force at the link's point, as MuJoCo's body force (at the body's centre
+    // of mass: the force and its moment about it).
+    Vec3 push_F = Vec3::Zero(), push_p = Vec3::Zero();
+    int push_link = 0;
+    for (int k = 1; k <= n; ++k) {
+      double* xf = d->xfrc_applied + 6 * link_body[static_cast<size_t>(k)];
+      std::fill(xf, xf + 6, 0.0);
+    }
+    if (ep && ep->kind == Kind::kForcePush && t >= ep->t_contact && t < ep->t_end) {
+      const double a = t < ep->t_press_end ? (t - ep->t_contact) / (ep->t_press_end - ep->t_contact)
+                       : t < ep->t_hold_end ? 1.0
+                                            : (ep->t_end - t) / (ep->t_end - ep->t_hold_end);
+      const int b = link_body[static_cast<size_t>(ep->link)];
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->xmat + 9 * b);
+      push_link = ep->link;
+      push_p = Vec3(d->xpos + 3 * b) + R * ep->p_L;
+      push_F = std::clamp(a, 0.0, 1.0) * (R * ep->push_force_L);
+      const Vec3 moment = (push_p - Vec3(d->xipos + 3 * b)).cross(push_F);
+      double* xf = d->xfrc_applied + 6 * b;
+      for (int i = 0; i < 3; ++i) {
+        xf[i] = push_F[i];
+        xf[3 + i] = moment[i];
+      }
     }
     mj_step(m, d);
 
@@ -669,6 +723,16 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
       nom.pointJacobianWorld(k, p, J);
       tau_ext.noalias() += J.transpose() * F;
     }
+    if (push_link > 0 && push_F.norm() > 0.0) {
+      // The push's force and point (at the step's q, where it was applied).
+      const size_t kk = static_cast<size_t>(push_link);
+      F_link[kk] += push_F;
+      touched[kk] = true;
+      p_sum[kk] += (push_F.norm() + 1e-9) * push_p;
+      w_sum[kk] += push_F.norm() + 1e-9;
+      nom.pointJacobianWorld(push_link, push_p, J);
+      tau_ext.noalias() += J.transpose() * push_F;
+    }
     int link = 0;
     for (int k = 1; k <= n; ++k)
       if (touched[static_cast<size_t>(k)] &&
@@ -690,8 +754,11 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
       ts.has_point = ts.has_force = ts.has_s = true;
       ts.s = skeleton.sOfPoint(nom, link, ts.point);
       const int episode_index = static_cast<int>(std::min(current, episodes.size() - 1));
-      const Labels lab = labelsOf(episodes[static_cast<size_t>(episode_index)].kind);
-      ts.hardness = lab.hardness;
+      const Episode& labelled = episodes[static_cast<size_t>(episode_index)];
+      const Labels lab = labelsOf(labelled.kind);
+      ts.hardness = labelled.kind == Kind::kForcePush
+                        ? (labelled.rise_s < kHardRiseS ? "hard" : "soft")
+                        : lab.hardness;
       ts.motion = lab.motion;
       ts.intent = lab.intent;
       if (episode_index != last_contact_episode || t - last_contact_t > 0.02) ++event_id;

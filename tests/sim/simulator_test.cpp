@@ -56,8 +56,14 @@ int eventCount(const Recording& r) {
 // sample, M q̈ + C q̇ + g − τ = Σ J(p)ᵀ F with q̈ from the next sample's velocity (MuJoCo's
 // semi-implicit Euler step), the dynamics from our nominal model and the contact from the
 // ground-truth labels. Away from contacts the balance is zero.
-TEST(Simulator, MeasuredTorqueMinusModelTorqueIsJacobianTransposeForce) {
-  const Recording rec = simulate(iiwa(), "iiwa14", idealSensors("soft_dynamic", 30.0, 3));
+// The force pushes (a force at a body-fixed point, no MuJoCo contact) obey the same balance,
+// to a millimetre: their point is where the force acts, the label put onto the nearest capsule
+// surface (where capsules of a link overlap, a millimetre away).
+class TorqueBalance : public ::testing::TestWithParam<std::pair<const char*, double>> {};
+
+TEST_P(TorqueBalance, MeasuredTorqueMinusModelTorqueIsJacobianTransposeForce) {
+  const auto [scenario, tolerance] = GetParam();
+  const Recording rec = simulate(iiwa(), "iiwa14", idealSensors(scenario, 30.0, 3));
   ASSERT_GT(eventCount(rec), 3);
   Dynamics dyn(iiwa());
   PointJacobian J;
@@ -87,7 +93,41 @@ TEST(Simulator, MeasuredTorqueMinusModelTorqueIsJacobianTransposeForce) {
   // The labelled point is on the link's surface; MuJoCo applies the force mid-penetration. A
   // revolute joint's torque changes by at most |F| · offset, so the largest error per newton is
   // the largest offset: under kPenetration.
-  EXPECT_LT(worst_rel, kPenetration);
+  EXPECT_LT(worst_rel, tolerance);
+}
+
+INSTANTIATE_TEST_SUITE_P(Simulator, TorqueBalance,
+                         ::testing::Values(std::make_pair("soft_dynamic", kPenetration),
+                                           std::make_pair("force_push", 1e-3)),
+                         [](const auto& info) { return std::string(info.param.first); });
+
+// A force push is labelled hard when its force rises 10-90 % in under 40 ms, soft otherwise: the
+// label is the physical quantity, measured here on the labelled force.
+TEST(Simulator, ForcePushesAreHardOrSoftByTheirRiseTime) {
+  const Recording rec = simulate(iiwa(), "iiwa14", idealSensors("force_push", 120.0, 8));
+  std::map<int, std::vector<std::pair<double, double>>> force;  // event -> (t, |F|)
+  std::map<int, std::string> hardness;
+  for (size_t i = 0; i < rec.truth.size(); ++i) {
+    const TruthSample& t = rec.truth[i];
+    if (t.event <= 0) continue;
+    force[t.event].push_back({rec.samples[i].t, t.force.norm()});
+    hardness[t.event] = t.hardness;
+  }
+  int hard = 0, soft = 0;
+  for (const auto& [id, f] : force) {
+    double peak = 0.0;
+    for (const auto& [t, F] : f) peak = std::max(peak, F);
+    double t10 = -1.0, t90 = -1.0;
+    for (const auto& [t, F] : f) {
+      if (t10 < 0.0 && F >= 0.1 * peak) t10 = t;
+      if (t90 < 0.0 && F >= 0.9 * peak) t90 = t;
+    }
+    const double rise = t90 - t10;
+    EXPECT_EQ(hardness[id], rise < 0.04 ? "hard" : "soft") << "event " << id << " rise " << rise;
+    (hardness[id] == "hard" ? hard : soft) += 1;
+  }
+  EXPECT_GE(hard, 5);
+  EXPECT_GE(soft, 5);
 }
 
 // With the default sensors (noise, offset, ripple) the same balance holds within the sensor's
