@@ -52,6 +52,35 @@ int eventCount(const Recording& r) {
   return n;
 }
 
+// Per labelled event: its hardness label, the peak of its labelled force and the force's
+// 10-90 % rise time, s.
+struct EventForce {
+  std::string hardness;
+  double peak = 0.0, rise = 0.0;
+};
+std::map<int, EventForce> eventForces(const Recording& rec) {
+  std::map<int, std::vector<std::pair<double, double>>> force;  // event -> (t, |F|)
+  std::map<int, EventForce> out;
+  for (size_t i = 0; i < rec.truth.size(); ++i) {
+    const TruthSample& t = rec.truth[i];
+    if (t.event <= 0) continue;
+    force[t.event].push_back({rec.samples[i].t, t.force.norm()});
+    out[t.event].hardness = t.hardness;
+  }
+  for (const auto& [id, f] : force) {
+    double peak = 0.0;
+    for (const auto& [t, F] : f) peak = std::max(peak, F);
+    double t10 = -1.0, t90 = -1.0;
+    for (const auto& [t, F] : f) {
+      if (t10 < 0.0 && F >= 0.1 * peak) t10 = t;
+      if (t90 < 0.0 && F >= 0.9 * peak) t90 = t;
+    }
+    out[id].peak = peak;
+    out[id].rise = t90 - t10;
+  }
+  return out;
+}
+
 // The torque the sensors read is what moves the links with the contact forces: on every
 // sample, M q̈ + C q̇ + g − τ = Σ J(p)ᵀ F with q̈ from the next sample's velocity (MuJoCo's
 // semi-implicit Euler step), the dynamics from our nominal model and the contact from the
@@ -105,26 +134,10 @@ INSTANTIATE_TEST_SUITE_P(Simulator, TorqueBalance,
 // label is the physical quantity, measured here on the labelled force.
 TEST(Simulator, ForcePushesAreHardOrSoftByTheirRiseTime) {
   const Recording rec = simulate(iiwa(), "iiwa14", idealSensors("force_push", 120.0, 8));
-  std::map<int, std::vector<std::pair<double, double>>> force;  // event -> (t, |F|)
-  std::map<int, std::string> hardness;
-  for (size_t i = 0; i < rec.truth.size(); ++i) {
-    const TruthSample& t = rec.truth[i];
-    if (t.event <= 0) continue;
-    force[t.event].push_back({rec.samples[i].t, t.force.norm()});
-    hardness[t.event] = t.hardness;
-  }
   int hard = 0, soft = 0;
-  for (const auto& [id, f] : force) {
-    double peak = 0.0;
-    for (const auto& [t, F] : f) peak = std::max(peak, F);
-    double t10 = -1.0, t90 = -1.0;
-    for (const auto& [t, F] : f) {
-      if (t10 < 0.0 && F >= 0.1 * peak) t10 = t;
-      if (t90 < 0.0 && F >= 0.9 * peak) t90 = t;
-    }
-    const double rise = t90 - t10;
-    EXPECT_EQ(hardness[id], rise < 0.04 ? "hard" : "soft") << "event " << id << " rise " << rise;
-    (hardness[id] == "hard" ? hard : soft) += 1;
+  for (const auto& [id, e] : eventForces(rec)) {
+    EXPECT_EQ(e.hardness, e.rise < 0.04 ? "hard" : "soft") << "event " << id << " rise " << e.rise;
+    (e.hardness == "hard" ? hard : soft) += 1;
   }
   EXPECT_GE(hard, 5);
   EXPECT_GE(soft, 5);
@@ -203,27 +216,9 @@ TEST(Simulator, ContactPointsLieOnTheRobotsSurface) {
 // both arrived at rest and pressed over the same time, both rose in about 70 ms.)
 TEST(Simulator, HardObjectsStrikeSharplySoftPushersPressSlowly) {
   const Recording rec = simulate(iiwa(), "iiwa14", idealSensors("mixed", 120.0, 5));
-  // Per labelled event: its hardness and the 10-90 % rise time of the contact force.
-  std::map<int, std::vector<std::pair<double, double>>> force;  // event -> (t, |F|)
-  std::map<int, std::string> hardness;
-  for (size_t i = 0; i < rec.truth.size(); ++i) {
-    const TruthSample& t = rec.truth[i];
-    if (t.event <= 0) continue;
-    force[t.event].push_back({rec.samples[i].t, t.force.norm()});
-    hardness[t.event] = t.hardness;
-  }
   std::map<std::string, std::vector<double>> rise;
-  for (const auto& [id, f] : force) {
-    double peak = 0.0;
-    for (const auto& [t, F] : f) peak = std::max(peak, F);
-    if (peak < 5.0) continue;
-    double t10 = -1.0, t90 = -1.0;
-    for (const auto& [t, F] : f) {
-      if (t10 < 0.0 && F >= 0.1 * peak) t10 = t;
-      if (t90 < 0.0 && F >= 0.9 * peak) t90 = t;
-    }
-    rise[hardness[id]].push_back(t90 - t10);
-  }
+  for (const auto& [id, e] : eventForces(rec))
+    if (e.peak >= 5.0) rise[e.hardness].push_back(e.rise);
   ASSERT_GE(rise["hard"].size(), 5u);
   ASSERT_GE(rise["soft"].size(), 5u);
   auto median = [](std::vector<double> v) {
@@ -283,22 +278,11 @@ TEST(Randomize, ForceAndSpeedScaleTheContacts) {
     o.approach_speed_scale = speed;
     o.force_scale = force;
     const Recording rec = simulate(iiwa(), "iiwa14", o);
-    std::map<int, std::vector<std::pair<double, double>>> f;  // event -> (t, |F|)
-    for (size_t i = 0; i < rec.truth.size(); ++i)
-      if (rec.truth[i].event > 0)
-        f[rec.truth[i].event].push_back({rec.samples[i].t, rec.truth[i].force.norm()});
     std::vector<double> peaks, rises;
-    for (const auto& [id, series] : f) {
-      double peak = 0.0;
-      for (const auto& [t, F] : series) peak = std::max(peak, F);
-      if (peak < 5.0) continue;
-      double t10 = -1.0, t90 = -1.0;
-      for (const auto& [t, F] : series) {
-        if (t10 < 0.0 && F >= 0.1 * peak) t10 = t;
-        if (t90 < 0.0 && F >= 0.9 * peak) t90 = t;
-      }
-      peaks.push_back(peak);
-      rises.push_back(t90 - t10);
+    for (const auto& [id, e] : eventForces(rec)) {
+      if (e.peak < 5.0) continue;
+      peaks.push_back(e.peak);
+      rises.push_back(e.rise);
     }
     auto median = [](std::vector<double> v) {
       std::sort(v.begin(), v.end());
