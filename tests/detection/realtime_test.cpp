@@ -23,29 +23,38 @@ Calibration someCalibration(const RobotModel& model, EstimatorKind kind) {
   return c;
 }
 
-class NoAllocation : public ::testing::TestWithParam<std::tuple<EstimatorKind, bool>> {};
+// What runs beside the estimator: nothing, a calibration, or adaptive thresholds (learning on
+// quiet samples, settling, the offset removed).
+enum class Extra { kNone, kCalibration, kAdaptive };
+
+class NoAllocation : public ::testing::TestWithParam<std::tuple<EstimatorKind, Extra>> {};
 
 TEST_P(NoAllocation, InCollisionMonitorUpdate) {
   const EstimatorKind kind = std::get<0>(GetParam());
+  const Extra extra = std::get<1>(GetParam());
   const RobotModel model = RobotModel::load("iiwa14");
   SyntheticOptions so;
-  so.duration_s = 6.0;
-  so.push_interval_s = 1.0;
+  // Adaptive thresholds need a few seconds of quiet samples before they take over.
+  so.duration_s = extra == Extra::kAdaptive ? 20.0 : 6.0;
+  so.push_interval_s = extra == Extra::kAdaptive ? 3.0 : 1.0;
   so.with_velocity = kind != EstimatorKind::kDirect;  // also exercise q-differencing
   const Recording rec = makeSyntheticRecording(model, "iiwa14", so);
   MonitorOptions o;
   o.estimator = kind;
-  if (std::get<1>(GetParam())) o.calibration = someCalibration(model, kind);
+  if (extra == Extra::kCalibration) o.calibration = someCalibration(model, kind);
+  o.detector.adaptive.enabled = extra == Extra::kAdaptive;
   CollisionMonitor mon(model, o);
   // The counter itself must see allocations, or a zero below would prove nothing.
   ASSERT_TRUE(test::counterSeesAllocations());
   int events = 0;
   size_t allocations = 0;
+  bool adapted = false;
   {
     test::CountAllocations guard;
     for (const Sample& s : rec.samples) {
       const MonitorOutput& out = mon.update(s);
       events += out.detection.transition == Transition::kStarted ? 1 : 0;
+      adapted = adapted || (out.thresholds && out.offset && out.offset->squaredNorm() > 0.0);
     }
     // A rejected sample and a reset take the same path.
     Sample bad = rec.samples.back();
@@ -57,46 +66,21 @@ TEST_P(NoAllocation, InCollisionMonitorUpdate) {
   }
   EXPECT_EQ(allocations, 0u);
   EXPECT_GT(events, 0);  // the run did detect something: the path with events was exercised
+  if (extra == Extra::kAdaptive) EXPECT_TRUE(adapted);  // ... and the adaptive one
 }
 
-INSTANTIATE_TEST_SUITE_P(Estimators, NoAllocation,
-                         ::testing::Combine(::testing::Values(EstimatorKind::kMomentum,
-                                                              EstimatorKind::kDirect,
-                                                              EstimatorKind::kRobot),
-                                            ::testing::Bool()),
-                         [](const auto& info) {
-                           return std::string(toString(std::get<0>(info.param))) +
-                                  (std::get<1>(info.param) ? "_calibrated" : "");
-                         });
-
-// With adaptive thresholds (learning on quiet samples, settling, the offset removed): still no
-// allocation, and they do take over from the fixed ones.
-TEST(NoAllocation, InCollisionMonitorUpdateWithAdaptiveThresholds) {
-  const RobotModel model = RobotModel::load("iiwa14");
-  SyntheticOptions so;
-  so.duration_s = 20.0;
-  so.push_interval_s = 3.0;
-  const Recording rec = makeSyntheticRecording(model, "iiwa14", so);
-  MonitorOptions o;
-  o.detector.adaptive.enabled = true;
-  CollisionMonitor mon(model, o);
-  ASSERT_TRUE(test::counterSeesAllocations());
-  int events = 0;
-  size_t allocations = 0;
-  {
-    test::CountAllocations guard;
-    for (const Sample& s : rec.samples) {
-      const MonitorOutput& out = mon.update(s);
-      events += out.detection.transition == Transition::kStarted ? 1 : 0;
-    }
-    mon.reset();
-    mon.update(rec.samples.front());
-    allocations = guard.count();
-  }
-  EXPECT_EQ(allocations, 0u);
-  EXPECT_GT(events, 0);
-  ASSERT_NE(mon.update(rec.samples.back()).offset, nullptr);
-}
+INSTANTIATE_TEST_SUITE_P(
+    Estimators, NoAllocation,
+    ::testing::Combine(::testing::Values(EstimatorKind::kMomentum, EstimatorKind::kDirect,
+                                         EstimatorKind::kRobot),
+                       ::testing::Values(Extra::kNone, Extra::kCalibration, Extra::kAdaptive)),
+    [](const auto& info) {
+      const Extra e = std::get<1>(info.param);
+      return std::string(toString(std::get<0>(info.param))) + (e == Extra::kCalibration
+                                                                   ? "_calibrated"
+                                                               : e == Extra::kAdaptive ? "_adaptive"
+                                                                                       : "");
+    });
 
 // The monitor with the surface method's event localizer behind it (as the ROS node runs them):
 // estimates at each event's start, while it lasts and at its end, the noise measured on the
