@@ -11,6 +11,7 @@ namespace {
 constexpr double kRangeMargin = 0.15;     // waypoints stay this fraction of the range inside
 constexpr double kMaxAcceleration = 4.0;  // rad/s² before speed_scale
 constexpr int kWaypointTries = 400;
+constexpr double kWaypointMargin = 0.02;  // m, Planner::collisionFree's default
 constexpr int kPathChecks = 12;
 
 // Minimum-jerk profile s(τ), τ ∈ [0, 1], and its first two derivatives in τ.
@@ -66,7 +67,11 @@ Planner::Planner(const RobotModel& model, std::uint64_t seed, double speed_scale
       Eigen::Vector3d a0, a1, b0, b1;
       world(capsules_[i], a0, a1);
       world(capsules_[j], b0, b1);
-      if (segmentDistance(a0, a1, b0, b1) > capsules_[i].radius + capsules_[j].radius)
+      // A pair closer than the waypoints' margin at home stays that close in every pose of a
+      // compact wrist (the Panda's): checked, it would fail every waypoint and hold the arm at
+      // home for ever.
+      if (segmentDistance(a0, a1, b0, b1) >
+          capsules_[i].radius + capsules_[j].radius + kWaypointMargin)
         pairs_.emplace_back(static_cast<int>(i), static_cast<int>(j));
     }
   if (!collisionFree(home_, 0.0))
@@ -137,7 +142,7 @@ void Planner::extendTo(double t) {
     bool found = false;
     for (int k = 0; k < kWaypointTries && !found; ++k) {
       qb = randomWaypoint();
-      found = collisionFree(qb) && pathFree(qa, qb);
+      found = collisionFree(qb, kWaypointMargin) && pathFree(qa, qb);
     }
     if (!found) qb = home_;  // the straight line back home is always checked free below
     if (!found && !pathFree(qa, qb)) qb = qa;
