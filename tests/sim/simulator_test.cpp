@@ -230,6 +230,29 @@ TEST(Simulator, HardObjectsStrikeSharplySoftPushersPressSlowly) {
   EXPECT_GT(soft, 3.0 * hard) << "soft pushers' median rise " << soft << " s against " << hard;
 }
 
+// Every robot moves: a pair of capsules that is close at home in every pose (the Panda's wrist)
+// held the planner at home for ever; each joint now travels over a recording, and the Panda's
+// posts are met.
+TEST(Simulator, EveryBuiltInRobotMoves) {
+  for (const char* name : {"iiwa14", "panda"}) {
+    SCOPED_TRACE(name);
+    const RobotModel model = RobotModel::load(name);
+    SimulationOptions o;
+    o.scenario = "hard_static";
+    o.duration_s = 60.0;
+    o.seed = 3;
+    o.output_rate_hz = 100.0;
+    const Recording rec = simulate(model, name, o);
+    JointVector lo = rec.samples.front().q, hi = lo;
+    for (const Sample& s : rec.samples) {
+      lo = lo.cwiseMin(s.q);
+      hi = hi.cwiseMax(s.q);
+    }
+    for (int j = 0; j < model.dof(); ++j) EXPECT_GT(hi[j] - lo[j], 0.5) << "joint " << j + 1;
+    EXPECT_GT(eventCount(rec), 3);
+  }
+}
+
 // --randomize: the same seed draws the same robot, sensors and contacts, another seed others,
 // every value inside its documented range, and the options carry what was drawn.
 TEST(Randomize, DrawsEveryParameterInItsRangeFromTheSeed) {
