@@ -117,7 +117,7 @@ class AdaptiveThresholds {
 
  private:
   AdaptiveThresholdOptions options_;
-  JointVector fixed_, floor_, thresholds_;
+  JointVector floor_, thresholds_;
   JointVector mean_, absdev_;
   struct Block {
     JointVector sum, abs_sum;
@@ -131,6 +131,7 @@ class AdaptiveThresholds {
   bool have_last_ = false;
   void commit(const Block& b);
   void updateThresholds();
+  void clearBlocks();
 };
 
 class ThresholdDetector {

@@ -50,6 +50,7 @@ class StreamRun {
   CollisionMonitor monitor_;
   std::function<void(const Event&, Transition)> on_event_;
   OfflineResult r_;
+  const MonitorOutput* last_ = nullptr;  // the monitor's output of the last sample
   double busy_ns_ = 0.0, prev_t_ = 0.0;
   size_t count_ = 0;
 };

@@ -9,7 +9,7 @@ namespace proprio {
 
 AdaptiveThresholds::AdaptiveThresholds(const AdaptiveThresholdOptions& options,
                                        const JointVector& fixed, const JointVector& floor)
-    : options_(options), fixed_(fixed), floor_(floor), thresholds_(fixed) {
+    : options_(options), floor_(floor), thresholds_(fixed) {
   const AdaptiveThresholdOptions& o = options;
   if (!(o.multiple > 0.0) || !std::isfinite(o.multiple))
     throw Error("adaptive thresholds: multiple must be positive, got " +
@@ -40,11 +40,15 @@ void AdaptiveThresholds::residual(const JointVector& tau_ext, JointVector& out) 
     out = tau_ext;
 }
 
-void AdaptiveThresholds::reset() {
+void AdaptiveThresholds::clearBlocks() {
   current_.sum.setZero();
   current_.abs_sum.setZero();
   current_.s = 0.0;
   previous_ = current_;
+}
+
+void AdaptiveThresholds::reset() {
+  clearBlocks();
   have_last_ = false;
 }
 
@@ -83,8 +87,7 @@ void AdaptiveThresholds::learn(double t, const JointVector& tau_ext, const Detec
   }
   if (state.in_collision || state.over_threshold || !tau_ext.allFinite()) {
     // Neither the block under way nor the one before it is quiet enough to learn from.
-    reset();
-    have_last_ = true;
+    clearBlocks();
     return;
   }
   // Deviations from the learned mean (before any, from the block's first sample), clipped at

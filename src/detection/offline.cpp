@@ -30,8 +30,7 @@ const MonitorOutput& StreamRun::step(const Sample& s) {
     ++r_.warming_up;
   else if (out.status != Status::kOk)
     ++r_.rejected;
-  if (out.thresholds) r_.final_thresholds = *out.thresholds;
-  if (out.offset) r_.final_offset = *out.offset;
+  last_ = &out;
   r_.in_collision.push_back(out.detection.in_collision ? 1 : 0);
   r_.link.push_back(out.detection.link);
   r_.over_threshold.push_back(out.detection.over_threshold ? 1 : 0);
@@ -49,6 +48,10 @@ const MonitorOutput& StreamRun::step(const Sample& s) {
 }
 
 OfflineResult StreamRun::finish() {
+  // The thresholds and offset in force at the end (the monitor's output outlives the step).
+  if (last_ && last_->thresholds) r_.final_thresholds = *last_->thresholds;
+  if (last_ && last_->offset) r_.final_offset = *last_->offset;
+  last_ = nullptr;
   r_.us_per_sample = count_ ? busy_ns_ / 1000.0 / static_cast<double>(count_) : 0.0;
   OfflineResult out = std::move(r_);
   r_ = OfflineResult{};
