@@ -16,6 +16,7 @@ add_library(proprio_core
   eval/detection_eval.cpp
   eval/localization_eval.cpp
   eval/stats.cpp
+  eval/paper.cpp
   synthetic/synthetic.cpp
   sim/geometry.cpp
   sim/planner.cpp

@@ -29,6 +29,7 @@
 #include "proprio/learning.h"
 #include "proprio/monitor.h"
 #include "proprio/offline.h"
+#include "proprio/paper.h"
 #include "proprio/robot_model.h"
 #include "proprio/simulator.h"
 #include "proprio/skeleton.h"
@@ -42,9 +43,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Paper figures for the rows we reproduce (../shared/PAPER.md).
-constexpr double kPaperThresholdAccuracy = 0.978;   // Table 1, threshold method
-constexpr double kPaperThresholdIsolation = 0.165;  // Table 2, threshold method
+// Paper figures for the rows we reproduce (proprio/paper.h).
+const double kPaperThresholdAccuracy = *paper::figure("detection", "threshold");
+const double kPaperThresholdIsolation = *paper::figure("isolation", "threshold");
 
 // job(i) for i = 0 .. count − 1 on every core (one thread a core, each taking the next i); the
 // first exception, if any, is rethrown once all threads have stopped (the others stop taking
@@ -567,7 +568,7 @@ int runValidate(const std::vector<std::string>& dirs) {
 namespace {
 
 // The paper's Table 3: analytical method, RMSE of the contact point along the robot.
-constexpr double kPaperRmseCm = 5.37;
+const double kPaperRmseCm = *paper::figure("point_rmse_cm", "analytical");
 
 // One recording localized: per method its run, the events as JSON Lines (from the first
 // method), and the stderr summary.

@@ -27,6 +27,7 @@
 #include "proprio/atomic_file.h"
 #include "proprio/monitor.h"
 #include "proprio/offline.h"
+#include "proprio/paper.h"
 #include "proprio/skeleton.h"
 
 namespace proprio {
@@ -558,13 +559,6 @@ std::vector<int> forestPredict(const cv::Ptr<cv::ml::StatModel>& m, const cv::Ma
   return out;
 }
 
-// The paper's figure for a method, where its table has one.
-std::optional<double> paperFigure(const std::map<std::string, double>& table,
-                                  const std::string& method) {
-  const auto it = table.find(method);
-  return it == table.end() ? std::nullopt : std::optional<double>(it->second);
-}
-
 // The per-sample isolation models of a set (Table 2), the forest beyond the paper's.
 const std::array<const char*, 4> kIsolationModels = {"iso_dtree", "iso_knn", "iso_mlp", "iso_rf"};
 
@@ -1021,9 +1015,6 @@ std::vector<ResultRow> evaluateSet(const RobotModel& model, const std::vector<st
     return frameEvents(test, frame, state);
   };
   std::vector<ResultRow> rows;
-  const std::map<std::string, double> paper = {{"lr", 0.825},  {"dtree", 0.981},
-                                               {"knn", 0.987}, {"svm", 0.990},
-                                               {"mlp", 0.992}, {"threshold", 0.978}};
   auto report = [&](const std::string& method, const std::vector<char>& frame, double us) {
     std::vector<char> state;
     const std::vector<Event> ev = events(frame, state);
@@ -1032,7 +1023,7 @@ std::vector<ResultRow> evaluateSet(const RobotModel& model, const std::vector<st
     auto add = [&](const char* metric, double v, std::optional<double> p, long count) {
       rows.push_back({"detection", method, metric, v, p, "", count, split_name});
     };
-    add("accuracy", frameAccuracy(test, frame), paperFigure(paper, method), n);
+    add("accuracy", frameAccuracy(test, frame), paper::figure("detection", method), n);
     // Without the samples "in contact" whose force is below 1 N (the obstacle within a
     // millimetre of the surface, or a sliding touch that does not press): no torque to see.
     long bearing = 0, bearing_ok = 0;
@@ -1107,14 +1098,13 @@ std::vector<ResultRow> evaluateSet(const RobotModel& model, const std::vector<st
     for (int i : idx) out.push_back(Xin.row(i));
     return out;
   };
-  const std::map<std::string, double> paper_iso = {
-      {"threshold", 0.165}, {"iso_dtree", 0.700}, {"iso_knn", 0.921}, {"iso_mlp", 0.943}};
   if (!contact_rows.empty()) {
     long right = 0;
     for (int i : contact_rows)
       right += threshold_link[static_cast<size_t>(i)] == test.truth[static_cast<size_t>(i)].link;
     rows.push_back({"isolation", "threshold", "link_accuracy",
-                    static_cast<double>(right) / contact_rows.size(), paper_iso.at("threshold"), "",
+                    static_cast<double>(right) / contact_rows.size(),
+                    paper::figure("isolation", "threshold"), "",
                     static_cast<long>(contact_rows.size()), split_name});
     long strong = 0, strong_ok = 0;
     for (int i : contact_rows) {
@@ -1173,7 +1163,7 @@ std::vector<ResultRow> evaluateSet(const RobotModel& model, const std::vector<st
         }
       }
       rows.push_back({"isolation", name, "link_accuracy", static_cast<double>(ok) / Xc.rows,
-                      paperFigure(paper_iso, name), "", Xc.rows, split_name});
+                      paper::figure("isolation", name), "", Xc.rows, split_name});
       rows.push_back({"isolation", name, "link_accuracy_10n",
                       strong ? static_cast<double>(strong_ok) / strong : std::nan(""), std::nullopt,
                       "", strong, split_name});
@@ -1201,7 +1191,7 @@ std::vector<ResultRow> evaluateSet(const RobotModel& model, const std::vector<st
       auto add = [&](const char* metric, double v, std::optional<double> paper) {
         rows.push_back({"hardness", method, metric, v, paper, "", X.rows, split_name});
       };
-      add("accuracy", agreement(pred, labels), 0.895);
+      add("accuracy", agreement(pred, labels), paper::figure("hardness", "fft_mlp"));
       add("hard_as_hard", static_cast<double>(cm[1][1]), std::nullopt);
       add("hard_as_soft", static_cast<double>(cm[1][0]), std::nullopt);
       add("soft_as_soft", static_cast<double>(cm[0][0]), std::nullopt);
@@ -1255,7 +1245,7 @@ std::vector<ResultRow> evaluateSet(const RobotModel& model, const std::vector<st
         long cm[2][2] = {{0, 0}, {0, 0}};
         for (size_t i = 0; i < pred.size(); ++i) ++cm[labels[i]][pred[i]];
         const std::optional<double> paper =
-            cls == "hardness" && h == 1.0 ? std::optional<double>(0.895) : std::nullopt;
+            cls == "hardness" && h == 1.0 ? paper::figure("hardness", "fft_mlp") : std::nullopt;
         rows.push_back(
             {cls, method, "accuracy", agreement(pred, labels), paper, "", X.rows, split_name});
         const auto recallOf = [&](int c) {
@@ -1277,7 +1267,6 @@ std::vector<ResultRow> evaluateSet(const RobotModel& model, const std::vector<st
       }
     }
   }
-  const std::map<std::string, double> paper_point = {{"point_nn1", 8.43}, {"point_nn2", 9.17}};
   if (!s_rows.empty()) {
     const double L = Skeleton(model).length();
     cv::Mat Xs;
@@ -1304,7 +1293,7 @@ std::vector<ResultRow> evaluateSet(const RobotModel& model, const std::vector<st
         ++where;
       }
       rows.push_back({"localization", name, "rmse_l_cm", 100.0 * std::sqrt(sum / Xs.rows),
-                      paperFigure(paper_point, name), "", Xs.rows, split_name});
+                      paper::figure("point_rmse_cm", name), "", Xs.rows, split_name});
       if (where > 0)
         rows.push_back({"localization", name, "rmse_l_cm_surface_samples",
                         100.0 * std::sqrt(sum_where / where), std::nullopt, "", where, split_name});
@@ -1321,8 +1310,8 @@ std::vector<ResultRow> evaluateSet(const RobotModel& model, const std::vector<st
       ++count;
     }
     if (count > 0)
-      rows.push_back({"localization", "surface", "rmse_l_cm", 100.0 * std::sqrt(sum / count), 5.37,
-                      "", count, split_name});
+      rows.push_back({"localization", "surface", "rmse_l_cm", 100.0 * std::sqrt(sum / count),
+                      paper::figure("point_rmse_cm", "analytical"), "", count, split_name});
   }
   return rows;
 }
