@@ -33,6 +33,10 @@ struct OfflineResult {
   double us_per_sample = 0.0;  ///< measured wall time of CollisionMonitor::update
 };
 
+/// Keeps a list of a monitor's events up to date with its output for one sample: an event that
+/// started is appended; an ongoing or ending one refreshes the last (its peaks, link and end).
+void trackEvents(std::vector<Event>& events, const MonitorOutput& out);
+
 /// Feeds samples one at a time to a CollisionMonitor and keeps what runOffline returns, for a
 /// stream (the simulator's, a live source) as for a recording. Not for the control loop itself:
 /// it grows its per-sample vectors.

@@ -5,6 +5,13 @@
 
 namespace proprio {
 
+void trackEvents(std::vector<Event>& events, const MonitorOutput& out) {
+  if (out.detection.transition == Transition::kStarted)
+    events.push_back(*out.event);
+  else if (out.event && !events.empty())
+    events.back() = *out.event;  // an ongoing or ending event: peaks, link and end up to date
+}
+
 StreamRun::StreamRun(const RobotModel& model, const OfflineOptions& options,
                      std::function<void(const Event&, Transition)> on_event)
     : options_(options), monitor_(model, options.monitor), on_event_(std::move(on_event)) {}
@@ -35,15 +42,9 @@ const MonitorOutput& StreamRun::step(const Sample& s) {
   r_.link.push_back(out.detection.link);
   r_.over_threshold.push_back(out.detection.over_threshold ? 1 : 0);
   if (options_.keep_tau_ext) r_.tau_ext.push_back(out.tau_ext);
-  if (out.detection.transition == Transition::kStarted) {
-    r_.events.push_back(*out.event);
-    if (on_event_) on_event_(r_.events.back(), Transition::kStarted);
-  } else if (out.detection.transition == Transition::kEnded) {
-    r_.events.back() = *out.event;
-    if (on_event_) on_event_(r_.events.back(), Transition::kEnded);
-  } else if (out.event && !r_.events.empty()) {
-    r_.events.back() = *out.event;  // keep peaks and link up to date
-  }
+  trackEvents(r_.events, out);
+  if (on_event_ && out.detection.transition != Transition::kNone)
+    on_event_(r_.events.back(), out.detection.transition);
   return out;
 }
 
