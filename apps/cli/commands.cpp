@@ -255,9 +255,10 @@ int runDetect(const DetectArgs& a) {
     std::string text = "t";
     for (int j = 1; j <= model.dof(); ++j) text += ",tau_ext" + std::to_string(j);
     text += ",in_collision,link\n";
+    const std::string digits = "%." + std::to_string(a.trace_digits) + "g";
     for (size_t i = 0; i < rec.samples.size(); ++i) {
       text += fmt("%.6f", rec.samples[i].t);
-      for (int j = 0; j < model.dof(); ++j) text += "," + fmt("%.5g", r.tau_ext[i][j]);
+      for (int j = 0; j < model.dof(); ++j) text += "," + fmt(digits.c_str(), r.tau_ext[i][j]);
       text += "," + std::to_string(static_cast<int>(r.in_collision[i])) + "," +
               std::to_string(r.link[i]) + "\n";
     }

@@ -30,6 +30,7 @@ struct DetectArgs {
   std::string robot;  // override meta.json's robot
   std::string events_file;
   std::string trace_file;
+  int trace_digits = 5;  // significant digits of tau_ext in the trace
   bool json = false;
   CommonDetectOptions common;
 };

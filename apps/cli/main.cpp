@@ -99,6 +99,10 @@ int main(int argc, char** argv) {
                        "Also write the events (JSON Lines) to this file");
   c_detect->add_option("--trace", detect.trace_file,
                        "Write a per-sample CSV: t, tau_ext1..n (N*m), in_collision, link");
+  c_detect
+      ->add_option("--trace-digits", detect.trace_digits,
+                   "Significant digits of tau_ext in --trace (17: exact doubles)")
+      ->capture_default_str();
   c_detect->add_flag("--json", detect.json,
                      "stdout carries only the results object (events go to --events FILE)");
   addDetectorOptions(c_detect, detect.common);
