@@ -12,6 +12,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(PROPRIO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PROPRIO_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(PROPRIO_BUILD_ROS "Build the ROS 1 node and bag commands when ROS 1 is installed" ON)
+option(PROPRIO_BUILD_PYTHON "Build the Python module (python/) when pybind11 is installed" ON)
 option(PROPRIO_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang; scripts/fuzz.sh)" OFF)
 if(PROPRIO_BUILD_TESTS OR PROPRIO_BUILD_FUZZERS)
   enable_testing()
@@ -34,6 +35,10 @@ if(PROPRIO_BUILD_ROS)
   add_subdirectory(apps/ros)
 endif()
 add_subdirectory(apps/cli)
+set(PROPRIO_HAVE_PYTHON OFF)
+if(PROPRIO_BUILD_PYTHON)
+  include(cmake/python.cmake)
+endif()
 add_subdirectory(examples)
 if(PROPRIO_BUILD_FUZZERS)
   add_subdirectory(fuzz)
@@ -49,7 +54,8 @@ if(PROPRIO_BUILD_TESTS)
          ${PROJECT_SOURCE_DIR}/apps/*.h ${PROJECT_SOURCE_DIR}/apps/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.h
          ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/bench/*.cpp
          ${PROJECT_SOURCE_DIR}/examples/*.cpp ${PROJECT_SOURCE_DIR}/fuzz/*.cpp
-         ${PROJECT_SOURCE_DIR}/fuzz/*.h)
+         ${PROJECT_SOURCE_DIR}/fuzz/*.h ${PROJECT_SOURCE_DIR}/python/src/*.h
+         ${PROJECT_SOURCE_DIR}/python/src/*.cpp)
     add_test(NAME Style.ClangFormat
              COMMAND ${PROPRIO_CLANG_FORMAT} --dry-run --Werror ${PROPRIO_FORMATTED_SOURCES})
   endif()

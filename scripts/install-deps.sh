@@ -17,6 +17,8 @@ packages=(
   clang libfuzzer-14-dev libclang-rt-14-dev  # the sanitizer build and the fuzz targets
   liborocos-kdl-dev      # independent dynamics, used by the tests to cross-check ours
   libkdl-parser-dev      # KDL from our URDF files
+  # The Python module (python/), its tests and the example's plot
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
   # ROS 1 (Debian's own packages): the node, its messages, bags, and roscore for its tests
   ros-core               # roscore, roslaunch, rosbag and rostopic tools
   libroscpp-dev librosbag-dev libstd-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev

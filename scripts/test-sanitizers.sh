@@ -5,13 +5,15 @@
 #     behaviour fails the test it happens in;
 #   - the fuzz targets of fuzz/, each for PROPRIO_FUZZ_SECONDS (20) from its seed corpus.
 # Called by scripts/test.sh after the plain build's tests; PROPRIO_SANITIZE=0 there skips it.
+# The Python module is not built here: an instrumented extension would need the sanitizer
+# runtime preloaded into the interpreter; the plain build runs its tests.
 # Extra arguments go to ctest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 flags="-fsanitize=address,undefined,fuzzer-no-link -fno-omit-frame-pointer"
 flags+=" -fno-sanitize-recover=undefined -fno-sanitize=vptr -g1"
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
-  -DPROPRIO_BUILD_BENCHMARKS=OFF -DPROPRIO_BUILD_FUZZERS=ON \
+  -DPROPRIO_BUILD_BENCHMARKS=OFF -DPROPRIO_BUILD_FUZZERS=ON -DPROPRIO_BUILD_PYTHON=OFF \
   -DPROPRIO_FUZZ_SECONDS="${PROPRIO_FUZZ_SECONDS:-20}" -DCMAKE_CXX_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" >&2

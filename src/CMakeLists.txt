@@ -30,6 +30,8 @@ add_library(proprio_core
   calibration/calibration.cpp
 )
 add_library(proprio::core ALIAS proprio_core)
+# Position-independent: the Python module (a shared object) links it.
+set_target_properties(proprio_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(proprio_core
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

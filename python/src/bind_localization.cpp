@@ -1,0 +1,378 @@
+// Localization: the localizers on one torque vector, the event localizer beside a monitor, and
+// the offline localization of a recording's events as `proprio localize` does it.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <limits>
+#include <memory>
+
+#include "bindings.h"
+#include "convert.h"
+#include "proprio/error.h"
+#include "proprio/evaluation.h"
+#include "proprio/event_localizer.h"
+#include "proprio/events_json.h"
+#include "proprio/localization.h"
+#include "proprio/offline.h"
+#include "py_detection.h"
+#include "py_recording.h"
+
+namespace proprio::python {
+
+namespace {
+
+// An estimate with the robot's joint count (for link_probabilities).
+struct PyEstimate {
+  ContactEstimate e;
+  int dof = 0;
+};
+
+LocalizationMethod parseMethod(const std::string& name) {
+  if (name == "surface") return LocalizationMethod::kSurface;
+  if (name == "paper") return LocalizationMethod::kPaper;
+  if (name == "event") return LocalizationMethod::kEvent;
+  throw Error("method: 'surface', 'paper' or 'event', got '" + name + "'");
+}
+
+void bindEstimate(py::module_& m) {
+  py::class_<PyEstimate>(m, "ContactEstimate",
+                         "Where and how hard: link 1..n, point and force in the base frame.")
+      .def_property_readonly("valid", [](const PyEstimate& p) { return p.e.valid; })
+      .def_property_readonly("link", [](const PyEstimate& p) { return p.e.link; })
+      .def_property_readonly(
+          "point", [](const PyEstimate& p) { return p.e.point; }, "m")
+      .def_property_readonly(
+          "force", [](const PyEstimate& p) { return p.e.force; }, "On the robot, N.")
+      .def_property_readonly("s", [](const PyEstimate& p) { return p.e.s; })
+      .def_property_readonly("residual", [](const PyEstimate& p) { return p.e.residual; })
+      .def_property_readonly("objective", [](const PyEstimate& p) { return p.e.objective; })
+      .def_property_readonly("ambiguous", [](const PyEstimate& p) { return p.e.ambiguous; })
+      .def_property_readonly("alternatives",
+                             [](const PyEstimate& p) {
+                               py::list out;
+                               for (const ContactCandidate& c : p.e.alternatives) {
+                                 py::dict d;
+                                 d["link"] = c.link;
+                                 d["point"] = Eigen::Vector3d(c.point);
+                                 d["residual"] = c.residual;
+                                 out.append(d);
+                               }
+                               return out;
+                             })
+      .def_property_readonly("link_probabilities",
+                             [](const PyEstimate& p) {
+                               py::array_t<double> a(p.dof);
+                               for (int k = 0; k < p.dof; ++k)
+                                 a.mutable_data()[k] = p.e.link_probability[static_cast<size_t>(k)];
+                               return a;
+                             })
+      .def_property_readonly(
+          "t", [](const PyEstimate& p) { return p.e.t; },
+          "Time the estimate holds at (an event's torque peak), s; NaN "
+          "when unknown.")
+      .def_property_readonly("us", [](const PyEstimate& p) { return p.e.us; })
+      .def("__repr__", [](const PyEstimate& p) {
+        if (!p.e.valid) return std::string("<proprio.ContactEstimate (none)>");
+        return "<proprio.ContactEstimate link " + std::to_string(p.e.link) + ", |F| " +
+               std::to_string(p.e.force.norm()) + " N>";
+      });
+}
+
+void bindLocalizerOptions(py::module_& m) {
+  py::class_<LocalizerOptions>(m, "LocalizerOptions",
+                               "The localizers' options (localization.h); the library's "
+                               "defaults.")
+      .def(py::init([](const py::kwargs& kw) {
+        py::object o = py::cast(LocalizerOptions{});
+        setOptions(o, kw, "LocalizerOptions");
+        return o.cast<LocalizerOptions>();
+      }))
+      .def_readwrite("min_torque_nm", &LocalizerOptions::min_torque_nm)
+      .def_readwrite("direct_evaluations", &LocalizerOptions::direct_evaluations)
+      .def_readwrite("local_box", &LocalizerOptions::local_box)
+      .def_readwrite("grid_spacing_m", &LocalizerOptions::grid_spacing_m)
+      .def_readwrite("refine_step_m", &LocalizerOptions::refine_step_m)
+      .def_readwrite("friction", &LocalizerOptions::friction)
+      .def_readwrite("tangential_penalty", &LocalizerOptions::tangential_penalty)
+      .def_readwrite("ambiguity_ratio", &LocalizerOptions::ambiguity_ratio)
+      .def_readwrite("distal_floor_nm", &LocalizerOptions::distal_floor_nm)
+      .def_readwrite("warm_radius_m", &LocalizerOptions::warm_radius_m)
+      .def_readwrite("link_tolerance", &LocalizerOptions::link_tolerance)
+      .def_readwrite("min_joint_noise_nm", &LocalizerOptions::min_joint_noise_nm)
+      .def_readwrite("relative_noise", &LocalizerOptions::relative_noise)
+      .def_readwrite("posterior_temperature", &LocalizerOptions::posterior_temperature)
+      .def_readwrite("link_temperature", &LocalizerOptions::link_temperature)
+      .def_property(
+          "joint_noise_nm",
+          [](const LocalizerOptions& o) -> py::object {
+            if (o.joint_noise_nm.size() == 0) return py::none();
+            return toArray(o.joint_noise_nm);
+          },
+          [](LocalizerOptions& o, py::handle v) {
+            o.joint_noise_nm = v.is_none() ? JointVector() : jointVector(v, -1, "joint_noise_nm");
+          },
+          "The tau_ext estimate's noise per joint, N*m; None: distal_floor_nm / 2.");
+}
+
+LocalizerOptions localizerOptions(const py::object& options, const py::kwargs& kw,
+                                  const char* what) {
+  py::object o =
+      options.is_none() ? py::cast(LocalizerOptions{}) : py::cast(options.cast<LocalizerOptions>());
+  setOptions(o, kw, what);
+  return o.cast<LocalizerOptions>();
+}
+
+// The surface localizer with its model kept (the C++ one references the model).
+class PySurface {
+ public:
+  PySurface(const RobotModel& model, const LocalizerOptions& o) : model_(model), loc_(model_, o) {}
+  PyEstimate estimate(py::handle q, py::handle tau) {
+    const JointVector qv = jointVector(q, model_.dof(), "q");
+    const JointVector tv = jointVector(tau, model_.dof(), "tau_ext");
+    py::gil_scoped_release release;
+    return {loc_.estimate(qv, tv), model_.dof()};
+  }
+  PyEstimate estimateEvent(py::handle qs, py::handle taus, size_t peak) {
+    const Array qa = matrix(qs, -1, model_.dof(), "qs");
+    const Array ta = matrix(taus, qa.shape(0), model_.dof(), "taus");
+    if (qa.shape(0) == 0 || peak >= static_cast<size_t>(qa.shape(0)))
+      throw py::value_error("peak: " + std::to_string(peak) + " is not a row of qs (" +
+                            std::to_string(qa.shape(0)) + " rows)");
+    std::vector<JointVector> qv(static_cast<size_t>(qa.shape(0))), tv(qv.size());
+    for (size_t i = 0; i < qv.size(); ++i) {
+      copyRow(qa.data(), static_cast<py::ssize_t>(i), model_.dof(), qv[i]);
+      copyRow(ta.data(), static_cast<py::ssize_t>(i), model_.dof(), tv[i]);
+    }
+    py::gil_scoped_release release;
+    return {loc_.estimateEvent(qv, tv, peak), model_.dof()};
+  }
+  std::pair<Eigen::VectorXd, Eigen::VectorXd> linkFits(py::handle q, py::handle tau,
+                                                       double friction) {
+    Eigen::VectorXd r(model_.dof()), s(model_.dof());
+    loc_.linkFits(jointVector(q, model_.dof(), "q"), jointVector(tau, model_.dof(), "tau_ext"),
+                  r.data(), s.data(), friction);
+    return {r, s};
+  }
+  void setJointNoise(py::handle v) { loc_.setJointNoise(jointVector(v, model_.dof(), "sigma")); }
+  size_t candidateCount() const { return loc_.candidateCount(); }
+
+ private:
+  RobotModel model_;
+  SurfaceLocalizer loc_;
+};
+
+class PyPaper {
+ public:
+  PyPaper(const RobotModel& model, const LocalizerOptions& o) : model_(model), loc_(model_, o) {}
+  PyEstimate estimate(py::handle q, py::handle tau) {
+    const JointVector qv = jointVector(q, model_.dof(), "q");
+    const JointVector tv = jointVector(tau, model_.dof(), "tau_ext");
+    py::gil_scoped_release release;
+    return {loc_.estimate(qv, tv), model_.dof()};
+  }
+
+ private:
+  RobotModel model_;
+  PaperLocalizer loc_;
+};
+
+// EventLocalizer beside a CollisionMonitor: fed the same sample and the monitor's output.
+class PyEventLocalizer {
+ public:
+  PyEventLocalizer(const RobotModel& model, py::handle thresholds, const EventLocalizerOptions& o)
+      : model_(model), loc_(model_, jointVector(thresholds, model.dof(), "thresholds"), o) {}
+  bool update(double t, py::handle q, py::handle dq, py::handle tau, const OwnedOutput& out,
+              py::handle ext) {
+    Sample s = Sample::zeros(model_.dof());
+    s.t = t;
+    s.q = jointVector(q, model_.dof(), "q");
+    s.tau = jointVector(tau, model_.dof(), "tau");
+    s.has_dq = !dq.is_none();
+    if (s.has_dq) s.dq = jointVector(dq, model_.dof(), "dq");
+    s.has_tau_ext_robot = !ext.is_none();
+    if (s.has_tau_ext_robot) s.tau_ext_robot = jointVector(ext, model_.dof(), "tau_ext_robot");
+    return loc_.update(s, out.out);
+  }
+  PyEstimate estimate() const { return {loc_.estimate(), model_.dof()}; }
+  double peakTime() const { return loc_.peakTime(); }
+  py::object jointNoise() const {
+    const JointVector v = loc_.jointNoise();
+    if (v.size() == 0) return py::none();
+    return toArray(v);
+  }
+  void reset() { loc_.reset(); }
+
+ private:
+  RobotModel model_;
+  EventLocalizer loc_;
+};
+
+struct PyLocalization {
+  std::vector<PyEstimate> estimates;
+  std::vector<Event> events;
+  py::dict figures;
+  py::list events_json;
+  py::object joint_noise;
+};
+
+py::dict figuresOf(const LocalizationRun& run) {
+  py::dict d;
+  d["events"] = run.events;
+  d["estimated"] = run.estimated;
+  d["evaluated"] = run.evaluated;
+  d["link_right"] = run.link_right;
+  d["link_accuracy"] = run.link_accuracy;
+  d["ambiguous"] = run.ambiguous;
+  d["rmse_point_cm"] = run.rmse_point_cm;
+  d["rmse_l_cm"] = run.rmse_l_cm;
+  d["force_rmse_n"] = run.force_rmse_n;
+  d["force_angle_deg_median"] = run.force_angle_deg_median;
+  d["link_log_loss"] = run.link_log_loss;
+  d["link_confidence"] = run.link_confidence;
+  d["confusion"] = run.confusion;
+  d["us_median"] = run.us_median;
+  d["us_p95"] = run.us_p95;
+  return d;
+}
+
+// `proprio localize` on one recording with its default flags: detection (keep_tau_ext), the
+// noise per joint from the quiet samples, then each event at its torque peak.
+PyLocalization localize(const PyRecording& rec, const RobotModel* model_arg,
+                        const std::string& method_name, const py::object& localizer,
+                        double average_s, double baseline_s, double baseline_gap_s,
+                        const py::object& options, const py::kwargs& kw) {
+  const RobotModel model = modelFor(rec, model_arg);
+  const LocalizationMethod method = parseMethod(method_name);
+  OfflineOptions o;
+  {
+    py::object mo =
+        options.is_none() ? py::cast(MonitorOptions{}) : py::cast(options.cast<MonitorOptions>());
+    setOptions(mo, kw, "localize");
+    o.monitor = mo.cast<MonitorOptions>();
+  }
+  o.keep_tau_ext = true;
+  LocalizerOptions lo =
+      localizer.is_none() ? LocalizerOptions{} : localizer.cast<LocalizerOptions>();
+  EventTorqueOptions torque;
+  torque.average_s = average_s;
+  torque.baseline = {baseline_s, baseline_gap_s};
+  LocalizationRun run;
+  OfflineResult det;
+  JointVector quiet;
+  {
+    py::gil_scoped_release release;
+    det = runOffline(model, rec.rec, o);
+    quiet = quietTorqueRms(rec.rec, det, 0.3, 200, torque.baseline);
+    if (lo.joint_noise_nm.size() == 0 && quiet.size() == model.dof()) lo.joint_noise_nm = quiet;
+    const JointVector th = withModelDefaults(model, o.monitor.detector).thresholds;
+    run = localizeEvents(model, rec.rec, det, th, method, lo, torque);
+  }
+  PyLocalization out;
+  out.events = det.events;
+  const py::object loads = py::module_::import("json").attr("loads");
+  const double t_last = rec.rec.samples.empty() ? 0.0 : rec.rec.samples.back().t;
+  for (size_t i = 0; i < det.events.size(); ++i) {
+    const ContactEstimate* e = i < run.estimates.size() ? &run.estimates[i] : nullptr;
+    out.events_json.append(loads(eventToJson(det.events[i], model.dof(), toString(method),
+                                             toString(o.monitor.estimator),
+                                             o.monitor.detector.continuous_after_s, t_last, e)));
+    if (e) out.estimates.push_back({*e, model.dof()});
+  }
+  if (rec.rec.meta.labelled) out.figures = figuresOf(run);
+  out.joint_noise = lo.joint_noise_nm.size() ? py::object(toArray(lo.joint_noise_nm)) : py::none();
+  return out;
+}
+
+void bindEventLocalizer(py::module_& m) {
+  py::class_<EventLocalizerOptions>(m, "EventLocalizerOptions")
+      .def(py::init([](const py::kwargs& kw) {
+        py::object o = py::cast(EventLocalizerOptions{});
+        setOptions(o, kw, "EventLocalizerOptions");
+        return o.cast<EventLocalizerOptions>();
+      }))
+      .def_property(
+          "method", [](const EventLocalizerOptions& o) { return std::string(toString(o.method)); },
+          [](EventLocalizerOptions& o, const std::string& v) { o.method = parseMethod(v); })
+      .def_readwrite("localizer", &EventLocalizerOptions::localizer)
+      .def_readwrite("period_s", &EventLocalizerOptions::period_s)
+      .def_readwrite("measure_noise", &EventLocalizerOptions::measure_noise)
+      .def_readwrite("noise_window_s", &EventLocalizerOptions::noise_window_s)
+      .def_readwrite("noise_min_s", &EventLocalizerOptions::noise_min_s)
+      .def_readwrite("average_s", &EventLocalizerOptions::average_s)
+      .def_property(
+          "baseline_s", [](const EventLocalizerOptions& o) { return o.baseline.window_s; },
+          [](EventLocalizerOptions& o, double v) { o.baseline.window_s = v; })
+      .def_property(
+          "baseline_gap_s", [](const EventLocalizerOptions& o) { return o.baseline.gap_s; },
+          [](EventLocalizerOptions& o, double v) { o.baseline.gap_s = v; });
+  py::class_<PyEventLocalizer>(m, "EventLocalizer",
+                               "Localizes a CollisionMonitor's events as they happen: update() "
+                               "after each CollisionMonitor.update with the same sample.")
+      .def(py::init([](const RobotModel& model, py::handle thresholds, const py::object& options,
+                       const py::kwargs& kw) {
+             py::object o = options.is_none() ? py::cast(EventLocalizerOptions{})
+                                              : py::cast(options.cast<EventLocalizerOptions>());
+             setOptions(o, kw, "EventLocalizer");
+             return std::make_unique<PyEventLocalizer>(model, thresholds,
+                                                       o.cast<EventLocalizerOptions>());
+           }),
+           py::arg("model"), py::arg("thresholds"), py::arg("options") = py::none(),
+           "thresholds: the monitor's (monitor.options.thresholds).")
+      .def("update", &PyEventLocalizer::update, py::arg("t"), py::arg("q"), py::arg("dq"),
+           py::arg("tau"), py::arg("output"), py::arg("tau_ext_robot") = py::none(),
+           "True when a new estimate was made (at an event's start, every period_s, at its end "
+           "at the torque peak).")
+      .def_property_readonly("estimate", &PyEventLocalizer::estimate)
+      .def_property_readonly("peak_time", &PyEventLocalizer::peakTime)
+      .def_property_readonly("joint_noise", &PyEventLocalizer::jointNoise)
+      .def("reset", &PyEventLocalizer::reset);
+}
+
+}  // namespace
+
+void bindLocalization(py::module_& m) {
+  bindEstimate(m);
+  bindLocalizerOptions(m);
+  py::class_<PySurface>(m, "SurfaceLocalizer",
+                        "proprio's surface method: a point on the collision surface and a force "
+                        "into it, from one tau_ext vector.")
+      .def(py::init([](const RobotModel& model, const py::object& options, const py::kwargs& kw) {
+             return std::make_unique<PySurface>(model,
+                                                localizerOptions(options, kw, "SurfaceLocalizer"));
+           }),
+           py::arg("model"), py::arg("options") = py::none())
+      .def("estimate", &PySurface::estimate, py::arg("q"), py::arg("tau_ext"))
+      .def("estimate_event", &PySurface::estimateEvent, py::arg("qs"), py::arg("taus"),
+           py::arg("peak"), "One estimate from several samples of an event (K x n each).")
+      .def("link_fits", &PySurface::linkFits, py::arg("q"), py::arg("tau_ext"),
+           py::arg("friction") = 0.0, "(residual, s) per link: the best push on each link alone.")
+      .def("set_joint_noise", &PySurface::setJointNoise, py::arg("sigma_nm"))
+      .def_property_readonly("candidate_count", &PySurface::candidateCount);
+  py::class_<PyPaper>(m, "PaperLocalizer",
+                      "The paper's method: a point on the skeleton, DIRECT-L then BOBYQA.")
+      .def(py::init([](const RobotModel& model, const py::object& options, const py::kwargs& kw) {
+             return std::make_unique<PyPaper>(model,
+                                              localizerOptions(options, kw, "PaperLocalizer"));
+           }),
+           py::arg("model"), py::arg("options") = py::none())
+      .def("estimate", &PyPaper::estimate, py::arg("q"), py::arg("tau_ext"));
+  bindEventLocalizer(m);
+  py::class_<PyLocalization>(m, "LocalizationResult")
+      .def_readonly("estimates", &PyLocalization::estimates, "Per event with an estimate.")
+      .def_readonly("events", &PyLocalization::events)
+      .def_readonly("figures", &PyLocalization::figures,
+                    "Against the ground truth (empty when unlabelled).")
+      .def_readonly("joint_noise", &PyLocalization::joint_noise,
+                    "The noise per joint the link choice used, N*m.")
+      .def(
+          "events_json", [](const PyLocalization& r) { return r.events_json; },
+          "The events as `proprio localize` writes them (dicts).");
+  m.def("localize", &localize, py::arg("recording"), py::arg("model") = nullptr,
+        py::arg("method") = "surface", py::arg("localizer") = py::none(),
+        py::arg("average_s") = 0.02, py::arg("baseline_s") = TorqueBaseline{}.window_s,
+        py::arg("baseline_gap_s") = TorqueBaseline{}.gap_s, py::arg("options") = py::none(),
+        "Detects the recording's collisions and localizes each at its torque peak, as `proprio "
+        "localize` with its defaults (monitor options as keywords).");
+}
+
+}  // namespace proprio::python

@@ -1,0 +1,147 @@
+"""The rest of the interface: errors, statuses, options, localizers, dynamics, the GIL."""
+
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import proprio
+
+
+def test_library_errors_carry_the_message():
+    with pytest.raises(proprio.Error, match="iiwa14, panda"):
+        proprio.RobotModel.load("nosuchrobot")
+    assert issubclass(proprio.Error, RuntimeError)
+
+
+def test_options_are_checked(iiwa):
+    with pytest.raises(TypeError, match="no option 'treshold'"):
+        proprio.CollisionMonitor(iiwa, treshold=1.0)
+    with pytest.raises(proprio.Error, match="estimator"):
+        proprio.CollisionMonitor(iiwa, estimator="kalman")
+    with pytest.raises(proprio.Error, match="3 thresholds given"):
+        proprio.CollisionMonitor(iiwa, thresholds=[1.0, 2.0, 3.0])
+    with pytest.raises(ValueError, match="at most 12 joints"):
+        proprio.MonitorOptions(thresholds=np.ones(13))
+    options = proprio.MonitorOptions(observer_gain=80.0, adaptive=True)
+    monitor = proprio.CollisionMonitor(iiwa, options, release_ratio=0.5)
+    assert monitor.options.observer_gain == 80.0 and monitor.options.release_ratio == 0.5
+    assert monitor.options.adaptive is True
+    np.testing.assert_array_equal(monitor.options.thresholds, iiwa.default_thresholds)
+
+
+def test_bad_samples_get_a_status_and_leave_the_state(iiwa):
+    monitor = proprio.CollisionMonitor(iiwa)
+    q, z = np.zeros(7), np.zeros(7)
+    S = proprio.Status
+    assert monitor.update(0.0, q, z, z).status in (S.OK, S.WARMING_UP)
+    nan = z.copy()
+    nan[3] = np.nan
+    out = monitor.update(0.001, q, z, nan)
+    assert out.status == S.NON_FINITE and not out.ok and out.status_text == "non-finite value"
+    assert monitor.update(0.0, q, z, z).status == S.NON_INCREASING_TIME
+    # The rejected sample at 1 ms did not enter the state: 0.5 ms is after the last accepted.
+    assert monitor.update(0.0005, q, z, z).ok
+    with pytest.raises(ValueError, match=r"q: expected shape"):
+        monitor.update(0.003, np.zeros(6), z, z)
+    result = monitor.run(np.array([0.003, 0.004]), np.zeros((2, 7)), None, np.full((2, 7), 1e308))
+    assert list(result.status) == [int(S.IMPLAUSIBLE)] * 2 and result.rejected == 2
+
+
+def test_surface_localizer_on_the_simulators_contacts(mixed_dir, iiwa):
+    """The labelled contact's own torque J(p)^T F in, its link and point out."""
+    rec = proprio.Recording.load(mixed_dir)
+    dyn = proprio.Dynamics(iiwa)
+    loc = proprio.SurfaceLocalizer(iiwa)
+    truth = rec.truth
+    force = np.linalg.norm(np.nan_to_num(truth["force"]), axis=1)
+    right, errors = 0, []
+    events = sorted(set(truth["event"][truth["event"] > 0]))
+    for e in events:
+        idx = np.where((truth["event"] == e) & (truth["n_contacts"] == 1) & (force > 10.0))[0]
+        if len(idx) == 0:
+            continue
+        i = idx[np.argmax(force[idx])]
+        link, point = int(truth["link"][i]), truth["point"][i]
+        tau = dyn.point_jacobian(rec.q[i], link, point, frame="world").T @ truth["force"][i]
+        est = loc.estimate(rec.q[i], tau)
+        assert est.valid
+        fitted = dyn.point_jacobian(rec.q[i], est.link, est.point, frame="world").T @ est.force
+        assert np.linalg.norm(fitted - tau) <= est.residual * np.linalg.norm(tau) + 1e-9
+        p = est.link_probabilities
+        assert p.shape == (7,) and abs(p.sum() - 1.0) < 1e-9
+        right += est.link == link
+        errors.append(np.linalg.norm(est.point - point))
+    assert len(errors) >= 3
+    assert right >= 0.6 * len(errors) and np.median(errors) < 0.05
+    residual, s = loc.link_fits(rec.q[0], np.ones(7))
+    assert residual.shape == (7,) and s.shape == (7,)
+
+
+def test_dynamics_against_numerical_derivatives(iiwa):
+    dyn = proprio.Dynamics(iiwa)
+    rng = np.random.default_rng(3)
+    q = rng.uniform(-1, 1, 7)
+    M = dyn.mass_matrix(q)
+    np.testing.assert_allclose(M, M.T, atol=1e-12)
+    assert np.all(np.linalg.eigvalsh(M) > 0)
+    np.testing.assert_allclose(dyn.bias(q, np.zeros(7)), dyn.gravity(q), atol=1e-10)
+    p_link = np.array([0.02, -0.01, 0.05])
+    J = dyn.point_jacobian(q, 5, p_link)
+    h = 1e-6
+    for j in range(7):
+        dq = np.zeros(7)
+        dq[j] = h
+        pp, Rp = dyn.link_pose(q + dq, 5)
+        pm, Rm = dyn.link_pose(q - dq, 5)
+        numeric = ((pp + Rp @ p_link) - (pm + Rm @ p_link)) / (2 * h)
+        np.testing.assert_allclose(J[:, j], numeric, atol=1e-7)
+
+
+def test_event_localizer_beside_the_monitor(mixed_dir, iiwa):
+    rec = proprio.Recording.load(mixed_dir)
+    monitor = proprio.CollisionMonitor(iiwa)
+    loc = proprio.EventLocalizer(iiwa, monitor.options.thresholds)
+    finals = []
+    for i in range(len(rec)):
+        out = monitor.update(rec.t[i], rec.q[i], rec.dq[i], rec.tau[i])
+        if loc.update(rec.t[i], rec.q[i], rec.dq[i], rec.tau[i], out) and out.transition == "ended":
+            finals.append(loc.estimate)
+    assert finals and all(1 <= e.link <= 7 for e in finals if e.valid)
+    assert loc.joint_noise is not None and loc.joint_noise.shape == (7,)
+
+
+def test_long_calls_release_the_gil(mixed_dir):
+    rec = proprio.Recording.load(mixed_dir)
+    ticks = []
+    done = threading.Event()
+
+    def work():
+        for _ in range(3):
+            proprio.detect(rec)
+        done.set()
+
+    thread = threading.Thread(target=work)
+    start = time.perf_counter()
+    thread.start()
+    while not done.is_set():
+        ticks.append(time.perf_counter())
+    thread.join()
+    elapsed = time.perf_counter() - start
+    # While the C++ loop runs, this thread keeps running Python: thousands of ticks, spread
+    # over the whole call (with the GIL held there would be a handful, all at the ends).
+    assert elapsed > 0.05 and len(ticks) > 1000
+    gaps = np.diff(ticks)
+    assert gaps.max() < 0.5 * elapsed
+
+
+def test_learned_models_classify_the_events(mixed_dir):
+    rec = proprio.Recording.load(mixed_dir)
+    learned = proprio.run_learned(rec)
+    assert learned.contact.shape == (len(rec),) and learned.contact.any()
+    assert learned.classes
+    for c in learned.classes:
+        assert c["hardness"] in ("hard", "soft") and c["event"] >= 1
+    with pytest.raises(proprio.Error):
+        proprio.run_learned(rec, models_dir="/nonexistent")
