@@ -19,6 +19,7 @@ packages=(
   libkdl-parser-dev      # KDL from our URDF files
   # The Python module (python/), its tests and the example's plot
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+  chromium               # a real headless browser for the HTML report's tests
   # ROS 1 (Debian's own packages): the node, its messages, bags, and roscore for its tests
   ros-core               # roscore, roslaunch, rosbag and rostopic tools
   libroscpp-dev librosbag-dev libstd-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev

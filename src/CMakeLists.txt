@@ -1,3 +1,8 @@
+# The report's page (HTML, CSS, script) compiled in as one string.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/report/page.html PROPRIO_REPORT_PAGE)
+configure_file(report/page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/report/page.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS report/page.html)
+
 add_library(proprio_core
   model/robot_model.cpp
   model/skeleton.cpp
@@ -28,6 +33,9 @@ add_library(proprio_core
   live/event_localizer.cpp
   learn/learned.cpp
   calibration/calibration.cpp
+  report/report.cpp
+  report/events_file.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/report/page.cpp
 )
 add_library(proprio::core ALIAS proprio_core)
 # Position-independent: the Python module (a shared object) links it.

@@ -30,6 +30,7 @@
 #include "proprio/monitor.h"
 #include "proprio/offline.h"
 #include "proprio/paper.h"
+#include "proprio/report.h"
 #include "proprio/robot_model.h"
 #include "proprio/simulator.h"
 #include "proprio/skeleton.h"
@@ -168,6 +169,18 @@ OfflineResult runWithProgress(const RobotModel& model, const Recording& rec,
 // Writes text to path through the one atomic writer (nothing half-written, links kept).
 void writeAtomically(const std::string& path, const std::string& text) {
   writeFileAtomically(path, text);
+}
+
+// The HTML report of `parts` to `path` (atomically); its path and size to `os`.
+void writeReport(const std::string& path, const std::vector<ReportRecording>& parts,
+                 const ReportOptions& options, std::ostream& os) {
+  Progress p("report");
+  const std::string html = makeReport(parts, options);
+  p.done();
+  writeAtomically(path, html);
+  os << "report: wrote " << path << " (" << parts.size() << " recording"
+     << (parts.size() == 1 ? "" : "s") << ", " << fmt("%.0f", html.size() / 1024.0)
+     << " KiB; open it in a browser, it needs no network)\n";
 }
 
 void printMetrics(std::ostream& os, const DetectionMetrics& m, bool with_link = true) {
@@ -1249,6 +1262,43 @@ int runDemo(const DemoArgs& args) {
       std::cout << " " << names[c] << " " << class_right[c] << "/" << class_judged[c]
                 << (c < 2 ? ";" : "\n");
   }
+  if (!args.report.empty()) {
+    ReportOptions ro;
+    ro.offline = options;
+    ro.title = "proprio demo: " + model.name() + ", " + fmt("%.0f", a.duration_s) +
+               " s of mixed collisions";
+    writeReport(args.report,
+                {{"demo (simulated " + model.name() + ", seed " + std::to_string(a.seed) + ")",
+                  &rec, model}},
+                ro, std::cout);
+  }
+  return 0;
+}
+
+int runReport(const ReportArgs& a) {
+  std::vector<std::string> inputs = a.data;
+  inputs.push_back(a.events_file);
+  inputs.push_back(a.common.calibration);
+  refuseInputAsOutput("--out", a.out, inputs);
+  std::vector<Recording> recs;
+  recs.reserve(a.data.size());
+  std::vector<ReportRecording> parts;
+  ReportOptions ro;
+  for (const std::string& dir : a.data) {
+    recs.push_back(loadWithProgress(dir));
+    RobotModel model = robotFor(dir, recs.back(), a.robot);
+    const OfflineOptions o = makeOptions(model, a.common, recs.back().meta.rate_hz);
+    if (parts.empty()) ro.offline = o;
+    if (!parts.empty() && model.name() != parts.front().model.name())
+      throw Error(dir + ": robot '" + model.name() + "', the first recording's is '" +
+                  parts.front().model.name() + "' (one robot per report)");
+    parts.push_back({dir, &recs.back(), model});
+  }
+  ro.events_file = a.events_file;
+  ro.models_dir = a.models_dir;
+  ro.max_points = a.max_points;
+  ro.title = a.title;
+  writeReport(a.out, parts, ro, std::cerr);
   return 0;
 }
 

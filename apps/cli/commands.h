@@ -48,6 +48,18 @@ struct SequenceArgs {
 struct DemoArgs {
   SequenceArgs sequence;
   CommonDetectOptions common;
+  std::string report = "demo-report.html";  // the HTML report written at the end; "": none
+};
+
+struct ReportArgs {
+  std::vector<std::string> data;
+  std::string robot;
+  std::string events_file;
+  std::string models_dir;  // "": the robot's shipped set; "none": no classes
+  std::string out;
+  std::string title = "proprio report";
+  int max_points = 4000;
+  CommonDetectOptions common;
 };
 
 struct SynthArgs {
@@ -162,6 +174,7 @@ int runLocalize(const LocalizeArgs& a);
 int runTrain(const LearnArgs& a);
 int runEvaluate(const LearnArgs& a);
 int runDemo(const DemoArgs& a);
+int runReport(const ReportArgs& a);
 int runSynth(const SynthArgs& a);
 int runInfo(const std::string& robot);
 

@@ -320,6 +320,35 @@ int main(int argc, char** argv) {
   demo.sequence.duration_s = 120.0;
   addSequenceOptions(c_demo, demo.sequence, false);
   addDetectorOptions(c_demo, demo.common);
+  c_demo
+      ->add_option("--report", demo.report,
+                   "Write the HTML report of the run here at its end (\"\": none)")
+      ->capture_default_str();
+
+  proprio::cli::ReportArgs report;
+  auto* c_report = app.add_subcommand(
+      "report",
+      "Write one self-contained HTML file (opens offline) about one or more recordings: per "
+      "recording tau_ext per joint with its thresholds, the detected events and the ground truth "
+      "(zoom, pan); per event link, point and force on a 3-D view of the arm at its torque peak, "
+      "its classes and alternatives; summary tables beside the paper's figures.");
+  c_report->add_option("--data", report.data, "Recording directories")->required();
+  c_report->add_option("--out", report.out, "The HTML file to write")->required();
+  c_report->add_option("--robot", report.robot,
+                       "Robot model overriding meta.json's: built-in name or .xml/.urdf path");
+  c_report->add_option("--events", report.events_file,
+                       "Show these events (JSON Lines, e.g. from localize or the ROS node) "
+                       "instead of detecting");
+  c_report->add_option("--models", report.models_dir,
+                       "Learned model set for the events' classes (default: the robot's shipped "
+                       "set; none: no classes)");
+  c_report->add_option("--title", report.title, "The page's title")->capture_default_str();
+  c_report
+      ->add_option("--max-points", report.max_points,
+                   "Per recording and joint, about this many points of tau_ext (min/max "
+                   "of each stretch)")
+      ->capture_default_str();
+  addDetectorOptions(c_report, report.common);
 
   proprio::cli::SynthArgs synth;
   auto* c_synth = app.add_subcommand(
@@ -441,6 +470,7 @@ int main(int argc, char** argv) {
   try {
     if (*c_detect) return proprio::cli::runDetect(detect);
     if (*c_demo) return proprio::cli::runDemo(demo);
+    if (*c_report) return proprio::cli::runReport(report);
     if (*c_thr) return proprio::cli::runThresholds(thr);
     if (*c_cal) return proprio::cli::runCalibrate(cal);
     if (*c_sim) {

@@ -36,6 +36,7 @@ const std::map<std::string, Range>& table() {
       {"--force-max", {0.0, 1e4, true}},
       {"--average", {0.0, 1000.0}},
       {"--trace-digits", {1.0, 17.0}},
+      {"--max-points", {2.0, 1e7}},
       {"--baseline", {0.0, 10000.0}},
       {"--adaptive-multiple", {0.0, 1e6, true}},
       {"--adaptive-floor", {0.0, 1.0, true}},

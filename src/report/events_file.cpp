@@ -1,0 +1,115 @@
+#include "report/events_file.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "proprio/error.h"
+
+namespace proprio::report {
+
+namespace {
+
+using nlohmann::json;
+
+struct Line {
+  const std::string& path;
+  long number;
+  [[noreturn]] void fail(const std::string& what) const {
+    throw Error(path + ":" + std::to_string(number) + ": " + what);
+  }
+  double number_of(const json& j, const char* key, bool required) const {
+    if (!j.contains(key) || j[key].is_null()) {
+      if (required) fail(std::string("missing '") + key + "'");
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+    if (!j[key].is_number()) fail(std::string("'") + key + "' is not a number");
+    const double v = j[key].get<double>();
+    if (!std::isfinite(v)) fail(std::string("'") + key + "' is not finite");
+    return v;
+  }
+  Eigen::Vector3d vec3(const json& j, const char* key) const {
+    const json& v = j[key];
+    if (!v.is_array() || v.size() != 3) fail(std::string("'") + key + "' is not 3 numbers");
+    Eigen::Vector3d out;
+    for (int a = 0; a < 3; ++a) {
+      if (!v[static_cast<size_t>(a)].is_number())
+        fail(std::string("'") + key + "' is not 3 numbers");
+      out[a] = v[static_cast<size_t>(a)].get<double>();
+    }
+    return out;
+  }
+  std::string text(const json& j, const char* key) const {
+    if (!j.contains(key) || j[key].is_null()) return "";
+    if (!j[key].is_string()) fail(std::string("'") + key + "' is not a string");
+    return j[key].get<std::string>();
+  }
+};
+
+FileEvent parseEvent(const json& j, const Line& line, int dof) {
+  FileEvent f;
+  Event& e = f.event;
+  e.id = j.contains("id") && j["id"].is_number_integer() ? j["id"].get<int>() : 0;
+  e.t_start = line.number_of(j, "t_start", true);
+  e.t_end = line.number_of(j, "t_end", false);
+  if (!std::isnan(e.t_end) && e.t_end < e.t_start) line.fail("'t_end' is before 't_start'");
+  const double t_detect = line.number_of(j, "t_detect", false);
+  e.t_detect = std::isnan(t_detect) ? e.t_start : t_detect;
+  const double link = line.number_of(j, "link", false);
+  e.link = std::isnan(link) ? 0 : static_cast<int>(link);
+  if (e.link < 0 || e.link > dof)
+    line.fail("'link' " + std::to_string(e.link) + " is not in 0.." + std::to_string(dof));
+  const double ratio = line.number_of(j, "peak_ratio", false);
+  e.peak_ratio = std::isnan(ratio) ? 0.0 : ratio;
+  const double t_peak = line.number_of(j, "t_peak", false);
+  e.t_peak = std::isnan(t_peak) ? e.t_start : t_peak;
+  e.peak_tau_ext.setZero(dof);
+  if (j.contains("point") && !j["point"].is_null() && j.contains("force") &&
+      !j["force"].is_null()) {
+    ContactEstimate& est = f.estimate;
+    est.valid = true;
+    est.link = e.link;
+    est.point = line.vec3(j, "point");
+    est.force = line.vec3(j, "force");
+    est.t = e.t_peak;
+    est.ambiguous = j.value("ambiguous", false);
+    const double s = line.number_of(j, "s", false);
+    est.s = std::isnan(s) ? 0.0 : s;
+  }
+  f.hardness = line.text(j, "hardness");
+  f.motion = line.text(j, "motion");
+  f.intent = line.text(j, "intent");
+  return f;
+}
+
+}  // namespace
+
+std::map<std::string, std::vector<FileEvent>> readEventsFile(
+    const std::string& path, const std::vector<std::string>& recordings, int dof) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot be read");
+  std::map<std::string, std::vector<FileEvent>> out;
+  std::string text;
+  for (long number = 1; std::getline(in, text); ++number) {
+    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const Line line{path, number};
+    json j;
+    try {
+      j = json::parse(text);
+    } catch (const json::exception& e) {
+      line.fail(std::string("not JSON: ") + e.what());
+    }
+    if (!j.is_object()) line.fail("not a JSON object");
+    std::string rec = line.text(j, "recording");
+    if (recordings.size() == 1 && rec.empty()) rec = recordings.front();
+    if (std::find(recordings.begin(), recordings.end(), rec) == recordings.end())
+      line.fail(rec.empty() ? "no 'recording' (several recordings were given)"
+                            : "'recording' " + rec + " is none of the recordings given");
+    out[rec].push_back(parseEvent(j, line, dof));
+  }
+  return out;
+}
+
+}  // namespace proprio::report
