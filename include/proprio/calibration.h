@@ -104,7 +104,7 @@ class CalibrationModel {
   Eigen::VectorXd nominalParameters() const;
 
  private:
-  const RobotModel& model_;
+  RobotModel model_;  // a shared handle: the caller's model may be a temporary
   EstimatorOptions options_;
   Dynamics dyn_;
   VelocitySource velocity_;

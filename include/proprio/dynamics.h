@@ -60,7 +60,7 @@ class Dynamics {
 
  private:
   void computeMass(mjData_* d, JointMatrix& out);
-  const RobotModel& model_;
+  RobotModel model_;  // a shared handle: the caller's model may be a temporary
   mjData_* d_ = nullptr;
   mjData_* aux_ = nullptr;  // scratch for finite differences and gravity
   int dof_ = 0;

@@ -8,6 +8,7 @@
 
 #include "proprio/detector.h"
 #include "proprio/localization.h"
+#include "proprio/localization_method.h"
 #include "proprio/offline.h"
 #include "proprio/recording.h"
 #include "proprio/robot_model.h"
@@ -88,10 +89,6 @@ JointVector noContactQuantile(const Recording& rec, const std::vector<JointVecto
 /// `median` (the offset). What adaptive thresholds learn online, measured offline.
 JointVector noContactSpread(const Recording& rec, const std::vector<JointVector>& tau_ext,
                             double skip_after_contact_s, JointVector* median = nullptr);
-
-/// kEvent: the surface method over several samples of each event (SurfaceLocalizer::estimateEvent).
-enum class LocalizationMethod { kPaper, kSurface, kEvent };
-const char* toString(LocalizationMethod m);
 
 /// Localization of every detected event, and its figures against ground truth.
 struct LocalizationRun {

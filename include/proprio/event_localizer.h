@@ -10,8 +10,8 @@
 #include <memory>
 #include <vector>
 
-#include "proprio/evaluation.h"
 #include "proprio/localization.h"
+#include "proprio/localization_method.h"
 #include "proprio/monitor.h"
 
 namespace proprio {

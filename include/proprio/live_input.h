@@ -123,7 +123,7 @@ class LiveInput {
   bool remap(ArrayRef<std::string> names, JointMapping& mapping, std::vector<std::string>& cached,
              bool& ok);
 
-  const RobotModel& model_;
+  RobotModel model_;  // a shared handle: the caller's model may be a temporary
   LiveInputOptions options_;
   Sample sample_;
   JointMapping mapping_, ext_mapping_;

@@ -60,7 +60,7 @@ class CollisionMonitor {
   const MonitorOptions& options() const { return options_; }
 
  private:
-  const RobotModel& model_;
+  RobotModel model_;  // a shared handle: the caller's model may be a temporary
   MonitorOptions options_;
   std::unique_ptr<TorqueEstimator> estimator_;
   std::unique_ptr<CalibrationModel> calibration_;  // null without a calibration

@@ -7,12 +7,6 @@
 
 namespace proprio {
 
-const char* toString(LocalizationMethod m) {
-  return m == LocalizationMethod::kPaper   ? "paper"
-         : m == LocalizationMethod::kEvent ? "event"
-                                           : "surface";
-}
-
 namespace {
 
 size_t indexAt(const Recording& rec, double t) {

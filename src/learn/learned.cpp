@@ -44,7 +44,7 @@ struct Past {
 }  // namespace
 
 struct LearnedModels::Impl {
-  const RobotModel& model;
+  RobotModel model;  // a copy of the shared handle
   LearnedOptions o;
   std::string dir;
   int n = 0;

@@ -1,4 +1,5 @@
 #include "proprio/localization.h"
+#include "proprio/localization_method.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -13,6 +14,12 @@
 #include "sim/geometry.h"
 
 namespace proprio {
+
+const char* toString(LocalizationMethod m) {
+  return m == LocalizationMethod::kPaper   ? "paper"
+         : m == LocalizationMethod::kEvent ? "event"
+                                           : "surface";
+}
 
 namespace {
 
@@ -42,7 +49,7 @@ void lineFrame(const Vec3& a, Vec3& e1, Vec3& e2) {
 // The paper's method: s on the skeleton, φ about the line, a unit force normal to the line.
 
 struct PaperLocalizer::Impl {
-  const RobotModel& model;
+  RobotModel model;  // a copy of the shared handle
   LocalizerOptions o;
   Dynamics dyn;
   Skeleton skel;
@@ -262,7 +269,7 @@ void linkPosterior(const std::vector<Candidate>& candidates, double temperature,
 }  // namespace
 
 struct SurfaceLocalizer::Impl {
-  const RobotModel& model;
+  RobotModel model;  // a copy of the shared handle
   LocalizerOptions o;
   Dynamics dyn;
   Skeleton skel;

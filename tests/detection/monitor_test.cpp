@@ -4,7 +4,10 @@
 
 #include <limits>
 
+#include "proprio/calibration.h"
+#include "proprio/dynamics.h"
 #include "proprio/error.h"
+#include "proprio/localization.h"
 #include "proprio/synthetic.h"
 
 namespace proprio {
@@ -76,6 +79,45 @@ TEST(CollisionMonitor, DetectsSyntheticPushesOnTheIiwa) {
   ASSERT_GT(events, 2);
   EXPECT_EQ(started, events);
   EXPECT_GT(static_cast<double>(in_contact_and_detected) / in_contact, 0.95);
+}
+
+}  // namespace
+}  // namespace proprio
+
+namespace proprio {
+namespace {
+
+// Objects built from a temporary model keep their own handle of it (under ASan in the sanitizer
+// build, a dangling reference would be a use after free).
+TEST(Ownership, ObjectsBuiltFromATemporaryModelOutliveIt) {
+  CollisionMonitor monitor(RobotModel::load("panda"));
+  Dynamics dyn(RobotModel::load("iiwa14"));
+  SurfaceLocalizer localizer(RobotModel::load("iiwa14"));
+  CalibrationModel calibration(RobotModel::load("iiwa14"));
+  Sample s = Sample::zeros(7);
+  s.q << 0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0;
+  Dynamics reference(RobotModel::load("panda"));
+  reference.updateKinematics(s.q);
+  JointVector g;
+  reference.gravity(g);
+  for (int i = 0; i < 200; ++i) {
+    s.t = 1e-3 * i;
+    s.tau = g;
+    const MonitorOutput& out = monitor.update(s);
+    ASSERT_TRUE(out.status == Status::kOk || out.status == Status::kWarmingUp);
+  }
+  EXPECT_FALSE(monitor.update(s).detection.in_collision);
+  EXPECT_EQ(monitor.model().name(), "panda");
+  dyn.update(s.q, JointVector::Zero(7));
+  EXPECT_GT(dyn.massMatrix()(0, 0), 0.0);
+  PointJacobian J;
+  dyn.pointJacobian(4, Eigen::Vector3d(0.07, 0.0, 0.1), J);
+  const JointVector tau = J.transpose() * Eigen::Vector3d(40.0, 0.0, 0.0);
+  const ContactEstimate e = localizer.estimate(s.q, tau);
+  EXPECT_TRUE(e.valid);
+  Eigen::MatrixXd A(7, Calibration::parameterCount(7)), B(7, Calibration::parameterCount(7));
+  calibration.regressor(s.q, JointVector::Zero(7), A, B);
+  EXPECT_TRUE(B.allFinite());
 }
 
 }  // namespace
