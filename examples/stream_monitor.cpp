@@ -1,5 +1,6 @@
 // Example: the streaming API in a control loop. A user's program, built against proprio::core
-// like any other: construct once, update() per sample, react to events.
+// (and proprio::sim for its data) like any other: construct once, update() per sample, react to
+// events.
 //
 // Here the "robot" is the built-in synthetic sequence; on a real arm the loop body would read
 // the joint encoders and torque sensors instead.

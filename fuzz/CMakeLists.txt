@@ -20,12 +20,13 @@ function(proprio_fuzzer name)
                    -print_final_stats=1 ${work} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
 endfunction()
 
-proprio_fuzzer(fuzz_recording proprio::core)
-proprio_fuzzer(fuzz_calibration proprio::core)
-proprio_fuzzer(fuzz_model_set proprio::core nlohmann_json::nlohmann_json ${PROPRIO_OPENCV_ML}
+proprio_fuzzer(fuzz_recording proprio::proprio)
+proprio_fuzzer(fuzz_calibration proprio::proprio)
+proprio_fuzzer(fuzz_model_set proprio::proprio nlohmann_json::nlohmann_json ${PROPRIO_OPENCV_ML}
                ${PROPRIO_OPENCV_CORE})
 target_include_directories(fuzz_model_set SYSTEM PRIVATE ${PROPRIO_OPENCV_INCLUDE})
-proprio_fuzzer(fuzz_events_json proprio::core nlohmann_json::nlohmann_json)
+proprio_fuzzer(fuzz_events_json proprio::proprio nlohmann_json::nlohmann_json)
+proprio_fuzzer(fuzz_report_events proprio::proprio)
 if(PROPRIO_HAVE_ROS)
   proprio_fuzzer(fuzz_bag proprio_bag)
   set_target_properties(fuzz_bag PROPERTIES CXX_STANDARD 17)

@@ -1,6 +1,6 @@
 // The events and results writers: any event (NaN, Inf, huge ids, odd strings) and any row give
-// text that parses as JSON with the contract's keys. proprio reads no events or results file,
-// so their writers are what is fuzzed. Input: raw bytes taken as the event's numbers and texts.
+// text that parses as JSON with the contract's keys (the events file `proprio report` reads back
+// is fuzz_report_events'). Input: raw bytes taken as the event's numbers and texts.
 #include <cstdint>
 #include <cstring>
 #include <sstream>

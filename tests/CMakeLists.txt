@@ -10,7 +10,7 @@ include(GoogleTest)
 # Test helpers shared by every test program (tolerance checks, the malloc counter).
 add_library(proprio_test_support STATIC support/alloc_counter.cpp)
 target_include_directories(proprio_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(proprio_test_support PUBLIC proprio::core GTest::gtest GTest::gtest_main)
+target_link_libraries(proprio_test_support PUBLIC proprio::proprio GTest::gtest GTest::gtest_main)
 
 function(proprio_test_executable name)
   add_executable(${name} ${ARGN})
@@ -71,6 +71,12 @@ endif()
 
 # The public headers stay C++17: built as a library in every test build.
 add_library(proprio_headers_cxx17 OBJECT support/headers_cxx17.cpp)
-target_link_libraries(proprio_headers_cxx17 PRIVATE proprio::core)
+target_link_libraries(proprio_headers_cxx17 PRIVATE proprio::proprio)
 set_target_properties(proprio_headers_cxx17 PROPERTIES CXX_STANDARD 17)
 add_dependencies(proprio_test_support proprio_headers_cxx17)
+
+# cmake --install into a temporary prefix, then examples/ built against it with find_package.
+add_test(NAME Install.OutsideProjectBuildsAndRuns
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/outside_project.sh ${CMAKE_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(Install.OutsideProjectBuildsAndRuns PROPERTIES TIMEOUT 600)

@@ -1,5 +1,5 @@
 add_executable(proprio main.cpp commands.cpp option_ranges.cpp)
-target_link_libraries(proprio PRIVATE proprio::core CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(proprio PRIVATE proprio::proprio CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(proprio PRIVATE -Wall -Wextra)
 if(PROPRIO_HAVE_ROS)
   target_sources(proprio PRIVATE bag_commands.cpp)

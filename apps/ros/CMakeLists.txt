@@ -93,7 +93,7 @@ target_link_libraries(proprio_msgs INTERFACE ${roscpp_LIBRARIES})
 
 # The node.
 add_executable(proprio_node proprio_node.cpp)
-target_link_libraries(proprio_node PRIVATE proprio::core proprio_msgs ${roscpp_LIBRARIES})
+target_link_libraries(proprio_node PRIVATE proprio::proprio proprio_msgs ${roscpp_LIBRARIES})
 target_include_directories(proprio_node SYSTEM PRIVATE ${sensor_msgs_INCLUDE_DIRS}
   ${visualization_msgs_INCLUDE_DIRS})
 set_target_properties(proprio_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${pkg_dir})
@@ -124,7 +124,7 @@ set(PROPRIO_ROS_BAG_LIBRARIES ${rosbag_storage_LIBRARIES} ${roscpp_LIBRARIES}
   ${PROPRIO_RCUTILS_LIB})
 set(PROPRIO_ROS_BAG_LIBRARIES ${PROPRIO_ROS_BAG_LIBRARIES} PARENT_SCOPE)
 target_include_directories(proprio_bag SYSTEM PRIVATE ${PROPRIO_ROS_BAG_INCLUDES})
-target_link_libraries(proprio_bag PUBLIC proprio::core
+target_link_libraries(proprio_bag PUBLIC proprio::proprio
   PRIVATE ${PROPRIO_ROS_BAG_LIBRARIES} nlohmann_json::nlohmann_json)
 target_compile_options(proprio_bag PRIVATE -Wall -Wextra)
 # ROS 1's message headers use std::allocator<void>::rebind, removed in C++20: the adapters

@@ -34,7 +34,8 @@ class RobotModel {
 
   /// Names of the built-in models.
   static std::vector<std::string> builtinNames();
-  /// Directory that holds the built-in models (PROPRIO_MODELS_DIR overrides).
+  /// Directory that holds the built-in models: PROPRIO_MODELS_DIR if set, else the source
+  /// tree's models/ if it exists, else the install prefix's share/proprio/models.
   static std::string modelsDirectory();
 
   const std::string& name() const { return name_; }

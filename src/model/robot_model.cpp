@@ -75,7 +75,10 @@ void readUrdfLimits(const std::string& text, const std::vector<std::string>& nam
 
 std::string RobotModel::modelsDirectory() {
   if (const char* env = std::getenv("PROPRIO_MODELS_DIR"); env && *env) return env;
-  return PROPRIO_SOURCE_MODELS_DIR;
+  // The source tree's while it is there (a build), else the install prefix's (the library and
+  // the CLI copied there by cmake --install, the source tree gone).
+  if (fs::is_directory(PROPRIO_SOURCE_MODELS_DIR)) return PROPRIO_SOURCE_MODELS_DIR;
+  return PROPRIO_INSTALL_MODELS_DIR;
 }
 
 std::vector<std::string> RobotModel::builtinNames() { return {"iiwa14", "panda"}; }
