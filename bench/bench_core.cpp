@@ -7,6 +7,7 @@
 #include "proprio/learned.h"
 #include "proprio/localization.h"
 #include "proprio/monitor.h"
+#include "proprio/reaction.h"
 #include "proprio/synthetic.h"
 
 namespace {
@@ -122,6 +123,33 @@ BENCHMARK(BM_MonitorUpdate)
     ->Args({static_cast<int>(EstimatorKind::kRobot), 1})
     ->Args({static_cast<int>(EstimatorKind::kMomentum), 2})
     ->Args({static_cast<int>(EstimatorKind::kRobot), 2});
+
+// One Reaction::update after the monitor's, over a cycle of 1000 samples with a 300-sample
+// collision (started, ongoing, ended, held, recovering), for each strategy.
+void BM_ReactionUpdate(benchmark::State& state) {
+  ReactionOptions ro;
+  ro.strategy = static_cast<ReactionStrategy>(state.range(0));
+  Reaction reaction(iiwa(), ro);
+  const auto& s = sequence().samples;
+  MonitorOutput out;
+  out.tau_ext = JointVector::Constant(iiwa().dof(), 3.0);
+  size_t i = 0;
+  for (auto _ : state) {
+    const size_t phase = i % 1000;
+    out.detection.in_collision = phase < 300;
+    out.detection.transition = phase == 0     ? Transition::kStarted
+                               : phase == 300 ? Transition::kEnded
+                                              : Transition::kNone;
+    benchmark::DoNotOptimize(reaction.update(s[i % s.size()], out).blend);
+    ++i;
+  }
+  state.SetLabel(toString(ro.strategy));
+}
+BENCHMARK(BM_ReactionUpdate)
+    ->Arg(static_cast<int>(ReactionStrategy::kStop))
+    ->Arg(static_cast<int>(ReactionStrategy::kReflex))
+    ->Arg(static_cast<int>(ReactionStrategy::kCompliance))
+    ->Arg(static_cast<int>(ReactionStrategy::kAdmittance));
 
 }  // namespace
 

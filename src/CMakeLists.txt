@@ -47,6 +47,7 @@ proprio_library(core
   io/validate.cpp
   calibration/calibration.cpp
   live/live_input.cpp
+  reaction/reaction.cpp
   sim/geometry.cpp
   eval/paper.cpp)
 target_link_libraries(proprio_core PUBLIC Eigen3::Eigen

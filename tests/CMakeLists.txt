@@ -51,6 +51,7 @@ proprio_add_test(test_learn learn/learning_test.cpp learn/learned_test.cpp)
 proprio_add_test(test_live live/live_input_test.cpp live/event_localizer_test.cpp)
 proprio_add_test(test_soak live/soak_test.cpp)
 proprio_add_test(test_report report/report_test.cpp)
+proprio_add_test(test_reaction reaction/reaction_test.cpp)
 target_link_libraries(test_report PRIVATE nlohmann_json::nlohmann_json)
 
 # ROS 1: bags and the live node (built when apps/ros is).

@@ -30,6 +30,7 @@
 #include "proprio/monitor.h"
 #include "proprio/offline.h"
 #include "proprio/paper.h"
+#include "proprio/reaction.h"
 #include "proprio/report.h"
 #include "proprio/robot_model.h"
 #include "proprio/simulator.h"
@@ -479,8 +480,44 @@ SyntheticOptions syntheticOptions(const SequenceArgs& a) {
 
 // One recording: `o` as given, or with --randomize drawn from its seed (what was drawn goes into
 // meta.json's "randomization").
-Recording simulateOne(const RobotModel& model, const SimulateArgs& a, const SimulationOptions& o) {
-  if (!a.randomize) return simulate(model, a.robot, o);
+// The closed loop of `simulate --react`: the monitor (the robot's defaults) and the reaction
+// run on every output sample, and the reaction's command drives the simulated controller.
+struct ClosedLoop {
+  CollisionMonitor monitor;
+  Reaction reaction;
+  std::vector<char> active;    // per sample: a reaction command was sent after it
+  std::vector<char> started;   // per sample: a reaction started here
+  std::vector<char> detected;  // per sample: an event was announced here
+  double last_start = NAN;
+  ClosedLoop(const RobotModel& model, const ReactionOptions& r)
+      : monitor(model), reaction(model, r) {}
+  void attach(SimulationOptions& o) {
+    o.react = [this](const Sample& s, const JointVector& q_cmd) -> const ReactionCommand* {
+      const MonitorOutput& out = monitor.update(s);
+      const ReactionCommand& c = reaction.update(s, out, &q_cmd);
+      detected.push_back(out.detection.transition == Transition::kStarted ? 1 : 0);
+      const bool acting = c.mode != ReactionCommand::Mode::kNominal;
+      active.push_back(acting ? 1 : 0);
+      started.push_back(acting && c.t_start != last_start ? 1 : 0);
+      if (acting) last_start = c.t_start;
+      return &c;
+    };
+  }
+};
+
+Recording simulateOne(const RobotModel& model, const SimulateArgs& a, SimulationOptions o) {
+  std::unique_ptr<ClosedLoop> loop;
+  if (a.react != "none") {
+    ReactionOptions r;
+    r.strategy = parseReactionStrategy(a.react);
+    loop = std::make_unique<ClosedLoop>(model, r);
+    loop->attach(o);
+  }
+  if (!a.randomize) {
+    Recording rec = simulate(model, a.robot, o);
+    if (loop) rec.meta.notes = "closed loop: reaction '" + a.react + "' (proprio simulate --react)";
+    return rec;
+  }
   Randomization drawn;
   const SimulationOptions r = randomize(o, o.seed, &drawn);
   Recording rec = simulate(model, a.robot, r);
@@ -1272,6 +1309,173 @@ int runDemo(const DemoArgs& args) {
                   &rec, model}},
                 ro, std::cout);
   }
+  return 0;
+}
+
+namespace {
+
+// One true contact of a closed-loop run, as react-eval measures it.
+struct ContactOutcome {
+  double peak_n = 0.0, impulse_ns = 0.0, duration_s = 0.0;
+  double latency_ms = NAN;  // contact onset to the reaction it started (or its detection)
+  double residual = NAN;    // largest |F| from 100 ms after that on, over the peak
+  bool during = false;      // it began while a reaction was already on (no latency of its own)
+};
+
+// Per true event: its first and last sample.
+std::map<int, std::pair<size_t, size_t>> eventSpans(const Recording& rec) {
+  std::map<int, std::pair<size_t, size_t>> span;
+  for (size_t i = 0; i < rec.truth.size(); ++i) {
+    const int e = rec.truth[i].event;
+    if (e <= 0) continue;
+    auto [it, fresh] = span.try_emplace(e, i, i);
+    if (!fresh) it->second.second = i;
+  }
+  return span;
+}
+
+double eventForce(const Recording& rec, size_t i, int e) {
+  const TruthSample& ts = rec.truth[i];
+  return ts.event == e && ts.has_force ? ts.force.norm() : 0.0;
+}
+
+// `started`: per sample, a reaction (or, without one, a detection) began there; `active`: a
+// reaction's command was on.
+ContactOutcome contactOutcome(const Recording& rec, int e, std::pair<size_t, size_t> se,
+                              const std::vector<char>& started, const std::vector<char>& active) {
+  ContactOutcome c;
+  const double t0 = rec.samples[se.first].t, t1 = rec.samples[se.second].t;
+  for (size_t i = se.first; i <= se.second; ++i) {
+    const double f = eventForce(rec, i, e);
+    c.peak_n = std::max(c.peak_n, f);
+    if (i > se.first) c.impulse_ns += f * (rec.samples[i].t - rec.samples[i - 1].t);
+  }
+  c.duration_s = t1 - t0;
+  c.during = se.first > 0 && active[se.first - 1];
+  for (size_t i = se.first; !c.during && i < rec.samples.size(); ++i) {
+    if (rec.samples[i].t > t1 + 0.25) break;
+    if (!started[i]) continue;
+    c.latency_ms = 1000.0 * (rec.samples[i].t - t0);
+    double later = 0.0;
+    for (size_t k = i; k <= se.second; ++k)
+      if (rec.samples[k].t >= rec.samples[i].t + 0.1)
+        later = std::max(later, eventForce(rec, k, e));
+    c.residual = c.peak_n > 0.0 ? later / c.peak_n : NAN;
+    break;
+  }
+  return c;
+}
+
+std::vector<ContactOutcome> contactOutcomes(const Recording& rec, const std::vector<char>& started,
+                                            const std::vector<char>& active) {
+  std::vector<ContactOutcome> out;
+  for (const auto& [e, se] : eventSpans(rec)) {
+    ContactOutcome c = contactOutcome(rec, e, se, started, active);
+    if (c.peak_n > 0.0) out.push_back(c);
+  }
+  return out;
+}
+
+double quantileOf(std::vector<double> v, double q) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
+}
+
+struct ReactRow {
+  std::string scenario, strategy;
+  std::vector<ContactOutcome> contacts;
+  double minutes = 0.0;
+};
+
+// One scenario with one strategy, closed loop: its contacts' outcomes.
+void runReaction(const RobotModel& model, const ReactEvalArgs& a, ReactRow& row) {
+  SimulationOptions o;
+  o.scenario = row.scenario;
+  o.duration_s = a.duration_s;
+  o.seed = a.seed;
+  ReactionOptions r = a.reaction;
+  r.strategy = parseReactionStrategy(row.strategy);
+  ClosedLoop loop(model, r);
+  loop.attach(o);
+  const Recording rec = simulate(model, a.robot, o);
+  // Without a reaction, the detection stands for the reaction's start.
+  const bool none = r.strategy == ReactionStrategy::kNone;
+  row.contacts = contactOutcomes(rec, none ? loop.detected : loop.started, loop.active);
+  row.minutes = rec.duration() / 60.0;
+}
+
+// The figures of one row, by name, in the table's order.
+std::vector<std::pair<const char*, double>> reactionFigures(const ReactRow& r) {
+  std::vector<double> peak, impulse, dur, lat, res;
+  double total = 0.0, max_peak = 0.0;
+  int below = 0, judged = 0, over140 = 0, during = 0;
+  for (const ContactOutcome& c : r.contacts) {
+    peak.push_back(c.peak_n);
+    impulse.push_back(c.impulse_ns);
+    dur.push_back(c.duration_s);
+    lat.push_back(c.latency_ms);
+    res.push_back(c.residual);
+    total += c.impulse_ns;
+    max_peak = std::max(max_peak, c.peak_n);
+    during += c.during;
+    if (!std::isnan(c.residual)) {
+      ++judged;
+      below += c.residual < 0.1;
+    }
+    over140 += c.peak_n > 140.0;
+  }
+  return {{"contacts", static_cast<double>(r.contacts.size())},
+          {"contacts_during_a_reaction", during},
+          {"peak_force_n_median", quantileOf(peak, 0.5)},
+          {"peak_force_n_max", max_peak},
+          {"impulse_ns_median", quantileOf(impulse, 0.5)},
+          {"impulse_ns_per_minute", r.minutes > 0 ? total / r.minutes : NAN},
+          {"contact_duration_s_median", quantileOf(dur, 0.5)},
+          {"latency_ms_median", quantileOf(lat, 0.5)},
+          {"latency_ms_p95", quantileOf(lat, 0.95)},
+          {"residual_after_100ms_median", quantileOf(res, 0.5)},
+          {"residual_below_10pct_share", judged ? static_cast<double>(below) / judged : NAN},
+          {"peak_over_140n", over140}};
+}
+
+}  // namespace
+
+int runReactEval(const ReactEvalArgs& a) {
+  const RobotModel model = RobotModel::load(a.robot);
+  std::vector<ReactRow> rows;
+  for (const auto& sc : a.scenarios)
+    for (const auto& st : a.strategies) {
+      parseReactionStrategy(st);  // a bad name fails before any simulation
+      rows.push_back({sc, st, {}, 0.0});
+    }
+  std::atomic<int> done{0};
+  onAllCores(rows.size(), [&](size_t i) {
+    runReaction(model, a, rows[i]);
+    std::cerr << "react-eval: " << ++done << "/" << rows.size() << " " << rows[i].scenario << " "
+              << rows[i].strategy << "\n";
+  });
+  std::ostream& table = a.json ? std::cerr : std::cout;  // --json: stdout holds the results only
+  table << "scenario      strategy    contacts (during) | peak |F| N median max | impulse N*s "
+           "median per-min | duration s | latency ms median p95 | after 100 ms: residual "
+           "median, <10 % share | peaks > 140 N\n";
+  std::vector<ResultRow> results;
+  for (const ReactRow& r : rows) {
+    const auto f = reactionFigures(r);
+    const auto v = [&](size_t k) { return f[k].second; };
+    table << r.scenario << std::string(14 - std::min<size_t>(13, r.scenario.size()), ' ')
+          << r.strategy << std::string(12 - std::min<size_t>(11, r.strategy.size()), ' ')
+          << fmt("%4.0f", v(0)) << " (" << fmt("%3.0f", v(1)) << ")    | " << fmt("%6.1f", v(2))
+          << fmt("%7.0f", v(3)) << "      | " << fmt("%6.2f", v(4)) << fmt("%8.1f", v(5))
+          << "        | " << fmt("%5.2f", v(6)) << "      | " << fmt("%6.1f", v(7))
+          << fmt("%7.1f", v(8)) << "          | " << fmt("%5.2f", v(9)) << fmt("%7.2f", v(10))
+          << "                            | " << fmt("%3.0f", v(11)) << "\n";
+    for (const auto& [metric, value] : f)
+      results.push_back({"reaction", r.strategy, metric, value, std::nullopt, r.scenario,
+                         static_cast<long>(r.contacts.size()), ""});
+  }
+  if (a.json) writeResults(std::cout, results);
   return 0;
 }
 

@@ -6,6 +6,7 @@
 
 #include "proprio/detector.h"
 #include "proprio/localization.h"
+#include "proprio/reaction.h"
 
 namespace proprio::cli {
 
@@ -84,7 +85,18 @@ struct SimulateArgs {
   double com_error_m = 0.003;
   double payload_kg = 0.0;
   unsigned long robot_seed = 0;
-  bool randomize = false;  // draw the robot, sensors, controller and contacts per recording
+  bool randomize = false;      // draw the robot, sensors, controller and contacts per recording
+  std::string react = "none";  // closed loop: the reaction strategy (reaction.h)
+};
+
+struct ReactEvalArgs {
+  std::string robot = "iiwa14";
+  std::vector<std::string> scenarios = {"hard_static", "hard_dynamic"};
+  std::vector<std::string> strategies = {"none", "stop", "reflex", "compliance", "admittance"};
+  double duration_s = 120.0;
+  unsigned long seed = 1;
+  bool json = false;
+  ReactionOptions reaction;
 };
 
 struct LocalizeArgs {
@@ -175,6 +187,7 @@ int runTrain(const LearnArgs& a);
 int runEvaluate(const LearnArgs& a);
 int runDemo(const DemoArgs& a);
 int runReport(const ReportArgs& a);
+int runReactEval(const ReactEvalArgs& a);
 int runSynth(const SynthArgs& a);
 int runInfo(const std::string& robot);
 

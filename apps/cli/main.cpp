@@ -325,6 +325,38 @@ int main(int argc, char** argv) {
                    "Write the HTML report of the run here at its end (\"\": none)")
       ->capture_default_str();
 
+  proprio::cli::ReactEvalArgs react;
+  auto* c_react = app.add_subcommand(
+      "react-eval",
+      "Closed loop: simulate each scenario with each reaction strategy (the monitor detecting on "
+      "the simulated stream, the reaction's command driving the simulated controller) and print "
+      "per strategy the contacts' peak force, force-time integral, duration, the time from "
+      "contact onset to the first reaction command, and the force left 100 ms after it.");
+  c_react->add_option("--robot", react.robot, "Built-in name or .xml/.urdf path")
+      ->capture_default_str();
+  c_react->add_option("--scenarios", react.scenarios, "Simulator scenarios")->capture_default_str();
+  c_react
+      ->add_option("--strategies", react.strategies, "none, stop, reflex, compliance, admittance")
+      ->capture_default_str();
+  c_react->add_option("--duration", react.duration_s, "Seconds per run")->capture_default_str();
+  c_react->add_option("--seed", react.seed, "Simulation seed (the same for every strategy)")
+      ->capture_default_str();
+  c_react
+      ->add_option("--reflex-retreat", react.reaction.reflex_rad,
+                   "Reflex: the most loaded joint's retreat, rad")
+      ->capture_default_str();
+  c_react->add_option("--reflex-time", react.reaction.reflex_s, "Reflex: the retreat's duration, s")
+      ->capture_default_str();
+  c_react
+      ->add_option("--hold", react.reaction.hold_s,
+                   "After the event: hold this long before recovering, s")
+      ->capture_default_str();
+  c_react
+      ->add_option("--recover-speed", react.reaction.recover_speed,
+                   "Recovery: the largest joint speed of the walk back to the plan, rad/s")
+      ->capture_default_str();
+  c_react->add_flag("--json", react.json, "stdout carries only the results object");
+
   proprio::cli::ReportArgs report;
   auto* c_report = app.add_subcommand(
       "report",
@@ -408,6 +440,12 @@ int main(int argc, char** argv) {
                   "its own), its sensors, its controller and the contacts (stiffness, speeds, "
                   "forces) over wide ranges (docs/simulator.md; written to meta.json's "
                   "randomization), in place of the options above");
+  c_sim
+      ->add_option("--react", sim.react,
+                   "Closed loop: the monitor detects on the simulated stream and this reaction "
+                   "strategy's command drives the controller (none, stop, reflex, compliance, "
+                   "admittance; docs/reaction.md)")
+      ->capture_default_str();
 
   std::vector<std::string> validate_dirs;
   auto* c_val = app.add_subcommand(
@@ -471,6 +509,7 @@ int main(int argc, char** argv) {
     if (*c_detect) return proprio::cli::runDetect(detect);
     if (*c_demo) return proprio::cli::runDemo(demo);
     if (*c_report) return proprio::cli::runReport(report);
+    if (*c_react) return proprio::cli::runReactEval(react);
     if (*c_thr) return proprio::cli::runThresholds(thr);
     if (*c_cal) return proprio::cli::runCalibrate(cal);
     if (*c_sim) {

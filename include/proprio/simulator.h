@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "proprio/reaction.h"
 #include "proprio/recording.h"
 #include "proprio/robot_model.h"
 
@@ -67,6 +68,12 @@ struct SimulationOptions {
   /// Called with every output sample as it is produced, with its ground truth as the physics
   /// sees it (event ids are renumbered in the returned recording), for online use (may be empty).
   std::function<void(const Sample&, const TruthSample&)> on_sample;
+  /// Closed loop (`proprio simulate --react`): called with every output sample after
+  /// on_sample, and the controller's own position reference then (its q_cmd); the command it
+  /// returns (null: none) replaces the controller's, blended by its `blend`, from the next
+  /// physics step until the next output sample. Empty: the controller alone, and the output is
+  /// that of an open loop.
+  std::function<const ReactionCommand*(const Sample&, const JointVector& q_cmd)> react;
 };
 
 /// What randomize() drew, by option name (SimulationOptions' field names), for meta.json.

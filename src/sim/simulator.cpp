@@ -75,7 +75,10 @@ const char* kObstacleXml = R"(
 
 // kForcePush: no obstacle, a force applied at a body-fixed point of the link (a force-controlled
 // pusher), its profile a ramp up, a hold and a ramp down; hard or soft by its rise time.
-enum class Kind { kPost, kHardObject, kSoftPusher, kSoftHold, kGuided, kForcePush };
+enum class Kind { kPost, kHardObject, kSoftPusher, kSoftHold, kGuided, kForcePush, kClamp };
+
+// The fixed posts: the hard static one, and the clamp (a post that does not give way).
+bool isPost(Kind k) { return k == Kind::kPost || k == Kind::kClamp; }
 
 // A force push is "hard" when its force's 10-90 % rise is shorter than this, s (its pushes
 // rise in 5-25 ms or in 60-200 ms, as the independent generator of issue #14 does).
@@ -90,6 +93,7 @@ struct Labels {
 Labels labelsOf(Kind k) {
   switch (k) {
     case Kind::kPost:
+    case Kind::kClamp:
       return {"hard", "static", "accidental"};
     case Kind::kHardObject:
       return {"hard", "dynamic", "accidental"};
@@ -122,6 +126,7 @@ struct Episode {
   double rise_s = 0.0;               // force push: the 10-90 % rise of its force, s
   double gap_at_back_off = 0.0;      // the object's gap when it started to withdraw, m
   bool active(double t) const { return t >= t_appear && t < t_end; }
+  bool spawn_checked = false;  // closed loop: the arm's actual pose checked when it appears
 };
 
 // Scene: the robot model's MJCF plus the obstacles, loaded through MuJoCo's virtual file system.
@@ -211,9 +216,43 @@ double smoothStep(double x) {
 }  // namespace
 
 std::vector<std::string> scenarioNames() {
-  return {"free",        "hard_static", "hard_dynamic", "soft_dynamic",
+  return {"free",        "hard_static", "hard_dynamic", "soft_dynamic", "clamp",
           "static_load", "mixed",       "guided",       "force_push"};
 }
+
+namespace {
+
+// Whether the segment [a, b] of radius r is clear of (does not cut into) every capsule of the
+// arm at its actual pose (MuJoCo's current body poses).
+bool clearOfArm(const mjModel* m, const mjData* d, const std::vector<sim::Capsule>& capsules,
+                const std::vector<int>& link_body, int base_body, const Vec3& a, const Vec3& b,
+                double r) {
+  (void)m;
+  for (const sim::Capsule& c : capsules) {
+    const int body = c.link > 0 ? link_body[static_cast<size_t>(c.link)] : base_body;
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->xmat + 9 * body);
+    const Eigen::Map<const Vec3> x(d->xpos + 3 * body);
+    if (sim::segmentDistance(a, b, x + R * c.a_L, x + R * c.b_L) < r + c.radius) return false;
+  }
+  return true;
+}
+
+// The controller's torque under a reaction command (closed loop): blend × the command's torque
+// + (1 − blend) × the normal one in `tau`. The command holds a position with the controller's
+// own impedance, or adds a torque to gravity compensation, both with the nominal model's bias.
+void applyReaction(const ReactionCommand& c, double stiffness, const JointVector& damping,
+                   const JointVector& q, const JointVector& dq, const JointVector& bias,
+                   JointVector& tau) {
+  if (c.mode == ReactionCommand::Mode::kNominal || !(c.blend > 0.0)) return;
+  JointVector reaction;
+  if (c.mode == ReactionCommand::Mode::kHold)
+    reaction = stiffness * (c.q_ref - q) + damping.cwiseProduct(c.dq_ref - dq) + bias;
+  else
+    reaction = bias + c.tau - c.damping.cwiseProduct(dq);
+  tau = c.blend * reaction + (1.0 - c.blend) * tau;
+}
+
+}  // namespace
 
 Recording simulate(const RobotModel& nominal, const std::string& robot_name,
                    const SimulationOptions& o) {
@@ -321,6 +360,7 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
   // Episodes.
   std::vector<Kind> kinds;
   if (o.scenario == "hard_static") kinds = {Kind::kPost};
+  if (o.scenario == "clamp") kinds = {Kind::kClamp};
   if (o.scenario == "hard_dynamic") kinds = {Kind::kHardObject};
   if (o.scenario == "soft_dynamic") kinds = {Kind::kSoftPusher};
   if (o.scenario == "static_load") kinds = {Kind::kSoftHold};
@@ -382,14 +422,14 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
         const Vec3 p_L = base + cap.radius * n_L;
         Vec3 p, nrm, v;
         plannedPoint(e.t_contact, e.link, p_L, n_L, p, nrm, &v);
-        const double score = kind == Kind::kPost ? nrm.dot(v) : U(rng) + (p.z() > 0.1 ? 1.0 : 0.0);
+        const double score = isPost(kind) ? nrm.dot(v) : U(rng) + (p.z() > 0.1 ? 1.0 : 0.0);
         if (score > best) {
           best = score;
           e.p_L = p_L;
           e.n_L = n_L;
         }
       }
-      if (kind == Kind::kPost && (best < 0.01 || best > 0.12)) continue;  // run into it, gently
+      if (isPost(kind) && (best < 0.01 || best > 0.12)) continue;  // run into it, gently
       Vec3 p, nrm, v;
       plannedPoint(e.t_contact, e.link, e.p_L, e.n_L, p, nrm, &v);
       if (p.z() < 0.05) continue;
@@ -415,7 +455,8 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
         return clear(p + nrm * (r + 0.005), p + nrm * (r + gap), r);
       };
       switch (kind) {
-        case Kind::kPost: {
+        case Kind::kPost:
+        case Kind::kClamp: {
           const Vec3 link_axis = (plan_dyn.linkRotation(e.link) * axis).normalized();
           Vec3 post_axis = nrm.cross(link_axis);
           if (post_axis.norm() < 1e-6) post_axis = sim::perpendicular(nrm);
@@ -433,7 +474,9 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
           if (!clear(e.post_center - half, e.post_center + half, kPostRadius)) continue;
           e.t_appear = e.t_contact - 0.3;
           e.t_press_end = e.t_contact;
-          e.t_hold_end = e.t_contact + 0.2 + 2.3 * U(rng);
+          // The clamp stays 1-3 s whatever the force: the plan keeps driving the link into it.
+          e.t_hold_end = kind == Kind::kClamp ? e.t_contact + 1.0 + 2.0 * U(rng)
+                                              : e.t_contact + 0.2 + 2.3 * U(rng);
           e.t_end = e.t_hold_end;
           break;
         }
@@ -488,8 +531,9 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
       if (e.t_end > o.duration_s - 0.2) return false;
       if (kind != Kind::kForcePush)
         e.force_cap = (40.0 + (kForceCap - 40.0) * U(rng)) * o.force_scale;
+      if (kind == Kind::kClamp) e.force_cap = 1e9;  // it does not give way
       // The driver of a moving object is a spring: the force stays near k · depth.
-      if (kind != Kind::kPost && kind != Kind::kForcePush) {
+      if (!isPost(kind) && kind != Kind::kForcePush) {
         const int jnt = kind == Kind::kHardObject ? object_joint : pusher_joint;
         const double k = kind == Kind::kHardObject ? 3000 + 5000 * U(rng)
                          : kind == Kind::kGuided   ? 300 + 500 * U(rng)
@@ -559,6 +603,7 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
   rec.q_cmd.reserve(expected);
 
   JointVector q(n), dq(n), tau(n), tau_ext(n);
+  const ReactionCommand* command = nullptr;  // closed loop: the reaction to the last sample
   LowPass robot_estimate(o.robot_estimate_cutoff_hz);
   PointJacobian J;
   const double dt = m->opt.timestep;
@@ -597,8 +642,22 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
       next_episode = t + o.contact_gap_s * (0.5 + U(rng));
       ep = nullptr;
     }
+    // Closed loop: a reaction moves the arm off its plan, and a post planned against the plan
+    // could appear inside the arm (a teleported obstacle, no physics); such an episode is
+    // dropped. The open loop never checks, so its output is as before.
+    if (o.react && ep && ep->active(t) && isPost(ep->kind) && !ep->spawn_checked) {
+      ep->spawn_checked = true;
+      const Vec3 axis =
+          Eigen::Quaterniond(ep->post_quat[0], ep->post_quat[1], ep->post_quat[2], ep->post_quat[3])
+              .toRotationMatrix()
+              .col(2);
+      if (!clearOfArm(m, d, capsules, link_body, nominal.baseBody(),
+                      ep->post_center - kPostHalfLength * axis,
+                      ep->post_center + kPostHalfLength * axis, kPostRadius))
+        ep->t_end = t;
+    }
     if (ep && ep->active(t) && ep->kind != Kind::kForcePush) {
-      if (ep->kind == Kind::kPost) {
+      if (isPost(ep->kind)) {
         place(post_mocap, ep->post_center, ep->post_quat);
       } else {
         Vec3 p, nrm;
@@ -639,6 +698,7 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
     nom.update(q, dq);
     tau = o.stiffness * (qd - q) + damping.cwiseProduct(dqd - dq) + nom.bias() +
           nom.massMatrix() * ddqd;
+    if (command) applyReaction(*command, o.stiffness, damping, q, dq, nom.bias(), tau);
     for (int j = 0; j < n; ++j) {
       tau[j] = std::clamp(tau[j], -nominal.torqueLimit()[j], nominal.torqueLimit()[j]);
       d->qfrc_applied[vadr[static_cast<size_t>(j)]] = tau[j];
@@ -767,7 +827,7 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
       last_contact_episode = episode_index;
       if (ep && F_total.norm() > ep->force_cap && ep->backed_off_at < 0) {
         // Too hard: the post gives way, a moving object withdraws at once.
-        if (ep->kind == Kind::kPost) {
+        if (isPost(ep->kind)) {
           ep->t_end = t;
         } else {
           ep->backed_off_at = t;
@@ -810,6 +870,7 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
     s.has_dq = o.with_velocity;
     s.has_tau_ext_robot = true;
     if (o.on_sample) o.on_sample(s, ts);
+    if (o.react) command = o.react(s, qd);  // held until the next output sample
     rec.samples.push_back(s);
     rec.truth.push_back(ts);
     rec.traj.push_back(planner.trajectoryAt(t));
