@@ -71,8 +71,9 @@ struct SimulationOptions {
   /// Closed loop (`proprio simulate --react`): called with every output sample after
   /// on_sample, and the controller's own position reference then (its q_cmd); the command it
   /// returns (null: none) replaces the controller's, blended by its `blend`, from the next
-  /// physics step until the next output sample. Empty: the controller alone, and the output is
-  /// that of an open loop.
+  /// physics step until the next output sample. With a hook an obstacle that would appear
+  /// inside the arm is dropped and a moving object presses toward its strike point fixed in the
+  /// world (docs/reaction.md). Empty: the open loop, exactly as before.
   std::function<const ReactionCommand*(const Sample&, const JointVector& q_cmd)> react;
 };
 

@@ -642,26 +642,39 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
       next_episode = t + o.contact_gap_s * (0.5 + U(rng));
       ep = nullptr;
     }
-    // Closed loop: a reaction moves the arm off its plan, and a post planned against the plan
-    // could appear inside the arm (a teleported obstacle, no physics); such an episode is
+    // Closed loop: a reaction moves the arm off its plan, and an obstacle planned against the
+    // plan could appear inside the arm (a teleported obstacle, no physics); such an episode is
     // dropped. The open loop never checks, so its output is as before.
-    if (o.react && ep && ep->active(t) && isPost(ep->kind) && !ep->spawn_checked) {
+    if (o.react && ep && ep->active(t) && ep->kind != Kind::kForcePush && !ep->spawn_checked) {
       ep->spawn_checked = true;
-      const Vec3 axis =
-          Eigen::Quaterniond(ep->post_quat[0], ep->post_quat[1], ep->post_quat[2], ep->post_quat[3])
-              .toRotationMatrix()
-              .col(2);
-      if (!clearOfArm(m, d, capsules, link_body, nominal.baseBody(),
-                      ep->post_center - kPostHalfLength * axis,
-                      ep->post_center + kPostHalfLength * axis, kPostRadius))
-        ep->t_end = t;
+      Vec3 a, b;
+      double r;
+      if (isPost(ep->kind)) {
+        const Vec3 axis = Eigen::Quaterniond(ep->post_quat[0], ep->post_quat[1], ep->post_quat[2],
+                                             ep->post_quat[3])
+                              .toRotationMatrix()
+                              .col(2);
+        a = ep->post_center - kPostHalfLength * axis;
+        b = ep->post_center + kPostHalfLength * axis;
+        r = kPostRadius;
+      } else {  // a moving object where it appears, as a sphere around all of it
+        Vec3 p, nrm;
+        plannedPoint(t, ep->link, ep->p_L, ep->n_L, p, nrm, nullptr);
+        r = ep->kind == Kind::kHardObject ? kObjectRadius + kObjectHalfLength : kPusherRadius;
+        a = b = p + nrm * (r + ep->approach_gap);
+      }
+      if (!clearOfArm(m, d, capsules, link_body, nominal.baseBody(), a, b, r)) ep->t_end = t;
     }
     if (ep && ep->active(t) && ep->kind != Kind::kForcePush) {
       if (isPost(ep->kind)) {
         place(post_mocap, ep->post_center, ep->post_quat);
       } else {
+        // An object strikes the link where the plan has it. In closed loop, from the strike
+        // on, it presses toward that point fixed in the world (it does not chase a plan the
+        // reacting arm no longer follows); open loop, it follows the planned point throughout.
         Vec3 p, nrm;
-        plannedPoint(t, ep->link, ep->p_L, ep->n_L, p, nrm, nullptr);
+        plannedPoint(o.react ? std::min(t, ep->t_contact) : t, ep->link, ep->p_L, ep->n_L, p, nrm,
+                     nullptr);
         double gap;  // distance of the object's surface outside the link's planned surface
         const bool backing = ep->backed_off_at > 0;
         const double t_back = backing ? ep->backed_off_at : ep->t_hold_end;
