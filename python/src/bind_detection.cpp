@@ -73,11 +73,7 @@ void bindMonitorOptions(py::module_& m) {
   py::class_<MonitorOptions>(m, "MonitorOptions",
                              "CollisionMonitor's options; every default is the library's "
                              "(docs/defaults.md), as the CLI's.")
-      .def(py::init([](const py::kwargs& kw) {
-        py::object o = py::cast(MonitorOptions{});
-        setOptions(o, kw, "MonitorOptions");
-        return o.cast<MonitorOptions>();
-      }))
+      .def(kwargsInit<MonitorOptions>("MonitorOptions"))
       .def_property(
           "estimator", [](const MonitorOptions& o) { return std::string(toString(o.estimator)); },
           [](MonitorOptions& o, const std::string& v) { o.estimator = parseEstimatorKind(v); },
@@ -133,10 +129,7 @@ void bindMonitorOptions(py::module_& m) {
 #undef PROPRIO_OPTION
 
 MonitorOptions optionsFrom(const py::object& options, const py::kwargs& kw) {
-  py::object o =
-      options.is_none() ? py::cast(MonitorOptions{}) : py::cast(options.cast<MonitorOptions>());
-  setOptions(o, kw, "CollisionMonitor");
-  return o.cast<MonitorOptions>();
+  return withOptions<MonitorOptions>(options, kw, "CollisionMonitor");
 }
 
 void bindEvent(py::module_& m) {

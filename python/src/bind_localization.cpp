@@ -82,11 +82,7 @@ void bindLocalizerOptions(py::module_& m) {
   py::class_<LocalizerOptions>(m, "LocalizerOptions",
                                "The localizers' options (localization.h); the library's "
                                "defaults.")
-      .def(py::init([](const py::kwargs& kw) {
-        py::object o = py::cast(LocalizerOptions{});
-        setOptions(o, kw, "LocalizerOptions");
-        return o.cast<LocalizerOptions>();
-      }))
+      .def(kwargsInit<LocalizerOptions>("LocalizerOptions"))
       .def_readwrite("min_torque_nm", &LocalizerOptions::min_torque_nm)
       .def_readwrite("direct_evaluations", &LocalizerOptions::direct_evaluations)
       .def_readwrite("local_box", &LocalizerOptions::local_box)
@@ -116,21 +112,24 @@ void bindLocalizerOptions(py::module_& m) {
 
 LocalizerOptions localizerOptions(const py::object& options, const py::kwargs& kw,
                                   const char* what) {
-  py::object o =
-      options.is_none() ? py::cast(LocalizerOptions{}) : py::cast(options.cast<LocalizerOptions>());
-  setOptions(o, kw, what);
-  return o.cast<LocalizerOptions>();
+  return withOptions<LocalizerOptions>(options, kw, what);
 }
 
-// The surface localizer with its model kept (the C++ one references the model).
+// One estimate from (q, τ_ext) arrays, the GIL released while the localizer works.
+template <class Localizer>
+PyEstimate estimateWith(Localizer& loc, int dof, py::handle q, py::handle tau) {
+  const JointVector qv = jointVector(q, dof, "q");
+  const JointVector tv = jointVector(tau, dof, "tau_ext");
+  py::gil_scoped_release release;
+  return {loc.estimate(qv, tv), dof};
+}
+
+// The surface localizer and its model's joint count.
 class PySurface {
  public:
   PySurface(const RobotModel& model, const LocalizerOptions& o) : model_(model), loc_(model_, o) {}
   PyEstimate estimate(py::handle q, py::handle tau) {
-    const JointVector qv = jointVector(q, model_.dof(), "q");
-    const JointVector tv = jointVector(tau, model_.dof(), "tau_ext");
-    py::gil_scoped_release release;
-    return {loc_.estimate(qv, tv), model_.dof()};
+    return estimateWith(loc_, model_.dof(), q, tau);
   }
   PyEstimate estimateEvent(py::handle qs, py::handle taus, size_t peak) {
     const Array qa = matrix(qs, -1, model_.dof(), "qs");
@@ -165,10 +164,7 @@ class PyPaper {
  public:
   PyPaper(const RobotModel& model, const LocalizerOptions& o) : model_(model), loc_(model_, o) {}
   PyEstimate estimate(py::handle q, py::handle tau) {
-    const JointVector qv = jointVector(q, model_.dof(), "q");
-    const JointVector tv = jointVector(tau, model_.dof(), "tau_ext");
-    py::gil_scoped_release release;
-    return {loc_.estimate(qv, tv), model_.dof()};
+    return estimateWith(loc_, model_.dof(), q, tau);
   }
 
  private:
@@ -244,12 +240,7 @@ PyLocalization localize(const PyRecording& rec, const RobotModel* model_arg,
   const RobotModel model = modelFor(rec, model_arg);
   const LocalizationMethod method = parseMethod(method_name);
   OfflineOptions o;
-  {
-    py::object mo =
-        options.is_none() ? py::cast(MonitorOptions{}) : py::cast(options.cast<MonitorOptions>());
-    setOptions(mo, kw, "localize");
-    o.monitor = mo.cast<MonitorOptions>();
-  }
+  o.monitor = withOptions<MonitorOptions>(options, kw, "localize");
   o.keep_tau_ext = true;
   LocalizerOptions lo =
       localizer.is_none() ? LocalizerOptions{} : localizer.cast<LocalizerOptions>();
@@ -285,11 +276,7 @@ PyLocalization localize(const PyRecording& rec, const RobotModel* model_arg,
 
 void bindEventLocalizer(py::module_& m) {
   py::class_<EventLocalizerOptions>(m, "EventLocalizerOptions")
-      .def(py::init([](const py::kwargs& kw) {
-        py::object o = py::cast(EventLocalizerOptions{});
-        setOptions(o, kw, "EventLocalizerOptions");
-        return o.cast<EventLocalizerOptions>();
-      }))
+      .def(kwargsInit<EventLocalizerOptions>("EventLocalizerOptions"))
       .def_property(
           "method", [](const EventLocalizerOptions& o) { return std::string(toString(o.method)); },
           [](EventLocalizerOptions& o, const std::string& v) { o.method = parseMethod(v); })
@@ -310,11 +297,9 @@ void bindEventLocalizer(py::module_& m) {
                                "after each CollisionMonitor.update with the same sample.")
       .def(py::init([](const RobotModel& model, py::handle thresholds, const py::object& options,
                        const py::kwargs& kw) {
-             py::object o = options.is_none() ? py::cast(EventLocalizerOptions{})
-                                              : py::cast(options.cast<EventLocalizerOptions>());
-             setOptions(o, kw, "EventLocalizer");
-             return std::make_unique<PyEventLocalizer>(model, thresholds,
-                                                       o.cast<EventLocalizerOptions>());
+             return std::make_unique<PyEventLocalizer>(
+                 model, thresholds,
+                 withOptions<EventLocalizerOptions>(options, kw, "EventLocalizer"));
            }),
            py::arg("model"), py::arg("thresholds"), py::arg("options") = py::none(),
            "thresholds: the monitor's (monitor.options.thresholds).")

@@ -20,11 +20,7 @@ namespace {
 void bindSimulationOptions(py::module_& m) {
   py::class_<SimulationOptions>(m, "SimulationOptions",
                                 "The simulator's options (simulator.h, docs/simulator.md).")
-      .def(py::init([](const py::kwargs& kw) {
-        py::object o = py::cast(SimulationOptions{});
-        setOptions(o, kw, "SimulationOptions");
-        return o.cast<SimulationOptions>();
-      }))
+      .def(kwargsInit<SimulationOptions>("SimulationOptions"))
       .PROPRIO_SIM_FIELD(scenario)
       .PROPRIO_SIM_FIELD(duration_s)
       .PROPRIO_SIM_FIELD(seed)
@@ -56,10 +52,7 @@ void bindSimulationOptions(py::module_& m) {
 
 RecordingPtr simulateRecording(const RobotModel& model, const py::object& options, bool randomized,
                                const py::kwargs& kw) {
-  py::object o = options.is_none() ? py::cast(SimulationOptions{})
-                                   : py::cast(options.cast<SimulationOptions>());
-  setOptions(o, kw, "simulate");
-  SimulationOptions so = o.cast<SimulationOptions>();
+  SimulationOptions so = withOptions<SimulationOptions>(options, kw, "simulate");
   auto r = std::make_shared<PyRecording>();
   py::gil_scoped_release release;
   Randomization drawn;
@@ -182,11 +175,7 @@ LearnedRun runLearned(const RobotModel& model, const std::string& dir, const PyR
 
 void bindLearned(py::module_& m) {
   py::class_<LearnedOptions>(m, "LearnedOptions")
-      .def(py::init([](const py::kwargs& kw) {
-        py::object o = py::cast(LearnedOptions{});
-        setOptions(o, kw, "LearnedOptions");
-        return o.cast<LearnedOptions>();
-      }))
+      .def(kwargsInit<LearnedOptions>("LearnedOptions"))
       .def_readwrite("detector", &LearnedOptions::detector)
       .def_readwrite("class_horizon_s", &LearnedOptions::class_horizon_s)
       .def_readwrite("min_duration_s", &LearnedOptions::min_duration_s)

@@ -57,4 +57,19 @@ class SampleArrays {
 /// does not have.
 void setOptions(py::object target, const py::kwargs& kwargs, const char* what);
 
+/// A copy of `base` (an Options object; None: the defaults) with `kwargs` set on it.
+template <class Options>
+Options withOptions(const py::object& base, const py::kwargs& kwargs, const char* what) {
+  py::object o = base.is_none() ? py::cast(Options{}) : py::cast(base.cast<Options>());
+  setOptions(o, kwargs, what);
+  return o.cast<Options>();
+}
+
+/// The constructor Options(**kwargs) of a bound options class.
+template <class Options>
+auto kwargsInit(const char* what) {
+  return py::init(
+      [what](const py::kwargs& kw) { return withOptions<Options>(py::none(), kw, what); });
+}
+
 }  // namespace proprio::python
