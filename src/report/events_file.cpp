@@ -51,16 +51,20 @@ struct Line {
 FileEvent parseEvent(const json& j, const Line& line, int dof) {
   FileEvent f;
   Event& e = f.event;
-  e.id = j.contains("id") && j["id"].is_number_integer() ? j["id"].get<int>() : 0;
+  const double id = line.number_of(j, "id", false);
+  if (!std::isnan(id) && (id != std::floor(id) || id < 0 || id > 1e9))
+    line.fail("'id' is not a whole number in 0..1e9");
+  e.id = std::isnan(id) ? 0 : static_cast<int>(id);
   e.t_start = line.number_of(j, "t_start", true);
   e.t_end = line.number_of(j, "t_end", false);
   if (!std::isnan(e.t_end) && e.t_end < e.t_start) line.fail("'t_end' is before 't_start'");
   const double t_detect = line.number_of(j, "t_detect", false);
   e.t_detect = std::isnan(t_detect) ? e.t_start : t_detect;
   const double link = line.number_of(j, "link", false);
+  // Checked as a double: a cast of 3.6e20 to int would be undefined (found by fuzz_report_events).
+  if (!std::isnan(link) && (link != std::floor(link) || link < 0 || link > dof))
+    line.fail("'link' " + j["link"].dump() + " is not a whole number in 0.." + std::to_string(dof));
   e.link = std::isnan(link) ? 0 : static_cast<int>(link);
-  if (e.link < 0 || e.link > dof)
-    line.fail("'link' " + std::to_string(e.link) + " is not in 0.." + std::to_string(dof));
   const double ratio = line.number_of(j, "peak_ratio", false);
   e.peak_ratio = std::isnan(ratio) ? 0.0 : ratio;
   const double t_peak = line.number_of(j, "t_peak", false);
@@ -74,7 +78,10 @@ FileEvent parseEvent(const json& j, const Line& line, int dof) {
     est.point = line.vec3(j, "point");
     est.force = line.vec3(j, "force");
     est.t = e.t_peak;
-    est.ambiguous = j.value("ambiguous", false);
+    if (j.contains("ambiguous") && !j["ambiguous"].is_null() && !j["ambiguous"].is_boolean())
+      line.fail("'ambiguous' is not true or false");  // json::value would throw its own error
+    est.ambiguous =
+        j.contains("ambiguous") && j["ambiguous"].is_boolean() && j["ambiguous"].get<bool>();
     const double s = line.number_of(j, "s", false);
     est.s = std::isnan(s) ? 0.0 : s;
   }

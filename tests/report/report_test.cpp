@@ -104,7 +104,15 @@ TEST(Report, EventsFileErrorsNameTheFileAndLine) {
   };
   expectError("{\"t_start\": 1}\nnot json\n", "events.jsonl:2: not JSON");
   expectError("{\"t_start\": 2, \"t_end\": 1}\n", "events.jsonl:1: 't_end' is before 't_start'");
-  expectError("{\"t_start\": 2, \"link\": 9}\n", "'link' 9 is not in 0..7");
+  expectError("{\"t_start\": 2, \"link\": 9}\n", "'link' 9 is not a whole number in 0..7");
+  // Found by fuzz_report_events: a link too large for an int, and a key of the wrong type that
+  // escaped as nlohmann's own exception.
+  expectError("{\"t_start\": 2, \"link\": 3.6e20}\n", "is not a whole number in 0..7");
+  expectError(
+      "{\"t_start\": 2, \"point\": [0, 0, 0], \"force\": [0, 0, 1], "
+      "\"ambiguous\": \"yes\"}\n",
+      "events.jsonl:1: 'ambiguous' is not true or false");
+  expectError("{\"t_start\": 2, \"id\": 1e12}\n", "'id' is not a whole number");
   expectError("{\"t_start\": 2, \"recording\": \"other\"}\n", "'recording' other is none of");
   expectError("{\"t_start\": 2, \"point\": [1, 2], \"force\": [0, 0, 1]}\n", "'point' is not 3");
   fs::remove_all(dir);
