@@ -18,14 +18,18 @@
 
 namespace proprio::python {
 
-DetectionResult::DetectionResult(py::ssize_t n, int dof_, bool with_offset)
+DetectionResult::DetectionResult(py::ssize_t n, int dof_, bool with_offset,
+                                 const MonitorOptions& options, double t_last_)
     : tau_ext(std::vector<py::ssize_t>{n, dof_}),
       thresholds(std::vector<py::ssize_t>{n, dof_}),
       status(n),
       in_collision(n),
       over_threshold(n),
       link(n),
-      dof(dof_) {
+      dof(dof_),
+      estimator(toString(options.estimator)),
+      continuous_after_s(options.detector.continuous_after_s),
+      t_last(t_last_) {
   if (with_offset) {
     offset = py::array_t<double>(std::vector<py::ssize_t>{n, py::ssize_t{dof_}});
     off_ = offset.mutable_data();
@@ -215,23 +219,21 @@ class PyMonitor {
   }
   DetectionResult run(py::handle t, py::handle q, py::handle dq, py::handle tau, py::handle ext) {
     const SampleArrays a(t, q, dq, tau, ext, model_.dof());
-    DetectionResult r = makeResult(a.size());
+    DetectionResult r = makeResult(a.size(), a.size() ? a.tLast() : 0.0);
     Sample s = Sample::zeros(model_.dof());
     runInto(r, a.size(), [&](py::ssize_t i) -> const MonitorOutput& {
       a.fill(i, s);
       return monitor_.update(s);
     });
-    finishResult(r, a.size() ? a.tLast() : 0.0);
     return r;
   }
   DetectionResult runRecording(const PyRecording& rec) {
     checkDof(rec);
     const auto n = static_cast<py::ssize_t>(rec.rec.samples.size());
-    DetectionResult r = makeResult(n);
+    DetectionResult r = makeResult(n, n ? rec.rec.samples.back().t : 0.0);
     runInto(r, n, [&](py::ssize_t i) -> const MonitorOutput& {
       return monitor_.update(rec.rec.samples[static_cast<size_t>(i)]);
     });
-    finishResult(r, n ? rec.rec.samples.back().t : 0.0);
     return r;
   }
   void reset() { monitor_.reset(); }
@@ -248,14 +250,11 @@ class PyMonitor {
       throw py::value_error("the recording has " + std::to_string(rec.rec.meta.joints) +
                             " joints, the monitor's robot " + std::to_string(model_.dof()));
   }
-  DetectionResult makeResult(py::ssize_t n) const {
-    DetectionResult r(n, model_.dof(), isAdaptive());
-    r.estimator = toString(monitor_.options().estimator);
-    r.continuous_after_s = monitor_.options().detector.continuous_after_s;
-    return r;
+  // The monitor's options are normalized: adaptive is set.
+  DetectionResult makeResult(py::ssize_t n, double t_last) const {
+    const MonitorOptions& o = monitor_.options();
+    return DetectionResult(n, model_.dof(), o.detector.adaptive.enabled.value_or(false), o, t_last);
   }
-  static void finishResult(DetectionResult& r, double t_last) { r.t_last = t_last; }
-  bool isAdaptive() const { return monitor_.options().detector.adaptive.enabled.value_or(false); }
   RobotModel model_;
   CollisionMonitor monitor_;
 };
@@ -280,10 +279,8 @@ DetectionResult detect(const PyRecording& rec, const RobotModel* model_arg,
   StreamRun run(model, o);
   const auto n = static_cast<py::ssize_t>(rec.rec.samples.size());
   const DetectorOptions d = withModelDefaults(model, o.monitor.detector);
-  DetectionResult r(n, model.dof(), *d.adaptive.enabled);
-  r.estimator = toString(o.monitor.estimator);
-  r.continuous_after_s = o.monitor.detector.continuous_after_s;
-  r.t_last = n ? rec.rec.samples.back().t : 0.0;
+  DetectionResult r(n, model.dof(), *d.adaptive.enabled, o.monitor,
+                    n ? rec.rec.samples.back().t : 0.0);
   runInto(r, n, [&](py::ssize_t i) -> const MonitorOutput& {
     return run.step(rec.rec.samples[static_cast<size_t>(i)]);
   });

@@ -28,7 +28,10 @@ struct DetectionResult {
   std::string estimator;
   double continuous_after_s = 1.0, t_last = 0.0;
 
-  DetectionResult(py::ssize_t n, int dof, bool with_offset);
+  /// For n samples of a monitor run with `options` (estimator, continuous_after_s for the
+  /// events' JSON); t_last: the last sample's time.
+  DetectionResult(py::ssize_t n, int dof, bool with_offset, const MonitorOptions& options,
+                  double t_last);
   /// Row i from the monitor's output of sample i (no Python calls: GIL-free).
   void write(py::ssize_t i, const MonitorOutput& out);
 

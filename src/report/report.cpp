@@ -5,11 +5,10 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <optional>
 
+#include "eval/stats.h"
 #include "proprio/dynamics.h"
 #include "proprio/error.h"
 #include "proprio/learned.h"
@@ -427,15 +426,6 @@ Analysis analyze(const ReportRecording& r, const ReportOptions& o,
 
 // ---- summaries -------------------------------------------------------------------------
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const size_t lo = static_cast<size_t>(std::floor(pos));
-  const size_t hi = std::min(v.size() - 1, lo + 1);
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
-
 // One row of the summary tables over a group of recordings (a scenario, or all).
 json summaryRow(const std::string& group, const std::vector<const Analysis*>& as, bool localized) {
   int truth = 0, found = 0, missed = 0, detected = 0, false_alarms = 0, link_eval = 0;
@@ -475,8 +465,8 @@ json summaryRow(const std::string& group, const std::vector<const Analysis*>& as
       {"hours", hours},
       {"false_alarms_per_hour", hours > 0 ? json(false_alarms / hours) : json(nullptr)},
       {"recall", truth > 0 ? json(static_cast<double>(found) / truth) : json(nullptr)},
-      {"delay_ms_median", nullable(quantile(delays, 0.5))},
-      {"delay_ms_p95", nullable(quantile(delays, 0.95))},
+      {"delay_ms_median", nullable(stats::quantile(delays, 0.5))},
+      {"delay_ms_p95", nullable(stats::quantile(delays, 0.95))},
       {"delays_ms", delays},
       {"frame_accuracy",
        frames > 0 ? json(static_cast<double>(frames_right) / frames) : json(nullptr)},

@@ -224,10 +224,9 @@ namespace {
 
 // Whether the segment [a, b] of radius r is clear of (does not cut into) every capsule of the
 // arm at its actual pose (MuJoCo's current body poses).
-bool clearOfArm(const mjModel* m, const mjData* d, const std::vector<sim::Capsule>& capsules,
+bool clearOfArm(const mjData* d, const std::vector<sim::Capsule>& capsules,
                 const std::vector<int>& link_body, int base_body, const Vec3& a, const Vec3& b,
                 double r) {
-  (void)m;
   for (const sim::Capsule& c : capsules) {
     const int body = c.link > 0 ? link_body[static_cast<size_t>(c.link)] : base_body;
     const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->xmat + 9 * body);
@@ -663,7 +662,7 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
         r = ep->kind == Kind::kHardObject ? kObjectRadius + kObjectHalfLength : kPusherRadius;
         a = b = p + nrm * (r + ep->approach_gap);
       }
-      if (!clearOfArm(m, d, capsules, link_body, nominal.baseBody(), a, b, r)) ep->t_end = t;
+      if (!clearOfArm(d, capsules, link_body, nominal.baseBody(), a, b, r)) ep->t_end = t;
     }
     if (ep && ep->active(t) && ep->kind != Kind::kForcePush) {
       if (isPost(ep->kind)) {
