@@ -63,6 +63,15 @@ struct DetectorOptions {
   double release_hold_s = 0.15;
   /// Events longer than this are "continuous", shorter ones "single", s (the paper: 1 s).
   double continuous_after_s = 1.0;
+  /// Two levels (the convention of Franka's lower and upper collision thresholds): an event is
+  /// a contact from its announcement and becomes a collision (what a reaction answers) once some
+  /// |τ_ext,i| exceeds its collision threshold: collision_thresholds when given (N·m, size =
+  /// dof), else collision_ratio × the thresholds in force (the adaptive ones once ready). With
+  /// ratio 1 and no collision thresholds (the default) there is one level: every event is a
+  /// collision from its announcement.
+  double collision_ratio = 1.0;
+  JointVector collision_thresholds;
+  bool twoLevels() const { return collision_ratio > 1.0 || collision_thresholds.size() > 0; }
 };
 
 struct Event {
@@ -75,9 +84,21 @@ struct Event {
   JointVector peak_tau_ext;  ///< per joint, the signed τ_ext of largest magnitude, N·m
   double peak_ratio = 0.0;   ///< max over joints and time of |τ_ext,i| / th_i
   double t_peak = 0.0;       ///< time of peak_ratio, s
+  /// It reached the collision level (DetectorOptions::collision_ratio), at t_collision (NaN
+  /// before); with one level, at its announcement.
+  bool collision = false;
+  double t_collision = kOpen;
+  bool two_levels = false;  ///< the detector ran with a collision level above the contact level
   bool ongoing() const { return std::isnan(t_end); }
   /// Duration so far (to t_now while ongoing), s.
   double duration(double t_now) const { return (ongoing() ? t_now : t_end) - t_start; }
+};
+
+/// An event's classes as the learned models decide them (learned.h), each null until decided.
+struct EventClasses {
+  const char* hardness = nullptr;  ///< "hard" / "soft"
+  const char* motion = nullptr;    ///< "static" / "dynamic"
+  const char* intent = nullptr;    ///< "accidental" / "intended"
 };
 
 enum class Transition : std::uint8_t { kNone, kStarted, kEnded };
@@ -87,6 +108,8 @@ struct DetectionState {
   bool over_threshold = false;  ///< this sample: any |τ_ext,i| > th_i
   int link = 0;                 ///< this sample: most distal joint over threshold, 0 if none
   Transition transition = Transition::kNone;
+  bool collision = false;  ///< the ongoing event has reached the collision level
+  bool escalated = false;  ///< it did at this sample (with one level: at kStarted)
 };
 
 /// The adaptive thresholds' state: constructed once, allocation-free per sample.
@@ -148,6 +171,7 @@ class ThresholdDetector {
   const DetectorOptions& options() const { return options_; }
 
  private:
+  bool overCollisionLevel(const JointVector& tau_ext) const;
   DetectorOptions options_;
   Event event_;
   Event candidate_;

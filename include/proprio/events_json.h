@@ -14,14 +14,9 @@ namespace proprio {
 /// One event as a JSON object (one line, no newline). `method` names what produced it.
 /// Extra keys beyond the contract: id, t_detect, peak_tau_ext, peak_ratio, estimator.
 /// With a valid `estimate`, its link, point, force and s fill the event (added keys: residual,
-/// ambiguous, alternatives); with `classes`, its hardness, motion and intent.
-/// The classes of Fig. 7 a classifier gave the event (null members stay null in the JSON).
-struct EventClasses {
-  const char* hardness = nullptr;  ///< "hard" / "soft"
-  const char* motion = nullptr;    ///< "static" / "dynamic"
-  const char* intent = nullptr;    ///< "accidental" / "intended"
-};
-
+/// ambiguous, alternatives); with `classes` (the classes of Fig. 7 a classifier gave the event),
+/// its hardness, motion and intent (null members stay null in the JSON). Two-level events add
+/// level ("contact" / "collision") and t_collision.
 std::string eventToJson(const Event& e, int dof, const std::string& method,
                         const std::string& estimator, double continuous_after_s, double t_now,
                         const ContactEstimate* estimate = nullptr,

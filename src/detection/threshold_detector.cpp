@@ -20,9 +20,31 @@ ThresholdDetector::ThresholdDetector(const DetectorOptions& options) : options_(
   if (!(options.min_duration_s >= 0.0) || !(options.release_hold_s >= 0.0) ||
       !(options.continuous_after_s > 0.0))
     throw Error("detector: durations must be non-negative (continuous_after_s positive)");
+  if (!(options.collision_ratio >= 1.0) || !std::isfinite(options.collision_ratio))
+    throw Error("detector: collision ratio must be finite and at least 1, got " +
+                std::to_string(options.collision_ratio));
+  const auto& ct = options.collision_thresholds;
+  if (ct.size() != 0 && ct.size() != th.size())
+    throw Error("detector: " + std::to_string(ct.size()) + " collision thresholds for " +
+                std::to_string(th.size()) + " joints");
+  for (int j = 0; j < ct.size(); ++j)
+    if (!(ct[j] > 0.0) || !std::isfinite(ct[j]))
+      throw Error("detector: collision threshold of joint " + std::to_string(j + 1) +
+                  " must be positive and finite, got " + std::to_string(ct[j]));
   event_.peak_tau_ext.setZero(th.size());
   candidate_.peak_tau_ext.setZero(th.size());
   event_.t_end = 0.0;  // no event yet: not "ongoing"
+}
+
+// Whether some |τ_ext,i| exceeds its collision threshold (explicit, or the ratio's).
+bool ThresholdDetector::overCollisionLevel(const JointVector& tau_ext) const {
+  const auto& th = options_.thresholds;
+  const auto& ct = options_.collision_thresholds;
+  for (int j = 0; j < th.size(); ++j) {
+    const double level = ct.size() != 0 ? ct[j] : options_.collision_ratio * th[j];
+    if (std::abs(tau_ext[j]) > level) return true;
+  }
+  return false;
 }
 
 void ThresholdDetector::reset() {
@@ -79,6 +101,9 @@ DetectionState ThresholdDetector::update(double t, const JointVector& tau_ext) {
         event_.peak_tau_ext = candidate_.peak_tau_ext;
         event_.peak_ratio = candidate_.peak_ratio;
         event_.t_peak = candidate_.t_peak;
+        event_.collision = false;
+        event_.t_collision = Event::kOpen;
+        event_.two_levels = options_.twoLevels();
         candidate_active_ = false;
         active_ = true;
         releasing_ = false;
@@ -104,7 +129,16 @@ DetectionState ThresholdDetector::update(double t, const JointVector& tau_ext) {
       releasing_ = false;
     }
   }
+  // At the announcement the whole stretch so far counts (a strike's peak may come first).
+  const bool over = st.transition == Transition::kStarted ? overCollisionLevel(event_.peak_tau_ext)
+                                                          : overCollisionLevel(tau_ext);
+  if (active_ && !event_.collision && over) {
+    event_.collision = true;
+    event_.t_collision = t;
+    st.escalated = true;
+  }
   st.in_collision = active_;
+  st.collision = active_ && event_.collision;
   return st;
 }
 

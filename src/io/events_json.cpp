@@ -63,6 +63,10 @@ std::string eventToJson(const Event& e, int dof, const std::string& method,
   for (int k = 0; k < dof; ++k) peak.push_back(e.peak_tau_ext[k]);
   j["peak_tau_ext"] = peak;
   j["peak_ratio"] = e.peak_ratio;
+  if (e.two_levels) {  // the contact / collision levels (DetectorOptions::collision_ratio)
+    j["level"] = e.collision ? "collision" : "contact";
+    j["t_collision"] = e.collision ? json(e.t_collision) : json(nullptr);
+  }
   return j.dump(-1, ' ', false, json::error_handler_t::replace);  // bad UTF-8 from a file: U+FFFD
 }
 

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "proprio/error.h"
 
 namespace proprio {
@@ -120,6 +122,49 @@ TEST(ThresholdDetector, LongContactsAreContinuousAndNearbyBurstsMerge) {
   EXPECT_EQ(run.ended[0].link, 6);
 }
 
+// Two levels: announced as a contact at 1.5 × th, a collision once 2 × th is passed; with one
+// level every event is a collision from its announcement.
+TEST(ThresholdDetector, AContactBecomesACollisionAtTheCollisionLevel) {
+  const auto ramp = [](double t) {  // joint 5 (th 1 N·m): 1.5 from 1 s, 2.5 from 1.2 s
+    return torque({0, 0, 0, 0, t >= 1.2 ? 2.5 : t >= 1.0 ? 1.5 : 0.0, 0, 0});
+  };
+  for (const double ratio : {1.0, 2.0}) {
+    DetectorOptions o = iiwaOptions();
+    o.collision_ratio = ratio;
+    ThresholdDetector d(o);
+    double started = -1, escalated = -1;
+    bool collision_at_start = true;
+    for (int ms = 0; ms < 1500; ++ms) {
+      const DetectionState s = d.update(1e-3 * ms, ramp(1e-3 * ms));
+      if (s.transition == Transition::kStarted) {
+        started = 1e-3 * ms;
+        collision_at_start = s.collision;
+      }
+      if (s.escalated) escalated = 1e-3 * ms;
+      if (s.escalated) EXPECT_TRUE(s.collision && s.in_collision);
+    }
+    EXPECT_NEAR(started, 1.01, 1e-9);
+    EXPECT_EQ(d.event().two_levels, ratio > 1.0);
+    EXPECT_TRUE(d.event().collision);
+    if (ratio == 1.0) {
+      EXPECT_TRUE(collision_at_start);
+      EXPECT_NEAR(escalated, 1.01, 1e-9);
+    } else {
+      EXPECT_FALSE(collision_at_start);
+      EXPECT_NEAR(escalated, 1.2, 1e-9);
+      EXPECT_NEAR(d.event().t_collision, 1.2, 1e-9);
+    }
+  }
+  // Absolute collision thresholds instead of the ratio: joint 5's at 3 N·m is never reached.
+  DetectorOptions o = iiwaOptions();
+  o.collision_thresholds = JointVector::Constant(7, 3.0);
+  ThresholdDetector d(o);
+  for (int ms = 0; ms < 1500; ++ms) d.update(1e-3 * ms, ramp(1e-3 * ms));
+  EXPECT_TRUE(d.event().ongoing());
+  EXPECT_FALSE(d.event().collision);
+  EXPECT_TRUE(std::isnan(d.event().t_collision));
+}
+
 TEST(ThresholdDetector, RejectsBadThresholds) {
   DetectorOptions o = iiwaOptions();
   o.thresholds[2] = 0.0;
@@ -127,6 +172,14 @@ TEST(ThresholdDetector, RejectsBadThresholds) {
   o.thresholds[2] = std::nan("");
   EXPECT_THROW(ThresholdDetector{o}, Error);
   EXPECT_THROW(ThresholdDetector{DetectorOptions{}}, Error);
+  o = iiwaOptions();
+  o.collision_ratio = 0.5;
+  EXPECT_THROW(ThresholdDetector{o}, Error);
+  o.collision_ratio = 1.0;
+  o.collision_thresholds = JointVector::Constant(3, 1.0);
+  EXPECT_THROW(ThresholdDetector{o}, Error);
+  o.collision_thresholds = JointVector::Constant(7, -1.0);
+  EXPECT_THROW(ThresholdDetector{o}, Error);
 }
 
 }  // namespace
