@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -101,6 +102,19 @@ void checkSampleCount(double duration_s, double rate_hz) {
                 " Hz is " + fmt("%.3g", n) + " samples; at most 1e7 in one recording");
 }
 
+// Per-joint values from a flag (empty stays empty: the default); throws naming the flag when
+// their count is not the robot's dof.
+JointVector jointValues(const RobotModel& model, const std::vector<double>& v, const char* flag) {
+  JointVector out;
+  if (v.empty()) return out;
+  if (static_cast<int>(v.size()) != model.dof())
+    throw Error(std::string(flag) + ": " + std::to_string(v.size()) + " values given, robot '" +
+                model.name() + "' has " + std::to_string(model.dof()) + " joints");
+  out.resize(model.dof());
+  for (int j = 0; j < model.dof(); ++j) out[j] = v[static_cast<size_t>(j)];
+  return out;
+}
+
 OfflineOptions makeOptions(const RobotModel& model, const CommonDetectOptions& c, double rate_hz) {
   checkCutoffs(c, rate_hz);
   OfflineOptions o;
@@ -109,14 +123,9 @@ OfflineOptions makeOptions(const RobotModel& model, const CommonDetectOptions& c
   o.monitor.estimator_options.acceleration_cutoff_hz = c.acceleration_cutoff_hz;
   o.monitor.estimator_options.velocity_cutoff_hz = c.velocity_cutoff_hz;
   auto& d = o.monitor.detector;
-  if (!c.thresholds.empty()) {
-    if (static_cast<int>(c.thresholds.size()) != model.dof())
-      throw Error("--thresholds: " + std::to_string(c.thresholds.size()) +
-                  " values given, robot '" + model.name() + "' has " + std::to_string(model.dof()) +
-                  " joints");
-    d.thresholds.resize(model.dof());
-    for (int j = 0; j < model.dof(); ++j) d.thresholds[j] = c.thresholds[static_cast<size_t>(j)];
-  }
+  d.thresholds = jointValues(model, c.thresholds, "--thresholds");
+  d.collision_thresholds = jointValues(model, c.collision_thresholds, "--collision-thresholds");
+  d.collision_ratio = c.collision_ratio;
   d.release_ratio = c.release_ratio;
   d.min_duration_s = c.min_duration_s;
   d.release_hold_s = c.release_hold_s;
@@ -480,20 +489,43 @@ SyntheticOptions syntheticOptions(const SequenceArgs& a) {
 
 // One recording: `o` as given, or with --randomize drawn from its seed (what was drawn goes into
 // meta.json's "randomization").
-// The closed loop of `simulate --react`: the monitor (the robot's defaults) and the reaction
-// run on every output sample, and the reaction's command drives the simulated controller.
+// The closed loop of `simulate --react` and `react-eval`: the monitor and the reaction run on
+// every output sample (with `learned`, the learned models classify each event for the
+// reaction's policy first), and the reaction's command drives the simulated controller.
 struct ClosedLoop {
   CollisionMonitor monitor;
   Reaction reaction;
-  std::vector<char> active;    // per sample: a reaction command was sent after it
-  std::vector<char> started;   // per sample: a reaction started here
-  std::vector<char> detected;  // per sample: an event was announced here
+  std::unique_ptr<LearnedModels> learned;  // null: no classes
+  std::vector<char> active;                // per sample: a reaction command was sent after it
+  std::vector<char> started;               // per sample: a reaction started here
+  std::vector<char> detected;              // per sample: an event was announced here
+  std::vector<char> intended;  // per sample: in an event the learned models called intended
+  int intended_event = 0;
   double last_start = NAN;
-  ClosedLoop(const RobotModel& model, const ReactionOptions& r)
-      : monitor(model), reaction(model, r) {}
+  ClosedLoop(const RobotModel& model, const ReactionOptions& r, const MonitorOptions& m = {},
+             bool classes = false)
+      : monitor(model, m), reaction(model, r) {
+    if (!classes) return;
+    const std::string dir = LearnedModels::defaultDirectory(model);
+    if (dir.empty()) throw Error("--classes: robot '" + model.name() + "' has no shipped models");
+    learned = std::make_unique<LearnedModels>(model, dir);
+    if (learned->estimator() != toString(m.estimator))
+      throw Error("--classes: the models in " + dir + " were trained on the " +
+                  learned->estimator() + " estimate, not " + toString(m.estimator));
+  }
   void attach(SimulationOptions& o) {
     o.react = [this](const Sample& s, const JointVector& q_cmd) -> const ReactionCommand* {
       const MonitorOutput& out = monitor.update(s);
+      if (learned) {
+        const LearnedOutput& lo = learned->update(s, out);
+        if (lo.classified) {
+          reaction.classify(lo.classified_event, {lo.hardness, lo.motion, lo.intent});
+          if (lo.intent && std::string_view(lo.intent) == "intended")
+            intended_event = lo.classified_event;
+        }
+      }
+      intended.push_back(
+          out.detection.in_collision && out.event && out.event->id == intended_event ? 1 : 0);
       const ReactionCommand& c = reaction.update(s, out, &q_cmd);
       detected.push_back(out.detection.transition == Transition::kStarted ? 1 : 0);
       const bool acting = c.mode != ReactionCommand::Mode::kNominal;
@@ -510,7 +542,9 @@ Recording simulateOne(const RobotModel& model, const SimulateArgs& a, Simulation
   if (a.react != "none") {
     ReactionOptions r;
     r.strategy = parseReactionStrategy(a.react);
-    loop = std::make_unique<ClosedLoop>(model, r);
+    MonitorOptions m;
+    m.detector = reactionDetectorOptions();
+    loop = std::make_unique<ClosedLoop>(model, r, m);
     loop->attach(o);
   }
   if (!a.randomize) {
@@ -1320,6 +1354,8 @@ struct ContactOutcome {
   double latency_ms = NAN;  // contact onset to the reaction it started (or its detection)
   double residual = NAN;    // largest |F| from 100 ms after that on, over the peak
   bool during = false;      // it began while a reaction was already on (no latency of its own)
+  bool untouched = true;    // no reaction command was on at any of its samples
+  bool intended = false;    // the learned models called the event over it intended
 };
 
 // Per true event: its first and last sample.
@@ -1342,13 +1378,17 @@ double eventForce(const Recording& rec, size_t i, int e) {
 // `started`: per sample, a reaction (or, without one, a detection) began there; `active`: a
 // reaction's command was on.
 ContactOutcome contactOutcome(const Recording& rec, int e, std::pair<size_t, size_t> se,
-                              const std::vector<char>& started, const std::vector<char>& active) {
+                              const ClosedLoop& loop, bool without_reaction) {
+  const std::vector<char>& started = without_reaction ? loop.detected : loop.started;
+  const std::vector<char>& active = loop.active;
   ContactOutcome c;
   const double t0 = rec.samples[se.first].t, t1 = rec.samples[se.second].t;
   for (size_t i = se.first; i <= se.second; ++i) {
     const double f = eventForce(rec, i, e);
     c.peak_n = std::max(c.peak_n, f);
     if (i > se.first) c.impulse_ns += f * (rec.samples[i].t - rec.samples[i - 1].t);
+    if (active[i]) c.untouched = false;
+    if (loop.intended[i]) c.intended = true;
   }
   c.duration_s = t1 - t0;
   c.during = se.first > 0 && active[se.first - 1];
@@ -1366,11 +1406,11 @@ ContactOutcome contactOutcome(const Recording& rec, int e, std::pair<size_t, siz
   return c;
 }
 
-std::vector<ContactOutcome> contactOutcomes(const Recording& rec, const std::vector<char>& started,
-                                            const std::vector<char>& active) {
+std::vector<ContactOutcome> contactOutcomes(const Recording& rec, const ClosedLoop& loop,
+                                            bool without_reaction) {
   std::vector<ContactOutcome> out;
   for (const auto& [e, se] : eventSpans(rec)) {
-    ContactOutcome c = contactOutcome(rec, e, se, started, active);
+    ContactOutcome c = contactOutcome(rec, e, se, loop, without_reaction);
     if (c.peak_n > 0.0) out.push_back(c);
   }
   return out;
@@ -1383,10 +1423,27 @@ double quantileOf(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
 }
 
+// Reactions (or, without one, detections) that started with no true contact on and none in
+// the 0.3 s before: false alarms of the closed loop.
+int falseStarts(const Recording& rec, const std::vector<char>& started) {
+  int count = 0;
+  size_t last_contact = 0;
+  bool seen = false;
+  for (size_t i = 0; i < started.size() && i < rec.truth.size(); ++i) {
+    if (rec.truth[i].event > 0) {
+      last_contact = i;
+      seen = true;
+    }
+    if (started[i] && (!seen || rec.samples[i].t - rec.samples[last_contact].t > 0.3)) ++count;
+  }
+  return count;
+}
+
 struct ReactRow {
   std::string scenario, strategy;
   std::vector<ContactOutcome> contacts;
   double minutes = 0.0;
+  int false_starts = 0;
 };
 
 // One scenario with one strategy, closed loop: its contacts' outcomes.
@@ -1397,20 +1454,27 @@ void runReaction(const RobotModel& model, const ReactEvalArgs& a, ReactRow& row)
   o.seed = a.seed;
   ReactionOptions r = a.reaction;
   r.strategy = parseReactionStrategy(row.strategy);
-  ClosedLoop loop(model, r);
+  if (!a.policy.empty()) {
+    r.policy.clear();
+    for (const std::string& rule : a.policy) r.policy.push_back(parseReactionRule(rule));
+  }
+  const OfflineOptions m = makeOptions(model, a.common, o.output_rate_hz);
+  ClosedLoop loop(model, r, m.monitor, a.classes);
   loop.attach(o);
   const Recording rec = simulate(model, a.robot, o);
   // Without a reaction, the detection stands for the reaction's start.
   const bool none = r.strategy == ReactionStrategy::kNone;
-  row.contacts = contactOutcomes(rec, none ? loop.detected : loop.started, loop.active);
+  row.contacts = contactOutcomes(rec, loop, none);
   row.minutes = rec.duration() / 60.0;
+  row.false_starts = falseStarts(rec, none ? loop.detected : loop.started);
 }
 
 // The figures of one row, by name, in the table's order.
 std::vector<std::pair<const char*, double>> reactionFigures(const ReactRow& r) {
   std::vector<double> peak, impulse, dur, lat, res;
   double total = 0.0, max_peak = 0.0;
-  int below = 0, judged = 0, over140 = 0, during = 0;
+  int below = 0, judged = 0, over140 = 0, during = 0, untouched = 0, intended = 0;
+  int intended_untouched = 0;
   for (const ContactOutcome& c : r.contacts) {
     peak.push_back(c.peak_n);
     impulse.push_back(c.impulse_ns);
@@ -1425,7 +1489,11 @@ std::vector<std::pair<const char*, double>> reactionFigures(const ReactRow& r) {
       below += c.residual < 0.1;
     }
     over140 += c.peak_n > 140.0;
+    untouched += c.untouched;
+    intended += c.intended;
+    intended_untouched += c.intended && c.untouched;
   }
+  const double n = static_cast<double>(r.contacts.size());
   return {{"contacts", static_cast<double>(r.contacts.size())},
           {"contacts_during_a_reaction", during},
           {"peak_force_n_median", quantileOf(peak, 0.5)},
@@ -1437,7 +1505,58 @@ std::vector<std::pair<const char*, double>> reactionFigures(const ReactRow& r) {
           {"latency_ms_p95", quantileOf(lat, 0.95)},
           {"residual_after_100ms_median", quantileOf(res, 0.5)},
           {"residual_below_10pct_share", judged ? static_cast<double>(below) / judged : NAN},
-          {"peak_over_140n", over140}};
+          {"peak_over_140n", over140},
+          {"contacts_untouched_share", n > 0 ? untouched / n : NAN},
+          {"contacts_classified_intended", intended},
+          {"intended_untouched_share",
+           intended > 0 ? static_cast<double>(intended_untouched) / intended : NAN},
+          {"false_starts", r.false_starts},
+          {"false_starts_per_hour", r.minutes > 0 ? r.false_starts * 60.0 / r.minutes : NAN}};
+}
+
+// The react-eval table: one row per scenario and strategy, a column per figure.
+void printReactionTable(std::ostream& os, const std::vector<ReactRow>& rows) {
+  struct Column {
+    const char* metric;
+    const char* header;
+    int precision;
+  };
+  static const Column columns[] = {
+      {"contacts", "contacts", 0},
+      {"contacts_during_a_reaction", "during", 0},
+      {"peak_force_n_median", "peak N", 1},
+      {"peak_force_n_max", "max N", 0},
+      {"impulse_ns_median", "N*s", 2},
+      {"impulse_ns_per_minute", "N*s/min", 1},
+      {"latency_ms_median", "lat ms", 1},
+      {"latency_ms_p95", "p95 ms", 1},
+      {"residual_below_10pct_share", "<10%@100ms", 2},
+      {"peak_over_140n", ">140N", 0},
+      {"contacts_untouched_share", "untouched", 2},
+      {"contacts_classified_intended", "intended", 0},
+      {"intended_untouched_share", "untouched", 2},
+      {"false_starts", "false", 0},
+  };
+  os << "scenario      strategy   ";
+  const auto width = [](const Column& c) { return std::max<int>(6, std::strlen(c.header)); };
+  char cell[64];
+  for (const Column& c : columns) {
+    std::snprintf(cell, sizeof cell, " %*s", width(c), c.header);
+    os << cell;
+  }
+  os << "\n";
+  for (const ReactRow& r : rows) {
+    const auto f = reactionFigures(r);
+    os << r.scenario << std::string(14 - std::min<size_t>(13, r.scenario.size()), ' ') << r.strategy
+       << std::string(11 - std::min<size_t>(10, r.strategy.size()), ' ');
+    for (const Column& c : columns)
+      for (const auto& [metric, value] : f)
+        if (std::string_view(metric) == c.metric) {
+          std::snprintf(cell, sizeof cell, " %*.*f", width(c), c.precision, value);
+          os << cell;
+        }
+    os << "\n";
+  }
 }
 
 }  // namespace
@@ -1457,24 +1576,12 @@ int runReactEval(const ReactEvalArgs& a) {
               << rows[i].strategy << "\n";
   });
   std::ostream& table = a.json ? std::cerr : std::cout;  // --json: stdout holds the results only
-  table << "scenario      strategy    contacts (during) | peak |F| N median max | impulse N*s "
-           "median per-min | duration s | latency ms median p95 | after 100 ms: residual "
-           "median, <10 % share | peaks > 140 N\n";
+  printReactionTable(table, rows);
   std::vector<ResultRow> results;
-  for (const ReactRow& r : rows) {
-    const auto f = reactionFigures(r);
-    const auto v = [&](size_t k) { return f[k].second; };
-    table << r.scenario << std::string(14 - std::min<size_t>(13, r.scenario.size()), ' ')
-          << r.strategy << std::string(12 - std::min<size_t>(11, r.strategy.size()), ' ')
-          << fmt("%4.0f", v(0)) << " (" << fmt("%3.0f", v(1)) << ")    | " << fmt("%6.1f", v(2))
-          << fmt("%7.0f", v(3)) << "      | " << fmt("%6.2f", v(4)) << fmt("%8.1f", v(5))
-          << "        | " << fmt("%5.2f", v(6)) << "      | " << fmt("%6.1f", v(7))
-          << fmt("%7.1f", v(8)) << "          | " << fmt("%5.2f", v(9)) << fmt("%7.2f", v(10))
-          << "                            | " << fmt("%3.0f", v(11)) << "\n";
-    for (const auto& [metric, value] : f)
+  for (const ReactRow& r : rows)
+    for (const auto& [metric, value] : reactionFigures(r))
       results.push_back({"reaction", r.strategy, metric, value, std::nullopt, r.scenario,
                          static_cast<long>(r.contacts.size()), ""});
-  }
   if (a.json) writeResults(std::cout, results);
   return 0;
 }

@@ -24,6 +24,8 @@ struct CommonDetectOptions {
   std::string adaptive = "auto";  // adaptive thresholds: auto (the robot's default), on, off
   double adaptive_multiple = AdaptiveThresholdOptions{}.multiple;
   double adaptive_floor_fraction = AdaptiveThresholdOptions{}.floor_fraction;
+  double collision_ratio = DetectorOptions{}.collision_ratio;  // two levels when above 1
+  std::vector<double> collision_thresholds;                    // empty: collision_ratio's
 };
 
 struct DetectArgs {
@@ -97,6 +99,10 @@ struct ReactEvalArgs {
   unsigned long seed = 1;
   bool json = false;
   ReactionOptions reaction;
+  std::vector<std::string> policy;  // rules replacing the default policy (reaction.h)
+  bool classes = false;             // the robot's shipped learned models classify each event
+  CommonDetectOptions common;       // the monitor's detector and estimator
+  ReactEvalArgs() { common.min_duration_s = reactionDetectorOptions().min_duration_s; }
 };
 
 struct LocalizeArgs {

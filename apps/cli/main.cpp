@@ -23,6 +23,14 @@ void addDetectorOptions(CLI::App* app, proprio::cli::CommonDetectOptions& o) {
   app->add_option("--thresholds", o.thresholds,
                   "Per-joint thresholds on |tau_ext|, N*m, comma-separated (default: the robot's)")
       ->delimiter(',');
+  app->add_option("--collision-ratio", o.collision_ratio,
+                  "Two levels: an event is a contact until some |tau_ext,i| exceeds this multiple "
+                  "of its threshold, then a collision (what a reaction answers); 1: one level")
+      ->capture_default_str();
+  app->add_option("--collision-thresholds", o.collision_thresholds,
+                  "Two levels: the collision level per joint, N*m, comma-separated (instead of "
+                  "--collision-ratio)")
+      ->delimiter(',');
   app->add_option("--release-ratio", o.release_ratio,
                   "Hysteresis: an event ends when every |tau_ext,i| < ratio*th_i")
       ->capture_default_str();
@@ -355,6 +363,14 @@ int main(int argc, char** argv) {
       ->add_option("--recover-speed", react.reaction.recover_speed,
                    "Recovery: the largest joint speed of the walk back to the plan, rad/s")
       ->capture_default_str();
+  c_react->add_option("--policy", react.policy,
+                      "Reaction policy rules MATCH:STRATEGY tried in order on each event's learned "
+                      "classes (with --classes), replacing the default 'intent=intended:none'; "
+                      "e.g. 'hardness=soft:admittance' '*:reflex'");
+  c_react->add_flag("--classes", react.classes,
+                    "Classify each event with the robot's shipped learned models (200 ms after "
+                    "its start) so that the policy sees its classes");
+  addDetectorOptions(c_react, react.common);
   c_react->add_flag("--json", react.json, "stdout carries only the results object");
 
   proprio::cli::ReportArgs report;

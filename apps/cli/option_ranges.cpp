@@ -23,6 +23,8 @@ const std::map<std::string, Range>& table() {
   static const std::map<std::string, Range> t = {
       {"--thresholds", {0.0, 1e6, true}},
       {"--release-ratio", {0.0, 1.0, true}},
+      {"--collision-ratio", {1.0, 1e6}},
+      {"--collision-thresholds", {0.0, 1e6, true}},
       {"--min-duration", {0.0, 3600.0}},
       {"--release-hold", {0.0, 3600.0}},
       {"--continuous-after", {0.0, 1e6, true}},

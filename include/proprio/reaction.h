@@ -10,14 +10,17 @@
 //   admittance  the position reference follows τ_ext (q̇_ref = τ_ext / D_a): the arm gives way
 //               as a damper would, then holds.
 // Recovery: once the event has ended and hold_s has passed, the normal command returns. Given
-// the normal position reference (the controller's q_cmd), the held reference walks to it at
-// most recover_speed per joint and hands over on reaching it (or after recover_max_s); without
+// the normal position reference (the controller's q_cmd), the held reference moves as the normal
+// one does and closes the gap to it at most recover_speed per joint, and hands over only on
+// reaching it (never with a gap: a step in the reference would throw the arm); without
 // one, the normal command is blended in over recover_s. Constructed once; update() allocates
 // nothing, throws nothing.
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include "proprio/monitor.h"
 
@@ -28,8 +31,27 @@ enum class ReactionStrategy : std::uint8_t { kNone, kStop, kReflex, kCompliance,
 ReactionStrategy parseReactionStrategy(std::string_view name);
 const char* toString(ReactionStrategy s);
 
-struct ReactionOptions {
+/// One row of the reaction policy: the strategy for a collision whose learned classes match.
+/// An empty field matches anything; a class not decided matches only an empty field.
+struct ReactionRule {
+  std::string hardness;  ///< "hard", "soft" or empty
+  std::string motion;    ///< "static", "dynamic" or empty
+  std::string intent;    ///< "accidental", "intended" or empty
   ReactionStrategy strategy = ReactionStrategy::kStop;
+};
+/// "intent=intended:none", "hardness=hard,motion=dynamic:reflex", "*:stop" (matches anything);
+/// throws proprio::Error naming the text otherwise.
+ReactionRule parseReactionRule(std::string_view text);
+/// The default policy: an intended contact (a person guiding the arm) gets no reaction.
+std::vector<ReactionRule> defaultReactionPolicy();
+
+struct ReactionOptions {
+  /// The strategy before the collision's classes are known and when no rule matches.
+  ReactionStrategy strategy = ReactionStrategy::kStop;
+  /// Rules tried in order on the classes the learned models gave the event (Reaction::classify);
+  /// the first match gives the strategy. kNone leaves the contact alone: a collision level
+  /// reached later starts nothing, and a reaction already on recovers at once.
+  std::vector<ReactionRule> policy = defaultReactionPolicy();
   /// Reflex: a retreat along the external torque at detection, Δq = reflex_rad · τ_ext /
   /// max_j |τ_ext,j| (the most loaded joint moves reflex_rad), reached over reflex_s; while the
   /// event lasts after it, the arm keeps giving way as with the admittance. (A torque reflex
@@ -49,11 +71,11 @@ struct ReactionOptions {
   double admittance_max_speed = 0.5;
   /// After the event ended: hold this long, s.
   double hold_s = 0.5;
-  /// Recovery toward the normal reference: its largest joint speed, rad/s; the longest walk,
-  /// s; the handover once every joint is this close, rad. Without a normal reference: the
-  /// blend's duration, s.
+  /// Recovery toward the normal reference: the speed at which the gap to it closes, per joint,
+  /// rad/s (on top of the normal reference's own motion, which the held one follows); the
+  /// handover once every joint is this close, rad. Without a normal reference: the blend's
+  /// duration, s.
   double recover_speed = 0.1;
-  double recover_max_s = 4.0;
   double recover_tolerance = 0.005;
   double recover_s = 1.0;
 };
@@ -79,6 +101,12 @@ struct ReactionCommand {
 
 const char* toString(ReactionCommand::State s);
 
+/// The detector settings for a monitor whose events start a reaction: `base` with an event
+/// announced after 3 ms over threshold instead of 10 ms (a reaction wants the onset sooner;
+/// chosen on simulation seed 2, measured on seed 3 with 0 false starts in 10 min of free motion:
+/// docs/reaction.md).
+DetectorOptions reactionDetectorOptions(DetectorOptions base = {});
+
 class Reaction {
  public:
   /// Throws proprio::Error on bad options.
@@ -86,26 +114,46 @@ class Reaction {
   /// After CollisionMonitor::update(sample) returned `out`; `nominal_q`: the normal position
   /// reference at this sample (the controller's q_cmd) when there is one, for the recovery.
   /// Allocation-free.
+  /// A reaction starts when the monitor's event reaches the collision level
+  /// (DetectionState::escalated; with one level, when it is announced).
   const ReactionCommand& update(const Sample& sample, const MonitorOutput& out,
                                 const JointVector* nominal_q = nullptr);
+  /// The learned models decided the classes of event `event_id` (LearnedOutput::classified):
+  /// the policy's strategy for them applies to that event from the next update on (before its
+  /// collision level: the one it will get; during its reaction: a switch, or with kNone a
+  /// recovery at once). Allocation-free; the strings need not outlive the call.
+  void classify(int event_id, const EventClasses& classes);
+  /// The policy's strategy for these classes.
+  ReactionStrategy choose(const EventClasses& classes) const;
   void reset();
+  /// The strategy of the reaction on now (or the last one).
+  ReactionStrategy strategy() const { return active_; }
   const ReactionCommand& command() const { return cmd_; }
   const ReactionOptions& options() const { return options_; }
 
  private:
-  void start(const Sample& s, const MonitorOutput& out);
+  void start(const Sample& s, const MonitorOutput& out, ReactionStrategy strategy);
+  void applyClasses(const Sample& s, const MonitorOutput& out);
   void react(const Sample& s, const MonitorOutput& out);
   void hold(const JointVector& q);
   void giveWay(const MonitorOutput& out, double dt);
   void keepInLimits(const Sample& s);
   void recover(const Sample& s, const JointVector* nominal_q);
+  void rememberNominal(const JointVector* nominal_q);
   JointVector retreat_, start_q_;  // the reflex's Δq and the pose it starts from
+  JointVector prev_nominal_;       // the normal reference at the previous update
+  bool have_prev_nominal_ = false;
   RobotModel model_;
   ReactionOptions options_;
   ReactionCommand cmd_;
   double t_end_ = 0.0;  // when the event that is being reacted to ended
   bool ended_ = false;
   double last_t_ = 0.0;
+  ReactionStrategy active_ = ReactionStrategy::kNone;
+  int event_id_ = 0;     // the monitor's current event
+  int class_event_ = 0;  // the event classify() was last told of
+  bool class_pending_ = false;
+  ReactionStrategy class_strategy_ = ReactionStrategy::kNone;
 };
 
 }  // namespace proprio

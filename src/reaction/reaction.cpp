@@ -50,6 +50,44 @@ const char* toString(ReactionCommand::State s) {
 
 namespace {
 
+// "key=value" pairs of a rule's match, comma-separated; each key once, each value one of two.
+void parseMatch(std::string_view text, std::string_view whole, ReactionRule& rule) {
+  auto bad = [&](const std::string& why) {
+    return Error("reaction rule '" + std::string(whole) + "': " + why +
+                 " (e.g. 'intent=intended:none', 'hardness=hard,motion=dynamic:reflex', "
+                 "'*:stop')");
+  };
+  if (text == "*") return;
+  while (!text.empty()) {
+    const size_t comma = text.find(',');
+    const std::string_view pair = text.substr(0, comma);
+    text = comma == std::string_view::npos ? std::string_view() : text.substr(comma + 1);
+    const size_t eq = pair.find('=');
+    if (eq == std::string_view::npos) throw bad("'" + std::string(pair) + "' is not key=value");
+    const std::string_view key = pair.substr(0, eq), value = pair.substr(eq + 1);
+    std::string* field = nullptr;
+    const char *a = "", *b = "";
+    if (key == "hardness") {
+      field = &rule.hardness, a = "hard", b = "soft";
+    } else if (key == "motion") {
+      field = &rule.motion, a = "static", b = "dynamic";
+    } else if (key == "intent") {
+      field = &rule.intent, a = "accidental", b = "intended";
+    } else {
+      throw bad("unknown class '" + std::string(key) + "' (hardness, motion, intent)");
+    }
+    if (!field->empty()) throw bad("'" + std::string(key) + "' given twice");
+    if (value != a && value != b)
+      throw bad(std::string(key) + " is '" + a + "' or '" + b + "', got '" + std::string(value) +
+                "'");
+    *field = std::string(value);
+  }
+}
+
+bool matches(const std::string& want, const char* have) {
+  return want.empty() || (have != nullptr && want == have);
+}
+
 void requireNonNegative(double v, const char* what) {
   if (!(v >= 0.0) || !std::isfinite(v))
     throw Error(std::string("reaction: ") + what + " must be finite and not negative, got " +
@@ -57,6 +95,43 @@ void requireNonNegative(double v, const char* what) {
 }
 
 }  // namespace
+
+ReactionRule parseReactionRule(std::string_view text) {
+  const size_t colon = text.rfind(':');
+  if (colon == std::string_view::npos || colon == 0)
+    throw Error("reaction rule '" + std::string(text) +
+                "': MATCH:STRATEGY (e.g. 'intent=intended:none', '*:stop')");
+  ReactionRule rule;
+  rule.strategy = parseReactionStrategy(text.substr(colon + 1));
+  parseMatch(text.substr(0, colon), text, rule);
+  return rule;
+}
+
+DetectorOptions reactionDetectorOptions(DetectorOptions base) {
+  base.min_duration_s = 0.003;
+  return base;
+}
+
+std::vector<ReactionRule> defaultReactionPolicy() {
+  ReactionRule intended;
+  intended.intent = "intended";
+  intended.strategy = ReactionStrategy::kNone;
+  return {intended};
+}
+
+ReactionStrategy Reaction::choose(const EventClasses& c) const {
+  for (const ReactionRule& r : options_.policy)
+    if (matches(r.hardness, c.hardness) && matches(r.motion, c.motion) &&
+        matches(r.intent, c.intent))
+      return r.strategy;
+  return options_.strategy;
+}
+
+void Reaction::classify(int event_id, const EventClasses& classes) {
+  class_event_ = event_id;
+  class_strategy_ = choose(classes);
+  class_pending_ = true;
+}
 
 Reaction::Reaction(const RobotModel& model, const ReactionOptions& options)
     : model_(model), options_(options) {
@@ -67,7 +142,6 @@ Reaction::Reaction(const RobotModel& model, const ReactionOptions& options)
   requireNonNegative(options.hold_s, "hold_s");
   requireNonNegative(options.recover_s, "recover_s");
   requireNonNegative(options.recover_speed, "recover_speed");
-  requireNonNegative(options.recover_max_s, "recover_max_s");
   requireNonNegative(options.recover_tolerance, "recover_tolerance");
   if (!(options.admittance_damping > 0.0) || !std::isfinite(options.admittance_damping))
     throw Error("reaction: admittance_damping must be positive");
@@ -77,6 +151,7 @@ Reaction::Reaction(const RobotModel& model, const ReactionOptions& options)
   const int n = model.dof();
   retreat_.setZero(n);
   start_q_.setZero(n);
+  prev_nominal_.setZero(n);
   cmd_.q_ref.setZero(n);
   cmd_.dq_ref.setZero(n);
   cmd_.tau.setZero(n);
@@ -91,6 +166,9 @@ void Reaction::reset() {
   cmd_.dq_ref.setZero();
   cmd_.damping.setZero();
   ended_ = false;
+  event_id_ = class_event_ = 0;
+  class_pending_ = false;
+  have_prev_nominal_ = false;
 }
 
 void Reaction::hold(const JointVector& q) {
@@ -99,7 +177,11 @@ void Reaction::hold(const JointVector& q) {
   cmd_.dq_ref.setZero();
 }
 
-void Reaction::start(const Sample& s, const MonitorOutput& out) {
+void Reaction::start(const Sample& s, const MonitorOutput& out, ReactionStrategy strategy) {
+  active_ = strategy;
+  cmd_.mode = ReactionCommand::Mode::kHold;
+  cmd_.tau.setZero();
+  cmd_.damping.setZero();
   cmd_.state = ReactionCommand::State::kReacting;
   cmd_.t_start = s.t;
   cmd_.blend = 1.0;
@@ -144,7 +226,7 @@ void Reaction::keepInLimits(const Sample& s) {
 void Reaction::react(const Sample& s, const MonitorOutput& out) {
   const double elapsed = s.t - cmd_.t_start, dt = std::max(0.0, s.t - last_t_);
   last_t_ = s.t;
-  switch (options_.strategy) {
+  switch (active_) {
     case ReactionStrategy::kNone:
     case ReactionStrategy::kStop:
       return;  // holding where it was detected
@@ -178,17 +260,42 @@ void Reaction::react(const Sample& s, const MonitorOutput& out) {
   }
 }
 
+// The classes of the event being reacted to (or about to be) arrived: switch to the policy's
+// strategy for them, or with kNone stop reacting and recover.
+void Reaction::applyClasses(const Sample& s, const MonitorOutput& out) {
+  using State = ReactionCommand::State;
+  if (!class_pending_ || class_event_ != event_id_) return;
+  class_pending_ = false;
+  if (cmd_.state != State::kReacting && cmd_.state != State::kHolding) return;
+  if (class_strategy_ == active_) return;
+  if (class_strategy_ == ReactionStrategy::kNone) {
+    active_ = ReactionStrategy::kNone;
+    cmd_.state = State::kRecovering;
+    hold(s.q);
+    t_end_ = s.t;
+    last_t_ = s.t;
+    return;
+  }
+  start(s, out, class_strategy_);
+}
+
 const ReactionCommand& Reaction::update(const Sample& s, const MonitorOutput& out,
                                         const JointVector* nominal_q) {
   using State = ReactionCommand::State;
-  if (options_.strategy == ReactionStrategy::kNone) return cmd_;
   if (out.status != Status::kOk) return cmd_;  // a bad sample changes nothing
-  const bool started = out.detection.transition == Transition::kStarted;
-  if (started) {
-    start(s, out);
-  } else if (cmd_.state == State::kIdle) {
+  if (out.detection.transition == Transition::kStarted && out.event) event_id_ = out.event->id;
+  if (out.detection.escalated) {
+    // The policy's strategy for this event when its classes are known, else the default.
+    const bool known = class_event_ == event_id_ && class_event_ != 0;
+    const ReactionStrategy strategy = known ? class_strategy_ : options_.strategy;
+    if (known) class_pending_ = false;
+    if (strategy != ReactionStrategy::kNone) start(s, out, strategy);
+  }
+  if (cmd_.state == State::kIdle) {
+    rememberNominal(nominal_q);
     return cmd_;
   }
+  applyClasses(s, out);
   if (!out.detection.in_collision && !ended_) {
     ended_ = true;
     t_end_ = s.t;
@@ -204,11 +311,13 @@ const ReactionCommand& Reaction::update(const Sample& s, const MonitorOutput& ou
     last_t_ = s.t;
   }
   if (cmd_.state == State::kRecovering) recover(s, nominal_q);
+  rememberNominal(nominal_q);
   return cmd_;
 }
 
-// Back to the normal command: the held reference walks to the normal one at most recover_speed
-// (then hands over), or without one the normal command is blended in over recover_s.
+// Back to the normal command: the held reference moves with the normal one and closes the gap
+// to it at most recover_speed (then hands over), or without one the normal command is blended in
+// over recover_s.
 void Reaction::recover(const Sample& s, const JointVector* nominal_q) {
   const double elapsed = s.t - t_end_;
   bool done;
@@ -217,14 +326,15 @@ void Reaction::recover(const Sample& s, const JointVector* nominal_q) {
     const double step = options_.recover_speed * dt;
     double gap = 0.0;
     for (int j = 0; j < cmd_.q_ref.size(); ++j) {
-      const double d = std::clamp((*nominal_q)[j] - cmd_.q_ref[j], -step, step);
+      const double follow = have_prev_nominal_ ? (*nominal_q)[j] - prev_nominal_[j] : 0.0;
+      const double d = follow + std::clamp((*nominal_q)[j] - (cmd_.q_ref[j] + follow), -step, step);
       cmd_.q_ref[j] += d;
       cmd_.dq_ref[j] = dt > 0.0 ? d / dt : 0.0;
       gap = std::max(gap, std::abs((*nominal_q)[j] - cmd_.q_ref[j]));
     }
     cmd_.mode = ReactionCommand::Mode::kHold;
     cmd_.blend = 1.0;
-    done = gap <= options_.recover_tolerance || elapsed >= options_.recover_max_s;
+    done = gap <= options_.recover_tolerance;
   } else {
     cmd_.blend = options_.recover_s > 0.0 ? 1.0 - elapsed / options_.recover_s : 0.0;
     done = cmd_.blend <= 0.0;
@@ -235,6 +345,12 @@ void Reaction::recover(const Sample& s, const JointVector* nominal_q) {
   cmd_.state = ReactionCommand::State::kIdle;
   cmd_.mode = ReactionCommand::Mode::kNominal;
   cmd_.dq_ref.setZero();
+}
+
+// The normal reference's last value, for the recovery to follow its motion.
+void Reaction::rememberNominal(const JointVector* nominal_q) {
+  have_prev_nominal_ = nominal_q && nominal_q->size() == prev_nominal_.size();
+  if (have_prev_nominal_) prev_nominal_ = *nominal_q;
 }
 
 }  // namespace proprio

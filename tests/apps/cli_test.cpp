@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "apps/cli_helpers.h"
 
@@ -69,6 +70,45 @@ TEST_F(Cli, SynthThenDetectFindsThePushes) {
   const auto plain = runCli("detect --data " + rec);
   EXPECT_EQ(plain.out, test::slurp(dir_ / "ev.jsonl"));
   EXPECT_NE(plain.err.find("event recall"), std::string::npos);
+}
+
+// Two levels: each event says whether it reached the collision level; a stricter level leaves
+// more of them contacts; one level (the default) writes neither key.
+TEST_F(Cli, TwoLevelsMarkEachEventAContactOrACollision) {
+  const std::string rec = (dir_ / "rec").string();
+  ASSERT_EQ(runCli("synth --out " + rec + " --duration 30 --seed 3 --force-min 20").code, 0);
+  auto levels = [&](const std::string& flags) {
+    const auto r = runCli("detect --data " + rec + " " + flags);
+    EXPECT_EQ(r.code, 0) << r.err;
+    std::map<std::string, int> count;
+    std::istringstream lines(r.out);
+    std::string line;
+    while (std::getline(lines, line)) {
+      const auto e = nlohmann::json::parse(line);
+      if (!e.contains("level")) {
+        ++count["none"];
+        continue;
+      }
+      const std::string level = e["level"];
+      ++count[level];
+      EXPECT_EQ(e["t_collision"].is_null(), level == "contact") << line;
+      if (level == "collision") {
+        EXPECT_GE(e["t_collision"].get<double>(), e["t_detect"].get<double>());
+        EXPECT_GT(e["peak_ratio"].get<double>(), 5.0);
+      }
+    }
+    return count;
+  };
+  const auto one = levels("");
+  EXPECT_GT(one.at("none"), 0);
+  EXPECT_EQ(one.size(), 1u);
+  const auto two = levels("--collision-ratio 5");
+  EXPECT_EQ(two.count("none"), 0u);
+  EXPECT_GT(two.count("collision") ? two.at("collision") : 0, 0);
+  EXPECT_GT(two.count("contact") ? two.at("contact") : 0, 0);
+  const auto r = runCli("detect --data " + rec + " --collision-thresholds 1,2");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("--collision-thresholds"), std::string::npos) << r.err;
 }
 
 // localize: the events with a point and force on stdout, the results rows with --json (with

@@ -36,6 +36,9 @@ struct Script {
     out.detection.transition = in && !was_in   ? Transition::kStarted
                                : !in && was_in ? Transition::kEnded
                                                : Transition::kNone;
+    // One level: a collision from its announcement.
+    out.detection.collision = in;
+    out.detection.escalated = out.detection.transition == Transition::kStarted;
     return out;
   }
 };
@@ -94,6 +97,37 @@ TEST(Reaction, RecoveryWalksToTheNormalReferenceAtABoundedSpeed) {
   // Held at q(1 s) = 0.1 until 1.7 s, then 0.3 rad to go at 0.2 rad/s.
   EXPECT_NEAR(handed_over, 3.175, 0.002);  // within recover_tolerance (5 mrad): 25 ms early
   EXPECT_NEAR(fastest, 0.2, 1e-9);
+}
+
+TEST(Reaction, RecoveryFollowsAMovingReferenceAndNeverJumps) {
+  ReactionOptions o;
+  o.strategy = ReactionStrategy::kStop;
+  o.hold_s = 0.5;
+  o.recover_speed = 0.1;
+  Reaction r(iiwa(), o);
+  Script sc(1.0, 1.2);
+  bool in = false;
+  double handed_over = -1.0, largest_step = 0.0, gap_at_handover = -1.0;
+  JointVector prev_ref;
+  for (int ms = 0; ms <= 20000 && handed_over < 0; ++ms) {
+    // The plan runs on at 0.3 rad/s, three times the recovery's closing speed.
+    const JointVector nominal = JointVector::Constant(7, 0.3 * 1e-3 * ms);
+    const MonitorOutput& out = sc.at(1e-3 * ms, in);
+    in = out.detection.in_collision;
+    const ReactionCommand& c = r.update(sc.s, out, &nominal);
+    if (c.state == State::kRecovering) {
+      if (prev_ref.size() > 0)
+        largest_step = std::max(largest_step, (c.q_ref - prev_ref).cwiseAbs().maxCoeff());
+      prev_ref = c.q_ref;
+      gap_at_handover = (nominal - c.q_ref).cwiseAbs().maxCoeff();
+    }
+    if (ms > 1000 && c.state == State::kIdle) handed_over = 1e-3 * ms;
+  }
+  // Held at q(1 s) = 0.1 until 1.7 s; the plan is then at 0.51 and the gap 0.41 rad closes at
+  // 0.1 rad/s: about 4.1 s later, with every step the plan's 0.3 mrad plus at most 0.1 mrad.
+  EXPECT_NEAR(handed_over, 1.7 + 0.405 / 0.1, 0.01);
+  EXPECT_LE(largest_step, 0.4e-3 + 1e-9);
+  EXPECT_LE(gap_at_handover, o.recover_tolerance + 1e-9);
 }
 
 TEST(Reaction, ReflexRetreatsAlongTheExternalTorqueThenGivesWay) {
@@ -165,6 +199,76 @@ TEST(Reaction, BadSamplesChangeNothingAndNoneNeverActs) {
   EXPECT_THROW(parseReactionStrategy("dodge"), Error);
   o.admittance_damping = 0.0;
   EXPECT_THROW(Reaction(iiwa(), o), Error);
+}
+
+// Two levels: a contact-level event starts nothing; its collision level starts the reaction.
+TEST(Reaction, StartsAtTheCollisionLevelNotAtTheContactLevel) {
+  ReactionOptions o;
+  o.strategy = ReactionStrategy::kStop;
+  Reaction r(iiwa(), o);
+  Script sc(1.0, 2.0);
+  bool in = false;
+  double started = -1.0;
+  for (int ms = 0; ms <= 2500; ++ms) {
+    MonitorOutput out = sc.at(1e-3 * ms, in);
+    in = out.detection.in_collision;
+    out.detection.collision = in && ms >= 1300;  // the collision level from 1.3 s on
+    out.detection.escalated = ms == 1300;
+    if (r.update(sc.s, out).state == State::kReacting && started < 0) started = 1e-3 * ms;
+  }
+  EXPECT_NEAR(started, 1.3, 1e-9);
+}
+
+// The policy on the learned classes: an intended contact classified before its collision level
+// gets no reaction; one classified intended during a reaction ends it (recovery at once); an
+// accidental soft one gets the rule's strategy.
+TEST(Reaction, ThePolicyFollowsTheLearnedClasses) {
+  ReactionOptions o;
+  o.strategy = ReactionStrategy::kReflex;
+  o.policy = {parseReactionRule("intent=intended:none"),
+              parseReactionRule("hardness=soft,intent=accidental:admittance")};
+  const EventClasses intended{"soft", "dynamic", "intended"};
+  const EventClasses soft{"soft", "static", "accidental"};
+  const EventClasses hard{"hard", "dynamic", "accidental"};
+  Reaction r(iiwa(), o);
+  EXPECT_EQ(r.choose(intended), ReactionStrategy::kNone);
+  EXPECT_EQ(r.choose(soft), ReactionStrategy::kAdmittance);
+  EXPECT_EQ(r.choose(hard), ReactionStrategy::kReflex);  // no rule: the default
+  EXPECT_EQ(r.choose(EventClasses{}), ReactionStrategy::kReflex);
+
+  // Classified (intended) at 1.2 s, collision level at 1.5 s: nothing.
+  auto drive = [&](const EventClasses* classes, int classify_ms, int escalate_ms) {
+    Reaction x(iiwa(), o);
+    Script sc(1.0, 2.0);
+    bool in = false;
+    std::map<int, ReactionCommand> log;
+    for (int ms = 0; ms <= 3000; ++ms) {
+      MonitorOutput out = sc.at(1e-3 * ms, in);
+      in = out.detection.in_collision;
+      Event e;
+      e.id = 1;
+      out.event = in ? &e : nullptr;
+      out.detection.escalated = ms == escalate_ms;
+      if (classes && ms == classify_ms) x.classify(1, *classes);
+      log[ms] = x.update(sc.s, out);
+    }
+    return log;
+  };
+  const auto ignored = drive(&intended, 1200, 1500);
+  for (const auto& [ms, c] : ignored) ASSERT_EQ(c.mode, Mode::kNominal) << ms;
+  const auto ended = drive(&intended, 1200, 1000);  // reacting from 1 s, intended at 1.2 s
+  EXPECT_EQ(ended.at(1100).state, State::kReacting);
+  EXPECT_EQ(ended.at(1201).state, State::kRecovering);
+  const auto switched = drive(&soft, 1200, 1000);
+  EXPECT_EQ(switched.at(1100).state, State::kReacting);
+  EXPECT_GT(switched.at(1250).dq_ref.norm(), 0.0);  // admittance: the reference follows τ_ext
+  EXPECT_NEAR(switched.at(1250).t_start, 1.2, 1e-9);
+
+  EXPECT_EQ(parseReactionRule("*:stop").strategy, ReactionStrategy::kStop);
+  EXPECT_EQ(parseReactionRule("motion=static:compliance").motion, "static");
+  for (const char* bad : {"intent=intended", "intent=maybe:none", "colour=red:stop",
+                          "intent=intended,intent=accidental:none", "hardness:reflex", ":none"})
+    EXPECT_THROW(parseReactionRule(bad), Error) << bad;
 }
 
 TEST(Reaction, UpdateAllocatesNothing) {
