@@ -54,7 +54,7 @@ file(WRITE ${PROPRIO_ROS_DEVEL}/setup.bash
   "export PYTHONPATH=${PROPRIO_ROS_DEVEL}/python\${PYTHONPATH:+:\$PYTHONPATH}\n")
 
 # Messages: C++ headers (gencpp) for the node and tests, Python modules (genpy) for rostopic.
-set(msg_names CollisionEvent CollisionState)
+set(msg_names CollisionEvent CollisionState ReactionCommand)
 set(msg_headers "")
 set(msg_py "")
 set(inc -Iproprio_msgs:${CMAKE_CURRENT_SOURCE_DIR}/msg -Istd_msgs:/usr/share/std_msgs/msg

@@ -8,6 +8,7 @@
 #include <geometry_msgs/WrenchStamped.h>
 #include <proprio_msgs/CollisionEvent.h>
 #include <proprio_msgs/CollisionState.h>
+#include <proprio_msgs/ReactionCommand.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
 #include <visualization_msgs/Marker.h>
@@ -26,6 +27,7 @@
 #include "proprio/learned.h"
 #include "proprio/live_input.h"
 #include "proprio/monitor.h"
+#include "proprio/reaction.h"
 
 namespace {
 
@@ -56,6 +58,11 @@ class CollisionNode {
       mo.detector.thresholds.resize(static_cast<int>(th.size()));
       for (size_t i = 0; i < th.size(); ++i) mo.detector.thresholds[static_cast<int>(i)] = th[i];
     }
+    const std::vector<double> cth = param<std::vector<double>>(pnh, "collision_thresholds", {});
+    mo.detector.collision_thresholds.resize(static_cast<int>(cth.size()));
+    for (size_t i = 0; i < cth.size(); ++i)
+      mo.detector.collision_thresholds[static_cast<int>(i)] = cth[i];
+    mo.detector.collision_ratio = param(pnh, "collision_ratio", mo.detector.collision_ratio);
     mo.detector.release_ratio = param(pnh, "release_ratio", 0.7);
     mo.detector.min_duration_s = param(pnh, "min_duration", 0.01);
     mo.detector.release_hold_s = param(pnh, "release_hold", 0.15);
@@ -116,6 +123,7 @@ class CollisionNode {
         ROS_INFO("proprio: learned models: %s", learned_->describe().c_str());
       }
     }
+    setUpReaction(pnh);
     frame_id_ = param<std::string>(pnh, "frame_id", "world");
     marker_scale_ = param(pnh, "marker_scale", 0.005);
 
@@ -125,6 +133,7 @@ class CollisionNode {
     wrench_pub_ = pnh.advertise<geometry_msgs::WrenchStamped>("wrench", 100);
     point_pub_ = pnh.advertise<geometry_msgs::PointStamped>("contact_point", 100);
     marker_pub_ = pnh.advertise<visualization_msgs::Marker>("marker", 100);
+    if (reaction_) reaction_pub_ = pnh.advertise<proprio_msgs::ReactionCommand>("reaction", queue);
     const std::string js_topic = param<std::string>(pnh, "joint_states_topic", "joint_states");
     js_sub_ = nh.subscribe(js_topic, queue, &CollisionNode::onJointState, this,
                            ros::TransportHints().tcpNoDelay());
@@ -151,6 +160,52 @@ class CollisionNode {
   }
 
  private:
+  // ~reaction (a strategy, "none": off) and ~reaction_policy (rules on the learned classes).
+  void setUpReaction(const ros::NodeHandle& pnh) {
+    const std::string strategy = param<std::string>(pnh, "reaction", "none");
+    proprio::ReactionOptions ro;
+    try {
+      ro.strategy = proprio::parseReactionStrategy(strategy);
+      const auto rules = param<std::vector<std::string>>(pnh, "reaction_policy", {});
+      if (!rules.empty()) ro.policy.clear();
+      for (const std::string& r : rules) ro.policy.push_back(proprio::parseReactionRule(r));
+    } catch (const proprio::Error& e) {
+      throw proprio::Error(std::string("parameter ~reaction / ~reaction_policy: ") + e.what());
+    }
+    if (ro.strategy == proprio::ReactionStrategy::kNone) return;
+    reaction_ = std::make_unique<proprio::Reaction>(model_, ro);
+    const int n = model_.dof();
+    for (auto* v : {&reaction_msg_.position, &reaction_msg_.velocity, &reaction_msg_.effort,
+                    &reaction_msg_.damping})
+      v->resize(static_cast<size_t>(n));
+    ROS_INFO("proprio: reaction %s published on ~reaction", strategy.c_str());
+  }
+
+  void publishReaction(const proprio::Sample& s, const proprio::MonitorOutput& out,
+                       const ros::Time& stamp, Clock::time_point received) {
+    const proprio::ReactionCommand& c = reaction_->update(s, out);
+    auto& m = reaction_msg_;
+    m.header.stamp = stamp;
+    m.header.frame_id = frame_id_;
+    m.strategy = proprio::toString(reaction_->strategy());
+    m.state = proprio::toString(c.state);
+    m.mode = c.mode == proprio::ReactionCommand::Mode::kHold     ? "hold"
+             : c.mode == proprio::ReactionCommand::Mode::kTorque ? "torque"
+                                                                 : "nominal";
+    m.blend = c.blend;
+    for (int j = 0; j < model_.dof(); ++j) {
+      const auto k = static_cast<size_t>(j);
+      m.position[k] = c.q_ref[j];
+      m.velocity[k] = c.dq_ref[j];
+      m.effort[k] = c.tau[j];
+      m.damping[k] = c.damping[j];
+    }
+    m.t_start = c.t_start;
+    m.event_id = out.event && out.event->ongoing() ? static_cast<uint32_t>(out.event->id) : 0;
+    m.latency_us = std::chrono::duration<float, std::micro>(Clock::now() - received).count();
+    reaction_pub_.publish(m);
+  }
+
   void logIssue(const proprio::LiveVerdict& v, const char* topic) {
     if (v.has_issue && v.first)
       ROS_WARN("proprio: %s: %s (logged once; counted)", topic, proprio::describe(v.issue));
@@ -174,6 +229,7 @@ class CollisionNode {
       monitor_->reset();
       if (localizer_) localizer_->reset();
       if (learned_) learned_->reset();
+      if (reaction_) reaction_->reset();
     }
     const proprio::Sample& s = input_->sample();
     const proprio::MonitorOutput& out = monitor_->update(s);
@@ -184,6 +240,7 @@ class CollisionNode {
         classes_id_ = lo.classified_event;
         classes_ = {lo.hardness, lo.motion, lo.intent};
         classified_now = true;
+        if (reaction_) reaction_->classify(classes_id_, classes_);
       }
     }
     if (out.status != proprio::Status::kOk && out.status != proprio::Status::kWarmingUp) {
@@ -200,6 +257,7 @@ class CollisionNode {
       if (tr != proprio::Transition::kNone || estimated || classified_now)
         publishEvent(*out.event, tr, localizer_ ? &localizer_->estimate() : nullptr, s.t, stamp);
     }
+    if (reaction_) publishReaction(s, out, stamp, received);
     state_.header.stamp = stamp;
     state_.header.frame_id = frame_id_;
     state_.in_collision = out.detection.in_collision;
@@ -302,11 +360,13 @@ class CollisionNode {
   std::unique_ptr<proprio::LiveInput> input_;
   std::unique_ptr<proprio::EventLocalizer> localizer_;
   std::unique_ptr<proprio::LearnedModels> learned_;
+  std::unique_ptr<proprio::Reaction> reaction_;  // null without ~reaction
+  proprio_msgs::ReactionCommand reaction_msg_;
   proprio::EventClasses classes_;
   int classes_id_ = 0;
   std::string estimator_name_, method_, frame_id_;
   double marker_scale_ = 0.005;
-  ros::Publisher state_pub_, event_pub_, wrench_pub_, point_pub_, marker_pub_;
+  ros::Publisher state_pub_, event_pub_, wrench_pub_, point_pub_, marker_pub_, reaction_pub_;
   ros::Subscriber js_sub_, ext_sub_;
   proprio_msgs::CollisionState state_;
   std::array<bool, 8> status_logged_{};

@@ -12,6 +12,7 @@
 #include "proprio/event_localizer.h"
 #include "proprio/live_input.h"
 #include "proprio/monitor.h"
+#include "proprio/reaction.h"
 #include "proprio/simulator.h"
 #include "ros_harness.h"
 
@@ -170,6 +171,54 @@ TEST_F(RosNode, EventsMatchTheLibraryAndTheTruth) {
   EXPECT_TRUE(node->running());
 }
 
+// ~reaction: one command per accepted sample, the library's (a stop from each event's detection,
+// holding the pose it had then), with its in-node latency.
+TEST_F(RosNode, PublishesTheReactionCommandOfTheLibrary) {
+  const std::string log = kWork + "/node_reaction.log";
+  auto node = rostest::launchNode("iiwa14.launch",
+                                  {"node_name:=proprio_react", "joint_states:=/test/react_states",
+                                   "reaction:=stop", "localizer:=none", "learned_models:=none"},
+                                  log);
+  rostest::NodeClient client("/proprio_react", "/test/react_states");
+  ASSERT_TRUE(client.waitConnected(60.0)) << node->log();
+  const Recording rec = recording();
+  const std::vector<Message> msgs = messagesOf(model_, rec);
+  // The expectation: the library over the same messages.
+  LiveInput input(model_);
+  CollisionMonitor monitor(model_);
+  ReactionOptions ro;
+  ro.strategy = ReactionStrategy::kStop;
+  Reaction reaction(model_, ro);
+  std::vector<std::pair<std::string, double>> expected;  // state and q_ref[0] per sample
+  for (const Message& m : msgs) {
+    const double t = static_cast<double>(std::llround((1000.0 + m.t) * 1e9)) / 1e9;
+    if (!input.jointState(t, m.names, m.position, m.velocity, m.effort).accept) continue;
+    const MonitorOutput& out = monitor.update(input.sample());
+    if (out.status != Status::kOk && out.status != Status::kWarmingUp) continue;
+    const ReactionCommand& c = reaction.update(input.sample(), out);
+    expected.emplace_back(toString(c.state), c.q_ref[0]);
+  }
+  client.play(msgs, 2.0);
+  ASSERT_TRUE(client.waitStates(expected.size(), 30.0)) << client.stateCount();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const auto got = client.reactions();
+  ASSERT_EQ(got.size(), expected.size());
+  size_t reacting = 0;
+  std::vector<double> latency;
+  for (size_t i = 0; i < got.size(); ++i) {
+    ASSERT_EQ(got[i].state, expected[i].first) << i;
+    ASSERT_EQ(got[i].position.size(), 7u);
+    EXPECT_NEAR(got[i].position[0], expected[i].second, 1e-12) << i;
+    reacting += got[i].state == "reacting";
+    if (got[i].state != "idle") EXPECT_EQ(got[i].mode, "hold") << i;
+    latency.push_back(got[i].latency_us);
+  }
+  EXPECT_GT(reacting, 0u);
+  std::printf("reaction in node (%zu messages): latency median %.1f us, p99 %.1f us\n", got.size(),
+              quantile(latency, 0.5), quantile(latency, 0.99));
+  node->stop();
+}
+
 TEST_F(RosNode, SurvivesWhatRealSystemsDoToAStream) {
   const std::string log = kWork + "/node_bad.log";
   auto node = rostest::launchNode("iiwa14.launch", {"joint_states:=/test/bad_joint_states"}, log);
@@ -322,6 +371,7 @@ TEST_F(RosNode, RefusesBadParametersNamingThem) {
   refuses("localizer:=nowhere", "parameter ~localizer: 'nowhere' is not surface, paper or none");
   refuses("adaptive_thresholds:=sometimes",
           "parameter ~adaptive_thresholds: 'sometimes' is not auto, on or off");
+  refuses("reaction:=dodge", "parameter ~reaction / ~reaction_policy: reaction strategy");
   const std::string no_models = kWork + "/no_such_models";
   refuses("learned_models:=" + no_models, no_models);
 }

@@ -8,6 +8,7 @@
 #include <netinet/in.h>
 #include <proprio_msgs/CollisionEvent.h>
 #include <proprio_msgs/CollisionState.h>
+#include <proprio_msgs/ReactionCommand.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
 #include <signal.h>
@@ -186,6 +187,8 @@ class NodeClient {
                               ros::TransportHints().tcpNoDelay());
     event_sub_ = nh.subscribe(node + "/events", 10000, &NodeClient::onEvent, this,
                               ros::TransportHints().tcpNoDelay());
+    reaction_sub_ = nh.subscribe(node + "/reaction", 100000, &NodeClient::onReaction, this,
+                                 ros::TransportHints().tcpNoDelay());
     input_topic_ = input_topic;
   }
 
@@ -254,6 +257,10 @@ class NodeClient {
     std::lock_guard<std::mutex> lock(mutex_);
     return events_;
   }
+  std::vector<proprio_msgs::ReactionCommand> reactions() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return reactions_;
+  }
   /// Publish-to-receive time of each state whose input this client sent, µs.
   std::vector<double> roundTripUs() {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -263,6 +270,7 @@ class NodeClient {
     std::lock_guard<std::mutex> lock(mutex_);
     states_.clear();
     events_.clear();
+    reactions_.clear();
     round_trip_us_.clear();
     sent_.clear();
   }
@@ -281,8 +289,14 @@ class NodeClient {
     events_.push_back(*m);
   }
 
+  void onReaction(const proprio_msgs::ReactionCommand::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    reactions_.push_back(*m);
+  }
+
   ros::Publisher pub_;
-  ros::Subscriber state_sub_, event_sub_;
+  ros::Subscriber state_sub_, event_sub_, reaction_sub_;
+  std::vector<proprio_msgs::ReactionCommand> reactions_;
   std::string input_topic_;
   std::mutex mutex_;
   std::vector<proprio_msgs::CollisionState> states_;

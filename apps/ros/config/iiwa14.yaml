@@ -8,6 +8,10 @@ estimator: momentum                # momentum | direct | robot
 calibration: ""                    # a model-error calibration file (proprio calibrate); "" = none
 # thresholds: [2.5, 2.5, 2.0, 2.0, 1.0, 1.0, 1.0]   # N m; default: the model's (models/iiwa14/robot.json)
 release_ratio: 0.7
+collision_ratio: 1.0               # two levels above 1: a contact becomes a collision at this x threshold
+# collision_thresholds: [...]      # N m per joint, instead of collision_ratio
+reaction: none                     # none | stop | reflex | compliance | admittance: publish ~reaction
+# reaction_policy: ["intent=intended:none"]   # rules MATCH:STRATEGY on the learned classes
 min_duration: 0.01                 # s over threshold before an event is announced
 release_hold: 0.15                 # s below release before it ends
 continuous_after: 1.0              # s: longer events are "continuous"

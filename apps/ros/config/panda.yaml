@@ -7,6 +7,10 @@ estimator: momentum                # momentum | direct | robot (the hand is not 
 calibration: ""                    # a model-error calibration file (proprio calibrate); "" = none
 # thresholds: default: the model's (models/panda/robot.json)
 release_ratio: 0.7
+collision_ratio: 1.0               # two levels above 1: a contact becomes a collision at this x threshold
+# collision_thresholds: [...]      # N m per joint, instead of collision_ratio
+reaction: none                     # none | stop | reflex | compliance | admittance: publish ~reaction
+# reaction_policy: ["intent=intended:none"]   # rules MATCH:STRATEGY on the learned classes
 min_duration: 0.01
 release_hold: 0.15
 continuous_after: 1.0

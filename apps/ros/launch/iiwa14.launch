@@ -7,6 +7,8 @@
   <arg name="learned_models" default="default"/>
   <arg name="calibration" default=""/>
   <arg name="adaptive_thresholds" default="auto"/>
+  <arg name="reaction" default="none"/>
+  <arg name="collision_ratio" default="1.0"/>
   <arg name="node_name" default="proprio"/>
   <node pkg="proprio_ros" type="proprio_node" name="$(arg node_name)" output="screen" required="true">
     <rosparam command="load" file="$(find proprio_ros)/config/iiwa14.yaml"/>
@@ -16,5 +18,7 @@
     <param name="learned_models" value="$(arg learned_models)"/>
     <param name="calibration" value="$(arg calibration)"/>
     <param name="adaptive_thresholds" value="$(arg adaptive_thresholds)"/>
+    <param name="reaction" value="$(arg reaction)"/>
+    <param name="collision_ratio" value="$(arg collision_ratio)"/>
   </node>
 </launch>
