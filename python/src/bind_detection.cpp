@@ -114,6 +114,19 @@ void bindMonitorOptions(py::module_& m) {
       .PROPRIO_OPTION("adaptive_floor_fraction", detector.adaptive.floor_fraction, "")
       .PROPRIO_OPTION("adaptive_window_s", detector.adaptive.window_s, "")
       .PROPRIO_OPTION("adaptive_warmup_s", detector.adaptive.warmup_s, "")
+      .PROPRIO_OPTION("collision_ratio", detector.collision_ratio,
+                      "Two levels: the collision level as a multiple of the thresholds.")
+      .def_property(
+          "collision_thresholds",
+          [](const MonitorOptions& o) -> py::object {
+            if (o.detector.collision_thresholds.size() == 0) return py::none();
+            return toArray(o.detector.collision_thresholds);
+          },
+          [](MonitorOptions& o, py::handle v) {
+            o.detector.collision_thresholds =
+                v.is_none() ? JointVector() : jointVector(v, -1, "collision_thresholds");
+          },
+          "Two levels: the collision level per joint, N*m; None: collision_ratio's.")
       .PROPRIO_OPTION("release_ratio", detector.release_ratio, "")
       .PROPRIO_OPTION("min_duration_s", detector.min_duration_s, "")
       .PROPRIO_OPTION("release_hold_s", detector.release_hold_s, "")
@@ -146,6 +159,8 @@ void bindEvent(py::module_& m) {
       .def_property_readonly("peak_tau_ext", [](const Event& e) { return toArray(e.peak_tau_ext); })
       .def_readonly("peak_ratio", &Event::peak_ratio)
       .def_readonly("t_peak", &Event::t_peak)
+      .def_readonly("collision", &Event::collision, "It reached the collision level.")
+      .def_readonly("t_collision", &Event::t_collision, "When (NaN before).")
       .def_property_readonly("ongoing", &Event::ongoing)
       .def("duration", &Event::duration, py::arg("t_now"))
       .def("__repr__", [](const Event& e) {
@@ -338,6 +353,10 @@ void bindOutput(py::module_& m) {
       .def_property_readonly("over_threshold",
                              [](const OwnedOutput& o) { return o.out.detection.over_threshold; })
       .def_property_readonly("link", [](const OwnedOutput& o) { return o.out.detection.link; })
+      .def_property_readonly("collision",
+                             [](const OwnedOutput& o) { return o.out.detection.collision; })
+      .def_property_readonly("escalated",
+                             [](const OwnedOutput& o) { return o.out.detection.escalated; })
       .def_property_readonly("transition",
                              [](const OwnedOutput& o) {
                                switch (o.out.detection.transition) {

@@ -179,15 +179,7 @@ class PyEventLocalizer {
       : model_(model), loc_(model_, jointVector(thresholds, model.dof(), "thresholds"), o) {}
   bool update(double t, py::handle q, py::handle dq, py::handle tau, const OwnedOutput& out,
               py::handle ext) {
-    Sample s = Sample::zeros(model_.dof());
-    s.t = t;
-    s.q = jointVector(q, model_.dof(), "q");
-    s.tau = jointVector(tau, model_.dof(), "tau");
-    s.has_dq = !dq.is_none();
-    if (s.has_dq) s.dq = jointVector(dq, model_.dof(), "dq");
-    s.has_tau_ext_robot = !ext.is_none();
-    if (s.has_tau_ext_robot) s.tau_ext_robot = jointVector(ext, model_.dof(), "tau_ext_robot");
-    return loc_.update(s, out.out);
+    return loc_.update(sampleOf(model_.dof(), t, q, dq, tau, ext), out.out);
   }
   PyEstimate estimate() const { return {loc_.estimate(), model_.dof()}; }
   double peakTime() const { return loc_.peakTime(); }

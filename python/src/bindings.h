@@ -11,5 +11,6 @@ void bindDetection(pybind11::module_& m);
 void bindLocalization(pybind11::module_& m);
 void bindSimulation(pybind11::module_& m);
 void bindLearned(pybind11::module_& m);
+void bindReaction(pybind11::module_& m);
 
 }  // namespace proprio::python

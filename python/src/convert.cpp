@@ -89,4 +89,16 @@ void setOptions(py::object target, const py::kwargs& kwargs, const char* what) {
   }
 }
 
+Sample sampleOf(int dof, double t, py::handle q, py::handle dq, py::handle tau, py::handle ext) {
+  Sample s = Sample::zeros(dof);
+  s.t = t;
+  s.q = jointVector(q, dof, "q");
+  s.tau = jointVector(tau, dof, "tau");
+  s.has_dq = !dq.is_none();
+  if (s.has_dq) s.dq = jointVector(dq, dof, "dq");
+  s.has_tau_ext_robot = !ext.is_none();
+  if (s.has_tau_ext_robot) s.tau_ext_robot = jointVector(ext, dof, "tau_ext_robot");
+  return s;
+}
+
 }  // namespace proprio::python

@@ -28,6 +28,10 @@ Array matrix(py::handle h, py::ssize_t rows, py::ssize_t cols, const char* what)
 /// `h` as a float64 array of `rows` values (rows < 0: any); ValueError naming `what`.
 Array vector(py::handle h, py::ssize_t rows, const char* what);
 
+/// One sample from arrays (dq and tau_ext_robot may be None: absent), each checked to hold dof
+/// values; ValueError naming the field otherwise.
+Sample sampleOf(int dof, double t, py::handle q, py::handle dq, py::handle tau, py::handle ext);
+
 /// Row i of a rows × dof C-contiguous array as the sample's field.
 inline void copyRow(const double* data, py::ssize_t i, int dof, JointVector& out) {
   out.resize(dof);

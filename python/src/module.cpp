@@ -15,4 +15,5 @@ PYBIND11_MODULE(_core, m) {
   proprio::python::bindLocalization(m);
   proprio::python::bindSimulation(m);
   proprio::python::bindLearned(m);
+  proprio::python::bindReaction(m);
 }

@@ -145,3 +145,46 @@ def test_learned_models_classify_the_events(mixed_dir):
         assert c["hardness"] in ("hard", "soft") and c["event"] >= 1
     with pytest.raises(proprio.Error):
         proprio.run_learned(rec, models_dir="/nonexistent")
+
+
+def test_reaction_beside_the_monitor(mixed_dir, iiwa):
+    """A stop from each collision's announcement, holding the pose it had then; the policy."""
+    rec = proprio.Recording.load(mixed_dir)
+    monitor = proprio.CollisionMonitor(iiwa)
+    reaction = proprio.Reaction(iiwa, strategy="stop", hold_s=0.2)
+    assert reaction.options.policy == ["intent=intended:none"]
+    starts, held = [], []
+    for i in range(len(rec)):
+        out = monitor.update(rec.t[i], rec.q[i], rec.dq[i], rec.tau[i])
+        cmd = reaction.update(rec.t[i], rec.q[i], rec.dq[i], rec.tau[i], out)
+        if out.transition == "started":
+            starts.append(i)
+            assert cmd.state == "reacting" and cmd.mode == "hold" and cmd.blend == 1.0
+            np.testing.assert_array_equal(cmd.q_ref, rec.q[i])
+        elif cmd.state == "reacting":
+            held.append(cmd.q_ref)
+    assert starts and held
+    assert reaction.strategy == "stop"
+    # The policy on classes, and its rules checked.
+    r = proprio.Reaction(iiwa, strategy="reflex", policy=["hardness=soft:admittance", "*:stop"])
+    assert r.choose(hardness="soft", intent="accidental") == "admittance"
+    assert r.choose(hardness="hard") == "stop"
+    assert proprio.Reaction(iiwa, strategy="reflex").choose(intent="intended") == "none"
+    with pytest.raises(proprio.Error, match="reaction rule 'hardness=squishy:stop'"):
+        proprio.Reaction(iiwa, policy=["hardness=squishy:stop"])
+    with pytest.raises(proprio.Error, match="reaction strategy"):
+        proprio.ReactionOptions(strategy="dodge")
+    with pytest.raises(ValueError, match="nominal_q"):
+        r.update(0.0, np.zeros(7), None, np.zeros(7), out, nominal_q=np.zeros(3))
+
+
+def test_two_levels_in_python(mixed_dir, iiwa):
+    rec = proprio.Recording.load(mixed_dir)
+    one = proprio.detect(rec)
+    two = proprio.detect(rec, collision_ratio=4.0)
+    assert len(one.events) == len(two.events) > 0
+    assert all(e.collision for e in one.events)
+    assert all(e.collision == (e.peak_ratio > 4.0) for e in two.events)
+    assert any(not e.collision for e in two.events) or all(e.peak_ratio > 4.0 for e in two.events)
+    levels = [j.get("level") for j in two.events_json()]
+    assert levels == ["collision" if e.collision else "contact" for e in two.events]
