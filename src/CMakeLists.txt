@@ -49,8 +49,9 @@ proprio_library(core
   live/live_input.cpp
   reaction/reaction.cpp
   sim/geometry.cpp
-  eval/paper.cpp)
-target_link_libraries(proprio_core PUBLIC Eigen3::Eigen
+  eval/paper.cpp
+  util/parallel.cpp)
+target_link_libraries(proprio_core PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE mujoco::mujoco nlohmann_json::nlohmann_json)
 # Where the built-in models are: the source tree while it exists, else the install prefix's
 # (PROPRIO_MODELS_DIR in the environment overrides both at run time).

@@ -40,6 +40,7 @@ proprio_add_test(test_detection detection/detector_test.cpp detection/monitor_te
                  detection/realtime_test.cpp detection/adaptive_thresholds_test.cpp)
 proprio_add_test(test_calibration calibration/calibration_test.cpp)
 proprio_add_test(test_io io/recording_test.cpp io/atomic_file_test.cpp io/robustness_test.cpp)
+proprio_add_test(test_util util/parallel_test.cpp)
 proprio_add_test(test_eval eval/detection_eval_test.cpp)
 proprio_add_test(test_cli apps/cli_test.cpp apps/realdata_test.cpp apps/robustness_cli_test.cpp)
 add_dependencies(test_cli proprio)

@@ -5,16 +5,15 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
-#include <future>
 #include <map>
 #include <set>
-#include <thread>
 
 #include "estimation/observer_step.h"
 #include "eval/split.h"
 #include "proprio/calibration.h"
 #include "proprio/error.h"
 #include "proprio/offline.h"
+#include "proprio/parallel.h"
 #include "proprio/recording.h"
 
 namespace proprio {
@@ -24,16 +23,12 @@ namespace {
 
 const Eigen::Vector3d kUp(0.0, 0.0, 9.81);  // −gravity: Φ θ is the torque that holds the arm
 
-// Runs fn(worker, begin, end) over [0, count) on every core.
+// Runs fn(worker, begin, end) over [0, count) in one contiguous slice per worker (each
+// worker keeps its own accumulators, indexed by `worker`).
 template <typename Fn>
-void parallelFor(size_t count, Fn fn) {
-  const size_t workers = std::max(1u, std::thread::hardware_concurrency());
-  std::vector<std::future<void>> jobs;
-  for (size_t w = 0; w < workers; ++w) {
-    const size_t a = count * w / workers, b = count * (w + 1) / workers;
-    jobs.push_back(std::async(std::launch::async, [&fn, w, a, b] { fn(w, a, b); }));
-  }
-  for (auto& j : jobs) j.get();
+void slicesOnAllCores(size_t count, Fn fn) {
+  const size_t workers = workerCount();
+  parallelFor(workers, [&](size_t w) { fn(w, count * w / workers, count * (w + 1) / workers); });
 }
 
 }  // namespace
@@ -119,7 +114,7 @@ Calibration fitCalibration(const RobotModel& model, const std::vector<std::strin
   // Every recording through the uncorrected monitor, and which samples are contact-free.
   std::vector<Prepared> data(recordings.size());
   std::vector<std::string> problems(recordings.size());
-  parallelFor(recordings.size(), [&](size_t, size_t a, size_t b) {
+  slicesOnAllCores(recordings.size(), [&](size_t, size_t a, size_t b) {
     for (size_t r = a; r < b; ++r) {
       try {
         Prepared& p = data[r];
@@ -199,9 +194,9 @@ Calibration fitCalibration(const RobotModel& model, const std::vector<std::strin
                 " parameters; record more free motion)");
 
   // A pass over every recording (both cores): fn(worker, recording, sample, Φ).
-  const size_t workers = std::max(1u, std::thread::hardware_concurrency());
+  const size_t workers = workerCount();
   auto pass = [&](const auto& fn) {
-    parallelFor(data.size(), [&](size_t w, size_t a, size_t b) {
+    slicesOnAllCores(data.size(), [&](size_t w, size_t a, size_t b) {
       ColumnStream stream(model, run, o.inertial, o.velocity_cutoff_hz);
       for (size_t r = a; r < b; ++r)
         stream.run(data[r].rec, [&](size_t i, const Eigen::MatrixXd& phi) {

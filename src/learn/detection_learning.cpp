@@ -3,19 +3,16 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <future>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <thread>
 
 #include "eval/split.h"
 #include "learn/features.h"
@@ -28,6 +25,7 @@
 #include "proprio/monitor.h"
 #include "proprio/offline.h"
 #include "proprio/paper.h"
+#include "proprio/parallel.h"
 #include "proprio/skeleton.h"
 
 namespace proprio {
@@ -96,35 +94,16 @@ Prepared prepare(const RobotModel& model, const std::string& dir, const Learning
   return p;
 }
 
-// Waits for every job, then rethrows the first failure (a job that throws must not leave the
-// others running on state its caller is about to destroy).
-void waitAll(std::vector<std::future<void>>& jobs) {
-  std::exception_ptr first;
-  for (auto& j : jobs) {
-    try {
-      j.get();
-    } catch (...) {
-      if (!first) first = std::current_exception();
-    }
-  }
-  if (first) std::rethrow_exception(first);
-}
-
 std::vector<Prepared> prepareAll(const RobotModel& model, const std::vector<std::string>& dirs,
                                  const LearningOptions& o,
                                  const std::function<void(const std::string&)>& progress) {
   std::vector<Prepared> out(dirs.size());
-  const size_t workers = std::max(1u, std::thread::hardware_concurrency());
-  for (size_t first = 0; first < dirs.size(); first += workers) {
-    std::vector<std::future<Prepared>> batch;
-    for (size_t i = first; i < std::min(dirs.size(), first + workers); ++i)
-      batch.push_back(
-          std::async(std::launch::async, prepare, std::cref(model), dirs[i], std::cref(o)));
-    for (size_t k = 0; k < batch.size(); ++k) {
-      out[first + k] = batch[k].get();
-      if (progress) progress("prepared " + dirs[first + k]);
-    }
-  }
+  std::mutex log;
+  parallelFor(dirs.size(), [&](size_t i) {
+    out[i] = prepare(model, dirs[i], o);
+    std::lock_guard<std::mutex> lock(log);
+    if (progress) progress("prepared " + dirs[i]);
+  });
   return out;
 }
 
@@ -686,36 +665,23 @@ void trainInto(const RobotModel& model, const std::vector<std::string>& dirs,
       svm_grid.push_back({C, gamma, todo.size() - 1});
     }
   }
-  // The workers' shared state outlives them: declared before the futures that wait for them.
   std::mutex log;
-  std::atomic<size_t> next{0};
-  std::vector<std::future<void>> jobs;
-  const unsigned workers = std::max(1u, std::thread::hardware_concurrency());
-  for (unsigned w = 0; w < workers; ++w)
-    jobs.push_back(std::async(std::launch::async, [&] {
-      for (size_t k = next++; k < todo.size(); k = next++) {
-        Job& job = todo[k];
-        const auto t0 = std::chrono::steady_clock::now();
-        // Each job seeds OpenCV's (per-thread) generator itself: the same models whichever
-        // worker trains them, in whatever order.
-        cv::setRNGSeed(static_cast<int>(o.seed * 1000 + k));
-        try {
-          job.model->train(cv::ml::TrainData::create(job.X, cv::ml::ROW_SAMPLE, job.responses));
-        } catch (...) {
-          next = todo.size();  // the others stop taking new jobs
-          throw;
-        }
-        if (job.save) job.model->save((fs::path(out_dir) / (job.name + ext)).string());
-        std::lock_guard<std::mutex> lock(log);
-        if (progress)
-          progress("trained " + job.name + " on " + std::to_string(job.X.rows) + " samples in " +
-                   std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(
-                                      std::chrono::steady_clock::now() - t0)
-                                      .count()) +
-                   " ms");
-      }
-    }));
-  waitAll(jobs);
+  parallelFor(todo.size(), [&](size_t k) {
+    Job& job = todo[k];
+    const auto t0 = std::chrono::steady_clock::now();
+    // Each job seeds OpenCV's (per-thread) generator itself: the same models whichever
+    // worker trains them, in whatever order.
+    cv::setRNGSeed(static_cast<int>(o.seed * 1000 + k));
+    job.model->train(cv::ml::TrainData::create(job.X, cv::ml::ROW_SAMPLE, job.responses));
+    if (job.save) job.model->save((fs::path(out_dir) / (job.name + ext)).string());
+    std::lock_guard<std::mutex> lock(log);
+    if (progress)
+      progress("trained " + job.name + " on " + std::to_string(job.X.rows) + " samples in " +
+               std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                  std::chrono::steady_clock::now() - t0)
+                                  .count()) +
+               " ms");
+  });
   // The SVM of the grid with the most validation events found among those with no more
   // validation false alarms than the default (or kMaxValidationFalseAlarms per hour, if more);
   // ties: frame accuracy.
@@ -835,19 +801,13 @@ void trainInto(const RobotModel& model, const std::vector<std::string>& dirs,
                          h, Xtr, y, Xval, val, std::nan(""), forest});
       }
     }
-    std::atomic<size_t> enext{0};
-    std::vector<std::future<void>> ework;
-    for (unsigned w = 0; w < workers; ++w)
-      ework.push_back(std::async(std::launch::async, [&] {
-        for (size_t k = enext++; k < ejobs.size(); k = enext++) {
-          EventJob& j = ejobs[k];
-          cv::setRNGSeed(static_cast<int>(o.seed * 1000 + 600 + k));
-          j.forest->train(cv::ml::TrainData::create(j.X, cv::ml::ROW_SAMPLE, j.y));
-          j.forest->save((fs::path(out_dir) / j.file).string());
-          if (j.Xval.rows) j.val_accuracy = agreement(forestPredict(j.forest, j.Xval), j.val);
-        }
-      }));
-    waitAll(ework);
+    parallelFor(ejobs.size(), [&](size_t k) {
+      EventJob& j = ejobs[k];
+      cv::setRNGSeed(static_cast<int>(o.seed * 1000 + 600 + k));
+      j.forest->train(cv::ml::TrainData::create(j.X, cv::ml::ROW_SAMPLE, j.y));
+      j.forest->save((fs::path(out_dir) / j.file).string());
+      if (j.Xval.rows) j.val_accuracy = agreement(forestPredict(j.forest, j.Xval), j.val);
+    });
     for (const EventJob& j : ejobs) {
       event_classes[j.cls][horizonName(j.horizon)] = {
           {"file", j.file},
