@@ -11,13 +11,11 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <future>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <sstream>
-#include <thread>
 
 #include "proprio/atomic_file.h"
 #include "proprio/calibration.h"
@@ -31,6 +29,7 @@
 #include "proprio/monitor.h"
 #include "proprio/offline.h"
 #include "proprio/paper.h"
+#include "proprio/parallel.h"
 #include "proprio/reaction.h"
 #include "proprio/report.h"
 #include "proprio/robot_model.h"
@@ -49,29 +48,6 @@ namespace {
 // Paper figures for the rows we reproduce (proprio/paper.h).
 const double kPaperThresholdAccuracy = *paper::figure("detection", "threshold");
 const double kPaperThresholdIsolation = *paper::figure("isolation", "threshold");
-
-// job(i) for i = 0 .. count − 1 on every core (one thread a core, each taking the next i); the
-// first exception, if any, is rethrown once all threads have stopped (the others stop taking
-// new work).
-void onAllCores(size_t count, const std::function<void(size_t)>& job) {
-  std::atomic<size_t> next{0};
-  const unsigned workers = static_cast<unsigned>(std::min<size_t>(
-      std::max(1u, std::thread::hardware_concurrency()), std::max<size_t>(1, count)));
-  std::vector<std::thread> pool;
-  std::vector<std::exception_ptr> errors(workers);
-  for (unsigned w = 0; w < workers; ++w)
-    pool.emplace_back([&, w] {
-      try {
-        for (size_t i = next++; i < count; i = next++) job(i);
-      } catch (...) {
-        errors[w] = std::current_exception();
-        next = count;
-      }
-    });
-  for (auto& t : pool) t.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
-}
 
 std::string fmt(const char* f, double v) {
   char buf[64];
@@ -356,14 +332,8 @@ int runThresholds(const ThresholdArgs& a) {
     p.floor = adaptiveFloor(model, withModelDefaults(model, options.monitor.detector));
     return p;
   };
-  const size_t workers = std::max(1u, std::thread::hardware_concurrency());
-  std::vector<Peak> peaks;
-  for (size_t first = 0; first < a.data.size(); first += workers) {
-    std::vector<std::future<Peak>> batch;
-    for (size_t i = first; i < std::min(a.data.size(), first + workers); ++i)
-      batch.push_back(std::async(std::launch::async, study, a.data[i]));
-    for (auto& f : batch) peaks.push_back(f.get());
-  }
+  std::vector<Peak> peaks(a.data.size());
+  parallelFor(a.data.size(), [&](size_t i) { peaks[i] = study(a.data[i]); });
   JointVector overall = peaks.front().peak;
   for (size_t i = 0; i < peaks.size(); ++i) {
     if (peaks[i].robot != peaks.front().robot)
@@ -615,7 +585,7 @@ int runSimulate(const SimulateArgs& a) {
   size_t done = 0;
   std::mutex io;
   const bool tty = ::isatty(STDERR_FILENO) != 0;
-  onAllCores(parts.size(), [&](size_t i) {
+  parallelFor(parts.size(), [&](size_t i) {
     const Part& part = parts[i];
     SimulationOptions o = base;
     o.scenario = part.scenario;
@@ -898,7 +868,7 @@ int runLocalize(const LocalizeArgs& a) {
     // machine, as they would beside a control loop).
     std::mutex io;
     size_t finished = 0;
-    onAllCores(a.data.size(), [&](size_t i) {
+    parallelFor(a.data.size(), [&](size_t i) {
       done[i] = localizeRecording(a, a.data[i], false, true, calibrationFor(i));
       std::lock_guard<std::mutex> lock(io);
       std::cerr << done[i].summary << "localize: " << ++finished << "/" << a.data.size()
@@ -1570,7 +1540,7 @@ int runReactEval(const ReactEvalArgs& a) {
       rows.push_back({sc, st, {}, 0.0});
     }
   std::atomic<int> done{0};
-  onAllCores(rows.size(), [&](size_t i) {
+  parallelFor(rows.size(), [&](size_t i) {
     runReaction(model, a, rows[i]);
     std::cerr << "react-eval: " << ++done << "/" << rows.size() << " " << rows[i].scenario << " "
               << rows[i].strategy << "\n";

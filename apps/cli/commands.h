@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "proprio/detector.h"
+#include "proprio/estimator.h"
 #include "proprio/localization.h"
 #include "proprio/reaction.h"
 
@@ -13,13 +14,14 @@ namespace proprio::cli {
 struct CommonDetectOptions {
   std::string estimator = "momentum";
   std::vector<double> thresholds;  // empty: the robot's defaults
-  double release_ratio = 0.7;
-  double min_duration_s = 0.01;
-  double release_hold_s = 0.15;
-  double continuous_after_s = 1.0;
-  double observer_gain = 40.0;
-  double acceleration_cutoff_hz = 15.0;
-  double velocity_cutoff_hz = 25.0;
+  // The library's defaults (one place: DetectorOptions, EstimatorOptions).
+  double release_ratio = DetectorOptions{}.release_ratio;
+  double min_duration_s = DetectorOptions{}.min_duration_s;
+  double release_hold_s = DetectorOptions{}.release_hold_s;
+  double continuous_after_s = DetectorOptions{}.continuous_after_s;
+  double observer_gain = EstimatorOptions{}.observer_gain;
+  double acceleration_cutoff_hz = EstimatorOptions{}.acceleration_cutoff_hz;
+  double velocity_cutoff_hz = EstimatorOptions{}.velocity_cutoff_hz;
   std::string calibration;        // a calibration file (proprio calibrate); empty: none
   std::string adaptive = "auto";  // adaptive thresholds: auto (the robot's default), on, off
   double adaptive_multiple = AdaptiveThresholdOptions{}.multiple;

@@ -63,10 +63,10 @@ class CollisionNode {
     for (size_t i = 0; i < cth.size(); ++i)
       mo.detector.collision_thresholds[static_cast<int>(i)] = cth[i];
     mo.detector.collision_ratio = param(pnh, "collision_ratio", mo.detector.collision_ratio);
-    mo.detector.release_ratio = param(pnh, "release_ratio", 0.7);
-    mo.detector.min_duration_s = param(pnh, "min_duration", 0.01);
-    mo.detector.release_hold_s = param(pnh, "release_hold", 0.15);
-    mo.detector.continuous_after_s = param(pnh, "continuous_after", 1.0);
+    mo.detector.release_ratio = param(pnh, "release_ratio", mo.detector.release_ratio);
+    mo.detector.min_duration_s = param(pnh, "min_duration", mo.detector.min_duration_s);
+    mo.detector.release_hold_s = param(pnh, "release_hold", mo.detector.release_hold_s);
+    mo.detector.continuous_after_s = param(pnh, "continuous_after", mo.detector.continuous_after_s);
     const std::string adaptive = param<std::string>(pnh, "adaptive_thresholds", "auto");
     if (adaptive != "auto" && adaptive != "on" && adaptive != "off")
       throw proprio::Error("parameter ~adaptive_thresholds: '" + adaptive +
@@ -79,8 +79,8 @@ class CollisionNode {
 
     proprio::LiveInputOptions lo;
     lo.joint_names = param<std::vector<std::string>>(pnh, "joint_names", {});
-    lo.gap_reset_s = param(pnh, "gap_reset", 0.2);
-    lo.external_max_age_s = param(pnh, "external_max_age", 0.05);
+    lo.gap_reset_s = param(pnh, "gap_reset", lo.gap_reset_s);
+    lo.external_max_age_s = param(pnh, "external_max_age", lo.external_max_age_s);
     const std::string ext_topic = param<std::string>(pnh, "external_torque_topic", "");
     lo.expect_external_torque = !ext_topic.empty();
     input_ = std::make_unique<proprio::LiveInput>(model_, lo);
@@ -92,7 +92,7 @@ class CollisionNode {
       proprio::EventLocalizerOptions eo;
       eo.method = loc == "paper" ? proprio::LocalizationMethod::kPaper
                                  : proprio::LocalizationMethod::kSurface;
-      eo.period_s = param(pnh, "localize_period", 0.05);
+      eo.period_s = param(pnh, "localize_period", eo.period_s);
       eo.average_s = param(pnh, "localize_average", eo.average_s);
       eo.baseline.window_s = param(pnh, "localize_baseline", eo.baseline.window_s);
       eo.localizer.min_joint_noise_nm =
@@ -111,7 +111,7 @@ class CollisionNode {
     if (learned_dir == "default") learned_dir = proprio::LearnedModels::defaultDirectory(model_);
     if (!learned_dir.empty() && learned_dir != "none") {
       proprio::LearnedOptions lo;
-      lo.class_horizon_s = param(pnh, "class_horizon", 0.2);
+      lo.class_horizon_s = param(pnh, "class_horizon", lo.class_horizon_s);
       learned_ = std::make_unique<proprio::LearnedModels>(model_, learned_dir, lo);
       if (learned_->estimator() != estimator_name_) {
         ROS_WARN(

@@ -23,7 +23,8 @@ struct LearnedOptions {
   /// for: 0.02, 0.05, 0.1, 0.2 or 1; the shipped defaults hold 0.2).
   double class_horizon_s = 0.2;
   /// Events from the per-sample decisions: as the threshold detector's.
-  double min_duration_s = 0.01, release_hold_s = 0.15;
+  double min_duration_s = DetectorOptions{}.min_duration_s;
+  double release_hold_s = DetectorOptions{}.release_hold_s;
 };
 
 struct LearnedOutput {
