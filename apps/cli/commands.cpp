@@ -951,31 +951,30 @@ void noteAbsentModels(const std::string& dir) {
   if (!absent.empty()) std::cerr << "evaluate: " << dir << " holds no " << absent << " (skipped)\n";
 }
 
-int runEvaluate(const LearnArgs& a) {
-  const RobotModel model = learnRobot(a);
-  noteAbsentModels(a.models);
-  Calibration calibration;
-  if (!a.calibration.empty()) calibration = Calibration::load(a.calibration, model);
-  const std::vector<ResultRow> rows = evaluateDetectors(
-      model, a.data, a.models, a.json ? std::function<void(const std::string&)>{} : say, a.all_test,
-      a.calibration.empty() ? nullptr : &calibration, a.validation);
-  if (a.json) {
-    writeResults(std::cout, rows);
-    return 0;
-  }
-  if (a.validation && !a.all_test)
-    std::cout << "(--validation: every \"test\" below is the validation split)\n\n";
+namespace {
+
+// evaluate's rows by "task/method" and metric, and the keys in their first order.
+struct EvaluationTable {
   std::map<std::string, std::map<std::string, ResultRow>> by;
   std::vector<std::string> order;
-  for (const auto& r : rows) {
-    const std::string key = r.task + "/" + r.method;
-    if (!by.count(key)) order.push_back(key);
-    by[key][r.metric] = r;
+  explicit EvaluationTable(const std::vector<ResultRow>& rows) {
+    for (const auto& r : rows) {
+      const std::string key = r.task + "/" + r.method;
+      if (!by.count(key)) order.push_back(key);
+      by[key][r.metric] = r;
+    }
   }
-  auto methodOf = [](const std::string& key) { return key.substr(key.find('/') + 1); };
-  auto taskOf = [](const std::string& key) { return key.substr(0, key.find('/')); };
-  std::cout << (a.all_test ? "Table 1, detection on every sample (--all-test)\n"
-                           : "Table 1, detection on the test split (by trajectory)\n");
+};
+
+std::string methodOf(const std::string& key) { return key.substr(key.find('/') + 1); }
+std::string taskOf(const std::string& key) { return key.substr(0, key.find('/')); }
+
+// Table 1 and how early the events are found.
+void printDetectionTables(EvaluationTable& t, bool all_test) {
+  auto& by = t.by;
+  const auto& order = t.order;
+  std::cout << (all_test ? "Table 1, detection on every sample (--all-test)\n"
+                         : "Table 1, detection on the test split (by trajectory)\n");
   std::cout << "| method | frame accuracy | paper | without contacts under 1 N | event recall | "
                "false alarms / h | delay median / p95 (ms) | us per sample |\n";
   std::cout << "|---|---|---|---|---|---|---|---|\n";
@@ -1002,6 +1001,12 @@ int runEvaluate(const LearnArgs& a) {
       std::cout << " | " << fmt("%.3f", r[std::string("recall_within_") + h].value);
     std::cout << " |\n";
   }
+}
+
+// Table 2 and Fig. 8.
+void printIsolationAndHardness(EvaluationTable& t) {
+  auto& by = t.by;
+  const auto& order = t.order;
   std::cout << "\nTable 2, link isolation on the test samples in contact\n"
                "| method | link accuracy | paper | samples with force >= 10 N |\n"
                "|---|---|---|---|\n";
@@ -1030,6 +1035,12 @@ int runEvaluate(const LearnArgs& a) {
               << fmt("%.0f", r["soft_as_soft"].value) << " | "
               << fmt("%.0f", r["soft_as_hard"].value) << " |\n";
   }
+}
+
+// Fig. 7's classes and the duration class.
+void printClassTables(EvaluationTable& t) {
+  auto& by = t.by;
+  const auto& order = t.order;
   std::cout << "\nFig. 7's classes against the time T since the event's start (random forests "
                "on tau_ext and dq over [t_start, t_start + T]; test split's detected events; "
                "accuracy (balanced accuracy: the mean of the two classes' recalls))\n"
@@ -1063,6 +1074,10 @@ int runEvaluate(const LearnArgs& a) {
                    "against the truth: "
                 << fmt("%.3f", by[key]["accuracy"].value) << " over " << *by[key]["accuracy"].n
                 << " test events\n";
+}
+
+// Table 3.
+void printLocalizationTable(const std::vector<ResultRow>& rows) {
   std::cout << "\nTable 3, contact point along the robot, RMSE of l = s*L, test samples in "
                "contact\n| method | RMSE (cm) | paper (cm) |\n|---|---|---|\n";
   for (const auto& row : rows)
@@ -1074,6 +1089,29 @@ int runEvaluate(const LearnArgs& a) {
     if (row.task == "localization" && row.metric == "rmse_l_cm_surface_samples")
       std::cout << "| " << row.method << ", on the surface method's samples | "
                 << fmt("%.2f", row.value) << " | |\n";
+}
+
+}  // namespace
+
+int runEvaluate(const LearnArgs& a) {
+  const RobotModel model = learnRobot(a);
+  noteAbsentModels(a.models);
+  Calibration calibration;
+  if (!a.calibration.empty()) calibration = Calibration::load(a.calibration, model);
+  const std::vector<ResultRow> rows = evaluateDetectors(
+      model, a.data, a.models, a.json ? std::function<void(const std::string&)>{} : say, a.all_test,
+      a.calibration.empty() ? nullptr : &calibration, a.validation);
+  if (a.json) {
+    writeResults(std::cout, rows);
+    return 0;
+  }
+  if (a.validation && !a.all_test)
+    std::cout << "(--validation: every \"test\" below is the validation split)\n\n";
+  EvaluationTable table(rows);
+  printDetectionTables(table, a.all_test);
+  printIsolationAndHardness(table);
+  printClassTables(table);
+  printLocalizationTable(rows);
   return 0;
 }
 
@@ -1149,6 +1187,188 @@ int runSummary(const std::vector<std::string>& dirs) {
   return 0;
 }
 
+namespace {
+
+// The demo's live part: each sample of the simulated stream through the threshold detector,
+// the surface localizer and (when the robot has them) the shipped learned models, printed as
+// it happens and tallied against the truth for the summary.
+class Demo {
+ public:
+  Demo(const RobotModel& model, const DemoArgs& args, const OfflineOptions& options)
+      : model_(model),
+        args_(args),
+        options_(options),
+        run_(model, options, [this](const Event& e, Transition tr) { printEvent(e, tr); }),
+        where_(model, withModelDefaults(model, options.monitor.detector).thresholds) {}
+
+  // The shipped learned models, when the robot has them: the SVM detector beside the threshold
+  // one, and each collision's classes 200 ms after its start.
+  void loadLearned() {
+    const std::string dir = LearnedModels::defaultDirectory(model_);
+    if (dir.empty()) return;
+    learned_ = std::make_unique<LearnedModels>(model_, dir);
+    if (learned_->estimator() == args_.common.estimator) {
+      std::cout << "learned models: " << learned_->describe() << "\n";
+    } else {
+      std::cout << "learned models: not used (trained on the " << learned_->estimator()
+                << " estimate, this run uses " << args_.common.estimator << ")\n";
+      learned_.reset();
+    }
+  }
+
+  void step(const Sample& s, const TruthSample& ts) {
+    now_ = s.t;
+    if (ts.contact) {
+      recent_truth_ = ts;
+      recent_truth_t_ = s.t;
+    }
+    const MonitorOutput& out = run_.step(s);
+    truth_log_.emplace_back(s.t, ts);
+    localize(s, out);
+    if (learned_) classify(s, out);
+  }
+
+  void summary(const Recording& rec) {
+    const OfflineResult r = run_.finish();
+    const JointVector th = withModelDefaults(model_, options_.monitor.detector).thresholds;
+    const DetectionMetrics m =
+        evaluateDetection(rec, r.events, r.in_collision, {}, truthTorqueRatio(model_, rec, th));
+    std::cout << "Comparison with ground truth:\n";
+    printMetrics(std::cout, m);
+    std::cout << "  cost: " << fmt("%.2f", r.us_per_sample)
+              << " us per sample (estimate + detect)\n";
+    printWhereSummary();
+    if (learned_ && learned_state_.size() == rec.samples.size()) printLearnedSummary(rec, m);
+  }
+
+ private:
+  bool truthIsRecent() const { return now_ - recent_truth_t_ < 0.3; }
+
+  void printEvent(const Event& e, Transition tr) {
+    if (tr == Transition::kStarted) {
+      int j_peak = 0;
+      e.peak_tau_ext.cwiseAbs().maxCoeff(&j_peak);
+      std::cout << "  t = " << fmt("%7.3f", e.t_detect) << " s  collision: link " << e.link
+                << "  peak |tau_ext| " << fmt("%5.2f", std::abs(e.peak_tau_ext[j_peak]))
+                << " N*m (joint " << j_peak + 1 << ")";
+      if (truthIsRecent())
+        std::cout << "   [truth: link " << recent_truth_.link << ", "
+                  << fmt("%.0f", recent_truth_.force.norm()) << " N, " << recent_truth_.hardness
+                  << " " << recent_truth_.motion << "]";
+      else
+        std::cout << "   [truth: no contact]";
+      std::cout << "\n" << std::flush;
+      return;
+    }
+    const double dur = e.duration(e.t_end);
+    std::cout << "  t = " << fmt("%7.3f", e.t_end) << " s  ended after " << fmt("%.2f", dur)
+              << " s ("
+              << (dur > options_.monitor.detector.continuous_after_s ? "continuous" : "single")
+              << ")\n"
+              << std::flush;
+  }
+
+  // Where and how hard: the surface localizer on the same stream (EventLocalizer, the noise
+  // measured as it goes); each collision's final estimate at its torque peak, against the truth
+  // there.
+  void localize(const Sample& s, const MonitorOutput& out) {
+    if (!where_.update(s, out) || out.detection.transition != Transition::kEnded ||
+        !where_.estimate().valid)
+      return;
+    const ContactEstimate& e = where_.estimate();
+    const auto at = std::lower_bound(
+        truth_log_.begin(), truth_log_.end(), where_.peakTime() - 1e-9,
+        [](const std::pair<double, TruthSample>& x, double t) { return x.first < t; });
+    std::cout << "  t = " << fmt("%7.3f", s.t) << " s  where (surface method, at the torque "
+              << "peak t = " << fmt("%.3f", where_.peakTime()) << " s): link " << e.link
+              << ", point (" << fmt("%.3f", e.point.x()) << ", " << fmt("%.3f", e.point.y()) << ", "
+              << fmt("%.3f", e.point.z()) << ") m, " << fmt("%.0f", e.force.norm()) << " N"
+              << (e.ambiguous ? " (ambiguous)" : "");
+    if (at != truth_log_.end() && at->second.contact && at->second.has_point) {
+      const TruthSample& t = at->second;
+      const double err = 100.0 * (e.point - t.point).norm();
+      std::cout << "   [truth: link " << t.link << ", " << fmt("%.1f", err) << " cm away, "
+                << fmt("%.0f", t.force.norm()) << " N]";
+      ++where_judged_;
+      where_right_ += e.link == t.link;
+      where_err_cm_.push_back(err);
+    }
+    std::cout << "\n" << std::flush;
+  }
+
+  void classify(const Sample& s, const MonitorOutput& out) {
+    const LearnedOutput& lo = learned_->update(s, out);
+    learned_state_.push_back(lo.detection.in_collision);
+    if (lo.detection.transition == Transition::kStarted) learned_events_.push_back(*lo.event);
+    if (lo.detection.transition == Transition::kEnded) learned_events_.back() = *lo.event;
+    if (!lo.classified) return;
+    std::cout << "  t = " << fmt("%7.3f", s.t) << " s  classes of collision " << lo.classified_event
+              << " (its first 200 ms): link " << lo.link << ", "
+              << (lo.hardness ? lo.hardness : "?") << ", " << (lo.motion ? lo.motion : "?") << ", "
+              << (lo.intent ? lo.intent : "?");
+    if (truthIsRecent()) {
+      std::cout << "   [truth: link " << recent_truth_.link << ", " << recent_truth_.hardness
+                << ", " << recent_truth_.motion << ", " << recent_truth_.intent << "]";
+      if (lo.link > 0) {
+        ++link_judged_;
+        link_right_ += lo.link == recent_truth_.link;
+      }
+      const char* got[3] = {lo.hardness, lo.motion, lo.intent};
+      const std::string* want[3] = {&recent_truth_.hardness, &recent_truth_.motion,
+                                    &recent_truth_.intent};
+      for (int c = 0; c < 3; ++c)
+        if (got[c] && !want[c]->empty()) {
+          ++class_judged_[c];
+          class_right_[c] += *want[c] == got[c];
+        }
+    }
+    std::cout << "\n" << std::flush;
+  }
+
+  void printWhereSummary() const {
+    if (where_judged_ == 0) return;
+    double sq = 0.0;
+    for (double e : where_err_cm_) sq += e * e;
+    std::vector<double> sorted = where_err_cm_;
+    std::sort(sorted.begin(), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    std::cout << "  where (surface method, at each detected collision's torque peak in contact): "
+              << "link " << where_right_ << "/" << where_judged_ << ", point error median "
+              << fmt("%.1f", median) << " cm, RMS "
+              << fmt("%.1f", std::sqrt(sq / static_cast<double>(where_err_cm_.size()))) << " cm\n";
+  }
+
+  void printLearnedSummary(const Recording& rec, const DetectionMetrics& m) const {
+    std::cout << "The learned detector (shipped SVM) on the same stream:\n";
+    printMetrics(std::cout, evaluateDetection(rec, learned_events_, learned_state_), false);
+    const char* names[3] = {"hard/soft", "static/dynamic", "accidental/intended"};
+    std::cout << "  link of the detected collisions (event forest, first 200 ms): " << link_right_
+              << "/" << link_judged_ << " (threshold isolation: " << fmt("%.3f", m.link_accuracy)
+              << " of " << m.link_evaluated << " events)\n";
+    std::cout << "  classes of the detected collisions, against the truth:";
+    for (int c = 0; c < 3; ++c)
+      std::cout << " " << names[c] << " " << class_right_[c] << "/" << class_judged_[c]
+                << (c < 2 ? ";" : "\n");
+  }
+
+  const RobotModel& model_;
+  const DemoArgs& args_;
+  const OfflineOptions& options_;
+  StreamRun run_;
+  EventLocalizer where_;
+  std::unique_ptr<LearnedModels> learned_;
+  TruthSample recent_truth_;
+  double recent_truth_t_ = -1e9, now_ = 0.0;
+  std::vector<std::pair<double, TruthSample>> truth_log_;  // for the truth at a past peak
+  long where_judged_ = 0, where_right_ = 0;
+  std::vector<double> where_err_cm_;
+  std::vector<Event> learned_events_;
+  std::vector<char> learned_state_;
+  long class_right_[3] = {0, 0, 0}, class_judged_[3] = {0, 0, 0}, link_right_ = 0, link_judged_ = 0;
+};
+
+}  // namespace
+
 int runDemo(const DemoArgs& args) {
   const SequenceArgs& a = args.sequence;
   checkSampleCount(a.duration_s, a.rate_hz);
@@ -1166,143 +1386,11 @@ int runDemo(const DemoArgs& args) {
                "N*m/rad; model error and sensor noise), detecting online with the "
             << args.common.estimator << " estimator and the paper's thresholds\n";
   // The monitor sees each sample as the simulated robot produces it.
-  TruthSample recent_truth;
-  double recent_truth_t = -1e9, now = 0.0;
-  StreamRun run(model, options, [&](const Event& e, Transition tr) {
-    if (tr == Transition::kStarted) {
-      int j_peak = 0;
-      e.peak_tau_ext.cwiseAbs().maxCoeff(&j_peak);
-      std::cout << "  t = " << fmt("%7.3f", e.t_detect) << " s  collision: link " << e.link
-                << "  peak |tau_ext| " << fmt("%5.2f", std::abs(e.peak_tau_ext[j_peak]))
-                << " N*m (joint " << j_peak + 1 << ")";
-      if (now - recent_truth_t < 0.3)
-        std::cout << "   [truth: link " << recent_truth.link << ", "
-                  << fmt("%.0f", recent_truth.force.norm()) << " N, " << recent_truth.hardness
-                  << " " << recent_truth.motion << "]";
-      else
-        std::cout << "   [truth: no contact]";
-      std::cout << "\n" << std::flush;
-    } else {
-      const double dur = e.duration(e.t_end);
-      std::cout << "  t = " << fmt("%7.3f", e.t_end) << " s  ended after " << fmt("%.2f", dur)
-                << " s ("
-                << (dur > options.monitor.detector.continuous_after_s ? "continuous" : "single")
-                << ")\n"
-                << std::flush;
-    }
-  });
-  // The shipped learned models, when the robot has them: the SVM detector beside the threshold
-  // one, and each collision's classes 200 ms after its start.
-  std::unique_ptr<LearnedModels> learned;
-  if (const std::string dir = LearnedModels::defaultDirectory(model); !dir.empty()) {
-    learned = std::make_unique<LearnedModels>(model, dir);
-    if (learned->estimator() == args.common.estimator) {
-      std::cout << "learned models: " << learned->describe() << "\n";
-    } else {
-      std::cout << "learned models: not used (trained on the " << learned->estimator()
-                << " estimate, this run uses " << args.common.estimator << ")\n";
-      learned.reset();
-    }
-  }
-  // Where and how hard: the surface localizer on the same stream (EventLocalizer, the noise
-  // measured as it goes); each collision's final estimate at its torque peak, against the truth
-  // there.
-  EventLocalizer where(model, withModelDefaults(model, options.monitor.detector).thresholds);
-  std::vector<std::pair<double, TruthSample>> truth_log;  // for the truth at a past peak
-  long where_judged = 0, where_right = 0;
-  std::vector<double> where_err_cm;
-  std::vector<Event> learned_events;
-  std::vector<char> learned_state;
-  long class_right[3] = {0, 0, 0}, class_judged[3] = {0, 0, 0}, link_right = 0, link_judged = 0;
-  so.on_sample = [&](const Sample& s, const TruthSample& ts) {
-    now = s.t;
-    if (ts.contact) {
-      recent_truth = ts;
-      recent_truth_t = s.t;
-    }
-    const MonitorOutput& out = run.step(s);
-    truth_log.emplace_back(s.t, ts);
-    if (where.update(s, out) && out.detection.transition == Transition::kEnded &&
-        where.estimate().valid) {
-      const ContactEstimate& e = where.estimate();
-      const auto at = std::lower_bound(
-          truth_log.begin(), truth_log.end(), where.peakTime() - 1e-9,
-          [](const std::pair<double, TruthSample>& x, double t) { return x.first < t; });
-      std::cout << "  t = " << fmt("%7.3f", s.t) << " s  where (surface method, at the torque "
-                << "peak t = " << fmt("%.3f", where.peakTime()) << " s): link " << e.link
-                << ", point (" << fmt("%.3f", e.point.x()) << ", " << fmt("%.3f", e.point.y())
-                << ", " << fmt("%.3f", e.point.z()) << ") m, " << fmt("%.0f", e.force.norm())
-                << " N" << (e.ambiguous ? " (ambiguous)" : "");
-      if (at != truth_log.end() && at->second.contact && at->second.has_point) {
-        const TruthSample& t = at->second;
-        const double err = 100.0 * (e.point - t.point).norm();
-        std::cout << "   [truth: link " << t.link << ", " << fmt("%.1f", err) << " cm away, "
-                  << fmt("%.0f", t.force.norm()) << " N]";
-        ++where_judged;
-        where_right += e.link == t.link;
-        where_err_cm.push_back(err);
-      }
-      std::cout << "\n" << std::flush;
-    }
-    if (!learned) return;
-    const LearnedOutput& lo = learned->update(s, out);
-    learned_state.push_back(lo.detection.in_collision);
-    if (lo.detection.transition == Transition::kStarted) learned_events.push_back(*lo.event);
-    if (lo.detection.transition == Transition::kEnded) learned_events.back() = *lo.event;
-    if (!lo.classified) return;
-    std::cout << "  t = " << fmt("%7.3f", s.t) << " s  classes of collision " << lo.classified_event
-              << " (its first 200 ms): link " << lo.link << ", "
-              << (lo.hardness ? lo.hardness : "?") << ", " << (lo.motion ? lo.motion : "?") << ", "
-              << (lo.intent ? lo.intent : "?");
-    if (now - recent_truth_t < 0.3) {
-      std::cout << "   [truth: link " << recent_truth.link << ", " << recent_truth.hardness << ", "
-                << recent_truth.motion << ", " << recent_truth.intent << "]";
-      if (lo.link > 0) {
-        ++link_judged;
-        link_right += lo.link == recent_truth.link;
-      }
-      const char* got[3] = {lo.hardness, lo.motion, lo.intent};
-      const std::string* want[3] = {&recent_truth.hardness, &recent_truth.motion,
-                                    &recent_truth.intent};
-      for (int c = 0; c < 3; ++c)
-        if (got[c] && !want[c]->empty()) {
-          ++class_judged[c];
-          class_right[c] += *want[c] == got[c];
-        }
-    }
-    std::cout << "\n" << std::flush;
-  };
+  Demo demo(model, args, options);
+  demo.loadLearned();
+  so.on_sample = [&](const Sample& s, const TruthSample& ts) { demo.step(s, ts); };
   const Recording rec = simulate(model, a.robot, so);
-  const OfflineResult r = run.finish();
-  const JointVector th = withModelDefaults(model, options.monitor.detector).thresholds;
-  const DetectionMetrics m =
-      evaluateDetection(rec, r.events, r.in_collision, {}, truthTorqueRatio(model, rec, th));
-  std::cout << "Comparison with ground truth:\n";
-  printMetrics(std::cout, m);
-  std::cout << "  cost: " << fmt("%.2f", r.us_per_sample) << " us per sample (estimate + detect)\n";
-  if (where_judged > 0) {
-    double sq = 0.0;
-    for (double e : where_err_cm) sq += e * e;
-    std::vector<double> sorted = where_err_cm;
-    std::sort(sorted.begin(), sorted.end());
-    const double median = sorted[sorted.size() / 2];
-    std::cout << "  where (surface method, at each detected collision's torque peak in contact): "
-              << "link " << where_right << "/" << where_judged << ", point error median "
-              << fmt("%.1f", median) << " cm, RMS "
-              << fmt("%.1f", std::sqrt(sq / static_cast<double>(where_err_cm.size()))) << " cm\n";
-  }
-  if (learned && learned_state.size() == rec.samples.size()) {
-    std::cout << "The learned detector (shipped SVM) on the same stream:\n";
-    printMetrics(std::cout, evaluateDetection(rec, learned_events, learned_state), false);
-    const char* names[3] = {"hard/soft", "static/dynamic", "accidental/intended"};
-    std::cout << "  link of the detected collisions (event forest, first 200 ms): " << link_right
-              << "/" << link_judged << " (threshold isolation: " << fmt("%.3f", m.link_accuracy)
-              << " of " << m.link_evaluated << " events)\n";
-    std::cout << "  classes of the detected collisions, against the truth:";
-    for (int c = 0; c < 3; ++c)
-      std::cout << " " << names[c] << " " << class_right[c] << "/" << class_judged[c]
-                << (c < 2 ? ";" : "\n");
-  }
+  demo.summary(rec);
   if (!args.report.empty()) {
     ReportOptions ro;
     ro.offline = options;
