@@ -460,6 +460,162 @@ struct SurfaceLocalizer::Impl {
                : o.distal_floor_nm;
   }
 
+  // Joints distal to the contact feel nothing: the most distal joint that clearly feels the
+  // force bounds the contact's link from below.
+  int firstLink(const JointVector& tau_ext) const {
+    for (int j = model.dof(); j >= 1; --j)
+      if (std::abs(tau_ext[j - 1]) > distalFloor(j)) return j;
+    return 1;
+  }
+
+  // Every grid point of links first_link.. (within warm_radius_m of `around` when given) with
+  // its residual into `scored`. With friction, the normal push screens the grid and each link's
+  // best get the cone's fit.
+  void searchGrid(int first_link, const Vec3* around) {
+    scored.clear();
+    for (auto& b : buckets) b.clear();
+    for (size_t i = 0; i < grid.size(); ++i) {
+      const GridPoint& g = grid[i];
+      const int k = surfaces[static_cast<size_t>(g.surface)].link;
+      if (k < first_link) continue;
+      if (around) {
+        const Vec3 p = x[static_cast<size_t>(k)] + R[static_cast<size_t>(k)] * g.p_L;
+        if ((p - *around).squaredNorm() > o.warm_radius_m * o.warm_radius_m) continue;
+      }
+      if (o.friction <= 0.0)
+        scored.emplace_back(fitNormal(k, g.n_L, g.c_L), i);
+      else
+        buckets[static_cast<size_t>(k)].emplace_back(fitNormal(k, g.n_L, g.c_L), i);
+    }
+    if (o.friction <= 0.0) return;
+    for (int k = first_link; k <= model.dof(); ++k) {
+      coneOfBest(k, o.friction);
+      const auto& b = buckets[static_cast<size_t>(k)];
+      scored.insert(scored.end(), b.begin(), b.end());
+    }
+  }
+
+  // The grid search, warm-started around the previous estimate when it holds one; false when
+  // no grid point is left.
+  bool search(int first_link, const ContactEstimate* previous) {
+    bool warm = previous && previous->valid;
+    if (warm) {
+      searchGrid(first_link, &previous->point);
+      double r2 = 1e300;
+      for (const auto& [v, i] : scored) r2 = std::min(r2, v);
+      // The contact moved or changed: search everywhere.
+      if (scored.empty() || std::sqrt(r2 / tau2) > 2.0 * previous->residual + 0.05) warm = false;
+    }
+    if (!warm) searchGrid(first_link, nullptr);
+    return !scored.empty();
+  }
+
+  // The seeds to refine: the best kSeedsPerLink of every link, so that a narrow valley on the
+  // right link is not crowded out by a broad one on another (one pass, no sort of the grid); a
+  // link's best point unless the link is out of the running, its next ones only where the
+  // link is a contender.
+  void chooseSeeds() {
+    constexpr size_t kSeedsPerLink = 3;
+    std::array<std::array<std::pair<double, size_t>, kSeedsPerLink>, kMaxDof + 1> best_of;
+    for (auto& b : best_of) b.fill({std::numeric_limits<double>::infinity(), 0});
+    for (const auto& c : scored) {
+      auto& b =
+          best_of[static_cast<size_t>(surfaces[static_cast<size_t>(grid[c.second].surface)].link)];
+      if (c < b.back()) {
+        b.back() = c;
+        std::sort(b.begin(), b.end());
+      }
+    }
+    double grid_best = std::numeric_limits<double>::infinity();
+    for (const auto& b : best_of) grid_best = std::min(grid_best, b.front().first);
+    const double contender = 4.0 * grid_best + 0.02 * tau2;
+    const double hopeless = 16.0 * grid_best + 0.1 * tau2;
+    seeds.clear();
+    for (int k = 1; k <= model.dof(); ++k)
+      for (size_t q = 0; q < kSeedsPerLink; ++q) {
+        const auto& [r2, i] = best_of[static_cast<size_t>(k)][q];
+        if (!std::isfinite(r2) || r2 > (q > 0 ? contender : hopeless)) continue;
+        seeds.push_back(i);
+      }
+  }
+
+  // A compass search on the seed's capsule from start_step down to min_step, then its fit and χ².
+  void refine(Refined& r, double start_step, double min_step) {
+    const CapsuleSurface& surf = surfaces[static_cast<size_t>(r.surface)];
+    compassSearch(
+        surf, start_step, min_step,
+        [&](const Vec3& p_L, const Vec3& n_L) { return fitAt(surf.link, p_L, n_L); }, r.t, r.theta,
+        r.r2);
+    Vec3 p_L, n_L;
+    surf.at(r.t, r.theta, p_L, n_L);
+    r.r2 = fit(r.link, p_L, n_L, r.force, r.point);
+    r.chi2 = chi2(r.link, r.point, r.force, true);
+  }
+
+  // Coarse: every seed to refine_step_m; then each link's best down to a twentieth of it;
+  // `refined` sorted by residual.
+  void refineSeeds() {
+    refined.clear();
+    for (size_t seed : seeds) {
+      const GridPoint& g = grid[seed];
+      const int k = surfaces[static_cast<size_t>(g.surface)].link;
+      Refined r{k,      fitAt(k, g.p_L, g.n_L), 0.0, Vec3::Zero(), Vec3::Zero(), g.surface, g.t,
+                g.theta};
+      refine(r, 0.5 * o.grid_spacing_m, o.refine_step_m);
+      refined.push_back(r);
+    }
+    for (int k = 1; k <= model.dof(); ++k) {
+      Refined* best_k = nullptr;
+      for (Refined& r : refined)
+        if (r.link == k && (!best_k || r.r2 < best_k->r2)) best_k = &r;
+      if (best_k) refine(*best_k, o.refine_step_m, 0.05 * o.refine_step_m);
+    }
+    std::sort(refined.begin(), refined.end(),
+              [](const Refined& a, const Refined& b) { return a.r2 < b.r2; });
+  }
+
+  // The chosen candidate (refined.front() after Occam's rule) as the estimate: its point, force
+  // and residual, moved to the posterior mean of its link's points where that is on.
+  void fillFromBest(ContactEstimate& e) {
+    const Refined& best = refined.front();
+    e.valid = true;
+    e.link = best.link;
+    e.point = best.point;
+    e.force = best.force;
+    e.residual = std::sqrt(best.r2 / tau2);
+    e.objective = e.residual;  // the best fit's, also when the posterior mean moves the point
+    Vec3 best_L, mean_L, s_L, n_L;
+    surfaces[static_cast<size_t>(best.surface)].at(best.t, best.theta, best_L, n_L);
+    if (o.posterior_temperature > 0.0 &&
+        posteriorMean(best.link, best_L, chi2(best.link, best.point, best.force, false), mean_L) &&
+        nearestSurface(best.link, mean_L, s_L, n_L)) {
+      const double r2 = fit(best.link, s_L, n_L, e.force, e.point);
+      e.residual = std::sqrt(r2 / tau2);
+    }
+    e.s = skel.sOfPoint(dyn, best.link, e.point);
+    for (size_t i = 1; i < refined.size() && e.alternatives.size() < CandidateList::kCapacity;
+         ++i) {
+      const Refined& r = refined[i];
+      if (r.link == best.link && (r.point - best.point).norm() < 0.1) continue;
+      bool repeated = false;  // seeds that converged to one point
+      for (const auto& a : e.alternatives) repeated = repeated || (a.point - r.point).norm() < 0.02;
+      if (repeated) continue;
+      e.alternatives.push_back({r.link, r.point, std::sqrt(r.r2 / tau2)});
+    }
+    markAmbiguous(e);
+    // Too few joints proximal to the contact: link k gives k equations, the point on the surface
+    // and the force have 3 unknowns (5 with friction); with no more equations than that, other
+    // points fit as well or equally.
+    const int unknowns = o.friction > 0.0 ? 5 : 3;
+    if (best.link <= unknowns) e.ambiguous = true;
+  }
+
+  // Ambiguous when the first alternative fits about as well as the estimate.
+  void markAmbiguous(ContactEstimate& e) const {
+    if (!e.alternatives.empty())
+      e.ambiguous = e.alternatives.front().residual <= o.ambiguity_ratio * e.objective + 0.02;
+  }
+
   // Σ_j (r_j / σ_j)² of the residual r = τ − J(p)ᵀF of a force F at p_W on link k: the fit in
   // units of the estimate's noise. For choosing between links (`for_link_choice`) each joint's
   // noise also carries the in-contact error (relative_noise, chi2Of).
@@ -685,160 +841,18 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
   const auto t0 = Clock::now();
   Impl& m = *impl_;
   ContactEstimate e;
-  const double tau_norm = tau_ext.norm();
-  if (belowNoiseFloor(tau_norm, m.o)) {
-    e.us = microsSince(t0);
-    return e;
-  }
-  m.prepare(q, tau_ext);
-  const int n = m.model.dof();
-
-  // Joints distal to the contact feel nothing: the most distal joint that clearly feels the
-  // force bounds the contact's link from below.
-  int first_link = 1;
-  for (int j = n; j >= 1; --j)
-    if (std::abs(tau_ext[j - 1]) > m.distalFloor(j)) {
-      first_link = j;
-      break;
-    }
-  // Grid search (around the previous point when warm): every candidate's residual.
-  std::vector<std::pair<double, size_t>>& scored = m.scored;
-  // With friction, the normal push screens the grid and each link's best get the cone's fit.
-  auto search = [&](const Vec3* around) {
-    scored.clear();
-    for (auto& b : m.buckets) b.clear();
-    for (size_t i = 0; i < m.grid.size(); ++i) {
-      const GridPoint& g = m.grid[i];
-      const int k = m.surfaces[static_cast<size_t>(g.surface)].link;
-      if (k < first_link) continue;
-      if (around) {
-        const Vec3 p = m.x[static_cast<size_t>(k)] + m.R[static_cast<size_t>(k)] * g.p_L;
-        if ((p - *around).squaredNorm() > m.o.warm_radius_m * m.o.warm_radius_m) continue;
+  if (!belowNoiseFloor(tau_ext.norm(), m.o)) {
+    m.prepare(q, tau_ext);
+    if (m.search(m.firstLink(tau_ext), previous)) {
+      m.chooseSeeds();
+      m.refineSeeds();
+      if (!m.refined.empty()) {
+        linkPosterior(m.refined, m.o.link_temperature, e.link_probability);
+        occamFirst(m.refined, m.o.link_tolerance, [](const Impl::Refined& r) { return r.r2; });
+        m.fillFromBest(e);
       }
-      if (m.o.friction <= 0.0)
-        scored.emplace_back(m.fitNormal(k, g.n_L, g.c_L), i);
-      else
-        m.buckets[static_cast<size_t>(k)].emplace_back(m.fitNormal(k, g.n_L, g.c_L), i);
-    }
-    if (m.o.friction <= 0.0) return;
-    for (int k = first_link; k <= n; ++k) {
-      m.coneOfBest(k, m.o.friction);
-      const auto& b = m.buckets[static_cast<size_t>(k)];
-      scored.insert(scored.end(), b.begin(), b.end());
-    }
-  };
-  bool warm = previous && previous->valid;
-  if (warm) {
-    search(&previous->point);
-    double r2 = 1e300;
-    for (const auto& [v, i] : scored) r2 = std::min(r2, v);
-    // The contact moved or changed: search everywhere.
-    if (scored.empty() || std::sqrt(r2 / m.tau2) > 2.0 * previous->residual + 0.05) warm = false;
-  }
-  if (!warm) search(nullptr);
-  if (scored.empty()) {
-    e.us = microsSince(t0);
-    return e;
-  }
-
-  // Refine the best grid points continuously on their capsules (a compass search over (t, θ)):
-  // the best kSeedsPerLink of every link, so that a narrow valley on the right link is not
-  // crowded out by a broad one on another.
-  // One pass keeps each link's best kSeedsPerLink (no sort of the whole grid).
-  constexpr size_t kSeedsPerLink = 3;
-  std::array<std::array<std::pair<double, size_t>, kSeedsPerLink>, kMaxDof + 1> best_of;
-  for (auto& b : best_of) b.fill({std::numeric_limits<double>::infinity(), 0});
-  for (const auto& c : scored) {
-    auto& b = best_of[static_cast<size_t>(
-        m.surfaces[static_cast<size_t>(m.grid[c.second].surface)].link)];
-    if (c < b.back()) {
-      b.back() = c;
-      std::sort(b.begin(), b.end());
     }
   }
-  double grid_best = std::numeric_limits<double>::infinity();
-  for (const auto& b : best_of) grid_best = std::min(grid_best, b.front().first);
-  const double contender = 4.0 * grid_best + 0.02 * m.tau2;
-  const double hopeless = 16.0 * grid_best + 0.1 * m.tau2;
-  std::vector<size_t>& seeds = m.seeds;
-  seeds.clear();
-  for (int k = 1; k <= n; ++k)
-    for (size_t q = 0; q < kSeedsPerLink; ++q) {
-      const auto& [r2, i] = best_of[static_cast<size_t>(k)][q];
-      // A link's best point unless the link is out of the running; its next ones only where
-      // the link is a contender.
-      if (!std::isfinite(r2) || r2 > (q > 0 ? contender : hopeless)) continue;
-      seeds.push_back(i);
-    }
-  using Refined = Impl::Refined;
-  std::vector<Refined>& refined = m.refined;
-  refined.clear();
-  auto refine = [&](Refined& r, double start_step, double min_step) {
-    const CapsuleSurface& surf = m.surfaces[static_cast<size_t>(r.surface)];
-    compassSearch(
-        surf, start_step, min_step,
-        [&](const Vec3& p_L, const Vec3& n_L) { return m.fitAt(surf.link, p_L, n_L); }, r.t,
-        r.theta, r.r2);
-    Vec3 p_L, n_L;
-    surf.at(r.t, r.theta, p_L, n_L);
-    r.r2 = m.fit(r.link, p_L, n_L, r.force, r.point);
-    r.chi2 = m.chi2(r.link, r.point, r.force, true);
-  };
-  // Coarse: every seed to refine_step_m; then each link's best down to a twentieth of it.
-  for (size_t seed : seeds) {
-    const GridPoint& g = m.grid[seed];
-    const int k = m.surfaces[static_cast<size_t>(g.surface)].link;
-    Refined r{k,      m.fitAt(k, g.p_L, g.n_L), 0.0, Vec3::Zero(), Vec3::Zero(), g.surface, g.t,
-              g.theta};
-    refine(r, 0.5 * m.o.grid_spacing_m, m.o.refine_step_m);
-    refined.push_back(r);
-  }
-  for (int k = 1; k <= n; ++k) {
-    Refined* best_k = nullptr;
-    for (Refined& r : refined)
-      if (r.link == k && (!best_k || r.r2 < best_k->r2)) best_k = &r;
-    if (best_k) refine(*best_k, m.o.refine_step_m, 0.05 * m.o.refine_step_m);
-  }
-  std::sort(refined.begin(), refined.end(),
-            [](const Refined& a, const Refined& b) { return a.r2 < b.r2; });
-  if (refined.empty()) {
-    e.us = microsSince(t0);
-    return e;
-  }
-  linkPosterior(refined, m.o.link_temperature, e.link_probability);
-  occamFirst(refined, m.o.link_tolerance, [](const Refined& r) { return r.r2; });
-  const Refined& best = refined.front();
-  e.valid = true;
-  e.link = best.link;
-  e.point = best.point;
-  e.force = best.force;
-  e.residual = std::sqrt(best.r2 / m.tau2);
-  e.objective = e.residual;  // the best fit's, also when the posterior mean moves the point
-  Vec3 best_L, mean_L, s_L, n_L;
-  m.surfaces[static_cast<size_t>(best.surface)].at(best.t, best.theta, best_L, n_L);
-  if (m.o.posterior_temperature > 0.0 &&
-      m.posteriorMean(best.link, best_L, m.chi2(best.link, best.point, best.force, false),
-                      mean_L) &&
-      m.nearestSurface(best.link, mean_L, s_L, n_L)) {
-    const double r2 = m.fit(best.link, s_L, n_L, e.force, e.point);
-    e.residual = std::sqrt(r2 / m.tau2);
-  }
-  e.s = m.skel.sOfPoint(m.dyn, best.link, e.point);
-  for (size_t i = 1; i < refined.size() && e.alternatives.size() < CandidateList::kCapacity; ++i) {
-    const Refined& r = refined[i];
-    if (r.link == best.link && (r.point - best.point).norm() < 0.1) continue;
-    bool repeated = false;  // seeds that converged to one point
-    for (const auto& a : e.alternatives) repeated = repeated || (a.point - r.point).norm() < 0.02;
-    if (repeated) continue;
-    e.alternatives.push_back({r.link, r.point, std::sqrt(r.r2 / m.tau2)});
-  }
-  if (!e.alternatives.empty())
-    e.ambiguous = e.alternatives.front().residual <= m.o.ambiguity_ratio * e.objective + 0.02;
-  // Too few joints proximal to the contact: link k gives k equations, the point on the surface
-  // and the force have 3 unknowns (5 with friction); with no more equations than that, other
-  // points fit as well or equally.
-  const int unknowns = m.o.friction > 0.0 ? 5 : 3;
-  if (best.link <= unknowns) e.ambiguous = true;
   e.us = microsSince(t0);
   return e;
 }
@@ -864,14 +878,9 @@ ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& 
   }
   m.prepareFrames(q_used, tau_used);
   const int n = m.model.dof();
-  // Joints distal to the contact feel nothing: the bound from the peak (the strongest sample;
-  // over every sample, the noise of weak ones pushes it too far out).
-  int first_link = 1;
-  for (int j = n; j >= 1; --j)
-    if (std::abs(taus[peak][j - 1]) > m.distalFloor(j)) {
-      first_link = j;
-      break;
-    }
+  // The distal bound from the peak (the strongest sample; over every sample, the noise of weak
+  // ones pushes it too far out).
+  const int first_link = m.firstLink(taus[peak]);
   std::vector<std::pair<double, size_t>> scored;
   for (size_t i = 0; i < m.grid.size(); ++i) {
     const GridPoint& g = m.grid[i];
@@ -935,8 +944,7 @@ ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& 
     if (r.link == best.link && (pw - p_W).norm() < 0.1) continue;
     e.alternatives.push_back({r.link, pw, std::sqrt(r.v)});
   }
-  if (!e.alternatives.empty())
-    e.ambiguous = e.alternatives.front().residual <= m.o.ambiguity_ratio * e.objective + 0.02;
+  m.markAmbiguous(e);
   e.us = microsSince(t0);
   return e;
 }
