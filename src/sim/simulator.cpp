@@ -251,10 +251,8 @@ void applyReaction(const ReactionCommand& c, double stiffness, const JointVector
   tau = c.blend * reaction + (1.0 - c.blend) * tau;
 }
 
-}  // namespace
-
-Recording simulate(const RobotModel& nominal, const std::string& robot_name,
-                   const SimulationOptions& o) {
+// The options' checks; the number of physics steps per output sample.
+int decimationOf(const SimulationOptions& o) {
   const auto names = scenarioNames();
   if (std::find(names.begin(), names.end(), o.scenario) == names.end()) {
     std::string list;
@@ -269,302 +267,661 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
     throw Error("simulate: output rate " + std::to_string(o.output_rate_hz) +
                 " Hz must divide the physics rate " + std::to_string(o.physics_rate_hz) + " Hz");
   if (!(o.stiffness > 0.0)) throw Error("simulate: stiffness must be positive");
+  return decimation;
+}
 
-  const int n = nominal.dof();
-  std::unique_ptr<mjModel, void (*)(mjModel*)> model(loadScene(nominal), mj_deleteModel);
-  mjModel* m = model.get();
-  m->opt.timestep = 1.0 / o.physics_rate_hz;
-  applyModelError(m, nominal, o);
-  // Contact stiffness of the obstacles: MuJoCo's time constant (stiffness ∝ 1 / timeconst²).
-  for (const char* g : {"proprio_post_g", "proprio_object_g", "proprio_pusher_g"}) {
-    const int id = mj_name2id(m, mjOBJ_GEOM, g);
-    if (id >= 0) m->geom_solref[mjNREF * id] *= o.contact_timeconst_scale;
+// The episode kinds a scenario draws from (none: free motion).
+std::vector<Kind> kindsOf(const std::string& scenario) {
+  if (scenario == "hard_static") return {Kind::kPost};
+  if (scenario == "clamp") return {Kind::kClamp};
+  if (scenario == "hard_dynamic") return {Kind::kHardObject};
+  if (scenario == "soft_dynamic") return {Kind::kSoftPusher};
+  if (scenario == "static_load") return {Kind::kSoftHold};
+  if (scenario == "mixed") return {Kind::kHardObject, Kind::kSoftPusher};
+  if (scenario == "guided") return {Kind::kGuided};
+  if (scenario == "force_push") return {Kind::kForcePush};
+  return {};
+}
+
+// The contacts of one physics step between robot links and obstacles (and a force push), per
+// link: the resultant force and the force-weighted mean of the contact points.
+struct StepContacts {
+  std::array<Vec3, kMaxDof + 1> F_link, p_sum;
+  std::array<double, kMaxDof + 1> w_sum{};
+  std::array<bool, kMaxDof + 1> touched{};
+  StepContacts() {
+    for (auto& f : F_link) f.setZero();
+    for (auto& v : p_sum) v.setZero();
   }
-  std::unique_ptr<mjData, void (*)(mjData*)> data(mj_makeData(m), mj_deleteData);
-  mjData* d = data.get();
+  void add(int k, const Vec3& F, const Vec3& p) {
+    const size_t kk = static_cast<size_t>(k);
+    F_link[kk] += F;
+    touched[kk] = true;
+    p_sum[kk] += (F.norm() + 1e-9) * p;  // a touch without force still has a point
+    w_sum[kk] += F.norm() + 1e-9;
+  }
+  // The link with the largest resultant among those touched, 0 if none.
+  int strongest(int n) const {
+    int link = 0;
+    for (int k = 1; k <= n; ++k)
+      if (touched[static_cast<size_t>(k)] &&
+          (link == 0 ||
+           F_link[static_cast<size_t>(k)].norm() > F_link[static_cast<size_t>(link)].norm()))
+        link = k;
+    return link;
+  }
+};
 
+// One simulation, in stages: the scene and the robot's imperfections once; per physics step the
+// episodes, the obstacles, the controller, the physics and the ground truth; per output sample
+// the sensors; at the end the events as the samples see them.
+class Simulation {
+ public:
+  Simulation(const RobotModel& nominal, const std::string& robot_name, const SimulationOptions& o)
+      : nominal_(nominal),
+        robot_name_(robot_name),
+        o_(o),
+        n_(nominal.dof()),
+        decimation_(decimationOf(o)),
+        model_(loadScene(nominal), mj_deleteModel),
+        m_(model_.get()),
+        data_(nullptr, mj_deleteData),
+        nom_(nominal),
+        plan_dyn_(nominal),
+        skeleton_(nominal),
+        capsules_(sim::robotCapsules(nominal)),
+        planner_(nominal, o.seed, o.speed_scale, o.first_traj_id),
+        rng_(o.seed * 104729 + 3),
+        qd_(n_),
+        dqd_(n_),
+        ddqd_(n_),
+        q_(n_),
+        dq_(n_),
+        tau_(n_),
+        tau_ext_(n_),
+        robot_estimate_(o.robot_estimate_cutoff_hz) {
+    m_->opt.timestep = 1.0 / o.physics_rate_hz;
+    applyModelError(m_, nominal, o);
+    // Contact stiffness of the obstacles: MuJoCo's time constant (stiffness ∝ 1 / timeconst²).
+    for (const char* g : {"proprio_post_g", "proprio_object_g", "proprio_pusher_g"}) {
+      const int id = mj_name2id(m_, mjOBJ_GEOM, g);
+      if (id >= 0) m_->geom_solref[mjNREF * id] *= o.contact_timeconst_scale;
+    }
+    data_.reset(mj_makeData(m_));
+    d_ = data_.get();
+    findRobot();
+    findObstacles();
+    setUpRobot();
+  }
+
+  Recording run() {
+    startRecording();
+    for (long step = 0; step < steps_; ++step) {
+      const double t = static_cast<double>(step) * dt_;
+      if (o_.progress && step % progress_every_ == 0)
+        o_.progress(static_cast<double>(step) / steps_);
+      Episode* ep = scheduleEpisodes(t);
+      dropIfInsideArm(t, ep);
+      driveObstacle(t, ep);
+      control(t);
+      applyPush(t, ep);
+      mj_step(m_, d_);
+      double force = 0.0;
+      TruthSample ts = observeContacts(t, ep, force);
+      robot_estimate_.step(tau_ext_, dt_);
+      if (ts.contact) {
+        period_impulse_ += force * dt_;
+        if (force > period_best_force_) {
+          period_best_force_ = force;
+          period_best_ = ts;
+        }
+      }
+      if (step % decimation_ == 0) emitSample(t, ts);
+    }
+    if (o_.progress) o_.progress(1.0);
+    numberEvents();
+    return std::move(rec_);
+  }
+
+ private:
   // Robot joints, bodies and geoms in the scene (same names as in the nominal model).
-  std::vector<int> qadr(static_cast<size_t>(n)), vadr(static_cast<size_t>(n));
-  std::vector<int> body_link(static_cast<size_t>(m->nbody), 0);
-  std::vector<int> link_body(static_cast<size_t>(n + 1), 0);  // link k's body (k = 1..n)
-  for (int k = 1; k <= n; ++k) {
-    const std::string& jn = nominal.jointNames()[static_cast<size_t>(k - 1)];
-    const int j = mj_name2id(m, mjOBJ_JOINT, jn.c_str());
-    if (j < 0) throw Error("simulate: joint '" + jn + "' missing from the scene");
-    qadr[static_cast<size_t>(k - 1)] = m->jnt_qposadr[j];
-    vadr[static_cast<size_t>(k - 1)] = m->jnt_dofadr[j];
-    body_link[static_cast<size_t>(m->jnt_bodyid[j])] = k;
-    link_body[static_cast<size_t>(k)] = m->jnt_bodyid[j];
+  void findRobot() {
+    qadr_.resize(static_cast<size_t>(n_));
+    vadr_.resize(static_cast<size_t>(n_));
+    body_link_.assign(static_cast<size_t>(m_->nbody), 0);
+    link_body_.assign(static_cast<size_t>(n_ + 1), 0);
+    for (int k = 1; k <= n_; ++k) {
+      const std::string& jn = nominal_.jointNames()[static_cast<size_t>(k - 1)];
+      const int j = mj_name2id(m_, mjOBJ_JOINT, jn.c_str());
+      if (j < 0) throw Error("simulate: joint '" + jn + "' missing from the scene");
+      qadr_[static_cast<size_t>(k - 1)] = m_->jnt_qposadr[j];
+      vadr_[static_cast<size_t>(k - 1)] = m_->jnt_dofadr[j];
+      body_link_[static_cast<size_t>(m_->jnt_bodyid[j])] = k;
+      link_body_[static_cast<size_t>(k)] = m_->jnt_bodyid[j];
+    }
+    // Robot geoms touch obstacles but not each other (the planner keeps links apart).
+    for (int g = 0; g < m_->ngeom; ++g) {
+      const std::string gname = mj_id2name(m_, mjOBJ_GEOM, g) ? mj_id2name(m_, mjOBJ_GEOM, g) : "";
+      if (gname.rfind("proprio_", 0) == 0) continue;
+      m_->geom_contype[g] = 1;
+      m_->geom_conaffinity[g] = 0;
+    }
   }
-  // Robot geoms touch obstacles but not each other (the planner keeps links apart).
-  for (int g = 0; g < m->ngeom; ++g) {
-    const std::string gname = mj_id2name(m, mjOBJ_GEOM, g) ? mj_id2name(m, mjOBJ_GEOM, g) : "";
-    if (gname.rfind("proprio_", 0) == 0) continue;
-    m->geom_contype[g] = 1;
-    m->geom_conaffinity[g] = 0;
+
+  void findObstacles() {
+    post_mocap_ = m_->body_mocapid[mj_name2id(m_, mjOBJ_BODY, "proprio_post_base")];
+    object_mocap_ = m_->body_mocapid[mj_name2id(m_, mjOBJ_BODY, "proprio_object_base")];
+    object_joint_ = mj_name2id(m_, mjOBJ_JOINT, "proprio_object_slide");
+    pusher_mocap_ = m_->body_mocapid[mj_name2id(m_, mjOBJ_BODY, "proprio_pusher_base")];
+    pusher_joint_ = mj_name2id(m_, mjOBJ_JOINT, "proprio_pusher_slide");
+    obstacle_geoms_ = {mj_name2id(m_, mjOBJ_GEOM, "proprio_post_g"),
+                       mj_name2id(m_, mjOBJ_GEOM, "proprio_object_g"),
+                       mj_name2id(m_, mjOBJ_GEOM, "proprio_pusher_g")};
   }
-  const int post_mocap = m->body_mocapid[mj_name2id(m, mjOBJ_BODY, "proprio_post_base")];
-  const int object_mocap = m->body_mocapid[mj_name2id(m, mjOBJ_BODY, "proprio_object_base")];
-  const int object_joint = mj_name2id(m, mjOBJ_JOINT, "proprio_object_slide");
-  const int pusher_mocap = m->body_mocapid[mj_name2id(m, mjOBJ_BODY, "proprio_pusher_base")];
-  const int pusher_joint = mj_name2id(m, mjOBJ_JOINT, "proprio_pusher_slide");
-  const std::array<int, 3> obstacle_geoms = {mj_name2id(m, mjOBJ_GEOM, "proprio_post_g"),
-                                             mj_name2id(m, mjOBJ_GEOM, "proprio_object_g"),
-                                             mj_name2id(m, mjOBJ_GEOM, "proprio_pusher_g")};
-  auto isObstacle = [&](int g) {
-    return std::find(obstacle_geoms.begin(), obstacle_geoms.end(), g) != obstacle_geoms.end();
-  };
-  auto park = [&](int mocap, double z) {
-    d->mocap_pos[3 * mocap] = 0.0;
-    d->mocap_pos[3 * mocap + 1] = 0.0;
-    d->mocap_pos[3 * mocap + 2] = z;
-  };
-  auto place = [&](int mocap, const Vec3& p, const Eigen::Vector4d& q) {
-    for (int i = 0; i < 3; ++i) d->mocap_pos[3 * mocap + i] = p[i];
-    for (int i = 0; i < 4; ++i) d->mocap_quat[4 * mocap + i] = q[i];
-  };
 
-  // Nominal model for the controller, the planner and the skeleton.
-  Dynamics nom(nominal), plan_dyn(nominal);
-  const Skeleton skeleton(nominal);
-  const std::vector<sim::Capsule> capsules = sim::robotCapsules(nominal);
-  sim::Planner planner(nominal, o.seed, o.speed_scale, o.first_traj_id);
-  std::mt19937_64 rng(o.seed * 104729 + 3);
-  std::uniform_real_distribution<double> U(0.0, 1.0);
-  std::normal_distribution<double> N(0.0, 1.0);
-
-  // Damping of the impedance law: ζ of each joint's own inertia at home.
-  nom.update(planner.home(), JointVector::Zero(n));
-  JointVector damping(n);
-  for (int j = 0; j < n; ++j)
-    damping[j] = 2.0 * o.damping_ratio * std::sqrt(o.stiffness * nom.massMatrix()(j, j));
-
-  // Sensor imperfections, fixed for the robot.
-  std::mt19937_64 robot_rng(o.robot_seed * 31 + 5);
-  std::uniform_real_distribution<double> Ur(-1.0, 1.0);
-  JointVector offset(n), ripple_phase(n);
-  for (int j = 0; j < n; ++j) {
-    offset[j] = o.torque_offset * Ur(robot_rng);
-    ripple_phase[j] = M_PI * Ur(robot_rng);
+  // The controller's damping, the sensors' imperfections (fixed for the robot), the start at
+  // home at rest, and the first episode's time.
+  void setUpRobot() {
+    // Damping of the impedance law: ζ of each joint's own inertia at home.
+    nom_.update(planner_.home(), JointVector::Zero(n_));
+    damping_.resize(n_);
+    for (int j = 0; j < n_; ++j)
+      damping_[j] = 2.0 * o_.damping_ratio * std::sqrt(o_.stiffness * nom_.massMatrix()(j, j));
+    std::mt19937_64 robot_rng(o_.robot_seed * 31 + 5);
+    std::uniform_real_distribution<double> Ur(-1.0, 1.0);
+    offset_.resize(n_);
+    ripple_phase_.resize(n_);
+    for (int j = 0; j < n_; ++j) {
+      offset_[j] = o_.torque_offset * Ur(robot_rng);
+      ripple_phase_[j] = M_PI * Ur(robot_rng);
+    }
+    encoder_step_ = 2.0 * M_PI / std::pow(2.0, o_.encoder_bits);
+    for (int j = 0; j < n_; ++j) d_->qpos[qadr_[static_cast<size_t>(j)]] = planner_.home()[j];
+    parkAll();
+    mj_forward(m_, d_);
+    kinds_ = kindsOf(o_.scenario);
+    next_episode_ = 1.0 + o_.contact_gap_s * U_(rng_);
   }
-  const double encoder_step = 2.0 * M_PI / std::pow(2.0, o.encoder_bits);
 
-  // Start at home, at rest.
-  for (int j = 0; j < n; ++j) d->qpos[qadr[static_cast<size_t>(j)]] = planner.home()[j];
-  park(post_mocap, -10.0);
-  park(object_mocap, -11.0);
-  park(pusher_mocap, -12.0);
-  mj_forward(m, d);
-
-  // Episodes.
-  std::vector<Kind> kinds;
-  if (o.scenario == "hard_static") kinds = {Kind::kPost};
-  if (o.scenario == "clamp") kinds = {Kind::kClamp};
-  if (o.scenario == "hard_dynamic") kinds = {Kind::kHardObject};
-  if (o.scenario == "soft_dynamic") kinds = {Kind::kSoftPusher};
-  if (o.scenario == "static_load") kinds = {Kind::kSoftHold};
-  if (o.scenario == "mixed") kinds = {Kind::kHardObject, Kind::kSoftPusher};
-  if (o.scenario == "guided") kinds = {Kind::kGuided};
-  if (o.scenario == "force_push") kinds = {Kind::kForcePush};
-  std::vector<Episode> episodes;
-  double next_episode = 1.0 + o.contact_gap_s * U(rng);
+  bool isObstacle(int g) const {
+    return std::find(obstacle_geoms_.begin(), obstacle_geoms_.end(), g) != obstacle_geoms_.end();
+  }
+  void park(int mocap, double z) {
+    d_->mocap_pos[3 * mocap] = 0.0;
+    d_->mocap_pos[3 * mocap + 1] = 0.0;
+    d_->mocap_pos[3 * mocap + 2] = z;
+  }
+  void parkAll() {
+    park(post_mocap_, -10.0);
+    park(object_mocap_, -11.0);
+    park(pusher_mocap_, -12.0);
+  }
+  void place(int mocap, const Vec3& p, const Eigen::Vector4d& q) {
+    for (int i = 0; i < 3; ++i) d_->mocap_pos[3 * mocap + i] = p[i];
+    for (int i = 0; i < 4; ++i) d_->mocap_quat[4 * mocap + i] = q[i];
+  }
 
   // Planned world pose of a link-fixed point and normal at time t.
-  JointVector qd(n), dqd(n), ddqd(n);
-  auto plannedPoint = [&](double t, int link, const Vec3& p_L, const Vec3& n_L, Vec3& p, Vec3& nrm,
-                          Vec3* vel) {
-    planner.desired(t, qd, dqd, ddqd);
-    plan_dyn.updateKinematics(qd);
-    const Eigen::Matrix3d R = plan_dyn.linkRotation(link);
-    p = plan_dyn.linkPosition(link) + R * p_L;
+  void plannedPoint(double t, int link, const Vec3& p_L, const Vec3& n_L, Vec3& p, Vec3& nrm,
+                    Vec3* vel) {
+    planner_.desired(t, qd_, dqd_, ddqd_);
+    plan_dyn_.updateKinematics(qd_);
+    const Eigen::Matrix3d R = plan_dyn_.linkRotation(link);
+    p = plan_dyn_.linkPosition(link) + R * p_L;
     nrm = R * n_L;
     if (vel) {
       PointJacobian J;
-      plan_dyn.pointJacobianWorld(link, p, J);
-      *vel = J * dqd;
+      plan_dyn_.pointJacobianWorld(link, p, J);
+      *vel = J * dqd_;
     }
-  };
-  auto planEpisode = [&](double t_now) -> bool {
-    const Kind kind = kinds[static_cast<size_t>(rng() % kinds.size())];
-    // The link is drawn once: retries move the time and the point, so that links that are hard
-    // to reach (short wrist links) are not drawn less often.
-    const int link = 1 + static_cast<int>(rng() % static_cast<unsigned>(n));
+  }
+
+  // The episode's point on one of its link's capsules and its outward normal: a point on the
+  // side of the capsule, or (one time in four) on its distal end cap, where short links such as
+  // a wrist or a flange are mostly reachable; of 12 candidate normals, the best (a static post
+  // needs the point moving into it). Returns that score.
+  double choosePoint(Episode& e, const sim::Capsule& cap, const Vec3& axis) {
+    const Vec3 e1 = sim::perpendicular(axis), e2 = axis.cross(e1);
+    const bool on_cap = U_(rng_) < 0.25;
+    const Vec3 base =
+        on_cap ? cap.b_L : Vec3(cap.a_L + (0.15 + 0.7 * U_(rng_)) * (cap.b_L - cap.a_L));
+    double best = -1e9;
+    for (int k = 0; k < 12; ++k) {
+      const double ang = 2.0 * M_PI * (k + U_(rng_)) / 12.0;
+      const Vec3 radial = std::cos(ang) * e1 + std::sin(ang) * e2;
+      const double tilt = on_cap ? 0.5 * M_PI * U_(rng_) : 0.0;  // from the axis, on the cap
+      const Vec3 n_L = on_cap ? Vec3(std::cos(tilt) * axis + std::sin(tilt) * radial) : radial;
+      const Vec3 p_L = base + cap.radius * n_L;
+      Vec3 p, nrm, v;
+      plannedPoint(e.t_contact, e.link, p_L, n_L, p, nrm, &v);
+      const double score = isPost(e.kind) ? nrm.dot(v) : U_(rng_) + (p.z() > 0.1 ? 1.0 : 0.0);
+      if (score > best) {
+        best = score;
+        e.p_L = p_L;
+        e.n_L = n_L;
+      }
+    }
+    return best;
+  }
+
+  // Whether the segment [a, b] of radius r is clear of every capsule of the planned arm but the
+  // episode's own (capsules of one link overlap): the obstacle reaches the point without
+  // touching any other part of the robot first.
+  bool clearOfOthers(size_t cap_index, const Vec3& a, const Vec3& b, double radius) {
+    for (size_t c = 0; c < capsules_.size(); ++c) {
+      if (c == cap_index) continue;
+      const sim::Capsule& oc = capsules_[c];
+      Vec3 oa = oc.a_L, ob = oc.b_L;
+      if (oc.link > 0) {
+        const Eigen::Matrix3d R = plan_dyn_.linkRotation(oc.link);
+        const Vec3 x = plan_dyn_.linkPosition(oc.link);
+        oa = x + R * oc.a_L;
+        ob = x + R * oc.b_L;
+      }
+      if (sim::segmentDistance(a, b, oa, ob) < radius + oc.radius + 0.01) return false;
+    }
+    return true;
+  }
+
+  // A post (or clamp) beside the planned point; false when it would touch another capsule.
+  bool placePost(Episode& e, const Vec3& axis, const Vec3& p, const Vec3& nrm, size_t cap_index) {
+    const Vec3 link_axis = (plan_dyn_.linkRotation(e.link) * axis).normalized();
+    Vec3 post_axis = nrm.cross(link_axis);
+    if (post_axis.norm() < 1e-6) post_axis = sim::perpendicular(nrm);
+    e.post_center = p + nrm * kPostRadius;
+    {
+      // Carrier frame: x toward the robot (the mount's spring axis), z along the post.
+      Eigen::Matrix3d R;
+      R.col(0) = -nrm.normalized();
+      R.col(2) = (post_axis - post_axis.dot(R.col(0)) * R.col(0)).normalized();
+      R.col(1) = R.col(2).cross(R.col(0));
+      const Eigen::Quaterniond qq(R);
+      e.post_quat = {qq.w(), qq.x(), qq.y(), qq.z()};
+    }
+    const Vec3 half = kPostHalfLength * post_axis.normalized();
+    if (!clearOfOthers(cap_index, e.post_center - half, e.post_center + half, kPostRadius))
+      return false;
+    e.t_appear = e.t_contact - 0.3;
+    e.t_press_end = e.t_contact;
+    // The clamp stays 1-3 s whatever the force: the plan keeps driving the link into it.
+    e.t_hold_end = e.kind == Kind::kClamp ? e.t_contact + 1.0 + 2.0 * U_(rng_)
+                                          : e.t_contact + 0.2 + 2.3 * U_(rng_);
+    e.t_end = e.t_hold_end;
+    return true;
+  }
+
+  // A force push's profile and force (no obstacle).
+  void shapeForcePush(Episode& e) {
+    // A linear ramp of duration T rises 10-90 % in 0.8 T.
+    e.rise_s = U_(rng_) < 0.5 ? 0.005 + 0.02 * U_(rng_) : 0.06 + 0.14 * U_(rng_);
+    e.t_appear = e.t_contact;
+    e.t_press_end = e.t_contact + e.rise_s / 0.8;
+    e.t_hold_end = e.t_press_end + 0.1 + 1.4 * U_(rng_);
+    e.t_end = e.t_hold_end + 0.05 + 0.25 * U_(rng_);
+    const Vec3 tangent = sim::perpendicular(e.n_L);
+    const double turn = 2.0 * M_PI * U_(rng_);
+    const Vec3 t_dir = std::cos(turn) * tangent + std::sin(turn) * e.n_L.cross(tangent);
+    e.push_force_L =
+        (10.0 + 90.0 * U_(rng_)) * o_.force_scale * (-e.n_L + 0.3 * U_(rng_) * t_dir).normalized();
+    e.force_cap = 1e9;  // the force is what it is
+  }
+
+  // The episode's times (and depth) by its kind; false when its obstacle cannot reach the point.
+  bool timeEpisode(Episode& e, const Vec3& axis, const Vec3& p, const Vec3& nrm, size_t cap_index) {
+    // The straight approach of a moving object of radius r from `gap` away.
+    auto pathClear = [&](double r, double gap) {
+      return clearOfOthers(cap_index, p + nrm * (r + 0.005), p + nrm * (r + gap), r);
+    };
+    switch (e.kind) {
+      case Kind::kPost:
+      case Kind::kClamp:
+        return placePost(e, axis, p, nrm, cap_index);
+      case Kind::kHardObject:
+      case Kind::kSoftPusher: {
+        e.approach_gap = 0.15 + 0.1 * U_(rng_);
+        e.approach_speed = (0.2 + 0.4 * U_(rng_)) * o_.approach_speed_scale;
+        e.t_appear = e.t_contact - e.approach_gap / e.approach_speed;
+        if (!pathClear(e.kind == Kind::kHardObject ? kObjectRadius : kPusherRadius, e.approach_gap))
+          return false;
+        e.t_press_end = e.t_contact;  // set below, from the depth and the speed
+        e.t_hold_end =
+            U_(rng_) < 0.6 ? 0.1 + 0.6 * U_(rng_) : 1.0 + 1.5 * U_(rng_);  // hold, for now
+        e.depth = e.kind == Kind::kHardObject ? 0.003 + 0.02 * U_(rng_) : 0.02 + 0.1 * U_(rng_);
+        return true;
+      }
+      case Kind::kSoftHold:
+        e.approach_gap = 0.1;
+        e.t_appear = e.t_contact - 0.4;
+        if (!pathClear(kPusherRadius, e.approach_gap)) return false;
+        e.t_press_end = e.t_contact + 0.3;
+        e.t_hold_end = e.t_press_end + 2.0 + 6.0 * U_(rng_);
+        e.t_end = e.t_hold_end + 0.4;
+        e.depth = 0.04 + 0.06 * U_(rng_);
+        return true;
+      case Kind::kForcePush:
+        shapeForcePush(e);
+        return true;
+      case Kind::kGuided:
+        e.approach_gap = 0.08;
+        e.t_appear = e.t_contact - 1.0;
+        if (!pathClear(kPusherRadius, e.approach_gap)) return false;
+        e.t_press_end = e.t_contact + 0.8 + 0.6 * U_(rng_);  // slow force build-up
+        e.t_hold_end = e.t_press_end + 1.0 + 2.0 * U_(rng_);
+        e.t_end = e.t_hold_end + 0.8;  // slow release
+        e.depth = 0.04 + 0.06 * U_(rng_);
+        return true;
+    }
+    return false;
+  }
+
+  // The force cap; a moving object's mount spring (the force stays near k · depth, 10-150 N)
+  // and its timing from its speed. False when the episode would outlast the recording.
+  bool finishEpisode(Episode& e) {
+    if (e.kind != Kind::kForcePush)
+      e.force_cap = (40.0 + (kForceCap - 40.0) * U_(rng_)) * o_.force_scale;
+    if (e.kind == Kind::kClamp) e.force_cap = 1e9;  // it does not give way
+    if (!isPost(e.kind) && e.kind != Kind::kForcePush) {
+      const int jnt = e.kind == Kind::kHardObject ? object_joint_ : pusher_joint_;
+      const double k = e.kind == Kind::kHardObject ? 3000 + 5000 * U_(rng_)
+                       : e.kind == Kind::kGuided   ? 300 + 500 * U_(rng_)
+                                                   : 400 + 1100 * U_(rng_);
+      const double mass = e.kind == Kind::kHardObject ? 2.0 : 1.0;
+      m_->jnt_stiffness[jnt] = k;
+      m_->dof_damping[m_->jnt_dofadr[jnt]] = 2.0 * std::sqrt(k * mass);
+      e.depth = std::clamp(e.depth, 10.0 * o_.force_scale / k, 150.0 * o_.force_scale / k);
+    }
+    if (e.approach_speed > 0.0) {
+      // A moving object reaches the link at its approach speed (an impact) and its mount
+      // decelerates uniformly over the commanded depth past the surface, then holds.
+      e.t_press_end = e.t_contact + 2.0 * e.depth / e.approach_speed;
+      e.t_hold_end += e.t_press_end;
+      e.t_end = e.t_hold_end + 0.3;
+      if (e.t_end > o_.duration_s - 0.2) return false;
+    }
+    return true;
+  }
+
+  // A new episode on a link drawn once (retries move the time and the point, so that links that
+  // are hard to reach, short wrist links, are not drawn less often); false when none fits.
+  bool planEpisode(double t_now) {
+    const Kind kind = kinds_[static_cast<size_t>(rng_() % kinds_.size())];
+    const int link = 1 + static_cast<int>(rng_() % static_cast<unsigned>(n_));
     for (int attempt = 0; attempt < 60; ++attempt) {
       Episode e{};
       e.kind = kind;
       const double lead = kind == Kind::kGuided ? 1.5 : 0.7;
       e.t_contact = t_now + lead + 0.1 * attempt;
-      planner.extendTo(e.t_contact + 12.0);
+      planner_.extendTo(e.t_contact + 12.0);
       e.link = link;
       std::vector<const sim::Capsule*> on_link;
-      for (const auto& c : capsules)
+      for (const auto& c : capsules_)
         if (c.link == e.link) on_link.push_back(&c);
       if (on_link.empty()) continue;
-      const sim::Capsule& cap = *on_link[rng() % on_link.size()];
-      const size_t cap_index = static_cast<size_t>(&cap - capsules.data());
+      const sim::Capsule& cap = *on_link[rng_() % on_link.size()];
+      const size_t cap_index = static_cast<size_t>(&cap - capsules_.data());
       Vec3 axis = cap.b_L - cap.a_L;
       if (axis.norm() < 1e-9) axis = Vec3::UnitZ();
       axis.normalize();
-      const Vec3 e1 = sim::perpendicular(axis), e2 = axis.cross(e1);
-      // A point on the side of the capsule, or (one time in four) on its distal end cap, where
-      // short links such as a wrist or a flange are mostly reachable.
-      const bool on_cap = U(rng) < 0.25;
-      const Vec3 base =
-          on_cap ? cap.b_L : Vec3(cap.a_L + (0.15 + 0.7 * U(rng)) * (cap.b_L - cap.a_L));
-      // Candidate normals; a static post needs the point moving into it.
-      double best = -1e9;
-      for (int k = 0; k < 12; ++k) {
-        const double ang = 2.0 * M_PI * (k + U(rng)) / 12.0;
-        const Vec3 radial = std::cos(ang) * e1 + std::sin(ang) * e2;
-        const double tilt = on_cap ? 0.5 * M_PI * U(rng) : 0.0;  // from the axis, on the cap
-        const Vec3 n_L = on_cap ? Vec3(std::cos(tilt) * axis + std::sin(tilt) * radial) : radial;
-        const Vec3 p_L = base + cap.radius * n_L;
-        Vec3 p, nrm, v;
-        plannedPoint(e.t_contact, e.link, p_L, n_L, p, nrm, &v);
-        const double score = isPost(kind) ? nrm.dot(v) : U(rng) + (p.z() > 0.1 ? 1.0 : 0.0);
-        if (score > best) {
-          best = score;
-          e.p_L = p_L;
-          e.n_L = n_L;
-        }
-      }
+      const double best = choosePoint(e, cap, axis);
       if (isPost(kind) && (best < 0.01 || best > 0.12)) continue;  // run into it, gently
       Vec3 p, nrm, v;
       plannedPoint(e.t_contact, e.link, e.p_L, e.n_L, p, nrm, &v);
       if (p.z() < 0.05) continue;
-      // The obstacle must reach the point without touching any other part of the robot first
-      // (capsules of one link overlap): its path, or the post, clear of every other capsule.
-      auto clear = [&](const Vec3& a, const Vec3& b, double radius) {
-        for (size_t c = 0; c < capsules.size(); ++c) {
-          if (c == cap_index) continue;
-          const sim::Capsule& o = capsules[c];
-          Vec3 oa = o.a_L, ob = o.b_L;
-          if (o.link > 0) {
-            const Eigen::Matrix3d R = plan_dyn.linkRotation(o.link);
-            const Vec3 x = plan_dyn.linkPosition(o.link);
-            oa = x + R * o.a_L;
-            ob = x + R * o.b_L;
-          }
-          if (sim::segmentDistance(a, b, oa, ob) < radius + o.radius + 0.01) return false;
-        }
-        return true;
-      };
-      // The straight approach of a moving object of radius r from `gap` away.
-      auto pathClear = [&](double r, double gap) {
-        return clear(p + nrm * (r + 0.005), p + nrm * (r + gap), r);
-      };
-      switch (kind) {
-        case Kind::kPost:
-        case Kind::kClamp: {
-          const Vec3 link_axis = (plan_dyn.linkRotation(e.link) * axis).normalized();
-          Vec3 post_axis = nrm.cross(link_axis);
-          if (post_axis.norm() < 1e-6) post_axis = sim::perpendicular(nrm);
-          e.post_center = p + nrm * kPostRadius;
-          {
-            // Carrier frame: x toward the robot (the mount's spring axis), z along the post.
-            Eigen::Matrix3d R;
-            R.col(0) = -nrm.normalized();
-            R.col(2) = (post_axis - post_axis.dot(R.col(0)) * R.col(0)).normalized();
-            R.col(1) = R.col(2).cross(R.col(0));
-            const Eigen::Quaterniond qq(R);
-            e.post_quat = {qq.w(), qq.x(), qq.y(), qq.z()};
-          }
-          const Vec3 half = kPostHalfLength * post_axis.normalized();
-          if (!clear(e.post_center - half, e.post_center + half, kPostRadius)) continue;
-          e.t_appear = e.t_contact - 0.3;
-          e.t_press_end = e.t_contact;
-          // The clamp stays 1-3 s whatever the force: the plan keeps driving the link into it.
-          e.t_hold_end = kind == Kind::kClamp ? e.t_contact + 1.0 + 2.0 * U(rng)
-                                              : e.t_contact + 0.2 + 2.3 * U(rng);
-          e.t_end = e.t_hold_end;
-          break;
-        }
-        case Kind::kHardObject:
-        case Kind::kSoftPusher: {
-          e.approach_gap = 0.15 + 0.1 * U(rng);
-          e.approach_speed = (0.2 + 0.4 * U(rng)) * o.approach_speed_scale;
-          e.t_appear = e.t_contact - e.approach_gap / e.approach_speed;
-          if (!pathClear(kind == Kind::kHardObject ? kObjectRadius : kPusherRadius, e.approach_gap))
-            continue;
-          e.t_press_end = e.t_contact;  // set below, from the depth and the speed
-          e.t_hold_end = U(rng) < 0.6 ? 0.1 + 0.6 * U(rng) : 1.0 + 1.5 * U(rng);  // hold, for now
-          e.depth = kind == Kind::kHardObject ? 0.003 + 0.02 * U(rng) : 0.02 + 0.1 * U(rng);
-          break;
-        }
-        case Kind::kSoftHold: {
-          e.approach_gap = 0.1;
-          e.t_appear = e.t_contact - 0.4;
-          if (!pathClear(kPusherRadius, e.approach_gap)) continue;
-          e.t_press_end = e.t_contact + 0.3;
-          e.t_hold_end = e.t_press_end + 2.0 + 6.0 * U(rng);
-          e.t_end = e.t_hold_end + 0.4;
-          e.depth = 0.04 + 0.06 * U(rng);
-          break;
-        }
-        case Kind::kForcePush: {
-          // A linear ramp of duration T rises 10-90 % in 0.8 T.
-          e.rise_s = U(rng) < 0.5 ? 0.005 + 0.02 * U(rng) : 0.06 + 0.14 * U(rng);
-          e.t_appear = e.t_contact;
-          e.t_press_end = e.t_contact + e.rise_s / 0.8;
-          e.t_hold_end = e.t_press_end + 0.1 + 1.4 * U(rng);
-          e.t_end = e.t_hold_end + 0.05 + 0.25 * U(rng);
-          const Vec3 tangent = sim::perpendicular(e.n_L);
-          const double turn = 2.0 * M_PI * U(rng);
-          const Vec3 t_dir = std::cos(turn) * tangent + std::sin(turn) * e.n_L.cross(tangent);
-          e.push_force_L =
-              (10.0 + 90.0 * U(rng)) * o.force_scale * (-e.n_L + 0.3 * U(rng) * t_dir).normalized();
-          e.force_cap = 1e9;  // the force is what it is
-          break;
-        }
-        case Kind::kGuided: {
-          e.approach_gap = 0.08;
-          e.t_appear = e.t_contact - 1.0;
-          if (!pathClear(kPusherRadius, e.approach_gap)) continue;
-          e.t_press_end = e.t_contact + 0.8 + 0.6 * U(rng);  // slow force build-up
-          e.t_hold_end = e.t_press_end + 1.0 + 2.0 * U(rng);
-          e.t_end = e.t_hold_end + 0.8;  // slow release
-          e.depth = 0.04 + 0.06 * U(rng);
-          break;
-        }
-      }
-      if (e.t_end > o.duration_s - 0.2) return false;
-      if (kind != Kind::kForcePush)
-        e.force_cap = (40.0 + (kForceCap - 40.0) * U(rng)) * o.force_scale;
-      if (kind == Kind::kClamp) e.force_cap = 1e9;  // it does not give way
-      // The driver of a moving object is a spring: the force stays near k · depth.
-      if (!isPost(kind) && kind != Kind::kForcePush) {
-        const int jnt = kind == Kind::kHardObject ? object_joint : pusher_joint;
-        const double k = kind == Kind::kHardObject ? 3000 + 5000 * U(rng)
-                         : kind == Kind::kGuided   ? 300 + 500 * U(rng)
-                                                   : 400 + 1100 * U(rng);
-        const double mass = kind == Kind::kHardObject ? 2.0 : 1.0;
-        m->jnt_stiffness[jnt] = k;
-        m->dof_damping[m->jnt_dofadr[jnt]] = 2.0 * std::sqrt(k * mass);
-        // Peak force k · depth between 10 and 150 N.
-        e.depth = std::clamp(e.depth, 10.0 * o.force_scale / k, 150.0 * o.force_scale / k);
-      }
-      if (e.approach_speed > 0.0) {
-        // A moving object reaches the link at its approach speed (an impact) and its mount
-        // decelerates uniformly over the commanded depth past the surface, then holds.
-        e.t_press_end = e.t_contact + 2.0 * e.depth / e.approach_speed;
-        e.t_hold_end += e.t_press_end;
-        e.t_end = e.t_hold_end + 0.3;
-        if (e.t_end > o.duration_s - 0.2) return false;
-      }
-      episodes.push_back(e);
+      if (!timeEpisode(e, axis, p, nrm, cap_index)) continue;
+      if (e.t_end > o_.duration_s - 0.2) return false;
+      if (!finishEpisode(e)) return false;
+      episodes_.push_back(e);
       return true;
     }
     return false;
-  };
+  }
+
+  // The episode in progress at t (planning the next one when it is due), or null.
+  Episode* scheduleEpisodes(double t) {
+    planner_.extendTo(t + 15.0);
+    if (!kinds_.empty() && t >= next_episode_ && (current_ >= episodes_.size())) {
+      if (!planEpisode(t))
+        next_episode_ = t + 0.5;
+      else
+        next_episode_ = 1e300;
+    }
+    parkAll();
+    Episode* ep = current_ < episodes_.size() ? &episodes_[current_] : nullptr;
+    if (ep && t >= ep->t_end) {
+      ++current_;
+      next_episode_ = t + o_.contact_gap_s * (0.5 + U_(rng_));
+      ep = nullptr;
+    }
+    return ep;
+  }
+
+  // Closed loop: a reaction moves the arm off its plan, and an obstacle planned against the
+  // plan could appear inside the arm (a teleported obstacle, no physics); such an episode is
+  // dropped. The open loop never checks, so its output is as before.
+  void dropIfInsideArm(double t, Episode* ep) {
+    if (!o_.react || !ep || !ep->active(t) || ep->kind == Kind::kForcePush || ep->spawn_checked)
+      return;
+    ep->spawn_checked = true;
+    Vec3 a, b;
+    double r;
+    if (isPost(ep->kind)) {
+      const Vec3 axis =
+          Eigen::Quaterniond(ep->post_quat[0], ep->post_quat[1], ep->post_quat[2], ep->post_quat[3])
+              .toRotationMatrix()
+              .col(2);
+      a = ep->post_center - kPostHalfLength * axis;
+      b = ep->post_center + kPostHalfLength * axis;
+      r = kPostRadius;
+    } else {  // a moving object where it appears, as a sphere around all of it
+      Vec3 p, nrm;
+      plannedPoint(t, ep->link, ep->p_L, ep->n_L, p, nrm, nullptr);
+      r = ep->kind == Kind::kHardObject ? kObjectRadius + kObjectHalfLength : kPusherRadius;
+      a = b = p + nrm * (r + ep->approach_gap);
+    }
+    if (!clearOfArm(d_, capsules_, link_body_, nominal_.baseBody(), a, b, r)) ep->t_end = t;
+  }
+
+  // A moving object's surface outside the link's planned surface at t, m (negative: pressed in).
+  double objectGap(double t, Episode& e) {
+    const bool backing = e.backed_off_at > 0;
+    const double t_back = backing ? e.backed_off_at : e.t_hold_end;
+    double gap;
+    if (t >= t_back) {
+      const double from = backing ? e.gap_at_back_off : -e.depth;
+      gap = from + (e.approach_gap - from) * smoothStep((t - t_back) / (e.t_end - t_back));
+    } else if (t < e.t_contact) {
+      gap =
+          e.approach_speed > 0.0
+              ? e.approach_speed * (e.t_contact - t)
+              : e.approach_gap * (1.0 - smoothStep((t - e.t_appear) / (e.t_contact - e.t_appear)));
+    } else if (e.approach_speed > 0.0) {
+      const double x = std::clamp((t - e.t_contact) / (e.t_press_end - e.t_contact), 0.0, 1.0);
+      gap = -e.depth * (1.0 - (1.0 - x) * (1.0 - x));
+    } else {
+      gap = -e.depth * smoothStep((t - e.t_contact) / (e.t_press_end - e.t_contact));
+    }
+    if (!backing) e.gap_at_back_off = gap;
+    return gap;
+  }
+
+  // The episode's obstacle where it is at t.
+  void driveObstacle(double t, Episode* ep) {
+    if (!ep || !ep->active(t) || ep->kind == Kind::kForcePush) return;
+    if (isPost(ep->kind)) {
+      place(post_mocap_, ep->post_center, ep->post_quat);
+      return;
+    }
+    // An object strikes the link where the plan has it. In closed loop, from the strike on, it
+    // presses toward that point fixed in the world (it does not chase a plan the reacting arm
+    // no longer follows); open loop, it follows the planned point throughout.
+    Vec3 p, nrm;
+    plannedPoint(o_.react ? std::min(t, ep->t_contact) : t, ep->link, ep->p_L, ep->n_L, p, nrm,
+                 nullptr);
+    const double gap = objectGap(t, *ep);
+    if (ep->kind == Kind::kHardObject)
+      place(object_mocap_, p + nrm * (kObjectRadius + gap), sim::quatFromX(-nrm));
+    else
+      place(pusher_mocap_, p + nrm * (kPusherRadius + gap), sim::quatFromX(-nrm));
+  }
+
+  // Controller: joint impedance around the plan, gravity and feed-forward from the nominal
+  // model (or, closed loop, the reaction's command).
+  void control(double t) {
+    for (int j = 0; j < n_; ++j) {
+      q_[j] = d_->qpos[qadr_[static_cast<size_t>(j)]];
+      dq_[j] = d_->qvel[vadr_[static_cast<size_t>(j)]];
+    }
+    planner_.desired(t, qd_, dqd_, ddqd_);
+    nom_.update(q_, dq_);
+    tau_ = o_.stiffness * (qd_ - q_) + damping_.cwiseProduct(dqd_ - dq_) + nom_.bias() +
+           nom_.massMatrix() * ddqd_;
+    if (command_) applyReaction(*command_, o_.stiffness, damping_, q_, dq_, nom_.bias(), tau_);
+    for (int j = 0; j < n_; ++j) {
+      tau_[j] = std::clamp(tau_[j], -nominal_.torqueLimit()[j], nominal_.torqueLimit()[j]);
+      d_->qfrc_applied[vadr_[static_cast<size_t>(j)]] = tau_[j];
+    }
+  }
+
+  // A force push: its force at the link's point, as MuJoCo's body force (at the body's centre
+  // of mass: the force and its moment about it).
+  void applyPush(double t, Episode* ep) {
+    push_F_.setZero();
+    push_p_.setZero();
+    push_link_ = 0;
+    for (int k = 1; k <= n_; ++k) {
+      double* xf = d_->xfrc_applied + 6 * link_body_[static_cast<size_t>(k)];
+      std::fill(xf, xf + 6, 0.0);
+    }
+    if (!ep || ep->kind != Kind::kForcePush || t < ep->t_contact || t >= ep->t_end) return;
+    const double a = t < ep->t_press_end  ? (t - ep->t_contact) / (ep->t_press_end - ep->t_contact)
+                     : t < ep->t_hold_end ? 1.0
+                                          : (ep->t_end - t) / (ep->t_end - ep->t_hold_end);
+    const int b = link_body_[static_cast<size_t>(ep->link)];
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d_->xmat + 9 * b);
+    push_link_ = ep->link;
+    push_p_ = Vec3(d_->xpos + 3 * b) + R * ep->p_L;
+    push_F_ = std::clamp(a, 0.0, 1.0) * (R * ep->push_force_L);
+    const Vec3 moment = (push_p_ - Vec3(d_->xipos + 3 * b)).cross(push_F_);
+    double* xf = d_->xfrc_applied + 6 * b;
+    for (int i = 0; i < 3; ++i) {
+      xf[i] = push_F_[i];
+      xf[3 + i] = moment[i];
+    }
+  }
+
+  // MuJoCo's contact c as a force on the robot at a point of its surface (MuJoCo's point is
+  // mid-penetration); false when it is not between a robot link and an obstacle within touch.
+  bool robotContact(int c, int& k, Vec3& F, Vec3& p) const {
+    const mjContact& con = d_->contact[c];
+    int robot_geom = -1;
+    double sign = 0.0;
+    if (isObstacle(con.geom1) && body_link_[static_cast<size_t>(m_->geom_bodyid[con.geom2])] > 0) {
+      robot_geom = con.geom2;
+      sign = 1.0;  // the force of geom1 on geom2 acts along the contact frame
+    } else if (isObstacle(con.geom2) &&
+               body_link_[static_cast<size_t>(m_->geom_bodyid[con.geom1])] > 0) {
+      robot_geom = con.geom1;
+      sign = -1.0;
+    } else {
+      return false;
+    }
+    if (con.dist > kTouchDistance) return false;
+    F.setZero();
+    if (con.efc_address >= 0) {
+      mjtNum f6[6];
+      mj_contactForce(m_, d_, c, f6);
+      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> frame(con.frame);
+      F = sign * (frame.transpose() * Vec3(f6[0], f6[1], f6[2]));
+    }
+    k = body_link_[static_cast<size_t>(m_->geom_bodyid[robot_geom])];
+    p = Vec3(con.pos);
+    const int g = robot_geom;
+    const Vec3 gpos(d_->geom_xpos + 3 * g);
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> gmat(d_->geom_xmat +
+                                                                              9 * g);
+    const double half = m_->geom_type[g] == mjGEOM_CAPSULE ? m_->geom_size[3 * g + 1] : 0.0;
+    if (m_->geom_type[g] == mjGEOM_CAPSULE || m_->geom_type[g] == mjGEOM_SPHERE) {
+      const Vec3 axis = gmat.col(2);
+      const Vec3 on = sim::closestOnSegment(gpos - half * axis, gpos + half * axis, p);
+      const Vec3 dir = p - on;
+      if (dir.norm() > 1e-9) p = on + m_->geom_size[3 * g] * dir.normalized();
+    }
+    return true;
+  }
+
+  // Ground truth of this step's state: the contacts between robot links and obstacles (and the
+  // push), the true external torque Σ J(p)ᵀ F in tau_ext_, and the episode's labels. `force`:
+  // the total contact force's magnitude.
+  TruthSample observeContacts(double t, Episode* ep, double& force) {
+    StepContacts sc;
+    tau_ext_.setZero();
+    for (int c = 0; c < d_->ncon; ++c) {
+      int k = 0;
+      Vec3 F, p;
+      if (!robotContact(c, k, F, p)) continue;
+      sc.add(k, F, p);
+      // The true external torque (nominal kinematics are at this step's q).
+      nom_.pointJacobianWorld(k, p, J_);
+      tau_ext_.noalias() += J_.transpose() * F;
+    }
+    if (push_link_ > 0 && push_F_.norm() > 0.0) {
+      // The push's force and point (at the step's q, where it was applied).
+      sc.add(push_link_, push_F_, push_p_);
+      nom_.pointJacobianWorld(push_link_, push_p_, J_);
+      tau_ext_.noalias() += J_.transpose() * push_F_;
+    }
+    const int link = sc.strongest(n_);
+    Vec3 F_total = Vec3::Zero();
+    for (const Vec3& f : sc.F_link) F_total += f;
+    force = F_total.norm();
+    TruthSample ts;
+    if (link == 0) return ts;
+    ts.contact = true;
+    for (bool b : sc.touched) ts.n_contacts += b ? 1 : 0;
+    // With several links touched, the contract's point and force are the strongest link's.
+    ts.link = link;
+    ts.point = surfacePoint(
+        link, sc.p_sum[static_cast<size_t>(link)] / sc.w_sum[static_cast<size_t>(link)]);
+    ts.force = sc.F_link[static_cast<size_t>(link)];
+    ts.has_point = ts.has_force = ts.has_s = true;
+    ts.s = skeleton_.sOfPoint(nom_, link, ts.point);
+    label(t, ts);
+    if (ep && force > ep->force_cap && ep->backed_off_at < 0) {
+      // Too hard: the post gives way, a moving object withdraws at once.
+      if (isPost(ep->kind)) {
+        ep->t_end = t;
+      } else {
+        ep->backed_off_at = t;
+        ep->t_end = t + 0.3;
+      }
+    }
+    return ts;
+  }
+
+  // A contact's labels (its episode's) and its physics event number.
+  void label(double t, TruthSample& ts) {
+    const int episode_index = static_cast<int>(std::min(current_, episodes_.size() - 1));
+    const Episode& labelled = episodes_[static_cast<size_t>(episode_index)];
+    const Labels lab = labelsOf(labelled.kind);
+    ts.hardness = labelled.kind == Kind::kForcePush
+                      ? (labelled.rise_s < kHardRiseS ? "hard" : "soft")
+                      : lab.hardness;
+    ts.motion = lab.motion;
+    ts.intent = lab.intent;
+    if (episode_index != last_contact_episode_ || t - last_contact_t_ > 0.02) ++event_id_;
+    ts.event = event_id_;
+    last_contact_t_ = t;
+    last_contact_episode_ = episode_index;
+  }
 
   // The nearest point of link k's surface (its capsules, at the nominal kinematics' q) to p:
   // where several contact points of one link are averaged, back onto the surface.
-  auto surfacePoint = [&](int k, const Vec3& p) {
+  Vec3 surfacePoint(int k, const Vec3& p) {
     Vec3 best = p;
     double best_d = 1e300;
-    const Eigen::Matrix3d R = nom.linkRotation(k);
-    const Vec3 x = nom.linkPosition(k);
-    for (const auto& c : capsules) {
+    const Eigen::Matrix3d R = nom_.linkRotation(k);
+    const Vec3 x = nom_.linkPosition(k);
+    for (const auto& c : capsules_) {
       if (c.link != k) continue;
       const Vec3 on = sim::closestOnSegment(x + R * c.a_L, x + R * c.b_L, p);
       const Vec3 dir = p - on;
@@ -576,354 +933,162 @@ Recording simulate(const RobotModel& nominal, const std::string& robot_name,
       }
     }
     return best;
-  };
+  }
 
-  // Recording.
-  Recording rec;
-  rec.meta.robot = robot_name;
-  rec.meta.joints = n;
-  rec.meta.rate_hz = o.output_rate_hz;
-  rec.meta.source = "simulation";
-  rec.meta.scenario = o.scenario;
-  rec.meta.seed = static_cast<long long>(o.seed);
-  rec.meta.labelled = true;
-  rec.meta.notes = "proprio simulate: MuJoCo " + std::string(mj_versionString()) + ", physics " +
-                   std::to_string(static_cast<int>(o.physics_rate_hz)) + " Hz, joint impedance " +
-                   std::to_string(static_cast<int>(o.stiffness)) + " N*m/rad, model error (mass " +
-                   std::to_string(o.mass_error) + ", CoM " + std::to_string(o.com_error_m) +
-                   " m, payload " + std::to_string(o.payload_kg) + " kg, robot seed " +
-                   std::to_string(o.robot_seed) + ")";
-  rec.has_q_cmd = true;
-  const long steps = static_cast<long>(std::floor(o.duration_s * o.physics_rate_hz));
-  const size_t expected = static_cast<size_t>(steps / decimation + 1);
-  rec.samples.reserve(expected);
-  rec.truth.reserve(expected);
-  rec.traj.reserve(expected);
-  rec.q_cmd.reserve(expected);
+  void startRecording() {
+    rec_.meta.robot = robot_name_;
+    rec_.meta.joints = n_;
+    rec_.meta.rate_hz = o_.output_rate_hz;
+    rec_.meta.source = "simulation";
+    rec_.meta.scenario = o_.scenario;
+    rec_.meta.seed = static_cast<long long>(o_.seed);
+    rec_.meta.labelled = true;
+    rec_.meta.notes =
+        "proprio simulate: MuJoCo " + std::string(mj_versionString()) + ", physics " +
+        std::to_string(static_cast<int>(o_.physics_rate_hz)) + " Hz, joint impedance " +
+        std::to_string(static_cast<int>(o_.stiffness)) + " N*m/rad, model error (mass " +
+        std::to_string(o_.mass_error) + ", CoM " + std::to_string(o_.com_error_m) + " m, payload " +
+        std::to_string(o_.payload_kg) + " kg, robot seed " + std::to_string(o_.robot_seed) + ")";
+    rec_.has_q_cmd = true;
+    dt_ = m_->opt.timestep;
+    steps_ = static_cast<long>(std::floor(o_.duration_s * o_.physics_rate_hz));
+    const size_t expected = static_cast<size_t>(steps_ / decimation_ + 1);
+    rec_.samples.reserve(expected);
+    rec_.truth.reserve(expected);
+    rec_.traj.reserve(expected);
+    rec_.q_cmd.reserve(expected);
+    strike_.reserve(expected);
+    period_peak_.reserve(expected);
+    progress_every_ = std::max(1L, steps_ / 100);
+  }
 
-  JointVector q(n), dq(n), tau(n), tau_ext(n);
-  const ReactionCommand* command = nullptr;  // closed loop: the reaction to the last sample
-  LowPass robot_estimate(o.robot_estimate_cutoff_hz);
-  PointJacobian J;
-  const double dt = m->opt.timestep;
-  size_t current = 0;  // index of the episode in progress or next
-  int event_id = 0;
-  double last_contact_t = -1e9;
-  int last_contact_episode = -1;
-  // A strike that comes and goes between two output instants (a bounce of a few milliseconds at
-  // 100 Hz): the strongest step of such an output period, and the impulse of its contact.
-  TruthSample period_best;
-  double period_best_force = -1.0, period_impulse = 0.0;
-  bool instant_contact_before = false;  // at the previous output instant
-  std::vector<char> strike;             // per output sample: its period holds a strike's impulse
-  strike.reserve(expected);
-  std::vector<double> period_peak;  // per output sample: the largest contact force of its period
-  period_peak.reserve(expected);
-  const long progress_every = std::max(1L, steps / 100);
-
-  for (long step = 0; step < steps; ++step) {
-    const double t = static_cast<double>(step) * dt;
-    if (o.progress && step % progress_every == 0) o.progress(static_cast<double>(step) / steps);
-    planner.extendTo(t + 15.0);
-    if (!kinds.empty() && t >= next_episode && (current >= episodes.size())) {
-      if (!planEpisode(t))
-        next_episode = t + 0.5;
-      else
-        next_episode = 1e300;
-    }
-    // Obstacles.
-    park(post_mocap, -10.0);
-    park(object_mocap, -11.0);
-    park(pusher_mocap, -12.0);
-    Episode* ep = current < episodes.size() ? &episodes[current] : nullptr;
-    if (ep && t >= ep->t_end) {
-      ++current;
-      next_episode = t + o.contact_gap_s * (0.5 + U(rng));
-      ep = nullptr;
-    }
-    // Closed loop: a reaction moves the arm off its plan, and an obstacle planned against the
-    // plan could appear inside the arm (a teleported obstacle, no physics); such an episode is
-    // dropped. The open loop never checks, so its output is as before.
-    if (o.react && ep && ep->active(t) && ep->kind != Kind::kForcePush && !ep->spawn_checked) {
-      ep->spawn_checked = true;
-      Vec3 a, b;
-      double r;
-      if (isPost(ep->kind)) {
-        const Vec3 axis = Eigen::Quaterniond(ep->post_quat[0], ep->post_quat[1], ep->post_quat[2],
-                                             ep->post_quat[3])
-                              .toRotationMatrix()
-                              .col(2);
-        a = ep->post_center - kPostHalfLength * axis;
-        b = ep->post_center + kPostHalfLength * axis;
-        r = kPostRadius;
-      } else {  // a moving object where it appears, as a sphere around all of it
-        Vec3 p, nrm;
-        plannedPoint(t, ep->link, ep->p_L, ep->n_L, p, nrm, nullptr);
-        r = ep->kind == Kind::kHardObject ? kObjectRadius + kObjectHalfLength : kPusherRadius;
-        a = b = p + nrm * (r + ep->approach_gap);
-      }
-      if (!clearOfArm(d, capsules, link_body, nominal.baseBody(), a, b, r)) ep->t_end = t;
-    }
-    if (ep && ep->active(t) && ep->kind != Kind::kForcePush) {
-      if (isPost(ep->kind)) {
-        place(post_mocap, ep->post_center, ep->post_quat);
-      } else {
-        // An object strikes the link where the plan has it. In closed loop, from the strike
-        // on, it presses toward that point fixed in the world (it does not chase a plan the
-        // reacting arm no longer follows); open loop, it follows the planned point throughout.
-        Vec3 p, nrm;
-        plannedPoint(o.react ? std::min(t, ep->t_contact) : t, ep->link, ep->p_L, ep->n_L, p, nrm,
-                     nullptr);
-        double gap;  // distance of the object's surface outside the link's planned surface
-        const bool backing = ep->backed_off_at > 0;
-        const double t_back = backing ? ep->backed_off_at : ep->t_hold_end;
-        if (t >= t_back) {
-          const double from = backing ? ep->gap_at_back_off : -ep->depth;
-          gap = from + (ep->approach_gap - from) * smoothStep((t - t_back) / (ep->t_end - t_back));
-        } else if (t < ep->t_contact) {
-          gap = ep->approach_speed > 0.0
-                    ? ep->approach_speed * (ep->t_contact - t)
-                    : ep->approach_gap *
-                          (1.0 - smoothStep((t - ep->t_appear) / (ep->t_contact - ep->t_appear)));
-        } else if (ep->approach_speed > 0.0) {
-          const double x =
-              std::clamp((t - ep->t_contact) / (ep->t_press_end - ep->t_contact), 0.0, 1.0);
-          gap = -ep->depth * (1.0 - (1.0 - x) * (1.0 - x));
-        } else {
-          gap = -ep->depth * smoothStep((t - ep->t_contact) / (ep->t_press_end - ep->t_contact));
-        }
-        if (!backing) ep->gap_at_back_off = gap;
-        if (ep->kind == Kind::kHardObject) {
-          place(object_mocap, p + nrm * (kObjectRadius + gap), sim::quatFromX(-nrm));
-        } else {
-          place(pusher_mocap, p + nrm * (kPusherRadius + gap), sim::quatFromX(-nrm));
-        }
-      }
-    }
-
-    // Controller: joint impedance around the plan, gravity and feed-forward from the nominal model.
-    for (int j = 0; j < n; ++j) {
-      q[j] = d->qpos[qadr[static_cast<size_t>(j)]];
-      dq[j] = d->qvel[vadr[static_cast<size_t>(j)]];
-    }
-    planner.desired(t, qd, dqd, ddqd);
-    nom.update(q, dq);
-    tau = o.stiffness * (qd - q) + damping.cwiseProduct(dqd - dq) + nom.bias() +
-          nom.massMatrix() * ddqd;
-    if (command) applyReaction(*command, o.stiffness, damping, q, dq, nom.bias(), tau);
-    for (int j = 0; j < n; ++j) {
-      tau[j] = std::clamp(tau[j], -nominal.torqueLimit()[j], nominal.torqueLimit()[j]);
-      d->qfrc_applied[vadr[static_cast<size_t>(j)]] = tau[j];
-    }
-    // A force push: its force at the link's point, as MuJoCo's body force (at the body's centre
-    // of mass: the force and its moment about it).
-    Vec3 push_F = Vec3::Zero(), push_p = Vec3::Zero();
-    int push_link = 0;
-    for (int k = 1; k <= n; ++k) {
-      double* xf = d->xfrc_applied + 6 * link_body[static_cast<size_t>(k)];
-      std::fill(xf, xf + 6, 0.0);
-    }
-    if (ep && ep->kind == Kind::kForcePush && t >= ep->t_contact && t < ep->t_end) {
-      const double a = t < ep->t_press_end ? (t - ep->t_contact) / (ep->t_press_end - ep->t_contact)
-                       : t < ep->t_hold_end ? 1.0
-                                            : (ep->t_end - t) / (ep->t_end - ep->t_hold_end);
-      const int b = link_body[static_cast<size_t>(ep->link)];
-      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->xmat + 9 * b);
-      push_link = ep->link;
-      push_p = Vec3(d->xpos + 3 * b) + R * ep->p_L;
-      push_F = std::clamp(a, 0.0, 1.0) * (R * ep->push_force_L);
-      const Vec3 moment = (push_p - Vec3(d->xipos + 3 * b)).cross(push_F);
-      double* xf = d->xfrc_applied + 6 * b;
-      for (int i = 0; i < 3; ++i) {
-        xf[i] = push_F[i];
-        xf[3 + i] = moment[i];
-      }
-    }
-    mj_step(m, d);
-
-    // Ground truth of this step's state: contacts between robot links and obstacles.
-    // Per link: the resultant force and the force-weighted mean of its contact points.
-    std::array<Vec3, kMaxDof + 1> F_link, p_sum;
-    std::array<double, kMaxDof + 1> w_sum{};
-    std::array<bool, kMaxDof + 1> touched{};
-    for (auto& f : F_link) f.setZero();
-    for (auto& v : p_sum) v.setZero();
-    tau_ext.setZero();
-    for (int c = 0; c < d->ncon; ++c) {
-      const mjContact& con = d->contact[c];
-      int robot_geom = -1;
-      double sign = 0.0;
-      if (isObstacle(con.geom1) && body_link[static_cast<size_t>(m->geom_bodyid[con.geom2])] > 0) {
-        robot_geom = con.geom2;
-        sign = 1.0;  // the force of geom1 on geom2 acts along the contact frame
-      } else if (isObstacle(con.geom2) &&
-                 body_link[static_cast<size_t>(m->geom_bodyid[con.geom1])] > 0) {
-        robot_geom = con.geom1;
-        sign = -1.0;
-      } else {
-        continue;
-      }
-      if (con.dist > kTouchDistance) continue;
-      Vec3 F = Vec3::Zero();
-      if (con.efc_address >= 0) {
-        mjtNum f6[6];
-        mj_contactForce(m, d, c, f6);
-        const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> frame(con.frame);
-        F = sign * (frame.transpose() * Vec3(f6[0], f6[1], f6[2]));
-      }
-      const double fn = F.norm();
-      const int k = body_link[static_cast<size_t>(m->geom_bodyid[robot_geom])];
-      // The contact point on the robot's surface: MuJoCo's point is mid-penetration.
-      Vec3 p(con.pos);
-      const int g = robot_geom;
-      const Vec3 gpos(d->geom_xpos + 3 * g);
-      const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> gmat(d->geom_xmat +
-                                                                                9 * g);
-      const double half = m->geom_type[g] == mjGEOM_CAPSULE ? m->geom_size[3 * g + 1] : 0.0;
-      if (m->geom_type[g] == mjGEOM_CAPSULE || m->geom_type[g] == mjGEOM_SPHERE) {
-        const Vec3 axis = gmat.col(2);
-        const Vec3 on = sim::closestOnSegment(gpos - half * axis, gpos + half * axis, p);
-        const Vec3 dir = p - on;
-        if (dir.norm() > 1e-9) p = on + m->geom_size[3 * g] * dir.normalized();
-      }
-      const size_t kk = static_cast<size_t>(k);
-      F_link[kk] += F;
-      touched[kk] = true;
-      p_sum[kk] += (fn + 1e-9) * p;  // a touch without force still has a point
-      w_sum[kk] += fn + 1e-9;
-      // The true external torque Σ J(p)ᵀ F (nominal kinematics are at this step's q).
-      nom.pointJacobianWorld(k, p, J);
-      tau_ext.noalias() += J.transpose() * F;
-    }
-    if (push_link > 0 && push_F.norm() > 0.0) {
-      // The push's force and point (at the step's q, where it was applied).
-      const size_t kk = static_cast<size_t>(push_link);
-      F_link[kk] += push_F;
-      touched[kk] = true;
-      p_sum[kk] += (push_F.norm() + 1e-9) * push_p;
-      w_sum[kk] += push_F.norm() + 1e-9;
-      nom.pointJacobianWorld(push_link, push_p, J);
-      tau_ext.noalias() += J.transpose() * push_F;
-    }
-    int link = 0;
-    for (int k = 1; k <= n; ++k)
-      if (touched[static_cast<size_t>(k)] &&
-          (link == 0 ||
-           F_link[static_cast<size_t>(k)].norm() > F_link[static_cast<size_t>(link)].norm()))
-        link = k;
-    const bool contact = link > 0;
-    Vec3 F_total = Vec3::Zero();
-    for (const Vec3& f : F_link) F_total += f;
-    TruthSample ts;
-    if (contact) {
-      ts.contact = true;
-      for (bool b : touched) ts.n_contacts += b ? 1 : 0;
-      // With several links touched, the contract's point and force are the strongest link's.
-      ts.link = link;
-      ts.point =
-          surfacePoint(link, p_sum[static_cast<size_t>(link)] / w_sum[static_cast<size_t>(link)]);
-      ts.force = F_link[static_cast<size_t>(link)];
-      ts.has_point = ts.has_force = ts.has_s = true;
-      ts.s = skeleton.sOfPoint(nom, link, ts.point);
-      const int episode_index = static_cast<int>(std::min(current, episodes.size() - 1));
-      const Episode& labelled = episodes[static_cast<size_t>(episode_index)];
-      const Labels lab = labelsOf(labelled.kind);
-      ts.hardness = labelled.kind == Kind::kForcePush
-                        ? (labelled.rise_s < kHardRiseS ? "hard" : "soft")
-                        : lab.hardness;
-      ts.motion = lab.motion;
-      ts.intent = lab.intent;
-      if (episode_index != last_contact_episode || t - last_contact_t > 0.02) ++event_id;
-      ts.event = event_id;
-      last_contact_t = t;
-      last_contact_episode = episode_index;
-      if (ep && F_total.norm() > ep->force_cap && ep->backed_off_at < 0) {
-        // Too hard: the post gives way, a moving object withdraws at once.
-        if (isPost(ep->kind)) {
-          ep->t_end = t;
-        } else {
-          ep->backed_off_at = t;
-          ep->t_end = t + 0.3;
-        }
-      }
-    }
-    robot_estimate.step(tau_ext, dt);
-    if (contact) {
-      period_impulse += F_total.norm() * dt;
-      if (F_total.norm() > period_best_force) {
-        period_best_force = F_total.norm();
-        period_best = ts;
-      }
-    }
-
-    if (step % decimation != 0) continue;
+  // An output sample: the sensors (quantised encoders, noisy velocity, torque with offset,
+  // ripple and noise, the emulated robot estimate) and its truth.
+  void emitSample(double t, TruthSample ts) {
     // No contact at this instant nor at the previous one, but a strike in between: the sample
     // carries the strike's strongest step (kept below if its impulse is enough to be felt).
-    const bool felt = period_impulse >= kStrikeImpulse;
-    const bool between = felt && !ts.contact && !instant_contact_before;
-    instant_contact_before = ts.contact;
-    if (between) ts = period_best;
-    // A strike felt in this period (with contact at the instant or not): a stretch of one sample
-    // is kept for it.
-    strike.push_back(felt ? 1 : 0);
-    period_peak.push_back(std::max(0.0, period_best_force));
-    period_best_force = -1.0;
-    period_impulse = 0.0;
-    Sample s = Sample::zeros(n);
+    const bool felt = period_impulse_ >= kStrikeImpulse;
+    const bool between = felt && !ts.contact && !instant_contact_before_;
+    instant_contact_before_ = ts.contact;
+    if (between) ts = period_best_;
+    // A strike felt in this period (with contact at the instant or not): a stretch of one
+    // sample is kept for it.
+    strike_.push_back(felt ? 1 : 0);
+    period_peak_.push_back(std::max(0.0, period_best_force_));
+    period_best_force_ = -1.0;
+    period_impulse_ = 0.0;
+    Sample s = Sample::zeros(n_);
     s.t = t;
-    for (int j = 0; j < n; ++j) {
-      s.q[j] = std::round(q[j] / encoder_step) * encoder_step;
-      s.dq[j] = dq[j] + o.velocity_noise * N(rng);
-      s.tau[j] = tau[j] + offset[j] +
-                 o.ripple_amplitude * std::sin(o.ripple_periods * q[j] + ripple_phase[j]) +
-                 o.torque_noise * N(rng);
-      s.tau_ext_robot[j] = robot_estimate.value()[j] + o.robot_estimate_noise * N(rng);
+    for (int j = 0; j < n_; ++j) {
+      s.q[j] = std::round(q_[j] / encoder_step_) * encoder_step_;
+      s.dq[j] = dq_[j] + o_.velocity_noise * N_(rng_);
+      s.tau[j] = tau_[j] + offset_[j] +
+                 o_.ripple_amplitude * std::sin(o_.ripple_periods * q_[j] + ripple_phase_[j]) +
+                 o_.torque_noise * N_(rng_);
+      s.tau_ext_robot[j] = robot_estimate_.value()[j] + o_.robot_estimate_noise * N_(rng_);
     }
-    s.has_dq = o.with_velocity;
+    s.has_dq = o_.with_velocity;
     s.has_tau_ext_robot = true;
-    if (o.on_sample) o.on_sample(s, ts);
-    if (o.react) command = o.react(s, qd);  // held until the next output sample
-    rec.samples.push_back(s);
-    rec.truth.push_back(ts);
-    rec.traj.push_back(planner.trajectoryAt(t));
-    rec.q_cmd.push_back(qd);
+    if (o_.on_sample) o_.on_sample(s, ts);
+    if (o_.react) command_ = o_.react(s, qd_);  // held until the next output sample
+    rec_.samples.push_back(s);
+    rec_.truth.push_back(ts);
+    rec_.traj.push_back(planner_.trajectoryAt(t));
+    rec_.q_cmd.push_back(qd_);
   }
-  if (o.progress) o.progress(1.0);
 
   // Events as the output samples see them: contiguous stretches of one physics event, numbered
-  // 1, 2, ... in order. Dropped from the labels: a stretch that shows in a single sample (shorter
-  // than one output period, it has no duration to speak of) unless its period holds a strike
-  // (above), and one whose force, over every physics step of its periods, never exceeds 1 N (a
-  // graze within the touch distance, no collision).
-  std::vector<int> stretch(rec.truth.size(), 0);  // output-level stretches of one physics event
-  std::vector<double> peak(1, 0.0);
-  std::vector<int> length(1, 0);
-  for (size_t i = 0; i < rec.truth.size(); ++i) {
-    const int raw = rec.truth[i].event;
-    if (raw == 0) continue;
-    if (i == 0 || rec.truth[i - 1].event != raw) {
-      peak.push_back(0.0);
-      length.push_back(0);
+  // 1, 2, ... in order. Dropped from the labels: a stretch that shows in a single sample
+  // (shorter than one output period, it has no duration to speak of) unless its period holds a
+  // strike (above), and one whose force, over every physics step of its periods, never exceeds
+  // 1 N (a graze within the touch distance, no collision).
+  void numberEvents() {
+    std::vector<TruthSample>& truth = rec_.truth;
+    std::vector<int> stretch(truth.size(), 0);  // output-level stretches of one physics event
+    std::vector<double> peak(1, 0.0);
+    std::vector<int> length(1, 0);
+    for (size_t i = 0; i < truth.size(); ++i) {
+      const int raw = truth[i].event;
+      if (raw == 0) continue;
+      if (i == 0 || truth[i - 1].event != raw) {
+        peak.push_back(0.0);
+        length.push_back(0);
+      }
+      stretch[i] = static_cast<int>(peak.size()) - 1;
+      peak.back() = std::max(peak.back(), period_peak_[i]);  // the steps between instants too
+      ++length.back();
     }
-    stretch[i] = static_cast<int>(peak.size()) - 1;
-    peak.back() = std::max(peak.back(), period_peak[i]);  // the steps between instants too
-    ++length.back();
+    std::vector<int> id(peak.size(), 0);
+    int next_id = 0;
+    std::vector<char> stretch_strike(peak.size(), 0);
+    for (size_t i = 0; i < truth.size(); ++i)
+      if (strike_[i]) stretch_strike[static_cast<size_t>(stretch[i])] = 1;
+    for (size_t k = 1; k < peak.size(); ++k)
+      if ((length[k] > 1 || stretch_strike[k]) && peak[k] >= 1.0) id[k] = ++next_id;
+    for (size_t i = 0; i < truth.size(); ++i) {
+      if (stretch[i] == 0) continue;
+      if (id[static_cast<size_t>(stretch[i])] == 0)
+        truth[i] = TruthSample{};
+      else
+        truth[i].event = id[static_cast<size_t>(stretch[i])];
+    }
   }
-  std::vector<int> id(peak.size(), 0);
-  int next_id = 0;
-  std::vector<char> stretch_strike(peak.size(), 0);
-  for (size_t i = 0; i < rec.truth.size(); ++i)
-    if (strike[i]) stretch_strike[static_cast<size_t>(stretch[i])] = 1;
-  for (size_t k = 1; k < peak.size(); ++k)
-    if ((length[k] > 1 || stretch_strike[k]) && peak[k] >= 1.0) id[k] = ++next_id;
-  for (size_t i = 0; i < rec.truth.size(); ++i) {
-    if (stretch[i] == 0) continue;
-    if (id[static_cast<size_t>(stretch[i])] == 0)
-      rec.truth[i] = TruthSample{};
-    else
-      rec.truth[i].event = id[static_cast<size_t>(stretch[i])];
-  }
-  return rec;
+
+  const RobotModel& nominal_;
+  const std::string& robot_name_;
+  const SimulationOptions& o_;
+  const int n_;
+  const int decimation_;
+  std::unique_ptr<mjModel, void (*)(mjModel*)> model_;
+  mjModel* m_;
+  std::unique_ptr<mjData, void (*)(mjData*)> data_;
+  mjData* d_ = nullptr;
+  // The robot's joints and bodies in the scene, and the obstacles.
+  std::vector<int> qadr_, vadr_, body_link_, link_body_;  // link_body_[k]: link k's body
+  int post_mocap_ = -1, object_mocap_ = -1, object_joint_ = -1, pusher_mocap_ = -1,
+      pusher_joint_ = -1;
+  std::array<int, 3> obstacle_geoms_{};
+  // Nominal model for the controller, the planner and the skeleton.
+  Dynamics nom_, plan_dyn_;
+  const Skeleton skeleton_;
+  const std::vector<sim::Capsule> capsules_;
+  sim::Planner planner_;
+  std::mt19937_64 rng_;
+  std::uniform_real_distribution<double> U_{0.0, 1.0};
+  std::normal_distribution<double> N_{0.0, 1.0};
+  // The controller's damping and the sensors' imperfections.
+  JointVector damping_, offset_, ripple_phase_;
+  double encoder_step_ = 0.0;
+  std::vector<Kind> kinds_;
+  std::vector<Episode> episodes_;
+  double next_episode_ = 0.0;
+  size_t current_ = 0;  // index of the episode in progress or next
+  JointVector qd_, dqd_, ddqd_, q_, dq_, tau_, tau_ext_;
+  Vec3 push_F_ = Vec3::Zero(), push_p_ = Vec3::Zero();
+  int push_link_ = 0;
+  const ReactionCommand* command_ = nullptr;  // closed loop: the reaction to the last sample
+  LowPass robot_estimate_;
+  PointJacobian J_;
+  double dt_ = 0.0;
+  long steps_ = 0, progress_every_ = 1;
+  int event_id_ = 0;
+  double last_contact_t_ = -1e9;
+  int last_contact_episode_ = -1;
+  // A strike that comes and goes between two output instants (a bounce of a few milliseconds
+  // at 100 Hz): the strongest step of such an output period, and the impulse of its contact.
+  TruthSample period_best_;
+  double period_best_force_ = -1.0, period_impulse_ = 0.0;
+  bool instant_contact_before_ = false;  // at the previous output instant
+  std::vector<char> strike_;             // per output sample: its period holds a strike's impulse
+  std::vector<double> period_peak_;      // per output sample: the largest force of its period
+  Recording rec_;
+};
+
+}  // namespace
+
+Recording simulate(const RobotModel& nominal, const std::string& robot_name,
+                   const SimulationOptions& o) {
+  return Simulation(nominal, robot_name, o).run();
 }
 
 }  // namespace proprio
