@@ -1367,6 +1367,10 @@ class Demo {
   long class_right_[3] = {0, 0, 0}, class_judged_[3] = {0, 0, 0}, link_right_ = 0, link_judged_ = 0;
 };
 
+// What the contacts of a closed-loop run did to the robot (defined with react-eval's figures).
+void printDemoReaction(std::ostream& os, const Recording& rec, const ClosedLoop& loop,
+                       const std::string& strategy);
+
 }  // namespace
 
 int runDemo(const DemoArgs& args) {
@@ -1389,8 +1393,20 @@ int runDemo(const DemoArgs& args) {
   Demo demo(model, args, options);
   demo.loadLearned();
   so.on_sample = [&](const Sample& s, const TruthSample& ts) { demo.step(s, ts); };
+  std::unique_ptr<ClosedLoop> loop;
+  if (!args.react.empty()) {
+    ReactionOptions r;
+    r.strategy = parseReactionStrategy(args.react);
+    MonitorOptions m = options.monitor;
+    m.detector = reactionDetectorOptions(m.detector);
+    loop = std::make_unique<ClosedLoop>(model, r, m);
+    loop->attach(so);
+    std::cout << "closed loop: the " << args.react
+              << " reaction drives the controller (docs/reaction.md)\n";
+  }
   const Recording rec = simulate(model, a.robot, so);
   demo.summary(rec);
+  if (loop) printDemoReaction(std::cout, rec, *loop, args.react);
   if (!args.report.empty()) {
     ReportOptions ro;
     ro.offline = options;
@@ -1570,6 +1586,24 @@ std::vector<std::pair<const char*, double>> reactionFigures(const ReactRow& r) {
            intended > 0 ? static_cast<double>(intended_untouched) / intended : NAN},
           {"false_starts", r.false_starts},
           {"false_starts_per_hour", r.minutes > 0 ? r.false_starts * 60.0 / r.minutes : NAN}};
+}
+
+void printDemoReaction(std::ostream& os, const Recording& rec, const ClosedLoop& loop,
+                       const std::string& strategy) {
+  ReactRow row{rec.meta.scenario, strategy, contactOutcomes(rec, loop, false),
+               rec.duration() / 60.0, falseStarts(rec, loop.started)};
+  std::map<std::string, double> f;
+  for (const auto& [metric, value] : reactionFigures(row)) f[metric] = value;
+  os << "The " << strategy
+     << " reaction, closed loop (the simulator's contact forces): " << fmt("%.0f", f["contacts"])
+     << " contacts (" << fmt("%.0f", f["contacts_during_a_reaction"])
+     << " began during a reaction), peak |F| median " << fmt("%.1f", f["peak_force_n_median"])
+     << " N (max " << fmt("%.0f", f["peak_force_n_max"]) << "), force-time integral median "
+     << fmt("%.2f", f["impulse_ns_median"]) << " N*s; from contact onset to the reaction median "
+     << fmt("%.0f", f["latency_ms_median"]) << " ms (p95 " << fmt("%.0f", f["latency_ms_p95"])
+     << "); below 10 % of its peak 100 ms after the reaction: "
+     << fmt("%.2f", f["residual_below_10pct_share"]) << " of the contacts; "
+     << fmt("%.0f", f["false_starts"]) << " reactions without a contact\n";
 }
 
 // The react-eval table: one row per scenario and strategy, a column per figure.

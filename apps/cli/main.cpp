@@ -365,6 +365,13 @@ void addDemo(CLI::App& app, Commands& commands) {
       ->add_option("--report", demo->report,
                    "Write the HTML report of the run here at its end (\"\": none)")
       ->capture_default_str();
+  c_demo
+      ->add_option("--react", demo->react,
+                   "Closed loop: this reaction strategy's command drives the simulated "
+                   "controller (its own monitor announcing after 3 ms); prints what the "
+                   "contacts did to the robot (stop, reflex, compliance, admittance; none: the "
+                   "same without a reaction, to compare)")
+      ->check(CLI::IsMember({"none", "stop", "reflex", "compliance", "admittance"}));
   commands.push_back({c_demo, [demo] { return proprio::cli::runDemo(*demo); }});
 }
 

@@ -324,5 +324,22 @@ TEST_F(Cli, DemoPrintsDetectionsAndTheComparison) {
   EXPECT_NE(r.out.find("point error median"), std::string::npos) << r.out;
 }
 
+// demo --react: the closed loop runs and says what the contacts did; a reaction lowers the
+// force-time integral the same seed's open loop has (physics: the simulator's own forces).
+TEST_F(Cli, DemoReactsInClosedLoop) {
+  auto integral = [&](const std::string& strategy) {
+    const auto r = runCli("demo --duration 30 --seed 2 --report \"\" --react " + strategy);
+    EXPECT_EQ(r.code, 0) << r.err;
+    const size_t at = r.out.find("force-time integral median ");
+    EXPECT_NE(at, std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("closed loop: the " + strategy + " reaction drives"), std::string::npos);
+    return at == std::string::npos ? 0.0 : std::stod(r.out.substr(at + 27));
+  };
+  const double stop = integral("stop"), none = integral("none");
+  EXPECT_GT(none, 0.0);
+  EXPECT_LT(stop, none);
+  EXPECT_NE(runCli("demo --duration 1 --react dodge").code, 0);
+}
+
 }  // namespace
 }  // namespace proprio
