@@ -54,7 +54,9 @@ struct DemoArgs {
   SequenceArgs sequence;
   CommonDetectOptions common;
   std::string report = "demo-report.html";  // the HTML report written at the end; "": none
-  std::string react = "none";               // closed loop: the reaction strategy (reaction.h)
+  // Closed loop: the reaction strategy (reaction.h; "none": the closed loop without a reaction,
+  // for comparison); "": the open loop.
+  std::string react;
 };
 
 struct ReportArgs {
@@ -90,10 +92,8 @@ struct SimulateArgs {
   double com_error_m = 0.003;
   double payload_kg = 0.0;
   unsigned long robot_seed = 0;
-  bool randomize = false;  // draw the robot, sensors, controller and contacts per recording
-  // Closed loop: the reaction strategy (reaction.h; "none": the closed loop without a reaction,
-  // for comparison); "": the open loop.
-  std::string react;
+  bool randomize = false;      // draw the robot, sensors, controller and contacts per recording
+  std::string react = "none";  // closed loop: the reaction strategy (reaction.h)
 };
 
 struct ReactEvalArgs {
