@@ -159,6 +159,213 @@ Recording Recording::load(const std::string& dir, const std::function<void(doubl
   return rec;
 }
 
+namespace {
+
+// samples.csv read line by line: the header's columns once, then each line's sample, commands,
+// trajectory and ground truth, every field checked and every error naming file:line:column.
+class SamplesReader {
+ public:
+  SamplesReader(std::string file, Recording& rec) : file_(std::move(file)), rec_(rec) {
+    n_ = rec.meta.joints;
+  }
+
+  void readHeader(const std::string& line) {
+    checkHeaderLine(line, file_);
+    csv::splitLine(line, f_);
+    for (size_t i = 0; i < f_.size(); ++i) {
+      header_.emplace_back(f_[i]);
+      std::string name(f_[i]);
+      if (cols_.count(name))
+        throw Error(file_ + ":1:" + std::to_string(i + 1) + ": duplicate column '" +
+                    csv::printable(name) + "'");
+      cols_[name] = static_cast<int>(i);
+    }
+    nfields_ = f_.size();
+    header_line_ = line;
+    c_t_ = required("t");
+    c_traj_ = required("traj");
+    c_q_.resize(static_cast<size_t>(n_));
+    c_tau_.resize(static_cast<size_t>(n_));
+    for (int j = 0; j < n_; ++j) {
+      c_q_[static_cast<size_t>(j)] = required("q" + std::to_string(j + 1));
+      c_tau_[static_cast<size_t>(j)] = required("tau" + std::to_string(j + 1));
+    }
+    // A joint beyond n in the file means meta.json and the data disagree.
+    if (cols_.count("q" + std::to_string(n_ + 1)))
+      throw Error(file_ + ":1: column 'q" + std::to_string(n_ + 1) +
+                  "' present but meta.json says joints = " + std::to_string(n_));
+    c_dq_ = group(cols_, "dq", n_);
+    c_cmd_ = group(cols_, "q_cmd", n_);
+    c_ext_ = group(cols_, "tau_ext_robot", n_);
+    for (const auto* g : {&c_dq_, &c_cmd_, &c_ext_}) {
+      if (!allAbsent(*g))
+        for (int j = 0; j < n_; ++j)
+          if ((*g)[static_cast<size_t>(j)] < 0)
+            throw Error(file_ + ":1: joint group incomplete: column for joint " +
+                        std::to_string(j + 1) + " missing");
+    }
+    rec_.has_q_cmd = !allAbsent(c_cmd_);
+    if (rec_.meta.labelled) truthColumns();
+  }
+
+  // One data line (line number `lineno`); blank lines are skipped.
+  void readLine(const std::string& line, long lineno) {
+    lineno_ = lineno;
+    if (line.empty() || line == "\r") return;
+    csv::splitLine(line, f_);
+    if (f_.size() != nfields_)
+      throw Error(file_ + ":" + std::to_string(lineno_) + ": " + std::to_string(f_.size()) +
+                  " fields, the header has " + std::to_string(nfields_));
+    Sample s = Sample::zeros(n_);
+    s.t = num(c_t_);
+    if (!rec_.samples.empty() && !(s.t > prev_t_))
+      throw Error(file_ + ":" + std::to_string(lineno_) + ":" + std::to_string(c_t_ + 1) +
+                  " (column 't'): time " + std::string(f_[static_cast<size_t>(c_t_)]) +
+                  " is not after the previous sample's " + csv::formatDouble(prev_t_) +
+                  " (time must strictly increase)");
+    prev_t_ = s.t;
+    for (int j = 0; j < n_; ++j) {
+      s.q[j] = num(c_q_[static_cast<size_t>(j)]);
+      s.tau[j] = num(c_tau_[static_cast<size_t>(j)]);
+    }
+    s.has_dq = readGroup(c_dq_, s.dq);
+    s.has_tau_ext_robot = readGroup(c_ext_, s.tau_ext_robot);
+    if (rec_.has_q_cmd) {
+      JointVector cmd;
+      if (!readGroup(c_cmd_, cmd)) cmd.setConstant(n_, std::numeric_limits<double>::quiet_NaN());
+      rec_.q_cmd.push_back(cmd);
+    }
+    rec_.traj.push_back(
+        csv::parseInt(f_[static_cast<size_t>(c_traj_)], {file_, lineno_, c_traj_ + 1, "traj"}));
+    if (rec_.meta.labelled) rec_.truth.push_back(readTruth());
+    rec_.samples.push_back(std::move(s));
+  }
+
+ private:
+  struct TruthCols {
+    int contact = -1, n_contacts = -1, link = -1, px = -1, py = -1, pz = -1, fx = -1, fy = -1,
+        fz = -1, s = -1, hardness = -1, motion = -1, intent = -1, event = -1;
+  };
+
+  int required(const std::string& name) const {
+    auto it = cols_.find(name);
+    if (it == cols_.end())
+      throw Error(file_ + ":1: missing column '" + name + "' (meta.json says joints = " +
+                  std::to_string(n_) + "; the header has '" + csv::printable(header_line_) + "')");
+    return it->second;
+  }
+  int optional(const char* name) const {
+    auto it = cols_.find(name);
+    return it == cols_.end() ? -1 : it->second;
+  }
+
+  void truthColumns() {
+    tc_.contact = required("contact");
+    tc_.link = required("link");
+    tc_.event = required("event");
+    tc_.n_contacts = optional("n_contacts");
+    tc_.px = optional("px");
+    tc_.py = optional("py");
+    tc_.pz = optional("pz");
+    tc_.fx = optional("fx");
+    tc_.fy = optional("fy");
+    tc_.fz = optional("fz");
+    tc_.s = optional("s");
+    tc_.hardness = optional("hardness");
+    tc_.motion = optional("motion");
+    tc_.intent = optional("intent");
+  }
+
+  csv::Where at(int c, const char* name) const { return {file_, lineno_, c + 1, name}; }
+  double num(int c) const {
+    return csv::parseDouble(f_[static_cast<size_t>(c)],
+                            {file_, lineno_, c + 1, header_[static_cast<size_t>(c)]});
+  }
+  std::string text(int c) const {
+    return c < 0 ? std::string() : std::string(f_[static_cast<size_t>(c)]);
+  }
+  // Reads one optional group: all fields empty -> false; all numbers -> true; a mix -> error.
+  bool readGroup(const std::vector<int>& g, JointVector& out) const {
+    if (allAbsent(g)) return false;
+    int empty = 0;
+    for (int j = 0; j < n_; ++j)
+      empty += f_[static_cast<size_t>(g[static_cast<size_t>(j)])].empty() ? 1 : 0;
+    if (empty == n_) return false;
+    out.resize(n_);
+    for (int j = 0; j < n_; ++j) out[j] = num(g[static_cast<size_t>(j)]);
+    return true;
+  }
+
+  bool vec3(int a, int b, int c, Eigen::Vector3d& out) const {
+    if (a < 0 || b < 0 || c < 0) return false;
+    if (f_[static_cast<size_t>(a)].empty() && f_[static_cast<size_t>(b)].empty() &&
+        f_[static_cast<size_t>(c)].empty())
+      return false;
+    out = {num(a), num(b), num(c)};
+    return true;
+  }
+
+  void oneOf(const std::string& v, int c, const char* name,
+             std::initializer_list<const char*> ok) const {
+    if (v.empty()) return;
+    for (const char* o : ok)
+      if (v == o) return;
+    throw Error(at(c, name).str() + ": unknown value '" + csv::printable(v) + "'");
+  }
+
+  TruthSample readTruth() const {
+    TruthSample ts;
+    const long long contact =
+        csv::parseInt(f_[static_cast<size_t>(tc_.contact)], at(tc_.contact, "contact"));
+    if (contact != 0 && contact != 1)
+      throw Error(at(tc_.contact, "contact").str() + ": must be 0 or 1, got " +
+                  std::to_string(contact));
+    ts.contact = contact == 1;
+    const long long link = csv::parseInt(f_[static_cast<size_t>(tc_.link)], at(tc_.link, "link"));
+    if (link < 0 || link > n_)
+      throw Error(at(tc_.link, "link").str() + ": must be in 0.." + std::to_string(n_) + ", got " +
+                  std::to_string(link));
+    ts.link = static_cast<int>(link);
+    const long long ev = csv::parseInt(f_[static_cast<size_t>(tc_.event)], at(tc_.event, "event"));
+    if (ev < 0) throw Error(at(tc_.event, "event").str() + ": must be >= 0");
+    ts.event = static_cast<int>(ev);
+    if (tc_.n_contacts >= 0 && !f_[static_cast<size_t>(tc_.n_contacts)].empty())
+      ts.n_contacts = static_cast<int>(
+          csv::parseInt(f_[static_cast<size_t>(tc_.n_contacts)], at(tc_.n_contacts, "n_contacts")));
+    else
+      ts.n_contacts = ts.contact ? 1 : 0;
+    ts.has_point = vec3(tc_.px, tc_.py, tc_.pz, ts.point);
+    ts.has_force = vec3(tc_.fx, tc_.fy, tc_.fz, ts.force);
+    if (tc_.s >= 0 && !f_[static_cast<size_t>(tc_.s)].empty()) {
+      ts.s = num(tc_.s);
+      ts.has_s = true;
+    }
+    ts.hardness = text(tc_.hardness);
+    ts.motion = text(tc_.motion);
+    ts.intent = text(tc_.intent);
+    oneOf(ts.hardness, tc_.hardness, "hardness", {"hard", "soft"});
+    oneOf(ts.motion, tc_.motion, "motion", {"static", "dynamic"});
+    oneOf(ts.intent, tc_.intent, "intent", {"accidental", "intended"});
+    return ts;
+  }
+
+  const std::string file_;
+  Recording& rec_;
+  int n_ = 0;
+  std::vector<std::string_view> f_;
+  std::map<std::string, int> cols_;
+  std::vector<std::string> header_;  // column names, for error messages
+  std::string header_line_;
+  size_t nfields_ = 0;
+  int c_t_ = -1, c_traj_ = -1;
+  std::vector<int> c_q_, c_tau_, c_dq_, c_cmd_, c_ext_;
+  TruthCols tc_;
+  long lineno_ = 1;
+  double prev_t_ = 0.0;
+};
+
+}  // namespace
+
 Recording detail::loadRecordingFiles(const std::string& dir,
                                      const std::function<void(double)>& progress) {
   if (!fs::is_directory(dir))
@@ -166,103 +373,16 @@ Recording detail::loadRecordingFiles(const std::string& dir,
                 ": not a directory (a recording is a directory with meta.json and samples.csv)");
   Recording rec;
   rec.meta = parseMeta((fs::path(dir) / "meta.json").string());
-  const int n = rec.meta.joints;
   const std::string file = (fs::path(dir) / "samples.csv").string();
   std::ifstream in(file, std::ios::binary);
   if (!in) throw Error(file + ": cannot open");
   const double total_bytes = static_cast<double>(fs::file_size(file));
   double bytes = 0.0, next_report = 0.0;
-
   std::string line;
-  std::vector<std::string_view> f;
-  long lineno = 1;
   if (!std::getline(in, line)) throw Error(file + ":1: empty file, a header row is required");
-  checkHeaderLine(line, file);
-  csv::splitLine(line, f);
-  std::map<std::string, int> cols;
-  std::vector<std::string> header;  // column names, for error messages
-  for (size_t i = 0; i < f.size(); ++i) {
-    header.emplace_back(f[i]);
-    std::string name(f[i]);
-    if (cols.count(name))
-      throw Error(file + ":1:" + std::to_string(i + 1) + ": duplicate column '" +
-                  csv::printable(name) + "'");
-    cols[name] = static_cast<int>(i);
-  }
-  const size_t nfields = f.size();
-  auto required = [&](const std::string& name) {
-    auto it = cols.find(name);
-    if (it == cols.end())
-      throw Error(file + ":1: missing column '" + name + "' (meta.json says joints = " +
-                  std::to_string(n) + "; the header has '" + csv::printable(line) + "')");
-    return it->second;
-  };
-  const int c_t = required("t"), c_traj = required("traj");
-  std::vector<int> c_q(static_cast<size_t>(n)), c_tau(static_cast<size_t>(n));
-  for (int j = 0; j < n; ++j) {
-    c_q[static_cast<size_t>(j)] = required("q" + std::to_string(j + 1));
-    c_tau[static_cast<size_t>(j)] = required("tau" + std::to_string(j + 1));
-  }
-  // A joint beyond n in the file means meta.json and the data disagree.
-  if (cols.count("q" + std::to_string(n + 1)))
-    throw Error(file + ":1: column 'q" + std::to_string(n + 1) +
-                "' present but meta.json says joints = " + std::to_string(n));
-  const auto c_dq = group(cols, "dq", n), c_cmd = group(cols, "q_cmd", n),
-             c_ext = group(cols, "tau_ext_robot", n);
-  for (const auto* g : {&c_dq, &c_cmd, &c_ext}) {
-    if (!allAbsent(*g))
-      for (int j = 0; j < n; ++j)
-        if ((*g)[static_cast<size_t>(j)] < 0)
-          throw Error(file + ":1: joint group incomplete: column for joint " +
-                      std::to_string(j + 1) + " missing");
-  }
-  rec.has_q_cmd = !allAbsent(c_cmd);
-  struct TruthCols {
-    int contact = -1, n_contacts = -1, link = -1, px = -1, py = -1, pz = -1, fx = -1, fy = -1,
-        fz = -1, s = -1, hardness = -1, motion = -1, intent = -1, event = -1;
-  } tc;
-  if (rec.meta.labelled) {
-    tc.contact = required("contact");
-    tc.link = required("link");
-    tc.event = required("event");
-    auto opt = [&](const char* name) {
-      auto it = cols.find(name);
-      return it == cols.end() ? -1 : it->second;
-    };
-    tc.n_contacts = opt("n_contacts");
-    tc.px = opt("px");
-    tc.py = opt("py");
-    tc.pz = opt("pz");
-    tc.fx = opt("fx");
-    tc.fy = opt("fy");
-    tc.fz = opt("fz");
-    tc.s = opt("s");
-    tc.hardness = opt("hardness");
-    tc.motion = opt("motion");
-    tc.intent = opt("intent");
-  }
-
-  double prev_t = 0.0;
-  // Reads one optional group: all fields empty -> false; all numbers -> true; a mix -> error.
-  auto readGroup = [&](const std::vector<int>& g, JointVector& out) {
-    if (allAbsent(g)) return false;
-    int empty = 0;
-    for (int j = 0; j < n; ++j)
-      empty += f[static_cast<size_t>(g[static_cast<size_t>(j)])].empty() ? 1 : 0;
-    if (empty == n) return false;
-    out.resize(n);
-    for (int j = 0; j < n; ++j) {
-      const int c = g[static_cast<size_t>(j)];
-      out[j] = csv::parseDouble(f[static_cast<size_t>(c)],
-                                {file, lineno, c + 1, header[static_cast<size_t>(c)]});
-    }
-    return true;
-  };
-  auto num = [&](int c) {
-    return csv::parseDouble(f[static_cast<size_t>(c)],
-                            {file, lineno, c + 1, header[static_cast<size_t>(c)]});
-  };
-  auto text = [&](int c) { return c < 0 ? std::string() : std::string(f[static_cast<size_t>(c)]); };
+  SamplesReader reader(file, rec);
+  reader.readHeader(line);
+  long lineno = 1;
   while (std::getline(in, line)) {
     ++lineno;
     bytes += static_cast<double>(line.size() + 1);
@@ -270,88 +390,7 @@ Recording detail::loadRecordingFiles(const std::string& dir,
       progress(bytes / total_bytes);
       next_report = bytes + 0.01 * total_bytes;
     }
-    if (line.empty() || line == "\r") continue;
-    csv::splitLine(line, f);
-    if (f.size() != nfields)
-      throw Error(file + ":" + std::to_string(lineno) + ": " + std::to_string(f.size()) +
-                  " fields, the header has " + std::to_string(nfields));
-    Sample s = Sample::zeros(n);
-    s.t = num(c_t);
-    if (!rec.samples.empty() && !(s.t > prev_t))
-      throw Error(file + ":" + std::to_string(lineno) + ":" + std::to_string(c_t + 1) +
-                  " (column 't'): time " + std::string(f[static_cast<size_t>(c_t)]) +
-                  " is not after the previous sample's " + csv::formatDouble(prev_t) +
-                  " (time must strictly increase)");
-    prev_t = s.t;
-    for (int j = 0; j < n; ++j) {
-      s.q[j] = num(c_q[static_cast<size_t>(j)]);
-      s.tau[j] = num(c_tau[static_cast<size_t>(j)]);
-    }
-    s.has_dq = readGroup(c_dq, s.dq);
-    s.has_tau_ext_robot = readGroup(c_ext, s.tau_ext_robot);
-    if (rec.has_q_cmd) {
-      JointVector cmd;
-      if (!readGroup(c_cmd, cmd)) cmd.setConstant(n, std::numeric_limits<double>::quiet_NaN());
-      rec.q_cmd.push_back(cmd);
-    }
-    rec.traj.push_back(
-        csv::parseInt(f[static_cast<size_t>(c_traj)], {file, lineno, c_traj + 1, "traj"}));
-    if (rec.meta.labelled) {
-      TruthSample ts;
-      const long long contact = csv::parseInt(f[static_cast<size_t>(tc.contact)],
-                                              {file, lineno, tc.contact + 1, "contact"});
-      if (contact != 0 && contact != 1)
-        throw Error(csv::Where{file, lineno, tc.contact + 1, "contact"}.str() +
-                    ": must be 0 or 1, got " + std::to_string(contact));
-      ts.contact = contact == 1;
-      const long long link =
-          csv::parseInt(f[static_cast<size_t>(tc.link)], {file, lineno, tc.link + 1, "link"});
-      if (link < 0 || link > n)
-        throw Error(csv::Where{file, lineno, tc.link + 1, "link"}.str() + ": must be in 0.." +
-                    std::to_string(n) + ", got " + std::to_string(link));
-      ts.link = static_cast<int>(link);
-      const long long ev =
-          csv::parseInt(f[static_cast<size_t>(tc.event)], {file, lineno, tc.event + 1, "event"});
-      if (ev < 0)
-        throw Error(csv::Where{file, lineno, tc.event + 1, "event"}.str() + ": must be >= 0");
-      ts.event = static_cast<int>(ev);
-      if (tc.n_contacts >= 0 && !f[static_cast<size_t>(tc.n_contacts)].empty())
-        ts.n_contacts =
-            static_cast<int>(csv::parseInt(f[static_cast<size_t>(tc.n_contacts)],
-                                           {file, lineno, tc.n_contacts + 1, "n_contacts"}));
-      else
-        ts.n_contacts = ts.contact ? 1 : 0;
-      auto vec3 = [&](int a, int b, int c, Eigen::Vector3d& out) {
-        if (a < 0 || b < 0 || c < 0) return false;
-        if (f[static_cast<size_t>(a)].empty() && f[static_cast<size_t>(b)].empty() &&
-            f[static_cast<size_t>(c)].empty())
-          return false;
-        out = {num(a), num(b), num(c)};
-        return true;
-      };
-      ts.has_point = vec3(tc.px, tc.py, tc.pz, ts.point);
-      ts.has_force = vec3(tc.fx, tc.fy, tc.fz, ts.force);
-      if (tc.s >= 0 && !f[static_cast<size_t>(tc.s)].empty()) {
-        ts.s = num(tc.s);
-        ts.has_s = true;
-      }
-      ts.hardness = text(tc.hardness);
-      ts.motion = text(tc.motion);
-      ts.intent = text(tc.intent);
-      auto oneOf = [&](const std::string& v, int c, const char* name,
-                       std::initializer_list<const char*> ok) {
-        if (v.empty()) return;
-        for (const char* o : ok)
-          if (v == o) return;
-        throw Error(csv::Where{file, lineno, c + 1, name}.str() + ": unknown value '" +
-                    csv::printable(v) + "'");
-      };
-      oneOf(ts.hardness, tc.hardness, "hardness", {"hard", "soft"});
-      oneOf(ts.motion, tc.motion, "motion", {"static", "dynamic"});
-      oneOf(ts.intent, tc.intent, "intent", {"accidental", "intended"});
-      rec.truth.push_back(std::move(ts));
-    }
-    rec.samples.push_back(std::move(s));
+    reader.readLine(line, lineno);
   }
   if (rec.samples.empty()) throw Error(file + ": no samples after the header");
   return rec;
