@@ -71,6 +71,105 @@ boost::shared_ptr<T> instantiateChecked(const rosbag::MessageInstance& m, const 
 
 namespace {
 
+// What proprio wrote into a bag about its recording (its meta, topics, time offset and
+// trajectory starts), when it did.
+struct BagMeta {
+  std::string js_topic = "/joint_states", ext_topic;
+  std::int64_t offset_ns = 0;
+  bool have_offset = false, have_meta = false;
+  std::vector<std::pair<double, long long>> traj_starts;
+};
+
+BagMeta readBagMeta(rosbag::Bag& bag, const std::string& bag_path, Recording& rec) {
+  BagMeta bm;
+  rosbag::View meta_view(bag, rosbag::TopicQuery(std::vector<std::string>{kMetaTopic}));
+  for (const rosbag::MessageInstance& m : meta_view) {
+    const auto s = instantiateChecked<std_msgs::String>(m, bag_path);
+    if (!s) continue;
+    const std::string where = bag_path + ": topic " + kMetaTopic;
+    json j;
+    try {
+      j = json::parse(s->data);
+    } catch (const json::exception& e) {
+      throw Error(where + ": malformed JSON: " + e.what());
+    }
+    rec.meta = RecordingMeta::fromJson(j.at("meta").dump(), where);
+    rec.meta.labelled = false;  // labels are not carried by the bag
+    bm.offset_ns = std::llround(j.value("stamp_offset_s", 0.0) * 1e9);
+    bm.have_offset = bm.have_meta = true;
+    bm.js_topic = j.value("joint_states_topic", bm.js_topic);
+    bm.ext_topic = j.value("external_torque_topic", bm.ext_topic);
+    for (const auto& p : j.value("traj", json::array()))
+      bm.traj_starts.emplace_back(p.at(0).get<double>(), p.at(1).get<long long>());
+    break;
+  }
+  return bm;
+}
+
+sensor_msgs::JointState::ConstPtr jointStateOf(const rosbag::MessageInstance& m,
+                                               const std::string& bag_path) {
+  auto js = instantiateChecked<sensor_msgs::JointState>(m, bag_path);
+  if (!js)
+    throw Error(bag_path + ": topic " + m.getTopic() + " carries " + m.getDataType() +
+                ", expected sensor_msgs/JointState");
+  return js;
+}
+
+// The external torque first, all of it: each joint state takes the latest one not after it
+// (messages of equal stamps on two topics come out of a bag in either order).
+std::vector<ExternalTorque> readExternalTorque(rosbag::Bag& bag, const std::string& bag_path,
+                                               const std::string& topic) {
+  std::vector<ExternalTorque> ext;
+  if (topic.empty()) return ext;
+  rosbag::View ext_view(bag, rosbag::TopicQuery(topic));
+  for (const rosbag::MessageInstance& m : ext_view) {
+    const auto js = jointStateOf(m, bag_path);
+    ext.push_back({stampOf(m, js->header), js->name, js->effort});
+  }
+  std::stable_sort(ext.begin(), ext.end(),
+                   [](const ExternalTorque& a, const ExternalTorque& b) { return a.ns < b.ns; });
+  return ext;
+}
+
+[[noreturn]] void noMessages(rosbag::Bag& bag, const std::string& bag_path,
+                             const std::string& topic) {
+  std::string have;
+  rosbag::View all(bag);
+  for (const rosbag::ConnectionInfo* c : all.getConnections())
+    have += (have.empty() ? "" : ", ") + c->topic + " (" + c->datatype + ")";
+  throw Error(bag_path + ": no messages on " + topic +
+              "; the bag has: " + (have.empty() ? "nothing" : have));
+}
+
+// A joint state LiveInput refused (or took with a backward time): a bag is a record, so time
+// must increase (late, repeated or backward stamps are errors), and the error says why.
+[[noreturn]] void refuseJointState(const std::string& where, const LiveVerdict& v,
+                                   const RobotModel& model, const sensor_msgs::JointState& js,
+                                   const ImportOptions& options, const Recording& rec) {
+  std::string detail = describe(v.issue);
+  if (v.issue == InputIssue::kUnmappedJoints) {
+    try {
+      JointMapping::build(model.jointNames(), js.name, options.joint_names);
+    } catch (const Error& e) {
+      detail = e.what();
+    }
+  }
+  if (v.issue == InputIssue::kTimeBackwards || v.issue == InputIssue::kDuplicateTime ||
+      v.issue == InputIssue::kLate)
+    detail += " (previous t = " + fmt(rec.samples.back().t) + " s)";
+  throw Error(where + ": " + detail);
+}
+
+// The nominal rate from the median step, when the bag does not say.
+void estimateRate(Recording& rec) {
+  std::vector<double> dt;
+  for (size_t i = 1; i < rec.samples.size(); ++i)
+    dt.push_back(rec.samples[i].t - rec.samples[i - 1].t);
+  if (dt.empty()) return;
+  std::nth_element(dt.begin(), dt.begin() + dt.size() / 2, dt.end());
+  rec.meta.rate_hz = std::round(1.0 / dt[dt.size() / 2]);
+}
+
 Recording readBag(const std::string& bag_path, const ImportOptions& options,
                   const std::function<void(double)>& progress) {
   rosbag::Bag bag;
@@ -79,40 +178,13 @@ Recording readBag(const std::string& bag_path, const ImportOptions& options,
   } catch (const rosbag::BagException& e) {
     throw Error(bag_path + ": not a readable ROS 1 bag: " + e.what());
   }
-
   // The recording's own meta and trajectory ids, when proprio wrote the bag.
   Recording rec;
-  std::string js_topic = "/joint_states", ext_topic;
   rec.meta.source = "robot";
   rec.meta.labelled = false;
-  std::int64_t offset_ns = 0;
-  bool have_offset = false, have_meta = false;
-  std::vector<std::pair<double, long long>> traj_starts;
-  {
-    rosbag::View meta_view(bag, rosbag::TopicQuery(std::vector<std::string>{kMetaTopic}));
-    for (const rosbag::MessageInstance& m : meta_view) {
-      const auto s = instantiateChecked<std_msgs::String>(m, bag_path);
-      if (!s) continue;
-      const std::string where = bag_path + ": topic " + kMetaTopic;
-      json j;
-      try {
-        j = json::parse(s->data);
-      } catch (const json::exception& e) {
-        throw Error(where + ": malformed JSON: " + e.what());
-      }
-      rec.meta = RecordingMeta::fromJson(j.at("meta").dump(), where);
-      rec.meta.labelled = false;  // labels are not carried by the bag
-      offset_ns = std::llround(j.value("stamp_offset_s", 0.0) * 1e9);
-      have_offset = have_meta = true;
-      js_topic = j.value("joint_states_topic", js_topic);
-      ext_topic = j.value("external_torque_topic", ext_topic);
-      for (const auto& p : j.value("traj", json::array()))
-        traj_starts.emplace_back(p.at(0).get<double>(), p.at(1).get<long long>());
-      break;
-    }
-  }
-  if (!options.joint_states_topic.empty()) js_topic = options.joint_states_topic;
-  if (!options.external_torque_topic.empty()) ext_topic = options.external_torque_topic;
+  BagMeta bm = readBagMeta(bag, bag_path, rec);
+  if (!options.joint_states_topic.empty()) bm.js_topic = options.joint_states_topic;
+  if (!options.external_torque_topic.empty()) bm.ext_topic = options.external_torque_topic;
   if (!options.robot.empty()) rec.meta.robot = options.robot;
   if (rec.meta.robot.empty()) rec.meta.robot = "iiwa14";
   const RobotModel model = RobotModel::load(rec.meta.robot);
@@ -123,102 +195,51 @@ Recording readBag(const std::string& bag_path, const ImportOptions& options,
   lo.gap_reset_s = options.new_traj_gap_s;
   lo.external_max_age_s = 0.05;
   LiveInput input(model, lo);
-
-  // The external torque first, all of it: each joint state takes the latest one not after it
-  // (messages of equal stamps on two topics come out of a bag in either order).
-  std::vector<ExternalTorque> ext;
-  if (!ext_topic.empty()) {
-    rosbag::View ext_view(bag, rosbag::TopicQuery(ext_topic));
-    for (const rosbag::MessageInstance& m : ext_view) {
-      const auto js = instantiateChecked<sensor_msgs::JointState>(m, bag_path);
-      if (!js) {
-        throw Error(bag_path + ": topic " + m.getTopic() + " carries " + m.getDataType() +
-                    ", expected sensor_msgs/JointState");
-      }
-      ext.push_back({stampOf(m, js->header), js->name, js->effort});
-    }
-    std::stable_sort(ext.begin(), ext.end(),
-                     [](const ExternalTorque& a, const ExternalTorque& b) { return a.ns < b.ns; });
-  }
-  rosbag::View view(bag, rosbag::TopicQuery(js_topic));
+  const std::vector<ExternalTorque> ext = readExternalTorque(bag, bag_path, bm.ext_topic);
+  rosbag::View view(bag, rosbag::TopicQuery(bm.js_topic));
   const size_t total = view.size();
-  if (total == 0) {
-    std::string have;
-    rosbag::View all(bag);
-    for (const rosbag::ConnectionInfo* c : all.getConnections())
-      have += (have.empty() ? "" : ", ") + c->topic + " (" + c->datatype + ")";
-    throw Error(bag_path + ": no messages on " + js_topic +
-                "; the bag has: " + (have.empty() ? "nothing" : have));
-  }
-  size_t seen = 0, js_count = 0, next_ext = 0;
+  if (total == 0) noMessages(bag, bag_path, bm.js_topic);
+  size_t seen = 0, js_count = 0, next_ext = 0, next_traj = 0;
   long long traj = 0;
-  size_t next_traj = 0;
   for (const rosbag::MessageInstance& m : view) {
     ++seen;
     if (progress && seen % 2000 == 0) progress(static_cast<double>(seen) / total);
-    const auto js = instantiateChecked<sensor_msgs::JointState>(m, bag_path);
-    if (!js) {
-      throw Error(bag_path + ": topic " + m.getTopic() + " carries " + m.getDataType() +
-                  ", expected sensor_msgs/JointState");
-    }
+    const auto js = jointStateOf(m, bag_path);
     const std::int64_t stamp = stampOf(m, js->header);
-    if (!have_offset) {
-      offset_ns = stamp;
-      have_offset = true;
+    if (!bm.have_offset) {
+      bm.offset_ns = stamp;
+      bm.have_offset = true;
     }
-    const double t = secondsSince(stamp, offset_ns);
+    const double t = secondsSince(stamp, bm.offset_ns);
     const std::string where = bag_path + ": topic " + m.getTopic() + ", message " +
                               std::to_string(seen) + " (t = " + fmt(t) + " s)";
     // The latest external torque at or before this stamp.
     while (next_ext < ext.size() && ext[next_ext].ns <= stamp) {
       const ExternalTorque& e = ext[next_ext++];
-      const double te = secondsSince(e.ns, offset_ns);
+      const double te = secondsSince(e.ns, bm.offset_ns);
       const LiveVerdict ve = input.externalTorque(te, e.names, e.effort);
-      if (!ve.accept) {
-        throw Error(bag_path + ": topic " + ext_topic + ", message " + std::to_string(next_ext) +
+      if (!ve.accept)
+        throw Error(bag_path + ": topic " + bm.ext_topic + ", message " + std::to_string(next_ext) +
                     " (t = " + fmt(te) + " s): " + describe(ve.issue));
-      }
     }
     ++js_count;
     const LiveVerdict v = input.jointState(t, js->name, js->position, js->velocity, js->effort);
-    if (!v.accept || (v.has_issue && v.issue == InputIssue::kTimeBackwards)) {
-      // A bag is a record: time must increase (late, repeated or backward stamps are errors).
-      std::string detail = describe(v.issue);
-      if (v.issue == InputIssue::kUnmappedJoints) {
-        try {
-          JointMapping::build(model.jointNames(), js->name, options.joint_names);
-        } catch (const Error& e) {
-          detail = e.what();
-        }
-      }
-      if (v.issue == InputIssue::kTimeBackwards || v.issue == InputIssue::kDuplicateTime ||
-          v.issue == InputIssue::kLate)
-        detail += " (previous t = " + fmt(rec.samples.back().t) + " s)";
-      throw Error(where + ": " + detail);
-    }
+    if (!v.accept || (v.has_issue && v.issue == InputIssue::kTimeBackwards))
+      refuseJointState(where, v, model, *js, options, rec);
     Sample s = input.sample();
     s.t = t;
     // Trajectory ids: the bag's own, else a new id after each long gap.
-    if (!traj_starts.empty()) {
-      while (next_traj < traj_starts.size() && traj_starts[next_traj].first <= t + 1e-9)
-        traj = traj_starts[next_traj++].second;
+    if (!bm.traj_starts.empty()) {
+      while (next_traj < bm.traj_starts.size() && bm.traj_starts[next_traj].first <= t + 1e-9)
+        traj = bm.traj_starts[next_traj++].second;
     } else if (v.has_issue && v.issue == InputIssue::kGap) {
       ++traj;
     }
     rec.samples.push_back(s);
     rec.traj.push_back(traj);
   }
-  if (js_count == 0) throw Error(bag_path + ": no messages on " + js_topic);
-  if (!have_meta) {
-    // Nominal rate from the median step, when the bag does not say.
-    std::vector<double> dt;
-    for (size_t i = 1; i < rec.samples.size(); ++i)
-      dt.push_back(rec.samples[i].t - rec.samples[i - 1].t);
-    if (!dt.empty()) {
-      std::nth_element(dt.begin(), dt.begin() + dt.size() / 2, dt.end());
-      rec.meta.rate_hz = std::round(1.0 / dt[dt.size() / 2]);
-    }
-  }
+  if (js_count == 0) throw Error(bag_path + ": no messages on " + bm.js_topic);
+  if (!bm.have_meta) estimateRate(rec);
   if (progress) progress(1.0);
   return rec;
 }
