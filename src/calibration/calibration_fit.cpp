@@ -101,51 +101,87 @@ class ColumnStream {
 
 }  // namespace
 
-Calibration fitCalibration(const RobotModel& model, const std::vector<std::string>& recordings,
-                           const OfflineOptions& offline, const CalibrationOptions& o,
-                           const std::function<void(const std::string&)>& progress) {
-  if (recordings.empty()) throw Error("calibrate: no recordings given");
-  const int n = model.dof();
-  const int P = Calibration::parameterCount(n);
-  OfflineOptions run = offline;
-  run.monitor.calibration = Calibration{};
-  run.keep_tau_ext = true;
+namespace {
 
-  // Every recording through the uncorrected monitor, and which samples are contact-free.
-  std::vector<Prepared> data(recordings.size());
-  std::vector<std::string> problems(recordings.size());
-  slicesOnAllCores(recordings.size(), [&](size_t, size_t a, size_t b) {
-    for (size_t r = a; r < b; ++r) {
-      try {
-        Prepared& p = data[r];
-        p.rec = Recording::load(recordings[r]);
-        if (p.rec.meta.joints != n)
-          throw Error((fs::path(recordings[r]) / "meta.json").string() +
-                      ": joints = " + std::to_string(p.rec.meta.joints) + " but robot '" +
-                      model.name() + "' has " + std::to_string(n));
-        p.tau_ext = runOffline(model, p.rec, run).tau_ext;
-        const std::string name = fs::path(recordings[r]).filename().string();
-        p.use.assign(p.rec.samples.size(), 0);
-        double segment_start = -1e300, last_contact = -1e300, prev_t = -1e300;
-        for (size_t i = 0; i < p.rec.samples.size(); ++i) {
-          const double t = p.rec.samples[i].t;
-          if (t - prev_t > run.reset_gap_s) segment_start = t;
-          prev_t = t;
-          if (p.rec.meta.labelled && p.rec.truth[i].contact) last_contact = t;
-          if (t - segment_start < o.skip_after_s || t - last_contact < o.skip_after_s) continue;
-          p.use[i] = 1;
-        }
-      } catch (const std::exception& e) {
-        problems[r] = e.what();
-      }
+// The least-squares fit in its steps: the recordings through the uncorrected monitor (their
+// contact-free samples), whole trajectories held out, the fit, the trimming rounds on
+// unlabelled data, and the residuals before and after.
+class CalibrationFit {
+ public:
+  CalibrationFit(const RobotModel& model, const std::vector<std::string>& recordings,
+                 const OfflineOptions& offline, const CalibrationOptions& o,
+                 const std::function<void(const std::string&)>& progress)
+      : model_(model),
+        recordings_(recordings),
+        offline_(offline),
+        o_(o),
+        progress_(progress),
+        n_(model.dof()),
+        P_(Calibration::parameterCount(n_)),
+        workers_(workerCount()),
+        theta_(Eigen::VectorXd::Zero(P_)) {
+    run_ = offline;
+    run_.monitor.calibration = Calibration{};
+    run_.keep_tau_ext = true;
+  }
+
+  Calibration fit() {
+    prepareAll();
+    holdOut();
+    requireEnoughSamples();
+    solve();
+    if (!labelled_ && o_.trim_rounds > 0) trim();
+    return result();
+  }
+
+ private:
+  // Sums of squares per joint, before and after, over fit (0) and held-out (1) samples.
+  struct Sums {
+    Eigen::VectorXd before, after;
+    long count = 0;
+  };
+
+  // One recording through the uncorrected monitor, and which samples are contact-free.
+  void prepare(size_t r) {
+    Prepared& p = data_[r];
+    p.rec = Recording::load(recordings_[r]);
+    if (p.rec.meta.joints != n_)
+      throw Error((fs::path(recordings_[r]) / "meta.json").string() +
+                  ": joints = " + std::to_string(p.rec.meta.joints) + " but robot '" +
+                  model_.name() + "' has " + std::to_string(n_));
+    p.tau_ext = runOffline(model_, p.rec, run_).tau_ext;
+    p.use.assign(p.rec.samples.size(), 0);
+    double segment_start = -1e300, last_contact = -1e300, prev_t = -1e300;
+    for (size_t i = 0; i < p.rec.samples.size(); ++i) {
+      const double t = p.rec.samples[i].t;
+      if (t - prev_t > run_.reset_gap_s) segment_start = t;
+      prev_t = t;
+      if (p.rec.meta.labelled && p.rec.truth[i].contact) last_contact = t;
+      if (t - segment_start < o_.skip_after_s || t - last_contact < o_.skip_after_s) continue;
+      p.use[i] = 1;
     }
-  });
-  for (const auto& p : problems)
-    if (!p.empty()) throw Error(p);
+  }
+
+  void prepareAll() {
+    data_.resize(recordings_.size());
+    std::vector<std::string> problems(recordings_.size());
+    slicesOnAllCores(recordings_.size(), [&](size_t, size_t a, size_t b) {
+      for (size_t r = a; r < b; ++r) {
+        try {
+          prepare(r);
+        } catch (const std::exception& e) {
+          problems[r] = e.what();
+        }
+      }
+    });
+    for (const auto& p : problems)
+      if (!p.empty()) throw Error(p);
+  }
+
   // Held out: whole trajectories in the order of a seeded hash, until they hold holdout_share
   // of the contact-free samples (never every trajectory; a hash threshold alone can take most
   // of a short recording's few trajectories).
-  {
+  void holdOut() {
     struct Traj {
       double key;
       size_t recording;
@@ -154,13 +190,13 @@ Calibration fitCalibration(const RobotModel& model, const std::vector<std::strin
     };
     std::vector<Traj> trajs;
     long total = 0;
-    for (size_t r = 0; r < data.size(); ++r) {
+    for (size_t r = 0; r < data_.size(); ++r) {
       std::map<long long, long> counts;
-      for (size_t i = 0; i < data[r].use.size(); ++i)
-        if (data[r].use[i]) ++counts[data[r].rec.traj[i]];
-      const std::string name = fs::path(recordings[r]).filename().string();
+      for (size_t i = 0; i < data_[r].use.size(); ++i)
+        if (data_[r].use[i]) ++counts[data_[r].rec.traj[i]];
+      const std::string name = fs::path(recordings_[r]).filename().string();
       for (const auto& [traj, count] : counts) {
-        trajs.push_back({split::unitOf(name, traj, o.seed), r, traj, count});
+        trajs.push_back({split::unitOf(name, traj, o_.seed), r, traj, count});
         total += count;
       }
     }
@@ -168,188 +204,217 @@ Calibration fitCalibration(const RobotModel& model, const std::vector<std::strin
               [](const Traj& a, const Traj& b) { return a.key < b.key; });
     long held = 0;
     std::set<std::pair<size_t, long long>> holdout;
-    for (size_t k = 0; k + 1 < trajs.size() && held < o.holdout_share * total; ++k) {
-      if (held + trajs[k].count > 1.5 * o.holdout_share * total) continue;  // too big a piece
+    for (size_t k = 0; k + 1 < trajs.size() && held < o_.holdout_share * total; ++k) {
+      if (held + trajs[k].count > 1.5 * o_.holdout_share * total) continue;  // too big a piece
       holdout.insert({trajs[k].recording, trajs[k].traj});
       held += trajs[k].count;
     }
-    for (size_t r = 0; r < data.size(); ++r)
-      for (size_t i = 0; i < data[r].use.size(); ++i)
-        if (data[r].use[i] && holdout.count({r, data[r].rec.traj[i]})) data[r].use[i] = 2;
+    for (size_t r = 0; r < data_.size(); ++r)
+      for (size_t i = 0; i < data_[r].use.size(); ++i)
+        if (data_[r].use[i] && holdout.count({r, data_[r].rec.traj[i]})) data_[r].use[i] = 2;
   }
-  bool labelled = true;
-  long candidates = 0;
-  for (size_t r = 0; r < data.size(); ++r) {
-    labelled = labelled && data[r].rec.meta.labelled;
-    const long c = std::count_if(data[r].use.begin(), data[r].use.end(), [](char u) { return u; });
-    candidates += c;
-    if (progress)
-      progress("calibrate: " + recordings[r] + ": " + std::to_string(c) + " contact-free samples");
-  }
-  const long needed = std::max<long>(200, 20L * P);  // 20 equations per parameter
-  if (candidates < needed)
-    throw Error("calibrate: only " + std::to_string(candidates) +
-                " contact-free samples in the recordings given (need at least " +
-                std::to_string(needed) + " for " + std::to_string(P) +
-                " parameters; record more free motion)");
 
-  // A pass over every recording (both cores): fn(worker, recording, sample, Φ).
-  const size_t workers = workerCount();
-  auto pass = [&](const auto& fn) {
-    slicesOnAllCores(data.size(), [&](size_t w, size_t a, size_t b) {
-      ColumnStream stream(model, run, o.inertial, o.velocity_cutoff_hz);
+  void requireEnoughSamples() {
+    long candidates = 0;
+    for (size_t r = 0; r < data_.size(); ++r) {
+      labelled_ = labelled_ && data_[r].rec.meta.labelled;
+      const long c =
+          std::count_if(data_[r].use.begin(), data_[r].use.end(), [](char u) { return u; });
+      candidates += c;
+      if (progress_)
+        progress_("calibrate: " + recordings_[r] + ": " + std::to_string(c) +
+                  " contact-free samples");
+    }
+    const long needed = std::max<long>(200, 20L * P_);  // 20 equations per parameter
+    if (candidates < needed)
+      throw Error("calibrate: only " + std::to_string(candidates) +
+                  " contact-free samples in the recordings given (need at least " +
+                  std::to_string(needed) + " for " + std::to_string(P_) +
+                  " parameters; record more free motion)");
+  }
+
+  // A pass over every recording (both cores): fn(worker, recording, sample, Φ) on the samples
+  // in use.
+  template <typename Fn>
+  void pass(const Fn& fn) {
+    slicesOnAllCores(data_.size(), [&](size_t w, size_t a, size_t b) {
+      ColumnStream stream(model_, run_, o_.inertial, o_.velocity_cutoff_hz);
       for (size_t r = a; r < b; ++r)
-        stream.run(data[r].rec, [&](size_t i, const Eigen::MatrixXd& phi) {
-          if (data[r].use[i]) fn(w, r, i, phi);
+        stream.run(data_[r].rec, [&](size_t i, const Eigen::MatrixXd& phi) {
+          if (data_[r].use[i]) fn(w, r, i, phi);
         });
     });
-  };
-  Eigen::VectorXd theta = Eigen::VectorXd::Zero(P);
+  }
+
   // Least squares over the fitting samples: min Σ ‖r + Φ θ‖² + λ‖θ‖².
-  auto solve = [&] {
-    std::vector<Eigen::MatrixXd> AtA(workers, Eigen::MatrixXd::Zero(P, P));
-    std::vector<Eigen::VectorXd> Atr(workers, Eigen::VectorXd::Zero(P));
+  void solve() {
+    std::vector<Eigen::MatrixXd> AtA(workers_, Eigen::MatrixXd::Zero(P_, P_));
+    std::vector<Eigen::VectorXd> Atr(workers_, Eigen::VectorXd::Zero(P_));
     pass([&](size_t w, size_t r, size_t i, const Eigen::MatrixXd& phi) {
-      if (data[r].use[i] != 1) return;
+      if (data_[r].use[i] != 1) return;
       AtA[w].selfadjointView<Eigen::Lower>().rankUpdate(phi.transpose());
-      Atr[w].noalias() += phi.transpose() * data[r].tau_ext[i];
+      Atr[w].noalias() += phi.transpose() * data_[r].tau_ext[i];
     });
-    for (size_t w = 1; w < workers; ++w) {
+    for (size_t w = 1; w < workers_; ++w) {
       AtA[0] += AtA[w];
       Atr[0] += Atr[w];
     }
     Eigen::MatrixXd A = AtA[0].selfadjointView<Eigen::Lower>();
-    const double lambda = o.ridge * std::max(1e-12, A.diagonal().mean());
+    const double lambda = o_.ridge * std::max(1e-12, A.diagonal().mean());
     A.diagonal().array() += lambda;
-    theta = -A.ldlt().solve(Atr[0]);
-  };
-  // Sums of squares per joint, before and after, over fit (0) and held-out (1) samples.
-  struct Sums {
-    Eigen::VectorXd before, after;
-    long count = 0;
-  };
-  auto statistics = [&](std::array<Sums, 2>& out) {
-    std::vector<std::array<Sums, 2>> part(workers);
+    theta_ = -A.ldlt().solve(Atr[0]);
+  }
+
+  std::array<Sums, 2> statistics() {
+    std::vector<std::array<Sums, 2>> part(workers_);
     for (auto& p : part)
-      for (Sums& s : p) {
-        s.before = s.after = Eigen::VectorXd::Zero(n);
-      }
+      for (Sums& s : p) s.before = s.after = Eigen::VectorXd::Zero(n_);
     pass([&](size_t w, size_t r, size_t i, const Eigen::MatrixXd& phi) {
-      const JointVector& tau = data[r].tau_ext[i];
-      Sums& s = part[w][data[r].use[i] == 2 ? 1 : 0];
+      const JointVector& tau = data_[r].tau_ext[i];
+      Sums& s = part[w][data_[r].use[i] == 2 ? 1 : 0];
       s.before += tau.cwiseAbs2();
-      s.after += (tau + phi * theta).cwiseAbs2();
+      s.after += (tau + phi * theta_).cwiseAbs2();
       ++s.count;
     });
-    out = part[0];
-    for (size_t w = 1; w < workers; ++w)
+    std::array<Sums, 2> out = part[0];
+    for (size_t w = 1; w < workers_; ++w)
       for (int k = 0; k < 2; ++k) {
         out[k].before += part[w][k].before;
         out[k].after += part[w][k].after;
         out[k].count += part[w][k].count;
       }
-  };
+    return out;
+  }
 
-  solve();
-  if (!labelled && o.trim_rounds > 0) {
-    // Unlabelled data may hold contacts: set aside the samples whose estimate, corrected by
-    // the last fit, lies beyond trim_sigma robust deviations from its median on any joint, and
-    // fit again. Each round judges every candidate afresh.
-    const std::vector<std::vector<char>> candidates = [&] {
-      std::vector<std::vector<char>> c;
-      for (const auto& p : data) c.push_back(p.use);
-      return c;
-    }();
+  // The median and robust deviation per joint of the corrected estimate over the samples in use.
+  void robustSpread(const std::vector<std::vector<JointVector>>& corrected, Eigen::VectorXd& centre,
+                    Eigen::VectorXd& sigma) const {
+    for (int j = 0; j < n_; ++j) {
+      std::vector<double> a;
+      for (size_t r = 0; r < data_.size(); ++r)
+        for (size_t i = 0; i < data_[r].use.size(); ++i)
+          if (data_[r].use[i] && corrected[r][i].size() == n_) a.push_back(corrected[r][i][j]);
+      if (a.empty()) break;
+      const auto mid = a.begin() + static_cast<long>(a.size() / 2);
+      std::nth_element(a.begin(), mid, a.end());
+      centre[j] = *mid;
+      for (double& v : a) v = std::abs(v - centre[j]);
+      std::nth_element(a.begin(), mid, a.end());
+      sigma[j] = std::max(1e-6, 1.4826 * *mid);
+    }
+  }
+
+  // An outlier and the samples within skip_after_s of it (a contact's onset and decay, below
+  // the cut but not free of it) are set aside; returns how many samples were.
+  long dropOutliers(const std::vector<std::vector<JointVector>>& corrected,
+                    const Eigen::VectorXd& centre, const Eigen::VectorXd& sigma) {
+    long dropped = 0;
+    for (size_t r = 0; r < data_.size(); ++r) {
+      const auto& samples = data_[r].rec.samples;
+      std::vector<char> outlier(samples.size(), 0);
+      for (size_t i = 0; i < samples.size(); ++i)
+        outlier[i] =
+            data_[r].use[i] && corrected[r][i].size() == n_ &&
+            !((corrected[r][i] - centre).cwiseAbs().array() <= o_.trim_sigma * sigma.array()).all();
+      double last = -1e300;  // forward: after an outlier
+      for (size_t i = 0; i < samples.size(); ++i) {
+        if (outlier[i]) last = samples[i].t;
+        if (data_[r].use[i] && samples[i].t - last < o_.skip_after_s) {
+          data_[r].use[i] = 0;
+          ++dropped;
+        }
+      }
+      last = 1e300;  // backward: before an outlier
+      for (size_t i = samples.size(); i-- > 0;) {
+        if (outlier[i]) last = samples[i].t;
+        if (data_[r].use[i] && last - samples[i].t < o_.skip_after_s) {
+          data_[r].use[i] = 0;
+          ++dropped;
+        }
+      }
+    }
+    return dropped;
+  }
+
+  // Unlabelled data may hold contacts: set aside the samples whose estimate, corrected by the
+  // last fit, lies beyond trim_sigma robust deviations from its median on any joint, and fit
+  // again. Each round judges every candidate afresh.
+  void trim() {
+    std::vector<std::vector<char>> candidates;
+    for (const auto& p : data_) candidates.push_back(p.use);
     std::vector<std::vector<char>> kept = candidates;
-    for (int round = 0; round < o.trim_rounds; ++round) {
-      std::vector<std::vector<JointVector>> corrected(data.size());
-      for (size_t r = 0; r < data.size(); ++r) {
-        data[r].use = candidates[r];
-        corrected[r].resize(data[r].use.size());
+    for (int round = 0; round < o_.trim_rounds; ++round) {
+      std::vector<std::vector<JointVector>> corrected(data_.size());
+      for (size_t r = 0; r < data_.size(); ++r) {
+        data_[r].use = candidates[r];
+        corrected[r].resize(data_[r].use.size());
       }
       pass([&](size_t, size_t r, size_t i, const Eigen::MatrixXd& phi) {
-        corrected[r][i] = data[r].tau_ext[i] + phi * theta;
+        corrected[r][i] = data_[r].tau_ext[i] + phi * theta_;
       });
-      Eigen::VectorXd centre(n), sigma(n);
-      for (int j = 0; j < n; ++j) {
-        std::vector<double> a;
-        for (size_t r = 0; r < data.size(); ++r)
-          for (size_t i = 0; i < data[r].use.size(); ++i)
-            if (data[r].use[i] && corrected[r][i].size() == n) a.push_back(corrected[r][i][j]);
-        if (a.empty()) break;
-        const auto mid = a.begin() + static_cast<long>(a.size() / 2);
-        std::nth_element(a.begin(), mid, a.end());
-        centre[j] = *mid;
-        for (double& v : a) v = std::abs(v - centre[j]);
-        std::nth_element(a.begin(), mid, a.end());
-        sigma[j] = std::max(1e-6, 1.4826 * *mid);
-      }
-      // An outlier and the samples within skip_after_s of it (a contact's onset and decay,
-      // below the cut but not free of it) are set aside.
-      long dropped = 0;
-      for (size_t r = 0; r < data.size(); ++r) {
-        const auto& samples = data[r].rec.samples;
-        std::vector<char> outlier(samples.size(), 0);
-        for (size_t i = 0; i < samples.size(); ++i)
-          outlier[i] =
-              data[r].use[i] && corrected[r][i].size() == n &&
-              !((corrected[r][i] - centre).cwiseAbs().array() <= o.trim_sigma * sigma.array())
-                   .all();
-        double last = -1e300;  // forward: after an outlier
-        for (size_t i = 0; i < samples.size(); ++i) {
-          if (outlier[i]) last = samples[i].t;
-          if (data[r].use[i] && samples[i].t - last < o.skip_after_s) {
-            data[r].use[i] = 0;
-            ++dropped;
-          }
-        }
-        last = 1e300;  // backward: before an outlier
-        for (size_t i = samples.size(); i-- > 0;) {
-          if (outlier[i]) last = samples[i].t;
-          if (data[r].use[i] && last - samples[i].t < o.skip_after_s) {
-            data[r].use[i] = 0;
-            ++dropped;
-          }
-        }
-      }
+      Eigen::VectorXd centre(n_), sigma(n_);
+      robustSpread(corrected, centre, sigma);
+      const long dropped = dropOutliers(corrected, centre, sigma);
       long left = 0;
-      for (const auto& p : data) left += std::count(p.use.begin(), p.use.end(), 1);
+      for (const auto& p : data_) left += std::count(p.use.begin(), p.use.end(), 1);
       if (left < 200) {  // nothing sensible is left: keep the last fit
-        for (size_t r = 0; r < data.size(); ++r) data[r].use = kept[r];
-        if (progress)
-          progress("calibrate: round " + std::to_string(round + 1) + " would leave " +
-                   std::to_string(left) + " samples; stopping");
+        for (size_t r = 0; r < data_.size(); ++r) data_[r].use = kept[r];
+        if (progress_)
+          progress_("calibrate: round " + std::to_string(round + 1) + " would leave " +
+                    std::to_string(left) + " samples; stopping");
         break;
       }
-      for (size_t r = 0; r < data.size(); ++r) kept[r] = data[r].use;
-      if (progress)
-        progress("calibrate: round " + std::to_string(round + 1) + " sets aside " +
-                 std::to_string(dropped) + " samples beyond " + std::to_string(o.trim_sigma) +
-                 " robust deviations");
+      for (size_t r = 0; r < data_.size(); ++r) kept[r] = data_[r].use;
+      if (progress_)
+        progress_("calibrate: round " + std::to_string(round + 1) + " sets aside " +
+                  std::to_string(dropped) + " samples beyond " + std::to_string(o_.trim_sigma) +
+                  " robust deviations");
       solve();
     }
   }
-  std::array<Sums, 2> stats;
-  statistics(stats);
-  if (stats[0].count == 0) throw Error("calibrate: every contact-free sample is held out");
 
-  Calibration c;
-  c.robot = model.name();
-  c.joints = n;
-  c.estimator = toString(offline.monitor.estimator);
-  c.inertial = o.inertial && offline.monitor.estimator == EstimatorKind::kMomentum;
-  c.velocity_cutoff_hz = o.velocity_cutoff_hz;
-  c.parameters = theta;
-  c.samples = stats[0].count;
-  c.holdout_samples = stats[1].count;
-  c.rms_before = (stats[0].before / static_cast<double>(stats[0].count)).cwiseSqrt();
-  c.rms_after = (stats[0].after / static_cast<double>(stats[0].count)).cwiseSqrt();
-  if (stats[1].count > 0) {
-    c.holdout_rms_before = (stats[1].before / static_cast<double>(stats[1].count)).cwiseSqrt();
-    c.holdout_rms_after = (stats[1].after / static_cast<double>(stats[1].count)).cwiseSqrt();
+  Calibration result() {
+    const std::array<Sums, 2> stats = statistics();
+    if (stats[0].count == 0) throw Error("calibrate: every contact-free sample is held out");
+    Calibration c;
+    c.robot = model_.name();
+    c.joints = n_;
+    c.estimator = toString(offline_.monitor.estimator);
+    c.inertial = o_.inertial && offline_.monitor.estimator == EstimatorKind::kMomentum;
+    c.velocity_cutoff_hz = o_.velocity_cutoff_hz;
+    c.parameters = theta_;
+    c.samples = stats[0].count;
+    c.holdout_samples = stats[1].count;
+    c.rms_before = (stats[0].before / static_cast<double>(stats[0].count)).cwiseSqrt();
+    c.rms_after = (stats[0].after / static_cast<double>(stats[0].count)).cwiseSqrt();
+    if (stats[1].count > 0) {
+      c.holdout_rms_before = (stats[1].before / static_cast<double>(stats[1].count)).cwiseSqrt();
+      c.holdout_rms_after = (stats[1].after / static_cast<double>(stats[1].count)).cwiseSqrt();
+    }
+    c.data = recordings_;
+    return c;
   }
-  c.data = recordings;
-  return c;
+
+  const RobotModel& model_;
+  const std::vector<std::string>& recordings_;
+  const OfflineOptions& offline_;
+  const CalibrationOptions& o_;
+  const std::function<void(const std::string&)>& progress_;
+  const int n_, P_;
+  const size_t workers_;
+  OfflineOptions run_;
+  std::vector<Prepared> data_;
+  bool labelled_ = true;
+  Eigen::VectorXd theta_;
+};
+
+}  // namespace
+
+Calibration fitCalibration(const RobotModel& model, const std::vector<std::string>& recordings,
+                           const OfflineOptions& offline, const CalibrationOptions& o,
+                           const std::function<void(const std::string&)>& progress) {
+  if (recordings.empty()) throw Error("calibrate: no recordings given");
+  return CalibrationFit(model, recordings, offline, o, progress).fit();
 }
 
 }  // namespace proprio
