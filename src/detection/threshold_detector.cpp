@@ -130,9 +130,8 @@ DetectionState ThresholdDetector::update(double t, const JointVector& tau_ext) {
     }
   }
   // At the announcement the whole stretch so far counts (a strike's peak may come first).
-  const bool over = st.transition == Transition::kStarted ? overCollisionLevel(event_.peak_tau_ext)
-                                                          : overCollisionLevel(tau_ext);
-  if (active_ && !event_.collision && over) {
+  if (active_ && !event_.collision &&
+      overCollisionLevel(st.transition == Transition::kStarted ? event_.peak_tau_ext : tau_ext)) {
     event_.collision = true;
     event_.t_collision = t;
     st.escalated = true;
