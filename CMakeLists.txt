@@ -72,6 +72,18 @@ if(PROPRIO_BUILD_TESTS)
     set_tests_properties(Style.FunctionSize PROPERTIES TIMEOUT 1800)
   endif()
 endif()
+# The API reference (docs/Doxyfile.in): `cmake --build build --target docs`, where doxygen is.
+find_program(PROPRIO_DOXYGEN doxygen)
+if(PROPRIO_DOXYGEN)
+  configure_file(docs/Doxyfile.in ${CMAKE_BINARY_DIR}/Doxyfile @ONLY)
+  file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/docs/api)
+  add_custom_target(docs COMMAND ${PROPRIO_DOXYGEN} ${CMAKE_BINARY_DIR}/Doxyfile
+                    WORKING_DIRECTORY ${CMAKE_BINARY_DIR} COMMENT "doxygen: build/docs/api/html")
+  if(PROPRIO_BUILD_TESTS)
+    add_test(NAME Style.Doxygen COMMAND ${PROPRIO_DOXYGEN} ${CMAKE_BINARY_DIR}/Doxyfile
+             WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  endif()
+endif()
 if(PROPRIO_BUILD_BENCHMARKS)
   find_package(benchmark QUIET)
   if(benchmark_FOUND)

@@ -16,6 +16,7 @@ packages=(
   libbenchmark-dev       # benchmarks
   clang libfuzzer-14-dev libclang-rt-14-dev  # the sanitizer build and the fuzz targets
   clang-format clang-tidy  # Style.ClangFormat and Style.FunctionSize
+  doxygen                # the API reference (target docs) and Style.Doxygen
   liborocos-kdl-dev      # independent dynamics, used by the tests to cross-check ours
   libkdl-parser-dev      # KDL from our URDF files
   # The Python module (python/), its tests and the example's plot

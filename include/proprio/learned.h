@@ -47,7 +47,7 @@ class LearnedModels {
   LearnedModels(const RobotModel& model, const std::string& dir,
                 const LearnedOptions& options = {});
   ~LearnedModels();
-  /// The shipped set of a built-in robot (models/<name>/learned), or "" when there is none.
+  /// The shipped set of a built-in robot (models/NAME/learned), or "" when there is none.
   static std::string defaultDirectory(const RobotModel& model);
 
   /// After CollisionMonitor::update(sample) returned `monitor`.
