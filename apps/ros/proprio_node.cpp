@@ -189,9 +189,7 @@ class CollisionNode {
     m.header.frame_id = frame_id_;
     m.strategy = proprio::toString(reaction_->strategy());
     m.state = proprio::toString(c.state);
-    m.mode = c.mode == proprio::ReactionCommand::Mode::kHold     ? "hold"
-             : c.mode == proprio::ReactionCommand::Mode::kTorque ? "torque"
-                                                                 : "nominal";
+    m.mode = proprio::toString(c.mode);
     m.blend = c.blend;
     for (int j = 0; j < model_.dof(); ++j) {
       const auto k = static_cast<size_t>(j);

@@ -100,6 +100,8 @@ struct ReactionCommand {
 };
 
 const char* toString(ReactionCommand::State s);
+/// "nominal", "hold", "torque".
+const char* toString(ReactionCommand::Mode m);
 
 /// The detector settings for a monitor whose events start a reaction: `base` with an event
 /// announced after 3 ms over threshold instead of 10 ms (a reaction wants the onset sooner;

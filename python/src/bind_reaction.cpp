@@ -48,18 +48,6 @@ class PyReaction {
   Reaction reaction_;
 };
 
-const char* modeName(ReactionCommand::Mode m) {
-  switch (m) {
-    case ReactionCommand::Mode::kHold:
-      return "hold";
-    case ReactionCommand::Mode::kTorque:
-      return "torque";
-    case ReactionCommand::Mode::kNominal:
-      break;
-  }
-  return "nominal";
-}
-
 void bindOptions(py::module_& m) {
   py::class_<ReactionOptions>(m, "ReactionOptions")
       .def(kwargsInit<ReactionOptions>("ReactionOptions"))
@@ -104,7 +92,7 @@ void bindCommand(py::module_& m) {
   py::class_<ReactionCommand>(m, "ReactionCommand",
                               "What to send: blend * this + (1 - blend) * the normal command.")
       .def_property_readonly("mode",
-                             [](const ReactionCommand& c) { return std::string(modeName(c.mode)); })
+                             [](const ReactionCommand& c) { return std::string(toString(c.mode)); })
       .def_property_readonly(
           "state", [](const ReactionCommand& c) { return std::string(toString(c.state)); })
       .def_property_readonly("q_ref", [](const ReactionCommand& c) { return toArray(c.q_ref); })
@@ -115,7 +103,7 @@ void bindCommand(py::module_& m) {
       .def_readonly("t_start", &ReactionCommand::t_start)
       .def("__repr__", [](const ReactionCommand& c) {
         return std::string("<proprio.ReactionCommand ") + toString(c.state) + ", " +
-               modeName(c.mode) + ">";
+               toString(c.mode) + ">";
       });
 }
 

@@ -48,6 +48,18 @@ const char* toString(ReactionCommand::State s) {
   return "?";
 }
 
+const char* toString(ReactionCommand::Mode m) {
+  switch (m) {
+    case ReactionCommand::Mode::kNominal:
+      return "nominal";
+    case ReactionCommand::Mode::kHold:
+      return "hold";
+    case ReactionCommand::Mode::kTorque:
+      return "torque";
+  }
+  return "?";
+}
+
 namespace {
 
 // "key=value" pairs of a rule's match, comma-separated; each key once, each value one of two.
