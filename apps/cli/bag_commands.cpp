@@ -2,8 +2,8 @@
 #include <filesystem>
 #include <iostream>
 
+#include "bag_commands.h"
 #include "bag_io.h"
-#include "commands.h"
 #include "proprio/atomic_file.h"
 #include "proprio/error.h"
 #include "proprio/robot_model.h"

@@ -1,0 +1,26 @@
+// import-bag / export-bag: their options, and the commands themselves where proprio is built
+// with ROS 1 (bag_commands.cpp).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace proprio::cli {
+
+struct ImportBagArgs {
+  std::string bag, out, robot;
+  std::string joint_states_topic;  // "": the bag's proprio metadata, else /joint_states
+  std::string external_torque_topic;
+  std::vector<std::string> joint_names;
+};
+struct ExportBagArgs {
+  std::string data, out;
+  std::string joint_states_topic = "/joint_states";
+  std::string external_torque_topic = "/external_torque";
+  std::vector<std::string> joint_names;
+};
+
+int runImportBag(const ImportBagArgs& a);
+int runExportBag(const ExportBagArgs& a);
+
+}  // namespace proprio::cli

@@ -1,0 +1,455 @@
+// proprio localize: contact link, point and force of each event.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "common.h"
+#include "proprio/atomic_file.h"
+#include "proprio/calibration.h"
+#include "proprio/dynamics.h"
+#include "proprio/error.h"
+#include "proprio/evaluation.h"
+#include "proprio/localization.h"
+#include "proprio/offline.h"
+#include "proprio/paper.h"
+#include "proprio/parallel.h"
+#include "proprio/recording.h"
+#include "proprio/robot_model.h"
+#include "proprio/skeleton.h"
+
+#include <nlohmann/json.hpp>
+
+namespace proprio::cli {
+namespace fs = std::filesystem;
+namespace {
+
+struct LocalizeArgs {
+  std::vector<std::string> data;
+  std::string robot;
+  std::string method = "surface";  // paper, surface, both
+  std::string events_file;
+  bool json = false;
+  bool track = false;
+  double friction = LocalizerOptions{}.friction;
+  double tangential_penalty = LocalizerOptions{}.tangential_penalty;
+  double distal_floor_nm = LocalizerOptions{}.distal_floor_nm;
+  double link_tolerance = LocalizerOptions{}.link_tolerance;
+  double posterior_temperature = LocalizerOptions{}.posterior_temperature;
+  double min_joint_noise = LocalizerOptions{}.min_joint_noise_nm;
+  std::vector<double> joint_noise;  // LocalizerOptions::joint_noise_nm; empty: the default
+  bool oracle_torque = false;       // localize from the labels' exact J(p)^T F (a diagnostic bound)
+  double average_ms = 20.0;         // tau_ext averaged over +-this around the torque peak
+  // The mean tau_ext over baseline_ms before an event, ending baseline_gap_ms before its start,
+  // is subtracted.
+  double baseline_ms = 1000.0 * TorqueBaseline{}.window_s;
+  double baseline_gap_ms = 1000.0 * TorqueBaseline{}.gap_s;
+  double relative_noise = LocalizerOptions{}.relative_noise;
+  double link_temperature = LocalizerOptions{}.link_temperature;
+  bool calibrate_held_out = false;  // each recording with a calibration fitted on the others
+  CommonDetectOptions common;
+};
+
+// The paper's Table 3: analytical method, RMSE of the contact point along the robot.
+const double kPaperRmseCm = *paper::figure("point_rmse_cm", "analytical");
+
+// One recording localized: per method its run, the events as JSON Lines (from the first
+// method), and the stderr summary.
+struct LocalizedRecording {
+  std::string scenario;
+  bool labelled = false;
+  std::vector<LocalizationRun> runs;  // per method, in the order asked
+  std::string lines, summary;
+};
+
+std::vector<LocalizationMethod> localizeMethods(const std::string& method) {
+  std::vector<LocalizationMethod> methods;
+  // The first method listed gives the events on stdout.
+  if (method == "event" || method == "all") methods.push_back(LocalizationMethod::kEvent);
+  if (method == "surface" || method == "both" || method == "all")
+    methods.push_back(LocalizationMethod::kSurface);
+  if (method == "paper" || method == "both" || method == "all")
+    methods.push_back(LocalizationMethod::kPaper);
+  return methods;
+}
+
+std::string runSummaryLine(LocalizationMethod method, const LocalizationRun& run, bool labelled) {
+  std::ostringstream out;
+  out << "localize (" << toString(method) << "): " << run.events << " events, " << run.estimated
+      << " estimated (" << run.ambiguous << " ambiguous)";
+  if (labelled)
+    out << "; link " << fmt("%.3f", run.link_accuracy) << " of " << run.evaluated << " ("
+        << run.unambiguous_right << " of " << run.unambiguous_evaluated << " not flagged ambiguous)"
+        << ", point RMSE " << fmt("%.1f", run.rmse_point_cm) << " cm, l RMSE "
+        << fmt("%.1f", run.rmse_l_cm) << " cm (paper " << kPaperRmseCm << "), force RMSE "
+        << fmt("%.1f", run.force_rmse_n) << " N, direction error median "
+        << fmt("%.1f", run.force_angle_deg_median) << " deg";
+  out << "; " << fmt("%.0f", run.us_median) << " us per estimate (p95 " << fmt("%.0f", run.us_p95)
+      << ", max " << fmt("%.0f", run.us_max) << ")\n";
+  // Per true link, where its events went (the links that had any).
+  for (size_t k = 1; k < run.confusion.size(); ++k) {
+    int total = 0;
+    for (int c : run.confusion[k]) total += c;
+    if (total == 0) continue;
+    out << "  true link " << k << " (" << total << "): as";
+    for (size_t m = 1; m < run.confusion[k].size(); ++m)
+      if (run.confusion[k][m] > 0) out << " " << m << ":" << run.confusion[k][m];
+    if (k < run.rmse_point_cm_by_link.size() && std::isfinite(run.rmse_point_cm_by_link[k]))
+      out << "; point RMSE " << fmt("%.1f", run.rmse_point_cm_by_link[k]) << " cm";
+    out << "\n";
+  }
+  return out.str();
+}
+
+// `held_out`: a calibration to use in place of --calibration's (fitted without this recording).
+LocalizedRecording localizeRecording(const LocalizeArgs& a, const std::string& dir,
+                                     bool show_progress, bool tag_events,
+                                     const Calibration* held_out = nullptr) {
+  LocalizedRecording out;
+  const Recording rec = show_progress ? loadWithProgress(dir) : Recording::load(dir);
+  out.scenario = rec.meta.scenario;
+  out.labelled = rec.meta.labelled;
+  const RobotModel model = robotFor(dir, rec, a.robot);
+  OfflineOptions options = makeOptions(model, a.common, rec.meta.rate_hz);
+  if (held_out) options.monitor.calibration = *held_out;
+  checkEstimatorInputs(dir, rec, options);
+  options.keep_tau_ext = true;
+  OfflineResult det = show_progress ? runWithProgress(model, rec, options, "detecting")
+                                    : runOffline(model, rec, options);
+  // The estimate's noise per joint, for the link choice: the RMS of τ_ext on the recording's
+  // quiet samples (before --oracle-torque replaces τ_ext).
+  EventTorqueOptions torque;
+  torque.average_s = a.average_ms / 1000.0;
+  torque.baseline = {a.baseline_ms / 1000.0, a.baseline_gap_ms / 1000.0};
+  torque.track = a.track;
+  const JointVector quiet_rms = quietTorqueRms(rec, det, 0.3, 200, torque.baseline);
+  if (a.oracle_torque) {
+    if (!rec.meta.labelled)
+      throw Error((fs::path(dir) / "meta.json").string() +
+                  ": --oracle-torque needs labelled contact points and forces");
+    // The labelled contact's own joint torque (the largest-force contact when there are
+    // several), in place of the estimate; zero without contact.
+    Dynamics dyn(model);
+    PointJacobian J;
+    for (size_t i = 0; i < rec.samples.size(); ++i) {
+      const TruthSample& t = rec.truth[i];
+      det.tau_ext[i].setZero();
+      if (!t.contact || !t.has_point || !t.has_force || t.link < 1) continue;
+      dyn.updateKinematics(rec.samples[i].q);
+      dyn.pointJacobianWorld(t.link, t.point, J);
+      det.tau_ext[i].noalias() = J.transpose() * t.force;
+    }
+  }
+  const JointVector th = withModelDefaults(model, options.monitor.detector).thresholds;
+  LocalizerOptions lo;
+  lo.friction = a.friction;
+  lo.tangential_penalty = a.tangential_penalty;
+  lo.distal_floor_nm = a.distal_floor_nm;
+  lo.link_tolerance = a.link_tolerance;
+  lo.posterior_temperature = a.posterior_temperature;
+  lo.min_joint_noise_nm = a.min_joint_noise;
+  lo.relative_noise = a.relative_noise;
+  lo.link_temperature = a.link_temperature;
+  std::ostringstream summary;
+  if (!a.data.empty() && a.data.size() > 1) summary << "localize: " << dir << "\n";
+  if (a.joint_noise.empty() && quiet_rms.size() == model.dof()) {
+    lo.joint_noise_nm = quiet_rms;
+    summary << "localize: tau_ext noise per joint (RMS over the samples 0.3 s or more from "
+               "any event"
+            << (a.baseline_ms > 0.0 ? ", less its baseline" : "") << "), N*m:";
+    for (int j = 0; j < model.dof(); ++j) summary << " " << fmt("%.3f", quiet_rms[j]);
+    summary << "\n";
+  }
+  if (!a.joint_noise.empty()) {
+    if (static_cast<int>(a.joint_noise.size()) != model.dof())
+      throw Error("--joint-noise: " + std::to_string(a.joint_noise.size()) + " values for a " +
+                  std::to_string(model.dof()) + "-joint robot (" + dir + ")");
+    lo.joint_noise_nm.resize(model.dof());
+    for (int j = 0; j < model.dof(); ++j)
+      lo.joint_noise_nm[j] = a.joint_noise[static_cast<size_t>(j)];
+  }
+  const std::vector<LocalizationMethod> methods = localizeMethods(a.method);
+  for (size_t mi = 0; mi < methods.size(); ++mi) {
+    const LocalizationMethod method = methods[mi];
+    std::unique_ptr<Progress> p;
+    if (show_progress)
+      p = std::make_unique<Progress>(std::string("localizing (") + toString(method) + ")");
+    out.runs.push_back(localizeEvents(model, rec, det, th, method, lo, torque));
+    if (p) p->done();
+    const LocalizationRun& run = out.runs.back();
+    if (mi == 0) {
+      const double t_last = rec.samples.back().t;
+      for (size_t i = 0; i < det.events.size(); ++i) {
+        std::string line =
+            eventToJson(det.events[i], model.dof(), toString(method), a.common.estimator,
+                        options.monitor.detector.continuous_after_s, t_last,
+                        i < run.estimates.size() ? &run.estimates[i] : nullptr);
+        if (tag_events) {  // several recordings: which one each event is from
+          nlohmann::json j = nlohmann::json::parse(line);
+          j["recording"] = dir;
+          line = j.dump();
+        }
+        out.lines += line + "\n";
+      }
+    }
+    summary << runSummaryLine(method, run, rec.meta.labelled);
+  }
+  out.summary = summary.str();
+  return out;
+}
+
+void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method,
+                         const LocalizationRun& run, const std::string& scenario, bool labelled) {
+  auto add = [&](const char* task, const std::string& metric, double v, std::optional<double> paper,
+                 long n) {
+    rows.push_back({task, toString(method), metric, v, paper, scenario, n, ""});
+  };
+  if (labelled) {
+    add("localization", "link_accuracy", run.link_accuracy, std::nullopt, run.evaluated);
+    add("localization", "link_accuracy_unambiguous",
+        run.unambiguous_evaluated
+            ? static_cast<double>(run.unambiguous_right) / run.unambiguous_evaluated
+            : std::nan(""),
+        std::nullopt, run.unambiguous_evaluated);
+    add("localization", "rmse_point_cm", run.rmse_point_cm, std::nullopt, run.point_evaluated);
+    add("localization", "link_log_loss", run.link_log_loss, std::nullopt,
+        run.probability_evaluated);
+    add("localization", "link_confidence_mean", run.link_confidence, std::nullopt,
+        run.probability_evaluated);
+    add("localization", "rmse_l_cm", run.rmse_l_cm,
+        method == LocalizationMethod::kPaper ? std::optional<double>(kPaperRmseCm) : std::nullopt,
+        run.point_evaluated);
+    add("localization", "force_rmse_n", run.force_rmse_n, std::nullopt, run.point_evaluated);
+    add("localization", "force_angle_deg_median", run.force_angle_deg_median, std::nullopt,
+        run.point_evaluated);
+    for (size_t k = 1; k < run.rmse_point_cm_by_link.size(); ++k)
+      if (!run.point_err2_by_link[k].empty())
+        add("localization", "rmse_point_cm_link" + std::to_string(k), run.rmse_point_cm_by_link[k],
+            std::nullopt, static_cast<long>(run.point_err2_by_link[k].size()));
+    // The confusion matrix: events of true link k estimated as link m.
+    for (size_t k = 1; k < run.confusion.size(); ++k)
+      for (size_t m = 1; m < run.confusion[k].size(); ++m)
+        if (run.confusion[k][m] > 0)
+          add("localization", "link_confusion_true" + std::to_string(k) + "_as" + std::to_string(m),
+              run.confusion[k][m], std::nullopt, run.evaluated);
+    for (int j = 0; j < run.tau_error_rms.size(); ++j) {
+      const std::string joint = std::to_string(j + 1);
+      add("localization", "tau_error_rms_nm_joint" + joint, run.tau_error_rms[j], std::nullopt,
+          run.point_evaluated);
+      add("localization", "tau_contact_rms_nm_joint" + joint, run.tau_true_rms[j], std::nullopt,
+          run.point_evaluated);
+    }
+  }
+  add("localization", "ambiguous_fraction",
+      run.estimated ? static_cast<double>(run.ambiguous) / run.estimated : std::nan(""),
+      std::nullopt, run.estimated);
+  add("timing", "us_per_estimate", run.us_median, std::nullopt, run.estimates_made);
+  add("timing", "us_per_estimate_p95", run.us_p95, std::nullopt, run.estimates_made);
+  add("timing", "us_per_estimate_max", run.us_max, std::nullopt, run.estimates_made);
+}
+
+// For --calibrate-held-out: per recording, the calibration fitted on all the others (labelled
+// contact-free samples, every trajectory fitted), as `proprio calibrate --holdout 0` would.
+std::vector<Calibration> heldOutCalibrations(const LocalizeArgs& a) {
+  if (a.data.size() < 2)
+    throw Error("--calibrate-held-out: needs two or more --data recordings, got " +
+                std::to_string(a.data.size()));
+  if (!a.common.calibration.empty())
+    throw Error("--calibrate-held-out: fits its own calibrations; drop --calibration " +
+                a.common.calibration);
+  requireOneRobot(a.data, a.robot);
+  const Recording first = Recording::load(a.data.front());
+  const RobotModel model = robotFor(a.data.front(), first, a.robot);
+  const OfflineOptions options = makeOptions(model, a.common, first.meta.rate_hz);
+  CalibrationOptions co;
+  co.holdout_share = 0.0;
+  std::vector<Calibration> out;
+  for (size_t i = 0; i < a.data.size(); ++i) {
+    std::vector<std::string> others;
+    for (size_t k = 0; k < a.data.size(); ++k)
+      if (k != i) others.push_back(a.data[k]);
+    std::cerr << "localize: calibrating without " << a.data[i] << " (" << i + 1 << "/"
+              << a.data.size() << ")\n";
+    out.push_back(fitCalibration(model, others, options, co));
+  }
+  return out;
+}
+
+int runLocalize(const LocalizeArgs& a) {
+  {
+    std::vector<std::string> inputs = a.data;
+    inputs.push_back(a.common.calibration);
+    refuseInputAsOutput("--events", a.events_file, inputs);
+  }
+  const std::vector<Calibration> held_out =
+      a.calibrate_held_out ? heldOutCalibrations(a) : std::vector<Calibration>{};
+  auto calibrationFor = [&](size_t i) { return held_out.empty() ? nullptr : &held_out[i]; };
+  const bool several = a.data.size() > 1;
+  std::vector<LocalizedRecording> done(a.data.size());
+  if (!several) {
+    done[0] = localizeRecording(a, a.data[0], true, false, calibrationFor(0));
+    std::cerr << done[0].summary;
+  } else {
+    // Both cores, one recording each; a line as each finishes (timing figures then share the
+    // machine, as they would beside a control loop).
+    std::mutex io;
+    size_t finished = 0;
+    parallelFor(a.data.size(), [&](size_t i) {
+      done[i] = localizeRecording(a, a.data[i], false, true, calibrationFor(i));
+      std::lock_guard<std::mutex> lock(io);
+      std::cerr << done[i].summary << "localize: " << ++finished << "/" << a.data.size()
+                << " recordings\n";
+    });
+  }
+  // Results per scenario (the recordings of one scenario combined), in the order first seen;
+  // with several scenarios, all of them combined too (scenario "all").
+  const std::vector<LocalizationMethod> methods = localizeMethods(a.method);
+  std::vector<std::string> scenarios;
+  for (const auto& d : done)
+    if (std::find(scenarios.begin(), scenarios.end(), d.scenario) == scenarios.end())
+      scenarios.push_back(d.scenario);
+  if (scenarios.size() > 1) scenarios.push_back("all");
+  std::vector<ResultRow> rows;
+  for (const std::string& scenario : scenarios) {
+    bool labelled = true;
+    for (size_t mi = 0; mi < methods.size(); ++mi) {
+      std::vector<LocalizationRun> runs;
+      for (const auto& d : done)
+        if (scenario == "all" || d.scenario == scenario) {
+          runs.push_back(d.runs[mi]);
+          labelled = labelled && d.labelled;
+        }
+      const LocalizationRun run = runs.size() == 1 ? runs.front() : combineRuns(runs);
+      addLocalizationRows(rows, methods[mi], run, scenario, labelled);
+      if (several)
+        std::cerr << "localize, " << scenario << " (" << runs.size()
+                  << " recordings): " << runSummaryLine(methods[mi], run, labelled).substr(9);
+    }
+  }
+  std::string lines;
+  for (const auto& d : done) lines += d.lines;
+  if (!a.events_file.empty()) writeAtomically(a.events_file, lines);
+  if (a.json)
+    writeResults(std::cout, rows);
+  else
+    std::cout << lines;
+  return 0;
+}
+
+}  // namespace
+
+void addLocalize(CLI::App& app, Commands& commands) {
+  auto loc = std::make_shared<LocalizeArgs>();
+  auto* c_loc = app.add_subcommand(
+      "localize",
+      "Detect every contact of one or more recordings and estimate where and how hard it hit "
+      "(at each event's torque peak). stdout: the events as JSON Lines with point, force, s and "
+      "link; with --json, the results object (point and force errors, link accuracy, time per "
+      "estimate; per scenario with several recordings); stderr: a summary.");
+  c_loc
+      ->add_option("--data", loc->data,
+                   "Recording directories; with several, the results per scenario (their "
+                   "recordings combined) and over all, and each event tagged with its recording")
+      ->required();
+  c_loc->add_option("--robot", loc->robot, "Robot model overriding meta.json's");
+  c_loc
+      ->add_option("--method", loc->method,
+                   "surface (proprio's: the collision surface, the force solved in closed form), "
+                   "event (surface, fitted over up to 9 samples of each event), paper (the "
+                   "skeleton line, DIRECT-L + BOBYQA), both (surface and paper) or all "
+                   "(events on stdout from the first)")
+      ->check(CLI::IsMember({"paper", "surface", "event", "both", "all"}))
+      ->capture_default_str();
+  c_loc->add_option("--events", loc->events_file, "Also write the events to this file");
+  c_loc->add_flag("--json", loc->json, "stdout carries only the results object");
+  c_loc
+      ->add_option("--average", loc->average_ms,
+                   "Estimate from the mean tau_ext over +-this many ms around the torque peak "
+                   "(0: the peak sample alone)")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  c_loc
+      ->add_option("--baseline", loc->baseline_ms,
+                   "Subtract from each event's tau_ext its mean over this many ms before the "
+                   "event (the pose's offset: the model's error, not the contact's torque; 0: "
+                   "none); the noise per joint is then measured on tau_ext minus that baseline")
+      ->capture_default_str();
+  c_loc
+      ->add_option("--baseline-gap", loc->baseline_gap_ms,
+                   "The --baseline window ends this many ms before the event's first sample "
+                   "over threshold (the contact's rise comes before it)")
+      ->capture_default_str();
+  c_loc
+      ->add_option("--relative-noise", loc->relative_noise,
+                   "Surface method: an error of tau_ext in proportion to each joint's torque "
+                   "(0.1 = 10 %), added to the joint noise for the link choice and the point")
+      ->capture_default_str();
+  c_loc
+      ->add_option("--link-temperature", loc->link_temperature,
+                   "Surface and event methods: the temperature T of the link probabilities, "
+                   "exp(-(chi^2_k - chi^2_min) / 2T) (the events' link_probabilities)")
+      ->capture_default_str();
+  c_loc
+      ->add_option("--tangential-penalty", loc->tangential_penalty,
+                   "With --friction: penalty on the tangential force, relative to the Jacobian's "
+                   "scale (0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c_loc
+      ->add_option("--distal-floor", loc->distal_floor_nm,
+                   "Surface and event methods: the most distal joint with |tau_ext| above this "
+                   "(N*m) bounds the contact's link from below")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c_loc
+      ->add_option("--link-tolerance", loc->link_tolerance,
+                   "Surface method: choose the most proximal link whose best fit's chi^2 (in "
+                   "units of --joint-noise) is within this of the best fit's (0: the best fit)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c_loc
+      ->add_option("--posterior-temperature", loc->posterior_temperature,
+                   "Surface method: report the mean of the chosen link's candidate points "
+                   "weighted by exp(-(chi^2 - chi^2_min) / 2T), moved onto the surface (where "
+                   "several points fit, their middle is nearer on average; 0: the best fit)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c_loc
+      ->add_option("--min-joint-noise", loc->min_joint_noise,
+                   "Surface method: no joint's noise below this, N*m, however it was measured "
+                   "(0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c_loc
+      ->add_option("--joint-noise", loc->joint_noise,
+                   "Surface method: per joint noise of tau_ext, N*m, comma-separated, for "
+                   "--link-tolerance (default: --distal-floor / 2 for every joint)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  c_loc->add_flag("--oracle-torque", loc->oracle_torque,
+                  "Diagnostic: detect as usual, but localize from the exact joint torque of the "
+                  "labelled contact, J(p)^T F, noise- and model-error-free: what the torques can "
+                  "tell at all");
+  c_loc->add_flag("--calibrate-held-out", loc->calibrate_held_out,
+                  "With several recordings: localize each with a model-error calibration fitted "
+                  "on all the others (leave one recording out; as proprio calibrate --holdout "
+                  "0), so that no recording is scored with a correction fitted on it");
+  c_loc->add_flag("--track", loc->track,
+                  "Surface method: also estimate every sample of each contact, warm-started "
+                  "(for the time per estimate while a contact lasts)");
+  c_loc
+      ->add_option("--friction", loc->friction,
+                   "Surface method: friction coefficient of the force cone (0: normal force)")
+      ->capture_default_str();
+  addDetectorOptions(c_loc, loc->common);
+  commands.push_back({c_loc, [loc] { return runLocalize(*loc); }});
+}
+
+}  // namespace proprio::cli
