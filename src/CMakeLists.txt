@@ -76,7 +76,10 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/report/page.html PROPRIO_REPORT_PAGE)
 configure_file(report/page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/report/page.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS report/page.html)
 proprio_library(train
-  learn/detection_learning.cpp
+  learn/training_data.cpp
+  learn/learners.cpp
+  learn/trainer.cpp
+  learn/set_evaluation.cpp
   calibration/calibration_fit.cpp
   eval/detection_eval.cpp
   eval/localization_eval.cpp
