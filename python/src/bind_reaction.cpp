@@ -65,7 +65,10 @@ void bindOptions(py::module_& m) {
                    {std::pair<const char*, const std::string&>{"hardness", r.hardness},
                     {"motion", r.motion},
                     {"intent", r.intent}})
-                if (!value.empty()) match += (match.empty() ? "" : ",") + (key + ("=" + value));
+                if (!value.empty()) {
+                  if (!match.empty()) match += ',';
+                  match.append(key).append("=").append(value);
+                }
               rules.push_back((match.empty() ? "*" : match) + ":" + toString(r.strategy));
             }
             return rules;
