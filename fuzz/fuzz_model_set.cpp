@@ -12,11 +12,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   proprio::fuzz::writeFile(dir / "model.json",
                            std::string_view(reinterpret_cast<const char*>(data), size));
   try {
-    const nlohmann::json meta = proprio::learn::readModelSet(dir.string(), model);
-    const auto scale = meta.at("scale").get<std::vector<double>>();
-    if (scale.size() != static_cast<size_t>(2 * model.dof() + 1)) __builtin_trap();
-    for (double s : scale)
-      if (!std::isfinite(s) || s == 0.0) __builtin_trap();
+    const auto meta = proprio::learn::ModelSetMeta::read(dir.string(), model);
+    if (meta.scale.size() != static_cast<size_t>(2 * model.dof() + 1)) __builtin_trap();
+    for (float s : meta.scale)
+      if (!std::isfinite(s) || s == 0.0f) __builtin_trap();
+    // What is read writes back and reads again as the same metadata.
+    const auto again = proprio::learn::ModelSetMeta::fromJson(meta.toJson(), "again", model);
+    if (again.toJson() != meta.toJson()) __builtin_trap();
   } catch (const proprio::Error&) {
   }
   return 0;

@@ -63,7 +63,7 @@ target_compile_definitions(proprio_core PRIVATE
 proprio_library(localization localization/localization.cpp live/event_localizer.cpp)
 target_link_libraries(proprio_localization PUBLIC proprio_core PRIVATE mujoco::mujoco ${PROPRIO_NLOPT})
 
-proprio_library(learned learn/learned.cpp)
+proprio_library(learned learn/learned.cpp learn/model_set.cpp)
 target_include_directories(proprio_learned SYSTEM PRIVATE ${PROPRIO_OPENCV_INCLUDE})
 target_link_libraries(proprio_learned PUBLIC proprio_localization
   PRIVATE nlohmann_json::nlohmann_json ${PROPRIO_OPENCV_ML} ${PROPRIO_OPENCV_CORE})

@@ -301,4 +301,9 @@ class EventSummary {
   double t_ref_ = 0.0, max_rate_ = 0.0;
 };
 
+/// The hard/soft features (Fig. 8): 1 s of tau_ext of every joint, a kFftPoints-point FFT,
+/// the log magnitudes of its first kFftBins bins per joint.
+inline constexpr int kFftPoints = 256;
+inline constexpr int kFftBins = 128;
+
 }  // namespace proprio::learn

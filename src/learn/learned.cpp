@@ -78,16 +78,16 @@ struct LearnedModels::Impl {
 
   Impl(const RobotModel& m, const std::string& d, const LearnedOptions& opt)
       : model(m), o(opt), dir(d), events(oneChannel(opt)), fits(m, learn::linkFitOptions()) {
-    const json meta = learn::readModelSet(dir, model);
-    estimator = meta.value("estimator", std::string("momentum"));
-    if (meta.contains("calibration") && meta["calibration"].is_object())
-      calibration = Calibration::fromJson(meta["calibration"].dump(),
+    const learn::ModelSetMeta meta = learn::ModelSetMeta::read(dir, model);
+    estimator = meta.estimator;
+    if (meta.calibration.is_object())
+      calibration = Calibration::fromJson(meta.calibration.dump(),
                                           (fs::path(dir) / "model.json").string(), model);
     n = model.dof();
     th = model.defaults().thresholds;
-    window_s = meta.value("window_s", 0.02);
-    scaler.mean = meta.at("mean").get<std::vector<float>>();
-    scaler.scale = meta.at("scale").get<std::vector<float>>();
+    window_s = meta.window_s;
+    scaler.mean = meta.mean;
+    scaler.scale = meta.scale;
     const std::string file = existing(dir, o.detector);
     if (file.empty())
       throw Error((fs::path(dir) / (o.detector + ".yml")).string() +
@@ -95,10 +95,9 @@ struct LearnedModels::Impl {
     detector = learn::loadDetector(o.detector, file, 2 * n + 1);
     const std::string h = learn::horizonName(o.class_horizon_s);
     for (size_t c = 0; c < kClasses.size(); ++c) {
-      if (!meta.contains("event_classes") || !meta["event_classes"].contains(kClasses[c]) ||
-          !meta["event_classes"][kClasses[c]].contains(h))
-        continue;
-      const std::string listed = meta["event_classes"][kClasses[c]][h].at("file");
+      const learn::EventClassEntry* entry = meta.eventClass(kClasses[c], h);
+      if (!entry) continue;
+      const std::string& listed = entry->file;
       const std::string f = existing(dir, listed);
       if (f.empty())  // model.json names it: the set is incomplete, not partial by design
         throw Error((fs::path(dir) / listed).string() + ": listed in model.json for the " +

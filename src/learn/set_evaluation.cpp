@@ -57,24 +57,24 @@ class SetEvaluation {
     const auto& model = model_;
     const auto& models_dir = models_dir_;
     const auto& progress = progress_;
-    meta_ = learn::readModelSet(models_dir, model);
-    const json& meta = meta_;
+    meta_ = learn::ModelSetMeta::read(models_dir, model);
+    const learn::ModelSetMeta& meta = meta_;
     LearningOptions o;
-    o.seed = meta.value("seed", 1ULL);
-    o.train_share = meta.value("train_share", 0.6);
-    o.validation_share = meta.value("validation_share", 0.2);
-    o.window_s = meta.value("window_s", 0.02);
+    o.seed = meta.seed;
+    o.train_share = meta.train_share;
+    o.validation_share = meta.validation_share;
+    o.window_s = meta.window_s;
     if (all_test) o.train_share = o.validation_share = 0.0;
-    o.estimator = parseEstimatorKind(meta.value("estimator", std::string("momentum")));
+    o.estimator = parseEstimatorKind(meta.estimator);
     if (calibration)
       o.calibration = *calibration;
-    else if (meta.contains("calibration") && meta["calibration"].is_object())
-      o.calibration = Calibration::fromJson(meta["calibration"].dump(),
+    else if (meta.calibration.is_object())
+      o.calibration = Calibration::fromJson(meta.calibration.dump(),
                                             (fs::path(models_dir) / "model.json").string(), model);
     split_ = validation && !all_test ? 1 : 2;
     split_name_ = all_test ? "all" : split_ == 1 ? "validation" : "test";
-    scaler_.mean = meta.at("mean").get<std::vector<float>>();
-    scaler_.scale = meta.at("scale").get<std::vector<float>>();
+    scaler_.mean = meta.mean;
+    scaler_.scale = meta.scale;
     data_ = prepareAll(model, dirs, o, progress);
 
     view_ = splitView(data_, split_, &model);
@@ -156,7 +156,7 @@ class SetEvaluation {
 
   void isolation() {
     const Recording& test = view_.rec;
-    const json& meta = meta_;
+    const learn::ModelSetMeta& meta = meta_;
     const auto& models_dir = models_dir_;
     const cv::Mat& Xitest = view_.Xi;
     const std::vector<int>& threshold_link = view_.threshold_link;
@@ -172,14 +172,9 @@ class SetEvaluation {
     }
     // The isolation and point models' own features and scaler (sets from before them refused).
     Scaler iso_scaler;
-    if (meta.contains("isolation_mean")) {
-      if (meta.value("isolation_features", "") != learn::kIsolationFeatureName)
-        throw Error((fs::path(models_dir) / "model.json").string() +
-                    ": isolation models trained on features '" +
-                    meta.value("isolation_features", std::string("?")) +
-                    "', this build computes '" + learn::kIsolationFeatureName + "' (train again)");
-      iso_scaler.mean = meta.at("isolation_mean").get<std::vector<float>>();
-      iso_scaler.scale = meta.at("isolation_scale").get<std::vector<float>>();
+    if (meta.isolation_feature_count > 0) {  // their features checked on load
+      iso_scaler.mean = meta.isolation_mean;
+      iso_scaler.scale = meta.isolation_scale;
     }
     Xin_ = iso_scaler.mean.empty() ? cv::Mat() : iso_scaler.apply(Xitest);
     const cv::Mat& Xin = Xin_;
@@ -268,7 +263,7 @@ class SetEvaluation {
   }
 
   void hardness() {
-    const json& meta = meta_;
+    const learn::ModelSetMeta& meta = meta_;
     const auto& models_dir = models_dir_;
     const auto& data = data_;
     const auto& model = model_;
@@ -276,15 +271,16 @@ class SetEvaluation {
     const std::string& split_name = split_name_;
     std::vector<ResultRow>& rows = rows_;
     // Hard vs soft on the test split's detected events (Fig. 8: 89.5 %, over windows there).
-    if (meta.contains("hardness")) {
+    {
       for (const std::string& placement : kPlacements) {
-        if (!meta["hardness"].contains(placement)) continue;
+        const auto entry = meta.hardness.find(placement);
+        if (entry == meta.hardness.end()) continue;
         const std::string file = modelFile(models_dir, "hardness_" + placement);
         if (file.empty()) continue;
         const auto net = learn::loadModel<cv::ml::ANN_MLP>(file);
         Scaler hs;
-        hs.mean = meta["hardness"][placement].at("mean").get<std::vector<float>>();
-        hs.scale = meta["hardness"][placement].at("scale").get<std::vector<float>>();
+        hs.mean = entry->second.mean;
+        hs.scale = entry->second.scale;
         const HardnessSet h = hardnessSet(data, placement, model.dof());
         std::vector<int> labels;
         const cv::Mat X = rowsOf(h, split, &labels);
@@ -292,7 +288,7 @@ class SetEvaluation {
         const std::vector<int> pred = hardnessPredict(net, hs.apply(X));
         long cm[2][2] = {{0, 0}, {0, 0}};  // [true][predicted], 0 soft, 1 hard
         for (size_t i = 0; i < pred.size(); ++i) ++cm[labels[i]][pred[i]];
-        const bool chosen = meta.value("hardness_default", std::string()) == placement;
+        const bool chosen = meta.hardness_default == placement;
         const std::string method = "fft_mlp_" + placement + (chosen ? "*" : "");
         auto add = [&](const char* metric, double v, std::optional<double> paper) {
           rows.push_back({"hardness", method, metric, v, paper, "", X.rows, split_name});
@@ -307,7 +303,7 @@ class SetEvaluation {
   }
 
   void eventClasses() {
-    const json& meta = meta_;
+    const learn::ModelSetMeta& meta = meta_;
     const auto& models_dir = models_dir_;
     const auto& data = data_;
     const auto& model = model_;
@@ -315,7 +311,7 @@ class SetEvaluation {
     const std::string& split_name = split_name_;
     std::vector<ResultRow>& rows = rows_;
     // Event classes against the time since the event's start; the duration class of the detector.
-    if (meta.contains("event_classes")) {
+    if (meta.event_classes_listed) {
       for (double h : kHorizons) {
         const EventSet es = eventSet(data, h, model);
         if (h == kHorizons.back()) {
@@ -331,11 +327,9 @@ class SetEvaluation {
         }
         for (size_t c = 0; c < kEventClasses.size(); ++c) {
           const std::string& cls = kEventClasses[c];
-          if (!meta["event_classes"].contains(cls) ||
-              !meta["event_classes"][cls].contains(horizonName(h)))
-            continue;
-          const fs::path file =
-              fs::path(models_dir) / meta["event_classes"][cls][horizonName(h)].at("file");
+          const learn::EventClassEntry* entry = meta.eventClass(cls, horizonName(h));
+          if (!entry) continue;
+          const fs::path file = fs::path(models_dir) / entry->file;
           if (!fs::exists(file)) continue;
           std::vector<int> labels;
           const cv::Mat X = eventRows(es, split, static_cast<int>(c), &labels);
@@ -450,7 +444,7 @@ class SetEvaluation {
   const RobotModel& model_;
   const std::string& models_dir_;
   const std::function<void(const std::string&)>& progress_;
-  json meta_;
+  learn::ModelSetMeta meta_;
   int split_ = 2;
   std::string split_name_;
   Scaler scaler_;

@@ -35,8 +35,6 @@ namespace {
 // split than the default's, or this many if that is more.
 constexpr double kMaxValidationFalseAlarms = 1.0;
 
-constexpr int kFormatVersion = 1;
-
 // `proprio train` in its stages: the training split's features (and their scalers), every
 // per-sample model a job trained on both cores (detectors, isolation, point, the SVM grid), the
 // SVM chosen on validation, the hard/soft networks, the event-class forests, and model.json.
@@ -61,9 +59,12 @@ class Trainer {
     addSvmGrid();
     runJobs();
     const json svm_selection = selectSvm();
-    const json hardness = trainHardness();
-    const json event_classes = trainEventClasses();
-    writeMeta(svm_selection, hardness, event_classes);
+    ModelSetMeta meta;
+    meta.svm_selection = selectSvm();
+    meta.hardness = trainHardness();
+    meta.hardness_default = best_placement_;
+    meta.event_classes = trainEventClasses();
+    writeMeta(meta);
   }
 
  private:
@@ -259,14 +260,14 @@ class Trainer {
   }
 
   // Hard vs soft, one network per window placement; the default is the best on validation.
-  json trainHardness() {
+  std::map<std::string, HardnessEntry> trainHardness() {
     const auto& data = data_;
     const auto& model = model_;
     const auto& o = o_;
     const auto& out_dir = out_dir_;
     const auto& ext = ext_;
     const auto& progress = progress_;
-    json hardness = json::object();
+    std::map<std::string, HardnessEntry> hardness;
     std::string best_placement;
     double best_validation = -1.0;
     for (const std::string& placement : kPlacements) {
@@ -287,11 +288,11 @@ class Trainer {
       const double val =
           Xval.rows ? agreement(hardnessPredict(net, hs.apply(Xval)), val_labels) : std::nan("");
       hardness[placement] = {
-          {"mean", hs.mean},
-          {"scale", hs.scale},
-          {"train_events", Xtr.rows},
-          {"validation_events", Xval.rows},
-          {"validation_accuracy", std::isfinite(val) ? json(val) : json(nullptr)}};
+          hs.mean,
+          hs.scale,
+          {{"train_events", Xtr.rows},
+           {"validation_events", Xval.rows},
+           {"validation_accuracy", std::isfinite(val) ? json(val) : json(nullptr)}}};
       if (std::isfinite(val) && val > best_validation) {
         best_validation = val;
         best_placement = placement;
@@ -305,14 +306,14 @@ class Trainer {
   }
 
   // Event classes at each horizon (random forests, small and fast; both cores).
-  json trainEventClasses() {
+  std::map<std::string, std::map<std::string, EventClassEntry>> trainEventClasses() {
     const auto& data = data_;
     const auto& model = model_;
     const auto& o = o_;
     const auto& out_dir = out_dir_;
     const auto& ext = ext_;
     const auto& progress = progress_;
-    json event_classes = json::object();
+    std::map<std::string, std::map<std::string, EventClassEntry>> event_classes;
     {
       struct EventJob {
         std::string cls, file;
@@ -361,12 +362,12 @@ class Trainer {
       });
       for (const EventJob& j : ejobs) {
         event_classes[j.cls][horizonName(j.horizon)] = {
-            {"file", j.file},
-            {"horizon_s", j.horizon},
-            {"train_events", j.X.rows},
-            {"validation_events", j.Xval.rows},
-            {"validation_accuracy",
-             std::isfinite(j.val_accuracy) ? json(j.val_accuracy) : json(nullptr)}};
+            j.file,
+            j.horizon,
+            {{"train_events", j.X.rows},
+             {"validation_events", j.Xval.rows},
+             {"validation_accuracy",
+              std::isfinite(j.val_accuracy) ? json(j.val_accuracy) : json(nullptr)}}};
       }
       if (progress)
         progress("trained " + std::to_string(ejobs.size()) +
@@ -376,45 +377,28 @@ class Trainer {
     return event_classes;
   }
 
-  void writeMeta(const json& svm_selection, const json& hardness, const json& event_classes) {
-    const auto& model = model_;
-    const auto& o = o_;
-    const auto& dirs = dirs_;
-    const auto& best_placement = best_placement_;
-    const auto& X = X_;
-    const auto& Xs = Xs_;
-    const auto& scaler = scaler_;
-    const auto& iso_scaler = iso_scaler_;
-    const int iso_features = iso_features_;
-    json meta = {{"format", "proprio-detection-models"},
-                 {"hardness", hardness},
-                 {"hardness_default", best_placement},
-                 {"event_classes", event_classes},
-                 {"event_features", learn::kEventFeatureName},
-                 {"svm_selection", svm_selection},
-                 {"version", kFormatVersion},
-                 {"robot", model.name()},
-                 {"joints", model.dof()},
-                 {"features", kFeatureName},
-                 {"feature_count", 2 * model.dof() + 1},
-                 {"window_s", o.window_s},
-                 {"estimator", toString(o.estimator)},
-                 {"calibration",
-                  o.calibration.empty() ? json(nullptr) : json::parse(o.calibration.toJson())},
-                 {"seed", o.seed},
-                 {"train_share", o.train_share},
-                 {"validation_share", o.validation_share},
-                 {"train_samples", X.rows},
-                 {"train_samples_knn_svm", Xs.rows},
-                 {"learners", detectionLearners()},
-                 {"mean", scaler.mean},
-                 {"scale", scaler.scale},
-                 {"isolation_features", learn::kIsolationFeatureName},
-                 {"isolation_feature_count", iso_features},
-                 {"isolation_mean", iso_scaler.mean},
-                 {"isolation_scale", iso_scaler.scale},
-                 {"data", dirs}};
-    writeFileAtomically((fs::path(out_dir_) / "model.json").string(), meta.dump(2) + "\n");
+  // model.json: the set's metadata (learn::ModelSetMeta), the rest of `meta` filled here.
+  void writeMeta(ModelSetMeta& meta) {
+    meta.robot = model_.name();
+    meta.joints = model_.dof();
+    meta.feature_count = 2 * model_.dof() + 1;
+    meta.mean = scaler_.mean;
+    meta.scale = scaler_.scale;
+    meta.window_s = o_.window_s;
+    meta.estimator = toString(o_.estimator);
+    meta.calibration =
+        o_.calibration.empty() ? json(nullptr) : json::parse(o_.calibration.toJson());
+    meta.seed = o_.seed;
+    meta.train_share = o_.train_share;
+    meta.validation_share = o_.validation_share;
+    meta.train_samples = X_.rows;
+    meta.train_samples_knn_svm = Xs_.rows;
+    meta.learners = detectionLearners();
+    meta.data = dirs_;
+    meta.isolation_feature_count = iso_features_;
+    meta.isolation_mean = iso_scaler_.mean;
+    meta.isolation_scale = iso_scaler_.scale;
+    writeFileAtomically((fs::path(out_dir_) / "model.json").string(), meta.toJson().dump(2) + "\n");
   }
 
   const RobotModel& model_;
@@ -452,7 +436,7 @@ fs::path stagingDirectory(const fs::path& out) {
 // What train wrote must load: model.json as evaluate reads it, each per-sample detector with the
 // set's feature count.
 void checkWrittenSet(const RobotModel& model, const std::string& dir) {
-  learn::readModelSet(dir, model);
+  ModelSetMeta::read(dir, model);
   for (const std::string& name : detectionLearners()) {
     const std::string file = modelFile(dir, name);
     if (!file.empty()) learn::loadDetector(name, file, 2 * model.dof() + 1);

@@ -86,11 +86,8 @@ SplitView splitView(const std::vector<Prepared>& data, int split,
 std::vector<Event> frameEvents(const Recording& rec, const std::vector<char>& frame,
                                std::vector<char>& state);
 
-// --- Hard vs soft (Fig. 8): 1 s of tau_ext of all joints, a 256-point FFT, 128 magnitudes each.
-inline constexpr int kFftPoints = 256;
-
-inline constexpr int kFftBins = 128;
-
+// --- Hard vs soft (Fig. 8): 1 s of tau_ext of all joints, a kFftPoints-point FFT, kFftBins
+// magnitudes each (features.h).
 inline const std::vector<std::string> kPlacements = {"before", "after", "centred"};
 
 struct HardnessSet {

@@ -8,7 +8,10 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <map>
+#include <nlohmann/json.hpp>
 
 #include "proprio/error.h"
 #include "proprio/evaluation.h"
@@ -155,6 +158,80 @@ TEST(LearnedModels, RefusesAnIncompleteOrSwappedSet) {
     EXPECT_NE(std::string(e.what()).find("holds a model 'opencv_ml_dtree'"), std::string::npos)
         << e.what();
   }
+  fs::remove_all(set);
+}
+
+// model.json is typed metadata with an integer format version: the shipped set (format 1, the
+// feature sentences only) loads; a set of format 2 names its features by integer versions; every
+// value that does not fit the robot, the estimator names or this build's features is refused
+// with the file and the key named.
+TEST(LearnedModels, ModelSetMetadataIsCheckedOnLoad) {
+  namespace fs = std::filesystem;
+  using nlohmann::json;
+  const RobotModel model = RobotModel::load("iiwa14");
+  const fs::path set =
+      fs::temp_directory_path() / ("proprio_learned_meta_" + std::to_string(::getpid()));
+  fs::remove_all(set);
+  fs::copy(LearnedModels::defaultDirectory(model), set, fs::copy_options::recursive);
+  const json shipped = json::parse(std::ifstream(set / "model.json"));
+  ASSERT_EQ(shipped.value("version", 0), 1);  // the shipped set predates format 2
+  EXPECT_NO_THROW(LearnedModels(model, set.string()));
+  const auto refusal = [&](const std::function<void(json&)>& edit) -> std::string {
+    json j = shipped;
+    edit(j);
+    std::ofstream(set / "model.json") << j.dump(1);
+    try {
+      LearnedModels m(model, set.string());
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const auto refusedWith = [&](const std::function<void(json&)>& edit, const std::string& what) {
+    const std::string e = refusal(edit);
+    EXPECT_NE(e.find((set / "model.json").string()), std::string::npos) << e;
+    EXPECT_NE(e.find(what), std::string::npos) << "expected '" << what << "' in: " << e;
+  };
+  // Format 2: the integer versions, not the sentences, decide.
+  EXPECT_EQ(refusal([](json& j) {
+              j["version"] = 2;
+              j["features"] = "renamed";
+              j["feature_version"] = 1;
+              j["isolation_feature_version"] = 1;
+              j["event_feature_version"] = 1;
+            }),
+            "");
+  refusedWith([](json& j) { j["version"] = 3; }, "format version 3, written by a newer proprio");
+  refusedWith([](json& j) { j["version"] = "1"; }, "'version' must be an integer");
+  refusedWith(
+      [](json& j) {
+        j["version"] = 2;
+        j["feature_version"] = 2;
+      },
+      "trained on feature version 2, this build computes version 1 (train again)");
+  refusedWith(
+      [](json& j) {
+        j["version"] = 2;
+        j["feature_version"] = 1;
+        j.erase("isolation_feature_version");
+      },
+      "isolation models trained on feature version -1");
+  refusedWith([](json& j) { j["features"] = "q only"; }, "trained on features 'q only'");
+  refusedWith([](json& j) { j["joints"] = 6; }, "trained for robot 'iiwa14' (6 joints)");
+  refusedWith([](json& j) { j["estimator"] = "kalman"; }, "'estimator': ");
+  refusedWith([](json& j) { j["feature_count"] = 14; },
+              "'feature_count' must be an integer in [15, 15]");
+  refusedWith([](json& j) { j["isolation_feature_count"] = 35; },
+              "'isolation_feature_count' must be 36 for 7 joints, got 35");
+  refusedWith([](json& j) { j["hardness"]["after"]["mean"].erase(0); },
+              "'hardness.after': 'mean' has 895");
+  refusedWith([](json& j) { j["hardness_default"] = "late"; }, "'hardness_default' names 'late'");
+  refusedWith([](json& j) { j["event_classes"]["intent"]["200ms"]["file"] = "../svm.yml.gz"; },
+              "must name a file of the set, got '../svm.yml.gz'");
+  refusedWith([](json& j) { j["train_share"] = 0.9; },
+              "'train_share' + 'validation_share' exceed 1");
+  refusedWith([](json& j) { j["window_s"] = 0; }, "'window_s' must be a number in (0, 10] s");
+  refusedWith([](json& j) { j["calibration"] = "none"; }, "'calibration' must be null or");
   fs::remove_all(set);
 }
 
