@@ -222,8 +222,10 @@ void checkScaler(const json& meta, const char* mean, const char* scale, int coun
       throw Error(path + ": '" + key + "' has " + std::to_string(a.size()) +
                   " entries, the features have " + std::to_string(count));
     for (size_t i = 0; i < a.size(); ++i) {
+      // Read as floats: beyond a float's range is as bad as infinite.
       const bool ok = a[i].is_number() && std::isfinite(a[i].get<double>()) &&
-                      (key != scale || a[i].get<double>() != 0.0);
+                      std::abs(a[i].get<double>()) <= std::numeric_limits<float>::max() &&
+                      (key != scale || static_cast<float>(a[i].get<double>()) != 0.0f);
       if (!ok)
         throw Error(path + ": '" + key + "'[" + std::to_string(i) + "] = " + a[i].dump() +
                     (key == scale ? " is not a finite non-zero number" : " is not finite"));
