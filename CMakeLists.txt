@@ -8,7 +8,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-set(CMAKE_EXPORT_COMPILE_COMMANDS ON)  # for clang-tidy (Style.FunctionSize)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)  # for clang-tidy (Style.ClangTidy)
 
 option(PROPRIO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PROPRIO_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
@@ -61,15 +61,15 @@ if(PROPRIO_BUILD_TESTS)
     add_test(NAME Style.ClangFormat
              COMMAND ${PROPRIO_CLANG_FORMAT} --dry-run --Werror ${PROPRIO_FORMATTED_SOURCES})
   endif()
-  # No function in src/ or apps/ over 120 lines beyond those listed when the check came in
-  # (tests/style/long_functions.txt), where clang-tidy is installed.
+  # The checks of .clang-tidy over src/ and apps/ (no function over 120 lines beyond those listed
+  # in tests/style/long_functions.txt; names as .clang-tidy states), where clang-tidy is.
   find_program(PROPRIO_CLANG_TIDY clang-tidy)
   find_program(PROPRIO_STYLE_PYTHON python3)
   if(PROPRIO_CLANG_TIDY AND PROPRIO_STYLE_PYTHON)
-    add_test(NAME Style.FunctionSize
-             COMMAND ${PROPRIO_STYLE_PYTHON} ${PROJECT_SOURCE_DIR}/tests/style/function_size.py
+    add_test(NAME Style.ClangTidy
+             COMMAND ${PROPRIO_STYLE_PYTHON} ${PROJECT_SOURCE_DIR}/tests/style/clang_tidy.py
                      ${CMAKE_BINARY_DIR} ${PROPRIO_CLANG_TIDY})
-    set_tests_properties(Style.FunctionSize PROPERTIES TIMEOUT 1800)
+    set_tests_properties(Style.ClangTidy PROPERTIES TIMEOUT 1800)
   endif()
 endif()
 # The API reference (docs/Doxyfile.in): `cmake --build build --target docs`, where doxygen is.

@@ -15,7 +15,7 @@ packages=(
   libgtest-dev           # tests
   libbenchmark-dev       # benchmarks
   clang libfuzzer-14-dev libclang-rt-14-dev  # the sanitizer build and the fuzz targets
-  clang-format clang-tidy  # Style.ClangFormat and Style.FunctionSize
+  clang-format clang-tidy  # Style.ClangFormat and Style.ClangTidy
   doxygen                # the API reference (target docs) and Style.Doxygen
   liborocos-kdl-dev      # independent dynamics, used by the tests to cross-check ours
   libkdl-parser-dev      # KDL from our URDF files

@@ -220,7 +220,7 @@ void checkEstimatorInputs(const std::string& dir, const Recording& rec,
 // Every recording of one command must be of the robot of the first (as thresholds requires).
 void requireOneRobot(const std::vector<std::string>& dirs, const std::string& override_robot) {
   if (!override_robot.empty() || dirs.size() < 2) return;
-  auto robotOf = [](const std::string& dir) {
+  auto robot_of = [](const std::string& dir) {
     const std::string path = (fs::path(dir) / "meta.json").string();
     std::ifstream in(path);
     if (!in) throw Error(path + ": cannot open (is this a recording directory?)");
@@ -229,9 +229,9 @@ void requireOneRobot(const std::vector<std::string>& dirs, const std::string& ov
     const RecordingMeta m = RecordingMeta::fromJson(text.str(), path);
     return std::make_pair(Recording::resolveRobot(dir, m.robot), m.joints);
   };
-  const auto first = robotOf(dirs.front());
+  const auto first = robot_of(dirs.front());
   for (size_t i = 1; i < dirs.size(); ++i) {
-    const auto r = robotOf(dirs[i]);
+    const auto r = robot_of(dirs[i]);
     if (r != first)
       throw Error((fs::path(dirs[i]) / "meta.json").string() + ": robot '" + r.first + "' (" +
                   std::to_string(r.second) + " joints) differs from the first recording's '" +

@@ -2,6 +2,7 @@
 // the learning commands' options, checks, progress on a terminal and the common outputs.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <functional>
 #include <iosfwd>
 #include <string>
@@ -16,10 +17,6 @@
 #include "proprio/report.h"
 #include "proprio/robot_model.h"
 #include "proprio/synthetic.h"
-
-namespace CLI {
-class App;
-}
 
 namespace proprio::cli {
 

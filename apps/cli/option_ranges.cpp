@@ -20,7 +20,7 @@ struct Range {
 // Every numeric option by name. Wide enough for any real use, narrow enough that nothing
 // downstream divides by zero, allocates without bound or runs forever.
 const std::map<std::string, Range>& table() {
-  static const std::map<std::string, Range> t = {
+  static const std::map<std::string, Range> kRanges = {
       {"--thresholds", {0.0, 1e6, true}},
       {"--release-ratio", {0.0, 1.0, true}},
       {"--collision-ratio", {1.0, 1e6}},
@@ -67,7 +67,7 @@ const std::map<std::string, Range>& table() {
       {"--com-error", {0.0, 1.0}},
       {"--payload", {0.0, 1e3}},
   };
-  return t;
+  return kRanges;
 }
 
 // Seeds: whole numbers that fit the recordings' signed 64-bit "seed".

@@ -189,10 +189,10 @@ namespace {
 
 // u = E_ab ω for the symmetric basis xx, xy, xz, yy, yz, zz of inertia tensors.
 Eigen::Vector3d inertiaBasisTimes(int idx, const Eigen::Vector3d& w) {
-  static constexpr int a[6] = {0, 0, 0, 1, 1, 2}, b[6] = {0, 1, 2, 1, 2, 2};
+  static constexpr int kRow[6] = {0, 0, 0, 1, 1, 2}, kCol[6] = {0, 1, 2, 1, 2, 2};
   Eigen::Vector3d u = Eigen::Vector3d::Zero();
-  u[a[idx]] += w[b[idx]];
-  if (a[idx] != b[idx]) u[b[idx]] += w[a[idx]];
+  u[kRow[idx]] += w[kCol[idx]];
+  if (kRow[idx] != kCol[idx]) u[kCol[idx]] += w[kRow[idx]];
   return u;
 }
 

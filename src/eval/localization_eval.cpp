@@ -176,13 +176,13 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
   const Skeleton skel(model);
   const std::vector<JointVector>& tau_ext = detection.tau_ext;
   JointVector baseline = JointVector::Zero(model.dof());
-  auto torqueAt = [&](size_t i) {
+  auto torque_at = [&](size_t i) {
     return JointVector(meanAround(rec, tau_ext, i, torque.average_s) - baseline);
   };
   auto estimate = [&](size_t i, const ContactEstimate* previous) {
     const Sample& s = rec.samples[i];
-    return method == LocalizationMethod::kPaper ? paper.estimate(s.q, torqueAt(i))
-                                                : surface.estimate(s.q, torqueAt(i), previous);
+    return method == LocalizationMethod::kPaper ? paper.estimate(s.q, torque_at(i))
+                                                : surface.estimate(s.q, torque_at(i), previous);
   };
   run.tau_err2_sum = JointVector::Zero(model.dof());
   run.tau_true2_sum = run.tau_err2_sum;
@@ -215,7 +215,7 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
       used = taus.back();
       est = surface.estimateEvent(qs, taus, qs.size() - 1);
     } else {
-      used = torqueAt(peak);
+      used = torque_at(peak);
       est = estimate(peak, nullptr);
     }
     est.t = rec.samples[peak].t;

@@ -3,7 +3,7 @@
 namespace proprio::paper {
 
 const std::vector<Figure>& figures() {
-  static const std::vector<Figure> table = {
+  static const std::vector<Figure> kTable = {
       {"detection", "lr", 0.825, "Table 1"},
       {"detection", "dtree", 0.981, "Table 1"},
       {"detection", "knn", 0.987, "Table 1"},
@@ -19,7 +19,7 @@ const std::vector<Figure>& figures() {
       {"point_rmse_cm", "point_nn2", 9.17, "Table 3"},
       {"hardness", "fft_mlp", 0.895, "Fig. 8"},
   };
-  return table;
+  return kTable;
 }
 
 std::optional<double> figure(std::string_view table, std::string_view method) {

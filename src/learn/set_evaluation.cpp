@@ -158,7 +158,7 @@ class SetEvaluation {
     const Recording& test = view_.rec;
     const learn::ModelSetMeta& meta = meta_;
     const auto& models_dir = models_dir_;
-    const cv::Mat& Xitest = view_.Xi;
+    const cv::Mat& Xi_test = view_.Xi;
     const std::vector<int>& threshold_link = view_.threshold_link;
     const SplitView& view = view_;
     const std::string& split_name = split_name_;
@@ -176,7 +176,7 @@ class SetEvaluation {
       iso_scaler.mean = meta.isolation_mean;
       iso_scaler.scale = meta.isolation_scale;
     }
-    Xin_ = iso_scaler.mean.empty() ? cv::Mat() : iso_scaler.apply(Xitest);
+    Xin_ = iso_scaler.mean.empty() ? cv::Mat() : iso_scaler.apply(Xi_test);
     const cv::Mat& Xin = Xin_;
     auto subset = [&](const std::vector<int>& idx) {
       for (const char* name : kIsolationModels)
@@ -358,11 +358,11 @@ class SetEvaluation {
               cls == "hardness" && h == 1.0 ? paper::figure("hardness", "fft_mlp") : std::nullopt;
           rows.push_back(
               {cls, method, "accuracy", agreement(pred, labels), paper, "", X.rows, split_name});
-          const auto recallOf = [&](int c) {
+          const auto recall_of = [&](int c) {
             const long total = cm[c][0] + cm[c][1];
             return total ? static_cast<double>(cm[c][c]) / total : std::nan("");
           };
-          rows.push_back({cls, method, "balanced_accuracy", 0.5 * (recallOf(0) + recallOf(1)),
+          rows.push_back({cls, method, "balanced_accuracy", 0.5 * (recall_of(0) + recall_of(1)),
                           std::nullopt, "", X.rows, split_name});
           const char* names[2] = {cls == "hardness" ? "soft"
                                   : cls == "motion" ? "static"

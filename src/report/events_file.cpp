@@ -20,7 +20,7 @@ struct Line {
   [[noreturn]] void fail(const std::string& what) const {
     throw Error(path + ":" + std::to_string(number) + ": " + what);
   }
-  double number_of(const json& j, const char* key, bool required) const {
+  double numberOf(const json& j, const char* key, bool required) const {
     if (!j.contains(key) || j[key].is_null()) {
       if (required) fail(std::string("missing '") + key + "'");
       return std::numeric_limits<double>::quiet_NaN();
@@ -51,23 +51,23 @@ struct Line {
 FileEvent parseEvent(const json& j, const Line& line, int dof) {
   FileEvent f;
   Event& e = f.event;
-  const double id = line.number_of(j, "id", false);
+  const double id = line.numberOf(j, "id", false);
   if (!std::isnan(id) && (id != std::floor(id) || id < 0 || id > 1e9))
     line.fail("'id' is not a whole number in 0..1e9");
   e.id = std::isnan(id) ? 0 : static_cast<int>(id);
-  e.t_start = line.number_of(j, "t_start", true);
-  e.t_end = line.number_of(j, "t_end", false);
+  e.t_start = line.numberOf(j, "t_start", true);
+  e.t_end = line.numberOf(j, "t_end", false);
   if (!std::isnan(e.t_end) && e.t_end < e.t_start) line.fail("'t_end' is before 't_start'");
-  const double t_detect = line.number_of(j, "t_detect", false);
+  const double t_detect = line.numberOf(j, "t_detect", false);
   e.t_detect = std::isnan(t_detect) ? e.t_start : t_detect;
-  const double link = line.number_of(j, "link", false);
+  const double link = line.numberOf(j, "link", false);
   // Checked as a double: a cast of 3.6e20 to int would be undefined (found by fuzz_report_events).
   if (!std::isnan(link) && (link != std::floor(link) || link < 0 || link > dof))
     line.fail("'link' " + j["link"].dump() + " is not a whole number in 0.." + std::to_string(dof));
   e.link = std::isnan(link) ? 0 : static_cast<int>(link);
-  const double ratio = line.number_of(j, "peak_ratio", false);
+  const double ratio = line.numberOf(j, "peak_ratio", false);
   e.peak_ratio = std::isnan(ratio) ? 0.0 : ratio;
-  const double t_peak = line.number_of(j, "t_peak", false);
+  const double t_peak = line.numberOf(j, "t_peak", false);
   e.t_peak = std::isnan(t_peak) ? e.t_start : t_peak;
   e.peak_tau_ext.setZero(dof);
   if (j.contains("point") && !j["point"].is_null() && j.contains("force") &&
@@ -82,7 +82,7 @@ FileEvent parseEvent(const json& j, const Line& line, int dof) {
       line.fail("'ambiguous' is not true or false");  // json::value would throw its own error
     est.ambiguous =
         j.contains("ambiguous") && j["ambiguous"].is_boolean() && j["ambiguous"].get<bool>();
-    const double s = line.number_of(j, "s", false);
+    const double s = line.numberOf(j, "s", false);
     est.s = std::isnan(s) ? 0.0 : s;
   }
   f.hardness = line.text(j, "hardness");

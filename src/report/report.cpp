@@ -239,11 +239,11 @@ struct Analysis {
 };
 
 const std::map<std::string, std::array<const char*, 2>>& classNames() {
-  static const std::map<std::string, std::array<const char*, 2>> names = {
+  static const std::map<std::string, std::array<const char*, 2>> kNames = {
       {"hardness", {"soft", "hard"}},
       {"motion", {"static", "dynamic"}},
       {"intent", {"accidental", "intended"}}};
-  return names;
+  return kNames;
 }
 
 int classIndex(const std::string& cls, const std::string& value) {

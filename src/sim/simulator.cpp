@@ -569,7 +569,7 @@ class Simulation {
   // The episode's times (and depth) by its kind; false when its obstacle cannot reach the point.
   bool timeEpisode(Episode& e, const Vec3& axis, const Vec3& p, const Vec3& nrm, size_t cap_index) {
     // The straight approach of a moving object of radius r from `gap` away.
-    auto pathClear = [&](double r, double gap) {
+    auto path_clear = [&](double r, double gap) {
       return clearOfOthers(cap_index, p + nrm * (r + 0.005), p + nrm * (r + gap), r);
     };
     switch (e.kind) {
@@ -581,7 +581,8 @@ class Simulation {
         e.approach_gap = 0.15 + 0.1 * U_(rng_);
         e.approach_speed = (0.2 + 0.4 * U_(rng_)) * o_.approach_speed_scale;
         e.t_appear = e.t_contact - e.approach_gap / e.approach_speed;
-        if (!pathClear(e.kind == Kind::kHardObject ? kObjectRadius : kPusherRadius, e.approach_gap))
+        if (!path_clear(e.kind == Kind::kHardObject ? kObjectRadius : kPusherRadius,
+                        e.approach_gap))
           return false;
         e.t_press_end = e.t_contact;  // set below, from the depth and the speed
         e.t_hold_end =
@@ -592,7 +593,7 @@ class Simulation {
       case Kind::kSoftHold:
         e.approach_gap = 0.1;
         e.t_appear = e.t_contact - 0.4;
-        if (!pathClear(kPusherRadius, e.approach_gap)) return false;
+        if (!path_clear(kPusherRadius, e.approach_gap)) return false;
         e.t_press_end = e.t_contact + 0.3;
         e.t_hold_end = e.t_press_end + 2.0 + 6.0 * U_(rng_);
         e.t_end = e.t_hold_end + 0.4;
@@ -604,7 +605,7 @@ class Simulation {
       case Kind::kGuided:
         e.approach_gap = 0.08;
         e.t_appear = e.t_contact - 1.0;
-        if (!pathClear(kPusherRadius, e.approach_gap)) return false;
+        if (!path_clear(kPusherRadius, e.approach_gap)) return false;
         e.t_press_end = e.t_contact + 0.8 + 0.6 * U_(rng_);  // slow force build-up
         e.t_hold_end = e.t_press_end + 1.0 + 2.0 * U_(rng_);
         e.t_end = e.t_hold_end + 0.8;  // slow release

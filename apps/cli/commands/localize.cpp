@@ -290,11 +290,11 @@ int runLocalize(const LocalizeArgs& a) {
   }
   const std::vector<Calibration> held_out =
       a.calibrate_held_out ? heldOutCalibrations(a) : std::vector<Calibration>{};
-  auto calibrationFor = [&](size_t i) { return held_out.empty() ? nullptr : &held_out[i]; };
+  auto calibration_for = [&](size_t i) { return held_out.empty() ? nullptr : &held_out[i]; };
   const bool several = a.data.size() > 1;
   std::vector<LocalizedRecording> done(a.data.size());
   if (!several) {
-    done[0] = localizeRecording(a, a.data[0], true, false, calibrationFor(0));
+    done[0] = localizeRecording(a, a.data[0], true, false, calibration_for(0));
     std::cerr << done[0].summary;
   } else {
     // Both cores, one recording each; a line as each finishes (timing figures then share the
@@ -302,7 +302,7 @@ int runLocalize(const LocalizeArgs& a) {
     std::mutex io;
     size_t finished = 0;
     parallelFor(a.data.size(), [&](size_t i) {
-      done[i] = localizeRecording(a, a.data[i], false, true, calibrationFor(i));
+      done[i] = localizeRecording(a, a.data[i], false, true, calibration_for(i));
       std::lock_guard<std::mutex> lock(io);
       std::cerr << done[i].summary << "localize: " << ++finished << "/" << a.data.size()
                 << " recordings\n";

@@ -68,7 +68,7 @@ void printReactionTable(std::ostream& os, const std::vector<ReactRow>& rows) {
     const char* header;
     int precision;
   };
-  static const Column columns[] = {
+  static const Column kColumns[] = {
       {"contacts", "contacts", 0},
       {"contacts_during_a_reaction", "during", 0},
       {"peak_force_n_median", "peak N", 1},
@@ -87,7 +87,7 @@ void printReactionTable(std::ostream& os, const std::vector<ReactRow>& rows) {
   os << "scenario      strategy   ";
   const auto width = [](const Column& c) { return std::max<int>(6, std::strlen(c.header)); };
   char cell[64];
-  for (const Column& c : columns) {
+  for (const Column& c : kColumns) {
     std::snprintf(cell, sizeof cell, " %*s", width(c), c.header);
     os << cell;
   }
@@ -96,7 +96,7 @@ void printReactionTable(std::ostream& os, const std::vector<ReactRow>& rows) {
     const auto f = reactionFigures(r);
     os << r.scenario << std::string(14 - std::min<size_t>(13, r.scenario.size()), ' ') << r.strategy
        << std::string(11 - std::min<size_t>(10, r.strategy.size()), ' ');
-    for (const Column& c : columns)
+    for (const Column& c : kColumns)
       for (const auto& [metric, value] : f)
         if (std::string_view(metric) == c.metric) {
           std::snprintf(cell, sizeof cell, " %*.*f", width(c), c.precision, value);

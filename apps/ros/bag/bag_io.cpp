@@ -279,12 +279,12 @@ static void writeMessages(rosbag::Bag& bag, const Recording& rec,
   std_msgs::String meta_msg;
   meta_msg.data = meta.dump();
   const std::int64_t offset_ns = std::llround(options.stamp_offset_s * 1e9);
-  auto stampAt = [&](double t) {
+  auto stamp_at = [&](double t) {
     ros::Time stamp;
     stamp.fromNSec(static_cast<std::uint64_t>(std::llround(t * 1e9) + offset_ns));
     return stamp;
   };
-  bag.write(kMetaTopic, stampAt(t0), meta_msg);
+  bag.write(kMetaTopic, stamp_at(t0), meta_msg);
 
   sensor_msgs::JointState js, ext;
   js.name = names;
@@ -293,7 +293,7 @@ static void writeMessages(rosbag::Bag& bag, const Recording& rec,
   js.effort.resize(static_cast<size_t>(n));
   ext.effort.resize(static_cast<size_t>(n));
   for (const Sample& s : rec.samples) {
-    const ros::Time stamp = stampAt(s.t);
+    const ros::Time stamp = stamp_at(s.t);
     js.header.stamp = stamp;
     js.velocity.resize(s.has_dq ? static_cast<size_t>(n) : 0);
     for (int j = 0; j < n; ++j) {
@@ -326,14 +326,14 @@ void exportBag(const Recording& rec, const std::vector<std::string>& model_joint
   // A failed write leaves rosbag's Bag unable to close without throwing again, and its
   // destructor would then end the process; such a Bag is kept (reachable, never destroyed)
   // once its error has been reported.
-  static auto* const abandoned = new std::vector<rosbag::Bag*>;  // never destroyed, by design
+  static auto* const kAbandoned = new std::vector<rosbag::Bag*>;  // never destroyed, by design
   auto bag = std::make_unique<rosbag::Bag>();
   try {
     bag->open(out.writingPath(), rosbag::bagmode::Write);
     writeMessages(*bag, rec, names, options);
     bag->close();
   } catch (const std::exception& e) {
-    abandoned->push_back(bag.release());
+    kAbandoned->push_back(bag.release());
     throw Error(bag_path + ": cannot write the bag: " + e.what());
   }
   out.commit();
