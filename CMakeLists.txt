@@ -82,6 +82,14 @@ if(PROPRIO_DOXYGEN)
   if(PROPRIO_BUILD_TESTS)
     add_test(NAME Style.Doxygen COMMAND ${PROPRIO_DOXYGEN} ${CMAKE_BINARY_DIR}/Doxyfile
              WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+    # @param / @return on every documented function of the public headers
+    # (tests/style/undocumented_params.txt lists the exceptions; it is empty).
+    find_program(PROPRIO_DOC_PYTHON python3)
+    if(PROPRIO_DOC_PYTHON)
+      add_test(NAME Style.DoxygenParams
+               COMMAND ${PROPRIO_DOC_PYTHON} ${PROJECT_SOURCE_DIR}/tests/style/doxygen_params.py
+                       ${CMAKE_BINARY_DIR} ${PROPRIO_DOXYGEN})
+    endif()
   endif()
 endif()
 if(PROPRIO_BUILD_BENCHMARKS)

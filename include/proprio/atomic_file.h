@@ -22,23 +22,31 @@ class AtomicFile {
     kAny,      ///< regular files, FIFOs and character devices
     kRegular,  ///< regular files only (writers that seek, e.g. rosbag)
   };
-  /// Opens the temporary file (creating missing parent directories). Throws proprio::Error
-  /// naming the path when the target is a directory, refused by `target`, or cannot be created.
+  /// Opens the temporary file (creating missing parent directories).
+  /// @param path the target file
+  /// @param target which kinds of target are allowed
+  /// @throws proprio::Error naming the path when the target is a directory, refused by `target`,
+  ///   or cannot be created
   explicit AtomicFile(const std::string& path, Target target = Target::kAny);
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
 
-  /// Appends bytes (buffered). Throws proprio::Error naming the target and the system's reason
-  /// on a failed write (a full disk, a file size limit, a closed pipe).
+  /// Appends bytes (buffered).
+  /// @param bytes what to append
+  /// @throws proprio::Error naming the target and the system's reason on a failed write (a full
+  ///   disk, a file size limit, a closed pipe)
   void write(std::string_view bytes);
-  /// Flushes, fsyncs and renames onto the target. Throws proprio::Error on any failure (the
-  /// target is then untouched and the temporary file removed).
+  /// Flushes, fsyncs and renames onto the target.
+  /// @throws proprio::Error on any failure (the target is then untouched and the temporary file
+  ///   removed)
   void commit();
 
-  /// The file being written: the temporary file, or the target itself when written through.
   /// For writers that open a path themselves: they write there, then call commit().
+  /// @return the file being written: the temporary file, or the target itself when written
+  ///   through
   const std::string& writingPath() const { return writing_; }
+  /// @return the path given
   const std::string& target() const { return target_; }
 
  private:
@@ -55,11 +63,18 @@ class AtomicFile {
 };
 
 /// Writes text to path through an AtomicFile.
+/// @param path the target file
+/// @param text its whole content
+/// @throws proprio::Error naming the path on any failure (the target is then untouched)
 void writeFileAtomically(const std::string& path, std::string_view text);
 
-/// Throws proprio::Error when `output` (given with option name `option`) is one of `inputs`
-/// (the same file, by device and inode where both exist, else by normalized path) or lies in
-/// one of the input directories as one of the files a recording consists of.
+/// Refuses an output that would overwrite an input: `output` is one of `inputs` (the same
+/// file, by device and inode where both exist, else by normalized path) or lies in one of the
+/// input directories as one of the files a recording consists of.
+/// @param option the option that gave the output, for the message ("--out")
+/// @param output the output path ("" passes)
+/// @param inputs the input files and recording directories
+/// @throws proprio::Error naming the option and both paths
 void refuseInputAsOutput(const std::string& option, const std::string& output,
                          const std::vector<std::string>& inputs);
 

@@ -59,23 +59,46 @@ struct Calibration {
   Eigen::VectorXd rms_before, rms_after, holdout_rms_before, holdout_rms_after;
   std::vector<std::string> data;  ///< the recordings it was fitted on
 
+  /// @return whether it holds no correction (the default)
   bool empty() const { return parameters.size() == 0; }
   static constexpr int kPerLink = 10;
+  /// @param dof the robot's number of joints n
+  /// @return the length of θ: kPerLink per link and one offset per joint
   static int parameterCount(int dof) { return (kPerLink + 1) * dof; }
+  /// @param link the link, 1..n
+  /// @return δm of that link, kg
   double massCorrection(int link) const { return parameters[kPerLink * (link - 1)]; }
+  /// @param link the link, 1..n
+  /// @return δh of that link in its frame, kg·m
   Eigen::Vector3d firstMomentCorrection(int link) const {
     return parameters.segment<3>(kPerLink * (link - 1) + 1);
   }
-  /// δI_k about link k's origin, link frame.
+  /// @param link the link, 1..n
+  /// @return δI of that link about its origin, in its frame, kg·m²
   Eigen::Matrix3d inertiaCorrection(int link) const;
+  /// @param joint the joint, 1..n
+  /// @return its torque offset, N·m
   double offset(int joint) const { return parameters[kPerLink * joints + joint - 1]; }
 
+  /// @return the calibration file's text (docs/formats.md)
   std::string toJson() const;
-  /// Throws proprio::Error naming `where` on malformed text or a calibration for another robot.
+  /// Parses a calibration file's text.
+  /// @param text the JSON text
+  /// @param where what errors name (the file)
+  /// @param model the robot it must have been fitted for
+  /// @return the calibration
+  /// @throws proprio::Error naming `where` on malformed text or a calibration for another robot
   static Calibration fromJson(const std::string& text, const std::string& where,
                               const RobotModel& model);
+  /// Reads a calibration file (proprio calibrate --out).
+  /// @param path the file
+  /// @param model the robot it must have been fitted for
+  /// @return the calibration
+  /// @throws proprio::Error naming the file when it cannot be read or does not fit (fromJson)
   static Calibration load(const std::string& path, const RobotModel& model);
   /// Writes to a temporary file then renames it: nothing half-written.
+  /// @param path the file to write
+  /// @throws proprio::Error naming the file when it cannot be written
   void save(const std::string& path) const;
 };
 
@@ -83,24 +106,41 @@ struct Calibration {
 /// stream; regressor(), update() and apply() are allocation-free.
 class CalibrationModel {
  public:
+  /// Allocates its workspaces (the only allocation).
+  /// @param model the robot (held as a shared handle)
+  /// @param options the estimator's options (gain, velocity cut-off) the correction runs with
   CalibrationModel(const RobotModel& model, const EstimatorOptions& options = {});
   ~CalibrationModel();
-  /// The columns of the correction model at (q, q̇), n × P each (P = parameterCount, `A` and
-  /// `B` already sized): the momentum δM(q) q̇ = A θ, and β = B θ = −(δg(q) + offsets).
+  /// The columns of the correction model at (q, q̇): the momentum δM(q) q̇ = A θ, and
+  /// β = B θ = −(δg(q) + offsets).
+  /// @param q joint positions, rad
+  /// @param dq joint velocities, rad/s
+  /// @param[out] A n × P (P = parameterCount), already sized
+  /// @param[out] B n × P, already sized
   void regressor(const JointVector& q, const JointVector& dq, Eigen::Ref<Eigen::MatrixXd> A,
                  Eigen::Ref<Eigen::MatrixXd> B);
-  /// After the estimator of kind `kind` wrote `tau_ext` for sample s (status kOk or
-  /// kWarmingUp): adds the correction. The momentum kind runs the correction observer (its
-  /// state starts with the estimator's and is reset with reset()); the others add −B θ.
+  /// Adds the correction after the estimator of kind `kind` wrote `tau_ext` for sample s (status
+  /// kOk or kWarmingUp). The momentum kind runs the correction observer (its state starts with
+  /// the estimator's and is reset with reset()); the others add −B θ.
+  /// @param calibration the fitted θ
+  /// @param kind the estimator that wrote tau_ext
+  /// @param s the sample
+  /// @param[in,out] tau_ext the estimate, corrected in place
   void apply(const Calibration& calibration, EstimatorKind kind, const Sample& s,
              JointVector& tau_ext);
+  /// Forgets the correction observer's state; the next sample starts it afresh.
   void reset();
   /// The q̇ of the momentum terms for sample s: the estimator's velocity (the sample's dq, or
-  /// derived from q) low-passed at `cutoff_hz`; false while not yet available. apply() uses it,
-  /// and the fit calls it so that both see the same numbers.
+  /// derived from q) low-passed at `cutoff_hz`. apply() uses it, and the fit calls it so that
+  /// both see the same numbers.
+  /// @param s the sample
+  /// @param cutoff_hz the low-pass cut-off, Hz
+  /// @param[out] dq the velocity, rad/s
+  /// @return false while it is not yet available
   bool momentumVelocity(const Sample& s, double cutoff_hz, JointVector& dq);
   /// θ of the nominal model itself (its masses, first moments, inertias; zero offsets): A θ is
   /// M(q) q̇ and −B θ is g(q).
+  /// @return that θ (parameterCount entries)
   Eigen::VectorXd nominalParameters() const;
 
  private:
@@ -138,11 +178,17 @@ struct CalibrationOptions {
   double velocity_cutoff_hz = 5.0;
 };
 
-/// Fits a calibration on the contact-free samples of `recordings` (labelled: truth contact = 0;
-/// unlabelled: every sample, with trimming) with the monitor settings of `offline` (its
-/// estimator and estimator options; any calibration in it is ignored). For the momentum
-/// observer the regressor columns go through the observer's own filter, sample by sample.
-/// `progress(message)` may be empty. Throws proprio::Error when too few samples remain.
+/// Fits a calibration on the contact-free samples of recordings (labelled: truth contact = 0;
+/// unlabelled: every sample, with trimming). For the momentum observer the regressor columns go
+/// through the observer's own filter, sample by sample.
+/// @param model the robot
+/// @param recordings recording directories of free motion (or with labelled contacts)
+/// @param offline the monitor settings: its estimator and estimator options (any calibration in
+///   it is ignored)
+/// @param options held-out share, ridge, trimming, inertial terms
+/// @param progress if given, called with a message after each pass
+/// @return the calibration with its fit figures
+/// @throws proprio::Error naming the recording on bad input, and when too few samples remain
 Calibration fitCalibration(const RobotModel& model, const std::vector<std::string>& recordings,
                            const OfflineOptions& offline, const CalibrationOptions& options = {},
                            const std::function<void(const std::string&)>& progress = {});

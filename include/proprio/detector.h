@@ -90,7 +90,8 @@ struct Event {
   double t_collision = kOpen;
   bool two_levels = false;  ///< the detector ran with a collision level above the contact level
   bool ongoing() const { return std::isnan(t_end); }
-  /// Duration so far (to t_now while ongoing), s.
+  /// @param t_now the time now, s (used while the event is ongoing)
+  /// @return how long the event lasted, or has lasted so far, s
   double duration(double t_now) const { return (ongoing() ? t_now : t_end) - t_start; }
 };
 
@@ -115,24 +116,33 @@ struct DetectionState {
 /// The adaptive thresholds' state: constructed once, allocation-free per sample.
 class AdaptiveThresholds {
  public:
-  /// `fixed`: the thresholds until ready; `floor`: per joint, N·m. Throws proprio::Error on bad
-  /// options.
+  /// @param options the noise multiple, floor, warm-up and offset handling
+  /// @param fixed the thresholds until ready, N·m
+  /// @param floor no threshold below this, per joint, N·m
+  /// @throws proprio::Error on bad options
   AdaptiveThresholds(const AdaptiveThresholdOptions& options, const JointVector& fixed,
                      const JointVector& floor);
-  /// What the detector is to compare with the thresholds: τ_ext less the quiet mean (once
-  /// ready and with remove_offset), else τ_ext.
+  /// What the detector is to compare with the thresholds.
+  /// @param tau_ext the estimate, N·m
+  /// @param[out] out τ_ext less the quiet mean (once ready and with remove_offset), else τ_ext
   void residual(const JointVector& tau_ext, JointVector& out) const;
-  /// After the detector saw this sample: learn from it if it is quiet; in an event (its peak
-  /// ratio so far `event_peak_ratio`), watch whether it settled (settle_s).
+  /// After the detector saw this sample: learn from it if it is quiet; in an event, watch
+  /// whether it settled (settle_s).
+  /// @param t the sample's time, s
+  /// @param tau_ext the estimate, N·m
+  /// @param state what the detector made of it
+  /// @param event_peak_ratio the event's peak ratio so far (in an event)
   void learn(double t, const JointVector& tau_ext, const DetectionState& state,
              double event_peak_ratio = 0.0);
+  /// @return whether enough quiet time was seen (warmup_s) for the learned thresholds
   bool ready() const { return quiet_s_ >= options_.warmup_s; }
-  /// The thresholds in force, N·m.
+  /// @return the thresholds in force, N·m
   const JointVector& thresholds() const { return thresholds_; }
+  /// @return the quiet mean μ per joint, N·m
   const JointVector& offset() const { return mean_; }
-  /// The largest shift of μ_j at a settled event so far, N·m.
+  /// @return the largest shift of μ_j at a settled event so far, N·m
   const JointVector& hysteresis() const { return hysteresis_; }
-  /// σ_j, N·m (zeros before any block was learned).
+  /// @return σ_j, N·m (zeros before any block was learned)
   JointVector sigma() const { return kMadToSigma * absdev_; }
   void reset();
 
@@ -157,17 +167,26 @@ class AdaptiveThresholds {
   void clearBlocks();
 };
 
+/// The paper's threshold rule made into events: hysteresis, minimum duration, release hold,
+/// two levels.
 class ThresholdDetector {
  public:
-  /// Throws proprio::Error if the thresholds are missing, non-positive or non-finite.
+  /// @param options thresholds, ratios and durations
+  /// @throws proprio::Error if the thresholds are missing, non-positive or non-finite
   explicit ThresholdDetector(const DetectorOptions& options);
-  /// Allocation-free. The event that started or ended at this sample, or is ongoing, is event().
+  /// One sample. Allocation-free.
+  /// @param t its time, s
+  /// @param tau_ext the estimate (or residual) to compare with the thresholds, N·m
+  /// @return the state; the event that started or ended at this sample, or is ongoing, is
+  ///   event()
   DetectionState update(double t, const JointVector& tau_ext);
   void reset();
-  /// Replaces the thresholds (same size, positive; e.g. AdaptiveThresholds'); allocation-free.
+  /// Replaces the thresholds (e.g. AdaptiveThresholds'); allocation-free.
+  /// @param thresholds the same size, positive, N·m
   void setThresholds(const JointVector& thresholds) { options_.thresholds = thresholds; }
-  /// The current event, or the last one that ended.
+  /// @return the current event, or the last one that ended
   const Event& event() const { return event_; }
+  /// @return the options it runs with
   const DetectorOptions& options() const { return options_; }
 
  private:

@@ -19,8 +19,12 @@ namespace proprio {
 
 enum class EstimatorKind { kDirect, kMomentum, kRobot };
 
-/// "direct", "momentum", "robot"; throws proprio::Error on anything else.
+/// @param name "direct", "momentum" or "robot"
+/// @return that estimator kind
+/// @throws proprio::Error naming `name` on anything else
 EstimatorKind parseEstimatorKind(std::string_view name);
+/// @param kind an estimator kind
+/// @return its name, as parseEstimatorKind reads it
 const char* toString(EstimatorKind kind);
 
 struct EstimatorOptions {
@@ -34,19 +38,27 @@ struct EstimatorOptions {
   double observer_gain = 40.0;
 };
 
+/// An external-torque estimator: τ_ext from one sample at a time (makeEstimator).
 class TorqueEstimator {
  public:
   virtual ~TorqueEstimator() = default;
-  /// Consumes one sample already checked by checkSample() and with t increasing; writes the
-  /// external torque estimate, N·m. Returns kOk, kWarmingUp (output not yet meaningful) or
-  /// kMissingEstimate. Allocation-free, exception-free.
+  /// Consumes one sample already checked by checkSample() and with t increasing.
+  /// Allocation-free, exception-free.
+  /// @param s the sample
+  /// @param[out] tau_ext the external torque estimate, N·m
+  /// @return kOk, kWarmingUp (output not yet meaningful) or kMissingEstimate
   virtual Status update(const Sample& s, JointVector& tau_ext) = 0;
   /// Forgets all history (e.g. a new trajectory or a restarted publisher).
   virtual void reset() = 0;
+  /// @return which estimator this is
   virtual EstimatorKind kind() const = 0;
 };
 
 /// Builds an estimator for the model (allocates; call once, outside the control loop).
+/// @param kind which estimator
+/// @param model the robot
+/// @param options cut-offs and the observer gain
+/// @return the estimator
 std::unique_ptr<TorqueEstimator> makeEstimator(EstimatorKind kind, const RobotModel& model,
                                                const EstimatorOptions& options = {});
 
@@ -58,7 +70,9 @@ class VelocitySource {
     derivative_.reset();
     have_prev_t_ = false;
   }
-  /// Returns false while the derived velocity is not yet available.
+  /// @param s the sample
+  /// @param[out] dq_out its velocity, rad/s (the sample's dq, or derived from q)
+  /// @return false while the derived velocity is not yet available
   bool step(const Sample& s, JointVector& dq_out);
 
  private:
@@ -70,9 +84,13 @@ class VelocitySource {
 /// τ_ext = M(q) q̈_f + LPF(C q̇ + g − τ): paper eq. 1–3 with q̈ from a causal filtered derivative.
 class DirectEstimator final : public TorqueEstimator {
  public:
+  /// @param model the robot
+  /// @param options the velocity and acceleration cut-offs
   DirectEstimator(const RobotModel& model, const EstimatorOptions& options);
+  /// @copydoc TorqueEstimator::update
   Status update(const Sample& s, JointVector& tau_ext) override;
   void reset() override;
+  /// @copydoc TorqueEstimator::kind
   EstimatorKind kind() const override { return EstimatorKind::kDirect; }
 
  private:
@@ -88,9 +106,13 @@ class DirectEstimator final : public TorqueEstimator {
 /// Generalized-momentum observer: r = K_O (p − ∫(τ + Cᵀq̇ − g + r) dt − p(0)), p = M q̇.
 class MomentumObserver final : public TorqueEstimator {
  public:
+  /// @param model the robot
+  /// @param options the observer gain and the velocity cut-off
   MomentumObserver(const RobotModel& model, const EstimatorOptions& options);
+  /// @copydoc TorqueEstimator::update
   Status update(const Sample& s, JointVector& tau_ext) override;
   void reset() override;
+  /// @copydoc TorqueEstimator::kind
   EstimatorKind kind() const override { return EstimatorKind::kMomentum; }
 
  private:
@@ -105,9 +127,12 @@ class MomentumObserver final : public TorqueEstimator {
 /// Pass-through of the robot's own estimate, turned into proprio's sign convention.
 class RobotEstimate final : public TorqueEstimator {
  public:
+  /// @param model the robot (its robot_estimate_sign)
   explicit RobotEstimate(const RobotModel& model) : sign_(model.defaults().robot_estimate_sign) {}
+  /// @copydoc TorqueEstimator::update
   Status update(const Sample& s, JointVector& tau_ext) override;
   void reset() override {}
+  /// @copydoc TorqueEstimator::kind
   EstimatorKind kind() const override { return EstimatorKind::kRobot; }
 
  private:

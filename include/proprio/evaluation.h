@@ -21,9 +21,13 @@ struct DetectionEvaluationOptions {
   double match_tolerance_s = 0.25;
 };
 
-/// Per ground-truth event id: max over its samples and joints of |J(p)ᵀ F|_i / th_i, the true
-/// external torque (from the recording's point, force and link) against the thresholds. An event
-/// under 1 cannot be seen by any threshold detector, however good its estimate.
+/// Per ground-truth event, max over its samples and joints of |J(p)ᵀ F|_i / th_i: the true
+/// external torque (from the recording's point, force and link) against the thresholds. An
+/// event under 1 cannot be seen by any threshold detector, however good its estimate.
+/// @param model the robot
+/// @param rec a labelled recording with points and forces
+/// @param thresholds th per joint, N·m
+/// @return the ratio by event id
 std::map<int, double> truthTorqueRatio(const RobotModel& model, const Recording& rec,
                                        const JointVector& thresholds);
 
@@ -50,12 +54,19 @@ struct DetectionMetrics {
   int link_evaluated = 0;
 };
 
-/// Fraction of samples where predicted[i] equals the ground-truth contact flag.
+/// @param rec a labelled recording
+/// @param predicted a contact flag per sample
+/// @return the fraction of samples where predicted[i] equals the ground-truth contact flag
 double frameAccuracy(const Recording& rec, const std::vector<char>& predicted);
 
-/// `predicted[i]` is the detector's in-collision flag at sample i (same length as samples);
-/// frame_accuracy is computed from it.
-/// `truth_ratio` (from truthTorqueRatio) may be empty.
+/// Event and frame figures of a detector on a labelled recording.
+/// @param rec the recording
+/// @param events the detected events
+/// @param predicted the detector's in-collision flag per sample (frame_accuracy is computed from
+///   it)
+/// @param options how events are matched to the truth
+/// @param truth_ratio from truthTorqueRatio (may be empty: no detectable_* figures)
+/// @return recall, false alarms, delays, frame accuracy and threshold isolation
 DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event>& events,
                                    const std::vector<char>& predicted,
                                    const DetectionEvaluationOptions& options = {},
@@ -75,18 +86,31 @@ struct RecordingSummary {
   std::map<std::string, int> hardness, motion, intent;  ///< events per label
 };
 
-/// Summarises a recording's ground-truth events (empty counts when it is not labelled).
+/// Summarises a recording's ground-truth events.
+/// @param rec the recording
+/// @param continuous_after_s events longer than this count as continuous, s
+/// @return the counts (empty when it is not labelled)
 RecordingSummary summarize(const Recording& rec, double continuous_after_s = 1.0);
 
-/// Per-joint quantile q (1 = the largest) of |τ_ext| over the samples without ground-truth
-/// contact, skipping the first 0.5 s (estimator warm-up) and `skip_after_contact_s` after each
-/// contact (the estimate decays): with q = 1, the paper's rule for thresholds.
+/// Per-joint quantile of |τ_ext| over the samples without ground-truth contact, skipping the
+/// first 0.5 s (estimator warm-up) and `skip_after_contact_s` after each contact (the estimate
+/// decays): with q = 1, the paper's rule for thresholds.
+/// @param rec the recording
+/// @param tau_ext τ_ext per sample, N·m
+/// @param q the quantile (1 = the largest)
+/// @param skip_after_contact_s the time left out after each contact, s
+/// @param[out] samples_used if given, how many samples entered
+/// @return the quantile per joint, N·m
 JointVector noContactQuantile(const Recording& rec, const std::vector<JointVector>& tau_ext,
                               double q, double skip_after_contact_s, long* samples_used = nullptr);
 
-/// Per joint, a robust spread of τ_ext over the samples noContactQuantile uses: 1.4826 × the
-/// median absolute deviation from the median (σ for Gaussian noise), N·m; the median itself into
-/// `median` (the offset). What adaptive thresholds learn online, measured offline.
+/// Per joint, a robust spread of τ_ext over the samples noContactQuantile uses: what adaptive
+/// thresholds learn online, measured offline.
+/// @param rec the recording
+/// @param tau_ext τ_ext per sample, N·m
+/// @param skip_after_contact_s the time left out after each contact, s
+/// @param[out] median if given, the median per joint (the offset), N·m
+/// @return 1.4826 × the median absolute deviation from the median (σ for Gaussian noise), N·m
 JointVector noContactSpread(const Recording& rec, const std::vector<JointVector>& tau_ext,
                             double skip_after_contact_s, JointVector* median = nullptr);
 
@@ -130,24 +154,34 @@ struct LocalizationRun {
 };
 
 /// The figures of a run (rmse_*, link_accuracy, medians, timing) from its counts and raw values.
+/// @param[in,out] run the run, its figures filled in
 void computeFigures(LocalizationRun& run);
 
-/// Several runs (e.g. the recordings of one scenario) as one: counts and raw values added up,
-/// figures computed over all of them; `estimates` and `sample` concatenated.
+/// Several runs (e.g. the recordings of one scenario) as one.
+/// @param runs the runs
+/// @return counts and raw values added up, figures computed over all of them; `estimates` and
+///   `sample` concatenated
 LocalizationRun combineRuns(const std::vector<LocalizationRun>& runs);
 
-/// The mean τ_ext (per sample of `rec`) over the TorqueBaseline window before time t
-/// (localization.h), none of its samples earlier than `not_before`; zero when no sample lies
-/// in the window (or window_s is 0).
+/// The mean τ_ext over the TorqueBaseline window before a time (localization.h).
+/// @param rec the recording
+/// @param tau_ext τ_ext per sample of rec, N·m
+/// @param t the time the window ends at (less the gap), s
+/// @param not_before no sample of the window is earlier than this, s
+/// @param baseline the window and the gap
+/// @return the mean, N·m; zero when no sample lies in the window (or window_s is 0)
 JointVector baselineBefore(const Recording& rec, const std::vector<JointVector>& tau_ext, double t,
                            double not_before, const TorqueBaseline& baseline);
 
-/// Per joint, the RMS of τ_ext over the quiet samples of a recording: those at least `margin_s`
-/// away from every detected event (`detection` from runOffline with keep_tau_ext): the noise
-/// of the estimate as the localizer's link choice needs it (LocalizerOptions::joint_noise_nm).
-/// With a baseline (window_s > 0), the RMS of τ_ext minus its baseline at each quiet sample
-/// (the baseline's window quiet too): the noise of what the localizer is given then.
-/// Empty when fewer than `min_samples` samples are quiet.
+/// Per joint, the RMS of τ_ext over the quiet samples of a recording: the noise of the estimate
+/// as the localizer's link choice needs it (LocalizerOptions::joint_noise_nm).
+/// @param rec the recording
+/// @param detection from runOffline with keep_tau_ext
+/// @param margin_s quiet samples are at least this far from every detected event, s
+/// @param min_samples fewer quiet samples than this give an empty result
+/// @param baseline with window_s > 0, the RMS of τ_ext minus its baseline at each quiet sample
+///   (the baseline's window quiet too): the noise of what the localizer is given then
+/// @return the RMS per joint, N·m, or empty
 JointVector quietTorqueRms(const Recording& rec, const OfflineResult& detection,
                            double margin_s = 0.3, long min_samples = 200,
                            const TorqueBaseline& baseline = {0.0, 0.0});
@@ -163,10 +197,16 @@ struct EventTorqueOptions {
   bool track = false;
 };
 
-/// Estimates each detected event's contact at the sample of its largest |τ_ext,i| / th_i
-/// (`detection` from runOffline with keep_tau_ext), from its torque taken as `torque` says.
-/// Each estimate's `t` is its sample's time; `LocalizationRun::confusion` counts true against
-/// estimated links.
+/// Estimates each detected event's contact at the sample of its largest |τ_ext,i| / th_i.
+/// @param model the robot
+/// @param rec the recording
+/// @param detection from runOffline with keep_tau_ext
+/// @param thresholds th per joint, N·m (to find each event's peak)
+/// @param method the paper's or the surface method
+/// @param options the localizer's options
+/// @param torque how each event's torque is taken (averaging, baseline, tracking)
+/// @return the estimates (each one's `t` its sample's time) and their figures;
+///   `LocalizationRun::confusion` counts true against estimated links
 LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
                                const OfflineResult& detection, const JointVector& thresholds,
                                LocalizationMethod method, const LocalizerOptions& options = {},

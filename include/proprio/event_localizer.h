@@ -40,22 +40,32 @@ struct EventLocalizerOptions {
   static constexpr int kRing = 1024;
 };
 
+/// Contact point and force of each event in the stream: the surface localizer at the event's
+/// start, every period_s while it lasts, and at its torque peak when it ends. Allocation-free
+/// per sample.
 class EventLocalizer {
  public:
-  /// `thresholds`: the monitor's (CollisionMonitor::options().detector.thresholds), to find
-  /// each event's torque peak.
+  /// @param model the robot
+  /// @param thresholds the monitor's (CollisionMonitor::options().detector.thresholds), to find
+  ///   each event's torque peak
+  /// @param options the localizer's options, the period and the averaging window
   EventLocalizer(const RobotModel& model, const JointVector& thresholds,
                  const EventLocalizerOptions& options = {});
   ~EventLocalizer();
 
-  /// After each CollisionMonitor::update with the same sample. True when a new estimate was
-  /// made (estimate() holds it): at the start, every period_s while the event lasts, and at
-  /// its end (then at the event's torque peak, from the mean τ_ext within average_s of it).
+  /// After each CollisionMonitor::update with the same sample.
+  /// @param sample the sample the monitor was given
+  /// @param out what the monitor returned for it
+  /// @return true when a new estimate was made (estimate() holds it): at the start, every
+  ///   period_s while the event lasts, and at its end (then at the event's torque peak, from the
+  ///   mean τ_ext within average_s of it)
   bool update(const Sample& sample, const MonitorOutput& out);
+  /// @return the last estimate made
   const ContactEstimate& estimate() const { return estimate_; }
-  /// The time of the current (or last) event's torque peak so far: where the final estimate is.
+  /// @return the time of the current (or last) event's torque peak so far, s: where the final
+  ///   estimate is
   double peakTime() const { return peak_t_; }
-  /// The measured noise per joint, N·m (empty until noise_min_s of quiet samples were seen).
+  /// @return the measured noise per joint, N·m (empty until noise_min_s of quiet samples)
   JointVector jointNoise() const;
   /// Forgets the current event (not the measured noise).
   void reset();

@@ -11,12 +11,19 @@
 
 namespace proprio {
 
-/// One event as a JSON object (one line, no newline). `method` names what produced it.
-/// Extra keys beyond the contract: id, t_detect, peak_tau_ext, peak_ratio, estimator.
-/// With a valid `estimate`, its link, point, force and s fill the event (added keys: residual,
-/// ambiguous, alternatives); with `classes` (the classes of Fig. 7 a classifier gave the event),
-/// its hardness, motion and intent (null members stay null in the JSON). Two-level events add
-/// level ("contact" / "collision") and t_collision.
+/// One event as a JSON object (one line, no newline). Extra keys beyond the contract: id,
+/// t_detect, peak_tau_ext, peak_ratio, estimator; two-level events add level ("contact" /
+/// "collision") and t_collision.
+/// @param e the event
+/// @param dof the robot's number of joints
+/// @param method what produced it ("threshold", "svm", ...)
+/// @param estimator the τ_ext it came from
+/// @param continuous_after_s events longer than this are "continuous", s
+/// @param t_now the time now, for an event still open, s
+/// @param estimate if valid, its link, point, force and s fill the event (added keys: residual,
+///   ambiguous, alternatives)
+/// @param classes if given, its hardness, motion and intent (null members stay null)
+/// @return the JSON text
 std::string eventToJson(const Event& e, int dof, const std::string& method,
                         const std::string& estimator, double continuous_after_s, double t_now,
                         const ContactEstimate* estimate = nullptr,
@@ -32,7 +39,9 @@ struct ResultRow {
   std::string split;      ///< extra key, written when not empty
 };
 
-/// {"rows": [...]} plus any top-level info (as a JSON object text, may be empty).
+/// Writes the results object {"rows": [...]} (../shared/DATASET.md).
+/// @param os where to write
+/// @param rows the rows
 void writeResults(std::ostream& os, const std::vector<ResultRow>& rows);
 
 }  // namespace proprio

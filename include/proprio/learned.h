@@ -40,27 +40,42 @@ struct LearnedOutput {
   int link = 0;                    ///< the link hit (event-level isolation), 0 without a model
 };
 
+/// A trained model set in the stream: a learned detector per sample and, some time after
+/// each event's start, its classes (hardness, motion, intent, link). update() does not
+/// allocate.
 class LearnedModels {
  public:
-  /// Loads `dir` (model.json and the model files). Throws proprio::Error naming the file when a
-  /// model is missing or was trained for another robot or feature set.
+  /// Loads a model set (proprio train --out).
+  /// @param model the robot the set must have been trained for
+  /// @param dir the set's directory (model.json and the model files)
+  /// @param options the detector to run and when to classify
+  /// @throws proprio::Error naming the file when a model is missing, model.json does not fit
+  ///   (docs/formats.md) or the set was trained for another robot or feature set
   LearnedModels(const RobotModel& model, const std::string& dir,
                 const LearnedOptions& options = {});
   ~LearnedModels();
-  /// The shipped set of a built-in robot (models/NAME/learned), or "" when there is none.
+  /// @param model a robot
+  /// @return the shipped set of a built-in robot (models/NAME/learned), or "" when there is none
   static std::string defaultDirectory(const RobotModel& model);
 
-  /// After CollisionMonitor::update(sample) returned `monitor`.
+  /// One control cycle, after CollisionMonitor::update(sample) returned `monitor`. Allocation-free.
+  /// @param sample the sample the monitor was given
+  /// @param monitor what the monitor returned for it
+  /// @return the learned detector's decision and, once per event, its classes; valid until the
+  ///   next call
   const LearnedOutput& update(const Sample& sample, const MonitorOutput& monitor);
+  /// Forgets the stream's history; the next sample starts afresh.
   void reset();
+  /// @return the directory the set was loaded from
   const std::string& directory() const;
-  /// What the set holds, for messages: "svm detector; hardness, motion, intent at 200 ms".
+  /// @return what the set holds, for messages: "svm detector; hardness, motion, intent at
+  ///   200 ms"
   std::string describe() const;
-  /// The external-torque estimator the set was trained on ("momentum", "robot"): run the
-  /// CollisionMonitor with the same one.
+  /// @return the external-torque estimator the set was trained on ("momentum", "robot"): run the
+  ///   CollisionMonitor with the same one
   const std::string& estimator() const;
-  /// The model-error calibration the set was trained with (empty when none): run the
-  /// CollisionMonitor with it (MonitorOptions::calibration) on the robot it was fitted for.
+  /// @return the model-error calibration the set was trained with (empty when none): run the
+  ///   CollisionMonitor with it (MonitorOptions::calibration) on the robot it was fitted for
   const Calibration& calibration() const;
 
  private:

@@ -41,28 +41,41 @@ struct LearningOptions {
   bool compress = false;
 };
 
-/// The names of the per-sample detectors trained, in order: lr, dtree, knn, svm, mlp (the
-/// paper's Table 1), then rf (a random forest, beyond it).
+/// @return the names of the per-sample detectors trained, in order: lr, dtree, knn, svm, mlp
+///   (the paper's Table 1), then rf (a random forest, beyond it)
 std::vector<std::string> detectionLearners();
 
-/// Builds the dataset from recordings (momentum-observer τ_ext, the model's thresholds), trains
-/// every detection learner, the isolation models (iso_dtree, iso_knn, iso_mlp) and the point
-/// regressors (point_nn1, point_nn2), and writes them to `out_dir` (OpenCV YAML per model plus
-/// model.json with the feature definition, robot, scaler, split and training data), on every
-/// core. `progress(message)` may be empty.
+/// Builds the dataset from recordings, trains every detection learner, the isolation and point
+/// models, the hard/soft networks and the event-class forests, on every core, and writes them
+/// with model.json (docs/formats.md) into a directory beside `out_dir` that replaces it only
+/// once the set is complete and loads.
+/// @param model the robot
+/// @param dirs labelled recording directories
+/// @param out_dir the model set's directory (new, empty, or a former set)
+/// @param options split, estimator, calibration, sample limits, compression
+/// @param progress if given, called with a message after each stage
+/// @throws proprio::Error naming the recording or the directory on bad input, and when a task
+///   has too few samples or classes to train (the former set is then left as it was)
 void trainDetectors(const RobotModel& model, const std::vector<std::string>& dirs,
                     const std::string& out_dir, const LearningOptions& options,
                     const std::function<void(const std::string&)>& progress = {});
 
-/// Evaluates the models in `models_dir` and the threshold method on the test split of the
-/// recordings: detection frame accuracy and event figures, link accuracy, RMSE of l = s·L.
-/// Refuses models trained for another robot or feature set, naming what differs.
-/// With `all_test`, every sample of `dirs` is test data (recordings the models never saw, e.g.
-/// real ones), and the rows say split "all".
-/// `calibration`, when not null, replaces the set's own (e.g. real recordings of another robot
-/// than the simulated one the set was trained on). With `validation`, the validation split
-/// instead of the test split (rows say split "validation"): for choosing between variants of
-/// the models without looking at the test split.
+/// Evaluates the models of a set and the threshold method on the test split of the recordings:
+/// detection frame accuracy and event figures, link accuracy, RMSE of l = s·L, hard/soft,
+/// event classes.
+/// @param model the robot
+/// @param dirs labelled recording directories
+/// @param models_dir the model set
+/// @param progress if given, called with a message after each stage
+/// @param all_test every sample of `dirs` is test data (recordings the models never saw, e.g.
+///   real ones); the rows say split "all"
+/// @param calibration when not null, replaces the set's own (e.g. real recordings of another
+///   robot than the simulated one the set was trained on)
+/// @param validation the validation split instead of the test split (rows say "validation"):
+///   for choosing between variants of the models without looking at the test split
+/// @return the result rows
+/// @throws proprio::Error naming model.json (or a model file) for a set trained for another
+///   robot or feature set, and naming the recording on bad input
 std::vector<ResultRow> evaluateDetectors(
     const RobotModel& model, const std::vector<std::string>& dirs, const std::string& models_dir,
     const std::function<void(const std::string&)>& progress = {}, bool all_test = false,

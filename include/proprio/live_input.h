@@ -42,17 +42,28 @@ class ArrayRef {
 /// ("iiwa_joint_3", "panda_joint3" and "joint3" are all joint 3). Extra names are ignored.
 class JointMapping {
  public:
-  /// Throws proprio::Error naming the model joint that no message name matches.
+  /// The mapping of one message's names.
+  /// @param model_names the model's joint names, in model order
+  /// @param message_names the message's names (empty: identity)
+  /// @param configured_names the message name of each model joint, in model order; empty: the
+  ///   rules above
+  /// @return the mapping
+  /// @throws proprio::Error naming the model joint that no message name matches
   static JointMapping build(const std::vector<std::string>& model_names,
                             ArrayRef<std::string> message_names,
                             const std::vector<std::string>& configured_names = {});
   /// The identity mapping for messages without names (then they must be in model order).
+  /// @param dof the number of joints
+  /// @return the mapping
   static JointMapping identity(int dof);
+  /// @param joint the model joint, 0..dof−1
+  /// @return the index of its entry in the message
   int messageIndex(int joint) const { return index_[static_cast<size_t>(joint)]; }
+  /// @return the number of model joints mapped
   int dof() const { return static_cast<int>(index_.size()); }
-  /// Every model joint j is message entry j.
+  /// @return whether every model joint j is message entry j
   bool isIdentity() const;
-  /// The message needs at least this many entries.
+  /// @return how many entries a message needs at least
   int minimumSize() const;
 
  private:
@@ -75,8 +86,11 @@ enum class InputIssue : std::uint8_t {
   kExternalTorqueBad,    ///< an external-torque message that cannot be mapped or is not finite
 };
 inline constexpr int kInputIssueCount = 11;
-/// One line describing the issue and what is done about it.
+/// @param issue an input issue
+/// @return one line describing it and what is done about it
 const char* describe(InputIssue issue);
+/// @param issue an input issue
+/// @return its short name, as the ROS node's diagnostics write it
 const char* toString(InputIssue issue);
 
 struct LiveInputOptions {
@@ -101,20 +115,37 @@ struct LiveVerdict {
 
 class LiveInput {
  public:
-  /// Throws proprio::Error if joint_names is given with the wrong count.
+  /// @param model the robot (its joint names and dof)
+  /// @param options joint names, gap and age limits
+  /// @throws proprio::Error if joint_names is given with the wrong count
   LiveInput(const RobotModel& model, LiveInputOptions options = {});
 
-  /// A joint-state message: time stamp (s), names (may be empty), position, velocity (may be
-  /// empty), effort = measured joint torque. The mapping is rebuilt only when names change.
+  /// A joint-state message. The mapping is rebuilt only when names change; allocation-free
+  /// otherwise.
+  /// @param t its time stamp, s
+  /// @param names its joint names (may be empty: model order)
+  /// @param position joint positions, rad
+  /// @param velocity joint velocities, rad/s (may be empty: derived from q)
+  /// @param effort the measured joint torques, N·m
+  /// @return whether sample() now holds a sample for the monitor, whether to reset it first, and
+  ///   the issue found (if any)
   LiveVerdict jointState(double t, ArrayRef<std::string> names, ArrayRef<double> position,
                          ArrayRef<double> velocity, ArrayRef<double> effort);
   /// The robot's own external-torque estimate (effort of a joint-state message), held and
   /// attached to the following joint states while younger than external_max_age_s.
+  /// @param t its time stamp, s
+  /// @param names its joint names (may be empty: model order)
+  /// @param effort the estimate, N·m
+  /// @return accept when the estimate was taken (it then rides on the next joint states, not a
+  ///   sample by itself); else the issue found
   LiveVerdict externalTorque(double t, ArrayRef<std::string> names, ArrayRef<double> effort);
 
+  /// @return the sample the last accepting verdict was about
   const Sample& sample() const { return sample_; }
-  /// How many times each issue happened so far.
+  /// @param issue an input issue
+  /// @return how many times it happened so far
   std::uint64_t count(InputIssue issue) const { return counts_[static_cast<size_t>(issue)]; }
+  /// @return how many samples were accepted so far
   std::uint64_t accepted() const { return accepted_; }
 
  private:

@@ -35,7 +35,8 @@ class CandidateList {
   const ContactCandidate& operator[](size_t i) const { return items_[i]; }
   const ContactCandidate* begin() const { return items_.data(); }
   const ContactCandidate* end() const { return items_.data() + size_; }
-  /// Ignored when full.
+  /// Appends a candidate; ignored when full.
+  /// @param c the candidate
   void push_back(const ContactCandidate& c) {
     if (size_ < kCapacity) items_[size_++] = c;
   }
@@ -149,32 +150,48 @@ class PaperLocalizer {
 /// proprio's surface method.
 class SurfaceLocalizer {
  public:
+  /// Builds the candidate grid on the robot's collision surfaces (allocates; once per stream).
+  /// @param model the robot
+  /// @param options grid, friction, noise and link-choice settings
   SurfaceLocalizer(const RobotModel& model, const LocalizerOptions& options = {});
   ~SurfaceLocalizer();
-  /// With `previous` (the last estimate of the same contact), searches around it only.
+  /// One sample's contact: the link, point and force whose J(p)ᵀF best explains τ_ext.
+  /// Allocation-free.
+  /// @param q joint positions, rad
+  /// @param tau_ext the external torque, N·m
+  /// @param previous the last estimate of the same contact: the search stays around it; null:
+  ///   the whole surface
+  /// @return the estimate (valid false below the noise floor)
   ContactEstimate estimate(const JointVector& q, const JointVector& tau_ext,
                            const ContactEstimate* previous = nullptr);
-  /// One estimate for a whole event from several of its samples (q and τ_ext each; `peak` the
-  /// sample the answer is given at): every candidate point is scored over all of them, the
-  /// point and the force direction fixed in the world (a static obstacle the link moves
-  /// against), a force magnitude per sample. More samples at different configurations pin the
-  /// point down where one sample cannot. `objective` is the RMS relative residual over the
-  /// samples; alternatives' residuals are on that scale too.
+  /// One estimate for a whole event from several of its samples: every candidate point is scored
+  /// over all of them, the point and the force direction fixed in the world (a static obstacle
+  /// the link moves against), a force magnitude per sample. More samples at different
+  /// configurations pin the point down where one sample cannot.
+  /// @param qs joint positions of each sample, rad
+  /// @param taus τ_ext of each sample, N·m
+  /// @param peak the index of the sample the answer is given at
+  /// @return the estimate; its objective is the RMS relative residual over the samples, and the
+  ///   alternatives' residuals are on that scale too
   ContactEstimate estimateEvent(const std::vector<JointVector>& qs,
                                 const std::vector<JointVector>& taus, size_t peak);
   /// Per link k = 1..n, the best normal push on that link alone over the candidate grid (no
-  /// refinement, no link bound): the relative squared residual ‖τ − J(p)ᵀF‖² / ‖τ‖² into
-  /// `residual[k − 1]` (1 when no push on the link fits, or below the noise floor) and the best
-  /// point's skeleton coordinate into `s[k − 1]`. Joints distal to link k enter as residual, so
-  /// these n numbers summarise which links can explain τ_ext at this configuration: the
-  /// physics features of the learned isolation and point models. With `friction` > 0, the best
-  /// force in a cone of that coefficient instead (on each link's 16 best points by the normal
-  /// push). Allocation-free.
+  /// refinement, no link bound). Joints distal to link k enter as residual, so these n numbers
+  /// summarise which links can explain τ_ext at this configuration: the physics features of the
+  /// learned isolation and point models. Allocation-free.
+  /// @param q joint positions, rad
+  /// @param tau_ext the external torque, N·m
+  /// @param[out] residual n numbers: ‖τ − J(p)ᵀF‖² / ‖τ‖² per link (1 when no push on the link
+  ///   fits, or below the noise floor)
+  /// @param[out] s n numbers: the best point's skeleton coordinate per link
+  /// @param friction > 0: the best force in a cone of that coefficient instead (on each link's 16
+  ///   best points by the normal push)
   void linkFits(const JointVector& q, const JointVector& tau_ext, double* residual, double* s,
                 double friction = 0.0);
   /// Replaces LocalizerOptions::joint_noise_nm (e.g. with a noise measured while running).
+  /// @param sigma_nm the noise per joint, N·m
   void setJointNoise(const JointVector& sigma_nm);
-  /// Number of candidate points on the robot's surface.
+  /// @return the number of candidate points on the robot's surface
   size_t candidateCount() const;
 
  private:

@@ -6,7 +6,8 @@ namespace proprio {
 
 /// kEvent: the surface method over several samples of each event (SurfaceLocalizer::estimateEvent).
 enum class LocalizationMethod { kPaper, kSurface, kEvent };
-/// "paper", "surface", "event".
+/// @param m a localization method
+/// @return "paper", "surface" or "event"
 const char* toString(LocalizationMethod m);
 
 }  // namespace proprio

@@ -30,11 +30,18 @@ struct MonitorOptions {
   SampleLimits limits;
 };
 
-/// The detector options with the model's default thresholds filled in where none are given;
-/// throws proprio::Error if their count is not the model's dof.
+/// The detector options with the model's default thresholds filled in where none are given.
+/// @param model the robot whose RobotDefaults fill the gaps
+/// @param d the options as given
+/// @return d with the model's thresholds where none were given, and adaptive thresholds on
+///   where the model's default has them
+/// @throws proprio::Error if the thresholds' count is not the model's dof
 DetectorOptions withModelDefaults(const RobotModel& model, DetectorOptions d);
 /// The adaptive thresholds' floor per joint: AdaptiveThresholdOptions::floor_nm, else
 /// floor_fraction × the model's torque limit (the fixed threshold where it has none).
+/// @param model the robot (its torque limits and default thresholds)
+/// @param d the detector options (d.adaptive)
+/// @return the floor per joint, N·m
 JointVector adaptiveFloor(const RobotModel& model, const DetectorOptions& d);
 
 struct MonitorOutput {
@@ -51,12 +58,22 @@ struct MonitorOutput {
 
 class CollisionMonitor {
  public:
-  /// Allocates everything it will need; throws proprio::Error on bad options.
+  /// Allocates everything it will need.
+  /// @param model the robot (held as a shared handle: a temporary is safe)
+  /// @param options estimator, detector, calibration and sample checks
+  /// @throws proprio::Error on options that do not fit the model (threshold counts, a
+  ///   calibration for another robot or estimator, non-positive gains)
   CollisionMonitor(const RobotModel& model, const MonitorOptions& options = {});
+  /// One control cycle: checks the sample, estimates τ_ext and runs the detector. Does not
+  /// allocate, throw or do I/O; a rejected sample leaves the state as it was.
+  /// @param sample the sample of this cycle (q, dq, τ, optionally τ_ext_robot)
+  /// @return the status, τ_ext, the detection state and the event; valid until the next call
   const MonitorOutput& update(const Sample& sample);
   /// Forgets history (estimator and detector); the next sample starts afresh.
   void reset();
+  /// @return the robot this monitor was built for
   const RobotModel& model() const { return model_; }
+  /// @return the options it runs with (thresholds filled in from the model)
   const MonitorOptions& options() const { return options_; }
 
  private:

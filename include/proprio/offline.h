@@ -35,6 +35,8 @@ struct OfflineResult {
 
 /// Keeps a list of a monitor's events up to date with its output for one sample: an event that
 /// started is appended; an ongoing or ending one refreshes the last (its peaks, link and end).
+/// @param[in,out] events the list
+/// @param out the monitor's output for the sample
 void trackEvents(std::vector<Event>& events, const MonitorOutput& out);
 
 /// Feeds samples one at a time to a CollisionMonitor and keeps what runOffline returns, for a
@@ -42,11 +44,17 @@ void trackEvents(std::vector<Event>& events, const MonitorOutput& out);
 /// it grows its per-sample vectors.
 class StreamRun {
  public:
+  /// @param model the robot
+  /// @param options the monitor's options and what to keep
+  /// @param on_event if given, called as events start and end
+  /// @throws proprio::Error on options the monitor refuses
   StreamRun(const RobotModel& model, const OfflineOptions& options,
             std::function<void(const Event&, Transition)> on_event = {});
   /// One sample: resets the monitor across a time gap, runs it, records the outcome.
+  /// @param s the sample
+  /// @return the monitor's output for it
   const MonitorOutput& step(const Sample& s);
-  /// The result so far, with us_per_sample (leaves the run empty).
+  /// @return the result so far, with us_per_sample (the run is left empty)
   OfflineResult finish();
 
  private:
@@ -59,8 +67,14 @@ class StreamRun {
   size_t count_ = 0;
 };
 
-/// `on_event(event, transition)` is called as events start and end; `progress(fraction)` about
-/// every 1 % of the samples (either may be empty).
+/// The monitor over a whole recording, sample by sample as in the stream.
+/// @param model the robot
+/// @param rec the recording
+/// @param options the monitor's options and what to keep
+/// @param on_event if given, called as events start and end
+/// @param progress if given, called with the fraction done about every 1 % of the samples
+/// @return the events, per-sample states and counts
+/// @throws proprio::Error on options the monitor refuses
 OfflineResult runOffline(const RobotModel& model, const Recording& rec,
                          const OfflineOptions& options,
                          const std::function<void(const Event&, Transition)>& on_event = {},

@@ -7,13 +7,17 @@
 
 namespace proprio {
 
-/// The number of threads parallelFor runs: one per core (at least 1).
+/// @return the number of threads parallelFor runs: one per core (at least 1)
 std::size_t workerCount();
 
 /// job(i) for every i in [0, count), on min(workerCount(), count) threads, each taking the next
-/// i; returns when all are done. The first exception a job throws is rethrown here once every
-/// thread has stopped (the others take no new work after it). `progress`, when given, is called
-/// after each job that finished, with the number finished so far, one call at a time.
+/// i; returns when all are done.
+/// @param count how many jobs
+/// @param job the work for index i
+/// @param progress when given, called after each job that finished with the number finished so
+///   far, one call at a time
+/// @throws std::exception the first exception a job threw, rethrown once every thread has
+///   stopped (the others take no new work after it)
 void parallelFor(std::size_t count, const std::function<void(std::size_t)>& job,
                  const std::function<void(std::size_t done)>& progress = {});
 

@@ -27,8 +27,12 @@
 namespace proprio {
 
 enum class ReactionStrategy : std::uint8_t { kNone, kStop, kReflex, kCompliance, kAdmittance };
-/// "none", "stop", "reflex", "compliance", "admittance"; throws proprio::Error otherwise.
+/// @param name "none", "stop", "reflex", "compliance" or "admittance"
+/// @return that strategy
+/// @throws proprio::Error naming `name` otherwise
 ReactionStrategy parseReactionStrategy(std::string_view name);
+/// @param s a strategy
+/// @return its name, as parseReactionStrategy reads it
 const char* toString(ReactionStrategy s);
 
 /// One row of the reaction policy: the strategy for a collision whose learned classes match.
@@ -39,10 +43,14 @@ struct ReactionRule {
   std::string intent;    ///< "accidental", "intended" or empty
   ReactionStrategy strategy = ReactionStrategy::kStop;
 };
-/// "intent=intended:none", "hardness=hard,motion=dynamic:reflex", "*:stop" (matches anything);
-/// throws proprio::Error naming the text otherwise.
+/// A policy rule: "intent=intended:none", "hardness=hard,motion=dynamic:reflex", "*:stop"
+/// (matches anything).
+/// @param text the rule, MATCH:STRATEGY
+/// @return the rule
+/// @throws proprio::Error naming the text otherwise
 ReactionRule parseReactionRule(std::string_view text);
-/// The default policy: an intended contact (a person guiding the arm) gets no reaction.
+/// @return the default policy: an intended contact (a person guiding the arm) gets no reaction
+///   (intent=intended:none)
 std::vector<ReactionRule> defaultReactionPolicy();
 
 struct ReactionOptions {
@@ -99,38 +107,58 @@ struct ReactionCommand {
   double t_start = 0.0;  ///< when the current reaction began, s
 };
 
+/// @param s a reaction state
+/// @return its name
 const char* toString(ReactionCommand::State s);
-/// "nominal", "hold", "torque".
+/// @param m a command mode
+/// @return "nominal", "hold" or "torque"
 const char* toString(ReactionCommand::Mode m);
 
-/// The detector settings for a monitor whose events start a reaction: `base` with an event
-/// announced after 3 ms over threshold instead of 10 ms (a reaction wants the onset sooner;
-/// chosen on simulation seed 2, measured on seed 3 with 0 false starts in 10 min of free motion:
+/// The detector settings for a monitor whose events start a reaction: an event announced after
+/// 3 ms over threshold instead of 10 ms (a reaction wants the onset sooner; chosen on
+/// simulation seed 2, measured on seed 3 with 0 false starts in 10 min of free motion:
 /// docs/reaction.md).
+/// @param base the other detector options
+/// @return base with that minimum duration
 DetectorOptions reactionDetectorOptions(DetectorOptions base = {});
 
+/// What the robot does about a collision, per sample: a command for the controller (hold a
+/// position, or a joint torque) while a reaction is on, then the recovery.
 class Reaction {
  public:
-  /// Throws proprio::Error on bad options.
+  /// Allocates everything it will need.
+  /// @param model the robot (held as a shared handle)
+  /// @param options strategy, policy, gains and recovery
+  /// @throws proprio::Error naming the option that is negative, not finite or (admittance
+  ///   damping, maximum speed) not positive
   Reaction(const RobotModel& model, const ReactionOptions& options = {});
-  /// After CollisionMonitor::update(sample) returned `out`; `nominal_q`: the normal position
-  /// reference at this sample (the controller's q_cmd) when there is one, for the recovery.
-  /// Allocation-free.
-  /// A reaction starts when the monitor's event reaches the collision level
-  /// (DetectionState::escalated; with one level, when it is announced).
+  /// One control cycle, after CollisionMonitor::update(sample) returned `out`. A reaction starts
+  /// when the monitor's event reaches the collision level (DetectionState::escalated; with one
+  /// level, when it is announced). Allocation-free.
+  /// @param sample the sample the monitor was given
+  /// @param out what the monitor returned for it
+  /// @param nominal_q the normal position reference at this sample (the controller's q_cmd)
+  ///   when there is one, for the recovery; null: blend back over recover_s
+  /// @return the command for this cycle; valid until the next call
   const ReactionCommand& update(const Sample& sample, const MonitorOutput& out,
                                 const JointVector* nominal_q = nullptr);
-  /// The learned models decided the classes of event `event_id` (LearnedOutput::classified):
-  /// the policy's strategy for them applies to that event from the next update on (before its
-  /// collision level: the one it will get; during its reaction: a switch, or with kNone a
-  /// recovery at once). Allocation-free; the strings need not outlive the call.
+  /// The learned models decided the classes of an event (LearnedOutput::classified): the policy's
+  /// strategy for them applies to that event from the next update on (before its collision
+  /// level: the one it will get; during its reaction: a switch, or with kNone a recovery at
+  /// once). Allocation-free; the strings need not outlive the call.
+  /// @param event_id the monitor's event id
+  /// @param classes its hardness, motion and intent
   void classify(int event_id, const EventClasses& classes);
-  /// The policy's strategy for these classes.
+  /// @param classes an event's hardness, motion and intent
+  /// @return the policy's strategy for them (the first rule that matches, else options().strategy)
   ReactionStrategy choose(const EventClasses& classes) const;
+  /// Forgets any reaction and the classes; the next update starts afresh.
   void reset();
-  /// The strategy of the reaction on now (or the last one).
+  /// @return the strategy of the reaction on now (or the last one)
   ReactionStrategy strategy() const { return active_; }
+  /// @return the last command update() returned
   const ReactionCommand& command() const { return cmd_; }
+  /// @return the options it runs with
   const ReactionOptions& options() const { return options_; }
 
  private:

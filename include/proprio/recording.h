@@ -28,9 +28,13 @@ struct RecordingMeta {
   /// extension, meta.json's "randomization" object); empty otherwise.
   std::vector<std::pair<std::string, double>> randomization;
 
-  /// meta.json's text.
+  /// @return meta.json's text for these fields
   std::string toJson() const;
-  /// Parses and checks meta.json's text; errors name `where` (a file, a bag topic).
+  /// Parses and checks meta.json's text.
+  /// @param text the JSON text
+  /// @param where what errors name (a file, a bag topic)
+  /// @return the metadata
+  /// @throws proprio::Error naming `where`, the key and the value of the first problem
   static RecordingMeta fromJson(const std::string& text, const std::string& where);
 };
 
@@ -47,6 +51,7 @@ struct TruthSample {
   int event = 0;
 };
 
+/// A recording in memory: meta.json and samples.csv (../shared/DATASET.md, docs/formats.md).
 struct Recording {
   RecordingMeta meta;
   std::vector<Sample> samples;
@@ -55,15 +60,23 @@ struct Recording {
   bool has_q_cmd = false;
   std::vector<JointVector> q_cmd;  ///< per sample when has_q_cmd
 
-  /// Loads and validates dir/meta.json and dir/samples.csv. Throws proprio::Error naming the
-  /// file, line, column and value of the first problem.
-  /// `progress(fraction)`, if given, is called as the file is read (about every 1 %).
+  /// Loads and validates dir/meta.json and dir/samples.csv.
+  /// @param dir the recording's directory
+  /// @param progress if given, called with the fraction read as the file is read (about every 1 %)
+  /// @return the recording
+  /// @throws proprio::Error naming the file, line, column and value of the first problem
   static Recording load(const std::string& dir, const std::function<void(double)>& progress = {});
-  /// Writes dir/meta.json and dir/samples.csv, through temporary files renamed at the end,
-  /// so a failed write leaves no half-written recording. Creates dir if needed.
+  /// Writes dir/meta.json and dir/samples.csv through temporary files renamed at the end, so a
+  /// failed write leaves no half-written recording. Creates dir if needed.
+  /// @param dir the directory to write
+  /// @throws proprio::Error naming the file when it cannot be written
   void save(const std::string& dir) const;
   /// The robot of meta.robot: a built-in name as is, a relative path resolved against dir.
+  /// @param dir the recording's directory
+  /// @param robot meta.json's robot
+  /// @return a name or path for RobotModel::load
   static std::string resolveRobot(const std::string& dir, const std::string& robot);
+  /// @return the time from the first sample to the last, s (0 without samples)
   double duration() const { return samples.empty() ? 0.0 : samples.back().t - samples.front().t; }
 };
 

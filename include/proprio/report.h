@@ -43,8 +43,12 @@ struct ReportRecording {
   RobotModel model;
 };
 
-/// The report's HTML. Throws proprio::Error on bad input (an events file's line, a model set).
-/// `progress(message)` may be empty.
+/// The report's HTML: one self-contained page (docs/report.md).
+/// @param recordings the recordings, each with its model and detection
+/// @param options title, events file, models, point budget
+/// @param progress if given, called with a message after each stage
+/// @return the page
+/// @throws proprio::Error on bad input (an events file's line, a model set)
 std::string makeReport(const std::vector<ReportRecording>& recordings, const ReportOptions& options,
                        const std::function<void(const std::string&)>& progress = {});
 

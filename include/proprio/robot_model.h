@@ -29,40 +29,48 @@ struct RobotDefaults {
 class RobotModel {
  public:
   /// Loads a built-in model by name ("iiwa14", "panda") or a path to an MJCF (.xml) or URDF
-  /// (.urdf) file. Throws proprio::Error naming the file and what is wrong with it.
+  /// (.urdf) file.
+  /// @param name_or_path a built-in name (builtinNames()) or a model file's path
+  /// @return the model, a cheap shared handle (copies share the MuJoCo model)
+  /// @throws proprio::Error naming the file and what is wrong with it
   static RobotModel load(const std::string& name_or_path);
 
-  /// Names of the built-in models.
+  /// @return the names of the built-in models
   static std::vector<std::string> builtinNames();
   /// Directory that holds the built-in models: PROPRIO_MODELS_DIR if set, else the source
   /// tree's models/ if it exists, else the install prefix's share/proprio/models.
+  /// @return that directory's path
   static std::string modelsDirectory();
 
+  /// @return the built-in name, or the file's stem for a user's model
   const std::string& name() const { return name_; }
-  /// File the model was loaded from.
+  /// @return the file the model was loaded from
   const std::string& path() const { return path_; }
-  /// Number of joints n (every joint is a revolute joint of the serial chain).
+  /// @return the number of joints n (every joint is a revolute joint of the serial chain)
   int dof() const { return dof_; }
+  /// @return the joint names, from base to flange
   const std::vector<std::string>& jointNames() const { return joint_names_; }
 
-  /// Joint position limits, rad.
+  /// @return the joints' lower position limits, rad
   const JointVector& positionLower() const { return q_lower_; }
+  /// @return the joints' upper position limits, rad
   const JointVector& positionUpper() const { return q_upper_; }
-  /// Joint velocity limits, rad/s (infinity where the model file gives none).
+  /// @return the joint velocity limits, rad/s (infinity where the model file gives none)
   const JointVector& velocityLimit() const { return dq_limit_; }
-  /// Joint torque limits, N·m (infinity where the model file gives none).
+  /// @return the joint torque limits, N·m (infinity where the model file gives none)
   const JointVector& torqueLimit() const { return tau_limit_; }
-
+  /// @return the detector defaults (robot.json, or generic ones)
   const RobotDefaults& defaults() const { return defaults_; }
 
-  /// MuJoCo body id of link k (1..n), the body moved by joint k. Body 0 is the world.
+  /// @param k the link, 1..n (the body moved by joint k)
+  /// @return its MuJoCo body id (body 0 is the world)
   int linkBody(int k) const { return link_body_[static_cast<size_t>(k - 1)]; }
-  /// MuJoCo body id of the base (the fixed body the chain hangs from; 0 = world).
+  /// @return the MuJoCo body id of the base (the fixed body the chain hangs from; 0 = world)
   int baseBody() const { return base_body_; }
-  /// Tool flange point in link n's frame, m.
+  /// @return the tool flange point in link n's frame, m
   const Eigen::Vector3d& flangeInLastLink() const { return p_flange_; }
 
-  /// The underlying MuJoCo model (read-only; for the library's own workspaces).
+  /// @return the underlying MuJoCo model (read-only; for the library's own workspaces)
   const mjModel_* mj() const { return mj_.get(); }
 
  private:

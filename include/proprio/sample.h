@@ -20,8 +20,11 @@ enum class Status : std::uint8_t {
                        ///< a restart only when the next sample continues from it
 };
 
+/// @param status a sample's status
+/// @return its description ("ok", "non-finite value", "time jump", ...)
 const char* toString(Status status);
 
+/// One sample of a torque-sensing arm, as the control loop reads it.
 struct Sample {
   /// Time, s, strictly increasing.
   double t = 0.0;
@@ -37,10 +40,15 @@ struct Sample {
   bool has_tau_ext_robot = false;
 
   /// A zero sample sized for n joints.
+  /// @param n the number of joints
+  /// @return the sample (t = 0, every vector zero, has_dq)
   static Sample zeros(int n);
 };
 
 /// Checks sizes and finiteness of the fields the sample says it has (no time check).
+/// @param s the sample
+/// @param dof the robot's number of joints
+/// @return kOk, or what is wrong with it
 Status checkSample(const Sample& s, int dof);
 
 class RobotModel;
@@ -55,11 +63,16 @@ struct SampleLimits {
   double t = 1e9;
   static constexpr double kLimitFactor = 10.0;
   /// The limits of a model (its position, velocity and torque limits).
+  /// @param model the robot
+  /// @return ten times its velocity and torque limits, its position limits plus a turn
   static SampleLimits of(const RobotModel& model);
 };
 
 /// checkSample(s, dof), then the limits: kImplausible when a field exceeds them
 /// (tau_ext_robot is held to the torque limits). Allocation-free.
+/// @param s the sample
+/// @param limits the bounds (their size gives dof)
+/// @return kOk, or what is wrong with it
 Status checkSample(const Sample& s, const SampleLimits& limits);
 
 }  // namespace proprio

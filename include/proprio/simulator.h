@@ -80,19 +80,28 @@ struct SimulationOptions {
 /// What randomize() drew, by option name (SimulationOptions' field names), for meta.json.
 using Randomization = decltype(RecordingMeta::randomization);
 
-/// `base` with the robot, its sensors, its controller and the contacts drawn at random from
-/// `seed` (docs/simulator.md gives the ranges): model error (mass, centre of mass, an
-/// unmodelled payload, a robot of its own), torque noise, offset and ripple, velocity noise, the
-/// emulated robot estimate's cut-off and noise, joint stiffness and damping, speed, contact
-/// stiffness, approach speeds and force levels. What was drawn goes into `drawn`.
+/// `base` with the robot, its sensors, its controller and the contacts drawn at random
+/// (docs/simulator.md gives the ranges): model error (mass, centre of mass, an unmodelled
+/// payload, a robot of its own), torque noise, offset and ripple, velocity noise, the emulated
+/// robot estimate's cut-off and noise, joint stiffness and damping, speed, contact stiffness,
+/// approach speeds and force levels.
+/// @param base the options drawn around
+/// @param seed the draw's seed (the same seed, the same draw)
+/// @param[out] drawn if given, what was drawn, for meta.json
+/// @return the drawn options
 SimulationOptions randomize(const SimulationOptions& base, std::uint64_t seed,
                             Randomization* drawn = nullptr);
 
-/// The scenario names simulate() accepts.
+/// @return the scenario names simulate() accepts
 std::vector<std::string> scenarioNames();
 
-/// Runs one simulation. Throws proprio::Error on bad options (unknown scenario, a rate that does
-/// not divide the physics rate, ...). `robot_name` goes into meta.json.
+/// Runs one simulation.
+/// @param nominal the robot (the simulated one differs from it by the options' model error)
+/// @param robot_name what meta.json names as the robot
+/// @param options scenario, duration, seed, rates, sensors, contacts, closed-loop hook
+/// @return the labelled recording
+/// @throws proprio::Error on bad options (unknown scenario, a rate that does not divide the
+///   physics rate, ...)
 Recording simulate(const RobotModel& nominal, const std::string& robot_name,
                    const SimulationOptions& options);
 

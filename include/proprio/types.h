@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 
+/// proprio: collision information from the joint torque sensors of a robot arm (docs/library.md).
 namespace proprio {
 
 /// Largest number of joints a model may have.

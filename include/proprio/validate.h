@@ -18,13 +18,18 @@ struct ValidationReport {
 /// the ground truth sample by sample: contact, link, event and labels agree; point, force and s
 /// only with contact; s in [0, 1] and consistent with the point and the link on the robot's
 /// skeleton; each event a single stretch with start < end and one label set.
+/// @param dir the recording's directory
+/// @param max_violations at most this many violations are listed
+/// @return the violations (empty when valid) and counts
 ValidationReport validateRecording(const std::string& dir, size_t max_violations = 50);
 
 struct Recording;
 /// The ground truth's checks of validateRecording except the skeleton's (contact, link, event,
 /// labels and s agree; each event one stretch): Recording::load runs them, so every command
-/// refuses what validate refuses. Throws proprio::Error naming the file, the line and the
-/// first violation.
+/// refuses what validate refuses.
+/// @param rec the recording
+/// @param dir its directory, for messages
+/// @throws proprio::Error naming the file, the line and the first violation
 void requireConsistent(const Recording& rec, const std::string& dir);
 
 }  // namespace proprio

@@ -86,7 +86,8 @@ void checkTruth(const Recording& rec, const std::string& dir, const RobotModel* 
     }
     if (t.has_s && (t.s < 0.0 || t.s > 1.0))
       add(i, "s = " + std::to_string(t.s) + " outside [0, 1]");
-    if (t.contact && t.has_point && t.has_s && dyn && t.link >= 1 && t.link <= model->dof()) {
+    if (t.contact && t.has_point && t.has_s && dyn && skel && t.link >= 1 &&
+        t.link <= model->dof()) {
       dyn->updateKinematics(rec.samples[i].q);
       const double s_point = skel->sOfPoint(*dyn, t.link, t.point);
       if (std::abs(s_point - t.s) > kSTolerance)
