@@ -58,7 +58,6 @@ class Trainer {
     addPointJobs();
     addSvmGrid();
     runJobs();
-    const json svm_selection = selectSvm();
     ModelSetMeta meta;
     meta.svm_selection = selectSvm();
     meta.hardness = trainHardness();
