@@ -73,10 +73,12 @@ run_all() {
 # What differs between any two runs: the timings ("3.9 us per sample", "4.1 us/sample",
 # "212 us per estimate (p95 382, max 405)", the results' us_per_sample rows, the tables' last
 # column "us per sample", train's "in 95 ms"), the order in which parallel jobs report on
-# stderr (its lines sorted), and the source tree the base build reads its models from.
+# stderr (its lines sorted, their "3/4" counters masked), and the source tree each build reads
+# its models from.
 mask() {
   find "$1" -type f \( -name '*.out' -o -name '*.err' -o -name '*.txt' -o -name '*.html' \) -print0 |
-    xargs -0 sed -i -E "s#$work/base#$root#g;
+    xargs -0 sed -i -E "s#[^\" (]*/models/#<source tree>/models/#g;
+      s|^([a-z-]+: )[0-9]+/[0-9]+ |\\1#/# |;
       s/[0-9.]+ us per sample/# us per sample/; s/[0-9.]+ us\/sample/# us\/sample/;
       s/[0-9.]+ us per estimate \(p95 [0-9.]+, max [0-9.]+\)/# us per estimate/;
       s/ in [0-9.]+ (ms|s)( |$)/ in # \\1\\2/g;
