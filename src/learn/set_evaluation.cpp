@@ -86,8 +86,6 @@ class SetEvaluation {
   void report(const std::string& method, const std::vector<char>& frame, double us) {
     const Recording& test = view_.rec;
     const double hours = view_.hours;
-    const std::string& split_name = split_name_;
-    std::vector<ResultRow>& rows = rows_;
     auto events = [&](const std::vector<char>& f, std::vector<char>& state) {
       return frameEvents(test, f, state);
     };
@@ -96,7 +94,7 @@ class SetEvaluation {
     DetectionMetrics m = evaluateDetection(test, ev, state);
     const long n = static_cast<long>(frame.size());
     auto add = [&](const char* metric, double v, std::optional<double> p, long count) {
-      rows.push_back({"detection", method, metric, v, p, "", count, split_name});
+      rows_.push_back({"detection", method, metric, v, p, "", count, split_name_});
     };
     add("accuracy", frameAccuracy(test, frame), paper::figure("detection", method), n);
     // Without the samples "in contact" whose force is below 1 N (the obstacle within a
@@ -126,43 +124,34 @@ class SetEvaluation {
           m.truth_events ? static_cast<double>(within) / m.truth_events : std::nan(""),
           std::nullopt, m.truth_events);
     }
-    rows.push_back({"timing", method, "us_per_sample", us, std::nullopt, "", n, split_name});
+    rows_.push_back({"timing", method, "us_per_sample", us, std::nullopt, "", n, split_name_});
   }
 
   void detection() {
-    const auto& data = data_;
-    const auto& models_dir = models_dir_;
-    const auto& progress = progress_;
-    const cv::Mat& Xn = Xn_;
     const std::vector<char>& threshold_frame = view_.threshold_frame;
     double threshold_us = 0.0;
-    for (const auto& p : data)
-      threshold_us += p.det.us_per_sample / static_cast<double>(data.size());
+    for (const auto& p : data_)
+      threshold_us += p.det.us_per_sample / static_cast<double>(data_.size());
     report("threshold", threshold_frame, threshold_us);
     for (const std::string& name : detectionLearners()) {
-      const std::string file = modelFile(models_dir, name);
+      const std::string file = modelFile(models_dir_, name);
       if (file.empty()) continue;  // a partial set (the shipped defaults hold the best only)
-      const auto m = loadLearner(name, file, Xn.cols);
+      const auto m = loadLearner(name, file, Xn_.cols);
       const auto t0 = std::chrono::steady_clock::now();
-      const std::vector<char> frame = predict(name, m, Xn);
+      const std::vector<char> frame = predict(name, m, Xn_);
       const double us = static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(
                                                 std::chrono::steady_clock::now() - t0)
                                                 .count()) /
-                        1000.0 / static_cast<double>(Xn.rows);
+                        1000.0 / static_cast<double>(Xn_.rows);
       report(name, frame, us);
-      if (progress) progress("evaluated " + name);
+      if (progress_) progress_("evaluated " + name);
     }
   }
 
   void isolation() {
     const Recording& test = view_.rec;
-    const learn::ModelSetMeta& meta = meta_;
-    const auto& models_dir = models_dir_;
     const cv::Mat& Xi_test = view_.Xi;
     const std::vector<int>& threshold_link = view_.threshold_link;
-    const SplitView& view = view_;
-    const std::string& split_name = split_name_;
-    std::vector<ResultRow>& rows = rows_;
     // Link isolation (Table 2) and point regression (Table 3) on the test samples in contact.
     std::vector<int> contact_rows, s_rows;
     for (size_t i = 0; i < test.truth.size(); ++i) {
@@ -172,30 +161,29 @@ class SetEvaluation {
     }
     // The isolation and point models' own features and scaler (sets from before them refused).
     Scaler iso_scaler;
-    if (meta.isolation_feature_count > 0) {  // their features checked on load
-      iso_scaler.mean = meta.isolation_mean;
-      iso_scaler.scale = meta.isolation_scale;
+    if (meta_.isolation_feature_count > 0) {  // their features checked on load
+      iso_scaler.mean = meta_.isolation_mean;
+      iso_scaler.scale = meta_.isolation_scale;
     }
     Xin_ = iso_scaler.mean.empty() ? cv::Mat() : iso_scaler.apply(Xi_test);
-    const cv::Mat& Xin = Xin_;
     auto subset = [&](const std::vector<int>& idx) {
       for (const char* name : kIsolationModels)
-        if (Xin.empty() && !modelFile(models_dir, name).empty())
+        if (Xin_.empty() && !modelFile(models_dir_, name).empty())
           throw Error(
-              (fs::path(models_dir) / "model.json").string() + ": " + name +
+              (fs::path(models_dir_) / "model.json").string() + ": " + name +
               " has no isolation feature scaler (a set from an older proprio: train again)");
       cv::Mat out;
-      for (int i : idx) out.push_back(Xin.row(i));
+      for (int i : idx) out.push_back(Xin_.row(i));
       return out;
     };
     if (!contact_rows.empty()) {
       long right = 0;
       for (int i : contact_rows)
         right += threshold_link[static_cast<size_t>(i)] == test.truth[static_cast<size_t>(i)].link;
-      rows.push_back({"isolation", "threshold", "link_accuracy",
-                      static_cast<double>(right) / contact_rows.size(),
-                      paper::figure("isolation", "threshold"), "",
-                      static_cast<long>(contact_rows.size()), split_name});
+      rows_.push_back({"isolation", "threshold", "link_accuracy",
+                       static_cast<double>(right) / contact_rows.size(),
+                       paper::figure("isolation", "threshold"), "",
+                       static_cast<long>(contact_rows.size()), split_name_});
       long strong = 0, strong_ok = 0;
       for (int i : contact_rows) {
         const TruthSample& t = test.truth[static_cast<size_t>(i)];
@@ -203,30 +191,30 @@ class SetEvaluation {
         ++strong;
         strong_ok += threshold_link[static_cast<size_t>(i)] == t.link;
       }
-      rows.push_back({"isolation", "threshold", "link_accuracy_10n",
-                      strong ? static_cast<double>(strong_ok) / strong : std::nan(""), std::nullopt,
-                      "", strong, split_name});
+      rows_.push_back({"isolation", "threshold", "link_accuracy_10n",
+                       strong ? static_cast<double>(strong_ok) / strong : std::nan(""),
+                       std::nullopt, "", strong, split_name_});
       // The surface localizer on the same samples (beyond the paper's table: the analytical
       // method of the localization issue, per sample, warm-started).
       long surf_ok = 0, surf_strong = 0, surf_strong_ok = 0;
       for (int i : contact_rows) {
         const TruthSample& t = test.truth[static_cast<size_t>(i)];
-        const bool ok = view.surface_link[static_cast<size_t>(i)] == t.link;
+        const bool ok = view_.surface_link[static_cast<size_t>(i)] == t.link;
         surf_ok += ok;
         if (!t.has_force || t.force.norm() < kStrongForceN) continue;
         ++surf_strong;
         surf_strong_ok += ok;
       }
-      rows.push_back({"isolation", "surface", "link_accuracy",
-                      static_cast<double>(surf_ok) / contact_rows.size(), std::nullopt, "",
-                      static_cast<long>(contact_rows.size()), split_name});
-      rows.push_back(
+      rows_.push_back({"isolation", "surface", "link_accuracy",
+                       static_cast<double>(surf_ok) / contact_rows.size(), std::nullopt, "",
+                       static_cast<long>(contact_rows.size()), split_name_});
+      rows_.push_back(
           {"isolation", "surface", "link_accuracy_10n",
            surf_strong ? static_cast<double>(surf_strong_ok) / surf_strong : std::nan(""),
-           std::nullopt, "", surf_strong, split_name});
+           std::nullopt, "", surf_strong, split_name_});
       const cv::Mat Xc = subset(contact_rows);
       for (const std::string name : kIsolationModels) {
-        const std::string file = modelFile(models_dir, name);
+        const std::string file = modelFile(models_dir_, name);
         if (file.empty()) continue;
         const std::string kind = name.substr(4);
         const auto m = loadLearner(kind, file, Xc.cols);
@@ -253,45 +241,39 @@ class SetEvaluation {
             strong_ok += link == t.link;
           }
         }
-        rows.push_back({"isolation", name, "link_accuracy", static_cast<double>(ok) / Xc.rows,
-                        paper::figure("isolation", name), "", Xc.rows, split_name});
-        rows.push_back({"isolation", name, "link_accuracy_10n",
-                        strong ? static_cast<double>(strong_ok) / strong : std::nan(""),
-                        std::nullopt, "", strong, split_name});
+        rows_.push_back({"isolation", name, "link_accuracy", static_cast<double>(ok) / Xc.rows,
+                         paper::figure("isolation", name), "", Xc.rows, split_name_});
+        rows_.push_back({"isolation", name, "link_accuracy_10n",
+                         strong ? static_cast<double>(strong_ok) / strong : std::nan(""),
+                         std::nullopt, "", strong, split_name_});
       }
     }
   }
 
   void hardness() {
-    const learn::ModelSetMeta& meta = meta_;
-    const auto& models_dir = models_dir_;
-    const auto& data = data_;
-    const auto& model = model_;
     const int split = split_;
-    const std::string& split_name = split_name_;
-    std::vector<ResultRow>& rows = rows_;
     // Hard vs soft on the test split's detected events (Fig. 8: 89.5 %, over windows there).
     {
       for (const std::string& placement : kPlacements) {
-        const auto entry = meta.hardness.find(placement);
-        if (entry == meta.hardness.end()) continue;
-        const std::string file = modelFile(models_dir, "hardness_" + placement);
+        const auto entry = meta_.hardness.find(placement);
+        if (entry == meta_.hardness.end()) continue;
+        const std::string file = modelFile(models_dir_, "hardness_" + placement);
         if (file.empty()) continue;
         const auto net = learn::loadModel<cv::ml::ANN_MLP>(file);
         Scaler hs;
         hs.mean = entry->second.mean;
         hs.scale = entry->second.scale;
-        const HardnessSet h = hardnessSet(data, placement, model.dof());
+        const HardnessSet h = hardnessSet(data_, placement, model_.dof());
         std::vector<int> labels;
         const cv::Mat X = rowsOf(h, split, &labels);
         if (X.rows == 0) continue;
         const std::vector<int> pred = hardnessPredict(net, hs.apply(X));
         long cm[2][2] = {{0, 0}, {0, 0}};  // [true][predicted], 0 soft, 1 hard
         for (size_t i = 0; i < pred.size(); ++i) ++cm[labels[i]][pred[i]];
-        const bool chosen = meta.hardness_default == placement;
+        const bool chosen = meta_.hardness_default == placement;
         const std::string method = "fft_mlp_" + placement + (chosen ? "*" : "");
         auto add = [&](const char* metric, double v, std::optional<double> paper) {
-          rows.push_back({"hardness", method, metric, v, paper, "", X.rows, split_name});
+          rows_.push_back({"hardness", method, metric, v, paper, "", X.rows, split_name_});
         };
         add("accuracy", agreement(pred, labels), paper::figure("hardness", "fft_mlp"));
         add("hard_as_hard", static_cast<double>(cm[1][1]), std::nullopt);
@@ -303,17 +285,11 @@ class SetEvaluation {
   }
 
   void eventClasses() {
-    const learn::ModelSetMeta& meta = meta_;
-    const auto& models_dir = models_dir_;
-    const auto& data = data_;
-    const auto& model = model_;
     const int split = split_;
-    const std::string& split_name = split_name_;
-    std::vector<ResultRow>& rows = rows_;
     // Event classes against the time since the event's start; the duration class of the detector.
-    if (meta.event_classes_listed) {
+    if (meta_.event_classes_listed) {
       for (double h : kHorizons) {
-        const EventSet es = eventSet(data, h, model);
+        const EventSet es = eventSet(data_, h, model_);
         if (h == kHorizons.back()) {
           long ok = 0, n = 0;
           for (size_t k = 0; k < es.split.size(); ++k) {
@@ -322,14 +298,14 @@ class SetEvaluation {
             ok += es.truth_continuous[k] == es.detected_continuous[k];
           }
           if (n > 0)
-            rows.push_back({"duration", "threshold_events", "accuracy", static_cast<double>(ok) / n,
-                            std::nullopt, "", n, split_name});
+            rows_.push_back({"duration", "threshold_events", "accuracy",
+                             static_cast<double>(ok) / n, std::nullopt, "", n, split_name_});
         }
         for (size_t c = 0; c < kEventClasses.size(); ++c) {
           const std::string& cls = kEventClasses[c];
-          const learn::EventClassEntry* entry = meta.eventClass(cls, horizonName(h));
+          const learn::EventClassEntry* entry = meta_.eventClass(cls, horizonName(h));
           if (!entry) continue;
-          const fs::path file = fs::path(models_dir) / entry->file;
+          const fs::path file = fs::path(models_dir_) / entry->file;
           if (!fs::exists(file)) continue;
           std::vector<int> labels;
           const cv::Mat X = eventRows(es, split, static_cast<int>(c), &labels);
@@ -338,8 +314,8 @@ class SetEvaluation {
           const std::vector<int> pred = forestPredict(forest, X);
           const std::string method = "event_rf@" + horizonName(h);
           if (c == kLinkClass) {  // event-level isolation: which link, from the event's start
-            rows.push_back({"isolation", method, "link_accuracy", agreement(pred, labels),
-                            std::nullopt, "", X.rows, split_name});
+            rows_.push_back({"isolation", method, "link_accuracy", agreement(pred, labels),
+                             std::nullopt, "", X.rows, split_name_});
             // The surface localizer at the same window's peak, on the same events.
             long right = 0, n = 0;
             for (size_t k = 0; k < es.split.size(); ++k) {
@@ -348,22 +324,22 @@ class SetEvaluation {
               right += es.surface_link[k] == es.label[k][kLinkClass] ? 1 : 0;
             }
             if (n > 0)
-              rows.push_back({"isolation", "surface@" + horizonName(h), "link_accuracy",
-                              static_cast<double>(right) / n, std::nullopt, "", n, split_name});
+              rows_.push_back({"isolation", "surface@" + horizonName(h), "link_accuracy",
+                               static_cast<double>(right) / n, std::nullopt, "", n, split_name_});
             continue;
           }
           long cm[2][2] = {{0, 0}, {0, 0}};
           for (size_t i = 0; i < pred.size(); ++i) ++cm[labels[i]][pred[i]];
           const std::optional<double> paper =
               cls == "hardness" && h == 1.0 ? paper::figure("hardness", "fft_mlp") : std::nullopt;
-          rows.push_back(
-              {cls, method, "accuracy", agreement(pred, labels), paper, "", X.rows, split_name});
+          rows_.push_back(
+              {cls, method, "accuracy", agreement(pred, labels), paper, "", X.rows, split_name_});
           const auto recall_of = [&](int c) {
             const long total = cm[c][0] + cm[c][1];
             return total ? static_cast<double>(cm[c][c]) / total : std::nan("");
           };
-          rows.push_back({cls, method, "balanced_accuracy", 0.5 * (recall_of(0) + recall_of(1)),
-                          std::nullopt, "", X.rows, split_name});
+          rows_.push_back({cls, method, "balanced_accuracy", 0.5 * (recall_of(0) + recall_of(1)),
+                           std::nullopt, "", X.rows, split_name_});
           const char* names[2] = {cls == "hardness" ? "soft"
                                   : cls == "motion" ? "static"
                                                     : "accidental",
@@ -372,8 +348,9 @@ class SetEvaluation {
                                                     : "intended"};
           for (int a = 0; a < 2; ++a)
             for (int b = 0; b < 2; ++b)
-              rows.push_back({cls, method, std::string(names[a]) + "_as_" + names[b],
-                              static_cast<double>(cm[a][b]), std::nullopt, "", X.rows, split_name});
+              rows_.push_back({cls, method, std::string(names[a]) + "_as_" + names[b],
+                               static_cast<double>(cm[a][b]), std::nullopt, "", X.rows,
+                               split_name_});
         }
       }
     }
@@ -382,25 +359,18 @@ class SetEvaluation {
   // Point regression (Table 3) on the test samples in contact with a labelled s.
   void points() {
     const Recording& test = view_.rec;
-    const auto& models_dir = models_dir_;
-    const auto& model = model_;
-    const SplitView& view = view_;
-    const cv::Mat& Xn = Xn_;
-    const cv::Mat& Xin = Xin_;
-    const std::string& split_name = split_name_;
-    std::vector<ResultRow>& rows = rows_;
     std::vector<int> s_rows;
     for (size_t i = 0; i < test.truth.size(); ++i)
       if (test.truth[i].contact && test.truth[i].has_s) s_rows.push_back(static_cast<int>(i));
     if (!s_rows.empty()) {
-      const double L = Skeleton(model).length();
+      const double L = Skeleton(model_).length();
       cv::Mat Xs;
-      for (int i : s_rows) Xs.push_back(Xn.row(i));
+      for (int i : s_rows) Xs.push_back(Xn_.row(i));
       cv::Mat Xsi;  // the isolation features of the same samples (point_rf)
-      if (!Xin.empty())
-        for (int i : s_rows) Xsi.push_back(Xin.row(i));
+      if (!Xin_.empty())
+        for (int i : s_rows) Xsi.push_back(Xin_.row(i));
       for (const std::string name : {"point_nn1", "point_nn2", "point_rf"}) {
-        const std::string file = modelFile(models_dir, name);
+        const std::string file = modelFile(models_dir_, name);
         if (file.empty()) continue;
         const bool forest = name == "point_rf";
         if (forest && Xsi.empty()) continue;
@@ -413,31 +383,31 @@ class SetEvaluation {
           const size_t i = static_cast<size_t>(s_rows[static_cast<size_t>(r)]);
           const double e = (out.at<float>(r, 0) - test.truth[i].s) * L;
           sum += e * e;
-          if (!std::isfinite(view.surface_s[i])) continue;
+          if (!std::isfinite(view_.surface_s[i])) continue;
           sum_where += e * e;
           ++where;
         }
-        rows.push_back({"localization", name, "rmse_l_cm", 100.0 * std::sqrt(sum / Xs.rows),
-                        paper::figure("point_rmse_cm", name), "", Xs.rows, split_name});
+        rows_.push_back({"localization", name, "rmse_l_cm", 100.0 * std::sqrt(sum / Xs.rows),
+                         paper::figure("point_rmse_cm", name), "", Xs.rows, split_name_});
         if (where > 0)
-          rows.push_back({"localization", name, "rmse_l_cm_surface_samples",
-                          100.0 * std::sqrt(sum_where / where), std::nullopt, "", where,
-                          split_name});
+          rows_.push_back({"localization", name, "rmse_l_cm_surface_samples",
+                           100.0 * std::sqrt(sum_where / where), std::nullopt, "", where,
+                           split_name_});
       }
       // The surface localizer on the same samples, where it makes an estimate (beside it the
       // paper's analytical 5.37 cm).
       double sum = 0.0;
       long count = 0;
       for (int i : s_rows) {
-        const double s_est = view.surface_s[static_cast<size_t>(i)];
+        const double s_est = view_.surface_s[static_cast<size_t>(i)];
         if (!std::isfinite(s_est)) continue;
         const double e = (s_est - test.truth[static_cast<size_t>(i)].s) * L;
         sum += e * e;
         ++count;
       }
       if (count > 0)
-        rows.push_back({"localization", "surface", "rmse_l_cm", 100.0 * std::sqrt(sum / count),
-                        paper::figure("point_rmse_cm", "analytical"), "", count, split_name});
+        rows_.push_back({"localization", "surface", "rmse_l_cm", 100.0 * std::sqrt(sum / count),
+                         paper::figure("point_rmse_cm", "analytical"), "", count, split_name_});
     }
   }
 

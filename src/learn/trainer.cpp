@@ -206,23 +206,16 @@ class Trainer {
   // validation false alarms than the default (or kMaxValidationFalseAlarms per hour, if more);
   // ties: frame accuracy.
   json selectSvm() {
-    const auto& data = data_;
-    const auto& svm_grid = svm_grid_;
-    auto& todo = todo_;
-    const auto& scaler = scaler_;
-    const auto& out_dir = out_dir_;
-    const auto& ext = ext_;
-    const auto& progress = progress_;
     json svm_selection = json::array();
-    if (svm_grid.size() > 1) {
-      const SplitView val = splitView(data, 1);
+    if (svm_grid_.size() > 1) {
+      const SplitView val = splitView(data_, 1);
       if (!val.rec.samples.empty()) {
-        const cv::Mat Xv = scaler.apply(val.X);
+        const cv::Mat Xv = scaler_.apply(val.X);
         size_t chosen = 0;
         double best_recall = -1.0, best_accuracy = -1.0, cap = kMaxValidationFalseAlarms;
         std::vector<std::array<double, 3>> figures;
-        for (size_t c = 0; c < svm_grid.size(); ++c) {
-          const std::vector<char> frame = predict("svm", todo[svm_grid[c].job].model, Xv);
+        for (size_t c = 0; c < svm_grid_.size(); ++c) {
+          const std::vector<char> frame = predict("svm", todo_[svm_grid_[c].job].model, Xv);
           std::vector<char> state;
           const std::vector<Event> ev = frameEvents(val.rec, frame, state);
           const DetectionMetrics m = evaluateDetection(val.rec, ev, state);
@@ -239,20 +232,20 @@ class Trainer {
             best_accuracy = acc;
           }
         }
-        for (size_t c = 0; c < svm_grid.size(); ++c)
-          svm_selection.push_back({{"C", svm_grid[c].C},
-                                   {"gamma", svm_grid[c].gamma},
+        for (size_t c = 0; c < svm_grid_.size(); ++c)
+          svm_selection.push_back({{"C", svm_grid_[c].C},
+                                   {"gamma", svm_grid_[c].gamma},
                                    {"validation_event_recall", figures[c][0]},
                                    {"validation_false_alarms_per_hour", figures[c][1]},
                                    {"validation_accuracy", figures[c][2]},
                                    {"chosen", c == chosen}});
         if (chosen != 0)
-          todo[svm_grid[chosen].job].model->save((fs::path(out_dir) / ("svm" + ext)).string());
-        if (progress)
-          progress("chose the SVM with C " + std::to_string(svm_grid[chosen].C) + ", gamma " +
-                   std::to_string(svm_grid[chosen].gamma) +
-                   " on the validation split (event recall " + std::to_string(figures[chosen][0]) +
-                   ", " + std::to_string(figures[chosen][1]) + " false alarms/h)");
+          todo_[svm_grid_[chosen].job].model->save((fs::path(out_dir_) / ("svm" + ext_)).string());
+        if (progress_)
+          progress_("chose the SVM with C " + std::to_string(svm_grid_[chosen].C) + ", gamma " +
+                    std::to_string(svm_grid_[chosen].gamma) +
+                    " on the validation split (event recall " + std::to_string(figures[chosen][0]) +
+                    ", " + std::to_string(figures[chosen][1]) + " false alarms/h)");
       }
     }
     return svm_selection;
@@ -260,17 +253,11 @@ class Trainer {
 
   // Hard vs soft, one network per window placement; the default is the best on validation.
   std::map<std::string, HardnessEntry> trainHardness() {
-    const auto& data = data_;
-    const auto& model = model_;
-    const auto& o = o_;
-    const auto& out_dir = out_dir_;
-    const auto& ext = ext_;
-    const auto& progress = progress_;
     std::map<std::string, HardnessEntry> hardness;
     std::string best_placement;
     double best_validation = -1.0;
     for (const std::string& placement : kPlacements) {
-      const HardnessSet h = hardnessSet(data, placement, model.dof());
+      const HardnessSet h = hardnessSet(data_, placement, model_.dof());
       std::vector<int> train_labels, val_labels;
       const cv::Mat Xtr = rowsOf(h, 0, &train_labels), Xval = rowsOf(h, 1, &val_labels);
       if (Xtr.rows < 20 || std::set<int>(train_labels.begin(), train_labels.end()).size() < 2)
@@ -281,9 +268,9 @@ class Trainer {
       for (int r = 0; r < Xtr.rows; ++r)
         responses.at<float>(r, train_labels[static_cast<size_t>(r)]) = 1.f;
       auto net = hardnessNetwork(Xtr.cols);
-      cv::setRNGSeed(static_cast<int>(o.seed * 1000 + 500 + hardness.size()));
+      cv::setRNGSeed(static_cast<int>(o_.seed * 1000 + 500 + hardness.size()));
       net->train(cv::ml::TrainData::create(hs.apply(Xtr), cv::ml::ROW_SAMPLE, responses));
-      net->save((fs::path(out_dir) / ("hardness_" + placement + ext)).string());
+      net->save((fs::path(out_dir_) / ("hardness_" + placement + ext_)).string());
       const double val =
           Xval.rows ? agreement(hardnessPredict(net, hs.apply(Xval)), val_labels) : std::nan("");
       hardness[placement] = {
@@ -296,9 +283,9 @@ class Trainer {
         best_validation = val;
         best_placement = placement;
       }
-      if (progress)
-        progress("trained hardness (" + placement + ") on " + std::to_string(Xtr.rows) +
-                 " events, validation accuracy " + std::to_string(val));
+      if (progress_)
+        progress_("trained hardness (" + placement + ") on " + std::to_string(Xtr.rows) +
+                  " events, validation accuracy " + std::to_string(val));
     }
     best_placement_ = best_placement;
     return hardness;
@@ -306,12 +293,6 @@ class Trainer {
 
   // Event classes at each horizon (random forests, small and fast; both cores).
   std::map<std::string, std::map<std::string, EventClassEntry>> trainEventClasses() {
-    const auto& data = data_;
-    const auto& model = model_;
-    const auto& o = o_;
-    const auto& out_dir = out_dir_;
-    const auto& ext = ext_;
-    const auto& progress = progress_;
     std::map<std::string, std::map<std::string, EventClassEntry>> event_classes;
     {
       struct EventJob {
@@ -324,18 +305,18 @@ class Trainer {
       };
       std::vector<EventJob> ejobs;
       for (double h : kHorizons) {
-        const EventSet es = eventSet(data, h, model);
+        const EventSet es = eventSet(data_, h, model_);
         for (size_t c = 0; c < kEventClasses.size(); ++c) {
           std::vector<int> tr, val;
           const cv::Mat Xtr = eventRows(es, 0, static_cast<int>(c), &tr);
           const cv::Mat Xval = eventRows(es, 1, static_cast<int>(c), &val);
           if (Xtr.rows < 10 || std::set<int>(tr.begin(), tr.end()).size() < 2) {
-            if (progress && h == kHorizons.front())
-              progress("event class " + kEventClasses[c] + ": the training split has " +
-                       std::to_string(Xtr.rows) + " labelled events with " +
-                       std::to_string(std::set<int>(tr.begin(), tr.end()).size()) +
-                       " class(es); not trained (add recordings with both classes, e.g. "
-                       "simulate --scenario guided for intent)");
+            if (progress_ && h == kHorizons.front())
+              progress_("event class " + kEventClasses[c] + ": the training split has " +
+                        std::to_string(Xtr.rows) + " labelled events with " +
+                        std::to_string(std::set<int>(tr.begin(), tr.end()).size()) +
+                        " class(es); not trained (add recordings with both classes, e.g. "
+                        "simulate --scenario guided for intent)");
             continue;
           }
           cv::Mat y(static_cast<int>(tr.size()), 1, CV_32S);
@@ -348,15 +329,15 @@ class Trainer {
                                static_cast<float>(1.0 - ones / tr.size())));
           }
           ejobs.push_back({kEventClasses[c],
-                           "event_" + kEventClasses[c] + "_" + horizonName(h) + ext, h, Xtr, y,
+                           "event_" + kEventClasses[c] + "_" + horizonName(h) + ext_, h, Xtr, y,
                            Xval, val, std::nan(""), forest});
         }
       }
       parallelFor(ejobs.size(), [&](size_t k) {
         EventJob& j = ejobs[k];
-        cv::setRNGSeed(static_cast<int>(o.seed * 1000 + 600 + k));
+        cv::setRNGSeed(static_cast<int>(o_.seed * 1000 + 600 + k));
         j.forest->train(cv::ml::TrainData::create(j.X, cv::ml::ROW_SAMPLE, j.y));
-        j.forest->save((fs::path(out_dir) / j.file).string());
+        j.forest->save((fs::path(out_dir_) / j.file).string());
         if (j.Xval.rows) j.val_accuracy = agreement(forestPredict(j.forest, j.Xval), j.val);
       });
       for (const EventJob& j : ejobs) {
@@ -368,10 +349,10 @@ class Trainer {
              {"validation_accuracy",
               std::isfinite(j.val_accuracy) ? json(j.val_accuracy) : json(nullptr)}}};
       }
-      if (progress)
-        progress("trained " + std::to_string(ejobs.size()) +
-                 " event-class forests (hardness, motion, intent at " +
-                 std::to_string(kHorizons.size()) + " horizons)");
+      if (progress_)
+        progress_("trained " + std::to_string(ejobs.size()) +
+                  " event-class forests (hardness, motion, intent at " +
+                  std::to_string(kHorizons.size()) + " horizons)");
     }
     return event_classes;
   }
