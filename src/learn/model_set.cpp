@@ -165,12 +165,8 @@ void readHardness(const MetaReader& r, ModelSetMeta& m, int n) {
   if (!h->is_object()) r.fail("'hardness' must be an object of placements");
   for (const auto& [placement, entry] : h->items()) {
     if (!entry.is_object()) r.fail("'hardness'." + placement + " must be an object");
-    const std::string key = "hardness." + placement;
-    try {
-      checkScaler(entry, "mean", "scale", kFftBins * n, r.path());
-    } catch (const Error& err) {
-      r.fail("'" + key + "': " + std::string(err.what()).substr(r.path().size() + 2));
-    }
+    // Its errors read "PATH: 'hardness.PLACEMENT': 'mean' has ...".
+    checkScaler(entry, "mean", "scale", kFftBins * n, r.path() + ": 'hardness." + placement + "'");
     HardnessEntry& out = m.hardness[placement];
     out.mean = floats(entry, "mean");
     out.scale = floats(entry, "scale");
