@@ -130,18 +130,13 @@ OfflineResult runWithProgress(const RobotModel& model, const Recording& rec,
   return runOffline(model, rec, o, {}, p.callback());
 }
 
-// Writes text to path through the one atomic writer (nothing half-written, links kept).
-void writeAtomically(const std::string& path, const std::string& text) {
-  writeFileAtomically(path, text);
-}
-
 // The HTML report of `parts` to `path` (atomically); its path and size to `os`.
 void writeReport(const std::string& path, const std::vector<ReportRecording>& parts,
                  const ReportOptions& options, std::ostream& os) {
   Progress p("report");
   const std::string html = makeReport(parts, options);
   p.done();
-  writeAtomically(path, html);
+  writeFileAtomically(path, html);
   os << "report: wrote " << path << " (" << parts.size() << " recording"
      << (parts.size() == 1 ? "" : "s") << ", " << fmt("%.0f", html.size() / 1024.0)
      << " KiB; open it in a browser, it needs no network)\n";

@@ -100,8 +100,6 @@ class Progress {
 Recording loadWithProgress(const std::string& dir);
 OfflineResult runWithProgress(const RobotModel& model, const Recording& rec,
                               const OfflineOptions& o, const std::string& label);
-/// Writes text to path through the one atomic writer (nothing half-written, links kept).
-void writeAtomically(const std::string& path, const std::string& text);
 /// The HTML report of parts to path (atomically); its path and size to os.
 void writeReport(const std::string& path, const std::vector<ReportRecording>& parts,
                  const ReportOptions& options, std::ostream& os);

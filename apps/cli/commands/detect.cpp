@@ -44,7 +44,7 @@ int runDetect(const DetectArgs& a) {
       text += "," + std::to_string(static_cast<int>(r.in_collision[i])) + "," +
               std::to_string(r.link[i]) + "\n";
     }
-    writeAtomically(a.trace_file, text);
+    writeFileAtomically(a.trace_file, text);
   }
   const std::string method = std::string("threshold");
   const double t_last = rec.samples.back().t;
@@ -53,7 +53,7 @@ int runDetect(const DetectArgs& a) {
     lines += eventToJson(e, model.dof(), method, a.common.estimator,
                          options.monitor.detector.continuous_after_s, t_last) +
              "\n";
-  if (!a.events_file.empty()) writeAtomically(a.events_file, lines);
+  if (!a.events_file.empty()) writeFileAtomically(a.events_file, lines);
 
   const JointVector th = withModelDefaults(model, options.monitor.detector).thresholds;
   const DetectionMetrics m =

@@ -335,7 +335,7 @@ int runLocalize(const LocalizeArgs& a) {
   }
   std::string lines;
   for (const auto& d : done) lines += d.lines;
-  if (!a.events_file.empty()) writeAtomically(a.events_file, lines);
+  if (!a.events_file.empty()) writeFileAtomically(a.events_file, lines);
   if (a.json)
     writeResults(std::cout, rows);
   else
