@@ -56,7 +56,15 @@ void DetectionResult::write(py::ssize_t i, const MonitorOutput& out) {
   }
 }
 
-OwnedOutput::OwnedOutput(const MonitorOutput& o) : out(o) {
+OwnedOutput::OwnedOutput(const MonitorOutput& o) { own(o); }
+
+OwnedOutput& OwnedOutput::operator=(const OwnedOutput& o) {
+  if (this != &o) own(o.out);
+  return *this;
+}
+
+void OwnedOutput::own(const MonitorOutput& o) {
+  out = o;
   if (o.event) event = *o.event;
   if (o.thresholds) thresholds = *o.thresholds;
   if (o.offset) offset = *o.offset;

@@ -48,6 +48,14 @@ struct OwnedOutput {
   Event event;
   JointVector thresholds, offset;
   explicit OwnedOutput(const MonitorOutput& o);
+  // A copy points into its own members (pybind11 moves the returned object onto the heap: the
+  // implicit copy kept pointers into the temporary it came from).
+  OwnedOutput(const OwnedOutput& o) : OwnedOutput(o.out) {}
+  OwnedOutput& operator=(const OwnedOutput& o);
+  ~OwnedOutput() = default;
+
+ private:
+  void own(const MonitorOutput& o);  // copies o and what it points to, pointing at the copies
 };
 
 }  // namespace proprio::python
