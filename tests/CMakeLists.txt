@@ -46,7 +46,7 @@ proprio_add_test(test_cli apps/cli_test.cpp apps/realdata_test.cpp apps/robustne
 add_dependencies(test_cli proprio)
 proprio_add_test(test_sim sim/simulator_test.cpp sim/validate_test.cpp)
 target_link_libraries(test_sim PRIVATE mujoco::mujoco)
-proprio_add_test(test_localization localization/localization_test.cpp)
+proprio_add_test(test_localization localization/localization_test.cpp localization/rise_test.cpp)
 target_link_libraries(test_localization PRIVATE mujoco::mujoco)
 proprio_add_test(test_learn learn/learning_test.cpp learn/learned_test.cpp)
 proprio_add_test(test_live live/live_input_test.cpp live/event_localizer_test.cpp)

@@ -2,6 +2,7 @@
 // delay) and per frame (accuracy), and the threshold isolation's link accuracy.
 #pragma once
 
+#include <array>
 #include <map>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "proprio/localization_method.h"
 #include "proprio/offline.h"
 #include "proprio/recording.h"
+#include "proprio/rise.h"
 #include "proprio/robot_model.h"
 
 namespace proprio {
@@ -151,6 +153,11 @@ struct LocalizationRun {
   double link_log_loss = 0.0, link_confidence = 0.0;
   JointVector tau_err2_sum, tau_true2_sum;
   int tau_count = 0;
+  /// Hard/soft by the rise (RiseOptions::hard_below_s) against the label at the peak, over the
+  /// events with a hardness label and a measured rise: rise_confusion[true][called], 0 hard,
+  /// 1 soft; its accuracy and balanced accuracy (NaN without any).
+  std::array<std::array<int, 2>, 2> rise_confusion{};
+  double rise_hardness_accuracy = 0.0, rise_hardness_balanced = 0.0;
 };
 
 /// The figures of a run (rmse_*, link_accuracy, medians, timing) from its counts and raw values.
@@ -195,6 +202,9 @@ struct EventTorqueOptions {
   TorqueBaseline baseline;
   /// Surface method: also estimate every sample of each event, warm-started (for timing).
   bool track = false;
+  /// How each event's rise is measured (ContactEstimate::rise_s; set observer_gain to
+  /// observerLagGain of the monitor's options).
+  RiseOptions rise;
 };
 
 /// Estimates each detected event's contact at the sample of its largest |τ_ext,i| / th_i.

@@ -7,12 +7,14 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <memory>
 #include <vector>
 
 #include "proprio/localization.h"
 #include "proprio/localization_method.h"
 #include "proprio/monitor.h"
+#include "proprio/rise.h"
 
 namespace proprio {
 
@@ -37,6 +39,9 @@ struct EventLocalizerOptions {
   /// measured is that of τ_ext less its baseline at each quiet sample. The window holds at
   /// most the last kRing samples (1 s at 1 kHz).
   TorqueBaseline baseline;
+  /// How each event's rise is measured (ContactEstimate::rise_s, from rise.window_s after its
+  /// start; set rise.observer_gain to observerLagGain of the monitor's options).
+  RiseOptions rise;
   static constexpr int kRing = 1024;
 };
 
@@ -65,6 +70,9 @@ class EventLocalizer {
   /// @return the time of the current (or last) event's torque peak so far, s: where the final
   ///   estimate is
   double peakTime() const { return peak_t_; }
+  /// @return the current (or last) event's rise, s: NaN until RiseOptions::window_s after its
+  ///   start (or its end, if sooner), and when it could not be measured
+  double rise() const { return rise_s_; }
   /// @return the measured noise per joint, N·m (empty until noise_min_s of quiet samples)
   JointVector jointNoise() const;
   /// Forgets the current event (not the measured noise).
@@ -112,6 +120,14 @@ class EventLocalizer {
   void startBaseline(double t_start);
   void addQuiet(const Sample& sample, const JointVector& tau_ext);
   void localize(const JointVector& q, const JointVector& tau_ext, bool warm);
+  // The rise: the event's first sample (by seq), the first sample after the previous event,
+  // and whether it was measured yet.
+  long first_seq_ = 0, after_event_seq_ = 0;
+  bool rise_measured_ = false;
+  double rise_s_ = std::numeric_limits<double>::quiet_NaN();
+  void startRise(double t_start);
+  void measureRise(double t, const Event& event, bool ended);
+  long firstSeqAfter(double t) const;  // the oldest seq in the ring whose time is after t
 };
 
 }  // namespace proprio

@@ -70,6 +70,9 @@ struct ContactEstimate {
   /// The time at which point and force hold (the sample the torque was taken at; an event's
   /// torque peak), s; NaN when the caller gave none (SurfaceLocalizer knows no time).
   double t = std::numeric_limits<double>::quiet_NaN();
+  /// The 10-90 % rise of the event's torque, the estimator's lag removed (rise.h), s; NaN when
+  /// not measured (SurfaceLocalizer alone does not: localizeEvents and EventLocalizer do).
+  double rise_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct LocalizerOptions {

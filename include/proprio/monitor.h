@@ -30,6 +30,13 @@ struct MonitorOptions {
   SampleLimits limits;
 };
 
+/// The gain of the lag the monitor's τ_ext carries (rise.h's RiseOptions::observer_gain): the
+/// momentum observer's K; 0 for the direct estimate and for the robot's own (whose filter
+/// proprio does not know).
+/// @param options the monitor's options (estimator and observer gain)
+/// @return K, 1/s, or 0
+double observerLagGain(const MonitorOptions& options);
+
 /// The detector options with the model's default thresholds filled in where none are given.
 /// @param model the robot whose RobotDefaults fill the gaps
 /// @param d the options as given

@@ -23,7 +23,7 @@ struct ReportOptions {
   /// The surface localizer at each event's torque peak, as `proprio localize` runs it: the
   /// noise per joint measured on each recording's quiet samples unless joint_noise_nm is set.
   LocalizerOptions localizer;
-  EventTorqueOptions torque{0.02, TorqueBaseline{}, false};
+  EventTorqueOptions torque{0.02, TorqueBaseline{}, false, RiseOptions{}};
   /// A learned model set for each event's classes: "" the robot's shipped set (none when it has
   /// none), "none" no classes.
   std::string models_dir;

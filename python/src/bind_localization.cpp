@@ -70,6 +70,10 @@ void bindEstimate(py::module_& m) {
           "t", [](const PyEstimate& p) { return p.e.t; },
           "Time the estimate holds at (an event's torque peak), s; NaN "
           "when unknown.")
+      .def_property_readonly(
+          "rise_s", [](const PyEstimate& p) { return p.e.rise_s; },
+          "The 10-90 % rise of the event's torque, the observer's lag removed, s; NaN when "
+          "not measured.")
       .def_property_readonly("us", [](const PyEstimate& p) { return p.e.us; })
       .def("__repr__", [](const PyEstimate& p) {
         if (!p.e.valid) return std::string("<proprio.ContactEstimate (none)>");
@@ -220,6 +224,9 @@ py::dict figuresOf(const LocalizationRun& run) {
   d["confusion"] = run.confusion;
   d["us_median"] = run.us_median;
   d["us_p95"] = run.us_p95;
+  d["hardness_by_rise_accuracy"] = run.rise_hardness_accuracy;
+  d["hardness_by_rise_balanced"] = run.rise_hardness_balanced;
+  d["rise_confusion"] = run.rise_confusion;
   return d;
 }
 
@@ -239,6 +246,7 @@ PyLocalization localize(const PyRecording& rec, const RobotModel* model_arg,
   EventTorqueOptions torque;
   torque.average_s = average_s;
   torque.baseline = {baseline_s, baseline_gap_s};
+  torque.rise.observer_gain = observerLagGain(o.monitor);
   LocalizationRun run;
   OfflineResult det;
   JointVector quiet;
@@ -283,7 +291,13 @@ void bindEventLocalizer(py::module_& m) {
           [](EventLocalizerOptions& o, double v) { o.baseline.window_s = v; })
       .def_property(
           "baseline_gap_s", [](const EventLocalizerOptions& o) { return o.baseline.gap_s; },
-          [](EventLocalizerOptions& o, double v) { o.baseline.gap_s = v; });
+          [](EventLocalizerOptions& o, double v) { o.baseline.gap_s = v; })
+      .def_property(
+          "rise_window_s", [](const EventLocalizerOptions& o) { return o.rise.window_s; },
+          [](EventLocalizerOptions& o, double v) { o.rise.window_s = v; })
+      .def_property(
+          "rise_observer_gain", [](const EventLocalizerOptions& o) { return o.rise.observer_gain; },
+          [](EventLocalizerOptions& o, double v) { o.rise.observer_gain = v; });
   py::class_<PyEventLocalizer>(m, "EventLocalizer",
                                "Localizes a CollisionMonitor's events as they happen: update() "
                                "after each CollisionMonitor.update with the same sample.")

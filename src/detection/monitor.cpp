@@ -6,6 +6,11 @@
 
 namespace proprio {
 
+double observerLagGain(const MonitorOptions& options) {
+  return options.estimator == EstimatorKind::kMomentum ? options.estimator_options.observer_gain
+                                                       : 0.0;
+}
+
 DetectorOptions withModelDefaults(const RobotModel& model, DetectorOptions d) {
   if (d.thresholds.size() == 0) d.thresholds = model.defaults().thresholds;
   if (!d.adaptive.enabled) d.adaptive.enabled = model.defaults().adaptive_thresholds;

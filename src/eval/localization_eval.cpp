@@ -61,6 +61,29 @@ std::vector<size_t> eventFrames(const std::vector<JointVector>& tau_ext,
   return frames;
 }
 
+// Hard/soft by the rise of an event against the hardness label at its peak sample.
+void scoreRise(LocalizationRun& run, const Recording& rec, size_t peak, double rise_s,
+               const RiseOptions& options) {
+  const char* called = riseHardness(rise_s, options);
+  if (called == nullptr || !rec.meta.labelled || peak >= rec.truth.size()) return;
+  const std::string& label = rec.truth[peak].hardness;
+  if (label != "hard" && label != "soft") return;
+  ++run.rise_confusion[label == "hard" ? 0 : 1][std::string(called) == "hard" ? 0 : 1];
+}
+
+// The rise of the event whose first sample is `first`, reading τ_ext back to `begin`.
+double eventRise(const Recording& rec, const std::vector<JointVector>& tau_ext, size_t begin,
+                 size_t first, size_t last, const JointVector& baseline,
+                 const JointVector& thresholds, const RiseOptions& options) {
+  const JointVector inv = thresholds.cwiseInverse();
+  return torqueRise(
+      static_cast<long>(begin), static_cast<long>(first),
+      static_cast<long>(std::min(last, tau_ext.size())),
+      [&](long k) { return rec.samples[static_cast<size_t>(k)].t; },
+      [&](long k) -> const JointVector& { return tau_ext[static_cast<size_t>(k)]; }, baseline, inv,
+      options);
+}
+
 // The estimate `est` of an event at sample `peak` against the labels there: counts, errors
 // and the confusion matrix into `run`; `used` is the torque the estimate was given.
 void scoreEstimate(LocalizationRun& run, const RobotModel& model, const Recording& rec, size_t peak,
@@ -194,9 +217,12 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
                                  rec.samples.size());
     baseline = baselineBefore(rec, tau_ext, e.t_start, previous_end + torque.baseline.gap_s,
                               torque.baseline);
+    const size_t begin = std::isfinite(previous_end) ? indexAt(rec, previous_end) : 0;
     previous_end = e.ongoing() ? std::numeric_limits<double>::infinity() : e.t_end;
     const size_t peak = torquePeak(tau_ext, thresholds, first, last);
     if (peak >= tau_ext.size()) continue;
+    const double rise_s =
+        eventRise(rec, tau_ext, begin, first, last, baseline, thresholds, torque.rise);
     if (torque.track && method == LocalizationMethod::kSurface) {
       ContactEstimate previous;
       for (size_t i = first; i < last; ++i) {
@@ -219,6 +245,8 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
       est = estimate(peak, nullptr);
     }
     est.t = rec.samples[peak].t;
+    est.rise_s = rise_s;
+    scoreRise(run, rec, peak, rise_s, torque.rise);
     run.us.push_back(est.us);
     run.estimates.push_back(est);
     run.sample.push_back(peak);
@@ -257,6 +285,15 @@ void computeFigures(LocalizationRun& run) {
   run.us_max = run.us.empty() ? std::numeric_limits<double>::quiet_NaN()
                               : *std::max_element(run.us.begin(), run.us.end());
   run.estimates_made = static_cast<long>(run.us.size());
+  const auto& c = run.rise_confusion;
+  const int hard = c[0][0] + c[0][1], soft = c[1][0] + c[1][1];
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  run.rise_hardness_accuracy =
+      hard + soft > 0 ? static_cast<double>(c[0][0] + c[1][1]) / (hard + soft) : nan;
+  run.rise_hardness_balanced =
+      hard > 0 && soft > 0
+          ? 0.5 * (static_cast<double>(c[0][0]) / hard + static_cast<double>(c[1][1]) / soft)
+          : nan;
 }
 
 LocalizationRun combineRuns(const std::vector<LocalizationRun>& runs) {
@@ -278,6 +315,8 @@ LocalizationRun combineRuns(const std::vector<LocalizationRun>& runs) {
     all.probability_evaluated += r.probability_evaluated;
     all.log_loss_sum += r.log_loss_sum;
     all.confidence_sum += r.confidence_sum;
+    for (size_t a = 0; a < 2; ++a)
+      for (size_t b = 0; b < 2; ++b) all.rise_confusion[a][b] += r.rise_confusion[a][b];
     append(all.point_err2, r.point_err2);
     append(all.l_err2, r.l_err2);
     append(all.force_err2, r.force_err2);

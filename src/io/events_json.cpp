@@ -40,6 +40,8 @@ std::string eventToJson(const Event& e, int dof, const std::string& method,
     j["residual"] = estimate->residual;
     // When the point and force hold (the arm moves during a contact).
     if (std::isfinite(estimate->t)) j["t_peak"] = estimate->t;
+    // How fast its torque rose, 10-90 %, the estimator's lag removed (rise.h).
+    if (std::isfinite(estimate->rise_s)) j["rise_s"] = estimate->rise_s;
     j["ambiguous"] = estimate->ambiguous;
     json alts = json::array();
     for (const auto& a : estimate->alternatives)

@@ -1,6 +1,7 @@
 #include "proprio/event_localizer.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace proprio {
 
@@ -87,6 +88,31 @@ void EventLocalizer::startBaseline(double t_start) {
   if (count > 0) baseline_ /= count;
 }
 
+void EventLocalizer::startRise(double t_start) {
+  rise_measured_ = false;
+  rise_s_ = std::numeric_limits<double>::quiet_NaN();
+  first_seq_ = firstSeqAfter(std::nextafter(t_start, -1e300));  // the first at t_start or later
+}
+
+long EventLocalizer::firstSeqAfter(double t) const {
+  long k = seq_;
+  while (k > std::max(0L, seq_ - EventLocalizerOptions::kRing) && ringT(k - 1) > t) --k;
+  return k;
+}
+
+void EventLocalizer::measureRise(double t, const Event& event, bool ended) {
+  if (rise_measured_ || (!ended && t < ringT(first_seq_) + options_.rise.window_s)) return;
+  rise_measured_ = true;
+  const long oldest = std::max(0L, seq_ - EventLocalizerOptions::kRing);
+  if (first_seq_ < oldest) return;  // the event's start left the ring
+  // An event that ended within the window: its samples up to its end (as localizeEvents).
+  const long end = ended ? firstSeqAfter(event.t_end) : seq_;
+  rise_s_ = torqueRise(
+      std::max(oldest, after_event_seq_), first_seq_, end, [this](long k) { return ringT(k); },
+      [this](long k) -> const JointVector& { return ringTau(k); }, baseline_, inv_thresholds_,
+      options_.rise);
+}
+
 void EventLocalizer::addQuiet(const Sample& sample, const JointVector& tau_ext_in) {
   JointVector tau_ext = tau_ext_in;
   const TorqueBaseline& b = options_.baseline;
@@ -128,6 +154,8 @@ void EventLocalizer::reset() {
   estimate_ = ContactEstimate{};
   peak_ratio_ = -1.0;
   baseline_.setZero();
+  rise_measured_ = false;
+  rise_s_ = std::numeric_limits<double>::quiet_NaN();
 }
 
 void EventLocalizer::localize(const JointVector& q, const JointVector& tau_ext, bool warm) {
@@ -168,7 +196,9 @@ bool EventLocalizer::update(const Sample& sample, const MonitorOutput& out) {
     peak_ratio_ = -1.0;
     estimate_ = ContactEstimate{};
     startBaseline(out.event->t_start);
+    startRise(out.event->t_start);
   }
+  measureRise(sample.t, *out.event, tr == Transition::kEnded);
   const double w = options_.average_s + 1e-9;
   if (tr != Transition::kEnded && ratio > peak_ratio_) {
     peak_ratio_ = ratio;
@@ -192,13 +222,16 @@ bool EventLocalizer::update(const Sample& sample, const MonitorOutput& out) {
     if (peak_count_ > 0) peak_tau_ = peak_sum_ / peak_count_;
     localize(peak_q_, peak_tau_ - baseline_, false);
     estimate_.t = peak_t_;
+    estimate_.rise_s = rise_s_;
     endWindow(out.event->t_end);
+    after_event_seq_ = firstSeqAfter(std::nextafter(out.event->t_end, -1e300));
     return true;
   }
   if (tr != Transition::kStarted && sample.t - last_t_ < options_.period_s) return false;
   last_t_ = sample.t;
   localize(sample.q, out.tau_ext - baseline_, tr != Transition::kStarted);
   estimate_.t = sample.t;
+  estimate_.rise_s = rise_s_;
   return true;
 }
 

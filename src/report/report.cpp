@@ -363,8 +363,10 @@ Analysis analyze(const ReportRecording& r, const ReportOptions& o,
     LocalizerOptions lo = o.localizer;
     const JointVector quiet = quietTorqueRms(rec, det.result, 0.3, 200, o.torque.baseline);
     if (lo.joint_noise_nm.size() == 0 && quiet.size() == dof) lo.joint_noise_nm = quiet;
+    EventTorqueOptions torque = o.torque;
+    torque.rise.observer_gain = observerLagGain(o.offline.monitor);
     a.localization =
-        localizeEvents(model, rec, det.result, th, LocalizationMethod::kSurface, lo, o.torque);
+        localizeEvents(model, rec, det.result, th, LocalizationMethod::kSurface, lo, torque);
     estimates = a.localization.estimates;
   }
   const std::vector<TruthEvent> truth =

@@ -2,6 +2,7 @@
 // malloc, MuJoCo's included) is counted while CollisionMonitor::update runs.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <tuple>
 
@@ -95,16 +96,23 @@ TEST(NoAllocation, InEventLocalizerUpdateWithTheSurfaceMethod) {
   CollisionMonitor mon(model);
   EventLocalizerOptions eo;
   eo.noise_min_s = 0.5;
+  eo.rise.observer_gain = observerLagGain(mon.options());
   EventLocalizer loc(model, mon.options().detector.thresholds, eo);
-  int estimates = 0;
+  int estimates = 0, rises = 0;
   size_t allocations = 0;
   {
     test::CountAllocations guard;
-    for (const Sample& s : rec.samples) estimates += loc.update(s, mon.update(s)) ? 1 : 0;
+    for (const Sample& s : rec.samples) {
+      const MonitorOutput& out = mon.update(s);
+      if (!loc.update(s, out)) continue;
+      ++estimates;
+      rises += out.detection.transition == Transition::kEnded && std::isfinite(loc.rise());
+    }
     allocations = guard.count();
   }
   EXPECT_EQ(allocations, 0u);
   EXPECT_GT(estimates, 4);
+  EXPECT_GT(rises, 1);                    // each event's rise was measured too
   EXPECT_EQ(loc.jointNoise().size(), 7);  // the measured noise was in use
 }
 

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "proprio/evaluation.h"
 #include "proprio/offline.h"
 #include "proprio/synthetic.h"
@@ -99,6 +101,7 @@ TEST(EventLocalizer, FinalEstimateIsTheOfflineOneAtTheAveragedPeak) {
   oo.keep_tau_ext = true;
   const OfflineResult det = runOffline(model, rec, oo);
   ASSERT_GE(det.events.size(), 3u);
+  int rises = 0;
   for (const double average_s : {0.0, 0.02})
     for (const TorqueBaseline baseline : {TorqueBaseline{0.0, 0.1}, TorqueBaseline{}}) {
       SCOPED_TRACE(average_s);
@@ -117,15 +120,22 @@ TEST(EventLocalizer, FinalEstimateIsTheOfflineOneAtTheAveragedPeak) {
       }
       const LocalizationRun run =
           localizeEvents(model, rec, det, th, LocalizationMethod::kSurface, {},
-                         EventTorqueOptions{average_s, baseline, false});
+                         EventTorqueOptions{average_s, baseline, false, RiseOptions{}});
       ASSERT_EQ(finals.size(), run.estimates.size());
       for (size_t i = 0; i < finals.size(); ++i) {
         ASSERT_EQ(finals[i].valid, run.estimates[i].valid) << "event " << i;
         EXPECT_EQ(finals[i].link, run.estimates[i].link) << "event " << i;
         EXPECT_LT((finals[i].point - run.estimates[i].point).norm(), 1e-9) << "event " << i;
         EXPECT_EQ(finals[i].t, run.estimates[i].t) << "event " << i;
+        // The rise, from the ring as from the whole recording.
+        ASSERT_EQ(std::isnan(finals[i].rise_s), std::isnan(run.estimates[i].rise_s)) << i;
+        if (!std::isnan(finals[i].rise_s)) {
+          EXPECT_NEAR(finals[i].rise_s, run.estimates[i].rise_s, 1e-12) << "event " << i;
+          ++rises;
+        }
       }
     }
+  EXPECT_GT(rises, 8);  // most events have a rise
 }
 
 }  // namespace

@@ -102,7 +102,7 @@ def test_dynamics_against_numerical_derivatives(iiwa):
 def test_event_localizer_beside_the_monitor(mixed_dir, iiwa):
     rec = proprio.Recording.load(mixed_dir)
     monitor = proprio.CollisionMonitor(iiwa)
-    loc = proprio.EventLocalizer(iiwa, monitor.options.thresholds)
+    loc = proprio.EventLocalizer(iiwa, monitor.options.thresholds, rise_observer_gain=40.0)
     finals = []
     for i in range(len(rec)):
         out = monitor.update(rec.t[i], rec.q[i], rec.dq[i], rec.tau[i])
@@ -110,6 +110,12 @@ def test_event_localizer_beside_the_monitor(mixed_dir, iiwa):
             finals.append(loc.estimate)
     assert finals and all(1 <= e.link <= 7 for e in finals if e.valid)
     assert loc.joint_noise is not None and loc.joint_noise.shape == (7,)
+    # Each event's rise, streamed, is the one `proprio.localize` measures on the whole recording.
+    offline = {round(e.t, 9): e.rise_s for e in proprio.localize(rec).estimates}
+    rises = [(offline[round(e.t, 9)], e.rise_s) for e in finals if round(e.t, 9) in offline]
+    assert len(rises) >= 3 and sum(np.isfinite(b) for _, b in rises) >= 3
+    for a, b in rises:
+        assert (np.isnan(a) and np.isnan(b)) or abs(a - b) < 1e-9
 
 
 def test_long_calls_release_the_gil(mixed_dir):

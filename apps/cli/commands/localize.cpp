@@ -51,6 +51,7 @@ struct LocalizeArgs {
   // is subtracted.
   double baseline_ms = 1000.0 * TorqueBaseline{}.window_s;
   double baseline_gap_ms = 1000.0 * TorqueBaseline{}.gap_s;
+  double rise_window_ms = 1000.0 * RiseOptions{}.window_s;  // the rise's peak within this
   double relative_noise = LocalizerOptions{}.relative_noise;
   double link_temperature = LocalizerOptions{}.link_temperature;
   bool calibrate_held_out = false;  // each recording with a calibration fitted on the others
@@ -93,6 +94,12 @@ std::string runSummaryLine(LocalizationMethod method, const LocalizationRun& run
         << fmt("%.1f", run.force_angle_deg_median) << " deg";
   out << "; " << fmt("%.0f", run.us_median) << " us per estimate (p95 " << fmt("%.0f", run.us_p95)
       << ", max " << fmt("%.0f", run.us_max) << ")\n";
+  const auto& c = run.rise_confusion;
+  if (labelled && c[0][0] + c[0][1] + c[1][0] + c[1][1] > 0)
+    out << "localize: hard/soft by the rise: " << fmt("%.3f", run.rise_hardness_accuracy)
+        << " (balanced " << fmt("%.3f", run.rise_hardness_balanced) << "); hard called hard "
+        << c[0][0] << " of " << c[0][0] + c[0][1] << ", soft called soft " << c[1][1] << " of "
+        << c[1][0] + c[1][1] << "\n";
   // Per true link, where its events went (the links that had any).
   for (size_t k = 1; k < run.confusion.size(); ++k) {
     int total = 0;
@@ -129,6 +136,8 @@ LocalizedRecording localizeRecording(const LocalizeArgs& a, const std::string& d
   torque.average_s = a.average_ms / 1000.0;
   torque.baseline = {a.baseline_ms / 1000.0, a.baseline_gap_ms / 1000.0};
   torque.track = a.track;
+  torque.rise.window_s = a.rise_window_ms / 1000.0;
+  torque.rise.observer_gain = a.oracle_torque ? 0.0 : observerLagGain(options.monitor);
   const JointVector quiet_rms = quietTorqueRms(rec, det, 0.3, 200, torque.baseline);
   if (a.oracle_torque) {
     if (!rec.meta.labelled)
@@ -227,6 +236,14 @@ void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method
         method == LocalizationMethod::kPaper ? std::optional<double>(kPaperRmseCm) : std::nullopt,
         run.point_evaluated);
     add("localization", "force_rmse_n", run.force_rmse_n, std::nullopt, run.point_evaluated);
+    const auto& c = run.rise_confusion;
+    const long rise_n = c[0][0] + c[0][1] + c[1][0] + c[1][1];
+    if (rise_n > 0) {
+      add("classification", "hardness_by_rise_accuracy", run.rise_hardness_accuracy, std::nullopt,
+          rise_n);
+      add("classification", "hardness_by_rise_balanced", run.rise_hardness_balanced, std::nullopt,
+          rise_n);
+    }
     add("localization", "force_angle_deg_median", run.force_angle_deg_median, std::nullopt,
         run.point_evaluated);
     for (size_t k = 1; k < run.rmse_point_cm_by_link.size(); ++k)
@@ -385,6 +402,12 @@ void addLocalize(CLI::App& app, Commands& commands) {
       ->add_option("--baseline-gap", loc->baseline_gap_ms,
                    "The --baseline window ends this many ms before the event's first sample "
                    "over threshold (the contact's rise comes before it)")
+      ->capture_default_str();
+  c_loc
+      ->add_option("--rise-window", loc->rise_window_ms,
+                   "Each event's rise (rise_s) goes to its torque peak within this many ms of "
+                   "its first sample over threshold")
+      ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
   c_loc
       ->add_option("--relative-noise", loc->relative_noise,
