@@ -93,6 +93,7 @@ class CollisionNode {
       eo.method = loc == "paper" ? proprio::LocalizationMethod::kPaper
                                  : proprio::LocalizationMethod::kSurface;
       eo.period_s = param(pnh, "localize_period", eo.period_s);
+      eo.rise.window_s = param(pnh, "rise_window", eo.rise.window_s);
       eo.average_s = param(pnh, "localize_average", eo.average_s);
       eo.baseline.window_s = param(pnh, "localize_baseline", eo.baseline.window_s);
       eo.localizer.min_joint_noise_nm =
@@ -101,6 +102,8 @@ class CollisionNode {
           !(eo.baseline.window_s >= 0.0))
         throw proprio::Error(
             "parameters ~localize_average, ~localize_baseline and ~min_joint_noise must be >= 0");
+      if (!(eo.rise.window_s > 0.0)) throw proprio::Error("parameter ~rise_window must be > 0 (s)");
+      eo.rise.observer_gain = proprio::observerLagGain(monitor_->options());
       localizer_ = std::make_unique<proprio::EventLocalizer>(
           model_, monitor_->options().detector.thresholds, eo);
     }
@@ -297,6 +300,8 @@ class CollisionNode {
       msg.ambiguous = est->ambiguous;
       msg.residual = est->residual;
       msg.t_peak = est->t;
+      msg.has_rise = std::isfinite(est->rise_s);
+      msg.rise = msg.has_rise ? est->rise_s : 0.0;
       double total = 0.0;
       for (int k = 0; k < model_.dof(); ++k) total += est->link_probability[static_cast<size_t>(k)];
       if (total > 0.0)

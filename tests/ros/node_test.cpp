@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "proprio/calibration.h"
@@ -33,6 +34,7 @@ struct Expected {
   struct Ev {
     int id, link;
     double t_start, t_end;
+    double rise;  // NaN: none
   };
   std::vector<Ev> ended;
 };
@@ -41,7 +43,9 @@ Expected runOffline(const RobotModel& model, const std::vector<Message>& msgs,
                     double stamp_offset = 1000.0) {
   LiveInput input(model);
   CollisionMonitor monitor(model);
-  EventLocalizer loc(model, monitor.options().detector.thresholds);
+  EventLocalizerOptions eo;
+  eo.rise.observer_gain = observerLagGain(monitor.options());
+  EventLocalizer loc(model, monitor.options().detector.thresholds, eo);
   Expected x;
   for (const Message& m : msgs) {
     // The node sees the stamps, which have nanoseconds.
@@ -58,8 +62,10 @@ Expected runOffline(const RobotModel& model, const std::vector<Message>& msgs,
     if (out.status != Status::kOk || out.event == nullptr) continue;
     const bool est = loc.update(input.sample(), out);
     if (out.detection.transition == Transition::kEnded) {
-      const int link = est && loc.estimate().valid ? loc.estimate().link : out.event->link;
-      x.ended.push_back({out.event->id, link, out.event->t_start, out.event->t_end});
+      const bool located = est && loc.estimate().valid;
+      x.ended.push_back({out.event->id, located ? loc.estimate().link : out.event->link,
+                         out.event->t_start, out.event->t_end,
+                         located ? loc.estimate().rise_s : NAN});
     }
   }
   return x;
@@ -83,6 +89,9 @@ void expectSameEvents(const Expected& x, const std::vector<proprio_msgs::Collisi
     EXPECT_EQ(static_cast<int>(ended[i].link), x.ended[i].link) << i;
     EXPECT_NEAR(ended[i].t_start, x.ended[i].t_start, 1e-9) << i;
     EXPECT_NEAR(ended[i].t_end, x.ended[i].t_end, 1e-9) << i;
+    // Its rise, as the library measures it on the same stream.
+    ASSERT_EQ(static_cast<bool>(ended[i].has_rise), std::isfinite(x.ended[i].rise)) << i;
+    if (ended[i].has_rise) EXPECT_NEAR(ended[i].rise, x.ended[i].rise, 1e-9) << i;
   }
 }
 

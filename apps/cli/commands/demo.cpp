@@ -44,7 +44,15 @@ class Demo {
         args_(args),
         options_(options),
         run_(model, options, [this](const Event& e, Transition tr) { printEvent(e, tr); }),
-        where_(model, withModelDefaults(model, options.monitor.detector).thresholds) {}
+        where_(model, withModelDefaults(model, options.monitor.detector).thresholds,
+               whereOptions(options)) {}
+
+  // The localizer's defaults, each collision's rise measured without the observer's lag.
+  static EventLocalizerOptions whereOptions(const OfflineOptions& options) {
+    EventLocalizerOptions eo;
+    eo.rise.observer_gain = observerLagGain(options.monitor);
+    return eo;
+  }
 
   // The shipped learned models, when the robot has them: the SVM detector beside the threshold
   // one, and each collision's classes 200 ms after its start.
@@ -129,13 +137,23 @@ class Demo {
               << ", point (" << fmt("%.3f", e.point.x()) << ", " << fmt("%.3f", e.point.y()) << ", "
               << fmt("%.3f", e.point.z()) << ") m, " << fmt("%.0f", e.force.norm()) << " N"
               << (e.ambiguous ? " (ambiguous)" : "");
+    // A rise of 0: the torque rose faster than the observer's own step (an impulse-like strike).
+    const char* by_rise = riseHardness(e.rise_s, RiseOptions{});
+    if (by_rise)
+      std::cout << ", rise " << (e.rise_s > 0.0 ? fmt("%.0f", 1000.0 * e.rise_s) : "~0") << " ms ("
+                << by_rise << ")";
     if (at != truth_log_.end() && at->second.contact && at->second.has_point) {
       const TruthSample& t = at->second;
       const double err = 100.0 * (e.point - t.point).norm();
       std::cout << "   [truth: link " << t.link << ", " << fmt("%.1f", err) << " cm away, "
-                << fmt("%.0f", t.force.norm()) << " N]";
+                << fmt("%.0f", t.force.norm()) << " N" << (t.hardness.empty() ? "" : ", ")
+                << t.hardness << "]";
       ++where_judged_;
       where_right_ += e.link == t.link;
+      if (by_rise && !t.hardness.empty()) {
+        ++rise_judged_;
+        rise_right_ += t.hardness == by_rise;
+      }
       where_err_cm_.push_back(err);
     }
     std::cout << "\n" << std::flush;
@@ -180,7 +198,11 @@ class Demo {
     std::cout << "  where (surface method, at each detected collision's torque peak in contact): "
               << "link " << where_right_ << "/" << where_judged_ << ", point error median "
               << fmt("%.1f", median) << " cm, RMS "
-              << fmt("%.1f", std::sqrt(sq / static_cast<double>(where_err_cm_.size()))) << " cm\n";
+              << fmt("%.1f", std::sqrt(sq / static_cast<double>(where_err_cm_.size()))) << " cm";
+    if (rise_judged_ > 0)
+      std::cout << "; hard/soft by the rise (under 40 ms: hard) " << rise_right_ << "/"
+                << rise_judged_;
+    std::cout << "\n";
   }
 
   void printLearnedSummary(const Recording& rec, const DetectionMetrics& m) const {
@@ -205,7 +227,7 @@ class Demo {
   TruthSample recent_truth_;
   double recent_truth_t_ = -1e9, now_ = 0.0;
   std::vector<std::pair<double, TruthSample>> truth_log_;  // for the truth at a past peak
-  long where_judged_ = 0, where_right_ = 0;
+  long where_judged_ = 0, where_right_ = 0, rise_judged_ = 0, rise_right_ = 0;
   std::vector<double> where_err_cm_;
   std::vector<Event> learned_events_;
   std::vector<char> learned_state_;
