@@ -20,6 +20,8 @@ struct RiseOptions {
   /// rises 10-90 % over most of the window or more, so a soft push stays soft. Chosen on one
   /// force-push seed (70; 100 Hz, the momentum observer: 0.05, 0.06, 0.08, 0.1, 0.15, 0.2 s
   /// gave 0.844, 0.927, 0.927 (balanced 0.934), 0.896, 0.833, 0.781), reported on others.
+  /// For hard/soft, not an unbiased measurement: rises longer than the window read short
+  /// (0.2 s measures them closer; docs/learning.md).
   double window_s = 0.08;
   /// An event is "hard" when its rise is shorter than this, s (the simulator's definition).
   double hard_below_s = 0.04;

@@ -137,7 +137,7 @@ TEST_F(Cli, LocalizeEstimatesEachEventAndNamesBadOptions) {
   EXPECT_EQ(cells, results.at("rows")[0].at("n").get<double>());
   std::ifstream in(dir_ / "ev.jsonl");
   std::string line;
-  int with_point = 0;
+  int with_point = 0, with_rise = 0;
   while (std::getline(in, line)) {
     const auto e = nlohmann::json::parse(line);
     EXPECT_EQ(e.at("method"), "surface");
@@ -146,13 +146,23 @@ TEST_F(Cli, LocalizeEstimatesEachEventAndNamesBadOptions) {
     // The time the point holds: within the event.
     EXPECT_GE(e.at("t_peak").get<double>(), e.at("t_start").get<double>());
     EXPECT_LE(e.at("t_peak").get<double>(), e.at("t_end").get<double>());
+    // How fast its torque rose (10-90 %): no longer than the event had before its peak + 80 ms.
+    if (!e.contains("rise_s")) continue;
+    ++with_rise;
+    EXPECT_GE(e.at("rise_s").get<double>(), 0.0);
+    EXPECT_LT(e.at("rise_s").get<double>(),
+              e.at("t_end").get<double>() - e.at("t_start").get<double>() + 1.0);
   }
   EXPECT_GT(with_point, 0);
+  EXPECT_GT(with_rise, with_point / 2);
   const auto bad = runCli("localize --data " + rec + " --joint-noise 0.1,0.2");
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.err.find("--joint-noise: 2 values for a 7-joint robot"), std::string::npos)
       << bad.err;
   EXPECT_EQ(bad.out, "");
+  const auto bad_rise = runCli("localize --data " + rec + " --hard-rise -1");
+  EXPECT_NE(bad_rise.code, 0);
+  EXPECT_NE(bad_rise.err.find("--hard-rise"), std::string::npos) << bad_rise.err;
 }
 
 // localize over several recordings: one set of rows per scenario, the recordings combined

@@ -51,7 +51,8 @@ struct LocalizeArgs {
   // is subtracted.
   double baseline_ms = 1000.0 * TorqueBaseline{}.window_s;
   double baseline_gap_ms = 1000.0 * TorqueBaseline{}.gap_s;
-  double rise_window_ms = 1000.0 * RiseOptions{}.window_s;  // the rise's peak within this
+  double rise_window_ms = 1000.0 * RiseOptions{}.window_s;    // the rise's peak within this
+  double hard_rise_ms = 1000.0 * RiseOptions{}.hard_below_s;  // hard: a faster rise
   double relative_noise = LocalizerOptions{}.relative_noise;
   double link_temperature = LocalizerOptions{}.link_temperature;
   bool calibrate_held_out = false;  // each recording with a calibration fitted on the others
@@ -96,10 +97,11 @@ std::string runSummaryLine(LocalizationMethod method, const LocalizationRun& run
       << ", max " << fmt("%.0f", run.us_max) << ")\n";
   const auto& c = run.rise_confusion;
   if (labelled && c[0][0] + c[0][1] + c[1][0] + c[1][1] > 0)
-    out << "localize: hard/soft by the rise: " << fmt("%.3f", run.rise_hardness_accuracy)
-        << " (balanced " << fmt("%.3f", run.rise_hardness_balanced) << "); hard called hard "
-        << c[0][0] << " of " << c[0][0] + c[0][1] << ", soft called soft " << c[1][1] << " of "
-        << c[1][0] + c[1][1] << "\n";
+    out << "localize: hard/soft by the rise (hard under --hard-rise): "
+        << fmt("%.3f", run.rise_hardness_accuracy) << " (balanced "
+        << fmt("%.3f", run.rise_hardness_balanced) << "); hard called hard " << c[0][0] << " of "
+        << c[0][0] + c[0][1] << ", soft called soft " << c[1][1] << " of " << c[1][0] + c[1][1]
+        << "\n";
   // Per true link, where its events went (the links that had any).
   for (size_t k = 1; k < run.confusion.size(); ++k) {
     int total = 0;
@@ -137,6 +139,7 @@ LocalizedRecording localizeRecording(const LocalizeArgs& a, const std::string& d
   torque.baseline = {a.baseline_ms / 1000.0, a.baseline_gap_ms / 1000.0};
   torque.track = a.track;
   torque.rise.window_s = a.rise_window_ms / 1000.0;
+  torque.rise.hard_below_s = a.hard_rise_ms / 1000.0;
   torque.rise.observer_gain = a.oracle_torque ? 0.0 : observerLagGain(options.monitor);
   const JointVector quiet_rms = quietTorqueRms(rec, det, 0.3, 200, torque.baseline);
   if (a.oracle_torque) {
@@ -408,6 +411,12 @@ void addLocalize(CLI::App& app, Commands& commands) {
                    "Each event's rise (rise_s) goes to its torque peak within this many ms of "
                    "its first sample over threshold")
       ->check(CLI::Range(1.0, 1000.0))
+      ->capture_default_str();
+  c_loc
+      ->add_option("--hard-rise", loc->hard_rise_ms,
+                   "Score hard/soft by the rise against the labels: hard when an event's rise is "
+                   "under this many ms (the simulator's force pushes: 40)")
+      ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
   c_loc
       ->add_option("--relative-noise", loc->relative_noise,
