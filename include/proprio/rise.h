@@ -14,15 +14,17 @@ namespace proprio {
 /// How an event's rise is measured (defaults chosen on one simulated force-push seed, reported
 /// on others: docs/learning.md, "Hard/soft by the rise").
 struct RiseOptions {
-  /// The peak the rise goes to is sought within this of the event's first sample over
-  /// threshold, s: a push holds after its rise, and over the hold the arm's reaction moves
-  /// τ_ext's peak later (hard pushes then look slow). A push still rising at the window's end
-  /// rises 10-90 % over most of the window or more, so a soft push stays soft. Chosen on one
-  /// force-push seed (70; 100 Hz, the momentum observer: 0.05, 0.06, 0.08, 0.1, 0.15, 0.2 s
-  /// gave 0.844, 0.927, 0.927 (balanced 0.934), 0.896, 0.833, 0.781), reported on others.
-  /// For hard/soft, not an unbiased measurement: rises longer than the window read short
-  /// (0.2 s measures them closer; docs/learning.md).
-  double window_s = 0.08;
+  /// The peak the rise goes to is the largest max_i |τ_ext,i − b_i| / th_i from the event's
+  /// first sample over threshold until the first plateau — the first sample, plateau_s or more
+  /// after the start, at which that running peak is less than (1 + plateau_rise) times what it
+  /// was plateau_s before — or until window_s, s. A push holds after its rise, and over the hold
+  /// the arm's reaction moves τ_ext's peak later (a fixed window long enough for soft pushes
+  /// makes hard ones look slow; one short enough for hard ones cuts soft rises short).
+  /// Chosen on force-push seeds 70 and 71 (100 Hz, the momentum observer; docs/learning.md),
+  /// reported on others.
+  double window_s = 0.2;
+  double plateau_s = 0.03;
+  double plateau_rise = 0.1;
   /// An event is "hard" when its rise is shorter than this, s (the simulator's definition).
   double hard_below_s = 0.04;
   /// The momentum observer's gain K whose lag is removed from the measured rise, 1/s (0: the
@@ -52,11 +54,36 @@ inline const char* riseHardness(double rise_s, const RiseOptions& options) {
   return rise_s < options.hard_below_s ? "hard" : "soft";
 }
 
+/// The sample the rise goes to (RiseOptions::window_s): the running peak of ratio_at from
+/// `first` until its first plateau or the window's end.
+/// @param first the event's first sample over threshold
+/// @param end one past the newest sample that may be read
+/// @param time_at time of sample k, s
+/// @param ratio_at max_i |τ_ext,i − b_i| / th_i of sample k
+/// @param options the window and the plateau
+/// @return the peak's index
+template <typename TimeAt, typename RatioAt>
+long risePeak(long first, long end, const TimeAt& time_at, const RatioAt& ratio_at,
+              const RiseOptions& options) {
+  const double t0 = time_at(first);
+  long peak = first, lagging = first;
+  double best = -1.0, best_lagging = ratio_at(first);  // the running peak plateau_s ago
+  for (long k = first; k < end && time_at(k) <= t0 + options.window_s; ++k) {
+    const double ratio = ratio_at(k);
+    if (ratio > best) best = ratio, peak = k;
+    const double t = time_at(k);
+    if (t - t0 < options.plateau_s) continue;
+    while (lagging + 1 < k && time_at(lagging + 1) <= t - options.plateau_s)
+      best_lagging = std::max(best_lagging, ratio_at(++lagging));
+    if (best < (1.0 + options.plateau_rise) * best_lagging) break;
+  }
+  return peak;
+}
+
 /// The 10-90 % rise of an event's torque: τ_ext less the baseline, projected on its direction
-/// at the peak (the largest max_i |τ_ext,i − b_i| / th_i within window_s of the event's first
-/// sample), from the last sample below 10 % of the peak before it to the first at 90 % (times
-/// interpolated between samples), less the observer's lag as the rises of cascaded stages add
-/// in quadrature: sqrt(rise² − stepRise(K, dt)²), dt the mean sample period over the rise.
+/// at the peak (risePeak), from the last sample below 10 % of the peak before it to the first at 90
+/// % (times interpolated between samples), less the observer's lag as the rises of cascaded stages
+/// add in quadrature: sqrt(rise² − stepRise(K, dt)²), dt the mean sample period over the rise.
 /// Allocation-free; samples are read by index through two callables.
 /// @param begin the oldest sample that may be read (the 10 % crossing is sought back to it)
 /// @param first the event's first sample over threshold (index)
@@ -74,13 +101,10 @@ double torqueRise(long begin, long first, long end, const TimeAt& time_at, const
                   const RiseOptions& options) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   if (first < begin || first >= end) return nan;
-  const double t_last = time_at(first) + options.window_s;
-  long peak = first;
-  double best = -1.0;
-  for (long k = first; k < end && time_at(k) <= t_last; ++k) {
-    const double ratio = (tau_at(k) - baseline).cwiseAbs().cwiseProduct(inv_thresholds).maxCoeff();
-    if (ratio > best) best = ratio, peak = k;
-  }
+  auto ratio_at = [&](long k) {
+    return (tau_at(k) - baseline).cwiseAbs().cwiseProduct(inv_thresholds).maxCoeff();
+  };
+  const long peak = risePeak(first, end, time_at, ratio_at, options);
   const JointVector u = tau_at(peak) - baseline;
   const double P = u.norm();
   if (!(P > 0.0)) return nan;

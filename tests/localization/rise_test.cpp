@@ -54,7 +54,8 @@ double riseOf(const RampStream& s, const RiseOptions& o) {
 }
 
 // A linear ramp of duration T rises 10-90 % in 0.8 T; the observer's lag (ln 9 / K for a step)
-// comes off in quadrature.
+// comes off in quadrature. Without the plateau rule (the peak is the window's), exactly; with
+// it (the defaults), the peak is taken where the observer's approach flattens, a little early.
 TEST(Rise, RecoversARampThroughTheObserversLag) {
   for (const double rate : {1000.0, 100.0})
     for (const double ramp_s : {0.01, 0.03, 0.05, 0.1, 0.2}) {
@@ -62,6 +63,7 @@ TEST(Rise, RecoversARampThroughTheObserversLag) {
       SCOPED_TRACE(ramp_s);
       RiseOptions o;
       o.window_s = 0.4;
+      o.plateau_rise = 0.0;  // never a plateau
       // The torque itself: exact up to the interpolation between samples.
       EXPECT_NEAR(riseOf(ramp(ramp_s, rate, 0.0), o), 0.8 * ramp_s, rate < 500 ? 4e-3 : 1e-3);
       // Through the observer at K = 40 (a step rises in 55 ms), its lag removed.
@@ -71,6 +73,13 @@ TEST(Rise, RecoversARampThroughTheObserversLag) {
       // Without the correction a fast ramp reads as slow as the lag.
       o.observer_gain = 0.0;
       EXPECT_GT(riseOf(ramp(ramp_s, rate, 40.0), o), 0.95 * stepRise(40.0, 1.0 / rate));
+      // The defaults: short of the truth by at most 25 ms, and on the right side of 40 ms.
+      RiseOptions d;
+      d.observer_gain = 40.0;
+      const double rise = riseOf(ramp(ramp_s, rate, 40.0), d);
+      EXPECT_LE(rise, 0.8 * ramp_s + 0.006);
+      EXPECT_GE(rise, 0.8 * ramp_s - 0.025);
+      if (ramp_s != 0.05) EXPECT_STREQ(riseHardness(rise, d), ramp_s < 0.05 ? "hard" : "soft");
     }
 }
 

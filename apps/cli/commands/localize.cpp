@@ -408,8 +408,9 @@ void addLocalize(CLI::App& app, Commands& commands) {
       ->capture_default_str();
   c_loc
       ->add_option("--rise-window", loc->rise_window_ms,
-                   "Each event's rise (rise_s) goes to its torque peak within this many ms of "
-                   "its first sample over threshold")
+                   "Each event's rise (rise_s) goes to its running torque peak's first plateau "
+                   "(30 ms without 10 % more), or to its peak this many ms after its first "
+                   "sample over threshold if sooner")
       ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
   c_loc

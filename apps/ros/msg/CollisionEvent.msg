@@ -31,5 +31,5 @@ float64 residual              # localizer residual |tau - J^T F| / |tau|
 float64 t_peak                # when point and force hold, s (input time; has_point): the arm moves during a contact
 float64[] link_probabilities  # per link 1..n, the localizer's probability (has_point; empty for the paper method)
 bool has_rise
-float64 rise                  # 10-90 % rise of its torque, the observer's lag removed, s (has_rise; 80 ms after t_start)
+float64 rise                  # 10-90 % rise of its torque, the observer's lag removed, s (has_rise; 0.2 s after t_start)
 string json                   # the same event as a JSON Lines object (DATASET.md section 2)
