@@ -78,6 +78,8 @@ FileEvent parseEvent(const json& j, const Line& line, int dof) {
     est.point = line.vec3(j, "point");
     est.force = line.vec3(j, "force");
     est.t = e.t_peak;
+    est.rise_s = line.numberOf(j, "rise_s", false);
+    if (est.rise_s < 0.0) line.fail("'rise_s' " + j["rise_s"].dump() + " is negative");
     if (j.contains("ambiguous") && !j["ambiguous"].is_null() && !j["ambiguous"].is_boolean())
       line.fail("'ambiguous' is not true or false");  // json::value would throw its own error
     est.ambiguous =

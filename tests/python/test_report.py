@@ -83,6 +83,8 @@ def test_the_page_draws_what_the_recording_holds(report, tmp_path, mixed_dir):
     assert len(views) == min(len(events), 60) and all(int(v) > 5 for v in views)
     for table in ("summary-detection", "summary-localization", "summary-classes", "summary-paper"):
         assert 'class="%s"' % table in dom
+    # Each estimate's rise and what it says.
+    assert re.search(r"rise \d+ ms \((hard|soft) by the rise\)", dom)
 
 
 def test_a_screenshot_is_not_blank(report, tmp_path):
@@ -135,6 +137,14 @@ def test_bad_events_are_named_and_nothing_is_written(tmp_path, mixed_dir):
                        capture_output=True, text=True)
     assert p.returncode != 0
     assert "bad.jsonl:2: 't_start' is not a number" in p.stderr
+    assert not out.exists()
+    # A negative rise on an event with a point.
+    (tmp_path / "rise.jsonl").write_text(
+        '{"t_start": 1.0, "t_end": 2.0, "point": [0, 0, 1], "force": [1, 0, 0], "rise_s": -0.1}\n')
+    p = subprocess.run([os.environ["PROPRIO_CLI"], "report", "--data", mixed_dir, "--events",
+                        str(tmp_path / "rise.jsonl"), "--out", str(out)],
+                       capture_output=True, text=True)
+    assert p.returncode != 0 and "rise.jsonl:1: 'rise_s' -0.1 is negative" in p.stderr
     assert not out.exists()
 
 
