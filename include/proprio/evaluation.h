@@ -202,8 +202,8 @@ struct EventTorqueOptions {
   TorqueBaseline baseline;
   /// Surface method: also estimate every sample of each event, warm-started (for timing).
   bool track = false;
-  /// How each event's rise is measured (ContactEstimate::rise_s; set observer_gain to
-  /// observerLagGain of the monitor's options).
+  /// How each event's rise is measured (ContactEstimate::rise_s; observer_gain defaults to the
+  /// default monitor's: set it to observerLagGain of the monitor's options for any other).
   RiseOptions rise;
 };
 

@@ -40,7 +40,8 @@ struct EventLocalizerOptions {
   /// most the last kRing samples (1 s at 1 kHz).
   TorqueBaseline baseline;
   /// How each event's rise is measured (ContactEstimate::rise_s, from rise.window_s after its
-  /// start; set rise.observer_gain to observerLagGain of the monitor's options).
+  /// start; rise.observer_gain defaults to the default monitor's: set it to observerLagGain of
+  /// the monitor's options for any other).
   RiseOptions rise;
   static constexpr int kRing = 1024;
 };

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "proprio/estimator.h"
 #include "proprio/types.h"
 
 namespace proprio {
@@ -27,9 +28,10 @@ struct RiseOptions {
   double plateau_rise = 0.1;
   /// An event is "hard" when its rise is shorter than this, s (the simulator's definition).
   double hard_below_s = 0.04;
-  /// The momentum observer's gain K whose lag is removed from the measured rise, 1/s (0: the
-  /// estimate has no lag of its own to remove; observerLagGain gives it for a monitor).
-  double observer_gain = 0.0;
+  /// The momentum observer's gain K whose lag is removed from the measured rise, 1/s: the
+  /// default monitor's; 0 for an estimate with no lag of its own to remove (observerLagGain
+  /// gives it for a monitor's options: 0 for the direct and the robot's estimate).
+  double observer_gain = EstimatorOptions{}.observer_gain;
 };
 
 /// The 10-90 % rise of the discrete momentum observer's response to a step of external torque:

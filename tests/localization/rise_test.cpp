@@ -64,6 +64,7 @@ TEST(Rise, RecoversARampThroughTheObserversLag) {
       RiseOptions o;
       o.window_s = 0.4;
       o.plateau_rise = 0.0;  // never a plateau
+      o.observer_gain = 0.0;
       // The torque itself: exact up to the interpolation between samples.
       EXPECT_NEAR(riseOf(ramp(ramp_s, rate, 0.0), o), 0.8 * ramp_s, rate < 500 ? 4e-3 : 1e-3);
       // Through the observer at K = 40 (a step rises in 55 ms), its lag removed.
@@ -73,9 +74,9 @@ TEST(Rise, RecoversARampThroughTheObserversLag) {
       // Without the correction a fast ramp reads as slow as the lag.
       o.observer_gain = 0.0;
       EXPECT_GT(riseOf(ramp(ramp_s, rate, 40.0), o), 0.95 * stepRise(40.0, 1.0 / rate));
-      // The defaults: short of the truth by at most 25 ms, and on the right side of 40 ms.
-      RiseOptions d;
-      d.observer_gain = 40.0;
+      // The defaults (the default monitor's K = 40): short of the truth by at most 25 ms, and on
+      // the right side of 40 ms.
+      const RiseOptions d;
       const double rise = riseOf(ramp(ramp_s, rate, 40.0), d);
       EXPECT_LE(rise, 0.8 * ramp_s + 0.006);
       EXPECT_GE(rise, 0.8 * ramp_s - 0.025);
@@ -93,6 +94,7 @@ TEST(Rise, StepRiseOfTheDiscreteObserver) {
   // Sampled: 1 − 0.6^k reaches 10 % and 90 % of a step where the interpolated crossings say.
   RiseOptions o;
   o.window_s = 1.0;
+  o.observer_gain = 0.0;  // the raw rise
   const RampStream s = ramp(1e-6, 100.0, 40.0);
   EXPECT_NEAR(riseOf(s, o), stepRise(40.0, 0.01), 4e-3);
 }
@@ -101,6 +103,7 @@ TEST(Rise, UnknownWithoutAQuietSampleBeforeThePeakAndCappedByTheWindow) {
   const RampStream s = ramp(0.2, 1000.0, 0.0);
   RiseOptions o;
   o.window_s = 0.4;
+  o.observer_gain = 0.0;  // the torque itself
   const JointVector inv = JointVector::Constant(7, 1.0);
   auto time_at = [&](long k) { return s.t[static_cast<size_t>(k)]; };
   auto tau_at = [&](long k) -> const JointVector& { return s.tau[static_cast<size_t>(k)]; };
