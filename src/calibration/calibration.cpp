@@ -120,6 +120,10 @@ Calibration Calibration::fromJson(const std::string& text, const std::string& wh
   Calibration c;
   try {
     c.robot = j.at("robot").get<std::string>();
+    // A whole number first: a float such as 3.3e27 cast to an integer is undefined (found by
+    // fuzz_calibration).
+    if (!j.at("joints").is_number_integer())
+      throw Error(where + ": joints = " + j["joints"].dump() + " is not a whole number");
     const long long joints = j.at("joints").get<long long>();
     if (joints < 1 || joints > kMaxDof)
       throw Error(where + ": joints = " + std::to_string(joints) + " is not in 1.." +

@@ -227,6 +227,11 @@ TEST_F(CalibrationFit, FileRoundTripAndErrors) {
   expectError(
       R"({"format": "proprio-calibration", "robot": "iiwa14", "joints": 7, "parameters": [1, 2]})",
       "parameters");
+  // A joint count that is not a whole number (3.3e27 cast to an integer was undefined).
+  expectError(R"({"format": "proprio-calibration", "robot": "iiwa14", "joints": 3.3e27})",
+              "joints = 3.3e+27 is not a whole number");
+  expectError(R"({"format": "proprio-calibration", "robot": "iiwa14", "joints": 7.5})",
+              "is not a whole number");
   std::string text = c.toJson();
   const size_t at = text.find("\"parameters\": [");
   ASSERT_NE(at, std::string::npos);
