@@ -260,9 +260,14 @@ json estimateJson(const ContactEstimate& e, int dof) {
   json p = json::array();
   for (int k = 0; k < dof; ++k)
     p.push_back(rounded(e.link_probability[static_cast<size_t>(k)], 1e-4));
-  return {{"link", e.link},          {"point", vec3(e.point)},   {"force", vec3(e.force)},
-          {"s", rounded(e.s, 1e-4)}, {"ambiguous", e.ambiguous}, {"alternatives", alternatives},
-          {"link_probabilities", p}, {"t", nullable(e.t)},
+  return {{"link", e.link},
+          {"point", vec3(e.point)},
+          {"force", vec3(e.force)},
+          {"s", rounded(e.s, 1e-4)},
+          {"ambiguous", e.ambiguous},
+          {"alternatives", alternatives},
+          {"link_probabilities", p},
+          {"t", nullable(e.t)},
           {"rise_s", nullable(rounded(e.rise_s, 1e-4))}};
 }
 
