@@ -64,11 +64,9 @@ void EventLocalizer::endWindow(double t_end) {
   // The baseline window restarts with the first sample after the event's end + gap (as
   // localizeEvents' `not_before`).
   last_event_end_ = t_end;
-  long k = seq_;
-  while (k > std::max(0L, seq_ - EventLocalizerOptions::kRing) &&
-         ringT(k - 1) >= t_end + options_.baseline.gap_s)
-    --k;
-  window_head_ = window_tail_ = k;
+  // The first sample at t_end + gap or later.
+  window_head_ = window_tail_ =
+      firstSeqAfter(std::nextafter(t_end + options_.baseline.gap_s, -1e300));
   window_sum_.setZero();
 }
 
