@@ -39,7 +39,9 @@ struct AdaptiveThresholdOptions {
   /// An event whose largest |τ_ext,j − μ_j| / th_j has stayed below settle_fraction of its
   /// peak for settle_s has settled at a new offset (a torque sensor's hysteresis after a
   /// touch, a hand left resting lightly): μ is re-taken as the mean over that time, so the
-  /// event can end. A static load keeps most of its peak and is not touched. settle_s 0: never.
+  /// event ends (at the stretch's first sample: the 0.3 s below the fraction are already
+  /// longer than a release hold). A static load keeps most of its peak and is not touched.
+  /// settle_s 0: never.
   /// Each such shift of μ_j also lifts th_j to at least hysteresis_multiple × the largest shift
   /// seen on that joint (forgotten over window_s of quiet time): an offset that moves by that
   /// much after a contact is not a contact.
@@ -132,8 +134,13 @@ class AdaptiveThresholds {
   /// @param tau_ext the estimate, N·m
   /// @param state what the detector made of it
   /// @param event_peak_ratio the event's peak ratio so far (in an event)
-  void learn(double t, const JointVector& tau_ext, const DetectionState& state,
+  /// @return whether the event settled at this sample (μ re-taken): the contact is over, and
+  ///   the event ends at settleStart()
+  bool learn(double t, const JointVector& tau_ext, const DetectionState& state,
              double event_peak_ratio = 0.0);
+  /// @return the first sample of the stretch an event last settled over (learn returned
+  ///   true), s
+  double settleStart() const { return settle_start_; }
   /// @return whether enough quiet time was seen (warmup_s) for the learned thresholds
   bool ready() const { return quiet_s_ >= options_.warmup_s; }
   /// @return the thresholds in force, N·m
@@ -158,9 +165,9 @@ class AdaptiveThresholds {
   };
   Block current_, previous_;
   JointVector settle_sum_, hysteresis_;
-  double settle_time_ = 0.0;
+  double settle_time_ = 0.0, settle_start_ = 0.0;
   double quiet_s_ = 0.0, last_t_ = 0.0;
-  void settle(double dt, const JointVector& tau_ext, double event_peak_ratio);
+  bool settle(double t, double dt, const JointVector& tau_ext, double event_peak_ratio);
   bool have_last_ = false;
   void commit(const Block& b);
   void updateThresholds();
@@ -181,6 +188,13 @@ class ThresholdDetector {
   ///   event()
   DetectionState update(double t, const JointVector& tau_ext);
   void reset();
+  /// Ends the ongoing event now if every |τ_ext,i| is below its release level (what the
+  /// monitor asks once AdaptiveThresholds says the event settled): its t_end is given, the
+  /// state reports the end. Nothing without an ongoing event. Allocation-free.
+  /// @param t_end the first sample of the stretch that ended it, s
+  /// @param tau_ext this sample's estimate (or residual), N·m
+  /// @param[in,out] state this sample's state, made to report the end
+  void endIfReleased(double t_end, const JointVector& tau_ext, DetectionState& state);
   /// Replaces the thresholds (e.g. AdaptiveThresholds'); allocation-free.
   /// @param thresholds the same size, positive, N·m
   void setThresholds(const JointVector& thresholds) { options_.thresholds = thresholds; }
@@ -191,6 +205,7 @@ class ThresholdDetector {
 
  private:
   bool overCollisionLevel(const JointVector& tau_ext) const;
+  bool belowRelease(const JointVector& tau_ext) const;
   DetectorOptions options_;
   Event event_;
   Event candidate_;

@@ -93,6 +93,7 @@ class CollisionMonitor {
   JointVector residual_, zero_offset_;
   // The sample's own checks and the time: a status, the state untouched unless kOk.
   Status admit(const Sample& sample);
+  void endSettled();
 
   MonitorOutput out_;
   SampleLimits limits_;

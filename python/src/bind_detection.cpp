@@ -381,10 +381,21 @@ void bindOutput(py::module_& m) {
                                if (!o.out.event) return py::none();
                                return py::cast(o.event);
                              })
-      .def_property_readonly("thresholds", [](const OwnedOutput& o) -> py::object {
-        if (!o.out.thresholds) return py::none();
-        return toArray(o.thresholds);
-      });
+      .def_property_readonly(
+          "thresholds",
+          [](const OwnedOutput& o) -> py::object {
+            if (!o.out.thresholds) return py::none();
+            return toArray(o.thresholds);
+          },
+          "The thresholds the detector compared with (the adaptive ones once ready), N*m.")
+      .def_property_readonly(
+          "offset",
+          [](const OwnedOutput& o) -> py::object {
+            if (!o.out.offset) return py::none();
+            return toArray(o.offset);
+          },
+          "With adaptive thresholds: the quiet mean subtracted before detection, N*m; None "
+          "without them.");
 }
 
 }  // namespace

@@ -52,18 +52,20 @@ void AdaptiveThresholds::reset() {
   have_last_ = false;
 }
 
-void AdaptiveThresholds::settle(double dt, const JointVector& tau_ext, double event_peak_ratio) {
+bool AdaptiveThresholds::settle(double t, double dt, const JointVector& tau_ext,
+                                double event_peak_ratio) {
   double ratio = 0.0;
   for (int j = 0; j < tau_ext.size(); ++j)
     ratio = std::max(ratio, std::abs(tau_ext[j] - mean_[j]) / thresholds_[j]);
   if (!(ratio < options_.settle_fraction * event_peak_ratio)) {
     settle_sum_.setZero();
     settle_time_ = 0.0;
-    return;
+    return false;
   }
+  if (settle_time_ == 0.0) settle_start_ = t;
   settle_sum_ += dt * tau_ext;
   settle_time_ += dt;
-  if (settle_time_ < options_.settle_s) return;
+  if (settle_time_ < options_.settle_s) return false;
   // The level it settled at is the new offset; the shift says how far the offset moves.
   const JointVector settled = settle_sum_ / settle_time_;
   hysteresis_ = hysteresis_.cwiseMax((settled - mean_).cwiseAbs());
@@ -71,16 +73,18 @@ void AdaptiveThresholds::settle(double dt, const JointVector& tau_ext, double ev
   updateThresholds();
   settle_sum_.setZero();
   settle_time_ = 0.0;
+  return true;
 }
 
-void AdaptiveThresholds::learn(double t, const JointVector& tau_ext, const DetectionState& state,
+bool AdaptiveThresholds::learn(double t, const JointVector& tau_ext, const DetectionState& state,
                                double event_peak_ratio) {
   const double dt = have_last_ ? std::clamp(t - last_t_, 0.0, 1.0) : 0.0;
   last_t_ = t;
   have_last_ = true;
+  bool settled = false;
   if (state.in_collision && ready() && options_.remove_offset && options_.settle_s > 0.0 &&
       tau_ext.allFinite())
-    settle(dt, tau_ext, event_peak_ratio);
+    settled = settle(t, dt, tau_ext, event_peak_ratio);
   else if (!state.in_collision) {
     settle_sum_.setZero();
     settle_time_ = 0.0;
@@ -88,7 +92,7 @@ void AdaptiveThresholds::learn(double t, const JointVector& tau_ext, const Detec
   if (state.in_collision || state.over_threshold || !tau_ext.allFinite()) {
     // Neither the block under way nor the one before it is quiet enough to learn from.
     clearBlocks();
-    return;
+    return settled;
   }
   // Deviations from the learned mean (before any, from the block's first sample), clipped at
   // 4 σ once σ is known.
@@ -102,12 +106,13 @@ void AdaptiveThresholds::learn(double t, const JointVector& tau_ext, const Detec
   current_.sum += dt * tau_ext;
   current_.s += dt;
   hysteresis_ *= std::exp(-dt / options_.window_s);  // forgotten over quiet time
-  if (current_.s < options_.block_s) return;
+  if (current_.s < options_.block_s) return false;
   if (previous_.s > 0.0) commit(previous_);
   std::swap(previous_, current_);
   current_.sum.setZero();
   current_.abs_sum.setZero();
   current_.s = 0.0;
+  return false;
 }
 
 void AdaptiveThresholds::commit(const Block& b) {

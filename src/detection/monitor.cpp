@@ -105,6 +105,14 @@ Status CollisionMonitor::admit(const Sample& sample) {
   return Status::kTimeJump;
 }
 
+// The event settled at a new offset: it is over now unless this sample, against that offset,
+// is still above the release level.
+void CollisionMonitor::endSettled() {
+  adaptive_->residual(out_.tau_ext, residual_);
+  detector_.setThresholds(adaptive_->thresholds());
+  detector_.endIfReleased(adaptive_->settleStart(), residual_, out_.detection);
+}
+
 const MonitorOutput& CollisionMonitor::update(const Sample& sample) {
   out_.detection.transition = Transition::kNone;
   out_.status = admit(sample);
@@ -119,7 +127,8 @@ const MonitorOutput& CollisionMonitor::update(const Sample& sample) {
       adaptive_->residual(out_.tau_ext, residual_);
       detector_.setThresholds(adaptive_->thresholds());
       out_.detection = detector_.update(sample.t, residual_);
-      adaptive_->learn(sample.t, out_.tau_ext, out_.detection, detector_.event().peak_ratio);
+      if (adaptive_->learn(sample.t, out_.tau_ext, out_.detection, detector_.event().peak_ratio))
+        endSettled();
       out_.offset = adaptive_->ready() && options_.detector.adaptive.remove_offset
                         ? &adaptive_->offset()
                         : &zero_offset_;

@@ -54,6 +54,24 @@ void ThresholdDetector::reset() {
   event_.t_end = 0.0;
 }
 
+bool ThresholdDetector::belowRelease(const JointVector& tau_ext) const {
+  const auto& th = options_.thresholds;
+  for (int j = 0; j < th.size(); ++j)
+    if (!(std::abs(tau_ext[j]) < options_.release_ratio * th[j])) return false;
+  return true;
+}
+
+void ThresholdDetector::endIfReleased(double t_end, const JointVector& tau_ext,
+                                      DetectionState& state) {
+  if (!active_ || !belowRelease(tau_ext)) return;
+  event_.t_end = t_end;
+  active_ = false;
+  releasing_ = false;
+  state.transition = Transition::kEnded;
+  state.in_collision = false;
+  state.collision = false;
+}
+
 DetectionState ThresholdDetector::update(double t, const JointVector& tau_ext) {
   const auto& th = options_.thresholds;
   const int n = static_cast<int>(th.size());

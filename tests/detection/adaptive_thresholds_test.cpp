@@ -115,7 +115,8 @@ TEST_F(Adaptive, AnEventThatSettledAtANewOffsetEnds) {
   feed(m, 5.0, 8.0, sigma, touch, run);
   ASSERT_EQ(run.started.size(), 1u);
   ASSERT_EQ(run.ended.size(), 1u);
-  EXPECT_LT(run.ended[0].t_end, 5.3 + 0.3 + 0.2);
+  // It ended where the touch did: the first sample of the stretch it settled over.
+  EXPECT_NEAR(run.ended[0].t_end, 5.3, 0.002);
   EXPECT_NEAR((*last_.offset)[4], 0.2, 0.01);
   // Twice the shift, forgotten over the 2.4 s of quiet since (window 10 s): well above the floor.
   EXPECT_GT((*last_.thresholds)[4], 2.0 * 0.2 * std::exp(-2.5 / 10.0) - 0.01);
@@ -130,6 +131,37 @@ TEST_F(Adaptive, AnEventThatSettledAtANewOffsetEnds) {
   ASSERT_EQ(run.started.size(), 2u);
   EXPECT_EQ(run.ended.size(), 1u);
   EXPECT_TRUE(last_.detection.in_collision);
+}
+
+// Touches 0.35 s apart, each leaving joint 5 a little further off (a sensor's hysteresis, as
+// after the real Panda's touches of link 6): each touch is its own event, since an event that
+// settled is over at once; the release hold does not run again after the settling time.
+TEST_F(Adaptive, TouchesThatFollowASettledOneAreTheirOwnEvents) {
+  options_.detector.adaptive.floor_nm = JointVector::Constant(7, 0.05);
+  CollisionMonitor m(model_, options_);
+  Transitions run;
+  const double sigma = 0.002;
+  feed(
+      m, 0.0, 5.0, sigma, [](double) { return offset(0.0); }, run);
+  const double period = 0.3 + 0.35, t0 = 5.0;  // 0.3 s touches, 0.35 s apart
+  auto touches = [&](double t) {
+    JointVector v = offset(0.0);
+    const int k = static_cast<int>(std::floor((t - t0) / period));
+    if (k >= 0 && k < 4) {
+      if (t - t0 - k * period < 0.3) v[0] += 4.0;
+      v[4] += 0.1 * (k + (t - t0 - k * period >= 0.3 ? 1 : 0));
+    } else if (k >= 4) {
+      v[4] += 0.4;
+    }
+    return v;
+  };
+  feed(m, t0, t0 + 4 * period + 1.0, sigma, touches, run);
+  ASSERT_EQ(run.started.size(), 4u);
+  ASSERT_EQ(run.ended.size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(run.started[k].t_start, t0 + k * period, 0.002) << "touch " << k + 1;
+    EXPECT_NEAR(run.ended[k].t_end, t0 + k * period + 0.3, 0.002) << "touch " << k + 1;
+  }
 }
 
 TEST_F(Adaptive, RejectsBadOptions) {

@@ -31,6 +31,23 @@ def test_options_are_checked(iiwa):
     np.testing.assert_array_equal(monitor.options.thresholds, iiwa.default_thresholds)
 
 
+def test_the_adaptive_offset_is_what_the_detector_removed(iiwa):
+    """The robot's estimate passed through, a constant offset on joint 2: after the warm-up the
+    output's offset is that offset and the thresholds are the floor; without adaptive
+    thresholds there is no offset."""
+    monitor = proprio.CollisionMonitor(iiwa, estimator="robot", adaptive=True)
+    q, z = np.zeros(7), np.zeros(7)
+    ext = np.zeros(7)
+    ext[1] = 0.7
+    for k in range(4000):
+        out = monitor.update(k * 0.001, q, z, z, ext)
+    assert out.ok and not out.in_collision
+    np.testing.assert_allclose(out.offset, ext, atol=1e-9)
+    np.testing.assert_allclose(out.thresholds, 0.005 * iiwa.torque_limit, rtol=1e-9)
+    plain = proprio.CollisionMonitor(iiwa, estimator="robot", adaptive=False)
+    assert plain.update(0.0, q, z, z, ext).offset is None
+
+
 def test_bad_samples_get_a_status_and_leave_the_state(iiwa):
     monitor = proprio.CollisionMonitor(iiwa)
     q, z = np.zeros(7), np.zeros(7)
