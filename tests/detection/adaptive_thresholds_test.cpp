@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <random>
 
 #include "proprio/error.h"
@@ -39,6 +40,14 @@ class Adaptive : public ::testing::Test {
       if (out.detection.transition == Transition::kEnded) run.ended.push_back(*out.event);
       last_ = out;
     }
+  }
+  // A monitor with a floor of 0.05 N·m warmed up on 5 s of quiet samples of noise `sigma`.
+  std::unique_ptr<CollisionMonitor> warmedUp(double sigma, Transitions& run) {
+    options_.detector.adaptive.floor_nm = JointVector::Constant(7, 0.05);
+    auto m = std::make_unique<CollisionMonitor>(model_, options_);
+    feed(
+        *m, 0.0, 5.0, sigma, [](double) { return offset(0.0); }, run);
+    return m;
   }
   static JointVector offset(double j1) {
     JointVector v = JointVector::Zero(7);
@@ -100,12 +109,10 @@ TEST_F(Adaptive, TheFloorAndTheFixedThresholdsBeforeWarmUp) {
 // once it has settled, the new level becomes the offset, and the threshold of that joint rises
 // above the shift. A static load, which keeps its peak, stays one event.
 TEST_F(Adaptive, AnEventThatSettledAtANewOffsetEnds) {
-  options_.detector.adaptive.floor_nm = JointVector::Constant(7, 0.05);
-  CollisionMonitor m(model_, options_);
   Transitions run;
   const double sigma = 0.002;
-  feed(
-      m, 0.0, 5.0, sigma, [](double) { return offset(0.0); }, run);
+  auto monitor = warmedUp(sigma, run);
+  CollisionMonitor& m = *monitor;
   auto touch = [](double t) {
     JointVector v = offset(0.0);
     if (t >= 5.0 && t < 5.3) v[0] += 4.0;
@@ -137,12 +144,10 @@ TEST_F(Adaptive, AnEventThatSettledAtANewOffsetEnds) {
 // after the real Panda's touches of link 6): each touch is its own event, since an event that
 // settled is over at once; the release hold does not run again after the settling time.
 TEST_F(Adaptive, TouchesThatFollowASettledOneAreTheirOwnEvents) {
-  options_.detector.adaptive.floor_nm = JointVector::Constant(7, 0.05);
-  CollisionMonitor m(model_, options_);
   Transitions run;
   const double sigma = 0.002;
-  feed(
-      m, 0.0, 5.0, sigma, [](double) { return offset(0.0); }, run);
+  auto monitor = warmedUp(sigma, run);
+  CollisionMonitor& m = *monitor;
   const double period = 0.3 + 0.35, t0 = 5.0;  // 0.3 s touches, 0.35 s apart
   auto touches = [&](double t) {
     JointVector v = offset(0.0);
