@@ -176,9 +176,12 @@ LocalizationRun combineRuns(const std::vector<LocalizationRun>& runs);
 /// @param t the time the window ends at (less the gap), s
 /// @param not_before no sample of the window is earlier than this, s
 /// @param baseline the window and the gap
-/// @return the mean, N·m; zero when no sample lies in the window (or window_s is 0)
+/// @param fallback what to return when no sample lies in the window (an event that starts right
+///   after the previous one ended: that event's baseline); null: zero
+/// @return the mean, N·m; zero when window_s is 0
 JointVector baselineBefore(const Recording& rec, const std::vector<JointVector>& tau_ext, double t,
-                           double not_before, const TorqueBaseline& baseline);
+                           double not_before, const TorqueBaseline& baseline,
+                           const JointVector* fallback = nullptr);
 
 /// Per joint, the RMS of τ_ext over the quiet samples of a recording: the noise of the estimate
 /// as the localizer's link choice needs it (LocalizerOptions::joint_noise_nm).

@@ -113,7 +113,7 @@ class EventLocalizer {
   // The baseline: the sum and count of the ring's samples within the baseline window before
   // the newest sample (a sliding window: [tail, head] of the ring), and the baseline of the
   // current event.
-  JointVector window_sum_, baseline_;
+  JointVector window_sum_, baseline_, baseline_sum_;
   long window_head_ = 0, window_tail_ = 0;  // samples [tail, head) by seq
   void endWindow(double t_end);
   double last_event_end_ = -1e300;

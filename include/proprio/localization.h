@@ -129,7 +129,8 @@ struct LocalizerOptions {
 
 /// The pose's offset of τ_ext before an event, subtracted from the torque the localizer is
 /// given: the mean τ_ext over the samples of [t − gap_s − window_s, t − gap_s], t the event's
-/// first sample over threshold. At a pose the
+/// first sample over threshold, and none earlier than the previous event's end + gap_s (with no
+/// sample left there, the previous event's baseline). At a pose the
 /// model-based estimate (the robot's own, or an observer with a model error) is off by an
 /// offset that changes with the configuration, slowly where the arm moves slowly; taken from
 /// the moments before a contact, it is the model's error, not the contact's torque.

@@ -140,7 +140,8 @@ void scoreEstimate(LocalizationRun& run, const RobotModel& model, const Recordin
 }  // namespace
 
 JointVector baselineBefore(const Recording& rec, const std::vector<JointVector>& tau_ext, double t,
-                           double not_before, const TorqueBaseline& baseline) {
+                           double not_before, const TorqueBaseline& baseline,
+                           const JointVector* fallback) {
   const int dof = tau_ext.empty() ? 0 : static_cast<int>(tau_ext.front().size());
   JointVector sum = JointVector::Zero(dof);
   if (baseline.window_s <= 0.0) return sum;
@@ -152,6 +153,7 @@ JointVector baselineBefore(const Recording& rec, const std::vector<JointVector>&
     sum += tau_ext[i];
     ++count;
   }
+  if (count == 0 && fallback) return *fallback;
   return count > 0 ? JointVector(sum / count) : sum;
 }
 
@@ -216,7 +218,7 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
     const size_t last = std::min(indexAt(rec, e.ongoing() ? rec.samples.back().t : e.t_end) + 1,
                                  rec.samples.size());
     baseline = baselineBefore(rec, tau_ext, e.t_start, previous_end + torque.baseline.gap_s,
-                              torque.baseline);
+                              torque.baseline, &baseline);
     const size_t begin = std::isfinite(previous_end) ? indexAt(rec, previous_end) : 0;
     previous_end = e.ongoing() ? std::numeric_limits<double>::infinity() : e.t_end;
     const size_t peak = torquePeak(tau_ext, thresholds, first, last);

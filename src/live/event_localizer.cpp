@@ -20,6 +20,7 @@ EventLocalizer::EventLocalizer(const RobotModel& model, const JointVector& thres
   ring_t_.assign(EventLocalizerOptions::kRing, 0.0);
   window_sum_.setZero(model.dof());
   baseline_.setZero(model.dof());
+  baseline_sum_.setZero(model.dof());
   noise2_.setZero(model.dof());
   current_.sum2.setZero(model.dof());
   previous_.sum2.setZero(model.dof());
@@ -70,20 +71,22 @@ void EventLocalizer::endWindow(double t_end) {
   window_sum_.setZero();
 }
 
+// With no sample in its window (the event started right after the previous one ended), the
+// previous event's baseline stays (as localizeEvents' fallback).
 void EventLocalizer::startBaseline(double t_start) {
-  baseline_.setZero();
   const TorqueBaseline& b = options_.baseline;
   if (b.window_s <= 0.0) return;
   const double to = t_start - b.gap_s;
   const double from = std::max(to - b.window_s, last_event_end_ + b.gap_s);
   int count = 0;
+  baseline_sum_.setZero();
   for (long k = std::max(0L, seq_ - EventLocalizerOptions::kRing); k < seq_; ++k) {
     const double t = ringT(k);
     if (t < from || t > to) continue;
-    baseline_ += ringTau(k);
+    baseline_sum_ += ringTau(k);
     ++count;
   }
-  if (count > 0) baseline_ /= count;
+  if (count > 0) baseline_ = baseline_sum_ / count;
 }
 
 void EventLocalizer::startRise(double t_start) {

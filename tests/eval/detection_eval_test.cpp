@@ -176,6 +176,14 @@ TEST(QuietTorqueRms, LessItsBaselineAnOffsetIsNotNoise) {
   // A window reaching into an event's samples is cut at `not_before`.
   EXPECT_NEAR(baselineBefore(rec, det.tau_ext, 3.5, 3.3, TorqueBaseline{1.0, 0.1})[3], 0.3, 1e-12);
   EXPECT_EQ(baselineBefore(rec, det.tau_ext, 3.5, 3.3, TorqueBaseline{0.0, 0.1})[3], 0.0);
+  // An event that starts right after the previous one ended (no sample between the end + gap
+  // and the start − gap): the fallback (the previous event's baseline), else zero.
+  const JointVector previous = JointVector::Constant(7, 0.7);
+  EXPECT_EQ(baselineBefore(rec, det.tau_ext, 3.15, 3.1, TorqueBaseline{0.2, 0.1}, &previous)[3],
+            0.7);
+  EXPECT_EQ(baselineBefore(rec, det.tau_ext, 3.15, 3.1, TorqueBaseline{0.2, 0.1})[3], 0.0);
+  EXPECT_NEAR(baselineBefore(rec, det.tau_ext, 5.0, -1e9, TorqueBaseline{0.2, 0.1}, &previous)[3],
+              0.3, 1e-12);
 }
 
 // An offset on the wrist joints, as the real Panda's estimate carries at a pose, pins contacts

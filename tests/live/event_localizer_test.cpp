@@ -138,5 +138,63 @@ TEST(EventLocalizer, FinalEstimateIsTheOfflineOneAtTheAveragedPeak) {
   EXPECT_GT(rises, 8);  // most events have a rise
 }
 
+// A contact that starts right after another ended has no sample in its baseline window: it keeps
+// the previous event's baseline (the pose's offset), in the stream as offline, not none.
+TEST(EventLocalizer, AnEventRightAfterAnotherKeepsTheBaselineBeforeIt) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  Recording rec;
+  rec.meta.rate_hz = 1000.0;
+  JointVector q = JointVector::Zero(7);
+  q << 0.3, 0.6, -0.2, -1.2, 0.4, 0.9, 0.1;
+  JointVector offset = JointVector::Zero(7);
+  offset[1] = 1.5;  // under the 2.5 N·m threshold of joint 2
+  offset[3] = -1.0;
+  JointVector push = JointVector::Zero(7);
+  push << 0.0, 8.0, 0.5, 4.0, 0.3, 0.0, 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    Sample s = Sample::zeros(7);
+    s.t = k * 0.001;
+    s.q = q;
+    s.has_tau_ext_robot = true;
+    // Pushes over [1.0, 1.3) and [1.47, 1.77), each rising to its peak and back (one peak):
+    // the second starts 0.17 s after the first ended.
+    double level = 0.0;
+    for (const double t0 : {1.0, 1.47})
+      if (s.t >= t0 && s.t < t0 + 0.3) level = 1.0 - std::abs(s.t - t0 - 0.15) / 0.15;
+    s.tau_ext_robot = offset + level * push;
+    rec.samples.push_back(s);
+    rec.traj.push_back(0);
+  }
+  OfflineOptions oo;
+  oo.monitor.estimator = EstimatorKind::kRobot;
+  oo.keep_tau_ext = true;
+  const OfflineResult det = runOffline(model, rec, oo);
+  ASSERT_EQ(det.events.size(), 2u);
+  ASSERT_LT(det.events[1].t_start - det.events[0].t_end, 0.2);  // the window is empty
+  CollisionMonitor monitor(model, oo.monitor);
+  const JointVector& th = monitor.options().detector.thresholds;
+  EventLocalizerOptions eo;
+  eo.measure_noise = false;
+  EventLocalizer loc(model, th, eo);
+  std::vector<ContactEstimate> finals;
+  for (const Sample& s : rec.samples) {
+    const MonitorOutput& out = monitor.update(s);
+    if (loc.update(s, out) && out.detection.transition == Transition::kEnded)
+      finals.push_back(loc.estimate());
+  }
+  const LocalizationRun run =
+      localizeEvents(model, rec, det, th, LocalizationMethod::kSurface, {},
+                     EventTorqueOptions{eo.average_s, eo.baseline, false, RiseOptions{}});
+  ASSERT_EQ(finals.size(), 2u);
+  ASSERT_EQ(run.estimates.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    ASSERT_TRUE(finals[i].valid && run.estimates[i].valid) << "event " << i;
+    EXPECT_LT((finals[i].point - run.estimates[i].point).norm(), 1e-9) << "event " << i;
+    // Both pushes are the same torque less the same offset: the same contact.
+    EXPECT_LT((finals[i].point - finals[0].point).norm(), 1e-9) << "event " << i;
+    EXPECT_LT((finals[i].force - finals[0].force).norm(), 1e-6) << "event " << i;
+  }
+}
+
 }  // namespace
 }  // namespace proprio
