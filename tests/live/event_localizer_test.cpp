@@ -85,6 +85,18 @@ TEST(EventLocalizer, MeasuresTheJointNoiseOnQuietSamples) {
   EXPECT_EQ(off.jointNoise().size(), 0);
 }
 
+// Every sample of rec through the monitor and the localizer: each event's final estimate.
+std::vector<ContactEstimate> streamedFinals(CollisionMonitor& monitor, EventLocalizer& loc,
+                                            const Recording& rec) {
+  std::vector<ContactEstimate> finals;
+  for (const Sample& s : rec.samples) {
+    const MonitorOutput& out = monitor.update(s);
+    if (loc.update(s, out) && out.detection.transition == Transition::kEnded)
+      finals.push_back(loc.estimate());
+  }
+  return finals;
+}
+
 // The final estimate of each event is the offline one (`proprio localize`): the same torque
 // peak and the same mean τ_ext within average_s of it, the noise left at the options' own.
 TEST(EventLocalizer, FinalEstimateIsTheOfflineOneAtTheAveragedPeak) {
@@ -112,12 +124,7 @@ TEST(EventLocalizer, FinalEstimateIsTheOfflineOneAtTheAveragedPeak) {
       eo.baseline = baseline;
       EventLocalizer loc(model, th, eo);
       monitor.reset();
-      std::vector<ContactEstimate> finals;
-      for (const Sample& s : rec.samples) {
-        const MonitorOutput& out = monitor.update(s);
-        if (loc.update(s, out) && out.detection.transition == Transition::kEnded)
-          finals.push_back(loc.estimate());
-      }
+      const std::vector<ContactEstimate> finals = streamedFinals(monitor, loc, rec);
       const LocalizationRun run =
           localizeEvents(model, rec, det, th, LocalizationMethod::kSurface, {},
                          EventTorqueOptions{average_s, baseline, false, RiseOptions{}});
@@ -176,12 +183,7 @@ TEST(EventLocalizer, AnEventRightAfterAnotherKeepsTheBaselineBeforeIt) {
   EventLocalizerOptions eo;
   eo.measure_noise = false;
   EventLocalizer loc(model, th, eo);
-  std::vector<ContactEstimate> finals;
-  for (const Sample& s : rec.samples) {
-    const MonitorOutput& out = monitor.update(s);
-    if (loc.update(s, out) && out.detection.transition == Transition::kEnded)
-      finals.push_back(loc.estimate());
-  }
+  const std::vector<ContactEstimate> finals = streamedFinals(monitor, loc, rec);
   const LocalizationRun run =
       localizeEvents(model, rec, det, th, LocalizationMethod::kSurface, {},
                      EventTorqueOptions{eo.average_s, eo.baseline, false, RiseOptions{}});
