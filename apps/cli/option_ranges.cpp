@@ -48,6 +48,7 @@ const std::map<std::string, Range>& table() {
       {"--adaptive-floor", {0.0, 1.0, true}},
       {"--baseline-gap", {0.0, 10000.0}},
       {"--relative-noise", {0.0, 10.0}},
+      {"--relative-noise-held-out", {0.0, 10.0}},
       {"--link-temperature", {0.0, 1e6, true}},
       {"--tangential-penalty", {0.0, 1e6}},
       {"--distal-floor", {0.0, 1e6}},

@@ -170,6 +170,14 @@ void computeFigures(LocalizationRun& run);
 ///   `sample` concatenated
 LocalizationRun combineRuns(const std::vector<LocalizationRun>& runs);
 
+/// Of several candidate settings, each scored on the same events, the best by the link: the most
+/// events with the right link, ties to the lower summed log loss of the true link (over the same
+/// events: a proper score, which sees how far a wrong link missed), then to the earlier
+/// candidate. For choosing a setting on some recordings and scoring it on another.
+/// @param candidates per candidate setting, its run (combineRuns over the choosing recordings)
+/// @return the index of the best; 0 when empty
+size_t bestByLink(const std::vector<LocalizationRun>& candidates);
+
 /// The mean τ_ext over the TorqueBaseline window before a time (localization.h).
 /// @param rec the recording
 /// @param tau_ext τ_ext per sample of rec, N·m

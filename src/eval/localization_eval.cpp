@@ -352,4 +352,16 @@ LocalizationRun combineRuns(const std::vector<LocalizationRun>& runs) {
   return all;
 }
 
+size_t bestByLink(const std::vector<LocalizationRun>& candidates) {
+  size_t best = 0;
+  for (size_t c = 1; c < candidates.size(); ++c) {
+    const LocalizationRun& a = candidates[c];
+    const LocalizationRun& b = candidates[best];
+    if (a.link_right > b.link_right ||
+        (a.link_right == b.link_right && a.log_loss_sum < b.log_loss_sum))
+      best = c;
+  }
+  return best;
+}
+
 }  // namespace proprio

@@ -221,6 +221,58 @@ TEST_F(Cli, LocalizeCombinesTheRecordingsOfAScenario) {
   EXPECT_EQ(bad.out, "");
 }
 
+// localize --relative-noise-held-out: each recording's events are those of a plain run with the
+// value chosen on the other recordings, and the choice is printed with its scores.
+TEST_F(Cli, LocalizeChoosesTheRelativeNoiseOnTheOtherRecordings) {
+  std::vector<std::string> recs;
+  for (const char* seed : {"3", "4", "5"}) {
+    recs.push_back((dir_ / (std::string("rec") + seed)).string());
+    ASSERT_EQ(
+        runCli("synth --out " + recs.back() + " --duration 30 --force-min 40 --seed " + seed).code,
+        0);
+  }
+  const auto held = runCli("localize --relative-noise-held-out 0,0.5 --data " + recs[0] + " " +
+                           recs[1] + " " + recs[2]);
+  ASSERT_EQ(held.code, 0) << held.err;
+  // The held-out run's events by recording, without the tag.
+  std::map<std::string, std::vector<nlohmann::json>> events;
+  std::istringstream lines(held.out);
+  for (std::string line; std::getline(lines, line);) {
+    auto j = nlohmann::json::parse(line);
+    const std::string rec = j.at("recording");
+    j.erase("recording");
+    events[rec].push_back(j);
+  }
+  for (const std::string& rec : recs) {
+    const std::string tag = "localize: " + rec + ": relative noise ";
+    const size_t at = held.err.find(tag);
+    ASSERT_NE(at, std::string::npos) << held.err;
+    const std::string chosen =
+        held.err.substr(at + tag.size(), held.err.find(' ', at + tag.size()) - at - tag.size());
+    ASSERT_TRUE(chosen == "0" || chosen == "0.5") << chosen;
+    const auto plain = runCli("localize --relative-noise " + chosen + " --data " + rec);
+    ASSERT_EQ(plain.code, 0) << plain.err;
+    std::vector<nlohmann::json> expected;
+    std::istringstream plain_lines(plain.out);
+    for (std::string line; std::getline(plain_lines, line);)
+      expected.push_back(nlohmann::json::parse(line));
+    ASSERT_FALSE(expected.empty());
+    EXPECT_EQ(events[rec], expected) << rec << " at " << chosen;
+  }
+  // Refused: one recording, or a fixed value beside the choice.
+  const auto alone = runCli("localize --relative-noise-held-out 0,0.5 --data " + recs[0]);
+  EXPECT_NE(alone.code, 0);
+  EXPECT_NE(alone.err.find("needs two or more --data recordings"), std::string::npos) << alone.err;
+  const auto both = runCli("localize --relative-noise 0.1 --relative-noise-held-out 0,0.5 --data " +
+                           recs[0] + " " + recs[1]);
+  EXPECT_NE(both.code, 0);
+  EXPECT_EQ(both.out, "");
+  const auto negative =
+      runCli("localize --relative-noise-held-out 0,-1 --data " + recs[0] + " " + recs[1]);
+  EXPECT_NE(negative.code, 0);
+  EXPECT_NE(negative.err.find("-1"), std::string::npos) << negative.err;
+}
+
 // calibrate on free motion, then detect with it; a bad calibration file is named, and no
 // output is written.
 TEST_F(Cli, CalibrateThenDetectWithTheCalibration) {

@@ -271,5 +271,23 @@ TEST(CombineRuns, FiguresAreThoseOverAllEvents) {
   EXPECT_EQ(same.link_accuracy, a.link_accuracy);
 }
 
+// Choosing a setting by the link: the most right, then the lower log loss, then the earlier.
+TEST(LocalizationRuns, TheBestByLinkCountsRightLinksThenLogLossThenOrder) {
+  auto run = [](int right, double log_loss) {
+    LocalizationRun r;
+    r.evaluated = 10;
+    r.link_right = right;
+    r.log_loss_sum = log_loss;
+    return r;
+  };
+  EXPECT_EQ(bestByLink({}), 0u);
+  EXPECT_EQ(bestByLink({run(6, 1.0), run(8, 9.0), run(7, 0.1)}), 1u);
+  // A tie on the links goes to the lower log loss, wherever it stands.
+  EXPECT_EQ(bestByLink({run(8, 5.0), run(8, 3.0), run(8, 4.0)}), 1u);
+  // A full tie goes to the earlier.
+  EXPECT_EQ(bestByLink({run(8, 3.0), run(8, 3.0)}), 0u);
+  EXPECT_EQ(bestByLink({run(5, 3.0), run(8, 3.0), run(8, 3.0)}), 1u);
+}
+
 }  // namespace
 }  // namespace proprio

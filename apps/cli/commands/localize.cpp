@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -56,6 +57,8 @@ struct LocalizeArgs {
   double relative_noise = LocalizerOptions{}.relative_noise;
   double link_temperature = LocalizerOptions{}.link_temperature;
   bool calibrate_held_out = false;  // each recording with a calibration fitted on the others
+  // Each recording with the relative noise of these chosen on the others (empty: relative_noise).
+  std::vector<double> relative_noise_held_out;
   CommonDetectOptions common;
 };
 
@@ -302,6 +305,82 @@ std::vector<Calibration> heldOutCalibrations(const LocalizeArgs& a) {
   return out;
 }
 
+using CalibrationFor = std::function<const Calibration*(size_t)>;
+
+// Every recording of --data localized: one at a time with a progress bar, or several on both
+// cores, one recording each (timing figures then share the machine, as they would beside a
+// control loop); `report`: each one's summary on stderr as it finishes.
+std::vector<LocalizedRecording> localizeAll(const LocalizeArgs& a,
+                                            const CalibrationFor& calibration_for, bool report) {
+  std::vector<LocalizedRecording> done(a.data.size());
+  if (a.data.size() == 1) {
+    done[0] = localizeRecording(a, a.data[0], report, false, calibration_for(0));
+    if (report) std::cerr << done[0].summary;
+    return done;
+  }
+  std::mutex io;
+  size_t finished = 0;
+  parallelFor(a.data.size(), [&](size_t i) {
+    done[i] = localizeRecording(a, a.data[i], false, true, calibration_for(i));
+    if (!report) return;
+    std::lock_guard<std::mutex> lock(io);
+    std::cerr << done[i].summary << "localize: " << ++finished << "/" << a.data.size()
+              << " recordings\n";
+  });
+  return done;
+}
+
+// For --relative-noise-held-out: each recording localized with the relative noise that, of the
+// candidates, does best by the link (bestByLink) on the other recordings' events. With
+// --calibrate-held-out the others are scored with the same calibration as the recording (fitted
+// without it), so that nothing of the recording enters the choice.
+std::vector<LocalizedRecording> localizeWithHeldOutNoise(const LocalizeArgs& a,
+                                                         const std::vector<Calibration>& held_out) {
+  const size_t n = a.data.size();
+  const std::vector<double>& grid = a.relative_noise_held_out;
+  if (n < 2)
+    throw Error("--relative-noise-held-out: needs two or more --data recordings, got " +
+                std::to_string(n));
+  const size_t folds = held_out.empty() ? 1 : n;
+  // passes[f][c]: every recording localized with candidate c and fold f's calibration.
+  std::vector<std::vector<std::vector<LocalizedRecording>>> passes(folds);
+  for (size_t f = 0; f < folds; ++f)
+    for (size_t c = 0; c < grid.size(); ++c) {
+      std::cerr << "localize: relative noise " << grid[c] << " (" << f * grid.size() + c + 1 << "/"
+                << folds * grid.size() << ")\n";
+      LocalizeArgs candidate = a;
+      candidate.relative_noise = grid[c];
+      passes[f].push_back(localizeAll(
+          candidate, [&](size_t) { return held_out.empty() ? nullptr : &held_out[f]; }, false));
+    }
+  std::vector<LocalizedRecording> out(n);
+  for (size_t i = 0; i < n; ++i) {
+    const auto& pass = passes[held_out.empty() ? 0 : i];
+    if (!pass[0][i].labelled)
+      throw Error((fs::path(a.data[i]) / "meta.json").string() +
+                  ": --relative-noise-held-out scores links against the labels; this recording "
+                  "has none");
+    std::vector<LocalizationRun> candidates;
+    for (size_t c = 0; c < grid.size(); ++c) {
+      std::vector<LocalizationRun> others;
+      for (size_t r = 0; r < n; ++r)
+        if (r != i) others.push_back(pass[c][r].runs.front());
+      candidates.push_back(combineRuns(others));
+    }
+    const size_t best = bestByLink(candidates);
+    out[i] = pass[best][i];
+    std::ostringstream line;
+    line << "localize: " << a.data[i] << ": relative noise " << grid[best]
+         << " chosen on the other recordings (link right for";
+    for (size_t c = 0; c < grid.size(); ++c)
+      line << (c ? "," : "") << " " << candidates[c].link_right << " at " << grid[c];
+    line << " of " << candidates[best].evaluated << ")\n";
+    out[i].summary = line.str() + out[i].summary;
+    std::cerr << out[i].summary;
+  }
+  return out;
+}
+
 int runLocalize(const LocalizeArgs& a) {
   {
     std::vector<std::string> inputs = a.data;
@@ -310,24 +389,12 @@ int runLocalize(const LocalizeArgs& a) {
   }
   const std::vector<Calibration> held_out =
       a.calibrate_held_out ? heldOutCalibrations(a) : std::vector<Calibration>{};
-  auto calibration_for = [&](size_t i) { return held_out.empty() ? nullptr : &held_out[i]; };
   const bool several = a.data.size() > 1;
-  std::vector<LocalizedRecording> done(a.data.size());
-  if (!several) {
-    done[0] = localizeRecording(a, a.data[0], true, false, calibration_for(0));
-    std::cerr << done[0].summary;
-  } else {
-    // Both cores, one recording each; a line as each finishes (timing figures then share the
-    // machine, as they would beside a control loop).
-    std::mutex io;
-    size_t finished = 0;
-    parallelFor(a.data.size(), [&](size_t i) {
-      done[i] = localizeRecording(a, a.data[i], false, true, calibration_for(i));
-      std::lock_guard<std::mutex> lock(io);
-      std::cerr << done[i].summary << "localize: " << ++finished << "/" << a.data.size()
-                << " recordings\n";
-    });
-  }
+  const std::vector<LocalizedRecording> done =
+      a.relative_noise_held_out.empty()
+          ? localizeAll(
+                a, [&](size_t i) { return held_out.empty() ? nullptr : &held_out[i]; }, true)
+          : localizeWithHeldOutNoise(a, held_out);
   // Results per scenario (the recordings of one scenario combined), in the order first seen;
   // with several scenarios, all of them combined too (scenario "all").
   const std::vector<LocalizationMethod> methods = localizeMethods(a.method);
@@ -474,6 +541,16 @@ void addLocalize(CLI::App& app, Commands& commands) {
                   "With several recordings: localize each with a model-error calibration fitted "
                   "on all the others (leave one recording out; as proprio calibrate --holdout "
                   "0), so that no recording is scored with a correction fitted on it");
+  c_loc
+      ->add_option("--relative-noise-held-out", loc->relative_noise_held_out,
+                   "With several labelled recordings: localize each with the --relative-noise, "
+                   "of these (comma-separated), that gives the most right links on all the "
+                   "others (ties: the lower log loss of the true link, then the first listed), "
+                   "so that no recording is scored with a value chosen on it (leave one "
+                   "recording out; with --calibrate-held-out, the others scored with the "
+                   "recording's own held-out calibration)")
+      ->delimiter(',')
+      ->excludes("--relative-noise");
   c_loc->add_flag("--track", loc->track,
                   "Surface method: also estimate every sample of each contact, warm-started "
                   "(for the time per estimate while a contact lasts)");
