@@ -80,8 +80,23 @@ cv::Ptr<cv::ml::StatModel> loadLearner(const std::string& name, const std::strin
 
 // Class 0/1 per row.
 std::vector<char> predict(const std::string& name, const cv::Ptr<cv::ml::StatModel>& m,
-                          const cv::Mat& X) {
+                          const cv::Mat& X, double forest_share) {
   cv::Mat out;
+  if (name == "rf") {
+    // getVotes: row 0 the class labels, then per sample the trees' votes per class.
+    cv::Mat votes;
+    m.dynamicCast<cv::ml::RTrees>()->getVotes(X, votes, 0);
+    int contact = -1;  // the column of class 1 (none: no tree ever says contact)
+    for (int c = 0; c < votes.cols; ++c)
+      if (votes.at<int>(0, c) == 1) contact = c;
+    std::vector<char> cls(static_cast<size_t>(X.rows), 0);
+    for (int r = 0; r < X.rows && contact >= 0; ++r) {
+      double total = 0.0;
+      for (int c = 0; c < votes.cols; ++c) total += votes.at<int>(r + 1, c);
+      cls[static_cast<size_t>(r)] = votes.at<int>(r + 1, contact) > forest_share * total ? 1 : 0;
+    }
+    return cls;
+  }
   if (name == "knn") {
     cv::Mat res;
     m.dynamicCast<cv::ml::KNearest>()->findNearest(X, 7, res);

@@ -20,9 +20,14 @@ std::string modelFile(const std::string& dir, const std::string& name);
 cv::Ptr<cv::ml::StatModel> loadLearner(const std::string& name, const std::string& path,
                                        int inputs);
 
-/// Class 0/1 per row.
+/// Class 0/1 per row. `forest_share`: the random forest ("rf") calls contact where more than
+/// this share of its trees vote contact (0.5: the majority, OpenCV's own predict).
 std::vector<char> predict(const std::string& name, const cv::Ptr<cv::ml::StatModel>& m,
-                          const cv::Mat& X);
+                          const cv::Mat& X, double forest_share = 0.5);
+
+/// The detection forest's vote shares to choose from on the validation split (the first is the
+/// majority vote).
+inline const std::array<double, 5> kForestShares = {0.5, 0.6, 0.7, 0.8, 0.9};
 
 cv::Ptr<cv::ml::ANN_MLP> hardnessNetwork(int inputs);
 

@@ -142,6 +142,9 @@ void readTraining(const MetaReader& r, ModelSetMeta& m) {
   m.data = r.texts("data");
   const json* svm = r.find("svm_selection");
   m.svm_selection = svm ? *svm : json::array();
+  m.forest_share = r.number("forest_share", 0.5, 0.0, 1.0);
+  const json* forest = r.find("forest_selection");
+  m.forest_selection = forest ? *forest : json::array();
 }
 
 void readIsolation(const MetaReader& r, ModelSetMeta& m, int n) {
@@ -295,6 +298,8 @@ json ModelSetMeta::toJson() const {
             {"learners", learners},
             {"data", data},
             {"svm_selection", svm_selection},
+            {"forest_share", forest_share},
+            {"forest_selection", forest_selection},
             {"hardness", hardness_json},
             {"hardness_default", hardness_default},
             {"event_features", kEventFeatureName},

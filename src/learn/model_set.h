@@ -55,6 +55,11 @@ struct ModelSetMeta {
   long long train_samples = 0, train_samples_knn_svm = 0;
   std::vector<std::string> learners, data;
   nlohmann::json svm_selection = nlohmann::json::array();
+  /// The detection forest calls contact where more than this share of its trees vote contact
+  /// (chosen on the validation split; absent in older sets: the majority, 0.5); the candidates'
+  /// validation figures.
+  double forest_share = 0.5;
+  nlohmann::json forest_selection = nlohmann::json::array();
   // The isolation and point models (absent: isolation_feature_count 0).
   int isolation_feature_version = kIsolationFeatureVersion;
   int isolation_feature_count = 0;

@@ -138,7 +138,7 @@ class SetEvaluation {
       if (file.empty()) continue;  // a partial set (the shipped defaults hold the best only)
       const auto m = loadLearner(name, file, Xn_.cols);
       const auto t0 = std::chrono::steady_clock::now();
-      const std::vector<char> frame = predict(name, m, Xn_);
+      const std::vector<char> frame = predict(name, m, Xn_, meta_.forest_share);
       const double us = static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(
                                                 std::chrono::steady_clock::now() - t0)
                                                 .count()) /

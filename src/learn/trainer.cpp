@@ -4,12 +4,14 @@
 #include <opencv2/ml.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -60,6 +62,7 @@ class Trainer {
     runJobs();
     ModelSetMeta meta;
     meta.svm_selection = selectSvm();
+    selectForestShare(meta);
     meta.hardness = trainHardness();
     meta.hardness_default = best_placement_;
     meta.event_classes = trainEventClasses();
@@ -202,53 +205,99 @@ class Trainer {
     });
   }
 
+  // The validation split and its scaled features, made on first use.
+  const SplitView& validation() {
+    if (!val_) {
+      val_ = std::make_unique<SplitView>(splitView(data_, 1));
+      if (!val_->rec.samples.empty()) Xv_ = scaler_.apply(val_->X);
+    }
+    return *val_;
+  }
+  // A detector's per-sample decisions on the validation split, through the event logic: event
+  // recall, false alarms per hour, frame accuracy.
+  std::array<double, 3> validationFigures(const std::vector<char>& frame) {
+    const SplitView& val = validation();
+    std::vector<char> state;
+    const std::vector<Event> ev = frameEvents(val.rec, frame, state);
+    const DetectionMetrics m = evaluateDetection(val.rec, ev, state);
+    return {m.event_recall, val.hours > 0.0 ? m.false_alarms / val.hours : 0.0,
+            frameAccuracy(val.rec, frame)};
+  }
+
   // The SVM of the grid with the most validation events found among those with no more
   // validation false alarms than the default (or kMaxValidationFalseAlarms per hour, if more);
   // ties: frame accuracy.
   json selectSvm() {
     json svm_selection = json::array();
-    if (svm_grid_.size() > 1) {
-      const SplitView val = splitView(data_, 1);
-      if (!val.rec.samples.empty()) {
-        const cv::Mat Xv = scaler_.apply(val.X);
-        size_t chosen = 0;
-        double best_recall = -1.0, best_accuracy = -1.0, cap = kMaxValidationFalseAlarms;
-        std::vector<std::array<double, 3>> figures;
-        for (size_t c = 0; c < svm_grid_.size(); ++c) {
-          const std::vector<char> frame = predict("svm", todo_[svm_grid_[c].job].model, Xv);
-          std::vector<char> state;
-          const std::vector<Event> ev = frameEvents(val.rec, frame, state);
-          const DetectionMetrics m = evaluateDetection(val.rec, ev, state);
-          const double fa = val.hours > 0.0 ? m.false_alarms / val.hours : 0.0;
-          const double acc = frameAccuracy(val.rec, frame);
-          figures.push_back({m.event_recall, fa, acc});
-          if (c == 0) cap = std::max(cap, fa + 1e-9);  // the default comes first
-          const bool better =
-              m.event_recall > best_recall + 1e-12 ||
-              (std::abs(m.event_recall - best_recall) <= 1e-12 && acc > best_accuracy);
-          if (fa <= cap && better) {
-            chosen = c;
-            best_recall = m.event_recall;
-            best_accuracy = acc;
-          }
-        }
-        for (size_t c = 0; c < svm_grid_.size(); ++c)
-          svm_selection.push_back({{"C", svm_grid_[c].C},
-                                   {"gamma", svm_grid_[c].gamma},
-                                   {"validation_event_recall", figures[c][0]},
-                                   {"validation_false_alarms_per_hour", figures[c][1]},
-                                   {"validation_accuracy", figures[c][2]},
-                                   {"chosen", c == chosen}});
-        if (chosen != 0)
-          todo_[svm_grid_[chosen].job].model->save((fs::path(out_dir_) / ("svm" + ext_)).string());
-        if (progress_)
-          progress_("chose the SVM with C " + std::to_string(svm_grid_[chosen].C) + ", gamma " +
-                    std::to_string(svm_grid_[chosen].gamma) +
-                    " on the validation split (event recall " + std::to_string(figures[chosen][0]) +
-                    ", " + std::to_string(figures[chosen][1]) + " false alarms/h)");
+    if (svm_grid_.size() < 2 || validation().rec.samples.empty()) return svm_selection;
+    size_t chosen = 0;
+    double best_recall = -1.0, best_accuracy = -1.0, cap = kMaxValidationFalseAlarms;
+    std::vector<std::array<double, 3>> figures;
+    for (size_t c = 0; c < svm_grid_.size(); ++c) {
+      figures.push_back(validationFigures(predict("svm", todo_[svm_grid_[c].job].model, Xv_)));
+      const auto [recall, fa, acc] = figures.back();
+      if (c == 0) cap = std::max(cap, fa + 1e-9);  // the default comes first
+      const bool better = recall > best_recall + 1e-12 ||
+                          (std::abs(recall - best_recall) <= 1e-12 && acc > best_accuracy);
+      if (fa <= cap && better) {
+        chosen = c;
+        best_recall = recall;
+        best_accuracy = acc;
       }
     }
+    for (size_t c = 0; c < svm_grid_.size(); ++c)
+      svm_selection.push_back({{"C", svm_grid_[c].C},
+                               {"gamma", svm_grid_[c].gamma},
+                               {"validation_event_recall", figures[c][0]},
+                               {"validation_false_alarms_per_hour", figures[c][1]},
+                               {"validation_accuracy", figures[c][2]},
+                               {"chosen", c == chosen}});
+    if (chosen != 0)
+      todo_[svm_grid_[chosen].job].model->save((fs::path(out_dir_) / ("svm" + ext_)).string());
+    if (progress_)
+      progress_("chose the SVM with C " + std::to_string(svm_grid_[chosen].C) + ", gamma " +
+                std::to_string(svm_grid_[chosen].gamma) +
+                " on the validation split (event recall " + std::to_string(figures[chosen][0]) +
+                ", " + std::to_string(figures[chosen][1]) + " false alarms/h)");
     return svm_selection;
+  }
+
+  // Validation figures (event recall, false alarms per hour, accuracy) a better than b for the
+  // forest's share: no false alarm first; then the fewest false alarms; then the most events
+  // found; then accuracy.
+  static bool forestBetter(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+    const bool a_none = a[1] <= 1e-12, b_none = b[1] <= 1e-12;
+    if (a_none != b_none) return a_none;
+    if (std::abs(a[1] - b[1]) > 1e-12) return a[1] < b[1];
+    if (std::abs(a[0] - b[0]) > 1e-12) return a[0] > b[0];
+    return a[2] > b[2];
+  }
+
+  // The detection forest's vote share (kForestShares): the one that finds the most validation
+  // events with no validation false alarm (ties: frame accuracy); if every share raises one,
+  // the fewest false alarms (ties: events found). The majority vote without a validation split.
+  void selectForestShare(ModelSetMeta& meta) {
+    const auto job =
+        std::find_if(todo_.begin(), todo_.end(), [](const Job& j) { return j.name == "rf"; });
+    if (job == todo_.end() || validation().rec.samples.empty()) return;
+    size_t chosen = 0;
+    std::vector<std::array<double, 3>> figures;
+    for (size_t c = 0; c < kForestShares.size(); ++c) {
+      figures.push_back(validationFigures(predict("rf", job->model, Xv_, kForestShares[c])));
+      if (forestBetter(figures.back(), figures[chosen])) chosen = c;
+    }
+    meta.forest_share = kForestShares[chosen];
+    meta.forest_selection = json::array();
+    for (size_t c = 0; c < kForestShares.size(); ++c)
+      meta.forest_selection.push_back({{"share", kForestShares[c]},
+                                       {"validation_event_recall", figures[c][0]},
+                                       {"validation_false_alarms_per_hour", figures[c][1]},
+                                       {"validation_accuracy", figures[c][2]},
+                                       {"chosen", c == chosen}});
+    if (progress_)
+      progress_("chose the detection forest's vote share " + std::to_string(meta.forest_share) +
+                " on the validation split (event recall " + std::to_string(figures[chosen][0]) +
+                ", " + std::to_string(figures[chosen][1]) + " false alarms/h)");
   }
 
   // Hard vs soft, one network per window placement; the default is the best on validation.
@@ -393,6 +442,8 @@ class Trainer {
   int iso_features_ = 0;
   std::vector<Job> todo_;
   std::vector<SvmCandidate> svm_grid_;
+  std::unique_ptr<SplitView> val_;  // validation(): the validation split
+  cv::Mat Xv_;                      // its scaled per-sample features
   std::string best_placement_;
 };
 

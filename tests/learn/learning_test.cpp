@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 
 #include "proprio/error.h"
 #include "proprio/simulator.h"
@@ -141,6 +142,36 @@ TEST_F(Learning, TrainsPersistsAndEvaluatesEveryLearner) {
   EXPECT_EQ(horizons["motion"], 5);
   EXPECT_EQ(horizons.count("intent"), 0u);
   EXPECT_TRUE(duration);
+  // The detection forest's vote share, chosen on the validation split: one candidate chosen,
+  // by the rule (a share without validation false alarms first, then the most events).
+  const fs::path meta_path = fs::path(models) / "model.json";
+  nlohmann::json meta = nlohmann::json::parse(std::ifstream(meta_path));
+  const auto& candidates = meta.at("forest_selection");
+  ASSERT_EQ(candidates.size(), 5u);
+  const nlohmann::json* picked = nullptr;
+  for (const auto& c : candidates)
+    if (c.at("chosen").get<bool>()) {
+      EXPECT_EQ(picked, nullptr);
+      picked = &c;
+    }
+  ASSERT_NE(picked, nullptr);
+  EXPECT_EQ(picked->at("share"), meta.at("forest_share"));
+  for (const auto& c : candidates)
+    if (c.at("validation_false_alarms_per_hour").get<double>() == 0.0) {
+      EXPECT_EQ(picked->at("validation_false_alarms_per_hour").get<double>(), 0.0);
+      EXPECT_GE(picked->at("validation_event_recall").get<double>(),
+                c.at("validation_event_recall").get<double>());
+    }
+  // Evaluation applies the set's share: at 1 (more than every tree) the forest never calls
+  // contact.
+  meta["forest_share"] = 1.0;
+  std::ofstream(meta_path) << meta.dump();
+  double never_recall = -1.0;
+  for (const auto& r : evaluateDetectors(model, dirs_, models))
+    if (r.task == "detection" && r.method == "rf" && r.metric == "event_recall")
+      never_recall = r.value;
+  EXPECT_EQ(never_recall, 0.0);
+  EXPECT_GT(det["rf"]["event_recall"], 0.0);
   // The validation split instead: other samples (the split is by trajectory), said so.
   const auto val = evaluateDetectors(model, dirs_, models, {}, false, nullptr, true);
   long test_n = 0, val_n = 0;
