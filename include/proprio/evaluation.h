@@ -145,6 +145,10 @@ struct LocalizationRun {
   /// link they were given), and their RMSE, cm (NaN without any).
   std::vector<std::vector<double>> point_err2_by_link;
   std::vector<double> rmse_point_cm_by_link;
+  /// The same over the events given the right link only: how well the point is found once the
+  /// link is (the rest of the per-link error is the wrong links').
+  std::vector<std::vector<double>> point_err2_by_link_right;
+  std::vector<double> rmse_point_cm_by_link_right;
   /// Over the evaluated events with link probabilities: their count, the sum of −ln p(true
   /// link) (p clipped at 1e-6) and of the chosen link's p; their means (NaN without any). A
   /// calibrated posterior has a mean confidence near the link accuracy.

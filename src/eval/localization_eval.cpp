@@ -116,9 +116,15 @@ void scoreEstimate(LocalizationRun& run, const RobotModel& model, const Recordin
   if (!t.has_point) return;
   ++run.point_evaluated;
   run.point_err2.push_back((est.point - t.point).squaredNorm());
-  if (run.point_err2_by_link.size() < links) run.point_err2_by_link.resize(links);
-  if (t.link < static_cast<int>(links))
+  if (run.point_err2_by_link.size() < links) {
+    run.point_err2_by_link.resize(links);
+    run.point_err2_by_link_right.resize(links);
+  }
+  if (t.link < static_cast<int>(links)) {
     run.point_err2_by_link[static_cast<size_t>(t.link)].push_back(run.point_err2.back());
+    if (est.link == t.link)
+      run.point_err2_by_link_right[static_cast<size_t>(t.link)].push_back(run.point_err2.back());
+  }
   dyn.updateKinematics(rec.samples[peak].q);
   const double s_true = t.has_s ? t.s : skel.sOfPoint(dyn, t.link, t.point);
   run.l_err2.push_back(std::pow((est.s - s_true) * skel.length(), 2));
@@ -274,6 +280,9 @@ void computeFigures(LocalizationRun& run) {
   run.rmse_point_cm = 100.0 * rms(run.point_err2);
   run.rmse_point_cm_by_link.clear();
   for (const auto& e : run.point_err2_by_link) run.rmse_point_cm_by_link.push_back(100.0 * rms(e));
+  run.rmse_point_cm_by_link_right.clear();
+  for (const auto& e : run.point_err2_by_link_right)
+    run.rmse_point_cm_by_link_right.push_back(100.0 * rms(e));
   run.rmse_l_cm = 100.0 * rms(run.l_err2);
   run.force_rmse_n = rms(run.force_err2);
   run.force_angle_deg_median = stats::quantile(run.angle_deg, 0.5);
@@ -328,6 +337,10 @@ LocalizationRun combineRuns(const std::vector<LocalizationRun>& runs) {
       all.point_err2_by_link.resize(r.point_err2_by_link.size());
     for (size_t k = 0; k < r.point_err2_by_link.size(); ++k)
       append(all.point_err2_by_link[k], r.point_err2_by_link[k]);
+    if (all.point_err2_by_link_right.size() < r.point_err2_by_link_right.size())
+      all.point_err2_by_link_right.resize(r.point_err2_by_link_right.size());
+    for (size_t k = 0; k < r.point_err2_by_link_right.size(); ++k)
+      append(all.point_err2_by_link_right[k], r.point_err2_by_link_right[k]);
     if (!r.confusion.empty()) {
       if (all.confusion.empty())
         all.confusion = r.confusion;

@@ -1,6 +1,8 @@
 #include "proprio/evaluation.h"
 
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 
@@ -225,6 +227,22 @@ TEST(LocalizeEvents, TheBaselineRemovesAnOffsetOfTheEstimate) {
   // Every estimate says when its point holds: its event's torque peak.
   for (size_t i = 0; i < removed.estimates.size(); ++i)
     EXPECT_EQ(removed.estimates[i].t, rec.samples[removed.sample[i]].t);
+  // Per true link, the point errors of the events given that link are theirs alone: as many as
+  // the confusion's diagonal, each one of the link's errors.
+  for (const LocalizationRun* run : {&clean, &offset}) {
+    ASSERT_EQ(run->point_err2_by_link_right.size(), run->confusion.size());
+    int right = 0;
+    for (size_t k = 1; k < run->confusion.size(); ++k) {
+      const auto& mine = run->point_err2_by_link_right[k];
+      EXPECT_EQ(static_cast<int>(mine.size()), run->confusion[k][k]) << k;
+      right += static_cast<int>(mine.size());
+      for (double e : mine)
+        EXPECT_NE(
+            std::find(run->point_err2_by_link[k].begin(), run->point_err2_by_link[k].end(), e),
+            run->point_err2_by_link[k].end());
+    }
+    EXPECT_EQ(right, run->link_right);
+  }
 }
 
 // Runs over several recordings combine exactly: counts add up, the RMSEs and medians are over
@@ -253,7 +271,12 @@ TEST(CombineRuns, FiguresAreThoseOverAllEvents) {
   b.tau_count = 1;
   computeFigures(a);
   EXPECT_NEAR(a.rmse_point_cm, 100.0 * std::sqrt(0.025), 1e-9);
+  a.point_err2_by_link_right = {{}, {0.01}};
+  b.point_err2_by_link_right = {{}, {0.09}, {0.04}};
   const LocalizationRun all = combineRuns({a, b});
+  ASSERT_EQ(all.rmse_point_cm_by_link_right.size(), 3u);
+  EXPECT_NEAR(all.rmse_point_cm_by_link_right[1], 100.0 * std::sqrt(0.05), 1e-9);
+  EXPECT_NEAR(all.rmse_point_cm_by_link_right[2], 20.0, 1e-9);
   EXPECT_EQ(all.events, 4);
   EXPECT_EQ(all.evaluated, 3);
   EXPECT_NEAR(all.link_accuracy, 2.0 / 3.0, 1e-12);

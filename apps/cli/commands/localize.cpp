@@ -113,8 +113,13 @@ std::string runSummaryLine(LocalizationMethod method, const LocalizationRun& run
     out << "  true link " << k << " (" << total << "): as";
     for (size_t m = 1; m < run.confusion[k].size(); ++m)
       if (run.confusion[k][m] > 0) out << " " << m << ":" << run.confusion[k][m];
-    if (k < run.rmse_point_cm_by_link.size() && std::isfinite(run.rmse_point_cm_by_link[k]))
+    if (k < run.rmse_point_cm_by_link.size() && std::isfinite(run.rmse_point_cm_by_link[k])) {
       out << "; point RMSE " << fmt("%.1f", run.rmse_point_cm_by_link[k]) << " cm";
+      if (k < run.rmse_point_cm_by_link_right.size() &&
+          std::isfinite(run.rmse_point_cm_by_link_right[k]))
+        out << " (" << fmt("%.1f", run.rmse_point_cm_by_link_right[k]) << " cm on the "
+            << run.point_err2_by_link_right[k].size() << " given link " << k << ")";
+    }
     out << "\n";
   }
   return out.str();
@@ -256,6 +261,11 @@ void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method
       if (!run.point_err2_by_link[k].empty())
         add("localization", "rmse_point_cm_link" + std::to_string(k), run.rmse_point_cm_by_link[k],
             std::nullopt, static_cast<long>(run.point_err2_by_link[k].size()));
+    for (size_t k = 1; k < run.rmse_point_cm_by_link_right.size(); ++k)
+      if (!run.point_err2_by_link_right[k].empty())
+        add("localization", "rmse_point_cm_link" + std::to_string(k) + "_right_link",
+            run.rmse_point_cm_by_link_right[k], std::nullopt,
+            static_cast<long>(run.point_err2_by_link_right[k].size()));
     // The confusion matrix: events of true link k estimated as link m.
     for (size_t k = 1; k < run.confusion.size(); ++k)
       for (size_t m = 1; m < run.confusion[k].size(); ++m)
