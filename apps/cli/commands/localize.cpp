@@ -440,6 +440,53 @@ int runLocalize(const LocalizeArgs& a) {
   return 0;
 }
 
+// The surface method's options (LocalizerOptions): the force model, the link choice and the
+// noise it is made in.
+void addLocalizerOptions(CLI::App* c, LocalizeArgs& a) {
+  c->add_option("--relative-noise", a.relative_noise,
+                "Surface method: an error of tau_ext in proportion to each joint's torque "
+                "(0.1 = 10 %), added to the joint noise for the link choice and the point")
+      ->capture_default_str();
+  c->add_option("--link-temperature", a.link_temperature,
+                "Surface and event methods: the temperature T of the link probabilities, "
+                "exp(-(chi^2_k - chi^2_min) / 2T) (the events' link_probabilities)")
+      ->capture_default_str();
+  c->add_option("--tangential-penalty", a.tangential_penalty,
+                "With --friction: penalty on the tangential force, relative to the Jacobian's "
+                "scale (0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c->add_option("--distal-floor", a.distal_floor_nm,
+                "Surface and event methods: the most distal joint with |tau_ext| above this "
+                "(N*m) bounds the contact's link from below")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c->add_option("--link-tolerance", a.link_tolerance,
+                "Surface method: choose the most proximal link whose best fit's chi^2 (in "
+                "units of --joint-noise) is within this of the best fit's (0: the best fit)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c->add_option("--posterior-temperature", a.posterior_temperature,
+                "Surface method: report the mean of the chosen link's candidate points "
+                "weighted by exp(-(chi^2 - chi^2_min) / 2T), moved onto the surface (where "
+                "several points fit, their middle is nearer on average; 0: the best fit)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c->add_option("--min-joint-noise", a.min_joint_noise,
+                "Surface method: no joint's noise below this, N*m, however it was measured "
+                "(0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c->add_option("--joint-noise", a.joint_noise,
+                "Surface method: per joint noise of tau_ext, N*m, comma-separated, for "
+                "--link-tolerance (default: --distal-floor / 2 for every joint)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  c->add_option("--friction", a.friction,
+                "Surface method: friction coefficient of the force cone (0: normal force)")
+      ->capture_default_str();
+}
+
 }  // namespace
 
 void addLocalize(CLI::App& app, Commands& commands) {
@@ -496,53 +543,7 @@ void addLocalize(CLI::App& app, Commands& commands) {
                    "under this many ms (the simulator's force pushes: 40)")
       ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
-  c_loc
-      ->add_option("--relative-noise", loc->relative_noise,
-                   "Surface method: an error of tau_ext in proportion to each joint's torque "
-                   "(0.1 = 10 %), added to the joint noise for the link choice and the point")
-      ->capture_default_str();
-  c_loc
-      ->add_option("--link-temperature", loc->link_temperature,
-                   "Surface and event methods: the temperature T of the link probabilities, "
-                   "exp(-(chi^2_k - chi^2_min) / 2T) (the events' link_probabilities)")
-      ->capture_default_str();
-  c_loc
-      ->add_option("--tangential-penalty", loc->tangential_penalty,
-                   "With --friction: penalty on the tangential force, relative to the Jacobian's "
-                   "scale (0: none)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  c_loc
-      ->add_option("--distal-floor", loc->distal_floor_nm,
-                   "Surface and event methods: the most distal joint with |tau_ext| above this "
-                   "(N*m) bounds the contact's link from below")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  c_loc
-      ->add_option("--link-tolerance", loc->link_tolerance,
-                   "Surface method: choose the most proximal link whose best fit's chi^2 (in "
-                   "units of --joint-noise) is within this of the best fit's (0: the best fit)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  c_loc
-      ->add_option("--posterior-temperature", loc->posterior_temperature,
-                   "Surface method: report the mean of the chosen link's candidate points "
-                   "weighted by exp(-(chi^2 - chi^2_min) / 2T), moved onto the surface (where "
-                   "several points fit, their middle is nearer on average; 0: the best fit)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  c_loc
-      ->add_option("--min-joint-noise", loc->min_joint_noise,
-                   "Surface method: no joint's noise below this, N*m, however it was measured "
-                   "(0: none)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  c_loc
-      ->add_option("--joint-noise", loc->joint_noise,
-                   "Surface method: per joint noise of tau_ext, N*m, comma-separated, for "
-                   "--link-tolerance (default: --distal-floor / 2 for every joint)")
-      ->delimiter(',')
-      ->check(CLI::PositiveNumber);
+  addLocalizerOptions(c_loc, *loc);
   c_loc->add_flag("--oracle-torque", loc->oracle_torque,
                   "Diagnostic: detect as usual, but localize from the exact joint torque of the "
                   "labelled contact, J(p)^T F, noise- and model-error-free: what the torques can "
@@ -564,10 +565,6 @@ void addLocalize(CLI::App& app, Commands& commands) {
   c_loc->add_flag("--track", loc->track,
                   "Surface method: also estimate every sample of each contact, warm-started "
                   "(for the time per estimate while a contact lasts)");
-  c_loc
-      ->add_option("--friction", loc->friction,
-                   "Surface method: friction coefficient of the force cone (0: normal force)")
-      ->capture_default_str();
   addDetectorOptions(c_loc, loc->common);
   commands.push_back({c_loc, [loc] { return runLocalize(*loc); }});
 }
