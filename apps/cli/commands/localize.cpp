@@ -555,7 +555,8 @@ void addLocalize(CLI::App& app, Commands& commands) {
   c_loc
       ->add_option("--relative-noise-held-out", loc->relative_noise_held_out,
                    "With several labelled recordings: localize each with the --relative-noise, "
-                   "of these (comma-separated), that gives the most right links on all the "
+                   "of these (comma-separated), that gives the most right links (of the first "
+                   "--method) on all the "
                    "others (ties: the lower log loss of the true link, then the first listed), "
                    "so that no recording is scored with a value chosen on it (leave one "
                    "recording out; with --calibrate-held-out, the others scored with the "
