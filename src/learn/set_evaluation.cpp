@@ -144,6 +144,9 @@ class SetEvaluation {
                                                 .count()) /
                         1000.0 / static_cast<double>(Xn_.rows);
       report(name, frame, us);
+      if (name == "rf")  // the vote share the set's forest calls contact above
+        rows_.push_back({"detection", name, "vote_share", meta_.forest_share, std::nullopt, "",
+                         std::nullopt, split_name_});
       if (progress_) progress_("evaluated " + name);
     }
   }

@@ -166,11 +166,14 @@ TEST_F(Learning, TrainsPersistsAndEvaluatesEveryLearner) {
   // contact.
   meta["forest_share"] = 1.0;
   std::ofstream(meta_path) << meta.dump();
-  double never_recall = -1.0;
-  for (const auto& r : evaluateDetectors(model, dirs_, models))
+  double never_recall = -1.0, share = -1.0;
+  for (const auto& r : evaluateDetectors(model, dirs_, models)) {
     if (r.task == "detection" && r.method == "rf" && r.metric == "event_recall")
       never_recall = r.value;
+    if (r.task == "detection" && r.method == "rf" && r.metric == "vote_share") share = r.value;
+  }
   EXPECT_EQ(never_recall, 0.0);
+  EXPECT_EQ(share, 1.0);  // and says so
   EXPECT_GT(det["rf"]["event_recall"], 0.0);
   // The validation split instead: other samples (the split is by trajectory), said so.
   const auto val = evaluateDetectors(model, dirs_, models, {}, false, nullptr, true);

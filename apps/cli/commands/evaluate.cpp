@@ -46,7 +46,10 @@ void printDetectionTables(EvaluationTable& t, bool all_test) {
   for (const auto& key : order) {
     auto& r = by[key];
     if (!r.count("accuracy") || !r.count("event_recall")) continue;
-    std::cout << "| " << methodOf(key) << " | " << fmt("%.3f", r["accuracy"].value) << " | "
+    std::cout << "| " << methodOf(key)
+              << (r.count("vote_share") ? " (vote share " + fmt("%.1f", r["vote_share"].value) + ")"
+                                        : std::string())
+              << " | " << fmt("%.3f", r["accuracy"].value) << " | "
               << (r["accuracy"].paper ? fmt("%.3f", *r["accuracy"].paper) : std::string("—"))
               << " | "
               << (r.count("accuracy_1n") ? fmt("%.3f", r["accuracy_1n"].value) : std::string("—"))
