@@ -27,6 +27,20 @@ class Cli : public ::testing::Test {
   fs::path dir_;
 };
 
+// An unlabelled iiwa 14 recording at 100 Hz (t, traj, q, tau): `rows` of samples.csv after the
+// header, each a line without its newline.
+void writeBareRecording(const fs::path& rec, const std::vector<std::string>& rows) {
+  fs::create_directories(rec);
+  std::ofstream(rec / "meta.json")
+      << R"({"format":"proprio-recording","version":1,"robot":"iiwa14","joints":7,"rate_hz":100,"source":"robot","labelled":false})";
+  std::string header = "t,traj";
+  for (const char* p : {"q", "tau"})
+    for (int j = 1; j <= 7; ++j) header += std::string(",") + p + std::to_string(j);
+  std::ofstream csv(rec / "samples.csv");
+  csv << header << "\n";
+  for (const std::string& row : rows) csv << row << "\n";
+}
+
 TEST_F(Cli, HelpExplainsEveryCommand) {
   const auto r = runCli("--help");
   EXPECT_EQ(r.code, 0);
@@ -271,6 +285,22 @@ TEST_F(Cli, LocalizeChoosesTheRelativeNoiseOnTheOtherRecordings) {
       runCli("localize --relative-noise-held-out 0,-1 --data " + recs[0] + " " + recs[1]);
   EXPECT_NE(negative.code, 0);
   EXPECT_NE(negative.err.find("-1"), std::string::npos) << negative.err;
+  // An unlabelled recording is refused, naming its meta.json, before any recording is
+  // localized (no candidate's pass starts), and nothing is written.
+  const fs::path bare = dir_ / "bare";
+  std::vector<std::string> rows;
+  for (int i = 0; i < 300; ++i)
+    rows.push_back(std::to_string(0.01 * i) + ",1,0,0,0,0,0,0,0,0,0,0,0,0,0,0");
+  writeBareRecording(bare, rows);
+  const fs::path held_events = dir_ / "held.jsonl";
+  const auto unlabelled = runCli("localize --relative-noise-held-out 0,0.5 --events " +
+                                 held_events.string() + " --data " + recs[0] + " " + bare.string());
+  EXPECT_NE(unlabelled.code, 0);
+  EXPECT_NE(unlabelled.err.find((bare / "meta.json").string()), std::string::npos)
+      << unlabelled.err;
+  EXPECT_EQ(unlabelled.err.find("relative noise 0 ("), std::string::npos) << unlabelled.err;
+  EXPECT_EQ(unlabelled.out, "");
+  EXPECT_FALSE(fs::exists(held_events));
 }
 
 // calibrate on free motion, then detect with it; a bad calibration file is named, and no
@@ -319,14 +349,8 @@ TEST_F(Cli, CalibrateThenDetectWithTheCalibration) {
 
 TEST_F(Cli, BadRecordingFailsCleanlyWithoutPartialOutput) {
   const fs::path rec = dir_ / "bad";
-  fs::create_directories(rec);
-  std::ofstream(rec / "meta.json")
-      << R"({"format":"proprio-recording","version":1,"robot":"iiwa14","joints":7,"rate_hz":100,"source":"robot","labelled":false})";
-  std::string header = "t,traj";
-  for (const char* p : {"q", "tau"})
-    for (int j = 1; j <= 7; ++j) header += std::string(",") + p + std::to_string(j);
-  std::ofstream(rec / "samples.csv")
-      << header << "\n0,1,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n0.01,1,0,0,0,0,0,0,0,0,0,0,0,0,0,x\n";
+  writeBareRecording(rec,
+                     {"0,1,0,0,0,0,0,0,0,0,0,0,0,0,0,0", "0.01,1,0,0,0,0,0,0,0,0,0,0,0,0,0,x"});
   const fs::path events = dir_ / "events.jsonl";
   const auto r = runCli("detect --data " + rec.string() + " --events " + events.string());
   EXPECT_NE(r.code, 0);

@@ -125,14 +125,58 @@ std::string runSummaryLine(LocalizationMethod method, const LocalizationRun& run
   return out.str();
 }
 
-// `held_out`: a calibration to use in place of --calibration's (fitted without this recording).
-LocalizedRecording localizeRecording(const LocalizeArgs& a, const std::string& dir,
-                                     bool show_progress, bool tag_events,
-                                     const Calibration* held_out = nullptr) {
-  LocalizedRecording out;
-  const Recording rec = show_progress ? loadWithProgress(dir) : Recording::load(dir);
-  out.scenario = rec.meta.scenario;
-  out.labelled = rec.meta.labelled;
+// One recording loaded and its events detected, with what localizing them needs: the first
+// stage of localizeRecording. The localizer's options (the relative noise among them) change
+// only the second, so a recording localized with several of them is detected once.
+struct DetectedRecording {
+  std::string dir;
+  Recording rec;
+  RobotModel model;
+  OfflineOptions options;
+  OfflineResult det;
+  EventTorqueOptions torque;
+  JointVector quiet_rms;   // τ_ext's noise per joint on the quiet samples (before --oracle-torque)
+  JointVector thresholds;  // the monitor's, to find each event's torque peak
+};
+
+EventTorqueOptions eventTorqueOptions(const LocalizeArgs& a, const MonitorOptions& monitor) {
+  EventTorqueOptions torque;
+  torque.average_s = a.average_ms / 1000.0;
+  torque.baseline = {a.baseline_ms / 1000.0, a.baseline_gap_ms / 1000.0};
+  torque.track = a.track;
+  torque.rise.window_s = a.rise_window_ms / 1000.0;
+  torque.rise.hard_below_s = a.hard_rise_ms / 1000.0;
+  torque.rise.observer_gain = a.oracle_torque ? 0.0 : observerLagGain(monitor);
+  return torque;
+}
+
+// --oracle-torque: the labelled contact's own joint torque (the largest-force contact when there
+// are several) in place of the estimate; zero without contact.
+void useOracleTorque(const std::string& dir, const Recording& rec, const RobotModel& model,
+                     OfflineResult& det) {
+  if (!rec.meta.labelled)
+    throw Error((fs::path(dir) / "meta.json").string() +
+                ": --oracle-torque needs labelled contact points and forces");
+  Dynamics dyn(model);
+  PointJacobian J;
+  for (size_t i = 0; i < rec.samples.size(); ++i) {
+    const TruthSample& t = rec.truth[i];
+    det.tau_ext[i].setZero();
+    if (!t.contact || !t.has_point || !t.has_force || t.link < 1) continue;
+    dyn.updateKinematics(rec.samples[i].q);
+    dyn.pointJacobianWorld(t.link, t.point, J);
+    det.tau_ext[i].noalias() = J.transpose() * t.force;
+  }
+}
+
+// `held_out`: a calibration to use in place of --calibration's (fitted without this recording);
+// `need_labels`: refuse an unlabelled recording (naming its meta.json) before detecting.
+DetectedRecording detectRecording(const LocalizeArgs& a, const std::string& dir, bool show_progress,
+                                  const Calibration* held_out, const char* need_labels = nullptr) {
+  Recording rec = show_progress ? loadWithProgress(dir) : Recording::load(dir);
+  if (need_labels && !rec.meta.labelled)
+    throw Error((fs::path(dir) / "meta.json").string() + ": " + need_labels +
+                " scores links against the labels; this recording has none");
   const RobotModel model = robotFor(dir, rec, a.robot);
   OfflineOptions options = makeOptions(model, a.common, rec.meta.rate_hz);
   if (held_out) options.monitor.calibration = *held_out;
@@ -140,34 +184,14 @@ LocalizedRecording localizeRecording(const LocalizeArgs& a, const std::string& d
   options.keep_tau_ext = true;
   OfflineResult det = show_progress ? runWithProgress(model, rec, options, "detecting")
                                     : runOffline(model, rec, options);
-  // The estimate's noise per joint, for the link choice: the RMS of τ_ext on the recording's
-  // quiet samples (before --oracle-torque replaces τ_ext).
-  EventTorqueOptions torque;
-  torque.average_s = a.average_ms / 1000.0;
-  torque.baseline = {a.baseline_ms / 1000.0, a.baseline_gap_ms / 1000.0};
-  torque.track = a.track;
-  torque.rise.window_s = a.rise_window_ms / 1000.0;
-  torque.rise.hard_below_s = a.hard_rise_ms / 1000.0;
-  torque.rise.observer_gain = a.oracle_torque ? 0.0 : observerLagGain(options.monitor);
+  const EventTorqueOptions torque = eventTorqueOptions(a, options.monitor);
   const JointVector quiet_rms = quietTorqueRms(rec, det, 0.3, 200, torque.baseline);
-  if (a.oracle_torque) {
-    if (!rec.meta.labelled)
-      throw Error((fs::path(dir) / "meta.json").string() +
-                  ": --oracle-torque needs labelled contact points and forces");
-    // The labelled contact's own joint torque (the largest-force contact when there are
-    // several), in place of the estimate; zero without contact.
-    Dynamics dyn(model);
-    PointJacobian J;
-    for (size_t i = 0; i < rec.samples.size(); ++i) {
-      const TruthSample& t = rec.truth[i];
-      det.tau_ext[i].setZero();
-      if (!t.contact || !t.has_point || !t.has_force || t.link < 1) continue;
-      dyn.updateKinematics(rec.samples[i].q);
-      dyn.pointJacobianWorld(t.link, t.point, J);
-      det.tau_ext[i].noalias() = J.transpose() * t.force;
-    }
-  }
+  if (a.oracle_torque) useOracleTorque(dir, rec, model, det);
   const JointVector th = withModelDefaults(model, options.monitor.detector).thresholds;
+  return {dir, std::move(rec), model, options, std::move(det), torque, quiet_rms, th};
+}
+
+LocalizerOptions localizerOptions(const LocalizeArgs& a, double relative_noise) {
   LocalizerOptions lo;
   lo.friction = a.friction;
   lo.tangential_penalty = a.tangential_penalty;
@@ -175,54 +199,84 @@ LocalizedRecording localizeRecording(const LocalizeArgs& a, const std::string& d
   lo.link_tolerance = a.link_tolerance;
   lo.posterior_temperature = a.posterior_temperature;
   lo.min_joint_noise_nm = a.min_joint_noise;
-  lo.relative_noise = a.relative_noise;
+  lo.relative_noise = relative_noise;
   lo.link_temperature = a.link_temperature;
-  std::ostringstream summary;
-  if (!a.data.empty() && a.data.size() > 1) summary << "localize: " << dir << "\n";
-  if (a.joint_noise.empty() && quiet_rms.size() == model.dof()) {
-    lo.joint_noise_nm = quiet_rms;
+  return lo;
+}
+
+// The joint noise the link choice is given: --joint-noise, else the recording's quiet RMS
+// (written to the summary).
+void setJointNoise(const LocalizeArgs& a, const DetectedRecording& d, LocalizerOptions& lo,
+                   std::ostringstream& summary) {
+  const int dof = d.model.dof();
+  if (a.joint_noise.empty() && d.quiet_rms.size() == dof) {
+    lo.joint_noise_nm = d.quiet_rms;
     summary << "localize: tau_ext noise per joint (RMS over the samples 0.3 s or more from "
                "any event"
             << (a.baseline_ms > 0.0 ? ", less its baseline" : "") << "), N*m:";
-    for (int j = 0; j < model.dof(); ++j) summary << " " << fmt("%.3f", quiet_rms[j]);
+    for (int j = 0; j < dof; ++j) summary << " " << fmt("%.3f", d.quiet_rms[j]);
     summary << "\n";
   }
   if (!a.joint_noise.empty()) {
-    if (static_cast<int>(a.joint_noise.size()) != model.dof())
+    if (static_cast<int>(a.joint_noise.size()) != dof)
       throw Error("--joint-noise: " + std::to_string(a.joint_noise.size()) + " values for a " +
-                  std::to_string(model.dof()) + "-joint robot (" + dir + ")");
-    lo.joint_noise_nm.resize(model.dof());
-    for (int j = 0; j < model.dof(); ++j)
-      lo.joint_noise_nm[j] = a.joint_noise[static_cast<size_t>(j)];
+                  std::to_string(dof) + "-joint robot (" + d.dir + ")");
+    lo.joint_noise_nm.resize(dof);
+    for (int j = 0; j < dof; ++j) lo.joint_noise_nm[j] = a.joint_noise[static_cast<size_t>(j)];
   }
+}
+
+// The events of run as JSON Lines; `tag_events`: each names its recording (several recordings).
+std::string eventLines(const LocalizeArgs& a, const DetectedRecording& d, LocalizationMethod method,
+                       const LocalizationRun& run, bool tag_events) {
+  std::string lines;
+  const double t_last = d.rec.samples.back().t;
+  for (size_t i = 0; i < d.det.events.size(); ++i) {
+    std::string line =
+        eventToJson(d.det.events[i], d.model.dof(), toString(method), a.common.estimator,
+                    d.options.monitor.detector.continuous_after_s, t_last,
+                    i < run.estimates.size() ? &run.estimates[i] : nullptr);
+    if (tag_events) {
+      nlohmann::json j = nlohmann::json::parse(line);
+      j["recording"] = d.dir;
+      line = j.dump();
+    }
+    lines += line + "\n";
+  }
+  return lines;
+}
+
+// The second stage: the detected events localized by every --method, with this relative noise.
+LocalizedRecording localizeDetected(const LocalizeArgs& a, const DetectedRecording& d,
+                                    bool show_progress, bool tag_events, double relative_noise) {
+  LocalizedRecording out;
+  out.scenario = d.rec.meta.scenario;
+  out.labelled = d.rec.meta.labelled;
+  LocalizerOptions lo = localizerOptions(a, relative_noise);
+  std::ostringstream summary;
+  if (a.data.size() > 1) summary << "localize: " << d.dir << "\n";
+  setJointNoise(a, d, lo, summary);
   const std::vector<LocalizationMethod> methods = localizeMethods(a.method);
   for (size_t mi = 0; mi < methods.size(); ++mi) {
     const LocalizationMethod method = methods[mi];
     std::unique_ptr<Progress> p;
     if (show_progress)
       p = std::make_unique<Progress>(std::string("localizing (") + toString(method) + ")");
-    out.runs.push_back(localizeEvents(model, rec, det, th, method, lo, torque));
+    out.runs.push_back(localizeEvents(d.model, d.rec, d.det, d.thresholds, method, lo, d.torque));
     if (p) p->done();
-    const LocalizationRun& run = out.runs.back();
-    if (mi == 0) {
-      const double t_last = rec.samples.back().t;
-      for (size_t i = 0; i < det.events.size(); ++i) {
-        std::string line =
-            eventToJson(det.events[i], model.dof(), toString(method), a.common.estimator,
-                        options.monitor.detector.continuous_after_s, t_last,
-                        i < run.estimates.size() ? &run.estimates[i] : nullptr);
-        if (tag_events) {  // several recordings: which one each event is from
-          nlohmann::json j = nlohmann::json::parse(line);
-          j["recording"] = dir;
-          line = j.dump();
-        }
-        out.lines += line + "\n";
-      }
-    }
-    summary << runSummaryLine(method, run, rec.meta.labelled);
+    if (mi == 0) out.lines = eventLines(a, d, method, out.runs.back(), tag_events);
+    summary << runSummaryLine(method, out.runs.back(), d.rec.meta.labelled);
   }
   out.summary = summary.str();
   return out;
+}
+
+// `held_out`: a calibration to use in place of --calibration's (fitted without this recording).
+LocalizedRecording localizeRecording(const LocalizeArgs& a, const std::string& dir,
+                                     bool show_progress, bool tag_events,
+                                     const Calibration* held_out = nullptr) {
+  const DetectedRecording d = detectRecording(a, dir, show_progress, held_out);
+  return localizeDetected(a, d, show_progress, tag_events, a.relative_noise);
 }
 
 void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method,
@@ -340,10 +394,23 @@ std::vector<LocalizedRecording> localizeAll(const LocalizeArgs& a,
   return done;
 }
 
+// Every recording of --data detected with `calibration` (none: --calibration's), on both
+// cores, each refused before its detection if it has no labels.
+std::vector<std::optional<DetectedRecording>> detectAll(const LocalizeArgs& a,
+                                                        const Calibration* calibration) {
+  std::vector<std::optional<DetectedRecording>> detected(a.data.size());
+  parallelFor(a.data.size(), [&](size_t i) {
+    detected[i].emplace(
+        detectRecording(a, a.data[i], false, calibration, "--relative-noise-held-out"));
+  });
+  return detected;
+}
+
 // For --relative-noise-held-out: each recording localized with the relative noise that, of the
 // candidates, does best by the link (bestByLink) on the other recordings' events. With
 // --calibrate-held-out the others are scored with the same calibration as the recording (fitted
-// without it), so that nothing of the recording enters the choice.
+// without it), so that nothing of the recording enters the choice. Each recording is detected
+// once per calibration (the relative noise changes only the localization).
 std::vector<LocalizedRecording> localizeWithHeldOutNoise(const LocalizeArgs& a,
                                                          const std::vector<Calibration>& held_out) {
   const size_t n = a.data.size();
@@ -352,24 +419,24 @@ std::vector<LocalizedRecording> localizeWithHeldOutNoise(const LocalizeArgs& a,
     throw Error("--relative-noise-held-out: needs two or more --data recordings, got " +
                 std::to_string(n));
   const size_t folds = held_out.empty() ? 1 : n;
-  // passes[f][c]: every recording localized with candidate c and fold f's calibration.
+  // passes[f][c][r]: recording r localized with candidate c and fold f's calibration.
   std::vector<std::vector<std::vector<LocalizedRecording>>> passes(folds);
-  for (size_t f = 0; f < folds; ++f)
+  for (size_t f = 0; f < folds; ++f) {
+    std::cerr << "localize: detecting " << n << " recordings"
+              << (held_out.empty() ? "" : " (calibration without " + a.data[f] + ")") << "\n";
+    const auto detected = detectAll(a, held_out.empty() ? nullptr : &held_out[f]);
     for (size_t c = 0; c < grid.size(); ++c) {
       std::cerr << "localize: relative noise " << grid[c] << " (" << f * grid.size() + c + 1 << "/"
                 << folds * grid.size() << ")\n";
-      LocalizeArgs candidate = a;
-      candidate.relative_noise = grid[c];
-      passes[f].push_back(localizeAll(
-          candidate, [&](size_t) { return held_out.empty() ? nullptr : &held_out[f]; }, false));
+      passes[f].emplace_back(n);
+      parallelFor(n, [&](size_t r) {
+        passes[f][c][r] = localizeDetected(a, *detected[r], false, true, grid[c]);
+      });
     }
+  }
   std::vector<LocalizedRecording> out(n);
   for (size_t i = 0; i < n; ++i) {
     const auto& pass = passes[held_out.empty() ? 0 : i];
-    if (!pass[0][i].labelled)
-      throw Error((fs::path(a.data[i]) / "meta.json").string() +
-                  ": --relative-noise-held-out scores links against the labels; this recording "
-                  "has none");
     std::vector<LocalizationRun> candidates;
     for (size_t c = 0; c < grid.size(); ++c) {
       std::vector<LocalizationRun> others;
