@@ -222,6 +222,36 @@ struct EventTorqueOptions {
   RiseOptions rise;
 };
 
+/// Where an event's torque is read: its samples, how far back its rise may look, and the
+/// baseline subtracted from its τ_ext (as localizeEvents and the learned models' evaluation
+/// read them).
+struct EventSpan {
+  std::size_t first = 0;  ///< the event's first sample over threshold
+  std::size_t last = 0;   ///< one past its last sample (the recording's end while ongoing)
+  std::size_t begin = 0;  ///< the oldest sample the rise reads back to: the previous event's end
+  /// τ_ext's mean before the event (baselineBefore; the previous event's when no sample is
+  /// left between them, zero before the first), N·m
+  JointVector baseline;
+};
+
+/// Each detected event's span, in order: the baseline of each before the next (TorqueBaseline).
+/// @param rec the recording
+/// @param detection from runOffline with keep_tau_ext
+/// @param baseline the baseline's window (window_s 0: zero baselines)
+/// @return one span per detection.events entry
+std::vector<EventSpan> eventSpans(const Recording& rec, const OfflineResult& detection,
+                                  const TorqueBaseline& baseline);
+
+/// Each detected event's rise (torqueRise over its span, as ContactEstimate::rise_s of
+/// localizeEvents), s; NaN where it could not be measured.
+/// @param rec the recording
+/// @param detection from runOffline with keep_tau_ext
+/// @param thresholds th per joint, N·m (to find the rise's peak)
+/// @param torque the baseline and the rise's options
+/// @return one rise per detection.events entry
+std::vector<double> eventRises(const Recording& rec, const OfflineResult& detection,
+                               const JointVector& thresholds, const EventTorqueOptions& torque);
+
 /// Estimates each detected event's contact at the sample of its largest |τ_ext,i| / th_i.
 /// @param model the robot
 /// @param rec the recording

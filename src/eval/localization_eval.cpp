@@ -196,6 +196,36 @@ JointVector quietTorqueRms(const Recording& rec, const OfflineResult& detection,
   return (sum2 / static_cast<double>(count)).cwiseSqrt();
 }
 
+std::vector<EventSpan> eventSpans(const Recording& rec, const OfflineResult& detection,
+                                  const TorqueBaseline& options) {
+  std::vector<EventSpan> spans;
+  const int dof = detection.tau_ext.empty() ? 0 : static_cast<int>(detection.tau_ext[0].size());
+  JointVector baseline = JointVector::Zero(dof);
+  double previous_end = -std::numeric_limits<double>::infinity();
+  for (const Event& e : detection.events) {
+    EventSpan span;
+    span.first = indexAt(rec, e.t_start);
+    span.last = std::min(indexAt(rec, e.ongoing() ? rec.samples.back().t : e.t_end) + 1,
+                         rec.samples.size());
+    baseline = baselineBefore(rec, detection.tau_ext, e.t_start, previous_end + options.gap_s,
+                              options, &baseline);
+    span.baseline = baseline;
+    span.begin = std::isfinite(previous_end) ? indexAt(rec, previous_end) : 0;
+    previous_end = e.ongoing() ? std::numeric_limits<double>::infinity() : e.t_end;
+    spans.push_back(std::move(span));
+  }
+  return spans;
+}
+
+std::vector<double> eventRises(const Recording& rec, const OfflineResult& detection,
+                               const JointVector& thresholds, const EventTorqueOptions& torque) {
+  std::vector<double> rises;
+  for (const EventSpan& span : eventSpans(rec, detection, torque.baseline))
+    rises.push_back(eventRise(rec, detection.tau_ext, span.begin, span.first, span.last,
+                              span.baseline, thresholds, torque.rise));
+  return rises;
+}
+
 LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
                                const OfflineResult& detection, const JointVector& thresholds,
                                LocalizationMethod method, const LocalizerOptions& options,
@@ -217,20 +247,14 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
   };
   run.tau_err2_sum = JointVector::Zero(model.dof());
   run.tau_true2_sum = run.tau_err2_sum;
-  double previous_end = -std::numeric_limits<double>::infinity();
-  for (const Event& e : detection.events) {
+  for (const EventSpan& span : eventSpans(rec, detection, torque.baseline)) {
     ++run.events;
-    const size_t first = indexAt(rec, e.t_start);
-    const size_t last = std::min(indexAt(rec, e.ongoing() ? rec.samples.back().t : e.t_end) + 1,
-                                 rec.samples.size());
-    baseline = baselineBefore(rec, tau_ext, e.t_start, previous_end + torque.baseline.gap_s,
-                              torque.baseline, &baseline);
-    const size_t begin = std::isfinite(previous_end) ? indexAt(rec, previous_end) : 0;
-    previous_end = e.ongoing() ? std::numeric_limits<double>::infinity() : e.t_end;
+    const size_t first = span.first, last = span.last;
+    baseline = span.baseline;
     const size_t peak = torquePeak(tau_ext, thresholds, first, last);
     if (peak >= tau_ext.size()) continue;
     const double rise_s =
-        eventRise(rec, tau_ext, begin, first, last, baseline, thresholds, torque.rise);
+        eventRise(rec, tau_ext, span.begin, first, last, baseline, thresholds, torque.rise);
     if (torque.track && method == LocalizationMethod::kSurface) {
       ContactEstimate previous;
       for (size_t i = first; i < last; ++i) {

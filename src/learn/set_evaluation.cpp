@@ -331,32 +331,54 @@ class SetEvaluation {
                                static_cast<double>(right) / n, std::nullopt, "", n, split_name_});
             continue;
           }
-          long cm[2][2] = {{0, 0}, {0, 0}};
-          for (size_t i = 0; i < pred.size(); ++i) ++cm[labels[i]][pred[i]];
           const std::optional<double> paper =
               cls == "hardness" && h == 1.0 ? paper::figure("hardness", "fft_mlp") : std::nullopt;
-          rows_.push_back(
-              {cls, method, "accuracy", agreement(pred, labels), paper, "", X.rows, split_name_});
-          const auto recall_of = [&](int c) {
-            const long total = cm[c][0] + cm[c][1];
-            return total ? static_cast<double>(cm[c][c]) / total : std::nan("");
-          };
-          rows_.push_back({cls, method, "balanced_accuracy", 0.5 * (recall_of(0) + recall_of(1)),
-                           std::nullopt, "", X.rows, split_name_});
-          const char* names[2] = {cls == "hardness" ? "soft"
-                                  : cls == "motion" ? "static"
-                                                    : "accidental",
-                                  cls == "hardness" ? "hard"
-                                  : cls == "motion" ? "dynamic"
-                                                    : "intended"};
-          for (int a = 0; a < 2; ++a)
-            for (int b = 0; b < 2; ++b)
-              rows_.push_back({cls, method, std::string(names[a]) + "_as_" + names[b],
-                               static_cast<double>(cm[a][b]), std::nullopt, "", X.rows,
-                               split_name_});
+          classRows(cls, method, pred, labels, paper);
         }
+        if (h == RiseOptions{}.window_s) hardnessByRise(es, split);
       }
     }
+  }
+
+  // Hard/soft by the rise (no learning: hard when the event's torque rises 10-90 % in under
+  // RiseOptions::hard_below_s, measured within its first RiseOptions::window_s), on the events
+  // of the forests' hardness rows.
+  void hardnessByRise(const EventSet& es, int split) {
+    std::vector<int> pred, labels;
+    for (size_t k = 0; k < es.split.size(); ++k) {
+      const char* called = riseHardness(es.rise_s[k], RiseOptions{});
+      if (es.split[k] != split || es.label[k][0] < 0 || called == nullptr) continue;
+      labels.push_back(es.label[k][0]);
+      pred.push_back(std::string(called) == "hard" ? 1 : 0);
+    }
+    if (!pred.empty())
+      classRows("hardness", "rise@" + horizonName(RiseOptions{}.window_s), pred, labels,
+                std::nullopt);
+  }
+
+  // A two-class decision's rows: accuracy, balanced accuracy and the confusion counts.
+  void classRows(const std::string& cls, const std::string& method, const std::vector<int>& pred,
+                 const std::vector<int>& labels, std::optional<double> paper) {
+    const long n = static_cast<long>(pred.size());
+    long cm[2][2] = {{0, 0}, {0, 0}};
+    for (size_t i = 0; i < pred.size(); ++i) ++cm[labels[i]][pred[i]];
+    rows_.push_back({cls, method, "accuracy", agreement(pred, labels), paper, "", n, split_name_});
+    const auto recall_of = [&](int c) {
+      const long total = cm[c][0] + cm[c][1];
+      return total ? static_cast<double>(cm[c][c]) / total : std::nan("");
+    };
+    rows_.push_back({cls, method, "balanced_accuracy", 0.5 * (recall_of(0) + recall_of(1)),
+                     std::nullopt, "", n, split_name_});
+    const char* names[2] = {cls == "hardness" ? "soft"
+                            : cls == "motion" ? "static"
+                                              : "accidental",
+                            cls == "hardness" ? "hard"
+                            : cls == "motion" ? "dynamic"
+                                              : "intended"};
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b)
+        rows_.push_back({cls, method, std::string(names[a]) + "_as_" + names[b],
+                         static_cast<double>(cm[a][b]), std::nullopt, "", n, split_name_});
   }
 
   // Point regression (Table 3) on the test samples in contact with a labelled s.

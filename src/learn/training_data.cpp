@@ -11,6 +11,7 @@
 #include "learn/features.h"
 #include "proprio/error.h"
 #include "proprio/evaluation.h"
+#include "proprio/monitor.h"
 #include "proprio/parallel.h"
 #include "proprio/skeleton.h"
 
@@ -37,6 +38,7 @@ Prepared prepare(const RobotModel& model, const std::string& dir, const Learning
   oo.monitor.calibration = o.calibration;
   oo.keep_tau_ext = true;
   p.det = runOffline(model, p.rec, oo);
+  p.observer_gain = observerLagGain(oo.monitor);
   const int n = model.dof();
   const JointVector& th = model.defaults().thresholds;
   const size_t count = p.rec.samples.size();
@@ -274,7 +276,11 @@ EventSet eventSet(const std::vector<Prepared>& data, double horizon, const Robot
       else
         it->second.second = samples[i].t;
     }
-    for (const Event& e : p.det.events) {
+    EventTorqueOptions torque;  // the rise as `proprio localize` measures it by default
+    torque.rise.observer_gain = p.observer_gain;
+    const std::vector<double> rises = eventRises(p.rec, p.det, thresholds, torque);
+    for (size_t k = 0; k < p.det.events.size(); ++k) {
+      const Event& e = p.det.events[k];
       const size_t i_start = at(e.t_start), i_end = at(e.ongoing() ? samples.back().t : e.t_end);
       size_t first = samples.size();
       for (size_t i = i_start; i <= i_end && i < p.rec.truth.size(); ++i)
@@ -300,6 +306,7 @@ EventSet eventSet(const std::vector<Prepared>& data, double horizon, const Robot
       sum.row(fits, row.ptr<float>(0));
       const ContactEstimate est = surface.estimate(sum.peakQ(), sum.peakTau());
       out.surface_link.push_back(est.valid ? est.link : 0);
+      out.rise_s.push_back(rises[k]);
       out.X.push_back(row);
       out.label.push_back(label);
       out.split.push_back(p.split[std::min(first, p.split.size() - 1)]);

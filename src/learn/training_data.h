@@ -31,6 +31,7 @@ struct Prepared {
   cv::Mat X;          // one float row per sample
   cv::Mat Xi;         // isolation features: rows of the samples in contact (others zero)
   std::vector<int> split;
+  double observer_gain = 0.0;  // the threshold method's observer lag (observerLagGain; 0: none)
 };
 
 Prepared prepare(const RobotModel& model, const std::string& dir, const LearningOptions& o);
@@ -119,6 +120,7 @@ struct EventSet {
   std::vector<int> split;
   std::vector<char> truth_continuous, detected_continuous;
   std::vector<int> surface_link;  // the surface localizer's link at the window's peak (0: none)
+  std::vector<double> rise_s;     // the event's rise (eventRises; NaN: not measured), s
 };
 
 EventSet eventSet(const std::vector<Prepared>& data, double horizon, const RobotModel& model);

@@ -12,6 +12,11 @@
 #include <nlohmann/json.hpp>
 
 #include "proprio/error.h"
+#include "proprio/evaluation.h"
+#include "proprio/monitor.h"
+#include "proprio/offline.h"
+#include "proprio/recording.h"
+#include "proprio/rise.h"
 #include "proprio/simulator.h"
 
 namespace proprio {
@@ -175,6 +180,38 @@ TEST_F(Learning, TrainsPersistsAndEvaluatesEveryLearner) {
   EXPECT_EQ(never_recall, 0.0);
   EXPECT_EQ(share, 1.0);  // and says so
   EXPECT_GT(det["rf"]["event_recall"], 0.0);
+  // Hard/soft by the rise beside the forests: on every recording (all test), the events that
+  // overlap a labelled contact, each called by the rise `proprio localize` measures (the
+  // threshold method's τ_ext, its baseline, the observer's lag removed), against the label of
+  // its first contact sample.
+  long rise_cm[2][2] = {{0, 0}, {0, 0}};
+  for (const std::string& dir : dirs_) {
+    const Recording rec = Recording::load(dir);
+    OfflineOptions oo;
+    oo.keep_tau_ext = true;
+    const OfflineResult det = runOffline(model, rec, oo);
+    EventTorqueOptions torque;
+    torque.rise.observer_gain = observerLagGain(oo.monitor);
+    const std::vector<double> rises = eventRises(rec, det, model.defaults().thresholds, torque);
+    const std::vector<EventSpan> spans = eventSpans(rec, det, torque.baseline);
+    ASSERT_EQ(rises.size(), det.events.size());
+    for (size_t k = 0; k < spans.size(); ++k) {
+      size_t i = spans[k].first;
+      while (i < spans[k].last && !(rec.truth[i].contact && rec.truth[i].event > 0)) ++i;
+      const char* called = riseHardness(rises[k], RiseOptions{});
+      if (i == spans[k].last || rec.truth[i].hardness.empty() || !called) continue;
+      ++rise_cm[rec.truth[i].hardness == "hard"][std::string(called) == "hard"];
+    }
+  }
+  std::map<std::string, double> by_rise;
+  for (const auto& r : evaluateDetectors(model, dirs_, models, {}, true))
+    if (r.task == "hardness" && r.method == "rise@200ms") by_rise[r.metric] = r.value;
+  ASSERT_TRUE(by_rise.count("accuracy"));
+  EXPECT_EQ(by_rise["hard_as_hard"], rise_cm[1][1]);
+  EXPECT_EQ(by_rise["hard_as_soft"], rise_cm[1][0]);
+  EXPECT_EQ(by_rise["soft_as_soft"], rise_cm[0][0]);
+  EXPECT_EQ(by_rise["soft_as_hard"], rise_cm[0][1]);
+  EXPECT_GT(rise_cm[1][1] + rise_cm[0][0], 0);
   // The validation split instead: other samples (the split is by trajectory), said so.
   const auto val = evaluateDetectors(model, dirs_, models, {}, false, nullptr, true);
   long test_n = 0, val_n = 0;

@@ -136,6 +136,15 @@ void printClassTables(EvaluationTable& t) {
     std::cout << line << " | " << n << " | "
               << (std::string(cls) == "hardness" ? "0.895 (FFT, 1 s)" : "not evaluated") << " |\n";
   }
+  const std::string rise = "hardness/rise@200ms";
+  if (by.count(rise) && by[rise].count("accuracy"))
+    std::cout << "\nHard/soft by the rise, no learning (hard when the event's torque rises 10-90 % "
+                 "in under 40 ms, measured in its first 200 ms; the events of the hardness row): "
+              << fmt("%.3f", by[rise]["accuracy"].value) << " ("
+              << fmt("%.3f", by[rise]["balanced_accuracy"].value) << ") over "
+              << *by[rise]["accuracy"].n << " events; hard as hard "
+              << fmt("%.0f", by[rise]["hard_as_hard"].value) << ", soft as soft "
+              << fmt("%.0f", by[rise]["soft_as_soft"].value) << "\n";
   for (const auto& key : order)
     if (taskOf(key) == "duration")
       std::cout << "\nDuration class (single / continuous, 1 s) of the threshold detector's events "
