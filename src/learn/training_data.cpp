@@ -25,7 +25,7 @@ int splitOf(const std::string& recording, long long traj, const LearningOptions&
 }
 
 Prepared prepare(const RobotModel& model, const std::string& dir, const LearningOptions& o) {
-  Prepared p{Recording::load(dir), {}, {}, {}, {}};
+  Prepared p{Recording::load(dir), {}, {}, {}, {}, {}};
   if (!p.rec.meta.labelled)
     throw Error((fs::path(dir) / "meta.json").string() +
                 ": not labelled; learning needs ground truth");
@@ -38,9 +38,11 @@ Prepared prepare(const RobotModel& model, const std::string& dir, const Learning
   oo.monitor.calibration = o.calibration;
   oo.keep_tau_ext = true;
   p.det = runOffline(model, p.rec, oo);
-  p.observer_gain = observerLagGain(oo.monitor);
   const int n = model.dof();
   const JointVector& th = model.defaults().thresholds;
+  EventTorqueOptions torque;  // the rise as `proprio localize` measures it by default
+  torque.rise.observer_gain = observerLagGain(oo.monitor);
+  p.rise_s = eventRises(p.rec, p.det, th, torque);
   const size_t count = p.rec.samples.size();
   p.X.create(static_cast<int>(count), 2 * n + 1, CV_32F);
   // The isolation and point models learn and are tested on samples in contact only: their
@@ -276,9 +278,6 @@ EventSet eventSet(const std::vector<Prepared>& data, double horizon, const Robot
       else
         it->second.second = samples[i].t;
     }
-    EventTorqueOptions torque;  // the rise as `proprio localize` measures it by default
-    torque.rise.observer_gain = p.observer_gain;
-    const std::vector<double> rises = eventRises(p.rec, p.det, thresholds, torque);
     for (size_t k = 0; k < p.det.events.size(); ++k) {
       const Event& e = p.det.events[k];
       const size_t i_start = at(e.t_start), i_end = at(e.ongoing() ? samples.back().t : e.t_end);
@@ -306,7 +305,7 @@ EventSet eventSet(const std::vector<Prepared>& data, double horizon, const Robot
       sum.row(fits, row.ptr<float>(0));
       const ContactEstimate est = surface.estimate(sum.peakQ(), sum.peakTau());
       out.surface_link.push_back(est.valid ? est.link : 0);
-      out.rise_s.push_back(rises[k]);
+      out.rise_s.push_back(p.rise_s[k]);
       out.X.push_back(row);
       out.label.push_back(label);
       out.split.push_back(p.split[std::min(first, p.split.size() - 1)]);

@@ -31,7 +31,8 @@ struct Prepared {
   cv::Mat X;          // one float row per sample
   cv::Mat Xi;         // isolation features: rows of the samples in contact (others zero)
   std::vector<int> split;
-  double observer_gain = 0.0;  // the threshold method's observer lag (observerLagGain; 0: none)
+  std::vector<double>
+      rise_s;  // per detected event, its rise (eventRises, the observer's lag removed)
 };
 
 Prepared prepare(const RobotModel& model, const std::string& dir, const LearningOptions& o);
