@@ -253,37 +253,25 @@ class SetEvaluation {
     }
   }
 
+  // Hard vs soft on the test split's detected events (Fig. 8: 89.5 %, over windows there).
   void hardness() {
-    const int split = split_;
-    // Hard vs soft on the test split's detected events (Fig. 8: 89.5 %, over windows there).
-    {
-      for (const std::string& placement : kPlacements) {
-        const auto entry = meta_.hardness.find(placement);
-        if (entry == meta_.hardness.end()) continue;
-        const std::string file = modelFile(models_dir_, "hardness_" + placement);
-        if (file.empty()) continue;
-        const auto net = learn::loadModel<cv::ml::ANN_MLP>(file);
-        Scaler hs;
-        hs.mean = entry->second.mean;
-        hs.scale = entry->second.scale;
-        const HardnessSet h = hardnessSet(data_, placement, model_.dof());
-        std::vector<int> labels;
-        const cv::Mat X = rowsOf(h, split, &labels);
-        if (X.rows == 0) continue;
-        const std::vector<int> pred = hardnessPredict(net, hs.apply(X));
-        long cm[2][2] = {{0, 0}, {0, 0}};  // [true][predicted], 0 soft, 1 hard
-        for (size_t i = 0; i < pred.size(); ++i) ++cm[labels[i]][pred[i]];
-        const bool chosen = meta_.hardness_default == placement;
-        const std::string method = "fft_mlp_" + placement + (chosen ? "*" : "");
-        auto add = [&](const char* metric, double v, std::optional<double> paper) {
-          rows_.push_back({"hardness", method, metric, v, paper, "", X.rows, split_name_});
-        };
-        add("accuracy", agreement(pred, labels), paper::figure("hardness", "fft_mlp"));
-        add("hard_as_hard", static_cast<double>(cm[1][1]), std::nullopt);
-        add("hard_as_soft", static_cast<double>(cm[1][0]), std::nullopt);
-        add("soft_as_soft", static_cast<double>(cm[0][0]), std::nullopt);
-        add("soft_as_hard", static_cast<double>(cm[0][1]), std::nullopt);
-      }
+    for (const std::string& placement : kPlacements) {
+      const auto entry = meta_.hardness.find(placement);
+      if (entry == meta_.hardness.end()) continue;
+      const std::string file = modelFile(models_dir_, "hardness_" + placement);
+      if (file.empty()) continue;
+      const auto net = learn::loadModel<cv::ml::ANN_MLP>(file);
+      Scaler hs;
+      hs.mean = entry->second.mean;
+      hs.scale = entry->second.scale;
+      const HardnessSet h = hardnessSet(data_, placement, model_.dof());
+      std::vector<int> labels;
+      const cv::Mat X = rowsOf(h, split_, &labels);
+      if (X.rows == 0) continue;
+      const std::vector<int> pred = hardnessPredict(net, hs.apply(X));
+      const bool chosen = meta_.hardness_default == placement;
+      classRows("hardness", "fft_mlp_" + placement + (chosen ? "*" : ""), pred, labels,
+                paper::figure("hardness", "fft_mlp"));
     }
   }
 

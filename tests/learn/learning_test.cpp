@@ -97,6 +97,14 @@ TEST_F(Learning, TrainsPersistsAndEvaluatesEveryLearner) {
     EXPECT_EQ(sum, static_cast<double>(*m["accuracy"].n)) << method;
     EXPECT_NEAR(m["accuracy"].value, (m["hard_as_hard"].value + m["soft_as_soft"].value) / sum,
                 1e-12);
+    // Every method, the FFT networks too, gives the mean of the two classes' recalls.
+    ASSERT_TRUE(m.count("balanced_accuracy")) << method;
+    const double hard = m["hard_as_hard"].value + m["hard_as_soft"].value;
+    const double soft = m["soft_as_soft"].value + m["soft_as_hard"].value;
+    if (hard > 0 && soft > 0)
+      EXPECT_NEAR(m["balanced_accuracy"].value,
+                  0.5 * (m["hard_as_hard"].value / hard + m["soft_as_soft"].value / soft), 1e-12)
+          << method;
   }
   EXPECT_EQ(chosen, 1);  // one default, chosen on the validation split
   for (const char* m : {"point_nn1", "point_nn2", "point_rf", "surface"}) {

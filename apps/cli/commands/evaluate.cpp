@@ -91,13 +91,15 @@ void printIsolationAndHardness(EvaluationTable& t) {
   }
   std::cout << "(event_rf@T: per detected event, from its first T; the others per sample)\n";
   std::cout << "\nFig. 8, hard vs soft on the test split's detected events (1 s of tau_ext, "
-               "256-point FFT, MLP 896-100-2; * = the window chosen on validation)\n"
+               "256-point FFT, MLP 896-100-2; * = the window chosen on validation; accuracy "
+               "(balanced accuracy))\n"
                "| window | accuracy | paper | hard as hard | hard as soft | soft as soft | soft "
                "as hard |\n|---|---|---|---|---|---|---|\n";
   for (const auto& key : order) {
     auto& r = by[key];
     if (!r.count("hard_as_hard") || methodOf(key).rfind("fft_mlp", 0) != 0) continue;
-    std::cout << "| " << methodOf(key) << " | " << fmt("%.3f", r["accuracy"].value) << " | "
+    std::cout << "| " << methodOf(key) << " | " << fmt("%.3f", r["accuracy"].value) << " ("
+              << fmt("%.3f", r["balanced_accuracy"].value) << ") | "
               << fmt("%.3f", *r["accuracy"].paper) << " | " << fmt("%.0f", r["hard_as_hard"].value)
               << " | " << fmt("%.0f", r["hard_as_soft"].value) << " | "
               << fmt("%.0f", r["soft_as_soft"].value) << " | "
