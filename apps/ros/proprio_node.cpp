@@ -17,6 +17,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -104,6 +105,7 @@ class CollisionNode {
             "parameters ~localize_average, ~localize_baseline and ~min_joint_noise must be >= 0");
       if (!(eo.rise.window_s > 0.0)) throw proprio::Error("parameter ~rise_window must be > 0 (s)");
       eo.rise.observer_gain = proprio::observerLagGain(monitor_->options());
+      rise_options_ = eo.rise;
       localizer_ = std::make_unique<proprio::EventLocalizer>(
           model_, monitor_->options().detector.thresholds, eo);
     }
@@ -238,10 +240,9 @@ class CollisionNode {
     if (learned_) {
       const proprio::LearnedOutput& lo = learned_->update(s, out);
       if (lo.classified) {
-        classes_id_ = lo.classified_event;
-        classes_ = {lo.hardness, lo.motion, lo.intent};
+        setClasses(lo.classified_event, proprio::EventClasses{lo.hardness, lo.motion, lo.intent},
+                   std::numeric_limits<double>::quiet_NaN());
         classified_now = true;
-        if (reaction_) reaction_->classify(classes_id_, classes_);
       }
     }
     if (out.status != proprio::Status::kOk && out.status != proprio::Status::kWarmingUp) {
@@ -254,6 +255,11 @@ class CollisionNode {
     const ros::Time stamp = m->header.stamp.isZero() ? ros::Time::now() : m->header.stamp;
     if (out.status == proprio::Status::kOk && out.event != nullptr) {
       const bool estimated = localizer_ && localizer_->update(s, out);
+      if (localizer_ && std::isfinite(localizer_->rise()) &&
+          (out.event->id != classes_id_ || !std::isfinite(rise_))) {
+        setClasses(out.event->id, std::nullopt, localizer_->rise());
+        classified_now = true;
+      }
       const proprio::Transition tr = out.detection.transition;
       if (tr != proprio::Transition::kNone || estimated || classified_now)
         publishEvent(*out.event, tr, localizer_ ? &localizer_->estimate() : nullptr, s.t, stamp);
@@ -271,6 +277,21 @@ class CollisionNode {
     state_.latency_us = us;
     state_pub_.publish(state_);
     latencies_[latencies_n_++ % latencies_.size()] = us;
+  }
+
+  // An event's classes: the learned models' (`learned`, when they decided) with, where they give
+  // no hardness, its rise's (`rise`, once measured: withRiseHardness); the reaction is told
+  // each time they change. Either may come first.
+  void setClasses(int id, std::optional<proprio::EventClasses> learned, double rise) {
+    if (id != classes_id_) {
+      classes_id_ = id;
+      learned_classes_ = {};
+      rise_ = std::numeric_limits<double>::quiet_NaN();
+    }
+    if (learned) learned_classes_ = *learned;
+    if (std::isfinite(rise)) rise_ = rise;
+    classes_ = proprio::withRiseHardness(learned_classes_, rise_, rise_options_);
+    if (reaction_) reaction_->classify(classes_id_, classes_);
   }
 
   void publishEvent(const proprio::Event& e, proprio::Transition tr,
@@ -365,8 +386,10 @@ class CollisionNode {
   std::unique_ptr<proprio::LearnedModels> learned_;
   std::unique_ptr<proprio::Reaction> reaction_;  // null without ~reaction
   proprio_msgs::ReactionCommand reaction_msg_;
-  proprio::EventClasses classes_;
+  proprio::EventClasses classes_, learned_classes_;  // classes_: as published
   int classes_id_ = 0;
+  double rise_ = std::numeric_limits<double>::quiet_NaN();  // classes_id_'s, once measured
+  proprio::RiseOptions rise_options_;
   std::string estimator_name_, method_, frame_id_;
   double marker_scale_ = 0.005;
   ros::Publisher state_pub_, event_pub_, wrench_pub_, point_pub_, marker_pub_, reaction_pub_;

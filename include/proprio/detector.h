@@ -97,11 +97,15 @@ struct Event {
   double duration(double t_now) const { return (ongoing() ? t_now : t_end) - t_start; }
 };
 
-/// An event's classes as the learned models decide them (learned.h), each null until decided.
+/// An event's classes as the learned models decide them (learned.h), each null until decided;
+/// where they give no hardness, the event's rise may (rise.h, withRiseHardness).
 struct EventClasses {
   const char* hardness = nullptr;  ///< "hard" / "soft"
   const char* motion = nullptr;    ///< "static" / "dynamic"
   const char* intent = nullptr;    ///< "accidental" / "intended"
+  /// Where hardness came from: "model" (the learned class) or "rise" (the event's rise against
+  /// RiseOptions::hard_below_s); null when hardness is, or when not said.
+  const char* hardness_from = nullptr;
 };
 
 enum class Transition : std::uint8_t { kNone, kStarted, kEnded };

@@ -8,6 +8,7 @@
 
 #include "proprio/detector.h"
 #include "proprio/localization.h"
+#include "proprio/rise.h"
 
 namespace proprio {
 
@@ -22,12 +23,21 @@ namespace proprio {
 /// @param t_now the time now, for an event still open, s
 /// @param estimate if valid, its link, point, force and s fill the event (added keys: residual,
 ///   ambiguous, alternatives)
-/// @param classes if given, its hardness, motion and intent (null members stay null)
+/// @param classes if given, its hardness, motion and intent (null members stay null), and with a
+///   hardness its hardness_from (added key: "model" or "rise")
 /// @return the JSON text
 std::string eventToJson(const Event& e, int dof, const std::string& method,
                         const std::string& estimator, double continuous_after_s, double t_now,
                         const ContactEstimate* estimate = nullptr,
                         const EventClasses* classes = nullptr);
+
+/// A localized event's classes where no learned model gives them: its hardness from its rise
+/// (withRiseHardness), when the estimate is valid and the rise was measured (the event's
+/// rise_s is written then too).
+/// @param estimate the event's estimate, or null
+/// @param rise the hard threshold (RiseOptions::hard_below_s)
+/// @return the classes, all null but hardness and hardness_from
+EventClasses riseClasses(const ContactEstimate* estimate, const RiseOptions& rise);
 
 /// A row of the results object: {task, method, metric, value, paper} plus optional extras.
 struct ResultRow {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "proprio/detector.h"
 #include "proprio/estimator.h"
 #include "proprio/types.h"
 
@@ -54,6 +55,23 @@ inline double stepRise(double observer_gain, double dt) {
 inline const char* riseHardness(double rise_s, const RiseOptions& options) {
   if (!std::isfinite(rise_s)) return nullptr;
   return rise_s < options.hard_below_s ? "hard" : "soft";
+}
+
+/// An event's classes with a hardness from its rise where they have none (a robot or model set
+/// without a hardness model): the learned class, when there is one, is kept.
+/// @param classes the learned models' classes (all null without a set)
+/// @param rise_s the event's rise, s (NaN: unknown, nothing is filled)
+/// @param options the threshold
+/// @return the classes, hardness_from saying which gave the hardness
+inline EventClasses withRiseHardness(EventClasses classes, double rise_s,
+                                     const RiseOptions& options) {
+  if (classes.hardness) {
+    if (!classes.hardness_from) classes.hardness_from = "model";
+    return classes;
+  }
+  classes.hardness = riseHardness(rise_s, options);
+  classes.hardness_from = classes.hardness ? "rise" : nullptr;
+  return classes;
 }
 
 /// The sample the rise goes to (RiseOptions::window_s): the running peak of ratio_at from

@@ -264,9 +264,10 @@ PyLocalization localize(const PyRecording& rec, const RobotModel* model_arg,
   const double t_last = rec.rec.samples.empty() ? 0.0 : rec.rec.samples.back().t;
   for (size_t i = 0; i < det.events.size(); ++i) {
     const ContactEstimate* e = i < run.estimates.size() ? &run.estimates[i] : nullptr;
-    out.events_json.append(loads(eventToJson(det.events[i], model.dof(), toString(method),
-                                             toString(o.monitor.estimator),
-                                             o.monitor.detector.continuous_after_s, t_last, e)));
+    const EventClasses classes = riseClasses(e, torque.rise);  // as proprio localize's
+    out.events_json.append(loads(
+        eventToJson(det.events[i], model.dof(), toString(method), toString(o.monitor.estimator),
+                    o.monitor.detector.continuous_after_s, t_last, e, &classes)));
     if (e) out.estimates.push_back({*e, model.dof()});
   }
   if (rec.rec.meta.labelled) out.figures = figuresOf(run);

@@ -21,6 +21,7 @@ std::string eventToJson(const Event& e, int dof, const std::string& method,
   j["intent"] = nullptr;
   if (classes) {
     if (classes->hardness) j["hardness"] = classes->hardness;
+    if (classes->hardness && classes->hardness_from) j["hardness_from"] = classes->hardness_from;
     if (classes->motion) j["motion"] = classes->motion;
     if (classes->intent) j["intent"] = classes->intent;
   }
@@ -70,6 +71,11 @@ std::string eventToJson(const Event& e, int dof, const std::string& method,
     j["t_collision"] = e.collision ? json(e.t_collision) : json(nullptr);
   }
   return j.dump(-1, ' ', false, json::error_handler_t::replace);  // bad UTF-8 from a file: U+FFFD
+}
+
+EventClasses riseClasses(const ContactEstimate* estimate, const RiseOptions& rise) {
+  const bool measured = estimate && estimate->valid && std::isfinite(estimate->rise_s);
+  return withRiseHardness({}, measured ? estimate->rise_s : std::nan(""), rise);
 }
 
 void writeResults(std::ostream& os, const std::vector<ResultRow>& rows) {

@@ -155,6 +155,14 @@ TEST_F(Cli, LocalizeEstimatesEachEventAndNamesBadOptions) {
   while (std::getline(in, line)) {
     const auto e = nlohmann::json::parse(line);
     EXPECT_EQ(e.at("method"), "surface");
+    // No learned models in localize: the hardness is the rise's (hard under 40 ms), or none.
+    if (e.contains("rise_s")) {
+      EXPECT_EQ(e.at("hardness"), e.at("rise_s").get<double>() < 0.04 ? "hard" : "soft") << line;
+      EXPECT_EQ(e.at("hardness_from"), "rise") << line;
+    } else {
+      EXPECT_TRUE(e.at("hardness").is_null()) << line;
+      EXPECT_FALSE(e.contains("hardness_from")) << line;
+    }
     if (!e.at("point").is_array()) continue;
     ++with_point;
     // The time the point holds: within the event.
@@ -169,6 +177,16 @@ TEST_F(Cli, LocalizeEstimatesEachEventAndNamesBadOptions) {
   }
   EXPECT_GT(with_point, 0);
   EXPECT_GT(with_rise, with_point / 2);
+  // A user's definition of hard (--hard-rise, ms) is the one the events' hardness follows.
+  const std::string all_hard = (dir_ / "hard.jsonl").string();
+  ASSERT_EQ(runCli("localize --data " + rec + " --hard-rise 10000 --events " + all_hard).code, 0);
+  std::ifstream hard_in(all_hard);
+  int hard = 0;
+  while (std::getline(hard_in, line)) {
+    const auto e = nlohmann::json::parse(line);
+    if (e.contains("rise_s")) hard += e.at("hardness") == "hard" ? 1 : -1000;
+  }
+  EXPECT_EQ(hard, with_rise);
   const auto bad = runCli("localize --data " + rec + " --joint-noise 0.1,0.2");
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.err.find("--joint-noise: 2 values for a 7-joint robot"), std::string::npos)

@@ -160,6 +160,9 @@ TEST_F(RosNode, EventsMatchTheLibraryAndTheTruth) {
     EXPECT_TRUE(touching && prompt) << "event " << e.id << " at " << t0 << " s";
     EXPECT_TRUE(e.has_point && e.has_force) << e.json;
     EXPECT_NE(e.json.find("\"method\":\"threshold+surface\""), std::string::npos) << e.json;
+    // The shipped set's hardness, said to be the model's.
+    if (!e.hardness.empty())
+      EXPECT_NE(e.json.find("\"hardness_from\":\"model\""), std::string::npos) << e.json;
   }
   // Every event starts, updates while it lasts, and ends, in that order.
   std::map<uint32_t, std::vector<uint8_t>> phases;
@@ -178,6 +181,35 @@ TEST_F(RosNode, EventsMatchTheLibraryAndTheTruth) {
       states.size(), quantile(in_node, 0.5), quantile(in_node, 0.99),
       quantile(client.roundTripUs(), 0.5), quantile(client.roundTripUs(), 0.99));
   EXPECT_TRUE(node->running());
+}
+
+// Without learned models the hardness is the event's rise's (hard under 40 ms), as the library
+// measures it on the same stream, and the node says so.
+TEST_F(RosNode, HardnessFromTheRiseWithoutLearnedModels) {
+  const std::string log = kWork + "/node_rise.log";
+  auto node = rostest::launchNode(
+      "iiwa14.launch",
+      {"joint_states:=/test/joint_states", "node_name:=proprio_rise", "learned_models:=none"}, log);
+  rostest::NodeClient client("/proprio_rise", "/test/joint_states");
+  ASSERT_TRUE(client.waitConnected(60.0)) << node->log();
+  const std::vector<Message> msgs = messagesOf(model_, recording());
+  const Expected x = runOffline(model_, msgs);
+  client.play(msgs, 2.0);
+  ASSERT_TRUE(client.waitStates(x.states, 30.0)) << client.stateCount() << " of " << x.states;
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const auto ended = endedOf(client.events());
+  ASSERT_EQ(ended.size(), x.ended.size());
+  int with_rise = 0;
+  for (size_t i = 0; i < ended.size(); ++i) {
+    if (!std::isfinite(x.ended[i].rise)) {
+      EXPECT_EQ(ended[i].hardness, "") << ended[i].json;
+      continue;
+    }
+    ++with_rise;
+    EXPECT_EQ(ended[i].hardness, x.ended[i].rise < 0.04 ? "hard" : "soft") << ended[i].json;
+    EXPECT_NE(ended[i].json.find("\"hardness_from\":\"rise\""), std::string::npos) << ended[i].json;
+  }
+  EXPECT_GT(with_rise, 0);
 }
 
 // ~reaction: one command per accepted sample, the library's (a stop from each event's detection,

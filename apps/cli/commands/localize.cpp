@@ -232,10 +232,12 @@ std::string eventLines(const LocalizeArgs& a, const DetectedRecording& d, Locali
   std::string lines;
   const double t_last = d.rec.samples.back().t;
   for (size_t i = 0; i < d.det.events.size(); ++i) {
+    const ContactEstimate* est = i < run.estimates.size() ? &run.estimates[i] : nullptr;
+    // No learned models here: the hardness is the rise's (under --hard-rise: hard).
+    const EventClasses classes = riseClasses(est, d.torque.rise);
     std::string line =
         eventToJson(d.det.events[i], d.model.dof(), toString(method), a.common.estimator,
-                    d.options.monitor.detector.continuous_after_s, t_last,
-                    i < run.estimates.size() ? &run.estimates[i] : nullptr);
+                    d.options.monitor.detector.continuous_after_s, t_last, est, &classes);
     if (tag_events) {
       nlohmann::json j = nlohmann::json::parse(line);
       j["recording"] = d.dir;
@@ -606,8 +608,9 @@ void addLocalize(CLI::App& app, Commands& commands) {
       ->capture_default_str();
   c_loc
       ->add_option("--hard-rise", loc->hard_rise_ms,
-                   "Score hard/soft by the rise against the labels: hard when an event's rise is "
-                   "under this many ms (the simulator's force pushes: 40)")
+                   "Hard/soft by the rise, each event's hardness (hardness_from: rise) and its "
+                   "score against the labels: hard when an event's rise is under this many ms "
+                   "(the simulator's force pushes: 40)")
       ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
   addLocalizerOptions(c_loc, *loc);
