@@ -255,7 +255,10 @@ class CollisionNode {
     const ros::Time stamp = m->header.stamp.isZero() ? ros::Time::now() : m->header.stamp;
     if (out.status == proprio::Status::kOk && out.event != nullptr) {
       const bool estimated = localizer_ && localizer_->update(s, out);
-      if (localizer_ && std::isfinite(localizer_->rise()) &&
+      // Without a learned hardness, the rise's once measured (with one: never, so that the
+      // published class and the reaction's do not change when the model's comes).
+      if (localizer_ && !(learned_ && learned_->classifiesHardness()) &&
+          std::isfinite(localizer_->rise()) &&
           (out.event->id != classes_id_ || !std::isfinite(rise_))) {
         setClasses(out.event->id, std::nullopt, localizer_->rise());
         classified_now = true;

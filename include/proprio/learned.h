@@ -74,6 +74,9 @@ class LearnedModels {
   /// @return the external-torque estimator the set was trained on ("momentum", "robot"): run the
   ///   CollisionMonitor with the same one
   const std::string& estimator() const;
+  /// @return the set has a hardness model at the class horizon (LearnedOutput::hardness is
+  ///   decided); without one a stream may take an event's hardness from its rise (rise.h)
+  bool classifiesHardness() const;
   /// @return the model-error calibration the set was trained with (empty when none): run the
   ///   CollisionMonitor with it (MonitorOptions::calibration) on the robot it was fitted for
   const Calibration& calibration() const;

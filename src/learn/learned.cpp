@@ -289,6 +289,7 @@ void LearnedModels::reset() {
 const std::string& LearnedModels::directory() const { return impl_->dir; }
 const std::string& LearnedModels::estimator() const { return impl_->estimator; }
 const Calibration& LearnedModels::calibration() const { return impl_->calibration; }
+bool LearnedModels::classifiesHardness() const { return static_cast<bool>(impl_->forests[0]); }
 
 std::string LearnedModels::describe() const {
   std::string classes;

@@ -27,6 +27,7 @@ TEST(LearnedModels, ShippedSetDetectsAndClassifiesAStream) {
   ASSERT_FALSE(dir.empty()) << "models/iiwa14/learned is missing (scripts/train-default-models.sh)";
   LearnedModels learned(model, dir);
   EXPECT_NE(learned.describe().find("svm"), std::string::npos) << learned.describe();
+  EXPECT_TRUE(learned.classifiesHardness());  // its hardness is decided below
   SimulationOptions so;
   so.scenario = "mixed";
   so.duration_s = 120.0;

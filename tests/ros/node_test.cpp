@@ -164,6 +164,10 @@ TEST_F(RosNode, EventsMatchTheLibraryAndTheTruth) {
     if (!e.hardness.empty())
       EXPECT_NE(e.json.find("\"hardness_from\":\"model\""), std::string::npos) << e.json;
   }
+  // With the shipped set's hardness model the rise never stands in for it, not even before the
+  // model's class comes (the reaction would switch when it did).
+  for (const auto& e : events)
+    EXPECT_EQ(e.json.find("\"hardness_from\":\"rise\""), std::string::npos) << e.json;
   // Every event starts, updates while it lasts, and ends, in that order.
   std::map<uint32_t, std::vector<uint8_t>> phases;
   for (const auto& e : events) phases[e.id].push_back(e.phase);
