@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -39,6 +40,9 @@ TEST(ParallelFor, TheFirstFailureArrivesAfterEveryThreadStopped) {
     parallelFor(10000, [&](std::size_t i) {
       ++started;
       if (i == 3) throw std::runtime_error("job 3 failed");
+      // Each other job takes a while, as real ones do: an exception's unwinding (slow under the
+      // sanitizers) must not be outrun by 9 996 empty jobs on the other thread.
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
     });
     FAIL() << "no exception";
   } catch (const std::runtime_error& e) {
