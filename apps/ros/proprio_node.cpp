@@ -128,6 +128,8 @@ class CollisionNode {
         ROS_INFO("proprio: learned models: %s", learned_->describe().c_str());
       }
     }
+    // Without a learned hardness model, an event's hardness is its rise's (it needs the localizer).
+    rise_hardness_ = localizer_ && !(learned_ && learned_->classifiesHardness());
     setUpReaction(pnh);
     frame_id_ = param<std::string>(pnh, "frame_id", "world");
     marker_scale_ = param(pnh, "marker_scale", 0.005);
@@ -255,10 +257,9 @@ class CollisionNode {
     const ros::Time stamp = m->header.stamp.isZero() ? ros::Time::now() : m->header.stamp;
     if (out.status == proprio::Status::kOk && out.event != nullptr) {
       const bool estimated = localizer_ && localizer_->update(s, out);
-      // Without a learned hardness, the rise's once measured (with one: never, so that the
-      // published class and the reaction's do not change when the model's comes).
-      if (localizer_ && !(learned_ && learned_->classifiesHardness()) &&
-          std::isfinite(localizer_->rise()) &&
+      // The rise's hardness once measured (never with a learned one, so that the published
+      // class and the reaction's do not change when the model's comes).
+      if (rise_hardness_ && std::isfinite(localizer_->rise()) &&
           (out.event->id != classes_id_ || !std::isfinite(rise_))) {
         setClasses(out.event->id, std::nullopt, localizer_->rise());
         classified_now = true;
@@ -393,6 +394,7 @@ class CollisionNode {
   int classes_id_ = 0;
   double rise_ = std::numeric_limits<double>::quiet_NaN();  // classes_id_'s, once measured
   proprio::RiseOptions rise_options_;
+  bool rise_hardness_ = false;  // the rise gives the hardness (no learned hardness model)
   std::string estimator_name_, method_, frame_id_;
   double marker_scale_ = 0.005;
   ros::Publisher state_pub_, event_pub_, wrench_pub_, point_pub_, marker_pub_, reaction_pub_;

@@ -181,12 +181,15 @@ TEST_F(Cli, LocalizeEstimatesEachEventAndNamesBadOptions) {
   const std::string all_hard = (dir_ / "hard.jsonl").string();
   ASSERT_EQ(runCli("localize --data " + rec + " --hard-rise 10000 --events " + all_hard).code, 0);
   std::ifstream hard_in(all_hard);
-  int hard = 0;
+  int hard = 0, rated = 0;
   while (std::getline(hard_in, line)) {
     const auto e = nlohmann::json::parse(line);
-    if (e.contains("rise_s")) hard += e.at("hardness") == "hard" ? 1 : -1000;
+    if (!e.contains("rise_s")) continue;
+    ++rated;
+    hard += e.at("hardness") == "hard" ? 1 : 0;
   }
-  EXPECT_EQ(hard, with_rise);
+  EXPECT_EQ(rated, with_rise);
+  EXPECT_EQ(hard, rated);
   const auto bad = runCli("localize --data " + rec + " --joint-noise 0.1,0.2");
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.err.find("--joint-noise: 2 values for a 7-joint robot"), std::string::npos)
