@@ -19,7 +19,6 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <optional>
 #include <vector>
 
 #include "proprio/error.h"
@@ -87,6 +86,7 @@ class CollisionNode {
     input_ = std::make_unique<proprio::LiveInput>(model_, lo);
 
     const std::string loc = param<std::string>(pnh, "localizer", "surface");
+    proprio::RiseOptions rise_options;
     if (loc != "none") {
       if (loc != "surface" && loc != "paper")
         throw proprio::Error("parameter ~localizer: '" + loc + "' is not surface, paper or none");
@@ -105,7 +105,7 @@ class CollisionNode {
             "parameters ~localize_average, ~localize_baseline and ~min_joint_noise must be >= 0");
       if (!(eo.rise.window_s > 0.0)) throw proprio::Error("parameter ~rise_window must be > 0 (s)");
       eo.rise.observer_gain = proprio::observerLagGain(monitor_->options());
-      rise_options_ = eo.rise;
+      rise_options = eo.rise;
       localizer_ = std::make_unique<proprio::EventLocalizer>(
           model_, monitor_->options().detector.thresholds, eo);
     }
@@ -129,7 +129,8 @@ class CollisionNode {
       }
     }
     // Without a learned hardness model, an event's hardness is its rise's (it needs the localizer).
-    rise_hardness_ = localizer_ && !(learned_ && learned_->classifiesHardness());
+    classes_ = proprio::EventClassTracker(
+        rise_options, localizer_ && !(learned_ && learned_->classifiesHardness()));
     setUpReaction(pnh);
     frame_id_ = param<std::string>(pnh, "frame_id", "world");
     marker_scale_ = param(pnh, "marker_scale", 0.005);
@@ -238,12 +239,15 @@ class CollisionNode {
     }
     const proprio::Sample& s = input_->sample();
     const proprio::MonitorOutput& out = monitor_->update(s);
+    // Every sample, quiet ones too: the localizer measures the noise, each event's baseline and
+    // the start of its rise on them.
+    const bool estimated = localizer_ && localizer_->update(s, out);
     bool classified_now = false;
     if (learned_) {
       const proprio::LearnedOutput& lo = learned_->update(s, out);
       if (lo.classified) {
-        setClasses(lo.classified_event, proprio::EventClasses{lo.hardness, lo.motion, lo.intent},
-                   std::numeric_limits<double>::quiet_NaN());
+        classes_.learned(lo.classified_event, {lo.hardness, lo.motion, lo.intent});
+        tellReaction();
         classified_now = true;
       }
     }
@@ -256,12 +260,10 @@ class CollisionNode {
     }
     const ros::Time stamp = m->header.stamp.isZero() ? ros::Time::now() : m->header.stamp;
     if (out.status == proprio::Status::kOk && out.event != nullptr) {
-      const bool estimated = localizer_ && localizer_->update(s, out);
       // The rise's hardness once measured (never with a learned one, so that the published
       // class and the reaction's do not change when the model's comes).
-      if (rise_hardness_ && std::isfinite(localizer_->rise()) &&
-          (out.event->id != classes_id_ || !std::isfinite(rise_))) {
-        setClasses(out.event->id, std::nullopt, localizer_->rise());
+      if (localizer_ && classes_.rise(out.event->id, localizer_->rise())) {
+        tellReaction();
         classified_now = true;
       }
       const proprio::Transition tr = out.detection.transition;
@@ -283,19 +285,9 @@ class CollisionNode {
     latencies_[latencies_n_++ % latencies_.size()] = us;
   }
 
-  // An event's classes: the learned models' (`learned`, when they decided) with, where they give
-  // no hardness, its rise's (`rise`, once measured: withRiseHardness); the reaction is told
-  // each time they change. Either may come first.
-  void setClasses(int id, std::optional<proprio::EventClasses> learned, double rise) {
-    if (id != classes_id_) {
-      classes_id_ = id;
-      learned_classes_ = {};
-      rise_ = std::numeric_limits<double>::quiet_NaN();
-    }
-    if (learned) learned_classes_ = *learned;
-    if (std::isfinite(rise)) rise_ = rise;
-    classes_ = proprio::withRiseHardness(learned_classes_, rise_, rise_options_);
-    if (reaction_) reaction_->classify(classes_id_, classes_);
+  // The reaction is told an event's classes each time they change.
+  void tellReaction() {
+    if (reaction_) reaction_->classify(classes_.id(), classes_.classes());
   }
 
   void publishEvent(const proprio::Event& e, proprio::Transition tr,
@@ -339,7 +331,7 @@ class CollisionNode {
     msg.duration = e.duration(t_now) > continuous_after ? "continuous"
                    : e.ongoing()                        ? ""
                                                         : "single";
-    const proprio::EventClasses* classes = classes_id_ == e.id ? &classes_ : nullptr;
+    const proprio::EventClasses* classes = classes_.id() == e.id ? &classes_.classes() : nullptr;
     if (classes) {
       msg.hardness = classes->hardness ? classes->hardness : "";
       msg.motion = classes->motion ? classes->motion : "";
@@ -390,11 +382,7 @@ class CollisionNode {
   std::unique_ptr<proprio::LearnedModels> learned_;
   std::unique_ptr<proprio::Reaction> reaction_;  // null without ~reaction
   proprio_msgs::ReactionCommand reaction_msg_;
-  proprio::EventClasses classes_, learned_classes_;  // classes_: as published
-  int classes_id_ = 0;
-  double rise_ = std::numeric_limits<double>::quiet_NaN();  // classes_id_'s, once measured
-  proprio::RiseOptions rise_options_;
-  bool rise_hardness_ = false;  // the rise gives the hardness (no learned hardness model)
+  proprio::EventClassTracker classes_;  // the current event's classes, as published
   std::string estimator_name_, method_, frame_id_;
   double marker_scale_ = 0.005;
   ros::Publisher state_pub_, event_pub_, wrench_pub_, point_pub_, marker_pub_, reaction_pub_;

@@ -74,6 +74,59 @@ inline EventClasses withRiseHardness(EventClasses classes, double rise_s,
   return classes;
 }
 
+/// One event's classes as a stream learns them, for Reaction::classify and an event message:
+/// the learned models' when they decide (learned()) and, where those give no hardness, the
+/// event's rise once measured (rise(): withRiseHardness). Either may come first; another event's
+/// id starts afresh. Used by the ROS node and the simulator's closed loop. Allocation-free.
+class EventClassTracker {
+ public:
+  /// @param options the rise's hard/soft threshold
+  /// @param rise_hardness whether the rise may give the hardness: false when a learned hardness
+  ///   model is on, so that an event's hardness does not change when the model's verdict comes
+  explicit EventClassTracker(const RiseOptions& options = {}, bool rise_hardness = true)
+      : options_(options), rise_hardness_(rise_hardness) {}
+
+  /// The learned models decided an event's classes.
+  /// @param id the monitor's event id (LearnedOutput::classified_event)
+  /// @param classes their hardness, motion and intent (the strings must outlive the tracker's use)
+  void learned(int id, const EventClasses& classes) {
+    select(id);
+    learned_ = classes;
+    classes_ = withRiseHardness(learned_, rise_s_, options_);
+  }
+  /// An event's rise so far.
+  /// @param id the monitor's event id
+  /// @param rise_s its rise (EventLocalizer::rise), s; NaN: not measured yet
+  /// @return true when it set the event's hardness: its first measured rise, with rise_hardness
+  bool rise(int id, double rise_s) {
+    if (!rise_hardness_ || !std::isfinite(rise_s)) return false;
+    if (id == id_ && std::isfinite(rise_s_)) return false;
+    select(id);
+    rise_s_ = rise_s;
+    classes_ = withRiseHardness(learned_, rise_s_, options_);
+    return true;
+  }
+  /// @return the event the classes are of (0: none yet)
+  int id() const { return id_; }
+  /// @return its classes (all null until either came)
+  const EventClasses& classes() const { return classes_; }
+  /// @return whether the rise may give the hardness
+  bool usesRise() const { return rise_hardness_; }
+
+ private:
+  void select(int id) {
+    if (id == id_) return;
+    id_ = id;
+    learned_ = classes_ = {};
+    rise_s_ = std::numeric_limits<double>::quiet_NaN();
+  }
+  RiseOptions options_;
+  bool rise_hardness_;
+  int id_ = 0;
+  EventClasses learned_, classes_;
+  double rise_s_ = std::numeric_limits<double>::quiet_NaN();
+};
+
 /// The sample the rise goes to (RiseOptions::window_s): the running peak of ratio_at from
 /// `first` until its first plateau or the window's end.
 /// @param first the event's first sample over threshold

@@ -153,5 +153,45 @@ TEST(Rise, TellsHardFromSoftForcePushesByTheirForcesRise) {
   EXPECT_LT(lagged.rise_confusion[0][0], c[0][0] / 2);
 }
 
+// An event's classes from the learned models and its rise, whichever comes first; a new event
+// starts afresh; the rise never stands in for a learned hardness model.
+TEST(EventClassTracker, MergesTheLearnedClassesAndTheRise) {
+  EventClassTracker t;  // hard under 40 ms
+  EXPECT_EQ(t.id(), 0);
+  EXPECT_FALSE(t.rise(1, NAN));  // not measured yet
+  EXPECT_EQ(t.classes().hardness, nullptr);
+  EXPECT_TRUE(t.rise(1, 0.02));
+  EXPECT_STREQ(t.classes().hardness, "hard");
+  EXPECT_STREQ(t.classes().hardness_from, "rise");
+  EXPECT_FALSE(t.rise(1, 0.3));  // an event's first measured rise is its rise
+  EXPECT_STREQ(t.classes().hardness, "hard");
+  t.learned(1, {nullptr, "static", "accidental"});  // a set without a hardness model
+  EXPECT_STREQ(t.classes().hardness, "hard");
+  EXPECT_STREQ(t.classes().motion, "static");
+  t.learned(1, {"soft", "static", "accidental"});  // a learned hardness is kept
+  EXPECT_STREQ(t.classes().hardness, "soft");
+  EXPECT_STREQ(t.classes().hardness_from, "model");
+  // The next event: learned first, then its rise fills the missing hardness.
+  t.learned(2, {nullptr, "dynamic", "intended"});
+  EXPECT_EQ(t.id(), 2);
+  EXPECT_EQ(t.classes().hardness, nullptr);
+  EXPECT_TRUE(t.rise(2, 0.1));
+  EXPECT_STREQ(t.classes().hardness, "soft");
+  EXPECT_STREQ(t.classes().intent, "intended");
+  // A rise of a third event forgets the second's classes.
+  EXPECT_TRUE(t.rise(3, 0.01));
+  EXPECT_EQ(t.classes().intent, nullptr);
+  EXPECT_STREQ(t.classes().hardness, "hard");
+
+  EventClassTracker model_only(RiseOptions{}, false);
+  EXPECT_FALSE(model_only.rise(1, 0.02));
+  EXPECT_EQ(model_only.classes().hardness, nullptr);
+  RiseOptions slow;
+  slow.hard_below_s = 0.2;
+  EventClassTracker lenient(slow);
+  EXPECT_TRUE(lenient.rise(1, 0.1));
+  EXPECT_STREQ(lenient.classes().hardness, "hard");  // the threshold is the options'
+}
+
 }  // namespace
 }  // namespace proprio

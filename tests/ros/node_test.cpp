@@ -34,7 +34,8 @@ struct Expected {
   struct Ev {
     int id, link;
     double t_start, t_end;
-    double rise;  // NaN: none
+    double rise;            // NaN: none
+    Eigen::Vector3d point;  // NaN: none
   };
   std::vector<Ev> ended;
 };
@@ -59,13 +60,16 @@ Expected runOffline(const RobotModel& model, const std::vector<Message>& msgs,
     const MonitorOutput& out = monitor.update(input.sample());
     if (out.status != Status::kOk && out.status != Status::kWarmingUp) continue;
     ++x.states;
-    if (out.status != Status::kOk || out.event == nullptr) continue;
+    // Every sample, quiet ones too: the localizer measures the noise and each event's
+    // baseline on them.
     const bool est = loc.update(input.sample(), out);
+    if (out.status != Status::kOk || out.event == nullptr) continue;
     if (out.detection.transition == Transition::kEnded) {
       const bool located = est && loc.estimate().valid;
       x.ended.push_back({out.event->id, located ? loc.estimate().link : out.event->link,
                          out.event->t_start, out.event->t_end,
-                         located ? loc.estimate().rise_s : NAN});
+                         located ? loc.estimate().rise_s : NAN,
+                         located ? loc.estimate().point : Eigen::Vector3d::Constant(NAN)});
     }
   }
   return x;
@@ -92,6 +96,12 @@ void expectSameEvents(const Expected& x, const std::vector<proprio_msgs::Collisi
     // Its rise, as the library measures it on the same stream.
     ASSERT_EQ(static_cast<bool>(ended[i].has_rise), std::isfinite(x.ended[i].rise)) << i;
     if (ended[i].has_rise) EXPECT_NEAR(ended[i].rise, x.ended[i].rise, 1e-9) << i;
+    // Its point, as the library localizes it on the same stream.
+    ASSERT_EQ(static_cast<bool>(ended[i].has_point), std::isfinite(x.ended[i].point.x())) << i;
+    if (ended[i].has_point) {
+      const Eigen::Vector3d p(ended[i].point.x, ended[i].point.y, ended[i].point.z);
+      EXPECT_LT((p - x.ended[i].point).norm(), 1e-9) << i;
+    }
   }
 }
 
@@ -334,14 +344,15 @@ TEST_F(RosNode, SurvivesWhatRealSystemsDoToAStream) {
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   EXPECT_EQ(client.stateCount(), x.states);
   expectSameEvents(x, client.events());
-  // The loop replays the clean stream: its events are the clean stream's, ids going on.
+  // The loop replays the clean stream: its events are the clean stream's, ids going on (their
+  // links are the library's over the whole stream, above: the noise the localizer measured
+  // before the loop stays, as for the same robot it should).
   const Expected clean_x = runOffline(model_, clean);
   const auto ended = endedOf(client.events());
   ASSERT_GE(ended.size(), clean_x.ended.size());
   for (size_t i = 0; i < clean_x.ended.size(); ++i) {
     const auto& e = ended[ended.size() - clean_x.ended.size() + i];
     EXPECT_NEAR(e.t_start, clean_x.ended[i].t_start, 1e-9);
-    EXPECT_EQ(static_cast<int>(e.link), clean_x.ended[i].link);
   }
 
   ASSERT_TRUE(node->running()) << node->log();
