@@ -15,15 +15,28 @@
 namespace proprio::cli {
 
 ClosedLoop::ClosedLoop(const RobotModel& model, const ReactionOptions& r, const MonitorOptions& m,
-                       bool classes)
+                       bool classify)
     : monitor(model, m), reaction(model, r) {
-  if (!classes) return;
+  if (!classify) return;
   const std::string dir = LearnedModels::defaultDirectory(model);
-  if (dir.empty()) throw Error("--classes: robot '" + model.name() + "' has no shipped models");
-  learned = std::make_unique<LearnedModels>(model, dir);
-  if (learned->estimator() != toString(m.estimator))
-    throw Error("--classes: the models in " + dir + " were trained on the " + learned->estimator() +
-                " estimate, not " + toString(m.estimator));
+  if (!dir.empty()) {
+    learned = std::make_unique<LearnedModels>(model, dir);
+    if (learned->estimator() != toString(m.estimator))
+      throw Error("--classes: the models in " + dir + " were trained on the " +
+                  learned->estimator() + " estimate, not " + toString(m.estimator));
+  }
+  if (learned && learned->classifiesHardness()) return;
+  // No hardness model (the Panda, a URDF robot): the rise gives each event's hardness.
+  EventLocalizerOptions eo;
+  eo.rise.observer_gain = observerLagGain(monitor.options());
+  rise = std::make_unique<EventLocalizer>(model, monitor.options().detector.thresholds, eo);
+  classes = EventClassTracker(eo.rise, true);
+}
+
+void ClosedLoop::classified() {
+  reaction.classify(classes.id(), classes.classes());
+  const char* h = classes.classes().hardness;
+  if (h) hardness[classes.id()] = h[0];
 }
 
 void ClosedLoop::attach(SimulationOptions& o) {
@@ -32,11 +45,17 @@ void ClosedLoop::attach(SimulationOptions& o) {
     if (learned) {
       const LearnedOutput& lo = learned->update(s, out);
       if (lo.classified) {
-        reaction.classify(lo.classified_event, {lo.hardness, lo.motion, lo.intent});
+        classes.learned(lo.classified_event, {lo.hardness, lo.motion, lo.intent});
+        classified();
         if (lo.intent && std::string_view(lo.intent) == "intended")
           intended_event = lo.classified_event;
       }
     }
+    if (rise) {
+      rise->update(s, out);
+      if (out.event && classes.rise(out.event->id, rise->rise())) classified();
+    }
+    event.push_back(out.event ? out.event->id : 0);
     intended.push_back(
         out.detection.in_collision && out.event && out.event->id == intended_event ? 1 : 0);
     const ReactionCommand& c = reaction.update(s, out, &q_cmd);
@@ -82,6 +101,10 @@ ContactOutcome contactOutcome(const Recording& rec, int e, std::pair<size_t, siz
     if (i > se.first) c.impulse_ns += f * (rec.samples[i].t - rec.samples[i - 1].t);
     if (active[i]) c.untouched = false;
     if (loop.intended[i]) c.intended = true;
+    if (!c.hardness && loop.event[i] > 0) {
+      const auto h = loop.hardness.find(loop.event[i]);
+      if (h != loop.hardness.end()) c.hardness = h->second;
+    }
   }
   c.duration_s = t1 - t0;
   c.during = se.first > 0 && active[se.first - 1];
@@ -139,7 +162,7 @@ std::vector<std::pair<const char*, double>> reactionFigures(const ReactRow& r) {
   std::vector<double> peak, impulse, dur, lat, res;
   double total = 0.0, max_peak = 0.0;
   int below = 0, judged = 0, over140 = 0, during = 0, untouched = 0, intended = 0;
-  int intended_untouched = 0;
+  int intended_untouched = 0, hard = 0, soft = 0;
   for (const ContactOutcome& c : r.contacts) {
     peak.push_back(c.peak_n);
     impulse.push_back(c.impulse_ns);
@@ -157,6 +180,8 @@ std::vector<std::pair<const char*, double>> reactionFigures(const ReactRow& r) {
     untouched += c.untouched;
     intended += c.intended;
     intended_untouched += c.intended && c.untouched;
+    hard += c.hardness == 'h';
+    soft += c.hardness == 's';
   }
   const double n = static_cast<double>(r.contacts.size());
   return {{"contacts", static_cast<double>(r.contacts.size())},
@@ -173,6 +198,8 @@ std::vector<std::pair<const char*, double>> reactionFigures(const ReactRow& r) {
           {"peak_over_140n", over140},
           {"contacts_untouched_share", n > 0 ? untouched / n : NAN},
           {"contacts_classified_intended", intended},
+          {"contacts_classified_hard", hard},
+          {"contacts_classified_soft", soft},
           {"intended_untouched_share",
            intended > 0 ? static_cast<double>(intended_untouched) / intended : NAN},
           {"false_starts", r.false_starts},

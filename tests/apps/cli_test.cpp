@@ -448,5 +448,38 @@ TEST_F(Cli, DemoReactsInClosedLoop) {
   EXPECT_NE(runCli("demo --duration 1 --react dodge").code, 0);
 }
 
+// react-eval --classes on a robot without a shipped model set (the Panda): each event's
+// hardness comes from its rise, as in the ROS node, and the policy acts on it. A stop holds the
+// arm where it hit (one contact in the minute); a policy giving every hardness no reaction ends
+// each stop once its rise is measured, so the arm goes on along its plan and meets the posts
+// again. Without --classes the policy sees nothing and no contact is classified.
+TEST_F(Cli, ReactEvalClassifiesByTheRiseWithoutAModelSet) {
+  auto figures = [&](const std::string& extra) {
+    const auto r = runCli(
+        "react-eval --robot panda --scenarios hard_static --strategies stop --duration 60 "
+        "--seed 2 --json --policy hardness=hard:none hardness=soft:none " +
+        extra);
+    EXPECT_EQ(r.code, 0) << r.err;
+    std::map<std::string, double> v;
+    if (r.code != 0) return v;
+    const auto j = nlohmann::json::parse(r.out);
+    for (const auto& row : j.at("rows"))
+      if (row["value"].is_number()) v[row["metric"].get<std::string>()] = row["value"];
+    return v;
+  };
+  const auto with = figures("--classes"), without = figures("");
+  ASSERT_GT(with.count("contacts"), 0u);
+  ASSERT_GT(without.count("contacts"), 0u);
+  auto classified = [](const std::map<std::string, double>& v) {
+    return v.at("contacts_classified_hard") + v.at("contacts_classified_soft");
+  };
+  EXPECT_GE(classified(with), 0.8 * with.at("contacts"))
+      << classified(with) << " of " << with.at("contacts");
+  EXPECT_EQ(classified(without), 0.0);
+  EXPECT_GE(with.at("contacts"), 3.0 * without.at("contacts"))
+      << with.at("contacts") << " contacts with the classes, " << without.at("contacts")
+      << " without";
+}
+
 }  // namespace
 }  // namespace proprio

@@ -33,7 +33,7 @@ struct ReactEvalArgs {
   bool json = false;
   ReactionOptions reaction;
   std::vector<std::string> policy;  // rules replacing the default policy (reaction.h)
-  bool classes = false;             // the robot's shipped learned models classify each event
+  bool classes = false;             // classify each event (shipped models; else the rise)
   CommonDetectOptions common;       // the monitor's detector and estimator
   ReactEvalArgs() { common.min_duration_s = reactionDetectorOptions().min_duration_s; }
 };
@@ -80,6 +80,8 @@ void printReactionTable(std::ostream& os, const std::vector<ReactRow>& rows) {
       {"residual_below_10pct_share", "<10%@100ms", 2},
       {"peak_over_140n", ">140N", 0},
       {"contacts_untouched_share", "untouched", 2},
+      {"contacts_classified_hard", "hard", 0},
+      {"contacts_classified_soft", "soft", 0},
       {"contacts_classified_intended", "intended", 0},
       {"intended_untouched_share", "untouched", 2},
       {"false_starts", "false", 0},
@@ -172,7 +174,9 @@ void addReactEval(CLI::App& app, Commands& commands) {
                       "e.g. 'hardness=soft:admittance' '*:reflex'");
   c_react->add_flag("--classes", react->classes,
                     "Classify each event with the robot's shipped learned models (200 ms after "
-                    "its start) so that the policy sees its classes");
+                    "its start) so that the policy sees its classes; where they give no "
+                    "hardness (a robot without a shipped set: all but the iiwa 14), the event's "
+                    "rise does (hard under 40 ms)");
   addDetectorOptions(c_react, react->common);
   c_react->add_flag("--json", react->json, "stdout carries only the results object");
   commands.push_back({c_react, [react] { return runReactEval(*react); }});
