@@ -31,7 +31,9 @@ class RobotModel {
   /// Loads a built-in model by name ("iiwa14", "panda") or a path to an MJCF (.xml) or URDF
   /// (.urdf) file.
   /// @param name_or_path a built-in name (builtinNames()) or a model file's path
-  /// @return the model, a cheap shared handle (copies share the MuJoCo model)
+  /// @return the model, a cheap shared handle (copies share the MuJoCo model). A built-in
+  ///   model is compiled once per process and its files' times (thread-safe): loading it
+  ///   again returns a copy.
   /// @throws proprio::Error naming the file and what is wrong with it
   static RobotModel load(const std::string& name_or_path);
 
@@ -75,6 +77,7 @@ class RobotModel {
 
  private:
   RobotModel() = default;
+  static RobotModel compile(const std::string& name_or_path);
   std::shared_ptr<const mjModel_> mj_;
   std::string name_, path_;
   int dof_ = 0;

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
@@ -83,7 +85,42 @@ std::string RobotModel::modelsDirectory() {
 
 std::vector<std::string> RobotModel::builtinNames() { return {"iiwa14", "panda"}; }
 
+namespace {
+
+// What a built-in model's compiled form depends on: its directory and its files' times.
+std::string builtinKey(const fs::path& dir) {
+  std::string key = dir.string();
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (!entry.is_regular_file(ec)) continue;
+    const auto t = fs::last_write_time(entry.path(), ec).time_since_epoch().count();
+    key += "\n" + entry.path().filename().string() + "@" + std::to_string(t);
+  }
+  return key;
+}
+
+}  // namespace
+
+// mj_loadXML takes milliseconds (17 under AddressSanitizer); the built-in models are loaded
+// again and again (each command, each Python call, each bag import), so they are compiled once.
 RobotModel RobotModel::load(const std::string& name_or_path) {
+  const bool is_builtin =
+      name_or_path.find('/') == std::string::npos && name_or_path.find('.') == std::string::npos;
+  if (!is_builtin) return compile(name_or_path);
+  const fs::path dir = fs::path(modelsDirectory()) / name_or_path;
+  if (!fs::exists(dir / "robot.json")) return compile(name_or_path);  // its error
+  const std::string key = builtinKey(dir);
+  static std::mutex mutex;
+  static std::map<std::string, RobotModel> compiled;  // by key; kept for the process
+  std::lock_guard<std::mutex> lock(mutex);
+  const auto it = compiled.find(key);
+  if (it != compiled.end()) return it->second;
+  RobotModel rm = compile(name_or_path);
+  compiled.emplace(key, rm);
+  return rm;
+}
+
+RobotModel RobotModel::compile(const std::string& name_or_path) {
   RobotModel rm;
   fs::path file;
   nlohmann::json defaults_json;

@@ -1,8 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+
+#include <nlohmann/json.hpp>
 
 #include "proprio/error.h"
 #include "proprio/robot_model.h"
@@ -42,6 +47,31 @@ TEST(RobotModel, LoadsAUrdfByPathWithItsLimits) {
   ASSERT_EQ(m.dof(), 7);
   EXPECT_DOUBLE_EQ(m.torqueLimit()[0], 87.0);
   EXPECT_DOUBLE_EQ(m.velocityLimit()[4], 2.61);
+}
+
+// A built-in model is compiled once: loading it again shares the MuJoCo model; a change to its
+// files compiles it again.
+TEST(RobotModel, ABuiltinModelIsCompiledOnceUntilItsFilesChange) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("proprio_models_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  fs::copy(fs::path(RobotModel::modelsDirectory()) / "panda", dir / "panda");
+  ::setenv("PROPRIO_MODELS_DIR", dir.c_str(), 1);
+  const RobotModel a = RobotModel::load("panda"), b = RobotModel::load("panda");
+  EXPECT_EQ(a.mj(), b.mj());
+  EXPECT_THROW(RobotModel::load("iiwa14"), Error);  // not in this models directory
+  const fs::path json = dir / "panda" / "robot.json";
+  auto j = nlohmann::json::parse(std::ifstream(json));
+  j["thresholds"][0] = 9.5;
+  std::ofstream(json) << j.dump(2);
+  fs::last_write_time(json, fs::last_write_time(json) + std::chrono::seconds(5));
+  const RobotModel c = RobotModel::load("panda");
+  EXPECT_NE(c.mj(), a.mj());
+  EXPECT_DOUBLE_EQ(c.defaults().thresholds[0], 9.5);
+  EXPECT_NE(a.defaults().thresholds[0], 9.5);  // a copy loaded before keeps its own
+  ::unsetenv("PROPRIO_MODELS_DIR");
+  fs::remove_all(dir);
 }
 
 TEST(RobotModel, UnknownRobotNamesTheBuiltins) {
