@@ -396,23 +396,13 @@ std::vector<LocalizedRecording> localizeAll(const LocalizeArgs& a,
   return done;
 }
 
-// Every recording of --data detected with `calibration` (none: --calibration's), on both
-// cores, each refused before its detection if it has no labels.
-std::vector<std::optional<DetectedRecording>> detectAll(const LocalizeArgs& a,
-                                                        const Calibration* calibration) {
-  std::vector<std::optional<DetectedRecording>> detected(a.data.size());
-  parallelFor(a.data.size(), [&](size_t i) {
-    detected[i].emplace(
-        detectRecording(a, a.data[i], false, calibration, "--relative-noise-held-out"));
-  });
-  return detected;
-}
-
 // For --relative-noise-held-out: each recording localized with the relative noise that, of the
 // candidates, does best by the link (bestByLink) on the other recordings' events. With
 // --calibrate-held-out the others are scored with the same calibration as the recording (fitted
 // without it), so that nothing of the recording enters the choice. Each recording is detected
-// once per calibration (the relative noise changes only the localization).
+// once per calibration (the relative noise changes only the localization), and localized with
+// every candidate before the next is detected: two recordings in memory at a time, as without
+// the option.
 std::vector<LocalizedRecording> localizeWithHeldOutNoise(const LocalizeArgs& a,
                                                          const std::vector<Calibration>& held_out) {
   const size_t n = a.data.size();
@@ -423,18 +413,21 @@ std::vector<LocalizedRecording> localizeWithHeldOutNoise(const LocalizeArgs& a,
   const size_t folds = held_out.empty() ? 1 : n;
   // passes[f][c][r]: recording r localized with candidate c and fold f's calibration.
   std::vector<std::vector<std::vector<LocalizedRecording>>> passes(folds);
+  std::mutex io;
+  size_t finished = 0;
   for (size_t f = 0; f < folds; ++f) {
-    std::cerr << "localize: detecting " << n << " recordings"
+    std::cerr << "localize: " << n << " recordings with " << grid.size() << " relative noises"
               << (held_out.empty() ? "" : " (calibration without " + a.data[f] + ")") << "\n";
-    const auto detected = detectAll(a, held_out.empty() ? nullptr : &held_out[f]);
-    for (size_t c = 0; c < grid.size(); ++c) {
-      std::cerr << "localize: relative noise " << grid[c] << " (" << f * grid.size() + c + 1 << "/"
-                << folds * grid.size() << ")\n";
-      passes[f].emplace_back(n);
-      parallelFor(n, [&](size_t r) {
-        passes[f][c][r] = localizeDetected(a, *detected[r], false, true, grid[c]);
-      });
-    }
+    passes[f].assign(grid.size(), std::vector<LocalizedRecording>(n));
+    parallelFor(n, [&](size_t r) {
+      const DetectedRecording d =
+          detectRecording(a, a.data[r], false, held_out.empty() ? nullptr : &held_out[f],
+                          "--relative-noise-held-out");
+      for (size_t c = 0; c < grid.size(); ++c)
+        passes[f][c][r] = localizeDetected(a, d, false, true, grid[c]);
+      std::lock_guard<std::mutex> lock(io);
+      std::cerr << "localize: " << ++finished << "/" << folds * n << " recordings\n";
+    });
   }
   std::vector<LocalizedRecording> out(n);
   for (size_t i = 0; i < n; ++i) {
