@@ -110,8 +110,6 @@ class EventClassTracker {
   int id() const { return id_; }
   /// @return its classes (all null until either came)
   const EventClasses& classes() const { return classes_; }
-  /// @return whether the rise may give the hardness
-  bool usesRise() const { return rise_hardness_; }
 
  private:
   void select(int id) {

@@ -32,8 +32,8 @@ class RobotModel {
   /// (.urdf) file.
   /// @param name_or_path a built-in name (builtinNames()) or a model file's path
   /// @return the model, a cheap shared handle (copies share the MuJoCo model). A built-in
-  ///   model is compiled once per process and its files' times (thread-safe): loading it
-  ///   again returns a copy.
+  ///   model is compiled once per process, and again only when its files change (thread-safe):
+  ///   loading it again returns a copy.
   /// @throws proprio::Error naming the file and what is wrong with it
   static RobotModel load(const std::string& name_or_path);
 

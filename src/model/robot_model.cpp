@@ -87,6 +87,11 @@ std::vector<std::string> RobotModel::builtinNames() { return {"iiwa14", "panda"}
 
 namespace {
 
+// A built-in model's name (models/NAME/robot.json), not a file's path.
+bool isBuiltinName(const std::string& name_or_path) {
+  return name_or_path.find('/') == std::string::npos && name_or_path.find('.') == std::string::npos;
+}
+
 // What a built-in model's compiled form depends on: its directory and its files' times.
 std::string builtinKey(const fs::path& dir) {
   std::string key = dir.string();
@@ -104,9 +109,7 @@ std::string builtinKey(const fs::path& dir) {
 // mj_loadXML takes milliseconds (17 under AddressSanitizer); the built-in models are loaded
 // again and again (each command, each Python call, each bag import), so they are compiled once.
 RobotModel RobotModel::load(const std::string& name_or_path) {
-  const bool is_builtin =
-      name_or_path.find('/') == std::string::npos && name_or_path.find('.') == std::string::npos;
-  if (!is_builtin) return compile(name_or_path);
+  if (!isBuiltinName(name_or_path)) return compile(name_or_path);
   const fs::path dir = fs::path(modelsDirectory()) / name_or_path;
   if (!fs::exists(dir / "robot.json")) return compile(name_or_path);  // its error
   const std::string key = builtinKey(dir);
@@ -125,9 +128,7 @@ RobotModel RobotModel::compile(const std::string& name_or_path) {
   fs::path file;
   nlohmann::json defaults_json;
   const fs::path builtin_dir = fs::path(modelsDirectory()) / name_or_path;
-  const bool is_builtin =
-      name_or_path.find('/') == std::string::npos && name_or_path.find('.') == std::string::npos;
-  if (is_builtin) {
+  if (isBuiltinName(name_or_path)) {
     const fs::path json_path = builtin_dir / "robot.json";
     if (!fs::exists(json_path)) {
       std::string names;
