@@ -334,6 +334,7 @@ class CollisionNode {
     const proprio::EventClasses* classes = classes_.id() == e.id ? &classes_.classes() : nullptr;
     if (classes) {
       msg.hardness = classes->hardness ? classes->hardness : "";
+      msg.hardness_from = classes->hardness && classes->hardness_from ? classes->hardness_from : "";
       msg.motion = classes->motion ? classes->motion : "";
       msg.intent = classes->intent ? classes->intent : "";
     }

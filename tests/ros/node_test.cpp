@@ -171,8 +171,12 @@ TEST_F(RosNode, EventsMatchTheLibraryAndTheTruth) {
     EXPECT_TRUE(e.has_point && e.has_force) << e.json;
     EXPECT_NE(e.json.find("\"method\":\"threshold+surface\""), std::string::npos) << e.json;
     // The shipped set's hardness, said to be the model's.
-    if (!e.hardness.empty())
+    if (!e.hardness.empty()) {
       EXPECT_NE(e.json.find("\"hardness_from\":\"model\""), std::string::npos) << e.json;
+      EXPECT_EQ(e.hardness_from, "model") << e.json;
+    } else {
+      EXPECT_EQ(e.hardness_from, "") << e.json;
+    }
   }
   // With the shipped set's hardness model the rise never stands in for it, not even before the
   // model's class comes (the reaction would switch when it did).
@@ -217,11 +221,13 @@ TEST_F(RosNode, HardnessFromTheRiseWithoutLearnedModels) {
   for (size_t i = 0; i < ended.size(); ++i) {
     if (!std::isfinite(x.ended[i].rise)) {
       EXPECT_EQ(ended[i].hardness, "") << ended[i].json;
+      EXPECT_EQ(ended[i].hardness_from, "") << ended[i].json;
       continue;
     }
     ++with_rise;
     EXPECT_EQ(ended[i].hardness, x.ended[i].rise < 0.04 ? "hard" : "soft") << ended[i].json;
     EXPECT_NE(ended[i].json.find("\"hardness_from\":\"rise\""), std::string::npos) << ended[i].json;
+    EXPECT_EQ(ended[i].hardness_from, "rise") << ended[i].json;
   }
   EXPECT_GT(with_rise, 0);
 }

@@ -20,6 +20,7 @@ geometry_msgs/Vector3 force   # force on the robot at the point, base frame, N (
 bool has_s
 float64 s                     # position on the skeleton, [0, 1] (has_s)
 string hardness               # "hard", "soft" or "" (unknown)
+string hardness_from          # what gave the hardness: "model" (the learned models) or "rise" (its rise, under 40 ms: hard); "" without one
 string motion                 # "static", "dynamic" or ""
 string intent                 # "accidental", "intended" or ""
 string duration               # "single", "continuous" or "" (ongoing and not yet continuous)
