@@ -17,6 +17,7 @@ function(proprio_test_executable name)
   target_link_libraries(${name} PRIVATE proprio_test_support)
   target_compile_definitions(${name} PRIVATE
     PROPRIO_TEST_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+    PROPRIO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     PROPRIO_TEST_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
     PROPRIO_CLI="$<TARGET_FILE:proprio>")
 endfunction()

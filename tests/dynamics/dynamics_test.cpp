@@ -44,11 +44,11 @@ KDL::JntArray toKdl(const JointVector& v, int n) {
 
 class DynamicsVsKdl : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(DynamicsVsKdl, MassCoriolisGravityAndJacobiansAgree) {
-  const std::string robot = GetParam();
-  const RobotModel model = RobotModel::load(robot);
+// M, C q̇, g, link poses and point Jacobians of `model` against KDL's from `urdf`, on kStates
+// random states.
+void expectAgreesWithKdl(const RobotModel& model, const std::string& urdf, double tolerance) {
   const int n = model.dof();
-  KdlRobot kdl(test::modelFile(robot, ".urdf"), n);
+  KdlRobot kdl(urdf, n);
   const KDL::Chain& full = kdl.chains.back();
   ASSERT_EQ(static_cast<int>(full.getNrOfJoints()), n);
   KDL::ChainDynParam dyn_kdl(full, KDL::Vector(0, 0, -9.81));
@@ -74,10 +74,10 @@ TEST_P(DynamicsVsKdl, MassCoriolisGravityAndJacobiansAgree) {
       Gk[r] = G(static_cast<unsigned>(r));
       for (int c = 0; c < n; ++c) Hk(r, c) = H(static_cast<unsigned>(r), static_cast<unsigned>(c));
     }
-    ASSERT_TRUE(nearRel(dyn.massMatrix().reshaped(), Hk.reshaped(), kRelTol)) << "M, state " << i;
+    ASSERT_TRUE(nearRel(dyn.massMatrix().reshaped(), Hk.reshaped(), tolerance)) << "M, state " << i;
     dyn.gravity(g);
-    ASSERT_TRUE(nearRel(g, Gk, kRelTol)) << "g, state " << i;
-    ASSERT_TRUE(nearRel(JointVector(dyn.bias() - g), Ck, kRelTol)) << "C dq, state " << i;
+    ASSERT_TRUE(nearRel(g, Gk, tolerance)) << "g, state " << i;
+    ASSERT_TRUE(nearRel(JointVector(dyn.bias() - g), Ck, tolerance)) << "C dq, state " << i;
 
     // Link poses and the Jacobian of a random point fixed to a random link.
     const int k = 1 + static_cast<int>(rng() % static_cast<unsigned>(n));
@@ -87,12 +87,12 @@ TEST_P(DynamicsVsKdl, MassCoriolisGravityAndJacobiansAgree) {
     KDL::Frame tip;
     KDL::ChainFkSolverPos_recursive(chain).JntToCart(kq_k, tip);
     const Eigen::Vector3d x_kdl(tip.p.x(), tip.p.y(), tip.p.z());
-    ASSERT_TRUE(nearRel(dyn.linkPosition(k), x_kdl, kRelTol)) << "link " << k << " position";
+    ASSERT_TRUE(nearRel(dyn.linkPosition(k), x_kdl, tolerance)) << "link " << k << " position";
     Eigen::Matrix3d R_kdl;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c)
         R_kdl(r, c) = tip.M(static_cast<unsigned>(r), static_cast<unsigned>(c));
-    ASSERT_TRUE(nearRel(dyn.linkRotation(k).reshaped(), R_kdl.reshaped(), kRelTol));
+    ASSERT_TRUE(nearRel(dyn.linkRotation(k).reshaped(), R_kdl.reshaped(), tolerance));
 
     const Eigen::Vector3d p_L(u(rng), u(rng), u(rng));
     dyn.pointJacobian(k, p_L, J);
@@ -103,9 +103,28 @@ TEST_P(DynamicsVsKdl, MassCoriolisGravityAndJacobiansAgree) {
     PointJacobian Jk = PointJacobian::Zero(3, n);
     for (unsigned c = 0; c < chain.getNrOfJoints(); ++c)
       for (unsigned r = 0; r < 3; ++r) Jk(static_cast<int>(r), static_cast<int>(c)) = jk(r, c);
-    ASSERT_TRUE(nearRel(J.reshaped(), Jk.reshaped(), kRelTol))
+    ASSERT_TRUE(nearRel(J.reshaped(), Jk.reshaped(), tolerance))
         << "Jacobian, link " << k << ", state " << i;
   }
+}
+
+TEST_P(DynamicsVsKdl, MassCoriolisGravityAndJacobiansAgree) {
+  const std::string robot = GetParam();
+  expectAgreesWithKdl(RobotModel::load(robot), test::modelFile(robot, ".urdf"), kRelTol);
+}
+
+// An arm no part of proprio was written for, from its URDF alone (MuJoCo's import, the
+// generic defaults): Kinova's Gen3 (tests/data/gen3). Its inertia tensors are full, which
+// MuJoCo's compiler diagonalises iteratively to about 1e-8 of the largest moment (below), so
+// 1e-7 here.
+TEST(DynamicsVsKdlUrdf, AnArmNeverSeenTheKinovaGen3) {
+  const std::string urdf = test::dataFile("gen3/gen3.urdf");
+  const RobotModel model = RobotModel::load(urdf);
+  ASSERT_EQ(model.dof(), 7);
+  EXPECT_DOUBLE_EQ(model.torqueLimit()[0], 39.0);
+  EXPECT_DOUBLE_EQ(model.torqueLimit()[6], 9.0);
+  EXPECT_DOUBLE_EQ(model.velocityLimit()[4], 1.2218);
+  expectAgreesWithKdl(model, urdf, 1e-7);
 }
 
 // MuJoCo's own URDF import of our URDF gives the same dynamics as our MJCF: the two files

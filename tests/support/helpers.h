@@ -38,4 +38,9 @@ inline std::string modelFile(const std::string& robot, const std::string& ext) {
   return std::string(PROPRIO_TEST_MODELS_DIR) + "/" + robot + "/" + robot + ext;
 }
 
+/// A file of tests/data (robots and recordings made for the tests).
+inline std::string dataFile(const std::string& relative) {
+  return std::string(PROPRIO_TEST_DATA_DIR) + "/" + relative;
+}
+
 }  // namespace proprio::test
