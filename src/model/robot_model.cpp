@@ -106,6 +106,13 @@ std::string builtinKey(const fs::path& dir) {
 
 }  // namespace
 
+namespace detail {
+std::mutex& mujocoXmlMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+}  // namespace detail
+
 // mj_loadXML takes milliseconds (17 under AddressSanitizer); the built-in models are loaded
 // again and again (each command, each Python call, each bag import), so they are compiled once.
 RobotModel RobotModel::load(const std::string& name_or_path) {
@@ -153,7 +160,11 @@ RobotModel RobotModel::compile(const std::string& name_or_path) {
   rm.path_ = file.string();
 
   std::array<char, 1024> err{};
-  mjModel* m = mj_loadXML(file.c_str(), nullptr, err.data(), static_cast<int>(err.size()));
+  mjModel* m = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(detail::mujocoXmlMutex());
+    m = mj_loadXML(file.c_str(), nullptr, err.data(), static_cast<int>(err.size()));
+  }
   if (!m) throw Error("robot model '" + file.string() + "' could not be loaded: " + err.data());
   rm.mj_ = std::shared_ptr<const mjModel>(
       m, [](const mjModel* p) { mj_deleteModel(const_cast<mjModel*>(p)); });

@@ -16,6 +16,7 @@
 #include <random>
 #include <sstream>
 
+#include "model/mujoco_xml.h"
 #include "proprio/dynamics.h"
 #include "proprio/error.h"
 #include "proprio/filters.h"
@@ -134,11 +135,21 @@ mjModel* loadScene(const RobotModel& nominal) {
   std::string xml;
   const fs::path path(nominal.path());
   if (path.extension() == ".urdf") {
-    // MuJoCo converts the URDF; save what it compiled as MJCF.
+    // MuJoCo converts the URDF; save what it compiled as MJCF. mj_saveLastXML writes the last
+    // model the parser loaded in this process, so the URDF is loaded again right before it,
+    // under the lock every load holds (a scene loaded since, or another thread's, would be
+    // saved instead).
     std::array<char, 1000> err{};
     const fs::path tmp =
         fs::temp_directory_path() / ("proprio_urdf_" + std::to_string(::getpid()) + ".xml");
-    mj_saveLastXML(tmp.c_str(), nominal.mj(), err.data(), static_cast<int>(err.size()));
+    {
+      std::lock_guard<std::mutex> lock(detail::mujocoXmlMutex());
+      mjModel* urdf = mj_loadXML(path.c_str(), nullptr, err.data(), static_cast<int>(err.size()));
+      if (!urdf) throw Error("simulator: " + path.string() + " does not load: " + err.data());
+      const int saved = mj_saveLastXML(tmp.c_str(), urdf, err.data(), static_cast<int>(err.size()));
+      mj_deleteModel(urdf);
+      if (!saved) throw Error("simulator: cannot write " + tmp.string() + ": " + err.data());
+    }
     std::ifstream in(tmp);
     std::stringstream ss;
     ss << in.rdbuf();
@@ -161,7 +172,11 @@ mjModel* loadScene(const RobotModel& nominal) {
   const int id = mj_findFileVFS(vfs.get(), name.c_str());
   std::memcpy(vfs->filedata[id], xml.data(), xml.size());
   std::array<char, 1000> err{};
-  mjModel* m = mj_loadXML(name.c_str(), vfs.get(), err.data(), static_cast<int>(err.size()));
+  mjModel* m = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(detail::mujocoXmlMutex());
+    m = mj_loadXML(name.c_str(), vfs.get(), err.data(), static_cast<int>(err.size()));
+  }
   mj_deleteVFS(vfs.get());
   if (!m) throw Error("simulator: scene for '" + nominal.name() + "' does not load: " + err.data());
   return m;
@@ -239,6 +254,21 @@ bool clearOfArm(const mjData* d, const std::vector<sim::Capsule>& capsules,
 // The controller's torque under a reaction command (closed loop): blend × the command's torque
 // + (1 − blend) × the normal one in `tau`. The command holds a position with the controller's
 // own impedance, or adds a torque to gravity compensation, both with the nominal model's bias.
+// The spectral radius of the joint impedance law as the physics step integrates it (v⁺ = v +
+// dt M⁻¹(−K q − D v), q⁺ = q + dt v⁺), linearized at a pose of mass matrix M: above 1 the
+// simulated arm diverges (a light wrist under a stiff law at too coarse a step).
+double impedanceSpectralRadius(const JointMatrix& M, double stiffness, const JointVector& damping,
+                               double dt) {
+  const long n = M.rows();
+  const Eigen::MatrixXd Minv = Eigen::MatrixXd(M).inverse();
+  const Eigen::MatrixXd Avq = -dt * stiffness * Minv;
+  const Eigen::MatrixXd Avv =
+      Eigen::MatrixXd::Identity(n, n) - dt * Minv * Eigen::VectorXd(damping).asDiagonal();
+  Eigen::MatrixXd A(2 * n, 2 * n);
+  A << Eigen::MatrixXd::Identity(n, n) + dt * Avq, dt * Avv, Avq, Avv;
+  return Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues().cwiseAbs().maxCoeff();
+}
+
 void applyReaction(const ReactionCommand& c, double stiffness, const JointVector& damping,
                    const JointVector& q, const JointVector& dq, const JointVector& bias,
                    JointVector& tau) {
@@ -419,6 +449,25 @@ class Simulation {
                        mj_name2id(m_, mjOBJ_GEOM, "proprio_pusher_g")};
   }
 
+  // Refuses an impedance law the physics step cannot integrate for this arm (the recording
+  // would be a diverging arm, not a robot): says which physics rate or stiffness would do.
+  void checkImpedanceStable() const {
+    const JointMatrix& M = nom_.massMatrix();
+    const double dt = 1.0 / o_.physics_rate_hz;
+    const double radius = impedanceSpectralRadius(M, o_.stiffness, damping_, dt);
+    if (radius <= 1.0) return;
+    int factor = 2;
+    while (factor < 1024 && impedanceSpectralRadius(M, o_.stiffness, damping_, dt / factor) > 1.0)
+      factor *= 2;
+    std::ostringstream msg;
+    msg << "simulate: " << nominal_.name() << ": the joint impedance (" << o_.stiffness
+        << " N*m/rad, damping ratio " << o_.damping_ratio << ") diverges at " << o_.physics_rate_hz
+        << " Hz physics on this arm's inertia (spectral radius " << radius
+        << " at home); use --physics-rate " << factor * o_.physics_rate_hz
+        << " or more, or a lower --stiffness";
+    throw Error(msg.str());
+  }
+
   // The controller's damping, the sensors' imperfections (fixed for the robot), the start at
   // home at rest, and the first episode's time.
   void setUpRobot() {
@@ -427,6 +476,7 @@ class Simulation {
     damping_.resize(n_);
     for (int j = 0; j < n_; ++j)
       damping_[j] = 2.0 * o_.damping_ratio * std::sqrt(o_.stiffness * nom_.massMatrix()(j, j));
+    checkImpedanceStable();
     std::mt19937_64 robot_rng(o_.robot_seed * 31 + 5);
     std::uniform_real_distribution<double> Ur(-1.0, 1.0);
     offset_.resize(n_);

@@ -414,6 +414,36 @@ TEST(Simulator, FreeMotionStaysInsideTheLimitsWithoutSelfCollision) {
   EXPECT_GT(trajectories.size(), 3u);
 }
 
+// An arm the simulator was not written for, from its URDF alone (Kinova's Gen3, light wrist
+// links): at 1 kHz physics the default impedance law would diverge, and simulate says so with
+// a rate that does not; at 4 kHz the arm moves inside its limits.
+TEST(Simulator, AnArmFromItsUrdfOrARefusalWhenItsImpedanceWouldDiverge) {
+  const std::string urdf = test::dataFile("gen3/gen3.urdf");
+  const RobotModel gen3 = RobotModel::load(urdf);
+  SimulationOptions o;
+  o.scenario = "free";
+  o.duration_s = 20.0;
+  o.seed = 4;
+  try {
+    simulate(gen3, urdf, o);
+    ADD_FAILURE() << "no refusal at 1 kHz";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("diverges at 1000 Hz physics"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("--physics-rate 2000"), std::string::npos) << e.what();
+  }
+  o.physics_rate_hz = 4000.0;
+  const Recording rec = simulate(gen3, urdf, o);
+  JointVector lo = rec.samples.front().q, hi = lo;
+  for (const Sample& s : rec.samples) {
+    for (int j = 0; j < gen3.dof(); ++j)
+      ASSERT_LE(std::abs(s.dq[j]), gen3.velocityLimit()[j]) << "joint " << j + 1 << " t=" << s.t;
+    lo = lo.cwiseMin(s.q);
+    hi = hi.cwiseMax(s.q);
+  }
+  EXPECT_GT((hi - lo).minCoeff(), 0.1);  // every joint moved
+}
+
 TEST(Simulator, SameSeedSameRecordingAndOptionsAreChecked) {
   const auto a = simulate(iiwa(), "iiwa14", idealSensors("hard_dynamic", 8.0, 21));
   const auto b = simulate(iiwa(), "iiwa14", idealSensors("hard_dynamic", 8.0, 21));
