@@ -94,6 +94,8 @@ OfflineOptions makeOptions(const RobotModel& model, const CommonDetectOptions& c
   if (c.adaptive != "auto") d.adaptive.enabled = c.adaptive == "on";
   d.adaptive.multiple = c.adaptive_multiple;
   d.adaptive.floor_fraction = c.adaptive_floor_fraction;
+  d.adaptive.warmup_s = c.adaptive_warmup_s;
+  d.adaptive.speed_factor = c.adaptive_speed_factor;
   if (!c.calibration.empty()) o.monitor.calibration = Calibration::load(c.calibration, model);
   return o;
 }
@@ -321,6 +323,14 @@ void addDetectorOptions(CLI::App* app, CommonDetectOptions& o) {
   app->add_option("--adaptive-floor", o.adaptive_floor_fraction,
                   "Adaptive thresholds: no threshold below this fraction of the joint's torque "
                   "limit")
+      ->capture_default_str();
+  app->add_option("--adaptive-warmup", o.adaptive_warmup_s,
+                  "Adaptive thresholds: seconds of quiet samples before they replace the fixed "
+                  "ones (and after the arm moved faster than they were learned at)")
+      ->capture_default_str();
+  app->add_option("--adaptive-speed-factor", o.adaptive_speed_factor,
+                  "Adaptive thresholds: once the arm moves faster than this many times the "
+                  "fastest speed they were learned at, they warm up again (0: never)")
       ->capture_default_str();
 }
 

@@ -35,6 +35,8 @@ struct CommonDetectOptions {
   std::string adaptive = "auto";  // adaptive thresholds: auto (the robot's default), on, off
   double adaptive_multiple = AdaptiveThresholdOptions{}.multiple;
   double adaptive_floor_fraction = AdaptiveThresholdOptions{}.floor_fraction;
+  double adaptive_warmup_s = AdaptiveThresholdOptions{}.warmup_s;
+  double adaptive_speed_factor = AdaptiveThresholdOptions{}.speed_factor;
   double collision_ratio = DetectorOptions{}.collision_ratio;  // two levels when above 1
   std::vector<double> collision_thresholds;                    // empty: collision_ratio's
 };

@@ -46,6 +46,8 @@ const std::map<std::string, Range>& table() {
       {"--baseline", {0.0, 10000.0}},
       {"--adaptive-multiple", {0.0, 1e6, true}},
       {"--adaptive-floor", {0.0, 1.0, true}},
+      {"--adaptive-warmup", {0.0, 1e6}},
+      {"--adaptive-speed-factor", {0.0, 1e6}},
       {"--baseline-gap", {0.0, 10000.0}},
       {"--relative-noise", {0.0, 10.0}},
       {"--relative-noise-held-out", {0.0, 10.0}},

@@ -73,6 +73,7 @@ class CollisionNode {
                            "' is not auto, on or off");
     if (adaptive != "auto") mo.detector.adaptive.enabled = adaptive == "on";
     mo.detector.adaptive.multiple = param(pnh, "adaptive_multiple", mo.detector.adaptive.multiple);
+    mo.detector.adaptive.warmup_s = param(pnh, "adaptive_warmup", mo.detector.adaptive.warmup_s);
     const std::string calibration = param<std::string>(pnh, "calibration", "");
     if (!calibration.empty()) mo.calibration = proprio::Calibration::load(calibration, model_);
     monitor_ = std::make_unique<proprio::CollisionMonitor>(model_, mo);

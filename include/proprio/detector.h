@@ -48,6 +48,16 @@ struct AdaptiveThresholdOptions {
   double settle_fraction = 0.3;
   double settle_s = 0.3;
   double hysteresis_multiple = 2.0;
+  /// Learned thresholds hold at the speeds they were learned at: a model's error grows with
+  /// the motion, so thresholds learned while the arm stood would call its first motion a
+  /// contact (found on a simulated Kinova Gen3 that stood for its first 2 s, docs/results.md).
+  /// Once the arm, outside an event, moves faster than speed_factor × the fastest speed of
+  /// the samples σ was learned from (max_j |q̇_j|, forgotten over window_s of quiet time) and
+  /// faster than rest_speed, σ warms up again (a running mean over the quiet samples from
+  /// then on, as at the start) and no threshold is below the fixed one until warmup_s of them
+  /// were learned. speed_factor 0: off (as before session 18).
+  double speed_factor = 2.0;
+  double rest_speed = 0.05;  ///< rad/s: an arm slower than this stands
 };
 
 struct DetectorOptions {
@@ -140,8 +150,9 @@ class AdaptiveThresholds {
   /// @param event_peak_ratio the event's peak ratio so far (in an event)
   /// @return whether the event settled at this sample (μ re-taken): the contact is over, and
   ///   the event ends at settleStart()
+  /// @param speed the arm's speed, max_j |q̇_j|, rad/s (0 where unknown)
   bool learn(double t, const JointVector& tau_ext, const DetectionState& state,
-             double event_peak_ratio = 0.0);
+             double event_peak_ratio = 0.0, double speed = 0.0);
   /// @return the first sample of the stretch an event last settled over (learn returned
   ///   true), s
   double settleStart() const { return settle_start_; }
@@ -155,18 +166,27 @@ class AdaptiveThresholds {
   const JointVector& hysteresis() const { return hysteresis_; }
   /// @return σ_j, N·m (zeros before any block was learned)
   JointVector sigma() const { return kMadToSigma * absdev_; }
+  /// @return whether σ is warming up again after the arm moved faster than it was learned at
+  ///   (speed_factor): the fixed thresholds bound the learned ones meanwhile
+  bool rewarming() const { return rewarming_; }
+  /// @return the fastest speed learned from (forgotten over window_s of quiet time), rad/s
+  double learnedSpeed() const { return learned_speed_; }
   void reset();
 
   static constexpr double kMadToSigma = 1.2533;  // sqrt(pi / 2)
 
  private:
   AdaptiveThresholdOptions options_;
-  JointVector floor_, thresholds_;
+  JointVector fixed_, floor_, thresholds_;
   JointVector mean_, absdev_;
   struct Block {
     JointVector sum, abs_sum;
     double s = 0.0;
+    double speed = 0.0;  // the fastest of its samples
   };
+  double learned_speed_ = 0.0, sigma_s_ = 0.0;  // sigma_s_: quiet time σ was learned over
+  bool rewarming_ = false;
+  void watchSpeed(double speed);
   Block current_, previous_;
   JointVector settle_sum_, hysteresis_;
   double settle_time_ = 0.0, settle_start_ = 0.0;

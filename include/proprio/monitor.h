@@ -91,6 +91,10 @@ class CollisionMonitor {
   ThresholdDetector detector_;
   std::unique_ptr<AdaptiveThresholds> adaptive_;  // null unless options.detector.adaptive
   JointVector residual_, zero_offset_;
+  // The arm's speed for the adaptive thresholds (AdaptiveThresholdOptions::speed_factor).
+  VelocitySource speed_source_;
+  JointVector speed_dq_;
+  double speed_ = 0.0;
   // The sample's own checks and the time: a status, the state untouched unless kOk.
   Status admit(const Sample& sample);
   void endSettled();

@@ -122,6 +122,8 @@ void bindMonitorOptions(py::module_& m) {
       .PROPRIO_OPTION("adaptive_floor_fraction", detector.adaptive.floor_fraction, "")
       .PROPRIO_OPTION("adaptive_window_s", detector.adaptive.window_s, "")
       .PROPRIO_OPTION("adaptive_warmup_s", detector.adaptive.warmup_s, "")
+      .PROPRIO_OPTION("adaptive_speed_factor", detector.adaptive.speed_factor, "")
+      .PROPRIO_OPTION("adaptive_rest_speed", detector.adaptive.rest_speed, "")
       .PROPRIO_OPTION("collision_ratio", detector.collision_ratio,
                       "Two levels: the collision level as a multiple of the thresholds.")
       .def_property(

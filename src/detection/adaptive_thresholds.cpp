@@ -9,7 +9,7 @@ namespace proprio {
 
 AdaptiveThresholds::AdaptiveThresholds(const AdaptiveThresholdOptions& options,
                                        const JointVector& fixed, const JointVector& floor)
-    : options_(options), floor_(floor), thresholds_(fixed) {
+    : options_(options), fixed_(fixed), floor_(floor), thresholds_(fixed) {
   const AdaptiveThresholdOptions& o = options;
   if (!(o.multiple > 0.0) || !std::isfinite(o.multiple))
     throw Error("adaptive thresholds: multiple must be positive, got " +
@@ -17,6 +17,9 @@ AdaptiveThresholds::AdaptiveThresholds(const AdaptiveThresholdOptions& options,
   if (!(o.window_s > 0.0) || !(o.block_s > 0.0) || !(o.warmup_s >= 0.0) ||
       !std::isfinite(o.window_s) || !std::isfinite(o.block_s) || !std::isfinite(o.warmup_s))
     throw Error("adaptive thresholds: window and block must be positive, warm-up non-negative");
+  if (!(o.speed_factor >= 0.0) || !(o.rest_speed >= 0.0) || !std::isfinite(o.speed_factor) ||
+      !std::isfinite(o.rest_speed))
+    throw Error("adaptive thresholds: speed factor and rest speed must be non-negative");
   if (floor.size() != fixed.size())
     throw Error("adaptive thresholds: " + std::to_string(floor.size()) + " floors for " +
                 std::to_string(fixed.size()) + " joints");
@@ -44,7 +47,20 @@ void AdaptiveThresholds::clearBlocks() {
   current_.sum.setZero();
   current_.abs_sum.setZero();
   current_.s = 0.0;
+  current_.speed = 0.0;
   previous_ = current_;
+}
+
+// Outside events: when the arm moves faster than σ was learned at, σ warms up again.
+void AdaptiveThresholds::watchSpeed(double speed) {
+  if (options_.speed_factor <= 0.0 || !ready() || rewarming_ ||
+      !(speed > std::max(options_.rest_speed, options_.speed_factor * learned_speed_)))
+    return;
+  rewarming_ = true;
+  sigma_s_ = 0.0;
+  learned_speed_ = 0.0;
+  clearBlocks();  // learned before: at the slower speed
+  updateThresholds();
 }
 
 void AdaptiveThresholds::reset() {
@@ -77,7 +93,7 @@ bool AdaptiveThresholds::settle(double t, double dt, const JointVector& tau_ext,
 }
 
 bool AdaptiveThresholds::learn(double t, const JointVector& tau_ext, const DetectionState& state,
-                               double event_peak_ratio) {
+                               double event_peak_ratio, double speed) {
   const double dt = have_last_ ? std::clamp(t - last_t_, 0.0, 1.0) : 0.0;
   last_t_ = t;
   have_last_ = true;
@@ -89,6 +105,7 @@ bool AdaptiveThresholds::learn(double t, const JointVector& tau_ext, const Detec
     settle_sum_.setZero();
     settle_time_ = 0.0;
   }
+  if (!state.in_collision && !state.over_threshold) watchSpeed(speed);
   if (state.in_collision || state.over_threshold || !tau_ext.allFinite()) {
     // Neither the block under way nor the one before it is quiet enough to learn from.
     clearBlocks();
@@ -97,7 +114,7 @@ bool AdaptiveThresholds::learn(double t, const JointVector& tau_ext, const Detec
   // Deviations from the learned mean (before any, from the block's first sample), clipped at
   // 4 σ once σ is known.
   if (current_.s == 0.0 && quiet_s_ == 0.0) mean_ = tau_ext;
-  const bool known = quiet_s_ > 0.0;
+  const bool known = sigma_s_ > 0.0;
   for (int j = 0; j < tau_ext.size(); ++j) {
     double d = std::abs(tau_ext[j] - mean_[j]);
     if (known) d = std::min(d, 4.0 * kMadToSigma * absdev_[j]);
@@ -105,21 +122,29 @@ bool AdaptiveThresholds::learn(double t, const JointVector& tau_ext, const Detec
   }
   current_.sum += dt * tau_ext;
   current_.s += dt;
-  hysteresis_ *= std::exp(-dt / options_.window_s);  // forgotten over quiet time
+  current_.speed = std::max(current_.speed, speed);
+  const double forget = std::exp(-dt / options_.window_s);  // over quiet time
+  hysteresis_ *= forget;
+  learned_speed_ *= forget;
   if (current_.s < options_.block_s) return false;
   if (previous_.s > 0.0) commit(previous_);
   std::swap(previous_, current_);
   current_.sum.setZero();
   current_.abs_sum.setZero();
   current_.s = 0.0;
+  current_.speed = 0.0;
   return false;
 }
 
 void AdaptiveThresholds::commit(const Block& b) {
   quiet_s_ += b.s;
+  sigma_s_ += b.s;
   const double alpha = std::min(1.0, b.s / std::min(quiet_s_, options_.window_s));
+  const double alpha_sigma = std::min(1.0, b.s / std::min(sigma_s_, options_.window_s));
   mean_ += alpha * (b.sum / b.s - mean_);
-  absdev_ += alpha * (b.abs_sum / b.s - absdev_);
+  absdev_ += alpha_sigma * (b.abs_sum / b.s - absdev_);
+  learned_speed_ = std::max(learned_speed_, b.speed);
+  if (rewarming_ && sigma_s_ >= options_.warmup_s) rewarming_ = false;
   updateThresholds();
 }
 
@@ -127,6 +152,7 @@ void AdaptiveThresholds::updateThresholds() {
   if (!ready()) return;
   thresholds_ = floor_.cwiseMax(options_.multiple * kMadToSigma * absdev_)
                     .cwiseMax(options_.hysteresis_multiple * hysteresis_);
+  if (rewarming_) thresholds_ = thresholds_.cwiseMax(fixed_);
 }
 
 }  // namespace proprio

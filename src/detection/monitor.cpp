@@ -57,7 +57,8 @@ CollisionMonitor::CollisionMonitor(const RobotModel& model, const MonitorOptions
     : model_(model),
       options_(normalized(model, options)),
       estimator_(makeEstimator(options.estimator, model, options.estimator_options)),
-      detector_(options_.detector) {
+      detector_(options_.detector),
+      speed_source_(options.estimator_options.velocity_cutoff_hz) {
   if (!options_.calibration.empty())
     calibration_ = std::make_unique<CalibrationModel>(model, options_.estimator_options);
   out_.tau_ext.setZero(model.dof());
@@ -83,6 +84,8 @@ void CollisionMonitor::reset() {
   if (calibration_) calibration_->reset();
   detector_.reset();
   if (adaptive_) adaptive_->reset();  // what it learned stays: the same robot
+  speed_source_.reset();
+  speed_ = 0.0;
   have_prev_ = false;
   jump_pending_ = false;
 }
@@ -127,7 +130,9 @@ const MonitorOutput& CollisionMonitor::update(const Sample& sample) {
       adaptive_->residual(out_.tau_ext, residual_);
       detector_.setThresholds(adaptive_->thresholds());
       out_.detection = detector_.update(sample.t, residual_);
-      if (adaptive_->learn(sample.t, out_.tau_ext, out_.detection, detector_.event().peak_ratio))
+      if (speed_source_.step(sample, speed_dq_)) speed_ = speed_dq_.cwiseAbs().maxCoeff();
+      if (adaptive_->learn(sample.t, out_.tau_ext, out_.detection, detector_.event().peak_ratio,
+                           speed_))
         endSettled();
       out_.offset = adaptive_->ready() && options_.detector.adaptive.remove_offset
                         ? &adaptive_->offset()

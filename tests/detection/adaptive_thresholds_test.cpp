@@ -24,13 +24,15 @@ class Adaptive : public ::testing::Test {
     options_.estimator = EstimatorKind::kRobot;
     options_.detector.adaptive.enabled = true;
   }
-  // τ_ext(t) plus Gaussian noise of `sigma` on every joint at 1 kHz from t0 to t1.
+  // τ_ext(t) plus Gaussian noise of `sigma` on every joint at 1 kHz from t0 to t1, the arm
+  // moving at `speed` rad/s on joint 1.
   void feed(CollisionMonitor& m, double t0, double t1, double sigma,
-            const std::function<JointVector(double)>& tau, Transitions& run) {
+            const std::function<JointVector(double)>& tau, Transitions& run, double speed = 0.0) {
     std::normal_distribution<double> n(0.0, sigma);
     for (double t = t0; t < t1 - 1e-12; t += 0.001) {
       Sample s = Sample::zeros(7);
       s.t = t;
+      s.dq[0] = speed;
       s.has_tau_ext_robot = true;
       s.tau_ext_robot = tau(t);
       for (int j = 0; j < 7; ++j) s.tau_ext_robot[j] += n(rng_);
@@ -169,6 +171,43 @@ TEST_F(Adaptive, TouchesThatFollowASettledOneAreTheirOwnEvents) {
   }
 }
 
+// Thresholds learned on an arm at rest do not hold once it moves (a model's error grows with
+// the motion): σ warms up again on the moving arm, the fixed thresholds bounding it meanwhile,
+// so the motion's larger noise raises no event. Without the rule (speed_factor 0) it does.
+TEST_F(Adaptive, WarmUpAgainWhenTheArmMovesFasterThanItWasLearnedAt) {
+  const double rest = 0.005, moving = 0.03;  // τ_ext noise at rest and in motion, N·m
+  auto run = [&](double speed_factor, Transitions& events) {
+    options_.detector.adaptive.floor_nm = JointVector::Constant(7, 0.01);
+    options_.detector.adaptive.speed_factor = speed_factor;
+    CollisionMonitor m(model_, options_);
+    const auto quiet = [](double) { return offset(0.0); };
+    feed(m, 0.0, 5.0, rest, quiet, events);  // standing: learned at 6 × 0.005
+    EXPECT_NEAR((*last_.thresholds)[0], 6.0 * rest, 0.15 * 6.0 * rest);
+    feed(m, 5.0, 6.0, moving, quiet, events, 0.5);  // moving at 0.5 rad/s
+    JointVector during = *last_.thresholds;
+    feed(m, 6.0, 20.0, moving, quiet, events, 0.5);
+    return std::make_pair(during, JointVector(*last_.thresholds));
+  };
+  Transitions with, without;
+  const auto [during, after] = run(AdaptiveThresholdOptions{}.speed_factor, with);
+  EXPECT_TRUE(with.started.empty()) << with.started.size() << " events";
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_GE(during[j], model_.defaults().thresholds[j]) << "joint " << j + 1;  // the fixed
+    EXPECT_NEAR(after[j], 6.0 * moving, 0.15 * 6.0 * moving) << "joint " << j + 1;
+  }
+  run(0.0, without);
+  EXPECT_GT(without.started.size(), 0u);
+  // A speed below rest_speed is standing: the thresholds stay learned ones.
+  options_.detector.adaptive.speed_factor = AdaptiveThresholdOptions{}.speed_factor;
+  CollisionMonitor m(model_, options_);
+  Transitions slow;
+  feed(
+      m, 0.0, 5.0, rest, [](double) { return offset(0.0); }, slow);
+  feed(
+      m, 5.0, 8.0, rest, [](double) { return offset(0.0); }, slow, 0.04);
+  EXPECT_NEAR((*last_.thresholds)[0], 6.0 * rest, 0.15 * 6.0 * rest);
+}
+
 TEST_F(Adaptive, RejectsBadOptions) {
   options_.detector.adaptive.multiple = 0.0;
   EXPECT_THROW(CollisionMonitor(model_, options_), Error);
@@ -176,6 +215,9 @@ TEST_F(Adaptive, RejectsBadOptions) {
   options_.detector.adaptive.floor_nm = JointVector::Constant(3, 0.1);
   EXPECT_THROW(CollisionMonitor(model_, options_), Error);
   options_.detector.adaptive.floor_nm = JointVector::Constant(7, -0.1);
+  EXPECT_THROW(CollisionMonitor(model_, options_), Error);
+  options_.detector.adaptive.floor_nm = JointVector();
+  options_.detector.adaptive.speed_factor = -1.0;
   EXPECT_THROW(CollisionMonitor(model_, options_), Error);
 }
 
