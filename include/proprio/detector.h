@@ -143,14 +143,15 @@ class AdaptiveThresholds {
   /// @param[out] out τ_ext less the quiet mean (once ready and with remove_offset), else τ_ext
   void residual(const JointVector& tau_ext, JointVector& out) const;
   /// After the detector saw this sample: learn from it if it is quiet; in an event, watch
-  /// whether it settled (settle_s).
+  /// whether it settled (settle_s); outside one, whether the arm moves faster than σ was learned
+  /// at (speed_factor).
   /// @param t the sample's time, s
   /// @param tau_ext the estimate, N·m
   /// @param state what the detector made of it
   /// @param event_peak_ratio the event's peak ratio so far (in an event)
+  /// @param speed the arm's speed, max_j |q̇_j|, rad/s (0 where unknown)
   /// @return whether the event settled at this sample (μ re-taken): the contact is over, and
   ///   the event ends at settleStart()
-  /// @param speed the arm's speed, max_j |q̇_j|, rad/s (0 where unknown)
   bool learn(double t, const JointVector& tau_ext, const DetectionState& state,
              double event_peak_ratio = 0.0, double speed = 0.0);
   /// @return the first sample of the stretch an event last settled over (learn returned

@@ -95,6 +95,7 @@ class CollisionMonitor {
   VelocitySource speed_source_;
   JointVector speed_dq_;
   double speed_ = 0.0;
+  void updateSpeed(const Sample& sample);
   // The sample's own checks and the time: a status, the state untouched unless kOk.
   Status admit(const Sample& sample);
   void endSettled();

@@ -108,6 +108,14 @@ Status CollisionMonitor::admit(const Sample& sample) {
   return Status::kTimeJump;
 }
 
+// The arm's speed for the adaptive thresholds: the sample's own dq, else derived from q.
+void CollisionMonitor::updateSpeed(const Sample& sample) {
+  if (sample.has_dq)
+    speed_ = sample.dq.cwiseAbs().maxCoeff();
+  else if (speed_source_.step(sample, speed_dq_))
+    speed_ = speed_dq_.cwiseAbs().maxCoeff();
+}
+
 // The event settled at a new offset: it is over now unless this sample, against that offset,
 // is still above the release level.
 void CollisionMonitor::endSettled() {
@@ -130,7 +138,7 @@ const MonitorOutput& CollisionMonitor::update(const Sample& sample) {
       adaptive_->residual(out_.tau_ext, residual_);
       detector_.setThresholds(adaptive_->thresholds());
       out_.detection = detector_.update(sample.t, residual_);
-      if (speed_source_.step(sample, speed_dq_)) speed_ = speed_dq_.cwiseAbs().maxCoeff();
+      updateSpeed(sample);
       if (adaptive_->learn(sample.t, out_.tau_ext, out_.detection, detector_.event().peak_ratio,
                            speed_))
         endSettled();
