@@ -251,9 +251,6 @@ bool clearOfArm(const mjData* d, const std::vector<sim::Capsule>& capsules,
   return true;
 }
 
-// The controller's torque under a reaction command (closed loop): blend × the command's torque
-// + (1 − blend) × the normal one in `tau`. The command holds a position with the controller's
-// own impedance, or adds a torque to gravity compensation, both with the nominal model's bias.
 // The spectral radius of the joint impedance law as the physics step integrates it (v⁺ = v +
 // dt M⁻¹(−K q − D v), q⁺ = q + dt v⁺), linearized at a pose of mass matrix M: above 1 the
 // simulated arm diverges (a light wrist under a stiff law at too coarse a step).
@@ -269,6 +266,9 @@ double impedanceSpectralRadius(const JointMatrix& M, double stiffness, const Joi
   return Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues().cwiseAbs().maxCoeff();
 }
 
+// The controller's torque under a reaction command (closed loop): blend × the command's torque
+// + (1 − blend) × the normal one in `tau`. The command holds a position with the controller's
+// own impedance, or adds a torque to gravity compensation, both with the nominal model's bias.
 void applyReaction(const ReactionCommand& c, double stiffness, const JointVector& damping,
                    const JointVector& q, const JointVector& dq, const JointVector& bias,
                    JointVector& tau) {
