@@ -2,11 +2,21 @@
 // load and the save that follows it must not be interleaved with another thread's load.
 #pragma once
 
+#include <mujoco/mujoco.h>
+
 #include <mutex>
 
 namespace proprio::detail {
 
 /// @return the lock every mj_loadXML of proprio holds (and mj_saveLastXML after its load)
 std::mutex& mujocoXmlMutex();
+
+/// mj_loadXML under mujocoXmlMutex().
+/// @param file the model file (in vfs when given)
+/// @param vfs MuJoCo's virtual file system, or null
+/// @param error MuJoCo's message when it fails
+/// @param error_size its capacity
+/// @return the model (the caller deletes it), or null
+mjModel* loadXml(const char* file, const mjVFS* vfs, char* error, int error_size);
 
 }  // namespace proprio::detail

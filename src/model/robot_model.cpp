@@ -14,6 +14,7 @@
 #include <optional>
 #include <sstream>
 
+#include "model/mujoco_xml.h"
 #include "proprio/error.h"
 
 namespace proprio {
@@ -111,6 +112,11 @@ std::mutex& mujocoXmlMutex() {
   static std::mutex mutex;
   return mutex;
 }
+
+mjModel* loadXml(const char* file, const mjVFS* vfs, char* error, int error_size) {
+  std::lock_guard<std::mutex> lock(mujocoXmlMutex());
+  return mj_loadXML(file, vfs, error, error_size);
+}
 }  // namespace detail
 
 // mj_loadXML takes milliseconds (17 under AddressSanitizer); the built-in models are loaded
@@ -160,11 +166,7 @@ RobotModel RobotModel::compile(const std::string& name_or_path) {
   rm.path_ = file.string();
 
   std::array<char, 1024> err{};
-  mjModel* m = nullptr;
-  {
-    std::lock_guard<std::mutex> lock(detail::mujocoXmlMutex());
-    m = mj_loadXML(file.c_str(), nullptr, err.data(), static_cast<int>(err.size()));
-  }
+  mjModel* m = detail::loadXml(file.c_str(), nullptr, err.data(), static_cast<int>(err.size()));
   if (!m) throw Error("robot model '" + file.string() + "' could not be loaded: " + err.data());
   rm.mj_ = std::shared_ptr<const mjModel>(
       m, [](const mjModel* p) { mj_deleteModel(const_cast<mjModel*>(p)); });

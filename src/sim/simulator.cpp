@@ -172,11 +172,7 @@ mjModel* loadScene(const RobotModel& nominal) {
   const int id = mj_findFileVFS(vfs.get(), name.c_str());
   std::memcpy(vfs->filedata[id], xml.data(), xml.size());
   std::array<char, 1000> err{};
-  mjModel* m = nullptr;
-  {
-    std::lock_guard<std::mutex> lock(detail::mujocoXmlMutex());
-    m = mj_loadXML(name.c_str(), vfs.get(), err.data(), static_cast<int>(err.size()));
-  }
+  mjModel* m = detail::loadXml(name.c_str(), vfs.get(), err.data(), static_cast<int>(err.size()));
   mj_deleteVFS(vfs.get());
   if (!m) throw Error("simulator: scene for '" + nominal.name() + "' does not load: " + err.data());
   return m;
