@@ -27,6 +27,8 @@ struct SimulationOptions {
   std::string scenario = "mixed";
   double duration_s = 120.0;
   std::uint64_t seed = 1;
+  /// Physics and control rate; a step is divided (up to 64 substeps) where the impedance law
+  /// would diverge at the arm's pose, and the recording's notes say so.
   double physics_rate_hz = 1000.0;
   /// Output rate; the physics rate divided by a whole number (100 Hz as the paper, up to 1 kHz).
   double output_rate_hz = 1000.0;

@@ -3,6 +3,7 @@
 #include <mujoco/mujoco.h>
 #include <unistd.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <memory>
 #include <random>
@@ -84,6 +86,8 @@ bool isPost(Kind k) { return k == Kind::kPost || k == Kind::kClamp; }
 // A force push is "hard" when its force's 10-90 % rise is shorter than this, s (its pushes
 // rise in 5-25 ms or in 60-200 ms, as the independent generator of issue #14 does).
 constexpr double kHardRiseS = 0.04;
+// The most physics substeps a step may be divided into for the impedance law's stability.
+constexpr int kMaxSubsteps = 64;
 
 struct Labels {
   const char* hardness;
@@ -262,6 +266,16 @@ double impedanceSpectralRadius(const JointMatrix& M, double stiffness, const Joi
   return Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues().cwiseAbs().maxCoeff();
 }
 
+// A quick sufficient test of the same: 4 M − dt² K − 2 dt D positive definite (exact for one
+// joint, where it is Jury's criterion; on 20 000 random arms of 2–7 joints it never held where
+// the spectral radius exceeded 1). A Cholesky factorization of n × n instead of the eigenvalues
+// of 2n × 2n: the simulator tests it every output period.
+bool lawIsStable(const JointMatrix& M, double stiffness, const JointVector& damping, double dt) {
+  Eigen::MatrixXd margin = 4.0 * Eigen::MatrixXd(M);
+  margin.diagonal() -= dt * dt * stiffness * Eigen::VectorXd::Ones(M.rows()) + 2.0 * dt * damping;
+  return Eigen::LLT<Eigen::MatrixXd>(margin).info() == Eigen::Success;
+}
+
 // The controller's torque under a reaction command (closed loop): blend × the command's torque
 // + (1 − blend) × the normal one in `tau`. The command holds a position with the controller's
 // own impedance, or adds a torque to gravity compensation, both with the nominal model's bias.
@@ -375,6 +389,8 @@ class Simulation {
     }
     data_.reset(mj_makeData(m_));
     d_ = data_.get();
+    full_mass_.resize(static_cast<size_t>(m_->nv * m_->nv));
+    arm_mass_.resize(n_, n_);
     findRobot();
     findObstacles();
     setUpRobot();
@@ -386,26 +402,16 @@ class Simulation {
       const double t = static_cast<double>(step) * dt_;
       if (o_.progress && step % progress_every_ == 0)
         o_.progress(static_cast<double>(step) / steps_);
-      Episode* ep = scheduleEpisodes(t);
-      dropIfInsideArm(t, ep);
-      driveObstacle(t, ep);
-      control(t);
-      applyPush(t, ep);
-      mj_step(m_, d_);
-      double force = 0.0;
-      TruthSample ts = observeContacts(t, ep, force);
-      robot_estimate_.step(tau_ext_, dt_);
-      if (ts.contact) {
-        period_impulse_ += force * dt_;
-        if (force > period_best_force_) {
-          period_best_force_ = force;
-          period_best_ = ts;
-        }
-      }
+      if (step % decimation_ == 0) chooseSubsteps(t);
+      TruthSample ts;
+      const double h = dt_ / substeps_;
+      for (int k = 0; k < substeps_; ++k) ts = physicsStep(k == 0 ? t : t + k * h, h);
+      if (substeps_ > 1) ++substepped_steps_;
       if (step % decimation_ == 0) emitSample(t, ts);
     }
     if (o_.progress) o_.progress(1.0);
     numberEvents();
+    noteSubsteps();
     return std::move(rec_);
   }
 
@@ -445,23 +451,69 @@ class Simulation {
                        mj_name2id(m_, mjOBJ_GEOM, "proprio_pusher_g")};
   }
 
-  // Refuses an impedance law the physics step cannot integrate for this arm (the recording
-  // would be a diverging arm, not a robot): says which physics rate or stiffness would do.
-  void checkImpedanceStable() const {
-    const JointMatrix& M = nom_.massMatrix();
-    const double dt = 1.0 / o_.physics_rate_hz;
-    const double radius = impedanceSpectralRadius(M, o_.stiffness, damping_, dt);
-    if (radius <= 1.0) return;
-    int factor = 2;
-    while (factor < 1024 && impedanceSpectralRadius(M, o_.stiffness, damping_, dt / factor) > 1.0)
-      factor *= 2;
-    std::ostringstream msg;
-    msg << "simulate: " << nominal_.name() << ": the joint impedance (" << o_.stiffness
-        << " N*m/rad, damping ratio " << o_.damping_ratio << ") diverges at " << o_.physics_rate_hz
-        << " Hz physics on this arm's inertia (spectral radius " << radius
-        << " at home); use --physics-rate " << factor * o_.physics_rate_hz
-        << " or more, or a lower --stiffness";
-    throw Error(msg.str());
+  // One physics step of h at t: the episodes, the obstacles, the controller, the physics, and
+  // the ground truth after it.
+  TruthSample physicsStep(double t, double h) {
+    Episode* ep = scheduleEpisodes(t);
+    dropIfInsideArm(t, ep);
+    driveObstacle(t, ep);
+    control(t);
+    applyPush(t, ep);
+    mj_step(m_, d_);
+    double force = 0.0;
+    TruthSample ts = observeContacts(t, ep, force);
+    robot_estimate_.step(tau_ext_, h);
+    if (ts.contact) {
+      period_impulse_ += force * h;
+      if (force > period_best_force_) {
+        period_best_force_ = force;
+        period_best_ = ts;
+      }
+    }
+    return ts;
+  }
+
+  // The physics substeps per step for the output period from t: the fewest (1, 2, 4, ...) at
+  // which the impedance law, as the step integrates it, is stable on the arm's inertia at its
+  // pose (MuJoCo's, with the model error). Where joint axes line up, the mode that turns them
+  // against each other has only the links between them to move and needs a shorter step (the
+  // Kinova Gen3 upright); a joint controller runs its loop far faster than 1 kHz. Refuses a law
+  // that 64 substeps do not make stable (a diverging arm is not a robot).
+  void chooseSubsteps(double t) {
+    mj_fullM(m_, full_mass_.data(), d_->qM);
+    for (int i = 0; i < n_; ++i)
+      for (int j = 0; j < n_; ++j)
+        arm_mass_(i, j) = full_mass_[static_cast<size_t>(vadr_[static_cast<size_t>(i)] * m_->nv +
+                                                         vadr_[static_cast<size_t>(j)])];
+    int k = 1;
+    double radius = lawIsStable(arm_mass_, o_.stiffness, damping_, dt_)
+                        ? 0.0
+                        : impedanceSpectralRadius(arm_mass_, o_.stiffness, damping_, dt_);
+    while (!(radius <= 1.0) && k < kMaxSubsteps) {
+      k *= 2;
+      radius = impedanceSpectralRadius(arm_mass_, o_.stiffness, damping_, dt_ / k);
+    }
+    if (!(radius <= 1.0)) {
+      std::ostringstream msg;
+      msg << "simulate: " << nominal_.name() << ": the joint impedance (" << o_.stiffness
+          << " N*m/rad, damping ratio " << o_.damping_ratio
+          << ") diverges on this arm's inertia at t = " << t << " s even with " << kMaxSubsteps
+          << " physics steps per " << 1e3 * dt_ << " ms (spectral radius " << radius
+          << "); use a lower --stiffness";
+      throw Error(msg.str());
+    }
+    substeps_ = k;
+    max_substeps_ = std::max(max_substeps_, k);
+    m_->opt.timestep = dt_ / k;
+  }
+
+  // Says in the recording's notes where the physics step was divided (nothing when it never was).
+  void noteSubsteps() {
+    if (substepped_steps_ == 0) return;
+    std::ostringstream note;
+    note << "; the impedance law needed up to " << max_substeps_ << " substeps on "
+         << std::setprecision(3) << 100.0 * substepped_steps_ / steps_ << " % of the physics steps";
+    rec_.meta.notes += note.str();
   }
 
   // The controller's damping, the sensors' imperfections (fixed for the robot), the start at
@@ -472,7 +524,6 @@ class Simulation {
     damping_.resize(n_);
     for (int j = 0; j < n_; ++j)
       damping_[j] = 2.0 * o_.damping_ratio * std::sqrt(o_.stiffness * nom_.massMatrix()(j, j));
-    checkImpedanceStable();
     std::mt19937_64 robot_rng(o_.robot_seed * 31 + 5);
     std::uniform_real_distribution<double> Ur(-1.0, 1.0);
     offset_.resize(n_);
@@ -1118,6 +1169,11 @@ class Simulation {
   PointJacobian J_;
   double dt_ = 0.0;
   long steps_ = 0, progress_every_ = 1;
+  // Physics substeps where the impedance law needs them (chooseSubsteps).
+  std::vector<mjtNum> full_mass_;
+  JointMatrix arm_mass_;
+  int substeps_ = 1, max_substeps_ = 1;
+  long substepped_steps_ = 0;
   int event_id_ = 0;
   double last_contact_t_ = -1e9;
   int last_contact_episode_ = -1;

@@ -417,22 +417,15 @@ TEST(Simulator, FreeMotionStaysInsideTheLimitsWithoutSelfCollision) {
 // An arm the simulator was not written for, from its URDF alone (Kinova's Gen3, light wrist
 // links): at 1 kHz physics the default impedance law would diverge, and simulate says so with
 // a rate that does not; at 4 kHz the arm moves inside its limits.
-TEST(Simulator, AnArmFromItsUrdfOrARefusalWhenItsImpedanceWouldDiverge) {
+TEST(Simulator, AnArmFromItsUrdfWithTheStepItsImpedanceNeedsOrARefusal) {
+  // The Gen3's light wrist and its aligned axes: at 1 kHz the default law diverges at home and
+  // wherever joint axes line up (it spun at 20–30 rad/s before the step was divided there).
   const std::string urdf = test::dataFile("gen3/gen3.urdf");
   const RobotModel gen3 = RobotModel::load(urdf);
   SimulationOptions o;
   o.scenario = "free";
   o.duration_s = 20.0;
   o.seed = 4;
-  try {
-    simulate(gen3, urdf, o);
-    ADD_FAILURE() << "no refusal at 1 kHz";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("diverges at 1000 Hz physics"), std::string::npos)
-        << e.what();
-    EXPECT_NE(std::string(e.what()).find("--physics-rate 2000"), std::string::npos) << e.what();
-  }
-  o.physics_rate_hz = 4000.0;
   const Recording rec = simulate(gen3, urdf, o);
   JointVector lo = rec.samples.front().q, hi = lo;
   for (const Sample& s : rec.samples) {
@@ -442,6 +435,22 @@ TEST(Simulator, AnArmFromItsUrdfOrARefusalWhenItsImpedanceWouldDiverge) {
     hi = hi.cwiseMax(s.q);
   }
   EXPECT_GT((hi - lo).minCoeff(), 0.1);  // every joint moved
+  EXPECT_NE(rec.meta.notes.find("substeps on"), std::string::npos) << rec.meta.notes;
+  // An arm whose law is stable at 1 kHz is simulated as before, undivided.
+  const Recording iiwa_rec = simulate(iiwa(), "iiwa14", idealSensors("free", 2.0, 4));
+  EXPECT_EQ(iiwa_rec.meta.notes.find("substeps"), std::string::npos) << iiwa_rec.meta.notes;
+  // A law no division of the step makes stable is refused, not written.
+  o.stiffness = 1e6;
+  o.duration_s = 1.0;
+  try {
+    simulate(gen3, urdf, o);
+    ADD_FAILURE() << "no refusal at 1e6 N*m/rad";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("diverges on this arm's inertia"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("even with 64 physics steps"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Simulator, SameSeedSameRecordingAndOptionsAreChecked) {

@@ -174,7 +174,9 @@ void addSimulate(CLI::App& app, Commands& commands) {
       ->add_option("--rate", sim->rate_hz,
                    "Output rate, Hz (divides the physics rate; the paper preset: 100 unless given)")
       ->capture_default_str();
-  c_sim->add_option("--physics-rate", sim->physics_rate_hz, "Physics rate, Hz")
+  c_sim
+      ->add_option("--physics-rate", sim->physics_rate_hz,
+                   "Physics rate, Hz (a step is divided where the impedance law needs it)")
       ->capture_default_str();
   c_sim->add_flag("--no-velocity", sim->no_velocity, "Leave dq empty (as FRI gives none)");
   c_sim->add_option("--stiffness", sim->stiffness, "Joint impedance stiffness, N*m/rad")
