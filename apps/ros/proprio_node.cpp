@@ -19,6 +19,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <sstream>
 #include <vector>
 
 #include "proprio/error.h"
@@ -37,6 +38,20 @@ template <typename T>
 T param(const ros::NodeHandle& nh, const std::string& name, const T& fallback) {
   T v;
   return nh.getParam(name, v) ? v : fallback;
+}
+
+// A number parameter that must be finite and above zero (at or above, with `zero_ok`): a bad
+// value is refused by the parameter's name.
+double positiveParam(const ros::NodeHandle& nh, const std::string& name, double fallback,
+                     bool zero_ok = false) {
+  const double v = param(nh, name, fallback);
+  if (!std::isfinite(v) || v < 0.0 || (!zero_ok && v == 0.0)) {
+    std::ostringstream msg;
+    msg << "parameter ~" << name << " must be a finite number " << (zero_ok ? ">= 0" : "> 0")
+        << ", not " << v;
+    throw proprio::Error(msg.str());
+  }
+  return v;
 }
 
 proprio::EstimatorKind estimatorKind(const std::string& s) {
@@ -72,8 +87,10 @@ class CollisionNode {
       throw proprio::Error("parameter ~adaptive_thresholds: '" + adaptive +
                            "' is not auto, on or off");
     if (adaptive != "auto") mo.detector.adaptive.enabled = adaptive == "on";
-    mo.detector.adaptive.multiple = param(pnh, "adaptive_multiple", mo.detector.adaptive.multiple);
-    mo.detector.adaptive.warmup_s = param(pnh, "adaptive_warmup", mo.detector.adaptive.warmup_s);
+    mo.detector.adaptive.multiple =
+        positiveParam(pnh, "adaptive_multiple", mo.detector.adaptive.multiple);
+    mo.detector.adaptive.warmup_s =
+        positiveParam(pnh, "adaptive_warmup", mo.detector.adaptive.warmup_s, true);
     const std::string calibration = param<std::string>(pnh, "calibration", "");
     if (!calibration.empty()) mo.calibration = proprio::Calibration::load(calibration, model_);
     monitor_ = std::make_unique<proprio::CollisionMonitor>(model_, mo);

@@ -436,6 +436,13 @@ TEST_F(RosNode, RefusesBadParametersNamingThem) {
   refuses("reaction:=dodge", "parameter ~reaction / ~reaction_policy: reaction strategy");
   const std::string no_models = kWork + "/no_such_models";
   refuses("learned_models:=" + no_models, no_models);
+  // Parameters the launch files do not pass: set on the parameter server before the launch.
+  ros::param::set("/proprio_bad/adaptive_warmup", -1.0);
+  refuses("localizer:=surface", "parameter ~adaptive_warmup must be a finite number >= 0, not -1");
+  ros::param::del("/proprio_bad/adaptive_warmup");
+  ros::param::set("/proprio_bad/adaptive_multiple", 0.0);
+  refuses("localizer:=surface", "parameter ~adaptive_multiple must be a finite number > 0, not 0");
+  ros::param::del("/proprio_bad/adaptive_multiple");
 }
 
 TEST_F(RosNode, PandaLaunchFileRunsThePandaModel) {
