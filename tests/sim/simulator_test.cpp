@@ -415,8 +415,8 @@ TEST(Simulator, FreeMotionStaysInsideTheLimitsWithoutSelfCollision) {
 }
 
 // An arm the simulator was not written for, from its URDF alone (Kinova's Gen3, light wrist
-// links): at 1 kHz physics the default impedance law would diverge, and simulate says so with
-// a rate that does not; at 4 kHz the arm moves inside its limits.
+// links): at 1 kHz physics the default impedance law would diverge at some poses, and the
+// simulator divides its step there; the arm moves inside its limits.
 TEST(Simulator, AnArmFromItsUrdfWithTheStepItsImpedanceNeedsOrARefusal) {
   // The Gen3's light wrist and its aligned axes: at 1 kHz the default law diverges at home and
   // wherever joint axes line up (it spun at 20–30 rad/s before the step was divided there).
