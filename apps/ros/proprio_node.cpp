@@ -210,6 +210,7 @@ class CollisionNode {
   void publishReaction(const proprio::Sample& s, const proprio::MonitorOutput& out,
                        const ros::Time& stamp, Clock::time_point received) {
     const proprio::ReactionCommand& c = reaction_->update(s, out);
+    monitor_->setReacting(c.mode != proprio::ReactionCommand::Mode::kNominal);
     auto& m = reaction_msg_;
     m.header.stamp = stamp;
     m.header.frame_id = frame_id_;

@@ -172,6 +172,14 @@ class AdaptiveThresholds {
   bool rewarming() const { return rewarming_; }
   /// @return the fastest speed learned from (forgotten over window_s of quiet time), rad/s
   double learnedSpeed() const { return learned_speed_; }
+  /// Until a sample at or after `t_until`, learn nothing and keep every threshold at or above
+  /// the fixed one: the arm moves otherwise than σ was learned on (a reaction, see
+  /// CollisionMonitor::setReacting). A later call extends the hold, an earlier one does not
+  /// shorten it.
+  /// @param t_until the first sample time the hold no longer covers, s
+  void holdUntil(double t_until);
+  /// @return whether a hold (holdUntil) is in force
+  bool held() const { return held_; }
   void reset();
 
   static constexpr double kMadToSigma = 1.2533;  // sqrt(pi / 2)
@@ -187,6 +195,8 @@ class AdaptiveThresholds {
   };
   double learned_speed_ = 0.0, sigma_s_ = 0.0;  // sigma_s_: quiet time σ was learned over
   bool rewarming_ = false;
+  double held_until_ = -std::numeric_limits<double>::infinity();
+  bool held_ = false;
   void watchSpeed(double speed);
   Block current_, previous_;
   JointVector settle_sum_, hysteresis_;

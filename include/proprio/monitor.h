@@ -78,6 +78,14 @@ class CollisionMonitor {
   const MonitorOutput& update(const Sample& sample);
   /// Forgets history (estimator and detector); the next sample starts afresh.
   void reset();
+  /// Whether a reaction moves the arm off its plan (call after each Reaction::update with
+  /// its command's mode != kNominal; ClosedLoop and the ROS node do). While one does, and for
+  /// AdaptiveThresholdOptions::warmup_s after, the adaptive thresholds learn nothing and none
+  /// is below the fixed one: they were learned on the plan's motion, and a reaction's retreat
+  /// and recovery move the arm otherwise (on a light arm, over them: false reactions in
+  /// cascade). Nothing without adaptive thresholds. Does not allocate, throw or do I/O.
+  /// @param on a reaction's command is on after the last sample
+  void setReacting(bool on);
   /// @return the robot this monitor was built for
   const RobotModel& model() const { return model_; }
   /// @return the options it runs with (thresholds filled in from the model)

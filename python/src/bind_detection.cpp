@@ -262,6 +262,7 @@ class PyMonitor {
     return r;
   }
   void reset() { monitor_.reset(); }
+  void setReacting(bool on) { monitor_.setReacting(on); }
   const MonitorOptions& options() const { return monitor_.options(); }
   const RobotModel& model() const { return model_; }
 
@@ -434,6 +435,10 @@ void bindDetection(py::module_& m) {
       .def("run", &PyMonitor::runRecording, py::arg("recording"),
            "Every sample of a recording (no copy of its samples).")
       .def("reset", &PyMonitor::reset)
+      .def("set_reacting", &PyMonitor::setReacting, py::arg("on"),
+           "Whether a reaction moves the arm off its plan (after each Reaction.update: its "
+           "command's mode is not 'nominal'): while it does and for the adaptive warm-up after, "
+           "the adaptive thresholds learn nothing and stay at or above the fixed ones.")
       .def_property_readonly("options", &PyMonitor::options)
       .def_property_readonly("model", &PyMonitor::model);
   m.def("detect", &detect, py::arg("recording"), py::arg("model") = nullptr,

@@ -63,6 +63,15 @@ void AdaptiveThresholds::watchSpeed(double speed) {
   updateThresholds();
 }
 
+void AdaptiveThresholds::holdUntil(double t_until) {
+  if (!(t_until > held_until_)) return;
+  held_until_ = t_until;
+  if (held_) return;
+  held_ = true;
+  clearBlocks();  // what the block under way saw may already be the other motion
+  updateThresholds();
+}
+
 void AdaptiveThresholds::reset() {
   clearBlocks();
   have_last_ = false;
@@ -105,8 +114,12 @@ bool AdaptiveThresholds::learn(double t, const JointVector& tau_ext, const Detec
     settle_sum_.setZero();
     settle_time_ = 0.0;
   }
-  if (!state.in_collision && !state.over_threshold) watchSpeed(speed);
-  if (state.in_collision || state.over_threshold || !tau_ext.allFinite()) {
+  if (held_ && t >= held_until_) {
+    held_ = false;
+    updateThresholds();
+  }
+  if (!state.in_collision && !state.over_threshold && !held_) watchSpeed(speed);
+  if (held_ || state.in_collision || state.over_threshold || !tau_ext.allFinite()) {
     // Neither the block under way nor the one before it is quiet enough to learn from.
     clearBlocks();
     return settled;
@@ -152,7 +165,7 @@ void AdaptiveThresholds::updateThresholds() {
   if (!ready()) return;
   thresholds_ = floor_.cwiseMax(options_.multiple * kMadToSigma * absdev_)
                     .cwiseMax(options_.hysteresis_multiple * hysteresis_);
-  if (rewarming_) thresholds_ = thresholds_.cwiseMax(fixed_);
+  if (rewarming_ || held_) thresholds_ = thresholds_.cwiseMax(fixed_);
 }
 
 }  // namespace proprio

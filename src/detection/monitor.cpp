@@ -108,6 +108,11 @@ Status CollisionMonitor::admit(const Sample& sample) {
   return Status::kTimeJump;
 }
 
+void CollisionMonitor::setReacting(bool on) {
+  if (on && adaptive_ && have_prev_)
+    adaptive_->holdUntil(prev_t_ + options_.detector.adaptive.warmup_s);
+}
+
 // The arm's speed for the adaptive thresholds: the sample's own dq, else derived from q.
 void CollisionMonitor::updateSpeed(const Sample& sample) {
   if (sample.has_dq)

@@ -25,9 +25,10 @@ class Adaptive : public ::testing::Test {
     options_.detector.adaptive.enabled = true;
   }
   // τ_ext(t) plus Gaussian noise of `sigma` on every joint at 1 kHz from t0 to t1, the arm
-  // moving at `speed` rad/s on joint 1.
+  // moving at `speed` rad/s on joint 1; `after` runs after each sample.
   void feed(CollisionMonitor& m, double t0, double t1, double sigma,
-            const std::function<JointVector(double)>& tau, Transitions& run, double speed = 0.0) {
+            const std::function<JointVector(double)>& tau, Transitions& run, double speed = 0.0,
+            const std::function<void()>& after = {}) {
     std::normal_distribution<double> n(0.0, sigma);
     for (double t = t0; t < t1 - 1e-12; t += 0.001) {
       Sample s = Sample::zeros(7);
@@ -41,6 +42,7 @@ class Adaptive : public ::testing::Test {
       if (out.detection.transition == Transition::kStarted) run.started.push_back(*out.event);
       if (out.detection.transition == Transition::kEnded) run.ended.push_back(*out.event);
       last_ = out;
+      if (after) after();
     }
   }
   // A monitor with a floor of 0.05 N·m warmed up on 5 s of quiet samples of noise `sigma`.
@@ -206,6 +208,39 @@ TEST_F(Adaptive, WarmUpAgainWhenTheArmMovesFasterThanItWasLearnedAt) {
   feed(
       m, 5.0, 8.0, rest, [](double) { return offset(0.0); }, slow, 0.04);
   EXPECT_NEAR((*last_.thresholds)[0], 6.0 * rest, 0.15 * 6.0 * rest);
+}
+
+TEST_F(Adaptive, AReactionsMotionIsNotLearnedFromAndMeetsTheFixedThresholds) {
+  // A reaction moves the arm otherwise than the plan did (on a light arm, its retreat's τ_ext
+  // crossed thresholds learned on the plan: false reactions in cascade). While the closed loop
+  // says a reaction is on, and for warmup_s after, the fixed thresholds bound the learned ones
+  // and nothing is learned.
+  const JointVector fixed = model_.defaults().thresholds;
+  const auto moved = [&](double) {
+    JointVector v = offset(0.0);
+    v[1] = 0.5 * fixed[1];  // the reaction's motion: half the fixed threshold on joint 2
+    return v;
+  };
+  const auto quiet = [](double) { return offset(0.0); };
+  Transitions held;
+  auto m = warmedUp(0.005, held);
+  const JointVector learned = *last_.thresholds;
+  ASSERT_LT(learned[1], 0.1 * fixed[1]);
+  feed(*m, 5.0, 6.0, 0.02, moved, held, 0.0, [&] { m->setReacting(true); });
+  EXPECT_TRUE(held.started.empty()) << held.started.size() << " events";
+  for (int j = 0; j < 7; ++j) EXPECT_GE((*last_.thresholds)[j], fixed[j]) << "joint " << j + 1;
+  feed(*m, 6.0, 7.9, 0.005, quiet, held);  // within warmup_s (2 s) of the reaction's end
+  EXPECT_TRUE(held.started.empty());
+  EXPECT_GE((*last_.thresholds)[1], fixed[1]);
+  feed(*m, 7.9, 9.0, 0.005, quiet, held);  // the hold is over: what was learned before it
+  for (int j = 0; j < 7; ++j)
+    EXPECT_NEAR((*last_.thresholds)[j], learned[j], 0.2 * learned[j]) << "joint " << j + 1;
+  // Without it, the same motion is an event at once.
+  Transitions told_nothing;
+  auto plain = warmedUp(0.005, told_nothing);
+  feed(*plain, 5.0, 6.0, 0.02, moved, told_nothing);
+  ASSERT_FALSE(told_nothing.started.empty());
+  EXPECT_LT(told_nothing.started.front().t_start, 5.01);
 }
 
 TEST_F(Adaptive, RejectsBadOptions) {

@@ -55,6 +55,7 @@ TEST_P(NoAllocation, InCollisionMonitorUpdate) {
     for (const Sample& s : rec.samples) {
       const MonitorOutput& out = mon.update(s);
       events += out.detection.transition == Transition::kStarted ? 1 : 0;
+      mon.setReacting(out.detection.in_collision);  // as a closed loop tells it (a hold)
       adapted = adapted || (out.thresholds && out.offset && out.offset->squaredNorm() > 0.0);
     }
     // A rejected sample and a reset take the same path.

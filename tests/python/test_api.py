@@ -48,6 +48,23 @@ def test_the_adaptive_offset_is_what_the_detector_removed(iiwa):
     assert plain.update(0.0, q, z, z, ext).offset is None
 
 
+def test_a_reaction_holds_the_adaptive_thresholds_at_the_fixed_ones(iiwa):
+    """set_reacting(True) after a sample: the adaptive thresholds are bounded by the fixed ones
+    (a reaction moves the arm otherwise than they were learned on); without it they are the
+    learned floor."""
+    q, z = np.zeros(7), np.zeros(7)
+    monitors = [proprio.CollisionMonitor(iiwa, estimator="robot", adaptive=True) for _ in "ab"]
+    for k in range(4000):
+        for m in monitors:
+            out = m.update(k * 0.001, q, z, z, z)
+    monitors[0].set_reacting(True)
+    held = monitors[0].update(4.0, q, z, z, z)
+    free = monitors[1].update(4.0, q, z, z, z)
+    np.testing.assert_array_equal(held.thresholds, iiwa.default_thresholds)
+    np.testing.assert_allclose(free.thresholds, 0.005 * iiwa.torque_limit, rtol=1e-9)
+    assert out.ok
+
+
 def test_bad_samples_get_a_status_and_leave_the_state(iiwa):
     monitor = proprio.CollisionMonitor(iiwa)
     q, z = np.zeros(7), np.zeros(7)
