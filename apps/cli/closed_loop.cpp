@@ -59,9 +59,9 @@ void ClosedLoop::attach(SimulationOptions& o) {
     intended.push_back(
         out.detection.in_collision && out.event && out.event->id == intended_event ? 1 : 0);
     const ReactionCommand& c = reaction.update(s, out, &q_cmd);
-    monitor.setReacting(c.mode != ReactionCommand::Mode::kNominal);
-    detected.push_back(out.detection.transition == Transition::kStarted ? 1 : 0);
     const bool acting = c.mode != ReactionCommand::Mode::kNominal;
+    monitor.setReacting(acting);
+    detected.push_back(out.detection.transition == Transition::kStarted ? 1 : 0);
     active.push_back(acting ? 1 : 0);
     started.push_back(acting && c.t_start != last_start ? 1 : 0);
     if (acting) last_start = c.t_start;
