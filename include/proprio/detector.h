@@ -178,8 +178,6 @@ class AdaptiveThresholds {
   /// shorten it.
   /// @param t_until the first sample time the hold no longer covers, s
   void holdUntil(double t_until);
-  /// @return whether a hold (holdUntil) is in force
-  bool held() const { return held_; }
   void reset();
 
   static constexpr double kMadToSigma = 1.2533;  // sqrt(pi / 2)

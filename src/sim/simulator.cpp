@@ -266,14 +266,20 @@ double impedanceSpectralRadius(const JointMatrix& M, double stiffness, const Joi
   return Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues().cwiseAbs().maxCoeff();
 }
 
-// A quick sufficient test of the same: 4 M − dt² K − 2 dt D positive definite (exact for one
-// joint, where it is Jury's criterion; on 20 000 random arms of 2–7 joints it never held where
-// the spectral radius exceeded 1). A Cholesky factorization of n × n instead of the eigenvalues
-// of 2n × 2n: the simulator tests it every output period.
-bool lawIsStable(const JointMatrix& M, double stiffness, const JointVector& damping, double dt) {
+// Whether that spectral radius is at most 1. First a quick sufficient test, 4 M − dt² K − 2 dt D
+// positive definite (exact for one joint, where it is Jury's criterion; on 20 000 random arms
+// of 2–7 joints it never held where the spectral radius exceeded 1): a Cholesky factorization
+// of n × n, which the simulator runs every output period; the eigenvalues of 2n × 2n only where
+// it fails. `radius`: the spectral radius where they were computed, else 0. A non-finite
+// radius (a singular M) is unstable.
+bool lawIsStable(const JointMatrix& M, double stiffness, const JointVector& damping, double dt,
+                 double& radius) {
   Eigen::MatrixXd margin = 4.0 * Eigen::MatrixXd(M);
   margin.diagonal() -= dt * dt * stiffness * Eigen::VectorXd::Ones(M.rows()) + 2.0 * dt * damping;
-  return Eigen::LLT<Eigen::MatrixXd>(margin).info() == Eigen::Success;
+  radius = 0.0;
+  if (Eigen::LLT<Eigen::MatrixXd>(margin).info() == Eigen::Success) return true;
+  radius = impedanceSpectralRadius(M, stiffness, damping, dt);
+  return radius <= 1.0;
 }
 
 // The controller's torque under a reaction command (closed loop): blend × the command's torque
@@ -402,12 +408,13 @@ class Simulation {
       const double t = static_cast<double>(step) * dt_;
       if (o_.progress && step % progress_every_ == 0)
         o_.progress(static_cast<double>(step) / steps_);
-      if (step % decimation_ == 0) chooseSubsteps(t);
+      const bool output_step = step % decimation_ == 0;
+      if (output_step) chooseSubsteps(t);
       TruthSample ts;
       const double h = dt_ / substeps_;
       for (int k = 0; k < substeps_; ++k) ts = physicsStep(k == 0 ? t : t + k * h, h);
       if (substeps_ > 1) ++substepped_steps_;
-      if (step % decimation_ == 0) emitSample(t, ts);
+      if (output_step) emitSample(t, ts);
     }
     if (o_.progress) o_.progress(1.0);
     numberEvents();
@@ -486,14 +493,12 @@ class Simulation {
         arm_mass_(i, j) = full_mass_[static_cast<size_t>(vadr_[static_cast<size_t>(i)] * m_->nv +
                                                          vadr_[static_cast<size_t>(j)])];
     int k = 1;
-    double radius = lawIsStable(arm_mass_, o_.stiffness, damping_, dt_)
-                        ? 0.0
-                        : impedanceSpectralRadius(arm_mass_, o_.stiffness, damping_, dt_);
-    while (!(radius <= 1.0) && k < kMaxSubsteps) {
-      k *= 2;
-      radius = impedanceSpectralRadius(arm_mass_, o_.stiffness, damping_, dt_ / k);
-    }
-    if (!(radius <= 1.0)) {
+    double radius = 0.0;
+    while (!lawIsStable(arm_mass_, o_.stiffness, damping_, dt_ / k, radius)) {
+      if (k < kMaxSubsteps) {
+        k *= 2;
+        continue;
+      }
       std::ostringstream msg;
       msg << "simulate: " << nominal_.name() << ": the joint impedance (" << o_.stiffness
           << " N*m/rad, damping ratio " << o_.damping_ratio
