@@ -112,16 +112,11 @@ class CollisionNode {
       eo.method = loc == "paper" ? proprio::LocalizationMethod::kPaper
                                  : proprio::LocalizationMethod::kSurface;
       eo.period_s = param(pnh, "localize_period", eo.period_s);
-      eo.rise.window_s = param(pnh, "rise_window", eo.rise.window_s);
-      eo.average_s = param(pnh, "localize_average", eo.average_s);
-      eo.baseline.window_s = param(pnh, "localize_baseline", eo.baseline.window_s);
+      eo.rise.window_s = positiveParam(pnh, "rise_window", eo.rise.window_s);
+      eo.average_s = positiveParam(pnh, "localize_average", eo.average_s, true);
+      eo.baseline.window_s = positiveParam(pnh, "localize_baseline", eo.baseline.window_s, true);
       eo.localizer.min_joint_noise_nm =
-          param(pnh, "min_joint_noise", eo.localizer.min_joint_noise_nm);
-      if (!(eo.average_s >= 0.0) || !(eo.localizer.min_joint_noise_nm >= 0.0) ||
-          !(eo.baseline.window_s >= 0.0))
-        throw proprio::Error(
-            "parameters ~localize_average, ~localize_baseline and ~min_joint_noise must be >= 0");
-      if (!(eo.rise.window_s > 0.0)) throw proprio::Error("parameter ~rise_window must be > 0 (s)");
+          positiveParam(pnh, "min_joint_noise", eo.localizer.min_joint_noise_nm, true);
       eo.rise.observer_gain = proprio::observerLagGain(monitor_->options());
       rise_options = eo.rise;
       localizer_ = std::make_unique<proprio::EventLocalizer>(

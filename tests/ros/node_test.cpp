@@ -443,6 +443,9 @@ TEST_F(RosNode, RefusesBadParametersNamingThem) {
   ros::param::set("/proprio_bad/adaptive_multiple", 0.0);
   refuses("localizer:=surface", "parameter ~adaptive_multiple must be a finite number > 0, not 0");
   ros::param::del("/proprio_bad/adaptive_multiple");
+  ros::param::set("/proprio_bad/rise_window", 0.0);
+  refuses("localizer:=surface", "parameter ~rise_window must be a finite number > 0, not 0");
+  ros::param::del("/proprio_bad/rise_window");
 }
 
 TEST_F(RosNode, PandaLaunchFileRunsThePandaModel) {
