@@ -52,6 +52,7 @@ const std::map<std::string, Range>& table() {
       {"--relative-noise", {0.0, 10.0}},
       {"--relative-noise-held-out", {0.0, 10.0}},
       {"--link-temperature", {0.0, 1e6, true}},
+      {"--force-scale", {0.0, 1e6}},
       {"--tangential-penalty", {0.0, 1e6}},
       {"--distal-floor", {0.0, 1e6}},
       {"--link-tolerance", {0.0, 1e6}},

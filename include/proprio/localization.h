@@ -125,6 +125,15 @@ struct LocalizerOptions {
   /// Surface and event methods: the temperature of ContactEstimate::link_probability (χ² as for
   /// link_tolerance).
   double link_temperature = 8.0;
+  /// Surface and event methods: a Gaussian prior on the contact force, its scale σ_F in N (0:
+  /// none). A point whose torques need an implausible force (its line passing within
+  /// millimetres of the joint axes: kilonewtons for a few N·m) explains them only by that
+  /// force. Every fit is least squares with a ridge (σ̄ / σ_F)² on the force, σ̄ the joints'
+  /// RMS noise (joint_noise_nm, else distal_floor_nm / 2), and the point's posterior mean adds
+  /// ‖F‖² / σ_F² to its χ²; the link choice's χ² (link_tolerance, link_temperature) has no
+  /// prior term, so the prior reaches it only through the fitted force. 100 N: chosen on the
+  /// iiwa 14's simulated paper preset (docs/localization.md).
+  double force_scale_n = 100.0;
 };
 
 /// The pose's offset of τ_ext before an event, subtracted from the torque the localizer is

@@ -102,6 +102,7 @@ void bindLocalizerOptions(py::module_& m) {
       .def_readwrite("relative_noise", &LocalizerOptions::relative_noise)
       .def_readwrite("posterior_temperature", &LocalizerOptions::posterior_temperature)
       .def_readwrite("link_temperature", &LocalizerOptions::link_temperature)
+      .def_readwrite("force_scale_n", &LocalizerOptions::force_scale_n)
       .def_property(
           "joint_noise_nm",
           [](const LocalizerOptions& o) -> py::object {

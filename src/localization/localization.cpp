@@ -288,6 +288,9 @@ struct SurfaceLocalizer::Impl {
   std::array<Eigen::Matrix3d, kMaxDof + 1> R;
   JointVector tau;
   double tau2 = 0.0;
+  // The force prior (LocalizerOptions::force_scale_n): 1 / σ_F² for the χ², and the ridge
+  // (σ̄ / σ_F)² of the unweighted fits (N·m² per N²); both 0 without it.
+  double inv_force2 = 0.0, ridge = 0.0;
   PointJacobian Jp;
   JointVector residual;
   // Scratch of estimate(), sized once: the grid's scores and the refinement seeds.
@@ -334,8 +337,9 @@ struct SurfaceLocalizer::Impl {
 
   // The event-wide objective of a surface point (p_L, n_L) of link k as it is at frame `ref`:
   // the point and the force direction fixed in the world (a static obstacle the link moves
-  // against), the best force per frame (normal, or in the cone), the mean relative squared
-  // residual; with `chi2`, also the mean over frames of Σ_j (r_j / σ_j)².
+  // against), the best force per frame (normal, or in the cone; with the force prior's ridge),
+  // the mean relative squared residual (and ridge‖F‖²); with `chi2`, also the mean over frames
+  // of Σ_j (r_j / σ_j)², the link choice's (no prior term, as chi2()).
   // (Measured: the point fixed on the link instead, or the better of the two, fits worse.)
   double fitEvent(int k, const Vec3& p_L, const Vec3& n_L, size_t ref,
                   double* chi2 = nullptr) const {
@@ -353,7 +357,8 @@ struct SurfaceLocalizer::Impl {
       if (o.friction > 0.0) {
         // A force in the friction cone about d_W: least squares over F ∈ R³, then into the
         // cone (as fit() does for one sample).
-        const Eigen::Matrix3d A = Jp * Jp.transpose() + 1e-9 * Eigen::Matrix3d::Identity();
+        const Eigen::Matrix3d A =
+            Jp * Jp.transpose() + (1e-9 + ridge) * Eigen::Matrix3d::Identity();
         F = A.inverse() * (Jp * fr.tau);
         const double fn = F.dot(d_W);
         if (fn <= 0.0) {
@@ -366,10 +371,10 @@ struct SurfaceLocalizer::Impl {
       } else {
         const JointVector g = Jp.transpose() * d_W;
         const double gg = g.squaredNorm(), gt = g.dot(fr.tau);
-        if (gg >= 1e-12 && gt > 0.0) F = (gt / gg) * d_W;
+        if (gg >= 1e-12 && gt > 0.0) F = (gt / (gg + ridge)) * d_W;
       }
       const JointVector res = fr.tau - Jp.transpose() * F;
-      sum += std::min(1.0, res.squaredNorm() / fr.tau2);
+      sum += std::min(1.0, (res.squaredNorm() + ridge * F.squaredNorm()) / fr.tau2);
       if (chi2) chi2_sum += chi2Of(res, &fr.tau);
     }
     const double count = static_cast<double>(frames.size());
@@ -377,10 +382,20 @@ struct SurfaceLocalizer::Impl {
     return sum / count;
   }
 
-  // joint_noise_nm no lower than min_joint_noise_nm.
+  // joint_noise_nm no lower than min_joint_noise_nm, and the force prior in its units.
   void floorNoise() {
     if (o.min_joint_noise_nm > 0.0 && o.joint_noise_nm.size() > 0)
       o.joint_noise_nm = o.joint_noise_nm.cwiseMax(o.min_joint_noise_nm);
+    if (o.force_scale_n <= 0.0) return;
+    const double sigma = o.joint_noise_nm.size() == model.dof()
+                             ? std::sqrt(o.joint_noise_nm.squaredNorm() / model.dof())
+                             : 0.5 * o.distal_floor_nm;
+    inv_force2 = 1.0 / (o.force_scale_n * o.force_scale_n);
+    ridge = sigma * sigma * inv_force2;
+  }
+  // ‖τ − J(p)ᵀF‖² from a fit's objective r2, which carries the prior's ridge‖F‖².
+  double residualOf(double r2, const Vec3& F) const {
+    return std::sqrt(std::max(0.0, r2 - ridge * F.squaredNorm()) / tau2);
   }
 
   Impl(const RobotModel& m, const LocalizerOptions& opt) : model(m), o(opt), dyn(m), skel(m) {
@@ -582,15 +597,22 @@ struct SurfaceLocalizer::Impl {
     e.link = best.link;
     e.point = best.point;
     e.force = best.force;
-    e.residual = std::sqrt(best.r2 / tau2);
+    e.residual = residualOf(best.r2, best.force);
     e.objective = e.residual;  // the best fit's, also when the posterior mean moves the point
     Vec3 best_L, mean_L, s_L, n_L;
     surfaces[static_cast<size_t>(best.surface)].at(best.t, best.theta, best_L, n_L);
+    // The mean moved onto the surface, unless no push fits there (the mean of points around a
+    // capsule can land on its far side): then the best fit stays.
+    Vec3 F_mean, p_mean;
     if (o.posterior_temperature > 0.0 &&
         posteriorMean(best.link, best_L, chi2(best.link, best.point, best.force, false), mean_L) &&
         nearestSurface(best.link, mean_L, s_L, n_L)) {
-      const double r2 = fit(best.link, s_L, n_L, e.force, e.point);
-      e.residual = std::sqrt(r2 / tau2);
+      const double r2 = fit(best.link, s_L, n_L, F_mean, p_mean);
+      if (r2 < tau2 && F_mean.squaredNorm() > 0.0) {
+        e.force = F_mean;
+        e.point = p_mean;
+        e.residual = residualOf(r2, F_mean);
+      }
     }
     e.s = skel.sOfPoint(dyn, best.link, e.point);
     for (size_t i = 1; i < refined.size() && e.alternatives.size() < CandidateList::kCapacity;
@@ -600,7 +622,7 @@ struct SurfaceLocalizer::Impl {
       bool repeated = false;  // seeds that converged to one point
       for (const auto& a : e.alternatives) repeated = repeated || (a.point - r.point).norm() < 0.02;
       if (repeated) continue;
-      e.alternatives.push_back({r.link, r.point, std::sqrt(r.r2 / tau2)});
+      e.alternatives.push_back({r.link, r.point, residualOf(r.r2, r.force)});
     }
     markAmbiguous(e);
     // Too few joints proximal to the contact: link k gives k equations, the point on the surface
@@ -618,11 +640,14 @@ struct SurfaceLocalizer::Impl {
 
   // Σ_j (r_j / σ_j)² of the residual r = τ − J(p)ᵀF of a force F at p_W on link k: the fit in
   // units of the estimate's noise. For choosing between links (`for_link_choice`) each joint's
-  // noise also carries the in-contact error (relative_noise, chi2Of).
+  // noise also carries the in-contact error (relative_noise, chi2Of); otherwise (the point on a
+  // link) the force prior's ‖F‖² / σ_F² is added. The link choice keeps the χ² its tolerance
+  // and temperature were chosen with: the prior reaches it only through the fitted force.
   double chi2(int k, const Vec3& p_W, const Vec3& F, bool for_link_choice) {
     dyn.pointJacobianWorld(k, p_W, Jp);
     residual.noalias() = tau - Jp.transpose() * F;
-    return for_link_choice ? chi2Of(residual, &tau) : chi2Of(residual, nullptr);
+    return for_link_choice ? chi2Of(residual, &tau)
+                           : chi2Of(residual, nullptr) + inv_force2 * F.squaredNorm();
   }
   // Σ_j r_j² / (σ_j² + (ε τ_j)²): the noise of joint j, σ_j, and, with `tau_of` (the torque
   // the fit explains), an error relative to the torque the joint carries, ε = relative_noise
@@ -649,7 +674,7 @@ struct SurfaceLocalizer::Impl {
     const double gg = d.dot(AA[kk] * d) + 2.0 * d.dot(AB[kk] * c_L) + c_L.dot(BB[kk] * c_L);
     const double gt = d.dot(At[kk]) + c_L.dot(Bt[kk]);
     if (gg < 1e-12 || gt <= 0.0) return tau2;
-    return std::max(0.0, tau2 - gt * gt / gg);
+    return std::max(0.0, tau2 - gt * gt / (gg + ridge));
   }
   double fitAt(int k, const Vec3& p_L, const Vec3& n_L) const {
     return fitAt(k, p_L, n_L, o.friction);
@@ -688,7 +713,7 @@ struct SurfaceLocalizer::Impl {
         F_L.setZero();
         return tau2;
       }
-      const double f = gt / gg;
+      const double f = gt / (gg + ridge);
       F_L = f * d;
       return std::max(0.0, tau2 - f * gt);
     }
@@ -699,7 +724,7 @@ struct SurfaceLocalizer::Impl {
     const Eigen::Matrix3d GG0 = AA[kk] + ABP + ABP.transpose() - P * BB[kk] * P;
     const Vec3 Gt = At[kk] - P * Bt[kk];
     Eigen::Matrix3d GG = GG0;
-    GG.diagonal().array() += 1e-9;
+    GG.diagonal().array() += 1e-9 + ridge;
     if (o.tangential_penalty > 0.0)
       GG += o.tangential_penalty * (GG.trace() / 3.0) *
             (Eigen::Matrix3d::Identity() - d * d.transpose());
@@ -712,15 +737,16 @@ struct SurfaceLocalizer::Impl {
     Vec3 t = F_L - fn * d;
     if (t.norm() > mu * fn) t *= mu * fn / t.norm();
     F_L = fn * d + t;
-    // ‖τ − G F‖² = τᵀτ − 2 Fᵀ Gᵀτ + Fᵀ GᵀG F (GᵀG without the regularisation and penalty).
-    return std::max(0.0, tau2 - 2.0 * F_L.dot(Gt) + F_L.dot(GG0 * F_L));
+    // ‖τ − G F‖² = τᵀτ − 2 Fᵀ Gᵀτ + Fᵀ GᵀG F (GᵀG without the regularisation and penalty),
+    // and the prior's ridge‖F‖².
+    return std::max(0.0, tau2 - 2.0 * F_L.dot(Gt) + F_L.dot(GG0 * F_L)) + ridge * F_L.squaredNorm();
   }
 
   // χ² of a link-frame force F_L at p_L of link k: the residual τ − A F_L − B (p_L × F_L).
   double chi2Link(int k, const Vec3& p_L, const Vec3& F_L) {
     const size_t kk = static_cast<size_t>(k);
     residual.noalias() = tau - A[kk] * F_L - B[kk] * p_L.cross(F_L);
-    return chi2Of(residual, nullptr);
+    return chi2Of(residual, nullptr) + inv_force2 * F_L.squaredNorm();
   }
 
   // Where the torques fit a family of points about equally (a link with few joints proximal to
@@ -933,7 +959,7 @@ ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& 
   e.link = best.link;
   e.point = p_W;
   e.force = F;
-  e.residual = std::sqrt(r2 / m.tau2);
+  e.residual = m.residualOf(r2, F);
   e.objective = std::sqrt(best.v);
   e.s = m.skel.sOfPoint(m.dyn, best.link, p_W);
   for (size_t i = 1; i < refined.size() && e.alternatives.size() < CandidateList::kCapacity; ++i) {

@@ -333,6 +333,10 @@ TEST(SurfaceLocalizer, OccamRuleKeepsNoiseFromMovingTheContactOutward) {
   LocalizerOptions occam;
   occam.joint_noise_nm = sigma;
   occam.relative_noise = 0.0;  // the noise here is additive only
+  // The rule against the best fit, both without the force prior: the prior alone also holds
+  // back part of the drift (with it the best fit keeps 5 of the 15 link-3 pushes here, and
+  // 46 of 60 right against the rule's 45).
+  occam.force_scale_n = 0.0;
   LocalizerOptions best_fit = occam;
   best_fit.link_tolerance = 0.0;
   ASSERT_GT(occam.link_tolerance, 0.0);  // on by default
@@ -412,6 +416,49 @@ TEST(SurfaceLocalizer, RelativeNoiseHoldsTheLinkChoiceUnderGainErrors) {
   if (std::getenv("PROPRIO_TEST_DEBUG"))
     std::printf("%d pushes: with %d without %d\n", total, with_right, without_right);
   EXPECT_GT(with_right, without_right);
+}
+
+// Noisy torques can be fitted by a point whose line of force passes within millimetres of the
+// joint axes, at kilonewtons. With the force prior (on by default) no estimate strays like that,
+// and the link choice, the point and the force come out at least as right as without it.
+TEST(SurfaceLocalizer, ForcePriorKeepsTheForcePlausible) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  const JointVector sigma = observerNoise();
+  LocalizerOptions with_o;
+  with_o.joint_noise_nm = sigma;
+  ASSERT_GT(with_o.force_scale_n, 0.0);  // on by default
+  LocalizerOptions without_o = with_o;
+  without_o.force_scale_n = 0.0;
+  SurfaceLocalizer with_prior(model, with_o), without(model, without_o);
+  std::mt19937_64 rng(31);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  int total = 0;
+  int wild[2] = {0, 0}, right[2] = {0, 0};
+  double force_err2[2] = {0.0, 0.0};
+  for (int i = 0; i < 240; ++i) {
+    Push p = withFriction(model, randomPush(model, rng, 2 + i % 6), 0.25, rng);
+    if (p.tau.norm() < 2.0) continue;
+    for (int j = 0; j < 7; ++j) p.tau[j] *= 1.0 + 0.05 * noise(rng);
+    for (int j = 0; j < 7; ++j) p.tau[j] += sigma[j] * noise(rng);
+    ++total;
+    SurfaceLocalizer* locs[2] = {&with_prior, &without};
+    for (int k = 0; k < 2; ++k) {
+      const ContactEstimate e = locs[k]->estimate(p.q, p.tau);
+      ASSERT_TRUE(e.valid);
+      wild[k] += e.force.norm() > 5.0 * p.force.norm() ? 1 : 0;
+      right[k] += e.link == p.link ? 1 : 0;
+      force_err2[k] += (e.force - p.force).squaredNorm();
+    }
+  }
+  ASSERT_GE(total, 150);
+  if (std::getenv("PROPRIO_TEST_DEBUG"))
+    std::printf("%d pushes: wild %d/%d right %d/%d force RMSE %.1f/%.1f N\n", total, wild[0],
+                wild[1], right[0], right[1], std::sqrt(force_err2[0] / total),
+                std::sqrt(force_err2[1] / total));
+  EXPECT_GT(wild[1], 0);  // without the prior some estimates are kilonewtons off
+  EXPECT_EQ(wild[0], 0);
+  EXPECT_LT(force_err2[0], 0.5 * force_err2[1]);
+  EXPECT_GE(right[0], right[1] - 2);
 }
 
 // A joint whose estimate carries more than distal_floor_nm of noise (an offset, say) must not

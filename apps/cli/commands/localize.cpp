@@ -56,6 +56,7 @@ struct LocalizeArgs {
   double hard_rise_ms = 1000.0 * RiseOptions{}.hard_below_s;  // hard: a faster rise
   double relative_noise = LocalizerOptions{}.relative_noise;
   double link_temperature = LocalizerOptions{}.link_temperature;
+  double force_scale = LocalizerOptions{}.force_scale_n;
   bool calibrate_held_out = false;  // each recording with a calibration fitted on the others
   // Each recording with the relative noise of these chosen on the others (empty: relative_noise).
   std::vector<double> relative_noise_held_out;
@@ -201,6 +202,7 @@ LocalizerOptions localizerOptions(const LocalizeArgs& a, double relative_noise) 
   lo.min_joint_noise_nm = a.min_joint_noise;
   lo.relative_noise = relative_noise;
   lo.link_temperature = a.link_temperature;
+  lo.force_scale_n = a.force_scale;
   return lo;
 }
 
@@ -512,6 +514,10 @@ void addLocalizerOptions(CLI::App* c, LocalizeArgs& a) {
   c->add_option("--link-temperature", a.link_temperature,
                 "Surface and event methods: the temperature T of the link probabilities, "
                 "exp(-(chi^2_k - chi^2_min) / 2T) (the events' link_probabilities)")
+      ->capture_default_str();
+  c->add_option("--force-scale", a.force_scale,
+                "Surface and event methods: a Gaussian prior on the contact force, its scale in "
+                "N (a point whose torques need an implausible force fits worse; 0: none)")
       ->capture_default_str();
   c->add_option("--tangential-penalty", a.tangential_penalty,
                 "With --friction: penalty on the tangential force, relative to the Jacobian's "
