@@ -44,10 +44,12 @@ inline constexpr const char* kIsolationFeatureName =
     "and the best push's residual in a friction cone (mu 0.3)";
 inline constexpr double kIsolationGridM = 0.03;
 
-/// The localizer (grid kIsolationGridM) whose linkFits are the per-link features.
+/// The localizer (grid kIsolationGridM) whose linkFits are the per-link features: plain least
+/// squares, without the force prior (the features the shipped models were trained on).
 inline LocalizerOptions linkFitOptions() {
   LocalizerOptions o;
   o.grid_spacing_m = kIsolationGridM;
+  o.force_scale_n = 0.0;
   return o;
 }
 
