@@ -117,6 +117,8 @@ class CollisionNode {
       eo.baseline.window_s = positiveParam(pnh, "localize_baseline", eo.baseline.window_s, true);
       eo.localizer.min_joint_noise_nm =
           positiveParam(pnh, "min_joint_noise", eo.localizer.min_joint_noise_nm, true);
+      eo.localizer.force_scale_n =
+          positiveParam(pnh, "force_scale", eo.localizer.force_scale_n, true);
       eo.rise.observer_gain = proprio::observerLagGain(monitor_->options());
       rise_options = eo.rise;
       localizer_ = std::make_unique<proprio::EventLocalizer>(

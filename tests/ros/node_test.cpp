@@ -446,6 +446,9 @@ TEST_F(RosNode, RefusesBadParametersNamingThem) {
   ros::param::set("/proprio_bad/rise_window", 0.0);
   refuses("localizer:=surface", "parameter ~rise_window must be a finite number > 0, not 0");
   ros::param::del("/proprio_bad/rise_window");
+  ros::param::set("/proprio_bad/force_scale", -5.0);
+  refuses("localizer:=surface", "parameter ~force_scale must be a finite number >= 0, not -5");
+  ros::param::del("/proprio_bad/force_scale");
 }
 
 TEST_F(RosNode, PandaLaunchFileRunsThePandaModel) {
