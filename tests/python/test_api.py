@@ -113,6 +113,31 @@ def test_surface_localizer_on_the_simulators_contacts(mixed_dir, iiwa):
     assert residual.shape == (7,) and s.shape == (7,)
 
 
+def test_the_force_prior_shrinks_the_force_by_its_scale(mixed_dir, iiwa):
+    """force_scale_n reaches the fit: without a prior the exact torque's force comes back; a
+    prior far below the contact's force shrinks it."""
+    rec = proprio.Recording.load(mixed_dir)
+    dyn = proprio.Dynamics(iiwa)
+    assert proprio.LocalizerOptions().force_scale_n == 100.0
+    none = proprio.SurfaceLocalizer(iiwa, proprio.LocalizerOptions(force_scale_n=0.0))
+    tight = proprio.SurfaceLocalizer(iiwa, proprio.LocalizerOptions(force_scale_n=0.1))
+    truth = rec.truth
+    force = np.linalg.norm(np.nan_to_num(truth["force"]), axis=1)
+    free, shrunk = [], []
+    for e in sorted(set(truth["event"][truth["event"] > 0])):
+        idx = np.where((truth["event"] == e) & (truth["n_contacts"] == 1) & (force > 10.0))[0]
+        if len(idx) == 0:
+            continue
+        i = idx[np.argmax(force[idx])]
+        link, point = int(truth["link"][i]), truth["point"][i]
+        tau = dyn.point_jacobian(rec.q[i], link, point, frame="world").T @ truth["force"][i]
+        free.append(np.linalg.norm(none.estimate(rec.q[i], tau).force) / force[i])
+        shrunk.append(np.linalg.norm(tight.estimate(rec.q[i], tau).force) / force[i])
+    assert len(free) >= 3
+    assert 0.8 < np.median(free) < 1.25
+    assert np.median(shrunk) < 0.5
+
+
 def test_dynamics_against_numerical_derivatives(iiwa):
     dyn = proprio.Dynamics(iiwa)
     rng = np.random.default_rng(3)
