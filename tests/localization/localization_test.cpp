@@ -273,6 +273,18 @@ Push withFriction(const RobotModel& model, Push p, double mu, std::mt19937_64& r
   return p;
 }
 
+// A push with up to 25 % tangential force (withFriction) as an estimate in contact reads it: each
+// joint's torque off by a gain error of relative size `gain` and by additive noise `sigma`. False,
+// and no noise drawn, for a push nearly through the joint axes (‖τ‖ < 2 N·m).
+bool noisyPush(const RobotModel& model, std::mt19937_64& rng, int link, double gain,
+               const JointVector& sigma, std::normal_distribution<double>& noise, Push& p) {
+  p = withFriction(model, randomPush(model, rng, link), 0.25, rng);
+  if (p.tau.norm() < 2.0) return false;
+  for (int j = 0; j < p.tau.size(); ++j) p.tau[j] *= 1.0 + gain * noise(rng);
+  for (int j = 0; j < p.tau.size(); ++j) p.tau[j] += sigma[j] * noise(rng);
+  return true;
+}
+
 // The fit works in link-frame 3 × 3 products; its residual must be that of the force it reports
 // at the point it reports, through MuJoCo's own point Jacobian.
 TEST(SurfaceLocalizer, ReportedFitMatchesThePointJacobian) {
@@ -404,10 +416,8 @@ TEST(SurfaceLocalizer, RelativeNoiseHoldsTheLinkChoiceUnderGainErrors) {
   std::normal_distribution<double> noise(0.0, 1.0);
   int with_right = 0, without_right = 0, total = 0;
   for (int i = 0; i < 80; ++i) {
-    Push p = withFriction(model, randomPush(model, rng, 2 + i % 6), 0.25, rng);
-    if (p.tau.norm() < 2.0) continue;
-    for (int j = 0; j < 7; ++j) p.tau[j] *= 1.0 + 0.1 * noise(rng);
-    for (int j = 0; j < 7; ++j) p.tau[j] += sigma[j] * noise(rng);
+    Push p;
+    if (!noisyPush(model, rng, 2 + i % 6, 0.1, sigma, noise, p)) continue;
     ++total;
     with_right += with_rel.estimate(p.q, p.tau).link == p.link ? 1 : 0;
     without_right += without.estimate(p.q, p.tau).link == p.link ? 1 : 0;
@@ -436,10 +446,8 @@ TEST(SurfaceLocalizer, ForcePriorKeepsTheForcePlausible) {
   int wild[2] = {0, 0}, right[2] = {0, 0};
   double force_err2[2] = {0.0, 0.0};
   for (int i = 0; i < 240; ++i) {
-    Push p = withFriction(model, randomPush(model, rng, 2 + i % 6), 0.25, rng);
-    if (p.tau.norm() < 2.0) continue;
-    for (int j = 0; j < 7; ++j) p.tau[j] *= 1.0 + 0.05 * noise(rng);
-    for (int j = 0; j < 7; ++j) p.tau[j] += sigma[j] * noise(rng);
+    Push p;
+    if (!noisyPush(model, rng, 2 + i % 6, 0.05, sigma, noise, p)) continue;
     ++total;
     SurfaceLocalizer* locs[2] = {&with_prior, &without};
     for (int k = 0; k < 2; ++k) {

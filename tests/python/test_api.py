@@ -83,22 +83,28 @@ def test_bad_samples_get_a_status_and_leave_the_state(iiwa):
     assert list(result.status) == [int(S.IMPLAUSIBLE)] * 2 and result.rejected == 2
 
 
-def test_surface_localizer_on_the_simulators_contacts(mixed_dir, iiwa):
-    """The labelled contact's own torque J(p)^T F in, its link and point out."""
-    rec = proprio.Recording.load(mixed_dir)
-    dyn = proprio.Dynamics(iiwa)
-    loc = proprio.SurfaceLocalizer(iiwa)
+def _peak_contacts(rec, dyn):
+    """Each labelled event's strongest single-contact sample over 10 N: its index, the true link,
+    point, exact joint torque J(p)^T F and force magnitude."""
     truth = rec.truth
     force = np.linalg.norm(np.nan_to_num(truth["force"]), axis=1)
-    right, errors = 0, []
-    events = sorted(set(truth["event"][truth["event"] > 0]))
-    for e in events:
+    for e in sorted(set(truth["event"][truth["event"] > 0])):
         idx = np.where((truth["event"] == e) & (truth["n_contacts"] == 1) & (force > 10.0))[0]
         if len(idx) == 0:
             continue
         i = idx[np.argmax(force[idx])]
         link, point = int(truth["link"][i]), truth["point"][i]
         tau = dyn.point_jacobian(rec.q[i], link, point, frame="world").T @ truth["force"][i]
+        yield i, link, point, tau, force[i]
+
+
+def test_surface_localizer_on_the_simulators_contacts(mixed_dir, iiwa):
+    """The labelled contact's own torque J(p)^T F in, its link and point out."""
+    rec = proprio.Recording.load(mixed_dir)
+    dyn = proprio.Dynamics(iiwa)
+    loc = proprio.SurfaceLocalizer(iiwa)
+    right, errors = 0, []
+    for i, link, point, tau, _ in _peak_contacts(rec, dyn):
         est = loc.estimate(rec.q[i], tau)
         assert est.valid
         fitted = dyn.point_jacobian(rec.q[i], est.link, est.point, frame="world").T @ est.force
@@ -121,18 +127,10 @@ def test_the_force_prior_shrinks_the_force_by_its_scale(mixed_dir, iiwa):
     assert proprio.LocalizerOptions().force_scale_n == 100.0
     none = proprio.SurfaceLocalizer(iiwa, proprio.LocalizerOptions(force_scale_n=0.0))
     tight = proprio.SurfaceLocalizer(iiwa, proprio.LocalizerOptions(force_scale_n=0.1))
-    truth = rec.truth
-    force = np.linalg.norm(np.nan_to_num(truth["force"]), axis=1)
     free, shrunk = [], []
-    for e in sorted(set(truth["event"][truth["event"] > 0])):
-        idx = np.where((truth["event"] == e) & (truth["n_contacts"] == 1) & (force > 10.0))[0]
-        if len(idx) == 0:
-            continue
-        i = idx[np.argmax(force[idx])]
-        link, point = int(truth["link"][i]), truth["point"][i]
-        tau = dyn.point_jacobian(rec.q[i], link, point, frame="world").T @ truth["force"][i]
-        free.append(np.linalg.norm(none.estimate(rec.q[i], tau).force) / force[i])
-        shrunk.append(np.linalg.norm(tight.estimate(rec.q[i], tau).force) / force[i])
+    for i, _, _, tau, force in _peak_contacts(rec, dyn):
+        free.append(np.linalg.norm(none.estimate(rec.q[i], tau).force) / force)
+        shrunk.append(np.linalg.norm(tight.estimate(rec.q[i], tau).force) / force)
     assert len(free) >= 3
     assert 0.8 < np.median(free) < 1.25
     assert np.median(shrunk) < 0.5
