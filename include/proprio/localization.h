@@ -194,8 +194,9 @@ class SurfaceLocalizer {
   /// learned isolation and point models. Allocation-free.
   /// @param q joint positions, rad
   /// @param tau_ext the external torque, N·m
-  /// @param[out] residual n numbers: ‖τ − J(p)ᵀF‖² / ‖τ‖² per link (1 when no push on the link
-  ///   fits, or below the noise floor)
+  /// @param[out] residual n numbers: ‖τ − J(p)ᵀF‖² / ‖τ‖² per link, with the force prior's
+  ///   ridge‖F‖² added when force_scale_n > 0 (1 when no push on the link fits, or below the
+  ///   noise floor)
   /// @param[out] s n numbers: the best point's skeleton coordinate per link
   /// @param friction > 0: the best force in a cone of that coefficient instead (on each link's 16
   ///   best points by the normal push)

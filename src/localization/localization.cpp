@@ -393,7 +393,7 @@ struct SurfaceLocalizer::Impl {
     inv_force2 = 1.0 / (o.force_scale_n * o.force_scale_n);
     ridge = sigma * sigma * inv_force2;
   }
-  // ‖τ − J(p)ᵀF‖² from a fit's objective r2, which carries the prior's ridge‖F‖².
+  // ‖τ − J(p)ᵀF‖ / ‖τ‖ from a fit's objective r2, which carries the prior's ridge‖F‖².
   double residualOf(double r2, const Vec3& F) const {
     return std::sqrt(std::max(0.0, r2 - ridge * F.squaredNorm()) / tau2);
   }
