@@ -155,6 +155,10 @@ struct LocalizationRun {
   int probability_evaluated = 0;
   double log_loss_sum = 0.0, confidence_sum = 0.0;
   double link_log_loss = 0.0, link_confidence = 0.0;
+  /// Over the events with a labelled point and a ContactEstimate::point_sd_m: their count, how
+  /// many lie within 2 × point_sd of the truth, and that share (NaN without any).
+  int spread_evaluated = 0, within_2sd = 0;
+  double within_2sd_fraction = 0.0;
   JointVector tau_err2_sum, tau_true2_sum;
   int tau_count = 0;
   /// Hard/soft by the rise (RiseOptions::hard_below_s) against the label at the peak, over the

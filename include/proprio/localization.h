@@ -66,6 +66,11 @@ struct ContactEstimate {
   /// 0 for links no push fits (or distal-bounded out). `link` is Occam's choice, not
   /// necessarily the most probable. All zero without an estimate or for the paper method.
   std::array<double, kMaxDof> link_probability{};
+  /// Surface method with the posterior mean (posterior_temperature > 0): how far the chosen
+  /// link's points that fit lie from their mean, weighted as for the mean (RMS, m) — how vague
+  /// the torques leave the point on that link, not a bound on its error (docs/localization.md
+  /// measures how the two relate); NaN otherwise.
+  double point_sd_m = std::numeric_limits<double>::quiet_NaN();
   double us = 0.0;  ///< computing time of this estimate, µs
   /// The time at which point and force hold (the sample the torque was taken at; an event's
   /// torque peak), s; NaN when the caller gave none (SurfaceLocalizer knows no time).

@@ -74,6 +74,10 @@ void bindEstimate(py::module_& m) {
           "rise_s", [](const PyEstimate& p) { return p.e.rise_s; },
           "The 10-90 % rise of the event's torque, the observer's lag removed, s; NaN when "
           "not measured.")
+      .def_property_readonly(
+          "point_sd", [](const PyEstimate& p) { return p.e.point_sd_m; },
+          "Spread (RMS) of the chosen link's points that fit around their mean, m; NaN when "
+          "not computed.")
       .def_property_readonly("us", [](const PyEstimate& p) { return p.e.us; })
       .def("__repr__", [](const PyEstimate& p) {
         if (!p.e.valid) return std::string("<proprio.ContactEstimate (none)>");

@@ -116,6 +116,10 @@ void scoreEstimate(LocalizationRun& run, const RobotModel& model, const Recordin
   if (!t.has_point) return;
   ++run.point_evaluated;
   run.point_err2.push_back((est.point - t.point).squaredNorm());
+  if (std::isfinite(est.point_sd_m)) {
+    ++run.spread_evaluated;
+    run.within_2sd += (est.point - t.point).norm() <= 2.0 * est.point_sd_m ? 1 : 0;
+  }
   if (run.point_err2_by_link.size() < links) {
     run.point_err2_by_link.resize(links);
     run.point_err2_by_link_right.resize(links);
@@ -315,6 +319,9 @@ void computeFigures(LocalizationRun& run) {
   const double np = run.probability_evaluated;
   run.link_log_loss = np > 0 ? run.log_loss_sum / np : std::numeric_limits<double>::quiet_NaN();
   run.link_confidence = np > 0 ? run.confidence_sum / np : std::numeric_limits<double>::quiet_NaN();
+  run.within_2sd_fraction = run.spread_evaluated > 0
+                                ? static_cast<double>(run.within_2sd) / run.spread_evaluated
+                                : std::numeric_limits<double>::quiet_NaN();
   run.us_median = stats::quantile(run.us, 0.5);
   run.us_p95 = stats::quantile(run.us, 0.95);
   run.us_max = run.us.empty() ? std::numeric_limits<double>::quiet_NaN()
@@ -345,6 +352,8 @@ LocalizationRun combineRuns(const std::vector<LocalizationRun>& runs) {
     all.link_right += r.link_right;
     all.ambiguous += r.ambiguous;
     all.point_evaluated += r.point_evaluated;
+    all.spread_evaluated += r.spread_evaluated;
+    all.within_2sd += r.within_2sd;
     all.unambiguous_evaluated += r.unambiguous_evaluated;
     all.unambiguous_right += r.unambiguous_right;
     all.probability_evaluated += r.probability_evaluated;

@@ -39,6 +39,8 @@ std::string eventToJson(const Event& e, int dof, const std::string& method,
     j["force"] = vec(estimate->force);
     j["s"] = estimate->s;
     j["residual"] = estimate->residual;
+    // The spread of the points that fit on the link (the surface method's posterior).
+    if (std::isfinite(estimate->point_sd_m)) j["point_sd"] = estimate->point_sd_m;
     // When the point and force hold (the arm moves during a contact).
     if (std::isfinite(estimate->t)) j["t_peak"] = estimate->t;
     // How fast its torque rose, 10-90 %, the estimator's lag removed (rise.h).

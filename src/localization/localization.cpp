@@ -308,7 +308,10 @@ struct SurfaceLocalizer::Impl {
   std::vector<Refined> refined;
   // Per link, its grid points' indices; scratch of the posterior mean.
   std::array<std::vector<size_t>, kMaxDof + 1> link_points;
+  // The posterior mean's candidates (at most kPosterior) and their spread.
+  static constexpr size_t kPosterior = 32;
   std::vector<std::pair<double, size_t>> posterior;
+  double spread_point_m = 0.0;
 
   // Several samples of one event, for the event-wide fit: each sample's link frames and
   // Jacobians, and its torque.
@@ -607,6 +610,7 @@ struct SurfaceLocalizer::Impl {
     if (o.posterior_temperature > 0.0 &&
         posteriorMean(best.link, best_L, chi2(best.link, best.point, best.force, false), mean_L) &&
         nearestSurface(best.link, mean_L, s_L, n_L)) {
+      e.point_sd_m = spread_point_m;
       const double r2 = fit(best.link, s_L, n_L, F_mean, p_mean);
       if (r2 < tau2 && F_mean.squaredNorm() > 0.0) {
         e.force = F_mean;
@@ -754,7 +758,8 @@ struct SurfaceLocalizer::Impl {
   // link k's grid points and of the refined best `best_L` (its χ² `chi2_best`), each weighted by
   // exp(−(χ² − χ²_min) / 2T), T = o.posterior_temperature. The normal push screens the link's
   // points, its kPosterior best get the cone's fit. Link frame.
-  static constexpr size_t kPosterior = 32;
+  // Also the posterior's spread, the RMS distance of its points from their mean, into
+  // spread_point_m.
   bool posteriorMean(int k, const Vec3& best_L, double chi2_best, Vec3& mean_L) {
     auto& b = posterior;
     b.clear();
@@ -774,14 +779,17 @@ struct SurfaceLocalizer::Impl {
     }
     double w_sum = std::exp(-(chi2_best - chi2_min) / (2.0 * o.posterior_temperature));
     mean_L = w_sum * best_L;
+    double p2 = w_sum * best_L.squaredNorm();  // the second moment
     for (const auto& [v, i] : b) {
       if (!std::isfinite(v)) continue;
       const double w = std::exp(-(v - chi2_min) / (2.0 * o.posterior_temperature));
       mean_L += w * grid[i].p_L;
+      p2 += w * grid[i].p_L.squaredNorm();
       w_sum += w;
     }
     if (w_sum <= 0.0) return false;
     mean_L /= w_sum;
+    spread_point_m = std::sqrt(std::max(0.0, p2 / w_sum - mean_L.squaredNorm()));
     return true;
   }
 

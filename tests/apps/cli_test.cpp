@@ -149,6 +149,9 @@ TEST_F(Cli, LocalizeEstimatesEachEventAndNamesBadOptions) {
   for (const auto& [metric, value] : v)
     if (metric.rfind("link_confusion_true", 0) == 0) cells += value;
   EXPECT_EQ(cells, results.at("rows")[0].at("n").get<double>());
+  // The point's spread: a share of the events with a spread.
+  EXPECT_GE(v.at("point_within_2sd"), 0.0);
+  EXPECT_LE(v.at("point_within_2sd"), 1.0);
   std::ifstream in(dir_ / "ev.jsonl");
   std::string line;
   int with_point = 0, with_rise = 0;
@@ -165,6 +168,9 @@ TEST_F(Cli, LocalizeEstimatesEachEventAndNamesBadOptions) {
     }
     if (!e.at("point").is_array()) continue;
     ++with_point;
+    // The spread of the points that fit, m (the surface method's posterior mean is on).
+    EXPECT_GE(e.at("point_sd").get<double>(), 0.0) << line;
+    EXPECT_LT(e.at("point_sd").get<double>(), 1.0) << line;
     // The time the point holds: within the event.
     EXPECT_GE(e.at("t_peak").get<double>(), e.at("t_start").get<double>());
     EXPECT_LE(e.at("t_peak").get<double>(), e.at("t_end").get<double>());

@@ -6,8 +6,12 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdlib>
 #include <random>
+#include <vector>
 
 #include "support/alloc_counter.h"
 #include "support/helpers.h"
@@ -594,6 +598,49 @@ TEST(SurfaceLocalizer, LinkFitsWithAConeExplainTangentialPushes) {
 
 namespace proprio {
 namespace {
+
+// The posterior's spread (point_sd_m): wide where a family of points fits (links 2–3: two or
+// three joints, five unknowns), narrow where one point does (links 6–7), and in each group about
+// the size of the point's error; none without the posterior mean.
+TEST(SurfaceLocalizer, PointSpreadIsWideWhereSeveralPointsFitAndNarrowWhereOneDoes) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  const JointVector sigma = observerNoise();
+  LocalizerOptions o;
+  o.joint_noise_nm = sigma;
+  LocalizerOptions no_mean = o;
+  no_mean.posterior_temperature = 0.0;
+  SurfaceLocalizer loc(model, o), best_fit(model, no_mean);
+  std::mt19937_64 rng(41);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<double> sd[2], err[2];  // [0]: links 2-3, [1]: links 6-7
+  for (int i = 0; i < 80; ++i) {
+    const int link = std::array<int, 4>{2, 3, 6, 7}[static_cast<size_t>(i % 4)];
+    Push p;
+    if (!noisyPush(model, rng, link, 0.0, sigma, noise, p)) continue;
+    const ContactEstimate e = loc.estimate(p.q, p.tau);
+    ASSERT_TRUE(e.valid);
+    EXPECT_TRUE(std::isnan(best_fit.estimate(p.q, p.tau).point_sd_m));
+    if (e.link != p.link) continue;
+    ASSERT_TRUE(std::isfinite(e.point_sd_m));
+    EXPECT_GE(e.point_sd_m, 0.0);
+    sd[link >= 6].push_back(e.point_sd_m);
+    err[link >= 6].push_back((e.point - p.point).norm());
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  ASSERT_GE(sd[0].size(), 15u);
+  ASSERT_GE(sd[1].size(), 15u);
+  if (std::getenv("PROPRIO_TEST_DEBUG"))
+    std::printf("links 2-3: sd %.4f err %.4f; links 6-7: sd %.4f err %.4f (medians, m)\n",
+                median(sd[0]), median(err[0]), median(sd[1]), median(err[1]));
+  EXPECT_GT(median(sd[0]), 3.0 * median(sd[1]));
+  for (int g = 0; g < 2; ++g) {
+    EXPECT_LT(median(sd[g]), 3.0 * median(err[g]) + 0.002) << "group " << g;
+    EXPECT_GT(median(sd[g]), median(err[g]) / 3.0 - 0.002) << "group " << g;
+  }
+}
 
 // Pushes on links 2–3 with friction: two or three joints, five unknowns, so a family of points
 // fits the noisy torques about equally. The family's weighted middle (posterior_temperature) is

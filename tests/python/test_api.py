@@ -107,6 +107,7 @@ def test_surface_localizer_on_the_simulators_contacts(mixed_dir, iiwa):
     for i, link, point, tau, _ in _peak_contacts(rec, dyn):
         est = loc.estimate(rec.q[i], tau)
         assert est.valid
+        assert 0.0 <= est.point_sd < 1.0  # the posterior's spread, m
         fitted = dyn.point_jacobian(rec.q[i], est.link, est.point, frame="world").T @ est.force
         assert np.linalg.norm(fitted - tau) <= est.residual * np.linalg.norm(tau) + 1e-9
         p = est.link_probabilities

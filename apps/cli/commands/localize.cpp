@@ -97,6 +97,8 @@ std::string runSummaryLine(LocalizationMethod method, const LocalizationRun& run
         << fmt("%.1f", run.rmse_l_cm) << " cm (paper " << kPaperRmseCm << "), force RMSE "
         << fmt("%.1f", run.force_rmse_n) << " N, direction error median "
         << fmt("%.1f", run.force_angle_deg_median) << " deg";
+  if (labelled && run.spread_evaluated > 0)
+    out << ", point within 2 point_sd " << run.within_2sd << " of " << run.spread_evaluated;
   out << "; " << fmt("%.0f", run.us_median) << " us per estimate (p95 " << fmt("%.0f", run.us_p95)
       << ", max " << fmt("%.0f", run.us_max) << ")\n";
   const auto& c = run.rise_confusion;
@@ -305,6 +307,9 @@ void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method
         method == LocalizationMethod::kPaper ? std::optional<double>(kPaperRmseCm) : std::nullopt,
         run.point_evaluated);
     add("localization", "force_rmse_n", run.force_rmse_n, std::nullopt, run.point_evaluated);
+    if (run.spread_evaluated > 0)
+      add("localization", "point_within_2sd", run.within_2sd_fraction, std::nullopt,
+          run.spread_evaluated);
     const auto& c = run.rise_confusion;
     const long rise_n = c[0][0] + c[0][1] + c[1][0] + c[1][1];
     if (rise_n > 0) {
