@@ -226,6 +226,7 @@ py::dict figuresOf(const LocalizationRun& run) {
   d["force_angle_deg_median"] = run.force_angle_deg_median;
   d["link_log_loss"] = run.link_log_loss;
   d["link_confidence"] = run.link_confidence;
+  d["point_within_2sd"] = run.within_2sd_fraction;
   d["confusion"] = run.confusion;
   d["us_median"] = run.us_median;
   d["us_p95"] = run.us_p95;

@@ -63,6 +63,7 @@ def test_localize_matches_the_cli(cli, mixed_dir):
     assert result.events_json() == jsonl(stdout)
     assert any(e.valid for e in result.estimates)
     assert 0.0 <= result.figures["link_accuracy"] <= 1.0
+    assert 0.0 <= result.figures["point_within_2sd"] <= 1.0
 
 
 def test_simulate_writes_what_the_cli_writes(cli, tmp_path, iiwa):
