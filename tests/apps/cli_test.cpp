@@ -434,6 +434,7 @@ TEST_F(Cli, DemoPrintsDetectionsAndTheComparison) {
   EXPECT_NE(r.out.find("false alarms"), std::string::npos);
   // Where and how hard, per collision and summed up against the truth.
   EXPECT_NE(r.out.find("where (surface method, at the torque peak"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" m +- "), std::string::npos) << r.out;  // the point's spread
   EXPECT_NE(r.out.find("point error median"), std::string::npos) << r.out;
 }
 

@@ -135,8 +135,11 @@ class Demo {
     std::cout << "  t = " << fmt("%7.3f", s.t) << " s  where (surface method, at the torque "
               << "peak t = " << fmt("%.3f", where_.peakTime()) << " s): link " << e.link
               << ", point (" << fmt("%.3f", e.point.x()) << ", " << fmt("%.3f", e.point.y()) << ", "
-              << fmt("%.3f", e.point.z()) << ") m, " << fmt("%.0f", e.force.norm()) << " N"
-              << (e.ambiguous ? " (ambiguous)" : "");
+              << fmt("%.3f", e.point.z()) << ") m";
+    // The spread of the points that fit on the link (not a bound on the error).
+    if (std::isfinite(e.point_sd_m))
+      std::cout << " +- " << fmt("%.1f", 100.0 * e.point_sd_m) << " cm";
+    std::cout << ", " << fmt("%.0f", e.force.norm()) << " N" << (e.ambiguous ? " (ambiguous)" : "");
     // A rise of 0: the torque rose faster than the observer's own step (an impulse-like strike).
     const char* by_rise = riseHardness(e.rise_s, RiseOptions{});
     if (by_rise)
