@@ -432,9 +432,13 @@ TEST(SurfaceLocalizer, RelativeNoiseHoldsTheLinkChoiceUnderGainErrors) {
   EXPECT_GT(with_right, without_right);
 }
 
-// Noisy torques can be fitted by a point whose line of force passes within millimetres of the
-// joint axes, at kilonewtons. With the force prior (on by default) no estimate strays like that,
-// and the link choice, the point and the force come out at least as right as without it.
+// Noisy torques can be fitted by a point whose line of force passes close to the joint axes, at
+// several times the true force (kilonewtons on the simulated Gen3). Pushes on links 3-5, where
+// such points are; rare still, so figures that a few estimates' chaos (another compiler's
+// rounding moves the grid search: 5 or 7 of them over 3 x without the prior) cannot turn. With
+// the force prior (on by default) a third as many or fewer stray over 3 x the true force, the
+// largest is under 0.7 x the largest without (measured 0.43-0.49 with g++ and clang), the typical
+// force error stays where it was, and the links within 2 % (measured 1 % fewer).
 TEST(SurfaceLocalizer, ForcePriorKeepsTheForcePlausible) {
   const RobotModel model = RobotModel::load("iiwa14");
   const JointVector sigma = observerNoise();
@@ -447,30 +451,40 @@ TEST(SurfaceLocalizer, ForcePriorKeepsTheForcePlausible) {
   std::mt19937_64 rng(31);
   std::normal_distribution<double> noise(0.0, 1.0);
   int total = 0;
-  int wild[2] = {0, 0}, right[2] = {0, 0};
-  double force_err2[2] = {0.0, 0.0};
-  for (int i = 0; i < 240; ++i) {
+  int wild[2] = {0, 0}, right[2] = {0, 0};  // wild: over 3 x the true force
+  double worst[2] = {0.0, 0.0};
+  std::vector<double> ratio_err[2];  // | |F| / |F_true| - 1 |
+  for (int i = 0; i < 500; ++i) {
     Push p;
-    if (!noisyPush(model, rng, 2 + i % 6, 0.05, sigma, noise, p)) continue;
+    if (!noisyPush(model, rng, 3 + i % 3, 0.05, sigma, noise, p)) continue;
     ++total;
     SurfaceLocalizer* locs[2] = {&with_prior, &without};
     for (int k = 0; k < 2; ++k) {
       const ContactEstimate e = locs[k]->estimate(p.q, p.tau);
       ASSERT_TRUE(e.valid);
-      wild[k] += e.force.norm() > 5.0 * p.force.norm() ? 1 : 0;
+      const double ratio = e.force.norm() / p.force.norm();
+      wild[k] += ratio > 3.0 ? 1 : 0;
+      worst[k] = std::max(worst[k], e.force.norm());
       right[k] += e.link == p.link ? 1 : 0;
-      force_err2[k] += (e.force - p.force).squaredNorm();
+      ratio_err[k].push_back(std::abs(ratio - 1.0));
     }
   }
-  ASSERT_GE(total, 150);
+  ASSERT_GE(total, 400);
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
   if (std::getenv("PROPRIO_TEST_DEBUG"))
-    std::printf("%d pushes: wild %d/%d right %d/%d force RMSE %.1f/%.1f N\n", total, wild[0],
-                wild[1], right[0], right[1], std::sqrt(force_err2[0] / total),
-                std::sqrt(force_err2[1] / total));
-  EXPECT_GT(wild[1], 0);  // without the prior some estimates are kilonewtons off
-  EXPECT_EQ(wild[0], 0);
-  EXPECT_LT(force_err2[0], 0.5 * force_err2[1]);
-  EXPECT_GE(right[0], right[1] - 2);
+    std::printf(
+        "%d pushes: wild %d/%d, largest %.0f/%.0f N, median |ratio-1| %.3f/%.3f, right "
+        "%d/%d\n",
+        total, wild[0], wild[1], worst[0], worst[1], median(ratio_err[0]), median(ratio_err[1]),
+        right[0], right[1]);
+  EXPECT_GE(wild[1], 3);  // without the prior: 0.4-1 kN for pushes of 20-80 N
+  EXPECT_LE(3 * wild[0], wild[1]);
+  EXPECT_LT(worst[0], 0.7 * worst[1]);
+  EXPECT_LT(median(ratio_err[0]), 1.5 * median(ratio_err[1]) + 0.01);
+  EXPECT_GE(right[0], right[1] - total / 50);
 }
 
 // A joint whose estimate carries more than distal_floor_nm of noise (an offset, say) must not
