@@ -221,6 +221,20 @@ void compassSearch(const CapsuleSurface& surf, double start_step, double min_ste
   }
 }
 
+// F moved into the friction cone of coefficient mu about d (a push along d): its tangential part
+// cut to mu × its normal part; false, and F zero, where F pulls (no push along d).
+bool intoCone(Vec3& F, const Vec3& d, double mu) {
+  const double fn = F.dot(d);
+  if (fn <= 0.0) {
+    F.setZero();
+    return false;
+  }
+  Vec3 t = F - fn * d;
+  if (t.norm() > mu * fn) t *= mu * fn / t.norm();
+  F = fn * d + t;
+  return true;
+}
+
 // Occam's rule between links: moves to the front of `candidates` (each with `link` and `chi2`)
 // the most proximal link's candidate whose χ² is within `tolerance` of the smallest (the best
 // `fit` among that link's); nothing when the tolerance is 0.
@@ -363,14 +377,7 @@ struct SurfaceLocalizer::Impl {
         const Eigen::Matrix3d A =
             Jp * Jp.transpose() + (1e-9 + ridge) * Eigen::Matrix3d::Identity();
         F = A.inverse() * (Jp * fr.tau);
-        const double fn = F.dot(d_W);
-        if (fn <= 0.0) {
-          F.setZero();
-        } else {
-          Vec3 t = F - fn * d_W;
-          if (t.norm() > o.friction * fn) t *= o.friction * fn / t.norm();
-          F = fn * d_W + t;
-        }
+        intoCone(F, d_W, o.friction);
       } else {
         const JointVector g = Jp.transpose() * d_W;
         const double gg = g.squaredNorm(), gt = g.dot(fr.tau);
@@ -733,14 +740,7 @@ struct SurfaceLocalizer::Impl {
       GG += o.tangential_penalty * (GG.trace() / 3.0) *
             (Eigen::Matrix3d::Identity() - d * d.transpose());
     F_L = GG.inverse() * Gt;  // 3 × 3 cofactors: several times cheaper than a factorisation
-    const double fn = F_L.dot(d);
-    if (fn <= 0.0) {
-      F_L.setZero();
-      return tau2;
-    }
-    Vec3 t = F_L - fn * d;
-    if (t.norm() > mu * fn) t *= mu * fn / t.norm();
-    F_L = fn * d + t;
+    if (!intoCone(F_L, d, mu)) return tau2;
     // ‖τ − G F‖² = τᵀτ − 2 Fᵀ Gᵀτ + Fᵀ GᵀG F (GᵀG without the regularisation and penalty),
     // and the prior's ridge‖F‖².
     return std::max(0.0, tau2 - 2.0 * F_L.dot(Gt) + F_L.dot(GG0 * F_L)) + ridge * F_L.squaredNorm();
