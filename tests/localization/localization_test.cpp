@@ -289,6 +289,19 @@ bool noisyPush(const RobotModel& model, std::mt19937_64& rng, int link, double g
   return true;
 }
 
+// Two localizers told the noise `sigma` that differ in one option only: its default, and 0.
+struct LocalizerPair {
+  SurfaceLocalizer with, without;
+};
+LocalizerPair withAndWithout(const RobotModel& model, const JointVector& sigma,
+                             double LocalizerOptions::*option) {
+  LocalizerOptions with_o;
+  with_o.joint_noise_nm = sigma;
+  LocalizerOptions without_o = with_o;
+  without_o.*option = 0.0;
+  return {SurfaceLocalizer(model, with_o), SurfaceLocalizer(model, without_o)};
+}
+
 // The fit works in link-frame 3 × 3 products; its residual must be that of the force it reports
 // at the point it reports, through MuJoCo's own point Jacobian.
 TEST(SurfaceLocalizer, ReportedFitMatchesThePointJacobian) {
@@ -410,12 +423,8 @@ TEST(SurfaceLocalizer, LinkProbabilitiesArePeakedOnThePushedLink) {
 TEST(SurfaceLocalizer, RelativeNoiseHoldsTheLinkChoiceUnderGainErrors) {
   const RobotModel model = RobotModel::load("iiwa14");
   const JointVector sigma = JointVector::Constant(7, 0.05);
-  LocalizerOptions with_o;
-  with_o.joint_noise_nm = sigma;
-  ASSERT_GT(with_o.relative_noise, 0.0);  // on by default
-  LocalizerOptions without_o = with_o;
-  without_o.relative_noise = 0.0;
-  SurfaceLocalizer with_rel(model, with_o), without(model, without_o);
+  ASSERT_GT(LocalizerOptions{}.relative_noise, 0.0);  // on by default
+  auto [with_rel, without] = withAndWithout(model, sigma, &LocalizerOptions::relative_noise);
   std::mt19937_64 rng(23);
   std::normal_distribution<double> noise(0.0, 1.0);
   int with_right = 0, without_right = 0, total = 0;
@@ -442,12 +451,8 @@ TEST(SurfaceLocalizer, RelativeNoiseHoldsTheLinkChoiceUnderGainErrors) {
 TEST(SurfaceLocalizer, ForcePriorKeepsTheForcePlausible) {
   const RobotModel model = RobotModel::load("iiwa14");
   const JointVector sigma = observerNoise();
-  LocalizerOptions with_o;
-  with_o.joint_noise_nm = sigma;
-  ASSERT_GT(with_o.force_scale_n, 0.0);  // on by default
-  LocalizerOptions without_o = with_o;
-  without_o.force_scale_n = 0.0;
-  SurfaceLocalizer with_prior(model, with_o), without(model, without_o);
+  ASSERT_GT(LocalizerOptions{}.force_scale_n, 0.0);  // on by default
+  auto [with_prior, without] = withAndWithout(model, sigma, &LocalizerOptions::force_scale_n);
   std::mt19937_64 rng(31);
   std::normal_distribution<double> noise(0.0, 1.0);
   int total = 0;
