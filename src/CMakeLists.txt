@@ -60,7 +60,8 @@ target_compile_definitions(proprio_core PRIVATE
   PROPRIO_SOURCE_MODELS_DIR="${PROPRIO_SOURCE_MODELS_DIR}"
   PROPRIO_INSTALL_MODELS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/proprio/models")
 
-proprio_library(localization localization/localization.cpp live/event_localizer.cpp)
+proprio_library(localization localization/localization.cpp localization/options.cpp
+                live/event_localizer.cpp)
 target_link_libraries(proprio_localization PUBLIC proprio_core PRIVATE mujoco::mujoco ${PROPRIO_NLOPT})
 
 proprio_library(learned learn/learned.cpp learn/model_set.cpp)
@@ -68,7 +69,8 @@ target_include_directories(proprio_learned SYSTEM PRIVATE ${PROPRIO_OPENCV_INCLU
 target_link_libraries(proprio_learned PUBLIC proprio_localization
   PRIVATE nlohmann_json::nlohmann_json ${PROPRIO_OPENCV_ML} ${PROPRIO_OPENCV_CORE})
 
-proprio_library(sim sim/planner.cpp sim/simulator.cpp sim/randomize.cpp synthetic/synthetic.cpp)
+proprio_library(sim sim/planner.cpp sim/simulator.cpp sim/options.cpp sim/randomize.cpp
+                synthetic/synthetic.cpp)
 target_link_libraries(proprio_sim PUBLIC proprio_core PRIVATE mujoco::mujoco)
 
 # The report's page (HTML, CSS, script) compiled in as one string.

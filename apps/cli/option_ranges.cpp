@@ -67,7 +67,7 @@ const std::map<std::string, Range>& table() {
       {"--trim-rounds", {0.0, 100.0}},
       {"--stiffness", {0.0, 1e6, true}},
       {"--torque-noise", {0.0, 1e3}},
-      {"--mass-error", {0.0, 1.0}},
+      {"--mass-error", {0.0, 0.9}},
       {"--com-error", {0.0, 1.0}},
       {"--payload", {0.0, 1e3}},
   };

@@ -46,6 +46,14 @@ struct EventLocalizerOptions {
   static constexpr int kRing = 1024;
 };
 
+/// Checks the event localizer's options (LocalizerOptions by checkOptions, the periods, the
+/// windows, the rise's settings) and the thresholds it is given: its constructor calls it.
+/// @param options the options
+/// @param thresholds the monitor's thresholds, one positive value per joint
+/// @param dof the robot's joints
+/// @throws proprio::Error naming the field, the rule and the value
+void checkOptions(const EventLocalizerOptions& options, const JointVector& thresholds, int dof);
+
 /// Contact point and force of each event in the stream: the surface localizer at the event's
 /// start, every period_s while it lasts, and at its torque peak when it ends. Allocation-free
 /// per sample.
@@ -55,6 +63,7 @@ class EventLocalizer {
   /// @param thresholds the monitor's (CollisionMonitor::options().detector.thresholds), to find
   ///   each event's torque peak
   /// @param options the localizer's options, the period and the averaging window
+  /// @throws proprio::Error when checkOptions refuses them
   EventLocalizer(const RobotModel& model, const JointVector& thresholds,
                  const EventLocalizerOptions& options = {});
   ~EventLocalizer();

@@ -141,6 +141,14 @@ struct LocalizerOptions {
   double force_scale_n = 100.0;
 };
 
+/// Checks every field of a LocalizerOptions: the localizers' constructors call it, so a NaN, a
+/// negative scale or a joint_noise_nm of the wrong size is refused when the localizer is built
+/// instead of turning into NaN estimates.
+/// @param options the options
+/// @param dof the robot's joints (joint_noise_nm, when given, has one value each)
+/// @throws proprio::Error naming the field, the rule and the value
+void checkOptions(const LocalizerOptions& options, int dof);
+
 /// The pose's offset of τ_ext before an event, subtracted from the torque the localizer is
 /// given: the mean τ_ext over the samples of [t − gap_s − window_s, t − gap_s], t the event's
 /// first sample over threshold, and none earlier than the previous event's end + gap_s (with no
@@ -208,8 +216,11 @@ class SurfaceLocalizer {
   void linkFits(const JointVector& q, const JointVector& tau_ext, double* residual, double* s,
                 double friction = 0.0);
   /// Replaces LocalizerOptions::joint_noise_nm (e.g. with a noise measured while running).
-  /// @param sigma_nm the noise per joint, N·m
-  void setJointNoise(const JointVector& sigma_nm);
+  /// Allocation-free; never throws.
+  /// @param sigma_nm the noise per joint, N·m: one finite value each, none negative (zero
+  ///   only with a min_joint_noise_nm above it)
+  /// @return false, the noise unchanged, when sigma_nm breaks that rule
+  bool setJointNoise(const JointVector& sigma_nm);
   /// @return the number of candidate points on the robot's surface
   size_t candidateCount() const;
 

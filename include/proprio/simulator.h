@@ -97,6 +97,13 @@ SimulationOptions randomize(const SimulationOptions& base, std::uint64_t seed,
 /// @return the scenario names simulate() accepts
 std::vector<std::string> scenarioNames();
 
+/// Checks every field of a SimulationOptions (simulate calls it): the scenario's name, rates
+/// that divide, finite non-negative noises and errors, positive scales, a duration within
+/// (0, 1e6] s.
+/// @param options the options
+/// @throws proprio::Error naming the field, the rule and the value
+void checkOptions(const SimulationOptions& options);
+
 /// Runs one simulation.
 /// @param nominal the robot (the simulated one differs from it by the options' model error)
 /// @param robot_name what meta.json names as the robot

@@ -161,7 +161,12 @@ class PySurface {
                   r.data(), s.data(), friction);
     return {r, s};
   }
-  void setJointNoise(py::handle v) { loc_.setJointNoise(jointVector(v, model_.dof(), "sigma")); }
+  void setJointNoise(py::handle v) {
+    if (!loc_.setJointNoise(jointVector(v, model_.dof(), "sigma_nm")))
+      throw Error(
+          "set_joint_noise: sigma_nm must be finite and >= 0 for every joint (> 0 with "
+          "min_joint_noise_nm 0)");
+  }
   size_t candidateCount() const { return loc_.candidateCount(); }
 
  private:
@@ -344,7 +349,8 @@ void bindLocalization(py::module_& m) {
            py::arg("peak"), "One estimate from several samples of an event (K x n each).")
       .def("link_fits", &PySurface::linkFits, py::arg("q"), py::arg("tau_ext"),
            py::arg("friction") = 0.0, "(residual, s) per link: the best push on each link alone.")
-      .def("set_joint_noise", &PySurface::setJointNoise, py::arg("sigma_nm"))
+      .def("set_joint_noise", &PySurface::setJointNoise, py::arg("sigma_nm"),
+           "Replaces options.joint_noise_nm; raises proprio.Error on a NaN or negative value.")
       .def_property_readonly("candidate_count", &PySurface::candidateCount);
   py::class_<PyPaper>(m, "PaperLocalizer",
                       "The paper's method: a point on the skeleton, DIRECT-L then BOBYQA.")

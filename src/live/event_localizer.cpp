@@ -8,6 +8,7 @@ namespace proprio {
 EventLocalizer::EventLocalizer(const RobotModel& model, const JointVector& thresholds,
                                const EventLocalizerOptions& options)
     : options_(options) {
+  checkOptions(options, thresholds, model.dof());
   if (options.method == LocalizationMethod::kPaper)
     paper_ = std::make_unique<PaperLocalizer>(model, options.localizer);
   else

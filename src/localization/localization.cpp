@@ -56,7 +56,9 @@ struct PaperLocalizer::Impl {
   JointVector tau_unit;  // τ_m / ‖τ_m‖
   PointJacobian J;
 
-  Impl(const RobotModel& m, const LocalizerOptions& opt) : model(m), o(opt), dyn(m), skel(m) {}
+  Impl(const RobotModel& m, const LocalizerOptions& opt) : model(m), o(opt), dyn(m), skel(m) {
+    checkOptions(opt, m.dof());
+  }
 
   // Point, link and unit force direction for (s, p).
   bool candidate(double s, double p, int& link, Vec3& point, Vec3& dir) {
@@ -409,6 +411,7 @@ struct SurfaceLocalizer::Impl {
   }
 
   Impl(const RobotModel& m, const LocalizerOptions& opt) : model(m), o(opt), dyn(m), skel(m) {
+    checkOptions(opt, m.dof());
     floorNoise();
     const auto caps = sim::robotCapsules(m);
     for (const auto& c : caps) {
@@ -826,9 +829,16 @@ SurfaceLocalizer::SurfaceLocalizer(const RobotModel& model, const LocalizerOptio
     : impl_(std::make_unique<Impl>(model, options)) {}
 SurfaceLocalizer::~SurfaceLocalizer() = default;
 size_t SurfaceLocalizer::candidateCount() const { return impl_->grid.size(); }
-void SurfaceLocalizer::setJointNoise(const JointVector& sigma_nm) {
-  impl_->o.joint_noise_nm = sigma_nm;
-  impl_->floorNoise();
+bool SurfaceLocalizer::setJointNoise(const JointVector& sigma_nm) {
+  Impl& m = *impl_;
+  if (sigma_nm.size() != m.model.dof()) return false;
+  const double least = m.o.min_joint_noise_nm;
+  for (int j = 0; j < sigma_nm.size(); ++j)
+    if (!std::isfinite(sigma_nm[j]) || sigma_nm[j] < 0.0 || (least <= 0.0 && sigma_nm[j] == 0.0))
+      return false;
+  m.o.joint_noise_nm = sigma_nm;
+  m.floorNoise();
+  return true;
 }
 
 void SurfaceLocalizer::linkFits(const JointVector& q, const JointVector& tau_ext, double* residual,

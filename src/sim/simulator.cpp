@@ -299,21 +299,8 @@ void applyReaction(const ReactionCommand& c, double stiffness, const JointVector
 
 // The options' checks; the number of physics steps per output sample.
 int decimationOf(const SimulationOptions& o) {
-  const auto names = scenarioNames();
-  if (std::find(names.begin(), names.end(), o.scenario) == names.end()) {
-    std::string list;
-    for (const auto& s : names) list += (list.empty() ? "" : ", ") + s;
-    throw Error("simulate: unknown scenario '" + o.scenario + "' (" + list + ")");
-  }
-  if (!(o.duration_s > 0.0)) throw Error("simulate: duration must be positive");
-  if (!(o.physics_rate_hz >= 100.0)) throw Error("simulate: physics rate must be at least 100 Hz");
-  const double ratio = o.physics_rate_hz / o.output_rate_hz;
-  const int decimation = static_cast<int>(std::lround(ratio));
-  if (!(o.output_rate_hz > 0.0) || decimation < 1 || std::abs(ratio - decimation) > 1e-9)
-    throw Error("simulate: output rate " + std::to_string(o.output_rate_hz) +
-                " Hz must divide the physics rate " + std::to_string(o.physics_rate_hz) + " Hz");
-  if (!(o.stiffness > 0.0)) throw Error("simulate: stiffness must be positive");
-  return decimation;
+  checkOptions(o);
+  return static_cast<int>(std::lround(o.physics_rate_hz / o.output_rate_hz));
 }
 
 // The episode kinds a scenario draws from (none: free motion).

@@ -137,6 +137,30 @@ def test_the_force_prior_shrinks_the_force_by_its_scale(mixed_dir, iiwa):
     assert np.median(shrunk) < 0.5
 
 
+def test_bad_options_are_refused_by_name(iiwa):
+    """A NaN or negative option is refused when the localizer is built or the simulation starts,
+    naming the field, and a bad noise for set_joint_noise leaves the localizer as it was."""
+    for field, value in [("duration_s", float("inf")), ("speed_scale", 0.0),
+                         ("torque_noise", float("nan"))]:
+        with pytest.raises(proprio.Error, match=field):
+            proprio.simulate(iiwa, **{field: value})
+    for field, value in [("force_scale_n", float("nan")), ("relative_noise", -0.1),
+                         ("grid_spacing_m", 0.0)]:
+        with pytest.raises(proprio.Error, match=field):
+            proprio.SurfaceLocalizer(iiwa, proprio.LocalizerOptions(**{field: value}))
+    with pytest.raises(proprio.Error, match="force_scale_n"):
+        proprio.PaperLocalizer(iiwa, proprio.LocalizerOptions(force_scale_n=-1.0))
+    loc = proprio.SurfaceLocalizer(iiwa)
+    q = np.array([0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1])
+    tau = np.array([4.0, -6.0, 2.0, 5.0, -1.0, 0.5, 0.1])
+    before = loc.estimate(q, tau)
+    with pytest.raises(proprio.Error, match="sigma_nm"):
+        loc.set_joint_noise([0.1, 0.1, float("nan"), 0.1, 0.1, 0.1, 0.1])
+    after = loc.estimate(q, tau)
+    assert after.link == before.link
+    np.testing.assert_array_equal(after.point, before.point)
+
+
 def test_dynamics_against_numerical_derivatives(iiwa):
     dyn = proprio.Dynamics(iiwa)
     rng = np.random.default_rng(3)

@@ -1,0 +1,71 @@
+#include <cmath>
+#include <string>
+
+#include "proprio/event_localizer.h"
+#include "proprio/localization.h"
+#include "util/option_check.h"
+
+namespace proprio {
+
+namespace {
+
+using detail::requireIn;
+using detail::requireNonNegative;
+using detail::requirePositive;
+
+// Below this the grid of a 7-link arm holds millions of points (memory and a search without end).
+constexpr double kMinGridSpacing = 1e-3;
+
+}  // namespace
+
+void checkOptions(const LocalizerOptions& o, int dof) {
+  const char* const who = "localizer";
+  requireNonNegative(who, "min_torque_nm", o.min_torque_nm);
+  requireIn(who, "direct_evaluations", o.direct_evaluations, 1.0, 1e7);
+  requirePositive(who, "local_box", o.local_box);
+  requireIn(who, "grid_spacing_m", o.grid_spacing_m, kMinGridSpacing, 1.0);
+  requirePositive(who, "refine_step_m", o.refine_step_m);
+  requireNonNegative(who, "friction", o.friction);
+  requireNonNegative(who, "tangential_penalty", o.tangential_penalty);
+  requireNonNegative(who, "ambiguity_ratio", o.ambiguity_ratio);
+  requireNonNegative(who, "distal_floor_nm", o.distal_floor_nm);
+  requireNonNegative(who, "warm_radius_m", o.warm_radius_m);
+  requireNonNegative(who, "link_tolerance", o.link_tolerance);
+  requireNonNegative(who, "min_joint_noise_nm", o.min_joint_noise_nm);
+  requireNonNegative(who, "relative_noise", o.relative_noise);
+  requireNonNegative(who, "posterior_temperature", o.posterior_temperature);
+  requirePositive(who, "link_temperature", o.link_temperature);
+  requireNonNegative(who, "force_scale_n", o.force_scale_n);
+  const JointVector& noise = o.joint_noise_nm;
+  if (noise.size() == 0) return;
+  if (noise.size() != dof)
+    throw Error("localizer option joint_noise_nm has " + std::to_string(noise.size()) +
+                " values, the robot " + std::to_string(dof) + " joints");
+  const bool lifted = o.min_joint_noise_nm > 0.0;  // a zero is lifted to the floor
+  for (int j = 0; j < dof; ++j)
+    requireIn(who, "joint_noise_nm of joint " + std::to_string(j + 1), noise[j], 0.0, HUGE_VAL,
+              !lifted);
+}
+
+void checkOptions(const EventLocalizerOptions& o, const JointVector& thresholds, int dof) {
+  checkOptions(o.localizer, dof);
+  const char* const who = "event localizer";
+  requirePositive(who, "period_s", o.period_s);
+  requirePositive(who, "noise_window_s", o.noise_window_s);
+  requireNonNegative(who, "noise_min_s", o.noise_min_s);
+  requireNonNegative(who, "average_s", o.average_s);
+  requireNonNegative(who, "baseline.window_s", o.baseline.window_s);
+  requireNonNegative(who, "baseline.gap_s", o.baseline.gap_s);
+  requirePositive(who, "rise.window_s", o.rise.window_s);
+  requireNonNegative(who, "rise.plateau_s", o.rise.plateau_s);
+  requireNonNegative(who, "rise.plateau_rise", o.rise.plateau_rise);
+  requireNonNegative(who, "rise.hard_below_s", o.rise.hard_below_s);
+  requireNonNegative(who, "rise.observer_gain", o.rise.observer_gain);
+  if (thresholds.size() != dof)
+    throw Error("event localizer: " + std::to_string(thresholds.size()) +
+                " thresholds given, the robot has " + std::to_string(dof) + " joints");
+  for (int j = 0; j < dof; ++j)
+    requirePositive(who, "threshold of joint " + std::to_string(j + 1), thresholds[j]);
+}
+
+}  // namespace proprio

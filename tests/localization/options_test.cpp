@@ -1,0 +1,164 @@
+// The localizers' options are checked once, when a localizer is built: a bad field is refused by
+// name instead of turning into NaN estimates.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "proprio/error.h"
+#include "proprio/event_localizer.h"
+#include "proprio/localization.h"
+
+namespace proprio {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The message checkOptions gives for o, or "" when it accepts them.
+std::string refusal(const LocalizerOptions& o, int dof = 7) {
+  try {
+    checkOptions(o, dof);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+struct Field {
+  const char* name;
+  std::function<void(LocalizerOptions&, double)> set;
+  double bad;  // a finite value the rule refuses
+};
+
+std::vector<Field> fields() {
+  return {
+      {"min_torque_nm", [](LocalizerOptions& o, double v) { o.min_torque_nm = v; }, -1.0},
+      {"direct_evaluations",
+       [](LocalizerOptions& o, double v) { o.direct_evaluations = static_cast<int>(v); }, 0.0},
+      {"local_box", [](LocalizerOptions& o, double v) { o.local_box = v; }, 0.0},
+      {"grid_spacing_m", [](LocalizerOptions& o, double v) { o.grid_spacing_m = v; }, 1e-4},
+      {"refine_step_m", [](LocalizerOptions& o, double v) { o.refine_step_m = v; }, 0.0},
+      {"friction", [](LocalizerOptions& o, double v) { o.friction = v; }, -0.1},
+      {"tangential_penalty", [](LocalizerOptions& o, double v) { o.tangential_penalty = v; }, -1},
+      {"ambiguity_ratio", [](LocalizerOptions& o, double v) { o.ambiguity_ratio = v; }, -1.0},
+      {"distal_floor_nm", [](LocalizerOptions& o, double v) { o.distal_floor_nm = v; }, -0.3},
+      {"warm_radius_m", [](LocalizerOptions& o, double v) { o.warm_radius_m = v; }, -0.1},
+      {"link_tolerance", [](LocalizerOptions& o, double v) { o.link_tolerance = v; }, -4.0},
+      {"min_joint_noise_nm", [](LocalizerOptions& o, double v) { o.min_joint_noise_nm = v; }, -1},
+      {"relative_noise", [](LocalizerOptions& o, double v) { o.relative_noise = v; }, -0.05},
+      {"posterior_temperature", [](LocalizerOptions& o, double v) { o.posterior_temperature = v; },
+       -8.0},
+      {"link_temperature", [](LocalizerOptions& o, double v) { o.link_temperature = v; }, 0.0},
+      {"force_scale_n", [](LocalizerOptions& o, double v) { o.force_scale_n = v; }, -5.0},
+  };
+}
+
+TEST(LocalizerOptions, DefaultsAreAccepted) {
+  EXPECT_EQ(refusal(LocalizerOptions{}), "");
+  LocalizerOptions o;
+  o.joint_noise_nm = JointVector::Constant(7, 0.1);
+  o.force_scale_n = 0.0;  // 0 switches the prior off: allowed
+  o.friction = 0.0;
+  o.posterior_temperature = 0.0;
+  EXPECT_EQ(refusal(o), "");
+}
+
+TEST(LocalizerOptions, EachFieldIsRefusedByNameWithItsValue) {
+  for (const Field& f : fields()) {
+    SCOPED_TRACE(f.name);
+    LocalizerOptions bad;
+    f.set(bad, f.bad);
+    const std::string why = refusal(bad);
+    EXPECT_NE(why.find(std::string("option ") + f.name + " must be"), std::string::npos) << why;
+    if (f.name != std::string("direct_evaluations")) {  // an int: no NaN
+      LocalizerOptions nan;
+      f.set(nan, kNaN);
+      const std::string nan_why = refusal(nan);
+      EXPECT_NE(nan_why.find(f.name), std::string::npos) << nan_why;
+      EXPECT_NE(nan_why.find("got nan"), std::string::npos) << nan_why;
+    }
+  }
+}
+
+TEST(LocalizerOptions, JointNoiseIsCheckedPerJoint) {
+  LocalizerOptions o;
+  o.joint_noise_nm = JointVector::Constant(6, 0.1);
+  EXPECT_NE(refusal(o).find("joint_noise_nm has 6 values, the robot 7 joints"), std::string::npos);
+  o.joint_noise_nm = JointVector::Constant(7, 0.1);
+  o.joint_noise_nm[3] = -0.2;
+  EXPECT_NE(refusal(o).find("joint 4"), std::string::npos) << refusal(o);
+  o.joint_noise_nm[3] = 0.0;  // lifted to min_joint_noise_nm
+  EXPECT_EQ(refusal(o), "");
+  o.min_joint_noise_nm = 0.0;  // nothing lifts it: a division by zero
+  EXPECT_NE(refusal(o).find("joint 4"), std::string::npos) << refusal(o);
+}
+
+TEST(LocalizerOptions, EveryLocalizerRefusesThemWhenBuilt) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  LocalizerOptions bad;
+  bad.force_scale_n = kNaN;
+  EXPECT_THROW(SurfaceLocalizer(model, bad), Error);
+  EXPECT_THROW(PaperLocalizer(model, bad), Error);
+  EventLocalizerOptions eo;
+  eo.localizer = bad;
+  const JointVector th = JointVector::Constant(7, 1.0);
+  EXPECT_THROW(EventLocalizer(model, th, eo), Error);
+  eo.method = LocalizationMethod::kPaper;
+  EXPECT_THROW(EventLocalizer(model, th, eo), Error);
+}
+
+TEST(EventLocalizerOptions, PeriodsWindowsAndThresholdsAreChecked) {
+  const JointVector th = JointVector::Constant(7, 1.0);
+  auto refused = [&](const EventLocalizerOptions& o, const JointVector& t) -> std::string {
+    try {
+      checkOptions(o, t, 7);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(refused(EventLocalizerOptions{}, th), "");
+  EventLocalizerOptions o;
+  o.period_s = 0.0;
+  EXPECT_NE(refused(o, th).find("period_s"), std::string::npos);
+  o = {};
+  o.baseline.window_s = kNaN;
+  EXPECT_NE(refused(o, th).find("baseline.window_s"), std::string::npos);
+  o = {};
+  o.rise.window_s = -0.2;
+  EXPECT_NE(refused(o, th).find("rise.window_s"), std::string::npos);
+  EXPECT_NE(refused({}, JointVector::Constant(6, 1.0)).find("6 thresholds"), std::string::npos);
+  JointVector zero = th;
+  zero[6] = 0.0;
+  EXPECT_NE(refused({}, zero).find("threshold of joint 7"), std::string::npos);
+}
+
+TEST(SurfaceLocalizer, SetJointNoiseRefusesABadNoiseAndKeepsTheOld) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  LocalizerOptions o;
+  o.min_joint_noise_nm = 0.0;
+  SurfaceLocalizer loc(model, o);
+  JointVector q = JointVector::Zero(7), tau = JointVector::Zero(7);
+  q << 0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1;
+  tau << 4.0, -6.0, 2.0, 5.0, -1.0, 0.5, 0.1;
+  ASSERT_TRUE(loc.setJointNoise(JointVector::Constant(7, 0.2)));
+  const ContactEstimate before = loc.estimate(q, tau);
+  ASSERT_TRUE(before.valid);
+  JointVector bad = JointVector::Constant(7, 0.2);
+  for (double v : {kNaN, -0.1, 0.0}) {
+    bad[2] = v;
+    EXPECT_FALSE(loc.setJointNoise(bad)) << v;
+  }
+  EXPECT_FALSE(loc.setJointNoise(JointVector::Constant(6, 0.2)));
+  const ContactEstimate after = loc.estimate(q, tau);
+  EXPECT_EQ(after.link, before.link);
+  EXPECT_EQ(after.point, before.point);
+  EXPECT_EQ(after.force, before.force);
+  EXPECT_TRUE(std::isfinite(after.link_probability[static_cast<size_t>(after.link - 1)]));
+}
+
+}  // namespace
+}  // namespace proprio
