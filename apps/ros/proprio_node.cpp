@@ -335,6 +335,8 @@ class CollisionNode {
       msg.t_peak = est->t;
       msg.has_rise = std::isfinite(est->rise_s);
       msg.rise = msg.has_rise ? est->rise_s : 0.0;
+      msg.has_point_sd = std::isfinite(est->point_sd_m);
+      msg.point_sd = msg.has_point_sd ? est->point_sd_m : 0.0;
       double total = 0.0;
       for (int k = 0; k < model_.dof(); ++k) total += est->link_probability[static_cast<size_t>(k)];
       if (total > 0.0)

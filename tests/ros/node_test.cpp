@@ -36,6 +36,7 @@ struct Expected {
     double t_start, t_end;
     double rise;            // NaN: none
     Eigen::Vector3d point;  // NaN: none
+    double point_sd;        // NaN: none
   };
   std::vector<Ev> ended;
 };
@@ -69,7 +70,8 @@ Expected runOffline(const RobotModel& model, const std::vector<Message>& msgs,
       x.ended.push_back({out.event->id, located ? loc.estimate().link : out.event->link,
                          out.event->t_start, out.event->t_end,
                          located ? loc.estimate().rise_s : NAN,
-                         located ? loc.estimate().point : Eigen::Vector3d::Constant(NAN)});
+                         located ? loc.estimate().point : Eigen::Vector3d::Constant(NAN),
+                         located ? loc.estimate().point_sd_m : NAN});
     }
   }
   return x;
@@ -102,6 +104,9 @@ void expectSameEvents(const Expected& x, const std::vector<proprio_msgs::Collisi
       const Eigen::Vector3d p(ended[i].point.x, ended[i].point.y, ended[i].point.z);
       EXPECT_LT((p - x.ended[i].point).norm(), 1e-9) << i;
     }
+    // And its spread.
+    ASSERT_EQ(static_cast<bool>(ended[i].has_point_sd), std::isfinite(x.ended[i].point_sd)) << i;
+    if (ended[i].has_point_sd) EXPECT_NEAR(ended[i].point_sd, x.ended[i].point_sd, 1e-12) << i;
   }
 }
 
