@@ -66,10 +66,12 @@ struct ContactEstimate {
   /// 0 for links no push fits (or distal-bounded out). `link` is Occam's choice, not
   /// necessarily the most probable. All zero without an estimate or for the paper method.
   std::array<double, kMaxDof> link_probability{};
-  /// Surface method with the posterior mean (posterior_temperature > 0): how far the chosen
-  /// link's points that fit lie from their mean, weighted as for the mean (RMS, m) — how vague
-  /// the torques leave the point on that link, not a bound on its error (docs/localization.md
-  /// measures how the two relate); NaN otherwise.
+  /// Surface method with the posterior mean (posterior_temperature > 0): the spread of the
+  /// point's posterior over every link, RMS distance from `point`, m — the chosen link's points
+  /// that fit (weighted as for the mean) and each other link's best fit, weighted by
+  /// link_probability. How vague the torques leave the point, not a bound on its error
+  /// (docs/localization.md measures how the two relate: 2 × it holds 85–96 % of the points on
+  /// the simulated presets); NaN otherwise.
   double point_sd_m = std::numeric_limits<double>::quiet_NaN();
   double us = 0.0;  ///< computing time of this estimate, µs
   /// The time at which point and force hold (the sample the torque was taken at; an event's

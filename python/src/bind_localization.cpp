@@ -76,8 +76,9 @@ void bindEstimate(py::module_& m) {
           "not measured.")
       .def_property_readonly(
           "point_sd", [](const PyEstimate& p) { return p.e.point_sd_m; },
-          "Spread (RMS) of the chosen link's points that fit around their mean, m; NaN when "
-          "not computed.")
+          "Spread (RMS) of the point's posterior over every link around the point, m (the "
+          "chosen link's points that fit and the other links' best, by link probability); NaN "
+          "when not computed.")
       .def_property_readonly("us", [](const PyEstimate& p) { return p.e.us; })
       .def("__repr__", [](const PyEstimate& p) {
         if (!p.e.valid) return std::string("<proprio.ContactEstimate (none)>");

@@ -620,13 +620,13 @@ struct SurfaceLocalizer::Impl {
     if (o.posterior_temperature > 0.0 &&
         posteriorMean(best.link, best_L, chi2(best.link, best.point, best.force, false), mean_L) &&
         nearestSurface(best.link, mean_L, s_L, n_L)) {
-      e.point_sd_m = spread_point_m;
       const double r2 = fit(best.link, s_L, n_L, F_mean, p_mean);
       if (r2 < tau2 && F_mean.squaredNorm() > 0.0) {
         e.force = F_mean;
         e.point = p_mean;
         e.residual = residualOf(r2, F_mean);
       }
+      e.point_sd_m = spreadOverLinks(e, spread_point_m);
     }
     e.s = skel.sOfPoint(dyn, best.link, e.point);
     for (size_t i = 1; i < refined.size() && e.alternatives.size() < CandidateList::kCapacity;
@@ -644,6 +644,31 @@ struct SurfaceLocalizer::Impl {
     // points fit as well or equally.
     const int unknowns = o.friction > 0.0 ? 5 : 3;
     if (best.link <= unknowns) e.ambiguous = true;
+  }
+
+  // The RMS distance from the reported point of the posterior over every link: the chosen
+  // link's points (their spread `within`, about their mean, the point) and each other link's
+  // best fit, weighted by the link probabilities (ContactEstimate::link_probability, filled
+  // before). Where the torques leave the link in doubt, the point is as vague as the links'
+  // points are apart.
+  double spreadOverLinks(const ContactEstimate& e, double within) const {
+    double var = 0.0, total = 0.0;
+    for (int k = 1; k <= model.dof(); ++k) {
+      const double p = e.link_probability[static_cast<size_t>(k - 1)];
+      if (!(p > 0.0)) continue;
+      if (k == e.link) {
+        var += p * within * within;
+        total += p;
+        continue;
+      }
+      const Refined* best_k = nullptr;
+      for (const Refined& r : refined)
+        if (r.link == k && (!best_k || r.chi2 < best_k->chi2)) best_k = &r;
+      if (!best_k) continue;
+      var += p * (best_k->point - e.point).squaredNorm();
+      total += p;
+    }
+    return total > 0.0 ? std::sqrt(var / total) : within;
   }
 
   // Ambiguous when the first alternative fits about as well as the estimate.

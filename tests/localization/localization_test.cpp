@@ -661,6 +661,40 @@ TEST(SurfaceLocalizer, PointSpreadIsWideWhereSeveralPointsFitAndNarrowWhereOneDo
   }
 }
 
+// Where the torques leave the link in doubt (noisy pushes with gain errors on links 3–6) a
+// wrong link's point lies tens of centimetres off: point_sd spans the posterior over every link
+// (the other links' best points weighted by their probabilities), so it is as wide as that
+// error where the link is wrong, and twice it holds most points.
+TEST(SurfaceLocalizer, PointSpreadReachesTheOtherLinksWhereTheLinkIsInDoubt) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  const JointVector sigma = observerNoise();
+  LocalizerOptions o;
+  o.joint_noise_nm = sigma;
+  SurfaceLocalizer loc(model, o);
+  std::mt19937_64 rng(43);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  int n = 0, within = 0, wrong = 0, wrong_within = 0;
+  for (int i = 0; i < 200; ++i) {
+    Push p;
+    if (!noisyPush(model, rng, 3 + i % 4, 0.1, sigma, noise, p)) continue;
+    const ContactEstimate e = loc.estimate(p.q, p.tau);
+    ASSERT_TRUE(e.valid);
+    ASSERT_TRUE(std::isfinite(e.point_sd_m));
+    const bool held = (e.point - p.point).norm() <= 2.0 * e.point_sd_m;
+    ++n;
+    within += held;
+    if (e.link == p.link) continue;
+    ++wrong;
+    wrong_within += held;
+  }
+  if (std::getenv("PROPRIO_TEST_DEBUG"))
+    std::printf("within 2 point_sd: %d of %d; of the %d on a wrong link %d\n", within, n, wrong,
+                wrong_within);
+  ASSERT_GE(wrong, 10);
+  EXPECT_GE(wrong_within, wrong / 3);
+  EXPECT_GE(within, 3 * n / 4);
+}
+
 // Pushes on links 2–3 with friction: two or three joints, five unknowns, so a family of points
 // fits the noisy torques about equally. The family's weighted middle (posterior_temperature) is
 // nearer the contact on average than its best-fitting member; on the surface, with the force

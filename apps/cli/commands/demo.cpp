@@ -136,7 +136,7 @@ class Demo {
               << "peak t = " << fmt("%.3f", where_.peakTime()) << " s): link " << e.link
               << ", point (" << fmt("%.3f", e.point.x()) << ", " << fmt("%.3f", e.point.y()) << ", "
               << fmt("%.3f", e.point.z()) << ") m";
-    // The spread of the points that fit on the link (not a bound on the error).
+    // The spread of the point's posterior over the links (not a bound on the error).
     if (std::isfinite(e.point_sd_m))
       std::cout << " +- " << fmt("%.1f", 100.0 * e.point_sd_m) << " cm";
     std::cout << ", " << fmt("%.0f", e.force.norm()) << " N" << (e.ambiguous ? " (ambiguous)" : "");
