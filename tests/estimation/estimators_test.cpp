@@ -192,6 +192,35 @@ TEST(MomentumObserver, RespondsAsAFirstOrderLagWithTimeConstantOneOverGain) {
   FAIL() << "check time not reached";
 }
 
+// A gain beyond the sample rate (K·dt = 5 at 1 kHz) and one long gap between samples (0.2 s at
+// the default K: K·dt = 8) would make the explicit step multiply r's error by −K·dt: the
+// estimate grew without bound (K = 5000 at 1 kHz: non-finite after 0.5 s). Such a step takes r at
+// its own end: the estimate stays finite and meets the push's Jᵀ F.
+TEST(MomentumObserver, StaysBoundedWhereAStepExceedsOneOverTheGain) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  const PushSequence seq =
+      makeSequence(model, 1000.0, 2.0, 1.0, 4, {0.07, 0.0, 0.1}, {-30.0, 20.0, 10.0}, true);
+  const double push = seq.truth.back().cwiseAbs().maxCoeff();
+  ASSERT_GT(push, 5.0);
+  EstimatorOptions fast;
+  fast.observer_gain = 5000.0;
+  MomentumObserver high(model, fast), gap(model, {});
+  JointVector out;
+  double worst_high = 0.0, worst_gap = 0.0;
+  for (size_t i = 0; i < seq.samples.size(); ++i) {
+    const Sample& s = seq.samples[i];
+    high.update(s, out);
+    ASSERT_TRUE(out.allFinite()) << "t=" << s.t;
+    if (s.t > seq.t_on + 0.01) worst_high = std::max(worst_high, (out - seq.truth[i]).norm());
+    if (s.t > 1.3 && s.t < 1.5) continue;  // the gap: 0.2 s without samples
+    gap.update(s, out);
+    ASSERT_TRUE(out.allFinite()) << "t=" << s.t;
+    if (s.t > 1.5) worst_gap = std::max(worst_gap, (out - seq.truth[i]).norm());
+  }
+  EXPECT_LT(worst_high, 0.05 * push);  // about the direct estimate: no lag, no growth
+  EXPECT_LT(worst_gap, 0.5 * push);    // the step over the gap lands near Jᵀ F, then converges
+}
+
 TEST(MomentumObserver, NoiseStaysBelowTheIiwaThresholds) {
   const RobotModel model = RobotModel::load("iiwa14");
   // 0.1 N·m torque-sensor noise, no contact: the estimate must stay inside the paper's thresholds.
