@@ -14,6 +14,7 @@
 #include "learn/features.h"
 #include "learn/model_set.h"
 #include "proprio/error.h"
+#include "util/option_check.h"
 
 namespace proprio {
 
@@ -76,6 +77,23 @@ struct LearnedModels::Impl {
   std::string estimator;  // the estimate the set was trained on
   Calibration calibration;
 
+  // The options' class horizon by name, checked: one model.json lists when it lists any (else
+  // the classes would be silently absent); the message names the horizons whose files are there.
+  std::string classHorizon(const learn::ModelSetMeta& meta) const {
+    detail::requireIn("learned", "class_horizon_s", o.class_horizon_s, 0.0, 3600.0, true);
+    const std::string h = learn::horizonName(o.class_horizon_s);
+    std::string held;
+    for (const auto& [cls, by_horizon] : meta.event_classes)
+      for (const auto& [name, entry] : by_horizon) {
+        if (name == h) return h;  // listed: loaded, or refused as missing, below
+        if (held.find(name) == std::string::npos && !existing(dir, entry.file).empty())
+          held += (held.empty() ? "" : ", ") + name;
+      }
+    if (held.empty()) return h;  // a set without event classes
+    throw Error((fs::path(dir) / "model.json").string() + ": no event classes at class_horizon_s " +
+                detail::shown(o.class_horizon_s) + " s (" + h + "); the set holds " + held);
+  }
+
   Impl(const RobotModel& m, const std::string& d, const LearnedOptions& opt)
       : model(m), o(opt), dir(d), events(oneChannel(opt)), fits(m, learn::linkFitOptions()) {
     const learn::ModelSetMeta meta = learn::ModelSetMeta::read(dir, model);
@@ -93,7 +111,7 @@ struct LearnedModels::Impl {
       throw Error((fs::path(dir) / (o.detector + ".yml")).string() +
                   ": no such model in the set (train it, or choose another detector)");
     detector = learn::loadDetector(o.detector, file, 2 * n + 1);
-    const std::string h = learn::horizonName(o.class_horizon_s);
+    const std::string h = classHorizon(meta);
     for (size_t c = 0; c < kClasses.size(); ++c) {
       const learn::EventClassEntry* entry = meta.eventClass(kClasses[c], h);
       if (!entry) continue;

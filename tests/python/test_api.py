@@ -150,6 +150,10 @@ def test_bad_options_are_refused_by_name(iiwa):
             proprio.SurfaceLocalizer(iiwa, proprio.LocalizerOptions(**{field: value}))
     with pytest.raises(proprio.Error, match="force_scale_n"):
         proprio.PaperLocalizer(iiwa, proprio.LocalizerOptions(force_scale_n=-1.0))
+    rec = proprio.simulate(iiwa, scenario="free", duration_s=0.5, seed=3)
+    for horizon in (0.3, float("nan")):
+        with pytest.raises(proprio.Error, match="class_horizon_s"):
+            proprio.run_learned(rec, options=proprio.LearnedOptions(class_horizon_s=horizon))
     loc = proprio.SurfaceLocalizer(iiwa)
     q = np.array([0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1])
     tau = np.array([4.0, -6.0, 2.0, 5.0, -1.0, 0.5, 0.1])
