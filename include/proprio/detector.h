@@ -129,6 +129,12 @@ struct DetectionState {
   bool escalated = false;  ///< it did at this sample (with one level: at kStarted)
 };
 
+/// Checks every field of an AdaptiveThresholdOptions (whether or not they are enabled): the
+/// monitor and AdaptiveThresholds call it.
+/// @param options the options
+/// @throws proprio::Error naming the field, the rule and the value
+void checkOptions(const AdaptiveThresholdOptions& options);
+
 /// The adaptive thresholds' state: constructed once, allocation-free per sample.
 class AdaptiveThresholds {
  public:

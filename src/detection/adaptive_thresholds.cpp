@@ -4,22 +4,30 @@
 
 #include "proprio/detector.h"
 #include "proprio/error.h"
+#include "util/option_check.h"
 
 namespace proprio {
+
+void checkOptions(const AdaptiveThresholdOptions& o) {
+  const char* const who = "adaptive thresholds";
+  detail::requirePositive(who, "multiple", o.multiple);
+  detail::requirePositive(who, "floor_fraction", o.floor_fraction);
+  for (int j = 0; j < o.floor_nm.size(); ++j)
+    detail::requirePositive(who, "floor_nm of joint " + std::to_string(j + 1), o.floor_nm[j]);
+  detail::requirePositive(who, "window_s", o.window_s);
+  detail::requireNonNegative(who, "warmup_s", o.warmup_s);
+  detail::requirePositive(who, "block_s", o.block_s);
+  detail::requireIn(who, "settle_fraction", o.settle_fraction, 0.0, 1.0);
+  detail::requireNonNegative(who, "settle_s", o.settle_s);
+  detail::requireNonNegative(who, "hysteresis_multiple", o.hysteresis_multiple);
+  detail::requireNonNegative(who, "speed_factor", o.speed_factor);
+  detail::requireNonNegative(who, "rest_speed", o.rest_speed);
+}
 
 AdaptiveThresholds::AdaptiveThresholds(const AdaptiveThresholdOptions& options,
                                        const JointVector& fixed, const JointVector& floor)
     : options_(options), fixed_(fixed), floor_(floor), thresholds_(fixed) {
-  const AdaptiveThresholdOptions& o = options;
-  if (!(o.multiple > 0.0) || !std::isfinite(o.multiple))
-    throw Error("adaptive thresholds: multiple must be positive, got " +
-                std::to_string(o.multiple));
-  if (!(o.window_s > 0.0) || !(o.block_s > 0.0) || !(o.warmup_s >= 0.0) ||
-      !std::isfinite(o.window_s) || !std::isfinite(o.block_s) || !std::isfinite(o.warmup_s))
-    throw Error("adaptive thresholds: window and block must be positive, warm-up non-negative");
-  if (!(o.speed_factor >= 0.0) || !(o.rest_speed >= 0.0) || !std::isfinite(o.speed_factor) ||
-      !std::isfinite(o.rest_speed))
-    throw Error("adaptive thresholds: speed factor and rest speed must be non-negative");
+  checkOptions(options);
   if (floor.size() != fixed.size())
     throw Error("adaptive thresholds: " + std::to_string(floor.size()) + " floors for " +
                 std::to_string(fixed.size()) + " joints");

@@ -39,6 +39,7 @@ JointVector adaptiveFloor(const RobotModel& model, const DetectorOptions& d) {
 namespace {
 MonitorOptions normalized(const RobotModel& model, MonitorOptions o) {
   o.detector = withModelDefaults(model, o.detector);
+  checkOptions(o.detector.adaptive);  // also when off: a bad value is a mistake either way
   const Calibration& c = o.calibration;
   if (!c.empty()) {
     if (c.robot != model.name() || c.joints != model.dof() ||

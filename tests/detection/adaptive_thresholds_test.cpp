@@ -3,6 +3,9 @@
 // and how an event that settled at a new offset ends.
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <string>
+
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -254,6 +257,26 @@ TEST_F(Adaptive, RejectsBadOptions) {
   options_.detector.adaptive.floor_nm = JointVector();
   options_.detector.adaptive.speed_factor = -1.0;
   EXPECT_THROW(CollisionMonitor(model_, options_), Error);
+  options_.detector.adaptive.speed_factor = 2.0;
+  // Checked whether or not they are on, each field by name.
+  options_.detector.adaptive.enabled = false;
+  EXPECT_NO_THROW(CollisionMonitor(model_, options_));
+  for (double AdaptiveThresholdOptions::*field :
+       {&AdaptiveThresholdOptions::settle_fraction, &AdaptiveThresholdOptions::hysteresis_multiple,
+        &AdaptiveThresholdOptions::floor_fraction, &AdaptiveThresholdOptions::window_s}) {
+    MonitorOptions bad = options_;
+    bad.detector.adaptive.*field = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_THROW(CollisionMonitor(model_, bad), Error);
+  }
+  options_.detector.adaptive.settle_fraction = 1.5;
+  try {
+    CollisionMonitor refused(model_, options_);
+    ADD_FAILURE() << "settle_fraction 1.5 accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("option settle_fraction must be finite and in [0, 1]"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
