@@ -11,6 +11,7 @@
 #include "proprio/error.h"
 #include "proprio/event_localizer.h"
 #include "proprio/localization.h"
+#include "support/helpers.h"
 
 namespace proprio {
 namespace {
@@ -19,12 +20,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // The message checkOptions gives for o, or "" when it accepts them.
 std::string refusal(const LocalizerOptions& o, int dof = 7) {
-  try {
-    checkOptions(o, dof);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::errorOf([&] { checkOptions(o, dof); });
 }
 
 struct Field {
@@ -112,13 +108,8 @@ TEST(LocalizerOptions, EveryLocalizerRefusesThemWhenBuilt) {
 
 TEST(EventLocalizerOptions, PeriodsWindowsAndThresholdsAreChecked) {
   const JointVector th = JointVector::Constant(7, 1.0);
-  auto refused = [&](const EventLocalizerOptions& o, const JointVector& t) -> std::string {
-    try {
-      checkOptions(o, t, 7);
-    } catch (const Error& e) {
-      return e.what();
-    }
-    return "";
+  auto refused = [&](const EventLocalizerOptions& o, const JointVector& t) {
+    return test::errorOf([&] { checkOptions(o, t, 7); });
   };
   EXPECT_EQ(refused(EventLocalizerOptions{}, th), "");
   EventLocalizerOptions o;

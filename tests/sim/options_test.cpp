@@ -10,6 +10,7 @@
 
 #include "proprio/error.h"
 #include "proprio/simulator.h"
+#include "support/helpers.h"
 
 namespace proprio {
 namespace {
@@ -18,12 +19,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string refusal(const SimulationOptions& o) {
-  try {
-    checkOptions(o);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::errorOf([&] { checkOptions(o); });
 }
 
 struct Field {

@@ -5,7 +5,9 @@
 
 #include <random>
 #include <sstream>
+#include <string>
 
+#include "proprio/error.h"
 #include "proprio/robot_model.h"
 
 namespace proprio::test {
@@ -32,6 +34,17 @@ inline void randomState(const RobotModel& m, std::mt19937_64& rng, JointVector& 
     q[j] = m.positionLower()[j] + u(rng) * (m.positionUpper()[j] - m.positionLower()[j]);
     dq[j] = (2.0 * u(rng) - 1.0) * m.velocityLimit()[j];
   }
+}
+
+/// The message of the proprio::Error that f() throws, or "" when it throws none.
+template <typename F>
+std::string errorOf(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 inline std::string modelFile(const std::string& robot, const std::string& ext) {
