@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <vector>
 
 #include "learn/features.h"
@@ -82,16 +83,17 @@ struct LearnedModels::Impl {
   std::string classHorizon(const learn::ModelSetMeta& meta) const {
     detail::requireIn("learned", "class_horizon_s", o.class_horizon_s, 0.0, 3600.0, true);
     const std::string h = learn::horizonName(o.class_horizon_s);
-    std::string held;
+    std::set<std::string> held;
     for (const auto& [cls, by_horizon] : meta.event_classes)
       for (const auto& [name, entry] : by_horizon) {
         if (name == h) return h;  // listed: loaded, or refused as missing, below
-        if (held.find(name) == std::string::npos && !existing(dir, entry.file).empty())
-          held += (held.empty() ? "" : ", ") + name;
+        if (!existing(dir, entry.file).empty()) held.insert(name);
       }
     if (held.empty()) return h;  // a set without event classes
+    std::string list;
+    for (const std::string& name : held) list += (list.empty() ? "" : ", ") + name;
     throw Error((fs::path(dir) / "model.json").string() + ": no event classes at class_horizon_s " +
-                detail::shown(o.class_horizon_s) + " s (" + h + "); the set holds " + held);
+                detail::shown(o.class_horizon_s) + " s (" + h + "); the set holds " + list);
   }
 
   Impl(const RobotModel& m, const std::string& d, const LearnedOptions& opt)

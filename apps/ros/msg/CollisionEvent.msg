@@ -32,7 +32,7 @@ float64 residual              # localizer residual |tau - J^T F| / |tau|
 float64 t_peak                # when point and force hold, s (input time; has_point): the arm moves during a contact
 float64[] link_probabilities  # per link 1..n, the localizer's probability (has_point; empty for the paper method)
 bool has_point_sd
-float64 point_sd              # RMS spread of the point's posterior on its link, m (has_point_sd: the surface method's posterior mean)
+float64 point_sd              # RMS spread of the point's posterior over the links, m (has_point_sd: the surface method's posterior mean)
 bool has_rise
 float64 rise                  # 10-90 % rise of its torque, the observer's lag removed, s (has_rise; 0.2 s after t_start)
 string json                   # the same event as a JSON Lines object (DATASET.md section 2)
