@@ -3,10 +3,12 @@
 // class, and the paper's threshold link isolation (the most distal joint over its threshold).
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <string_view>
 
 #include "proprio/types.h"
 
@@ -117,6 +119,12 @@ struct EventClasses {
   /// RiseOptions::hard_below_s); null when hardness is, or when not said.
   const char* hardness_from = nullptr;
 };
+
+/// The two words a class takes, as EventClasses and the reaction policy's rules spell them.
+/// @param cls "hardness", "motion" or "intent"
+/// @return {"hard", "soft"}, {"static", "dynamic"} or {"accidental", "intended"}; {nullptr,
+///   nullptr} for another name
+std::array<const char*, 2> classValues(std::string_view cls);
 
 enum class Transition : std::uint8_t { kNone, kStarted, kEnded };
 

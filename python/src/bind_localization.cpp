@@ -2,6 +2,7 @@
 // the offline localization of a recording's events as `proprio localize` does it.
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
+#include <cmath>
 
 #include <limits>
 #include <memory>
@@ -157,6 +158,9 @@ class PySurface {
   }
   std::pair<Eigen::VectorXd, Eigen::VectorXd> linkFits(py::handle q, py::handle tau,
                                                        double friction) {
+    if (!(friction >= 0.0) || !std::isfinite(friction))
+      throw py::value_error("friction: a finite coefficient >= 0 (0: normal pushes), got " +
+                            std::to_string(friction));
     Eigen::VectorXd r(model_.dof()), s(model_.dof());
     loc_.linkFits(jointVector(q, model_.dof(), "q"), jointVector(tau, model_.dof(), "tau_ext"),
                   r.data(), s.data(), friction);

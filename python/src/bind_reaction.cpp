@@ -27,12 +27,14 @@ class PyReaction {
   }
   void classify(int event_id, const py::object& hardness, const py::object& motion,
                 const py::object& intent) {
-    const std::string h = str(hardness), m = str(motion), i = str(intent);
+    const std::string h = str(hardness, "hardness"), m = str(motion, "motion"),
+                      i = str(intent, "intent");
     reaction_.classify(event_id, {cstr(hardness, h), cstr(motion, m), cstr(intent, i)});
   }
   std::string choose(const py::object& hardness, const py::object& motion,
                      const py::object& intent) const {
-    const std::string h = str(hardness), m = str(motion), i = str(intent);
+    const std::string h = str(hardness, "hardness"), m = str(motion, "motion"),
+                      i = str(intent, "intent");
     return toString(reaction_.choose({cstr(hardness, h), cstr(motion, m), cstr(intent, i)}));
   }
   std::string strategy() const { return toString(reaction_.strategy()); }
@@ -40,7 +42,17 @@ class PyReaction {
   const ReactionOptions& options() const { return reaction_.options(); }
 
  private:
-  static std::string str(const py::object& o) { return o.is_none() ? "" : o.cast<std::string>(); }
+  // A class as the learned models name it (None: unknown); another word would match no rule
+  // and fall silently to the default strategy.
+  static std::string str(const py::object& o, const char* what) {
+    if (o.is_none()) return "";
+    const std::string v = o.cast<std::string>();
+    const auto [a, b] = classValues(what);
+    if (v != a && v != b)
+      throw py::value_error(std::string(what) + ": '" + a + "', '" + b + "' or None, got '" + v +
+                            "'");
+    return v;
+  }
   static const char* cstr(const py::object& o, const std::string& s) {
     return o.is_none() ? nullptr : s.c_str();
   }

@@ -159,4 +159,11 @@ DetectionState ThresholdDetector::update(double t, const JointVector& tau_ext) {
   return st;
 }
 
+std::array<const char*, 2> classValues(std::string_view cls) {
+  if (cls == "hardness") return {"hard", "soft"};
+  if (cls == "motion") return {"static", "dynamic"};
+  if (cls == "intent") return {"accidental", "intended"};
+  return {nullptr, nullptr};
+}
+
 }  // namespace proprio

@@ -77,17 +77,12 @@ void parseMatch(std::string_view text, std::string_view whole, ReactionRule& rul
     const size_t eq = pair.find('=');
     if (eq == std::string_view::npos) throw bad("'" + std::string(pair) + "' is not key=value");
     const std::string_view key = pair.substr(0, eq), value = pair.substr(eq + 1);
-    std::string* field = nullptr;
-    const char *a = "", *b = "";
-    if (key == "hardness") {
-      field = &rule.hardness, a = "hard", b = "soft";
-    } else if (key == "motion") {
-      field = &rule.motion, a = "static", b = "dynamic";
-    } else if (key == "intent") {
-      field = &rule.intent, a = "accidental", b = "intended";
-    } else {
-      throw bad("unknown class '" + std::string(key) + "' (hardness, motion, intent)");
-    }
+    std::string* field = key == "hardness" ? &rule.hardness
+                         : key == "motion" ? &rule.motion
+                         : key == "intent" ? &rule.intent
+                                           : nullptr;
+    if (!field) throw bad("unknown class '" + std::string(key) + "' (hardness, motion, intent)");
+    const auto [a, b] = classValues(key);
     if (!field->empty()) throw bad("'" + std::string(key) + "' given twice");
     if (value != a && value != b)
       throw bad(std::string(key) + " is '" + a + "' or '" + b + "', got '" + std::string(value) +

@@ -118,6 +118,9 @@ def test_surface_localizer_on_the_simulators_contacts(mixed_dir, iiwa):
     assert right >= 0.6 * len(errors) and np.median(errors) < 0.05
     residual, s = loc.link_fits(rec.q[0], np.ones(7))
     assert residual.shape == (7,) and s.shape == (7,)
+    for bad in (-0.3, float("nan")):
+        with pytest.raises(ValueError, match="friction"):
+            loc.link_fits(rec.q[0], np.ones(7), bad)
 
 
 def test_the_force_prior_shrinks_the_force_by_its_scale(mixed_dir, iiwa):
@@ -264,6 +267,11 @@ def test_reaction_beside_the_monitor(mixed_dir, iiwa):
     assert proprio.Reaction(iiwa, strategy="reflex").choose(intent="intended") == "none"
     with pytest.raises(proprio.Error, match="reaction rule 'hardness=squishy:stop'"):
         proprio.Reaction(iiwa, policy=["hardness=squishy:stop"])
+    # A class word no rule can match is refused, not passed to the default strategy.
+    with pytest.raises(ValueError, match="hardness: 'hard', 'soft' or None, got 'squishy'"):
+        r.classify(1, hardness="squishy")
+    with pytest.raises(ValueError, match="intent"):
+        r.choose(intent="deliberate")
     with pytest.raises(proprio.Error, match="reaction strategy"):
         proprio.ReactionOptions(strategy="dodge")
     with pytest.raises(ValueError, match="nominal_q"):
