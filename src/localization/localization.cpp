@@ -11,6 +11,7 @@
 #include <nlopt.hpp>
 #include <string>
 
+#include "localization/options.h"
 #include "sim/geometry.h"
 
 namespace proprio {
@@ -856,11 +857,9 @@ SurfaceLocalizer::~SurfaceLocalizer() = default;
 size_t SurfaceLocalizer::candidateCount() const { return impl_->grid.size(); }
 bool SurfaceLocalizer::setJointNoise(const JointVector& sigma_nm) {
   Impl& m = *impl_;
-  if (sigma_nm.size() != m.model.dof()) return false;
-  const double least = m.o.min_joint_noise_nm;
-  for (int j = 0; j < sigma_nm.size(); ++j)
-    if (!std::isfinite(sigma_nm[j]) || sigma_nm[j] < 0.0 || (least <= 0.0 && sigma_nm[j] == 0.0))
-      return false;
+  if (sigma_nm.size() != m.model.dof() ||
+      localization::badJointNoise(sigma_nm, m.o.min_joint_noise_nm) >= 0)
+    return false;
   m.o.joint_noise_nm = sigma_nm;
   m.floorNoise();
   return true;

@@ -1,6 +1,7 @@
 #include <cmath>
 #include <string>
 
+#include "localization/options.h"
 #include "proprio/event_localizer.h"
 #include "proprio/localization.h"
 #include "util/option_check.h"
@@ -17,6 +18,13 @@ using detail::requirePositive;
 constexpr double kMinGridSpacing = 1e-3;
 
 }  // namespace
+
+int localization::badJointNoise(const JointVector& noise, double min_joint_noise_nm) {
+  const bool lifted = min_joint_noise_nm > 0.0;  // a zero is lifted to the floor
+  for (int j = 0; j < noise.size(); ++j)
+    if (!std::isfinite(noise[j]) || noise[j] < 0.0 || (!lifted && noise[j] == 0.0)) return j;
+  return -1;
+}
 
 void checkOptions(const LocalizerOptions& o, int dof) {
   const char* const who = "localizer";
@@ -41,10 +49,10 @@ void checkOptions(const LocalizerOptions& o, int dof) {
   if (noise.size() != dof)
     throw Error("localizer option joint_noise_nm has " + std::to_string(noise.size()) +
                 " values, the robot " + std::to_string(dof) + " joints");
-  const bool lifted = o.min_joint_noise_nm > 0.0;  // a zero is lifted to the floor
-  for (int j = 0; j < dof; ++j)
+  const int j = localization::badJointNoise(noise, o.min_joint_noise_nm);
+  if (j >= 0)
     requireIn(who, "joint_noise_nm of joint " + std::to_string(j + 1), noise[j], 0.0, HUGE_VAL,
-              !lifted);
+              !(o.min_joint_noise_nm > 0.0));
 }
 
 void checkOptions(const EventLocalizerOptions& o, const JointVector& thresholds, int dof) {
