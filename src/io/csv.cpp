@@ -5,19 +5,82 @@
 
 namespace proprio::csv {
 
-void splitLine(std::string_view line, std::vector<std::string_view>& fields) {
-  fields.clear();
-  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  size_t start = 0;
+namespace {
+
+constexpr bool isBlank(char c) { return c == ' ' || c == '\t'; }
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && isBlank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && isBlank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+// One quoted field from line[i] (the opening quote) to the comma after it or the line's end;
+// its text is appended to scratch. Advances i past the field; nullptr or what is wrong.
+const char* quotedField(std::string_view line, size_t& i, std::string& scratch) {
+  ++i;
   while (true) {
-    const size_t comma = line.find(',', start);
-    if (comma == std::string_view::npos) {
-      fields.push_back(line.substr(start));
-      return;
+    if (i >= line.size()) return "a quoted field is not closed on its line";
+    if (line[i] == '"') {
+      if (i + 1 < line.size() && line[i + 1] == '"') {
+        scratch += '"';
+        i += 2;
+        continue;
+      }
+      ++i;
+      break;
     }
-    fields.push_back(line.substr(start, comma - start));
-    start = comma + 1;
+    scratch += line[i++];
   }
+  while (i < line.size() && isBlank(line[i])) ++i;
+  if (i < line.size() && line[i] != ',') return "text after a quoted field's closing quote";
+  return nullptr;
+}
+
+}  // namespace
+
+const char* splitLine(std::string_view line, std::vector<std::string_view>& fields,
+                      std::string& scratch) {
+  fields.clear();
+  scratch.clear();
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  if (line.find('"') == std::string_view::npos) {  // the common case: views into the line
+    size_t start = 0;
+    while (true) {
+      const size_t comma = line.find(',', start);
+      fields.push_back(trim(line.substr(start, comma == line.npos ? line.npos : comma - start)));
+      if (comma == std::string_view::npos) return nullptr;
+      start = comma + 1;
+    }
+  }
+  scratch.reserve(line.size());  // never outgrown, so views into it stay valid
+  size_t i = 0;
+  while (true) {
+    while (i < line.size() && isBlank(line[i])) ++i;
+    if (i < line.size() && line[i] == '"') {
+      const size_t from = scratch.size();
+      if (const char* why = quotedField(line, i, scratch)) return why;
+      fields.emplace_back(scratch.data() + from, scratch.size() - from);
+    } else {
+      const size_t comma = line.find(',', i);
+      fields.push_back(trim(line.substr(i, comma == line.npos ? line.npos : comma - i)));
+      i = comma == std::string_view::npos ? line.size() : comma;
+    }
+    if (i >= line.size()) return nullptr;
+    ++i;  // the comma
+  }
+}
+
+bool isMissing(std::string_view field) {
+  auto is = [field](std::string_view word) {  // word in lower case
+    if (field.size() != word.size()) return false;
+    for (size_t i = 0; i < word.size(); ++i) {
+      const char c = field[i];
+      if ((c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c) != word[i]) return false;
+    }
+    return true;
+  };
+  return field.empty() || is("nan") || is("na") || is("n/a") || is("null") || is("none");
 }
 
 std::string printable(std::string_view text) {
@@ -44,14 +107,6 @@ std::string Where::str() const {
   return file + ":" + std::to_string(line) + ":" + std::to_string(column) + " (column '" +
          printable(name) + "')";
 }
-
-namespace {
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
-}
-}  // namespace
 
 double parseDouble(std::string_view text, const Where& where) {
   const std::string_view t = trim(text);

@@ -110,13 +110,8 @@ std::string RecordingMeta::toJson() const {
 
 namespace {
 
-// Column indices of one group (q1..qn and the like): -1 where absent.
 // What a header that is not of this format looks like, said before any column is missed.
-void checkHeaderLine(const std::string& line, const std::string& file) {
-  if (line.rfind("\xEF\xBB\xBF", 0) == 0)
-    throw Error(file +
-                ":1:1: the file starts with a UTF-8 byte-order mark (EF BB BF); "
-                "samples.csv is plain ASCII: write it without the mark");
+void checkHeaderLine(std::string_view line, const std::string& file) {
   if (line.find(',') == std::string::npos) {
     for (const char sep : {'\t', ';', ' '})
       if (line.find(sep) != std::string::npos)
@@ -129,6 +124,7 @@ void checkHeaderLine(const std::string& line, const std::string& file) {
       throw Error(file + ":1: the header holds a control byte ('" + csv::printable(line) + "')");
 }
 
+// Column indices of one group (q1..qn and the like): -1 where absent.
 std::vector<int> group(const std::map<std::string, int>& cols, const std::string& prefix, int n) {
   std::vector<int> idx(static_cast<size_t>(n), -1);
   for (int j = 0; j < n; ++j) {
@@ -169,9 +165,10 @@ class SamplesReader {
     n_ = rec.meta.joints;
   }
 
-  void readHeader(const std::string& line) {
+  void readHeader(std::string_view line) {
+    if (line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);  // a UTF-8 byte-order mark
     checkHeaderLine(line, file_);
-    csv::splitLine(line, f_);
+    split(line);
     for (size_t i = 0; i < f_.size(); ++i) {
       header_.emplace_back(f_[i]);
       std::string name(f_[i]);
@@ -212,7 +209,7 @@ class SamplesReader {
   void readLine(const std::string& line, long lineno) {
     lineno_ = lineno;
     if (line.empty() || line == "\r") return;
-    csv::splitLine(line, f_);
+    split(line);
     if (f_.size() != nfields_)
       throw Error(file_ + ":" + std::to_string(lineno_) + ": " + std::to_string(f_.size()) +
                   " fields, the header has " + std::to_string(nfields_));
@@ -246,6 +243,12 @@ class SamplesReader {
     int contact = -1, n_contacts = -1, link = -1, px = -1, py = -1, pz = -1, fx = -1, fy = -1,
         fz = -1, s = -1, hardness = -1, motion = -1, intent = -1, event = -1;
   };
+
+  void split(std::string_view line) {
+    if (const char* why = csv::splitLine(line, f_, scratch_))
+      throw Error(file_ + ":" + std::to_string(lineno_) + ":" + std::to_string(f_.size() + 1) +
+                  ": " + why + " ('" + csv::printable(line) + "')");
+  }
 
   int required(const std::string& name) const {
     auto it = cols_.find(name);
@@ -281,15 +284,16 @@ class SamplesReader {
     return csv::parseDouble(f_[static_cast<size_t>(c)],
                             {file_, lineno_, c + 1, header_[static_cast<size_t>(c)]});
   }
+  // Whether column c (of a column that may be empty) holds no value in this line.
+  bool missing(int c) const { return csv::isMissing(f_[static_cast<size_t>(c)]); }
   std::string text(int c) const {
-    return c < 0 ? std::string() : std::string(f_[static_cast<size_t>(c)]);
+    return c < 0 || missing(c) ? std::string() : std::string(f_[static_cast<size_t>(c)]);
   }
   // Reads one optional group: all fields empty -> false; all numbers -> true; a mix -> error.
   bool readGroup(const std::vector<int>& g, JointVector& out) const {
     if (allAbsent(g)) return false;
     int empty = 0;
-    for (int j = 0; j < n_; ++j)
-      empty += f_[static_cast<size_t>(g[static_cast<size_t>(j)])].empty() ? 1 : 0;
+    for (int j = 0; j < n_; ++j) empty += missing(g[static_cast<size_t>(j)]) ? 1 : 0;
     if (empty == n_) return false;
     out.resize(n_);
     for (int j = 0; j < n_; ++j) out[j] = num(g[static_cast<size_t>(j)]);
@@ -298,9 +302,7 @@ class SamplesReader {
 
   bool vec3(int a, int b, int c, Eigen::Vector3d& out) const {
     if (a < 0 || b < 0 || c < 0) return false;
-    if (f_[static_cast<size_t>(a)].empty() && f_[static_cast<size_t>(b)].empty() &&
-        f_[static_cast<size_t>(c)].empty())
-      return false;
+    if (missing(a) && missing(b) && missing(c)) return false;
     out = {num(a), num(b), num(c)};
     return true;
   }
@@ -329,14 +331,14 @@ class SamplesReader {
     const long long ev = csv::parseInt(f_[static_cast<size_t>(tc_.event)], at(tc_.event, "event"));
     if (ev < 0) throw Error(at(tc_.event, "event").str() + ": must be >= 0");
     ts.event = static_cast<int>(ev);
-    if (tc_.n_contacts >= 0 && !f_[static_cast<size_t>(tc_.n_contacts)].empty())
+    if (tc_.n_contacts >= 0 && !missing(tc_.n_contacts))
       ts.n_contacts = static_cast<int>(
           csv::parseInt(f_[static_cast<size_t>(tc_.n_contacts)], at(tc_.n_contacts, "n_contacts")));
     else
       ts.n_contacts = ts.contact ? 1 : 0;
     ts.has_point = vec3(tc_.px, tc_.py, tc_.pz, ts.point);
     ts.has_force = vec3(tc_.fx, tc_.fy, tc_.fz, ts.force);
-    if (tc_.s >= 0 && !f_[static_cast<size_t>(tc_.s)].empty()) {
+    if (tc_.s >= 0 && !missing(tc_.s)) {
       ts.s = num(tc_.s);
       ts.has_s = true;
     }
@@ -353,6 +355,7 @@ class SamplesReader {
   Recording& rec_;
   int n_ = 0;
   std::vector<std::string_view> f_;
+  std::string scratch_;  // the text of the line's quoted fields, which f_ may view
   std::map<std::string, int> cols_;
   std::vector<std::string> header_;  // column names, for error messages
   std::string header_line_;

@@ -130,6 +130,66 @@ TEST_F(RecordingFiles, LabelledValuesAreChecked) {
   EXPECT_NE(loadError().find("unknown value 'squishy'"), std::string::npos);
 }
 
+// What other tools write loads as the plain file does: R's write.csv (a byte-order mark, CRLF, a
+// quoted header and row names, quoted words, NA), numpy's savetxt (nan for none), spaces after
+// the commas, a quoted cell holding commas and quotes in a column proprio does not read.
+TEST_F(RecordingFiles, FilesOfOtherToolsLoadAsThePlainFile) {
+  writeMeta(2, true);
+  writeCsv(
+      "t,traj,q1,q2,dq1,dq2,tau1,tau2,tau_ext_robot1,tau_ext_robot2,contact,link,event,px,py,pz,"
+      "hardness\n"
+      "0,1,0.1,0.2,,,1,2,,,0,0,0,,,,\n"
+      "0.01,1,0.1,0.25,0.5,0.6,1,2,0.3,0.4,1,2,1,0.5,0,0.3,hard\n");
+  const Recording plain = Recording::load(dir_.string());
+  const std::string r_style =
+      "\xEF\xBB\xBF\"\",\"t\",\"traj\",\"q1\",\"q2\",\"dq1\",\"dq2\",\"tau1\",\"tau2\","
+      "\"tau_ext_robot1\",\"tau_ext_robot2\",\"contact\",\"link\",\"event\",\"px\",\"py\",\"pz\","
+      "\"hardness\"\r\n"
+      "\"1\",0,1,0.1,0.2,NA,NA,1,2,NA,NA,0,0,0,NA,NA,NA,NA\r\n"
+      "\"2\",0.01,1,0.1,0.25,0.5,0.6,1,2,0.3,0.4,1,2,1,0.5,0,0.3,\"hard\"\r\n";
+  const std::string numpy_style =
+      "t, traj, q1, q2, dq1, dq2, tau1, tau2, tau_ext_robot1, tau_ext_robot2, contact, link, "
+      "event, px, py, pz, hardness, note\n"
+      "0.0, 1, 1e-1, 2e-1, nan, nan, 1, 2, NaN, NaN, 0, 0, 0, nan, nan, nan, , \"a, \"\"b\"\"\"\n"
+      "1e-2, 1, 0.1, 0.25, 0.5, 0.6, 1, 2, 0.3, 0.4, 1, 2, 1, 0.5, 0, 0.3, hard, \"\"\n";
+  for (const std::string& text : {r_style, numpy_style}) {
+    writeCsv(text);
+    const Recording r = Recording::load(dir_.string());
+    ASSERT_EQ(r.samples.size(), 2u) << text;
+    for (size_t i = 0; i < 2; ++i) {
+      EXPECT_EQ(r.samples[i].t, plain.samples[i].t);
+      EXPECT_EQ(r.samples[i].q, plain.samples[i].q);
+      EXPECT_EQ(r.samples[i].has_dq, plain.samples[i].has_dq);
+      EXPECT_EQ(r.samples[i].has_tau_ext_robot, plain.samples[i].has_tau_ext_robot);
+      EXPECT_EQ(r.truth[i].has_point, plain.truth[i].has_point);
+      EXPECT_EQ(r.truth[i].hardness, plain.truth[i].hardness);
+      EXPECT_EQ(r.truth[i].link, plain.truth[i].link);
+    }
+    EXPECT_EQ(r.samples[1].dq, plain.samples[1].dq);
+    EXPECT_EQ(r.samples[1].tau_ext_robot, plain.samples[1].tau_ext_robot);
+    EXPECT_EQ(r.truth[1].point, plain.truth[1].point);
+  }
+}
+
+// Quoting that breaks the line, a word for "none" where a value is required, and a group with
+// a value for one joint and none for the other are named with their line and column.
+TEST_F(RecordingFiles, BadQuotingAndMissingRequiredValuesAreNamed) {
+  writeMeta();
+  writeCsv(std::string(kHeader2) + "0,1,0,0,0,0,0,0\n0.01,1,0,\"0,0,0,0,0\n");
+  std::string msg = loadError();
+  EXPECT_NE(msg.find("samples.csv:3:4: a quoted field is not closed"), std::string::npos) << msg;
+  writeCsv(std::string(kHeader2) + "0,1,0,\"0\"x,0,0,0,0\n");
+  msg = loadError();
+  EXPECT_NE(msg.find("samples.csv:2:4: text after a quoted field"), std::string::npos) << msg;
+  writeCsv(std::string(kHeader2) + "0,1,NA,0,0,0,0,0\n");
+  msg = loadError();
+  EXPECT_NE(msg.find("samples.csv:2:3 (column 'q1'): 'NA' is not a number"), std::string::npos)
+      << msg;
+  writeCsv(std::string(kHeader2) + "0,1,0,0,0.5,nan,0,0\n");
+  msg = loadError();
+  EXPECT_NE(msg.find("samples.csv:2:6 (column 'dq2')"), std::string::npos) << msg;
+}
+
 TEST_F(RecordingFiles, SaveThenLoadGivesTheSameSamples) {
   const RobotModel model = RobotModel::load("iiwa14");
   SyntheticOptions so;

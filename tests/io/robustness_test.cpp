@@ -69,8 +69,8 @@ TEST(Robustness, HeaderProblemsSayWhatWasFound) {
   pushes().save(d.string());
   const std::string csv = slurp(d / "samples.csv");
   fs::remove_all(d);
-  const std::string bom = loadError("bom", "samples.csv", "\xEF\xBB\xBF" + csv);
-  EXPECT_NE(bom.find("byte-order mark"), std::string::npos) << bom;
+  // A UTF-8 byte-order mark (Excel's "CSV UTF-8") is read past.
+  EXPECT_EQ(loadError("bom", "samples.csv", "\xEF\xBB\xBF" + csv), "(loaded)");
   std::string tabbed = csv.substr(0, csv.find('\n'));
   for (char& c : tabbed)
     if (c == ',') c = '\t';
