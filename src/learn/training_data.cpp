@@ -130,8 +130,13 @@ SplitView splitView(const std::vector<Prepared>& data, int split, const RobotMod
   SplitView v;
   v.rec.meta = data.front().rec.meta;
   v.rec.meta.scenario = split == 2 ? "test split" : split == 1 ? "validation split" : "train split";
-  double offset = 0.0;
+  double offset = 0.0, seconds = 0.0;
   for (const auto& p : data) {
+    // Each sample stands for the recording's mean period, from its own times (recordings of
+    // other rates, or a meta.json rate_hz the samples do not keep, count by what they hold).
+    const size_t n = p.rec.samples.size();
+    const double period =
+        n > 1 ? p.rec.duration() / static_cast<double>(n - 1) : 1.0 / p.rec.meta.rate_hz;
     std::unique_ptr<SurfaceLocalizer> loc;
     if (surface) {
       LocalizerOptions lo;
@@ -166,10 +171,11 @@ SplitView splitView(const std::vector<Prepared>& data, int split, const RobotMod
       v.Xi.push_back(p.Xi.row(static_cast<int>(i)));
       v.threshold_frame.push_back(p.det.over_threshold[i]);
       v.threshold_link.push_back(p.det.link[i]);
+      seconds += period;
     }
     offset += p.rec.samples.back().t + 10.0;
   }
-  v.hours = static_cast<double>(v.rec.samples.size()) / data.front().rec.meta.rate_hz / 3600.0;
+  v.hours = seconds / 3600.0;
   return v;
 }
 
