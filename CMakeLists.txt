@@ -24,6 +24,7 @@ find_package(mujoco REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(NLopt REQUIRED)
+find_package(tinyxml2 REQUIRED)  # reading users' URDFs (src/model/urdf.cpp)
 find_package(Threads REQUIRED)
 
 # Where the built-in robot models live: the source tree for a build, the install prefix

@@ -27,6 +27,7 @@ proprio_fuzzer(fuzz_model_set proprio::proprio nlohmann_json::nlohmann_json ${PR
 target_include_directories(fuzz_model_set SYSTEM PRIVATE ${PROPRIO_OPENCV_INCLUDE})
 proprio_fuzzer(fuzz_events_json proprio::proprio nlohmann_json::nlohmann_json)
 proprio_fuzzer(fuzz_report_events proprio::proprio)
+proprio_fuzzer(fuzz_urdf proprio::proprio tinyxml2::tinyxml2)
 if(PROPRIO_HAVE_ROS)
   proprio_fuzzer(fuzz_bag proprio_bag)
   set_target_properties(fuzz_bag PROPERTIES CXX_STANDARD 17)

@@ -15,7 +15,7 @@ export ASAN_OPTIONS="detect_leaks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 cd build-sanitize/fuzz
 status=0
-targets="${FUZZ_TARGETS:-fuzz_recording fuzz_calibration fuzz_model_set fuzz_events_json fuzz_report_events fuzz_bag}"
+targets="${FUZZ_TARGETS:-fuzz_recording fuzz_calibration fuzz_model_set fuzz_events_json fuzz_report_events fuzz_urdf fuzz_bag}"
 for target in $targets; do
   [ -x "../bin/$target" ] || continue
   mkdir -p "corpus/$target"

@@ -10,6 +10,7 @@ packages=(
   libqhull-dev           # MuJoCo's CMake package names /usr/include/libqhull_r in its include path
   nlohmann-json3-dev     # meta.json, events, results
   libnlopt-cxx-dev       # DIRECT-L and BOBYQA for the contact localization
+  libtinyxml2-dev        # reading users' URDFs (their limits, their collision meshes)
   libopencv-ml-dev       # learned detectors (logistic regression, trees, kNN, SVM, MLP)
   libcli11-dev           # the command line
   libgtest-dev           # tests

@@ -33,6 +33,7 @@ endfunction()
 proprio_library(core
   model/robot_model.cpp
   model/skeleton.cpp
+  model/urdf.cpp
   dynamics/dynamics.cpp
   estimation/estimators.cpp
   estimation/sample.cpp
@@ -52,7 +53,7 @@ proprio_library(core
   eval/paper.cpp
   util/parallel.cpp)
 target_link_libraries(proprio_core PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE mujoco::mujoco nlohmann_json::nlohmann_json)
+  PRIVATE mujoco::mujoco nlohmann_json::nlohmann_json tinyxml2::tinyxml2)
 # Where the built-in models are: the source tree while it exists, else the install prefix's
 # (PROPRIO_MODELS_DIR in the environment overrides both at run time).
 include(GNUInstallDirs)

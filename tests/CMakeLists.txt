@@ -32,7 +32,8 @@ function(proprio_add_serial_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 endfunction()
 
-proprio_add_test(test_robot_model model/robot_model_test.cpp model/skeleton_test.cpp)
+proprio_add_test(test_robot_model model/robot_model_test.cpp model/skeleton_test.cpp
+                 model/urdf_test.cpp)
 proprio_add_test(test_dynamics dynamics/dynamics_test.cpp)
 target_include_directories(test_dynamics PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${PROPRIO_KDL_PARSER_INCLUDE})
 target_link_libraries(test_dynamics PRIVATE ${PROPRIO_KDL_PARSER_LIB} ${orocos_kdl_LIBRARIES})

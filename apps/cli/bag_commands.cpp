@@ -4,6 +4,7 @@
 
 #include "bag_commands.h"
 #include "bag_io.h"
+#include "common.h"
 #include "proprio/atomic_file.h"
 #include "proprio/error.h"
 #include "proprio/robot_model.h"
@@ -37,7 +38,7 @@ int runImportBag(const ImportBagArgs& a) {
 int runExportBag(const ExportBagArgs& a) {
   refuseInputAsOutput("--out", a.out, {a.data});
   const Recording rec = Recording::load(a.data);
-  const RobotModel model = RobotModel::load(Recording::resolveRobot(a.data, rec.meta.robot));
+  const RobotModel model = loadRobot(Recording::resolveRobot(a.data, rec.meta.robot));
   bag::ExportOptions o;
   o.joint_states_topic = a.joint_states_topic;
   o.external_torque_topic = a.external_torque_topic;

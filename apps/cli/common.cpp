@@ -6,7 +6,9 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <mutex>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -191,12 +193,22 @@ std::vector<ResultRow> metricRows(const DetectionMetrics& m, double frame_rule_a
   return rows;
 }
 
+RobotModel loadRobot(const std::string& name_or_path) {
+  RobotModel model = RobotModel::load(name_or_path);
+  static std::mutex mutex;
+  static std::set<std::string> said;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (!model.notes().empty() && said.insert(model.path()).second)
+    for (const auto& note : model.notes()) std::cerr << model.path() << ": " << note << "\n";
+  return model;
+}
+
 // The recording's robot (or the override), checked against the recording's joint count.
 RobotModel robotFor(const std::string& dir, const Recording& rec,
                     const std::string& override_robot) {
   const std::string robot =
       override_robot.empty() ? Recording::resolveRobot(dir, rec.meta.robot) : override_robot;
-  RobotModel model = RobotModel::load(robot);
+  RobotModel model = loadRobot(robot);
   if (model.dof() != rec.meta.joints)
     throw Error((fs::path(dir) / "meta.json").string() +
                 ": joints = " + std::to_string(rec.meta.joints) + " but robot '" + robot +
@@ -248,10 +260,10 @@ SyntheticOptions syntheticOptions(const SequenceArgs& a) {
 }
 
 RobotModel learnRobot(const LearnArgs& a) {
-  if (!a.robot.empty()) return RobotModel::load(a.robot);
+  if (!a.robot.empty()) return loadRobot(a.robot);
   const std::string dir = a.data.front();
   const Recording first = Recording::load(dir);  // validates; the robot comes from its meta
-  return RobotModel::load(Recording::resolveRobot(dir, first.meta.robot));
+  return loadRobot(Recording::resolveRobot(dir, first.meta.robot));
 }
 
 void say(const std::string& message) { std::cerr << message << "\n"; }

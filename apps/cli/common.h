@@ -99,6 +99,12 @@ class Progress {
   int last_ = -1;
 };
 
+/// Loads a robot model (RobotModel::load) and says on stderr, once per model file in the
+/// process, each note of what proprio put in place of the file's own geometry.
+/// @param name_or_path a built-in name or a model file's path
+/// @return the model
+RobotModel loadRobot(const std::string& name_or_path);
+
 Recording loadWithProgress(const std::string& dir);
 OfflineResult runWithProgress(const RobotModel& model, const Recording& rec,
                               const OfflineOptions& o, const std::string& label);

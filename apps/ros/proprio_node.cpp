@@ -65,6 +65,8 @@ class CollisionNode {
  public:
   explicit CollisionNode(ros::NodeHandle& nh, ros::NodeHandle& pnh)
       : model_(proprio::RobotModel::load(param<std::string>(pnh, "robot", "iiwa14"))) {
+    for (const auto& note : model_.notes())  // geometry proprio put in the URDF's place
+      ROS_WARN("%s: %s", model_.path().c_str(), note.c_str());
     estimator_name_ = param<std::string>(pnh, "estimator", "momentum");
     proprio::MonitorOptions mo;
     mo.estimator = estimatorKind(estimator_name_);

@@ -63,6 +63,11 @@ class RobotModel {
   const JointVector& torqueLimit() const { return tau_limit_; }
   /// @return the detector defaults (robot.json, or generic ones)
   const RobotDefaults& defaults() const { return defaults_; }
+  /// What proprio put in place of the model file's own, one sentence each: for a URDF, a capsule
+  /// fitted to each collision mesh (STL) or box, and along the link's segment where a mesh is
+  /// not found or not STL or a moving link has no collision geometry (docs/models.md).
+  /// @return the notes; empty for the built-in models and for files proprio uses as they are
+  const std::vector<std::string>& notes() const { return notes_; }
 
   /// @param k the link, 1..n (the body moved by joint k)
   /// @return its MuJoCo body id (body 0 is the world)
@@ -87,6 +92,7 @@ class RobotModel {
   Eigen::Vector3d p_flange_ = Eigen::Vector3d::Zero();
   JointVector q_lower_, q_upper_, dq_limit_, tau_limit_;
   RobotDefaults defaults_;
+  std::vector<std::string> notes_;
 };
 
 }  // namespace proprio

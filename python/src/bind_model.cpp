@@ -89,6 +89,9 @@ void bindModel(py::module_& m) {
       .def_property_readonly("path", &RobotModel::path)
       .def_property_readonly("dof", &RobotModel::dof, "Number of joints.")
       .def_property_readonly("joint_names", &RobotModel::jointNames)
+      .def_property_readonly("notes", &RobotModel::notes,
+                             "What proprio put in place of the model file's own geometry, one "
+                             "sentence each (a URDF's meshes and boxes as capsules).")
       .def_property_readonly("position_lower",
                              [](const RobotModel& r) { return toArray(r.positionLower()); })
       .def_property_readonly("position_upper",

@@ -4,7 +4,9 @@
 
 #include <mujoco/mujoco.h>
 
+#include <filesystem>
 #include <mutex>
+#include <string>
 
 namespace proprio::detail {
 
@@ -18,5 +20,16 @@ std::mutex& mujocoXmlMutex();
 /// @param error_size its capacity
 /// @return the model (the caller deletes it), or null
 mjModel* loadXml(const char* file, const mjVFS* vfs, char* error, int error_size);
+
+/// mj_loadXML of a robot model file, or of `text` in its place (a URDF prepared by
+/// prepareUrdf(), model/urdf.h) as a virtual file of the same name. The caller holds
+/// mujocoXmlMutex(), so that an mj_saveLastXML after it saves this model.
+/// @param file the model file
+/// @param text what to load in its place; empty: the file itself
+/// @param error MuJoCo's message when it fails
+/// @param error_size its capacity
+/// @return the model (the caller deletes it), or null
+mjModel* loadModelFileLocked(const std::filesystem::path& file, const std::string& text,
+                             char* error, int error_size);
 
 }  // namespace proprio::detail

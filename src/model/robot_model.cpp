@@ -4,17 +4,20 @@
 
 #include <array>
 #include <cctype>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <optional>
 #include <sstream>
 
 #include "model/mujoco_xml.h"
+#include "model/urdf.h"
 #include "proprio/error.h"
 
 namespace proprio {
@@ -31,46 +34,15 @@ std::string readFile(const fs::path& p) {
   return ss.str();
 }
 
-// Value of attribute `name` inside the tag text `tag` (e.g. `<limit effort="3" .../>`).
-std::optional<std::string> attribute(const std::string& tag, const std::string& name) {
-  size_t pos = 0;
-  while ((pos = tag.find(name + "=", pos)) != std::string::npos) {
-    if (pos > 0 && !std::isspace(static_cast<unsigned char>(tag[pos - 1]))) {
-      pos += name.size();
-      continue;
-    }
-    size_t q = pos + name.size() + 1;
-    if (q >= tag.size() || (tag[q] != '"' && tag[q] != '\'')) return std::nullopt;
-    const char quote = tag[q];
-    const size_t end = tag.find(quote, q + 1);
-    if (end == std::string::npos) return std::nullopt;
-    return tag.substr(q + 1, end - q - 1);
-  }
-  return std::nullopt;
-}
-
-// URDF limits that MuJoCo's importer drops: <limit effort=".." velocity=".."/> per joint name.
-void readUrdfLimits(const std::string& text, const std::vector<std::string>& names,
-                    JointVector& dq_limit, JointVector& tau_limit) {
-  size_t pos = 0;
-  while ((pos = text.find("<joint", pos)) != std::string::npos) {
-    const size_t open_end = text.find('>', pos);
-    const size_t close = text.find("</joint>", pos);
-    if (open_end == std::string::npos) break;
-    const std::string open_tag = text.substr(pos, open_end - pos);
-    const std::string body =
-        close == std::string::npos ? std::string() : text.substr(open_end, close - open_end);
-    pos = open_end;
-    const auto name = attribute(open_tag, "name");
-    if (!name) continue;
-    const size_t lim = body.find("<limit");
-    if (lim == std::string::npos) continue;
-    const std::string lim_tag = body.substr(lim, body.find('>', lim) - lim);
-    for (size_t j = 0; j < names.size(); ++j) {
-      if (names[j] != *name) continue;
-      if (auto v = attribute(lim_tag, "velocity")) dq_limit[static_cast<int>(j)] = std::stod(*v);
-      if (auto e = attribute(lim_tag, "effort")) tau_limit[static_cast<int>(j)] = std::stod(*e);
-    }
+// URDF limits that MuJoCo's importer drops: <limit effort velocity> per joint name.
+void applyUrdfLimits(const std::map<std::string, detail::UrdfLimits>& limits,
+                     const std::vector<std::string>& names, JointVector& dq_limit,
+                     JointVector& tau_limit) {
+  for (size_t j = 0; j < names.size(); ++j) {
+    const auto it = limits.find(names[j]);
+    if (it == limits.end()) continue;
+    if (it->second.velocity) dq_limit[static_cast<int>(j)] = *it->second.velocity;
+    if (it->second.effort) tau_limit[static_cast<int>(j)] = *it->second.effort;
   }
 }
 
@@ -116,6 +88,22 @@ std::mutex& mujocoXmlMutex() {
 mjModel* loadXml(const char* file, const mjVFS* vfs, char* error, int error_size) {
   std::lock_guard<std::mutex> lock(mujocoXmlMutex());
   return mj_loadXML(file, vfs, error, error_size);
+}
+
+mjModel* loadModelFileLocked(const fs::path& file, const std::string& text, char* error,
+                             int error_size) {
+  if (text.empty()) return mj_loadXML(file.c_str(), nullptr, error, error_size);
+  auto vfs = std::make_unique<mjVFS>();  // a virtual file of the same name holds the text
+  mj_defaultVFS(vfs.get());
+  const std::string name = file.filename().string();
+  if (mj_makeEmptyFileVFS(vfs.get(), name.c_str(), static_cast<int>(text.size())) != 0) {
+    std::snprintf(error, static_cast<size_t>(error_size), "cannot hold the prepared model");
+    return nullptr;
+  }
+  std::memcpy(vfs->filedata[mj_findFileVFS(vfs.get(), name.c_str())], text.data(), text.size());
+  mjModel* m = mj_loadXML(name.c_str(), vfs.get(), error, error_size);
+  mj_deleteVFS(vfs.get());
+  return m;
 }
 }  // namespace detail
 
@@ -165,8 +153,16 @@ RobotModel RobotModel::compile(const std::string& name_or_path) {
   if (!fs::is_regular_file(file)) throw Error("robot model '" + file.string() + "' is not a file");
   rm.path_ = file.string();
 
+  // A URDF: its limits read, and its geometry made what MuJoCo and proprio use (model/urdf.h).
+  detail::PreparedUrdf urdf;
+  if (file.extension() == ".urdf") urdf = detail::prepareUrdf(file);
+  rm.notes_ = urdf.notes;
   std::array<char, 1024> err{};
-  mjModel* m = detail::loadXml(file.c_str(), nullptr, err.data(), static_cast<int>(err.size()));
+  mjModel* m = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(detail::mujocoXmlMutex());
+    m = detail::loadModelFileLocked(file, urdf.xml, err.data(), static_cast<int>(err.size()));
+  }
   if (!m) throw Error("robot model '" + file.string() + "' could not be loaded: " + err.data());
   rm.mj_ = std::shared_ptr<const mjModel>(
       m, [](const mjModel* p) { mj_deleteModel(const_cast<mjModel*>(p)); });
@@ -225,8 +221,7 @@ RobotModel RobotModel::compile(const std::string& name_or_path) {
   if (vel >= 0 && m->numeric_size[vel] == n) {
     for (int j = 0; j < n; ++j) rm.dq_limit_[j] = m->numeric_data[m->numeric_adr[vel] + j];
   }
-  if (file.extension() == ".urdf")
-    readUrdfLimits(readFile(file), rm.joint_names_, rm.dq_limit_, rm.tau_limit_);
+  applyUrdfLimits(urdf.limits, rm.joint_names_, rm.dq_limit_, rm.tau_limit_);
 
   // Detector defaults: the built-in robot's robot.json, else a generic 2 N·m everywhere.
   rm.defaults_.thresholds.setConstant(n, 2.0);

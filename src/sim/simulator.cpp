@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "model/mujoco_xml.h"
+#include "model/urdf.h"
 #include "proprio/dynamics.h"
 #include "proprio/error.h"
 #include "proprio/filters.h"
@@ -143,12 +144,15 @@ mjModel* loadScene(const RobotModel& nominal) {
     // model the parser loaded in this process, so the URDF is loaded again right before it,
     // under the lock every load holds (a scene loaded since, or another thread's, would be
     // saved instead).
+    // The URDF as RobotModel compiled it: its geometry prepared (model/urdf.h).
+    const detail::PreparedUrdf prepared = detail::prepareUrdf(path);
     std::array<char, 1000> err{};
     const fs::path tmp =
         fs::temp_directory_path() / ("proprio_urdf_" + std::to_string(::getpid()) + ".xml");
     {
       std::lock_guard<std::mutex> lock(detail::mujocoXmlMutex());
-      mjModel* urdf = mj_loadXML(path.c_str(), nullptr, err.data(), static_cast<int>(err.size()));
+      mjModel* urdf =
+          detail::loadModelFileLocked(path, prepared.xml, err.data(), static_cast<int>(err.size()));
       if (!urdf) throw Error("simulator: " + path.string() + " does not load: " + err.data());
       const int saved = mj_saveLastXML(tmp.c_str(), urdf, err.data(), static_cast<int>(err.size()));
       mj_deleteModel(urdf);

@@ -15,6 +15,22 @@ def test_library_errors_carry_the_message():
     assert issubclass(proprio.Error, RuntimeError)
 
 
+def test_a_urdf_with_a_missing_mesh_loads_and_says_so(tmp_path):
+    inertial = ('<inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" '
+                'iyz="0" izz="0.01"/></inertial>')
+    (tmp_path / "arm.urdf").write_text(
+        f'<robot name="arm"><link name="base">{inertial}</link>'
+        '<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>'
+        '<axis xyz="0 0 1"/><limit effort="10" velocity="1" lower="-1" upper="1"/></joint>'
+        f'<link name="l1">{inertial}<collision><geometry>'
+        '<mesh filename="package://arm_description/meshes/l1.stl"/></geometry></collision>'
+        '</link></robot>')
+    model = proprio.RobotModel.load(str(tmp_path / "arm.urdf"))
+    assert model.dof == 1
+    assert len(model.notes) == 1 and "l1.stl' not found" in model.notes[0]
+    assert proprio.RobotModel.load("iiwa14").notes == []
+
+
 def test_options_are_checked(iiwa):
     with pytest.raises(TypeError, match="no option 'treshold'"):
         proprio.CollisionMonitor(iiwa, treshold=1.0)

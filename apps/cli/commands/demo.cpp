@@ -240,7 +240,7 @@ class Demo {
 int runDemo(const DemoArgs& args) {
   const SequenceArgs& a = args.sequence;
   checkSampleCount(a.duration_s, a.rate_hz);
-  const RobotModel model = RobotModel::load(a.robot);
+  const RobotModel model = loadRobot(a.robot);
   SimulationOptions so;
   so.scenario = "mixed";
   so.duration_s = a.duration_s;

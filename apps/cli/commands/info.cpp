@@ -13,7 +13,7 @@ namespace proprio::cli {
 namespace {
 
 int runInfo(const std::string& robot) {
-  const RobotModel model = RobotModel::load(robot);
+  const RobotModel model = loadRobot(robot);
   const Skeleton skel(model);
   std::cout << "robot " << model.name() << " (" << model.path() << "): " << model.dof()
             << " joints\n";

@@ -109,7 +109,7 @@ void printReactionTable(std::ostream& os, const std::vector<ReactRow>& rows) {
 }
 
 int runReactEval(const ReactEvalArgs& a) {
-  const RobotModel model = RobotModel::load(a.robot);
+  const RobotModel model = loadRobot(a.robot);
   std::vector<ReactRow> rows;
   for (const auto& sc : a.scenarios)
     for (const auto& st : a.strategies) {

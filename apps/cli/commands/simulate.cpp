@@ -72,7 +72,7 @@ Recording simulateOne(const RobotModel& model, const SimulateArgs& a, Simulation
 }
 
 int runSimulate(const SimulateArgs& a) {
-  const RobotModel model = RobotModel::load(a.robot);
+  const RobotModel model = loadRobot(a.robot);
   SimulationOptions base;
   base.output_rate_hz = a.rate_hz;
   base.physics_rate_hz = a.physics_rate_hz;

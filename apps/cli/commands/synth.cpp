@@ -20,7 +20,7 @@ struct SynthArgs {
 
 int runSynth(const SynthArgs& a) {
   checkSampleCount(a.sequence.duration_s, a.sequence.rate_hz);
-  const RobotModel model = RobotModel::load(a.sequence.robot);
+  const RobotModel model = loadRobot(a.sequence.robot);
   const SyntheticOptions so = syntheticOptions(a.sequence);
   const Recording rec = makeSyntheticRecording(model, a.sequence.robot, so);
   rec.save(a.out);
