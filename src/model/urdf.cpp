@@ -345,6 +345,21 @@ bool prepareLink(tinyxml2::XMLDocument& doc, XMLElement* link, const LinkContext
   return changed || !capsules.empty();
 }
 
+// A prismatic joint (a gripper's fingers) as a fixed one at its zero: proprio's arms are chains
+// of revolute joints, and a hand's fingers move with the last link (MuJoCo fuses them into it).
+bool fixPrismaticJoints(XMLElement* robot, std::vector<std::string>& notes) {
+  bool changed = false;
+  for (XMLElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const char* type = j->Attribute("type");
+    if (!type || std::strcmp(type, "prismatic") != 0) continue;
+    j->SetAttribute("type", "fixed");
+    notes.push_back("joint '" + std::string(j->Attribute("name") ? j->Attribute("name") : "") +
+                    "': prismatic, held fixed at 0 (its link moves with its parent)");
+    changed = true;
+  }
+  return changed;
+}
+
 }  // namespace
 
 PreparedUrdf prepareUrdf(const fs::path& file) {
@@ -359,8 +374,8 @@ PreparedUrdf prepareUrdf(const fs::path& file) {
   if (!robot) throw Error(src.file + ": no <robot> element (not a URDF)");
   PreparedUrdf out;
   out.limits = readLimits(src, robot);
+  bool changed = fixPrismaticJoints(robot, out.notes);
   const LinkContext ctx = linkContext(src, robot);
-  bool changed = false;
   for (XMLElement* link = robot->FirstChildElement("link"); link;
        link = link->NextSiblingElement("link"))
     changed = prepareLink(doc, link, ctx, out.notes) || changed;

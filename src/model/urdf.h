@@ -3,8 +3,9 @@
 // none, and their meshes would have to be found), and every collision element proprio cannot
 // use — a mesh, a box — replaced by a capsule (a cylinder and two spheres, as proprio's own
 // URDFs write one): fitted to the mesh's vertices where its STL file is found, along the link's
-// segment where it is not. A moving link without collision geometry gets the segment's capsule.
-// Each replacement is said in `notes`. Not installed.
+// segment where it is not. A moving link without collision geometry gets the segment's capsule,
+// and a prismatic joint (a hand's fingers) is held fixed at 0. Each change is said in `notes`.
+// Not installed.
 #pragma once
 
 #include <filesystem>

@@ -203,6 +203,38 @@ TEST_F(Urdf, PreparedGeometryLeavesTheDynamicsAlone) {
   }
 }
 
+// A hand's prismatic finger is held at 0 and moves with the last link, its mass with it: the arm
+// loads as the same arm with the finger's joint written fixed.
+TEST_F(Urdf, APrismaticFingerIsHeldFixedWithItsMass) {
+  auto withFinger = [](const std::string& type) {
+    std::string text = meshyUrdf();
+    const std::string finger =
+        "<joint name=\"finger\" type=\"" + type +
+        "\"><parent link=\"l3\"/><child link=\"f\"/><origin xyz=\"0 0 0.2\"/><axis xyz=\"0 1 0\"/>"
+        "<limit effort=\"20\" velocity=\"0.2\" lower=\"0\" upper=\"0.04\"/></joint><link "
+        "name=\"f\">" +
+        std::string(kInertial) + "</link>";
+    return text.insert(text.find("</robot>"), finger);
+  };
+  write(withFinger("prismatic"));
+  const RobotModel hand = RobotModel::load(urdf_.string());
+  const fs::path fixed = root_ / "meshy_description" / "urdf" / "fixed.urdf";
+  std::ofstream(fixed) << withFinger("fixed");
+  const RobotModel welded = RobotModel::load(fixed.string());
+  ASSERT_EQ(hand.dof(), 3);
+  ASSERT_EQ(hand.notes().size(), 4u);
+  EXPECT_NE(hand.notes()[0].find("joint 'finger': prismatic, held fixed at 0"), std::string::npos)
+      << hand.notes()[0];
+  Dynamics a(hand), b(welded);
+  JointVector q(3), dq(3);
+  q << 0.3, -0.7, 1.1;
+  dq << 0.5, 0.2, -0.4;
+  a.update(q, dq);
+  b.update(q, dq);
+  EXPECT_EQ(a.massMatrix(), b.massMatrix());
+  EXPECT_EQ(a.bias(), b.bias());
+}
+
 TEST_F(Urdf, BadNumbersAndBadXmlAreNamedWithTheirLine) {
   std::string text = meshyUrdf();
   text.replace(text.find("velocity=\"2\""), 12, "velocity=\"fast\"");
