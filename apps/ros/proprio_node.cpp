@@ -11,12 +11,15 @@
 #include <proprio_msgs/ReactionCommand.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
+#include <unistd.h>
 #include <visualization_msgs/Marker.h>
 
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -61,10 +64,35 @@ proprio::EstimatorKind estimatorKind(const std::string& s) {
   throw proprio::Error("parameter ~estimator: '" + s + "' is not momentum, direct or robot");
 }
 
+// The robot: ~robot_description_param names a parameter holding a URDF's text (ROS's
+// robot_description; resolved in the node's namespace), which wins over ~robot (a built-in
+// name or a model file). The text is loaded as a file of that name would be; its package://
+// meshes are found through ROS_PACKAGE_PATH (docs/models.md).
+proprio::RobotModel loadRobot(const ros::NodeHandle& nh, const ros::NodeHandle& pnh) {
+  const std::string from = param<std::string>(pnh, "robot_description_param", "");
+  if (from.empty()) return proprio::RobotModel::load(param<std::string>(pnh, "robot", "iiwa14"));
+  std::string text;
+  if (!nh.getParam(from, text) || text.empty())
+    throw proprio::Error("parameter ~robot_description_param: '" + from +
+                         "' names no parameter holding a URDF's text");
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("proprio_node_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / (fs::path(from).filename().string() + ".urdf");
+  std::ofstream(file) << text;
+  try {
+    proprio::RobotModel model = proprio::RobotModel::load(file.string());
+    fs::remove_all(dir);
+    return model;
+  } catch (...) {
+    fs::remove_all(dir);
+    throw;
+  }
+}
+
 class CollisionNode {
  public:
-  explicit CollisionNode(ros::NodeHandle& nh, ros::NodeHandle& pnh)
-      : model_(proprio::RobotModel::load(param<std::string>(pnh, "robot", "iiwa14"))) {
+  explicit CollisionNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : model_(loadRobot(nh, pnh)) {
     for (const auto& note : model_.notes())  // geometry proprio put in the URDF's place
       ROS_WARN("%s: %s", model_.path().c_str(), note.c_str());
     estimator_name_ = param<std::string>(pnh, "estimator", "momentum");

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include "proprio/calibration.h"
@@ -16,6 +18,7 @@
 #include "proprio/reaction.h"
 #include "proprio/simulator.h"
 #include "ros_harness.h"
+#include "support/helpers.h"
 
 namespace proprio {
 namespace {
@@ -419,6 +422,65 @@ TEST_F(RosNode, CalibrationParameterCorrectsTheEstimate) {
   EXPECT_NEAR(states.back().tau_ext[0], 3.0, 0.05);
   for (int j = 1; j < 7; ++j) EXPECT_NEAR(states.back().tau_ext[j], 0.0, 0.05) << "joint " << j + 1;
   node->stop();
+}
+
+// ROS's way to give a robot: its URDF's text in a parameter (robot_description). Here the
+// iiwa 14's own URDF with link 7's collision geometry a mesh of a package that is not there:
+// the node says so, and estimates with the URDF's dynamics (the arm at rest reading gravity).
+TEST_F(RosNode, TakesTheRobotFromARobotDescriptionParameter) {
+  std::ifstream in(test::modelFile("iiwa14", ".urdf"));
+  std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t link7 = urdf.find("<link name=\"link7\">");
+  ASSERT_NE(link7, std::string::npos);
+  const size_t from = urdf.find("<collision>", link7), to = urdf.find("</link>", link7);
+  urdf.replace(from, to - from,
+               "<collision><geometry><mesh filename=\"package://no_such_description/l7.stl\"/>"
+               "</geometry></collision>");
+  ros::param::set("/test_description", urdf);
+  ros::param::set("/proprio_rd/robot_description_param", std::string("/test_description"));
+  Dynamics dyn(model_);
+  JointVector q(7), g;
+  q << 0.2, 0.5, -0.3, -1.2, 0.4, 0.7, 0.1;
+  dyn.updateKinematics(q);
+  dyn.gravity(g);
+  std::vector<Message> msgs;
+  for (int i = 0; i < 300; ++i) {
+    Message m;
+    m.t = 0.001 * i;
+    for (int j = 0; j < 7; ++j) {
+      m.names.push_back("iiwa_joint_" + std::to_string(j + 1));
+      m.position.push_back(q[j]);
+      m.velocity.push_back(0.0);
+      m.effort.push_back(g[j]);
+    }
+    msgs.push_back(m);
+  }
+  auto node = rostest::launchNode("iiwa14.launch",
+                                  {"node_name:=proprio_rd", "joint_states:=/rd/joint_states"},
+                                  kWork + "/node_rd.log");
+  rostest::NodeClient client("/proprio_rd", "/rd/joint_states");
+  ASSERT_TRUE(client.waitConnected(60.0)) << node->log();
+  client.play(msgs, 1.0);
+  ASSERT_TRUE(client.waitStates(300, 20.0)) << client.stateCount() << "\n" << node->log();
+  const auto states = client.states();
+  ASSERT_EQ(states.back().tau_ext.size(), 7u);
+  for (int j = 0; j < 7; ++j) EXPECT_NEAR(states.back().tau_ext[j], 0.0, 0.05) << "joint " << j + 1;
+  node->stop();
+  EXPECT_NE(node->log().find("robot test_description"), std::string::npos) << node->log();
+  EXPECT_NE(node->log().find("'package://no_such_description/l7.stl' not found"), std::string::npos)
+      << node->log();
+  // A parameter that holds nothing stops the node, naming it.
+  ros::param::set("/proprio_rd/robot_description_param", std::string("/no_such_description"));
+  auto bad =
+      rostest::launchNode("iiwa14.launch", {"node_name:=proprio_rd"}, kWork + "/node_rd_bad.log");
+  for (int i = 0; i < 600 && bad->running(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_FALSE(bad->running());
+  bad->stop();
+  EXPECT_NE(bad->log().find("'/no_such_description' names no parameter"), std::string::npos)
+      << bad->log();
+  ros::param::del("/proprio_rd/robot_description_param");
+  ros::param::del("/test_description");
 }
 
 TEST_F(RosNode, RefusesBadParametersNamingThem) {

@@ -1,5 +1,6 @@
 # proprio_node parameters for the KUKA LBR iiwa 14 R820 (iiwa_stack's topics).
 robot: iiwa14                      # built-in model name, or a path to a URDF/MJCF file
+# robot_description_param: /robot_description   # a parameter holding a URDF's text: wins over robot
 joint_states_topic: /iiwa/joint_states
 external_torque_topic: ""          # a JointState whose effort is the robot's own estimate; "" = none
 # joint_names: [iiwa_joint_1, iiwa_joint_2, iiwa_joint_3, iiwa_joint_4, iiwa_joint_5, iiwa_joint_6, iiwa_joint_7]
