@@ -382,23 +382,16 @@ TEST_F(RosNode, SurvivesWhatRealSystemsDoToAStream) {
 
 // The ~calibration parameter: a calibration of a 3 N·m offset on joint 1 shows in the node's
 // estimate, and a missing file stops the node with a message naming it.
-TEST_F(RosNode, CalibrationParameterCorrectsTheEstimate) {
-  Calibration c;
-  c.robot = model_.name();
-  c.joints = model_.dof();
-  c.estimator = "momentum";
-  c.parameters = Eigen::VectorXd::Zero(Calibration::parameterCount(model_.dof()));
-  c.parameters[Calibration::kPerLink * model_.dof()] = 3.0;  // joint 1's offset
-  const std::string file = kWork + "/offset.calibration.json";
-  c.save(file);
-  // The arm held still, the torque sensors reading the model's gravity: uncorrected τ_ext ≈ 0.
-  Dynamics dyn(model_);
+// `count` joint states at 1 kHz of the iiwa 14 held still in one pose, its torque sensors
+// reading the model's gravity (τ_ext ≈ 0 for a node with the same model).
+std::vector<Message> restingStates(const RobotModel& model, int count) {
+  Dynamics dyn(model);
   JointVector q(7), g;
   q << 0.2, 0.5, -0.3, -1.2, 0.4, 0.7, 0.1;
   dyn.updateKinematics(q);
   dyn.gravity(g);
   std::vector<Message> msgs;
-  for (int i = 0; i < 400; ++i) {
+  for (int i = 0; i < count; ++i) {
     Message m;
     m.t = 0.001 * i;
     for (int j = 0; j < 7; ++j) {
@@ -409,6 +402,20 @@ TEST_F(RosNode, CalibrationParameterCorrectsTheEstimate) {
     }
     msgs.push_back(m);
   }
+  return msgs;
+}
+
+TEST_F(RosNode, CalibrationParameterCorrectsTheEstimate) {
+  Calibration c;
+  c.robot = model_.name();
+  c.joints = model_.dof();
+  c.estimator = "momentum";
+  c.parameters = Eigen::VectorXd::Zero(Calibration::parameterCount(model_.dof()));
+  c.parameters[Calibration::kPerLink * model_.dof()] = 3.0;  // joint 1's offset
+  const std::string file = kWork + "/offset.calibration.json";
+  c.save(file);
+  // The arm held still, the torque sensors reading the model's gravity: uncorrected τ_ext ≈ 0.
+  const std::vector<Message> msgs = restingStates(model_, 400);
   auto node = rostest::launchNode(
       "iiwa14.launch",
       {"node_name:=proprio_cal", "joint_states:=/cal/joint_states", "calibration:=" + file},
@@ -438,23 +445,7 @@ TEST_F(RosNode, TakesTheRobotFromARobotDescriptionParameter) {
                "</geometry></collision>");
   ros::param::set("/test_description", urdf);
   ros::param::set("/proprio_rd/robot_description_param", std::string("/test_description"));
-  Dynamics dyn(model_);
-  JointVector q(7), g;
-  q << 0.2, 0.5, -0.3, -1.2, 0.4, 0.7, 0.1;
-  dyn.updateKinematics(q);
-  dyn.gravity(g);
-  std::vector<Message> msgs;
-  for (int i = 0; i < 300; ++i) {
-    Message m;
-    m.t = 0.001 * i;
-    for (int j = 0; j < 7; ++j) {
-      m.names.push_back("iiwa_joint_" + std::to_string(j + 1));
-      m.position.push_back(q[j]);
-      m.velocity.push_back(0.0);
-      m.effort.push_back(g[j]);
-    }
-    msgs.push_back(m);
-  }
+  const std::vector<Message> msgs = restingStates(model_, 300);
   auto node = rostest::launchNode("iiwa14.launch",
                                   {"node_name:=proprio_rd", "joint_states:=/rd/joint_states"},
                                   kWork + "/node_rd.log");
