@@ -12,6 +12,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "proprio/error.h"
 
@@ -360,6 +361,79 @@ bool fixPrismaticJoints(XMLElement* robot, std::vector<std::string>& notes) {
   return changed;
 }
 
+// --- The arm's chain ---------------------------------------------------------------------------
+
+bool isFixed(const XMLElement* joint) {
+  const char* type = joint->Attribute("type");
+  return type && std::strcmp(type, "fixed") == 0;
+}
+
+std::string nameOf(const XMLElement* e) { return e->Attribute("name") ? e->Attribute("name") : ""; }
+
+std::string linkOf(const XMLElement* joint, const char* end) {
+  const XMLElement* e = joint->FirstChildElement(end);
+  return e && e->Attribute("link") ? e->Attribute("link") : "";
+}
+
+// The joints below each link, in the file's order.
+using JointTree = std::map<std::string, std::vector<XMLElement*>>;
+
+// How many moving joints the longest way down from `link` passes (a cycle counts no further).
+int movingDepth(const JointTree& below, const std::string& link, std::set<std::string>& seen) {
+  const auto it = below.find(link);
+  if (it == below.end() || !seen.insert(link).second) return 0;
+  int best = 0;
+  for (const XMLElement* j : it->second)
+    best = std::max(best, (isFixed(j) ? 0 : 1) + movingDepth(below, linkOf(j, "child"), seen));
+  seen.erase(link);
+  return best;
+}
+
+// The arm is the chain of most moving joints from the root; it ends where two moving ways below
+// a link are as long (a gripper's two fingers). A moving joint off it (the fingers, a side
+// branch) or one that mimics another is held fixed at 0.
+bool fixJointsOffTheChain(XMLElement* robot, std::vector<std::string>& notes) {
+  JointTree below;
+  std::set<std::string> children;
+  for (XMLElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    below[linkOf(j, "parent")].push_back(j);
+    children.insert(linkOf(j, "child"));
+  }
+  std::string link;  // the root: the first link that is no joint's child
+  for (const XMLElement* l = robot->FirstChildElement("link"); l && link.empty();
+       l = l->NextSiblingElement("link"))
+    if (!children.count(nameOf(l))) link = nameOf(l);
+  bool changed = false;
+  for (XMLElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint"))
+    if (!isFixed(j) && j->FirstChildElement("mimic")) {
+      j->SetAttribute("type", "fixed");
+      notes.push_back("joint '" + nameOf(j) + "': mimics another, held fixed at 0");
+      changed = true;
+    }
+  std::set<const XMLElement*> chain;
+  for (std::set<std::string> seen; below.count(link) && seen.insert(link).second;) {
+    XMLElement* next = nullptr;
+    int best = -1, ties = 0;
+    for (XMLElement* j : below.at(link)) {
+      std::set<std::string> path;
+      const int d = (isFixed(j) ? 0 : 1) + movingDepth(below, linkOf(j, "child"), path);
+      ties = d == best ? ties + 1 : d > best ? 0 : ties;
+      if (d > best) std::tie(best, next) = std::make_pair(d, j);
+    }
+    if (ties > 0 && best > 0) break;  // two ways as long: the arm ends here
+    chain.insert(next);
+    link = linkOf(next, "child");
+  }
+  for (XMLElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    if (isFixed(j) || chain.count(j)) continue;
+    j->SetAttribute("type", "fixed");
+    notes.push_back("joint '" + nameOf(j) + "': off the arm's chain (a branch at link '" +
+                    linkOf(j, "parent") + "'), held fixed at 0");
+    changed = true;
+  }
+  return changed;
+}
+
 }  // namespace
 
 PreparedUrdf prepareUrdf(const fs::path& file) {
@@ -375,6 +449,7 @@ PreparedUrdf prepareUrdf(const fs::path& file) {
   PreparedUrdf out;
   out.limits = readLimits(src, robot);
   bool changed = fixPrismaticJoints(robot, out.notes);
+  changed = fixJointsOffTheChain(robot, out.notes) || changed;
   const LinkContext ctx = linkContext(src, robot);
   for (XMLElement* link = robot->FirstChildElement("link"); link;
        link = link->NextSiblingElement("link"))

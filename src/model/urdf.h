@@ -4,7 +4,8 @@
 // use — a mesh, a box — replaced by a capsule (a cylinder and two spheres, as proprio's own
 // URDFs write one): fitted to the mesh's vertices where its STL file is found, along the link's
 // segment where it is not. A moving link without collision geometry gets the segment's capsule,
-// and a prismatic joint (a hand's fingers) is held fixed at 0. Each change is said in `notes`.
+// a prismatic joint (a hand's fingers) is held fixed at 0, and so is a moving joint off the
+// arm's chain (the chain of most moving joints from the root). Each change is said in `notes`.
 // Not installed.
 #pragma once
 

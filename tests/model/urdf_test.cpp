@@ -235,6 +235,46 @@ TEST_F(Urdf, APrismaticFingerIsHeldFixedWithItsMass) {
   EXPECT_EQ(a.bias(), b.bias());
 }
 
+// Revolute joints off the arm's chain (a gripper's two fingers on the last link, a camera's pan
+// joint beside the arm on link 1, which mimics joint 1) are held at 0: the arm is the chain of
+// most moving joints, ending where two ways are as long.
+TEST_F(Urdf, RevoluteJointsOffTheChainAreHeldFixed) {
+  auto branched = [](const std::string& type) {
+    std::string text = meshyUrdf();
+    std::string extra;
+    for (const auto& [joint, parent] :
+         {std::pair<std::string, std::string>{"pan", "l1"}, {"finger_a", "l3"}, {"finger_b", "l3"}})
+      extra += "<joint name=\"" + joint + "\" type=\"" + type + "\"><parent link=\"" + parent +
+               "\"/><child link=\"" + joint +
+               "_link\"/><origin xyz=\"0.05 0 0.1\"/>"
+               "<axis xyz=\"1 0 0\"/><limit effort=\"5\" velocity=\"1\" lower=\"-1\" "
+               "upper=\"1\"/>" +
+               (joint == "pan" ? "<mimic joint=\"j1\"/>" : "") + "</joint><link name=\"" + joint +
+               "_link\">" + kInertial + "</link>";
+    return text.insert(text.find("</robot>"), extra);
+  };
+  write(branched("revolute"));
+  const RobotModel arm = RobotModel::load(urdf_.string());
+  const fs::path fixed = root_ / "meshy_description" / "urdf" / "fixed.urdf";
+  std::ofstream(fixed) << branched("fixed");
+  const RobotModel welded = RobotModel::load(fixed.string());
+  ASSERT_EQ(arm.dof(), 3);
+  EXPECT_EQ(arm.jointNames(), welded.jointNames());
+  int off = 0;
+  for (const auto& note : arm.notes()) off += note.find("off the arm's chain") != std::string::npos;
+  EXPECT_EQ(off, 2);
+  EXPECT_NE(arm.notes()[0].find("joint 'pan': mimics another, held fixed at 0"), std::string::npos)
+      << arm.notes()[0];
+  Dynamics a(arm), b(welded);
+  JointVector q(3), dq(3);
+  q << -0.4, 0.9, 0.2;
+  dq << 0.1, -0.3, 0.6;
+  a.update(q, dq);
+  b.update(q, dq);
+  EXPECT_EQ(a.massMatrix(), b.massMatrix());
+  EXPECT_EQ(a.bias(), b.bias());
+}
+
 TEST_F(Urdf, BadNumbersAndBadXmlAreNamedWithTheirLine) {
   std::string text = meshyUrdf();
   text.replace(text.find("velocity=\"2\""), 12, "velocity=\"fast\"");
