@@ -378,15 +378,20 @@ std::string linkOf(const XMLElement* joint, const char* end) {
 // The joints below each link, in the file's order.
 using JointTree = std::map<std::string, std::vector<XMLElement*>>;
 
-// How many moving joints the longest way down from `link` passes (a cycle counts no further).
-int movingDepth(const JointTree& below, const std::string& link, std::set<std::string>& seen) {
+// How many moving joints the longest way down from `link` passes, each link's counted once
+// (`memo`); a way back to a link on the way (a cycle), or one deeper than kMaxDepth links,
+// counts no further (MuJoCo refuses such a file after).
+int movingDepth(const JointTree& below, const std::string& link, std::map<std::string, int>& memo,
+                std::set<std::string>& way) {
+  constexpr size_t kMaxDepth = 1000;
+  if (const auto m = memo.find(link); m != memo.end()) return m->second;
   const auto it = below.find(link);
-  if (it == below.end() || !seen.insert(link).second) return 0;
+  if (it == below.end() || way.size() >= kMaxDepth || !way.insert(link).second) return 0;
   int best = 0;
   for (const XMLElement* j : it->second)
-    best = std::max(best, (isFixed(j) ? 0 : 1) + movingDepth(below, linkOf(j, "child"), seen));
-  seen.erase(link);
-  return best;
+    best = std::max(best, (isFixed(j) ? 0 : 1) + movingDepth(below, linkOf(j, "child"), memo, way));
+  way.erase(link);
+  return memo[link] = best;
 }
 
 // The arm is the chain of most moving joints from the root; it ends where two moving ways below
@@ -411,12 +416,13 @@ bool fixJointsOffTheChain(XMLElement* robot, std::vector<std::string>& notes) {
       changed = true;
     }
   std::set<const XMLElement*> chain;
+  std::map<std::string, int> memo;
   for (std::set<std::string> seen; below.count(link) && seen.insert(link).second;) {
     XMLElement* next = nullptr;
     int best = -1, ties = 0;
     for (XMLElement* j : below.at(link)) {
-      std::set<std::string> path;
-      const int d = (isFixed(j) ? 0 : 1) + movingDepth(below, linkOf(j, "child"), path);
+      std::set<std::string> way;
+      const int d = (isFixed(j) ? 0 : 1) + movingDepth(below, linkOf(j, "child"), memo, way);
       ties = d == best ? ties + 1 : d > best ? 0 : ties;
       if (d > best) std::tie(best, next) = std::make_pair(d, j);
     }
