@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <regex>
 #include <vector>
@@ -293,6 +294,43 @@ TEST_F(Urdf, BadNumbersAndBadXmlAreNamedWithTheirLine) {
   const std::string xml = test::errorOf([&] { RobotModel::load(urdf_.string()); });
   EXPECT_NE(xml.find("meshy.urdf:"), std::string::npos) << xml;
   EXPECT_NE(xml.find("malformed XML"), std::string::npos) << xml;
+}
+
+// A file proprio rewrites (here the Gen3's with one visual mesh added) keeps every number of the
+// file it came from: the same dynamics and geometry, bit for bit, as the file loaded as it is.
+TEST(UrdfRewritten, KeepsTheFilesNumbersExactly) {
+  const std::string gen3 = test::dataFile("gen3/gen3.urdf");
+  std::ifstream in(gen3);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t link3 = text.find("<link name=\"link3\">");
+  ASSERT_NE(link3, std::string::npos);
+  text.insert(text.find('>', link3) + 1,
+              "<visual><geometry><mesh filename=\"package://kortex_description/l3.dae\"/>"
+              "</geometry></visual>");
+  const fs::path copy =
+      fs::temp_directory_path() / ("proprio_gen3_visual_" + std::to_string(::getpid()) + ".urdf");
+  std::ofstream(copy) << text;
+  const RobotModel rewritten = RobotModel::load(copy.string());
+  const RobotModel original = RobotModel::load(gen3);
+  fs::remove(copy);
+  EXPECT_TRUE(rewritten.notes().empty());  // a visual dropped is no change to what proprio uses
+  const mjModel* a = rewritten.mj();
+  const mjModel* b = original.mj();
+  ASSERT_EQ(a->ngeom, b->ngeom);
+  for (int i = 0; i < 3 * a->ngeom; ++i) {
+    EXPECT_EQ(a->geom_pos[i], b->geom_pos[i]);
+    EXPECT_EQ(a->geom_size[i], b->geom_size[i]);
+  }
+  Dynamics da(rewritten), db(original);
+  JointVector q(7), dq(7);
+  q << 0.3, -0.5, 1.2, -1.1, 0.4, 0.9, -0.2;
+  dq << 0.2, 0.1, -0.3, 0.4, -0.5, 0.6, 0.7;
+  da.update(q, dq);
+  db.update(q, dq);
+  EXPECT_EQ(da.massMatrix(), db.massMatrix());
+  EXPECT_EQ(da.bias(), db.bias());
+  EXPECT_EQ(rewritten.velocityLimit(), original.velocityLimit());
+  EXPECT_EQ(rewritten.torqueLimit(), original.torqueLimit());
 }
 
 // The built-in robots' URDFs hold capsules already: proprio loads them as they are.
