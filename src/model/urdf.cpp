@@ -124,12 +124,13 @@ fs::path findMesh(const std::string& uri, const fs::path& urdf_dir) {
       if (!dir.empty()) roots.emplace_back(dir);
   }
   for (fs::path d = fs::absolute(urdf_dir, ec); !d.empty(); d = d.parent_path()) {
-    if (d.filename() == package) roots.push_back(d.parent_path());
     roots.push_back(d);
     if (d == d.parent_path()) break;
   }
-  for (const fs::path& root : roots)
+  for (const fs::path& root : roots) {  // a directory holding the package, or the package itself
     if (found(root / package / inside)) return root / package / inside;
+    if (root.filename() == package && found(root / inside)) return root / inside;
+  }
   return {};
 }
 

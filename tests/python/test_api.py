@@ -15,7 +15,7 @@ def test_library_errors_carry_the_message():
     assert issubclass(proprio.Error, RuntimeError)
 
 
-def test_a_urdf_with_a_missing_mesh_loads_and_says_so(tmp_path):
+def test_a_urdf_with_a_missing_mesh_loads_and_says_so(tmp_path, monkeypatch):
     inertial = ('<inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" '
                 'iyz="0" izz="0.01"/></inertial>')
     (tmp_path / "arm.urdf").write_text(
@@ -28,6 +28,13 @@ def test_a_urdf_with_a_missing_mesh_loads_and_says_so(tmp_path):
     model = proprio.RobotModel.load(str(tmp_path / "arm.urdf"))
     assert model.dof == 1
     assert len(model.notes) == 1 and "l1.stl' not found" in model.notes[0]
+    # A package named in ROS_PACKAGE_PATH itself: its mesh is found (an empty STL: no vertices).
+    package = tmp_path / "ws" / "arm_description"
+    (package / "meshes").mkdir(parents=True)
+    (package / "meshes" / "l1.stl").write_bytes(b"\0" * 84)
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(package))
+    model = proprio.RobotModel.load(str(tmp_path / "arm.urdf"))
+    assert "does not read as an STL file" in model.notes[0]
     assert proprio.RobotModel.load("iiwa14").notes == []
 
 
