@@ -134,6 +134,25 @@ Spheres spheresOf(const RobotModel& m, int link) {
 
 bool near(const Vector3d& a, const Vector3d& b, double tol) { return (a - b).norm() < tol; }
 
+// The two models' M(q) and C q̇ + g at random states, bit for bit.
+void expectSameDynamics(const RobotModel& x, const RobotModel& y) {
+  ASSERT_EQ(x.dof(), y.dof());
+  Dynamics a(x), b(y);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  for (int i = 0; i < 20; ++i) {
+    JointVector q(x.dof()), dq(x.dof());
+    for (int j = 0; j < x.dof(); ++j) {
+      q[j] = u(rng);
+      dq[j] = u(rng);
+    }
+    a.update(q, dq);
+    b.update(q, dq);
+    EXPECT_EQ(a.massMatrix(), b.massMatrix());
+    EXPECT_EQ(a.bias(), b.bias());
+  }
+}
+
 TEST_F(Urdf, MeshesAndBoxesBecomeCapsulesAndMissingMeshesTheLinksSegment) {
   const RobotModel m = RobotModel::load(urdf_.string());
   ASSERT_EQ(m.dof(), 3);
@@ -188,20 +207,7 @@ TEST_F(Urdf, PreparedGeometryLeavesTheDynamicsAlone) {
   std::ofstream(bare) << bare_text;
   const RobotModel plain = RobotModel::load(bare.string());
   EXPECT_EQ(plain.notes().size(), 3u);  // each moving link: no geometry, the segment's capsule
-  Dynamics a(meshy), b(plain);
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> u(-1.5, 1.5);
-  for (int i = 0; i < 20; ++i) {
-    JointVector q(3), dq(3);
-    for (int j = 0; j < 3; ++j) {
-      q[j] = u(rng);
-      dq[j] = u(rng);
-    }
-    a.update(q, dq);
-    b.update(q, dq);
-    EXPECT_EQ(a.massMatrix(), b.massMatrix());
-    EXPECT_EQ(a.bias(), b.bias());
-  }
+  expectSameDynamics(meshy, plain);
 }
 
 // A hand's prismatic finger is held at 0 and moves with the last link, its mass with it: the arm
@@ -226,14 +232,7 @@ TEST_F(Urdf, APrismaticFingerIsHeldFixedWithItsMass) {
   ASSERT_EQ(hand.notes().size(), 4u);
   EXPECT_NE(hand.notes()[0].find("joint 'finger': prismatic, held fixed at 0"), std::string::npos)
       << hand.notes()[0];
-  Dynamics a(hand), b(welded);
-  JointVector q(3), dq(3);
-  q << 0.3, -0.7, 1.1;
-  dq << 0.5, 0.2, -0.4;
-  a.update(q, dq);
-  b.update(q, dq);
-  EXPECT_EQ(a.massMatrix(), b.massMatrix());
-  EXPECT_EQ(a.bias(), b.bias());
+  expectSameDynamics(hand, welded);
 }
 
 // Revolute joints off the arm's chain (a gripper's two fingers on the last link, a camera's pan
@@ -266,14 +265,7 @@ TEST_F(Urdf, RevoluteJointsOffTheChainAreHeldFixed) {
   EXPECT_EQ(off, 2);
   EXPECT_NE(arm.notes()[0].find("joint 'pan': mimics another, held fixed at 0"), std::string::npos)
       << arm.notes()[0];
-  Dynamics a(arm), b(welded);
-  JointVector q(3), dq(3);
-  q << -0.4, 0.9, 0.2;
-  dq << 0.1, -0.3, 0.6;
-  a.update(q, dq);
-  b.update(q, dq);
-  EXPECT_EQ(a.massMatrix(), b.massMatrix());
-  EXPECT_EQ(a.bias(), b.bias());
+  expectSameDynamics(arm, welded);
 }
 
 TEST_F(Urdf, BadNumbersAndBadXmlAreNamedWithTheirLine) {
@@ -321,14 +313,7 @@ TEST(UrdfRewritten, KeepsTheFilesNumbersExactly) {
     EXPECT_EQ(a->geom_pos[i], b->geom_pos[i]);
     EXPECT_EQ(a->geom_size[i], b->geom_size[i]);
   }
-  Dynamics da(rewritten), db(original);
-  JointVector q(7), dq(7);
-  q << 0.3, -0.5, 1.2, -1.1, 0.4, 0.9, -0.2;
-  dq << 0.2, 0.1, -0.3, 0.4, -0.5, 0.6, 0.7;
-  da.update(q, dq);
-  db.update(q, dq);
-  EXPECT_EQ(da.massMatrix(), db.massMatrix());
-  EXPECT_EQ(da.bias(), db.bias());
+  expectSameDynamics(rewritten, original);
   EXPECT_EQ(rewritten.velocityLimit(), original.velocityLimit());
   EXPECT_EQ(rewritten.torqueLimit(), original.torqueLimit());
 }
