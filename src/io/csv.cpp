@@ -44,16 +44,8 @@ const char* splitLine(std::string_view line, std::vector<std::string_view>& fiel
   fields.clear();
   scratch.clear();
   if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  if (line.find('"') == std::string_view::npos) {  // the common case: views into the line
-    size_t start = 0;
-    while (true) {
-      const size_t comma = line.find(',', start);
-      fields.push_back(trim(line.substr(start, comma == line.npos ? line.npos : comma - start)));
-      if (comma == std::string_view::npos) return nullptr;
-      start = comma + 1;
-    }
-  }
-  scratch.reserve(line.size());  // never outgrown, so views into it stay valid
+  // Quoted fields' text goes to scratch, never outgrowing this, so views into it stay valid.
+  if (line.find('"') != std::string_view::npos) scratch.reserve(line.size());
   size_t i = 0;
   while (true) {
     while (i < line.size() && isBlank(line[i])) ++i;

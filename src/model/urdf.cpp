@@ -242,16 +242,27 @@ struct LinkContext {
   std::set<std::string> moving;                 // the child links of non-fixed joints
 };
 
+// A joint's type, name and the link at its `end` ("parent", "child"); "" where absent.
+bool isFixed(const XMLElement* joint) {
+  const char* type = joint->Attribute("type");
+  return type && std::strcmp(type, "fixed") == 0;
+}
+
+std::string nameOf(const XMLElement* e) { return e->Attribute("name") ? e->Attribute("name") : ""; }
+
+std::string linkOf(const XMLElement* joint, const char* end) {
+  const XMLElement* e = joint->FirstChildElement(end);
+  return e && e->Attribute("link") ? e->Attribute("link") : "";
+}
+
 LinkContext linkContext(const Source& src, const XMLElement* robot) {
   LinkContext ctx{src, fs::path(src.file).parent_path(), {}, {}};
   for (const XMLElement* j = robot->FirstChildElement("joint"); j;
        j = j->NextSiblingElement("joint")) {
-    const XMLElement* parent = j->FirstChildElement("parent");
-    const XMLElement* child = j->FirstChildElement("child");
-    const char* type = j->Attribute("type");
-    if (!parent || !child || !parent->Attribute("link") || !child->Attribute("link")) continue;
-    ctx.segment_end.emplace(parent->Attribute("link"), originOf(src, j).p);
-    if (!type || std::strcmp(type, "fixed") != 0) ctx.moving.insert(child->Attribute("link"));
+    const std::string parent = linkOf(j, "parent"), child = linkOf(j, "child");
+    if (parent.empty() || child.empty()) continue;
+    ctx.segment_end.emplace(parent, originOf(src, j).p);
+    if (!isFixed(j)) ctx.moving.insert(child);
   }
   return ctx;
 }
@@ -347,33 +358,29 @@ bool prepareLink(tinyxml2::XMLDocument& doc, XMLElement* link, const LinkContext
   return changed || !capsules.empty();
 }
 
-// A prismatic joint (a gripper's fingers) as a fixed one at its zero: proprio's arms are chains
-// of revolute joints, and a hand's fingers move with the last link (MuJoCo fuses them into it).
-bool fixPrismaticJoints(XMLElement* robot, std::vector<std::string>& notes) {
+// --- The arm's chain ---------------------------------------------------------------------------
+
+// A joint made fixed at its zero (its link moves with its parent; MuJoCo fuses the two), said.
+void holdFixed(XMLElement* joint, const std::string& why, std::vector<std::string>& notes) {
+  joint->SetAttribute("type", "fixed");
+  notes.push_back("joint '" + nameOf(joint) + "': " + why);
+}
+
+// The joints that do not move on their own: a prismatic one (a gripper's fingers; proprio's
+// arms are chains of revolute joints) and one that mimics another.
+bool holdDependentJoints(XMLElement* robot, std::vector<std::string>& notes) {
   bool changed = false;
   for (XMLElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
     const char* type = j->Attribute("type");
-    if (!type || std::strcmp(type, "prismatic") != 0) continue;
-    j->SetAttribute("type", "fixed");
-    notes.push_back("joint '" + std::string(j->Attribute("name") ? j->Attribute("name") : "") +
-                    "': prismatic, held fixed at 0 (its link moves with its parent)");
+    const bool prismatic = type && std::strcmp(type, "prismatic") == 0;
+    if (isFixed(j) || (!prismatic && !j->FirstChildElement("mimic"))) continue;
+    holdFixed(j,
+              prismatic ? "prismatic, held fixed at 0 (its link moves with its parent)"
+                        : "mimics another, held fixed at 0",
+              notes);
     changed = true;
   }
   return changed;
-}
-
-// --- The arm's chain ---------------------------------------------------------------------------
-
-bool isFixed(const XMLElement* joint) {
-  const char* type = joint->Attribute("type");
-  return type && std::strcmp(type, "fixed") == 0;
-}
-
-std::string nameOf(const XMLElement* e) { return e->Attribute("name") ? e->Attribute("name") : ""; }
-
-std::string linkOf(const XMLElement* joint, const char* end) {
-  const XMLElement* e = joint->FirstChildElement(end);
-  return e && e->Attribute("link") ? e->Attribute("link") : "";
 }
 
 // The joints below each link, in the file's order.
@@ -397,7 +404,7 @@ int movingDepth(const JointTree& below, const std::string& link, std::map<std::s
 
 // The arm is the chain of most moving joints from the root; it ends where two moving ways below
 // a link are as long (a gripper's two fingers). A moving joint off it (the fingers, a side
-// branch) or one that mimics another is held fixed at 0.
+// branch) is held fixed at 0.
 bool fixJointsOffTheChain(XMLElement* robot, std::vector<std::string>& notes) {
   JointTree below;
   std::set<std::string> children;
@@ -409,13 +416,6 @@ bool fixJointsOffTheChain(XMLElement* robot, std::vector<std::string>& notes) {
   for (const XMLElement* l = robot->FirstChildElement("link"); l && link.empty();
        l = l->NextSiblingElement("link"))
     if (!children.count(nameOf(l))) link = nameOf(l);
-  bool changed = false;
-  for (XMLElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint"))
-    if (!isFixed(j) && j->FirstChildElement("mimic")) {
-      j->SetAttribute("type", "fixed");
-      notes.push_back("joint '" + nameOf(j) + "': mimics another, held fixed at 0");
-      changed = true;
-    }
   std::set<const XMLElement*> chain;
   std::map<std::string, int> memo;
   for (std::set<std::string> seen; below.count(link) && seen.insert(link).second;) {
@@ -431,11 +431,12 @@ bool fixJointsOffTheChain(XMLElement* robot, std::vector<std::string>& notes) {
     chain.insert(next);
     link = linkOf(next, "child");
   }
+  bool changed = false;
   for (XMLElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
     if (isFixed(j) || chain.count(j)) continue;
-    j->SetAttribute("type", "fixed");
-    notes.push_back("joint '" + nameOf(j) + "': off the arm's chain (a branch at link '" +
-                    linkOf(j, "parent") + "'), held fixed at 0");
+    holdFixed(
+        j, "off the arm's chain (a branch at link '" + linkOf(j, "parent") + "'), held fixed at 0",
+        notes);
     changed = true;
   }
   return changed;
@@ -455,7 +456,7 @@ PreparedUrdf prepareUrdf(const fs::path& file) {
   if (!robot) throw Error(src.file + ": no <robot> element (not a URDF)");
   PreparedUrdf out;
   out.limits = readLimits(src, robot);
-  bool changed = fixPrismaticJoints(robot, out.notes);
+  bool changed = holdDependentJoints(robot, out.notes);
   changed = fixJointsOffTheChain(robot, out.notes) || changed;
   const LinkContext ctx = linkContext(src, robot);
   for (XMLElement* link = robot->FirstChildElement("link"); link;
