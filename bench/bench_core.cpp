@@ -7,6 +7,7 @@
 #include "proprio/learned.h"
 #include "proprio/localization.h"
 #include "proprio/monitor.h"
+#include "proprio/pipeline.h"
 #include "proprio/reaction.h"
 #include "proprio/synthetic.h"
 
@@ -123,6 +124,31 @@ BENCHMARK(BM_MonitorUpdate)
     ->Args({static_cast<int>(EstimatorKind::kRobot), 1})
     ->Args({static_cast<int>(EstimatorKind::kMomentum), 2})
     ->Args({static_cast<int>(EstimatorKind::kRobot), 2});
+
+// One CollisionPipeline::update (momentum observer, fixed thresholds) over the synthetic
+// sequence, whose pushes the localizer estimates at start, every 50 ms and at the end: range 0
+// the monitor alone through the pipeline (localization off), 1 with the surface localizer, 2
+// with the localizer and a reflex reaction. Beside BM_MonitorUpdate, what the chain adds.
+void BM_PipelineUpdate(benchmark::State& state) {
+  PipelineOptions o;
+  o.localization = state.range(0) == 0 ? PipelineLocalization::kOff : PipelineLocalization::kOn;
+  o.react = state.range(0) == 2;
+  o.reaction.strategy = ReactionStrategy::kReflex;
+  CollisionPipeline pipeline(iiwa(), o);
+  const auto& s = sequence().samples;
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(pipeline.update(s[i]).monitor);
+    if (++i == s.size()) {
+      i = 0;
+      pipeline.reset();
+    }
+  }
+  state.SetLabel(state.range(0) == 0   ? "monitor only"
+                 : state.range(0) == 1 ? "with the surface localizer"
+                                       : "with the localizer and a reflex");
+}
+BENCHMARK(BM_PipelineUpdate)->Arg(0)->Arg(1)->Arg(2);
 
 // One Reaction::update after the monitor's, over a cycle of 1000 samples with a 300-sample
 // collision (started, ongoing, ended, held, recovering), for each strategy.

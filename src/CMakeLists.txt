@@ -3,6 +3,7 @@
 #                          recordings, live input                 Eigen, MuJoCo, nlohmann-json
 #   proprio::localization  the localizers and the event localizer  + NLopt
 #   proprio::learned       the learned models in the stream         + OpenCV ml/core
+#   proprio::pipeline      the streaming chain of them all (CollisionPipeline)
 #   proprio::sim           the MuJoCo simulator, the synthetic sequence
 #   proprio::train         learning, calibration fit, evaluation, the HTML report
 #   proprio::proprio       all of them
@@ -70,6 +71,9 @@ target_include_directories(proprio_learned SYSTEM PRIVATE ${PROPRIO_OPENCV_INCLU
 target_link_libraries(proprio_learned PUBLIC proprio_localization
   PRIVATE nlohmann_json::nlohmann_json ${PROPRIO_OPENCV_ML} ${PROPRIO_OPENCV_CORE})
 
+proprio_library(pipeline pipeline/pipeline.cpp)
+target_link_libraries(proprio_pipeline PUBLIC proprio_learned)
+
 proprio_library(sim sim/planner.cpp sim/simulator.cpp sim/options.cpp sim/randomize.cpp
                 synthetic/synthetic.cpp)
 target_link_libraries(proprio_sim PUBLIC proprio_core PRIVATE mujoco::mujoco)
@@ -91,13 +95,13 @@ proprio_library(train
   report/events_file.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/report/page.cpp)
 target_include_directories(proprio_train SYSTEM PRIVATE ${PROPRIO_OPENCV_INCLUDE})
-target_link_libraries(proprio_train PUBLIC proprio_learned proprio_sim
+target_link_libraries(proprio_train PUBLIC proprio_pipeline proprio_sim
   PRIVATE mujoco::mujoco nlohmann_json::nlohmann_json ${PROPRIO_OPENCV_ML} ${PROPRIO_OPENCV_CORE})
 
 add_library(proprio_all INTERFACE)
 add_library(proprio::proprio ALIAS proprio_all)
 set_target_properties(proprio_all PROPERTIES EXPORT_NAME proprio)
 target_link_libraries(proprio_all INTERFACE proprio_core proprio_localization proprio_learned
-                                            proprio_sim proprio_train)
-set(PROPRIO_LIBRARIES proprio_core proprio_localization proprio_learned proprio_sim proprio_train
-    proprio_all PARENT_SCOPE)
+                                            proprio_pipeline proprio_sim proprio_train)
+set(PROPRIO_LIBRARIES proprio_core proprio_localization proprio_learned proprio_pipeline
+    proprio_sim proprio_train proprio_all PARENT_SCOPE)

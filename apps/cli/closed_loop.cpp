@@ -14,57 +14,54 @@
 
 namespace proprio::cli {
 
-ClosedLoop::ClosedLoop(const RobotModel& model, const ReactionOptions& r, const MonitorOptions& m,
-                       bool classify)
-    : monitor(model, m), reaction(model, r) {
-  if (!classify) return;
-  const std::string dir = LearnedModels::defaultDirectory(model);
-  if (!dir.empty()) {
-    learned = std::make_unique<LearnedModels>(model, dir);
-    if (learned->estimator() != toString(m.estimator))
-      throw Error("--classes: the models in " + dir + " were trained on the " +
-                  learned->estimator() + " estimate, not " + toString(m.estimator));
-  }
-  if (learned && learned->classifiesHardness()) return;
-  // No hardness model (the Panda, a URDF robot): the rise gives each event's hardness.
-  EventLocalizerOptions eo;
-  eo.rise.observer_gain = observerLagGain(monitor.options());
-  rise = std::make_unique<EventLocalizer>(model, monitor.options().detector.thresholds, eo);
-  classes = EventClassTracker(eo.rise, true);
+namespace {
+
+// The pipeline of the closed loop: with classes, the robot's shipped learned models (which must
+// have been trained on this estimator) and, where they give no hardness, the event's rise.
+PipelineOptions loopOptions(const RobotModel& model, const ReactionOptions& r,
+                            const MonitorOptions& m, bool classify) {
+  PipelineOptions o;
+  o.monitor = m;
+  o.react = true;
+  o.reaction = r;
+  o.localization = classify ? PipelineLocalization::kForHardness : PipelineLocalization::kOff;
+  if (classify) o.learned_models = LearnedModels::defaultDirectory(model);
+  return o;
 }
 
-void ClosedLoop::classified() {
-  reaction.classify(classes.id(), classes.classes());
-  const char* h = classes.classes().hardness;
-  if (h) hardness[classes.id()] = h[0];
+// A model set that does not fit is refused naming the flag that asked for it.
+CollisionPipeline makePipeline(const RobotModel& model, const ReactionOptions& r,
+                               const MonitorOptions& m, bool classify) {
+  try {
+    return CollisionPipeline(model, loopOptions(model, r, m, classify));
+  } catch (const Error& e) {
+    if (!classify) throw;
+    throw Error(std::string("--classes: ") + e.what());
+  }
 }
+
+}  // namespace
+
+ClosedLoop::ClosedLoop(const RobotModel& model, const ReactionOptions& r, const MonitorOptions& m,
+                       bool classify)
+    : pipeline(makePipeline(model, r, m, classify)) {}
 
 void ClosedLoop::attach(SimulationOptions& o) {
   o.react = [this](const Sample& s, const JointVector& q_cmd) -> const ReactionCommand* {
-    const MonitorOutput& out = monitor.update(s);
-    if (learned) {
-      const LearnedOutput& lo = learned->update(s, out);
-      if (lo.classified) {
-        classes.learned(lo.classified_event, {lo.hardness, lo.motion, lo.intent});
-        classified();
-        if (lo.intent && std::string_view(lo.intent) == "intended")
-          intended_event = lo.classified_event;
-      }
-    }
-    if (rise) {
-      rise->update(s, out);
-      if (out.event && classes.rise(out.event->id, rise->rise())) classified();
-    }
+    const PipelineOutput& p = pipeline.update(s, &q_cmd);
+    const MonitorOutput& out = *p.monitor;
+    if (p.learned && p.learned->classified && p.learned->intent &&
+        std::string_view(p.learned->intent) == "intended")
+      intended_event = p.learned->classified_event;
+    if (p.classified && p.classes->hardness) hardness[p.classes_event] = p.classes->hardness[0];
     event.push_back(out.event ? out.event->id : 0);
     intended.push_back(
         out.detection.in_collision && out.event && out.event->id == intended_event ? 1 : 0);
-    const ReactionCommand& c = reaction.update(s, out, &q_cmd);
-    const bool acting = c.mode != ReactionCommand::Mode::kNominal;
-    monitor.setReacting(acting);
+    const ReactionCommand& c = *p.reaction;
     detected.push_back(out.detection.transition == Transition::kStarted ? 1 : 0);
-    active.push_back(acting ? 1 : 0);
-    started.push_back(acting && c.t_start != last_start ? 1 : 0);
-    if (acting) last_start = c.t_start;
+    active.push_back(p.reacting ? 1 : 0);
+    started.push_back(p.reacting && c.t_start != last_start ? 1 : 0);
+    if (p.reacting) last_start = c.t_start;
     return &c;
   };
 }

@@ -5,34 +5,25 @@
 #include <cmath>
 #include <iosfwd>
 #include <map>
-#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "proprio/event_localizer.h"
-#include "proprio/learned.h"
-#include "proprio/monitor.h"
-#include "proprio/reaction.h"
+#include "proprio/pipeline.h"
 #include "proprio/recording.h"
-#include "proprio/rise.h"
 #include "proprio/simulator.h"
 
 namespace proprio::cli {
 
-// The closed loop of `simulate --react` and `react-eval`: the monitor and the reaction run on
-// every output sample (with classes, the robot's shipped learned models classify each event for
-// the reaction's policy first and, where they give no hardness, the event's rise does, as in
-// the ROS node), and the reaction's command drives the simulated controller.
+// The closed loop of `simulate --react` and `react-eval`: the pipeline (monitor, reaction and,
+// with classes, the robot's shipped learned models and, where they give no hardness, the
+// event's rise) runs on every output sample, and the reaction's command drives the simulated
+// controller.
 struct ClosedLoop {
-  CollisionMonitor monitor;
-  Reaction reaction;
-  std::unique_ptr<LearnedModels> learned;  // null: no shipped set, or no classes
-  std::unique_ptr<EventLocalizer> rise;    // each event's rise, for its hardness (null: none)
-  EventClassTracker classes;               // the current event's classes, as told the reaction
-  std::vector<char> active;                // per sample: a reaction command was sent after it
-  std::vector<char> started;               // per sample: a reaction started here
-  std::vector<char> detected;              // per sample: an event was announced here
+  CollisionPipeline pipeline;
+  std::vector<char> active;      // per sample: a reaction command was sent after it
+  std::vector<char> started;     // per sample: a reaction started here
+  std::vector<char> detected;    // per sample: an event was announced here
   std::vector<char> intended;    // per sample: in an event the learned models called intended
   std::vector<int> event;        // per sample: the monitor's event over it (0: none)
   std::map<int, char> hardness;  // per event id: 'h' or 's' once classified
@@ -42,9 +33,6 @@ struct ClosedLoop {
              bool classify = false);
   /// Sets o.react to run this loop on every output sample of the simulation.
   void attach(SimulationOptions& o);
-
- private:
-  void classified();  // tells the reaction the current event's classes, and keeps its hardness
 };
 
 // One true contact of a closed-loop run, as react-eval measures it.

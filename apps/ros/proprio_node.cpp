@@ -2,8 +2,8 @@
 // effort = measured joint torque; optionally a second JointState whose effort is the robot's own
 // external-torque estimate); out: ~state per accepted sample, ~events (start, updates, end),
 // ~wrench, ~contact_point and ~marker at each contact estimate. Parameters: config/*.yaml.
-// Everything that decides anything lives in the core (LiveInput, CollisionMonitor,
-// EventLocalizer); this file copies message fields in and out.
+// Everything that decides anything lives in the library (LiveInput, CollisionPipeline); this
+// file reads parameters and copies message fields in and out.
 #include <geometry_msgs/PointStamped.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <proprio_msgs/CollisionEvent.h>
@@ -26,12 +26,9 @@
 #include <vector>
 
 #include "proprio/error.h"
-#include "proprio/event_localizer.h"
 #include "proprio/events_json.h"
-#include "proprio/learned.h"
 #include "proprio/live_input.h"
-#include "proprio/monitor.h"
-#include "proprio/reaction.h"
+#include "proprio/pipeline.h"
 
 namespace {
 
@@ -67,7 +64,7 @@ proprio::EstimatorKind estimatorKind(const std::string& s) {
 // The robot: ~robot_description_param names a parameter holding a URDF's text (ROS's
 // robot_description; resolved in the node's namespace), which wins over ~robot (a built-in
 // name or a model file). The text is loaded as a file of that name would be; its package://
-// meshes are found through ROS_PACKAGE_PATH (docs/models.md).
+// meshes are found through ROS_PACKAGE_PATH (docs/guide/models.md).
 proprio::RobotModel loadRobot(const ros::NodeHandle& nh, const ros::NodeHandle& pnh) {
   const std::string from = param<std::string>(pnh, "robot_description_param", "");
   if (from.empty()) return proprio::RobotModel::load(param<std::string>(pnh, "robot", "iiwa14"));
@@ -96,6 +93,76 @@ class CollisionNode {
     for (const auto& note : model_.notes())  // geometry proprio put in the URDF's place
       ROS_WARN("%s: %s", model_.path().c_str(), note.c_str());
     estimator_name_ = param<std::string>(pnh, "estimator", "momentum");
+    proprio::PipelineOptions po;
+    po.monitor = monitorOptions(pnh);
+    proprio::LiveInputOptions lo;
+    lo.joint_names = param<std::vector<std::string>>(pnh, "joint_names", {});
+    lo.gap_reset_s = param(pnh, "gap_reset", lo.gap_reset_s);
+    lo.external_max_age_s = param(pnh, "external_max_age", lo.external_max_age_s);
+    const std::string ext_topic = param<std::string>(pnh, "external_torque_topic", "");
+    lo.expect_external_torque = !ext_topic.empty();
+    input_ = std::make_unique<proprio::LiveInput>(model_, lo);
+    setUpLocalizer(pnh, po);
+    // Learned classes of each event (hard/soft, static/dynamic, accidental/intended), from the
+    // robot's shipped models unless ~learned_models names another set ("none": off); a set
+    // trained on another estimator is left out (said below).
+    std::string learned_dir = param<std::string>(pnh, "learned_models", "default");
+    if (learned_dir == "default") learned_dir = proprio::LearnedModels::defaultDirectory(model_);
+    if (learned_dir != "none") po.learned_models = learned_dir;
+    po.learned.class_horizon_s = param(pnh, "class_horizon", po.learned.class_horizon_s);
+    po.learned_must_match = false;
+    setUpReaction(pnh, po);
+    pipeline_ = std::make_unique<proprio::CollisionPipeline>(model_, po);
+    for (const auto& note : pipeline_->notes()) ROS_WARN("proprio: %s", note.c_str());
+    if (pipeline_->learned())
+      ROS_INFO("proprio: learned models: %s", pipeline_->learned()->describe().c_str());
+    if (pipeline_->reaction()) {
+      const int n = model_.dof();
+      for (auto* v : {&reaction_msg_.position, &reaction_msg_.velocity, &reaction_msg_.effort,
+                      &reaction_msg_.damping})
+        v->resize(static_cast<size_t>(n));
+      ROS_INFO("proprio: reaction %s published on ~reaction",
+               proprio::toString(po.reaction.strategy));
+    }
+    frame_id_ = param<std::string>(pnh, "frame_id", "world");
+    marker_scale_ = param(pnh, "marker_scale", 0.005);
+
+    const int queue = param(pnh, "queue_size", 1000);
+    state_pub_ = pnh.advertise<proprio_msgs::CollisionState>("state", queue);
+    event_pub_ = pnh.advertise<proprio_msgs::CollisionEvent>("events", 100);
+    wrench_pub_ = pnh.advertise<geometry_msgs::WrenchStamped>("wrench", 100);
+    point_pub_ = pnh.advertise<geometry_msgs::PointStamped>("contact_point", 100);
+    marker_pub_ = pnh.advertise<visualization_msgs::Marker>("marker", 100);
+    if (pipeline_->reaction())
+      reaction_pub_ = pnh.advertise<proprio_msgs::ReactionCommand>("reaction", queue);
+    const std::string js_topic = param<std::string>(pnh, "joint_states_topic", "joint_states");
+    js_sub_ = nh.subscribe(js_topic, queue, &CollisionNode::onJointState, this,
+                           ros::TransportHints().tcpNoDelay());
+    if (!ext_topic.empty())
+      ext_sub_ = nh.subscribe(ext_topic, queue, &CollisionNode::onExternalTorque, this,
+                              ros::TransportHints().tcpNoDelay());
+    state_.tau_ext.resize(static_cast<size_t>(model_.dof()));
+    ROS_INFO("proprio: robot %s (%d joints), estimator %s, method %s; joint states on %s%s%s",
+             model_.name().c_str(), model_.dof(), estimator_name_.c_str(),
+             pipeline_->method().c_str(), js_sub_.getTopic().c_str(),
+             ext_topic.empty() ? "" : ", external torque on ", ext_topic.c_str());
+  }
+
+  ~CollisionNode() {
+    if (latencies_n_ == 0) return;
+    std::vector<float> v(latencies_.begin(),
+                         latencies_.begin() + std::min(latencies_n_, latencies_.size()));
+    std::sort(v.begin(), v.end());
+    ROS_INFO(
+        "proprio: %llu samples accepted; latency receive-to-publish median %.1f us, "
+        "p99 %.1f us, max %.1f us (last %zu)",
+        static_cast<unsigned long long>(input_->accepted()), v[v.size() / 2],
+        v[std::min(v.size() - 1, v.size() * 99 / 100)], v.back(), v.size());
+  }
+
+ private:
+  // The estimator, the thresholds and the calibration.
+  proprio::MonitorOptions monitorOptions(const ros::NodeHandle& pnh) const {
     proprio::MonitorOptions mo;
     mo.estimator = estimatorKind(estimator_name_);
     const std::vector<double> th = param<std::vector<double>>(pnh, "thresholds", {});
@@ -123,100 +190,35 @@ class CollisionNode {
         positiveParam(pnh, "adaptive_warmup", mo.detector.adaptive.warmup_s, true);
     const std::string calibration = param<std::string>(pnh, "calibration", "");
     if (!calibration.empty()) mo.calibration = proprio::Calibration::load(calibration, model_);
-    monitor_ = std::make_unique<proprio::CollisionMonitor>(model_, mo);
+    return mo;
+  }
 
-    proprio::LiveInputOptions lo;
-    lo.joint_names = param<std::vector<std::string>>(pnh, "joint_names", {});
-    lo.gap_reset_s = param(pnh, "gap_reset", lo.gap_reset_s);
-    lo.external_max_age_s = param(pnh, "external_max_age", lo.external_max_age_s);
-    const std::string ext_topic = param<std::string>(pnh, "external_torque_topic", "");
-    lo.expect_external_torque = !ext_topic.empty();
-    input_ = std::make_unique<proprio::LiveInput>(model_, lo);
-
+  // ~localizer (surface, paper or none) and its settings.
+  static void setUpLocalizer(const ros::NodeHandle& pnh, proprio::PipelineOptions& po) {
     const std::string loc = param<std::string>(pnh, "localizer", "surface");
-    proprio::RiseOptions rise_options;
-    if (loc != "none") {
-      if (loc != "surface" && loc != "paper")
-        throw proprio::Error("parameter ~localizer: '" + loc + "' is not surface, paper or none");
-      proprio::EventLocalizerOptions eo;
-      eo.method = loc == "paper" ? proprio::LocalizationMethod::kPaper
-                                 : proprio::LocalizationMethod::kSurface;
-      eo.period_s = param(pnh, "localize_period", eo.period_s);
-      eo.rise.window_s = positiveParam(pnh, "rise_window", eo.rise.window_s);
-      eo.average_s = positiveParam(pnh, "localize_average", eo.average_s, true);
-      eo.baseline.window_s = positiveParam(pnh, "localize_baseline", eo.baseline.window_s, true);
-      eo.localizer.min_joint_noise_nm =
-          positiveParam(pnh, "min_joint_noise", eo.localizer.min_joint_noise_nm, true);
-      eo.localizer.force_scale_n =
-          positiveParam(pnh, "force_scale", eo.localizer.force_scale_n, true);
-      eo.rise.observer_gain = proprio::observerLagGain(monitor_->options());
-      rise_options = eo.rise;
-      localizer_ = std::make_unique<proprio::EventLocalizer>(
-          model_, monitor_->options().detector.thresholds, eo);
+    if (loc == "none") {
+      po.localization = proprio::PipelineLocalization::kOff;
+      return;
     }
-    method_ = "threshold" + (loc == "none" ? std::string() : "+" + loc);
-    // Learned classes of each event (hard/soft, static/dynamic, accidental/intended), from the
-    // robot's shipped models unless ~learned_models names another set ("none": off).
-    std::string learned_dir = param<std::string>(pnh, "learned_models", "default");
-    if (learned_dir == "default") learned_dir = proprio::LearnedModels::defaultDirectory(model_);
-    if (!learned_dir.empty() && learned_dir != "none") {
-      proprio::LearnedOptions lo;
-      lo.class_horizon_s = param(pnh, "class_horizon", lo.class_horizon_s);
-      learned_ = std::make_unique<proprio::LearnedModels>(model_, learned_dir, lo);
-      if (learned_->estimator() != estimator_name_) {
-        ROS_WARN(
-            "proprio: learned models in %s were trained on the %s estimate, this node runs "
-            "%s: not used",
-            learned_dir.c_str(), learned_->estimator().c_str(), estimator_name_.c_str());
-        learned_.reset();
-      } else {
-        ROS_INFO("proprio: learned models: %s", learned_->describe().c_str());
-      }
-    }
-    // Without a learned hardness model, an event's hardness is its rise's (it needs the localizer).
-    classes_ = proprio::EventClassTracker(
-        rise_options, localizer_ && !(learned_ && learned_->classifiesHardness()));
-    setUpReaction(pnh);
-    frame_id_ = param<std::string>(pnh, "frame_id", "world");
-    marker_scale_ = param(pnh, "marker_scale", 0.005);
-
-    const int queue = param(pnh, "queue_size", 1000);
-    state_pub_ = pnh.advertise<proprio_msgs::CollisionState>("state", queue);
-    event_pub_ = pnh.advertise<proprio_msgs::CollisionEvent>("events", 100);
-    wrench_pub_ = pnh.advertise<geometry_msgs::WrenchStamped>("wrench", 100);
-    point_pub_ = pnh.advertise<geometry_msgs::PointStamped>("contact_point", 100);
-    marker_pub_ = pnh.advertise<visualization_msgs::Marker>("marker", 100);
-    if (reaction_) reaction_pub_ = pnh.advertise<proprio_msgs::ReactionCommand>("reaction", queue);
-    const std::string js_topic = param<std::string>(pnh, "joint_states_topic", "joint_states");
-    js_sub_ = nh.subscribe(js_topic, queue, &CollisionNode::onJointState, this,
-                           ros::TransportHints().tcpNoDelay());
-    if (!ext_topic.empty())
-      ext_sub_ = nh.subscribe(ext_topic, queue, &CollisionNode::onExternalTorque, this,
-                              ros::TransportHints().tcpNoDelay());
-    state_.tau_ext.resize(static_cast<size_t>(model_.dof()));
-    ROS_INFO("proprio: robot %s (%d joints), estimator %s, method %s; joint states on %s%s%s",
-             model_.name().c_str(), model_.dof(), estimator_name_.c_str(), method_.c_str(),
-             js_sub_.getTopic().c_str(), ext_topic.empty() ? "" : ", external torque on ",
-             ext_topic.c_str());
+    if (loc != "surface" && loc != "paper")
+      throw proprio::Error("parameter ~localizer: '" + loc + "' is not surface, paper or none");
+    proprio::EventLocalizerOptions& eo = po.localizer;
+    eo.method = loc == "paper" ? proprio::LocalizationMethod::kPaper
+                               : proprio::LocalizationMethod::kSurface;
+    eo.period_s = param(pnh, "localize_period", eo.period_s);
+    eo.rise.window_s = positiveParam(pnh, "rise_window", eo.rise.window_s);
+    eo.average_s = positiveParam(pnh, "localize_average", eo.average_s, true);
+    eo.baseline.window_s = positiveParam(pnh, "localize_baseline", eo.baseline.window_s, true);
+    eo.localizer.min_joint_noise_nm =
+        positiveParam(pnh, "min_joint_noise", eo.localizer.min_joint_noise_nm, true);
+    eo.localizer.force_scale_n =
+        positiveParam(pnh, "force_scale", eo.localizer.force_scale_n, true);
   }
 
-  ~CollisionNode() {
-    if (latencies_n_ == 0) return;
-    std::vector<float> v(latencies_.begin(),
-                         latencies_.begin() + std::min(latencies_n_, latencies_.size()));
-    std::sort(v.begin(), v.end());
-    ROS_INFO(
-        "proprio: %llu samples accepted; latency receive-to-publish median %.1f us, "
-        "p99 %.1f us, max %.1f us (last %zu)",
-        static_cast<unsigned long long>(input_->accepted()), v[v.size() / 2],
-        v[std::min(v.size() - 1, v.size() * 99 / 100)], v.back(), v.size());
-  }
-
- private:
   // ~reaction (a strategy, "none": off) and ~reaction_policy (rules on the learned classes).
-  void setUpReaction(const ros::NodeHandle& pnh) {
+  static void setUpReaction(const ros::NodeHandle& pnh, proprio::PipelineOptions& po) {
     const std::string strategy = param<std::string>(pnh, "reaction", "none");
-    proprio::ReactionOptions ro;
+    proprio::ReactionOptions& ro = po.reaction;
     try {
       ro.strategy = proprio::parseReactionStrategy(strategy);
       const auto rules = param<std::vector<std::string>>(pnh, "reaction_policy", {});
@@ -225,23 +227,15 @@ class CollisionNode {
     } catch (const proprio::Error& e) {
       throw proprio::Error(std::string("parameter ~reaction / ~reaction_policy: ") + e.what());
     }
-    if (ro.strategy == proprio::ReactionStrategy::kNone) return;
-    reaction_ = std::make_unique<proprio::Reaction>(model_, ro);
-    const int n = model_.dof();
-    for (auto* v : {&reaction_msg_.position, &reaction_msg_.velocity, &reaction_msg_.effort,
-                    &reaction_msg_.damping})
-      v->resize(static_cast<size_t>(n));
-    ROS_INFO("proprio: reaction %s published on ~reaction", strategy.c_str());
+    po.react = ro.strategy != proprio::ReactionStrategy::kNone;
   }
 
-  void publishReaction(const proprio::Sample& s, const proprio::MonitorOutput& out,
+  void publishReaction(const proprio::ReactionCommand& c, const proprio::MonitorOutput& out,
                        const ros::Time& stamp, Clock::time_point received) {
-    const proprio::ReactionCommand& c = reaction_->update(s, out);
-    monitor_->setReacting(c.mode != proprio::ReactionCommand::Mode::kNominal);
     auto& m = reaction_msg_;
     m.header.stamp = stamp;
     m.header.frame_id = frame_id_;
-    m.strategy = proprio::toString(reaction_->strategy());
+    m.strategy = proprio::toString(pipeline_->reaction()->strategy());
     m.state = proprio::toString(c.state);
     m.mode = proprio::toString(c.mode);
     m.blend = c.blend;
@@ -277,26 +271,10 @@ class CollisionNode {
         input_->jointState(stampOf(m->header), m->name, m->position, m->velocity, m->effort);
     logIssue(v, "joint states");
     if (!v.accept) return;
-    if (v.reset) {
-      monitor_->reset();
-      if (localizer_) localizer_->reset();
-      if (learned_) learned_->reset();
-      if (reaction_) reaction_->reset();
-    }
+    if (v.reset) pipeline_->reset();
     const proprio::Sample& s = input_->sample();
-    const proprio::MonitorOutput& out = monitor_->update(s);
-    // Every sample, quiet ones too: the localizer measures the noise, each event's baseline and
-    // the start of its rise on them.
-    const bool estimated = localizer_ && localizer_->update(s, out);
-    bool classified_now = false;
-    if (learned_) {
-      const proprio::LearnedOutput& lo = learned_->update(s, out);
-      if (lo.classified) {
-        classes_.learned(lo.classified_event, {lo.hardness, lo.motion, lo.intent});
-        tellReaction();
-        classified_now = true;
-      }
-    }
+    const proprio::PipelineOutput& p = pipeline_->update(s);
+    const proprio::MonitorOutput& out = *p.monitor;
     if (out.status != proprio::Status::kOk && out.status != proprio::Status::kWarmingUp) {
       if (!status_logged_[static_cast<size_t>(out.status)]) {
         status_logged_[static_cast<size_t>(out.status)] = true;
@@ -305,18 +283,8 @@ class CollisionNode {
       return;
     }
     const ros::Time stamp = m->header.stamp.isZero() ? ros::Time::now() : m->header.stamp;
-    if (out.status == proprio::Status::kOk && out.event != nullptr) {
-      // The rise's hardness once measured (never with a learned one, so that the published
-      // class and the reaction's do not change when the model's comes).
-      if (localizer_ && classes_.rise(out.event->id, localizer_->rise())) {
-        tellReaction();
-        classified_now = true;
-      }
-      const proprio::Transition tr = out.detection.transition;
-      if (tr != proprio::Transition::kNone || estimated || classified_now)
-        publishEvent(*out.event, tr, localizer_ ? &localizer_->estimate() : nullptr, s.t, stamp);
-    }
-    if (reaction_) publishReaction(s, out, stamp, received);
+    if (p.event_changed) publishEvent(*out.event, out.detection.transition, p, s.t, stamp);
+    if (p.reaction) publishReaction(*p.reaction, out, stamp, received);
     state_.header.stamp = stamp;
     state_.header.frame_id = frame_id_;
     state_.in_collision = out.detection.in_collision;
@@ -331,13 +299,9 @@ class CollisionNode {
     latencies_[latencies_n_++ % latencies_.size()] = us;
   }
 
-  // The reaction is told an event's classes each time they change.
-  void tellReaction() {
-    if (reaction_) reaction_->classify(classes_.id(), classes_.classes());
-  }
-
   void publishEvent(const proprio::Event& e, proprio::Transition tr,
-                    const proprio::ContactEstimate* est, double t_now, const ros::Time& stamp) {
+                    const proprio::PipelineOutput& p, double t_now, const ros::Time& stamp) {
+    const proprio::ContactEstimate* est = p.estimate;
     const bool located = est != nullptr && est->valid;
     proprio_msgs::CollisionEvent msg;
     msg.header.stamp = stamp;
@@ -373,23 +337,23 @@ class CollisionNode {
         msg.link_probabilities.assign(est->link_probability.begin(),
                                       est->link_probability.begin() + model_.dof());
     }
-    const double continuous_after = monitor_->options().detector.continuous_after_s;
+    const double continuous_after = pipeline_->monitor().options().detector.continuous_after_s;
     // As the JSON: "continuous" once longer than continuous_after, "single" once ended shorter,
     // "" (unknown) before.
     msg.duration = e.duration(t_now) > continuous_after ? "continuous"
                    : e.ongoing()                        ? ""
                                                         : "single";
-    const proprio::EventClasses* classes = classes_.id() == e.id ? &classes_.classes() : nullptr;
+    const proprio::EventClasses* classes = p.classes_event == e.id ? p.classes : nullptr;
     if (classes) {
       msg.hardness = classes->hardness ? classes->hardness : "";
       msg.hardness_from = classes->hardness && classes->hardness_from ? classes->hardness_from : "";
       msg.motion = classes->motion ? classes->motion : "";
       msg.intent = classes->intent ? classes->intent : "";
     }
-    msg.method = method_;
+    msg.method = pipeline_->method();
     msg.peak_ratio = e.peak_ratio;
     msg.peak_tau_ext.assign(e.peak_tau_ext.data(), e.peak_tau_ext.data() + model_.dof());
-    msg.json = proprio::eventToJson(e, model_.dof(), method_, estimator_name_, continuous_after,
+    msg.json = proprio::eventToJson(e, model_.dof(), msg.method, estimator_name_, continuous_after,
                                     t_now, located ? est : nullptr, classes);
     event_pub_.publish(msg);
     if (!located) return;
@@ -398,10 +362,10 @@ class CollisionNode {
     w.header = msg.header;
     w.wrench.force = msg.force;
     wrench_pub_.publish(w);
-    geometry_msgs::PointStamped p;
-    p.header = msg.header;
-    p.point = msg.point;
-    point_pub_.publish(p);
+    geometry_msgs::PointStamped pt;
+    pt.header = msg.header;
+    pt.point = msg.point;
+    point_pub_.publish(pt);
     visualization_msgs::Marker mk;
     mk.header = msg.header;
     mk.ns = "proprio_contact";
@@ -425,14 +389,10 @@ class CollisionNode {
   }
 
   proprio::RobotModel model_;
-  std::unique_ptr<proprio::CollisionMonitor> monitor_;
   std::unique_ptr<proprio::LiveInput> input_;
-  std::unique_ptr<proprio::EventLocalizer> localizer_;
-  std::unique_ptr<proprio::LearnedModels> learned_;
-  std::unique_ptr<proprio::Reaction> reaction_;  // null without ~reaction
+  std::unique_ptr<proprio::CollisionPipeline> pipeline_;
   proprio_msgs::ReactionCommand reaction_msg_;
-  proprio::EventClassTracker classes_;  // the current event's classes, as published
-  std::string estimator_name_, method_, frame_id_;
+  std::string estimator_name_, frame_id_;
   double marker_scale_ = 0.005;
   ros::Publisher state_pub_, event_pub_, wrench_pub_, point_pub_, marker_pub_, reaction_pub_;
   ros::Subscriber js_sub_, ext_sub_;
