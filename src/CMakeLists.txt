@@ -41,6 +41,7 @@ proprio_library(core
   detection/threshold_detector.cpp
   detection/adaptive_thresholds.cpp
   detection/monitor.cpp
+  detection/model_fit.cpp
   detection/offline.cpp
   io/atomic_file.cpp
   io/recording.cpp

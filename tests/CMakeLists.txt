@@ -39,7 +39,8 @@ target_include_directories(test_dynamics PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${PR
 target_link_libraries(test_dynamics PRIVATE ${PROPRIO_KDL_PARSER_LIB} ${orocos_kdl_LIBRARIES})
 proprio_add_test(test_estimation estimation/estimators_test.cpp estimation/filters_test.cpp)
 proprio_add_test(test_detection detection/detector_test.cpp detection/monitor_test.cpp
-                 detection/realtime_test.cpp detection/adaptive_thresholds_test.cpp)
+                 detection/realtime_test.cpp detection/adaptive_thresholds_test.cpp
+                 detection/model_fit_test.cpp)
 proprio_add_test(test_calibration calibration/calibration_test.cpp)
 proprio_add_test(test_io io/recording_test.cpp io/atomic_file_test.cpp io/robustness_test.cpp)
 proprio_add_test(test_util util/parallel_test.cpp)

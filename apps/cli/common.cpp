@@ -19,6 +19,7 @@
 #include "proprio/error.h"
 #include "proprio/evaluation.h"
 #include "proprio/learning.h"
+#include "proprio/model_fit.h"
 #include "proprio/offline.h"
 #include "proprio/paper.h"
 #include "proprio/recording.h"
@@ -224,6 +225,12 @@ void checkEstimatorInputs(const std::string& dir, const Recording& rec,
   throw Error(
       (fs::path(dir) / "samples.csv").string() +
       ": --estimator robot needs the tau_ext_robot columns, which this recording does not fill");
+}
+
+void warnIfModelMisfits(const std::string& dir, const Recording& rec, const RobotModel& model,
+                        const MonitorOptions& options) {
+  const ModelFit fit = checkModelFit(model, rec.samples, options);
+  if (!fit.fits) std::cerr << "warning: " << dir << ": " << fit.warning << "\n";
 }
 
 // Every recording of one command must be of the robot of the first (as thresholds requires).

@@ -121,6 +121,10 @@ RobotModel robotFor(const std::string& dir, const Recording& rec,
 /// Refuses --estimator robot on a recording without tau_ext_robot.
 void checkEstimatorInputs(const std::string& dir, const Recording& rec,
                           const OfflineOptions& options);
+/// Warns on stderr, naming the recording, when the model does not fit its samples
+/// (checkModelFit over its first seconds).
+void warnIfModelMisfits(const std::string& dir, const Recording& rec, const RobotModel& model,
+                        const MonitorOptions& options);
 /// Every recording of one command must be of the robot of the first.
 void requireOneRobot(const std::vector<std::string>& dirs, const std::string& override_robot);
 SyntheticOptions syntheticOptions(const SequenceArgs& a);

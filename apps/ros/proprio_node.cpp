@@ -28,6 +28,7 @@
 #include "proprio/error.h"
 #include "proprio/events_json.h"
 #include "proprio/live_input.h"
+#include "proprio/model_fit.h"
 #include "proprio/pipeline.h"
 
 namespace {
@@ -113,6 +114,8 @@ class CollisionNode {
     po.learned_must_match = false;
     setUpReaction(pnh, po);
     pipeline_ = std::make_unique<proprio::CollisionPipeline>(model_, po);
+    fit_ = std::make_unique<proprio::ModelFitCheck>(model_, po.monitor);
+    fit_window_s_ = positiveParam(pnh, "model_fit_window", fit_window_s_);
     for (const auto& note : pipeline_->notes()) ROS_WARN("proprio: %s", note.c_str());
     if (pipeline_->learned())
       ROS_INFO("proprio: learned models: %s", pipeline_->learned()->describe().c_str());
@@ -149,6 +152,7 @@ class CollisionNode {
   }
 
   ~CollisionNode() {
+    judgeModelFit();
     if (latencies_n_ == 0) return;
     std::vector<float> v(latencies_.begin(),
                          latencies_.begin() + std::min(latencies_n_, latencies_.size()));
@@ -161,6 +165,15 @@ class CollisionNode {
   }
 
  private:
+  // Whether the model fits the robot (ModelFitCheck over the first ~model_fit_window seconds of
+  // samples, or as many as came before the node stops): said once.
+  void judgeModelFit() {
+    if (!fit_) return;
+    const proprio::ModelFit fit = fit_->result();
+    if (!fit.fits) ROS_WARN("proprio: %s", fit.warning.c_str());
+    if (fit.judged) fit_.reset();
+  }
+
   // The estimator, the thresholds and the calibration.
   proprio::MonitorOptions monitorOptions(const ros::NodeHandle& pnh) const {
     proprio::MonitorOptions mo;
@@ -273,6 +286,11 @@ class CollisionNode {
     if (!v.accept) return;
     if (v.reset) pipeline_->reset();
     const proprio::Sample& s = input_->sample();
+    if (fit_) {
+      fit_->add(s);
+      if (fit_->samples() == 1) fit_start_ = s.t;
+      if (s.t - fit_start_ >= fit_window_s_) judgeModelFit();
+    }
     const proprio::PipelineOutput& p = pipeline_->update(s);
     const proprio::MonitorOutput& out = *p.monitor;
     if (out.status != proprio::Status::kOk && out.status != proprio::Status::kWarmingUp) {
@@ -391,6 +409,9 @@ class CollisionNode {
   proprio::RobotModel model_;
   std::unique_ptr<proprio::LiveInput> input_;
   std::unique_ptr<proprio::CollisionPipeline> pipeline_;
+  double fit_window_s_ = 10.0;
+  std::unique_ptr<proprio::ModelFitCheck> fit_;  // null once judged
+  double fit_start_ = 0.0;
   proprio_msgs::ReactionCommand reaction_msg_;
   std::string estimator_name_, frame_id_;
   double marker_scale_ = 0.005;

@@ -445,18 +445,21 @@ TEST_F(RosNode, TakesTheRobotFromARobotDescriptionParameter) {
                "</geometry></collision>");
   ros::param::set("/test_description", urdf);
   ros::param::set("/proprio_rd/robot_description_param", std::string("/test_description"));
-  const std::vector<Message> msgs = restingStates(model_, 300);
+  ros::param::set("/proprio_rd/model_fit_window", 0.7);
+  const std::vector<Message> msgs = restingStates(model_, 800);
   auto node = rostest::launchNode("iiwa14.launch",
                                   {"node_name:=proprio_rd", "joint_states:=/rd/joint_states"},
                                   kWork + "/node_rd.log");
   rostest::NodeClient client("/proprio_rd", "/rd/joint_states");
   ASSERT_TRUE(client.waitConnected(60.0)) << node->log();
   client.play(msgs, 1.0);
-  ASSERT_TRUE(client.waitStates(300, 20.0)) << client.stateCount() << "\n" << node->log();
+  ASSERT_TRUE(client.waitStates(800, 20.0)) << client.stateCount() << "\n" << node->log();
   const auto states = client.states();
   ASSERT_EQ(states.back().tau_ext.size(), 7u);
   for (int j = 0; j < 7; ++j) EXPECT_NEAR(states.back().tau_ext[j], 0.0, 0.05) << "joint " << j + 1;
   node->stop();
+  // Samples the model explains: no model-fit warning (judged: 800 samples at rest).
+  EXPECT_EQ(node->log().find("does not fit"), std::string::npos) << node->log();
   EXPECT_NE(node->log().find("robot test_description"), std::string::npos) << node->log();
   EXPECT_NE(node->log().find("'package://no_such_description/l7.stl' not found"), std::string::npos)
       << node->log();
@@ -471,6 +474,7 @@ TEST_F(RosNode, TakesTheRobotFromARobotDescriptionParameter) {
   EXPECT_NE(bad->log().find("'/no_such_description' names no parameter"), std::string::npos)
       << bad->log();
   ros::param::del("/proprio_rd/robot_description_param");
+  ros::param::del("/proprio_rd/model_fit_window");
   ros::param::del("/test_description");
 }
 
@@ -511,11 +515,14 @@ TEST_F(RosNode, RefusesBadParametersNamingThem) {
 
 TEST_F(RosNode, PandaLaunchFileRunsThePandaModel) {
   const std::string log = kWork + "/node_panda.log";
+  ros::param::set("/proprio_panda/model_fit_window", 0.8);
   auto node = rostest::launchNode("panda.launch", {"node_name:=proprio_panda"}, log);
   rostest::NodeClient client("/proprio_panda", "/franka_state_controller/joint_states");
   ASSERT_TRUE(client.waitConnected(60.0)) << node->log();
   std::vector<Message> msgs;
-  for (int i = 0; i < 300; ++i) {
+  // Zero effort at a pose where gravity loads the joints: the Panda's samples do not fit its
+  // model (as a robot declared wrong would not), which the node says once it judged.
+  for (int i = 0; i < 1000; ++i) {
     Message m;
     m.t = 0.001 * i;
     for (int j = 1; j <= 7; ++j) m.names.push_back("panda_joint" + std::to_string(j));
@@ -525,12 +532,16 @@ TEST_F(RosNode, PandaLaunchFileRunsThePandaModel) {
     msgs.push_back(m);
   }
   client.play(msgs, 1.0);
-  ASSERT_TRUE(client.waitStates(300, 20.0)) << client.stateCount() << "\n" << node->log();
+  ASSERT_TRUE(client.waitStates(1000, 20.0)) << client.stateCount() << "\n" << node->log();
   const auto states = client.states();
   EXPECT_EQ(states.back().tau_ext.size(), 7u);
   EXPECT_EQ(states.back().header.frame_id, "panda_link0");
   node->stop();  // flushes its output
   EXPECT_NE(node->log().find("robot panda"), std::string::npos) << node->log();
+  EXPECT_NE(node->log().find("the panda model does not fit these samples: its tau_ext"),
+            std::string::npos)
+      << node->log();
+  ros::param::del("/proprio_panda/model_fit_window");
 }
 
 }  // namespace

@@ -31,6 +31,7 @@ int runDetect(const DetectArgs& a) {
   const RobotModel model = robotFor(a.data, rec, a.robot);
   OfflineOptions options = makeOptions(model, a.common, rec.meta.rate_hz);
   checkEstimatorInputs(a.data, rec, options);
+  warnIfModelMisfits(a.data, rec, model, options.monitor);
   options.keep_tau_ext = !a.trace_file.empty();
   const OfflineResult r = runWithProgress(model, rec, options, "detecting");
   if (!a.trace_file.empty()) {

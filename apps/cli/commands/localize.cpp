@@ -184,6 +184,7 @@ DetectedRecording detectRecording(const LocalizeArgs& a, const std::string& dir,
   OfflineOptions options = makeOptions(model, a.common, rec.meta.rate_hz);
   if (held_out) options.monitor.calibration = *held_out;
   checkEstimatorInputs(dir, rec, options);
+  warnIfModelMisfits(dir, rec, model, options.monitor);
   options.keep_tau_ext = true;
   OfflineResult det = show_progress ? runWithProgress(model, rec, options, "detecting")
                                     : runOffline(model, rec, options);

@@ -41,6 +41,7 @@ int runThresholds(const ThresholdArgs& a) {
     const RobotModel model = robotFor(dir, rec, a.robot);
     OfflineOptions options = makeOptions(model, a.common, rec.meta.rate_hz);
     checkEstimatorInputs(dir, rec, options);
+    warnIfModelMisfits(dir, rec, model, options.monitor);
     options.keep_tau_ext = true;
     const OfflineResult r = runOffline(model, rec, options);
     Peak p;
