@@ -5,7 +5,7 @@ set(PROPRIO_PYTHON_DIR ${CMAKE_BINARY_DIR}/python)
 pybind11_add_module(proprio_python MODULE
   src/module.cpp src/convert.cpp src/bind_model.cpp src/bind_recording.cpp
   src/bind_detection.cpp src/bind_localization.cpp src/bind_simulation.cpp
-  src/bind_reaction.cpp)
+  src/bind_reaction.cpp src/bind_pipeline.cpp)
 target_link_libraries(proprio_python PRIVATE proprio::proprio)
 target_compile_options(proprio_python PRIVATE -Wall -Wextra)
 set_target_properties(proprio_python PROPERTIES

@@ -11,6 +11,7 @@
 #include "proprio/error.h"
 #include "proprio/evaluation.h"
 #include "proprio/events_json.h"
+#include "proprio/model_fit.h"
 #include "proprio/monitor.h"
 #include "proprio/offline.h"
 #include "py_detection.h"
@@ -84,7 +85,7 @@ namespace {
 void bindMonitorOptions(py::module_& m) {
   py::class_<MonitorOptions>(m, "MonitorOptions",
                              "CollisionMonitor's options; every default is the library's "
-                             "(docs/defaults.md), as the CLI's.")
+                             "(docs/design/defaults.md), as the CLI's.")
       .def(kwargsInit<MonitorOptions>("MonitorOptions"))
       .def_property(
           "estimator", [](const MonitorOptions& o) { return std::string(toString(o.estimator)); },
@@ -205,8 +206,9 @@ void bindResult(py::module_& m) {
       .def_readonly("warming_up", &DetectionResult::warming_up)
       .def_readonly("resets", &DetectionResult::resets)
       .def_readonly("us_per_sample", &DetectionResult::us_per_sample)
-      .def("events_json", &eventsJson,
-           "The events as the dicts `proprio detect` writes (JSON Lines of docs/formats.md).");
+      .def(
+          "events_json", &eventsJson,
+          "The events as the dicts `proprio detect` writes (JSON Lines of docs/guide/formats.md).");
 }
 
 // Runs `step(i)` → MonitorOutput over n samples with the GIL released, filling a result.
@@ -302,6 +304,7 @@ DetectionResult detect(const PyRecording& rec, const RobotModel* model_arg,
   o.monitor = optionsFrom(options, kw);
   o.reset_gap_s = reset_gap_s;
   requireEstimatorInputs(rec, o.monitor);
+  warnIfModelMisfits(rec, model, o.monitor);
   StreamRun run(model, o);
   const auto n = static_cast<py::ssize_t>(rec.rec.samples.size());
   const DetectorOptions d = withModelDefaults(model, o.monitor.detector);
@@ -446,6 +449,29 @@ void bindDetection(py::module_& m) {
         "The recording through a new monitor as `proprio detect` runs it (reset across time "
         "gaps longer than reset_gap_s); option overrides as keywords. model: the recording's "
         "robot unless given.");
+  m.def(
+      "check_model_fit",
+      [](const PyRecording& rec, const RobotModel* model_arg, const py::object& options,
+         double seconds, const py::kwargs& kw) {
+        const RobotModel model = modelFor(rec, model_arg);
+        const ModelFit f = checkModelFit(model, rec.rec.samples, optionsFrom(options, kw), seconds);
+        py::dict d;
+        d["samples"] = f.samples;
+        d["judged"] = f.judged;
+        d["fits"] = f.fits;
+        d["warning"] = f.warning;
+        d["median_ratio"] =
+            f.median_ratio.size() ? py::object(toArray(f.median_ratio)) : py::none();
+        d["beyond_limits"] =
+            f.beyond_limits.size() ? py::object(toArray(f.beyond_limits)) : py::none();
+        return d;
+      },
+      py::arg("recording"), py::arg("model") = nullptr, py::arg("options") = py::none(),
+      py::arg("seconds") = 120.0,
+      "Whether the model fits the recording's samples (its tau_ext against its thresholds, the "
+      "joints against its limits) over its first `seconds`: dict with fits, warning, "
+      "median_ratio, beyond_limits. detect() and localize() warn (UserWarning) when it does "
+      "not.");
   m.def("evaluate_detection", &evaluateDetection, py::arg("recording"), py::arg("result"),
         py::arg("model") = nullptr,
         py::arg("match_tolerance_s") = DetectionEvaluationOptions{}.match_tolerance_s,

@@ -16,17 +16,12 @@
 #include "proprio/localization.h"
 #include "proprio/offline.h"
 #include "py_detection.h"
+#include "py_localization.h"
 #include "py_recording.h"
 
 namespace proprio::python {
 
 namespace {
-
-// An estimate with the robot's joint count (for link_probabilities).
-struct PyEstimate {
-  ContactEstimate e;
-  int dof = 0;
-};
 
 LocalizationMethod parseMethod(const std::string& name) {
   if (name == "surface") return LocalizationMethod::kSurface;
@@ -257,6 +252,7 @@ PyLocalization localize(const PyRecording& rec, const RobotModel* model_arg,
   OfflineOptions o;
   o.monitor = withOptions<MonitorOptions>(options, kw, "localize");
   o.keep_tau_ext = true;
+  warnIfModelMisfits(rec, model, o.monitor);
   LocalizerOptions lo =
       localizer.is_none() ? LocalizerOptions{} : localizer.cast<LocalizerOptions>();
   EventTorqueOptions torque;

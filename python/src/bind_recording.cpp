@@ -7,6 +7,7 @@
 #include "bindings.h"
 #include "convert.h"
 #include "proprio/error.h"
+#include "proprio/model_fit.h"
 #include "py_recording.h"
 
 namespace proprio::python {
@@ -18,6 +19,14 @@ RobotModel modelFor(const PyRecording& r, const RobotModel* model) {
                           " joints, robot '" + model->name() + "' has " +
                           std::to_string(model->dof()));
   return *model;
+}
+
+void warnIfModelMisfits(const PyRecording& r, const RobotModel& model,
+                        const MonitorOptions& options) {
+  const ModelFit fit = checkModelFit(model, r.rec.samples, options);
+  if (fit.fits) return;
+  const std::string text = (r.dir.empty() ? std::string("recording") : r.dir) + ": " + fit.warning;
+  if (PyErr_WarnEx(PyExc_UserWarning, text.c_str(), 1) != 0) throw py::error_already_set();
 }
 
 namespace {

@@ -19,7 +19,7 @@ namespace {
 
 void bindSimulationOptions(py::module_& m) {
   py::class_<SimulationOptions>(m, "SimulationOptions",
-                                "The simulator's options (simulator.h, docs/simulator.md).")
+                                "The simulator's options (simulator.h, docs/design/simulator.md).")
       .def(kwargsInit<SimulationOptions>("SimulationOptions"))
       .PROPRIO_SIM_FIELD(scenario)
       .PROPRIO_SIM_FIELD(duration_s)

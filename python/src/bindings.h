@@ -12,5 +12,6 @@ void bindLocalization(pybind11::module_& m);
 void bindSimulation(pybind11::module_& m);
 void bindLearned(pybind11::module_& m);
 void bindReaction(pybind11::module_& m);
+void bindPipeline(pybind11::module_& m);
 
 }  // namespace proprio::python

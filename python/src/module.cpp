@@ -16,4 +16,5 @@ PYBIND11_MODULE(_core, m) {
   proprio::python::bindSimulation(m);
   proprio::python::bindLearned(m);
   proprio::python::bindReaction(m);
+  proprio::python::bindPipeline(m);
 }

@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "proprio/monitor.h"
 #include "proprio/recording.h"
 #include "proprio/robot_model.h"
 
@@ -25,5 +26,10 @@ using RecordingPtr = std::shared_ptr<PyRecording>;
 /// The model to run a recording with: `model` when given (its dof checked against the
 /// recording's), else the recording's own robot.
 RobotModel modelFor(const PyRecording& r, const RobotModel* model);
+
+/// Warns (UserWarning, naming the recording) when the model does not fit its samples
+/// (checkModelFit), as the CLI does before detecting; raises if warnings are errors.
+void warnIfModelMisfits(const PyRecording& r, const RobotModel& model,
+                        const MonitorOptions& options);
 
 }  // namespace proprio::python

@@ -311,3 +311,51 @@ def test_two_levels_in_python(mixed_dir, iiwa):
     assert any(not e.collision for e in two.events) or all(e.peak_ratio > 4.0 for e in two.events)
     levels = [j.get("level") for j in two.events_json()]
     assert levels == ["collision" if e.collision else "contact" for e in two.events]
+
+
+def test_the_pipeline_gives_what_its_stages_give_alone(mixed_dir, iiwa):
+    """CollisionPipeline: the monitor's events and the event localizer's estimates, wired as the
+    ROS node wires them; with a reaction its command, and the rise's hardness per event."""
+    rec = proprio.Recording.load(mixed_dir)
+    p = proprio.CollisionPipeline(iiwa, reaction=proprio.ReactionOptions(strategy="reflex"))
+    assert p.method == "threshold+surface" and p.notes == []
+    mon = proprio.CollisionMonitor(iiwa)
+    loc = proprio.EventLocalizer(iiwa, mon.options.thresholds,
+                                 rise_observer_gain=p.monitor_options.observer_gain)
+    starts = estimates = reacting = hardness = 0
+    for i in range(len(rec)):
+        t, q, dq, tau = rec.t[i], rec.q[i], rec.dq[i], rec.tau[i]
+        out = p.update(t, q, dq, tau)
+        m = mon.update(t, q, dq, tau)
+        assert out["monitor"].transition == m.transition
+        if m.transition == "started":
+            starts += 1
+        estimated = loc.update(t, q, dq, tau, m)
+        if out["estimated"] != estimated:
+            break  # a reaction changes nothing in a recording: the two must agree
+        if estimated:
+            estimates += 1
+            assert out["estimate"].link == loc.estimate.link
+        reacting += out["reacting"]
+        hardness += out["classified"] and out["classes"]["hardness_from"] == "rise"
+        if out["reaction"] is not None:
+            assert out["reacting"] == (out["reaction"].mode != "nominal")
+        if starts >= 3 and i > 12000:
+            break
+    assert starts >= 2 and estimates > starts and reacting > 0 and hardness > 0
+    with pytest.raises(proprio.Error, match="localization"):
+        proprio.CollisionPipeline(iiwa, localization="sometimes")
+
+
+def test_a_model_that_does_not_fit_is_said(panda_dir, iiwa):
+    """A Panda recording run as the iiwa 14 (both 7 joints): detect warns naming the robot and
+    the joints; the Panda's own model fits."""
+    rec = proprio.Recording.load(panda_dir)
+    fit = proprio.check_model_fit(rec, iiwa)
+    assert fit["judged"] and not fit["fits"]
+    assert "iiwa14 model does not fit" in fit["warning"] and "joint" in fit["warning"]
+    assert fit["median_ratio"].max() > 1.0
+    with pytest.warns(UserWarning, match="iiwa14 model does not fit"):
+        proprio.detect(rec, iiwa)
+    own = proprio.check_model_fit(rec)
+    assert own["judged"] and own["fits"] and own["warning"] == ""
