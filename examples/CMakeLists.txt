@@ -16,11 +16,15 @@ add_executable(example_core_only core_only.cpp)
 target_link_libraries(example_core_only PRIVATE proprio::core)
 add_executable(example_stream_monitor stream_monitor.cpp)
 target_link_libraries(example_stream_monitor PRIVATE proprio::core proprio::sim)
+find_package(Threads REQUIRED)
+add_executable(example_control_loop control_loop.cpp)
+target_link_libraries(example_control_loop PRIVATE proprio::pipeline proprio::sim Threads::Threads)
 
 if(PROPRIO_BUILD_TESTS)
   # Examples run as tests so they cannot rot.
   add_test(NAME Example.StreamMonitor COMMAND example_stream_monitor)
   add_test(NAME Example.CoreOnly COMMAND example_core_only)
+  add_test(NAME Example.ControlLoop COMMAND example_control_loop 4)
   # proprio::core's link line holds neither NLopt nor OpenCV (nor the simulator's code).
   add_test(NAME Targets.CoreLinksNoNloptNorOpencv
            COMMAND sh -c "ldd \"$1\" && ! ldd \"$1\" | grep -Ei 'nlopt|opencv'" sh

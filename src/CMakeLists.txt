@@ -72,7 +72,7 @@ target_include_directories(proprio_learned SYSTEM PRIVATE ${PROPRIO_OPENCV_INCLU
 target_link_libraries(proprio_learned PUBLIC proprio_localization
   PRIVATE nlohmann_json::nlohmann_json ${PROPRIO_OPENCV_ML} ${PROPRIO_OPENCV_CORE})
 
-proprio_library(pipeline pipeline/pipeline.cpp)
+proprio_library(pipeline pipeline/pipeline.cpp pipeline/analysis.cpp)
 target_link_libraries(proprio_pipeline PUBLIC proprio_learned)
 
 proprio_library(sim sim/planner.cpp sim/simulator.cpp sim/options.cpp sim/randomize.cpp

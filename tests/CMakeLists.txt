@@ -40,7 +40,7 @@ target_link_libraries(test_dynamics PRIVATE ${PROPRIO_KDL_PARSER_LIB} ${orocos_k
 proprio_add_test(test_estimation estimation/estimators_test.cpp estimation/filters_test.cpp)
 proprio_add_test(test_detection detection/detector_test.cpp detection/monitor_test.cpp
                  detection/realtime_test.cpp detection/adaptive_thresholds_test.cpp
-                 detection/model_fit_test.cpp)
+                 detection/model_fit_test.cpp detection/payload_test.cpp)
 proprio_add_test(test_calibration calibration/calibration_test.cpp)
 proprio_add_test(test_io io/recording_test.cpp io/atomic_file_test.cpp io/robustness_test.cpp)
 proprio_add_test(test_util util/parallel_test.cpp)
@@ -57,7 +57,8 @@ proprio_add_test(test_live live/live_input_test.cpp live/event_localizer_test.cp
 proprio_add_test(test_soak live/soak_test.cpp)
 proprio_add_test(test_report report/report_test.cpp)
 proprio_add_test(test_reaction reaction/reaction_test.cpp)
-proprio_add_test(test_pipeline pipeline/pipeline_test.cpp)
+proprio_add_test(test_pipeline pipeline/pipeline_test.cpp pipeline/spsc_queue_test.cpp
+                 pipeline/analysis_test.cpp)
 target_link_libraries(test_report PRIVATE nlohmann_json::nlohmann_json)
 
 # ROS 1: bags and the live node (built when apps/ros is).

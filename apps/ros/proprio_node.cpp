@@ -26,7 +26,6 @@
 #include <vector>
 
 #include "proprio/error.h"
-#include "proprio/events_json.h"
 #include "proprio/live_input.h"
 #include "proprio/model_fit.h"
 #include "proprio/pipeline.h"
@@ -301,7 +300,7 @@ class CollisionNode {
       return;
     }
     const ros::Time stamp = m->header.stamp.isZero() ? ros::Time::now() : m->header.stamp;
-    if (p.event_changed) publishEvent(*out.event, out.detection.transition, p, s.t, stamp);
+    if (p.collision) publishEvent(*p.collision, stamp);
     if (p.reaction) publishReaction(*p.reaction, out, stamp, received);
     state_.header.stamp = stamp;
     state_.header.frame_id = frame_id_;
@@ -317,10 +316,11 @@ class CollisionNode {
     latencies_[latencies_n_++ % latencies_.size()] = us;
   }
 
-  void publishEvent(const proprio::Event& e, proprio::Transition tr,
-                    const proprio::PipelineOutput& p, double t_now, const ros::Time& stamp) {
-    const proprio::ContactEstimate* est = p.estimate;
-    const bool located = est != nullptr && est->valid;
+  void publishEvent(const proprio::CollisionEvent& c, const ros::Time& stamp) {
+    const proprio::Event& e = c.event;
+    const proprio::Transition tr = c.phase;
+    const proprio::ContactEstimate* est = &c.estimate;
+    const bool located = c.located;
     proprio_msgs::CollisionEvent msg;
     msg.header.stamp = stamp;
     msg.header.frame_id = frame_id_;
@@ -358,21 +358,16 @@ class CollisionNode {
     const double continuous_after = pipeline_->monitor().options().detector.continuous_after_s;
     // As the JSON: "continuous" once longer than continuous_after, "single" once ended shorter,
     // "" (unknown) before.
-    msg.duration = e.duration(t_now) > continuous_after ? "continuous"
-                   : e.ongoing()                        ? ""
-                                                        : "single";
-    const proprio::EventClasses* classes = p.classes_event == e.id ? p.classes : nullptr;
-    if (classes) {
-      msg.hardness = classes->hardness ? classes->hardness : "";
-      msg.hardness_from = classes->hardness && classes->hardness_from ? classes->hardness_from : "";
-      msg.motion = classes->motion ? classes->motion : "";
-      msg.intent = classes->intent ? classes->intent : "";
-    }
+    msg.duration = e.duration(c.t) > continuous_after ? "continuous" : e.ongoing() ? "" : "single";
+    const proprio::EventClasses& classes = c.classes;
+    msg.hardness = classes.hardness ? classes.hardness : "";
+    msg.hardness_from = classes.hardness && classes.hardness_from ? classes.hardness_from : "";
+    msg.motion = classes.motion ? classes.motion : "";
+    msg.intent = classes.intent ? classes.intent : "";
     msg.method = pipeline_->method();
     msg.peak_ratio = e.peak_ratio;
     msg.peak_tau_ext.assign(e.peak_tau_ext.data(), e.peak_tau_ext.data() + model_.dof());
-    msg.json = proprio::eventToJson(e, model_.dof(), msg.method, estimator_name_, continuous_after,
-                                    t_now, located ? est : nullptr, classes);
+    msg.json = pipeline_->toJson(c);
     event_pub_.publish(msg);
     if (!located) return;
 

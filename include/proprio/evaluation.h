@@ -266,6 +266,22 @@ std::vector<double> eventRises(const Recording& rec, const OfflineResult& detect
 /// @param torque how each event's torque is taken (averaging, baseline, tracking)
 /// @return the estimates (each one's `t` its sample's time) and their figures;
 ///   `LocalizationRun::confusion` counts true against estimated links
+/// Scores estimates made elsewhere (a stream's final estimates, analyzeRecording) against the
+/// recording's labels at each estimate's time, as localizeEvents scores its own: the same
+/// figures, from the same code.
+/// @param model the robot
+/// @param rec the recording (labelled, for the figures beyond the counts)
+/// @param events how many events there were (LocalizationRun::events)
+/// @param estimates one per event (an invalid one counts as not estimated); each one's `t` picks
+///   the sample its labels are read at
+/// @param tau_ext per sample, the τ_ext the estimates came from (for the torque error figures;
+///   empty: those are left out)
+/// @param rise the rise's hard threshold (for hard/soft by the rise)
+/// @return the figures
+LocalizationRun scoreEstimates(const RobotModel& model, const Recording& rec, long events,
+                               const std::vector<ContactEstimate>& estimates,
+                               const std::vector<JointVector>& tau_ext, const RiseOptions& rise);
+
 LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
                                const OfflineResult& detection, const JointVector& thresholds,
                                LocalizationMethod method, const LocalizerOptions& options = {},

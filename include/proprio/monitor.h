@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 
 #include "proprio/calibration.h"
 #include "proprio/detector.h"
@@ -12,6 +13,20 @@
 #include "proprio/sample.h"
 
 namespace proprio {
+
+/// A load fixed to the last link that the model lacks: a grasped object, a tool, a hand.
+struct Payload {
+  double mass_kg = 0.0;
+  /// Its centre of mass in the last link's frame, m.
+  Eigen::Vector3d com_m = Eigen::Vector3d::Zero();
+  /// Its inertia about its centre of mass, in the last link's frame, kg·m² (zero: a point mass).
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+  /// A point mass at the model's flange (RobotModel::flangeInLastLink).
+  /// @param model the robot
+  /// @param mass_kg the mass, kg
+  /// @return the payload
+  static Payload atFlange(const RobotModel& model, double mass_kg);
+};
 
 struct MonitorOptions {
   EstimatorKind estimator = EstimatorKind::kMomentum;
@@ -28,6 +43,10 @@ struct MonitorOptions {
   /// Samples whose fields exceed these are rejected as kImplausible; empty (the default): the
   /// model's SampleLimits::of(model).
   SampleLimits limits;
+  /// A load on the last link the model lacks, corrected for from the start (added to the
+  /// calibration's correction, through the same model: calibration.h). Set it, to 0 kg if need
+  /// be, for CollisionMonitor::setPayload to change it at run time without an allocation.
+  std::optional<Payload> payload;
 };
 
 /// The gain of the lag the monitor's τ_ext carries (rise.h's RiseOptions::observer_gain): the
@@ -69,7 +88,8 @@ class CollisionMonitor {
   /// @param model the robot (held as a shared handle: a temporary is safe)
   /// @param options estimator, detector, calibration and sample checks
   /// @throws proprio::Error on options that do not fit the model (threshold counts, a
-  ///   calibration for another robot or estimator, non-positive gains)
+  ///   calibration for another robot or estimator, non-positive gains, a payload that is not
+  ///   finite or of negative mass)
   CollisionMonitor(const RobotModel& model, const MonitorOptions& options = {});
   /// One control cycle: checks the sample, estimates τ_ext and runs the detector. Does not
   /// allocate, throw or do I/O; a rejected sample leaves the state as it was.
@@ -86,6 +106,15 @@ class CollisionMonitor {
   /// cascade). Nothing without adaptive thresholds. Does not allocate, throw or do I/O.
   /// @param on a reaction's command is on after the last sample
   void setReacting(bool on);
+  /// A new load on the last link from the next sample on (a grasp, a release, a tool change):
+  /// the correction of the model becomes the calibration's plus this payload's, and the
+  /// estimator and detector start afresh on it (reset(): the adaptive thresholds keep what they
+  /// learned), so the change is not taken for a collision. Does not throw or do I/O; allocates
+  /// nothing when the monitor was built with a calibration or MonitorOptions::payload set (else
+  /// it builds the correction model once).
+  /// @param payload the load now on the last link (mass 0: none)
+  /// @return false, changing nothing, for a payload that is not finite or of negative mass
+  bool setPayload(const Payload& payload);
   /// @return the robot this monitor was built for
   const RobotModel& model() const { return model_; }
   /// @return the options it runs with (thresholds filled in from the model)
@@ -95,7 +124,9 @@ class CollisionMonitor {
   RobotModel model_;  // a shared handle: the caller's model may be a temporary
   MonitorOptions options_;
   std::unique_ptr<TorqueEstimator> estimator_;
-  std::unique_ptr<CalibrationModel> calibration_;  // null without a calibration
+  std::unique_ptr<CalibrationModel> calibration_;  // null without a calibration or payload
+  Calibration correction_;  // what calibration_ applies: the calibration plus the payload
+  void correctFor(const Payload& payload);
   ThresholdDetector detector_;
   std::unique_ptr<AdaptiveThresholds> adaptive_;  // null unless options.detector.adaptive
   JointVector residual_, zero_offset_;

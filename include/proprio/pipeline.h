@@ -48,6 +48,21 @@ struct PipelineOptions {
   ReactionOptions reaction;
 };
 
+/// One event as the pipeline reports it at a sample where something about it changed: what every
+/// front end publishes (a JSON Lines event, a ROS event message). A plain value (no heap): it
+/// can be copied out of the control loop through an SpscQueue (spsc_queue.h).
+struct CollisionEvent {
+  /// kStarted, kEnded, or kNone for an update while it lasts (a new estimate, new classes).
+  Transition phase = Transition::kNone;
+  Event event;  ///< times, threshold link, peak torque (as of this sample)
+  /// The localizer's estimate is valid: link, point, force, link probabilities, spread.
+  bool located = false;
+  ContactEstimate estimate;
+  /// Its classes so far (null members: not decided). The strings are static.
+  EventClasses classes;
+  double t = 0.0;  ///< the sample's time, s
+};
+
 /// What one sample gave. Pointers stay valid until the next update() or reset().
 struct PipelineOutput {
   /// Status, τ_ext, detection state and event (the monitor's output).
@@ -71,6 +86,8 @@ struct PipelineOutput {
   /// What an adapter publishes an event message for: the sample was accepted, an event is over
   /// it, and it started or ended here, was estimated anew or classified.
   bool event_changed = false;
+  /// With event_changed, the event as it stands now; else null.
+  const CollisionEvent* collision = nullptr;
 };
 
 /// The streaming pipeline: monitor → event localizer → learned classes → rise hardness →
@@ -97,6 +114,12 @@ class CollisionPipeline {
   /// Forgets every stage's history (the localizer keeps its measured noise); the next sample
   /// starts afresh.
   void reset();
+  /// A new load on the last link from the next sample on (CollisionMonitor::setPayload): the
+  /// monitor corrects for it and every stage starts afresh (reset()). Does not throw or do I/O;
+  /// allocation-free when PipelineOptions::monitor has a calibration or a payload set.
+  /// @param payload the load now on the last link (mass 0: none)
+  /// @return false, changing nothing, for a payload that is not finite or of negative mass
+  bool setPayload(const Payload& payload);
 
   /// @return the robot
   const RobotModel& model() const;
@@ -114,6 +137,12 @@ class CollisionPipeline {
   const std::string& method() const { return method_; }
   /// @return what the constructor decided that a user should hear (a model set left out)
   const std::vector<std::string>& notes() const { return notes_; }
+  /// The event as a JSON Lines object of ../shared/DATASET.md (eventToJson with this
+  /// pipeline's method, estimator and continuous_after). Allocates: for the consumer of the
+  /// events, not the control loop.
+  /// @param c an event this pipeline reported
+  /// @return one line of JSON, no newline
+  std::string toJson(const CollisionEvent& c) const;
 
  private:
   void classified(PipelineOutput& out);
@@ -126,6 +155,7 @@ class CollisionPipeline {
   std::string method_;
   std::vector<std::string> notes_;
   PipelineOutput out_;
+  CollisionEvent collision_;
 };
 
 }  // namespace proprio

@@ -37,7 +37,15 @@ JointVector adaptiveFloor(const RobotModel& model, const DetectorOptions& d) {
 }
 
 namespace {
+bool validPayload(const Payload& p) {
+  return std::isfinite(p.mass_kg) && p.mass_kg >= 0.0 && p.com_m.allFinite() &&
+         p.inertia.allFinite();
+}
+
 MonitorOptions normalized(const RobotModel& model, MonitorOptions o) {
+  if (o.payload && !validPayload(*o.payload))
+    throw Error("monitor: payload mass " + std::to_string(o.payload->mass_kg) +
+                " kg (or its centre of mass or inertia) is not finite and non-negative");
   o.detector = withModelDefaults(model, o.detector);
   checkOptions(o.detector.adaptive);  // also when off: a bad value is a mistake either way
   const Calibration& c = o.calibration;
@@ -60,8 +68,10 @@ CollisionMonitor::CollisionMonitor(const RobotModel& model, const MonitorOptions
       estimator_(makeEstimator(options.estimator, model, options.estimator_options)),
       detector_(options_.detector),
       speed_source_(options.estimator_options.velocity_cutoff_hz) {
-  if (!options_.calibration.empty())
+  if (!options_.calibration.empty() || options_.payload) {
     calibration_ = std::make_unique<CalibrationModel>(model, options_.estimator_options);
+    correctFor(options_.payload.value_or(Payload{}));
+  }
   out_.tau_ext.setZero(model.dof());
   out_.thresholds = &detector_.options().thresholds;
   if (*options_.detector.adaptive.enabled) {
@@ -78,6 +88,50 @@ CollisionMonitor::CollisionMonitor(const RobotModel& model, const MonitorOptions
   if (!(options_.max_time_step_s > 0.0))
     throw Error("monitor: max_time_step_s must be positive, got " +
                 std::to_string(options_.max_time_step_s));
+}
+
+Payload Payload::atFlange(const RobotModel& model, double mass_kg) {
+  Payload p;
+  p.mass_kg = mass_kg;
+  p.com_m = model.flangeInLastLink();
+  return p;
+}
+
+// correction_ = the calibration's θ plus the payload's δm, δh = m c, δI = I_c + m (|c|² 1 − c cᵀ)
+// on the last link (about its origin, in its frame). Allocates only the first time.
+void CollisionMonitor::correctFor(const Payload& payload) {
+  const int n = model_.dof();
+  if (correction_.parameters.size() == 0) {
+    correction_ = options_.calibration;
+    if (options_.calibration.empty()) {
+      correction_.robot = model_.name();
+      correction_.joints = n;
+      correction_.estimator = toString(options_.estimator);
+      correction_.parameters = Eigen::VectorXd::Zero(Calibration::parameterCount(n));
+    }
+  }
+  if (options_.calibration.empty())
+    correction_.parameters.setZero();
+  else
+    correction_.parameters = options_.calibration.parameters;
+  const double m = payload.mass_kg;
+  const Eigen::Vector3d& c = payload.com_m;
+  const Eigen::Matrix3d I =
+      payload.inertia + m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+  double* theta = correction_.parameters.data() + Calibration::kPerLink * (n - 1);
+  theta[0] += m;
+  for (int i = 0; i < 3; ++i) theta[1 + i] += m * c[i];
+  const double v[6] = {I(0, 0), I(0, 1), I(0, 2), I(1, 1), I(1, 2), I(2, 2)};
+  for (int i = 0; i < 6; ++i) theta[4 + i] += v[i];
+}
+
+bool CollisionMonitor::setPayload(const Payload& payload) {
+  if (!validPayload(payload)) return false;
+  if (!calibration_)
+    calibration_ = std::make_unique<CalibrationModel>(model_, options_.estimator_options);
+  correctFor(payload);
+  reset();
+  return true;
 }
 
 void CollisionMonitor::reset() {
@@ -138,7 +192,7 @@ const MonitorOutput& CollisionMonitor::update(const Sample& sample) {
   have_prev_ = true;
   out_.status = estimator_->update(sample, out_.tau_ext);
   if (calibration_ && (out_.status == Status::kOk || out_.status == Status::kWarmingUp))
-    calibration_->apply(options_.calibration, options_.estimator, sample, out_.tau_ext);
+    calibration_->apply(correction_, options_.estimator, sample, out_.tau_ext);
   if (out_.status == Status::kOk) {
     if (adaptive_) {
       adaptive_->residual(out_.tau_ext, residual_);

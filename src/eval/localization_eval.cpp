@@ -292,6 +292,31 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
   return run;
 }
 
+LocalizationRun scoreEstimates(const RobotModel& model, const Recording& rec, long events,
+                               const std::vector<ContactEstimate>& estimates,
+                               const std::vector<JointVector>& tau_ext, const RiseOptions& rise) {
+  LocalizationRun run;
+  Dynamics dyn(model);
+  const Skeleton skel(model);
+  run.tau_err2_sum = JointVector::Zero(model.dof());
+  run.tau_true2_sum = run.tau_err2_sum;
+  run.events = events;
+  for (const ContactEstimate& est : estimates) {
+    if (!est.valid || !std::isfinite(est.t) || rec.samples.empty()) continue;
+    const size_t peak = std::min(indexAt(rec, est.t), rec.samples.size() - 1);
+    scoreRise(run, rec, peak, est.rise_s, rise);
+    run.us.push_back(est.us);
+    run.estimates.push_back(est);
+    run.sample.push_back(peak);
+    const JointVector used =
+        peak < tau_ext.size() ? tau_ext[peak] : JointVector(JointVector::Zero(model.dof()));
+    scoreEstimate(run, model, rec, peak, est, used, dyn, skel);
+  }
+  if (tau_ext.empty()) run.tau_count = 0;
+  computeFigures(run);
+  return run;
+}
+
 void computeFigures(LocalizationRun& run) {
   auto rms = [](const std::vector<double>& v) {
     if (v.empty()) return std::numeric_limits<double>::quiet_NaN();

@@ -2,6 +2,7 @@
 #include "proprio/pipeline.h"
 
 #include "proprio/error.h"
+#include "proprio/events_json.h"
 
 namespace proprio {
 
@@ -80,7 +81,30 @@ const PipelineOutput& CollisionPipeline::update(const Sample& sample,
   out.event_changed =
       accepted && mo.event &&
       (mo.detection.transition != Transition::kNone || out.estimated || out.classified);
+  if (out.event_changed) {
+    CollisionEvent& c = collision_;
+    c.phase = mo.detection.transition;
+    c.event = *mo.event;
+    c.located = out.estimate && out.estimate->valid;
+    if (c.located) c.estimate = *out.estimate;
+    c.classes = classes_.id() == mo.event->id ? classes_.classes() : EventClasses{};
+    c.t = sample.t;
+    out.collision = &c;
+  }
   return out;
+}
+
+bool CollisionPipeline::setPayload(const Payload& payload) {
+  if (!monitor_->setPayload(payload)) return false;
+  reset();
+  return true;
+}
+
+std::string CollisionPipeline::toJson(const CollisionEvent& c) const {
+  const MonitorOptions& o = monitor_->options();
+  return eventToJson(c.event, model().dof(), method_, toString(o.estimator),
+                     o.detector.continuous_after_s, c.t, c.located ? &c.estimate : nullptr,
+                     &c.classes);
 }
 
 void CollisionPipeline::reset() {

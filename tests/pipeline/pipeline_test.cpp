@@ -51,6 +51,16 @@ TEST(CollisionPipeline, GivesWhatTheMonitorAndTheEventLocalizerGiveAlone) {
     EXPECT_EQ(p.reaction, nullptr);
     events += m.detection.transition == Transition::kStarted;
     changed += p.event_changed;
+    ASSERT_EQ(p.collision != nullptr, p.event_changed);
+    if (p.collision) {
+      EXPECT_EQ(p.collision->phase, m.detection.transition);
+      EXPECT_EQ(p.collision->event.id, m.event->id);
+      EXPECT_EQ(p.collision->located, localizer.estimate().valid);
+      EXPECT_EQ(p.collision->t, s.t);
+      if (p.collision->located) EXPECT_EQ(p.collision->estimate.link, localizer.estimate().link);
+      const std::string json = pipeline.toJson(*p.collision);
+      EXPECT_NE(json.find("\"method\":\"threshold+surface\""), std::string::npos) << json;
+    }
     if (!estimated) continue;
     ++estimates;
     ASSERT_NE(p.estimate, nullptr);

@@ -13,11 +13,13 @@
 
 #include "commands.h"
 #include "common.h"
+#include "proprio/analysis.h"
 #include "proprio/atomic_file.h"
 #include "proprio/calibration.h"
 #include "proprio/dynamics.h"
 #include "proprio/error.h"
 #include "proprio/evaluation.h"
+#include "proprio/events_json.h"
 #include "proprio/localization.h"
 #include "proprio/offline.h"
 #include "proprio/paper.h"
@@ -39,6 +41,7 @@ struct LocalizeArgs {
   std::string events_file;
   bool json = false;
   bool track = false;
+  bool streaming = false;  // each event's estimate from the streaming pipeline (EventLocalizer)
   double friction = LocalizerOptions{}.friction;
   double tangential_penalty = LocalizerOptions{}.tangential_penalty;
   double distal_floor_nm = LocalizerOptions{}.distal_floor_nm;
@@ -253,6 +256,42 @@ std::string eventLines(const LocalizeArgs& a, const DetectedRecording& d, Locali
   return lines;
 }
 
+// --streaming: the recording through the streaming pipeline with `method`, its noise measured
+// causally on the quiet samples (the whole recording's quiet RMS is not known to a stream), each
+// event's estimate its final one; scored as localizeEvents scores its own. The events' lines are
+// the stream's.
+LocalizationRun localizeStreaming(const LocalizeArgs& a, const DetectedRecording& d,
+                                  LocalizationMethod method, const LocalizerOptions& lo,
+                                  std::string* lines, bool tag_events) {
+  PipelineOptions po;
+  po.monitor = d.options.monitor;
+  po.localizer.method = method;
+  po.localizer.localizer = lo;
+  po.localizer.average_s = d.torque.average_s;
+  po.localizer.baseline = d.torque.baseline;
+  po.localizer.rise = d.torque.rise;
+  AnalysisOptions ao;
+  ao.reset_gap_s = d.options.reset_gap_s;
+  ao.keep_tau_ext = true;
+  const RecordingAnalysis r = analyzeRecording(d.model, d.rec, po, ao);
+  if (lines) {
+    const double t_last = d.rec.samples.back().t;
+    for (size_t i = 0; i < r.events.size(); ++i) {
+      std::string line = eventToJson(r.events[i], d.model.dof(), toString(method),
+                                     a.common.estimator, po.monitor.detector.continuous_after_s,
+                                     t_last, &r.estimates[i], &r.classes[i]);
+      if (tag_events) {
+        nlohmann::json j = nlohmann::json::parse(line);
+        j["recording"] = d.dir;
+        line = j.dump();
+      }
+      *lines += line + "\n";
+    }
+  }
+  return scoreEstimates(d.model, d.rec, static_cast<long>(r.events.size()), r.estimates, r.tau_ext,
+                        d.torque.rise);
+}
+
 // The second stage: the detected events localized by every --method, with this relative noise.
 LocalizedRecording localizeDetected(const LocalizeArgs& a, const DetectedRecording& d,
                                     bool show_progress, bool tag_events, double relative_noise) {
@@ -262,6 +301,19 @@ LocalizedRecording localizeDetected(const LocalizeArgs& a, const DetectedRecordi
   LocalizerOptions lo = localizerOptions(a, relative_noise);
   std::ostringstream summary;
   if (a.data.size() > 1) summary << "localize: " << d.dir << "\n";
+  if (a.streaming) {
+    if (!a.joint_noise.empty())
+      setJointNoise(a, d, lo, summary);  // the noise before it is measured
+    const std::vector<LocalizationMethod> methods = localizeMethods(a.method);
+    for (size_t mi = 0; mi < methods.size(); ++mi) {
+      out.runs.push_back(
+          localizeStreaming(a, d, methods[mi], lo, mi == 0 ? &out.lines : nullptr, tag_events));
+      summary << "(streaming) "
+              << runSummaryLine(methods[mi], out.runs.back(), d.rec.meta.labelled);
+    }
+    out.summary = summary.str();
+    return out;
+  }
   setJointNoise(a, d, lo, summary);
   const std::vector<LocalizationMethod> methods = localizeMethods(a.method);
   for (size_t mi = 0; mi < methods.size(); ++mi) {
@@ -462,6 +514,11 @@ std::vector<LocalizedRecording> localizeWithHeldOutNoise(const LocalizeArgs& a,
 }
 
 int runLocalize(const LocalizeArgs& a) {
+  if (a.streaming && (a.method == "event" || a.method == "all"))
+    throw Error(
+        "--streaming: the streaming pipeline localizes with the surface or the paper "
+        "method, not --method " +
+        a.method);
   {
     std::vector<std::string> inputs = a.data;
     inputs.push_back(a.common.calibration);
@@ -638,6 +695,14 @@ void addLocalize(CLI::App& app, Commands& commands) {
                    "recording's own held-out calibration)")
       ->delimiter(',')
       ->excludes("--relative-noise");
+  c_loc
+      ->add_flag("--streaming", loc->streaming,
+                 "Localize each event as the streaming pipeline does (the ROS node, the closed "
+                 "loop): the tau_ext noise measured causally on the quiet samples so far, each "
+                 "event's final estimate at its torque peak when it ends; scored the same way. "
+                 "Surface and paper methods")
+      ->excludes("--oracle-torque")
+      ->excludes("--track");
   c_loc->add_flag("--track", loc->track,
                   "Surface method: also estimate every sample of each contact, warm-started "
                   "(for the time per estimate while a contact lasts)");
