@@ -256,16 +256,6 @@ std::vector<EventSpan> eventSpans(const Recording& rec, const OfflineResult& det
 std::vector<double> eventRises(const Recording& rec, const OfflineResult& detection,
                                const JointVector& thresholds, const EventTorqueOptions& torque);
 
-/// Estimates each detected event's contact at the sample of its largest |τ_ext,i| / th_i.
-/// @param model the robot
-/// @param rec the recording
-/// @param detection from runOffline with keep_tau_ext
-/// @param thresholds th per joint, N·m (to find each event's peak)
-/// @param method the paper's or the surface method
-/// @param options the localizer's options
-/// @param torque how each event's torque is taken (averaging, baseline, tracking)
-/// @return the estimates (each one's `t` its sample's time) and their figures;
-///   `LocalizationRun::confusion` counts true against estimated links
 /// Scores estimates made elsewhere (a stream's final estimates, analyzeRecording) against the
 /// recording's labels at each estimate's time, as localizeEvents scores its own: the same
 /// figures, from the same code.
@@ -282,6 +272,16 @@ LocalizationRun scoreEstimates(const RobotModel& model, const Recording& rec, lo
                                const std::vector<ContactEstimate>& estimates,
                                const std::vector<JointVector>& tau_ext, const RiseOptions& rise);
 
+/// Estimates each detected event's contact at the sample of its largest |τ_ext,i| / th_i.
+/// @param model the robot
+/// @param rec the recording
+/// @param detection from runOffline with keep_tau_ext
+/// @param thresholds th per joint, N·m (to find each event's peak)
+/// @param method the paper's or the surface method
+/// @param options the localizer's options
+/// @param torque how each event's torque is taken (averaging, baseline, tracking)
+/// @return the estimates (each one's `t` its sample's time) and their figures;
+///   `LocalizationRun::confusion` counts true against estimated links
 LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
                                const OfflineResult& detection, const JointVector& thresholds,
                                LocalizationMethod method, const LocalizerOptions& options = {},

@@ -125,8 +125,6 @@ class CollisionMonitor {
   MonitorOptions options_;
   std::unique_ptr<TorqueEstimator> estimator_;
   std::unique_ptr<CalibrationModel> calibration_;  // null without a calibration or payload
-  Calibration correction_;  // what calibration_ applies: the calibration plus the payload
-  void correctFor(const Payload& payload);
   ThresholdDetector detector_;
   std::unique_ptr<AdaptiveThresholds> adaptive_;  // null unless options.detector.adaptive
   JointVector residual_, zero_offset_;
@@ -145,6 +143,10 @@ class CollisionMonitor {
   bool have_prev_ = false;
   double jump_t_ = 0.0;  // the stamp a time jump went to, awaiting the next sample
   bool jump_pending_ = false;
+  // What calibration_ applies: the calibration plus the payload (on the heap, beside the model
+  // that applies it: the per-sample state stays as compact as without one).
+  std::unique_ptr<Calibration> correction_;
+  void correctFor(const Payload& payload);
 };
 
 }  // namespace proprio

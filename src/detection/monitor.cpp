@@ -101,24 +101,24 @@ Payload Payload::atFlange(const RobotModel& model, double mass_kg) {
 // on the last link (about its origin, in its frame). Allocates only the first time.
 void CollisionMonitor::correctFor(const Payload& payload) {
   const int n = model_.dof();
-  if (correction_.parameters.size() == 0) {
-    correction_ = options_.calibration;
+  if (!correction_) {
+    correction_ = std::make_unique<Calibration>(options_.calibration);
     if (options_.calibration.empty()) {
-      correction_.robot = model_.name();
-      correction_.joints = n;
-      correction_.estimator = toString(options_.estimator);
-      correction_.parameters = Eigen::VectorXd::Zero(Calibration::parameterCount(n));
+      correction_->robot = model_.name();
+      correction_->joints = n;
+      correction_->estimator = toString(options_.estimator);
+      correction_->parameters = Eigen::VectorXd::Zero(Calibration::parameterCount(n));
     }
   }
   if (options_.calibration.empty())
-    correction_.parameters.setZero();
+    correction_->parameters.setZero();
   else
-    correction_.parameters = options_.calibration.parameters;
+    correction_->parameters = options_.calibration.parameters;
   const double m = payload.mass_kg;
   const Eigen::Vector3d& c = payload.com_m;
   const Eigen::Matrix3d I =
       payload.inertia + m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
-  double* theta = correction_.parameters.data() + Calibration::kPerLink * (n - 1);
+  double* theta = correction_->parameters.data() + Calibration::kPerLink * (n - 1);
   theta[0] += m;
   for (int i = 0; i < 3; ++i) theta[1 + i] += m * c[i];
   const double v[6] = {I(0, 0), I(0, 1), I(0, 2), I(1, 1), I(1, 2), I(2, 2)};
@@ -192,7 +192,7 @@ const MonitorOutput& CollisionMonitor::update(const Sample& sample) {
   have_prev_ = true;
   out_.status = estimator_->update(sample, out_.tau_ext);
   if (calibration_ && (out_.status == Status::kOk || out_.status == Status::kWarmingUp))
-    calibration_->apply(correction_, options_.estimator, sample, out_.tau_ext);
+    calibration_->apply(*correction_, options_.estimator, sample, out_.tau_ext);
   if (out_.status == Status::kOk) {
     if (adaptive_) {
       adaptive_->residual(out_.tau_ext, residual_);

@@ -4,8 +4,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "apps/cli_helpers.h"
 
@@ -204,6 +207,47 @@ TEST_F(Cli, LocalizeEstimatesEachEventAndNamesBadOptions) {
   const auto bad_rise = runCli("localize --data " + rec + " --hard-rise -1");
   EXPECT_NE(bad_rise.code, 0);
   EXPECT_NE(bad_rise.err.find("--hard-rise"), std::string::npos) << bad_rise.err;
+}
+
+// localize --streaming: the same events, each localized as the streaming pipeline does (its
+// noise measured causally), scored the same way; refused with the event method and the oracle.
+TEST_F(Cli, LocalizeStreamingLocalizesTheSameEventsAsTheStream) {
+  const std::string rec = (dir_ / "rec").string();
+  ASSERT_EQ(runCli("synth --out " + rec + " --duration 30 --seed 3 --force-min 40").code, 0);
+  const std::string batch_file = (dir_ / "batch.jsonl").string(),
+                    stream_file = (dir_ / "stream.jsonl").string();
+  const auto batch = runCli("localize --data " + rec + " --events " + batch_file);
+  ASSERT_EQ(batch.code, 0) << batch.err;
+  const auto stream =
+      runCli("localize --streaming --json --data " + rec + " --events " + stream_file);
+  ASSERT_EQ(stream.code, 0) << stream.err;
+  EXPECT_NE(stream.err.find("(streaming) localize (surface)"), std::string::npos) << stream.err;
+  auto lines = [](const std::string& file) {
+    std::ifstream in(file);
+    std::vector<nlohmann::json> v;
+    for (std::string line; std::getline(in, line);) v.push_back(nlohmann::json::parse(line));
+    return v;
+  };
+  const auto b = lines(batch_file), st = lines(stream_file);
+  ASSERT_EQ(b.size(), st.size());
+  ASSERT_GT(st.size(), 2u);
+  int same_link = 0;
+  for (size_t i = 0; i < b.size(); ++i) {
+    EXPECT_EQ(b[i].at("t_start"), st[i].at("t_start"));
+    EXPECT_EQ(b[i].at("t_end"), st[i].at("t_end"));
+    EXPECT_EQ(st[i].at("method"), "surface");
+    same_link += b[i].at("link") == st[i].at("link");
+  }
+  EXPECT_GE(same_link, static_cast<int>(b.size()) - 2);
+  std::map<std::string, double> v;
+  const auto results = nlohmann::json::parse(stream.out);  // not a temporary in the range-for
+  for (const auto& row : results.at("rows"))
+    if (row["value"].is_number()) v[row["metric"].get<std::string>()] = row["value"].get<double>();
+  EXPECT_GT(v.at("link_accuracy"), 0.5);
+  const auto event = runCli("localize --streaming --method event --data " + rec);
+  EXPECT_NE(event.code, 0);
+  EXPECT_NE(event.err.find("--streaming"), std::string::npos) << event.err;
+  EXPECT_NE(runCli("localize --streaming --oracle-torque --data " + rec).code, 0);
 }
 
 // localize over several recordings: one set of rows per scenario, the recordings combined

@@ -695,6 +695,9 @@ void addLocalize(CLI::App& app, Commands& commands) {
                    "recording's own held-out calibration)")
       ->delimiter(',')
       ->excludes("--relative-noise");
+  c_loc->add_flag("--track", loc->track,
+                  "Surface method: also estimate every sample of each contact, warm-started "
+                  "(for the time per estimate while a contact lasts)");
   c_loc
       ->add_flag("--streaming", loc->streaming,
                  "Localize each event as the streaming pipeline does (the ROS node, the closed "
@@ -703,9 +706,6 @@ void addLocalize(CLI::App& app, Commands& commands) {
                  "Surface and paper methods")
       ->excludes("--oracle-torque")
       ->excludes("--track");
-  c_loc->add_flag("--track", loc->track,
-                  "Surface method: also estimate every sample of each contact, warm-started "
-                  "(for the time per estimate while a contact lasts)");
   addDetectorOptions(c_loc, loc->common);
   commands.push_back({c_loc, [loc] { return runLocalize(*loc); }});
 }
