@@ -1,6 +1,6 @@
 // Latency of proprio_node in a real ROS 1 system: a private roscore, the node from
 // iiwa14.launch, 30 s of a simulated 1 kHz recording with collisions published at real time.
-// Prints, as the results object of docs/formats.md, the node's own receive-to-publish time of
+// Prints, as the results object of docs/guide/formats.md, the node's own receive-to-publish time of
 // each ~state message and the publish-to-receive time seen by a client on the same machine.
 //   build/bin/proprio_bench_ros [seconds] [learned_models: default | none]
 #include <cstdio>

@@ -28,7 +28,7 @@ int main() {
   int events = 0, link = 0;
   for (int i = 0; i < 2000; ++i) {  // 2 s at 1 kHz
     s.t = 1e-3 * i;
-    // At rest: τ = g(q) − τ_ext with τ_ext = Jᵀ F (docs/estimators.md's convention).
+    // At rest: τ = g(q) − τ_ext with τ_ext = Jᵀ F (docs/design/estimators.md's convention).
     s.tau = gravity;
     if (s.t >= 1.0 && s.t < 1.3) s.tau -= J.transpose() * push;
     for (int j = 0; j < model.dof(); ++j) s.tau[j] += noise(rng);

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Regenerates the learned models shipped for the iiwa 14 (models/iiwa14/learned/): simulates the
 # paper-sized corpus plus guided contacts twice, once on the default simulated robot and once
-# randomized (robot, sensors, controller and contacts drawn per recording, docs/simulator.md),
+# randomized (robot, sensors, controller and contacts drawn per recording, docs/design/simulator.md),
 # with force pushes (the second contact mechanism) in the randomized half; trains every model
 # and keeps the ones the main job and the streaming API use (proprio::LearnedModels): the SVM
 # detector, the isolation tree, NN 1 for the point, and the event-class forests at 200 ms.
-# About 20 minutes on two cores. The held-out figures: docs/learning.md.
+# About 20 minutes on two cores. The held-out figures: docs/design/learning.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh

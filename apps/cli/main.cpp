@@ -10,7 +10,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "proprio: turns the joint torque sensors of a robot arm into collision information "
       "(detection, link, duration class).\nRecordings, events and results follow the formats "
-      "in docs/formats.md."};
+      "in docs/guide/formats.md."};
   app.require_subcommand(1);
 
   proprio::cli::Commands commands;

@@ -80,7 +80,7 @@ struct Calibration {
   /// @return its torque offset, N·m
   double offset(int joint) const { return parameters[kPerLink * joints + joint - 1]; }
 
-  /// @return the calibration file's text (docs/formats.md)
+  /// @return the calibration file's text (docs/guide/formats.md)
   std::string toJson() const;
   /// Parses a calibration file's text.
   /// @param text the JSON text

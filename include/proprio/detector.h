@@ -52,12 +52,12 @@ struct AdaptiveThresholdOptions {
   double hysteresis_multiple = 2.0;
   /// Learned thresholds hold at the speeds they were learned at: a model's error grows with
   /// the motion, so thresholds learned while the arm stood would call its first motion a
-  /// contact (found on a simulated Kinova Gen3 that stood for its first 2 s, docs/results.md).
-  /// Once the arm, outside an event, moves faster than speed_factor × the fastest speed of
-  /// the samples σ was learned from (max_j |q̇_j|, forgotten over window_s of quiet time) and
-  /// faster than rest_speed, σ warms up again (a running mean over the quiet samples from
+  /// contact (found on a simulated Kinova Gen3 that stood for its first 2 s,
+  /// docs/results/README.md). Once the arm, outside an event, moves faster than speed_factor × the
+  /// fastest speed of the samples σ was learned from (max_j |q̇_j|, forgotten over window_s of quiet
+  /// time) and faster than rest_speed, σ warms up again (a running mean over the quiet samples from
   /// then on, as at the start) and no threshold is below the fixed one until warmup_s of them
-  /// were learned. speed_factor 0: off (as before session 18).
+  /// were learned. speed_factor 0: off (as earlier).
   double speed_factor = 2.0;
   double rest_speed = 0.05;  ///< rad/s: an arm slower than this stands
 };

@@ -6,7 +6,7 @@
 // same sample. With the SVM (the default) the per-sample step is allocation-free (the RBF
 // kernel is evaluated with Eigen; a test counts allocations) and takes about 10 µs; the one
 // sample per event that decides its classes runs OpenCV's forests, which allocate. Other
-// detectors go through OpenCV's predict, which allocates. docs/learning.md has the figures.
+// detectors go through OpenCV's predict, which allocates. docs/design/learning.md has the figures.
 #pragma once
 
 #include <memory>
@@ -50,7 +50,7 @@ class LearnedModels {
   /// @param dir the set's directory (model.json and the model files)
   /// @param options the detector to run and when to classify
   /// @throws proprio::Error naming the file when a model is missing, model.json does not fit
-  ///   (docs/formats.md) or the set was trained for another robot or feature set
+  ///   (docs/guide/formats.md) or the set was trained for another robot or feature set
   LearnedModels(const RobotModel& model, const std::string& dir,
                 const LearnedOptions& options = {});
   ~LearnedModels();

@@ -47,7 +47,7 @@ std::vector<std::string> detectionLearners();
 
 /// Builds the dataset from recordings, trains every detection learner, the isolation and point
 /// models, the hard/soft networks and the event-class forests, on every core, and writes them
-/// with model.json (docs/formats.md) into a directory beside `out_dir` that replaces it only
+/// with model.json (docs/guide/formats.md) into a directory beside `out_dir` that replaces it only
 /// once the set is complete and loads.
 /// @param model the robot
 /// @param dirs labelled recording directories

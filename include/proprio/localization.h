@@ -70,8 +70,8 @@ struct ContactEstimate {
   /// point's posterior over every link, RMS distance from `point`, m — the chosen link's points
   /// that fit (weighted as for the mean) and each other link's best fit, weighted by
   /// link_probability. How vague the torques leave the point, not a bound on its error
-  /// (docs/localization.md measures how the two relate: 2 × it holds 85–96 % of the points on
-  /// the simulated presets); NaN otherwise.
+  /// (docs/design/localization.md measures how the two relate: 2 × it holds 85–96 % of the points
+  /// on the simulated presets); NaN otherwise.
   double point_sd_m = std::numeric_limits<double>::quiet_NaN();
   double us = 0.0;  ///< computing time of this estimate, µs
   /// The time at which point and force hold (the sample the torque was taken at; an event's
@@ -139,7 +139,7 @@ struct LocalizerOptions {
   /// RMS noise (joint_noise_nm, else distal_floor_nm / 2), and the point's posterior mean adds
   /// ‖F‖² / σ_F² to its χ²; the link choice's χ² (link_tolerance, link_temperature) has no
   /// prior term, so the prior reaches it only through the fitted force. 100 N: chosen on the
-  /// iiwa 14's simulated paper preset (docs/localization.md).
+  /// iiwa 14's simulated paper preset (docs/design/localization.md).
   double force_scale_n = 100.0;
 };
 

@@ -1,6 +1,7 @@
 // The robot's reaction to a detected collision, one call per sample after
 // CollisionMonitor::update: which joint command to send instead of the normal one, and when to
-// go back to it. Strategies after De Luca et al. 2006 and Haddadin et al. 2008 (docs/reaction.md):
+// go back to it. Strategies after De Luca et al. 2006 and Haddadin et al. 2008
+// (docs/design/reaction.md):
 //   stop        hold the position the arm had when the collision was detected;
 //   reflex      retreat a little along the estimated external torque (the arm moves the way
 //               the force on it pushes), then give way as the admittance while the contact
@@ -64,7 +65,7 @@ struct ReactionOptions {
   /// max_j |τ_ext,j| (the most loaded joint moves reflex_rad), reached over reflex_s; while the
   /// event lasts after it, the arm keeps giving way as with the admittance. (A torque reflex
   /// τ = K_R τ_ext feeds the observer's own error back and, with a model error, set the
-  /// simulated arm swinging: docs/reaction.md.)
+  /// simulated arm swinging: docs/design/reaction.md.)
   double reflex_rad = 0.05;
   double reflex_s = 0.1;
   /// No command drives a joint closer than this to its position limit, rad.
@@ -117,7 +118,7 @@ const char* toString(ReactionCommand::Mode m);
 /// The detector settings for a monitor whose events start a reaction: an event announced after
 /// 3 ms over threshold instead of 10 ms (a reaction wants the onset sooner; chosen on
 /// simulation seed 2, measured on seed 3 with 0 false starts in 10 min of free motion:
-/// docs/reaction.md).
+/// docs/design/reaction.md).
 /// @param base the other detector options
 /// @return base with that minimum duration
 DetectorOptions reactionDetectorOptions(DetectorOptions base = {});

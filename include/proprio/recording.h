@@ -51,7 +51,7 @@ struct TruthSample {
   int event = 0;
 };
 
-/// A recording in memory: meta.json and samples.csv (../shared/DATASET.md, docs/formats.md).
+/// A recording in memory: meta.json and samples.csv (../shared/DATASET.md, docs/guide/formats.md).
 struct Recording {
   RecordingMeta meta;
   std::vector<Sample> samples;

@@ -27,7 +27,7 @@ struct ReportOptions {
   /// A learned model set for each event's classes: "" the robot's shipped set (none when it has
   /// none), "none" no classes.
   std::string models_dir;
-  /// Events to show instead of those detected here (JSON Lines of docs/formats.md, e.g. from
+  /// Events to show instead of those detected here (JSON Lines of docs/guide/formats.md, e.g. from
   /// `proprio localize` or the ROS node): "" none. With several recordings each line names its
   /// recording (`recording`, as `proprio localize` writes it); with one, every line is its.
   std::string events_file;
@@ -43,7 +43,7 @@ struct ReportRecording {
   RobotModel model;
 };
 
-/// The report's HTML: one self-contained page (docs/report.md).
+/// The report's HTML: one self-contained page (docs/guide/report.md).
 /// @param recordings the recordings, each with its model and detection
 /// @param options title, events file, models, point budget
 /// @param progress if given, called with a message after each stage

@@ -14,7 +14,7 @@
 namespace proprio {
 
 /// How an event's rise is measured (defaults chosen on one simulated force-push seed, reported
-/// on others: docs/learning.md, "Hard/soft by the rise").
+/// on others: docs/design/learning.md, "Hard/soft by the rise").
 struct RiseOptions {
   /// The peak the rise goes to is the largest max_i |τ_ext,i − b_i| / th_i from the event's
   /// first sample over threshold until the first plateau — the first sample, plateau_s or more
@@ -22,7 +22,7 @@ struct RiseOptions {
   /// was plateau_s before — or until window_s, s. A push holds after its rise, and over the hold
   /// the arm's reaction moves τ_ext's peak later (a fixed window long enough for soft pushes
   /// makes hard ones look slow; one short enough for hard ones cuts soft rises short).
-  /// Chosen on force-push seeds 70 and 71 (100 Hz, the momentum observer; docs/learning.md),
+  /// Chosen on force-push seeds 70 and 71 (100 Hz, the momentum observer; docs/design/learning.md),
   /// reported on others.
   double window_s = 0.2;
   double plateau_s = 0.03;

@@ -65,7 +65,7 @@ class RobotModel {
   const RobotDefaults& defaults() const { return defaults_; }
   /// What proprio put in place of the model file's own, one sentence each: for a URDF, a capsule
   /// fitted to each collision mesh (STL) or box, and along the link's segment where a mesh is
-  /// not found or not STL or a moving link has no collision geometry (docs/models.md).
+  /// not found or not STL or a moving link has no collision geometry (docs/guide/models.md).
   /// @return the notes; empty for the built-in models and for files proprio uses as they are
   const std::vector<std::string>& notes() const { return notes_; }
 

@@ -23,7 +23,7 @@ namespace proprio {
 
 struct SimulationOptions {
   /// free, hard_static, hard_dynamic, soft_dynamic, static_load, mixed, guided, force_push (a
-  /// force at a body-fixed point of a link, no obstacle: docs/simulator.md).
+  /// force at a body-fixed point of a link, no obstacle: docs/design/simulator.md).
   std::string scenario = "mixed";
   double duration_s = 120.0;
   std::uint64_t seed = 1;
@@ -75,7 +75,7 @@ struct SimulationOptions {
   /// returns (null: none) replaces the controller's, blended by its `blend`, from the next
   /// physics step until the next output sample. With a hook an obstacle that would appear
   /// inside the arm is dropped and a moving object presses toward its strike point fixed in the
-  /// world (docs/reaction.md). Empty: the open loop, exactly as before.
+  /// world (docs/design/reaction.md). Empty: the open loop, exactly as before.
   std::function<const ReactionCommand*(const Sample&, const JointVector& q_cmd)> react;
 };
 
@@ -83,7 +83,7 @@ struct SimulationOptions {
 using Randomization = decltype(RecordingMeta::randomization);
 
 /// `base` with the robot, its sensors, its controller and the contacts drawn at random
-/// (docs/simulator.md gives the ranges): model error (mass, centre of mass, an unmodelled
+/// (docs/design/simulator.md gives the ranges): model error (mass, centre of mass, an unmodelled
 /// payload, a robot of its own), torque noise, offset and ripple, velocity noise, the emulated
 /// robot estimate's cut-off and noise, joint stiffness and damping, speed, contact stiffness,
 /// approach speeds and force levels.

@@ -4,7 +4,8 @@
 
 #include <Eigen/Core>
 
-/// proprio: collision information from the joint torque sensors of a robot arm (docs/library.md).
+/// proprio: collision information from the joint torque sensors of a robot arm
+/// (docs/guide/library.md).
 namespace proprio {
 
 /// Largest number of joints a model may have.

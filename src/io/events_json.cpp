@@ -60,7 +60,7 @@ std::string eventToJson(const Event& e, int dof, const std::string& method,
       j["link_probabilities"] = probabilities;
     }
   }
-  // Extensions (documented in docs/formats.md).
+  // Extensions (documented in docs/guide/formats.md).
   j["id"] = e.id;
   j["t_detect"] = e.t_detect;
   j["estimator"] = estimator;

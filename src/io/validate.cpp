@@ -110,7 +110,7 @@ void checkTruth(const Recording& rec, const std::string& dir, const RobotModel* 
     previous_event = t.event;
   }
   // An event of one sample is allowed: a strike that bounces off between two output instants
-  // (docs/simulator.md) is seen at one sample.
+  // (docs/design/simulator.md) is seen at one sample.
   if (event_count) *event_count = static_cast<int>(events.size());
 }
 

@@ -38,7 +38,7 @@ inline void detectionFeatures(const JointVector& tau, const JointVector& old,
 /// k = 1..n how well a normal push on link k alone explains τ_ext at this configuration (the
 /// relative squared residual of the best point of a coarse surface grid, 1 when none fits) and
 /// that point's s. These carry the configuration through the Jacobians, which the torque alone
-/// does not (and q itself lets the learners memorise trajectories: docs/learning.md).
+/// does not (and q itself lets the learners memorise trajectories: docs/design/learning.md).
 inline constexpr const char* kIsolationFeatureName =
     "detection features; per link the best normal push's relative residual and s (3 cm grid), "
     "and the best push's residual in a friction cone (mu 0.3)";

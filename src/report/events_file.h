@@ -1,4 +1,4 @@
-// Events read back from a JSON Lines file of docs/formats.md, for the report.
+// Events read back from a JSON Lines file of docs/guide/formats.md, for the report.
 #pragma once
 
 #include <map>

@@ -82,7 +82,7 @@ TEST_F(Learning, TrainsPersistsAndEvaluatesEveryLearner) {
     EXPECT_TRUE(std::isfinite(isolation[m])) << m;
   }
   // (Four minutes of data leave a handful of test trajectories: their quality is measured on the
-  // paper corpus by `proprio evaluate`, docs/learning.md; here the models must be usable: a
+  // paper corpus by `proprio evaluate`, docs/design/learning.md; here the models must be usable: a
   // network whose training diverged predicts NaN.)
   // Hard vs soft: a confusion matrix per window placement that adds up to its events.
   std::map<std::string, std::map<std::string, ResultRow>> hardness;

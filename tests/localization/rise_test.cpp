@@ -123,7 +123,7 @@ TEST(Rise, UnknownWithoutAQuietSampleBeforeThePeakAndCappedByTheWindow) {
 // Physics: the simulator's force pushes are labelled hard when their force rises 10-90 % in
 // under 40 ms; from the momentum observer's τ_ext at 100 Hz (sensor noise, model error, the arm
 // reacting under its impedance control) the rise tells them apart. (Held-out figures over 20
-// minutes: docs/learning.md.)
+// minutes: docs/design/learning.md.)
 TEST(Rise, TellsHardFromSoftForcePushesByTheirForcesRise) {
   const RobotModel model = RobotModel::load("iiwa14");
   SimulationOptions so;

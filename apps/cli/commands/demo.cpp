@@ -266,7 +266,7 @@ int runDemo(const DemoArgs& args) {
     loop = std::make_unique<ClosedLoop>(model, r, m);
     loop->attach(so);
     std::cout << "closed loop: the " << args.react
-              << " reaction drives the controller (docs/reaction.md)\n";
+              << " reaction drives the controller (docs/design/reaction.md)\n";
   }
   const Recording rec = simulate(model, a.robot, so);
   demo.summary(rec);

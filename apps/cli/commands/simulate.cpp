@@ -200,13 +200,13 @@ void addSimulate(CLI::App& app, Commands& commands) {
   c_sim->add_flag("--randomize", sim->randomize,
                   "Per recording, draw from its seed the robot (model error, payload, a robot of "
                   "its own), its sensors, its controller and the contacts (stiffness, speeds, "
-                  "forces) over wide ranges (docs/simulator.md; written to meta.json's "
+                  "forces) over wide ranges (docs/design/simulator.md; written to meta.json's "
                   "randomization), in place of the options above");
   c_sim
       ->add_option("--react", sim->react,
                    "Closed loop: the monitor detects on the simulated stream and this reaction "
                    "strategy's command drives the controller (none, stop, reflex, compliance, "
-                   "admittance; docs/reaction.md)")
+                   "admittance; docs/design/reaction.md)")
       ->capture_default_str();
   commands.push_back({c_sim, [sim, c_sim] {
                         sim->rate_given = c_sim->count("--rate") > 0;

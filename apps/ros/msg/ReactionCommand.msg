@@ -1,5 +1,5 @@
 # proprio's node publishes one on ~reaction for every input sample it accepts when the parameter
-# ~reaction names a strategy (docs/reaction.md): the joint command to send instead of the
+# ~reaction names a strategy (docs/design/reaction.md): the joint command to send instead of the
 # controller's own, blended: blend * this + (1 - blend) * the controller's.
 std_msgs/Header header        # stamp: the input sample's
 string strategy               # the reaction on now (or last): stop, reflex, compliance, admittance

@@ -1,0 +1,96 @@
+#!/usr/bin/env bash
+# Runs the commands behind docs/results/ into one dated folder, each output beside the command
+# that made it, with the commit and the machine: what a figure of those pages is read from.
+# Needs ../shared (the real Panda recordings) and takes hours on two cores: run by hand, not by
+# CI.
+#   scripts/results.sh [OUT_DIR] [SECTION...]     sections: bench sim detect realdata localize
+#                                                 learn react ros modelfit (default: all)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+bin="$root/build/bin"
+out=${1:-$root/results-$(date +%Y-%m-%d)}
+shift || true
+sections=("$@")
+[ ${#sections[@]} -gt 0 ] || sections=(bench sim detect realdata localize learn react ros modelfit)
+real="$root/../shared/realdata"
+mkdir -p "$out"
+{
+  echo "date: $(date -u +%Y-%m-%dT%H:%M:%SZ)"
+  echo "commit: $(git -C "$root" rev-parse HEAD)$(git -C "$root" diff --quiet || echo ' (with uncommitted changes)')"
+  echo "machine: $(nproc) cores, $(uname -srm)"
+} >"$out/RUN.txt"
+n=0
+# run NAME COMMAND...: the command's stdout to NAME.out, stderr to NAME.err, the line to NAME.cmd.
+run() {
+  local name=$1
+  shift
+  n=$((n + 1))
+  echo "results: [$n] $name: $*" >&2
+  echo "$*" >"$out/$name.cmd"
+  local t0=$SECONDS
+  if "$@" >"$out/$name.out" 2>"$out/$name.err"; then
+    echo "results: [$n] $name done in $((SECONDS - t0)) s" >&2
+  else
+    echo "results: [$n] $name FAILED (exit $?), see $out/$name.err" >&2
+  fi
+}
+need_real() {
+  [ -d "$real" ] || { echo "results: no ../shared/realdata: section '$1' left out" >&2; return 1; }
+}
+corpus="$out/corpus"
+make_corpus() {
+  [ -d "$corpus" ] || run corpus "$bin/proprio" simulate --preset paper --out "$corpus"
+}
+for s in "${sections[@]}"; do
+  case $s in
+    bench)
+      run bench "$bin/proprio_bench" --benchmark_repetitions=10 --benchmark_report_aggregates_only=true \
+        --benchmark_min_time=0.3
+      run bench_sim "$bin/proprio_bench_sim" ;;
+    sim) run sim_paper_preset "$bin/proprio" simulate --preset paper --out "$corpus" ;;
+    detect)
+      make_corpus
+      for d in "$corpus"/*/; do
+        run "detect_$(basename "$d")" "$bin/proprio" detect --json --data "$d"
+      done
+      run synth "$bin/proprio" synth --out "$out/syn600" --duration 600 --seed 7
+      for e in momentum direct robot; do
+        run "detect_synth_$e" "$bin/proprio" detect --json --estimator "$e" --data "$out/syn600"
+      done ;;
+    realdata)
+      need_real realdata || continue
+      for d in "$real"/panda-touch-*; do
+        run "real_detect_$(basename "$d")" "$bin/proprio" detect --json --estimator robot --data "$d"
+      done ;;
+    localize)
+      make_corpus
+      run localize_hard_static "$bin/proprio" localize --method both --json --data "$corpus"/hard_static_0*
+      run fresh_4242 "$bin/proprio" simulate --scenario hard_static --duration 600 --seed 4242 \
+        --out "$out/fresh4242"
+      run localize_fresh_4242 "$bin/proprio" localize --method both --json --data "$out/fresh4242"
+      if need_real localize; then
+        run localize_real_robot "$bin/proprio" localize --estimator robot --json --data "$real"/panda-touch-*
+        run localize_real_robot_eps_held_out "$bin/proprio" localize --estimator robot --json \
+          --relative-noise-held-out 0,0.02,0.05,0.1 --data "$real"/panda-touch-*
+        run localize_real_observer_held_out "$bin/proprio" localize --calibrate-held-out --json \
+          --data "$real"/panda-touch-*
+      fi ;;
+    learn)
+      make_corpus
+      run train "$bin/proprio" train --data "$corpus"/* --out "$out/models"
+      run evaluate "$bin/proprio" evaluate --data "$corpus"/* --models "$out/models" ;;
+    react)
+      run react_eval "$bin/proprio" react-eval --scenarios clamp hard_static hard_dynamic \
+        --duration 300 --seed 3 ;;
+    ros)
+      if [ -x "$bin/proprio_bench_ros" ]; then
+        run ros_none "$bin/proprio_bench_ros" 30 none
+        run ros_default "$bin/proprio_bench_ros" 30 default
+      else
+        echo "results: no proprio_bench_ros (built with ROS 1): section 'ros' left out" >&2
+      fi ;;
+    modelfit) run model_fit bash "$root/scripts/model-fit-eval.sh" 10 "$out/model_fit" ;;
+    *) echo "results: unknown section '$s'" >&2; exit 2 ;;
+  esac
+done
+echo "results: $n commands, outputs in $out" >&2
