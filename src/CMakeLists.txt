@@ -63,7 +63,8 @@ target_compile_definitions(proprio_core PRIVATE
   PROPRIO_SOURCE_MODELS_DIR="${PROPRIO_SOURCE_MODELS_DIR}"
   PROPRIO_INSTALL_MODELS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/proprio/models")
 
-proprio_library(localization localization/localization.cpp localization/options.cpp
+proprio_library(localization localization/paper_localizer.cpp localization/surface_search.cpp
+                localization/surface_fit.cpp localization/surface_localizer.cpp localization/options.cpp
                 live/event_localizer.cpp)
 target_link_libraries(proprio_localization PUBLIC proprio_core PRIVATE mujoco::mujoco ${PROPRIO_NLOPT})
 
