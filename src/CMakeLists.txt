@@ -76,7 +76,8 @@ target_link_libraries(proprio_learned PUBLIC proprio_localization
 proprio_library(pipeline pipeline/pipeline.cpp pipeline/analysis.cpp)
 target_link_libraries(proprio_pipeline PUBLIC proprio_learned)
 
-proprio_library(sim sim/planner.cpp sim/simulator.cpp sim/options.cpp sim/randomize.cpp
+proprio_library(sim sim/planner.cpp sim/simulator.cpp sim/sim_scene.cpp sim/sim_loop.cpp
+                sim/sim_episodes.cpp sim/sim_truth.cpp sim/options.cpp sim/randomize.cpp
                 synthetic/synthetic.cpp)
 target_link_libraries(proprio_sim PUBLIC proprio_core PRIVATE mujoco::mujoco)
 
