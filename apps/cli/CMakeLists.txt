@@ -1,7 +1,7 @@
 # The CLI: main.cpp registers one command per file in commands/ (each with its options).
 add_executable(proprio
   main.cpp common.cpp closed_loop.cpp option_ranges.cpp
-  commands/detect.cpp commands/localize.cpp commands/train.cpp commands/evaluate.cpp
+  commands/detect.cpp commands/localize.cpp commands/localize_stages.cpp commands/train.cpp commands/evaluate.cpp
   commands/thresholds.cpp commands/calibrate.cpp commands/demo.cpp commands/react_eval.cpp
   commands/report.cpp commands/synth.cpp commands/simulate.cpp commands/validate.cpp
   commands/summary.cpp commands/info.cpp commands/bag.cpp)

@@ -1,0 +1,253 @@
+// `proprio localize`'s stages: a recording loaded and detected, its events localized in batch
+// (localizeEvents) or through the streaming pipeline (--streaming), and their lines and summary.
+#include "commands/localize.h"
+
+namespace proprio::cli::localizing {
+
+std::vector<LocalizationMethod> localizeMethods(const std::string& method) {
+  std::vector<LocalizationMethod> methods;
+  // The first method listed gives the events on stdout.
+  if (method == "event" || method == "all") methods.push_back(LocalizationMethod::kEvent);
+  if (method == "surface" || method == "both" || method == "all")
+    methods.push_back(LocalizationMethod::kSurface);
+  if (method == "paper" || method == "both" || method == "all")
+    methods.push_back(LocalizationMethod::kPaper);
+  return methods;
+}
+
+std::string runSummaryLine(LocalizationMethod method, const LocalizationRun& run, bool labelled) {
+  std::ostringstream out;
+  out << "localize (" << toString(method) << "): " << run.events << " events, " << run.estimated
+      << " estimated (" << run.ambiguous << " ambiguous)";
+  if (labelled)
+    out << "; link " << fmt("%.3f", run.link_accuracy) << " of " << run.evaluated << " ("
+        << run.unambiguous_right << " of " << run.unambiguous_evaluated << " not flagged ambiguous)"
+        << ", point RMSE " << fmt("%.1f", run.rmse_point_cm) << " cm, l RMSE "
+        << fmt("%.1f", run.rmse_l_cm) << " cm (paper " << kPaperRmseCm << "), force RMSE "
+        << fmt("%.1f", run.force_rmse_n) << " N, direction error median "
+        << fmt("%.1f", run.force_angle_deg_median) << " deg";
+  if (labelled && run.spread_evaluated > 0)
+    out << ", point within 2 point_sd " << run.within_2sd << " of " << run.spread_evaluated;
+  out << "; " << fmt("%.0f", run.us_median) << " us per estimate (p95 " << fmt("%.0f", run.us_p95)
+      << ", max " << fmt("%.0f", run.us_max) << ")\n";
+  const auto& c = run.rise_confusion;
+  if (labelled && c[0][0] + c[0][1] + c[1][0] + c[1][1] > 0)
+    out << "localize: hard/soft by the rise (hard under --hard-rise): "
+        << fmt("%.3f", run.rise_hardness_accuracy) << " (balanced "
+        << fmt("%.3f", run.rise_hardness_balanced) << "); hard called hard " << c[0][0] << " of "
+        << c[0][0] + c[0][1] << ", soft called soft " << c[1][1] << " of " << c[1][0] + c[1][1]
+        << "\n";
+  // Per true link, where its events went (the links that had any).
+  for (size_t k = 1; k < run.confusion.size(); ++k) {
+    int total = 0;
+    for (int c : run.confusion[k]) total += c;
+    if (total == 0) continue;
+    out << "  true link " << k << " (" << total << "): as";
+    for (size_t m = 1; m < run.confusion[k].size(); ++m)
+      if (run.confusion[k][m] > 0) out << " " << m << ":" << run.confusion[k][m];
+    if (k < run.rmse_point_cm_by_link.size() && std::isfinite(run.rmse_point_cm_by_link[k])) {
+      out << "; point RMSE " << fmt("%.1f", run.rmse_point_cm_by_link[k]) << " cm";
+      if (k < run.rmse_point_cm_by_link_right.size() &&
+          std::isfinite(run.rmse_point_cm_by_link_right[k]))
+        out << " (" << fmt("%.1f", run.rmse_point_cm_by_link_right[k]) << " cm on the "
+            << run.point_err2_by_link_right[k].size() << " given link " << k << ")";
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+EventTorqueOptions eventTorqueOptions(const LocalizeArgs& a, const MonitorOptions& monitor) {
+  EventTorqueOptions torque;
+  torque.average_s = a.average_ms / 1000.0;
+  torque.baseline = {a.baseline_ms / 1000.0, a.baseline_gap_ms / 1000.0};
+  torque.track = a.track;
+  torque.rise.window_s = a.rise_window_ms / 1000.0;
+  torque.rise.hard_below_s = a.hard_rise_ms / 1000.0;
+  torque.rise.observer_gain = a.oracle_torque ? 0.0 : observerLagGain(monitor);
+  return torque;
+}
+
+// --oracle-torque: the labelled contact's own joint torque (the largest-force contact when there
+// are several) in place of the estimate; zero without contact.
+void useOracleTorque(const std::string& dir, const Recording& rec, const RobotModel& model,
+                     OfflineResult& det) {
+  if (!rec.meta.labelled)
+    throw Error((fs::path(dir) / "meta.json").string() +
+                ": --oracle-torque needs labelled contact points and forces");
+  Dynamics dyn(model);
+  PointJacobian J;
+  for (size_t i = 0; i < rec.samples.size(); ++i) {
+    const TruthSample& t = rec.truth[i];
+    det.tau_ext[i].setZero();
+    if (!t.contact || !t.has_point || !t.has_force || t.link < 1) continue;
+    dyn.updateKinematics(rec.samples[i].q);
+    dyn.pointJacobianWorld(t.link, t.point, J);
+    det.tau_ext[i].noalias() = J.transpose() * t.force;
+  }
+}
+
+// `held_out`: a calibration to use in place of --calibration's (fitted without this recording);
+// `need_labels`: refuse an unlabelled recording (naming its meta.json) before detecting.
+DetectedRecording detectRecording(const LocalizeArgs& a, const std::string& dir, bool show_progress,
+                                  const Calibration* held_out, const char* need_labels) {
+  Recording rec = show_progress ? loadWithProgress(dir) : Recording::load(dir);
+  if (need_labels && !rec.meta.labelled)
+    throw Error((fs::path(dir) / "meta.json").string() + ": " + need_labels +
+                " scores links against the labels; this recording has none");
+  const RobotModel model = robotFor(dir, rec, a.robot);
+  OfflineOptions options = makeOptions(model, a.common, rec.meta.rate_hz);
+  if (held_out) options.monitor.calibration = *held_out;
+  checkEstimatorInputs(dir, rec, options);
+  warnIfModelMisfits(dir, rec, model, options.monitor);
+  options.keep_tau_ext = true;
+  OfflineResult det = show_progress ? runWithProgress(model, rec, options, "detecting")
+                                    : runOffline(model, rec, options);
+  const EventTorqueOptions torque = eventTorqueOptions(a, options.monitor);
+  const JointVector quiet_rms = quietTorqueRms(rec, det, 0.3, 200, torque.baseline);
+  if (a.oracle_torque) useOracleTorque(dir, rec, model, det);
+  const JointVector th = withModelDefaults(model, options.monitor.detector).thresholds;
+  return {dir, std::move(rec), model, options, std::move(det), torque, quiet_rms, th};
+}
+
+LocalizerOptions localizerOptions(const LocalizeArgs& a, double relative_noise) {
+  LocalizerOptions lo;
+  lo.friction = a.friction;
+  lo.tangential_penalty = a.tangential_penalty;
+  lo.distal_floor_nm = a.distal_floor_nm;
+  lo.link_tolerance = a.link_tolerance;
+  lo.posterior_temperature = a.posterior_temperature;
+  lo.min_joint_noise_nm = a.min_joint_noise;
+  lo.relative_noise = relative_noise;
+  lo.link_temperature = a.link_temperature;
+  lo.force_scale_n = a.force_scale;
+  return lo;
+}
+
+// The joint noise the link choice is given: --joint-noise, else the recording's quiet RMS
+// (written to the summary).
+void setJointNoise(const LocalizeArgs& a, const DetectedRecording& d, LocalizerOptions& lo,
+                   std::ostringstream& summary) {
+  const int dof = d.model.dof();
+  if (a.joint_noise.empty() && d.quiet_rms.size() == dof) {
+    lo.joint_noise_nm = d.quiet_rms;
+    summary << "localize: tau_ext noise per joint (RMS over the samples 0.3 s or more from "
+               "any event"
+            << (a.baseline_ms > 0.0 ? ", less its baseline" : "") << "), N*m:";
+    for (int j = 0; j < dof; ++j) summary << " " << fmt("%.3f", d.quiet_rms[j]);
+    summary << "\n";
+  }
+  if (!a.joint_noise.empty()) {
+    if (static_cast<int>(a.joint_noise.size()) != dof)
+      throw Error("--joint-noise: " + std::to_string(a.joint_noise.size()) + " values for a " +
+                  std::to_string(dof) + "-joint robot (" + d.dir + ")");
+    lo.joint_noise_nm.resize(dof);
+    for (int j = 0; j < dof; ++j) lo.joint_noise_nm[j] = a.joint_noise[static_cast<size_t>(j)];
+  }
+}
+
+// The events of run as JSON Lines; `tag_events`: each names its recording (several recordings).
+std::string eventLines(const LocalizeArgs& a, const DetectedRecording& d, LocalizationMethod method,
+                       const LocalizationRun& run, bool tag_events) {
+  std::string lines;
+  const double t_last = d.rec.samples.back().t;
+  for (size_t i = 0; i < d.det.events.size(); ++i) {
+    const ContactEstimate* est = i < run.estimates.size() ? &run.estimates[i] : nullptr;
+    // No learned models here: the hardness is the rise's (under --hard-rise: hard).
+    const EventClasses classes = riseClasses(est, d.torque.rise);
+    std::string line =
+        eventToJson(d.det.events[i], d.model.dof(), toString(method), a.common.estimator,
+                    d.options.monitor.detector.continuous_after_s, t_last, est, &classes);
+    if (tag_events) {
+      nlohmann::json j = nlohmann::json::parse(line);
+      j["recording"] = d.dir;
+      line = j.dump();
+    }
+    lines += line + "\n";
+  }
+  return lines;
+}
+
+// --streaming: the recording through the streaming pipeline with `method`, its noise measured
+// causally on the quiet samples (the whole recording's quiet RMS is not known to a stream), each
+// event's estimate its final one; scored as localizeEvents scores its own. The events' lines are
+// the stream's.
+LocalizationRun localizeStreaming(const LocalizeArgs& a, const DetectedRecording& d,
+                                  LocalizationMethod method, const LocalizerOptions& lo,
+                                  std::string* lines, bool tag_events) {
+  PipelineOptions po;
+  po.monitor = d.options.monitor;
+  po.localizer.method = method;
+  po.localizer.localizer = lo;
+  po.localizer.average_s = d.torque.average_s;
+  po.localizer.baseline = d.torque.baseline;
+  po.localizer.rise = d.torque.rise;
+  AnalysisOptions ao;
+  ao.reset_gap_s = d.options.reset_gap_s;
+  ao.keep_tau_ext = true;
+  const RecordingAnalysis r = analyzeRecording(d.model, d.rec, po, ao);
+  if (lines) {
+    const double t_last = d.rec.samples.back().t;
+    for (size_t i = 0; i < r.events.size(); ++i) {
+      std::string line = eventToJson(r.events[i], d.model.dof(), toString(method),
+                                     a.common.estimator, po.monitor.detector.continuous_after_s,
+                                     t_last, &r.estimates[i], &r.classes[i]);
+      if (tag_events) {
+        nlohmann::json j = nlohmann::json::parse(line);
+        j["recording"] = d.dir;
+        line = j.dump();
+      }
+      *lines += line + "\n";
+    }
+  }
+  return scoreEstimates(d.model, d.rec, static_cast<long>(r.events.size()), r.estimates, r.tau_ext,
+                        d.torque.rise);
+}
+
+// The second stage: the detected events localized by every --method, with this relative noise.
+LocalizedRecording localizeDetected(const LocalizeArgs& a, const DetectedRecording& d,
+                                    bool show_progress, bool tag_events, double relative_noise) {
+  LocalizedRecording out;
+  out.scenario = d.rec.meta.scenario;
+  out.labelled = d.rec.meta.labelled;
+  LocalizerOptions lo = localizerOptions(a, relative_noise);
+  std::ostringstream summary;
+  if (a.data.size() > 1) summary << "localize: " << d.dir << "\n";
+  if (a.streaming) {
+    if (!a.joint_noise.empty())
+      setJointNoise(a, d, lo, summary);  // the noise before it is measured
+    const std::vector<LocalizationMethod> methods = localizeMethods(a.method);
+    for (size_t mi = 0; mi < methods.size(); ++mi) {
+      out.runs.push_back(
+          localizeStreaming(a, d, methods[mi], lo, mi == 0 ? &out.lines : nullptr, tag_events));
+      summary << "(streaming) "
+              << runSummaryLine(methods[mi], out.runs.back(), d.rec.meta.labelled);
+    }
+    out.summary = summary.str();
+    return out;
+  }
+  setJointNoise(a, d, lo, summary);
+  const std::vector<LocalizationMethod> methods = localizeMethods(a.method);
+  for (size_t mi = 0; mi < methods.size(); ++mi) {
+    const LocalizationMethod method = methods[mi];
+    std::unique_ptr<Progress> p;
+    if (show_progress)
+      p = std::make_unique<Progress>(std::string("localizing (") + toString(method) + ")");
+    out.runs.push_back(localizeEvents(d.model, d.rec, d.det, d.thresholds, method, lo, d.torque));
+    if (p) p->done();
+    if (mi == 0) out.lines = eventLines(a, d, method, out.runs.back(), tag_events);
+    summary << runSummaryLine(method, out.runs.back(), d.rec.meta.labelled);
+  }
+  out.summary = summary.str();
+  return out;
+}
+
+// `held_out`: a calibration to use in place of --calibration's (fitted without this recording).
+LocalizedRecording localizeRecording(const LocalizeArgs& a, const std::string& dir,
+                                     bool show_progress, bool tag_events,
+                                     const Calibration* held_out) {
+  const DetectedRecording d = detectRecording(a, dir, show_progress, held_out);
+  return localizeDetected(a, d, show_progress, tag_events, a.relative_noise);
+}
+
+}  // namespace proprio::cli::localizing
