@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "proprio/evaluation.h"
+#include "proprio/event_localizer.h"
 #include "proprio/offline.h"
 #include "proprio/recording.h"
 #include "proprio/robot_model.h"
@@ -23,7 +24,9 @@ struct ReportOptions {
   /// The surface localizer at each event's torque peak, as `proprio localize` runs it: the
   /// noise per joint measured on each recording's quiet samples unless joint_noise_nm is set.
   LocalizerOptions localizer;
-  EventTorqueOptions torque{0.02, TorqueBaseline{}, false, RiseOptions{}};
+  /// Each event's torque: averaged over the stream's window (EventLocalizerOptions::average_s).
+  EventTorqueOptions torque{EventLocalizerOptions{}.average_s, TorqueBaseline{}, false,
+                            RiseOptions{}};
   /// A learned model set for each event's classes: "" the robot's shipped set (none when it has
   /// none), "none" no classes.
   std::string models_dir;

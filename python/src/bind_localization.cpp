@@ -374,7 +374,8 @@ void bindLocalization(py::module_& m) {
           "The events as `proprio localize` writes them (dicts).");
   m.def("localize", &localize, py::arg("recording"), py::arg("model") = nullptr,
         py::arg("method") = "surface", py::arg("localizer") = py::none(),
-        py::arg("average_s") = 0.02, py::arg("baseline_s") = TorqueBaseline{}.window_s,
+        py::arg("average_s") = EventLocalizerOptions{}.average_s,
+        py::arg("baseline_s") = TorqueBaseline{}.window_s,
         py::arg("baseline_gap_s") = TorqueBaseline{}.gap_s, py::arg("options") = py::none(),
         "Detects the recording's collisions and localizes each at its torque peak, as `proprio "
         "localize` with its defaults (monitor options as keywords).");

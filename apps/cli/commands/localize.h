@@ -50,7 +50,8 @@ struct LocalizeArgs {
   double min_joint_noise = LocalizerOptions{}.min_joint_noise_nm;
   std::vector<double> joint_noise;  // LocalizerOptions::joint_noise_nm; empty: the default
   bool oracle_torque = false;       // localize from the labels' exact J(p)^T F (a diagnostic bound)
-  double average_ms = 20.0;         // tau_ext averaged over +-this around the torque peak
+  // tau_ext averaged over +-this around the torque peak: the stream's window, in ms
+  double average_ms = 1000.0 * EventLocalizerOptions{}.average_s;
   // The mean tau_ext over baseline_ms before an event, ending baseline_gap_ms before its start,
   // is subtracted.
   double baseline_ms = 1000.0 * TorqueBaseline{}.window_s;
