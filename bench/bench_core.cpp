@@ -1,6 +1,9 @@
 // Per-sample cost of the core: dynamics, each estimator, and the whole CollisionMonitor::update,
 // on a synthetic iiwa 14 sequence at 1 kHz (one core). Run: build/bin/proprio_bench
 #include <benchmark/benchmark.h>
+#include <mujoco/mujoco.h>
+
+#include <vector>
 
 #include "proprio/dynamics.h"
 #include "proprio/estimator.h"
@@ -42,19 +45,33 @@ void BM_DynamicsUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_DynamicsUpdate);
 
-void BM_MassDerivativeTimesVelocity(benchmark::State& state) {
-  Dynamics dyn(iiwa());
+// The reference the dynamics are measured against, in the same run: one MuJoCo pass of
+// kinematics, M(q) (dense) and C q̇ + g on the same model, as Dynamics called before it had its
+// own recursive algorithms.
+void BM_MujocoDynamicsPass(benchmark::State& state) {
+  const mjModel* m = iiwa().mj();
+  mjData* d = mj_makeData(m);
+  std::vector<mjtNum> dense(static_cast<size_t>(m->nv * m->nv)), rne(static_cast<size_t>(m->nv));
   const auto& s = sequence().samples;
-  JointVector out;
   size_t i = 0;
   for (auto _ : state) {
-    dyn.update(s[i].q, s[i].dq);
-    dyn.massMatrixDerivativeTimesVelocity(out);
-    benchmark::DoNotOptimize(out.data());
+    for (int j = 0; j < m->nv; ++j) {
+      d->qpos[m->jnt_qposadr[j]] = s[i].q[j];
+      d->qvel[j] = s[i].dq[j];
+    }
+    mj_kinematics(m, d);
+    mj_comPos(m, d);
+    mj_crb(m, d);
+    mj_fullM(m, dense.data(), d->qM);
+    mj_comVel(m, d);
+    mj_rne(m, d, 0, rne.data());
+    benchmark::DoNotOptimize(rne.data());
+    benchmark::DoNotOptimize(dense.data());
     i = (i + 1) % s.size();
   }
+  mj_deleteData(d);
 }
-BENCHMARK(BM_MassDerivativeTimesVelocity);
+BENCHMARK(BM_MujocoDynamicsPass);
 
 void BM_PointJacobian(benchmark::State& state) {
   Dynamics dyn(iiwa());

@@ -1,25 +1,25 @@
-// Rigid-body dynamics of a RobotModel, computed by MuJoCo: M(q), C(q,q̇)q̇ + g(q), g(q),
-// Ṁ(q,q̇)q̇, link poses and Jacobians of points fixed to links. A Dynamics is a workspace:
-// construct it once per thread (it allocates its MuJoCo data then), then every call is
-// allocation-free and exception-free.
+// Rigid-body dynamics of a RobotModel by proprio's own recursive algorithms on fixed-capacity
+// types: kinematics, M(q) by the composite-rigid-body algorithm, C(q,q̇)q̇ + g(q) by recursive
+// Newton–Euler, and Cᵀ(q,q̇)q̇ (the momentum observer's term) by the same forward pass
+// (docs/design/estimators.md, "Dynamics"). MuJoCo reads the model file; it is not called here.
+// A Dynamics is a workspace: construct it once per thread, then every call is allocation-free
+// and exception-free.
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 
 #include "proprio/robot_model.h"
 #include "proprio/types.h"
 
-struct mjData_;
-
 namespace proprio {
 
-/// A MuJoCo workspace for one RobotModel: state in, dynamics and kinematics out.
+/// A dynamics workspace for one RobotModel: state in, dynamics and kinematics out.
 class Dynamics {
  public:
-  /// Allocates the MuJoCo data (the only allocation).
+  /// Reads the chain's constants from the model (no allocation).
   /// @param model the robot (held as a shared handle: a temporary is safe)
   explicit Dynamics(const RobotModel& model);
-  ~Dynamics();
   Dynamics(const Dynamics&) = delete;
   Dynamics& operator=(const Dynamics&) = delete;
 
@@ -28,8 +28,8 @@ class Dynamics {
   /// @return its number of joints n
   int dof() const { return dof_; }
 
-  /// Sets the state and computes kinematics, M(q) and C(q,q̇)q̇ + g(q). Everything below that
-  /// reads a state uses the one given here.
+  /// Sets the state and computes kinematics, M(q), C(q,q̇)q̇ + g(q), g(q) and Cᵀ(q,q̇)q̇.
+  /// Everything below that reads a state uses the one given here.
   /// @param q joint positions, rad (n)
   /// @param dq joint velocities, rad/s (n)
   void update(const JointVector& q, const JointVector& dq);
@@ -41,12 +41,14 @@ class Dynamics {
   const JointMatrix& massMatrix() const { return mass_; }
   /// @return C(q,q̇)q̇ + g(q), N·m (after update())
   const JointVector& bias() const { return bias_; }
-  /// Gravity torque at the current q (any velocity), computed on demand.
+  /// @return Cᵀ(q,q̇)q̇ = Ṁq̇ − Cq̇, N·m (after update()): the momentum observer's term, exact
+  ///   (recursive, not a difference of M)
+  const JointVector& coriolisTransposeVelocity() const { return ctdq_; }
+  /// Gravity torque at the current q (any velocity): after update() the one it computed, after
+  /// updateKinematics() computed from the poses.
   /// @param[out] g_out g(q), N·m (n)
   void gravity(JointVector& g_out);
-  /// Ṁ(q,q̇)q̇ (after update()), by a forward difference of M along q̇ with h·‖q̇‖∞ = 1e-7 rad
-  /// (relative error ~1e-7). With Ṁ = C + Cᵀ it gives Cᵀq̇ = Ṁq̇ − Cq̇, which the momentum
-  /// observer needs.
+  /// Ṁ(q,q̇)q̇ = Cq̇ + Cᵀq̇ (after update()), exact.
   /// @param[out] out Ṁ(q,q̇)q̇, N·m (n)
   void massMatrixDerivativeTimesVelocity(JointVector& out);
 
@@ -86,16 +88,39 @@ class Dynamics {
   void pointJacobianWorld(int k, const Eigen::Vector3d& p_W, PointJacobian& J_out);
 
  private:
-  void computeMass(mjData_* d, JointMatrix& out);
+  // One link's constants (its frame relative to its parent's, the joint, the inertia of every
+  // body welded to it) and its state after an update, all world quantities in the world frame.
+  struct Link {
+    Eigen::Matrix3d R_body;  // parent frame → body frame at q = qpos0
+    Eigen::Vector3d p_body;  // body origin in the parent frame, m
+    Eigen::Vector3d anchor;  // joint anchor in the body frame, m
+    Eigen::Vector3d axis;    // joint axis in the body frame (unit)
+    double q0 = 0.0;         // the joint's reference position, rad
+    double armature = 0.0;   // rotor inertia added to M's diagonal, kg·m²
+    double mass = 0.0;       // kg
+    Eigen::Vector3d com;     // centre of mass in the body frame, m
+    Eigen::Matrix3d inertia;  // rotational inertia about the com, body frame, kg·m²
+    // State.
+    Eigen::Matrix3d R;     // body → world
+    Eigen::Vector3d p;     // body origin, world
+    Eigen::Vector3d a, r;  // joint axis and anchor, world
+    Eigen::Vector3d s_lin;           // the joint's motion (a, r × a): its linear part, m/rad
+    Eigen::Vector3d ds_ang, ds_lin;  // Ṡ per unit q̇ (parent velocity × S), after update()
+    Eigen::Vector3d h;     // first moment m·c about the world origin, kg·m
+    Eigen::Matrix3d I_O;   // rotational inertia about the world origin, kg·m²
+  };
+  void forwardKinematics(const JointVector& q);
+  void computeGravity(JointVector& g_out) const;
+
   RobotModel model_;  // a shared handle: the caller's model may be a temporary
-  mjData_* d_ = nullptr;
-  mjData_* aux_ = nullptr;  // scratch for finite differences and gravity
   int dof_ = 0;
-  JointMatrix mass_, m_plus_;
-  JointVector bias_, q_, dq_;
-  double* dense_ = nullptr;  // nv*nv scratch owned by this object
-  double* jac_ = nullptr;    // 3*nv scratch
-  double* jacr_ = nullptr;   // 3*nv scratch
+  std::array<Link, kMaxDof> links_;
+  Eigen::Matrix3d R_base_;
+  Eigen::Vector3d p_base_;
+  Eigen::Vector3d gravity_acc_;  // the model's gravity, m/s²
+  JointMatrix mass_;
+  JointVector bias_, gravity_, ctdq_, q_, dq_;
+  bool dynamics_current_ = false;  // gravity_ belongs to the current q
 };
 
 }  // namespace proprio

@@ -1,6 +1,8 @@
-// Our dynamics (MuJoCo on the MJCF model) against an independent implementation, Orocos KDL
-// reading the URDF of the same robot: M, C q̇, g, link poses and point Jacobians on random states.
+// Our recursive dynamics against two independent implementations on random states: Orocos KDL
+// reading the URDF of the same robot (M, C q̇, g, link poses, point Jacobians) and MuJoCo on the
+// same compiled model (M, C q̇ + g, poses, Jacobians); Cᵀq̇ against a central difference of M.
 #include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
 
 #include <kdl/chaindynparam.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
@@ -19,7 +21,7 @@ using test::nearRel;
 
 constexpr int kStates = 1000;
 // Both sides are exact rigid-body algorithms in double precision.
-constexpr double kRelTol = 1e-8;
+constexpr double kRelTol = 1e-9;
 
 struct KdlRobot {
   KDL::Tree tree;
@@ -153,11 +155,10 @@ TEST_P(DynamicsVsKdl, UrdfAndMjcfDescribeTheSameRobot) {
   }
 }
 
-// Ṁq̇ (a forward difference of M along q̇, h·‖q̇‖ = 1e-7 rad) against the analytic identity
-// q̇ᵀ(Ṁ − 2C)q̇ = 0, with C from the RNE, and against a central difference of M with a larger
-// step. The forward difference is good to about 1e-6 relative (truncation and rounding balance
-// there), hence 1e-5: some 1e-5 N·m at full speed, far below torque-sensor noise.
-TEST_P(DynamicsVsKdl, MassDerivativeTimesVelocity) {
+// Cᵀq̇ (one recursive pass) against a central difference of M along q̇ with the identity
+// Ṁq̇ = Cq̇ + Cᵀq̇, and against the skew symmetry q̇ᵀṀq̇ = 2 q̇ᵀCq̇. With h·‖q̇‖ = 1e-5 rad the
+// difference is good to about 1e-9 relative (truncation h², rounding 1e-16/h), hence 1e-7.
+TEST_P(DynamicsVsKdl, CoriolisTransposeTimesVelocity) {
   const RobotModel model = RobotModel::load(GetParam());
   Dynamics dyn(model), other(model);
   std::mt19937_64 rng(3);
@@ -168,16 +169,76 @@ TEST_P(DynamicsVsKdl, MassDerivativeTimesVelocity) {
     dyn.massMatrixDerivativeTimesVelocity(mdq);
     dyn.gravity(g);
     const JointVector cdq = dyn.bias() - g;
-    // Skew symmetry of Ṁ − 2C: q̇ᵀṀq̇ = 2 q̇ᵀCq̇.
-    EXPECT_NEAR(dq.dot(mdq), 2.0 * dq.dot(cdq), 1e-5 * std::max(1.0, std::abs(dq.dot(mdq))));
-    // (M(q + h q̇) − M(q − h q̇)) / 2h with a different, larger h.
-    const double h = 1e-4;
+    ASSERT_TRUE(nearRel(JointVector(cdq + dyn.coriolisTransposeVelocity()), mdq, 1e-12));
+    EXPECT_NEAR(dq.dot(mdq), 2.0 * dq.dot(cdq), 1e-9 * std::max(1.0, std::abs(dq.dot(mdq))));
+    const double h = 1e-5 / dq.cwiseAbs().maxCoeff();
     other.update(JointVector(q + h * dq), dq);
     const JointMatrix mp = other.massMatrix();
     other.update(JointVector(q - h * dq), dq);
     const JointVector fd = ((mp - other.massMatrix()) / (2 * h)) * dq;
-    EXPECT_TRUE(nearRel(mdq, fd, 1e-5));
+    ASSERT_TRUE(nearRel(mdq, fd, 1e-7)) << "state " << i;
   }
+}
+
+// Against MuJoCo's own algorithms on the same compiled model (the oracle the simulator runs):
+// M with armature (mj_crb), C q̇ + g (mj_rne), link poses and point Jacobians (mj_jac). MuJoCo
+// works in each subtree's centre-of-mass frame, we at the world origin: both exact, 1e-9.
+void expectAgreesWithMujoco(const RobotModel& model) {
+  const mjModel* m = model.mj();
+  mjData* d = mj_makeData(m);
+  const int n = model.dof();
+  std::vector<mjtNum> dense(static_cast<size_t>(n * n)), rne(static_cast<size_t>(n)),
+      jac(static_cast<size_t>(3 * n));
+  Dynamics dyn(model);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-0.1, 0.1);
+  JointVector q, dq;
+  PointJacobian J;
+  for (int i = 0; i < 300; ++i) {
+    test::randomState(model, rng, q, dq);
+    for (int j = 0; j < n; ++j) {
+      d->qpos[m->jnt_qposadr[j]] = q[j];
+      d->qvel[j] = dq[j];
+    }
+    mj_kinematics(m, d);
+    mj_comPos(m, d);
+    mj_crb(m, d);
+    mj_fullM(m, dense.data(), d->qM);
+    mj_comVel(m, d);
+    mj_rne(m, d, 0, rne.data());
+    dyn.update(q, dq);
+    JointMatrix Mm(n, n);
+    JointVector bm(n);
+    for (int r = 0; r < n; ++r) {
+      bm[r] = rne[static_cast<size_t>(r)];
+      for (int c = 0; c < n; ++c) Mm(r, c) = dense[static_cast<size_t>(r * n + c)];
+    }
+    ASSERT_TRUE(nearRel(dyn.massMatrix().reshaped(), Mm.reshaped(), 1e-9)) << "M, state " << i;
+    ASSERT_TRUE(nearRel(dyn.bias(), bm, 1e-9)) << "C dq + g, state " << i;
+    const int k = 1 + static_cast<int>(rng() % static_cast<unsigned>(n));
+    const int b = model.linkBody(k);
+    ASSERT_TRUE(nearRel(dyn.linkPosition(k), Eigen::Vector3d(d->xpos[3 * b], d->xpos[3 * b + 1],
+                                                              d->xpos[3 * b + 2]),
+                        1e-9));
+    ASSERT_TRUE(nearRel(dyn.jointOrigin(k), Eigen::Vector3d(d->xanchor[3 * (k - 1)],
+                                                             d->xanchor[3 * (k - 1) + 1],
+                                                             d->xanchor[3 * (k - 1) + 2]),
+                        1e-9));
+    const Eigen::Vector3d p_W = dyn.linkPosition(k) + Eigen::Vector3d(u(rng), u(rng), u(rng));
+    dyn.pointJacobianWorld(k, p_W, J);
+    mj_jac(m, d, jac.data(), nullptr, p_W.data(), b);
+    PointJacobian Jm(3, n);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < n; ++c) Jm(r, c) = jac[static_cast<size_t>(r * n + c)];
+    ASSERT_TRUE(nearRel(J.reshaped(), Jm.reshaped(), 1e-9)) << "Jacobian, state " << i;
+  }
+  mj_deleteData(d);
+}
+
+TEST_P(DynamicsVsKdl, AgreesWithMujoco) { expectAgreesWithMujoco(RobotModel::load(GetParam())); }
+
+TEST(DynamicsVsMujocoUrdf, TheKinovaGen3) {
+  expectAgreesWithMujoco(RobotModel::load(test::dataFile("gen3/gen3.urdf")));
 }
 
 INSTANTIATE_TEST_SUITE_P(BuiltinRobots, DynamicsVsKdl, ::testing::Values("iiwa14", "panda"));
