@@ -4,14 +4,14 @@
 # Needs ../shared (the real Panda recordings) and takes hours on two cores: run by hand, not by
 # CI.
 #   scripts/results.sh [OUT_DIR] [SECTION...]     sections: bench sim detect realdata localize
-#                                                 learn react ros modelfit (default: all)
+#                                                 track learn react ros modelfit (default: all)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin="$root/build/bin"
 out=${1:-$root/results-$(date +%Y-%m-%d)}
 shift || true
 sections=("$@")
-[ ${#sections[@]} -gt 0 ] || sections=(bench sim detect realdata localize learn react ros modelfit)
+[ ${#sections[@]} -gt 0 ] || sections=(bench sim detect realdata localize track learn react ros modelfit)
 real="$root/../shared/realdata"
 mkdir -p "$out"
 {
@@ -74,6 +74,33 @@ for s in "${sections[@]}"; do
           --relative-noise-held-out 0,0.02,0.05,0.1 --data "$real"/panda-touch-*
         run localize_real_observer_held_out "$bin/proprio" localize --calibrate-held-out --json \
           --data "$real"/panda-touch-*
+      fi ;;
+    track)
+      # The contact tracker held out (docs/results/README.md, "Contact tracker").
+      for s in 31 32 33; do
+        run "touch_$s" "$bin/proprio" simulate --scenario touch --duration 600 --seed $s --out "$out/touch$s"
+      done
+      for s in 4242 51; do
+        [ -d "$out/hs$s" ] || run "hs_$s" "$bin/proprio" simulate --scenario hard_static --duration 600 \
+          --seed $s --out "$out/hs$s"
+      done
+      for m in surface track; do
+        run "touch_$m" "$bin/proprio" localize --method $m --json --data "$out"/touch3?
+        run "touch_${m}_oracle" "$bin/proprio" localize --method $m --oracle-torque --json --data "$out"/touch3?
+        run "hs_$m" "$bin/proprio" localize --method $m --json --data "$out/hs4242" "$out/hs51"
+        run "hs_${m}_oracle" "$bin/proprio" localize --method $m --oracle-torque --json \
+          --data "$out/hs4242" "$out/hs51"
+      done
+      # One recording at a time: the per-sample cost with a core of its own.
+      run track_cost_touch "$bin/proprio" localize --method track --data "$out/touch31"
+      run track_cost_hs "$bin/proprio" localize --method track --data "$out/hs4242"
+      if need_real track; then
+        run real_track_robot "$bin/proprio" localize --method track --estimator robot --json \
+          --data "$real"/panda-touch-*
+        run real_track_observer_held_out "$bin/proprio" localize --method track --calibrate-held-out \
+          --json --data "$real"/panda-touch-*
+        run track_cost_panda "$bin/proprio" localize --method track --estimator robot \
+          --data "$real"/panda-touch-a4
       fi ;;
     learn)
       make_corpus

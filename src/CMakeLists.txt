@@ -65,6 +65,7 @@ target_compile_definitions(proprio_core PRIVATE
 
 proprio_library(localization localization/paper_localizer.cpp localization/surface_search.cpp
                 localization/surface_fit.cpp localization/surface_localizer.cpp localization/options.cpp
+                localization/contact_tracker.cpp
                 live/event_localizer.cpp)
 target_link_libraries(proprio_localization PUBLIC proprio_core PRIVATE mujoco::mujoco ${PROPRIO_NLOPT})
 

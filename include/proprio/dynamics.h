@@ -91,23 +91,23 @@ class Dynamics {
   // One link's constants (its frame relative to its parent's, the joint, the inertia of every
   // body welded to it) and its state after an update, all world quantities in the world frame.
   struct Link {
-    Eigen::Matrix3d R_body;  // parent frame → body frame at q = qpos0
-    Eigen::Vector3d p_body;  // body origin in the parent frame, m
-    Eigen::Vector3d anchor;  // joint anchor in the body frame, m
-    Eigen::Vector3d axis;    // joint axis in the body frame (unit)
-    double q0 = 0.0;         // the joint's reference position, rad
-    double armature = 0.0;   // rotor inertia added to M's diagonal, kg·m²
-    double mass = 0.0;       // kg
-    Eigen::Vector3d com;     // centre of mass in the body frame, m
+    Eigen::Matrix3d R_body;   // parent frame → body frame at q = qpos0
+    Eigen::Vector3d p_body;   // body origin in the parent frame, m
+    Eigen::Vector3d anchor;   // joint anchor in the body frame, m
+    Eigen::Vector3d axis;     // joint axis in the body frame (unit)
+    double q0 = 0.0;          // the joint's reference position, rad
+    double armature = 0.0;    // rotor inertia added to M's diagonal, kg·m²
+    double mass = 0.0;        // kg
+    Eigen::Vector3d com;      // centre of mass in the body frame, m
     Eigen::Matrix3d inertia;  // rotational inertia about the com, body frame, kg·m²
     // State.
-    Eigen::Matrix3d R;     // body → world
-    Eigen::Vector3d p;     // body origin, world
-    Eigen::Vector3d a, r;  // joint axis and anchor, world
+    Eigen::Matrix3d R;               // body → world
+    Eigen::Vector3d p;               // body origin, world
+    Eigen::Vector3d a, r;            // joint axis and anchor, world
     Eigen::Vector3d s_lin;           // the joint's motion (a, r × a): its linear part, m/rad
     Eigen::Vector3d ds_ang, ds_lin;  // Ṡ per unit q̇ (parent velocity × S), after update()
-    Eigen::Vector3d h;     // first moment m·c about the world origin, kg·m
-    Eigen::Matrix3d I_O;   // rotational inertia about the world origin, kg·m²
+    Eigen::Vector3d h;               // first moment m·c about the world origin, kg·m
+    Eigen::Matrix3d I_O;             // rotational inertia about the world origin, kg·m²
   };
   void forwardKinematics(const JointVector& q);
   void computeGravity(JointVector& g_out) const;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "proprio/contact_tracker.h"
 #include "proprio/detector.h"
 #include "proprio/localization.h"
 #include "proprio/localization_method.h"
@@ -155,6 +156,19 @@ struct LocalizationRun {
   int probability_evaluated = 0;
   double log_loss_sum = 0.0, confidence_sum = 0.0;
   double link_log_loss = 0.0, link_confidence = 0.0;
+  /// Over the same events: how often the link set at kLinkSetCoverage holds the true link, its
+  /// mean size, and the reliability of the probabilities (top-label: their most probable link
+  /// and its p, in 10 equal-width bins of p: events, right links and the sum of p per bin) with
+  /// its expected calibration error Σ_b (n_b / N) |accuracy_b − confidence_b| (NaN without any).
+  int link_set_covered = 0;
+  long link_set_size_sum = 0;
+  std::array<int, 10> reliability_events{}, reliability_right{};
+  std::array<double, 10> reliability_confidence{};
+  double link_set_coverage = 0.0, link_set_mean_size = 0.0, link_ece = 0.0;
+  /// The contact tracker's cost of each sample's update, µs (track method), and its median,
+  /// 99th percentile and maximum.
+  std::vector<double> us_sample;
+  double us_sample_median = 0.0, us_sample_p99 = 0.0, us_sample_max = 0.0;
   /// Over the events with a labelled point and a ContactEstimate::point_sd_m: their count, how
   /// many lie within 2 × point_sd of the truth, and that share (NaN without any).
   int spread_evaluated = 0, within_2sd = 0;
@@ -277,14 +291,16 @@ LocalizationRun scoreEstimates(const RobotModel& model, const Recording& rec, lo
 /// @param rec the recording
 /// @param detection from runOffline with keep_tau_ext
 /// @param thresholds th per joint, N·m (to find each event's peak)
-/// @param method the paper's or the surface method
+/// @param method the paper's, the surface, the event or the tracker's method
 /// @param options the localizer's options
 /// @param torque how each event's torque is taken (averaging, baseline, tracking)
+/// @param tracker the contact tracker's options (kTrack; null: trackerOptions(options))
 /// @return the estimates (each one's `t` its sample's time) and their figures;
 ///   `LocalizationRun::confusion` counts true against estimated links
 LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
                                const OfflineResult& detection, const JointVector& thresholds,
                                LocalizationMethod method, const LocalizerOptions& options = {},
-                               const EventTorqueOptions& torque = {});
+                               const EventTorqueOptions& torque = {},
+                               const ContactTrackerOptions* tracker = nullptr);
 
 }  // namespace proprio

@@ -51,6 +51,9 @@ struct ContactEstimate {
   bool valid = false;  ///< false below the noise floor (no estimate made)
   int link = 0;        ///< 1..n
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< base frame, m
+  /// The point in its link's frame, m (for a TF); NaN where the method gives none (the
+  /// contact tracker gives it).
+  Eigen::Vector3d point_link = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   Eigen::Vector3d force = Eigen::Vector3d::Zero();  ///< on the robot, base frame, N
   double s = 0.0;                                   ///< on the skeleton, [0, 1]
   double residual = 1.0;  ///< ‖τ_m − J(p)ᵀF‖ / ‖τ_m‖ at point, force
@@ -81,6 +84,19 @@ struct ContactEstimate {
   /// not measured (SurfaceLocalizer alone does not: localizeEvents and EventLocalizer do).
   double rise_s = std::numeric_limits<double>::quiet_NaN();
 };
+
+/// The probability a link set holds the touched link with, by default (the events' `link_set`).
+inline constexpr double kLinkSetCoverage = 0.9;
+
+/// The smallest set of links whose probabilities sum to at least `coverage`, most probable
+/// first.
+/// @param p each link's probability (index k − 1)
+/// @param dof the robot's joints
+/// @param coverage the probability the set must hold, (0, 1]
+/// @param[out] links the set's links, 1..dof, most probable first
+/// @return the set's size (0 when no link has a probability)
+int linkSet(const std::array<double, kMaxDof>& p, int dof, double coverage,
+            std::array<int, kMaxDof>& links);
 
 struct LocalizerOptions {
   /// No estimate when ‖τ_ext‖ is below this, N·m (the torque says nothing reliable).

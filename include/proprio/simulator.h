@@ -22,8 +22,10 @@
 namespace proprio {
 
 struct SimulationOptions {
-  /// free, hard_static, hard_dynamic, soft_dynamic, static_load, mixed, guided, force_push (a
-  /// force at a body-fixed point of a link, no obstacle: docs/design/simulator.md).
+  /// free, hard_static, hard_dynamic, soft_dynamic, clamp, static_load, mixed, guided,
+  /// force_push (a force at a body-fixed point of a link, no obstacle), touch (a person's touch
+  /// on the arm holding its pose: a body-fixed point, the force's direction wandering;
+  /// docs/design/simulator.md).
   std::string scenario = "mixed";
   double duration_s = 120.0;
   std::uint64_t seed = 1;
@@ -64,6 +66,8 @@ struct SimulationOptions {
   double approach_speed_scale = 1.0;
   /// Scales the episodes' force levels (the force cap and the 10-150 N range of a push).
   double force_scale = 1.0;
+  /// Scales a touch's wander, the largest tilt of its force from the inward normal (10-25°).
+  double touch_wander_scale = 1.0;
   long long first_traj_id = 1;  ///< trajectory ids start here (presets concatenate)
   /// Called with the fraction done, about every 1 % (may be empty).
   std::function<void(double)> progress;

@@ -27,7 +27,8 @@ LocalizationMethod parseMethod(const std::string& name) {
   if (name == "surface") return LocalizationMethod::kSurface;
   if (name == "paper") return LocalizationMethod::kPaper;
   if (name == "event") return LocalizationMethod::kEvent;
-  throw Error("method: 'surface', 'paper' or 'event', got '" + name + "'");
+  if (name == "track") return LocalizationMethod::kTrack;
+  throw Error("method: 'surface', 'paper', 'event' or 'track', got '" + name + "'");
 }
 
 void bindEstimate(py::module_& m) {
@@ -55,6 +56,20 @@ void bindEstimate(py::module_& m) {
                                }
                                return out;
                              })
+      .def_property_readonly(
+          "link_set",
+          [](const PyEstimate& p) {
+            std::array<int, kMaxDof> set{};
+            const int size = linkSet(p.e.link_probability, p.dof, kLinkSetCoverage, set);
+            py::list out;
+            for (int i = 0; i < size; ++i) out.append(set[static_cast<size_t>(i)]);
+            return out;
+          },
+          "The smallest set of links holding 0.9 of link_probabilities, most probable first.")
+      .def_property_readonly(
+          "point_link", [](const PyEstimate& p) { return Eigen::Vector3d(p.e.point_link); },
+          "The point in its link's frame, m (NaN where the method gives none: the track "
+          "method gives it).")
       .def_property_readonly("link_probabilities",
                              [](const PyEstimate& p) {
                                py::array_t<double> a(p.dof);

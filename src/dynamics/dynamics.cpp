@@ -38,9 +38,9 @@ Eigen::Matrix3d skewSquared(const Eigen::Vector3d& c) {
 Dynamics::Dynamics(const RobotModel& model) : model_(model), dof_(model.dof()) {
   const mjModel* m = model.mj();
   // Pose of each body in its parent's frame at q = qpos0.
-  auto localRotation = [&](int b) { return quatMatrix(m->body_quat + 4 * b); };
-  auto localPosition = [&](int b) { return vec(m->body_pos + 3 * b); };
-  auto linkOf = [&](int b) {
+  auto local_rotation = [&](int b) { return quatMatrix(m->body_quat + 4 * b); };
+  auto local_position = [&](int b) { return vec(m->body_pos + 3 * b); };
+  auto link_of = [&](int b) {
     for (int k = dof_; k >= 1; --k)
       if (model.linkBody(k) == b) return k;
     return 0;
@@ -53,16 +53,16 @@ Dynamics::Dynamics(const RobotModel& model) : model_(model), dof_(model.dof()) {
     int depth = 0;
     for (int b = model.baseBody(); b != 0 && depth < 64; b = m->body_parentid[b]) path[depth++] = b;
     for (int i = depth - 1; i >= 0; --i) {
-      p_base_ += R_base_ * localPosition(path[i]);
-      R_base_ = R_base_ * localRotation(path[i]);
+      p_base_ += R_base_ * local_position(path[i]);
+      R_base_ = R_base_ * local_rotation(path[i]);
     }
   }
   for (int k = 1; k <= dof_; ++k) {
     Link& L = links_[k - 1];
     const int b = model.linkBody(k);
     const int j = m->body_jntadr[b];
-    L.R_body = localRotation(b);
-    L.p_body = localPosition(b);
+    L.R_body = local_rotation(b);
+    L.p_body = local_position(b);
     L.anchor = vec(m->jnt_pos + 3 * j);
     L.axis = vec(m->jnt_axis + 3 * j).normalized();
     L.q0 = m->qpos0[m->jnt_qposadr[j]];
@@ -85,12 +85,12 @@ Dynamics::Dynamics(const RobotModel& model) : model_(model), dof_(model.dof()) {
     // The body's pose in its link's frame.
     Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
     Eigen::Vector3d p = Eigen::Vector3d::Zero();
-    int a = b, k = linkOf(a);
+    int a = b, k = link_of(a);
     while (k == 0 && a != 0) {
-      p = localPosition(a) + localRotation(a) * p;
-      R = localRotation(a) * R;
+      p = local_position(a) + local_rotation(a) * p;
+      R = local_rotation(a) * R;
       a = m->body_parentid[a];
-      k = linkOf(a);
+      k = link_of(a);
     }
     if (k == 0) continue;  // fixed to the world: no joint moves it
     const double mb = m->body_mass[b];

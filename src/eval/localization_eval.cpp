@@ -1,8 +1,10 @@
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
 #include "eval/stats.h"
+#include "proprio/contact_tracker.h"
 #include "proprio/evaluation.h"
 
 namespace proprio {
@@ -107,7 +109,23 @@ void scoreEstimate(LocalizationRun& run, const RobotModel& model, const Recordin
     ++run.probability_evaluated;
     run.log_loss_sum -=
         std::log(std::max(1e-6, est.link_probability[static_cast<size_t>(t.link - 1)]));
-    run.confidence_sum += est.link_probability[static_cast<size_t>(est.link - 1)];
+    const double confidence = est.link_probability[static_cast<size_t>(est.link - 1)] / total;
+    run.confidence_sum += confidence;
+    std::array<int, kMaxDof> set{};
+    const int size = linkSet(est.link_probability, model.dof(), kLinkSetCoverage, set);
+    run.link_set_size_sum += size;
+    for (int i = 0; i < size; ++i) run.link_set_covered += set[static_cast<size_t>(i)] == t.link;
+    // Top-label reliability of the probabilities themselves: their most probable link and its p.
+    int top = 1;
+    for (int k = 2; k <= model.dof() && k <= kMaxDof; ++k)
+      if (est.link_probability[static_cast<size_t>(k - 1)] >
+          est.link_probability[static_cast<size_t>(top - 1)])
+        top = k;
+    const double p_top = est.link_probability[static_cast<size_t>(top - 1)] / total;
+    const auto bin = static_cast<size_t>(std::clamp(static_cast<int>(p_top * 10.0), 0, 9));
+    ++run.reliability_events[bin];
+    run.reliability_right[bin] += top == t.link ? 1 : 0;
+    run.reliability_confidence[bin] += p_top;
   }
   if (!est.ambiguous) {
     ++run.unambiguous_evaluated;
@@ -233,10 +251,18 @@ std::vector<double> eventRises(const Recording& rec, const OfflineResult& detect
 LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
                                const OfflineResult& detection, const JointVector& thresholds,
                                LocalizationMethod method, const LocalizerOptions& options,
-                               const EventTorqueOptions& torque) {
+                               const EventTorqueOptions& torque,
+                               const ContactTrackerOptions* tracker_options) {
   LocalizationRun run;
   PaperLocalizer paper(model, options);
   SurfaceLocalizer surface(model, options);
+  std::unique_ptr<ContactTracker> tracker;
+  if (method == LocalizationMethod::kTrack) {
+    tracker = std::make_unique<ContactTracker>(
+        model, tracker_options ? *tracker_options : trackerOptions(options));
+    if (options.joint_noise_nm.size() == model.dof())
+      tracker->setJointNoise(options.joint_noise_nm);
+  }
   Dynamics dyn(model);
   const Skeleton skel(model);
   const std::vector<JointVector>& tau_ext = detection.tau_ext;
@@ -268,7 +294,22 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
     }
     ContactEstimate est;
     JointVector used;  // the torque the estimate at the peak was given
-    if (method == LocalizationMethod::kEvent) {
+    if (method == LocalizationMethod::kTrack) {
+      // Every sample of the contact, then the posterior's estimate at the torque peak.
+      tracker->start(rec.meta.rate_hz);
+      for (size_t i = first; i < last; ++i) {
+        const JointVector tau = tau_ext[i] - baseline;
+        const auto t0 = std::chrono::steady_clock::now();
+        tracker->update(rec.samples[i].q, tau);
+        run.us_sample.push_back(
+            std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0)
+                .count());
+      }
+      tracker->flush();
+      used = torque_at(peak);
+      est = tracker->estimate(rec.samples[peak].q, used);
+      if (!est.valid) est = estimate(peak, nullptr);
+    } else if (method == LocalizationMethod::kEvent) {
       std::vector<JointVector> qs, taus;
       for (size_t i : eventFrames(tau_ext, thresholds, first, last, peak)) {
         qs.push_back(rec.samples[i].q);
@@ -347,6 +388,22 @@ void computeFigures(LocalizationRun& run) {
   run.within_2sd_fraction = run.spread_evaluated > 0
                                 ? static_cast<double>(run.within_2sd) / run.spread_evaluated
                                 : std::numeric_limits<double>::quiet_NaN();
+  run.link_set_coverage =
+      np > 0 ? run.link_set_covered / np : std::numeric_limits<double>::quiet_NaN();
+  run.link_set_mean_size = np > 0 ? static_cast<double>(run.link_set_size_sum) / np
+                                  : std::numeric_limits<double>::quiet_NaN();
+  run.link_ece = np > 0 ? 0.0 : std::numeric_limits<double>::quiet_NaN();
+  for (size_t b = 0; b < run.reliability_events.size() && np > 0; ++b) {
+    const double n = run.reliability_events[b];
+    if (n > 0)
+      run.link_ece +=
+          (n / np) * std::abs(run.reliability_right[b] / n - run.reliability_confidence[b] / n);
+  }
+  run.us_sample_median = stats::quantile(run.us_sample, 0.5);
+  run.us_sample_p99 = stats::quantile(run.us_sample, 0.99);
+  run.us_sample_max = run.us_sample.empty()
+                          ? std::numeric_limits<double>::quiet_NaN()
+                          : *std::max_element(run.us_sample.begin(), run.us_sample.end());
   run.us_median = stats::quantile(run.us, 0.5);
   run.us_p95 = stats::quantile(run.us, 0.95);
   run.us_max = run.us.empty() ? std::numeric_limits<double>::quiet_NaN()
@@ -384,6 +441,14 @@ LocalizationRun combineRuns(const std::vector<LocalizationRun>& runs) {
     all.probability_evaluated += r.probability_evaluated;
     all.log_loss_sum += r.log_loss_sum;
     all.confidence_sum += r.confidence_sum;
+    all.link_set_covered += r.link_set_covered;
+    all.link_set_size_sum += r.link_set_size_sum;
+    for (size_t b = 0; b < all.reliability_events.size(); ++b) {
+      all.reliability_events[b] += r.reliability_events[b];
+      all.reliability_right[b] += r.reliability_right[b];
+      all.reliability_confidence[b] += r.reliability_confidence[b];
+    }
+    append(all.us_sample, r.us_sample);
     for (size_t a = 0; a < 2; ++a)
       for (size_t b = 0; b < 2; ++b) all.rise_confusion[a][b] += r.rise_confusion[a][b];
     append(all.point_err2, r.point_err2);

@@ -58,7 +58,15 @@ std::string eventToJson(const Event& e, int dof, const std::string& method,
       for (int k = 0; k < dof && k < kMaxDof; ++k)
         probabilities.push_back(estimate->link_probability[static_cast<size_t>(k)]);
       j["link_probabilities"] = probabilities;
+      // The smallest set of links holding kLinkSetCoverage of the probability.
+      std::array<int, kMaxDof> set{};
+      const int size = linkSet(estimate->link_probability, dof, kLinkSetCoverage, set);
+      json links = json::array();
+      for (int i = 0; i < size; ++i) links.push_back(set[static_cast<size_t>(i)]);
+      j["link_set"] = links;
     }
+    // The point in its link's frame (for a TF), where the method gives it.
+    if (estimate->point_link.allFinite()) j["point_link"] = vec(estimate->point_link);
   }
   // Extensions (documented in docs/guide/formats.md).
   j["id"] = e.id;

@@ -10,6 +10,7 @@ namespace proprio {
 const char* toString(LocalizationMethod m) {
   return m == LocalizationMethod::kPaper   ? "paper"
          : m == LocalizationMethod::kEvent ? "event"
+         : m == LocalizationMethod::kTrack ? "track"
                                            : "surface";
 }
 // -------------------------------------------------------------------------------------------

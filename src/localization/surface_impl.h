@@ -72,6 +72,11 @@ struct GridPoint {
   Vec3 c_L;  // p_L × d_L with d_L = −n_L: the moment arm term, precomputed
 };
 
+// The collision capsules of links 1..n as surfaces, and a grid of points on them about
+// `spacing_m` apart (none buried inside another capsule of the same link).
+void buildSurfaceGrid(const RobotModel& m, double spacing_m, std::vector<CapsuleSurface>& surfaces,
+                      std::vector<GridPoint>& grid);
+
 // A compass search over a capsule's (t, θ): the four neighbours at a step that halves when none
 // is better, from `start_step` down to `min_step`. `f(p_L, n_L)` is the objective; t, theta and
 // value are updated in place.

@@ -18,10 +18,12 @@ void SurfaceLocalizer::Impl::prepareFrames(const std::vector<JointVector>& qs,
   }
 }
 
-SurfaceLocalizer::Impl::Impl(const RobotModel& m, const LocalizerOptions& opt)
-    : model(m), o(opt), dyn(m), skel(m) {
-  checkOptions(opt, m.dof());
-  floorNoise();
+namespace localization {
+
+void buildSurfaceGrid(const RobotModel& m, double spacing_m, std::vector<CapsuleSurface>& surfaces,
+                      std::vector<GridPoint>& grid) {
+  surfaces.clear();
+  grid.clear();
   const auto caps = sim::robotCapsules(m);
   for (const auto& c : caps) {
     if (c.link < 1) continue;
@@ -36,7 +38,7 @@ SurfaceLocalizer::Impl::Impl(const RobotModel& m, const LocalizerOptions& opt)
     surfaces.push_back(s);
   }
   // A grid over each capsule, without the points buried in another capsule of the same link.
-  const double h = o.grid_spacing_m;
+  const double h = spacing_m;
   for (size_t i = 0; i < surfaces.size(); ++i) {
     const CapsuleSurface& s = surfaces[i];
     const double span = s.length + 2.0 * s.radius;
@@ -60,6 +62,15 @@ SurfaceLocalizer::Impl::Impl(const RobotModel& m, const LocalizerOptions& opt)
       }
     }
   }
+}
+
+}  // namespace localization
+
+SurfaceLocalizer::Impl::Impl(const RobotModel& m, const LocalizerOptions& opt)
+    : model(m), o(opt), dyn(m), skel(m) {
+  checkOptions(opt, m.dof());
+  floorNoise();
+  buildSurfaceGrid(m, o.grid_spacing_m, surfaces, grid);
   scored.reserve(grid.size());
   for (auto& b : buckets) b.reserve(grid.size());
   seeds.reserve(3 * (kMaxDof + 1));

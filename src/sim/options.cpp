@@ -44,6 +44,7 @@ void checkOptions(const SimulationOptions& o) {
   requirePositive(who, "contact_timeconst_scale", o.contact_timeconst_scale);
   requirePositive(who, "approach_speed_scale", o.approach_speed_scale);
   requirePositive(who, "force_scale", o.force_scale);
+  requireIn(who, "touch_wander_scale", o.touch_wander_scale, 0.0, 3.0);
 }
 
 }  // namespace proprio

@@ -152,9 +152,20 @@ void Planner::extendTo(double t) {
     }
     segments_.push_back({t0, durationFor(qa, qb), qa, qb, traj_});
     // A short rest at the waypoint.
-    const double rest = 0.5 * u(rng_);
+    const double rest = rest_lo_ + (rest_hi_ - rest_lo_) * u(rng_);
     if (rest > 0.05) segments_.push_back({t0 + segments_.back().duration, rest, qb, qb, traj_});
   }
+}
+
+bool Planner::restWithin(double t_from, double t_to, double min_len, double& t0,
+                         double& len) const {
+  for (const Segment& s : segments_) {
+    if (s.t0 < t_from || s.t0 > t_to || s.duration < min_len || s.qa != s.qb) continue;
+    t0 = s.t0;
+    len = s.duration;
+    return true;
+  }
+  return false;
 }
 
 const Planner::Segment& Planner::segmentAt(double t) const {

@@ -22,6 +22,18 @@ class Planner {
   long long trajectoryAt(double t) const;
   const JointVector& home() const { return home_; }
 
+  /// Rests at the waypoints last U(lo, hi) s (default U(0, 0.5); shorter than 0.05 s: none).
+  void setRests(double lo, double hi) {
+    rest_lo_ = lo;
+    rest_hi_ = hi;
+  }
+  /// The first rest (the arm holding a pose) that starts in [t_from, t_to] and lasts at least
+  /// min_len s, from the segments planned so far.
+  /// @param[out] t0 its start, s
+  /// @param[out] len its duration, s
+  /// @return false when none is planned
+  bool restWithin(double t_from, double t_to, double min_len, double& t0, double& len) const;
+
   /// Whether q keeps every pair of non-adjacent links apart by `margin` and every link above
   /// the base plane (capsule pairs that touch at the home pose are left out as by design).
   bool collisionFree(const JointVector& q, double margin = 0.02) const;
@@ -47,6 +59,7 @@ class Planner {
   std::vector<Segment> segments_;
   long long traj_ = 1;
   int segments_left_in_traj_ = 0;
+  double rest_lo_ = 0.0, rest_hi_ = 0.5;
 };
 
 }  // namespace proprio::sim

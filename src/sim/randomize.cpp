@@ -31,6 +31,7 @@ SimulationOptions randomize(const SimulationOptions& base, std::uint64_t seed,
   draw("contact_timeconst_scale", o.contact_timeconst_scale, 0.5, 2.0, true);
   draw("approach_speed_scale", o.approach_speed_scale, 0.5, 1.5);
   draw("force_scale", o.force_scale, 0.6, 1.3);
+  draw("touch_wander_scale", o.touch_wander_scale, 0.6, 1.4);
   // A robot of its own: its model error is drawn from this (kept exact in a JSON number).
   o.robot_seed = seed & ((1ULL << 53) - 1);
   d.emplace_back("robot_seed", static_cast<double>(o.robot_seed));

@@ -58,6 +58,8 @@ void Simulation::setUpRobot() {
   parkAll();
   mj_forward(m_, d_);
   kinds_ = kindsOf(o_.scenario);
+  // A touch comes while the arm holds a pose: rests of 2.5-6 s at the waypoints.
+  if (o_.scenario == "touch") planner_.setRests(2.5, 6.0);
   next_episode_ = 1.0 + o_.contact_gap_s * U_(rng_);
 }
 
@@ -160,6 +162,25 @@ void Simulation::shapeForcePush(Episode& e) {
   e.force_cap = 1e9;  // the force is what it is
 }
 
+bool Simulation::shapeTouch(Episode& e) {
+  const double total = std::min(1.0 + 2.5 * U_(rng_), e.room_s);
+  if (total < 1.0) return false;
+  const double ramp = 0.15 + 0.25 * U_(rng_), release = 0.15 + 0.25 * U_(rng_);
+  e.t_appear = e.t_contact;
+  e.t_press_end = e.t_contact + ramp;
+  e.t_end = e.t_contact + total;
+  e.t_hold_end = e.t_end - release;
+  e.rise_s = 0.8 * ramp;
+  e.push_force_L = (10.0 + 50.0 * U_(rng_)) * o_.force_scale * -e.n_L;
+  e.wander = (10.0 + 15.0 * U_(rng_)) * M_PI / 180.0 * o_.touch_wander_scale;
+  e.wander_hz[0] = 0.3 + 0.9 * U_(rng_);
+  e.wander_hz[1] = 0.2 + 0.6 * U_(rng_);
+  e.wander_phase[0] = 2.0 * M_PI * U_(rng_);
+  e.wander_phase[1] = 2.0 * M_PI * U_(rng_);
+  e.force_cap = 1e9;
+  return true;
+}
+
 bool Simulation::timeEpisode(Episode& e, const Vec3& axis, const Vec3& p, const Vec3& nrm,
                              size_t cap_index) {
   // The straight approach of a moving object of radius r from `gap` away.
@@ -194,6 +215,8 @@ bool Simulation::timeEpisode(Episode& e, const Vec3& axis, const Vec3& p, const 
     case Kind::kForcePush:
       shapeForcePush(e);
       return true;
+    case Kind::kTouch:
+      return shapeTouch(e);
     case Kind::kGuided:
       e.approach_gap = 0.08;
       e.t_appear = e.t_contact - 1.0;
@@ -208,10 +231,9 @@ bool Simulation::timeEpisode(Episode& e, const Vec3& axis, const Vec3& p, const 
 }
 
 bool Simulation::finishEpisode(Episode& e) {
-  if (e.kind != Kind::kForcePush)
-    e.force_cap = (40.0 + (kForceCap - 40.0) * U_(rng_)) * o_.force_scale;
+  if (!isForceOnly(e.kind)) e.force_cap = (40.0 + (kForceCap - 40.0) * U_(rng_)) * o_.force_scale;
   if (e.kind == Kind::kClamp) e.force_cap = 1e9;  // it does not give way
-  if (!isPost(e.kind) && e.kind != Kind::kForcePush) {
+  if (!isPost(e.kind) && !isForceOnly(e.kind)) {
     const int jnt = e.kind == Kind::kHardObject ? object_joint_ : pusher_joint_;
     const double k = e.kind == Kind::kHardObject ? 3000 + 5000 * U_(rng_)
                      : e.kind == Kind::kGuided   ? 300 + 500 * U_(rng_)
@@ -241,6 +263,13 @@ bool Simulation::planEpisode(double t_now) {
     const double lead = kind == Kind::kGuided ? 1.5 : 0.7;
     e.t_contact = t_now + lead + 0.1 * attempt;
     planner_.extendTo(e.t_contact + 12.0);
+    if (kind == Kind::kTouch) {
+      // Into the next rest of the plan long enough for a touch, 0.25 s after it begins.
+      double t0 = 0.0, len = 0.0;
+      if (!planner_.restWithin(e.t_contact, e.t_contact + 10.0, 1.6, t0, len)) continue;
+      e.t_contact = t0 + 0.25;
+      e.room_s = len - 0.5;
+    }
     e.link = link;
     std::vector<const sim::Capsule*> on_link;
     for (const auto& c : capsules_)
@@ -284,8 +313,7 @@ Episode* Simulation::scheduleEpisodes(double t) {
 }
 
 void Simulation::dropIfInsideArm(double t, Episode* ep) {
-  if (!o_.react || !ep || !ep->active(t) || ep->kind == Kind::kForcePush || ep->spawn_checked)
-    return;
+  if (!o_.react || !ep || !ep->active(t) || isForceOnly(ep->kind) || ep->spawn_checked) return;
   ep->spawn_checked = true;
   Vec3 a, b;
   double r;
@@ -328,7 +356,7 @@ double Simulation::objectGap(double t, Episode& e) {
 }
 
 void Simulation::driveObstacle(double t, Episode* ep) {
-  if (!ep || !ep->active(t) || ep->kind == Kind::kForcePush) return;
+  if (!ep || !ep->active(t) || isForceOnly(ep->kind)) return;
   if (isPost(ep->kind)) {
     place(post_mocap_, ep->post_center, ep->post_quat);
     return;
@@ -354,7 +382,7 @@ void Simulation::applyPush(double t, Episode* ep) {
     double* xf = d_->xfrc_applied + 6 * link_body_[static_cast<size_t>(k)];
     std::fill(xf, xf + 6, 0.0);
   }
-  if (!ep || ep->kind != Kind::kForcePush || t < ep->t_contact || t >= ep->t_end) return;
+  if (!ep || !isForceOnly(ep->kind) || t < ep->t_contact || t >= ep->t_end) return;
   const double a = t < ep->t_press_end  ? (t - ep->t_contact) / (ep->t_press_end - ep->t_contact)
                    : t < ep->t_hold_end ? 1.0
                                         : (ep->t_end - t) / (ep->t_end - ep->t_hold_end);
@@ -362,7 +390,19 @@ void Simulation::applyPush(double t, Episode* ep) {
   const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d_->xmat + 9 * b);
   push_link_ = ep->link;
   push_p_ = Vec3(d_->xpos + 3 * b) + R * ep->p_L;
-  push_F_ = std::clamp(a, 0.0, 1.0) * (R * ep->push_force_L);
+  Vec3 F_L = ep->push_force_L;
+  if (ep->kind == Kind::kTouch) {
+    // The tilt from the inward normal swings in [0, wander] while it turns around the normal.
+    const double s = t - ep->t_contact;
+    const double tilt =
+        ep->wander *
+        (0.5 - 0.5 * std::cos(2.0 * M_PI * ep->wander_hz[0] * s + ep->wander_phase[0]));
+    const double turn = ep->wander_phase[1] + 2.0 * M_PI * ep->wander_hz[1] * s;
+    const Vec3 u1 = sim::perpendicular(ep->n_L), u2 = ep->n_L.cross(u1);
+    F_L = ep->push_force_L.norm() * (-std::cos(tilt) * ep->n_L +
+                                     std::sin(tilt) * (std::cos(turn) * u1 + std::sin(turn) * u2));
+  }
+  push_F_ = std::clamp(a, 0.0, 1.0) * (R * F_L);
   const Vec3 moment = (push_p_ - Vec3(d_->xipos + 3 * b)).cross(push_F_);
   double* xf = d_->xfrc_applied + 6 * b;
   for (int i = 0; i < 3; ++i) {

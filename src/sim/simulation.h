@@ -82,7 +82,12 @@ inline const char* kObstacleXml = R"(
 
 // kForcePush: no obstacle, a force applied at a body-fixed point of the link (a force-controlled
 // pusher), its profile a ramp up, a hold and a ramp down; hard or soft by its rise time.
-enum class Kind { kPost, kHardObject, kSoftPusher, kSoftHold, kGuided, kForcePush, kClamp };
+// kTouch: a person's touch on the arm holding its pose: a force at a body-fixed point whose
+// direction wanders around the inward normal while the hand presses (no obstacle).
+enum class Kind { kPost, kHardObject, kSoftPusher, kSoftHold, kGuided, kForcePush, kClamp, kTouch };
+
+// Kinds that are a force at a link point without an obstacle.
+inline bool isForceOnly(Kind k) { return k == Kind::kForcePush || k == Kind::kTouch; }
 
 // The fixed posts: the hard static one, and the clamp (a post that does not give way).
 inline bool isPost(Kind k) { return k == Kind::kPost || k == Kind::kClamp; }
@@ -114,6 +119,8 @@ inline Labels labelsOf(Kind k) {
       return {"soft", "dynamic", "intended"};
     case Kind::kForcePush:
       return {"soft", "dynamic", "accidental"};  // hardness: the episode's rise (kHardRiseS)
+    case Kind::kTouch:
+      return {"soft", "static", "intended"};
   }
   return {"", "", ""};
 }
@@ -133,7 +140,13 @@ struct Episode {
   double backed_off_at = -1.0;   // time the force cap made it withdraw
   Vec3 push_force_L = Vec3::Zero();  // force push: its peak force, link frame, N
   double rise_s = 0.0;               // force push: the 10-90 % rise of its force, s
-  double gap_at_back_off = 0.0;      // the object's gap when it started to withdraw, m
+  // Touch: the direction's tilt from the inward normal swings in [0, wander] at wander_hz[0]
+  // while it turns around the normal at wander_hz[1] (rad, Hz, rad).
+  double wander = 0.0;
+  double room_s = 0.0;  // touch: how long the arm holds its pose from t_contact, s
+  double wander_hz[2] = {0.0, 0.0};
+  double wander_phase[2] = {0.0, 0.0};
+  double gap_at_back_off = 0.0;  // the object's gap when it started to withdraw, m
   bool active(double t) const { return t >= t_appear && t < t_end; }
   bool spawn_checked = false;  // closed loop: the arm's actual pose checked when it appears
 };
@@ -224,6 +237,7 @@ inline std::vector<Kind> kindsOf(const std::string& scenario) {
   if (scenario == "mixed") return {Kind::kHardObject, Kind::kSoftPusher};
   if (scenario == "guided") return {Kind::kGuided};
   if (scenario == "force_push") return {Kind::kForcePush};
+  if (scenario == "touch") return {Kind::kTouch};
   return {};
 }
 
@@ -366,6 +380,9 @@ class Simulation {
 
   // A force push's profile and force (no obstacle).
   void shapeForcePush(Episode& e);
+  // A touch's profile, force and wander, inside the rest planEpisode found (room_s); false
+  // when the rest is too short.
+  bool shapeTouch(Episode& e);
 
   // The episode's times (and depth) by its kind; false when its obstacle cannot reach the point.
   bool timeEpisode(Episode& e, const Vec3& axis, const Vec3& p, const Vec3& nrm, size_t cap_index);

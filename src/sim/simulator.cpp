@@ -7,7 +7,7 @@ namespace proprio {
 
 std::vector<std::string> scenarioNames() {
   return {"free",        "hard_static", "hard_dynamic", "soft_dynamic", "clamp",
-          "static_load", "mixed",       "guided",       "force_push"};
+          "static_load", "mixed",       "guided",       "force_push",   "touch"};
 }
 
 Recording simulate(const RobotModel& nominal, const std::string& robot_name,

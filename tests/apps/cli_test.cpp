@@ -250,6 +250,37 @@ TEST_F(Cli, LocalizeStreamingLocalizesTheSameEventsAsTheStream) {
   EXPECT_NE(runCli("localize --streaming --oracle-torque --data " + rec).code, 0);
 }
 
+// localize --method track: a simulated person's touches (the arm holding its pose, the force's
+// direction wandering), each event with its link set and its point in the link's frame, and the
+// tracker's cost per sample among the results; refused through the stream.
+TEST_F(Cli, LocalizeTrackGivesLinkSetsAndLinkFramePoints) {
+  const std::string rec = (dir_ / "touch").string();
+  ASSERT_EQ(runCli("simulate --scenario touch --duration 90 --seed 5 --out " + rec).code, 0);
+  const std::string events = (dir_ / "track.jsonl").string();
+  const auto run = runCli("localize --method track --json --data " + rec + " --events " + events);
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.err.find("link sets at 0.90"), std::string::npos) << run.err;
+  std::map<std::string, double> v;
+  const auto results = nlohmann::json::parse(run.out);
+  for (const auto& row : results.at("rows"))
+    if (row["value"].is_number()) v[row["metric"].get<std::string>()] = row["value"].get<double>();
+  EXPECT_GT(v.at("us_per_sample_median"), 0.0);
+  EXPECT_GE(v.at("link_set_coverage"), 0.5);
+  std::ifstream in(events);
+  int lines = 0;
+  for (std::string line; std::getline(in, line); ++lines) {
+    const auto e = nlohmann::json::parse(line);
+    EXPECT_EQ(e.at("method"), "track");
+    ASSERT_TRUE(e.contains("link_set")) << line;
+    ASSERT_FALSE(e.at("link_set").empty());
+    EXPECT_EQ(e.at("point_link").size(), 3u);
+  }
+  EXPECT_GT(lines, 2);
+  const auto streaming = runCli("localize --streaming --method track --data " + rec);
+  EXPECT_NE(streaming.code, 0);
+  EXPECT_NE(streaming.err.find("--streaming"), std::string::npos) << streaming.err;
+}
+
 // localize over several recordings: one set of rows per scenario, the recordings combined
 // (counts add up, the figures are over all events), and each event names its recording.
 TEST_F(Cli, LocalizeCombinesTheRecordingsOfAScenario) {

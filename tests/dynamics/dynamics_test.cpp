@@ -217,12 +217,12 @@ void expectAgreesWithMujoco(const RobotModel& model) {
     ASSERT_TRUE(nearRel(dyn.bias(), bm, 1e-9)) << "C dq + g, state " << i;
     const int k = 1 + static_cast<int>(rng() % static_cast<unsigned>(n));
     const int b = model.linkBody(k);
-    ASSERT_TRUE(nearRel(dyn.linkPosition(k), Eigen::Vector3d(d->xpos[3 * b], d->xpos[3 * b + 1],
-                                                              d->xpos[3 * b + 2]),
+    ASSERT_TRUE(nearRel(dyn.linkPosition(k),
+                        Eigen::Vector3d(d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]),
                         1e-9));
-    ASSERT_TRUE(nearRel(dyn.jointOrigin(k), Eigen::Vector3d(d->xanchor[3 * (k - 1)],
-                                                             d->xanchor[3 * (k - 1) + 1],
-                                                             d->xanchor[3 * (k - 1) + 2]),
+    ASSERT_TRUE(nearRel(dyn.jointOrigin(k),
+                        Eigen::Vector3d(d->xanchor[3 * (k - 1)], d->xanchor[3 * (k - 1) + 1],
+                                        d->xanchor[3 * (k - 1) + 2]),
                         1e-9));
     const Eigen::Vector3d p_W = dyn.linkPosition(k) + Eigen::Vector3d(u(rng), u(rng), u(rng));
     dyn.pointJacobianWorld(k, p_W, J);

@@ -66,6 +66,18 @@ def test_localize_matches_the_cli(cli, mixed_dir):
     assert 0.0 <= result.figures["point_within_2sd"] <= 1.0
 
 
+def test_localize_track_matches_the_cli(cli, mixed_dir):
+    stdout, _ = cli("localize", "--method", "track", "--data", mixed_dir)
+    rec = proprio.Recording.load(mixed_dir)
+    result = proprio.localize(rec, method="track")
+    assert result.events_json() == jsonl(stdout)
+    valid = [e for e in result.estimates if e.valid]
+    assert valid
+    for e in valid:
+        assert e.link_set and all(1 <= k <= 7 for k in e.link_set)
+        assert np.all(np.isfinite(e.point_link))
+
+
 def test_simulate_writes_what_the_cli_writes(cli, tmp_path, iiwa):
     cli("simulate", "--scenario", "hard_dynamic", "--duration", 4, "--seed", 21,
         "--out", tmp_path / "cli")

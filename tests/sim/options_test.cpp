@@ -56,6 +56,7 @@ std::vector<Field> fields() {
       PROPRIO_FIELD(contact_timeconst_scale, 0.0),
       PROPRIO_FIELD(approach_speed_scale, -1.0),
       PROPRIO_FIELD(force_scale, 0.0),
+      PROPRIO_FIELD(touch_wander_scale, -0.5),
   };
 }
 #undef PROPRIO_FIELD

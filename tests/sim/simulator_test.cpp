@@ -279,6 +279,7 @@ TEST(Randomize, DrawsEveryParameterInItsRangeFromTheSeed) {
       {"contact_timeconst_scale", {0.5, 2.0}},
       {"approach_speed_scale", {0.5, 1.5}},
       {"force_scale", {0.6, 1.3}},
+      {"touch_wander_scale", {0.6, 1.4}},
       {"robot_seed", {11.0, 11.0}}};
   ASSERT_EQ(a.size(), range.size());
   for (const auto& [name, value] : a) {
@@ -361,12 +362,13 @@ TEST(Simulator, RecordingsPassTheValidatorAndEventsAreWellFormed) {
     // Each event: one label set, the scenario's.
     for (const auto& t : rec.truth) {
       if (!t.contact) continue;
-      if (scenario == "guided")
+      if (scenario == "guided" || scenario == "touch")
         EXPECT_EQ(t.intent, "intended");
       else
         EXPECT_EQ(t.intent, "accidental");
       if (scenario == "hard_static") EXPECT_EQ(t.hardness + t.motion, "hardstatic");
       if (scenario == "soft_dynamic") EXPECT_EQ(t.hardness + t.motion, "softdynamic");
+      if (scenario == "touch") EXPECT_EQ(t.hardness + t.motion, "softstatic");
     }
   }
   fs::remove_all(dir);

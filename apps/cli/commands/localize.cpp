@@ -54,6 +54,11 @@ void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method
         run.probability_evaluated);
     add("localization", "link_confidence_mean", run.link_confidence, std::nullopt,
         run.probability_evaluated);
+    add("localization", "link_set_coverage", run.link_set_coverage, std::nullopt,
+        run.probability_evaluated);
+    add("localization", "link_set_mean_size", run.link_set_mean_size, std::nullopt,
+        run.probability_evaluated);
+    add("localization", "link_ece", run.link_ece, std::nullopt, run.probability_evaluated);
     add("localization", "rmse_l_cm", run.rmse_l_cm,
         method == LocalizationMethod::kPaper ? std::optional<double>(kPaperRmseCm) : std::nullopt,
         run.point_evaluated);
@@ -98,6 +103,12 @@ void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method
       run.estimated ? static_cast<double>(run.ambiguous) / run.estimated : std::nan(""),
       std::nullopt, run.estimated);
   add("timing", "us_per_estimate", run.us_median, std::nullopt, run.estimates_made);
+  if (!run.us_sample.empty()) {
+    const auto n = static_cast<long>(run.us_sample.size());
+    add("timing", "us_per_sample_median", run.us_sample_median, std::nullopt, n);
+    add("timing", "us_per_sample_p99", run.us_sample_p99, std::nullopt, n);
+    add("timing", "us_per_sample_max", run.us_sample_max, std::nullopt, n);
+  }
   add("timing", "us_per_estimate_p95", run.us_p95, std::nullopt, run.estimates_made);
   add("timing", "us_per_estimate_max", run.us_max, std::nullopt, run.estimates_made);
 }
@@ -212,7 +223,7 @@ std::vector<LocalizedRecording> localizeWithHeldOutNoise(const LocalizeArgs& a,
 }
 
 int runLocalize(const LocalizeArgs& a) {
-  if (a.streaming && (a.method == "event" || a.method == "all"))
+  if (a.streaming && (a.method == "event" || a.method == "track" || a.method == "all"))
     throw Error(
         "--streaming: the streaming pipeline localizes with the surface or the paper "
         "method, not --method " +
@@ -335,10 +346,11 @@ void addLocalize(CLI::App& app, Commands& commands) {
   c_loc
       ->add_option("--method", loc->method,
                    "surface (proprio's: the collision surface, the force solved in closed form), "
-                   "event (surface, fitted over up to 9 samples of each event), paper (the "
-                   "skeleton line, DIRECT-L + BOBYQA), both (surface and paper) or all "
+                   "track (the contact tracker: a posterior over the surface from every sample "
+                   "of the contact), event (surface, fitted over up to 9 samples of each event), "
+                   "paper (the skeleton line, DIRECT-L + BOBYQA), both (surface and paper) or all "
                    "(events on stdout from the first)")
-      ->check(CLI::IsMember({"paper", "surface", "event", "both", "all"}))
+      ->check(CLI::IsMember({"paper", "surface", "track", "event", "both", "all"}))
       ->capture_default_str();
   c_loc->add_option("--events", loc->events_file, "Also write the events to this file");
   c_loc->add_flag("--json", loc->json, "stdout carries only the results object");
@@ -393,6 +405,23 @@ void addLocalize(CLI::App& app, Commands& commands) {
                    "recording's own held-out calibration)")
       ->delimiter(',')
       ->excludes("--relative-noise");
+  c_loc
+      ->add_option("--track-temperature", loc->track_temperature,
+                   "Track method: the temperature T of the contact tracker's posterior, "
+                   "exp(-(chi^2 - chi^2_min) / 2T) over the contact")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  c_loc
+      ->add_option("--track-friction", loc->track_friction,
+                   "Track method: friction coefficient of the cone each block's mean force lies in")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c_loc
+      ->add_option("--track-occam", loc->track_occam,
+                   "Track method: report the most proximal link whose probability is within "
+                   "this many nats of the most probable one's (0: the most probable)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   c_loc->add_flag("--track", loc->track,
                   "Surface method: also estimate every sample of each contact, warm-started "
                   "(for the time per estimate while a contact lasts)");

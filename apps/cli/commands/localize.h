@@ -60,6 +60,9 @@ struct LocalizeArgs {
   double hard_rise_ms = 1000.0 * RiseOptions{}.hard_below_s;  // hard: a faster rise
   double relative_noise = LocalizerOptions{}.relative_noise;
   double link_temperature = LocalizerOptions{}.link_temperature;
+  double track_temperature = ContactTrackerOptions{}.temperature;
+  double track_friction = ContactTrackerOptions{}.friction;
+  double track_occam = ContactTrackerOptions{}.occam_nats;
   double force_scale = LocalizerOptions{}.force_scale_n;
   bool calibrate_held_out = false;  // each recording with a calibration fitted on the others
   // Each recording with the relative noise of these chosen on the others (empty: relative_noise).

@@ -7,6 +7,7 @@ namespace proprio::cli::localizing {
 std::vector<LocalizationMethod> localizeMethods(const std::string& method) {
   std::vector<LocalizationMethod> methods;
   // The first method listed gives the events on stdout.
+  if (method == "track" || method == "all") methods.push_back(LocalizationMethod::kTrack);
   if (method == "event" || method == "all") methods.push_back(LocalizationMethod::kEvent);
   if (method == "surface" || method == "both" || method == "all")
     methods.push_back(LocalizationMethod::kSurface);
@@ -29,7 +30,18 @@ std::string runSummaryLine(LocalizationMethod method, const LocalizationRun& run
   if (labelled && run.spread_evaluated > 0)
     out << ", point within 2 point_sd " << run.within_2sd << " of " << run.spread_evaluated;
   out << "; " << fmt("%.0f", run.us_median) << " us per estimate (p95 " << fmt("%.0f", run.us_p95)
-      << ", max " << fmt("%.0f", run.us_max) << ")\n";
+      << ", max " << fmt("%.0f", run.us_max) << ")";
+  if (!run.us_sample.empty())
+    out << "; " << fmt("%.1f", run.us_sample_median) << " us per sample (p99 "
+        << fmt("%.1f", run.us_sample_p99) << ", max " << fmt("%.0f", run.us_sample_max) << ")";
+  out << "\n";
+  if (labelled && run.probability_evaluated > 0)
+    out << "localize: link sets at " << fmt("%.2f", kLinkSetCoverage) << ": coverage "
+        << fmt("%.3f", run.link_set_coverage) << ", mean size "
+        << fmt("%.2f", run.link_set_mean_size)
+        << "; link_probabilities: expected calibration error " << fmt("%.3f", run.link_ece)
+        << ", mean confidence " << fmt("%.3f", run.link_confidence) << " ("
+        << run.probability_evaluated << " events)\n";
   const auto& c = run.rise_confusion;
   if (labelled && c[0][0] + c[0][1] + c[1][0] + c[1][1] > 0)
     out << "localize: hard/soft by the rise (hard under --hard-rise): "
@@ -233,7 +245,12 @@ LocalizedRecording localizeDetected(const LocalizeArgs& a, const DetectedRecordi
     std::unique_ptr<Progress> p;
     if (show_progress)
       p = std::make_unique<Progress>(std::string("localizing (") + toString(method) + ")");
-    out.runs.push_back(localizeEvents(d.model, d.rec, d.det, d.thresholds, method, lo, d.torque));
+    ContactTrackerOptions to = trackerOptions(lo);
+    to.temperature = a.track_temperature;
+    to.friction = a.track_friction;
+    to.occam_nats = a.track_occam;
+    out.runs.push_back(
+        localizeEvents(d.model, d.rec, d.det, d.thresholds, method, lo, d.torque, &to));
     if (p) p->done();
     if (mi == 0) out.lines = eventLines(a, d, method, out.runs.back(), tag_events);
     summary << runSummaryLine(method, out.runs.back(), d.rec.meta.labelled);
