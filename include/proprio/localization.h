@@ -4,10 +4,13 @@
 // the force solved in closed form, the point searched).
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -95,8 +98,36 @@ inline constexpr double kLinkSetCoverage = 0.9;
 /// @param coverage the probability the set must hold, (0, 1]
 /// @param[out] links the set's links, 1..dof, most probable first
 /// @return the set's size (0 when no link has a probability)
-int linkSet(const std::array<double, kMaxDof>& p, int dof, double coverage,
-            std::array<int, kMaxDof>& links);
+inline int linkSet(const std::array<double, kMaxDof>& p, int dof, double coverage,
+                   std::array<int, kMaxDof>& links) {
+  const int n = std::clamp(dof, 0, kMaxDof);
+  std::array<int, kMaxDof> order{};
+  double total = 0.0;
+  for (int k = 0; k < n; ++k) {
+    order[static_cast<size_t>(k)] = k + 1;
+    if (std::isfinite(p[static_cast<size_t>(k)]) && p[static_cast<size_t>(k)] > 0.0)
+      total += p[static_cast<size_t>(k)];
+  }
+  if (!(total > 0.0)) return 0;
+  auto prob = [&](int k) {
+    const double v = p[static_cast<size_t>(k - 1)];
+    return std::isfinite(v) && v > 0.0 ? v : 0.0;
+  };
+  // Insertion sort, most probable first, ties in link order (n ≤ kMaxDof; no allocation).
+  for (int i = 1; i < n; ++i)
+    for (int j = i;
+         j > 0 && prob(order[static_cast<size_t>(j)]) > prob(order[static_cast<size_t>(j - 1)]);
+         --j)
+      std::swap(order[static_cast<size_t>(j)], order[static_cast<size_t>(j - 1)]);
+  double held = 0.0;
+  int size = 0;
+  while (size < n && held < coverage * total * (1.0 - 1e-12)) {
+    links[static_cast<size_t>(size)] = order[static_cast<size_t>(size)];
+    held += prob(order[static_cast<size_t>(size)]);
+    ++size;
+  }
+  return size;
+}
 
 struct LocalizerOptions {
   /// No estimate when ‖τ_ext‖ is below this, N·m (the torque says nothing reliable).

@@ -1,4 +1,3 @@
-#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -8,33 +7,6 @@
 #include "util/option_check.h"
 
 namespace proprio {
-
-int linkSet(const std::array<double, kMaxDof>& p, int dof, double coverage,
-            std::array<int, kMaxDof>& links) {
-  const int n = std::clamp(dof, 0, kMaxDof);
-  std::array<int, kMaxDof> order{};
-  double total = 0.0;
-  for (int k = 0; k < n; ++k) {
-    order[static_cast<size_t>(k)] = k + 1;
-    if (std::isfinite(p[static_cast<size_t>(k)]) && p[static_cast<size_t>(k)] > 0.0)
-      total += p[static_cast<size_t>(k)];
-  }
-  if (!(total > 0.0)) return 0;
-  auto prob = [&](int k) {
-    const double v = p[static_cast<size_t>(k - 1)];
-    return std::isfinite(v) && v > 0.0 ? v : 0.0;
-  };
-  std::stable_sort(order.begin(), order.begin() + n,
-                   [&](int a, int b) { return prob(a) > prob(b); });
-  double held = 0.0;
-  int size = 0;
-  while (size < n && held < coverage * total * (1.0 - 1e-12)) {
-    links[static_cast<size_t>(size)] = order[static_cast<size_t>(size)];
-    held += prob(order[static_cast<size_t>(size)]);
-    ++size;
-  }
-  return size;
-}
 
 namespace {
 

@@ -153,3 +153,36 @@ TEST(SurfaceLocalizer, SetJointNoiseRefusesABadNoiseAndKeepsTheOld) {
 
 }  // namespace
 }  // namespace proprio
+
+namespace proprio {
+namespace {
+
+// The smallest set holding the coverage, most probable first; ties in link order; NaN and
+// negative probabilities count as none; no probability, no set.
+TEST(LinkSet, HoldsTheCoverageWithTheFewestLinks) {
+  std::array<double, kMaxDof> p{};
+  p[0] = 0.05;
+  p[1] = 0.5;
+  p[2] = 0.3;
+  p[3] = 0.15;
+  std::array<int, kMaxDof> set{};
+  ASSERT_EQ(linkSet(p, 7, 0.9, set), 3);
+  EXPECT_EQ(set[0], 2);
+  EXPECT_EQ(set[1], 3);
+  EXPECT_EQ(set[2], 4);
+  EXPECT_EQ(linkSet(p, 7, 0.5, set), 1);
+  EXPECT_EQ(linkSet(p, 7, 1.0, set), 4);
+  p[4] = std::numeric_limits<double>::quiet_NaN();
+  p[5] = -1.0;
+  EXPECT_EQ(linkSet(p, 7, 1.0, set), 4);
+  std::array<double, kMaxDof> tie{};
+  tie[4] = 0.5;
+  tie[1] = 0.5;
+  ASSERT_EQ(linkSet(tie, 7, 0.6, set), 2);
+  EXPECT_EQ(set[0], 2);
+  EXPECT_EQ(set[1], 5);
+  EXPECT_EQ(linkSet(std::array<double, kMaxDof>{}, 7, 0.9, set), 0);
+}
+
+}  // namespace
+}  // namespace proprio
