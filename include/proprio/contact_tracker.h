@@ -13,8 +13,9 @@
 
 namespace proprio {
 
-/// The contact tracker's settings. The physics it shares with the surface method (friction
-/// cone, force prior, noise floor, relative noise) defaults to LocalizerOptions' values.
+/// The contact tracker's settings. The physics it shares with the surface method (force prior,
+/// noise floor, relative noise) defaults to LocalizerOptions' values; its friction cone is its
+/// own.
 struct ContactTrackerOptions {
   /// Candidate points on the collision capsules about this far apart, m; the most probable are
   /// refined on their capsule to 0.5 mm when an estimate is made.
@@ -31,7 +32,8 @@ struct ContactTrackerOptions {
   /// Friction coefficient of the cone the mean force of each block must lie in (0.6: 31°,
   /// a hand's grip on a cover; docs/design/defaults.md).
   double friction = 0.6;
-  /// Gaussian prior on every sample's force, its scale σ_F in N (0: none).
+  /// The force prior's scale σ_F, N (0: none): a ridge (1/σ_F²) on every sample's force that
+  /// regularises the fit; it is not counted in χ².
   double force_scale_n = LocalizerOptions{}.force_scale_n;
   /// No joint's noise below this, N·m.
   double min_joint_noise_nm = LocalizerOptions{}.min_joint_noise_nm;
