@@ -4,6 +4,7 @@
 #   - the whole test suite under the sanitizers: any invalid access, leak or undefined
 #     behaviour fails the test it happens in;
 #   - the fuzz targets of fuzz/, each for PROPRIO_FUZZ_SECONDS (20) from its seed corpus.
+# UBSan skips Eigen's templates (scripts/ubsan-ignore.txt says why); ASan covers them.
 # Called by scripts/test.sh after the plain build's tests; PROPRIO_SANITIZE=0 there skips it.
 # The Python module is not built here: an instrumented extension would need the sanitizer
 # runtime preloaded into the interpreter; the plain build runs its tests.
@@ -12,6 +13,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 flags="-fsanitize=address,undefined,fuzzer-no-link -fno-omit-frame-pointer"
 flags+=" -fno-sanitize-recover=undefined -fno-sanitize=vptr -g1"
+flags+=" -fsanitize-ignorelist=$PWD/scripts/ubsan-ignore.txt"
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
   -DPROPRIO_BUILD_BENCHMARKS=OFF -DPROPRIO_BUILD_FUZZERS=ON -DPROPRIO_BUILD_PYTHON=OFF \
   -DPROPRIO_FUZZ_SECONDS="${PROPRIO_FUZZ_SECONDS:-20}" -DCMAKE_CXX_FLAGS="$flags" \
