@@ -3,15 +3,16 @@
 # that made it, with the commit and the machine: what a figure of those pages is read from.
 # Needs ../shared (the real Panda recordings) and takes hours on two cores: run by hand, not by
 # CI.
-#   scripts/results.sh [OUT_DIR] [SECTION...]     sections: bench sim detect realdata localize
-#                                                 track learn react ros modelfit (default: all)
+#   scripts/results.sh [OUT_DIR] [SECTION...]     sections: bench sim detect latency realdata
+#                                                 localize track learn react ros modelfit
+#                                                 (default: all)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin="$root/build/bin"
 out=${1:-$root/results-$(date +%Y-%m-%d)}
 shift || true
 sections=("$@")
-[ ${#sections[@]} -gt 0 ] || sections=(bench sim detect realdata localize track learn react ros modelfit)
+[ ${#sections[@]} -gt 0 ] || sections=(bench sim detect latency realdata localize track learn react ros modelfit)
 real="$root/../shared/realdata"
 mkdir -p "$out"
 {
@@ -56,6 +57,24 @@ for s in "${sections[@]}"; do
       run synth "$bin/proprio" synth --out "$out/syn600" --duration 600 --seed 7
       for e in momentum direct robot; do
         run "detect_synth_$e" "$bin/proprio" detect --json --estimator "$e" --data "$out/syn600"
+      done ;;
+    latency)
+      # Seeds no choice saw (the evidence rule's default was chosen on 501-506).
+      lat="$out/latency"
+      sim() { run "sim_$1" "$bin/proprio" simulate --out "$lat/$1" "${@:2}"; }
+      sim fp601 --scenario force_push --duration 600 --seed 601
+      sim fp602 --scenario force_push --duration 600 --seed 602
+      sim hd603 --scenario hard_dynamic --duration 600 --seed 603
+      sim free605 --scenario free --duration 3600 --seed 605
+      sim fp601_100 --scenario force_push --duration 600 --seed 601 --rate 100
+      sim fp603_100 --scenario force_push --duration 600 --seed 603 --rate 100
+      sim free605_100 --scenario free --duration 3600 --seed 605 --rate 100
+      sim panda_fp607 --robot panda --scenario force_push --duration 600 --seed 607
+      sim panda_free608 --robot panda --scenario free --duration 3600 --seed 608
+      for d in "$lat"/*/; do
+        run "latency_$(basename "$d")" "$bin/proprio" detect --json --data "$d"
+        run "latency_$(basename "$d")_duration_only" "$bin/proprio" detect --json \
+          --announce-evidence 0 --data "$d"
       done ;;
     realdata)
       need_real realdata || continue

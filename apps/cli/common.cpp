@@ -92,6 +92,7 @@ OfflineOptions makeOptions(const RobotModel& model, const CommonDetectOptions& c
   d.collision_ratio = c.collision_ratio;
   d.release_ratio = c.release_ratio;
   d.min_duration_s = c.min_duration_s;
+  d.announce_evidence_s = c.announce_evidence_s;
   d.release_hold_s = c.release_hold_s;
   d.continuous_after_s = c.continuous_after_s;
   if (c.adaptive != "auto") d.adaptive.enabled = c.adaptive == "on";
@@ -158,6 +159,15 @@ void printMetrics(std::ostream& os, const DetectionMetrics& m, bool with_link) {
      << " per hour)\n"
      << "  detection delay: median " << fmt("%.1f", m.delay_ms_median) << " ms, 95th percentile "
      << fmt("%.1f", m.delay_ms_p95) << " ms\n"
+     << (m.hard_observable_events > 0
+             ? "  hard observable events (true J^T F over " + fmt("%.1f", kObservableRatio) +
+                   " x a threshold): " + std::to_string(m.hard_observable_events) + ", recall " +
+                   fmt("%.3f", m.hard_observable_recall) + ", delay median " +
+                   fmt("%.1f", m.hard_delay_ms_median) + " ms, 95th percentile " +
+                   fmt("%.1f", m.hard_delay_ms_p95) +
+                   " ms (the true torque's first crossing: " + fmt("%.1f", m.hard_bound_ms_median) +
+                   " / " + fmt("%.1f", m.hard_bound_ms_p95) + " ms)\n"
+             : std::string())
      << "  frame accuracy: " << fmt("%.4f", m.frame_accuracy) << " of the event state over "
      << m.frames << " samples\n";
   if (with_link)
@@ -184,6 +194,15 @@ std::vector<ResultRow> metricRows(const DetectionMetrics& m, double frame_rule_a
         m.detected_events);
     add("detection", "delay_ms_median", m.delay_ms_median, std::nullopt, m.detected_truth_events);
     add("detection", "delay_ms_p95", m.delay_ms_p95, std::nullopt, m.detected_truth_events);
+    if (m.hard_observable_events > 0) {
+      const auto found = static_cast<long>(m.hard_delays_ms.size());
+      const long all = m.hard_observable_events;
+      add("detection", "event_recall_hard_observable", m.hard_observable_recall, std::nullopt, all);
+      add("detection", "delay_ms_median_hard", m.hard_delay_ms_median, std::nullopt, found);
+      add("detection", "delay_ms_p95_hard", m.hard_delay_ms_p95, std::nullopt, found);
+      add("detection", "bound_delay_ms_median_hard", m.hard_bound_ms_median, std::nullopt, all);
+      add("detection", "bound_delay_ms_p95_hard", m.hard_bound_ms_p95, std::nullopt, all);
+    }
     // The paper's per-frame rule (any |tau_ext,i| > th_i at that frame), and the event state
     // (with hysteresis, minimum duration and release hold) that the events come from.
     add("detection", "accuracy", frame_rule_accuracy, kPaperThresholdAccuracy, m.frames);
@@ -311,6 +330,11 @@ void addDetectorOptions(CLI::App* app, CommonDetectOptions& o) {
       ->capture_default_str();
   app->add_option("--min-duration", o.min_duration_s,
                   "Seconds over threshold before an event is announced")
+      ->capture_default_str();
+  app->add_option("--announce-evidence", o.announce_evidence_s,
+                  "Or sooner, once the integral of (max_i |tau_ext,i|/th_i - 1) over the stretch "
+                  "reaches this (s; 0: off)")
+      ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
   app->add_option("--release-hold", o.release_hold_s,
                   "Seconds below the release level before an event ends")

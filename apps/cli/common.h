@@ -26,6 +26,7 @@ struct CommonDetectOptions {
   // The library's defaults (one place: DetectorOptions, EstimatorOptions).
   double release_ratio = DetectorOptions{}.release_ratio;
   double min_duration_s = DetectorOptions{}.min_duration_s;
+  double announce_evidence_s = DetectorOptions{}.announce_evidence_s;
   double release_hold_s = DetectorOptions{}.release_hold_s;
   double continuous_after_s = DetectorOptions{}.continuous_after_s;
   double observer_gain = EstimatorOptions{}.observer_gain;

@@ -189,6 +189,8 @@ class CollisionNode {
     mo.detector.collision_ratio = param(pnh, "collision_ratio", mo.detector.collision_ratio);
     mo.detector.release_ratio = param(pnh, "release_ratio", mo.detector.release_ratio);
     mo.detector.min_duration_s = param(pnh, "min_duration", mo.detector.min_duration_s);
+    mo.detector.announce_evidence_s =
+        param(pnh, "announce_evidence", mo.detector.announce_evidence_s);
     mo.detector.release_hold_s = param(pnh, "release_hold", mo.detector.release_hold_s);
     mo.detector.continuous_after_s = param(pnh, "continuous_after", mo.detector.continuous_after_s);
     const std::string adaptive = param<std::string>(pnh, "adaptive_thresholds", "auto");

@@ -73,6 +73,13 @@ struct DetectorOptions {
   double release_ratio = 0.7;
   /// An over-threshold stretch is announced as an event once it has lasted this long, s.
   double min_duration_s = 0.01;
+  /// Or sooner, once its evidence ∫ (max_i |τ_ext,i| / th_i − 1) dt reaches this, s (the
+  /// trapezoid between its samples, so never at its first sample): a strike twice over its
+  /// threshold is announced within about this long, a stretch just over it after
+  /// min_duration_s as before. 0: off. The default was chosen on simulated force pushes and
+  /// strikes (seeds 501–506, iiwa 14 and Panda, 1 kHz and 100 Hz) for no false alarm in their
+  /// free motion; docs/results/README.md measures it on other seeds.
+  double announce_evidence_s = 0.001;
   /// Below-release stretches shorter than this do not end the event, s.
   double release_hold_s = 0.15;
   /// Events longer than this are "continuous", shorter ones "single", s (the paper: 1 s).
@@ -168,6 +175,14 @@ class AdaptiveThresholds {
   ///   the event ends at settleStart()
   bool learn(double t, const JointVector& tau_ext, const DetectionState& state,
              double event_peak_ratio = 0.0, double speed = 0.0);
+  /// Before the detector sees a sample outside an announced event: an arm moving faster than σ
+  /// was learned at warms σ up again at once (speed_factor), so that a stretch the faster
+  /// motion's noise puts over the old thresholds is not announced (on its evidence) before
+  /// learn() sees the speed.
+  /// @param speed the arm's speed, max_j |q̇_j|, rad/s
+  void watchSpeedBefore(double speed) {
+    if (!held_) watchSpeed(speed);
+  }
   /// @return the first sample of the stretch an event last settled over (learn returned
   ///   true), s
   double settleStart() const { return settle_start_; }
@@ -257,6 +272,8 @@ class ThresholdDetector {
   Event event_;
   Event candidate_;
   bool candidate_active_ = false;
+  double candidate_evidence_ = 0.0;          // ∫ (ratio − 1) dt over the candidate so far, s
+  double last_excess_ = 0.0, last_t_ = 0.0;  // the previous sample's ratio − 1 and time
   bool active_ = false;
   bool releasing_ = false;
   double release_start_ = 0.0;

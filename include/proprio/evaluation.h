@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -18,21 +19,36 @@
 
 namespace proprio {
 
+/// An event is observable when its true torque reaches this multiple of a threshold (the margin
+/// an estimate's noise and lag need).
+inline constexpr double kObservableRatio = 1.5;
+
 struct DetectionEvaluationOptions {
   /// A detected event still counts for a true contact that ended this long before it, s
   /// (the estimate lags the contact).
   double match_tolerance_s = 0.25;
 };
 
-/// Per ground-truth event, max over its samples and joints of |J(p)ᵀ F|_i / th_i: the true
-/// external torque (from the recording's point, force and link) against the thresholds. An
-/// event under 1 cannot be seen by any threshold detector, however good its estimate.
+/// What the true external torque of one ground-truth event could show a threshold detector.
+struct TruthTorque {
+  /// Max over the event's samples and joints of |J(p)ᵀ F|_i / th_i.
+  double peak_ratio = 0.0;
+  /// The first sample whose true torque reaches a threshold (ratio ≥ 1), s; NaN if none: no
+  /// detector on thresholds can announce the event before this (the physics' bound).
+  double t_cross = std::numeric_limits<double>::quiet_NaN();
+  /// The event's hardness label ("hard" / "soft"; "" when unlabelled).
+  std::string hardness;
+};
+
+/// Per ground-truth event, its true external torque (from the recording's point, force and link)
+/// against the thresholds. An event whose peak ratio is under 1 cannot be seen by any threshold
+/// detector, however good its estimate.
 /// @param model the robot
 /// @param rec a labelled recording with points and forces
 /// @param thresholds th per joint, N·m
-/// @return the ratio by event id
-std::map<int, double> truthTorqueRatio(const RobotModel& model, const Recording& rec,
-                                       const JointVector& thresholds);
+/// @return the ratio, first crossing and hardness by event id
+std::map<int, TruthTorque> truthTorqueRatio(const RobotModel& model, const Recording& rec,
+                                            const JointVector& thresholds);
 
 struct DetectionMetrics {
   int truth_events = 0;
@@ -52,6 +68,14 @@ struct DetectionMetrics {
   /// over those; -1 / NaN when the recording has no point and force labels.
   int detectable_events = -1;
   double detectable_recall = 0.0;
+  /// Hard observable events (hardness "hard", true torque ≥ kObservableRatio × a threshold):
+  /// their count, the recall over them, the detection delay of each one found, and the bound:
+  /// for the same events, the first true torque over a threshold after the onset, ms.
+  int hard_observable_events = 0;
+  double hard_observable_recall = 0.0;
+  std::vector<double> hard_delays_ms, hard_bound_delays_ms;
+  double hard_delay_ms_median = 0.0, hard_delay_ms_p95 = 0.0;  ///< NaN when none
+  double hard_bound_ms_median = 0.0, hard_bound_ms_p95 = 0.0;  ///< NaN when none
   /// Events whose threshold-isolation link equals the true link (over matched events).
   double link_accuracy = 0.0;
   int link_evaluated = 0;
@@ -73,7 +97,7 @@ double frameAccuracy(const Recording& rec, const std::vector<char>& predicted);
 DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event>& events,
                                    const std::vector<char>& predicted,
                                    const DetectionEvaluationOptions& options = {},
-                                   const std::map<int, double>& truth_ratio = {});
+                                   const std::map<int, TruthTorque>& truth_ratio = {});
 
 /// What a labelled recording holds: the per-scenario table of the simulator issue.
 struct RecordingSummary {

@@ -27,6 +27,12 @@ struct LearnedOptions {
   double release_hold_s = DetectorOptions{}.release_hold_s;
 };
 
+/// The detector that turns per-sample 0/1 decisions into events: one channel at 0.5, the
+/// minimum duration and release hold given, no evidence rule (a vote carries no strength).
+/// @param o the durations
+/// @return its options
+DetectorOptions voteDetectorOptions(const LearnedOptions& o);
+
 struct LearnedOutput {
   bool contact = false;      ///< this sample: the learned detector says "in contact"
   DetectionState detection;  ///< its events (link: 0, the learned detector does not isolate)

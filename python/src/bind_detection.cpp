@@ -140,6 +140,7 @@ void bindMonitorOptions(py::module_& m) {
           "Two levels: the collision level per joint, N*m; None: collision_ratio's.")
       .PROPRIO_OPTION("release_ratio", detector.release_ratio, "")
       .PROPRIO_OPTION("min_duration_s", detector.min_duration_s, "")
+      .PROPRIO_OPTION("announce_evidence_s", detector.announce_evidence_s, "")
       .PROPRIO_OPTION("release_hold_s", detector.release_hold_s, "")
       .PROPRIO_OPTION("continuous_after_s", detector.continuous_after_s, "")
       .PROPRIO_OPTION("max_time_step_s", max_time_step_s, "")

@@ -195,10 +195,11 @@ const MonitorOutput& CollisionMonitor::update(const Sample& sample) {
     calibration_->apply(*correction_, options_.estimator, sample, out_.tau_ext);
   if (out_.status == Status::kOk) {
     if (adaptive_) {
+      updateSpeed(sample);
+      if (!detector_.event().ongoing()) adaptive_->watchSpeedBefore(speed_);
       adaptive_->residual(out_.tau_ext, residual_);
       detector_.setThresholds(adaptive_->thresholds());
       out_.detection = detector_.update(sample.t, residual_);
-      updateSpeed(sample);
       if (adaptive_->learn(sample.t, out_.tau_ext, out_.detection, detector_.event().peak_ratio,
                            speed_))
         endSettled();

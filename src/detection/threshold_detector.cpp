@@ -20,6 +20,9 @@ ThresholdDetector::ThresholdDetector(const DetectorOptions& options) : options_(
   if (!(options.min_duration_s >= 0.0) || !(options.release_hold_s >= 0.0) ||
       !(options.continuous_after_s > 0.0))
     throw Error("detector: durations must be non-negative (continuous_after_s positive)");
+  if (!(options.announce_evidence_s >= 0.0) || !std::isfinite(options.announce_evidence_s))
+    throw Error("detector: announce evidence must be non-negative and finite, got " +
+                std::to_string(options.announce_evidence_s));
   if (!(options.collision_ratio >= 1.0) || !std::isfinite(options.collision_ratio))
     throw Error("detector: collision ratio must be finite and at least 1, got " +
                 std::to_string(options.collision_ratio));
@@ -107,9 +110,16 @@ DetectionState ThresholdDetector::update(double t, const JointVector& tau_ext) {
         candidate_.link = 0;
         candidate_.peak_ratio = 0.0;
         candidate_.peak_tau_ext.setZero(n);
+        candidate_evidence_ = 0.0;
+      } else {
+        candidate_evidence_ += 0.5 * (last_excess_ + ratio_max - 1.0) * (t - last_t_);
       }
+      last_excess_ = ratio_max - 1.0;
+      last_t_ = t;
       track(candidate_);
-      if (t - candidate_.t_start >= options_.min_duration_s) {
+      const bool evident =
+          options_.announce_evidence_s > 0.0 && candidate_evidence_ >= options_.announce_evidence_s;
+      if (t - candidate_.t_start >= options_.min_duration_s || evident) {
         // Announce: the candidate becomes the event.
         event_.id = next_id_++;
         event_.t_start = candidate_.t_start;

@@ -17,29 +17,37 @@ struct Span {
 };
 }  // namespace
 
-std::map<int, double> truthTorqueRatio(const RobotModel& model, const Recording& rec,
-                                       const JointVector& thresholds) {
-  std::map<int, double> ratio;
-  if (!rec.meta.labelled) return ratio;
+std::map<int, TruthTorque> truthTorqueRatio(const RobotModel& model, const Recording& rec,
+                                            const JointVector& thresholds) {
+  std::map<int, TruthTorque> truth;
+  if (!rec.meta.labelled) return truth;
   Dynamics dyn(model);
   PointJacobian J;
+  std::set<int> with_torque;
   for (size_t i = 0; i < rec.samples.size() && i < rec.truth.size(); ++i) {
     const TruthSample& ts = rec.truth[i];
-    if (ts.event <= 0 || !ts.has_point || !ts.has_force || ts.link < 1 || ts.link > model.dof())
-      continue;
+    if (ts.event <= 0) continue;
+    TruthTorque& t = truth[ts.event];
+    if (t.hardness.empty()) t.hardness = ts.hardness;
+    if (!ts.has_point || !ts.has_force || ts.link < 1 || ts.link > model.dof()) continue;
     dyn.updateKinematics(rec.samples[i].q);
     dyn.pointJacobianWorld(ts.link, ts.point, J);
     const JointVector tau = J.transpose() * ts.force;
-    double& r = ratio[ts.event];
-    r = std::max(r, tau.cwiseAbs().cwiseQuotient(thresholds).maxCoeff());
+    with_torque.insert(ts.event);
+    const double ratio = tau.cwiseAbs().cwiseQuotient(thresholds).maxCoeff();
+    t.peak_ratio = std::max(t.peak_ratio, ratio);
+    if (ratio >= 1.0 && std::isnan(t.t_cross)) t.t_cross = rec.samples[i].t;
   }
-  return ratio;
+  // Events labelled without a point or force tell nothing of their torque.
+  for (auto it = truth.begin(); it != truth.end();)
+    it = with_torque.count(it->first) ? std::next(it) : truth.erase(it);
+  return truth;
 }
 
 DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event>& events,
                                    const std::vector<char>& predicted,
                                    const DetectionEvaluationOptions& options,
-                                   const std::map<int, double>& truth_ratio) {
+                                   const std::map<int, TruthTorque>& truth_ratio) {
   DetectionMetrics m;
   m.hours = rec.duration() / 3600.0;
   m.detected_events = static_cast<int>(events.size());
@@ -79,7 +87,7 @@ DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event
   };
   std::vector<char> used(events.size(), 0);
   std::vector<double> delays;
-  int link_right = 0, detectable_found = 0;
+  int link_right = 0, detectable_found = 0, hard_found = 0;
   if (!truth_ratio.empty()) m.detectable_events = 0;
   m.truth_events = static_cast<int>(truth.size());
   std::vector<std::pair<int, Span>> ordered(truth.begin(), truth.end());
@@ -95,8 +103,14 @@ DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event
       }
     }
     const auto it = truth_ratio.find(id);
-    const bool detectable = it != truth_ratio.end() && it->second >= 1.0;
+    const bool detectable = it != truth_ratio.end() && it->second.peak_ratio >= 1.0;
     m.detectable_events += detectable ? 1 : 0;
+    const bool hard = it != truth_ratio.end() && it->second.hardness == "hard" &&
+                      it->second.peak_ratio >= kObservableRatio;
+    if (hard) {
+      ++m.hard_observable_events;
+      m.hard_bound_delays_ms.push_back((it->second.t_cross - span.start) * 1000.0);
+    }
     if (!first) {
       ++m.missed_events;
       continue;
@@ -104,6 +118,10 @@ DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event
     detectable_found += detectable ? 1 : 0;
     ++m.detected_truth_events;
     delays.push_back(std::max(0.0, first->t_detect - span.start) * 1000.0);
+    if (hard) {
+      ++hard_found;
+      m.hard_delays_ms.push_back(delays.back());
+    }
     if (span.link > 0) {
       ++m.link_evaluated;
       link_right += first->link == span.link ? 1 : 0;
@@ -120,6 +138,13 @@ DetectionMetrics evaluateDetection(const Recording& rec, const std::vector<Event
   m.detectable_recall = m.detectable_events > 0
                             ? static_cast<double>(detectable_found) / m.detectable_events
                             : std::numeric_limits<double>::quiet_NaN();
+  m.hard_observable_recall = m.hard_observable_events > 0
+                                 ? static_cast<double>(hard_found) / m.hard_observable_events
+                                 : std::numeric_limits<double>::quiet_NaN();
+  m.hard_delay_ms_median = stats::quantile(m.hard_delays_ms, 0.5);
+  m.hard_delay_ms_p95 = stats::quantile(m.hard_delays_ms, 0.95);
+  m.hard_bound_ms_median = stats::quantile(m.hard_bound_delays_ms, 0.5);
+  m.hard_bound_ms_p95 = stats::quantile(m.hard_bound_delays_ms, 0.95);
   m.delay_ms_median = stats::quantile(delays, 0.5);
   m.delay_ms_p95 = stats::quantile(delays, 0.95);
   m.delays_ms = delays;

@@ -45,6 +45,15 @@ struct Past {
 
 }  // namespace
 
+DetectorOptions voteDetectorOptions(const LearnedOptions& o) {
+  DetectorOptions d;
+  d.thresholds = JointVector::Constant(1, 0.5);
+  d.min_duration_s = o.min_duration_s;
+  d.announce_evidence_s = 0.0;
+  d.release_hold_s = o.release_hold_s;
+  return d;
+}
+
 struct LearnedModels::Impl {
   RobotModel model;  // a copy of the shared handle
   LearnedOptions o;
@@ -97,7 +106,11 @@ struct LearnedModels::Impl {
   }
 
   Impl(const RobotModel& m, const std::string& d, const LearnedOptions& opt)
-      : model(m), o(opt), dir(d), events(oneChannel(opt)), fits(m, learn::linkFitOptions()) {
+      : model(m),
+        o(opt),
+        dir(d),
+        events(voteDetectorOptions(opt)),
+        fits(m, learn::linkFitOptions()) {
     const learn::ModelSetMeta meta = learn::ModelSetMeta::read(dir, model);
     estimator = meta.estimator;
     if (meta.calibration.is_object())
@@ -187,14 +200,6 @@ struct LearnedModels::Impl {
     dist = (sv_sq - 2.f * dist).array() + x.squaredNorm();
     dist = (-gamma * dist.array().max(0.f)).exp();
     return alpha.dot(dist) - rho;
-  }
-
-  static DetectorOptions oneChannel(const LearnedOptions& o) {
-    DetectorOptions d;
-    d.thresholds = JointVector::Constant(1, 0.5);
-    d.min_duration_s = o.min_duration_s;
-    d.release_hold_s = o.release_hold_s;
-    return d;
   }
 
   const Past& at(size_t back) const { return ring[(head + ring.size() - 1 - back) % ring.size()]; }

@@ -11,6 +11,7 @@
 #include "learn/features.h"
 #include "proprio/error.h"
 #include "proprio/evaluation.h"
+#include "proprio/learned.h"
 #include "proprio/monitor.h"
 #include "proprio/parallel.h"
 #include "proprio/skeleton.h"
@@ -183,9 +184,7 @@ SplitView splitView(const std::vector<Prepared>& data, int split, const RobotMod
 // on the 0/1 stream: minimum duration, release hold); `state` gets the online event state.
 std::vector<Event> frameEvents(const Recording& rec, const std::vector<char>& frame,
                                std::vector<char>& state) {
-  DetectorOptions d;
-  d.thresholds = JointVector::Constant(1, 0.5);
-  ThresholdDetector det(d);
+  ThresholdDetector det(voteDetectorOptions(LearnedOptions{}));
   std::vector<Event> out;
   state.assign(frame.size(), 0);
   JointVector v(1);

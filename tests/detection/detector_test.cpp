@@ -61,6 +61,7 @@ TEST(ThresholdDetector, OneContactGivesOneEventDespiteNoiseAroundTheThreshold) {
 TEST(ThresholdDetector, SpikesShorterThanTheMinimumDurationAreIgnored) {
   DetectorOptions o = iiwaOptions();
   o.min_duration_s = 0.01;
+  o.announce_evidence_s = 0.0;  // the duration alone
   ThresholdDetector d(o);
   Transitions run;
   feed(
@@ -79,7 +80,9 @@ TEST(ThresholdDetector, SpikesShorterThanTheMinimumDurationAreIgnored) {
 }
 
 TEST(ThresholdDetector, AnnouncesAfterTheMinimumDurationAndDatesTheStartBack) {
-  ThresholdDetector d(iiwaOptions());
+  DetectorOptions o = iiwaOptions();
+  o.announce_evidence_s = 0.0;  // the duration alone
+  ThresholdDetector d(o);
   Transitions run;
   feed(
       d, 0.0, 0.2,
@@ -97,6 +100,56 @@ TEST(ThresholdDetector, AnnouncesAfterTheMinimumDurationAndDatesTheStartBack) {
   EXPECT_NEAR(run.started[0].t_start, 0.2, 1e-9);
   EXPECT_NEAR(run.started[0].t_detect, 0.21, 1.5e-3);
   EXPECT_TRUE(d.event().ongoing());
+}
+
+// The evidence rule: a stretch far over its threshold is announced once ∫ (ratio − 1) dt reaches
+// announce_evidence_s, one just over it after min_duration_s as before, and one sample alone
+// never (the trapezoid needs two).
+TEST(ThresholdDetector, StrongStretchesAreAnnouncedOnTheirEvidence) {
+  DetectorOptions o = iiwaOptions();
+  o.min_duration_s = 0.01;
+  o.announce_evidence_s = 0.001;
+  auto first_announcement = [&](double tau2) {
+    ThresholdDetector d(o);
+    Transitions run;
+    feed(
+        d, 0.0, 0.1,
+        [](double) {
+          return torque({0, 0, 0, 0, 0, 0, 0});
+        },
+        run);
+    feed(
+        d, 0.1, 0.2,
+        [&](double) {
+          return torque({0, tau2, 0, 0, 0, 0, 0});
+        },
+        run);
+    return run.started.empty() ? -1.0 : run.started[0].t_detect - run.started[0].t_start;
+  };
+  // Twice the threshold: 1 ms of evidence one sample after the start.
+  EXPECT_NEAR(first_announcement(5.0), 0.001, 1e-6);
+  // 1.25 times: 0.25 ms per sample, four samples after the start.
+  EXPECT_NEAR(first_announcement(3.125), 0.004, 1e-6);
+  // 1.05 times: the minimum duration comes first.
+  EXPECT_NEAR(first_announcement(2.625), 0.01, 1e-6);
+  // Off: the duration alone, whatever the ratio.
+  o.announce_evidence_s = 0.0;
+  EXPECT_NEAR(first_announcement(5.0), 0.01, 1e-6);
+
+  // One sample 100 times over, then quiet: no event.
+  o.announce_evidence_s = 0.001;
+  ThresholdDetector d(o);
+  Transitions run;
+  feed(
+      d, 0.0, 0.3,
+      [](double t) {
+        return torque({0, std::abs(t - 0.1) < 5e-4 ? 250.0 : 0.0, 0, 0, 0, 0, 0});
+      },
+      run);
+  EXPECT_TRUE(run.started.empty());
+
+  o.announce_evidence_s = -1.0;
+  EXPECT_THROW(ThresholdDetector bad(o), Error);
 }
 
 TEST(ThresholdDetector, LinkIsTheMostDistalJointOverItsThreshold) {
@@ -122,8 +175,9 @@ TEST(ThresholdDetector, LongContactsAreContinuousAndNearbyBurstsMerge) {
   EXPECT_EQ(run.ended[0].link, 6);
 }
 
-// Two levels: announced as a contact at 1.5 × th, a collision once 2 × th is passed; with one
-// level every event is a collision from its announcement.
+// Two levels: announced as a contact at 1.5 × th (on its evidence, 1 ms two samples after the
+// start), a collision once 2 × th is passed; with one level every event is a collision from its
+// announcement.
 TEST(ThresholdDetector, AContactBecomesACollisionAtTheCollisionLevel) {
   const auto ramp = [](double t) {  // joint 5 (th 1 N·m): 1.5 from 1 s, 2.5 from 1.2 s
     return torque({0, 0, 0, 0, t >= 1.2 ? 2.5 : t >= 1.0 ? 1.5 : 0.0, 0, 0});
@@ -143,12 +197,12 @@ TEST(ThresholdDetector, AContactBecomesACollisionAtTheCollisionLevel) {
       if (s.escalated) escalated = 1e-3 * ms;
       if (s.escalated) EXPECT_TRUE(s.collision && s.in_collision);
     }
-    EXPECT_NEAR(started, 1.01, 1e-9);
+    EXPECT_NEAR(started, 1.002, 1e-9);
     EXPECT_EQ(d.event().two_levels, ratio > 1.0);
     EXPECT_TRUE(d.event().collision);
     if (ratio == 1.0) {
       EXPECT_TRUE(collision_at_start);
-      EXPECT_NEAR(escalated, 1.01, 1e-9);
+      EXPECT_NEAR(escalated, 1.002, 1e-9);
     } else {
       EXPECT_FALSE(collision_at_start);
       EXPECT_NEAR(escalated, 1.2, 1e-9);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -108,19 +109,31 @@ TEST(TruthTorqueRatio, MatchesTheTorqueTheLabelsImply) {
   const Recording rec = makeSyntheticRecording(model, "iiwa14", so);
   const JointVector th = model.defaults().thresholds;
   const auto ratio = truthTorqueRatio(model, rec, th);
-  std::map<int, double> robot;
+  std::map<int, double> robot, robot_cross;
   for (size_t i = 0; i < rec.samples.size(); ++i) {
     const int e = rec.truth[i].event;
-    if (e > 0)
-      robot[e] =
-          std::max(robot[e], rec.samples[i].tau_ext_robot.cwiseAbs().cwiseQuotient(th).maxCoeff());
+    if (e <= 0) continue;
+    const double r = rec.samples[i].tau_ext_robot.cwiseAbs().cwiseQuotient(th).maxCoeff();
+    robot[e] = std::max(robot[e], r);
+    if (r >= 1.0 && !robot_cross.count(e)) robot_cross[e] = rec.samples[i].t;
   }
   ASSERT_GT(ratio.size(), 3u);
   ASSERT_EQ(ratio.size(), robot.size());
+  int crossing = 0;
   for (const auto& [e, r] : ratio) {
-    EXPECT_LE(robot[e], r * (1.0 + 1e-9)) << "event " << e;
-    EXPECT_GE(robot[e], 0.9 * r) << "event " << e;  // every push lasts ≥ 0.2 s, the filter settles
+    EXPECT_LE(robot[e], r.peak_ratio * (1.0 + 1e-9)) << "event " << e;
+    // every push lasts ≥ 0.2 s, the filter settles
+    EXPECT_GE(robot[e], 0.9 * r.peak_ratio) << "event " << e;
+    // A first-order low-pass never exceeds the largest input so far: its torque crosses a
+    // threshold no sooner than the true one (the bound), and within the filter's lag of it.
+    EXPECT_EQ(r.peak_ratio >= 1.0, !std::isnan(r.t_cross)) << "event " << e;
+    if (robot_cross.count(e)) {
+      ++crossing;
+      EXPECT_GE(robot_cross[e], r.t_cross - 1e-9) << "event " << e;
+      EXPECT_LE(robot_cross[e], r.t_cross + 0.25) << "event " << e;
+    }
   }
+  EXPECT_GT(crossing, 0);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@ collision_ratio: 1.0               # two levels above 1: a contact becomes a col
 reaction: none                     # none | stop | reflex | compliance | admittance: publish ~reaction
 # reaction_policy: ["intent=intended:none"]   # rules MATCH:STRATEGY on the learned classes
 min_duration: 0.01                 # s over threshold before an event is announced
+announce_evidence: 0.001           # s: or sooner, once the integral of (ratio - 1) reaches this
 release_hold: 0.15                 # s below release before it ends
 continuous_after: 1.0              # s: longer events are "continuous"
 localizer: surface                 # surface | paper | none

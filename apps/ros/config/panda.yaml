@@ -12,6 +12,7 @@ collision_ratio: 1.0               # two levels above 1: a contact becomes a col
 reaction: none                     # none | stop | reflex | compliance | admittance: publish ~reaction
 # reaction_policy: ["intent=intended:none"]   # rules MATCH:STRATEGY on the learned classes
 min_duration: 0.01
+announce_evidence: 0.001
 release_hold: 0.15
 continuous_after: 1.0
 localizer: surface
