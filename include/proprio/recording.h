@@ -39,6 +39,15 @@ struct RecordingMeta {
 };
 
 /// Ground truth of one sample (filled when meta.labelled).
+/// A further simultaneous contact at a sample (../shared/DATASET.md §4, "Several contacts"): the
+/// columns link_K, px_K … fz_K and contact_id_K, numbered from 2 by decreasing force.
+struct ContactLabel {
+  int link = 0;                                     ///< 1..n
+  int id = 0;                                       ///< its id within the episode, 0: not given
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< base frame, m
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();  ///< on the robot, base frame, N
+};
+
 struct TruthSample {
   bool contact = false;
   int n_contacts = 0;
@@ -49,6 +58,10 @@ struct TruthSample {
   double s = 0.0;
   std::string hardness, motion, intent;  ///< "" when empty
   int event = 0;
+  /// The id within the episode of the contact in the columns above (contact_id; 0: not given).
+  int contact_id = 0;
+  /// The further contacts of this sample, by decreasing force (empty: one contact or none).
+  std::vector<ContactLabel> further;
 };
 
 /// A recording in memory: meta.json and samples.csv (../shared/DATASET.md, docs/guide/formats.md).

@@ -1,6 +1,7 @@
 // Recording: load/save, NumPy views of its samples (no copy), ground truth as arrays.
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -116,6 +117,26 @@ py::object truthDict(const PyRecording& r) {
   d["hardness"] = labels(tr, &TruthSample::hardness);
   d["motion"] = labels(tr, &TruthSample::motion);
   d["intent"] = labels(tr, &TruthSample::intent);
+  d["contact_id"] = column<int>(tr, [](const TruthSample& t) { return t.contact_id; });
+  // Several contacts (DATASET.md §4): link_K, point_K, force_K, contact_id_K for K = 2, …
+  size_t further = 0;
+  for (const TruthSample& t : tr) further = std::max(further, t.further.size());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (size_t k = 0; k < further; ++k) {
+    const std::string K = "_" + std::to_string(k + 2);
+    d[("link" + K).c_str()] = column<int>(
+        tr, [k](const TruthSample& t) { return k < t.further.size() ? t.further[k].link : 0; });
+    d[("contact_id" + K).c_str()] = column<int>(
+        tr, [k](const TruthSample& t) { return k < t.further.size() ? t.further[k].id : 0; });
+    for (const bool force : {false, true}) {
+      py::array_t<double> out({static_cast<py::ssize_t>(tr.size()), py::ssize_t{3}});
+      double* v = out.mutable_data();
+      for (const TruthSample& t : tr)
+        for (int a = 0; a < 3; ++a)
+          *v++ = k < t.further.size() ? (force ? t.further[k].force : t.further[k].point)[a] : nan;
+      d[((force ? "force" : "point") + K).c_str()] = out;
+    }
+  }
   return d;
 }
 
@@ -220,8 +241,9 @@ void bindRecording(py::module_& m) {
       .def_property_readonly(
           "truth", &truthDict,
           "Ground truth as a dict of arrays (contact, n_contacts, link, event, point (N, 3), "
-          "force (N, 3), s; NaN where absent) and lists (hardness, motion, intent); None "
-          "when unlabelled.")
+          "force (N, 3), s; NaN where absent), lists (hardness, motion, intent) and contact_id; "
+          "with several contacts also link_2, point_2, force_2, contact_id_2 (and _3, ...); "
+          "None when unlabelled.")
       .def_property_readonly("duration", [](const PyRecording& r) { return r.rec.duration(); })
       .def("__len__", [](const PyRecording& r) { return r.rec.samples.size(); })
       .def("__repr__", [](const PyRecording& r) {

@@ -2,6 +2,7 @@
 
 #include "proprio/atomic_file.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -241,7 +242,12 @@ class SamplesReader {
  private:
   struct TruthCols {
     int contact = -1, n_contacts = -1, link = -1, px = -1, py = -1, pz = -1, fx = -1, fy = -1,
-        fz = -1, s = -1, hardness = -1, motion = -1, intent = -1, event = -1;
+        fz = -1, s = -1, hardness = -1, motion = -1, intent = -1, event = -1, contact_id = -1;
+  };
+  // A further contact's columns (link_K, px_K … fz_K, contact_id_K), K = 2, 3, …
+  struct FurtherCols {
+    int k = 2;
+    int link = -1, px = -1, py = -1, pz = -1, fx = -1, fy = -1, fz = -1, id = -1;
   };
 
   void split(std::string_view line) {
@@ -277,6 +283,51 @@ class SamplesReader {
     tc_.hardness = optional("hardness");
     tc_.motion = optional("motion");
     tc_.intent = optional("intent");
+    tc_.contact_id = optional("contact_id");
+    for (int k = 2; k <= kMaxDof + 1; ++k) {
+      const std::string K = "_" + std::to_string(k);
+      FurtherCols c;
+      c.k = k;
+      c.link = optional(("link" + K).c_str());
+      if (c.link < 0) break;
+      c.px = optional(("px" + K).c_str());
+      c.py = optional(("py" + K).c_str());
+      c.pz = optional(("pz" + K).c_str());
+      c.fx = optional(("fx" + K).c_str());
+      c.fy = optional(("fy" + K).c_str());
+      c.fz = optional(("fz" + K).c_str());
+      c.id = optional(("contact_id" + K).c_str());
+      further_.push_back(c);
+    }
+  }
+
+  // A non-negative integer of an optional column, 0 when absent or empty.
+  int count(int c, const std::string& name) const {
+    if (c < 0 || missing(c)) return 0;
+    const long long v = csv::parseInt(f_[static_cast<size_t>(c)], at(c, name.c_str()));
+    if (v < 0 || v > 1000000) throw Error(at(c, name.c_str()).str() + ": must be >= 0");
+    return static_cast<int>(v);
+  }
+
+  // The further contacts of this line: a set whose link is empty is absent; a set with a link
+  // needs its point and force.
+  void readFurther(TruthSample& ts) const {
+    for (const FurtherCols& c : further_) {
+      const std::string K = "_" + std::to_string(c.k);
+      if (missing(c.link)) continue;
+      ContactLabel l;
+      const long long link =
+          csv::parseInt(f_[static_cast<size_t>(c.link)], at(c.link, ("link" + K).c_str()));
+      if (link < 1 || link > n_)
+        throw Error(at(c.link, ("link" + K).c_str()).str() + ": must be in 1.." +
+                    std::to_string(n_) + ", got " + std::to_string(link));
+      l.link = static_cast<int>(link);
+      if (!vec3(c.px, c.py, c.pz, l.point) || !vec3(c.fx, c.fy, c.fz, l.force))
+        throw Error(at(c.link, ("link" + K).c_str()).str() + ": contact " + std::to_string(c.k) +
+                    " has a link but no point (px" + K + "…) or force (fx" + K + "…)");
+      l.id = count(c.id, "contact_id" + K);
+      ts.further.push_back(l);
+    }
   }
 
   csv::Where at(int c, const char* name) const { return {file_, lineno_, c + 1, name}; }
@@ -348,6 +399,8 @@ class SamplesReader {
     oneOf(ts.hardness, tc_.hardness, "hardness", {"hard", "soft"});
     oneOf(ts.motion, tc_.motion, "motion", {"static", "dynamic"});
     oneOf(ts.intent, tc_.intent, "intent", {"accidental", "intended"});
+    ts.contact_id = count(tc_.contact_id, "contact_id");
+    readFurther(ts);
     return ts;
   }
 
@@ -363,6 +416,7 @@ class SamplesReader {
   int c_t_ = -1, c_traj_ = -1;
   std::vector<int> c_q_, c_tau_, c_dq_, c_cmd_, c_ext_;
   TruthCols tc_;
+  std::vector<FurtherCols> further_;
   long lineno_ = 1;
   double prev_t_ = 0.0;
 };
@@ -450,8 +504,25 @@ void Recording::save(const std::string& dir) const {
     if (has_q_cmd) hdr("q_cmd");
     hdr("tau");
     if (any_ext) hdr("tau_ext_robot");
+    // The several-contacts columns only where a sample has a further contact or an id.
+    size_t further = 0;
+    bool ids = false;
     if (meta.labelled)
+      for (const TruthSample& t : truth) {
+        further = std::max(further, t.further.size());
+        ids |= t.contact_id > 0;
+      }
+    if (meta.labelled) {
       h += ",contact,n_contacts,link,px,py,pz,fx,fy,fz,s,hardness,motion,intent,event";
+      for (size_t k = 2; k < further + 2; ++k) {
+        const std::string K = "_" + std::to_string(k);
+        for (const char* c : {"link", "px", "py", "pz", "fx", "fy", "fz"}) h += "," + (c + K);
+      }
+      if (ids || further > 0) {
+        h += ",contact_id";
+        for (size_t k = 2; k < further + 2; ++k) h += ",contact_id_" + std::to_string(k);
+      }
+    }
     csv_file.write(h + "\n");
     std::string row;
     for (size_t i = 0; i < samples.size(); ++i) {
@@ -485,6 +556,23 @@ void Recording::save(const std::string& dir) const {
         row += ',';
         if (t.has_s) row += csv::formatDouble(t.s);
         row += "," + t.hardness + "," + t.motion + "," + t.intent + "," + std::to_string(t.event);
+        auto count = [&](int v) {
+          row += ',';
+          if (v > 0) row += std::to_string(v);
+        };
+        for (size_t k = 0; k < further; ++k) {
+          const bool present = k < t.further.size();
+          if (present)
+            row += "," + std::to_string(t.further[k].link);
+          else
+            row += ',';
+          v3(present ? t.further[k].point : Eigen::Vector3d::Zero(), present);
+          v3(present ? t.further[k].force : Eigen::Vector3d::Zero(), present);
+        }
+        if (ids || further > 0) {
+          count(t.contact_id);
+          for (size_t k = 0; k < further; ++k) count(k < t.further.size() ? t.further[k].id : 0);
+        }
       }
       row += '\n';
       csv_file.write(row);

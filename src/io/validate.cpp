@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -83,6 +84,33 @@ void checkTruth(const Recording& rec, const std::string& dir, const RobotModel* 
       if (t.has_point || t.has_force || t.has_s) add(i, "point, force or s given without contact");
       if (!t.hardness.empty() || !t.motion.empty() || !t.intent.empty())
         add(i, "hardness, motion or intent given without contact");
+    }
+    // Several contacts (DATASET.md §4): counted by n_contacts, only with contact, each a force
+    // no larger than the one in the main columns, and distinct ids where ids are given.
+    if (!t.further.empty()) {
+      if (!t.contact) add(i, "a further contact (link_2 …) given without contact");
+      if (t.n_contacts < 1 + static_cast<int>(t.further.size()))
+        add(i, "n_contacts = " + std::to_string(t.n_contacts) + " but " +
+                   std::to_string(1 + t.further.size()) + " contacts are given");
+      double previous = t.has_force ? t.force.norm() : std::numeric_limits<double>::infinity();
+      for (size_t k = 0; k < t.further.size(); ++k) {
+        const ContactLabel& c = t.further[k];
+        const double f = c.force.norm();
+        if (!c.point.allFinite() || !c.force.allFinite())
+          add(i, "contact " + std::to_string(k + 2) + "'s point or force is not finite");
+        else if (f > previous * (1.0 + 1e-9) + 1e-9)
+          add(i, "contact " + std::to_string(k + 2) + "'s force " + std::to_string(f) +
+                     " N exceeds the one before it (" + std::to_string(previous) +
+                     " N): contacts are numbered by decreasing force");
+        previous = f;
+        if (c.id > 0 && c.id == t.contact_id)
+          add(i, "contact " + std::to_string(k + 2) + " has the id of the first (" +
+                     std::to_string(c.id) + ")");
+        for (size_t m = 0; m < k; ++m)
+          if (c.id > 0 && c.id == t.further[m].id)
+            add(i, "contacts " + std::to_string(m + 2) + " and " + std::to_string(k + 2) +
+                       " have the same id " + std::to_string(c.id));
+      }
     }
     if (t.has_s && (t.s < 0.0 || t.s > 1.0))
       add(i, "s = " + std::to_string(t.s) + " outside [0, 1]");

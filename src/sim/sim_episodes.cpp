@@ -162,6 +162,55 @@ void Simulation::shapeForcePush(Episode& e) {
   e.force_cap = 1e9;  // the force is what it is
 }
 
+bool Simulation::shapeTwoPush(Episode& e) {
+  if (n_ < 2) return false;
+  auto rise = [&] { return U_(rng_) < 0.5 ? 0.005 + 0.02 * U_(rng_) : 0.06 + 0.14 * U_(rng_); };
+  auto force = [&](const Vec3& n_L) {
+    const Vec3 tangent = sim::perpendicular(n_L);
+    const double turn = 2.0 * M_PI * U_(rng_);
+    const Vec3 t_dir = std::cos(turn) * tangent + std::sin(turn) * n_L.cross(tangent);
+    return Vec3((20.0 + 60.0 * U_(rng_)) * o_.force_scale *
+                (-n_L + 0.3 * U_(rng_) * t_dir).normalized());
+  };
+  e.rise_s = rise();
+  e.t_appear = e.t_contact;
+  e.t_press_end = e.t_contact + e.rise_s / 0.8;
+  e.t2_contact = e.t_contact + 0.1 + 0.4 * U_(rng_);
+  e.t2_press_end = e.t2_contact + rise() / 0.8;
+  // Both held together 0.6-1.8 s, then each released in its own time.
+  const double together_end = e.t2_press_end + 0.6 + 1.2 * U_(rng_);
+  e.t_hold_end = together_end + 0.3 * U_(rng_);
+  e.t2_hold_end = together_end + 0.3 * U_(rng_);
+  e.t_first_end = e.t_hold_end + 0.05 + 0.25 * U_(rng_);
+  e.t2_end = e.t2_hold_end + 0.05 + 0.25 * U_(rng_);
+  e.t_end = std::max(e.t_first_end, e.t2_end);
+  e.push_force_L = force(e.n_L);
+  e.force_cap = 1e9;
+  // The second push: another link, a point of its surface facing up from the floor.
+  int link2 = 1 + static_cast<int>(rng_() % static_cast<unsigned>(n_ - 1));
+  if (link2 >= e.link) ++link2;
+  std::vector<const sim::Capsule*> on_link;
+  for (const auto& c : capsules_)
+    if (c.link == link2) on_link.push_back(&c);
+  if (on_link.empty()) return false;
+  const sim::Capsule& cap = *on_link[rng_() % on_link.size()];
+  Vec3 axis = cap.b_L - cap.a_L;
+  if (axis.norm() < 1e-9) axis = Vec3::UnitZ();
+  Episode second = e;
+  second.kind = Kind::kForcePush;
+  second.link = link2;
+  second.t_contact = e.t2_contact;
+  choosePoint(second, cap, axis.normalized());
+  Vec3 p, nrm, v;
+  plannedPoint(e.t2_contact, link2, second.p_L, second.n_L, p, nrm, &v);
+  if (p.z() < 0.05) return false;
+  e.link2 = link2;
+  e.p2_L = second.p_L;
+  e.n2_L = second.n_L;
+  e.push2_force_L = force(e.n2_L);
+  return true;
+}
+
 bool Simulation::shapeTouch(Episode& e) {
   const double total = std::min(1.0 + 2.5 * U_(rng_), e.room_s);
   if (total < 1.0) return false;
@@ -217,6 +266,8 @@ bool Simulation::timeEpisode(Episode& e, const Vec3& axis, const Vec3& p, const 
       return true;
     case Kind::kTouch:
       return shapeTouch(e);
+    case Kind::kTwoPush:
+      return shapeTwoPush(e);
     case Kind::kGuided:
       e.approach_gap = 0.08;
       e.t_appear = e.t_contact - 1.0;
@@ -374,22 +425,43 @@ void Simulation::driveObstacle(double t, Episode* ep) {
     place(pusher_mocap_, p + nrm * (kPusherRadius + gap), sim::quatFromX(-nrm));
 }
 
+namespace {
+// A push's level in [0, 1]: a ramp up from t0 to t1, a hold to t2, a ramp down to t3.
+double pushLevel(double t, double t0, double t1, double t2, double t3) {
+  if (t < t0 || t >= t3) return 0.0;
+  const double a = t < t1 ? (t - t0) / (t1 - t0) : t < t2 ? 1.0 : (t3 - t) / (t3 - t2);
+  return std::clamp(a, 0.0, 1.0);
+}
+}  // namespace
+
+void Simulation::applyForce(int link, const Vec3& p_L, const Vec3& F_L, double level, Vec3& F_W,
+                            Vec3& p_W) {
+  const int b = link_body_[static_cast<size_t>(link)];
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d_->xmat + 9 * b);
+  p_W = Vec3(d_->xpos + 3 * b) + R * p_L;
+  F_W = level * (R * F_L);
+  const Vec3 moment = (p_W - Vec3(d_->xipos + 3 * b)).cross(F_W);
+  double* xf = d_->xfrc_applied + 6 * b;
+  for (int i = 0; i < 3; ++i) {
+    xf[i] += F_W[i];
+    xf[3 + i] += moment[i];
+  }
+}
+
 void Simulation::applyPush(double t, Episode* ep) {
   push_F_.setZero();
   push_p_.setZero();
   push_link_ = 0;
+  push2_F_.setZero();
+  push2_p_.setZero();
+  push2_link_ = 0;
   for (int k = 1; k <= n_; ++k) {
     double* xf = d_->xfrc_applied + 6 * link_body_[static_cast<size_t>(k)];
     std::fill(xf, xf + 6, 0.0);
   }
   if (!ep || !isForceOnly(ep->kind) || t < ep->t_contact || t >= ep->t_end) return;
-  const double a = t < ep->t_press_end  ? (t - ep->t_contact) / (ep->t_press_end - ep->t_contact)
-                   : t < ep->t_hold_end ? 1.0
-                                        : (ep->t_end - t) / (ep->t_end - ep->t_hold_end);
-  const int b = link_body_[static_cast<size_t>(ep->link)];
-  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d_->xmat + 9 * b);
-  push_link_ = ep->link;
-  push_p_ = Vec3(d_->xpos + 3 * b) + R * ep->p_L;
+  const double first_end = ep->kind == Kind::kTwoPush ? ep->t_first_end : ep->t_end;
+  const double a = pushLevel(t, ep->t_contact, ep->t_press_end, ep->t_hold_end, first_end);
   Vec3 F_L = ep->push_force_L;
   if (ep->kind == Kind::kTouch) {
     // The tilt from the inward normal swings in [0, wander] while it turns around the normal.
@@ -402,12 +474,16 @@ void Simulation::applyPush(double t, Episode* ep) {
     F_L = ep->push_force_L.norm() * (-std::cos(tilt) * ep->n_L +
                                      std::sin(tilt) * (std::cos(turn) * u1 + std::sin(turn) * u2));
   }
-  push_F_ = std::clamp(a, 0.0, 1.0) * (R * F_L);
-  const Vec3 moment = (push_p_ - Vec3(d_->xipos + 3 * b)).cross(push_F_);
-  double* xf = d_->xfrc_applied + 6 * b;
-  for (int i = 0; i < 3; ++i) {
-    xf[i] = push_F_[i];
-    xf[3 + i] = moment[i];
+  if (a > 0.0) {
+    push_link_ = ep->link;
+    applyForce(ep->link, ep->p_L, F_L, a, push_F_, push_p_);
+  }
+  if (ep->kind == Kind::kTwoPush && ep->link2 > 0) {
+    const double a2 = pushLevel(t, ep->t2_contact, ep->t2_press_end, ep->t2_hold_end, ep->t2_end);
+    if (a2 > 0.0) {
+      push2_link_ = ep->link2;
+      applyForce(ep->link2, ep->p2_L, ep->push2_force_L, a2, push2_F_, push2_p_);
+    }
   }
 }
 

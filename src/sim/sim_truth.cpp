@@ -59,6 +59,11 @@ TruthSample Simulation::observeContacts(double t, Episode* ep, double& force) {
     nom_.pointJacobianWorld(push_link_, push_p_, J_);
     tau_ext_.noalias() += J_.transpose() * push_F_;
   }
+  if (push2_link_ > 0 && push2_F_.norm() > 0.0) {
+    sc.add(push2_link_, push2_F_, push2_p_);
+    nom_.pointJacobianWorld(push2_link_, push2_p_, J_);
+    tau_ext_.noalias() += J_.transpose() * push2_F_;
+  }
   const int link = sc.strongest(n_);
   Vec3 F_total = Vec3::Zero();
   for (const Vec3& f : sc.F_link) F_total += f;
@@ -74,6 +79,7 @@ TruthSample Simulation::observeContacts(double t, Episode* ep, double& force) {
   ts.force = sc.F_link[static_cast<size_t>(link)];
   ts.has_point = ts.has_force = ts.has_s = true;
   ts.s = skeleton_.sOfPoint(nom_, link, ts.point);
+  labelTwoPushes(link, sc, ts);
   label(t, ts);
   if (ep && force > ep->force_cap && ep->backed_off_at < 0) {
     // Too hard: the post gives way, a moving object withdraws at once.
@@ -87,12 +93,30 @@ TruthSample Simulation::observeContacts(double t, Episode* ep, double& force) {
   return ts;
 }
 
+void Simulation::labelTwoPushes(int link, const StepContacts& sc, TruthSample& ts) {
+  if (push2_link_ == 0 && !(push_link_ > 0 && current_ < episodes_.size() &&
+                            episodes_[current_].kind == Kind::kTwoPush))
+    return;
+  // Ids within the episode: 1 the push that began first, 2 the second.
+  auto id_of = [&](int k) { return k == push_link_ ? 1 : k == push2_link_ ? 2 : 0; };
+  ts.contact_id = id_of(link);
+  const int other = sc.strongest(n_, link);
+  if (other == 0) return;
+  ContactLabel c;
+  c.link = other;
+  c.id = id_of(other);
+  c.point = surfacePoint(
+      other, sc.p_sum[static_cast<size_t>(other)] / sc.w_sum[static_cast<size_t>(other)]);
+  c.force = sc.F_link[static_cast<size_t>(other)];
+  ts.further.push_back(c);
+}
+
 void Simulation::label(double t, TruthSample& ts) {
   const int episode_index = static_cast<int>(std::min(current_, episodes_.size() - 1));
   const Episode& labelled = episodes_[static_cast<size_t>(episode_index)];
   const Labels lab = labelsOf(labelled.kind);
-  ts.hardness = labelled.kind == Kind::kForcePush ? (labelled.rise_s < kHardRiseS ? "hard" : "soft")
-                                                  : lab.hardness;
+  const bool pushed = labelled.kind == Kind::kForcePush || labelled.kind == Kind::kTwoPush;
+  ts.hardness = pushed ? (labelled.rise_s < kHardRiseS ? "hard" : "soft") : lab.hardness;
   ts.motion = lab.motion;
   ts.intent = lab.intent;
   if (episode_index != last_contact_episode_ || t - last_contact_t_ > 0.02) ++event_id_;

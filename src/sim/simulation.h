@@ -84,10 +84,24 @@ inline const char* kObstacleXml = R"(
 // pusher), its profile a ramp up, a hold and a ramp down; hard or soft by its rise time.
 // kTouch: a person's touch on the arm holding its pose: a force at a body-fixed point whose
 // direction wanders around the inward normal while the hand presses (no obstacle).
-enum class Kind { kPost, kHardObject, kSoftPusher, kSoftHold, kGuided, kForcePush, kClamp, kTouch };
+// kTwoPush: two force pushes on two links, the second beginning while the first holds, both held
+// together a while (no obstacle; ../shared/DATASET.md §4 labels both).
+enum class Kind {
+  kPost,
+  kHardObject,
+  kSoftPusher,
+  kSoftHold,
+  kGuided,
+  kForcePush,
+  kClamp,
+  kTouch,
+  kTwoPush
+};
 
 // Kinds that are a force at a link point without an obstacle.
-inline bool isForceOnly(Kind k) { return k == Kind::kForcePush || k == Kind::kTouch; }
+inline bool isForceOnly(Kind k) {
+  return k == Kind::kForcePush || k == Kind::kTouch || k == Kind::kTwoPush;
+}
 
 // The fixed posts: the hard static one, and the clamp (a post that does not give way).
 inline bool isPost(Kind k) { return k == Kind::kPost || k == Kind::kClamp; }
@@ -118,6 +132,7 @@ inline Labels labelsOf(Kind k) {
     case Kind::kGuided:
       return {"soft", "dynamic", "intended"};
     case Kind::kForcePush:
+    case Kind::kTwoPush:
       return {"soft", "dynamic", "accidental"};  // hardness: the episode's rise (kHardRiseS)
     case Kind::kTouch:
       return {"soft", "static", "intended"};
@@ -147,6 +162,13 @@ struct Episode {
   double wander_hz[2] = {0.0, 0.0};
   double wander_phase[2] = {0.0, 0.0};
   double gap_at_back_off = 0.0;  // the object's gap when it started to withdraw, m
+  // Two pushes: the first push ends at t_first_end (t_end is the episode's, the later of the
+  // two); the second push's link (0: none), surface point and outward normal, peak force (link
+  // frame) and profile (contact, end of its ramp, end of its hold, end), s.
+  double t_first_end = 0.0;
+  int link2 = 0;
+  Vec3 p2_L = Vec3::Zero(), n2_L = Vec3::Zero(), push2_force_L = Vec3::Zero();
+  double t2_contact = 0.0, t2_press_end = 0.0, t2_hold_end = 0.0, t2_end = 0.0;
   bool active(double t) const { return t >= t_appear && t < t_end; }
   bool spawn_checked = false;  // closed loop: the arm's actual pose checked when it appears
 };
@@ -238,6 +260,7 @@ inline std::vector<Kind> kindsOf(const std::string& scenario) {
   if (scenario == "guided") return {Kind::kGuided};
   if (scenario == "force_push") return {Kind::kForcePush};
   if (scenario == "touch") return {Kind::kTouch};
+  if (scenario == "two_push") return {Kind::kTwoPush};
   return {};
 }
 
@@ -258,11 +281,11 @@ struct StepContacts {
     p_sum[kk] += (F.norm() + 1e-9) * p;  // a touch without force still has a point
     w_sum[kk] += F.norm() + 1e-9;
   }
-  // The link with the largest resultant among those touched, 0 if none.
-  int strongest(int n) const {
+  // The link with the largest resultant among those touched (other than `except`), 0 if none.
+  int strongest(int n, int except = 0) const {
     int link = 0;
     for (int k = 1; k <= n; ++k)
-      if (touched[static_cast<size_t>(k)] &&
+      if (touched[static_cast<size_t>(k)] && k != except &&
           (link == 0 ||
            F_link[static_cast<size_t>(k)].norm() > F_link[static_cast<size_t>(link)].norm()))
         link = k;
@@ -380,6 +403,12 @@ class Simulation {
 
   // A force push's profile and force (no obstacle).
   void shapeForcePush(Episode& e);
+  // A force F_L (link frame) at p_L of `link`, scaled by level, added to the link's applied
+  // wrench; its world force and point out.
+  void applyForce(int link, const Vec3& p_L, const Vec3& F_L, double level, Vec3& F_W, Vec3& p_W);
+  // Two pushes: the first shaped as a force push, the second on another link, 0.1-0.5 s later,
+  // both held together 0.6-1.8 s, 20-80 N each; false when no second point is found.
+  bool shapeTwoPush(Episode& e);
   // A touch's profile, force and wander, inside the rest planEpisode found (room_s); false
   // when the rest is too short.
   bool shapeTouch(Episode& e);
@@ -416,6 +445,9 @@ class Simulation {
   // A force push: its force at the link's point, as MuJoCo's body force (at the body's centre
   // of mass: the force and its moment about it).
   void applyPush(double t, Episode* ep);
+  // A two-push episode's labels (../shared/DATASET.md §4): each push's id (1 the first, 2 the
+  // second) and the weaker one's link, point and force as contact 2.
+  void labelTwoPushes(int link, const StepContacts& sc, TruthSample& ts);
 
   // MuJoCo's contact c as a force on the robot at a point of its surface (MuJoCo's point is
   // mid-penetration); false when it is not between a robot link and an obstacle within touch.
@@ -478,6 +510,8 @@ class Simulation {
   JointVector qd_, dqd_, ddqd_, q_, dq_, tau_, tau_ext_;
   Vec3 push_F_ = Vec3::Zero(), push_p_ = Vec3::Zero();
   int push_link_ = 0;
+  Vec3 push2_F_ = Vec3::Zero(), push2_p_ = Vec3::Zero();  // a two-push episode's second push
+  int push2_link_ = 0;
   const ReactionCommand* command_ = nullptr;  // closed loop: the reaction to the last sample
   LowPass robot_estimate_;
   PointJacobian J_;

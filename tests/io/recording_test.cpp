@@ -220,6 +220,45 @@ TEST_F(RecordingFiles, SaveThenLoadGivesTheSameSamples) {
   EXPECT_TRUE(any_contact);
 }
 
+// Several contacts (DATASET.md §4): link_2 … fz_2 and the ids load, save and load again; a
+// second contact with a link but no force is named; files without them keep their columns.
+TEST_F(RecordingFiles, SeveralContactsRoundTripAndAreChecked) {
+  writeMeta(2, true);
+  const std::string header =
+      "t,traj,q1,q2,tau1,tau2,contact,n_contacts,link,px,py,pz,fx,fy,fz,event,link_2,px_2,py_2,"
+      "pz_2,fx_2,fy_2,fz_2,contact_id,contact_id_2\n";
+  writeCsv(header +
+           "0,1,0,0,0,0,1,2,2,0.1,0.2,0.3,0,0,-30,1,1,0.4,0.5,0.6,10,0,0,2,1\n"
+           "0.01,1,0,0,0,0,1,1,2,0.1,0.2,0.3,0,0,-20,1,,,,,,,,2,\n");
+  const Recording a = Recording::load(dir_.string());
+  ASSERT_EQ(a.truth.size(), 2u);
+  ASSERT_EQ(a.truth[0].further.size(), 1u);
+  EXPECT_EQ(a.truth[0].contact_id, 2);
+  EXPECT_EQ(a.truth[0].further[0].link, 1);
+  EXPECT_EQ(a.truth[0].further[0].id, 1);
+  EXPECT_EQ(a.truth[0].further[0].point, Eigen::Vector3d(0.4, 0.5, 0.6));
+  EXPECT_EQ(a.truth[0].further[0].force, Eigen::Vector3d(10, 0, 0));
+  EXPECT_TRUE(a.truth[1].further.empty());
+  a.save((dir_ / "again").string());
+  std::ifstream in(dir_ / "again" / "samples.csv");
+  std::string first_line;
+  std::getline(in, first_line);
+  EXPECT_NE(first_line.find(",link_2,px_2,py_2,pz_2,fx_2,fy_2,fz_2,contact_id,contact_id_2"),
+            std::string::npos)
+      << first_line;
+  const Recording b = Recording::load((dir_ / "again").string());
+  ASSERT_EQ(b.truth[0].further.size(), 1u);
+  EXPECT_EQ(b.truth[0].further[0].force, a.truth[0].further[0].force);
+  EXPECT_EQ(b.truth[0].further[0].id, 1);
+  EXPECT_EQ(b.truth[1].contact_id, 2);
+
+  writeCsv(header + "0,1,0,0,0,0,1,2,2,0.1,0.2,0.3,0,0,-30,1,1,0.4,0.5,0.6,,,,2,1\n");
+  EXPECT_NE(loadError().find(":2:17 (column 'link_2'): contact 2 has a link but no point"),
+            std::string::npos);
+  writeCsv(header + "0,1,0,0,0,0,1,2,2,0.1,0.2,0.3,0,0,-30,1,3,0.4,0.5,0.6,1,0,0,2,1\n");
+  EXPECT_NE(loadError().find("(column 'link_2'): must be in 1..2, got 3"), std::string::npos);
+}
+
 // meta.json's randomization (an extension) goes out and comes back; a value that is not a number
 // is named.
 TEST(RecordingMeta, RandomizationRoundTripsAndBadValuesAreNamed) {

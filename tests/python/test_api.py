@@ -359,3 +359,18 @@ def test_a_model_that_does_not_fit_is_said(panda_dir, iiwa):
         proprio.detect(rec, iiwa)
     own = proprio.check_model_fit(rec)
     assert own["judged"] and own["fits"] and own["warning"] == ""
+
+
+def test_two_pushes_give_both_contacts_in_the_truth(iiwa):
+    rec = proprio.simulate(iiwa, scenario="two_push", duration_s=15.0, seed=2)
+    truth = rec.truth
+    both = truth["link_2"] > 0
+    assert both.sum() > 500
+    # The stronger contact in the main columns, the other (its own id, another link) as contact 2.
+    assert (truth["link_2"][both] != truth["link"][both]).all()
+    assert set(truth["contact_id"][both]) | set(truth["contact_id_2"][both]) == {1, 2}
+    assert (truth["contact_id"][both] != truth["contact_id_2"][both]).all()
+    f1 = np.linalg.norm(truth["force"][both], axis=1)
+    f2 = np.linalg.norm(truth["force_2"][both], axis=1)
+    assert (f2 <= f1 + 1e-9).all()
+    assert np.isnan(truth["point_2"][~both]).all()

@@ -98,7 +98,7 @@ TEST_P(TorqueBalance, MeasuredTorqueMinusModelTorqueIsJacobianTransposeForce) {
   PointJacobian J;
   const double dt = 1.0 / rec.meta.rate_hz;
   double worst_free = 0.0, worst_rel = 0.0;  // worst_rel: N·m per N of force
-  int checked = 0;
+  int checked = 0, several = 0;
   for (size_t i = 0; i + 1 < rec.samples.size(); ++i) {
     const Sample& s = rec.samples[i];
     const TruthSample& t = rec.truth[i];
@@ -111,13 +111,22 @@ TEST_P(TorqueBalance, MeasuredTorqueMinusModelTorqueIsJacobianTransposeForce) {
         worst_free = std::max(worst_free, residual.cwiseAbs().maxCoeff());
       continue;
     }
-    if (t.n_contacts != 1 || t.force.norm() < 5.0) continue;
+    // Every contact labelled (several where the recording labels them: two_push).
+    if (t.n_contacts != 1 + static_cast<int>(t.further.size()) || t.force.norm() < 5.0) continue;
     dyn.pointJacobianWorld(t.link, t.point, J);
-    const JointVector jtf = J.transpose() * t.force;
-    worst_rel = std::max(worst_rel, (residual - jtf).cwiseAbs().maxCoeff() / t.force.norm());
+    JointVector jtf = J.transpose() * t.force;
+    double force = t.force.norm();
+    for (const ContactLabel& c : t.further) {
+      dyn.pointJacobianWorld(c.link, c.point, J);
+      jtf += J.transpose() * c.force;
+      force += c.force.norm();
+    }
+    worst_rel = std::max(worst_rel, (residual - jtf).cwiseAbs().maxCoeff() / force);
     ++checked;
+    several += t.further.empty() ? 0 : 1;
   }
   EXPECT_GT(checked, 100);
+  if (std::string(scenario) == "two_push") EXPECT_GT(several, 1000);
   EXPECT_LT(worst_free, 1e-6);
   // The labelled point is on the link's surface; MuJoCo applies the force mid-penetration. A
   // revolute joint's torque changes by at most |F| · offset, so the largest error per newton is
@@ -127,8 +136,58 @@ TEST_P(TorqueBalance, MeasuredTorqueMinusModelTorqueIsJacobianTransposeForce) {
 
 INSTANTIATE_TEST_SUITE_P(Simulator, TorqueBalance,
                          ::testing::Values(std::make_pair("soft_dynamic", kPenetration),
-                                           std::make_pair("force_push", 1e-3)),
+                                           std::make_pair("force_push", 1e-3),
+                                           std::make_pair("two_push", 1e-3)),
                          [](const auto& info) { return std::string(info.param.first); });
+
+// Two pushes at once (DATASET.md §4): each episode holds two contacts on two links together for
+// a while, each with its id (1 the push that began first) kept when their forces cross, the
+// stronger in the main columns; the recording passes the validator and loads back the same.
+TEST(Simulator, TwoPushesAreBothLabelledWithTheirIds) {
+  const Recording rec = simulate(iiwa(), "iiwa14", idealSensors("two_push", 60.0, 4));
+  ASSERT_GT(eventCount(rec), 5);
+  struct Seen {
+    std::set<int> links_of_1, links_of_2;
+    double together_s = 0.0;
+  };
+  std::map<int, Seen> seen;
+  const double dt = 1.0 / rec.meta.rate_hz;
+  for (const TruthSample& t : rec.truth) {
+    if (!t.contact) continue;
+    Seen& s = seen[t.event];
+    ASSERT_TRUE(t.contact_id == 1 || t.contact_id == 2) << t.contact_id;
+    (t.contact_id == 1 ? s.links_of_1 : s.links_of_2).insert(t.link);
+    if (t.further.empty()) continue;
+    ASSERT_EQ(t.further.size(), 1u);
+    const ContactLabel& c = t.further[0];
+    EXPECT_EQ(c.id, 3 - t.contact_id);
+    EXPECT_NE(c.link, t.link);
+    EXPECT_LE(c.force.norm(), t.force.norm() + 1e-9);
+    (c.id == 1 ? s.links_of_1 : s.links_of_2).insert(c.link);
+    s.together_s += dt;
+  }
+  for (const auto& [event, s] : seen) {
+    // One link per push: its id follows it whichever is stronger.
+    EXPECT_EQ(s.links_of_1.size(), 1u) << "event " << event;
+    EXPECT_LE(s.links_of_2.size(), 1u) << "event " << event;
+    if (s.links_of_2.empty()) continue;  // the second push can be cut by the recording's end
+    EXPECT_NE(*s.links_of_1.begin(), *s.links_of_2.begin()) << "event " << event;
+    EXPECT_GE(s.together_s, 0.5) << "event " << event;
+  }
+  const fs::path dir =
+      fs::temp_directory_path() / ("proprio_two_push_" + std::to_string(::getpid()));
+  rec.save(dir.string());
+  const ValidationReport report = validateRecording(dir.string());
+  EXPECT_TRUE(report.violations.empty()) << report.violations[0];
+  const Recording back = Recording::load(dir.string());
+  for (size_t i = 0; i < rec.truth.size(); ++i) {
+    ASSERT_EQ(back.truth[i].further.size(), rec.truth[i].further.size()) << i;
+    ASSERT_EQ(back.truth[i].contact_id, rec.truth[i].contact_id) << i;
+    for (size_t k = 0; k < rec.truth[i].further.size(); ++k)
+      ASSERT_EQ(back.truth[i].further[k].force, rec.truth[i].further[k].force) << i;
+  }
+  fs::remove_all(dir);
+}
 
 // A force push is labelled hard when its force rises 10-90 % in under 40 ms, soft otherwise: the
 // label is the physical quantity, measured here on the labelled force.

@@ -55,6 +55,26 @@ TEST(Validate, NamesEachKindOfViolation) {
   r = good;
   r.meta.source = "lab";
   expectViolation(r, "'source' must be");
+  // Several contacts: counted, by decreasing force, with distinct ids.
+  ContactLabel second;
+  second.link = good.truth[first].link;
+  second.point = good.truth[first].point;
+  second.force = 0.5 * good.truth[first].force;
+  r = good;
+  r.truth[first].further.push_back(second);
+  expectViolation(r, "n_contacts = 1 but 2 contacts are given");
+  r.truth[first].n_contacts = 2;
+  r.truth[first].further[0].force =
+      (good.truth[first].force.norm() + 10.0) * Eigen::Vector3d::UnitX();
+  expectViolation(r, "exceeds the one before it");
+  r.truth[first].further[0].force = second.force;
+  r.truth[first].contact_id = 1;
+  r.truth[first].further[0].id = 1;
+  expectViolation(r, "has the id of the first (1)");
+  r.truth[first].further[0].id = 2;
+  r.save(dir.string());
+  const ValidationReport two = validateRecording(dir.string());
+  EXPECT_TRUE(two.violations.empty()) << two.violations[0];
   fs::remove_all(dir);
 }
 

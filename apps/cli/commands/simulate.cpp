@@ -160,10 +160,11 @@ void addSimulate(CLI::App& app, Commands& commands) {
       ->required();
   c_sim
       ->add_option("--scenario", sim->scenario,
-                   "free, hard_static, hard_dynamic, soft_dynamic, static_load, mixed, guided, "
-                   "force_push (a force at a body-fixed point, no obstacle), touch (a person's "
-                   "touch on the arm holding its pose: a body-fixed point, the force's direction "
-                   "wandering)")
+                   "free, hard_static, hard_dynamic, soft_dynamic, clamp, static_load, mixed, "
+                   "guided, force_push (a force at a body-fixed point, no obstacle), touch (a "
+                   "person's touch on the arm holding its pose: a body-fixed point, the force's "
+                   "direction wandering), two_push (two force pushes on two links at once, both "
+                   "labelled)")
       ->capture_default_str();
   c_sim->add_option("--preset", sim->preset, "paper: the paper's six kinds with its durations")
       ->check(CLI::IsMember({"paper"}));
