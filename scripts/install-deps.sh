@@ -30,6 +30,9 @@ packages=(
   ros-message-generation # gencpp / genpy, run at build time on apps/ros/msg
   ros-std-msgs ros-geometry-msgs  # .msg definitions the generators read
   python3-std-msgs python3-geometry-msgs python3-sensor-msgs python3-visualization-msgs  # rostopic echo
+  # ROS 2 over DDS (apps/ros2): Cyclone DDS 0.10, ROS 2 Humble's middleware, its IDL compiler,
+  # and yaml-cpp for ROS 2 parameter files
+  cyclonedds-dev cyclonedds-tools libyaml-cpp-dev
 )
 
 missing=()

@@ -78,6 +78,28 @@ if(PROPRIO_HAVE_ROS)
   add_dependencies(test_ros_node proprio_node)
 endif()
 
+# ROS 2: the node on Cyclone DDS, against a test participant with its own hand-written types.
+if(PROPRIO_HAVE_ROS2)
+  find_package(CycloneDDS 0.10 REQUIRED)
+  proprio_add_test(test_ros2 ros2/names_test.cpp)
+  target_link_libraries(test_ros2 PRIVATE proprio_ros2_dds)
+  set(ros2_test_gen ${CMAKE_CURRENT_BINARY_DIR}/ros2_generated)
+  file(MAKE_DIRECTORY ${ros2_test_gen})
+  add_custom_command(OUTPUT ${ros2_test_gen}/test_types.c ${ros2_test_gen}/test_types.h
+    COMMAND ${PROPRIO_IDLC} -o ${ros2_test_gen} ${CMAKE_CURRENT_SOURCE_DIR}/ros2/test_types.idl
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ros2/test_types.idl COMMENT "idlc test_types.idl" VERBATIM)
+  # The test participant's own types (hand-written IDL), for the node test and bench_ros2.
+  add_library(proprio_ros2_test_types STATIC ${ros2_test_gen}/test_types.c)
+  target_include_directories(proprio_ros2_test_types PUBLIC ${ros2_test_gen}
+                             ${CMAKE_CURRENT_SOURCE_DIR}/ros2 ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(proprio_ros2_test_types PUBLIC CycloneDDS::ddsc)
+  proprio_add_serial_test(test_ros2_node ros2/node_test.cpp)
+  target_link_libraries(test_ros2_node PRIVATE proprio_ros2_test_types)
+  target_compile_definitions(test_ros2_node PRIVATE PROPRIO_ROS2_NODE="$<TARGET_FILE:proprio_ros2>"
+    PROPRIO_ROS2_CONFIG="${PROJECT_SOURCE_DIR}/apps/ros2/config")
+  add_dependencies(test_ros2_node proprio_ros2)
+endif()
+
 # The public headers stay C++17: every one of include/proprio (found anew at each configure, so
 # none is left out) included by one source built as C++17 in every test build.
 file(GLOB PROPRIO_PUBLIC_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/proprio/*.h

@@ -93,7 +93,8 @@ target_link_libraries(proprio_msgs INTERFACE ${roscpp_LIBRARIES})
 
 # The node.
 add_executable(proprio_node proprio_node.cpp)
-target_link_libraries(proprio_node PRIVATE proprio::pipeline proprio_msgs ${roscpp_LIBRARIES})
+target_link_libraries(proprio_node PRIVATE proprio::pipeline proprio_ros_common proprio_msgs
+  ${roscpp_LIBRARIES})
 target_include_directories(proprio_node SYSTEM PRIVATE ${sensor_msgs_INCLUDE_DIRS}
   ${visualization_msgs_INCLUDE_DIRS})
 set_target_properties(proprio_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${pkg_dir})

@@ -11,15 +11,12 @@
 #include <proprio_msgs/ReactionCommand.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
-#include <unistd.h>
 #include <visualization_msgs/Marker.h>
 
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -29,6 +26,7 @@
 #include "proprio/live_input.h"
 #include "proprio/model_fit.h"
 #include "proprio/pipeline.h"
+#include "ros_common/node_settings.h"
 
 namespace {
 
@@ -40,26 +38,26 @@ T param(const ros::NodeHandle& nh, const std::string& name, const T& fallback) {
   return nh.getParam(name, v) ? v : fallback;
 }
 
-// A number parameter that must be finite and above zero (at or above, with `zero_ok`): a bad
-// value is refused by the parameter's name.
-double positiveParam(const ros::NodeHandle& nh, const std::string& name, double fallback,
-                     bool zero_ok = false) {
-  const double v = param(nh, name, fallback);
-  if (!std::isfinite(v) || v < 0.0 || (!zero_ok && v == 0.0)) {
-    std::ostringstream msg;
-    msg << "parameter ~" << name << " must be a finite number " << (zero_ok ? ">= 0" : "> 0")
-        << ", not " << v;
-    throw proprio::Error(msg.str());
+// The node's private parameters, for the settings every node shares.
+class RosParams : public proprio::ros_common::Params {
+ public:
+  explicit RosParams(const ros::NodeHandle& pnh) : pnh_(pnh) {}
+  bool get(const std::string& name, std::string& v) const override {
+    return pnh_.getParam(name, v);
   }
-  return v;
-}
+  bool get(const std::string& name, double& v) const override { return pnh_.getParam(name, v); }
+  bool get(const std::string& name, int& v) const override { return pnh_.getParam(name, v); }
+  bool get(const std::string& name, std::vector<double>& v) const override {
+    return pnh_.getParam(name, v);
+  }
+  bool get(const std::string& name, std::vector<std::string>& v) const override {
+    return pnh_.getParam(name, v);
+  }
+  std::string display(const std::string& name) const override { return "~" + name; }
 
-proprio::EstimatorKind estimatorKind(const std::string& s) {
-  if (s == "momentum") return proprio::EstimatorKind::kMomentum;
-  if (s == "direct") return proprio::EstimatorKind::kDirect;
-  if (s == "robot") return proprio::EstimatorKind::kRobot;
-  throw proprio::Error("parameter ~estimator: '" + s + "' is not momentum, direct or robot");
-}
+ private:
+  const ros::NodeHandle& pnh_;
+};
 
 // The robot: ~robot_description_param names a parameter holding a URDF's text (ROS's
 // robot_description; resolved in the node's namespace), which wins over ~robot (a built-in
@@ -72,19 +70,7 @@ proprio::RobotModel loadRobot(const ros::NodeHandle& nh, const ros::NodeHandle& 
   if (!nh.getParam(from, text) || text.empty())
     throw proprio::Error("parameter ~robot_description_param: '" + from +
                          "' names no parameter holding a URDF's text");
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("proprio_node_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const fs::path file = dir / (fs::path(from).filename().string() + ".urdf");
-  std::ofstream(file) << text;
-  try {
-    proprio::RobotModel model = proprio::RobotModel::load(file.string());
-    fs::remove_all(dir);
-    return model;
-  } catch (...) {
-    fs::remove_all(dir);
-    throw;
-  }
+  return proprio::ros_common::robotFromUrdfText(text, from);
 }
 
 class CollisionNode {
@@ -92,29 +78,15 @@ class CollisionNode {
   explicit CollisionNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : model_(loadRobot(nh, pnh)) {
     for (const auto& note : model_.notes())  // geometry proprio put in the URDF's place
       ROS_WARN("%s: %s", model_.path().c_str(), note.c_str());
-    estimator_name_ = param<std::string>(pnh, "estimator", "momentum");
-    proprio::PipelineOptions po;
-    po.monitor = monitorOptions(pnh);
-    proprio::LiveInputOptions lo;
-    lo.joint_names = param<std::vector<std::string>>(pnh, "joint_names", {});
-    lo.gap_reset_s = param(pnh, "gap_reset", lo.gap_reset_s);
-    lo.external_max_age_s = param(pnh, "external_max_age", lo.external_max_age_s);
-    const std::string ext_topic = param<std::string>(pnh, "external_torque_topic", "");
-    lo.expect_external_torque = !ext_topic.empty();
-    input_ = std::make_unique<proprio::LiveInput>(model_, lo);
-    setUpLocalizer(pnh, po);
-    // Learned classes of each event (hard/soft, static/dynamic, accidental/intended), from the
-    // robot's shipped models unless ~learned_models names another set ("none": off); a set
-    // trained on another estimator is left out (said below).
-    std::string learned_dir = param<std::string>(pnh, "learned_models", "default");
-    if (learned_dir == "default") learned_dir = proprio::LearnedModels::defaultDirectory(model_);
-    if (learned_dir != "none") po.learned_models = learned_dir;
-    po.learned.class_horizon_s = param(pnh, "class_horizon", po.learned.class_horizon_s);
-    po.learned_must_match = false;
-    setUpReaction(pnh, po);
+    const proprio::ros_common::NodeSettings ns =
+        proprio::ros_common::readNodeSettings(RosParams(pnh), model_);
+    estimator_name_ = ns.estimator;
+    const proprio::PipelineOptions& po = ns.pipeline;
+    const std::string& ext_topic = ns.external_torque_topic;
+    input_ = std::make_unique<proprio::LiveInput>(model_, ns.input);
     pipeline_ = std::make_unique<proprio::CollisionPipeline>(model_, po);
     fit_ = std::make_unique<proprio::ModelFitCheck>(model_, po.monitor);
-    fit_window_s_ = positiveParam(pnh, "model_fit_window", fit_window_s_);
+    fit_window_s_ = ns.model_fit_window_s;
     for (const auto& note : pipeline_->notes()) ROS_WARN("proprio: %s", note.c_str());
     if (pipeline_->learned())
       ROS_INFO("proprio: learned models: %s", pipeline_->learned()->describe().c_str());
@@ -126,10 +98,10 @@ class CollisionNode {
       ROS_INFO("proprio: reaction %s published on ~reaction",
                proprio::toString(po.reaction.strategy));
     }
-    frame_id_ = param<std::string>(pnh, "frame_id", "world");
-    marker_scale_ = param(pnh, "marker_scale", 0.005);
+    frame_id_ = ns.frame_id;
+    marker_scale_ = ns.marker_scale;
 
-    const int queue = param(pnh, "queue_size", 1000);
+    const int queue = ns.queue_size;
     state_pub_ = pnh.advertise<proprio_msgs::CollisionState>("state", queue);
     event_pub_ = pnh.advertise<proprio_msgs::CollisionEvent>("events", 100);
     wrench_pub_ = pnh.advertise<geometry_msgs::WrenchStamped>("wrench", 100);
@@ -137,8 +109,7 @@ class CollisionNode {
     marker_pub_ = pnh.advertise<visualization_msgs::Marker>("marker", 100);
     if (pipeline_->reaction())
       reaction_pub_ = pnh.advertise<proprio_msgs::ReactionCommand>("reaction", queue);
-    const std::string js_topic = param<std::string>(pnh, "joint_states_topic", "joint_states");
-    js_sub_ = nh.subscribe(js_topic, queue, &CollisionNode::onJointState, this,
+    js_sub_ = nh.subscribe(ns.joint_states_topic, queue, &CollisionNode::onJointState, this,
                            ros::TransportHints().tcpNoDelay());
     if (!ext_topic.empty())
       ext_sub_ = nh.subscribe(ext_topic, queue, &CollisionNode::onExternalTorque, this,
@@ -171,77 +142,6 @@ class CollisionNode {
     const proprio::ModelFit fit = fit_->result();
     if (!fit.fits) ROS_WARN("proprio: %s", fit.warning.c_str());
     if (fit.judged) fit_.reset();
-  }
-
-  // The estimator, the thresholds and the calibration.
-  proprio::MonitorOptions monitorOptions(const ros::NodeHandle& pnh) const {
-    proprio::MonitorOptions mo;
-    mo.estimator = estimatorKind(estimator_name_);
-    const std::vector<double> th = param<std::vector<double>>(pnh, "thresholds", {});
-    if (!th.empty()) {
-      mo.detector.thresholds.resize(static_cast<int>(th.size()));
-      for (size_t i = 0; i < th.size(); ++i) mo.detector.thresholds[static_cast<int>(i)] = th[i];
-    }
-    const std::vector<double> cth = param<std::vector<double>>(pnh, "collision_thresholds", {});
-    mo.detector.collision_thresholds.resize(static_cast<int>(cth.size()));
-    for (size_t i = 0; i < cth.size(); ++i)
-      mo.detector.collision_thresholds[static_cast<int>(i)] = cth[i];
-    mo.detector.collision_ratio = param(pnh, "collision_ratio", mo.detector.collision_ratio);
-    mo.detector.release_ratio = param(pnh, "release_ratio", mo.detector.release_ratio);
-    mo.detector.min_duration_s = param(pnh, "min_duration", mo.detector.min_duration_s);
-    mo.detector.announce_evidence_s =
-        param(pnh, "announce_evidence", mo.detector.announce_evidence_s);
-    mo.detector.release_hold_s = param(pnh, "release_hold", mo.detector.release_hold_s);
-    mo.detector.continuous_after_s = param(pnh, "continuous_after", mo.detector.continuous_after_s);
-    const std::string adaptive = param<std::string>(pnh, "adaptive_thresholds", "auto");
-    if (adaptive != "auto" && adaptive != "on" && adaptive != "off")
-      throw proprio::Error("parameter ~adaptive_thresholds: '" + adaptive +
-                           "' is not auto, on or off");
-    if (adaptive != "auto") mo.detector.adaptive.enabled = adaptive == "on";
-    mo.detector.adaptive.multiple =
-        positiveParam(pnh, "adaptive_multiple", mo.detector.adaptive.multiple);
-    mo.detector.adaptive.warmup_s =
-        positiveParam(pnh, "adaptive_warmup", mo.detector.adaptive.warmup_s, true);
-    const std::string calibration = param<std::string>(pnh, "calibration", "");
-    if (!calibration.empty()) mo.calibration = proprio::Calibration::load(calibration, model_);
-    return mo;
-  }
-
-  // ~localizer (surface, paper or none) and its settings.
-  static void setUpLocalizer(const ros::NodeHandle& pnh, proprio::PipelineOptions& po) {
-    const std::string loc = param<std::string>(pnh, "localizer", "surface");
-    if (loc == "none") {
-      po.localization = proprio::PipelineLocalization::kOff;
-      return;
-    }
-    if (loc != "surface" && loc != "paper")
-      throw proprio::Error("parameter ~localizer: '" + loc + "' is not surface, paper or none");
-    proprio::EventLocalizerOptions& eo = po.localizer;
-    eo.method = loc == "paper" ? proprio::LocalizationMethod::kPaper
-                               : proprio::LocalizationMethod::kSurface;
-    eo.period_s = param(pnh, "localize_period", eo.period_s);
-    eo.rise.window_s = positiveParam(pnh, "rise_window", eo.rise.window_s);
-    eo.average_s = positiveParam(pnh, "localize_average", eo.average_s, true);
-    eo.baseline.window_s = positiveParam(pnh, "localize_baseline", eo.baseline.window_s, true);
-    eo.localizer.min_joint_noise_nm =
-        positiveParam(pnh, "min_joint_noise", eo.localizer.min_joint_noise_nm, true);
-    eo.localizer.force_scale_n =
-        positiveParam(pnh, "force_scale", eo.localizer.force_scale_n, true);
-  }
-
-  // ~reaction (a strategy, "none": off) and ~reaction_policy (rules on the learned classes).
-  static void setUpReaction(const ros::NodeHandle& pnh, proprio::PipelineOptions& po) {
-    const std::string strategy = param<std::string>(pnh, "reaction", "none");
-    proprio::ReactionOptions& ro = po.reaction;
-    try {
-      ro.strategy = proprio::parseReactionStrategy(strategy);
-      const auto rules = param<std::vector<std::string>>(pnh, "reaction_policy", {});
-      if (!rules.empty()) ro.policy.clear();
-      for (const std::string& r : rules) ro.policy.push_back(proprio::parseReactionRule(r));
-    } catch (const proprio::Error& e) {
-      throw proprio::Error(std::string("parameter ~reaction / ~reaction_policy: ") + e.what());
-    }
-    po.react = ro.strategy != proprio::ReactionStrategy::kNone;
   }
 
   void publishReaction(const proprio::ReactionCommand& c, const proprio::MonitorOutput& out,
@@ -319,59 +219,45 @@ class CollisionNode {
   }
 
   void publishEvent(const proprio::CollisionEvent& c, const ros::Time& stamp) {
-    const proprio::Event& e = c.event;
+    const proprio::ros_common::EventFields f = proprio::ros_common::eventFields(c, *pipeline_);
     const proprio::Transition tr = c.phase;
-    const proprio::ContactEstimate* est = &c.estimate;
-    const bool located = c.located;
     proprio_msgs::CollisionEvent msg;
     msg.header.stamp = stamp;
     msg.header.frame_id = frame_id_;
-    msg.phase = tr == proprio::Transition::kStarted ? msg.STARTED
-                : tr == proprio::Transition::kEnded ? msg.ENDED
-                                                    : msg.UPDATED;
-    msg.id = static_cast<uint32_t>(e.id);
-    msg.t_start = e.t_start;
-    msg.t_detect = e.t_detect;
-    msg.has_t_end = !e.ongoing();
-    msg.t_end = e.ongoing() ? 0.0 : e.t_end;
-    msg.link = static_cast<uint8_t>(located ? est->link : e.link);
-    msg.has_point = msg.has_force = msg.has_s = located;
-    if (located) {
-      msg.point.x = est->point.x();
-      msg.point.y = est->point.y();
-      msg.point.z = est->point.z();
-      msg.force.x = est->force.x();
-      msg.force.y = est->force.y();
-      msg.force.z = est->force.z();
-      msg.s = est->s;
-      msg.ambiguous = est->ambiguous;
-      msg.residual = est->residual;
-      msg.t_peak = est->t;
-      msg.has_rise = std::isfinite(est->rise_s);
-      msg.rise = msg.has_rise ? est->rise_s : 0.0;
-      msg.has_point_sd = std::isfinite(est->point_sd_m);
-      msg.point_sd = msg.has_point_sd ? est->point_sd_m : 0.0;
-      double total = 0.0;
-      for (int k = 0; k < model_.dof(); ++k) total += est->link_probability[static_cast<size_t>(k)];
-      if (total > 0.0)
-        msg.link_probabilities.assign(est->link_probability.begin(),
-                                      est->link_probability.begin() + model_.dof());
-    }
-    const double continuous_after = pipeline_->monitor().options().detector.continuous_after_s;
-    // As the JSON: "continuous" once longer than continuous_after, "single" once ended shorter,
-    // "" (unknown) before.
-    msg.duration = e.duration(c.t) > continuous_after ? "continuous" : e.ongoing() ? "" : "single";
-    const proprio::EventClasses& classes = c.classes;
-    msg.hardness = classes.hardness ? classes.hardness : "";
-    msg.hardness_from = classes.hardness && classes.hardness_from ? classes.hardness_from : "";
-    msg.motion = classes.motion ? classes.motion : "";
-    msg.intent = classes.intent ? classes.intent : "";
-    msg.method = pipeline_->method();
-    msg.peak_ratio = e.peak_ratio;
-    msg.peak_tau_ext.assign(e.peak_tau_ext.data(), e.peak_tau_ext.data() + model_.dof());
-    msg.json = pipeline_->toJson(c);
+    msg.phase = f.phase;
+    msg.id = f.id;
+    msg.t_start = f.t_start;
+    msg.t_detect = f.t_detect;
+    msg.has_t_end = f.has_t_end;
+    msg.t_end = f.t_end;
+    msg.link = f.link;
+    msg.has_point = msg.has_force = msg.has_s = f.located;
+    msg.point.x = f.point.x();
+    msg.point.y = f.point.y();
+    msg.point.z = f.point.z();
+    msg.force.x = f.force.x();
+    msg.force.y = f.force.y();
+    msg.force.z = f.force.z();
+    msg.s = f.s;
+    msg.ambiguous = f.ambiguous;
+    msg.residual = f.residual;
+    msg.t_peak = f.t_peak;
+    msg.has_rise = f.has_rise;
+    msg.rise = f.rise;
+    msg.has_point_sd = f.has_point_sd;
+    msg.point_sd = f.point_sd;
+    msg.link_probabilities = f.link_probabilities;
+    msg.duration = f.duration;
+    msg.hardness = f.hardness;
+    msg.hardness_from = f.hardness_from;
+    msg.motion = f.motion;
+    msg.intent = f.intent;
+    msg.method = f.method;
+    msg.peak_ratio = f.peak_ratio;
+    msg.peak_tau_ext = f.peak_tau_ext;
+    msg.json = f.json;
     event_pub_.publish(msg);
-    if (!located) return;
+    if (!f.located) return;
 
     geometry_msgs::WrenchStamped w;
     w.header = msg.header;

@@ -31,56 +31,9 @@ using rostest::Message;
 const std::string kWork =
     (fs::temp_directory_path() / ("proprio_ros_node_test_" + std::to_string(::getpid()))).string();
 
-// The core library over the same messages, as the node runs it (the expectation).
-struct Expected {
-  size_t states = 0;
-  struct Ev {
-    int id, link;
-    double t_start, t_end;
-    double rise;            // NaN: none
-    Eigen::Vector3d point;  // NaN: none
-    double point_sd;        // NaN: none
-  };
-  std::vector<Ev> ended;
-};
-
-Expected runOffline(const RobotModel& model, const std::vector<Message>& msgs,
-                    double stamp_offset = 1000.0) {
-  LiveInput input(model);
-  CollisionMonitor monitor(model);
-  EventLocalizerOptions eo;
-  eo.rise.observer_gain = observerLagGain(monitor.options());
-  EventLocalizer loc(model, monitor.options().detector.thresholds, eo);
-  Expected x;
-  for (const Message& m : msgs) {
-    // The node sees the stamps, which have nanoseconds.
-    const double t = static_cast<double>(std::llround((stamp_offset + m.t) * 1e9)) / 1e9;
-    const LiveVerdict v = input.jointState(t, m.names, m.position, m.velocity, m.effort);
-    if (!v.accept) continue;
-    if (v.reset) {
-      monitor.reset();
-      loc.reset();
-    }
-    const MonitorOutput& out = monitor.update(input.sample());
-    if (out.status != Status::kOk && out.status != Status::kWarmingUp) continue;
-    ++x.states;
-    // Every sample, quiet ones too: the localizer measures the noise and each event's
-    // baseline on them.
-    const bool est = loc.update(input.sample(), out);
-    if (out.status != Status::kOk || out.event == nullptr) continue;
-    if (out.detection.transition == Transition::kEnded) {
-      const bool located = est && loc.estimate().valid;
-      x.ended.push_back({out.event->id, located ? loc.estimate().link : out.event->link,
-                         out.event->t_start, out.event->t_end,
-                         located ? loc.estimate().rise_s : NAN,
-                         located ? loc.estimate().point : Eigen::Vector3d::Constant(NAN),
-                         located ? loc.estimate().point_sd_m : NAN});
-    }
-  }
-  return x;
-}
-
+using rostest::Expected;
 using rostest::messagesOf;
+using rostest::runOffline;
 
 std::vector<proprio_msgs::CollisionEvent> endedOf(
     const std::vector<proprio_msgs::CollisionEvent>& v) {

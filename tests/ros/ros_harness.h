@@ -31,8 +31,7 @@
 
 #include "proprio/recording.h"
 #include "proprio/robot_model.h"
-
-extern char** environ;
+#include "support/live_stream.h"
 
 namespace proprio::rostest {
 
@@ -49,62 +48,6 @@ inline int freePort() {
   ::close(fd);
   return ntohs(a.sin_port);
 }
-
-/// A child process with stdout and stderr to a log file; killed (SIGINT, then SIGKILL) on stop.
-class Process {
- public:
-  Process(const std::vector<std::string>& argv, const std::string& log) : log_(log) {
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    posix_spawnattr_t attr;
-    posix_spawnattr_init(&attr);
-    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);  // own group: stop kills children
-    posix_spawnattr_setpgroup(&attr, 0);
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    if (posix_spawnp(&pid_, args[0], &fa, &attr, args.data(), environ) != 0)
-      throw std::runtime_error("cannot start " + argv[0]);
-    posix_spawn_file_actions_destroy(&fa);
-    posix_spawnattr_destroy(&attr);
-  }
-  ~Process() { stop(); }
-  Process(const Process&) = delete;
-  Process& operator=(const Process&) = delete;
-
-  /// Still running?
-  bool running() {
-    if (pid_ <= 0) return false;
-    int status = 0;
-    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-      pid_ = -1;
-      return false;
-    }
-    return true;
-  }
-  void stop() {
-    if (!running()) return;
-    ::kill(-pid_, SIGINT);
-    for (int i = 0; i < 100 && running(); ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    if (running()) ::kill(-pid_, SIGKILL);
-    int status = 0;
-    if (pid_ > 0) ::waitpid(pid_, &status, 0);
-    pid_ = -1;
-  }
-  std::string log() const {
-    std::ifstream in(log_);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-
- private:
-  pid_t pid_ = -1;
-  std::string log_;
-};
 
 /// roscore on a free port; this process's ROS client is initialised against it.
 class RosMaster {
@@ -153,30 +96,6 @@ class RosMaster {
 };
 
 /// One message to play: a JointState in whatever shape a test wants.
-struct Message {
-  double t = 0.0;
-  std::vector<std::string> names;
-  std::vector<double> position, velocity, effort;
-};
-
-/// A recording's samples as JointState messages named `prefix`1..n (iiwa_stack's names).
-inline std::vector<Message> messagesOf(const RobotModel& model, const Recording& rec,
-                                       const std::string& prefix = "iiwa_joint_") {
-  std::vector<Message> msgs;
-  for (const Sample& s : rec.samples) {
-    Message m;
-    m.t = s.t;
-    for (int j = 0; j < model.dof(); ++j) {
-      m.names.push_back(prefix + std::to_string(j + 1));
-      m.position.push_back(s.q[j]);
-      m.velocity.push_back(s.dq[j]);
-      m.effort.push_back(s.tau[j]);
-    }
-    msgs.push_back(std::move(m));
-  }
-  return msgs;
-}
-
 /// Collects the node's ~state and ~events; plays messages into its input topic.
 class NodeClient {
  public:

@@ -1,0 +1,4 @@
+# This represents a Point with reference coordinate frame and timestamp
+
+std_msgs/Header header
+Point point

@@ -1,0 +1,272 @@
+// proprio_ros2 on a real DDS network: the node in its own process, this test a second
+// participant with its own types (test_types.idl, written by hand from the ROS 2 definitions),
+// both on loopback with unicast discovery (CI may have no multicast). A simulated recording's
+// JointState goes in over DDS; the node's events must be the ones the core library finds on the
+// same messages, and the node must show itself to the ROS 2 graph as rmw_cyclonedds does.
+#include <dds/dds.h>
+#include <dds/ddsi/ddsi_serdata.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "dds_harness.h"
+#include "proprio/simulator.h"
+
+namespace proprio {
+namespace {
+
+namespace fs = std::filesystem;
+using ros2test::Client;
+using ros2test::Clock;
+using ros2test::quantile;
+using rostest::Expected;
+using rostest::Message;
+using rostest::Process;
+
+const std::string kWork =
+    (fs::temp_directory_path() / ("proprio_ros2_node_test_" + std::to_string(::getpid()))).string();
+
+class Ros2Node : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    fs::remove_all(kWork);
+    fs::create_directories(kWork);
+    domain_ = ros2test::privateNetwork();
+  }
+  static std::unique_ptr<Process> node(const std::vector<std::string>& args,
+                                       const std::string& log) {
+    return ros2test::launchNode(PROPRIO_ROS2_NODE,
+                                std::string(PROPRIO_ROS2_CONFIG) + "/iiwa14.yaml", args,
+                                kWork + "/" + log);
+  }
+  static uint32_t domain_;
+  static const RobotModel model_;
+};
+uint32_t Ros2Node::domain_ = 0;
+const RobotModel Ros2Node::model_ = RobotModel::load("iiwa14");
+
+TEST_F(Ros2Node, EventsMatchTheLibraryOverDds) {
+  auto proc = node({"-p", "joint_states_topic:=/test/joint_states"}, "clean.log");
+  Client client(domain_, "/test/joint_states", "/proprio");
+  ASSERT_TRUE(client.waitMatched(60.0)) << proc->log();
+
+  SimulationOptions so;
+  so.scenario = "mixed";
+  so.duration_s = 12.0;
+  so.seed = 3;  // two collisions the threshold detector finds (as in the ROS 1 node's test)
+  const Recording rec = simulate(model_, "iiwa14", so);
+  const std::vector<Message> msgs = rostest::messagesOf(model_, rec, "lbr_A");
+  const Expected x = rostest::runOffline(model_, msgs);
+  ASSERT_GE(x.ended.size(), 2u);
+  client.play(msgs, 1000.0);
+  ASSERT_TRUE(client.waitStates(x.states, 30.0)) << client.stateCount() << " of " << x.states;
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(client.stateCount(), x.states);
+
+  const std::vector<ros2test::ReceivedEvent> events = client.events();
+  std::vector<ros2test::ReceivedEvent> ended;
+  for (const auto& e : events)
+    if (e.phase == 2) ended.push_back(e);
+  ASSERT_EQ(ended.size(), x.ended.size());
+  for (size_t i = 0; i < ended.size(); ++i) {
+    EXPECT_EQ(ended[i].id, x.ended[i].id) << i;
+    EXPECT_EQ(ended[i].link, x.ended[i].link) << i;
+    EXPECT_NEAR(ended[i].t_start, x.ended[i].t_start, 1e-9) << i;
+    EXPECT_NEAR(ended[i].t_end, x.ended[i].t_end, 1e-9) << i;
+    ASSERT_EQ(ended[i].has_rise, std::isfinite(x.ended[i].rise)) << i;
+    if (ended[i].has_rise) EXPECT_NEAR(ended[i].rise, x.ended[i].rise, 1e-9) << i;
+    ASSERT_EQ(ended[i].has_point, std::isfinite(x.ended[i].point.x())) << i;
+    if (ended[i].has_point) EXPECT_LT((ended[i].point - x.ended[i].point).norm(), 1e-9) << i;
+    ASSERT_EQ(ended[i].has_point_sd, std::isfinite(x.ended[i].point_sd)) << i;
+    if (ended[i].has_point_sd) EXPECT_NEAR(ended[i].point_sd, x.ended[i].point_sd, 1e-12) << i;
+    EXPECT_EQ(ended[i].method, "threshold+surface");
+    EXPECT_EQ(ended[i].frame, "lbr_link_0");  // the parameter file's frame_id
+    EXPECT_NE(ended[i].json.find("\"id\":" + std::to_string(ended[i].id)), std::string::npos)
+        << ended[i].json;
+  }
+  // Every event starts once, first.
+  std::map<int, std::vector<int>> phases;
+  for (const auto& e : events) phases[e.id].push_back(e.phase);
+  for (const auto& [id, p] : phases) {
+    EXPECT_EQ(p.front(), 0) << id;
+    EXPECT_EQ(std::count(p.begin(), p.end(), 0), 1) << id;
+  }
+  // Every state is timed by the node and by the client (figures: bench/bench_ros2.cpp).
+  EXPECT_EQ(client.inNodeUs().size(), x.states);
+  EXPECT_EQ(client.clientToClientUs().size(), x.states);
+  proc->stop();
+  EXPECT_NE(proc->log().find("samples accepted; latency receive-to-publish"), std::string::npos)
+      << proc->log();
+}
+
+// The node as `ros2 node list` and `ros2 topic list` see it: its participant's enclave, its
+// entry in ros_discovery_info with the GUIDs of its readers and writers, and its topics with
+// ROS 2's names, types and QoS.
+TEST_F(Ros2Node, ShowsItselfToTheRos2GraphAsRmwCycloneddsDoes) {
+  auto proc = node(
+      {"-r", "__node:=collisions", "-r", "__ns:=/arm", "-r", "joint_states:=/lbr/joint_states"},
+      "graph.log");
+  const dds_entity_t pp = dds_create_participant(domain_, nullptr, nullptr);
+  ASSERT_GT(pp, 0);
+  const dds_entity_t info_t =
+      dds_create_topic(pp, &rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc,
+                       "ros_discovery_info", nullptr, nullptr);
+  dds_qos_t* q = ros2test::testQos(true, 1, true);
+  const dds_entity_t info_r = dds_create_reader(pp, info_t, q, nullptr);
+  dds_delete_qos(q);
+  const dds_entity_t pubs =
+      dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+  const dds_entity_t subs =
+      dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr);
+  const dds_entity_t parts =
+      dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
+
+  // The node's entry (transient local: it arrives even though it was written before we came).
+  std::string ns, name;
+  std::set<std::string> reader_gids, writer_gids;
+  std::string participant_gid;
+  auto hex = [](const uint8_t* p, size_t n) {
+    std::string s;
+    char b[3];
+    for (size_t i = 0; i < n; ++i) {
+      std::snprintf(b, sizeof b, "%02x", p[i]);
+      s += b;
+    }
+    return s;
+  };
+  const auto end = Clock::now() + std::chrono::seconds(60);
+  while (name.empty() && Clock::now() < end) {
+    void* s[8] = {nullptr};
+    dds_sample_info_t si[8];
+    const dds_return_t n = dds_take(info_r, s, si, 8, 8);
+    for (int i = 0; i < n; ++i) {
+      if (!si[i].valid_data) continue;
+      const auto* m = static_cast<const rmw_dds_common_msg_dds__ParticipantEntitiesInfo_*>(s[i]);
+      if (m->node_entities_info_seq._length != 1) continue;
+      const auto& e = m->node_entities_info_seq._buffer[0];
+      ns = e.node_namespace;
+      name = e.node_name;
+      participant_gid = hex(m->gid.data, 16);
+      // Humble's 24-byte Gid: the 16-byte GUID, then zeros.
+      for (int k = 16; k < 24; ++k) EXPECT_EQ(m->gid.data[k], 0);
+      for (uint32_t k = 0; k < e.reader_gid_seq._length; ++k)
+        reader_gids.insert(hex(e.reader_gid_seq._buffer[k].data, 16));
+      for (uint32_t k = 0; k < e.writer_gid_seq._length; ++k)
+        writer_gids.insert(hex(e.writer_gid_seq._buffer[k].data, 16));
+    }
+    if (n > 0) dds_return_loan(info_r, s, n);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_EQ(name, "collisions") << proc->log();
+  EXPECT_EQ(ns, "/arm");
+  EXPECT_EQ(reader_gids.size(), 1u);  // joint states
+  EXPECT_EQ(writer_gids.size(), 6u);  // state, events, wrench, contact_point, marker, markers
+
+  // Its endpoints, as discovery announces them.
+  std::map<std::string, std::string> types;  // DDS topic -> type
+  std::map<std::string, dds_reliability_kind_t> reliability;
+  std::set<std::string> announced_writers, announced_readers;
+  for (int round = 0; round < 100 && (types.size() < 7); ++round) {
+    for (const dds_entity_t rd : {pubs, subs}) {
+      void* s[64] = {nullptr};
+      dds_sample_info_t si[64];
+      const dds_return_t n = dds_read(rd, s, si, 64, 64);
+      for (int i = 0; i < n; ++i) {
+        if (!si[i].valid_data) continue;
+        const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(s[i]);
+        const std::string guid = hex(ep->key.v, 16);
+        if (hex(ep->participant_key.v, 16) != participant_gid) continue;
+        const std::string topic = ep->topic_name;
+        if (topic == "ros_discovery_info") continue;
+        types[topic] = ep->type_name;
+        dds_reliability_kind_t rk;
+        dds_duration_t blocking;
+        if (dds_qget_reliability(ep->qos, &rk, &blocking)) reliability[topic] = rk;
+        (rd == pubs ? announced_writers : announced_readers).insert(guid);
+      }
+      if (n > 0) dds_return_loan(rd, s, n);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_EQ(types["rt/arm/collisions/state"], "proprio_msgs::msg::dds_::CollisionState_");
+  EXPECT_EQ(types["rt/arm/collisions/events"], "proprio_msgs::msg::dds_::CollisionEvent_");
+  EXPECT_EQ(types["rt/arm/collisions/wrench"], "geometry_msgs::msg::dds_::WrenchStamped_");
+  EXPECT_EQ(types["rt/arm/collisions/contact_point"], "geometry_msgs::msg::dds_::PointStamped_");
+  EXPECT_EQ(types["rt/arm/collisions/marker"], "visualization_msgs::msg::dds_::Marker_");
+  EXPECT_EQ(types["rt/arm/collisions/markers"], "visualization_msgs::msg::dds_::MarkerArray_");
+  // The relative name in the namespace, then remapped.
+  EXPECT_EQ(types["rt/lbr/joint_states"], "sensor_msgs::msg::dds_::JointState_");
+  EXPECT_EQ(reliability["rt/arm/collisions/state"], DDS_RELIABILITY_RELIABLE);
+  EXPECT_EQ(reliability["rt/lbr/joint_states"], DDS_RELIABILITY_BEST_EFFORT);
+  // The GUIDs in ros_discovery_info are the ones discovery announces.
+  EXPECT_EQ(writer_gids, announced_writers);
+  EXPECT_EQ(reader_gids, announced_readers);
+
+  // Its participant says its enclave, as rmw_cyclonedds' does.
+  bool enclave = false;
+  {
+    void* s[32] = {nullptr};
+    dds_sample_info_t si[32];
+    const dds_return_t n = dds_read(parts, s, si, 32, 32);
+    for (int i = 0; i < n; ++i) {
+      const auto* p = static_cast<const dds_builtintopic_participant_t*>(s[i]);
+      if (!si[i].valid_data || hex(p->key.v, 16) != participant_gid) continue;
+      void* ud = nullptr;
+      size_t sz = 0;
+      if (dds_qget_userdata(p->qos, &ud, &sz)) {
+        enclave = std::string(static_cast<char*>(ud), sz) == "enclave=/;";
+        dds_free(ud);
+      }
+    }
+    if (n > 0) dds_return_loan(parts, s, n);
+  }
+  EXPECT_TRUE(enclave);
+  dds_delete(pp);
+}
+
+// Bad parameters, names and environment: exit 1 with a message naming what and where.
+TEST_F(Ros2Node, RefusesBadInputNamingIt) {
+  const std::string bad = kWork + "/bad.yaml";
+  std::ofstream(bad) << "proprio:\n  ros__parameters:\n    thresholds: [1.0, abc]\n";
+  struct Case {
+    std::vector<std::string> args;
+    std::string env, says;
+  };
+  const std::vector<Case> cases = {
+      {{"--params-file", bad}, "", "bad.yaml:3:17: parameter thresholds must be a list of numbers"},
+      {{"-p", "joint_states_topic:=/has space"}, "", "must hold only letters"},
+      {{"-p", "joint_states_topic:=/1abc"}, "", "token starting with a digit"},
+      {{"-r", "__node:=9lives"}, "", "node name '9lives' must not start with a digit"},
+      {{"-p", "estimator:=magic"}, "", "parameter estimator (-p estimator:=magic): 'magic' is not"},
+      {{"-p", "queue_size:=1.5"}, "", "parameter queue_size must be an integer"},
+      {{"--frobnicate"}, "", "'--frobnicate' is not understood"},
+      {{}, "ROS_DOMAIN_ID=233", "ROS_DOMAIN_ID 233 is out of range (0-232)"},
+      {{}, "ROS_DOMAIN_ID=seven", "ROS_DOMAIN_ID 'seven' is not an integral number"},
+  };
+  int k = 0;
+  for (const Case& c : cases) {
+    const std::string log = "bad_" + std::to_string(k++) + ".log";
+    std::string saved = std::getenv("ROS_DOMAIN_ID");
+    if (!c.env.empty()) ::putenv(const_cast<char*>(c.env.c_str()));
+    auto p = node(c.args, log);
+    const auto end = Clock::now() + std::chrono::seconds(30);
+    while (p->running() && Clock::now() < end)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    ::setenv("ROS_DOMAIN_ID", saved.c_str(), 1);
+    EXPECT_FALSE(p->running()) << c.says;
+    EXPECT_EQ(p->exitCode(), 1) << c.says;
+    EXPECT_NE(p->log().find(c.says), std::string::npos) << p->log();
+  }
+}
+
+}  // namespace
+}  // namespace proprio
