@@ -35,6 +35,12 @@ packages=(
   cyclonedds-dev cyclonedds-tools libyaml-cpp-dev
 )
 
+# Node.js and npm for the tests' independent ROS 2 serializers (tests/ros2/cdr), from Debian
+# unless a Node.js with npm is installed already (NodeSource's, for one, conflicts with Debian's).
+if ! command -v npm >/dev/null 2>&1; then
+  packages+=(nodejs npm)
+fi
+
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

@@ -27,9 +27,9 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # takes every 4th byte (every byte in the plain build).
 export PROPRIO_SOAK_MINUTES=10
 export PROPRIO_BAG_SWEEP_STEP=4
-# Left out here: the formatting check; the two node tests whose criterion is keeping up with a
+# Left out here: the formatting check; the three node tests whose criterion is keeping up with a
 # 1 kHz stream in real time, which an instrumented node (3-10x slower) need not do (the other
 # node tests run the node under the sanitizers); and the install test, whose outside project is
 # built without the sanitizer runtime the installed libraries need. The plain build runs them.
 ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)" \
-  -E "^Style\.|^Install\.|^RosNode\.(EventsMatchTheLibraryAndTheTruth|SurvivesWhatRealSystemsDoToAStream)$" "$@"
+  -E "^Style\.|^Install\.|^RosNode\.(EventsMatchTheLibraryAndTheTruth|SurvivesWhatRealSystemsDoToAStream)$|^Ros2Node\.EventsMatchTheLibraryOverDds$" "$@"

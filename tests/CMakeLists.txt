@@ -81,8 +81,15 @@ endif()
 # ROS 2: the node on Cyclone DDS, against a test participant with its own hand-written types.
 if(PROPRIO_HAVE_ROS2)
   find_package(CycloneDDS 0.10 REQUIRED)
-  proprio_add_test(test_ros2 ros2/names_test.cpp)
-  target_link_libraries(test_ros2 PRIVATE proprio_ros2_dds)
+  # The CDR check runs Node.js over tests/ros2/cdr (npm ci: scripts/install-deps.sh).
+  find_program(PROPRIO_NODEJS NAMES node nodejs)
+  if(NOT PROPRIO_NODEJS)
+    set(PROPRIO_NODEJS node)
+  endif()
+  proprio_add_test(test_ros2 ros2/names_test.cpp ros2/cdr_test.cpp)
+  target_link_libraries(test_ros2 PRIVATE proprio_ros2_dds nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_ros2 PRIVATE PROPRIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             PROPRIO_NODEJS="${PROPRIO_NODEJS}")
   set(ros2_test_gen ${CMAKE_CURRENT_BINARY_DIR}/ros2_generated)
   file(MAKE_DIRECTORY ${ros2_test_gen})
   add_custom_command(OUTPUT ${ros2_test_gen}/test_types.c ${ros2_test_gen}/test_types.h
@@ -94,8 +101,10 @@ if(PROPRIO_HAVE_ROS2)
                              ${CMAKE_CURRENT_SOURCE_DIR}/ros2 ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(proprio_ros2_test_types PUBLIC CycloneDDS::ddsc)
   proprio_add_serial_test(test_ros2_node ros2/node_test.cpp)
-  target_link_libraries(test_ros2_node PRIVATE proprio_ros2_test_types)
+  target_link_libraries(test_ros2_node PRIVATE proprio_ros2_test_types
+                        nlohmann_json::nlohmann_json)
   target_compile_definitions(test_ros2_node PRIVATE PROPRIO_ROS2_NODE="$<TARGET_FILE:proprio_ros2>"
+    PROPRIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PROPRIO_NODEJS="${PROPRIO_NODEJS}"
     PROPRIO_ROS2_CONFIG="${PROJECT_SOURCE_DIR}/apps/ros2/config")
   add_dependencies(test_ros2_node proprio_ros2)
 endif()

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <dds/dds.h>
+#include <dds/ddsi/ddsi_serdata.h>
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -82,6 +83,9 @@ class Client {
     dds_qos_t* rq = testQos(true, 100000);
     state_r_ = dds_create_reader(pp_, st, rq, nullptr);
     event_r_ = dds_create_reader(pp_, ev, rq, nullptr);
+    // The same topics again, taken as the serialized bytes that came over the wire.
+    state_raw_r_ = dds_create_reader(pp_, st, rq, nullptr);
+    event_raw_r_ = dds_create_reader(pp_, ev, rq, nullptr);
     dds_delete_qos(rq);
     receiver_ = std::thread([this] { receive(); });
   }
@@ -100,11 +104,15 @@ class Client {
     const auto end = Clock::now() + std::chrono::milliseconds(static_cast<int>(timeout_s * 1e3));
     while (Clock::now() < end) {
       dds_publication_matched_status_t pm;
-      dds_subscription_matched_status_t s1, s2;
+      dds_subscription_matched_status_t s1, s2, s3, s4;
       dds_get_publication_matched_status(js_w_, &pm);
       dds_get_subscription_matched_status(state_r_, &s1);
       dds_get_subscription_matched_status(event_r_, &s2);
-      if (pm.current_count > 0 && s1.current_count > 0 && s2.current_count > 0) return true;
+      dds_get_subscription_matched_status(state_raw_r_, &s3);
+      dds_get_subscription_matched_status(event_raw_r_, &s4);
+      if (pm.current_count > 0 && s1.current_count > 0 && s2.current_count > 0 &&
+          s3.current_count > 0 && s4.current_count > 0)
+        return true;
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     return false;
@@ -170,6 +178,15 @@ class Client {
     std::lock_guard<std::mutex> lock(mutex_);
     return client_us_;
   }
+  /// The first 1000 states' and every event's bytes as they came (encapsulation header first).
+  std::vector<std::vector<unsigned char>> rawStates() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return raw_states_;
+  }
+  std::vector<std::vector<unsigned char>> rawEvents() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return raw_events_;
+  }
   /// The same, for the states of samples over a threshold or inside an event.
   std::vector<double> clientToClientContactUs() {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -183,6 +200,10 @@ class Client {
     const dds_entity_t c2 = dds_create_readcondition(event_r_, DDS_ANY_STATE);
     dds_waitset_attach(ws, c1, 0);
     dds_waitset_attach(ws, c2, 1);
+    const dds_entity_t c3 = dds_create_readcondition(state_raw_r_, DDS_ANY_STATE);
+    const dds_entity_t c4 = dds_create_readcondition(event_raw_r_, DDS_ANY_STATE);
+    dds_waitset_attach(ws, c3, 2);
+    dds_waitset_attach(ws, c4, 3);
     void* s[256] = {nullptr};
     dds_sample_info_t si[256];
     while (!stop_) {
@@ -229,11 +250,30 @@ class Client {
         }
         dds_return_loan(event_r_, s, n);
       }
+      takeRaw(state_raw_r_, raw_states_, 1000);
+      takeRaw(event_raw_r_, raw_events_, 1000000);
     }
     dds_delete(ws);
   }
 
-  dds_entity_t pp_ = 0, js_w_ = 0, state_r_ = 0, event_r_ = 0;
+  void takeRaw(dds_entity_t reader, std::vector<std::vector<unsigned char>>& out, size_t keep) {
+    ddsi_serdata* sd[64];
+    dds_sample_info_t si[64];
+    dds_return_t n;
+    while ((n = dds_takecdr(reader, sd, 64, si, DDS_ANY_STATE)) > 0) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (int i = 0; i < n; ++i) {
+        if (si[i].valid_data && out.size() < keep) {
+          std::vector<unsigned char> b(ddsi_serdata_size(sd[i]));
+          ddsi_serdata_to_ser(sd[i], 0, b.size(), b.data());
+          out.push_back(std::move(b));
+        }
+        ddsi_serdata_unref(sd[i]);
+      }
+    }
+  }
+
+  dds_entity_t pp_ = 0, js_w_ = 0, state_r_ = 0, event_r_ = 0, state_raw_r_ = 0, event_raw_r_ = 0;
   std::thread receiver_;
   volatile bool stop_ = false;
   std::mutex mutex_;
@@ -241,6 +281,7 @@ class Client {
   size_t states_ = 0;
   std::vector<ReceivedEvent> events_;
   std::vector<double> in_node_us_, client_us_, client_contact_us_;
+  std::vector<std::vector<unsigned char>> raw_states_, raw_events_;
 };
 
 /// proprio_ros2 with `params_file` and then `args` after --ros-args, its output to `log`.

@@ -4,8 +4,10 @@
 // JointState goes in over DDS; the node's events must be the ones the core library finds on the
 // same messages, and the node must show itself to the ROS 2 graph as rmw_cyclonedds does.
 #include <dds/dds.h>
-#include <dds/ddsi/ddsi_serdata.h>
+#include <dds/ddsi/ddsi_cdrstream.h>
 #include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -14,6 +16,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -35,6 +38,90 @@ using rostest::Process;
 const std::string kWork =
     (fs::temp_directory_path() / ("proprio_ros2_node_test_" + std::to_string(::getpid()))).string();
 
+// The values of a message the node published, decoded from its bytes with the test's own types,
+// as check.mjs reads them.
+nlohmann::json header(const std_msgs_msg_dds__Header_& h) {
+  return {{"stamp", {{"sec", h.stamp.sec}, {"nanosec", h.stamp.nanosec}}},
+          {"frame_id", h.frame_id}};
+}
+std::vector<double> seq(const dds_sequence_double& s) {
+  return std::vector<double>(s._buffer, s._buffer + s._length);
+}
+nlohmann::json valuesOf(const proprio_msgs_msg_dds__CollisionState_& m) {
+  return {{"header", header(m.header)},
+          {"in_collision", m.in_collision},
+          {"over_threshold", m.over_threshold},
+          {"link", m.link},
+          {"event_id", m.event_id},
+          {"tau_ext", seq(m.tau_ext)},
+          {"status", m.status},
+          {"latency_us", static_cast<double>(m.latency_us)}};
+}
+nlohmann::json valuesOf(const proprio_msgs_msg_dds__CollisionEvent_& m) {
+  auto xyz = [](double x, double y, double z) {
+    return nlohmann::json{{"x", x}, {"y", y}, {"z", z}};
+  };
+  return {{"header", header(m.header)},
+          {"phase", m.phase},
+          {"id", m.id},
+          {"t_start", m.t_start},
+          {"t_detect", m.t_detect},
+          {"has_t_end", m.has_t_end},
+          {"t_end", m.t_end},
+          {"link", m.link},
+          {"has_point", m.has_point},
+          {"point", xyz(m.point.x, m.point.y, m.point.z)},
+          {"has_force", m.has_force},
+          {"force", xyz(m.force.x, m.force.y, m.force.z)},
+          {"has_s", m.has_s},
+          {"s", m.s},
+          {"hardness", m.hardness},
+          {"hardness_from", m.hardness_from},
+          {"motion", m.motion},
+          {"intent", m.intent},
+          {"duration", m.duration},
+          {"method", m.method},
+          {"peak_ratio", m.peak_ratio},
+          {"peak_tau_ext", seq(m.peak_tau_ext)},
+          {"ambiguous", m.ambiguous},
+          {"residual", m.residual},
+          {"t_peak", m.t_peak},
+          {"link_probabilities", seq(m.link_probabilities)},
+          {"has_point_sd", m.has_point_sd},
+          {"point_sd", m.point_sd},
+          {"has_rise", m.has_rise},
+          {"rise", m.rise},
+          {"json", m.json}};
+}
+
+// Bytes as received (XCDR1 header + payload) decoded with `type`, as the case check.mjs reads.
+template <typename Msg>
+nlohmann::json caseOf(const std::vector<unsigned char>& wire, const dds_topic_descriptor_t& type,
+                      const char* ros_type) {
+  EXPECT_GE(wire.size(), 4u);
+  EXPECT_EQ(wire[0], 0x00);  // CDR_LE: XCDR1, little endian
+  EXPECT_EQ(wire[1], 0x01);
+  std::vector<unsigned char> payload(wire.begin() + 4, wire.end());
+  uint32_t off = 0;
+  EXPECT_NE(dds_stream_normalize_data(reinterpret_cast<char*>(payload.data()), &off,
+                                      static_cast<uint32_t>(payload.size()), false,
+                                      CDR_ENC_VERSION_1, type.m_ops),
+            nullptr);
+  Msg m{};
+  dds_istream_t is;
+  dds_istream_init(&is, static_cast<uint32_t>(payload.size()), payload.data(), CDR_ENC_VERSION_1);
+  dds_stream_read(&is, reinterpret_cast<char*>(&m), type.m_ops);
+  std::string hex;
+  char b[3];
+  for (unsigned char c : wire) {
+    std::snprintf(b, sizeof b, "%02x", c);
+    hex += b;
+  }
+  nlohmann::json out = {{"type", ros_type}, {"hex", hex}, {"values", valuesOf(m)}};
+  dds_stream_free_sample(&m, type.m_ops);
+  return out;
+}
+
 class Ros2Node : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -42,6 +129,7 @@ class Ros2Node : public ::testing::Test {
     fs::create_directories(kWork);
     domain_ = ros2test::privateNetwork();
   }
+  static void TearDownTestSuite() { fs::remove_all(kWork); }
   static std::unique_ptr<Process> node(const std::vector<std::string>& args,
                                        const std::string& log) {
     return ros2test::launchNode(PROPRIO_ROS2_NODE,
@@ -100,6 +188,31 @@ TEST_F(Ros2Node, EventsMatchTheLibraryOverDds) {
     EXPECT_EQ(p.front(), 0) << id;
     EXPECT_EQ(std::count(p.begin(), p.end(), 0), 1) << id;
   }
+  // The bytes that came over the wire are ROS 2's CDR: an independent implementation
+  // (@foxglove/rosmsg2-serialization) reads them to the values our own types read, and writes
+  // the same bytes for those values.
+  nlohmann::json cases = nlohmann::json::array();
+  const auto raw_states = client.rawStates();
+  const auto raw_events = client.rawEvents();
+  ASSERT_EQ(raw_events.size(), events.size());
+  for (size_t i = 0; i < raw_states.size(); i += 50)
+    cases.push_back(caseOf<proprio_msgs_msg_dds__CollisionState_>(
+        raw_states[i], proprio_msgs_msg_dds__CollisionState__desc, "proprio_msgs/CollisionState"));
+  for (const auto& w : raw_events)
+    cases.push_back(caseOf<proprio_msgs_msg_dds__CollisionEvent_>(
+        w, proprio_msgs_msg_dds__CollisionEvent__desc, "proprio_msgs/CollisionEvent"));
+  const std::string file = kWork + "/wire.json";
+  std::ofstream(file) << cases.dump();
+  const std::string cmd = std::string(PROPRIO_NODEJS) + " " + PROPRIO_SOURCE_DIR +
+                          "/tests/ros2/cdr/check.mjs read " + file + " " + PROPRIO_SOURCE_DIR +
+                          "/apps/ros2/interfaces proprio_msgs=" + PROPRIO_SOURCE_DIR +
+                          "/apps/ros/msg > " + kWork + "/check.log 2>&1";
+  const int rc = std::system(cmd.c_str());
+  std::stringstream check;
+  check << std::ifstream(kWork + "/check.log").rdbuf();
+  EXPECT_EQ(rc, 0) << check.str();
+  EXPECT_NE(check.str().find(" messages agree with foxglove"), std::string::npos) << check.str();
+
   // Every state is timed by the node and by the client (figures: bench/bench_ros2.cpp).
   EXPECT_EQ(client.inNodeUs().size(), x.states);
   EXPECT_EQ(client.clientToClientUs().size(), x.states);
