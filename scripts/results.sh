@@ -4,7 +4,7 @@
 # Needs ../shared (the real Panda recordings) and takes hours on two cores: run by hand, not by
 # CI.
 #   scripts/results.sh [OUT_DIR] [SECTION...]     sections: bench sim detect latency realdata
-#                                                 localize track learn react ros modelfit
+#                                                 localize track learn react ros ros2 modelfit
 #                                                 (default: all)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -12,7 +12,7 @@ bin="$root/build/bin"
 out=${1:-$root/results-$(date +%Y-%m-%d)}
 shift || true
 sections=("$@")
-[ ${#sections[@]} -gt 0 ] || sections=(bench sim detect latency realdata localize track learn react ros modelfit)
+[ ${#sections[@]} -gt 0 ] || sections=(bench sim detect latency realdata localize track learn react ros ros2 modelfit)
 real="$root/../shared/realdata"
 mkdir -p "$out"
 {
@@ -134,6 +134,13 @@ for s in "${sections[@]}"; do
         run ros_default "$bin/proprio_bench_ros" 30 default
       else
         echo "results: no proprio_bench_ros (built with ROS 1): section 'ros' left out" >&2
+      fi ;;
+    ros2)
+      if [ -x "$bin/proprio_bench_ros2" ]; then
+        run ros2_none "$bin/proprio_bench_ros2" 30 none
+        run ros2_default "$bin/proprio_bench_ros2" 30 default
+      else
+        echo "results: no proprio_bench_ros2 (built with Cyclone DDS): section 'ros2' left out" >&2
       fi ;;
     modelfit) run model_fit bash "$root/scripts/model-fit-eval.sh" 10 "$out/model_fit" ;;
     *) echo "results: unknown section '$s'" >&2; exit 2 ;;

@@ -14,7 +14,10 @@ cd "$(dirname "$0")/.."
 flags="-fsanitize=address,undefined,fuzzer-no-link -fno-omit-frame-pointer"
 flags+=" -fno-sanitize-recover=undefined -fno-sanitize=vptr -g1"
 flags+=" -fsanitize-ignorelist=$PWD/scripts/ubsan-ignore.txt"
+# C (the ROS 2 node's idlc-generated types) with clang too: gcc's implicit link libraries would
+# bring its own ASan runtime beside clang's.
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+  -DCMAKE_C_COMPILER=clang -DCMAKE_C_FLAGS="$flags" \
   -DPROPRIO_BUILD_BENCHMARKS=OFF -DPROPRIO_BUILD_FUZZERS=ON -DPROPRIO_BUILD_PYTHON=OFF \
   -DPROPRIO_FUZZ_SECONDS="${PROPRIO_FUZZ_SECONDS:-20}" -DCMAKE_CXX_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \

@@ -95,8 +95,20 @@ if(PROPRIO_HAVE_ROS2)
   add_custom_command(OUTPUT ${ros2_test_gen}/test_types.c ${ros2_test_gen}/test_types.h
     COMMAND ${PROPRIO_IDLC} -o ${ros2_test_gen} ${CMAKE_CURRENT_SOURCE_DIR}/ros2/test_types.idl
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ros2/test_types.idl COMMENT "idlc test_types.idl" VERBATIM)
+  # franka_msgs/FrankaRobotState for the test's publisher, under modules of its own (test_...):
+  # generated (its hand-written IDL would be 120 lines), its layout checked against foxglove's
+  # by Ros2Cdr.
+  add_custom_command(OUTPUT ${ros2_test_gen}/test_franka_types.idl
+    COMMAND ${PROPRIO_ROS2_PYTHON} ${PROJECT_SOURCE_DIR}/apps/ros2/msg_to_idl.py
+            --out ${ros2_test_gen}/test_franka_types.idl --module-prefix test_
+            ${PROJECT_SOURCE_DIR}/apps/ros2/interfaces -- franka_msgs/FrankaRobotState
+    DEPENDS ${PROJECT_SOURCE_DIR}/apps/ros2/msg_to_idl.py VERBATIM)
+  add_custom_command(OUTPUT ${ros2_test_gen}/test_franka_types.c ${ros2_test_gen}/test_franka_types.h
+    COMMAND ${PROPRIO_IDLC} -o ${ros2_test_gen} ${ros2_test_gen}/test_franka_types.idl
+    DEPENDS ${ros2_test_gen}/test_franka_types.idl VERBATIM)
   # The test participant's own types (hand-written IDL), for the node test and bench_ros2.
-  add_library(proprio_ros2_test_types STATIC ${ros2_test_gen}/test_types.c)
+  add_library(proprio_ros2_test_types STATIC ${ros2_test_gen}/test_types.c
+              ${ros2_test_gen}/test_franka_types.c)
   target_include_directories(proprio_ros2_test_types PUBLIC ${ros2_test_gen}
                              ${CMAKE_CURRENT_SOURCE_DIR}/ros2 ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(proprio_ros2_test_types PUBLIC CycloneDDS::ddsc)

@@ -21,7 +21,8 @@ set(gen ${CMAKE_CURRENT_BINARY_DIR}/generated)
 file(MAKE_DIRECTORY ${gen})
 set(PROPRIO_ROS2_TYPES sensor_msgs/JointState std_msgs/String proprio_msgs/CollisionState
     proprio_msgs/CollisionEvent proprio_msgs/ReactionCommand geometry_msgs/WrenchStamped
-    geometry_msgs/PointStamped visualization_msgs/MarkerArray rmw_dds_common/ParticipantEntitiesInfo)
+    geometry_msgs/PointStamped visualization_msgs/MarkerArray rmw_dds_common/ParticipantEntitiesInfo
+    franka_msgs/FrankaRobotState lbr_fri_idl/LBRState)
 file(GLOB_RECURSE msg_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/interfaces/*.msg
      ${PROJECT_SOURCE_DIR}/apps/ros/msg/*.msg)
 set(generator ${CMAKE_CURRENT_SOURCE_DIR}/msg_to_idl.py)
@@ -65,3 +66,4 @@ foreach(m CollisionEvent CollisionState ReactionCommand)
 endforeach()
 set(PROPRIO_ROS2_GENERATED ${gen} PARENT_SCOPE)
 set(PROPRIO_IDLC ${PROPRIO_IDLC} PARENT_SCOPE)
+set(PROPRIO_ROS2_PYTHON ${PROPRIO_ROS2_PYTHON} PARENT_SCOPE)

@@ -1,7 +1,8 @@
 // proprio_ros2: the ROS 2 adapter over proprio's core, on Cyclone DDS without rclcpp. In:
 // sensor_msgs/msg/JointState (position, velocity, effort = measured joint torque; best effort,
-// which matches reliable and best-effort publishers), optionally a second JointState whose effort
-// is the robot's own external-torque estimate, and the robot's URDF from a robot_description
+// which matches reliable and best-effort publishers), optionally the robot's own external-torque
+// estimate (a JointState's effort, franka_ros2's FrankaRobotState or lbr_fri_ros2_stack's
+// LBRState), and the robot's URDF from a robot_description
 // topic (transient local). Out (reliable): ~/state per accepted sample, ~/events (start,
 // updates, end), ~/wrench, ~/contact_point, ~/marker and ~/markers at each contact estimate,
 // ~/reaction. Parameters: a ROS 2 parameter file (--ros-args --params-file), -p, -r remaps;
@@ -14,6 +15,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -53,6 +55,18 @@ builtin_interfaces_msg_dds__Time_ stampNow() {
 }
 
 bool isZero(const builtin_interfaces_msg_dds__Time_& t) { return t.sec == 0 && t.nanosec == 0; }
+
+// What carries the robot's own external-torque estimate (`external_torque_type`).
+enum class ExternalKind : std::uint8_t { kJointState, kFranka, kLbr };
+
+ExternalKind externalKind(const std::string& type) {
+  if (type == "sensor_msgs/msg/JointState") return ExternalKind::kJointState;
+  if (type == "franka_msgs/msg/FrankaRobotState") return ExternalKind::kFranka;
+  if (type == "lbr_fri_idl/msg/LBRState") return ExternalKind::kLbr;
+  throw proprio::Error("parameter external_torque_type: '" + type +
+                       "' is not sensor_msgs/msg/JointState, franka_msgs/msg/FrankaRobotState or "
+                       "lbr_fri_idl/msg/LBRState");
+}
 
 // A JointState's names and arrays as the library takes them (copied into buffers kept between
 // messages: no allocation once their sizes are reached).
@@ -160,8 +174,20 @@ class CollisionNode {
     const std::string js_full = node_.lastTopic();
     std::string ext_full;
     if (!ns.external_torque_topic.empty()) {
-      ext_r_ = node_.reader(&sensor_msgs_msg_dds__JointState__desc, ns.external_torque_topic, in);
-      ext_full = node_.lastTopic();
+      // franka_ros2's FrankaRobotState (tau_ext_hat_filtered, a JointState), lbr_fri_ros2_stack's
+      // LBRState (external_torque, 7 joints in model order) or a JointState (effort).
+      const std::string type =
+          params.value<std::string>("external_torque_type", "sensor_msgs/msg/JointState");
+      ext_kind_ = externalKind(type);
+      if (ext_kind_ == ExternalKind::kLbr && n != 7)
+        throw proprio::Error("parameter external_torque_type: LBRState carries 7 joints, robot " +
+                             model_.name() + " has " + std::to_string(n));
+      const dds_topic_descriptor_t* desc =
+          ext_kind_ == ExternalKind::kFranka ? &franka_msgs_msg_dds__FrankaRobotState__desc
+          : ext_kind_ == ExternalKind::kLbr  ? &lbr_fri_idl_msg_dds__LBRState__desc
+                                             : &sensor_msgs_msg_dds__JointState__desc;
+      ext_r_ = node_.reader(desc, ns.external_torque_topic, in);
+      ext_full = node_.lastTopic() + " (" + type + ")";
     }
     node_.announce();
     info("robot " + model_.name() + " (" + std::to_string(n) + " joints), estimator " +
@@ -207,11 +233,10 @@ class CollisionNode {
       if (n <= 0) return;
       for (int i = 0; i < n; ++i) {
         if (!si[i].valid_data) continue;
-        const auto* m = static_cast<const sensor_msgs_msg_dds__JointState_*>(samples[i]);
         if (joint_states)
-          onJointState(*m);
+          onJointState(*static_cast<const sensor_msgs_msg_dds__JointState_*>(samples[i]));
         else
-          onExternalTorque(*m);
+          onExternalTorque(samples[i]);
       }
       dds_return_loan(reader, samples, n);
     }
@@ -233,17 +258,42 @@ class CollisionNode {
     return isZero(t) ? stampSeconds(stampNow()) : stampSeconds(t);
   }
 
-  void onExternalTorque(const sensor_msgs_msg_dds__JointState_& m) {
-    ext_.from(m);
-    logIssue(input_->externalTorque(timeOf(m.header.stamp), ext_.names, ext_.effort),
-             "external torque");
+  void onExternalTorque(const void* sample) {
+    double t = 0.0;
+    if (ext_kind_ == ExternalKind::kLbr) {
+      // FRI's time stamps are the robot controller's clock, not the joint states': the estimate
+      // is taken as of the latest joint state (before the first, as of the first).
+      const auto& m = *static_cast<const lbr_fri_idl_msg_dds__LBRState_*>(sample);
+      ext_.names.clear();
+      ext_.effort.assign(std::begin(m.external_torque), std::end(m.external_torque));
+      if (!have_js_) {
+        lbr_pending_ = true;
+        return;
+      }
+      t = last_js_t_;
+    } else {
+      const sensor_msgs_msg_dds__JointState_& m =
+          ext_kind_ == ExternalKind::kFranka
+              ? static_cast<const franka_msgs_msg_dds__FrankaRobotState_*>(sample)
+                    ->tau_ext_hat_filtered
+              : *static_cast<const sensor_msgs_msg_dds__JointState_*>(sample);
+      ext_.from(m);
+      t = timeOf(m.header.stamp);
+    }
+    logIssue(input_->externalTorque(t, ext_.names, ext_.effort), "external torque");
   }
 
   void onJointState(const sensor_msgs_msg_dds__JointState_& m) {
     const Clock::time_point received = Clock::now();
     js_.from(m);
-    const proprio::LiveVerdict v = input_->jointState(timeOf(m.header.stamp), js_.names,
-                                                      js_.position, js_.velocity, js_.effort);
+    last_js_t_ = timeOf(m.header.stamp);
+    have_js_ = true;
+    if (lbr_pending_) {
+      lbr_pending_ = false;
+      logIssue(input_->externalTorque(last_js_t_, ext_.names, ext_.effort), "external torque");
+    }
+    const proprio::LiveVerdict v =
+        input_->jointState(last_js_t_, js_.names, js_.position, js_.velocity, js_.effort);
     logIssue(v, "joint states");
     if (!v.accept) return;
     if (v.reset) pipeline_->reset();
@@ -408,6 +458,9 @@ class CollisionNode {
   double fit_start_ = 0.0;
   std::string frame_;
   JointStateView js_, ext_;
+  ExternalKind ext_kind_ = ExternalKind::kJointState;
+  double last_js_t_ = 0.0;  // the latest joint state's time, s
+  bool have_js_ = false, lbr_pending_ = false;
   std::vector<double> tau_ext_, q_ref_, dq_ref_, tau_, damping_;
   dds_entity_t state_w_ = 0, event_w_ = 0, wrench_w_ = 0, point_w_ = 0, marker_w_ = 0,
                markers_w_ = 0, reaction_w_ = 0, js_r_ = 0, ext_r_ = 0;

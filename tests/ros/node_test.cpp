@@ -33,6 +33,7 @@ const std::string kWork =
 
 using rostest::Expected;
 using rostest::messagesOf;
+using rostest::restingStates;
 using rostest::runOffline;
 
 std::vector<proprio_msgs::CollisionEvent> endedOf(
@@ -337,27 +338,6 @@ TEST_F(RosNode, SurvivesWhatRealSystemsDoToAStream) {
 // estimate, and a missing file stops the node with a message naming it.
 // `count` joint states at 1 kHz of the iiwa 14 held still in one pose, its torque sensors
 // reading the model's gravity (τ_ext ≈ 0 for a node with the same model).
-std::vector<Message> restingStates(const RobotModel& model, int count) {
-  Dynamics dyn(model);
-  JointVector q(7), g;
-  q << 0.2, 0.5, -0.3, -1.2, 0.4, 0.7, 0.1;
-  dyn.updateKinematics(q);
-  dyn.gravity(g);
-  std::vector<Message> msgs;
-  for (int i = 0; i < count; ++i) {
-    Message m;
-    m.t = 0.001 * i;
-    for (int j = 0; j < 7; ++j) {
-      m.names.push_back("iiwa_joint_" + std::to_string(j + 1));
-      m.position.push_back(q[j]);
-      m.velocity.push_back(0.0);
-      m.effort.push_back(g[j]);
-    }
-    msgs.push_back(m);
-  }
-  return msgs;
-}
-
 TEST_F(RosNode, CalibrationParameterCorrectsTheEstimate) {
   Calibration c;
   c.robot = model_.name();

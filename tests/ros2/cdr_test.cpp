@@ -108,7 +108,9 @@ TEST(Ros2Cdr, EveryTypeAgreesWithFoxgloveBothWays) {
         {"visualization_msgs/Marker", &visualization_msgs_msg_dds__Marker__desc},
         {"visualization_msgs/MarkerArray", &visualization_msgs_msg_dds__MarkerArray__desc},
         {"rmw_dds_common/ParticipantEntitiesInfo",
-         &rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc}}},
+         &rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc},
+        {"franka_msgs/FrankaRobotState", &franka_msgs_msg_dds__FrankaRobotState__desc},
+        {"lbr_fri_idl/LBRState", &lbr_fri_idl_msg_dds__LBRState__desc}}},
       {kJazzyRoots,
        {{"rmw_dds_common/ParticipantEntitiesInfo",
          &proprio_jazzy_rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc}}}};

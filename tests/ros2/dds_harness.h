@@ -168,6 +168,11 @@ class Client {
     std::lock_guard<std::mutex> lock(mutex_);
     return events_;
   }
+  /// Each state's tau_ext, in order of arrival.
+  std::vector<std::vector<double>> tauExt() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return tau_ext_;
+  }
   /// The node's own receive-to-publish time of each state, us.
   std::vector<double> inNodeUs() {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -217,6 +222,7 @@ class Client {
           const auto* m = static_cast<const proprio_msgs_msg_dds__CollisionState_*>(s[i]);
           ++states_;
           in_node_us_.push_back(m->latency_us);
+          tau_ext_.emplace_back(m->tau_ext._buffer, m->tau_ext._buffer + m->tau_ext._length);
           const long long ns = m->header.stamp.sec * 1000000000LL + m->header.stamp.nanosec;
           const auto it = sent_.find(ns);
           if (it == sent_.end()) continue;
@@ -282,6 +288,7 @@ class Client {
   std::vector<ReceivedEvent> events_;
   std::vector<double> in_node_us_, client_us_, client_contact_us_;
   std::vector<std::vector<unsigned char>> raw_states_, raw_events_;
+  std::vector<std::vector<double>> tau_ext_;
 };
 
 /// proprio_ros2 with `params_file` and then `args` after --ros-args, its output to `log`.

@@ -23,6 +23,8 @@
 
 #include "dds_harness.h"
 #include "proprio/simulator.h"
+#include "support/helpers.h"
+#include "test_franka_types.h"
 
 namespace proprio {
 namespace {
@@ -343,6 +345,237 @@ TEST_F(Ros2Node, ShowsItselfToTheRos2GraphAsRmwCycloneddsDoes) {
     if (n > 0) dds_return_loan(parts, s, n);
   }
   EXPECT_TRUE(enclave);
+  dds_delete(pp);
+}
+
+// A writer of `type` on the ROS topic `topic` (full name) with the given QoS.
+dds_entity_t writerOn(dds_entity_t pp, const dds_topic_descriptor_t* type, const std::string& topic,
+                      bool transient_local) {
+  const dds_entity_t t = dds_create_topic(pp, type, ("rt" + topic).c_str(), nullptr, nullptr);
+  dds_qos_t* q = ros2test::testQos(true, transient_local ? 1 : 1000, transient_local);
+  const dds_entity_t w = dds_create_writer(pp, t, q, nullptr);
+  dds_delete_qos(q);
+  return w;
+}
+
+bool waitWriterMatched(dds_entity_t w, double timeout_s) {
+  const auto end = Clock::now() + std::chrono::milliseconds(static_cast<int>(timeout_s * 1e3));
+  while (Clock::now() < end) {
+    dds_publication_matched_status_t pm;
+    dds_get_publication_matched_status(w, &pm);
+    if (pm.current_count > 0) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
+// The URDF from a robot_description topic (std_msgs/String, transient local: written before the
+// node starts, as robot_state_publisher does), with a mesh proprio cannot find made a capsule.
+TEST_F(Ros2Node, TakesTheRobotFromARobotDescriptionTopic) {
+  std::ifstream in(test::modelFile("iiwa14", ".urdf"));
+  std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t link7 = urdf.find("<link name=\"link7\">");
+  ASSERT_NE(link7, std::string::npos);
+  const size_t from = urdf.find("<collision>", link7), to = urdf.find("</link>", link7);
+  urdf.replace(from, to - from,
+               "<collision><geometry><mesh filename=\"package://no_such_description/l7.stl\"/>"
+               "</geometry></collision>");
+  const dds_entity_t pp = dds_create_participant(domain_, nullptr, nullptr);
+  const dds_entity_t w =
+      writerOn(pp, &std_msgs_msg_dds__String__desc, "/rd/robot_description", true);
+  std_msgs_msg_dds__String_ text{urdf.data()};
+  ASSERT_EQ(dds_write(w, &text), DDS_RETCODE_OK);
+  auto proc = node({"-r", "__ns:=/rd", "-p", "robot_description_topic:=robot_description", "-p",
+                    "model_fit_window:=0.7", "-p", "learned_models:=none"},
+                   "rd.log");
+  Client client(domain_, "/rd/joint_states", "/rd/proprio");
+  ASSERT_TRUE(client.waitMatched(60.0)) << proc->log();
+  client.play(rostest::restingStates(model_, 800), 1000.0);
+  ASSERT_TRUE(client.waitStates(800, 20.0)) << client.stateCount() << "\n" << proc->log();
+  proc->stop();
+  EXPECT_NE(proc->log().find("robot robot_description (7 joints)"), std::string::npos)
+      << proc->log();
+  EXPECT_NE(proc->log().find("'package://no_such_description/l7.stl' not found"), std::string::npos)
+      << proc->log();
+  EXPECT_EQ(proc->log().find("does not fit"), std::string::npos) << proc->log();
+  // None within the timeout: the node stops, naming the topic.
+  auto bad = node({"-p", "robot_description_topic:=/nobody/robot_description", "-p",
+                   "robot_description_timeout:=0.5"},
+                  "rd_bad.log");
+  for (int i = 0; i < 200 && bad->running(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_FALSE(bad->running());
+  EXPECT_NE(bad->log().find("no robot description on /nobody/robot_description within"),
+            std::string::npos)
+      << bad->log();
+  dds_delete(pp);
+}
+
+// With `estimator: robot` the node's tau_ext is the robot's own estimate, from a JointState's
+// effort, franka_ros2's FrankaRobotState (tau_ext_hat_filtered) or lbr_fri_ros2_stack's
+// LBRState (external_torque, in model order).
+TEST_F(Ros2Node, TakesTheRobotsOwnExternalTorqueFromEachStack) {
+  // FrankaRobotState under its ROS type name (the test's copy lives in modules of its own).
+  const dds_topic_descriptor_t& f = test_franka_msgs_msg_dds__FrankaRobotState__desc;
+  const dds_topic_descriptor_t franka = {
+      f.m_size,
+      f.m_align,
+      f.m_flagset & ~static_cast<uint32_t>(DDS_TOPIC_XTYPES_METADATA),
+      f.m_nkeys,
+      "franka_msgs::msg::dds_::FrankaRobotState_",
+      f.m_keys,
+      f.m_nops,
+      f.m_ops,
+      f.m_meta,
+      {nullptr, 0},
+      {nullptr, 0},
+      f.restrict_data_representation};
+  const std::vector<std::pair<std::string, const dds_topic_descriptor_t*>> kinds = {
+      {"sensor_msgs/msg/JointState", &sensor_msgs_msg_dds__JointState__desc},
+      {"franka_msgs/msg/FrankaRobotState", &franka},
+      {"lbr_fri_idl/msg/LBRState", &lbr_fri_idl_msg_dds__LBRState__desc}};
+  const std::vector<Message> msgs = rostest::restingStates(model_, 300);
+  int k = 0;
+  for (const auto& [type, desc] : kinds) {
+    const std::string ns = "/ext" + std::to_string(k++);
+    auto proc =
+        node({"-r", "__ns:=" + ns, "-p", "estimator:=robot", "-p",
+              "external_torque_topic:=external_torque", "-p", "external_torque_type:=" + type, "-p",
+              "learned_models:=none", "-p", "localizer:=none"},
+             "ext" + std::to_string(k) + ".log");
+    Client client(domain_, ns + "/joint_states", ns + "/proprio");
+    const dds_entity_t ext = writerOn(client.participant(), desc, ns + "/external_torque", false);
+    ASSERT_TRUE(client.waitMatched(60.0)) << proc->log();
+    ASSERT_TRUE(waitWriterMatched(ext, 30.0)) << proc->log();
+    std::vector<std::vector<double>> sent;
+    for (size_t i = 0; i < msgs.size(); ++i) {
+      std::vector<double> tau(7);
+      for (int j = 0; j < 7; ++j) tau[j] = 0.1 * (j + 1) + 0.001 * static_cast<double>(i);
+      sent.push_back(tau);
+      const long long ns_stamp = std::llround((1000.0 + msgs[i].t) * 1e9);
+      const builtin_interfaces_msg_dds__Time_ stamp = {
+          static_cast<int32_t>(ns_stamp / 1000000000),
+          static_cast<uint32_t>(ns_stamp % 1000000000)};
+      std::vector<char*> names;
+      for (const auto& n : msgs[i].names) names.push_back(const_cast<char*>(n.c_str()));
+      char empty[] = "";
+      sensor_msgs_msg_dds__JointState_ js{};
+      js.header = {stamp, empty};
+      js.name = {7, 7, names.data(), false};
+      js.effort = {7, 7, tau.data(), false};
+      if (type == "lbr_fri_idl/msg/LBRState") {
+        lbr_fri_idl_msg_dds__LBRState_ m{};
+        std::copy(tau.begin(), tau.end(), m.external_torque);
+        ASSERT_EQ(dds_write(ext, &m), DDS_RETCODE_OK);
+      } else if (type == "franka_msgs/msg/FrankaRobotState") {
+        test_franka_msgs_msg_dds__FrankaRobotState_ m{};
+        auto blank = [&](auto& h) { h.frame_id = empty; };
+        blank(m.header);
+        for (auto* j : {&m.measured_joint_state, &m.desired_joint_state,
+                        &m.measured_joint_motor_state, &m.tau_ext_hat_filtered})
+          blank(j->header);
+        for (auto* w : {&m.k_f_ext_hat_k, &m.o_f_ext_hat_k}) blank(w->header);
+        for (auto* w : {&m.inertia_ee, &m.inertia_load, &m.inertia_total}) blank(w->header);
+        for (auto* w : {&m.o_t_ee, &m.o_t_ee_d, &m.o_t_ee_c, &m.f_t_ee, &m.ee_t_k})
+          blank(w->header);
+        for (auto* w : {&m.o_dp_ee_d, &m.o_dp_ee_c}) blank(w->header);
+        blank(m.o_ddp_ee_c.header);
+        m.tau_ext_hat_filtered.header.stamp = {stamp.sec, stamp.nanosec};
+        m.tau_ext_hat_filtered.name = {7, 7, names.data(), false};
+        m.tau_ext_hat_filtered.effort = {7, 7, tau.data(), false};
+        ASSERT_EQ(dds_write(ext, &m), DDS_RETCODE_OK);
+      } else {
+        ASSERT_EQ(dds_write(ext, &js), DDS_RETCODE_OK);
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
+      rostest::Message one = msgs[i];
+      client.play({one}, 1000.0);
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+    ASSERT_TRUE(client.waitStates(msgs.size(), 20.0)) << client.stateCount() << "\n" << proc->log();
+    // Each state carries an estimate that was sent, whole and exact: the one sent just before
+    // its joint state, or (when that one is still on its way) an earlier one, within the
+    // 50 ms external_max_age.
+    const auto taus = client.tauExt();
+    ASSERT_EQ(taus.size(), sent.size());
+    size_t same = 0, earlier = 0;
+    for (size_t i = 0; i < taus.size(); ++i) {
+      auto equal = [&](size_t k) {
+        bool eq = taus[i].size() == 7;
+        for (int j = 0; eq && j < 7; ++j) eq = taus[i][j] == sent[k][j];
+        return eq;
+      };
+      if (equal(i)) {
+        ++same;
+        continue;
+      }
+      bool found = false;
+      for (size_t k = i >= 50 ? i - 50 : 0; k < i && !found; ++k) found = equal(k);
+      earlier += found;
+      EXPECT_TRUE(found || i < 3) << type << ": state " << i << " carries no estimate sent";
+    }
+    EXPECT_GE(same, sent.size() / 2)
+        << type << ": " << same << " current, " << earlier << " earlier, of " << sent.size();
+    proc->stop();
+    EXPECT_EQ(proc->log().find("external torque:"), std::string::npos) << type << proc->log();
+  }
+}
+
+// With `ros_distro: jazzy` the graph entry has Jazzy's 16-byte Gid: the participant's GUID.
+TEST_F(Ros2Node, JazzyGraphEntryHasTheSixteenByteGid) {
+  auto proc = node({"-r", "__node:=jazzy_node", "-p", "ros_distro:=jazzy"}, "jazzy.log");
+  const dds_entity_t pp = dds_create_participant(domain_, nullptr, nullptr);
+  const dds_topic_descriptor_t& d = jazzy_rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc;
+  const dds_topic_descriptor_t info = {
+      d.m_size,
+      d.m_align,
+      d.m_flagset & ~static_cast<uint32_t>(DDS_TOPIC_XTYPES_METADATA),
+      d.m_nkeys,
+      "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_",
+      d.m_keys,
+      d.m_nops,
+      d.m_ops,
+      d.m_meta,
+      {nullptr, 0},
+      {nullptr, 0},
+      d.restrict_data_representation};
+  const dds_entity_t t = dds_create_topic(pp, &info, "ros_discovery_info", nullptr, nullptr);
+  ASSERT_GT(t, 0);
+  dds_qos_t* q = ros2test::testQos(true, 1, true);
+  const dds_entity_t rd = dds_create_reader(pp, t, q, nullptr);
+  dds_delete_qos(q);
+  const dds_entity_t parts =
+      dds_create_reader(pp, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
+  std::string name;
+  std::vector<unsigned char> gid;
+  const auto end = Clock::now() + std::chrono::seconds(60);
+  while (name.empty() && Clock::now() < end) {
+    void* s[8] = {nullptr};
+    dds_sample_info_t si[8];
+    const dds_return_t n = dds_take(rd, s, si, 8, 8);
+    for (int i = 0; i < n; ++i) {
+      const auto* m =
+          static_cast<const jazzy_rmw_dds_common_msg_dds__ParticipantEntitiesInfo_*>(s[i]);
+      if (!si[i].valid_data || m->node_entities_info_seq._length != 1) continue;
+      name = m->node_entities_info_seq._buffer[0].node_name;
+      gid.assign(m->gid.data, m->gid.data + 16);
+    }
+    if (n > 0) dds_return_loan(rd, s, n);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_EQ(name, "jazzy_node") << proc->log();
+  // The Gid is the GUID of a participant discovery knows.
+  bool known = false;
+  void* s[32] = {nullptr};
+  dds_sample_info_t si[32];
+  const dds_return_t n = dds_read(parts, s, si, 32, 32);
+  for (int i = 0; i < n; ++i) {
+    const auto* p = static_cast<const dds_builtintopic_participant_t*>(s[i]);
+    known = known || (si[i].valid_data && std::equal(gid.begin(), gid.end(), p->key.v));
+  }
+  if (n > 0) dds_return_loan(parts, s, n);
+  EXPECT_TRUE(known);
+  EXPECT_NE(proc->log().find("ROS 2 jazzy"), std::string::npos) << proc->log();
   dds_delete(pp);
 }
 

@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "proprio/dynamics.h"
 #include "proprio/event_localizer.h"
 #include "proprio/live_input.h"
 #include "proprio/monitor.h"
@@ -159,6 +160,29 @@ inline Expected runOffline(const RobotModel& model, const std::vector<Message>& 
     }
   }
   return x;
+}
+
+/// `count` samples at 1 kHz of the iiwa 14 at rest in one pose, effort = its gravity torque.
+inline std::vector<Message> restingStates(const RobotModel& model, int count,
+                                          const std::string& prefix = "iiwa_joint_") {
+  Dynamics dyn(model);
+  JointVector q(7), g;
+  q << 0.2, 0.5, -0.3, -1.2, 0.4, 0.7, 0.1;
+  dyn.updateKinematics(q);
+  dyn.gravity(g);
+  std::vector<Message> msgs;
+  for (int i = 0; i < count; ++i) {
+    Message m;
+    m.t = 0.001 * i;
+    for (int j = 0; j < 7; ++j) {
+      m.names.push_back(prefix + std::to_string(j + 1));
+      m.position.push_back(q[j]);
+      m.velocity.push_back(0.0);
+      m.effort.push_back(g[j]);
+    }
+    msgs.push_back(m);
+  }
+  return msgs;
 }
 
 }  // namespace proprio::rostest

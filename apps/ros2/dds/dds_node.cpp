@@ -149,7 +149,10 @@ void check(dds_return_t r, const std::string& what) {
 const dds_topic_descriptor_t kJazzyInfo = {
     proprio_jazzy_rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc.m_size,
     proprio_jazzy_rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc.m_align,
-    proprio_jazzy_rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc.m_flagset,
+    // Without the XTypes type information idlc wrote (it names the prefixed module): matched by
+    // the type name, as rmw_cyclonedds' own types (which carry none) are.
+    proprio_jazzy_rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc.m_flagset &
+        ~static_cast<uint32_t>(DDS_TOPIC_XTYPES_METADATA),
     proprio_jazzy_rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc.m_nkeys,
     "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_",
     proprio_jazzy_rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc.m_keys,

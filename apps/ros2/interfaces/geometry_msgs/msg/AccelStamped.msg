@@ -1,0 +1,3 @@
+# An accel with reference coordinate frame and timestamp
+std_msgs/Header header
+Accel accel

@@ -1,0 +1,4 @@
+# An Inertia with a time stamp and reference frame.
+
+std_msgs/Header header
+Inertia inertia
