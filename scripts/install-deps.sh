@@ -33,9 +33,10 @@ packages=(
   # ROS 2 over DDS (apps/ros2): Cyclone DDS 0.10, ROS 2 Humble's middleware, its IDL compiler,
   # and yaml-cpp for ROS 2 parameter files
   cyclonedds-dev cyclonedds-tools libyaml-cpp-dev
+  libzstd-dev liblz4-dev  # ROS 2 bags: MCAP chunks compressed with zstd or lz4
 )
 
-# Node.js and npm for the tests' independent ROS 2 serializers (tests/ros2/cdr), from Debian
+# Node.js and npm for the tests' independent ROS 2 serializers (tests/ros2/js), from Debian
 # unless a Node.js with npm is installed already (NodeSource's, for one, conflicts with Debian's).
 if ! command -v npm >/dev/null 2>&1; then
   packages+=(nodejs npm)

@@ -81,13 +81,17 @@ endif()
 # ROS 2: the node on Cyclone DDS, against a test participant with its own hand-written types.
 if(PROPRIO_HAVE_ROS2)
   find_package(CycloneDDS 0.10 REQUIRED)
-  # The CDR check runs Node.js over tests/ros2/cdr (npm ci: scripts/install-deps.sh).
+  # The CDR check runs Node.js over tests/ros2/js (npm ci: scripts/install-deps.sh).
   find_program(PROPRIO_NODEJS NAMES node nodejs)
   if(NOT PROPRIO_NODEJS)
     set(PROPRIO_NODEJS node)
   endif()
   proprio_add_test(test_ros2 ros2/names_test.cpp ros2/cdr_test.cpp)
   target_link_libraries(test_ros2 PRIVATE proprio_ros2_dds nlohmann_json::nlohmann_json)
+  if(PROPRIO_HAVE_ROS2_BAGS)
+    target_sources(test_ros2 PRIVATE ros2/bag2_test.cpp)
+    target_link_libraries(test_ros2 PRIVATE proprio_bag2)
+  endif()
   target_compile_definitions(test_ros2 PRIVATE PROPRIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              PROPRIO_NODEJS="${PROPRIO_NODEJS}")
   set(ros2_test_gen ${CMAKE_CURRENT_BINARY_DIR}/ros2_generated)

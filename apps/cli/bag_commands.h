@@ -1,5 +1,5 @@
 // import-bag / export-bag: their options, and the commands themselves where proprio is built
-// with ROS 1 (bag_commands.cpp).
+// with ROS 1 or ROS 2 bags (bag_commands.cpp).
 #pragma once
 
 #include <string>
@@ -18,6 +18,8 @@ struct ExportBagArgs {
   std::string joint_states_topic = "/joint_states";
   std::string external_torque_topic = "/external_torque";
   std::vector<std::string> joint_names;
+  std::string distro = "jazzy";      // ROS 2 bags: metadata.yaml of humble (5) or jazzy (9)
+  std::string compression = "zstd";  // ROS 2 bags: MCAP chunks none, zstd or lz4
 };
 
 int runImportBag(const ImportBagArgs& a);

@@ -125,7 +125,7 @@ set(PROPRIO_ROS_BAG_LIBRARIES ${rosbag_storage_LIBRARIES} ${roscpp_LIBRARIES}
   ${PROPRIO_RCUTILS_LIB})
 set(PROPRIO_ROS_BAG_LIBRARIES ${PROPRIO_ROS_BAG_LIBRARIES} PARENT_SCOPE)
 target_include_directories(proprio_bag SYSTEM PRIVATE ${PROPRIO_ROS_BAG_INCLUDES})
-target_link_libraries(proprio_bag PUBLIC proprio::proprio
+target_link_libraries(proprio_bag PUBLIC proprio::proprio proprio_bag_common
   PRIVATE ${PROPRIO_ROS_BAG_LIBRARIES} nlohmann_json::nlohmann_json)
 target_compile_options(proprio_bag PRIVATE -Wall -Wextra)
 # ROS 1's message headers use std::allocator<void>::rebind, removed in C++20: the adapters

@@ -26,8 +26,9 @@ set(PROPRIO_ROS2_TYPES sensor_msgs/JointState std_msgs/String proprio_msgs/Colli
 file(GLOB_RECURSE msg_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/interfaces/*.msg
      ${PROJECT_SOURCE_DIR}/apps/ros/msg/*.msg)
 set(generator ${CMAKE_CURRENT_SOURCE_DIR}/msg_to_idl.py)
-add_custom_command(OUTPUT ${gen}/proprio_ros2_types.idl
+add_custom_command(OUTPUT ${gen}/proprio_ros2_types.idl ${gen}/proprio_ros2_definitions.h
   COMMAND ${PROPRIO_ROS2_PYTHON} ${generator} --out ${gen}/proprio_ros2_types.idl
+          --definitions ${gen}/proprio_ros2_definitions.h
           ${CMAKE_CURRENT_SOURCE_DIR}/interfaces proprio_msgs=${PROJECT_SOURCE_DIR}/apps/ros/msg
           -- ${PROPRIO_ROS2_TYPES}
   DEPENDS ${generator} ${msg_files} COMMENT "msg_to_idl: proprio_ros2_types.idl" VERBATIM)
@@ -49,6 +50,24 @@ add_library(proprio_ros2_dds STATIC dds/ros_names.cpp dds/ros_args.cpp dds/dds_n
 target_include_directories(proprio_ros2_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dds ${gen})
 target_link_libraries(proprio_ros2_dds PUBLIC CycloneDDS::ddsc yaml-cpp proprio_ros_common)
 target_compile_options(proprio_ros2_dds PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra>)
+
+# ROS 2 bags (MCAP storage) <-> recordings, for the CLI's import-bag / export-bag.
+find_path(PROPRIO_ZSTD_INCLUDE zstd.h)
+find_library(PROPRIO_ZSTD_LIB zstd)
+find_path(PROPRIO_LZ4_INCLUDE lz4frame.h)
+find_library(PROPRIO_LZ4_LIB lz4)
+if(PROPRIO_ZSTD_LIB AND PROPRIO_LZ4_LIB)
+  add_library(proprio_bag2 STATIC bag2/mcap.cpp bag2/rosbag2.cpp)
+  target_include_directories(proprio_bag2 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bag2
+                             PRIVATE ${PROPRIO_ZSTD_INCLUDE} ${PROPRIO_LZ4_INCLUDE})
+  target_link_libraries(proprio_bag2 PUBLIC proprio_ros2_dds proprio_bag_common
+                        PRIVATE ${PROPRIO_ZSTD_LIB} ${PROPRIO_LZ4_LIB})
+  target_compile_options(proprio_bag2 PRIVATE -Wall -Wextra)
+  set(PROPRIO_HAVE_ROS2_BAGS ON PARENT_SCOPE)
+else()
+  message(STATUS "proprio: libzstd or liblz4 missing; ROS 2 bags are not read or written")
+  set(PROPRIO_HAVE_ROS2_BAGS OFF PARENT_SCOPE)
+endif()
 
 add_executable(proprio_ros2 proprio_ros2_node.cpp)
 target_link_libraries(proprio_ros2 PRIVATE proprio_ros2_dds proprio::pipeline)

@@ -1,5 +1,5 @@
 // Every message type proprio_ros2 publishes or subscribes to, against an independent ROS 2 CDR
-// implementation (@foxglove/rosmsg2-serialization, pinned in tests/ros2/cdr/package-lock.json):
+// implementation (@foxglove/rosmsg2-serialization, pinned in tests/ros2/js/package-lock.json):
 // foxglove writes a message with a distinct value in every field; proprio's generated types
 // (msg_to_idl.py + idlc) decode it and encode it again with Cyclone's XCDR1 serializer, the one
 // the node's writers use; the bytes must be foxglove's, and foxglove must read them back to the
@@ -27,7 +27,7 @@ namespace fs = std::filesystem;
 using Bytes = std::vector<unsigned char>;
 
 const std::string kSource = PROPRIO_SOURCE_DIR;
-const std::string kCheck = kSource + "/tests/ros2/cdr/check.mjs";
+const std::string kCheck = kSource + "/tests/ros2/js/check.mjs";
 const std::string kRoots =
     kSource + "/apps/ros2/interfaces proprio_msgs=" + kSource + "/apps/ros/msg";
 const std::string kJazzyRoots = kSource + "/apps/ros2/interfaces/jazzy";
@@ -69,6 +69,7 @@ std::string roundTrip(const dds_topic_descriptor_t& type, const Bytes& wire, Byt
     return "not XCDR1 little endian: header " +
            toHex(Bytes(wire.begin(), wire.begin() + std::min<size_t>(4, wire.size())));
   Bytes payload(wire.begin() + 4, wire.end());
+  if (payload.empty()) return "no payload after the header";
   uint32_t off = 0;
   if (dds_stream_normalize_data(reinterpret_cast<char*>(payload.data()), &off,
                                 static_cast<uint32_t>(payload.size()), false, CDR_ENC_VERSION_1,
@@ -125,7 +126,7 @@ TEST(Ros2Cdr, EveryTypeAgreesWithFoxgloveBothWays) {
     ++family;
     std::string out;
     ASSERT_EQ(node("write " + theirs + " " + names + " " + f.roots, out), 0)
-        << out << "\n(tests/ros2/cdr needs `npm ci`: scripts/install-deps.sh runs it)";
+        << out << "\n(tests/ros2/js needs `npm ci`: scripts/install-deps.sh runs it)";
     nlohmann::json cases = nlohmann::json::parse(std::ifstream(theirs));
     ASSERT_EQ(cases.size(), f.types.size());
     for (auto& c : cases) {

@@ -206,7 +206,7 @@ TEST_F(Ros2Node, EventsMatchTheLibraryOverDds) {
   const std::string file = kWork + "/wire.json";
   std::ofstream(file) << cases.dump();
   const std::string cmd = std::string(PROPRIO_NODEJS) + " " + PROPRIO_SOURCE_DIR +
-                          "/tests/ros2/cdr/check.mjs read " + file + " " + PROPRIO_SOURCE_DIR +
+                          "/tests/ros2/js/check.mjs read " + file + " " + PROPRIO_SOURCE_DIR +
                           "/apps/ros2/interfaces proprio_msgs=" + PROPRIO_SOURCE_DIR +
                           "/apps/ros/msg > " + kWork + "/check.log 2>&1";
   const int rc = std::system(cmd.c_str());
@@ -495,7 +495,8 @@ TEST_F(Ros2Node, TakesTheRobotsOwnExternalTorqueFromEachStack) {
     ASSERT_TRUE(client.waitStates(msgs.size(), 20.0)) << client.stateCount() << "\n" << proc->log();
     // Each state carries an estimate that was sent, whole and exact: the one sent just before
     // its joint state, or (when that one is still on its way) an earlier one, within the
-    // 50 ms external_max_age.
+    // 50 ms external_max_age, or (when the node is slower than the stream and the next ones
+    // came before it took this joint state) one of the next few.
     const auto taus = client.tauExt();
     ASSERT_EQ(taus.size(), sent.size());
     size_t same = 0, earlier = 0;
@@ -510,7 +511,8 @@ TEST_F(Ros2Node, TakesTheRobotsOwnExternalTorqueFromEachStack) {
         continue;
       }
       bool found = false;
-      for (size_t k = i >= 50 ? i - 50 : 0; k < i && !found; ++k) found = equal(k);
+      for (size_t k = i >= 50 ? i - 50 : 0; k < std::min(sent.size(), i + 4) && !found; ++k)
+        found = equal(k);
       earlier += found;
       EXPECT_TRUE(found || i < 3) << type << ": state " << i << " carries no estimate sent";
     }

@@ -1,4 +1,4 @@
-// proprio import-bag / export-bag: ROS 1 bags <-> recordings.
+// proprio import-bag / export-bag: ROS 1 and ROS 2 bags <-> recordings.
 #include <iostream>
 #include <memory>
 
@@ -7,22 +7,22 @@
 #include "common.h"
 #include "proprio/recording.h"
 
-#ifdef PROPRIO_WITH_ROSBAG
+#if defined(PROPRIO_WITH_ROSBAG) || defined(PROPRIO_WITH_ROS2BAG)
 #define PROPRIO_BAG_NOTE "."
 #else
-#define PROPRIO_BAG_NOTE " (needs a build with ROS 1; this one has none)."
+#define PROPRIO_BAG_NOTE " (needs a build with ROS 1 or Cyclone DDS; this one has neither)."
 #endif
 
 namespace proprio::cli {
 namespace {
 
-// import-bag / export-bag, or an error where proprio was built without ROS 1.
+// import-bag / export-bag, or an error where proprio was built without any bag format.
 int runBag(bool import, const ImportBagArgs& i, const ExportBagArgs& e) {
-#ifdef PROPRIO_WITH_ROSBAG
+#if defined(PROPRIO_WITH_ROSBAG) || defined(PROPRIO_WITH_ROS2BAG)
   return import ? runImportBag(i) : runExportBag(e);
 #else
   (void)import, (void)i, (void)e;
-  std::cerr << "proprio: error: this proprio was built without ROS 1 (install the ROS "
+  std::cerr << "proprio: error: this proprio was built without ROS 1 or Cyclone DDS (install the "
                "packages of scripts/install-deps.sh and rebuild)\n";
   return 2;
 #endif
@@ -34,9 +34,11 @@ void addImportBag(CLI::App& app, Commands& commands) {
   auto ibag = std::make_shared<ImportBagArgs>();
   auto* c_ibag = app.add_subcommand(
       "import-bag",
-      "Convert a ROS 1 bag of sensor_msgs/JointState (position, velocity, effort = joint "
-      "torque) into a recording" PROPRIO_BAG_NOTE);
-  c_ibag->add_option("bag", ibag->bag, "The .bag file")->required();
+      "Convert a ROS 1 bag (.bag) or ROS 2 bag (a rosbag2 directory with MCAP storage, or a "
+      ".mcap file) of sensor_msgs/JointState (position, velocity, effort = joint torque) into "
+      "a recording" PROPRIO_BAG_NOTE);
+  c_ibag->add_option("bag", ibag->bag, "The .bag file, ROS 2 bag directory or .mcap file")
+      ->required();
   c_ibag->add_option("--out", ibag->out, "Recording directory to write")->required();
   c_ibag->add_option("--joint-states", ibag->joint_states_topic,
                      "JointState topic (default: as the bag's proprio metadata says, else "
@@ -58,10 +60,20 @@ void addExportBag(CLI::App& app, Commands& commands) {
   auto ebag = std::make_shared<ExportBagArgs>();
   auto* c_ebag = app.add_subcommand(
       "export-bag",
-      "Write a recording as a ROS 1 bag of sensor_msgs/JointState (+ external torque) "
-      "messages, for rosbag play" PROPRIO_BAG_NOTE);
+      "Write a recording as a bag of sensor_msgs/JointState (+ external torque) messages: a "
+      "ROS 1 bag for rosbag play (--out *.bag) or a ROS 2 bag for ros2 bag play (--out DIR, "
+      "a new rosbag2 directory with MCAP storage; or *.mcap)" PROPRIO_BAG_NOTE);
   c_ebag->add_option("data", ebag->data, "Recording directory")->required();
-  c_ebag->add_option("--out", ebag->out, "The .bag file to write")->required();
+  c_ebag->add_option("--out", ebag->out, "The .bag file, new ROS 2 bag directory or .mcap file")
+      ->required();
+  c_ebag
+      ->add_option("--distro", ebag->distro,
+                   "ROS 2 bags: metadata.yaml as humble (version 5) or jazzy (version 9) writes it")
+      ->check(CLI::IsMember({"humble", "jazzy"}))
+      ->capture_default_str();
+  c_ebag->add_option("--compression", ebag->compression, "ROS 2 bags: MCAP chunk compression")
+      ->check(CLI::IsMember({"none", "zstd", "lz4"}))
+      ->capture_default_str();
   c_ebag->add_option("--joint-states", ebag->joint_states_topic, "JointState topic")
       ->capture_default_str();
   c_ebag

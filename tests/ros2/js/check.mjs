@@ -1,5 +1,5 @@
 // An independent ROS 2 CDR implementation (@foxglove/rosmsg2-serialization, with the .msg
-// parser @foxglove/rosmsg) against proprio_ros2's bytes (tests/ros2/cdr_test.cpp,
+// parser @foxglove/rosmsg) against proprio_ros2's bytes (tests/ros2/js_test.cpp,
 // tests/ros2/node_test.cpp).
 //
 //   node check.mjs write OUT.json TYPES ROOT...
