@@ -24,8 +24,8 @@
 
 #include "proprio/error.h"
 #include "proprio/live_input.h"
-#include "proprio/model_fit.h"
 #include "proprio/pipeline.h"
+#include "ros_common/node_runner.h"
 #include "ros_common/node_settings.h"
 
 namespace {
@@ -83,11 +83,9 @@ class CollisionNode {
     estimator_name_ = ns.estimator;
     const proprio::PipelineOptions& po = ns.pipeline;
     const std::string& ext_topic = ns.external_torque_topic;
-    input_ = std::make_unique<proprio::LiveInput>(model_, ns.input);
-    pipeline_ = std::make_unique<proprio::CollisionPipeline>(model_, po);
-    fit_ = std::make_unique<proprio::ModelFitCheck>(model_, po.monitor);
-    fit_window_s_ = ns.model_fit_window_s;
-    for (const auto& note : pipeline_->notes()) ROS_WARN("proprio: %s", note.c_str());
+    runner_ = std::make_unique<proprio::ros_common::NodeRunner>(
+        model_, ns, [](const std::string& w) { ROS_WARN("proprio: %s", w.c_str()); });
+    pipeline_ = &runner_->pipeline();
     if (pipeline_->learned())
       ROS_INFO("proprio: learned models: %s", pipeline_->learned()->describe().c_str());
     if (pipeline_->reaction()) {
@@ -122,7 +120,7 @@ class CollisionNode {
   }
 
   ~CollisionNode() {
-    judgeModelFit();
+    runner_->judgeModelFit();
     if (latencies_n_ == 0) return;
     std::vector<float> v(latencies_.begin(),
                          latencies_.begin() + std::min(latencies_n_, latencies_.size()));
@@ -130,20 +128,11 @@ class CollisionNode {
     ROS_INFO(
         "proprio: %llu samples accepted; latency receive-to-publish median %.1f us, "
         "p99 %.1f us, max %.1f us (last %zu)",
-        static_cast<unsigned long long>(input_->accepted()), v[v.size() / 2],
+        static_cast<unsigned long long>(runner_->input().accepted()), v[v.size() / 2],
         v[std::min(v.size() - 1, v.size() * 99 / 100)], v.back(), v.size());
   }
 
  private:
-  // Whether the model fits the robot (ModelFitCheck over the first ~model_fit_window seconds of
-  // samples, or as many as came before the node stops): said once.
-  void judgeModelFit() {
-    if (!fit_) return;
-    const proprio::ModelFit fit = fit_->result();
-    if (!fit.fits) ROS_WARN("proprio: %s", fit.warning.c_str());
-    if (fit.judged) fit_.reset();
-  }
-
   void publishReaction(const proprio::ReactionCommand& c, const proprio::MonitorOutput& out,
                        const ros::Time& stamp, Clock::time_point received) {
     auto& m = reaction_msg_;
@@ -166,41 +155,21 @@ class CollisionNode {
     reaction_pub_.publish(m);
   }
 
-  void logIssue(const proprio::LiveVerdict& v, const char* topic) {
-    if (v.has_issue && v.first)
-      ROS_WARN("proprio: %s: %s (logged once; counted)", topic, proprio::describe(v.issue));
-  }
-
   static double stampOf(const std_msgs::Header& h) {
     return h.stamp.isZero() ? ros::Time::now().toSec() : h.stamp.toSec();
   }
 
   void onExternalTorque(const sensor_msgs::JointState::ConstPtr& m) {
-    logIssue(input_->externalTorque(stampOf(m->header), m->name, m->effort), "external torque");
+    runner_->externalTorque(stampOf(m->header), m->name, m->effort);
   }
 
   void onJointState(const sensor_msgs::JointState::ConstPtr& m) {
     const Clock::time_point received = Clock::now();
-    const proprio::LiveVerdict v =
-        input_->jointState(stampOf(m->header), m->name, m->position, m->velocity, m->effort);
-    logIssue(v, "joint states");
-    if (!v.accept) return;
-    if (v.reset) pipeline_->reset();
-    const proprio::Sample& s = input_->sample();
-    if (fit_) {
-      fit_->add(s);
-      if (fit_->samples() == 1) fit_start_ = s.t;
-      if (s.t - fit_start_ >= fit_window_s_) judgeModelFit();
-    }
-    const proprio::PipelineOutput& p = pipeline_->update(s);
+    const proprio::PipelineOutput* pp =
+        runner_->jointState(stampOf(m->header), m->name, m->position, m->velocity, m->effort);
+    if (pp == nullptr) return;
+    const proprio::PipelineOutput& p = *pp;
     const proprio::MonitorOutput& out = *p.monitor;
-    if (out.status != proprio::Status::kOk && out.status != proprio::Status::kWarmingUp) {
-      if (!status_logged_[static_cast<size_t>(out.status)]) {
-        status_logged_[static_cast<size_t>(out.status)] = true;
-        ROS_WARN("proprio: sample rejected: %s (logged once)", proprio::toString(out.status));
-      }
-      return;
-    }
     const ros::Time stamp = m->header.stamp.isZero() ? ros::Time::now() : m->header.stamp;
     if (p.collision) publishEvent(*p.collision, stamp);
     if (p.reaction) publishReaction(*p.reaction, out, stamp, received);
@@ -290,18 +259,14 @@ class CollisionNode {
   }
 
   proprio::RobotModel model_;
-  std::unique_ptr<proprio::LiveInput> input_;
-  std::unique_ptr<proprio::CollisionPipeline> pipeline_;
-  double fit_window_s_ = 10.0;
-  std::unique_ptr<proprio::ModelFitCheck> fit_;  // null once judged
-  double fit_start_ = 0.0;
+  std::unique_ptr<proprio::ros_common::NodeRunner> runner_;
+  proprio::CollisionPipeline* pipeline_ = nullptr;  // the runner's
   proprio_msgs::ReactionCommand reaction_msg_;
   std::string estimator_name_, frame_id_;
   double marker_scale_ = 0.005;
   ros::Publisher state_pub_, event_pub_, wrench_pub_, point_pub_, marker_pub_, reaction_pub_;
   ros::Subscriber js_sub_, ext_sub_;
   proprio_msgs::CollisionState state_;
-  std::array<bool, 8> status_logged_{};
   std::vector<float> latencies_ = std::vector<float>(100000);  // the last 100 000
   size_t latencies_n_ = 0;
 };

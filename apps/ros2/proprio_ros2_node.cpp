@@ -25,10 +25,10 @@
 #include "dds_util.h"
 #include "proprio/error.h"
 #include "proprio/live_input.h"
-#include "proprio/model_fit.h"
 #include "proprio/pipeline.h"
 #include "proprio_ros2_types.h"
 #include "ros_args.h"
+#include "ros_common/node_runner.h"
 #include "ros_common/node_settings.h"
 
 namespace {
@@ -141,10 +141,8 @@ class CollisionNode {
     for (const auto& note : model_.notes()) warn(model_.path() + ": " + note);
     const rc::NodeSettings ns = rc::readNodeSettings(params, model_);
     settings_ = ns;
-    input_ = std::make_unique<proprio::LiveInput>(model_, ns.input);
-    pipeline_ = std::make_unique<proprio::CollisionPipeline>(model_, ns.pipeline);
-    fit_ = std::make_unique<proprio::ModelFitCheck>(model_, ns.pipeline.monitor);
-    for (const auto& note : pipeline_->notes()) warn(note);
+    runner_ = std::make_unique<rc::NodeRunner>(model_, ns, warn);
+    pipeline_ = &runner_->pipeline();
     if (pipeline_->learned()) info("learned models: " + pipeline_->learned()->describe());
     const int n = model_.dof();
     tau_ext_.resize(static_cast<size_t>(n));
@@ -198,10 +196,11 @@ class CollisionNode {
   }
 
   ~CollisionNode() {
-    judgeModelFit();
+    runner_->judgeModelFit();
     if (all_.n == 0) return;
-    info(std::to_string(input_->accepted()) + " samples accepted; latency receive-to-publish " +
-         all_.summary() + "; during contacts " + contact_.summary());
+    info(std::to_string(runner_->input().accepted()) +
+         " samples accepted; latency receive-to-publish " + all_.summary() + "; during contacts " +
+         contact_.summary());
   }
 
   // Until SIGINT/SIGTERM: every sample that arrives, in order.
@@ -242,18 +241,6 @@ class CollisionNode {
     }
   }
 
-  void judgeModelFit() {
-    if (!fit_) return;
-    const proprio::ModelFit fit = fit_->result();
-    if (!fit.fits) warn(fit.warning);
-    if (fit.judged) fit_.reset();
-  }
-
-  void logIssue(const proprio::LiveVerdict& v, const char* topic) {
-    if (v.has_issue && v.first)
-      warn(std::string(topic) + ": " + proprio::describe(v.issue) + " (logged once; counted)");
-  }
-
   double timeOf(const builtin_interfaces_msg_dds__Time_& t) const {
     return isZero(t) ? stampSeconds(stampNow()) : stampSeconds(t);
   }
@@ -280,7 +267,7 @@ class CollisionNode {
       ext_.from(m);
       t = timeOf(m.header.stamp);
     }
-    logIssue(input_->externalTorque(t, ext_.names, ext_.effort), "external torque");
+    runner_->externalTorque(t, ext_.names, ext_.effort);
   }
 
   void onJointState(const sensor_msgs_msg_dds__JointState_& m) {
@@ -290,28 +277,13 @@ class CollisionNode {
     have_js_ = true;
     if (lbr_pending_) {
       lbr_pending_ = false;
-      logIssue(input_->externalTorque(last_js_t_, ext_.names, ext_.effort), "external torque");
+      runner_->externalTorque(last_js_t_, ext_.names, ext_.effort);
     }
-    const proprio::LiveVerdict v =
-        input_->jointState(last_js_t_, js_.names, js_.position, js_.velocity, js_.effort);
-    logIssue(v, "joint states");
-    if (!v.accept) return;
-    if (v.reset) pipeline_->reset();
-    const proprio::Sample& s = input_->sample();
-    if (fit_) {
-      fit_->add(s);
-      if (fit_->samples() == 1) fit_start_ = s.t;
-      if (s.t - fit_start_ >= settings_.model_fit_window_s) judgeModelFit();
-    }
-    const proprio::PipelineOutput& p = pipeline_->update(s);
+    const proprio::PipelineOutput* pp =
+        runner_->jointState(last_js_t_, js_.names, js_.position, js_.velocity, js_.effort);
+    if (pp == nullptr) return;
+    const proprio::PipelineOutput& p = *pp;
     const proprio::MonitorOutput& out = *p.monitor;
-    if (out.status != proprio::Status::kOk && out.status != proprio::Status::kWarmingUp) {
-      if (!status_logged_[static_cast<size_t>(out.status)]) {
-        status_logged_[static_cast<size_t>(out.status)] = true;
-        warn(std::string("sample rejected: ") + proprio::toString(out.status) + " (logged once)");
-      }
-      return;
-    }
     const builtin_interfaces_msg_dds__Time_ stamp =
         isZero(m.header.stamp) ? stampNow() : m.header.stamp;
     if (p.collision) publishEvent(*p.collision, stamp);
@@ -452,10 +424,8 @@ class CollisionNode {
   r2::DdsNode& node_;
   proprio::RobotModel model_;
   rc::NodeSettings settings_;
-  std::unique_ptr<proprio::LiveInput> input_;
-  std::unique_ptr<proprio::CollisionPipeline> pipeline_;
-  std::unique_ptr<proprio::ModelFitCheck> fit_;  // null once judged
-  double fit_start_ = 0.0;
+  std::unique_ptr<rc::NodeRunner> runner_;
+  proprio::CollisionPipeline* pipeline_ = nullptr;  // the runner's
   std::string frame_;
   JointStateView js_, ext_;
   ExternalKind ext_kind_ = ExternalKind::kJointState;
@@ -464,7 +434,6 @@ class CollisionNode {
   std::vector<double> tau_ext_, q_ref_, dq_ref_, tau_, damping_;
   dds_entity_t state_w_ = 0, event_w_ = 0, wrench_w_ = 0, point_w_ = 0, marker_w_ = 0,
                markers_w_ = 0, reaction_w_ = 0, js_r_ = 0, ext_r_ = 0;
-  std::array<bool, 8> status_logged_{};
   Latencies all_, contact_;
 };
 

@@ -368,14 +368,7 @@ TEST_F(RosNode, CalibrationParameterCorrectsTheEstimate) {
 // iiwa 14's own URDF with link 7's collision geometry a mesh of a package that is not there:
 // the node says so, and estimates with the URDF's dynamics (the arm at rest reading gravity).
 TEST_F(RosNode, TakesTheRobotFromARobotDescriptionParameter) {
-  std::ifstream in(test::modelFile("iiwa14", ".urdf"));
-  std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const size_t link7 = urdf.find("<link name=\"link7\">");
-  ASSERT_NE(link7, std::string::npos);
-  const size_t from = urdf.find("<collision>", link7), to = urdf.find("</link>", link7);
-  urdf.replace(from, to - from,
-               "<collision><geometry><mesh filename=\"package://no_such_description/l7.stl\"/>"
-               "</geometry></collision>");
+  std::string urdf = rostest::iiwaUrdfWithMissingMesh(test::modelFile("iiwa14", ".urdf"));
   ros::param::set("/test_description", urdf);
   ros::param::set("/proprio_rd/robot_description_param", std::string("/test_description"));
   ros::param::set("/proprio_rd/model_fit_window", 0.7);

@@ -372,14 +372,7 @@ bool waitWriterMatched(dds_entity_t w, double timeout_s) {
 // The URDF from a robot_description topic (std_msgs/String, transient local: written before the
 // node starts, as robot_state_publisher does), with a mesh proprio cannot find made a capsule.
 TEST_F(Ros2Node, TakesTheRobotFromARobotDescriptionTopic) {
-  std::ifstream in(test::modelFile("iiwa14", ".urdf"));
-  std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const size_t link7 = urdf.find("<link name=\"link7\">");
-  ASSERT_NE(link7, std::string::npos);
-  const size_t from = urdf.find("<collision>", link7), to = urdf.find("</link>", link7);
-  urdf.replace(from, to - from,
-               "<collision><geometry><mesh filename=\"package://no_such_description/l7.stl\"/>"
-               "</geometry></collision>");
+  std::string urdf = rostest::iiwaUrdfWithMissingMesh(test::modelFile("iiwa14", ".urdf"));
   const dds_entity_t pp = dds_create_participant(domain_, nullptr, nullptr);
   const dds_entity_t w =
       writerOn(pp, &std_msgs_msg_dds__String__desc, "/rd/robot_description", true);

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -183,6 +184,20 @@ inline std::vector<Message> restingStates(const RobotModel& model, int count,
     msgs.push_back(m);
   }
   return msgs;
+}
+
+/// The iiwa 14's URDF (at `path`) with link 7's collision a mesh that no package holds (proprio
+/// makes it a capsule and says so), as a robot description a node is given.
+inline std::string iiwaUrdfWithMissingMesh(const std::string& path) {
+  std::ifstream in(path);
+  std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t link7 = urdf.find("<link name=\"link7\">");
+  if (link7 == std::string::npos) throw std::runtime_error("no link7 in the iiwa 14's URDF");
+  const size_t from = urdf.find("<collision>", link7), to = urdf.find("</link>", link7);
+  urdf.replace(from, to - from,
+               "<collision><geometry><mesh filename=\"package://no_such_description/l7.stl\"/>"
+               "</geometry></collision>");
+  return urdf;
 }
 
 }  // namespace proprio::rostest
