@@ -1,6 +1,7 @@
 #include "bag_recording.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -102,6 +103,48 @@ void estimateRate(Recording& rec) {
   rec.meta.rate_hz = std::round(1.0 / dt[dt.size() / 2]);
 }
 
+// Why `topic` is not a topic name both ROS 1 and ROS 2 accept, or "": absolute, of letters,
+// digits, '_' and '/', no empty token, no token starting with a digit (ROS 1's graph resource
+// names; ros2/rmw validate_full_topic_name.h).
+std::string topicProblem(const std::string& topic) {
+  if (topic.empty()) return "is empty";
+  if (topic[0] != '/') return "is not absolute (it must start with '/')";
+  if (topic.back() == '/') return "ends with '/'";
+  for (size_t i = 0; i < topic.size(); ++i) {
+    const char c = topic[i];
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '/')
+      return std::string("holds '") + c + "' (only letters, digits, '_' and '/')";
+    if (c == '/' && i + 1 < topic.size()) {
+      if (topic[i + 1] == '/') return "holds '//'";
+      if (std::isdigit(static_cast<unsigned char>(topic[i + 1])))
+        return "has a token starting with a digit";
+    }
+  }
+  return "";
+}
+
+// The names an export writes: every topic valid, every joint name given once.
+void checkExportNames(const ExportOptions& options, const std::vector<std::string>& names) {
+  auto topic = [](const char* option, const std::string& t) {
+    if (const std::string p = topicProblem(t); !p.empty())
+      throw Error("export-bag: " + std::string(option) + " '" + t + "' " + p);
+  };
+  topic("--joint-states", options.joint_states_topic);
+  if (!options.external_torque_topic.empty())
+    topic("--external-torque", options.external_torque_topic);
+  if (options.external_torque_topic == options.joint_states_topic)
+    throw Error("export-bag: --external-torque and --joint-states are the same topic '" +
+                options.joint_states_topic + "'");
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (names[i].empty())
+      throw Error("export-bag: joint name " + std::to_string(i + 1) + " is empty");
+    for (size_t k = 0; k < i; ++k)
+      if (names[k] == names[i])
+        throw Error("export-bag: joint name '" + names[i] + "' is given twice (joints " +
+                    std::to_string(k + 1) + " and " + std::to_string(i + 1) + ")");
+  }
+}
+
 }  // namespace
 
 Recording recordingFromMessages(MessageSource& source, const std::string& bag_path,
@@ -177,6 +220,7 @@ void messagesFromRecording(const Recording& rec, const std::vector<std::string>&
   if (static_cast<int>(names.size()) != n)
     throw Error("export-bag: " + std::to_string(names.size()) + " joint names for " +
                 std::to_string(n) + " joints");
+  checkExportNames(options, names);
   if (!rec.samples.empty() && rec.samples.front().t + options.stamp_offset_s <= 0.0)
     throw Error("export-bag: the first sample's time plus the stamp offset must be positive");
   const double t0 = rec.samples.empty() ? 0.0 : rec.samples.front().t;

@@ -85,7 +85,9 @@ Recording recordingFromMessages(MessageSource& source, const std::string& bag_pa
 /// @param model_joint_names the model's joint names (the messages' unless options name others)
 /// @param options topics, names and stamp offset
 /// @param sink where they go
-/// @throws proprio::Error on a wrong number of joint names or a non-positive first stamp
+/// @throws proprio::Error on a topic name ROS 1 or ROS 2 would refuse (empty, relative, with
+///   spaces or other characters, a token starting with a digit), the two topics the same, a
+///   wrong number of joint names, an empty or repeated one, or a non-positive first stamp
 void messagesFromRecording(const Recording& rec, const std::vector<std::string>& model_joint_names,
                            const ExportOptions& options, MessageSink& sink);
 

@@ -226,6 +226,40 @@ TEST_F(Ros2Bag, CorruptedBagsAreRefusedNamingTheFile) {
   }
 }
 
+// Names ROS would refuse are refused before anything is written, for either format.
+TEST_F(Ros2Bag, ExportRefusesTopicAndJointNamesRosWouldNot) {
+  const std::string out = (kWork / "names.mcap").string();
+  auto expectError = [&](const bag::ExportOptions& o, const std::string& says) {
+    try {
+      bag2::exportBag(recording(), names(), out, o, {});
+      ADD_FAILURE() << "no error for " << says;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(out)) << says;
+  };
+  for (const auto& [topic, says] : std::vector<std::pair<std::string, std::string>>{
+           {"", "is empty"},
+           {"joint_states", "is not absolute"},
+           {"/joint states", "holds ' '"},
+           {"/a//b", "holds '//'"},
+           {"/robot/1st", "token starting with a digit"},
+           {"/js/", "ends with '/'"}}) {
+    bag::ExportOptions o;
+    o.joint_states_topic = topic;
+    expectError(o, says);
+  }
+  bag::ExportOptions same;
+  same.external_torque_topic = same.joint_states_topic;
+  expectError(same, "are the same topic");
+  bag::ExportOptions dup;
+  dup.joint_names = {"a", "b", "c", "d", "e", "f", "a"};
+  expectError(dup, "joint name 'a' is given twice (joints 1 and 7)");
+  bag::ExportOptions empty;
+  empty.joint_names = {"a", "b", "", "d", "e", "f", "g"};
+  expectError(empty, "joint name 3 is empty");
+}
+
 TEST_F(Ros2Bag, BadMetadataIsRefusedNamingTheLine) {
   const fs::path dir = kWork / "meta_bad";
   bag2::exportBag(recording(), names(), dir.string(), {}, {});
