@@ -33,7 +33,7 @@ packages=(
   # ROS 2 over DDS (apps/ros2): Cyclone DDS 0.10, ROS 2 Humble's middleware, its IDL compiler,
   # and yaml-cpp for ROS 2 parameter files
   cyclonedds-dev cyclonedds-tools libyaml-cpp-dev
-  libzstd-dev liblz4-dev  # ROS 2 bags: MCAP chunks compressed with zstd or lz4
+  libzstd-dev liblz4-dev libsqlite3-dev  # ROS 2 bags: MCAP chunks (zstd, lz4), .db3 storage
 )
 
 # Node.js and npm for the tests' independent ROS 2 serializers (tests/ros2/js), from Debian

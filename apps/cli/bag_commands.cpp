@@ -54,6 +54,7 @@ void writeBag(const Recording& rec, const std::vector<std::string>& names, const
   bag2::WriteOptions w;
   w.distro = ros2::parseDistro(a.distro);
   w.compression = mcap::parseCompression(a.compression);
+  w.storage = bag2::parseStorage(a.storage);
   bag2::exportBag(rec, names, a.out, o, w);
 #else
   (void)rec, (void)names, (void)o;

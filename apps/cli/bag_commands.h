@@ -20,6 +20,7 @@ struct ExportBagArgs {
   std::vector<std::string> joint_names;
   std::string distro = "jazzy";      // ROS 2 bags: metadata.yaml of humble (5) or jazzy (9)
   std::string compression = "zstd";  // ROS 2 bags: MCAP chunks none, zstd or lz4
+  std::string storage = "mcap";      // ROS 2 bag directories: mcap or sqlite3 (.db3)
 };
 
 int runImportBag(const ImportBagArgs& a);

@@ -51,21 +51,23 @@ target_include_directories(proprio_ros2_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/d
 target_link_libraries(proprio_ros2_dds PUBLIC CycloneDDS::ddsc yaml-cpp proprio_ros_common)
 target_compile_options(proprio_ros2_dds PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra>)
 
-# ROS 2 bags (MCAP storage) <-> recordings, for the CLI's import-bag / export-bag.
+# ROS 2 bags (MCAP and SQLite storage) <-> recordings, for the CLI's import-bag / export-bag.
 find_path(PROPRIO_ZSTD_INCLUDE zstd.h)
 find_library(PROPRIO_ZSTD_LIB zstd)
 find_path(PROPRIO_LZ4_INCLUDE lz4frame.h)
 find_library(PROPRIO_LZ4_LIB lz4)
-if(PROPRIO_ZSTD_LIB AND PROPRIO_LZ4_LIB)
-  add_library(proprio_bag2 STATIC bag2/mcap.cpp bag2/rosbag2.cpp)
+find_package(SQLite3 QUIET)
+if(PROPRIO_ZSTD_LIB AND PROPRIO_LZ4_LIB AND SQLite3_FOUND)
+  add_library(proprio_bag2 STATIC bag2/mcap.cpp bag2/db3.cpp bag2/rosbag2.cpp)
   target_include_directories(proprio_bag2 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bag2
                              PRIVATE ${PROPRIO_ZSTD_INCLUDE} ${PROPRIO_LZ4_INCLUDE})
   target_link_libraries(proprio_bag2 PUBLIC proprio_ros2_dds proprio_bag_common
-                        PRIVATE ${PROPRIO_ZSTD_LIB} ${PROPRIO_LZ4_LIB})
+                        PRIVATE ${PROPRIO_ZSTD_LIB} ${PROPRIO_LZ4_LIB} SQLite::SQLite3)
   target_compile_options(proprio_bag2 PRIVATE -Wall -Wextra)
   set(PROPRIO_HAVE_ROS2_BAGS ON PARENT_SCOPE)
 else()
-  message(STATUS "proprio: libzstd or liblz4 missing; ROS 2 bags are not read or written")
+  message(STATUS "proprio: libzstd, liblz4 or libsqlite3 missing; ROS 2 bags are not read or "
+                 "written")
   set(PROPRIO_HAVE_ROS2_BAGS OFF PARENT_SCOPE)
 endif()
 

@@ -89,14 +89,20 @@ TEST_F(Ros2Bag, RoundTripsARecordingThroughEachStorageAndCompression) {
     std::string path;
     ros2::Distro distro;
     mcap::Compression compression;
+    bag2::Storage storage;
   };
-  const std::vector<Case> cases = {{"humble_bag", ros2::Distro::kHumble, mcap::Compression::kZstd},
-                                   {"jazzy_bag", ros2::Distro::kJazzy, mcap::Compression::kLz4},
-                                   {"plain.mcap", ros2::Distro::kJazzy, mcap::Compression::kNone},
-                                   {"zstd.mcap", ros2::Distro::kJazzy, mcap::Compression::kZstd}};
+  const auto kMcap = bag2::Storage::kMcap, kSqlite = bag2::Storage::kSqlite3;
+  const std::vector<Case> cases = {
+      {"humble_bag", ros2::Distro::kHumble, mcap::Compression::kZstd, kMcap},
+      {"jazzy_bag", ros2::Distro::kJazzy, mcap::Compression::kLz4, kMcap},
+      {"plain.mcap", ros2::Distro::kJazzy, mcap::Compression::kNone, kMcap},
+      {"zstd.mcap", ros2::Distro::kJazzy, mcap::Compression::kZstd, kMcap},
+      {"humble_db3_bag", ros2::Distro::kHumble, mcap::Compression::kNone, kSqlite},
+      {"jazzy_db3_bag", ros2::Distro::kJazzy, mcap::Compression::kNone, kSqlite},
+      {"bare.db3", ros2::Distro::kJazzy, mcap::Compression::kNone, kMcap}};
   for (const Case& c : cases) {
     const std::string path = (kWork / c.path).string();
-    bag2::exportBag(rec, names(), path, {}, {c.distro, c.compression});
+    bag2::exportBag(rec, names(), path, {}, {c.distro, c.compression, c.storage});
     EXPECT_TRUE(bag2::isRos2Bag(path));
     expectSame(rec, bag2::importBag(path, {}), c.path);
   }
@@ -185,6 +191,114 @@ TEST_F(Ros2Bag, McapCoreReadsWhatProprioWritesAndTheReverse) {
   expectSame(rec, bag2::importBag(theirs, {}), "@mcap/core's file");
 }
 
+// A sample as the JointState an export writes, stamped `offset_ns` + t.
+bag::JointStateMessage jointStateOf(const Sample& s, long long offset_ns) {
+  bag::JointStateMessage m;
+  m.ns = std::llround(s.t * 1e9) + offset_ns;
+  m.name = names();
+  for (int k = 0; k < 7; ++k) {
+    m.position.push_back(s.q[k]);
+    m.velocity.push_back(s.dq[k]);
+    m.effort.push_back(s.tau[k]);
+  }
+  return m;
+}
+
+std::string hexOf(const std::string& bytes) {
+  std::string hex;
+  char b[3];
+  for (unsigned char c : bytes) {
+    std::snprintf(b, sizeof b, "%02x", c);
+    hex += b;
+  }
+  return hex;
+}
+
+int python(const std::string& args, std::string& out) {
+  const std::string cmd = std::string("/usr/bin/python3 ") + PROPRIO_SOURCE_DIR +
+                          "/tests/ros2/db3_check.py " + args + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  char buf[4096];
+  while (p && std::fgets(buf, sizeof buf, p)) out += buf;
+  const int status = p ? ::pclose(p) : -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// The .db3 storage read by Python's sqlite3 with rosbag2's tables (tests/ros2/db3_check.py):
+// Humble's schema 3 and Jazzy's 4 column by column, every message there in time order with
+// the bytes of ROS 2's CDR; and a bag it writes with rosbag2's CREATE statements (rows not in
+// time order) imports to the same samples.
+TEST_F(Ros2Bag, SqliteStorageIsRosbag2sBothWays) {
+  const Recording& rec = recording();
+  for (const auto& [distro, version] :
+       {std::pair{ros2::Distro::kHumble, 3}, std::pair{ros2::Distro::kJazzy, 4}}) {
+    const std::string file = (kWork / ("v" + std::to_string(version) + ".db3")).string();
+    bag2::exportBag(rec, names(), file, {}, {distro, mcap::Compression::kNone});
+    const std::string json_file = file + ".json";
+    std::string out;
+    ASSERT_EQ(python("inspect " + file + " " + json_file, out), 0) << out;
+    const nlohmann::json j = nlohmann::json::parse(slurp(json_file));
+    EXPECT_EQ(j["integrity"], "ok");
+    EXPECT_EQ(j["schema"][0][0], version);
+    std::vector<std::string> topic_columns = {"id", "name", "type", "serialization_format",
+                                              "offered_qos_profiles"};
+    if (version == 4) topic_columns.push_back("type_description_hash");
+    EXPECT_EQ(j["columns"]["topics"].get<std::vector<std::string>>(), topic_columns);
+    EXPECT_EQ(j["columns"]["messages"].get<std::vector<std::string>>(),
+              (std::vector<std::string>{"id", "topic_id", "timestamp", "data"}));
+    EXPECT_EQ(j["definitions"].is_null(), version == 3);
+    if (version == 4) {
+      bool joint_state = false;
+      for (const auto& d : j["definitions"])
+        joint_state = joint_state ||
+                      (d[0] == "sensor_msgs/msg/JointState" && d[1] == "ros2msg" &&
+                       d[2].get<std::string>().find("MSG: std_msgs/Header") != std::string::npos);
+      EXPECT_TRUE(joint_state);
+    }
+    EXPECT_EQ(j["metadata"][0][0], version == 3 ? 5 : 9);
+    const auto& js = j["messages"]["/joint_states"];
+    EXPECT_EQ(js["count"], rec.samples.size());
+    EXPECT_TRUE(js["ascending"].get<bool>());
+    const bag::JointStateMessage first = jointStateOf(rec.samples[0], 1000000000LL);
+    EXPECT_EQ(js["first_hex"], hexOf(bag2::serializeJointState(first)));
+    EXPECT_EQ(js["first_timestamp"], first.ns);
+  }
+  // Theirs: every sample's JointState, written by Python in reverse row order.
+  nlohmann::json spec = {
+      {"topics", {{{"name", "/joint_states"}, {"type", "sensor_msgs/msg/JointState"}}}},
+      {"messages", nlohmann::json::array()}};
+  for (const Sample& s : rec.samples) {
+    const bag::JointStateMessage m = jointStateOf(s, 5000000000LL);
+    const std::string hex = hexOf(bag2::serializeJointState(m));
+    spec["messages"].push_back({{"topic", "/joint_states"}, {"timestamp", m.ns}, {"hex", hex}});
+  }
+  const std::string spec_file = (kWork / "theirs.json").string();
+  std::ofstream(spec_file) << spec.dump();
+  for (int version : {3, 4}) {
+    const std::string theirs = (kWork / ("theirs_v" + std::to_string(version) + ".db3")).string();
+    std::string out;
+    ASSERT_EQ(python("write " + spec_file + " " + theirs + " " + std::to_string(version), out), 0)
+        << out;
+    const Recording got = bag2::importBag(theirs, {});
+    ASSERT_EQ(got.samples.size(), rec.samples.size());
+    for (size_t i = 0; i < rec.samples.size(); ++i) {
+      ASSERT_NEAR(got.samples[i].t, rec.samples[i].t - rec.samples[0].t, 1e-9) << i;
+      ASSERT_EQ(got.samples[i].q, rec.samples[i].q) << i;
+      ASSERT_EQ(got.samples[i].tau, rec.samples[i].tau) << i;
+      ASSERT_EQ(got.samples[i].dq, rec.samples[i].dq) << i;
+    }
+  }
+  // Not a database, or one without rosbag2's tables: an error naming the file.
+  const std::string junk = (kWork / "junk.db3").string();
+  std::ofstream(junk) << "this is not SQLite";
+  EXPECT_THROW(bag2::importBag(junk, {}), Error);
+  try {
+    bag2::importBag(junk, {});
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(junk), std::string::npos) << e.what();
+  }
+}
+
 // Every byte of a bag changed in turn: an error naming the file, or (where the byte is in a
 // part the reader does not need, such as the summary) the same recording. Never a crash, a
 // hang or different samples. Truncations fail naming the file.
@@ -227,6 +341,37 @@ TEST_F(Ros2Bag, CorruptedBagsAreRefusedNamingTheFile) {
 }
 
 // Names ROS would refuse are refused before anything is written, for either format.
+// A changed byte of a .db3 file: SQLite refuses a broken structure and the CDR check a broken
+// length, each naming the file; a changed value inside a message cannot be detected (the format
+// has no checksum) and is read as it stands. Never a crash or a hang.
+TEST_F(Ros2Bag, CorruptedSqliteBagsNeverCrash) {
+  Recording small = recording();
+  small.samples.resize(120);
+  small.traj.resize(120);
+  const std::string good = (kWork / "good.db3").string();
+  bag2::exportBag(small, names(), good, {}, {});
+  const std::string bytes = slurp(good);
+  const std::string bad = (kWork / "bad.db3").string();
+  const char* sweep = std::getenv("PROPRIO_BAG_SWEEP_STEP");
+  const size_t step = 7 * (sweep ? std::max(1, std::atoi(sweep)) : 1);
+  size_t errors = 0, read = 0;
+  for (size_t i = 0; i < bytes.size(); i += step) {
+    std::string b = bytes;
+    b[i] = static_cast<char>(b[i] ^ 0x5a);
+    fs::remove(bad);
+    std::ofstream(bad, std::ios::binary) << b;
+    try {
+      bag2::importBag(bad, {});
+      ++read;
+    } catch (const Error& e) {
+      ASSERT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+      ++errors;
+    }
+  }
+  EXPECT_GT(errors, 0u);
+  EXPECT_GT(read, 0u);
+}
+
 TEST_F(Ros2Bag, ExportRefusesTopicAndJointNamesRosWouldNot) {
   const std::string out = (kWork / "names.mcap").string();
   auto expectError = [&](const bag::ExportOptions& o, const std::string& says) {
@@ -275,7 +420,10 @@ TEST_F(Ros2Bag, BadMetadataIsRefusedNamingTheLine) {
   };
   std::string sqlite = meta;
   sqlite.replace(sqlite.find("storage_identifier: mcap"), 24, "storage_identifier: sqlite3");
-  expectError(sqlite, "metadata.yaml:3:23: the bag is stored in SQLite (.db3)");
+  expectError(sqlite, "meta_bad_0.mcap is not a .db3 file, as storage_identifier sqlite3 says");
+  std::string other = meta;
+  other.replace(other.find("storage_identifier: mcap"), 24, "storage_identifier: tape");
+  expectError(other, "metadata.yaml:3:23: storage_identifier 'tape' is not mcap or sqlite3");
   std::string missing = meta;
   missing.replace(missing.find("    - meta_bad_0.mcap"), 21, "    - nowhere_0.mcap");
   expectError(missing, "nowhere_0.mcap does not exist");

@@ -34,10 +34,10 @@ void addImportBag(CLI::App& app, Commands& commands) {
   auto ibag = std::make_shared<ImportBagArgs>();
   auto* c_ibag = app.add_subcommand(
       "import-bag",
-      "Convert a ROS 1 bag (.bag) or ROS 2 bag (a rosbag2 directory with MCAP storage, or a "
-      ".mcap file) of sensor_msgs/JointState (position, velocity, effort = joint torque) into "
+      "Convert a ROS 1 bag (.bag) or ROS 2 bag (a rosbag2 directory, a .mcap or a .db3 file) "
+      "of sensor_msgs/JointState (position, velocity, effort = joint torque) into "
       "a recording" PROPRIO_BAG_NOTE);
-  c_ibag->add_option("bag", ibag->bag, "The .bag file, ROS 2 bag directory or .mcap file")
+  c_ibag->add_option("bag", ibag->bag, "The .bag file, ROS 2 bag directory, .mcap or .db3 file")
       ->required();
   c_ibag->add_option("--out", ibag->out, "Recording directory to write")->required();
   c_ibag->add_option("--joint-states", ibag->joint_states_topic,
@@ -62,9 +62,10 @@ void addExportBag(CLI::App& app, Commands& commands) {
       "export-bag",
       "Write a recording as a bag of sensor_msgs/JointState (+ external torque) messages: a "
       "ROS 1 bag for rosbag play (--out *.bag) or a ROS 2 bag for ros2 bag play (--out DIR, "
-      "a new rosbag2 directory with MCAP storage; or *.mcap)" PROPRIO_BAG_NOTE);
+      "a new rosbag2 directory; or *.mcap, *.db3)" PROPRIO_BAG_NOTE);
   c_ebag->add_option("data", ebag->data, "Recording directory")->required();
-  c_ebag->add_option("--out", ebag->out, "The .bag file, new ROS 2 bag directory or .mcap file")
+  c_ebag
+      ->add_option("--out", ebag->out, "The .bag file, new ROS 2 bag directory, .mcap or .db3 file")
       ->required();
   c_ebag
       ->add_option("--distro", ebag->distro,

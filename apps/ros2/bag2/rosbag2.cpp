@@ -9,6 +9,7 @@
 #include <map>
 #include <sstream>
 
+#include "db3.h"
 #include "dds_util.h"
 #include "proprio/atomic_file.h"
 #include "proprio/error.h"
@@ -178,29 +179,38 @@ class Ros2Sink : public bag::MessageSink {
   }
 };
 
-// The offered QoS rosbag2 records for a topic: reliable, volatile, keep last 10, the rest at
-// its default (infinite durations), as version 5 (a YAML string of ints) or 9 (a YAML list of
-// names).
-std::string qosYaml(ros2::Distro d, const std::string& indent) {
-  const std::string inf = "sec: 9223372036\n" + indent + "    nsec: 854775807";
-  if (d == ros2::Distro::kHumble) {
-    std::string s =
-        "- history: 1\\n  depth: 10\\n  reliability: 1\\n  durability: 2\\n"
-        "  deadline:\\n    sec: 9223372036\\n    nsec: 854775807\\n"
-        "  lifespan:\\n    sec: 9223372036\\n    nsec: 854775807\\n"
-        "  liveliness: 1\\n  liveliness_lease_duration:\\n    sec: 9223372036\\n"
-        "    nsec: 854775807\\n  avoid_ros_namespace_conventions: false";
-    return "\"" + s + "\"";
-  }
-  return "\n" + indent + "- history: keep_last\n" + indent + "  depth: 10\n" + indent +
-         "  reliability: reliable\n" + indent + "  durability: volatile\n" + indent +
-         "  deadline:\n" + indent + "    " + inf + "\n" + indent + "  lifespan:\n" + indent +
-         "    " + inf + "\n" + indent + "  liveliness: automatic\n" + indent +
-         "  liveliness_lease_duration:\n" + indent + "    " + inf + "\n" + indent +
-         "  avoid_ros_namespace_conventions: false";
+// The offered QoS rosbag2 records for a topic (reliable, volatile, keep last 10, the rest at
+// its default: infinite durations) as a YAML list: of ints in version 5 (Humble), of names in 9.
+std::string qosText(ros2::Distro d) {
+  const bool humble = d == ros2::Distro::kHumble;
+  const std::string inf = "\n    sec: 9223372036\n    nsec: 854775807";
+  return std::string("- history: ") + (humble ? "1" : "keep_last") + "\n  depth: 10\n" +
+         "  reliability: " + (humble ? "1" : "reliable") +
+         "\n  durability: " + (humble ? "2" : "volatile") + "\n  deadline:" + inf +
+         "\n  lifespan:" + inf + "\n  liveliness: " + (humble ? "1" : "automatic") +
+         "\n  liveliness_lease_duration:" + inf + "\n  avoid_ros_namespace_conventions: false";
 }
 
-std::string metadataYaml(const Ros2Sink& sink, const std::string& file, ros2::Distro d) {
+// The same in metadata.yaml: a quoted string in version 5, the list itself in 9.
+std::string qosYaml(ros2::Distro d, const std::string& indent) {
+  const std::string text = qosText(d);
+  if (d == ros2::Distro::kHumble) {
+    std::string q = "\"";
+    for (const char c : text) q += c == '\n' ? std::string("\\n") : std::string(1, c);
+    return q + "\"";
+  }
+  std::string out;
+  size_t k = 0;
+  while (k < text.size()) {
+    const size_t e = std::min(text.find('\n', k), text.size());
+    out += "\n" + indent + text.substr(k, e - k);
+    k = e + 1;
+  }
+  return out;
+}
+
+std::string metadataYaml(const Ros2Sink& sink, const std::string& file, ros2::Distro d,
+                         const char* storage) {
   std::uint64_t start = 0, end = 0;
   if (!sink.messages.empty()) {
     start = sink.messages.front().log_time;
@@ -214,7 +224,7 @@ std::string metadataYaml(const Ros2Sink& sink, const std::string& file, ros2::Di
   std::ostringstream y;
   y << "rosbag2_bagfile_information:\n"
     << "  version: " << (humble ? 5 : 9) << "\n"
-    << "  storage_identifier: mcap\n"
+    << "  storage_identifier: " << storage << "\n"
     << "  duration:\n    nanoseconds: " << duration << "\n"
     << "  starting_time:\n    nanoseconds_since_epoch: " << start << "\n"
     << "  message_count: " << sink.messages.size() << "\n"
@@ -257,13 +267,10 @@ std::vector<std::string> storageFiles(const std::string& dir) {
   if (!info || !info.IsMap()) throw Error(meta + ": no rosbag2_bagfile_information map");
   const YAML::Node storage = info["storage_identifier"];
   const std::string id = storage && storage.IsScalar() ? storage.Scalar() : "";
-  if (id == "sqlite3")
-    throw Error(where(storage) +
-                ": the bag is stored in SQLite (.db3), which this proprio "
-                "does not read; convert it with `ros2 bag convert` to mcap");
-  if (id != "mcap")
+  if (id != "mcap" && id != "sqlite3")
     throw Error((storage ? where(storage) : meta) + ": storage_identifier '" + id +
-                "' is not mcap");
+                "' is not mcap or sqlite3");
+  const std::string want = id == "mcap" ? ".mcap" : ".db3";
   const YAML::Node files = info["relative_file_paths"];
   if (!files || !files.IsSequence() || files.size() == 0)
     throw Error(meta + ": relative_file_paths names no storage file");
@@ -273,6 +280,9 @@ std::vector<std::string> storageFiles(const std::string& dir) {
     const fs::path p = fs::path(dir) / f.Scalar();
     if (!fs::is_regular_file(p))
       throw Error(where(f) + ": storage file " + p.string() + " does not exist");
+    if (p.extension() != want)
+      throw Error(where(f) + ": storage file " + p.string() + " is not a " + want +
+                  " file, as storage_identifier " + id + " says");
     out.push_back(p.string());
   }
   const YAML::Node compression = info["compression_format"];
@@ -312,9 +322,16 @@ JointStateMessage deserializeJointState(const std::string& cdr, const std::strin
   return out;
 }
 
+Storage parseStorage(const std::string& s) {
+  if (s == "mcap") return Storage::kMcap;
+  if (s == "sqlite3") return Storage::kSqlite3;
+  throw Error("storage '" + s + "' is not mcap or sqlite3");
+}
+
 bool isRos2Bag(const std::string& path) {
+  const fs::path ext = fs::path(path).extension();
   return (fs::is_directory(path) && fs::exists(fs::path(path) / "metadata.yaml")) ||
-         fs::path(path).extension() == ".mcap";
+         ext == ".mcap" || ext == ".db3";
 }
 
 Recording importBag(const std::string& path, const bag::ImportOptions& options,
@@ -324,12 +341,21 @@ Recording importBag(const std::string& path, const bag::ImportOptions& options,
       fs::is_directory(path) ? storageFiles(path) : std::vector<std::string>{path};
   std::vector<std::pair<std::string, mcap::Contents>> contents;
   for (const std::string& f : files) {
-    if (fs::path(f).extension() != ".mcap")
-      throw Error(f + ": not an MCAP file (this proprio reads the mcap storage only)");
-    contents.emplace_back(f, mcap::read(readFile(f), f));
+    const fs::path ext = fs::path(f).extension();
+    if (ext == ".mcap")
+      contents.emplace_back(f, mcap::read(readFile(f), f));
+    else if (ext == ".db3")
+      contents.emplace_back(f, db3::read(f));
+    else
+      throw Error(f + ": neither an MCAP (.mcap) nor an SQLite (.db3) storage file");
   }
   Ros2Source source(std::move(contents));
-  return bag::recordingFromMessages(source, path, options, progress);
+  try {
+    return bag::recordingFromMessages(source, path, options, progress);
+  } catch (const Error& e) {  // every error names the bag (e.g. the robot its metadata names)
+    if (std::string(e.what()).find(path) == std::string::npos) throw Error(path + ": " + e.what());
+    throw;
+  }
 }
 
 void exportBag(const Recording& rec, const std::vector<std::string>& model_joint_names,
@@ -337,14 +363,36 @@ void exportBag(const Recording& rec, const std::vector<std::string>& model_joint
                const WriteOptions& write) {
   Ros2Sink sink;
   bag::messagesFromRecording(rec, model_joint_names, options, sink);
-  const std::string bytes =
-      mcap::write(sink.schemas, sink.channels, sink.messages, write.compression);
-  if (fs::path(path).extension() == ".mcap") {
-    writeFileAtomically(path, bytes);
+  const fs::path ext = fs::path(path).extension();
+  const bool sqlite = ext == ".db3" || (ext != ".mcap" && write.storage == Storage::kSqlite3);
+  // One storage file at `file`: MCAP bytes through an atomic write, or a new SQLite database.
+  auto store = [&](const fs::path& file, const std::string& metadata) {
+    if (!sqlite) {
+      writeFileAtomically(file.string(), mcap::write(sink.schemas, sink.channels, sink.messages,
+                                                     write.compression));
+      return;
+    }
+    std::vector<std::string> qos(sink.channels.size(), qosText(write.distro));
+    db3::write(file.string(), sink.schemas, sink.channels, sink.messages, qos, write.distro,
+               metadata);
+  };
+  if (ext == ".mcap" || ext == ".db3") {
+    // A bare file: a database is written beside it and renamed into place.
+    const fs::path target = fs::absolute(path).lexically_normal();
+    const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp");
+    fs::remove(tmp);
+    try {
+      store(sqlite ? tmp : target, metadataYaml(sink, target.filename().string(), write.distro,
+                                                sqlite ? "sqlite3" : "mcap"));
+      if (sqlite) fs::rename(tmp, target);
+    } catch (...) {
+      fs::remove(tmp);
+      throw;
+    }
     return;
   }
-  // A bag directory, as ros2 bag record makes one: <dir>/<dir>_0.mcap and metadata.yaml. It
-  // is written whole beside its place, then renamed there.
+  // A bag directory, as ros2 bag record makes one: <dir>/<dir>_0.mcap (or .db3) and
+  // metadata.yaml. It is written whole beside its place, then renamed there.
   if (fs::exists(path))
     throw Error(path + ": exists already (a ROS 2 bag is a new directory; or give a .mcap file)");
   const fs::path target = fs::absolute(path).lexically_normal();
@@ -353,9 +401,11 @@ void exportBag(const Recording& rec, const std::vector<std::string>& model_joint
   fs::remove_all(tmp);
   try {
     fs::create_directories(tmp);
-    const std::string file = stem + "_0.mcap";
-    writeFileAtomically((tmp / file).string(), bytes);
-    writeFileAtomically((tmp / "metadata.yaml").string(), metadataYaml(sink, file, write.distro));
+    const std::string file = stem + (sqlite ? "_0.db3" : "_0.mcap");
+    const std::string metadata =
+        metadataYaml(sink, file, write.distro, sqlite ? "sqlite3" : "mcap");
+    store(tmp / file, metadata);
+    writeFileAtomically((tmp / "metadata.yaml").string(), metadata);
     fs::rename(tmp, target);
   } catch (const fs::filesystem_error& e) {
     fs::remove_all(tmp);
