@@ -132,16 +132,16 @@ void write(const std::string& path, const std::vector<mcap::Schema>& schemas,
     bind(s.get());
     if (sqlite3_step(s.get()) != SQLITE_DONE) fail(db.get(), path, "writing");
   };
-  auto bindText = [](sqlite3_stmt* s, int i, const std::string& v) {
+  auto bind_text = [](sqlite3_stmt* s, int i, const std::string& v) {
     sqlite3_bind_text(s, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
   };
   run("INSERT INTO schema (schema_version, ros_distro) VALUES (?, ?)", [&](sqlite3_stmt* s) {
     sqlite3_bind_int(s, 1, jazzy ? 4 : 3);
-    bindText(s, 2, jazzy ? "jazzy" : "humble");
+    bind_text(s, 2, jazzy ? "jazzy" : "humble");
   });
   run("INSERT INTO metadata (metadata_version, metadata) VALUES (?, ?)", [&](sqlite3_stmt* s) {
     sqlite3_bind_int(s, 1, jazzy ? 9 : 5);
-    bindText(s, 2, metadata);
+    bind_text(s, 2, metadata);
   });
   std::map<std::uint16_t, const mcap::Schema*> schema;
   for (const auto& sc : schemas) schema[sc.id] = &sc;
@@ -154,10 +154,10 @@ void write(const std::string& path, const std::vector<mcap::Schema>& schemas,
                    : ") VALUES (?, ?, ?, ?, ?)"),
         [&](sqlite3_stmt* s) {
           sqlite3_bind_int(s, 1, c.id);
-          bindText(s, 2, c.topic);
-          bindText(s, 3, type);
-          bindText(s, 4, c.message_encoding);
-          bindText(s, 5, offered_qos.at(k));
+          bind_text(s, 2, c.topic);
+          bind_text(s, 3, type);
+          bind_text(s, 4, c.message_encoding);
+          bind_text(s, 5, offered_qos.at(k));
         });
   }
   if (jazzy)
@@ -165,9 +165,9 @@ void write(const std::string& path, const std::vector<mcap::Schema>& schemas,
       run("INSERT INTO message_definitions (topic_type, encoding, encoded_message_definition, "
           "type_description_hash) VALUES (?, ?, ?, '')",
           [&](sqlite3_stmt* s) {
-            bindText(s, 1, sc.name);
-            bindText(s, 2, sc.encoding);
-            bindText(s, 3, sc.data);
+            bind_text(s, 1, sc.name);
+            bind_text(s, 2, sc.encoding);
+            bind_text(s, 3, sc.data);
           });
   Stmt ins =
       prepare(db.get(), path, "INSERT INTO messages (timestamp, topic_id, data) VALUES (?, ?, ?)");
