@@ -16,6 +16,7 @@
 #include "proprio/error.h"
 #include "proprio/simulator.h"
 #include "rosbag2.h"
+#include "tools.h"
 
 namespace proprio {
 namespace {
@@ -60,13 +61,7 @@ void expectSame(const Recording& a, const Recording& b, const std::string& what)
 }
 
 int run(const std::string& args, std::string& out) {
-  const std::string cmd = std::string(PROPRIO_NODEJS) + " " + PROPRIO_SOURCE_DIR +
-                          "/tests/ros2/js/mcap.mjs " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  char buf[4096];
-  while (p && std::fgets(buf, sizeof buf, p)) out += buf;
-  const int status = p ? ::pclose(p) : -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return ros2test::runNode("mcap.mjs", args, out);
 }
 
 std::string slurp(const fs::path& p) {
@@ -204,24 +199,12 @@ bag::JointStateMessage jointStateOf(const Sample& s, long long offset_ns) {
   return m;
 }
 
-std::string hexOf(const std::string& bytes) {
-  std::string hex;
-  char b[3];
-  for (unsigned char c : bytes) {
-    std::snprintf(b, sizeof b, "%02x", c);
-    hex += b;
-  }
-  return hex;
-}
+using ros2test::toHex;
 
 int python(const std::string& args, std::string& out) {
-  const std::string cmd = std::string("/usr/bin/python3 ") + PROPRIO_SOURCE_DIR +
-                          "/tests/ros2/db3_check.py " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  char buf[4096];
-  while (p && std::fgets(buf, sizeof buf, p)) out += buf;
-  const int status = p ? ::pclose(p) : -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return ros2test::runCommand(
+      std::string("/usr/bin/python3 ") + PROPRIO_SOURCE_DIR + "/tests/ros2/db3_check.py " + args,
+      out);
 }
 
 // The .db3 storage read by Python's sqlite3 with rosbag2's tables (tests/ros2/db3_check.py):
@@ -260,7 +243,7 @@ TEST_F(Ros2Bag, SqliteStorageIsRosbag2sBothWays) {
     EXPECT_EQ(js["count"], rec.samples.size());
     EXPECT_TRUE(js["ascending"].get<bool>());
     const bag::JointStateMessage first = jointStateOf(rec.samples[0], 1000000000LL);
-    EXPECT_EQ(js["first_hex"], hexOf(bag2::serializeJointState(first)));
+    EXPECT_EQ(js["first_hex"], toHex(bag2::serializeJointState(first)));
     EXPECT_EQ(js["first_timestamp"], first.ns);
   }
   // Theirs: every sample's JointState, written by Python in reverse row order.
@@ -269,7 +252,7 @@ TEST_F(Ros2Bag, SqliteStorageIsRosbag2sBothWays) {
       {"messages", nlohmann::json::array()}};
   for (const Sample& s : rec.samples) {
     const bag::JointStateMessage m = jointStateOf(s, 5000000000LL);
-    const std::string hex = hexOf(bag2::serializeJointState(m));
+    const std::string hex = toHex(bag2::serializeJointState(m));
     spec["messages"].push_back({{"topic", "/joint_states"}, {"timestamp", m.ns}, {"hex", hex}});
   }
   const std::string spec_file = (kWork / "theirs.json").string();

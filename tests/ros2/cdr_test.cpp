@@ -20,6 +20,7 @@
 
 #include "proprio_ros2_jazzy_types.h"
 #include "proprio_ros2_types.h"
+#include "tools.h"
 
 namespace {
 
@@ -27,37 +28,16 @@ namespace fs = std::filesystem;
 using Bytes = std::vector<unsigned char>;
 
 const std::string kSource = PROPRIO_SOURCE_DIR;
-const std::string kCheck = kSource + "/tests/ros2/js/check.mjs";
 const std::string kRoots =
     kSource + "/apps/ros2/interfaces proprio_msgs=" + kSource + "/apps/ros/msg";
 const std::string kJazzyRoots = kSource + "/apps/ros2/interfaces/jazzy";
 
-Bytes fromHex(const std::string& h) {
-  Bytes b(h.size() / 2);
-  for (size_t i = 0; i < b.size(); ++i)
-    b[i] = static_cast<unsigned char>(std::stoi(h.substr(2 * i, 2), nullptr, 16));
-  return b;
-}
-
-std::string toHex(const Bytes& b) {
-  std::string s;
-  char x[3];
-  for (unsigned char c : b) {
-    std::snprintf(x, sizeof x, "%02x", c);
-    s += x;
-  }
-  return s;
-}
+using proprio::ros2test::fromHex;
+using proprio::ros2test::toHex;
 
 // Runs check.mjs; returns its exit code, its output in `out`.
 int node(const std::string& args, std::string& out) {
-  const std::string cmd = std::string(PROPRIO_NODEJS) + " " + kCheck + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) return -1;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
-  const int status = ::pclose(p);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return proprio::ros2test::runNode("check.mjs", args, out);
 }
 
 // XCDR1 little endian: the encapsulation header rmw_cyclonedds and Cyclone write.

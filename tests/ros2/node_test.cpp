@@ -25,6 +25,7 @@
 #include "proprio/simulator.h"
 #include "support/helpers.h"
 #include "test_franka_types.h"
+#include "tools.h"
 
 namespace proprio {
 namespace {
@@ -113,12 +114,7 @@ nlohmann::json caseOf(const std::vector<unsigned char>& wire, const dds_topic_de
   dds_istream_t is;
   dds_istream_init(&is, static_cast<uint32_t>(payload.size()), payload.data(), CDR_ENC_VERSION_1);
   dds_stream_read(&is, reinterpret_cast<char*>(&m), type.m_ops);
-  std::string hex;
-  char b[3];
-  for (unsigned char c : wire) {
-    std::snprintf(b, sizeof b, "%02x", c);
-    hex += b;
-  }
+  const std::string hex = ros2test::toHex(wire);
   nlohmann::json out = {{"type", ros_type}, {"hex", hex}, {"values", valuesOf(m)}};
   dds_stream_free_sample(&m, type.m_ops);
   return out;
@@ -205,15 +201,14 @@ TEST_F(Ros2Node, EventsMatchTheLibraryOverDds) {
         w, proprio_msgs_msg_dds__CollisionEvent__desc, "proprio_msgs/CollisionEvent"));
   const std::string file = kWork + "/wire.json";
   std::ofstream(file) << cases.dump();
-  const std::string cmd = std::string(PROPRIO_NODEJS) + " " + PROPRIO_SOURCE_DIR +
-                          "/tests/ros2/js/check.mjs read " + file + " " + PROPRIO_SOURCE_DIR +
-                          "/apps/ros2/interfaces proprio_msgs=" + PROPRIO_SOURCE_DIR +
-                          "/apps/ros/msg > " + kWork + "/check.log 2>&1";
-  const int rc = std::system(cmd.c_str());
-  std::stringstream check;
-  check << std::ifstream(kWork + "/check.log").rdbuf();
-  EXPECT_EQ(rc, 0) << check.str();
-  EXPECT_NE(check.str().find(" messages agree with foxglove"), std::string::npos) << check.str();
+  std::string check;
+  EXPECT_EQ(ros2test::runNode("check.mjs",
+                              "read " + file + " " + PROPRIO_SOURCE_DIR + "/apps/ros2/interfaces " +
+                                  "proprio_msgs=" + PROPRIO_SOURCE_DIR + "/apps/ros/msg",
+                              check),
+            0)
+      << check;
+  EXPECT_NE(check.find(" messages agree with foxglove"), std::string::npos) << check;
 
   // Every state is timed by the node and by the client (figures: bench/bench_ros2.cpp).
   EXPECT_EQ(client.inNodeUs().size(), x.states);
@@ -249,15 +244,7 @@ TEST_F(Ros2Node, ShowsItselfToTheRos2GraphAsRmwCycloneddsDoes) {
   std::string ns, name;
   std::set<std::string> reader_gids, writer_gids;
   std::string participant_gid;
-  auto hex = [](const uint8_t* p, size_t n) {
-    std::string s;
-    char b[3];
-    for (size_t i = 0; i < n; ++i) {
-      std::snprintf(b, sizeof b, "%02x", p[i]);
-      s += b;
-    }
-    return s;
-  };
+  auto hex = [](const uint8_t* p, size_t n) { return ros2test::toHex(p, n); };
   const auto end = Clock::now() + std::chrono::seconds(60);
   while (name.empty() && Clock::now() < end) {
     void* s[8] = {nullptr};
