@@ -65,7 +65,7 @@ target_compile_definitions(proprio_core PRIVATE
 
 proprio_library(localization localization/paper_localizer.cpp localization/surface_search.cpp
                 localization/surface_fit.cpp localization/surface_localizer.cpp localization/options.cpp
-                localization/contact_tracker.cpp
+                localization/contact_tracker.cpp localization/several_contacts.cpp
                 live/event_localizer.cpp)
 target_link_libraries(proprio_localization PUBLIC proprio_core PRIVATE mujoco::mujoco ${PROPRIO_NLOPT})
 
@@ -94,6 +94,7 @@ proprio_library(train
   calibration/calibration_fit.cpp
   eval/detection_eval.cpp
   eval/localization_eval.cpp
+  eval/several_eval.cpp
   eval/stats.cpp
   report/report.cpp
   report/events_file.cpp

@@ -50,7 +50,7 @@ add_dependencies(test_cli proprio)
 proprio_add_test(test_sim sim/simulator_test.cpp sim/options_test.cpp sim/validate_test.cpp)
 target_link_libraries(test_sim PRIVATE mujoco::mujoco)
 proprio_add_test(test_localization localization/localization_test.cpp localization/options_test.cpp
-                 localization/contact_tracker_test.cpp
+                 localization/contact_tracker_test.cpp localization/several_contacts_test.cpp
                  localization/rise_test.cpp)
 target_link_libraries(test_localization PRIVATE mujoco::mujoco)
 proprio_add_test(test_learn learn/learning_test.cpp learn/learned_test.cpp)

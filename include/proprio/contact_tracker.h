@@ -101,6 +101,31 @@ class ContactTracker {
   /// @return the estimate; valid false before the first block is scored
   ContactEstimate estimate(const JointVector& q, const JointVector& tau);
 
+  /// A contact already known, by its link and its point in the link's frame: from the next
+  /// sample on, its torques (any force at that point) are projected out of every block, so that
+  /// the tracker fits a further contact with both forces free (several_contacts.h); the samples
+  /// before are scored as they were. Allocation- and exception-free; start() keeps it.
+  /// @param link 1..n, or 0 to forget the known contact
+  /// @param point_link the point in link's frame, m
+  /// @return false, nothing changed, when link is out of range or the point not finite
+  bool setKnownContact(int link, const Eigen::Vector3d& point_link);
+
+  /// One block as scored: the least χ² over the grid after it (cumulative from start()), its
+  /// degrees of freedom (independent samples × the residual's dimension per sample) and its
+  /// whitened torques' energy in the same units (Σ‖τ̃‖² in independent samples).
+  struct BlockRecord {
+    double cost_min = 0.0;
+    double dof = 0.0;
+    double energy = 0.0;
+  };
+  /// The first blocks after start() are kept for several_contacts.h (at 40 ms blocks, 164 s).
+  static constexpr size_t kHistoryBlocks = 4096;
+  /// @return how many blocks history() holds
+  size_t historySize() const;
+  /// @param i a block, 0 .. historySize() − 1
+  /// @return that block's record
+  BlockRecord history(size_t i) const;
+
   /// @return the number of blocks scored into the posterior
   int blocks() const;
   /// @return the number of candidate points

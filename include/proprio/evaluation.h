@@ -16,6 +16,7 @@
 #include "proprio/recording.h"
 #include "proprio/rise.h"
 #include "proprio/robot_model.h"
+#include "proprio/several_contacts.h"
 
 namespace proprio {
 
@@ -204,6 +205,30 @@ struct LocalizationRun {
   /// 1 soft; its accuracy and balanced accuracy (NaN without any).
   std::array<std::array<int, 2>, 2> rise_confusion{};
   double rise_hardness_accuracy = 0.0, rise_hardness_balanced = 0.0;
+  /// Several contacts (track method) against the several-contacts labels. `several_truth`:
+  /// events during which two labelled contacts are held together, each one's own J(p)ᵀF at
+  /// least kObservableRatio × a threshold on some joint then (observable); of them, those
+  /// reported with two contacts, and right: both links right and reported separable where the
+  /// labelled contacts are separable (separableContacts at their points, 0.1 s into their
+  /// overlap), reported not separable where they are not; `several_truth_separable` counts the
+  /// separable ones (of several_truth, reported or not). `single_truth`: events with one labelled
+  /// contact throughout, and those reported as several.
+  int several_truth = 0, several_reported = 0, several_links_right = 0;
+  /// Of those reported as two, how many have the first contact's (the earlier one's) link right,
+  /// and the second's.
+  int several_first_right = 0, several_second_right = 0;
+  int several_truth_separable = 0;
+  int single_truth = 0, single_reported_several = 0;
+  /// Per true link k (index k), the squared error of each reported contact's point at its
+  /// t_peak against the labelled contact of its id there, m², and their RMSE, cm.
+  std::vector<std::vector<double>> contact_point_err2_by_link;
+  std::vector<double> rmse_contact_point_cm_by_link;
+  /// several_reported / several_truth, several_links_right / several_truth,
+  /// single_reported_several / single_truth (NaN without any).
+  double several_reported_fraction = 0.0, several_links_accuracy = 0.0;
+  double several_false_flag_rate = 0.0;
+  /// What the test of one contact against two saw per estimate (track method).
+  std::vector<SeveralContactsTest> several_tests;
 };
 
 /// The figures of a run (rmse_*, link_accuracy, medians, timing) from its counts and raw values.
@@ -319,12 +344,14 @@ LocalizationRun scoreEstimates(const RobotModel& model, const Recording& rec, lo
 /// @param options the localizer's options
 /// @param torque how each event's torque is taken (averaging, baseline, tracking)
 /// @param tracker the contact tracker's options (kTrack; null: trackerOptions(options))
+/// @param several the test of one contact against two (kTrack; null: its defaults)
 /// @return the estimates (each one's `t` its sample's time) and their figures;
 ///   `LocalizationRun::confusion` counts true against estimated links
 LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
                                const OfflineResult& detection, const JointVector& thresholds,
                                LocalizationMethod method, const LocalizerOptions& options = {},
                                const EventTorqueOptions& torque = {},
-                               const ContactTrackerOptions* tracker = nullptr);
+                               const ContactTrackerOptions* tracker = nullptr,
+                               const SeveralContactsOptions* several = nullptr);
 
 }  // namespace proprio

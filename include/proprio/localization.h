@@ -50,6 +50,26 @@ class CandidateList {
   size_t size_ = 0;
 };
 
+/// One of the several contacts an estimate reports (../shared/DATASET.md §4, `contacts`): its id
+/// within the event (1: the one that began first), and its link, point and force at its own
+/// torque peak.
+struct ContactPart {
+  int id = 0;    ///< 1, 2, … in the order the contacts began
+  int link = 0;  ///< 1..n
+  /// Base frame at t_peak, m; NaN where the torques cannot place it (not separable).
+  Eigen::Vector3d point = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  /// In the link's frame, m; NaN as point.
+  Eigen::Vector3d point_link = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  /// On the robot at t_peak, base frame, N; NaN as point.
+  Eigen::Vector3d force = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  double t_start = std::numeric_limits<double>::quiet_NaN();     ///< when it began, s
+  double t_peak = std::numeric_limits<double>::quiet_NaN();      ///< its largest force, s
+  double point_sd_m = std::numeric_limits<double>::quiet_NaN();  ///< the point's spread, m
+};
+
+/// The most contacts an estimate reports.
+inline constexpr int kMaxContacts = 2;
+
 struct ContactEstimate {
   bool valid = false;  ///< false below the noise floor (no estimate made)
   int link = 0;        ///< 1..n
@@ -86,6 +106,14 @@ struct ContactEstimate {
   /// The 10-90 % rise of the event's torque, the estimator's lag removed (rise.h), s; NaN when
   /// not measured (SurfaceLocalizer alone does not: localizeEvents and EventLocalizer do).
   double rise_s = std::numeric_limits<double>::quiet_NaN();
+  /// Several contacts (several_contacts.h): how many the torques need, 0 or 1 for one (the
+  /// estimate's own fields), 2 with `contacts` holding each; the estimate's own link, point and
+  /// force are then those of the contact with the larger force at `t`.
+  int n_contacts = 0;
+  std::array<ContactPart, kMaxContacts> contacts{};
+  /// false when the torques need several contacts but cannot tell them apart (both found on one
+  /// link): the parts then carry their links and times only.
+  bool separable = true;
 };
 
 /// The probability a link set holds the touched link with, by default (the events' `link_set`).

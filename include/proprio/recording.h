@@ -1,6 +1,7 @@
 // Recordings in the format of ../shared/DATASET.md: a directory with meta.json and samples.csv.
 #pragma once
 
+#include <algorithm>
 #include <functional>
 #include <optional>
 #include <string>
@@ -63,6 +64,16 @@ struct TruthSample {
   /// The further contacts of this sample, by decreasing force (empty: one contact or none).
   std::vector<ContactLabel> further;
 };
+
+/// The index of the first sample at or after a time.
+/// @param samples samples in time order
+/// @param t the time, s
+/// @return that index; samples.size() when every sample is before t
+inline size_t sampleIndexAt(const std::vector<Sample>& samples, double t) {
+  return static_cast<size_t>(std::lower_bound(samples.begin(), samples.end(), t,
+                                              [](const Sample& s, double v) { return s.t < v; }) -
+                             samples.begin());
+}
 
 /// A recording in memory: meta.json and samples.csv (../shared/DATASET.md, docs/guide/formats.md).
 struct Recording {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "eval/several_eval.h"
 #include "eval/stats.h"
 #include "proprio/contact_tracker.h"
 #include "proprio/evaluation.h"
@@ -10,12 +11,6 @@
 namespace proprio {
 
 namespace {
-
-size_t indexAt(const Recording& rec, double t) {
-  return static_cast<size_t>(std::lower_bound(rec.samples.begin(), rec.samples.end(), t,
-                                              [](const Sample& s, double v) { return s.t < v; }) -
-                             rec.samples.begin());
-}
 
 // The torque peak of the samples [first, last): the largest |τ_ext,i| / th_i.
 size_t torquePeak(const std::vector<JointVector>& tau_ext, const JointVector& thresholds,
@@ -176,7 +171,8 @@ JointVector baselineBefore(const Recording& rec, const std::vector<JointVector>&
   const double to = t - baseline.gap_s;
   const double from = std::max(to - baseline.window_s, not_before);
   int count = 0;
-  for (size_t i = indexAt(rec, from); i < tau_ext.size() && rec.samples[i].t <= to; ++i) {
+  for (size_t i = sampleIndexAt(rec.samples, from); i < tau_ext.size() && rec.samples[i].t <= to;
+       ++i) {
     if (!tau_ext[i].allFinite()) continue;
     sum += tau_ext[i];
     ++count;
@@ -226,13 +222,14 @@ std::vector<EventSpan> eventSpans(const Recording& rec, const OfflineResult& det
   double previous_end = -std::numeric_limits<double>::infinity();
   for (const Event& e : detection.events) {
     EventSpan span;
-    span.first = indexAt(rec, e.t_start);
-    span.last = std::min(indexAt(rec, e.ongoing() ? rec.samples.back().t : e.t_end) + 1,
-                         rec.samples.size());
+    span.first = sampleIndexAt(rec.samples, e.t_start);
+    span.last =
+        std::min(sampleIndexAt(rec.samples, e.ongoing() ? rec.samples.back().t : e.t_end) + 1,
+                 rec.samples.size());
     baseline = baselineBefore(rec, detection.tau_ext, e.t_start, previous_end + options.gap_s,
                               options, &baseline);
     span.baseline = baseline;
-    span.begin = std::isfinite(previous_end) ? indexAt(rec, previous_end) : 0;
+    span.begin = std::isfinite(previous_end) ? sampleIndexAt(rec.samples, previous_end) : 0;
     previous_end = e.ongoing() ? std::numeric_limits<double>::infinity() : e.t_end;
     spans.push_back(std::move(span));
   }
@@ -252,14 +249,16 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
                                const OfflineResult& detection, const JointVector& thresholds,
                                LocalizationMethod method, const LocalizerOptions& options,
                                const EventTorqueOptions& torque,
-                               const ContactTrackerOptions* tracker_options) {
+                               const ContactTrackerOptions* tracker_options,
+                               const SeveralContactsOptions* several) {
   LocalizationRun run;
   PaperLocalizer paper(model, options);
   SurfaceLocalizer surface(model, options);
-  std::unique_ptr<ContactTracker> tracker;
+  std::unique_ptr<SeveralContacts> tracker;
   if (method == LocalizationMethod::kTrack) {
-    tracker = std::make_unique<ContactTracker>(
-        model, tracker_options ? *tracker_options : trackerOptions(options));
+    tracker = std::make_unique<SeveralContacts>(
+        model, tracker_options ? *tracker_options : trackerOptions(options),
+        several ? *several : SeveralContactsOptions{});
     if (options.joint_noise_nm.size() == model.dof())
       tracker->setJointNoise(options.joint_noise_nm);
   }
@@ -300,14 +299,14 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
       for (size_t i = first; i < last; ++i) {
         const JointVector tau = tau_ext[i] - baseline;
         const auto t0 = std::chrono::steady_clock::now();
-        tracker->update(rec.samples[i].q, tau);
+        tracker->update(rec.samples[i].t, rec.samples[i].q, tau);
         run.us_sample.push_back(
             std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0)
                 .count());
       }
-      tracker->flush();
       used = torque_at(peak);
-      est = tracker->estimate(rec.samples[peak].q, used);
+      est = tracker->estimate(rec.samples[peak].t, used);
+      run.several_tests.push_back(tracker->lastTest());
       if (!est.valid) est = estimate(peak, nullptr);
     } else if (method == LocalizationMethod::kEvent) {
       std::vector<JointVector> qs, taus;
@@ -327,7 +326,9 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
     run.us.push_back(est.us);
     run.estimates.push_back(est);
     run.sample.push_back(peak);
+    if (run.several_tests.size() < run.estimates.size()) run.several_tests.emplace_back();
     scoreEstimate(run, model, rec, peak, est, used, dyn, skel);
+    eval::scoreSeveral(run, model, rec, first, last, est, thresholds, dyn);
   }
   computeFigures(run);
   return run;
@@ -344,7 +345,7 @@ LocalizationRun scoreEstimates(const RobotModel& model, const Recording& rec, lo
   run.events = events;
   for (const ContactEstimate& est : estimates) {
     if (!est.valid || !std::isfinite(est.t) || rec.samples.empty()) continue;
-    const size_t peak = std::min(indexAt(rec, est.t), rec.samples.size() - 1);
+    const size_t peak = std::min(sampleIndexAt(rec.samples, est.t), rec.samples.size() - 1);
     scoreRise(run, rec, peak, est.rise_s, rise);
     run.us.push_back(est.us);
     run.estimates.push_back(est);
@@ -377,6 +378,15 @@ void computeFigures(LocalizationRun& run) {
   run.rmse_point_cm_by_link_right.clear();
   for (const auto& e : run.point_err2_by_link_right)
     run.rmse_point_cm_by_link_right.push_back(100.0 * rms(e));
+  run.rmse_contact_point_cm_by_link.clear();
+  for (const auto& e : run.contact_point_err2_by_link)
+    run.rmse_contact_point_cm_by_link.push_back(100.0 * rms(e));
+  auto share = [](int a, int b) {
+    return b > 0 ? static_cast<double>(a) / b : std::numeric_limits<double>::quiet_NaN();
+  };
+  run.several_reported_fraction = share(run.several_reported, run.several_truth);
+  run.several_links_accuracy = share(run.several_links_right, run.several_truth);
+  run.several_false_flag_rate = share(run.single_reported_several, run.single_truth);
   run.rmse_l_cm = 100.0 * rms(run.l_err2);
   run.force_rmse_n = rms(run.force_err2);
   run.force_angle_deg_median = stats::quantile(run.angle_deg, 0.5);
@@ -449,6 +459,20 @@ LocalizationRun combineRuns(const std::vector<LocalizationRun>& runs) {
       all.reliability_confidence[b] += r.reliability_confidence[b];
     }
     append(all.us_sample, r.us_sample);
+    all.several_truth += r.several_truth;
+    all.several_reported += r.several_reported;
+    all.several_links_right += r.several_links_right;
+    all.several_first_right += r.several_first_right;
+    all.several_truth_separable += r.several_truth_separable;
+    all.several_second_right += r.several_second_right;
+    all.single_truth += r.single_truth;
+    all.single_reported_several += r.single_reported_several;
+    all.several_tests.insert(all.several_tests.end(), r.several_tests.begin(),
+                             r.several_tests.end());
+    if (all.contact_point_err2_by_link.size() < r.contact_point_err2_by_link.size())
+      all.contact_point_err2_by_link.resize(r.contact_point_err2_by_link.size());
+    for (size_t k = 0; k < r.contact_point_err2_by_link.size(); ++k)
+      append(all.contact_point_err2_by_link[k], r.contact_point_err2_by_link[k]);
     for (size_t a = 0; a < 2; ++a)
       for (size_t b = 0; b < 2; ++b) all.rise_confusion[a][b] += r.rise_confusion[a][b];
     append(all.point_err2, r.point_err2);

@@ -67,6 +67,29 @@ std::string eventToJson(const Event& e, int dof, const std::string& method,
     }
     // The point in its link's frame (for a TF), where the method gives it.
     if (estimate->point_link.allFinite()) j["point_link"] = vec(estimate->point_link);
+    // Several contacts (../shared/DATASET.md §4): each one, the event's own fields its largest.
+    if (estimate->n_contacts >= 2) {
+      auto or_null = [&](const Eigen::Vector3d& v) {
+        return v.allFinite() ? vec(v) : json(nullptr);
+      };
+      auto time = [](double t) { return std::isfinite(t) ? json(t) : json(nullptr); };
+      json contacts = json::array();
+      for (int k = 0; k < estimate->n_contacts && k < kMaxContacts; ++k) {
+        const ContactPart& c = estimate->contacts[static_cast<size_t>(k)];
+        json part = {{"id", c.id},
+                     {"link", c.link > 0 ? json(c.link) : json(nullptr)},
+                     {"point", or_null(c.point)},
+                     {"force", or_null(c.force)},
+                     {"t_start", time(c.t_start)},
+                     {"t_end", j["t_end"]},
+                     {"t_peak", time(c.t_peak)}};
+        if (c.point_link.allFinite()) part["point_link"] = vec(c.point_link);
+        if (std::isfinite(c.point_sd_m)) part["point_sd"] = c.point_sd_m;
+        contacts.push_back(part);
+      }
+      j["contacts"] = contacts;
+      j["separable"] = estimate->separable;
+    }
   }
   // Extensions (documented in docs/guide/formats.md).
   j["id"] = e.id;

@@ -120,12 +120,7 @@ const Label kS = [](const Prepared& p, std::size_t i) {
   return static_cast<float>(p.rec.truth[i].s);
 };
 
-// Index of the first sample at or after t.
-size_t indexAt(const std::vector<Sample>& samples, double t) {
-  return static_cast<size_t>(std::lower_bound(samples.begin(), samples.end(), t,
-                                              [](const Sample& s, double v) { return s.t < v; }) -
-                             samples.begin());
-}
+size_t indexAt(const std::vector<Sample>& samples, double t) { return sampleIndexAt(samples, t); }
 
 SplitView splitView(const std::vector<Prepared>& data, int split, const RobotModel* surface) {
   SplitView v;

@@ -106,6 +106,7 @@ struct ContactTracker::Impl {
   RobotModel model;
   ContactTrackerOptions o;
   Dynamics dyn;
+  Skeleton skel;
   int dof;
   std::vector<CapsuleSurface> surfaces;
   std::vector<Candidate> candidates;
@@ -129,9 +130,13 @@ struct ContactTracker::Impl {
   size_t n_segments = 0;
   PointJacobian Jv, Jw, Jp;
   std::vector<double> weights;  // scratch of estimate()
+  // The known contact projected out of every block (link 0: none), and the blocks' records.
+  int known_link = 0;
+  Vec3 known_p_L = Vec3::Zero();
+  std::vector<BlockRecord> history;
 
   Impl(const RobotModel& m, const ContactTrackerOptions& opt)
-      : model(m), o(opt), dyn(m), dof(m.dof()) {
+      : model(m), o(opt), dyn(m), skel(m), dof(m.dof()) {
     checkOptions(opt);
     std::vector<GridPoint> grid;
     buildSurfaceGrid(m, o.grid_spacing_m, surfaces, grid);
@@ -146,6 +151,7 @@ struct ContactTracker::Impl {
     noise = JointVector::Constant(dof, std::max(o.min_joint_noise_nm, 1e-3));
     lambda = o.force_scale_n > 0.0 ? 1.0 / (o.force_scale_n * o.force_scale_n) : 0.0;
     segment_q0.setZero(dof);
+    history.reserve(kHistoryBlocks);
     start(1000.0);
   }
 
@@ -164,10 +170,11 @@ struct ContactTracker::Impl {
     next_candidate = 0;
     blocks_scored = 0;
     cost_min = 0.0;
+    history.clear();
   }
 
-  // A stretch's whitening (the quiet noise and a part of its RMS torque) and per-link products
-  // at its mean pose.
+  // A stretch's whitening (the quiet noise and a part of its RMS torque), with the known
+  // contact's column space projected out, and per-link products at its mean pose.
   void summarize(const Sums& sums, Block& out) {
     const double n = sums.n;
     JointVector d(dof);
@@ -175,17 +182,30 @@ struct ContactTracker::Impl {
       const double rms2 = sums.S(j, j) / n;
       d[j] = 1.0 / std::sqrt(noise[j] * noise[j] + o.relative_noise * o.relative_noise * rms2);
     }
-    const JointMatrix St = d.asDiagonal() * sums.S * d.asDiagonal();
-    const JointVector mt = d.cwiseProduct(sums.tau / n);
     dyn.updateKinematics(JointVector(sums.q / n));
+    JointMatrix W = d.asDiagonal();
+    if (known_link > 0) {
+      // W = (I − G (GᵀG)⁻¹ Gᵀ) D for the known point's whitened G = D (Jvᵀ R + Jwᵀ R [p]×): what
+      // a force there explains is taken out, the rest is left for the other contact.
+      dyn.linkJacobians(known_link, Jv, Jw);
+      const Mat3 R = dyn.linkRotation(known_link);
+      const LinkMatrix G =
+          d.asDiagonal() * (Jv.transpose() * R + Jw.transpose() * R * skew(known_p_L));
+      const Mat3 H = G.transpose() * G + 1e-12 * Mat3::Identity();
+      JointMatrix proj = -G * H.inverse() * G.transpose();
+      proj.diagonal().array() += 1.0;
+      W = proj * d.asDiagonal();
+    }
+    const JointMatrix St = W * sums.S * W.transpose();
+    const JointVector mt = W * (sums.tau / n);
     out.tr_s = St.trace();
     out.n = n;
     out.weight = weight_per_sample;
     for (int k = 1; k <= dof; ++k) {
       dyn.linkJacobians(k, Jv, Jw);
       const Mat3 R = dyn.linkRotation(k);
-      const LinkMatrix A = d.asDiagonal() * (Jv.transpose() * R);
-      const LinkMatrix B = d.asDiagonal() * (Jw.transpose() * R);
+      const LinkMatrix A = W * (Jv.transpose() * R);
+      const LinkMatrix B = W * (Jw.transpose() * R);
       const LinkMatrix SA = St * A, SB = St * B;
       LinkBlock& L = out.link[static_cast<size_t>(k)];
       L.AA = A.transpose() * A;
@@ -372,6 +392,11 @@ struct ContactTracker::Impl {
       }
       scoring_active = false;
       ++blocks_scored;
+      // The residual per sample: the joints less the force's 3 (and the known contact's 3).
+      const double residual_dim = std::max(1, dof - (known_link > 0 ? 6 : 3));
+      if (history.size() < kHistoryBlocks)
+        history.push_back(
+            {cost_min, scoring.n * scoring.weight * residual_dim, scoring.tr_s * scoring.weight});
     }
   }
 
@@ -499,6 +524,7 @@ ContactEstimate ContactTracker::estimate(const JointVector& q, const JointVector
   est.link = link;
   est.point_link = p_L;
   est.point = x + R * p_L;
+  est.s = m.skel.sOfPoint(m.dyn, link, est.point);
   est.point_sd_m = m.spread(est, link, p_L, refined_p);
   est.ambiguous = est.point_sd_m > m.o.ambiguous_sd_m;
   est.residual = m.fitForce(link, est.point, -(R * n_L), tau, est.force);
@@ -521,6 +547,26 @@ ContactEstimate ContactTracker::estimate(const JointVector& q, const JointVector
   }
   est.us = microsSince(t0);
   return est;
+}
+
+bool ContactTracker::setKnownContact(int link, const Eigen::Vector3d& point_link) {
+  Impl& m = *impl_;
+  if (link < 0 || link > m.dof || !point_link.allFinite()) return false;
+  // The samples so far are summarised with the contact known until now.
+  if (m.block_sums.n > 0) {
+    m.closeBlock();
+    m.finishScoring();
+  }
+  if (m.segment_blocks > 0 && m.n_segments < Impl::kMaxSegments) m.closeSegment();
+  m.known_link = link;
+  m.known_p_L = point_link;
+  return true;
+}
+
+size_t ContactTracker::historySize() const { return impl_->history.size(); }
+
+ContactTracker::BlockRecord ContactTracker::history(size_t i) const {
+  return i < impl_->history.size() ? impl_->history[i] : BlockRecord{};
 }
 
 int ContactTracker::blocks() const { return impl_->blocks_scored; }

@@ -17,6 +17,15 @@ namespace {
 namespace fs = std::filesystem;
 using test::runCli;
 
+// The results object's figures by metric (rows with a number).
+std::map<std::string, double> metricValues(const std::string& out) {
+  std::map<std::string, double> v;
+  const auto results = nlohmann::json::parse(out);  // not a temporary in the range-for
+  for (const auto& row : results.at("rows"))
+    if (row["value"].is_number()) v[row["metric"].get<std::string>()] = row["value"].get<double>();
+  return v;
+}
+
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -239,10 +248,7 @@ TEST_F(Cli, LocalizeStreamingLocalizesTheSameEventsAsTheStream) {
     same_link += b[i].at("link") == st[i].at("link");
   }
   EXPECT_GE(same_link, static_cast<int>(b.size()) - 2);
-  std::map<std::string, double> v;
-  const auto results = nlohmann::json::parse(stream.out);  // not a temporary in the range-for
-  for (const auto& row : results.at("rows"))
-    if (row["value"].is_number()) v[row["metric"].get<std::string>()] = row["value"].get<double>();
+  const std::map<std::string, double> v = metricValues(stream.out);
   EXPECT_GT(v.at("link_accuracy"), 0.5);
   const auto event = runCli("localize --streaming --method event --data " + rec);
   EXPECT_NE(event.code, 0);
@@ -260,10 +266,7 @@ TEST_F(Cli, LocalizeTrackGivesLinkSetsAndLinkFramePoints) {
   const auto run = runCli("localize --method track --json --data " + rec + " --events " + events);
   ASSERT_EQ(run.code, 0) << run.err;
   EXPECT_NE(run.err.find("link sets at 0.90"), std::string::npos) << run.err;
-  std::map<std::string, double> v;
-  const auto results = nlohmann::json::parse(run.out);
-  for (const auto& row : results.at("rows"))
-    if (row["value"].is_number()) v[row["metric"].get<std::string>()] = row["value"].get<double>();
+  const std::map<std::string, double> v = metricValues(run.out);
   EXPECT_GT(v.at("us_per_sample_median"), 0.0);
   EXPECT_GE(v.at("link_set_coverage"), 0.5);
   std::ifstream in(events);
@@ -279,6 +282,40 @@ TEST_F(Cli, LocalizeTrackGivesLinkSetsAndLinkFramePoints) {
   const auto streaming = runCli("localize --streaming --method track --data " + rec);
   EXPECT_NE(streaming.code, 0);
   EXPECT_NE(streaming.err.find("--streaming"), std::string::npos) << streaming.err;
+}
+
+// localize --method track on two pushes at once: events reported with two contacts carry the
+// contract's `contacts` array (ids in the order they began, each with its times) and whether the
+// torques can tell them apart; the results count them; --max-contacts 1 turns it off.
+TEST_F(Cli, LocalizeTrackReportsTwoContactsAtOnce) {
+  const std::string rec = (dir_ / "two").string();
+  ASSERT_EQ(runCli("simulate --scenario two_push --duration 60 --seed 5 --out " + rec).code, 0);
+  const std::string events = (dir_ / "two.jsonl").string();
+  const auto run = runCli("localize --method track --json --data " + rec + " --events " + events);
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.err.find("several contacts:"), std::string::npos) << run.err;
+  const std::map<std::string, double> v = metricValues(run.out);
+  EXPECT_GE(v.at("several_reported_fraction"), 0.6);
+  std::ifstream in(events);
+  int two = 0;
+  for (std::string line; std::getline(in, line);) {
+    const auto e = nlohmann::json::parse(line);
+    if (!e.contains("contacts")) continue;
+    ++two;
+    const auto& c = e.at("contacts");
+    ASSERT_EQ(c.size(), 2u) << line;
+    EXPECT_EQ(c[0].at("id"), 1);
+    EXPECT_EQ(c[1].at("id"), 2);
+    for (const char* key : {"link", "point", "force", "t_start", "t_end", "t_peak"})
+      EXPECT_TRUE(c[1].contains(key)) << key << " in " << line;
+    EXPECT_LE(c[0].at("t_start").get<double>(), c[1].at("t_start").get<double>());
+    EXPECT_TRUE(e.at("separable").is_boolean());
+    EXPECT_EQ(c[1].at("point").is_null(), !e.at("separable").get<bool>()) << line;
+  }
+  EXPECT_GE(two, 3);
+  const auto off = runCli("localize --method track --max-contacts 1 --data " + rec);
+  ASSERT_EQ(off.code, 0) << off.err;
+  EXPECT_EQ(off.out.find("\"contacts\""), std::string::npos);
 }
 
 // localize over several recordings: one set of rows per scenario, the recordings combined

@@ -91,6 +91,20 @@ void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method
         if (run.confusion[k][m] > 0)
           add("localization", "link_confusion_true" + std::to_string(k) + "_as" + std::to_string(m),
               run.confusion[k][m], std::nullopt, run.evaluated);
+    if (run.several_truth > 0) {
+      add("localization", "several_reported_fraction", run.several_reported_fraction, std::nullopt,
+          run.several_truth);
+      add("localization", "several_links_accuracy", run.several_links_accuracy, std::nullopt,
+          run.several_truth);
+    }
+    if (method == LocalizationMethod::kTrack && run.single_truth > 0)
+      add("localization", "several_false_flag_rate", run.several_false_flag_rate, std::nullopt,
+          run.single_truth);
+    for (size_t k = 1; k < run.rmse_contact_point_cm_by_link.size(); ++k)
+      if (!run.contact_point_err2_by_link[k].empty())
+        add("localization", "rmse_contact_point_cm_link" + std::to_string(k),
+            run.rmse_contact_point_cm_by_link[k], std::nullopt,
+            static_cast<long>(run.contact_point_err2_by_link[k].size()));
     for (int j = 0; j < run.tau_error_rms.size(); ++j) {
       const std::string joint = std::to_string(j + 1);
       add("localization", "tau_error_rms_nm_joint" + joint, run.tau_error_rms[j], std::nullopt,
@@ -420,6 +434,20 @@ void addLocalize(CLI::App& app, Commands& commands) {
       ->add_option("--track-occam", loc->track_occam,
                    "Track method: report the most proximal link whose probability is within "
                    "this many nats of the most probable one's (0: the most probable)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c_loc
+      ->add_option("--max-contacts", loc->max_contacts,
+                   "Track method: the most contacts an event is reported with (2: a second "
+                   "contact is reported where one contact does not explain the torques' history; "
+                   "1: always one)")
+      ->check(CLI::Range(1, kMaxContacts))
+      ->capture_default_str();
+  c_loc
+      ->add_option("--several-rate", loc->several_rate,
+                   "Track method: report a second contact when, after the change point of the "
+                   "one-contact fit's chi^2 growth, it grows by more than this per degree of "
+                   "freedom (1: as the noise model expects)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   c_loc->add_flag("--track", loc->track,

@@ -63,6 +63,8 @@ struct LocalizeArgs {
   double track_temperature = ContactTrackerOptions{}.temperature;
   double track_friction = ContactTrackerOptions{}.friction;
   double track_occam = ContactTrackerOptions{}.occam_nats;
+  int max_contacts = SeveralContactsOptions{}.max_contacts;
+  double several_rate = SeveralContactsOptions{}.max_chi2_rate;
   double force_scale = LocalizerOptions{}.force_scale_n;
   bool calibrate_held_out = false;  // each recording with a calibration fitted on the others
   // Each recording with the relative noise of these chosen on the others (empty: relative_noise).

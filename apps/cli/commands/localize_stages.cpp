@@ -49,6 +49,22 @@ std::string runSummaryLine(LocalizationMethod method, const LocalizationRun& run
         << fmt("%.3f", run.rise_hardness_balanced) << "); hard called hard " << c[0][0] << " of "
         << c[0][0] + c[0][1] << ", soft called soft " << c[1][1] << " of " << c[1][0] + c[1][1]
         << "\n";
+  if (labelled && (run.several_truth > 0 || run.single_reported_several > 0)) {
+    out << "localize: several contacts: " << run.several_reported << " of " << run.several_truth
+        << " observable two-contact events (" << run.several_truth_separable
+        << " separable) reported as two, right in " << run.several_links_right
+        << " (both links and separable, or not separable where the torques cannot tell them "
+           "apart; the first's link "
+        << run.several_first_right << ", the second's " << run.several_second_right << "); "
+        << run.single_reported_several << " of " << run.single_truth
+        << " one-contact events reported as several";
+    for (size_t k = 1; k < run.rmse_contact_point_cm_by_link.size(); ++k)
+      if (!run.contact_point_err2_by_link[k].empty())
+        out << (k == 1 ? "; " : ", ") << "link " << k << " "
+            << fmt("%.1f", run.rmse_contact_point_cm_by_link[k]) << " cm ("
+            << run.contact_point_err2_by_link[k].size() << ")";
+    out << "\n";
+  }
   // Per true link, where its events went (the links that had any).
   for (size_t k = 1; k < run.confusion.size(); ++k) {
     int total = 0;
@@ -249,8 +265,11 @@ LocalizedRecording localizeDetected(const LocalizeArgs& a, const DetectedRecordi
     to.temperature = a.track_temperature;
     to.friction = a.track_friction;
     to.occam_nats = a.track_occam;
+    SeveralContactsOptions several;
+    several.max_contacts = a.max_contacts;
+    several.max_chi2_rate = a.several_rate;
     out.runs.push_back(
-        localizeEvents(d.model, d.rec, d.det, d.thresholds, method, lo, d.torque, &to));
+        localizeEvents(d.model, d.rec, d.det, d.thresholds, method, lo, d.torque, &to, &several));
     if (p) p->done();
     if (mi == 0) out.lines = eventLines(a, d, method, out.runs.back(), tag_events);
     summary << runSummaryLine(method, out.runs.back(), d.rec.meta.labelled);
