@@ -21,9 +21,12 @@ namespace proprio {
 struct ReportOptions {
   /// Detection as `proprio detect` runs it (keep_tau_ext is set by the report).
   OfflineOptions offline;
-  /// The surface localizer at each event's torque peak, as `proprio localize` runs it: the
-  /// noise per joint measured on each recording's quiet samples unless joint_noise_nm is set.
+  /// The localizer at each event's torque peak, as `proprio localize` runs it: the noise per
+  /// joint measured on each recording's quiet samples unless joint_noise_nm is set.
   LocalizerOptions localizer;
+  /// Its method: the surface method, or the contact tracker (which also reports two contacts at
+  /// once).
+  LocalizationMethod method = LocalizationMethod::kSurface;
   /// Each event's torque: averaged over the stream's window (EventLocalizerOptions::average_s).
   EventTorqueOptions torque{EventLocalizerOptions{}.average_s, TorqueBaseline{}, false,
                             RiseOptions{}};

@@ -90,6 +90,31 @@ void bindEstimate(py::module_& m) {
           "Spread (RMS) of the point's posterior over every link around the point, m (the "
           "chosen link's points that fit and the other links' best, by link probability); NaN "
           "when not computed.")
+      .def_property_readonly(
+          "contacts",
+          [](const PyEstimate& p) {
+            py::list out;
+            for (int k = 0; k < p.e.n_contacts && k < kMaxContacts; ++k) {
+              const ContactPart& c = p.e.contacts[static_cast<size_t>(k)];
+              py::dict d;
+              d["id"] = c.id;
+              d["link"] = c.link;
+              d["point"] = Eigen::Vector3d(c.point);
+              d["point_link"] = Eigen::Vector3d(c.point_link);
+              d["force"] = Eigen::Vector3d(c.force);
+              d["t_start"] = c.t_start;
+              d["t_peak"] = c.t_peak;
+              d["point_sd"] = c.point_sd_m;
+              out.append(d);
+            }
+            return out;
+          },
+          "Several contacts (the track method): one dict per contact (id, link, point, "
+          "point_link, force, t_start, t_peak, point_sd; NaN where the torques cannot place "
+          "it), empty for one contact.")
+      .def_property_readonly(
+          "separable", [](const PyEstimate& p) { return p.e.separable; },
+          "False when several contacts were found on one link (their points not told apart).")
       .def_property_readonly("us", [](const PyEstimate& p) { return p.e.us; })
       .def("__repr__", [](const PyEstimate& p) {
         if (!p.e.valid) return std::string("<proprio.ContactEstimate (none)>");

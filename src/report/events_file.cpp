@@ -48,6 +48,42 @@ struct Line {
   }
 };
 
+// The `contacts` array of several contacts (../shared/DATASET.md §4), into the estimate.
+void parseContacts(const json& j, const Line& line, int dof, ContactEstimate& est) {
+  if (!j.contains("contacts") || j["contacts"].is_null()) return;
+  const json& contacts = j["contacts"];
+  if (!contacts.is_array()) line.fail("'contacts' is not an array");
+  if (contacts.size() > static_cast<size_t>(kMaxContacts))
+    line.fail("'contacts' holds " + std::to_string(contacts.size()) + " contacts, at most " +
+              std::to_string(kMaxContacts) + " are read");
+  for (size_t k = 0; k < contacts.size(); ++k) {
+    const json& c = contacts[k];
+    if (!c.is_object())
+      line.fail("'contacts' entry " + std::to_string(k + 1) + " is not an object");
+    ContactPart& part = est.contacts[k];
+    if (!c.contains("id") || c["id"].is_null())
+      line.fail("'contacts' entry " + std::to_string(k + 1) + ": missing 'id'");
+    const double id = line.numberOf(c, "id", true);
+    const double link = line.numberOf(c, "link", false);
+    if (id != std::floor(id) || id < 1 || id > 1e9)
+      line.fail("'contacts' entry " + std::to_string(k + 1) + ": 'id' is not a whole number >= 1");
+    if (!std::isnan(link) && (link != std::floor(link) || link < 1 || link > dof))
+      line.fail("'contacts' entry " + std::to_string(k + 1) + ": 'link' is not in 1.." +
+                std::to_string(dof));
+    part.id = static_cast<int>(id);
+    part.link = std::isnan(link) ? 0 : static_cast<int>(link);
+    if (c.contains("point") && !c["point"].is_null()) part.point = line.vec3(c, "point");
+    if (c.contains("force") && !c["force"].is_null()) part.force = line.vec3(c, "force");
+    part.t_start = line.numberOf(c, "t_start", false);
+    part.t_peak = line.numberOf(c, "t_peak", false);
+  }
+  est.n_contacts = static_cast<int>(contacts.size());
+  if (j.contains("separable") && !j["separable"].is_null() && !j["separable"].is_boolean())
+    line.fail("'separable' is not true or false");
+  est.separable =
+      !j.contains("separable") || !j["separable"].is_boolean() || j["separable"].get<bool>();
+}
+
 FileEvent parseEvent(const json& j, const Line& line, int dof) {
   FileEvent f;
   Event& e = f.event;
@@ -86,6 +122,7 @@ FileEvent parseEvent(const json& j, const Line& line, int dof) {
         j.contains("ambiguous") && j["ambiguous"].is_boolean() && j["ambiguous"].get<bool>();
     const double s = line.numberOf(j, "s", false);
     est.s = std::isnan(s) ? 0.0 : s;
+    parseContacts(j, line, dof, est);
   }
   f.hardness = line.text(j, "hardness");
   f.motion = line.text(j, "motion");

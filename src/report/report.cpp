@@ -260,7 +260,19 @@ json estimateJson(const ContactEstimate& e, int dof) {
   json p = json::array();
   for (int k = 0; k < dof; ++k)
     p.push_back(rounded(e.link_probability[static_cast<size_t>(k)], 1e-4));
+  json contacts = json::array();
+  for (int k = 0; k < e.n_contacts && k < kMaxContacts; ++k) {
+    const ContactPart& c = e.contacts[static_cast<size_t>(k)];
+    contacts.push_back({{"id", c.id},
+                        {"link", c.link},
+                        {"point", c.point.allFinite() ? vec3(c.point) : json(nullptr)},
+                        {"force", c.force.allFinite() ? vec3(c.force) : json(nullptr)},
+                        {"t_start", nullable(rounded(c.t_start, 1e-4))},
+                        {"t_peak", nullable(rounded(c.t_peak, 1e-4))}});
+  }
   return {{"link", e.link},
+          {"contacts", contacts},
+          {"separable", e.separable},
           {"point", vec3(e.point)},
           {"force", vec3(e.force)},
           {"s", rounded(e.s, 1e-4)},
@@ -317,7 +329,11 @@ json eventEntry(const Event& e, const ContactEstimate* est, const Classified* cl
                     {"intent", cls->intent}};
   if (truth) {
     const TruthSample& ts = rec.truth[at].contact ? rec.truth[at] : rec.truth[truth->peak];
+    json further = json::array();
+    for (const ContactLabel& c : ts.further)
+      further.push_back({{"link", c.link}, {"point", vec3(c.point)}, {"force", vec3(c.force)}});
     j["truth"] = {{"event", truth->id},
+                  {"further", further},
                   {"link", ts.link},
                   {"point", ts.has_point ? vec3(ts.point) : json(nullptr)},
                   {"force", ts.has_force ? vec3(ts.force) : json(nullptr)},
@@ -371,8 +387,7 @@ Analysis analyze(const ReportRecording& r, const ReportOptions& o,
     if (lo.joint_noise_nm.size() == 0 && quiet.size() == dof) lo.joint_noise_nm = quiet;
     EventTorqueOptions torque = o.torque;
     torque.rise.observer_gain = observerLagGain(o.offline.monitor);
-    a.localization =
-        localizeEvents(model, rec, det.result, th, LocalizationMethod::kSurface, lo, torque);
+    a.localization = localizeEvents(model, rec, det.result, th, o.method, lo, torque);
     estimates = a.localization.estimates;
   }
   const std::vector<TruthEvent> truth =

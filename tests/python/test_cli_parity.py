@@ -78,6 +78,21 @@ def test_localize_track_matches_the_cli(cli, mixed_dir):
         assert np.all(np.isfinite(e.point_link))
 
 
+def test_localize_track_reports_two_contacts(cli, tmp_path, iiwa):
+    rec = proprio.simulate(iiwa, scenario="two_push", duration_s=40, seed=6)
+    rec.save(str(tmp_path / "two"))
+    stdout, _ = cli("localize", "--method", "track", "--data", tmp_path / "two")
+    result = proprio.localize(rec, method="track")
+    assert result.events_json() == jsonl(stdout)
+    several = [e for e in result.estimates if e.contacts]
+    assert several
+    for e in several:
+        assert [c["id"] for c in e.contacts] == [1, 2]
+        assert e.contacts[0]["t_start"] <= e.contacts[1]["t_start"]
+        assert np.all(np.isfinite(e.contacts[1]["point"])) == e.separable
+    assert all(not e.contacts for e in result.estimates if e.valid and e not in several)
+
+
 def test_simulate_writes_what_the_cli_writes(cli, tmp_path, iiwa):
     cli("simulate", "--scenario", "hard_dynamic", "--duration", 4, "--seed", 21,
         "--out", tmp_path / "cli")

@@ -115,6 +115,41 @@ TEST(Report, EventsFileErrorsNameTheFileAndLine) {
   expectError("{\"t_start\": 2, \"id\": 1e12}\n", "'id' is not a whole number");
   expectError("{\"t_start\": 2, \"recording\": \"other\"}\n", "'recording' other is none of");
   expectError("{\"t_start\": 2, \"point\": [1, 2], \"force\": [0, 0, 1]}\n", "'point' is not 3");
+  const std::string head = "{\"t_start\": 2, \"point\": [0, 0, 0], \"force\": [0, 0, 1], ";
+  expectError(head + "\"contacts\": 3}\n", "events.jsonl:1: 'contacts' is not an array");
+  expectError(head + "\"contacts\": [{\"link\": 2}]}\n", "'contacts' entry 1: missing 'id'");
+  expectError(head + "\"contacts\": [{\"id\": 1, \"link\": 8}]}\n",
+              "'contacts' entry 1: 'link' is not in 1..7");
+  expectError(head + "\"contacts\": [{\"id\": 1}, {\"id\": 2}, {\"id\": 3}]}\n",
+              "'contacts' holds 3 contacts");
+  expectError(head + "\"contacts\": [{\"id\": 1, \"point\": [1]}]}\n", "'point' is not 3");
+  fs::remove_all(dir);
+}
+
+// Several contacts in an events file (as `proprio localize --method track` writes them): every
+// contact reaches the page, with its point where the torques gave one.
+TEST(Report, DrawsEveryContactOfAnEvent) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  const fs::path dir =
+      fs::temp_directory_path() / ("proprio_report2_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path f = dir / "events.jsonl";
+  std::ofstream(f)
+      << "{\"t_start\": 2, \"t_end\": 3, \"link\": 7, \"point\": [0.1, 0, 1], "
+         "\"force\": [0, 0, -20], \"separable\": true, \"contacts\": [{\"id\": 1, "
+         "\"link\": 7, \"point\": [0.1, 0, 1], \"force\": [0, 0, -20], \"t_start\": 2}, "
+         "{\"id\": 2, \"link\": 4, \"point\": [0.2, 0, 0.5], \"force\": [5, 0, 0], "
+         "\"t_start\": 2.3, \"t_peak\": 2.6}]}\n";
+  ReportOptions o;
+  o.models_dir = "none";
+  o.events_file = f.string();
+  const nlohmann::json d = pageData(makeReport({{"mixed", &mixed(), model}}, o));
+  const auto& est = d["recordings"][0]["events"][0]["estimate"];
+  ASSERT_EQ(est["contacts"].size(), 2u);
+  EXPECT_EQ(est["contacts"][1]["link"], 4);
+  EXPECT_NEAR(est["contacts"][1]["point"][2].get<double>(), 0.5, 1e-9);
+  EXPECT_NEAR(est["contacts"][1]["t_start"].get<double>(), 2.3, 1e-9);
+  EXPECT_TRUE(est["separable"].get<bool>());
   fs::remove_all(dir);
 }
 

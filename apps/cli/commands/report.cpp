@@ -24,6 +24,7 @@ struct ReportArgs {
   std::string out;
   std::string title = "proprio report";
   int max_points = 4000;
+  std::string method = "surface";
   CommonDetectOptions common;
 };
 
@@ -50,6 +51,7 @@ int runReport(const ReportArgs& a) {
   ro.models_dir = a.models_dir;
   ro.max_points = a.max_points;
   ro.title = a.title;
+  ro.method = a.method == "track" ? LocalizationMethod::kTrack : LocalizationMethod::kSurface;
   writeReport(a.out, parts, ro, std::cerr);
   return 0;
 }
@@ -75,6 +77,12 @@ void addReport(CLI::App& app, Commands& commands) {
                        "Learned model set for the events' classes (default: the robot's shipped "
                        "set; none: no classes)");
   c_report->add_option("--title", report->title, "The page's title")->capture_default_str();
+  c_report
+      ->add_option("--method", report->method,
+                   "Localization of the events it detects: surface, or track (the contact "
+                   "tracker, which also reports two contacts at once; every contact is drawn)")
+      ->check(CLI::IsMember({"surface", "track"}))
+      ->capture_default_str();
   c_report
       ->add_option("--max-points", report->max_points,
                    "Per recording and joint, about this many points of tau_ext (min/max "
