@@ -4,7 +4,8 @@
 # Needs ../shared (the real Panda recordings) and takes hours on two cores: run by hand, not by
 # CI.
 #   scripts/results.sh [OUT_DIR] [SECTION...]     sections: bench sim detect latency realdata
-#                                                 localize track learn react ros ros2 modelfit
+#                                                 localize track several learn react ros ros2
+#                                                 modelfit
 #                                                 (default: all)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -12,7 +13,7 @@ bin="$root/build/bin"
 out=${1:-$root/results-$(date +%Y-%m-%d)}
 shift || true
 sections=("$@")
-[ ${#sections[@]} -gt 0 ] || sections=(bench sim detect latency realdata localize track learn react ros ros2 modelfit)
+[ ${#sections[@]} -gt 0 ] || sections=(bench sim detect latency realdata localize track several learn react ros ros2 modelfit)
 real="$root/../shared/realdata"
 mkdir -p "$out"
 {
@@ -120,6 +121,28 @@ for s in "${sections[@]}"; do
           --json --data "$real"/panda-touch-*
         run track_cost_panda "$bin/proprio" localize --method track --estimator robot \
           --data "$real"/panda-touch-a4
+      fi ;;
+    several)
+      # Two contacts at once held out (docs/results/README.md, "Two contacts at once").
+      for s in 701 702; do
+        run "two_push_$s" "$bin/proprio" simulate --scenario two_push --duration 600 --seed $s --out "$out/tp$s"
+      done
+      for s in 31 32; do
+        [ -d "$out/touch$s" ] || run "touch_$s" "$bin/proprio" simulate --scenario touch --duration 600 \
+          --seed $s --out "$out/touch$s"
+      done
+      [ -d "$out/hs4242" ] || run hs_4242 "$bin/proprio" simulate --scenario hard_static --duration 600 \
+        --seed 4242 --out "$out/hs4242"
+      run force_push_62 "$bin/proprio" simulate --scenario force_push --duration 600 --seed 62 --out "$out/fp62"
+      run several_two_push "$bin/proprio" localize --method track --json --data "$out/tp701" "$out/tp702"
+      for d in touch31 touch32 hs4242 fp62; do
+        run "several_single_$d" "$bin/proprio" localize --method track --json --data "$out/$d"
+      done
+      if need_real several; then
+        run several_real_robot "$bin/proprio" localize --method track --estimator robot --json \
+          --data "$real"/panda-touch-*
+        run several_real_observer_held_out "$bin/proprio" localize --method track --calibrate-held-out \
+          --json --data "$real"/panda-touch-*
       fi ;;
     learn)
       make_corpus
