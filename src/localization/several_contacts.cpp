@@ -70,6 +70,7 @@ struct SeveralContacts::Impl {
   std::vector<double> t;
   std::vector<JointVector> q, tau;
   SeveralContactsTest test;
+  size_t change = 0;  // the change point's sample
   PointJacobian J1, J2;
 
   Impl(const RobotModel& model, const ContactTrackerOptions& to, const SeveralContactsOptions& so)
@@ -95,6 +96,7 @@ struct SeveralContacts::Impl {
   // gains the most likelihood over one rate (χ² scaled by an unknown factor on each side).
   void changePoint(size_t block_samples) {
     test = {};
+    change = 0;
     const size_t nb = first.historySize();
     const auto min_b = static_cast<size_t>(o.min_blocks);
     if (nb < 2 * min_b) return;
@@ -116,7 +118,8 @@ struct SeveralContacts::Impl {
         test.log_ratio = lr;
         test.rate_before = r0;
         test.rate_after = r1;
-        test.t_change = t[std::min(split * block_samples, t.size() - 1)];
+        change = std::min(split * block_samples, t.size() - 1);
+        test.t_change = t[change];
       }
     }
     test.several = o.max_contacts >= 2 && test.rate_after > o.max_chi2_rate;
@@ -166,9 +169,8 @@ ContactEstimate SeveralContacts::Impl::estimate(double t_peak, const JointVector
   if (!single.valid) return single;
   const auto block_samples = static_cast<size_t>(std::max(1L, std::lround(block_s * rate)));
   changePoint(block_samples);
-  if (!test.several) return single;
-  const size_t split =
-      std::min(n - 1, static_cast<size_t>(std::lround((test.t_change - t[0]) * rate)));
+  const size_t split = change;
+  if (!test.several || split == 0) return single;
   // The first contact as it stood before the second began; the second with it projected out
   // (both by the second tracker, whose link choice is the two-contact one).
   second.setKnownContact(0, Vec3::Zero());
@@ -246,7 +248,6 @@ void SeveralContacts::start(double rate_hz) {
   m.t.clear();
   m.q.clear();
   m.tau.clear();
-  m.first.setKnownContact(0, Vec3::Zero());
   m.first.start(m.rate);
 }
 
