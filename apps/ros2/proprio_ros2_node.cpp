@@ -215,8 +215,7 @@ class CollisionNode {
     }
     while (!g_stop) {
       dds_waitset_wait(ws, nullptr, 0, DDS_MSECS(100));
-      if (ext_r_ != 0) drain(ext_r_, false);
-      drain(js_r_, true);
+      drain();
     }
     dds_delete(ws);
   }
@@ -224,20 +223,34 @@ class CollisionNode {
  private:
   static constexpr int kBatch = 64;
 
-  void drain(dds_entity_t reader, bool joint_states) {
-    void* samples[kBatch] = {nullptr};
-    dds_sample_info_t si[kBatch];
+  // Every sample taken, the joint states and external torques merged in the order they were
+  // written (their source time stamps): after the node was held up, a burst of both is seen as
+  // it was sent, not all the estimates first.
+  void drain() {
     for (;;) {
-      const dds_return_t n = dds_take(reader, samples, si, kBatch, kBatch);
-      if (n <= 0) return;
-      for (int i = 0; i < n; ++i) {
-        if (!si[i].valid_data) continue;
-        if (joint_states)
-          onJointState(*static_cast<const sensor_msgs_msg_dds__JointState_*>(samples[i]));
-        else
-          onExternalTorque(samples[i]);
+      void* js[kBatch] = {nullptr};
+      void* ext[kBatch] = {nullptr};
+      dds_sample_info_t js_info[kBatch];
+      dds_sample_info_t ext_info[kBatch];
+      const int n_js = std::max(0, static_cast<int>(dds_take(js_r_, js, js_info, kBatch, kBatch)));
+      const int n_ext =
+          ext_r_ != 0
+              ? std::max(0, static_cast<int>(dds_take(ext_r_, ext, ext_info, kBatch, kBatch)))
+              : 0;
+      if (n_js == 0 && n_ext == 0) return;
+      for (int a = 0, b = 0; a < n_js || b < n_ext;) {
+        if (b < n_ext &&
+            (a >= n_js || ext_info[b].source_timestamp <= js_info[a].source_timestamp)) {
+          if (ext_info[b].valid_data) onExternalTorque(ext[b]);
+          ++b;
+        } else {
+          if (js_info[a].valid_data)
+            onJointState(*static_cast<const sensor_msgs_msg_dds__JointState_*>(js[a]));
+          ++a;
+        }
       }
-      dds_return_loan(reader, samples, n);
+      if (n_js > 0) dds_return_loan(js_r_, js, n_js);
+      if (n_ext > 0) dds_return_loan(ext_r_, ext, n_ext);
     }
   }
 
