@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "proprio/events_json.h"
+#include "proprio/results.h"
 
 namespace {
 struct Bytes {

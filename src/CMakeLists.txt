@@ -47,6 +47,7 @@ proprio_library(core
   io/recording.cpp
   io/csv.cpp
   io/events_json.cpp
+  io/results.cpp
   io/validate.cpp
   calibration/calibration.cpp
   live/live_input.cpp

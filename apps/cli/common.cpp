@@ -24,6 +24,7 @@
 #include "proprio/paper.h"
 #include "proprio/recording.h"
 #include "proprio/report.h"
+#include "proprio/results.h"
 #include "proprio/robot_model.h"
 #include "proprio/synthetic.h"
 

@@ -15,6 +15,7 @@
 #include "proprio/offline.h"
 #include "proprio/recording.h"
 #include "proprio/report.h"
+#include "proprio/results.h"
 #include "proprio/robot_model.h"
 #include "proprio/synthetic.h"
 

@@ -39,19 +39,4 @@ std::string eventToJson(const Event& e, int dof, const std::string& method,
 /// @return the classes, all null but hardness and hardness_from
 EventClasses riseClasses(const ContactEstimate* estimate, const RiseOptions& rise);
 
-/// A row of the results object: {task, method, metric, value, paper} plus optional extras.
-struct ResultRow {
-  std::string task, method, metric;
-  double value = 0.0;
-  std::optional<double> paper;
-  std::string scenario;   ///< extra key, written when not empty
-  std::optional<long> n;  ///< extra key "n"
-  std::string split;      ///< extra key, written when not empty
-};
-
-/// Writes the results object {"rows": [...]} (../shared/DATASET.md).
-/// @param os where to write
-/// @param rows the rows
-void writeResults(std::ostream& os, const std::vector<ResultRow>& rows);
-
 }  // namespace proprio

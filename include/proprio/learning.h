@@ -11,7 +11,7 @@
 
 #include "proprio/calibration.h"
 #include "proprio/estimator.h"
-#include "proprio/events_json.h"
+#include "proprio/results.h"
 #include "proprio/robot_model.h"
 
 namespace proprio {

@@ -5,6 +5,7 @@
 #include "bindings.h"
 #include "convert.h"
 #include "proprio/calibration.h"
+#include "proprio/calibration_fit.h"
 #include "proprio/error.h"
 #include "proprio/learned.h"
 #include "proprio/offline.h"

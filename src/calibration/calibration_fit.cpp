@@ -11,6 +11,7 @@
 #include "estimation/observer_step.h"
 #include "eval/split.h"
 #include "proprio/calibration.h"
+#include "proprio/calibration_fit.h"
 #include "proprio/error.h"
 #include "proprio/offline.h"
 #include "proprio/parallel.h"

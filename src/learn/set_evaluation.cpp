@@ -20,6 +20,7 @@
 #include "proprio/learning.h"
 #include "proprio/paper.h"
 #include "proprio/parallel.h"
+#include "proprio/results.h"
 
 namespace proprio {
 namespace fs = std::filesystem;

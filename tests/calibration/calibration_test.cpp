@@ -11,6 +11,7 @@
 #include <fstream>
 #include <random>
 
+#include "proprio/calibration_fit.h"
 #include "proprio/error.h"
 #include "proprio/monitor.h"
 #include "proprio/offline.h"

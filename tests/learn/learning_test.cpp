@@ -16,6 +16,7 @@
 #include "proprio/monitor.h"
 #include "proprio/offline.h"
 #include "proprio/recording.h"
+#include "proprio/results.h"
 #include "proprio/rise.h"
 #include "proprio/simulator.h"
 

@@ -10,6 +10,7 @@
 #include "common.h"
 #include "proprio/atomic_file.h"
 #include "proprio/calibration.h"
+#include "proprio/calibration_fit.h"
 #include "proprio/offline.h"
 #include "proprio/recording.h"
 #include "proprio/robot_model.h"

@@ -9,6 +9,7 @@
 #include "proprio/evaluation.h"
 #include "proprio/offline.h"
 #include "proprio/recording.h"
+#include "proprio/results.h"
 #include "proprio/robot_model.h"
 
 namespace proprio::cli {

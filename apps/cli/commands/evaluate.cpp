@@ -12,6 +12,7 @@
 #include "proprio/calibration.h"
 #include "proprio/evaluation.h"
 #include "proprio/learning.h"
+#include "proprio/results.h"
 #include "proprio/robot_model.h"
 
 namespace proprio::cli {

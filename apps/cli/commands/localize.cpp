@@ -16,6 +16,7 @@
 #include "proprio/analysis.h"
 #include "proprio/atomic_file.h"
 #include "proprio/calibration.h"
+#include "proprio/calibration_fit.h"
 #include "proprio/dynamics.h"
 #include "proprio/error.h"
 #include "proprio/evaluation.h"
@@ -25,6 +26,7 @@
 #include "proprio/paper.h"
 #include "proprio/parallel.h"
 #include "proprio/recording.h"
+#include "proprio/results.h"
 #include "proprio/robot_model.h"
 #include "proprio/skeleton.h"
 

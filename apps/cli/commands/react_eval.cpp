@@ -18,6 +18,7 @@
 #include "proprio/parallel.h"
 #include "proprio/reaction.h"
 #include "proprio/recording.h"
+#include "proprio/results.h"
 #include "proprio/robot_model.h"
 #include "proprio/simulator.h"
 
