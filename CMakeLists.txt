@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(proprio VERSION 0.1.0 LANGUAGES CXX)
+project(proprio VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -25,7 +25,7 @@ find_package(mujoco REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(NLopt REQUIRED)
-find_package(tinyxml2 REQUIRED)  # reading users' URDFs (src/model/urdf.cpp)
+find_package(tinyxml2 REQUIRED)  # reading users' URDFs (src/core/model/urdf.cpp)
 find_package(Threads REQUIRED)
 
 # Where the built-in robot models live: the source tree for a build, the install prefix
@@ -72,6 +72,12 @@ if(PROPRIO_BUILD_TESTS)
          ${PROJECT_SOURCE_DIR}/python/src/*.cpp)
     add_test(NAME Style.ClangFormat
              COMMAND ${PROPRIO_CLANG_FORMAT} --dry-run --Werror ${PROPRIO_FORMATTED_SOURCES})
+  endif()
+  # Each library target includes only the targets it links (tests/style/layering.py).
+  find_program(PROPRIO_LAYERING_PYTHON python3)
+  if(PROPRIO_LAYERING_PYTHON)
+    add_test(NAME Style.Layering COMMAND ${PROPRIO_LAYERING_PYTHON}
+             ${PROJECT_SOURCE_DIR}/tests/style/layering.py)
   endif()
   # The checks of .clang-tidy over src/ and apps/ (no function over 120 lines beyond those listed
   # in tests/style/long_functions.txt; names as .clang-tidy states), where clang-tidy is.

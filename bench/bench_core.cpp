@@ -5,14 +5,14 @@
 
 #include <vector>
 
-#include "proprio/dynamics.h"
-#include "proprio/estimator.h"
-#include "proprio/learned.h"
-#include "proprio/localization.h"
-#include "proprio/monitor.h"
-#include "proprio/pipeline.h"
-#include "proprio/reaction.h"
-#include "proprio/synthetic.h"
+#include "proprio/core/dynamics.h"
+#include "proprio/core/estimator.h"
+#include "proprio/core/monitor.h"
+#include "proprio/core/reaction.h"
+#include "proprio/learned/learned.h"
+#include "proprio/localization/localization.h"
+#include "proprio/pipeline/pipeline.h"
+#include "proprio/sim/synthetic.h"
 
 namespace {
 

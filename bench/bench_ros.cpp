@@ -5,7 +5,7 @@
 //   build/bin/proprio_bench_ros [seconds] [learned_models: default | none]
 #include <cstdio>
 
-#include "proprio/simulator.h"
+#include "proprio/sim/simulator.h"
 #include "ros_harness.h"
 
 int main(int argc, char** argv) {

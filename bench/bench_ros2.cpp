@@ -9,7 +9,7 @@
 #include <filesystem>
 
 #include "dds_harness.h"
-#include "proprio/simulator.h"
+#include "proprio/sim/simulator.h"
 
 int main(int argc, char** argv) {
   using namespace proprio;

@@ -2,7 +2,7 @@
 // with contacts. Run: build/bin/proprio_bench_sim
 #include <benchmark/benchmark.h>
 
-#include "proprio/simulator.h"
+#include "proprio/sim/simulator.h"
 
 namespace {
 

@@ -9,7 +9,7 @@ if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   if(NOT CMAKE_BUILD_TYPE)
     set(CMAKE_BUILD_TYPE Release)
   endif()
-  find_package(proprio 0.1 REQUIRED)
+  find_package(proprio 0.2 REQUIRED)
 endif()
 
 add_executable(example_core_only core_only.cpp)

@@ -8,9 +8,9 @@
 // on a real arm its control() would be libfranka's or FRI's, and the state its measured q, dq
 // and link-side joint torques.
 //   example_control_loop [SECONDS]
-#include <proprio/pipeline.h>
-#include <proprio/spsc_queue.h>
-#include <proprio/synthetic.h>
+#include <proprio/pipeline/pipeline.h>
+#include <proprio/pipeline/spsc_queue.h>
+#include <proprio/sim/synthetic.h>
 
 #include <algorithm>
 #include <atomic>

@@ -2,8 +2,8 @@
 // controller embedding the monitor would. The "robot" holds a pose: its torque sensors read the
 // gravity torque plus a little noise, and from t = 1.0 to 1.3 s someone pushes link 4 with
 // 40 N; the monitor must report one collision there.
-#include <proprio/dynamics.h>
-#include <proprio/monitor.h>
+#include <proprio/core/dynamics.h>
+#include <proprio/core/monitor.h>
 
 #include <cmath>
 #include <cstdio>

@@ -4,8 +4,8 @@
 //
 // Here the "robot" is the built-in synthetic sequence; on a real arm the loop body would read
 // the joint encoders and torque sensors instead.
-#include <proprio/monitor.h>
-#include <proprio/synthetic.h>
+#include <proprio/core/monitor.h>
+#include <proprio/sim/synthetic.h>
 
 #include <cstdio>
 

@@ -7,7 +7,7 @@
 
 #include "bag_io.h"
 #include "fuzz_util.h"
-#include "proprio/error.h"
+#include "proprio/core/error.h"
 
 // rosbag loads its encryption plugins (class_loader's dlopen) at every Bag::open and unloads
 // them after; each load runs their static initialisers again, and those register exit handlers

@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <string>
 
-#include "proprio/calibration.h"
-#include "proprio/error.h"
+#include "proprio/core/calibration.h"
+#include "proprio/core/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const proprio::RobotModel model = proprio::RobotModel::load("iiwa14");

@@ -8,8 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "proprio/events_json.h"
-#include "proprio/results.h"
+#include "proprio/core/results.h"
+#include "proprio/localization/events_json.h"
 
 namespace {
 struct Bytes {

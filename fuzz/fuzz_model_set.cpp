@@ -4,7 +4,7 @@
 #include <cstdint>
 
 #include "fuzz_util.h"
-#include "learn/model_set.h"
+#include "learned/model_set.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const proprio::RobotModel model = proprio::RobotModel::load("iiwa14");

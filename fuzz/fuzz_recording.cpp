@@ -4,8 +4,8 @@
 #include <cstdint>
 
 #include "fuzz_util.h"
-#include "proprio/error.h"
-#include "proprio/recording.h"
+#include "proprio/core/error.h"
+#include "proprio/core/recording.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto [meta, csv] = proprio::fuzz::splitAtNul(data, size);

@@ -4,8 +4,8 @@
 #include <cstdint>
 
 #include "fuzz_util.h"
-#include "proprio/error.h"
-#include "report/events_file.h"
+#include "proprio/core/error.h"
+#include "train/report/events_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto path = proprio::fuzz::scratch() / "events.jsonl";

@@ -1,4 +1,4 @@
-// A user's URDF through proprio's preparation of it (src/model/urdf.cpp: limits read, visuals
+// A user's URDF through proprio's preparation of it (src/core/model/urdf.cpp: limits read, visuals
 // dropped, meshes and boxes as capsules): any input ends in a prepared model or a
 // proprio::Error, never a crash, hang or other exception. Input: the URDF's text; an STL mesh
 // after a NUL byte, which the URDF may name as "m.stl". MuJoCo's own importer is not run here
@@ -7,9 +7,9 @@
 
 #include <cstdint>
 
+#include "core/model/urdf.h"
 #include "fuzz_util.h"
-#include "model/urdf.h"
-#include "proprio/error.h"
+#include "proprio/core/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto [urdf, stl] = proprio::fuzz::splitAtNul(data, size);

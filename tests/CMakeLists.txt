@@ -32,32 +32,35 @@ function(proprio_add_serial_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 endfunction()
 
-proprio_add_test(test_robot_model model/robot_model_test.cpp model/skeleton_test.cpp
-                 model/urdf_test.cpp)
-proprio_add_test(test_dynamics dynamics/dynamics_test.cpp)
+proprio_add_test(test_robot_model core/model/robot_model_test.cpp core/model/skeleton_test.cpp
+                 core/model/urdf_test.cpp)
+proprio_add_test(test_dynamics core/dynamics/dynamics_test.cpp)
 target_include_directories(test_dynamics PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${PROPRIO_KDL_PARSER_INCLUDE})
 target_link_libraries(test_dynamics PRIVATE ${PROPRIO_KDL_PARSER_LIB} ${orocos_kdl_LIBRARIES})
-proprio_add_test(test_estimation estimation/estimators_test.cpp estimation/filters_test.cpp)
-proprio_add_test(test_detection detection/detector_test.cpp detection/monitor_test.cpp
-                 detection/realtime_test.cpp detection/adaptive_thresholds_test.cpp
-                 detection/model_fit_test.cpp detection/payload_test.cpp)
-proprio_add_test(test_calibration calibration/calibration_test.cpp)
-proprio_add_test(test_io io/recording_test.cpp io/atomic_file_test.cpp io/robustness_test.cpp)
-proprio_add_test(test_util util/parallel_test.cpp)
-proprio_add_test(test_eval eval/detection_eval_test.cpp)
+proprio_add_test(test_estimation core/estimation/estimators_test.cpp
+                 core/estimation/filters_test.cpp)
+proprio_add_test(test_detection core/detection/detector_test.cpp core/detection/monitor_test.cpp
+                 core/detection/realtime_test.cpp core/detection/adaptive_thresholds_test.cpp
+                 core/detection/model_fit_test.cpp core/detection/payload_test.cpp)
+proprio_add_test(test_calibration train/calibration/calibration_test.cpp)
+proprio_add_test(test_io core/io/recording_test.cpp core/io/atomic_file_test.cpp
+                 core/io/robustness_test.cpp)
+proprio_add_test(test_util core/util/parallel_test.cpp)
+proprio_add_test(test_eval train/eval/detection_eval_test.cpp)
 proprio_add_test(test_cli apps/cli_test.cpp apps/realdata_test.cpp apps/robustness_cli_test.cpp)
 add_dependencies(test_cli proprio)
 proprio_add_test(test_sim sim/simulator_test.cpp sim/options_test.cpp sim/validate_test.cpp)
 target_link_libraries(test_sim PRIVATE mujoco::mujoco)
 proprio_add_test(test_localization localization/localization_test.cpp localization/options_test.cpp
                  localization/contact_tracker_test.cpp localization/several_contacts_test.cpp
-                 localization/rise_test.cpp)
+                 localization/rise_test.cpp localization/event_localizer_test.cpp)
 target_link_libraries(test_localization PRIVATE mujoco::mujoco)
-proprio_add_test(test_learn learn/learning_test.cpp learn/learned_test.cpp)
-proprio_add_test(test_live live/live_input_test.cpp live/event_localizer_test.cpp)
-proprio_add_test(test_soak live/soak_test.cpp)
-proprio_add_test(test_report report/report_test.cpp)
-proprio_add_test(test_reaction reaction/reaction_test.cpp)
+proprio_add_test(test_learn train/learn/learning_test.cpp)
+proprio_add_test(test_learned learned/learned_test.cpp)
+proprio_add_test(test_live core/live/live_input_test.cpp)
+proprio_add_test(test_soak pipeline/soak_test.cpp)
+proprio_add_test(test_report train/report/report_test.cpp)
+proprio_add_test(test_reaction core/reaction/reaction_test.cpp)
 proprio_add_test(test_pipeline pipeline/pipeline_test.cpp pipeline/spsc_queue_test.cpp
                  pipeline/analysis_test.cpp)
 target_link_libraries(test_report PRIVATE nlohmann_json::nlohmann_json)

@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "proprio/error.h"
-#include "proprio/live_input.h"
-#include "proprio/robot_model.h"
+#include "proprio/core/error.h"
+#include "proprio/core/live_input.h"
+#include "proprio/core/robot_model.h"
 
 namespace proprio::bag {
 

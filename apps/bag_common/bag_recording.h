@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "proprio/recording.h"
+#include "proprio/core/recording.h"
 
 namespace proprio::bag {
 

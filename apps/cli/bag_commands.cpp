@@ -12,9 +12,9 @@
 #ifdef PROPRIO_WITH_ROS2BAG
 #include "rosbag2.h"
 #endif
-#include "proprio/atomic_file.h"
-#include "proprio/error.h"
-#include "proprio/robot_model.h"
+#include "proprio/core/atomic_file.h"
+#include "proprio/core/error.h"
+#include "proprio/core/robot_model.h"
 
 namespace proprio::cli {
 namespace {

@@ -9,8 +9,8 @@
 
 #include "closed_loop.h"
 #include "common.h"
-#include "proprio/error.h"
-#include "proprio/recording.h"
+#include "proprio/core/error.h"
+#include "proprio/core/recording.h"
 
 namespace proprio::cli {
 

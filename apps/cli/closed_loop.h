@@ -9,9 +9,9 @@
 #include <utility>
 #include <vector>
 
-#include "proprio/pipeline.h"
-#include "proprio/recording.h"
-#include "proprio/simulator.h"
+#include "proprio/core/recording.h"
+#include "proprio/pipeline/pipeline.h"
+#include "proprio/sim/simulator.h"
 
 namespace proprio::cli {
 

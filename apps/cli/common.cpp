@@ -14,26 +14,26 @@
 #include <vector>
 
 #include "common.h"
-#include "proprio/atomic_file.h"
-#include "proprio/calibration.h"
-#include "proprio/error.h"
-#include "proprio/evaluation.h"
-#include "proprio/learning.h"
-#include "proprio/model_fit.h"
-#include "proprio/offline.h"
-#include "proprio/paper.h"
-#include "proprio/recording.h"
-#include "proprio/report.h"
-#include "proprio/results.h"
-#include "proprio/robot_model.h"
-#include "proprio/synthetic.h"
+#include "proprio/core/atomic_file.h"
+#include "proprio/core/calibration.h"
+#include "proprio/core/error.h"
+#include "proprio/core/model_fit.h"
+#include "proprio/core/offline.h"
+#include "proprio/core/recording.h"
+#include "proprio/core/results.h"
+#include "proprio/core/robot_model.h"
+#include "proprio/sim/synthetic.h"
+#include "proprio/train/evaluation.h"
+#include "proprio/train/learning.h"
+#include "proprio/train/paper.h"
+#include "proprio/train/report.h"
 
 #include <CLI/CLI.hpp>
 
 namespace proprio::cli {
 namespace fs = std::filesystem;
 
-// Paper figures for the rows we reproduce (proprio/paper.h).
+// Paper figures for the rows we reproduce (proprio/train/paper.h).
 const double kPaperThresholdAccuracy = *paper::figure("detection", "threshold");
 
 const double kPaperThresholdIsolation = *paper::figure("isolation", "threshold");

@@ -8,16 +8,16 @@
 #include <string>
 #include <vector>
 
-#include "proprio/detector.h"
-#include "proprio/estimator.h"
-#include "proprio/evaluation.h"
-#include "proprio/events_json.h"
-#include "proprio/offline.h"
-#include "proprio/recording.h"
-#include "proprio/report.h"
-#include "proprio/results.h"
-#include "proprio/robot_model.h"
-#include "proprio/synthetic.h"
+#include "proprio/core/detector.h"
+#include "proprio/core/estimator.h"
+#include "proprio/core/offline.h"
+#include "proprio/core/recording.h"
+#include "proprio/core/results.h"
+#include "proprio/core/robot_model.h"
+#include "proprio/localization/events_json.h"
+#include "proprio/sim/synthetic.h"
+#include "proprio/train/evaluation.h"
+#include "proprio/train/report.h"
 
 namespace proprio::cli {
 

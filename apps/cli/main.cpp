@@ -4,7 +4,7 @@
 
 #include "commands.h"
 #include "option_ranges.h"
-#include "proprio/error.h"
+#include "proprio/core/error.h"
 
 int main(int argc, char** argv) {
   CLI::App app{

@@ -22,9 +22,9 @@
 #include <sstream>
 #include <vector>
 
-#include "proprio/error.h"
-#include "proprio/live_input.h"
-#include "proprio/pipeline.h"
+#include "proprio/core/error.h"
+#include "proprio/core/live_input.h"
+#include "proprio/pipeline/pipeline.h"
 #include "ros_common/node_runner.h"
 #include "ros_common/node_settings.h"
 

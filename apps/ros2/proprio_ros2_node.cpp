@@ -23,9 +23,9 @@
 
 #include "dds_node.h"
 #include "dds_util.h"
-#include "proprio/error.h"
-#include "proprio/live_input.h"
-#include "proprio/pipeline.h"
+#include "proprio/core/error.h"
+#include "proprio/core/live_input.h"
+#include "proprio/pipeline/pipeline.h"
 #include "proprio_ros2_types.h"
 #include "ros_args.h"
 #include "ros_common/node_runner.h"

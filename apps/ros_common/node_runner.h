@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "node_settings.h"
-#include "proprio/live_input.h"
-#include "proprio/model_fit.h"
-#include "proprio/pipeline.h"
+#include "proprio/core/live_input.h"
+#include "proprio/core/model_fit.h"
+#include "proprio/pipeline/pipeline.h"
 
 namespace proprio::ros_common {
 

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "proprio/error.h"
-#include "proprio/learned.h"
-#include "proprio/reaction.h"
+#include "proprio/core/error.h"
+#include "proprio/core/reaction.h"
+#include "proprio/learned/learned.h"
 
 namespace proprio::ros_common {
 

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "proprio/live_input.h"
-#include "proprio/pipeline.h"
-#include "proprio/robot_model.h"
+#include "proprio/core/live_input.h"
+#include "proprio/core/robot_model.h"
+#include "proprio/pipeline/pipeline.h"
 
 namespace proprio::ros_common {
 

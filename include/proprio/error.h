@@ -1,16 +1,5 @@
-// Errors of configuration and loading. The per-sample path never throws: it returns a Status.
+// Forwarding header of proprio 0.1: proprio/error.h is proprio/core/error.h since 0.2.0.
+// It goes in 0.3.0; include proprio/core/error.h.
 #pragma once
 
-#include <stdexcept>
-#include <string>
-
-namespace proprio {
-
-/// A problem with input the user controls (a file, an option, a model), with the offending
-/// location and value in the message. The CLI prints what() and exits non-zero.
-class Error : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-}  // namespace proprio
+#include "proprio/core/error.h"  // IWYU pragma: export

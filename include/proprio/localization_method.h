@@ -1,14 +1,6 @@
-// Which localizer: the paper's, proprio's surface method, or the surface method over several
-// samples of an event.
+// Forwarding header of proprio 0.1: proprio/localization_method.h is
+// proprio/localization/localization_method.h since 0.2.0. It goes in 0.3.0; include
+// proprio/localization/localization_method.h.
 #pragma once
 
-namespace proprio {
-
-/// kEvent: the surface method over several samples of each event (SurfaceLocalizer::estimateEvent);
-/// kTrack: the contact tracker over every sample of each contact (ContactTracker).
-enum class LocalizationMethod { kPaper, kSurface, kEvent, kTrack };
-/// @param m a localization method
-/// @return "paper", "surface", "event" or "track"
-const char* toString(LocalizationMethod m);
-
-}  // namespace proprio
+#include "proprio/localization/localization_method.h"  // IWYU pragma: export

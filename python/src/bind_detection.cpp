@@ -8,12 +8,12 @@
 
 #include "bindings.h"
 #include "convert.h"
-#include "proprio/error.h"
-#include "proprio/evaluation.h"
-#include "proprio/events_json.h"
-#include "proprio/model_fit.h"
-#include "proprio/monitor.h"
-#include "proprio/offline.h"
+#include "proprio/core/error.h"
+#include "proprio/core/model_fit.h"
+#include "proprio/core/monitor.h"
+#include "proprio/core/offline.h"
+#include "proprio/localization/events_json.h"
+#include "proprio/train/evaluation.h"
 #include "py_detection.h"
 #include "py_recording.h"
 

@@ -4,8 +4,8 @@
 
 #include "bindings.h"
 #include "convert.h"
-#include "proprio/dynamics.h"
-#include "proprio/robot_model.h"
+#include "proprio/core/dynamics.h"
+#include "proprio/core/robot_model.h"
 
 namespace proprio::python {
 

@@ -7,8 +7,8 @@
 
 #include "bindings.h"
 #include "convert.h"
-#include "proprio/error.h"
-#include "proprio/pipeline.h"
+#include "proprio/core/error.h"
+#include "proprio/pipeline/pipeline.h"
 #include "py_detection.h"
 #include "py_localization.h"
 

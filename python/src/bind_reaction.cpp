@@ -1,4 +1,5 @@
-// Reaction: the strategies of proprio/reaction.h, one call per sample after a monitor's update.
+// Reaction: the strategies of proprio/core/reaction.h, one call per sample after a monitor's
+// update.
 #include <pybind11/stl.h>
 
 #include <string>
@@ -6,7 +7,7 @@
 
 #include "bindings.h"
 #include "convert.h"
-#include "proprio/reaction.h"
+#include "proprio/core/reaction.h"
 #include "py_detection.h"
 
 namespace proprio::python {

@@ -7,8 +7,8 @@
 
 #include "bindings.h"
 #include "convert.h"
-#include "proprio/error.h"
-#include "proprio/model_fit.h"
+#include "proprio/core/error.h"
+#include "proprio/core/model_fit.h"
 #include "py_recording.h"
 
 namespace proprio::python {

@@ -4,12 +4,12 @@
 
 #include "bindings.h"
 #include "convert.h"
-#include "proprio/calibration.h"
-#include "proprio/calibration_fit.h"
-#include "proprio/error.h"
-#include "proprio/learned.h"
-#include "proprio/offline.h"
-#include "proprio/simulator.h"
+#include "proprio/core/calibration.h"
+#include "proprio/core/error.h"
+#include "proprio/core/offline.h"
+#include "proprio/learned/learned.h"
+#include "proprio/sim/simulator.h"
+#include "proprio/train/calibration_fit.h"
 #include "py_recording.h"
 
 namespace proprio::python {

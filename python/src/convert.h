@@ -8,8 +8,8 @@
 
 #include <string>
 
-#include "proprio/sample.h"
-#include "proprio/types.h"
+#include "proprio/core/sample.h"
+#include "proprio/core/types.h"
 
 namespace proprio::python {
 

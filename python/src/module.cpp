@@ -1,6 +1,6 @@
 // proprio._core: the library's Python face. proprio/__init__.py re-exports it.
 #include "bindings.h"
-#include "proprio/error.h"
+#include "proprio/core/error.h"
 
 PYBIND11_MODULE(_core, m) {
   m.doc() =

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "proprio/detector.h"
-#include "proprio/monitor.h"
+#include "proprio/core/detector.h"
+#include "proprio/core/monitor.h"
 
 namespace proprio::python {
 

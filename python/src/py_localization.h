@@ -1,7 +1,7 @@
 // What the localization bindings share with the others: an estimate as Python holds it.
 #pragma once
 
-#include "proprio/localization.h"
+#include "proprio/localization/localization.h"
 
 namespace proprio::python {
 

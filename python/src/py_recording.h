@@ -5,9 +5,9 @@
 #include <memory>
 #include <string>
 
-#include "proprio/monitor.h"
-#include "proprio/recording.h"
-#include "proprio/robot_model.h"
+#include "proprio/core/monitor.h"
+#include "proprio/core/recording.h"
+#include "proprio/core/robot_model.h"
 
 namespace proprio::python {
 

@@ -1,9 +1,9 @@
 // The contact tracker (contact_tracker.h): blocks of samples summarised by their torques' second
 // moments, every candidate point scored on every block in closed form, the work spread over the
 // samples of the next block.
-#include "proprio/contact_tracker.h"
+#include "proprio/localization/contact_tracker.h"
 
-#include "proprio/error.h"
+#include "proprio/core/error.h"
 #include "surface_impl.h"
 
 namespace proprio {

@@ -1,10 +1,10 @@
 #include <cmath>
 #include <string>
 
+#include "core/util/option_check.h"
 #include "localization/options.h"
-#include "proprio/event_localizer.h"
-#include "proprio/localization.h"
-#include "util/option_check.h"
+#include "proprio/localization/event_localizer.h"
+#include "proprio/localization/localization.h"
 
 namespace proprio {
 

@@ -1,7 +1,7 @@
 // The localizer options' rules that the per-sample path needs too (without an exception).
 #pragma once
 
-#include "proprio/types.h"
+#include "proprio/core/types.h"
 
 namespace proprio::localization {
 

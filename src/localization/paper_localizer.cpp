@@ -4,7 +4,7 @@
 
 #include "localization/options.h"
 #include "localization/surface_impl.h"
-#include "proprio/localization_method.h"
+#include "proprio/localization/localization_method.h"
 
 namespace proprio {
 const char* toString(LocalizationMethod m) {

@@ -1,11 +1,11 @@
 // Several contacts (several_contacts.h): a change point in the single-contact tracker's χ²
 // growth, then a second tracker with the first contact projected out, then both forces jointly
 // at every sample.
-#include "proprio/several_contacts.h"
+#include "proprio/localization/several_contacts.h"
 
 #include <Eigen/SVD>
 
-#include "proprio/error.h"
+#include "proprio/core/error.h"
 #include "surface_impl.h"
 
 namespace proprio {

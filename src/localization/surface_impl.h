@@ -13,10 +13,10 @@
 #include <utility>
 #include <vector>
 
-#include "proprio/dynamics.h"
-#include "proprio/localization.h"
-#include "proprio/skeleton.h"
-#include "sim/geometry.h"
+#include "core/model/geometry.h"
+#include "proprio/core/dynamics.h"
+#include "proprio/core/skeleton.h"
+#include "proprio/localization/localization.h"
 
 namespace proprio {
 namespace localization {

@@ -1,5 +1,5 @@
 // A recording through the streaming pipeline.
-#include "proprio/analysis.h"
+#include "proprio/pipeline/analysis.h"
 
 #include <chrono>
 

@@ -1,8 +1,8 @@
 // The streaming pipeline: one chain of the stages for every front end.
-#include "proprio/pipeline.h"
+#include "proprio/pipeline/pipeline.h"
 
-#include "proprio/error.h"
-#include "proprio/events_json.h"
+#include "proprio/core/error.h"
+#include "proprio/localization/events_json.h"
 
 namespace proprio {
 

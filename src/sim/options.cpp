@@ -2,8 +2,8 @@
 #include <cmath>
 #include <string>
 
-#include "proprio/simulator.h"
-#include "util/option_check.h"
+#include "core/util/option_check.h"
+#include "proprio/sim/simulator.h"
 
 namespace proprio {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "proprio/error.h"
+#include "proprio/core/error.h"
 
 namespace proprio::sim {
 

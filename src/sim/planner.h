@@ -6,8 +6,8 @@
 #include <random>
 #include <vector>
 
-#include "proprio/dynamics.h"
-#include "sim/geometry.h"
+#include "core/model/geometry.h"
+#include "proprio/core/dynamics.h"
 
 namespace proprio::sim {
 

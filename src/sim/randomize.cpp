@@ -1,7 +1,7 @@
 #include <cmath>
 #include <random>
 
-#include "proprio/simulator.h"
+#include "proprio/sim/simulator.h"
 
 namespace proprio {
 

@@ -21,14 +21,14 @@
 #include <memory>
 #include <random>
 #include <sstream>
-#include "model/mujoco_xml.h"
-#include "model/urdf.h"
-#include "proprio/dynamics.h"
-#include "proprio/error.h"
-#include "proprio/filters.h"
-#include "proprio/simulator.h"
-#include "proprio/skeleton.h"
-#include "sim/geometry.h"
+#include "core/model/geometry.h"
+#include "core/model/mujoco_xml.h"
+#include "core/model/urdf.h"
+#include "proprio/core/dynamics.h"
+#include "proprio/core/error.h"
+#include "proprio/core/filters.h"
+#include "proprio/core/skeleton.h"
+#include "proprio/sim/simulator.h"
 #include "sim/planner.h"
 
 namespace proprio {

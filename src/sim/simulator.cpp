@@ -1,5 +1,5 @@
 // The simulator's entry points: the scenario names and simulate().
-#include "proprio/simulator.h"
+#include "proprio/sim/simulator.h"
 
 #include "sim/simulation.h"
 

@@ -9,7 +9,8 @@ work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
 test -f "$work/prefix/lib/cmake/proprio/proprioConfig.cmake"
-test -f "$work/prefix/include/proprio/monitor.h"
+test -f "$work/prefix/include/proprio/core/monitor.h"
+test -f "$work/prefix/include/proprio/monitor.h"  # the forwarding header of 0.1
 test -f "$work/prefix/share/proprio/models/iiwa14/robot.json"
 cmake -S "$source/examples" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" \
   -DCMAKE_BUILD_TYPE=Release > "$work/configure.log"

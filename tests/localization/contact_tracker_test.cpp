@@ -1,6 +1,6 @@
 // The contact tracker against touches of known point and force: a point fixed on a link of an
 // arm holding its pose, the force's direction wandering around the inward normal.
-#include "proprio/contact_tracker.h"
+#include "proprio/localization/contact_tracker.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // The localizers against pushes of known force at known points of the collision surface.
-#include "proprio/localization.h"
+#include "proprio/localization/localization.h"
 
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "proprio/error.h"
-#include "proprio/event_localizer.h"
-#include "proprio/localization.h"
+#include "proprio/core/error.h"
+#include "proprio/localization/event_localizer.h"
+#include "proprio/localization/localization.h"
 #include "support/helpers.h"
 
 namespace proprio {

@@ -10,7 +10,7 @@
 #include <random>
 #include <vector>
 
-#include "proprio/dynamics.h"
+#include "proprio/core/dynamics.h"
 #include "support/helpers.h"
 
 namespace proprio::test {

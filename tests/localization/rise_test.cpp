@@ -1,6 +1,6 @@
 // The rise of an event's torque (rise.h): against ramps put through the momentum observer's own
 // recurrence, and against the simulator's force pushes, whose label is their force's rise.
-#include "proprio/rise.h"
+#include "proprio/core/rise.h"
 
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 #include <cmath>
 #include <vector>
 
-#include "proprio/evaluation.h"
-#include "proprio/offline.h"
-#include "proprio/simulator.h"
+#include "proprio/core/offline.h"
+#include "proprio/sim/simulator.h"
+#include "proprio/train/evaluation.h"
 
 namespace proprio {
 namespace {

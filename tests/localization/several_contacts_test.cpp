@@ -1,13 +1,13 @@
 // Several contacts against touches of known points and forces: a second touch beginning while a
 // first one lasts, on an arm holding its pose, each force's direction wandering.
-#include "proprio/several_contacts.h"
+#include "proprio/localization/several_contacts.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "localization/pushes.h"
-#include "proprio/error.h"
+#include "proprio/core/error.h"
 
 namespace proprio {
 namespace {

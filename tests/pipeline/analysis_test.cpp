@@ -1,12 +1,12 @@
 // analyzeRecording: the events of the offline run, each with the final estimate the stream made
 // (the event localizer's at the event's end), restarted across time gaps as runOffline is.
-#include "proprio/analysis.h"
+#include "proprio/pipeline/analysis.h"
 
 #include <gtest/gtest.h>
 
-#include "proprio/evaluation.h"
-#include "proprio/offline.h"
-#include "proprio/synthetic.h"
+#include "proprio/core/offline.h"
+#include "proprio/sim/synthetic.h"
+#include "proprio/train/evaluation.h"
 
 namespace proprio {
 namespace {

@@ -1,15 +1,15 @@
 // CollisionPipeline: the stages it chains give what they give alone, wired as the front ends
 // need them (the rise's hardness, the reaction told of classes and telling the monitor), and
 // the per-sample path allocates nothing.
-#include "proprio/pipeline.h"
+#include "proprio/pipeline/pipeline.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <string>
 
-#include "proprio/error.h"
-#include "proprio/synthetic.h"
+#include "proprio/core/error.h"
+#include "proprio/sim/synthetic.h"
 #include "support/alloc_counter.h"
 
 namespace proprio {

@@ -1,12 +1,12 @@
 // SpscQueue: first in first out, full and empty told apart, nothing lost or reordered between
 // two threads, and pushing a CollisionEvent allocates nothing.
-#include "proprio/spsc_queue.h"
+#include "proprio/pipeline/spsc_queue.h"
 
 #include <gtest/gtest.h>
 
 #include <thread>
 
-#include "proprio/pipeline.h"
+#include "proprio/pipeline/pipeline.h"
 #include "support/alloc_counter.h"
 
 namespace proprio {

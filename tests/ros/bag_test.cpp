@@ -13,8 +13,8 @@
 #include <sstream>
 
 #include "bag_io.h"
-#include "proprio/error.h"
-#include "proprio/simulator.h"
+#include "proprio/core/error.h"
+#include "proprio/sim/simulator.h"
 #include "support/file_size_limit.h"
 
 namespace proprio {

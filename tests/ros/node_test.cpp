@@ -10,13 +10,13 @@
 #include <iterator>
 #include <random>
 
-#include "proprio/calibration.h"
-#include "proprio/dynamics.h"
-#include "proprio/event_localizer.h"
-#include "proprio/live_input.h"
-#include "proprio/monitor.h"
-#include "proprio/reaction.h"
-#include "proprio/simulator.h"
+#include "proprio/core/calibration.h"
+#include "proprio/core/dynamics.h"
+#include "proprio/core/live_input.h"
+#include "proprio/core/monitor.h"
+#include "proprio/core/reaction.h"
+#include "proprio/localization/event_localizer.h"
+#include "proprio/sim/simulator.h"
 #include "ros_harness.h"
 #include "support/helpers.h"
 

@@ -29,8 +29,8 @@
 #include <thread>
 #include <vector>
 
-#include "proprio/recording.h"
-#include "proprio/robot_model.h"
+#include "proprio/core/recording.h"
+#include "proprio/core/robot_model.h"
 #include "support/live_stream.h"
 
 namespace proprio::rostest {

@@ -13,8 +13,8 @@
 #include <sstream>
 
 #include "mcap.h"
-#include "proprio/error.h"
-#include "proprio/simulator.h"
+#include "proprio/core/error.h"
+#include "proprio/sim/simulator.h"
 #include "rosbag2.h"
 #include "tools.h"
 

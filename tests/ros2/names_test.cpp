@@ -8,7 +8,7 @@
 #include <fstream>
 
 #include "dds_node.h"
-#include "proprio/error.h"
+#include "proprio/core/error.h"
 #include "ros_args.h"
 #include "ros_names.h"
 

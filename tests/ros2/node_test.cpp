@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "dds_harness.h"
-#include "proprio/simulator.h"
+#include "proprio/sim/simulator.h"
 #include "support/helpers.h"
 #include "test_franka_types.h"
 #include "tools.h"

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "proprio/error.h"
-#include "proprio/simulator.h"
+#include "proprio/core/error.h"
+#include "proprio/sim/simulator.h"
 #include "support/helpers.h"
 
 namespace proprio {

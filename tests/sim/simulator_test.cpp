@@ -1,5 +1,5 @@
 // The simulator against physics and the recording contract.
-#include "proprio/simulator.h"
+#include "proprio/sim/simulator.h"
 
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
@@ -11,12 +11,12 @@
 #include <map>
 #include <set>
 
-#include "proprio/dynamics.h"
-#include "proprio/error.h"
-#include "proprio/evaluation.h"
-#include "proprio/offline.h"
-#include "proprio/skeleton.h"
-#include "proprio/validate.h"
+#include "proprio/core/dynamics.h"
+#include "proprio/core/error.h"
+#include "proprio/core/offline.h"
+#include "proprio/core/skeleton.h"
+#include "proprio/core/validate.h"
+#include "proprio/train/evaluation.h"
 #include "support/helpers.h"
 
 namespace proprio {

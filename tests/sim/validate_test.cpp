@@ -1,11 +1,11 @@
-#include "proprio/validate.h"
+#include "proprio/core/validate.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 
-#include "proprio/simulator.h"
+#include "proprio/sim/simulator.h"
 
 namespace proprio {
 namespace {

@@ -7,8 +7,8 @@
 #include <sstream>
 #include <string>
 
-#include "proprio/error.h"
-#include "proprio/robot_model.h"
+#include "proprio/core/error.h"
+#include "proprio/core/robot_model.h"
 
 namespace proprio::test {
 

@@ -18,13 +18,13 @@
 #include <thread>
 #include <vector>
 
-#include "proprio/dynamics.h"
-#include "proprio/event_localizer.h"
-#include "proprio/live_input.h"
-#include "proprio/monitor.h"
-#include "proprio/recording.h"
-#include "proprio/rise.h"
-#include "proprio/robot_model.h"
+#include "proprio/core/dynamics.h"
+#include "proprio/core/live_input.h"
+#include "proprio/core/monitor.h"
+#include "proprio/core/recording.h"
+#include "proprio/core/rise.h"
+#include "proprio/core/robot_model.h"
+#include "proprio/localization/event_localizer.h"
 
 extern char** environ;
 

@@ -5,7 +5,7 @@
 #include "bag_commands.h"
 #include "commands.h"
 #include "common.h"
-#include "proprio/recording.h"
+#include "proprio/core/recording.h"
 
 #if defined(PROPRIO_WITH_ROSBAG) || defined(PROPRIO_WITH_ROS2BAG)
 #define PROPRIO_BAG_NOTE "."

@@ -8,12 +8,12 @@
 
 #include "commands.h"
 #include "common.h"
-#include "proprio/atomic_file.h"
-#include "proprio/calibration.h"
-#include "proprio/calibration_fit.h"
-#include "proprio/offline.h"
-#include "proprio/recording.h"
-#include "proprio/robot_model.h"
+#include "proprio/core/atomic_file.h"
+#include "proprio/core/calibration.h"
+#include "proprio/core/offline.h"
+#include "proprio/core/recording.h"
+#include "proprio/core/robot_model.h"
+#include "proprio/train/calibration_fit.h"
 
 namespace proprio::cli {
 namespace {

@@ -5,12 +5,12 @@
 
 #include "commands.h"
 #include "common.h"
-#include "proprio/atomic_file.h"
-#include "proprio/evaluation.h"
-#include "proprio/offline.h"
-#include "proprio/recording.h"
-#include "proprio/results.h"
-#include "proprio/robot_model.h"
+#include "proprio/core/atomic_file.h"
+#include "proprio/core/offline.h"
+#include "proprio/core/recording.h"
+#include "proprio/core/results.h"
+#include "proprio/core/robot_model.h"
+#include "proprio/train/evaluation.h"
 
 namespace proprio::cli {
 namespace {

@@ -9,11 +9,11 @@
 
 #include "commands.h"
 #include "common.h"
-#include "proprio/calibration.h"
-#include "proprio/evaluation.h"
-#include "proprio/learning.h"
-#include "proprio/results.h"
-#include "proprio/robot_model.h"
+#include "proprio/core/calibration.h"
+#include "proprio/core/results.h"
+#include "proprio/core/robot_model.h"
+#include "proprio/train/evaluation.h"
+#include "proprio/train/learning.h"
 
 namespace proprio::cli {
 namespace {

@@ -6,8 +6,8 @@
 
 #include "commands.h"
 #include "common.h"
-#include "proprio/robot_model.h"
-#include "proprio/skeleton.h"
+#include "proprio/core/robot_model.h"
+#include "proprio/core/skeleton.h"
 
 namespace proprio::cli {
 namespace {

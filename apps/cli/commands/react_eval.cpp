@@ -13,14 +13,14 @@
 #include "closed_loop.h"
 #include "commands.h"
 #include "common.h"
-#include "proprio/evaluation.h"
-#include "proprio/offline.h"
-#include "proprio/parallel.h"
-#include "proprio/reaction.h"
-#include "proprio/recording.h"
-#include "proprio/results.h"
-#include "proprio/robot_model.h"
-#include "proprio/simulator.h"
+#include "proprio/core/offline.h"
+#include "proprio/core/parallel.h"
+#include "proprio/core/reaction.h"
+#include "proprio/core/recording.h"
+#include "proprio/core/results.h"
+#include "proprio/core/robot_model.h"
+#include "proprio/sim/simulator.h"
+#include "proprio/train/evaluation.h"
 
 namespace proprio::cli {
 namespace {

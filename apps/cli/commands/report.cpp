@@ -6,12 +6,12 @@
 
 #include "commands.h"
 #include "common.h"
-#include "proprio/atomic_file.h"
-#include "proprio/error.h"
-#include "proprio/offline.h"
-#include "proprio/recording.h"
-#include "proprio/report.h"
-#include "proprio/robot_model.h"
+#include "proprio/core/atomic_file.h"
+#include "proprio/core/error.h"
+#include "proprio/core/offline.h"
+#include "proprio/core/recording.h"
+#include "proprio/core/robot_model.h"
+#include "proprio/train/report.h"
 
 namespace proprio::cli {
 namespace {

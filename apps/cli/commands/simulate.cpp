@@ -15,12 +15,12 @@
 #include "closed_loop.h"
 #include "commands.h"
 #include "common.h"
-#include "proprio/monitor.h"
-#include "proprio/parallel.h"
-#include "proprio/reaction.h"
-#include "proprio/recording.h"
-#include "proprio/robot_model.h"
-#include "proprio/simulator.h"
+#include "proprio/core/monitor.h"
+#include "proprio/core/parallel.h"
+#include "proprio/core/reaction.h"
+#include "proprio/core/recording.h"
+#include "proprio/core/robot_model.h"
+#include "proprio/sim/simulator.h"
 
 namespace proprio::cli {
 namespace fs = std::filesystem;

@@ -8,7 +8,7 @@
 
 #include "commands.h"
 #include "common.h"
-#include "proprio/recording.h"
+#include "proprio/core/recording.h"
 
 namespace proprio::cli {
 namespace {

@@ -6,9 +6,9 @@
 
 #include "commands.h"
 #include "common.h"
-#include "proprio/recording.h"
-#include "proprio/robot_model.h"
-#include "proprio/synthetic.h"
+#include "proprio/core/recording.h"
+#include "proprio/core/robot_model.h"
+#include "proprio/sim/synthetic.h"
 
 namespace proprio::cli {
 namespace {

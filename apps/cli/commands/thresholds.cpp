@@ -8,11 +8,11 @@
 
 #include "commands.h"
 #include "common.h"
-#include "proprio/error.h"
-#include "proprio/offline.h"
-#include "proprio/parallel.h"
-#include "proprio/recording.h"
-#include "proprio/robot_model.h"
+#include "proprio/core/error.h"
+#include "proprio/core/offline.h"
+#include "proprio/core/parallel.h"
+#include "proprio/core/recording.h"
+#include "proprio/core/robot_model.h"
 
 namespace proprio::cli {
 namespace fs = std::filesystem;

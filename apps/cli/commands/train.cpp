@@ -6,10 +6,10 @@
 
 #include "commands.h"
 #include "common.h"
-#include "proprio/atomic_file.h"
-#include "proprio/calibration.h"
-#include "proprio/learning.h"
-#include "proprio/robot_model.h"
+#include "proprio/core/atomic_file.h"
+#include "proprio/core/calibration.h"
+#include "proprio/core/robot_model.h"
+#include "proprio/train/learning.h"
 
 namespace proprio::cli {
 namespace {

@@ -6,8 +6,8 @@
 
 #include "commands.h"
 #include "common.h"
-#include "proprio/recording.h"
-#include "proprio/validate.h"
+#include "proprio/core/recording.h"
+#include "proprio/core/validate.h"
 
 namespace proprio::cli {
 namespace {

@@ -7,7 +7,7 @@
 #include <set>
 #include <sstream>
 
-#include "proprio/error.h"
+#include "proprio/core/error.h"
 
 namespace proprio::bag {
 

@@ -12,8 +12,8 @@
 #include <memory>
 #include <type_traits>
 
-#include "proprio/atomic_file.h"
-#include "proprio/error.h"
+#include "proprio/core/atomic_file.h"
+#include "proprio/core/error.h"
 
 namespace proprio::bag {
 

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "bag_recording.h"
-#include "proprio/recording.h"
+#include "proprio/core/recording.h"
 
 namespace proprio::bag {
 

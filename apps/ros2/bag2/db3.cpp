@@ -6,7 +6,7 @@
 #include <map>
 #include <memory>
 
-#include "proprio/error.h"
+#include "proprio/core/error.h"
 
 namespace proprio::db3 {
 namespace {

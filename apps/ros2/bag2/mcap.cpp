@@ -8,7 +8,7 @@
 #include <cstring>
 #include <memory>
 
-#include "proprio/error.h"
+#include "proprio/core/error.h"
 
 namespace proprio::mcap {
 namespace {

@@ -11,8 +11,8 @@
 
 #include "db3.h"
 #include "dds_util.h"
-#include "proprio/atomic_file.h"
-#include "proprio/error.h"
+#include "proprio/core/atomic_file.h"
+#include "proprio/core/error.h"
 #include "proprio_ros2_definitions.h"
 #include "proprio_ros2_types.h"
 

@@ -16,7 +16,7 @@
 #include "bag_recording.h"
 #include "dds_node.h"
 #include "mcap.h"
-#include "proprio/recording.h"
+#include "proprio/core/recording.h"
 
 namespace proprio::bag2 {
 

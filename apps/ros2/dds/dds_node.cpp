@@ -10,7 +10,7 @@
 #include <memory>
 
 #include "dds_util.h"
-#include "proprio/error.h"
+#include "proprio/core/error.h"
 #include "proprio_ros2_jazzy_types.h"
 #include "proprio_ros2_types.h"
 

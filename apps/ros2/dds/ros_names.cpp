@@ -2,7 +2,7 @@
 
 #include <cctype>
 
-#include "proprio/error.h"
+#include "proprio/core/error.h"
 
 namespace proprio::ros2 {
 namespace {
