@@ -135,6 +135,11 @@ for s in "${sections[@]}"; do
         --seed 4242 --out "$out/hs4242"
       run force_push_62 "$bin/proprio" simulate --scenario force_push --duration 600 --seed 62 --out "$out/fp62"
       run several_two_push "$bin/proprio" localize --method track --json --data "$out/tp701" "$out/tp702"
+      # A family no choice saw: a link held against a post while another is pushed.
+      for s in 801 802; do
+        run "post_push_$s" "$bin/proprio" simulate --scenario post_push --duration 600 --seed $s --out "$out/pp$s"
+      done
+      run several_post_push "$bin/proprio" localize --method track --json --data "$out/pp801" "$out/pp802"
       for d in touch31 touch32 hs4242 fp62; do
         run "several_single_$d" "$bin/proprio" localize --method track --json --data "$out/$d"
       done

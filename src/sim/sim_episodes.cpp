@@ -186,6 +186,31 @@ bool Simulation::shapeTwoPush(Episode& e) {
   e.t_end = std::max(e.t_first_end, e.t2_end);
   e.push_force_L = force(e.n_L);
   e.force_cap = 1e9;
+  return placeSecondPush(e);
+}
+
+bool Simulation::shapePostPush(Episode& e) {
+  // The post holds the link from t_contact; the push begins 0.1-0.5 s later on another link, both
+  // held together 0.6-1.8 s, as in kTwoPush.
+  const double rise = U_(rng_) < 0.5 ? 0.005 + 0.02 * U_(rng_) : 0.06 + 0.14 * U_(rng_);
+  e.t2_contact = e.t_contact + 0.1 + 0.4 * U_(rng_);
+  e.t2_press_end = e.t2_contact + rise / 0.8;
+  const double together_end = e.t2_press_end + 0.6 + 1.2 * U_(rng_);
+  e.t_hold_end = together_end + 0.3 * U_(rng_);
+  e.t2_hold_end = together_end + 0.3 * U_(rng_);
+  e.t2_end = e.t2_hold_end + 0.05 + 0.25 * U_(rng_);
+  e.t_end = std::max(e.t_hold_end, e.t2_end);
+  return placeSecondPush(e);
+}
+
+bool Simulation::placeSecondPush(Episode& e) {
+  auto force = [&](const Vec3& n_L) {
+    const Vec3 tangent = sim::perpendicular(n_L);
+    const double turn = 2.0 * M_PI * U_(rng_);
+    const Vec3 t_dir = std::cos(turn) * tangent + std::sin(turn) * n_L.cross(tangent);
+    return Vec3((20.0 + 60.0 * U_(rng_)) * o_.force_scale *
+                (-n_L + 0.3 * U_(rng_) * t_dir).normalized());
+  };
   // The second push: another link, a point of its surface facing up from the floor.
   int link2 = 1 + static_cast<int>(rng_() % static_cast<unsigned>(n_ - 1));
   if (link2 >= e.link) ++link2;
@@ -240,6 +265,8 @@ bool Simulation::timeEpisode(Episode& e, const Vec3& axis, const Vec3& p, const 
     case Kind::kPost:
     case Kind::kClamp:
       return placePost(e, axis, p, nrm, cap_index);
+    case Kind::kPostPush:
+      return n_ >= 2 && placePost(e, axis, p, nrm, cap_index) && shapePostPush(e);
     case Kind::kHardObject:
     case Kind::kSoftPusher: {
       e.approach_gap = 0.15 + 0.1 * U_(rng_);
@@ -283,7 +310,7 @@ bool Simulation::timeEpisode(Episode& e, const Vec3& axis, const Vec3& p, const 
 
 bool Simulation::finishEpisode(Episode& e) {
   if (!isForceOnly(e.kind)) e.force_cap = (40.0 + (kForceCap - 40.0) * U_(rng_)) * o_.force_scale;
-  if (e.kind == Kind::kClamp) e.force_cap = 1e9;  // it does not give way
+  if (e.kind == Kind::kClamp || e.kind == Kind::kPostPush) e.force_cap = 1e9;  // they hold
   if (!isPost(e.kind) && !isForceOnly(e.kind)) {
     const int jnt = e.kind == Kind::kHardObject ? object_joint_ : pusher_joint_;
     const double k = e.kind == Kind::kHardObject ? 3000 + 5000 * U_(rng_)
@@ -459,7 +486,8 @@ void Simulation::applyPush(double t, Episode* ep) {
     double* xf = d_->xfrc_applied + 6 * link_body_[static_cast<size_t>(k)];
     std::fill(xf, xf + 6, 0.0);
   }
-  if (!ep || !isForceOnly(ep->kind) || t < ep->t_contact || t >= ep->t_end) return;
+  if (!ep || !(isForceOnly(ep->kind) || isSeveral(ep->kind)) || t < ep->t_contact || t >= ep->t_end)
+    return;
   const double first_end = ep->kind == Kind::kTwoPush ? ep->t_first_end : ep->t_end;
   const double a = pushLevel(t, ep->t_contact, ep->t_press_end, ep->t_hold_end, first_end);
   Vec3 F_L = ep->push_force_L;
@@ -474,11 +502,11 @@ void Simulation::applyPush(double t, Episode* ep) {
     F_L = ep->push_force_L.norm() * (-std::cos(tilt) * ep->n_L +
                                      std::sin(tilt) * (std::cos(turn) * u1 + std::sin(turn) * u2));
   }
-  if (a > 0.0) {
+  if (a > 0.0 && isForceOnly(ep->kind)) {
     push_link_ = ep->link;
     applyForce(ep->link, ep->p_L, F_L, a, push_F_, push_p_);
   }
-  if (ep->kind == Kind::kTwoPush && ep->link2 > 0) {
+  if (isSeveral(ep->kind) && ep->link2 > 0) {
     const double a2 = pushLevel(t, ep->t2_contact, ep->t2_press_end, ep->t2_hold_end, ep->t2_end);
     if (a2 > 0.0) {
       push2_link_ = ep->link2;

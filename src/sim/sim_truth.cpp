@@ -94,13 +94,17 @@ TruthSample Simulation::observeContacts(double t, Episode* ep, double& force) {
 }
 
 void Simulation::labelTwoPushes(int link, const StepContacts& sc, TruthSample& ts) {
-  if (push2_link_ == 0 && !(push_link_ > 0 && current_ < episodes_.size() &&
-                            episodes_[current_].kind == Kind::kTwoPush))
+  const Episode* ep = current_ < episodes_.size() ? &episodes_[current_] : nullptr;
+  const bool post_push = ep && ep->kind == Kind::kPostPush;
+  if (push2_link_ == 0 && !(push_link_ > 0 && ep && ep->kind == Kind::kTwoPush) && !post_push)
     return;
-  // Ids within the episode: 1 the push that began first, 2 the second.
-  auto id_of = [&](int k) { return k == push_link_ ? 1 : k == push2_link_ ? 2 : 0; };
+  // Ids within the episode: 1 the contact that began first (the first push, or the post's, on
+  // the link it presses hardest), 2 the second push.
+  auto id_of = [&](int k) {
+    return k == push_link_ || (post_push && k != push2_link_) ? 1 : k == push2_link_ ? 2 : 0;
+  };
   ts.contact_id = id_of(link);
-  const int other = sc.strongest(n_, link);
+  const int other = post_push && link != push2_link_ ? push2_link_ : sc.strongest(n_, link);
   if (other == 0) return;
   ContactLabel c;
   c.link = other;

@@ -86,6 +86,9 @@ inline const char* kObstacleXml = R"(
 // direction wanders around the inward normal while the hand presses (no obstacle).
 // kTwoPush: two force pushes on two links, the second beginning while the first holds, both held
 // together a while (no obstacle; ../shared/DATASET.md §4 labels both).
+// kPostPush: a link runs into a post that does not give way and, while it is held there, a force
+// push on another link (the post's contact is MuJoCo's, the push's is known exactly; both
+// labelled as in kTwoPush).
 enum class Kind {
   kPost,
   kHardObject,
@@ -95,7 +98,8 @@ enum class Kind {
   kForcePush,
   kClamp,
   kTouch,
-  kTwoPush
+  kTwoPush,
+  kPostPush
 };
 
 // Kinds that are a force at a link point without an obstacle.
@@ -104,7 +108,10 @@ inline bool isForceOnly(Kind k) {
 }
 
 // The fixed posts: the hard static one, and the clamp (a post that does not give way).
-inline bool isPost(Kind k) { return k == Kind::kPost || k == Kind::kClamp; }
+inline bool isPost(Kind k) { return k == Kind::kPost || k == Kind::kClamp || k == Kind::kPostPush; }
+
+// Kinds whose episode holds two contacts at once, the second a force push.
+inline bool isSeveral(Kind k) { return k == Kind::kTwoPush || k == Kind::kPostPush; }
 
 // A force push is "hard" when its force's 10-90 % rise is shorter than this, s (its pushes
 // rise in 5-25 ms or in 60-200 ms, as the independent generator of issue #14 does).
@@ -122,6 +129,7 @@ inline Labels labelsOf(Kind k) {
   switch (k) {
     case Kind::kPost:
     case Kind::kClamp:
+    case Kind::kPostPush:  // the post's contact; the push's hardness is not labelled apart
       return {"hard", "static", "accidental"};
     case Kind::kHardObject:
       return {"hard", "dynamic", "accidental"};
@@ -261,6 +269,7 @@ inline std::vector<Kind> kindsOf(const std::string& scenario) {
   if (scenario == "force_push") return {Kind::kForcePush};
   if (scenario == "touch") return {Kind::kTouch};
   if (scenario == "two_push") return {Kind::kTwoPush};
+  if (scenario == "post_push") return {Kind::kPostPush};
   return {};
 }
 
@@ -409,6 +418,8 @@ class Simulation {
   // Two pushes: the first shaped as a force push, the second on another link, 0.1-0.5 s later,
   // both held together 0.6-1.8 s, 20-80 N each; false when no second point is found.
   bool shapeTwoPush(Episode& e);
+  bool shapePostPush(Episode& e);
+  bool placeSecondPush(Episode& e);
   // A touch's profile, force and wander, inside the rest planEpisode found (room_s); false
   // when the rest is too short.
   bool shapeTouch(Episode& e);

@@ -6,8 +6,8 @@
 namespace proprio {
 
 std::vector<std::string> scenarioNames() {
-  return {"free",  "hard_static", "hard_dynamic", "soft_dynamic", "clamp",   "static_load",
-          "mixed", "guided",      "force_push",   "touch",        "two_push"};
+  return {"free",  "hard_static", "hard_dynamic", "soft_dynamic", "clamp",    "static_load",
+          "mixed", "guided",      "force_push",   "touch",        "two_push", "post_push"};
 }
 
 Recording simulate(const RobotModel& nominal, const std::string& robot_name,

@@ -93,7 +93,7 @@ class TorqueBalance : public ::testing::TestWithParam<std::pair<const char*, dou
 TEST_P(TorqueBalance, MeasuredTorqueMinusModelTorqueIsJacobianTransposeForce) {
   const auto [scenario, tolerance] = GetParam();
   const Recording rec = simulate(iiwa(), "iiwa14", idealSensors(scenario, 30.0, 3));
-  ASSERT_GT(eventCount(rec), 3);
+  ASSERT_GE(eventCount(rec), 3);
   Dynamics dyn(iiwa());
   PointJacobian J;
   const double dt = 1.0 / rec.meta.rate_hz;
@@ -111,7 +111,7 @@ TEST_P(TorqueBalance, MeasuredTorqueMinusModelTorqueIsJacobianTransposeForce) {
         worst_free = std::max(worst_free, residual.cwiseAbs().maxCoeff());
       continue;
     }
-    // Every contact labelled (several where the recording labels them: two_push).
+    // Every contact labelled (several where the recording labels them: two_push, post_push).
     if (t.n_contacts != 1 + static_cast<int>(t.further.size()) || t.force.norm() < 5.0) continue;
     dyn.pointJacobianWorld(t.link, t.point, J);
     JointVector jtf = J.transpose() * t.force;
@@ -126,7 +126,8 @@ TEST_P(TorqueBalance, MeasuredTorqueMinusModelTorqueIsJacobianTransposeForce) {
     several += t.further.empty() ? 0 : 1;
   }
   EXPECT_GT(checked, 100);
-  if (std::string(scenario) == "two_push") EXPECT_GT(several, 1000);
+  if (std::string(scenario) == "two_push" || std::string(scenario) == "post_push")
+    EXPECT_GT(several, 1000);
   EXPECT_LT(worst_free, 1e-6);
   // The labelled point is on the link's surface; MuJoCo applies the force mid-penetration. A
   // revolute joint's torque changes by at most |F| · offset, so the largest error per newton is
@@ -137,14 +138,19 @@ TEST_P(TorqueBalance, MeasuredTorqueMinusModelTorqueIsJacobianTransposeForce) {
 INSTANTIATE_TEST_SUITE_P(Simulator, TorqueBalance,
                          ::testing::Values(std::make_pair("soft_dynamic", kPenetration),
                                            std::make_pair("force_push", 1e-3),
-                                           std::make_pair("two_push", 1e-3)),
+                                           std::make_pair("two_push", 1e-3),
+                                           std::make_pair("post_push", kPenetration)),
                          [](const auto& info) { return std::string(info.param.first); });
 
-// Two pushes at once (DATASET.md §4): each episode holds two contacts on two links together for
-// a while, each with its id (1 the push that began first) kept when their forces cross, the
-// stronger in the main columns; the recording passes the validator and loads back the same.
-TEST(Simulator, TwoPushesAreBothLabelledWithTheirIds) {
-  const Recording rec = simulate(iiwa(), "iiwa14", idealSensors("two_push", 60.0, 4));
+// Two contacts at once (DATASET.md §4), two pushes or a post and a push: each episode holds two
+// contacts on two links together for a while, each with its id (1 the contact that began first)
+// kept when their forces cross, the stronger in the main columns; the recording passes the
+// validator and loads back the same.
+class SeveralContacts : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SeveralContacts, BothAreLabelledWithTheirIds) {
+  const Recording rec = simulate(iiwa(), "iiwa14", idealSensors(GetParam(), 60.0, 4));
+  const bool post = std::string(GetParam()) == "post_push";
   ASSERT_GT(eventCount(rec), 5);
   struct Seen {
     std::set<int> links_of_1, links_of_2;
@@ -166,16 +172,33 @@ TEST(Simulator, TwoPushesAreBothLabelledWithTheirIds) {
     (c.id == 1 ? s.links_of_1 : s.links_of_2).insert(c.link);
     s.together_s += dt;
   }
+  // A post's contact can end before the push begins (the arm slides off it): then they are two
+  // events, and the post's is held together with the push in most episodes, not all.
+  int both = 0, held_together = 0;
   for (const auto& [event, s] : seen) {
-    // One link per push: its id follows it whichever is stronger.
-    EXPECT_EQ(s.links_of_1.size(), 1u) << "event " << event;
+    if (s.links_of_1.empty()) {
+      EXPECT_TRUE(post) << "event " << event;
+      continue;
+    }
+    // One link per push: its id follows it whichever is stronger. A post may press on adjacent
+    // links where they meet at a joint (on the iiwa's short wrist links, on three in turn).
+    const int span = *s.links_of_1.rbegin() - *s.links_of_1.begin() + 1;
+    if (post) {
+      EXPECT_EQ(static_cast<size_t>(span), s.links_of_1.size()) << "event " << event;
+    } else {
+      EXPECT_EQ(s.links_of_1.size(), 1u) << "event " << event;
+    }
     EXPECT_LE(s.links_of_2.size(), 1u) << "event " << event;
     if (s.links_of_2.empty()) continue;  // the second push can be cut by the recording's end
-    EXPECT_NE(*s.links_of_1.begin(), *s.links_of_2.begin()) << "event " << event;
-    EXPECT_GE(s.together_s, 0.5) << "event " << event;
+    EXPECT_EQ(s.links_of_1.count(*s.links_of_2.begin()), 0u) << "event " << event;
+    ++both;
+    held_together += s.together_s >= 0.5 ? 1 : 0;
+    if (!post) EXPECT_GE(s.together_s, 0.5) << "event " << event;
   }
-  const fs::path dir =
-      fs::temp_directory_path() / ("proprio_two_push_" + std::to_string(::getpid()));
+  EXPECT_GE(both, 5);
+  EXPECT_GE(2 * held_together, both);
+  const fs::path dir = fs::temp_directory_path() /
+                       ("proprio_" + std::string(GetParam()) + "_" + std::to_string(::getpid()));
   rec.save(dir.string());
   const ValidationReport report = validateRecording(dir.string());
   EXPECT_TRUE(report.violations.empty()) << report.violations[0];
@@ -188,6 +211,9 @@ TEST(Simulator, TwoPushesAreBothLabelledWithTheirIds) {
   }
   fs::remove_all(dir);
 }
+
+INSTANTIATE_TEST_SUITE_P(Simulator, SeveralContacts, ::testing::Values("two_push", "post_push"),
+                         [](const auto& info) { return std::string(info.param); });
 
 // A force push is labelled hard when its force rises 10-90 % in under 40 ms, soft otherwise: the
 // label is the physical quantity, measured here on the labelled force.

@@ -164,7 +164,8 @@ void addSimulate(CLI::App& app, Commands& commands) {
                    "guided, force_push (a force at a body-fixed point, no obstacle), touch (a "
                    "person's touch on the arm holding its pose: a body-fixed point, the force's "
                    "direction wandering), two_push (two force pushes on two links at once, both "
-                   "labelled)")
+                   "labelled), post_push (a link held against a post while another is pushed, "
+                   "both labelled)")
       ->capture_default_str();
   c_sim->add_option("--preset", sim->preset, "paper: the paper's six kinds with its durations")
       ->check(CLI::IsMember({"paper"}));
