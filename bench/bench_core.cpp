@@ -276,7 +276,7 @@ BENCHMARK(BM_LocalizeSurfaceWarm)->Unit(benchmark::kMicrosecond);
 void BM_LocalizeSurfaceNormal(benchmark::State& state) {
   static const PushFixture f;
   proprio::LocalizerOptions o;
-  o.friction = 0.0;
+  o.surface.friction = 0.0;
   proprio::SurfaceLocalizer loc(iiwa(), o);
   for (auto _ : state) benchmark::DoNotOptimize(loc.estimate(f.q, f.tau).point.data());
 }

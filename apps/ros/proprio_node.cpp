@@ -216,6 +216,7 @@ class CollisionNode {
     msg.has_point_sd = f.has_point_sd;
     msg.point_sd = f.point_sd;
     msg.link_probabilities = f.link_probabilities;
+    msg.link_set = f.link_set;
     msg.duration = f.duration;
     msg.hardness = f.hardness;
     msg.hardness_from = f.hardness_from;

@@ -377,6 +377,7 @@ class CollisionNode {
     m.residual = f.residual;
     m.t_peak = f.t_peak;
     r2::view(m.link_probabilities, f.link_probabilities.data(), f.link_probabilities.size());
+    r2::view(m.link_set, f.link_set.data(), f.link_set.size());
     m.has_point_sd = f.has_point_sd;
     m.point_sd = f.point_sd;
     m.has_rise = f.has_rise;

@@ -84,9 +84,10 @@ void localizerOptions(const Params& p, PipelineOptions& po) {
   eo.rise.window_s = p.positive("rise_window", eo.rise.window_s);
   eo.average_s = p.positive("localize_average", eo.average_s, true);
   eo.baseline.window_s = p.positive("localize_baseline", eo.baseline.window_s, true);
-  eo.localizer.min_joint_noise_nm =
-      p.positive("min_joint_noise", eo.localizer.min_joint_noise_nm, true);
-  eo.localizer.force_scale_n = p.positive("force_scale", eo.localizer.force_scale_n, true);
+  eo.localizer.noise.min_joint_nm =
+      p.positive("min_joint_noise", eo.localizer.noise.min_joint_nm, true);
+  eo.localizer.surface.force_scale_n =
+      p.positive("force_scale", eo.localizer.surface.force_scale_n, true);
 }
 
 // `reaction` (a strategy, "none": off) and `reaction_policy` (rules on the learned classes).
@@ -187,8 +188,12 @@ EventFields eventFields(const CollisionEvent& c, const CollisionPipeline& pipeli
     f.point_sd = f.has_point_sd ? est.point_sd_m : 0.0;
     double total = 0.0;
     for (int k = 0; k < n; ++k) total += est.link_probability[static_cast<size_t>(k)];
-    if (total > 0.0)
+    if (total > 0.0) {
       f.link_probabilities.assign(est.link_probability.begin(), est.link_probability.begin() + n);
+      std::array<int, kMaxDof> set{};
+      const int size = linkSet(est.link_probability, n, kLinkSetCoverage, set);
+      f.link_set.assign(set.begin(), set.begin() + size);
+    }
   }
   const double continuous_after = pipeline.monitor().options().detector.continuous_after_s;
   // As the JSON: "continuous" once longer than continuous_after, "single" once ended shorter,

@@ -124,36 +124,51 @@ void bindEstimate(py::module_& m) {
 }
 
 void bindLocalizerOptions(py::module_& m) {
+  py::class_<PaperLocalizerOptions>(m, "PaperLocalizerOptions",
+                                    "The paper's method (localization.h).")
+      .def(kwargsInit<PaperLocalizerOptions>("PaperLocalizerOptions"))
+      .def_readwrite("direct_evaluations", &PaperLocalizerOptions::direct_evaluations)
+      .def_readwrite("local_box", &PaperLocalizerOptions::local_box);
+  py::class_<SurfaceLocalizerOptions>(m, "SurfaceLocalizerOptions",
+                                      "The surface method's search and fit (localization.h).")
+      .def(kwargsInit<SurfaceLocalizerOptions>("SurfaceLocalizerOptions"))
+      .def_readwrite("grid_spacing_m", &SurfaceLocalizerOptions::grid_spacing_m)
+      .def_readwrite("refine_step_m", &SurfaceLocalizerOptions::refine_step_m)
+      .def_readwrite("friction", &SurfaceLocalizerOptions::friction)
+      .def_readwrite("tangential_penalty", &SurfaceLocalizerOptions::tangential_penalty)
+      .def_readwrite("warm_radius_m", &SurfaceLocalizerOptions::warm_radius_m)
+      .def_readwrite("posterior_temperature", &SurfaceLocalizerOptions::posterior_temperature)
+      .def_readwrite("force_scale_n", &SurfaceLocalizerOptions::force_scale_n);
+  py::class_<LinkChoiceOptions>(m, "LinkChoiceOptions", "Choosing between links (localization.h).")
+      .def(kwargsInit<LinkChoiceOptions>("LinkChoiceOptions"))
+      .def_readwrite("distal_floor_nm", &LinkChoiceOptions::distal_floor_nm)
+      .def_readwrite("tolerance", &LinkChoiceOptions::tolerance)
+      .def_readwrite("temperature", &LinkChoiceOptions::temperature);
+  py::class_<TorqueNoiseOptions>(m, "TorqueNoiseOptions",
+                                 "The noise of the tau_ext estimate (localization.h).")
+      .def(kwargsInit<TorqueNoiseOptions>("TorqueNoiseOptions"))
+      .def_readwrite("min_joint_nm", &TorqueNoiseOptions::min_joint_nm)
+      .def_readwrite("relative", &TorqueNoiseOptions::relative)
+      .def_property(
+          "joint_nm",
+          [](const TorqueNoiseOptions& o) -> py::object {
+            if (o.joint_nm.size() == 0) return py::none();
+            return toArray(o.joint_nm);
+          },
+          [](TorqueNoiseOptions& o, py::handle v) {
+            o.joint_nm = v.is_none() ? JointVector() : jointVector(v, -1, "joint_nm");
+          },
+          "The tau_ext estimate's noise per joint, N*m; None: distal_floor_nm / 2.");
   py::class_<LocalizerOptions>(m, "LocalizerOptions",
                                "The localizers' options (localization.h); the library's "
                                "defaults.")
       .def(kwargsInit<LocalizerOptions>("LocalizerOptions"))
       .def_readwrite("min_torque_nm", &LocalizerOptions::min_torque_nm)
-      .def_readwrite("direct_evaluations", &LocalizerOptions::direct_evaluations)
-      .def_readwrite("local_box", &LocalizerOptions::local_box)
-      .def_readwrite("grid_spacing_m", &LocalizerOptions::grid_spacing_m)
-      .def_readwrite("refine_step_m", &LocalizerOptions::refine_step_m)
-      .def_readwrite("friction", &LocalizerOptions::friction)
-      .def_readwrite("tangential_penalty", &LocalizerOptions::tangential_penalty)
       .def_readwrite("ambiguity_ratio", &LocalizerOptions::ambiguity_ratio)
-      .def_readwrite("distal_floor_nm", &LocalizerOptions::distal_floor_nm)
-      .def_readwrite("warm_radius_m", &LocalizerOptions::warm_radius_m)
-      .def_readwrite("link_tolerance", &LocalizerOptions::link_tolerance)
-      .def_readwrite("min_joint_noise_nm", &LocalizerOptions::min_joint_noise_nm)
-      .def_readwrite("relative_noise", &LocalizerOptions::relative_noise)
-      .def_readwrite("posterior_temperature", &LocalizerOptions::posterior_temperature)
-      .def_readwrite("link_temperature", &LocalizerOptions::link_temperature)
-      .def_readwrite("force_scale_n", &LocalizerOptions::force_scale_n)
-      .def_property(
-          "joint_noise_nm",
-          [](const LocalizerOptions& o) -> py::object {
-            if (o.joint_noise_nm.size() == 0) return py::none();
-            return toArray(o.joint_noise_nm);
-          },
-          [](LocalizerOptions& o, py::handle v) {
-            o.joint_noise_nm = v.is_none() ? JointVector() : jointVector(v, -1, "joint_noise_nm");
-          },
-          "The tau_ext estimate's noise per joint, N*m; None: distal_floor_nm / 2.");
+      .def_readwrite("paper", &LocalizerOptions::paper)
+      .def_readwrite("surface", &LocalizerOptions::surface)
+      .def_readwrite("link_choice", &LocalizerOptions::link_choice)
+      .def_readwrite("noise", &LocalizerOptions::noise);
 }
 
 LocalizerOptions localizerOptions(const py::object& options, const py::kwargs& kw,
@@ -306,7 +321,7 @@ PyLocalization localize(const PyRecording& rec, const RobotModel* model_arg,
     py::gil_scoped_release release;
     det = runOffline(model, rec.rec, o);
     quiet = quietTorqueRms(rec.rec, det, 0.3, 200, torque.baseline);
-    if (lo.joint_noise_nm.size() == 0 && quiet.size() == model.dof()) lo.joint_noise_nm = quiet;
+    if (lo.noise.joint_nm.size() == 0 && quiet.size() == model.dof()) lo.noise.joint_nm = quiet;
     const JointVector th = withModelDefaults(model, o.monitor.detector).thresholds;
     run = localizeEvents(model, rec.rec, det, th, method, lo, torque);
   }
@@ -323,7 +338,7 @@ PyLocalization localize(const PyRecording& rec, const RobotModel* model_arg,
     if (e) out.estimates.push_back({*e, model.dof()});
   }
   if (rec.rec.meta.labelled) out.figures = figuresOf(run);
-  out.joint_noise = lo.joint_noise_nm.size() ? py::object(toArray(lo.joint_noise_nm)) : py::none();
+  out.joint_noise = lo.noise.joint_nm.size() ? py::object(toArray(lo.noise.joint_nm)) : py::none();
   return out;
 }
 

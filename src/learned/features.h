@@ -48,8 +48,8 @@ inline constexpr double kIsolationGridM = 0.03;
 /// squares, without the force prior (the features the shipped models were trained on).
 inline LocalizerOptions linkFitOptions() {
   LocalizerOptions o;
-  o.grid_spacing_m = kIsolationGridM;
-  o.force_scale_n = 0.0;
+  o.surface.grid_spacing_m = kIsolationGridM;
+  o.surface.force_scale_n = 0.0;
   return o;
 }
 

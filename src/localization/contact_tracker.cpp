@@ -47,9 +47,9 @@ void checkOptions(const ContactTrackerOptions& o) {
 
 ContactTrackerOptions trackerOptions(const LocalizerOptions& shared) {
   ContactTrackerOptions o;
-  o.force_scale_n = shared.force_scale_n;
-  o.min_joint_noise_nm = shared.min_joint_noise_nm;
-  o.relative_noise = shared.relative_noise;
+  o.force_scale_n = shared.surface.force_scale_n;
+  o.min_joint_noise_nm = shared.noise.min_joint_nm;
+  o.relative_noise = shared.noise.relative;
   return o;
 }
 

@@ -29,30 +29,30 @@ int localization::badJointNoise(const JointVector& noise, double min_joint_noise
 void checkOptions(const LocalizerOptions& o, int dof) {
   const char* const who = "localizer";
   requireNonNegative(who, "min_torque_nm", o.min_torque_nm);
-  requireIn(who, "direct_evaluations", o.direct_evaluations, 1.0, 1e7);
-  requirePositive(who, "local_box", o.local_box);
-  requireIn(who, "grid_spacing_m", o.grid_spacing_m, kMinGridSpacing, 1.0);
-  requirePositive(who, "refine_step_m", o.refine_step_m);
-  requireNonNegative(who, "friction", o.friction);
-  requireNonNegative(who, "tangential_penalty", o.tangential_penalty);
+  requireIn(who, "paper.direct_evaluations", o.paper.direct_evaluations, 1.0, 1e7);
+  requirePositive(who, "paper.local_box", o.paper.local_box);
+  requireIn(who, "surface.grid_spacing_m", o.surface.grid_spacing_m, kMinGridSpacing, 1.0);
+  requirePositive(who, "surface.refine_step_m", o.surface.refine_step_m);
+  requireNonNegative(who, "surface.friction", o.surface.friction);
+  requireNonNegative(who, "surface.tangential_penalty", o.surface.tangential_penalty);
   requireNonNegative(who, "ambiguity_ratio", o.ambiguity_ratio);
-  requireNonNegative(who, "distal_floor_nm", o.distal_floor_nm);
-  requireNonNegative(who, "warm_radius_m", o.warm_radius_m);
-  requireNonNegative(who, "link_tolerance", o.link_tolerance);
-  requireNonNegative(who, "min_joint_noise_nm", o.min_joint_noise_nm);
-  requireNonNegative(who, "relative_noise", o.relative_noise);
-  requireNonNegative(who, "posterior_temperature", o.posterior_temperature);
-  requirePositive(who, "link_temperature", o.link_temperature);
-  requireNonNegative(who, "force_scale_n", o.force_scale_n);
-  const JointVector& noise = o.joint_noise_nm;
+  requireNonNegative(who, "link_choice.distal_floor_nm", o.link_choice.distal_floor_nm);
+  requireNonNegative(who, "surface.warm_radius_m", o.surface.warm_radius_m);
+  requireNonNegative(who, "link_choice.tolerance", o.link_choice.tolerance);
+  requireNonNegative(who, "noise.min_joint_nm", o.noise.min_joint_nm);
+  requireNonNegative(who, "noise.relative", o.noise.relative);
+  requireNonNegative(who, "surface.posterior_temperature", o.surface.posterior_temperature);
+  requirePositive(who, "link_choice.temperature", o.link_choice.temperature);
+  requireNonNegative(who, "surface.force_scale_n", o.surface.force_scale_n);
+  const JointVector& noise = o.noise.joint_nm;
   if (noise.size() == 0) return;
   if (noise.size() != dof)
-    throw Error("localizer option joint_noise_nm has " + std::to_string(noise.size()) +
+    throw Error("localizer option noise.joint_nm has " + std::to_string(noise.size()) +
                 " values, the robot " + std::to_string(dof) + " joints");
-  const int j = localization::badJointNoise(noise, o.min_joint_noise_nm);
+  const int j = localization::badJointNoise(noise, o.noise.min_joint_nm);
   if (j >= 0)
-    requireIn(who, "joint_noise_nm of joint " + std::to_string(j + 1), noise[j], 0.0, HUGE_VAL,
-              !(o.min_joint_noise_nm > 0.0));
+    requireIn(who, "noise.joint_nm of joint " + std::to_string(j + 1), noise[j], 0.0, HUGE_VAL,
+              !(o.noise.min_joint_nm > 0.0));
 }
 
 void checkOptions(const EventLocalizerOptions& o, const JointVector& thresholds, int dof) {

@@ -5,7 +5,7 @@
 
 namespace proprio::localization {
 
-/// The first joint whose noise breaks the rule of LocalizerOptions::joint_noise_nm — finite,
+/// The first joint whose noise breaks the rule of LocalizerOptions::noise.joint_nm — finite,
 /// not negative, and above zero unless min_joint_noise_nm lifts it — or −1 when none does.
 /// @param noise the noise per joint, N·m
 /// @param min_joint_noise_nm the floor it is lifted to (0: none)

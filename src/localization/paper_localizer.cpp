@@ -78,7 +78,7 @@ ContactEstimate PaperLocalizer::estimate(const JointVector& q, const JointVector
   global.set_lower_bounds({0.0, 0.0});
   global.set_upper_bounds({1.0, 1.0});
   global.set_min_objective(f, &m);
-  global.set_maxeval(m.o.direct_evaluations);
+  global.set_maxeval(m.o.paper.direct_evaluations);
   std::vector<double> x = {0.5, 0.5};
   double best = 2.0;
   try {
@@ -88,8 +88,8 @@ ContactEstimate PaperLocalizer::estimate(const JointVector& q, const JointVector
   }
   // Local: BOBYQA in a small box around DIRECT's best.
   nlopt::opt local(nlopt::LN_BOBYQA, 2);
-  local.set_lower_bounds({std::max(0.0, x[0] - m.o.local_box), x[1] - m.o.local_box});
-  local.set_upper_bounds({std::min(1.0, x[0] + m.o.local_box), x[1] + m.o.local_box});
+  local.set_lower_bounds({std::max(0.0, x[0] - m.o.paper.local_box), x[1] - m.o.paper.local_box});
+  local.set_upper_bounds({std::min(1.0, x[0] + m.o.paper.local_box), x[1] + m.o.paper.local_box});
   local.set_min_objective(f, &m);
   local.set_maxeval(200);
   local.set_xtol_abs(1e-7);

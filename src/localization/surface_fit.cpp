@@ -16,7 +16,7 @@ void SurfaceLocalizer::Impl::fillFromBest(ContactEstimate& e) {
   // The mean moved onto the surface, unless no push fits there (the mean of points around a
   // capsule can land on its far side): then the best fit stays.
   Vec3 F_mean, p_mean;
-  if (o.posterior_temperature > 0.0 &&
+  if (o.surface.posterior_temperature > 0.0 &&
       posteriorMean(best.link, best_L, chi2(best.link, best.point, best.force, false), mean_L) &&
       nearestSurface(best.link, mean_L, s_L, n_L)) {
     const double r2 = fit(best.link, s_L, n_L, F_mean, p_mean);
@@ -40,7 +40,7 @@ void SurfaceLocalizer::Impl::fillFromBest(ContactEstimate& e) {
   // Too few joints proximal to the contact: link k gives k equations, the point on the surface
   // and the force have 3 unknowns (5 with friction); with no more equations than that, other
   // points fit as well or equally.
-  const int unknowns = o.friction > 0.0 ? 5 : 3;
+  const int unknowns = o.surface.friction > 0.0 ? 5 : 3;
   if (best.link <= unknowns) e.ambiguous = true;
 }
 
@@ -91,17 +91,17 @@ bool SurfaceLocalizer::Impl::posteriorMean(int k, const Vec3& best_L, double chi
   double chi2_min = chi2_best;
   for (auto& [v, i] : b) {
     Vec3 F_L;
-    const double r2 = fitLink(k, grid[i].p_L, grid[i].n_L, F_L, o.friction);
+    const double r2 = fitLink(k, grid[i].p_L, grid[i].n_L, F_L, o.surface.friction);
     v = r2 >= tau2 ? std::numeric_limits<double>::infinity()  // no push fits there
                    : chi2Link(k, grid[i].p_L, F_L);
     chi2_min = std::min(chi2_min, v);
   }
-  double w_sum = std::exp(-(chi2_best - chi2_min) / (2.0 * o.posterior_temperature));
+  double w_sum = std::exp(-(chi2_best - chi2_min) / (2.0 * o.surface.posterior_temperature));
   mean_L = w_sum * best_L;
   double p2 = w_sum * best_L.squaredNorm();  // the second moment
   for (const auto& [v, i] : b) {
     if (!std::isfinite(v)) continue;
-    const double w = std::exp(-(v - chi2_min) / (2.0 * o.posterior_temperature));
+    const double w = std::exp(-(v - chi2_min) / (2.0 * o.surface.posterior_temperature));
     mean_L += w * grid[i].p_L;
     p2 += w * grid[i].p_L.squaredNorm();
     w_sum += w;

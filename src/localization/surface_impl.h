@@ -195,7 +195,7 @@ struct SurfaceLocalizer::Impl {
   std::array<Eigen::Matrix3d, kMaxDof + 1> R;
   JointVector tau;
   double tau2 = 0.0;
-  // The force prior (LocalizerOptions::force_scale_n): 1 / σ_F² for the χ², and the ridge
+  // The force prior (LocalizerOptions::surface.force_scale_n): 1 / σ_F² for the χ², and the ridge
   // (σ̄ / σ_F)² of the unweighted fits (N·m² per N²); both 0 without it.
   double inv_force2 = 0.0, ridge = 0.0;
   PointJacobian Jp;
@@ -252,13 +252,13 @@ struct SurfaceLocalizer::Impl {
       skew << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
       const PointJacobian Jp = fr.Jv[kk] - skew * fr.Jw[kk];  // τ = Jpᵀ F
       Vec3 F = Vec3::Zero();
-      if (o.friction > 0.0) {
+      if (o.surface.friction > 0.0) {
         // A force in the friction cone about d_W: least squares over F ∈ R³, then into the
         // cone (as fit() does for one sample).
         const Eigen::Matrix3d A =
             Jp * Jp.transpose() + (1e-9 + ridge) * Eigen::Matrix3d::Identity();
         F = A.inverse() * (Jp * fr.tau);
-        intoCone(F, d_W, o.friction);
+        intoCone(F, d_W, o.surface.friction);
       } else {
         const JointVector g = Jp.transpose() * d_W;
         const double gg = g.squaredNorm(), gt = g.dot(fr.tau);
@@ -275,13 +275,13 @@ struct SurfaceLocalizer::Impl {
 
   // joint_noise_nm no lower than min_joint_noise_nm, and the force prior in its units.
   void floorNoise() {
-    if (o.min_joint_noise_nm > 0.0 && o.joint_noise_nm.size() > 0)
-      o.joint_noise_nm = o.joint_noise_nm.cwiseMax(o.min_joint_noise_nm);
-    if (o.force_scale_n <= 0.0) return;
-    const double sigma = o.joint_noise_nm.size() == model.dof()
-                             ? std::sqrt(o.joint_noise_nm.squaredNorm() / model.dof())
-                             : 0.5 * o.distal_floor_nm;
-    inv_force2 = 1.0 / (o.force_scale_n * o.force_scale_n);
+    if (o.noise.min_joint_nm > 0.0 && o.noise.joint_nm.size() > 0)
+      o.noise.joint_nm = o.noise.joint_nm.cwiseMax(o.noise.min_joint_nm);
+    if (o.surface.force_scale_n <= 0.0) return;
+    const double sigma = o.noise.joint_nm.size() == model.dof()
+                             ? std::sqrt(o.noise.joint_nm.squaredNorm() / model.dof())
+                             : 0.5 * o.link_choice.distal_floor_nm;
+    inv_force2 = 1.0 / (o.surface.force_scale_n * o.surface.force_scale_n);
     ridge = sigma * sigma * inv_force2;
   }
   // ‖τ − J(p)ᵀF‖ / ‖τ‖ from a fit's objective r2, which carries the prior's ridge‖F‖².
@@ -296,9 +296,9 @@ struct SurfaceLocalizer::Impl {
   // |τ_ext,j| above this says the contact is on link j or a more distal one: distal_floor_nm,
   // or three times the joint's noise where that is known and larger.
   double distalFloor(int j) const {
-    return o.joint_noise_nm.size() == model.dof()
-               ? std::max(o.distal_floor_nm, 3.0 * o.joint_noise_nm[j - 1])
-               : o.distal_floor_nm;
+    return o.noise.joint_nm.size() == model.dof()
+               ? std::max(o.link_choice.distal_floor_nm, 3.0 * o.noise.joint_nm[j - 1])
+               : o.link_choice.distal_floor_nm;
   }
 
   // Joints distal to the contact feel nothing: the most distal joint that clearly feels the
@@ -360,12 +360,12 @@ struct SurfaceLocalizer::Impl {
   // the fit explains), an error relative to the torque the joint carries, ε = relative_noise
   // (a contact's torque comes with an error in proportion: sensor gains, the model's inertia).
   double chi2Of(const JointVector& r, const JointVector* tau_of) const {
-    const double eps2 = tau_of ? o.relative_noise * o.relative_noise : 0.0;
-    const bool known = o.joint_noise_nm.size() == r.size();
-    const double sigma = std::max(1e-6, 0.5 * o.distal_floor_nm);
+    const double eps2 = tau_of ? o.noise.relative * o.noise.relative : 0.0;
+    const bool known = o.noise.joint_nm.size() == r.size();
+    const double sigma = std::max(1e-6, 0.5 * o.link_choice.distal_floor_nm);
     double sum = 0.0;
     for (int j = 0; j < r.size(); ++j) {
-      const double s = known ? o.joint_noise_nm[j] : sigma;
+      const double s = known ? o.noise.joint_nm[j] : sigma;
       const double t = tau_of ? (*tau_of)[j] : 0.0;
       sum += r[j] * r[j] / (s * s + eps2 * t * t);
     }
@@ -384,7 +384,7 @@ struct SurfaceLocalizer::Impl {
     return std::max(0.0, tau2 - gt * gt / (gg + ridge));
   }
   double fitAt(int k, const Vec3& p_L, const Vec3& n_L) const {
-    return fitAt(k, p_L, n_L, o.friction);
+    return fitAt(k, p_L, n_L, o.surface.friction);
   }
   double fitAt(int k, const Vec3& p_L, const Vec3& n_L, double mu) const {
     if (mu <= 0.0) return fitNormal(k, n_L, p_L.cross(-n_L));
@@ -425,8 +425,8 @@ struct SurfaceLocalizer::Impl {
     const Vec3 Gt = At[kk] - P * Bt[kk];
     Eigen::Matrix3d GG = GG0;
     GG.diagonal().array() += 1e-9 + ridge;
-    if (o.tangential_penalty > 0.0)
-      GG += o.tangential_penalty * (GG.trace() / 3.0) *
+    if (o.surface.tangential_penalty > 0.0)
+      GG += o.surface.tangential_penalty * (GG.trace() / 3.0) *
             (Eigen::Matrix3d::Identity() - d * d.transpose());
     F_L = GG.inverse() * Gt;  // 3 × 3 cofactors: several times cheaper than a factorisation
     if (!intoCone(F_L, d, mu)) return tau2;
@@ -473,7 +473,7 @@ struct SurfaceLocalizer::Impl {
   double fit(int k, const Vec3& p_L, const Vec3& n_L, Vec3& F, Vec3& p_W) const {
     const size_t kk = static_cast<size_t>(k);
     Vec3 F_L;
-    const double r2 = fitLink(k, p_L, n_L, F_L, o.friction);
+    const double r2 = fitLink(k, p_L, n_L, F_L, o.surface.friction);
     p_W = x[kk] + R[kk] * p_L;
     F = R[kk] * F_L;
     return r2;

@@ -10,9 +10,9 @@ size_t SurfaceLocalizer::candidateCount() const { return impl_->grid.size(); }
 bool SurfaceLocalizer::setJointNoise(const JointVector& sigma_nm) {
   Impl& m = *impl_;
   if (sigma_nm.size() != m.model.dof() ||
-      localization::badJointNoise(sigma_nm, m.o.min_joint_noise_nm) >= 0)
+      localization::badJointNoise(sigma_nm, m.o.noise.min_joint_nm) >= 0)
     return false;
-  m.o.joint_noise_nm = sigma_nm;
+  m.o.noise.joint_nm = sigma_nm;
   m.floorNoise();
   return true;
 }
@@ -67,8 +67,9 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
       m.chooseSeeds();
       m.refineSeeds();
       if (!m.refined.empty()) {
-        linkPosterior(m.refined, m.o.link_temperature, e.link_probability);
-        occamFirst(m.refined, m.o.link_tolerance, [](const Impl::Refined& r) { return r.r2; });
+        linkPosterior(m.refined, m.o.link_choice.temperature, e.link_probability);
+        occamFirst(m.refined, m.o.link_choice.tolerance,
+                   [](const Impl::Refined& r) { return r.r2; });
         m.fillFromBest(e);
       }
     }
@@ -128,7 +129,7 @@ ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& 
     if (per_link[static_cast<size_t>(surf.link)]++ >= 2) continue;
     double t = g.t, theta = g.theta, v = v0;
     compassSearch(
-        surf, 0.5 * m.o.grid_spacing_m, 0.25 * m.o.refine_step_m,
+        surf, 0.5 * m.o.surface.grid_spacing_m, 0.25 * m.o.surface.refine_step_m,
         [&](const Vec3& p_L, const Vec3& n_L) { return m.fitEvent(surf.link, p_L, n_L, ref); }, t,
         theta, v);
     Vec3 p_L, n_L;
@@ -140,8 +141,8 @@ ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& 
   std::sort(refined.begin(), refined.end(),
             [](const Refined& a, const Refined& b) { return a.v < b.v; });
   // Occam's rule as for one sample, on the mean χ² per frame.
-  linkPosterior(refined, m.o.link_temperature, e.link_probability);
-  occamFirst(refined, m.o.link_tolerance, [](const Refined& r) { return r.v; });
+  linkPosterior(refined, m.o.link_choice.temperature, e.link_probability);
+  occamFirst(refined, m.o.link_choice.tolerance, [](const Refined& r) { return r.v; });
   // The answer at the peak frame: its point, and the force fitted there.
   const Refined& best = refined.front();
   const CapsuleSurface& surf = m.surfaces[static_cast<size_t>(best.surface)];

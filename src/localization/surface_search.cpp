@@ -70,7 +70,7 @@ SurfaceLocalizer::Impl::Impl(const RobotModel& m, const LocalizerOptions& opt)
     : model(m), o(opt), dyn(m), skel(m) {
   checkOptions(opt, m.dof());
   floorNoise();
-  buildSurfaceGrid(m, o.grid_spacing_m, surfaces, grid);
+  buildSurfaceGrid(m, o.surface.grid_spacing_m, surfaces, grid);
   scored.reserve(grid.size());
   for (auto& b : buckets) b.reserve(grid.size());
   seeds.reserve(3 * (kMaxDof + 1));
@@ -109,16 +109,16 @@ void SurfaceLocalizer::Impl::searchGrid(int first_link, const Vec3* around) {
     if (k < first_link) continue;
     if (around) {
       const Vec3 p = x[static_cast<size_t>(k)] + R[static_cast<size_t>(k)] * g.p_L;
-      if ((p - *around).squaredNorm() > o.warm_radius_m * o.warm_radius_m) continue;
+      if ((p - *around).squaredNorm() > o.surface.warm_radius_m * o.surface.warm_radius_m) continue;
     }
-    if (o.friction <= 0.0)
+    if (o.surface.friction <= 0.0)
       scored.emplace_back(fitNormal(k, g.n_L, g.c_L), i);
     else
       buckets[static_cast<size_t>(k)].emplace_back(fitNormal(k, g.n_L, g.c_L), i);
   }
-  if (o.friction <= 0.0) return;
+  if (o.surface.friction <= 0.0) return;
   for (int k = first_link; k <= model.dof(); ++k) {
-    coneOfBest(k, o.friction);
+    coneOfBest(k, o.surface.friction);
     const auto& b = buckets[static_cast<size_t>(k)];
     scored.insert(scored.end(), b.begin(), b.end());
   }
@@ -180,14 +180,14 @@ void SurfaceLocalizer::Impl::refineSeeds() {
     const GridPoint& g = grid[seed];
     const int k = surfaces[static_cast<size_t>(g.surface)].link;
     Refined r{k, fitAt(k, g.p_L, g.n_L), 0.0, Vec3::Zero(), Vec3::Zero(), g.surface, g.t, g.theta};
-    refine(r, 0.5 * o.grid_spacing_m, o.refine_step_m);
+    refine(r, 0.5 * o.surface.grid_spacing_m, o.surface.refine_step_m);
     refined.push_back(r);
   }
   for (int k = 1; k <= model.dof(); ++k) {
     Refined* best_k = nullptr;
     for (Refined& r : refined)
       if (r.link == k && (!best_k || r.r2 < best_k->r2)) best_k = &r;
-    if (best_k) refine(*best_k, o.refine_step_m, 0.05 * o.refine_step_m);
+    if (best_k) refine(*best_k, o.surface.refine_step_m, 0.05 * o.surface.refine_step_m);
   }
   std::sort(refined.begin(), refined.end(),
             [](const Refined& a, const Refined& b) { return a.r2 < b.r2; });

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
+#include <functional>
 
 #include <Eigen/Geometry>
 
@@ -76,9 +77,9 @@ TEST(Localizers, BelowTheNoiseFloorMakeNoEstimate) {
 TEST(SurfaceLocalizer, RecoversPointAndForceOfSurfacePushes) {
   const RobotModel model = RobotModel::load("iiwa14");
   LocalizerOptions o;
-  o.friction = 0.0;
-  o.joint_noise_nm = JointVector::Constant(7, 0.01);  // noise-free torques
-  o.min_joint_noise_nm = 0.0;
+  o.surface.friction = 0.0;
+  o.noise.joint_nm = JointVector::Constant(7, 0.01);  // noise-free torques
+  o.noise.min_joint_nm = 0.0;
   SurfaceLocalizer loc(model, o);
   EXPECT_GT(loc.candidateCount(), 500u);
   std::mt19937_64 rng(2);
@@ -164,7 +165,7 @@ namespace {
 TEST(SurfaceLocalizer, EventFitPinsDownAWorldFixedContact) {
   const RobotModel model = RobotModel::load("iiwa14");
   LocalizerOptions o;
-  o.friction = 0.0;  // the event fit's model: a normal force
+  o.surface.friction = 0.0;  // the event fit's model: a normal force
   SurfaceLocalizer loc(model, o);
   Dynamics dyn(model);
   std::mt19937_64 rng(9);
@@ -242,11 +243,11 @@ struct LocalizerPair {
   SurfaceLocalizer with, without;
 };
 LocalizerPair withAndWithout(const RobotModel& model, const JointVector& sigma,
-                             double LocalizerOptions::*option) {
+                             const std::function<double&(LocalizerOptions&)>& option) {
   LocalizerOptions with_o;
-  with_o.joint_noise_nm = sigma;
+  with_o.noise.joint_nm = sigma;
   LocalizerOptions without_o = with_o;
-  without_o.*option = 0.0;
+  option(without_o) = 0.0;
   return {SurfaceLocalizer(model, with_o), SurfaceLocalizer(model, without_o)};
 }
 
@@ -259,7 +260,7 @@ TEST(SurfaceLocalizer, ReportedFitMatchesThePointJacobian) {
   std::mt19937_64 rng(11);
   for (const double friction : {0.0, 0.3}) {
     LocalizerOptions o;
-    o.friction = friction;
+    o.surface.friction = friction;
     SurfaceLocalizer loc(model, o);
     for (int i = 0; i < 12; ++i) {
       const Push p = withFriction(model, randomPush(model, rng, 3 + i % 5), 0.3, rng);
@@ -279,10 +280,10 @@ TEST(SurfaceLocalizer, ReportedFitMatchesThePointJacobian) {
 TEST(SurfaceLocalizer, FrictionConeFindsPushesWithTangentialForce) {
   const RobotModel model = RobotModel::load("iiwa14");
   LocalizerOptions cone;
-  cone.joint_noise_nm = JointVector::Constant(7, 0.01);  // noise-free torques
+  cone.noise.joint_nm = JointVector::Constant(7, 0.01);  // noise-free torques
   LocalizerOptions normal = cone;
-  normal.friction = 0.0;
-  ASSERT_GT(cone.friction, 0.2);  // the default model has a cone
+  normal.surface.friction = 0.0;
+  ASSERT_GT(cone.surface.friction, 0.2);  // the default model has a cone
   SurfaceLocalizer with_cone(model, cone), without(model, normal);
   std::mt19937_64 rng(12);
   int cone_good = 0, normal_good = 0, total = 0;
@@ -308,15 +309,15 @@ TEST(SurfaceLocalizer, OccamRuleKeepsNoiseFromMovingTheContactOutward) {
   const RobotModel model = RobotModel::load("iiwa14");
   const JointVector sigma = observerNoise();
   LocalizerOptions occam;
-  occam.joint_noise_nm = sigma;
-  occam.relative_noise = 0.0;  // the noise here is additive only
+  occam.noise.joint_nm = sigma;
+  occam.noise.relative = 0.0;  // the noise here is additive only
   // The rule against the best fit, both without the force prior: the prior alone also holds
   // back part of the drift (with it the best fit keeps 5 of the 15 link-3 pushes here, and
   // 46 of 60 right against the rule's 45).
-  occam.force_scale_n = 0.0;
+  occam.surface.force_scale_n = 0.0;
   LocalizerOptions best_fit = occam;
-  best_fit.link_tolerance = 0.0;
-  ASSERT_GT(occam.link_tolerance, 0.0);  // on by default
+  best_fit.link_choice.tolerance = 0.0;
+  ASSERT_GT(occam.link_choice.tolerance, 0.0);  // on by default
   SurfaceLocalizer with_rule(model, occam), without(model, best_fit);
   std::mt19937_64 rng(13);
   std::normal_distribution<double> noise(0.0, 1.0);
@@ -343,7 +344,7 @@ TEST(SurfaceLocalizer, OccamRuleKeepsNoiseFromMovingTheContactOutward) {
 TEST(SurfaceLocalizer, LinkProbabilitiesArePeakedOnThePushedLink) {
   const RobotModel model = RobotModel::load("iiwa14");
   LocalizerOptions o;
-  o.joint_noise_nm = JointVector::Constant(7, 0.02);
+  o.noise.joint_nm = JointVector::Constant(7, 0.02);
   SurfaceLocalizer loc(model, o);
   std::mt19937_64 rng(29);
   int peaked = 0, total = 0;
@@ -371,8 +372,9 @@ TEST(SurfaceLocalizer, LinkProbabilitiesArePeakedOnThePushedLink) {
 TEST(SurfaceLocalizer, RelativeNoiseHoldsTheLinkChoiceUnderGainErrors) {
   const RobotModel model = RobotModel::load("iiwa14");
   const JointVector sigma = JointVector::Constant(7, 0.05);
-  ASSERT_GT(LocalizerOptions{}.relative_noise, 0.0);  // on by default
-  auto [with_rel, without] = withAndWithout(model, sigma, &LocalizerOptions::relative_noise);
+  ASSERT_GT(LocalizerOptions{}.noise.relative, 0.0);  // on by default
+  auto [with_rel, without] =
+      withAndWithout(model, sigma, [](LocalizerOptions& o) -> double& { return o.noise.relative; });
   std::mt19937_64 rng(23);
   std::normal_distribution<double> noise(0.0, 1.0);
   int with_right = 0, without_right = 0, total = 0;
@@ -399,8 +401,9 @@ TEST(SurfaceLocalizer, RelativeNoiseHoldsTheLinkChoiceUnderGainErrors) {
 TEST(SurfaceLocalizer, ForcePriorKeepsTheForcePlausible) {
   const RobotModel model = RobotModel::load("iiwa14");
   const JointVector sigma = observerNoise();
-  ASSERT_GT(LocalizerOptions{}.force_scale_n, 0.0);  // on by default
-  auto [with_prior, without] = withAndWithout(model, sigma, &LocalizerOptions::force_scale_n);
+  ASSERT_GT(LocalizerOptions{}.surface.force_scale_n, 0.0);  // on by default
+  auto [with_prior, without] = withAndWithout(
+      model, sigma, [](LocalizerOptions& o) -> double& { return o.surface.force_scale_n; });
   std::mt19937_64 rng(31);
   std::normal_distribution<double> noise(0.0, 1.0);
   int total = 0;
@@ -445,8 +448,8 @@ TEST(SurfaceLocalizer, ForcePriorKeepsTheForcePlausible) {
 TEST(SurfaceLocalizer, DistalFloorFollowsTheStatedNoise) {
   const RobotModel model = RobotModel::load("iiwa14");
   LocalizerOptions stated;
-  stated.joint_noise_nm = JointVector::Constant(7, 0.02);
-  stated.joint_noise_nm[6] = 0.3;
+  stated.noise.joint_nm = JointVector::Constant(7, 0.02);
+  stated.noise.joint_nm[6] = 0.3;
   LocalizerOptions unstated;
   SurfaceLocalizer knows(model, stated), does_not(model, unstated);
   std::mt19937_64 rng(14);
@@ -470,10 +473,10 @@ TEST(SurfaceLocalizer, DistalFloorFollowsTheStatedNoise) {
 TEST(SurfaceLocalizer, NoiseFloorKeepsAStillRobotsSmallErrorsFromMovingTheContact) {
   const RobotModel model = RobotModel::load("iiwa14");
   LocalizerOptions floored;
-  floored.joint_noise_nm = JointVector::Constant(7, 0.01);  // measured on a still robot
-  ASSERT_GE(floored.min_joint_noise_nm, 0.05);              // on by default
+  floored.noise.joint_nm = JointVector::Constant(7, 0.01);  // measured on a still robot
+  ASSERT_GE(floored.noise.min_joint_nm, 0.05);              // on by default
   LocalizerOptions face_value = floored;
-  face_value.min_joint_noise_nm = 0.0;
+  face_value.noise.min_joint_nm = 0.0;
   SurfaceLocalizer with_floor(model, floored), without(model, face_value);
   std::mt19937_64 rng(18);
   std::normal_distribution<double> in_contact(0.0, 0.05);
@@ -503,7 +506,7 @@ namespace {
 TEST(SurfaceLocalizer, EstimateAllocatesNothing) {
   const RobotModel model = RobotModel::load("iiwa14");
   LocalizerOptions o;
-  o.joint_noise_nm = JointVector::Constant(7, 0.1);
+  o.noise.joint_nm = JointVector::Constant(7, 0.1);
   SurfaceLocalizer loc(model, o);
   std::mt19937_64 rng(15);
   std::vector<Push> pushes;
@@ -541,7 +544,7 @@ namespace {
 TEST(SurfaceLocalizer, LinkFitsWithAConeExplainTangentialPushes) {
   const RobotModel model = RobotModel::load("iiwa14");
   LocalizerOptions o;
-  o.grid_spacing_m = 0.03;
+  o.surface.grid_spacing_m = 0.03;
   SurfaceLocalizer loc(model, o);
   std::mt19937_64 rng(16);
   double normal_sum = 0.0, cone_sum = 0.0;
@@ -573,9 +576,9 @@ TEST(SurfaceLocalizer, PointSpreadIsWideWhereSeveralPointsFitAndNarrowWhereOneDo
   const RobotModel model = RobotModel::load("iiwa14");
   const JointVector sigma = observerNoise();
   LocalizerOptions o;
-  o.joint_noise_nm = sigma;
+  o.noise.joint_nm = sigma;
   LocalizerOptions no_mean = o;
-  no_mean.posterior_temperature = 0.0;
+  no_mean.surface.posterior_temperature = 0.0;
   SurfaceLocalizer loc(model, o), best_fit(model, no_mean);
   std::mt19937_64 rng(41);
   std::normal_distribution<double> noise(0.0, 1.0);
@@ -617,7 +620,7 @@ TEST(SurfaceLocalizer, PointSpreadReachesTheOtherLinksWhereTheLinkIsInDoubt) {
   const RobotModel model = RobotModel::load("iiwa14");
   const JointVector sigma = observerNoise();
   LocalizerOptions o;
-  o.joint_noise_nm = sigma;
+  o.noise.joint_nm = sigma;
   SurfaceLocalizer loc(model, o);
   std::mt19937_64 rng(43);
   std::normal_distribution<double> noise(0.0, 1.0);
@@ -651,11 +654,11 @@ TEST(SurfaceLocalizer, PosteriorMeanIsNearerThanTheBestFitWhereSeveralPointsFit)
   const RobotModel model = RobotModel::load("iiwa14");
   const JointVector sigma = observerNoise();
   LocalizerOptions mean_o;
-  mean_o.joint_noise_nm = sigma;
-  mean_o.relative_noise = 0.0;  // the noise here is additive only
+  mean_o.noise.joint_nm = sigma;
+  mean_o.noise.relative = 0.0;  // the noise here is additive only
   LocalizerOptions best_o = mean_o;
-  best_o.posterior_temperature = 0.0;
-  ASSERT_GT(mean_o.posterior_temperature, 0.0);  // on by default
+  best_o.surface.posterior_temperature = 0.0;
+  ASSERT_GT(mean_o.surface.posterior_temperature, 0.0);  // on by default
   SurfaceLocalizer with_mean(model, mean_o), best_fit(model, best_o);
   Dynamics dyn(model);
   std::mt19937_64 rng(17);

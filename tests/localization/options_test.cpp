@@ -32,33 +32,42 @@ struct Field {
 std::vector<Field> fields() {
   return {
       {"min_torque_nm", [](LocalizerOptions& o, double v) { o.min_torque_nm = v; }, -1.0},
-      {"direct_evaluations",
-       [](LocalizerOptions& o, double v) { o.direct_evaluations = static_cast<int>(v); }, 0.0},
-      {"local_box", [](LocalizerOptions& o, double v) { o.local_box = v; }, 0.0},
-      {"grid_spacing_m", [](LocalizerOptions& o, double v) { o.grid_spacing_m = v; }, 1e-4},
-      {"refine_step_m", [](LocalizerOptions& o, double v) { o.refine_step_m = v; }, 0.0},
-      {"friction", [](LocalizerOptions& o, double v) { o.friction = v; }, -0.1},
-      {"tangential_penalty", [](LocalizerOptions& o, double v) { o.tangential_penalty = v; }, -1},
+      {"paper.direct_evaluations",
+       [](LocalizerOptions& o, double v) { o.paper.direct_evaluations = static_cast<int>(v); },
+       0.0},
+      {"paper.local_box", [](LocalizerOptions& o, double v) { o.paper.local_box = v; }, 0.0},
+      {"surface.grid_spacing_m",
+       [](LocalizerOptions& o, double v) { o.surface.grid_spacing_m = v; }, 1e-4},
+      {"surface.refine_step_m", [](LocalizerOptions& o, double v) { o.surface.refine_step_m = v; },
+       0.0},
+      {"surface.friction", [](LocalizerOptions& o, double v) { o.surface.friction = v; }, -0.1},
+      {"surface.tangential_penalty",
+       [](LocalizerOptions& o, double v) { o.surface.tangential_penalty = v; }, -1},
       {"ambiguity_ratio", [](LocalizerOptions& o, double v) { o.ambiguity_ratio = v; }, -1.0},
-      {"distal_floor_nm", [](LocalizerOptions& o, double v) { o.distal_floor_nm = v; }, -0.3},
-      {"warm_radius_m", [](LocalizerOptions& o, double v) { o.warm_radius_m = v; }, -0.1},
-      {"link_tolerance", [](LocalizerOptions& o, double v) { o.link_tolerance = v; }, -4.0},
-      {"min_joint_noise_nm", [](LocalizerOptions& o, double v) { o.min_joint_noise_nm = v; }, -1},
-      {"relative_noise", [](LocalizerOptions& o, double v) { o.relative_noise = v; }, -0.05},
-      {"posterior_temperature", [](LocalizerOptions& o, double v) { o.posterior_temperature = v; },
-       -8.0},
-      {"link_temperature", [](LocalizerOptions& o, double v) { o.link_temperature = v; }, 0.0},
-      {"force_scale_n", [](LocalizerOptions& o, double v) { o.force_scale_n = v; }, -5.0},
+      {"link_choice.distal_floor_nm",
+       [](LocalizerOptions& o, double v) { o.link_choice.distal_floor_nm = v; }, -0.3},
+      {"surface.warm_radius_m", [](LocalizerOptions& o, double v) { o.surface.warm_radius_m = v; },
+       -0.1},
+      {"link_choice.tolerance", [](LocalizerOptions& o, double v) { o.link_choice.tolerance = v; },
+       -4.0},
+      {"noise.min_joint_nm", [](LocalizerOptions& o, double v) { o.noise.min_joint_nm = v; }, -1},
+      {"noise.relative", [](LocalizerOptions& o, double v) { o.noise.relative = v; }, -0.05},
+      {"surface.posterior_temperature",
+       [](LocalizerOptions& o, double v) { o.surface.posterior_temperature = v; }, -8.0},
+      {"link_choice.temperature",
+       [](LocalizerOptions& o, double v) { o.link_choice.temperature = v; }, 0.0},
+      {"surface.force_scale_n", [](LocalizerOptions& o, double v) { o.surface.force_scale_n = v; },
+       -5.0},
   };
 }
 
 TEST(LocalizerOptions, DefaultsAreAccepted) {
   EXPECT_EQ(refusal(LocalizerOptions{}), "");
   LocalizerOptions o;
-  o.joint_noise_nm = JointVector::Constant(7, 0.1);
-  o.force_scale_n = 0.0;  // 0 switches the prior off: allowed
-  o.friction = 0.0;
-  o.posterior_temperature = 0.0;
+  o.noise.joint_nm = JointVector::Constant(7, 0.1);
+  o.surface.force_scale_n = 0.0;  // 0 switches the prior off: allowed
+  o.surface.friction = 0.0;
+  o.surface.posterior_temperature = 0.0;
   EXPECT_EQ(refusal(o), "");
 }
 
@@ -69,7 +78,7 @@ TEST(LocalizerOptions, EachFieldIsRefusedByNameWithItsValue) {
     f.set(bad, f.bad);
     const std::string why = refusal(bad);
     EXPECT_NE(why.find(std::string("option ") + f.name + " must be"), std::string::npos) << why;
-    if (f.name != std::string("direct_evaluations")) {  // an int: no NaN
+    if (f.name != std::string("paper.direct_evaluations")) {  // an int: no NaN
       LocalizerOptions nan;
       f.set(nan, kNaN);
       const std::string nan_why = refusal(nan);
@@ -81,21 +90,21 @@ TEST(LocalizerOptions, EachFieldIsRefusedByNameWithItsValue) {
 
 TEST(LocalizerOptions, JointNoiseIsCheckedPerJoint) {
   LocalizerOptions o;
-  o.joint_noise_nm = JointVector::Constant(6, 0.1);
-  EXPECT_NE(refusal(o).find("joint_noise_nm has 6 values, the robot 7 joints"), std::string::npos);
-  o.joint_noise_nm = JointVector::Constant(7, 0.1);
-  o.joint_noise_nm[3] = -0.2;
+  o.noise.joint_nm = JointVector::Constant(6, 0.1);
+  EXPECT_NE(refusal(o).find("noise.joint_nm has 6 values, the robot 7 joints"), std::string::npos);
+  o.noise.joint_nm = JointVector::Constant(7, 0.1);
+  o.noise.joint_nm[3] = -0.2;
   EXPECT_NE(refusal(o).find("joint 4"), std::string::npos) << refusal(o);
-  o.joint_noise_nm[3] = 0.0;  // lifted to min_joint_noise_nm
+  o.noise.joint_nm[3] = 0.0;  // lifted to noise.min_joint_nm
   EXPECT_EQ(refusal(o), "");
-  o.min_joint_noise_nm = 0.0;  // nothing lifts it: a division by zero
+  o.noise.min_joint_nm = 0.0;  // nothing lifts it: a division by zero
   EXPECT_NE(refusal(o).find("joint 4"), std::string::npos) << refusal(o);
 }
 
 TEST(LocalizerOptions, EveryLocalizerRefusesThemWhenBuilt) {
   const RobotModel model = RobotModel::load("iiwa14");
   LocalizerOptions bad;
-  bad.force_scale_n = kNaN;
+  bad.surface.force_scale_n = kNaN;
   EXPECT_THROW(SurfaceLocalizer(model, bad), Error);
   EXPECT_THROW(PaperLocalizer(model, bad), Error);
   EventLocalizerOptions eo;
@@ -130,7 +139,7 @@ TEST(EventLocalizerOptions, PeriodsWindowsAndThresholdsAreChecked) {
 TEST(SurfaceLocalizer, SetJointNoiseRefusesABadNoiseAndKeepsTheOld) {
   const RobotModel model = RobotModel::load("iiwa14");
   LocalizerOptions o;
-  o.min_joint_noise_nm = 0.0;
+  o.noise.min_joint_nm = 0.0;
   SurfaceLocalizer loc(model, o);
   JointVector q = JointVector::Zero(7), tau = JointVector::Zero(7);
   q << 0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1;

@@ -147,13 +147,16 @@ def test_surface_localizer_on_the_simulators_contacts(mixed_dir, iiwa):
 
 
 def test_the_force_prior_shrinks_the_force_by_its_scale(mixed_dir, iiwa):
-    """force_scale_n reaches the fit: without a prior the exact torque's force comes back; a
-    prior far below the contact's force shrinks it."""
+    """surface.force_scale_n reaches the fit: without a prior the exact torque's force comes
+    back; a prior far below the contact's force shrinks it."""
     rec = proprio.Recording.load(mixed_dir)
     dyn = proprio.Dynamics(iiwa)
-    assert proprio.LocalizerOptions().force_scale_n == 100.0
-    none = proprio.SurfaceLocalizer(iiwa, proprio.LocalizerOptions(force_scale_n=0.0))
-    tight = proprio.SurfaceLocalizer(iiwa, proprio.LocalizerOptions(force_scale_n=0.1))
+    assert proprio.LocalizerOptions().surface.force_scale_n == 100.0
+    none = proprio.SurfaceLocalizer(
+        iiwa, proprio.LocalizerOptions(surface=proprio.SurfaceLocalizerOptions(force_scale_n=0.0)))
+    opts = proprio.LocalizerOptions()
+    opts.surface.force_scale_n = 0.1  # a nested field set in place reaches the localizer too
+    tight = proprio.SurfaceLocalizer(iiwa, opts)
     free, shrunk = [], []
     for i, _, _, tau, force in _peak_contacts(rec, dyn):
         free.append(np.linalg.norm(none.estimate(rec.q[i], tau).force) / force)
@@ -170,12 +173,15 @@ def test_bad_options_are_refused_by_name(iiwa):
                          ("torque_noise", float("nan"))]:
         with pytest.raises(proprio.Error, match=field):
             proprio.simulate(iiwa, **{field: value})
-    for field, value in [("force_scale_n", float("nan")), ("relative_noise", -0.1),
-                         ("grid_spacing_m", 0.0)]:
-        with pytest.raises(proprio.Error, match=field):
-            proprio.SurfaceLocalizer(iiwa, proprio.LocalizerOptions(**{field: value}))
-    with pytest.raises(proprio.Error, match="force_scale_n"):
-        proprio.PaperLocalizer(iiwa, proprio.LocalizerOptions(force_scale_n=-1.0))
+    for part, cls, field, value in [
+            ("surface", proprio.SurfaceLocalizerOptions, "force_scale_n", float("nan")),
+            ("noise", proprio.TorqueNoiseOptions, "relative", -0.1),
+            ("surface", proprio.SurfaceLocalizerOptions, "grid_spacing_m", 0.0)]:
+        with pytest.raises(proprio.Error, match=f"{part}.{field}"):
+            proprio.SurfaceLocalizer(iiwa, proprio.LocalizerOptions(**{part: cls(**{field: value})}))
+    with pytest.raises(proprio.Error, match="surface.force_scale_n"):
+        proprio.PaperLocalizer(
+            iiwa, proprio.LocalizerOptions(surface=proprio.SurfaceLocalizerOptions(force_scale_n=-1.0)))
     rec = proprio.simulate(iiwa, scenario="free", duration_s=0.5, seed=3)
     for horizon in (0.3, float("nan")):
         with pytest.raises(proprio.Error, match="class_horizon_s"):

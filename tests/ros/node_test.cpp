@@ -132,6 +132,12 @@ TEST_F(RosNode, EventsMatchTheLibraryAndTheTruth) {
     EXPECT_TRUE(touching && prompt) << "event " << e.id << " at " << t0 << " s";
     EXPECT_TRUE(e.has_point && e.has_force) << e.json;
     EXPECT_NE(e.json.find("\"method\":\"threshold+surface\""), std::string::npos) << e.json;
+    // The typed link set is the JSON's: the links holding 0.9 of the probabilities.
+    EXPECT_FALSE(e.link_set.empty()) << e.json;
+    std::string set = "\"link_set\":[";
+    for (size_t k = 0; k < e.link_set.size(); ++k)
+      set += (k ? "," : "") + std::to_string(e.link_set[k]);
+    EXPECT_NE(e.json.find(set + "]"), std::string::npos) << e.json;
     // The shipped set's hardness, said to be the model's.
     if (!e.hardness.empty()) {
       EXPECT_NE(e.json.find("\"hardness_from\":\"model\""), std::string::npos) << e.json;

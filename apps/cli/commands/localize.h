@@ -42,13 +42,13 @@ struct LocalizeArgs {
   bool json = false;
   bool track = false;
   bool streaming = false;  // each event's estimate from the streaming pipeline (EventLocalizer)
-  double friction = LocalizerOptions{}.friction;
-  double tangential_penalty = LocalizerOptions{}.tangential_penalty;
-  double distal_floor_nm = LocalizerOptions{}.distal_floor_nm;
-  double link_tolerance = LocalizerOptions{}.link_tolerance;
-  double posterior_temperature = LocalizerOptions{}.posterior_temperature;
-  double min_joint_noise = LocalizerOptions{}.min_joint_noise_nm;
-  std::vector<double> joint_noise;  // LocalizerOptions::joint_noise_nm; empty: the default
+  double friction = LocalizerOptions{}.surface.friction;
+  double tangential_penalty = LocalizerOptions{}.surface.tangential_penalty;
+  double distal_floor_nm = LocalizerOptions{}.link_choice.distal_floor_nm;
+  double link_tolerance = LocalizerOptions{}.link_choice.tolerance;
+  double posterior_temperature = LocalizerOptions{}.surface.posterior_temperature;
+  double min_joint_noise = LocalizerOptions{}.noise.min_joint_nm;
+  std::vector<double> joint_noise;  // LocalizerOptions::noise.joint_nm; empty: the default
   bool oracle_torque = false;       // localize from the labels' exact J(p)^T F (a diagnostic bound)
   // tau_ext averaged over +-this around the torque peak: the stream's window, in ms
   double average_ms = 1000.0 * EventLocalizerOptions{}.average_s;
@@ -58,14 +58,14 @@ struct LocalizeArgs {
   double baseline_gap_ms = 1000.0 * TorqueBaseline{}.gap_s;
   double rise_window_ms = 1000.0 * RiseOptions{}.window_s;    // the rise's peak within this
   double hard_rise_ms = 1000.0 * RiseOptions{}.hard_below_s;  // hard: a faster rise
-  double relative_noise = LocalizerOptions{}.relative_noise;
-  double link_temperature = LocalizerOptions{}.link_temperature;
+  double relative_noise = LocalizerOptions{}.noise.relative;
+  double link_temperature = LocalizerOptions{}.link_choice.temperature;
   double track_temperature = ContactTrackerOptions{}.temperature;
   double track_friction = ContactTrackerOptions{}.friction;
   double track_occam = ContactTrackerOptions{}.occam_nats;
   int max_contacts = SeveralContactsOptions{}.max_contacts;
   double several_rate = SeveralContactsOptions{}.max_chi2_rate;
-  double force_scale = LocalizerOptions{}.force_scale_n;
+  double force_scale = LocalizerOptions{}.surface.force_scale_n;
   bool calibrate_held_out = false;  // each recording with a calibration fitted on the others
   // Each recording with the relative noise of these chosen on the others (empty: relative_noise).
   std::vector<double> relative_noise_held_out;

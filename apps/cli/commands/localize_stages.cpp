@@ -140,15 +140,15 @@ DetectedRecording detectRecording(const LocalizeArgs& a, const std::string& dir,
 
 LocalizerOptions localizerOptions(const LocalizeArgs& a, double relative_noise) {
   LocalizerOptions lo;
-  lo.friction = a.friction;
-  lo.tangential_penalty = a.tangential_penalty;
-  lo.distal_floor_nm = a.distal_floor_nm;
-  lo.link_tolerance = a.link_tolerance;
-  lo.posterior_temperature = a.posterior_temperature;
-  lo.min_joint_noise_nm = a.min_joint_noise;
-  lo.relative_noise = relative_noise;
-  lo.link_temperature = a.link_temperature;
-  lo.force_scale_n = a.force_scale;
+  lo.surface.friction = a.friction;
+  lo.surface.tangential_penalty = a.tangential_penalty;
+  lo.link_choice.distal_floor_nm = a.distal_floor_nm;
+  lo.link_choice.tolerance = a.link_tolerance;
+  lo.surface.posterior_temperature = a.posterior_temperature;
+  lo.noise.min_joint_nm = a.min_joint_noise;
+  lo.noise.relative = relative_noise;
+  lo.link_choice.temperature = a.link_temperature;
+  lo.surface.force_scale_n = a.force_scale;
   return lo;
 }
 
@@ -158,7 +158,7 @@ void setJointNoise(const LocalizeArgs& a, const DetectedRecording& d, LocalizerO
                    std::ostringstream& summary) {
   const int dof = d.model.dof();
   if (a.joint_noise.empty() && d.quiet_rms.size() == dof) {
-    lo.joint_noise_nm = d.quiet_rms;
+    lo.noise.joint_nm = d.quiet_rms;
     summary << "localize: tau_ext noise per joint (RMS over the samples 0.3 s or more from "
                "any event"
             << (a.baseline_ms > 0.0 ? ", less its baseline" : "") << "), N*m:";
@@ -169,8 +169,8 @@ void setJointNoise(const LocalizeArgs& a, const DetectedRecording& d, LocalizerO
     if (static_cast<int>(a.joint_noise.size()) != dof)
       throw Error("--joint-noise: " + std::to_string(a.joint_noise.size()) + " values for a " +
                   std::to_string(dof) + "-joint robot (" + d.dir + ")");
-    lo.joint_noise_nm.resize(dof);
-    for (int j = 0; j < dof; ++j) lo.joint_noise_nm[j] = a.joint_noise[static_cast<size_t>(j)];
+    lo.noise.joint_nm.resize(dof);
+    for (int j = 0; j < dof; ++j) lo.noise.joint_nm[j] = a.joint_noise[static_cast<size_t>(j)];
   }
 }
 

@@ -31,6 +31,7 @@ bool ambiguous                # the localizer found other points that fit about 
 float64 residual              # localizer residual |tau - J^T F| / |tau|
 float64 t_peak                # when point and force hold, s (input time; has_point): the arm moves during a contact
 float64[] link_probabilities  # per link 1..n, the localizer's probability (has_point; empty for the paper method)
+uint8[] link_set              # the smallest set of links holding 0.9 of link_probabilities, most probable first (empty without them)
 bool has_point_sd
 float64 point_sd              # RMS spread of the point's posterior over the links, m (has_point_sd: the surface method's posterior mean)
 bool has_rise

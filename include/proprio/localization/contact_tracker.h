@@ -34,12 +34,12 @@ struct ContactTrackerOptions {
   double friction = 0.6;
   /// The force prior's scale σ_F, N (0: none): a ridge (1/σ_F²) on every sample's force that
   /// regularises the fit; it is not counted in χ².
-  double force_scale_n = LocalizerOptions{}.force_scale_n;
+  double force_scale_n = LocalizerOptions{}.surface.force_scale_n;
   /// No joint's noise below this, N·m.
-  double min_joint_noise_nm = LocalizerOptions{}.min_joint_noise_nm;
+  double min_joint_noise_nm = LocalizerOptions{}.noise.min_joint_nm;
   /// An error of τ_ext in proportion to each joint's torque in contact (a fraction), added to
   /// the joint noise in quadrature, per block.
-  double relative_noise = LocalizerOptions{}.relative_noise;
+  double relative_noise = LocalizerOptions{}.noise.relative;
   /// The link reported: the most proximal one whose probability is within this many nats of
   /// the most probable link's (0: the most probable). Chosen on simulated seeds no figure is
   /// reported on (docs/design/defaults.md).

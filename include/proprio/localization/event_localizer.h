@@ -25,7 +25,7 @@ struct EventLocalizerOptions {
   double period_s = 0.05;
   /// Surface method: measure the noise of τ_ext per joint on the quiet samples (0.3 s or more
   /// from any event; an exponential mean of τ_ext² over noise_window_s) and
-  /// hand it to the localizer (LocalizerOptions::joint_noise_nm) once noise_min_s of quiet
+  /// hand it to the localizer (LocalizerOptions::noise.joint_nm) once noise_min_s of quiet
   /// samples were seen; before that, the options' own joint_noise_nm.
   bool measure_noise = true;
   double noise_window_s = 10.0;

@@ -88,7 +88,7 @@ struct ContactEstimate {
   bool ambiguous = false;
   CandidateList alternatives;
   /// Surface and event methods: the probability of each link k (index k − 1), from each
-  /// link's best fit: ∝ exp(−(χ²_k − χ²_min) / 2T), T = LocalizerOptions::link_temperature;
+  /// link's best fit: ∝ exp(−(χ²_k − χ²_min) / 2T), T = LocalizerOptions::link_choice.temperature;
   /// 0 for links no push fits (or distal-bounded out). `link` is Occam's choice, not
   /// necessarily the most probable. All zero without an estimate or for the paper method.
   std::array<double, kMaxDof> link_probability{};
@@ -157,72 +157,92 @@ inline int linkSet(const std::array<double, kMaxDof>& p, int dof, double coverag
   return size;
 }
 
-struct LocalizerOptions {
-  /// No estimate when ‖τ_ext‖ is below this, N·m (the torque says nothing reliable).
-  double min_torque_nm = 1.0;
-  /// Paper method: DIRECT-L evaluations, and the local optimiser's box half-width in (s, p).
+/// The paper's method (PaperLocalizer): a global search over the skeleton, then a local one.
+struct PaperLocalizerOptions {
+  /// DIRECT-L evaluations, and the local optimiser's box half-width in (s, p).
   int direct_evaluations = 400;
   double local_box = 0.05;
-  /// Surface method: grid spacing of candidate points on the capsules, m.
+};
+
+/// The surface method's search and fit (SurfaceLocalizer, and the event method built on it).
+struct SurfaceLocalizerOptions {
+  /// Grid spacing of candidate points on the capsules, m.
   double grid_spacing_m = 0.02;
-  /// Surface method: the best grid points are refined on their capsule down to this step, m;
-  /// then each link's best down to a twentieth of it.
+  /// The best grid points are refined on their capsule down to this step, m; then each link's
+  /// best down to a twentieth of it.
   double refine_step_m = 0.004;
-  /// Surface method: allow tangential force inside a friction cone of this coefficient
-  /// (0: the force is normal to the surface).
+  /// Allow tangential force inside a friction cone of this coefficient (0: the force is normal
+  /// to the surface).
   double friction = 0.3;
   /// With friction: a penalty on the tangential force, relative to the Jacobian's scale (0:
   /// none; large: back to a normal force). Keeps the two extra unknowns from fitting noise.
   double tangential_penalty = 0.0;
-  /// Alternatives within this factor of the best residual (plus 0.02) make the estimate ambiguous.
-  double ambiguity_ratio = 1.5;
-  /// Surface method: a force on link k moves joints 1..k only, so a joint whose |τ_ext| exceeds
-  /// this (N·m, above the estimate's noise) puts the contact on its link or a more distal one.
-  double distal_floor_nm = 0.3;
-  /// Surface method with a warm start: search this far around the previous point, m.
+  /// With a warm start: search this far around the previous point, m.
   double warm_radius_m = 0.12;
-  /// Surface method, choosing between links (Occam's rule): a more distal link can explain a
-  /// little noise on one more joint, so the most proximal link whose best fit has a
-  /// χ² = Σ_j (r_j / σ_j)² within `link_tolerance` of the best fit's is chosen (0: the best fit,
-  /// whatever its link). σ_j = joint_noise_nm[j − 1], the noise of the τ_ext estimate (empty:
-  /// distal_floor_nm / 2 for every joint).
-  double link_tolerance = 4.0;
-  JointVector joint_noise_nm;
-  /// Surface method: no joint's noise is taken below this, N·m (a floor on joint_noise_nm
-  /// however it was measured: the quiet samples of a robot standing still understate what its
-  /// estimate errs by in contact — on the real Panda 0.01 N·m quiet, about 0.1 N·m in contact
-  /// on joints distal to the touch). 0: none.
-  double min_joint_noise_nm = 0.05;
-  /// Surface method, χ² of the link choice and the point's posterior: an error of the torque
-  /// estimate in proportion to the torque a joint carries (a fraction: 0.1 = 10 %), added to
-  /// joint_noise_nm in quadrature. In contact the estimate errs by more than its quiet noise
-  /// (sensor gains, the model's inertia), most on the joints that carry the most. 0: none.
-  double relative_noise = 0.05;
-  /// Surface method, the point reported on the chosen link: where the torques fit a family of
-  /// points about equally (links with few joints proximal to them), the family's middle is
-  /// nearer the contact on average than its best-fitting member. The point is the mean of the
-  /// link's candidate points weighted by exp(−(χ² − χ²_min) / 2T), T this temperature (χ² as
-  /// for link_tolerance), moved onto the surface; the force is refitted there. 0: the best fit.
+  /// The point reported on the chosen link: where the torques fit a family of points about
+  /// equally (links with few joints proximal to them), the family's middle is nearer the
+  /// contact on average than its best-fitting member. The point is the mean of the link's
+  /// candidate points weighted by exp(−(χ² − χ²_min) / 2T), T this temperature (χ² as for
+  /// LinkChoiceOptions::tolerance), moved onto the surface; the force is refitted there. 0: the
+  /// best fit.
   double posterior_temperature = 8.0;
-  /// Surface and event methods: the temperature of ContactEstimate::link_probability (χ² as for
-  /// link_tolerance).
-  double link_temperature = 8.0;
   /// Surface and event methods: a Gaussian prior on the contact force, its scale σ_F in N (0:
   /// none). A point whose torques need an implausible force (its line passing within
   /// millimetres of the joint axes: kilonewtons for a few N·m) explains them only by that
   /// force. Every fit is least squares with a ridge (σ̄ / σ_F)² on the force, σ̄ the joints'
-  /// RMS noise (joint_noise_nm, else distal_floor_nm / 2), and the point's posterior mean adds
-  /// ‖F‖² / σ_F² to its χ²; the link choice's χ² (link_tolerance, link_temperature) has no
-  /// prior term, so the prior reaches it only through the fitted force. 100 N: chosen on the
-  /// iiwa 14's simulated paper preset (docs/design/localization.md).
+  /// RMS noise (TorqueNoiseOptions::joint_nm, else LinkChoiceOptions::distal_floor_nm / 2), and
+  /// the point's posterior mean adds ‖F‖² / σ_F² to its χ²; the link choice's χ² has no prior
+  /// term, so the prior reaches it only through the fitted force. 100 N: chosen on the iiwa 14's
+  /// simulated paper preset (docs/design/localization.md).
   double force_scale_n = 100.0;
+};
+
+/// Surface and event methods, choosing between links.
+struct LinkChoiceOptions {
+  /// A force on link k moves joints 1..k only, so a joint whose |τ_ext| exceeds this (N·m,
+  /// above the estimate's noise) puts the contact on its link or a more distal one.
+  double distal_floor_nm = 0.3;
+  /// Occam's rule: a more distal link can explain a little noise on one more joint, so the most
+  /// proximal link whose best fit has a χ² = Σ_j (r_j / σ_j)² within `tolerance` of the best
+  /// fit's is chosen (0: the best fit, whatever its link); σ_j as TorqueNoiseOptions says.
+  double tolerance = 4.0;
+  /// The temperature of ContactEstimate::link_probability (χ² as for `tolerance`).
+  double temperature = 8.0;
+};
+
+/// Surface and event methods: the noise of the τ_ext estimate, σ_j of every χ².
+struct TorqueNoiseOptions {
+  /// Per joint, N·m (empty: LinkChoiceOptions::distal_floor_nm / 2 for every joint).
+  JointVector joint_nm;
+  /// No joint's noise is taken below this, N·m (a floor on joint_nm however it was measured:
+  /// the quiet samples of a robot standing still understate what its estimate errs by in
+  /// contact — on the real Panda 0.01 N·m quiet, about 0.1 N·m in contact on joints distal to
+  /// the touch). 0: none.
+  double min_joint_nm = 0.05;
+  /// An error of the torque estimate in proportion to the torque a joint carries (a fraction:
+  /// 0.1 = 10 %), added to joint_nm in quadrature. In contact the estimate errs by more than its
+  /// quiet noise (sensor gains, the model's inertia), most on the joints that carry the most.
+  /// 0: none.
+  double relative = 0.05;
+};
+
+/// The localizers' options: what every method shares, then each part's own.
+struct LocalizerOptions {
+  /// No estimate when ‖τ_ext‖ is below this, N·m (the torque says nothing reliable).
+  double min_torque_nm = 1.0;
+  /// Alternatives within this factor of the best residual (plus 0.02) make the estimate ambiguous.
+  double ambiguity_ratio = 1.5;
+  PaperLocalizerOptions paper;
+  SurfaceLocalizerOptions surface;
+  LinkChoiceOptions link_choice;
+  TorqueNoiseOptions noise;
 };
 
 /// Checks every field of a LocalizerOptions: the localizers' constructors call it, so a NaN, a
 /// negative scale or a joint_noise_nm of the wrong size is refused when the localizer is built
 /// instead of turning into NaN estimates.
 /// @param options the options
-/// @param dof the robot's joints (joint_noise_nm, when given, has one value each)
+/// @param dof the robot's joints (noise.joint_nm, when given, has one value each)
 /// @throws proprio::Error naming the field, the rule and the value
 void checkOptions(const LocalizerOptions& options, int dof);
 
@@ -292,7 +312,7 @@ class SurfaceLocalizer {
   ///   best points by the normal push)
   void linkFits(const JointVector& q, const JointVector& tau_ext, double* residual, double* s,
                 double friction = 0.0);
-  /// Replaces LocalizerOptions::joint_noise_nm (e.g. with a noise measured while running).
+  /// Replaces LocalizerOptions::noise.joint_nm (e.g. with a noise measured while running).
   /// Allocation-free; never throws.
   /// @param sigma_nm the noise per joint, N·m: one finite value each, none negative (zero
   ///   only with a min_joint_noise_nm above it)

@@ -263,7 +263,7 @@ JointVector baselineBefore(const Recording& rec, const std::vector<JointVector>&
                            const JointVector* fallback = nullptr);
 
 /// Per joint, the RMS of τ_ext over the quiet samples of a recording: the noise of the estimate
-/// as the localizer's link choice needs it (LocalizerOptions::joint_noise_nm).
+/// as the localizer's link choice needs it (LocalizerOptions::noise.joint_nm).
 /// @param rec the recording
 /// @param detection from runOffline with keep_tau_ext
 /// @param margin_s quiet samples are at least this far from every detected event, s

@@ -259,8 +259,8 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
     tracker = std::make_unique<SeveralContacts>(
         model, tracker_options ? *tracker_options : trackerOptions(options),
         several ? *several : SeveralContactsOptions{});
-    if (options.joint_noise_nm.size() == model.dof())
-      tracker->setJointNoise(options.joint_noise_nm);
+    if (options.noise.joint_nm.size() == model.dof())
+      tracker->setJointNoise(options.noise.joint_nm);
   }
   Dynamics dyn(model);
   const Skeleton skel(model);

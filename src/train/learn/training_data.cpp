@@ -136,7 +136,7 @@ SplitView splitView(const std::vector<Prepared>& data, int split, const RobotMod
     std::unique_ptr<SurfaceLocalizer> loc;
     if (surface) {
       LocalizerOptions lo;
-      lo.joint_noise_nm = quietTorqueRms(p.rec, p.det);
+      lo.noise.joint_nm = quietTorqueRms(p.rec, p.det);
       loc = std::make_unique<SurfaceLocalizer>(*surface, lo);
     }
     ContactEstimate previous;
@@ -263,7 +263,7 @@ EventSet eventSet(const std::vector<Prepared>& data, double horizon, const Robot
   for (const auto& p : data) {
     // The localization issue's surface method beside the forests, with the recording's noise.
     LocalizerOptions lo;
-    lo.joint_noise_nm = quietTorqueRms(p.rec, p.det);
+    lo.noise.joint_nm = quietTorqueRms(p.rec, p.det);
     SurfaceLocalizer surface(model, lo);
     const auto& samples = p.rec.samples;
     auto at = [&](double t) { return indexAt(samples, t); };

@@ -49,6 +49,21 @@ struct Line {
 };
 
 // The `contacts` array of several contacts (../shared/DATASET.md §4), into the estimate.
+// `link_probabilities` (optional): one probability in [0, 1] per link.
+void parseLinkProbabilities(const json& j, const Line& line, int dof, ContactEstimate& est) {
+  if (!j.contains("link_probabilities") || j["link_probabilities"].is_null()) return;
+  const json& p = j["link_probabilities"];
+  if (!p.is_array() || p.size() != static_cast<size_t>(dof))
+    line.fail("'link_probabilities' is not " + std::to_string(dof) + " numbers");
+  for (int k = 0; k < dof && k < kMaxDof; ++k) {
+    const json& v = p[static_cast<size_t>(k)];
+    if (!v.is_number() || !(v.get<double>() >= 0.0 && v.get<double>() <= 1.0))
+      line.fail("'link_probabilities' entry " + std::to_string(k + 1) + " " + v.dump() +
+                " is not a probability");
+    est.link_probability[static_cast<size_t>(k)] = v.get<double>();
+  }
+}
+
 void parseContacts(const json& j, const Line& line, int dof, ContactEstimate& est) {
   if (!j.contains("contacts") || j["contacts"].is_null()) return;
   const json& contacts = j["contacts"];
@@ -123,6 +138,7 @@ FileEvent parseEvent(const json& j, const Line& line, int dof) {
     const double s = line.numberOf(j, "s", false);
     est.s = std::isnan(s) ? 0.0 : s;
     parseContacts(j, line, dof, est);
+    parseLinkProbabilities(j, line, dof, est);
   }
   f.hardness = line.text(j, "hardness");
   f.motion = line.text(j, "motion");

@@ -260,6 +260,8 @@ json estimateJson(const ContactEstimate& e, int dof) {
   json p = json::array();
   for (int k = 0; k < dof; ++k)
     p.push_back(rounded(e.link_probability[static_cast<size_t>(k)], 1e-4));
+  std::array<int, kMaxDof> set{};
+  const int set_size = linkSet(e.link_probability, dof, kLinkSetCoverage, set);
   json contacts = json::array();
   for (int k = 0; k < e.n_contacts && k < kMaxContacts; ++k) {
     const ContactPart& c = e.contacts[static_cast<size_t>(k)];
@@ -279,6 +281,7 @@ json estimateJson(const ContactEstimate& e, int dof) {
           {"ambiguous", e.ambiguous},
           {"alternatives", alternatives},
           {"link_probabilities", p},
+          {"link_set", std::vector<int>(set.begin(), set.begin() + set_size)},
           {"t", nullable(e.t)},
           {"rise_s", nullable(rounded(e.rise_s, 1e-4))}};
 }
@@ -384,7 +387,7 @@ Analysis analyze(const ReportRecording& r, const ReportOptions& o,
   } else {
     LocalizerOptions lo = o.localizer;
     const JointVector quiet = quietTorqueRms(rec, det.result, 0.3, 200, o.torque.baseline);
-    if (lo.joint_noise_nm.size() == 0 && quiet.size() == dof) lo.joint_noise_nm = quiet;
+    if (lo.noise.joint_nm.size() == 0 && quiet.size() == dof) lo.noise.joint_nm = quiet;
     EventTorqueOptions torque = o.torque;
     torque.rise.observer_gain = observerLagGain(o.offline.monitor);
     a.localization = localizeEvents(model, rec, det.result, th, o.method, lo, torque);

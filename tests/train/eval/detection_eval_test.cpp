@@ -218,7 +218,7 @@ TEST(LocalizeEvents, TheBaselineRemovesAnOffsetOfTheEstimate) {
   OfflineResult det = runOffline(model, rec, oo);
   const JointVector th = CollisionMonitor(model).options().detector.thresholds;
   LocalizerOptions lo;
-  lo.joint_noise_nm = JointVector::Constant(7, 0.05);
+  lo.noise.joint_nm = JointVector::Constant(7, 0.05);
   const EventTorqueOptions none{0.02, TorqueBaseline{0.0, 0.1}, false};
   const EventTorqueOptions with{0.02, TorqueBaseline{}, false};
   const LocalizationRun clean =

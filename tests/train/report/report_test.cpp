@@ -123,6 +123,9 @@ TEST(Report, EventsFileErrorsNameTheFileAndLine) {
   expectError(head + "\"contacts\": [{\"id\": 1}, {\"id\": 2}, {\"id\": 3}]}\n",
               "'contacts' holds 3 contacts");
   expectError(head + "\"contacts\": [{\"id\": 1, \"point\": [1]}]}\n", "'point' is not 3");
+  expectError(head + "\"link_probabilities\": [1]}\n", "'link_probabilities' is not 7 numbers");
+  expectError(head + "\"link_probabilities\": [0, 0, 0, 0, 0, 2, 0]}\n",
+              "'link_probabilities' entry 6 2 is not a probability");
   fs::remove_all(dir);
 }
 
@@ -136,7 +139,8 @@ TEST(Report, DrawsEveryContactOfAnEvent) {
   const fs::path f = dir / "events.jsonl";
   std::ofstream(f)
       << "{\"t_start\": 2, \"t_end\": 3, \"link\": 7, \"point\": [0.1, 0, 1], "
-         "\"force\": [0, 0, -20], \"separable\": true, \"contacts\": [{\"id\": 1, "
+         "\"force\": [0, 0, -20], \"separable\": true, \"link_probabilities\": [0, 0, 0, "
+         "0.05, 0.15, 0.3, 0.5], \"contacts\": [{\"id\": 1, "
          "\"link\": 7, \"point\": [0.1, 0, 1], \"force\": [0, 0, -20], \"t_start\": 2}, "
          "{\"id\": 2, \"link\": 4, \"point\": [0.2, 0, 0.5], \"force\": [5, 0, 0], "
          "\"t_start\": 2.3, \"t_peak\": 2.6}]}\n";
@@ -150,6 +154,8 @@ TEST(Report, DrawsEveryContactOfAnEvent) {
   EXPECT_NEAR(est["contacts"][1]["point"][2].get<double>(), 0.5, 1e-9);
   EXPECT_NEAR(est["contacts"][1]["t_start"].get<double>(), 2.3, 1e-9);
   EXPECT_TRUE(est["separable"].get<bool>());
+  // The links holding 0.9 of the probability, most probable first: 7, 6, 5 (0.95), not 4.
+  EXPECT_EQ(est["link_set"], nlohmann::json::array({7, 6, 5}));
   fs::remove_all(dir);
 }
 
