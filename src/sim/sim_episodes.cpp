@@ -147,36 +147,36 @@ bool Simulation::placePost(Episode& e, const Vec3& axis, const Vec3& p, const Ve
   return true;
 }
 
+double Simulation::drawPushRise() {
+  return U_(rng_) < 0.5 ? 0.005 + 0.02 * U_(rng_) : 0.06 + 0.14 * U_(rng_);
+}
+
+Vec3 Simulation::drawPushForce(const Vec3& n_L, double least_n, double span_n) {
+  const Vec3 tangent = sim::perpendicular(n_L);
+  const double turn = 2.0 * M_PI * U_(rng_);
+  const Vec3 t_dir = std::cos(turn) * tangent + std::sin(turn) * n_L.cross(tangent);
+  return Vec3((least_n + span_n * U_(rng_)) * o_.force_scale *
+              (-n_L + 0.3 * U_(rng_) * t_dir).normalized());
+}
+
 void Simulation::shapeForcePush(Episode& e) {
   // A linear ramp of duration T rises 10-90 % in 0.8 T.
-  e.rise_s = U_(rng_) < 0.5 ? 0.005 + 0.02 * U_(rng_) : 0.06 + 0.14 * U_(rng_);
+  e.rise_s = drawPushRise();
   e.t_appear = e.t_contact;
   e.t_press_end = e.t_contact + e.rise_s / 0.8;
   e.t_hold_end = e.t_press_end + 0.1 + 1.4 * U_(rng_);
   e.t_end = e.t_hold_end + 0.05 + 0.25 * U_(rng_);
-  const Vec3 tangent = sim::perpendicular(e.n_L);
-  const double turn = 2.0 * M_PI * U_(rng_);
-  const Vec3 t_dir = std::cos(turn) * tangent + std::sin(turn) * e.n_L.cross(tangent);
-  e.push_force_L =
-      (10.0 + 90.0 * U_(rng_)) * o_.force_scale * (-e.n_L + 0.3 * U_(rng_) * t_dir).normalized();
+  e.push_force_L = drawPushForce(e.n_L, 10.0, 90.0);
   e.force_cap = 1e9;  // the force is what it is
 }
 
 bool Simulation::shapeTwoPush(Episode& e) {
   if (n_ < 2) return false;
-  auto rise = [&] { return U_(rng_) < 0.5 ? 0.005 + 0.02 * U_(rng_) : 0.06 + 0.14 * U_(rng_); };
-  auto force = [&](const Vec3& n_L) {
-    const Vec3 tangent = sim::perpendicular(n_L);
-    const double turn = 2.0 * M_PI * U_(rng_);
-    const Vec3 t_dir = std::cos(turn) * tangent + std::sin(turn) * n_L.cross(tangent);
-    return Vec3((20.0 + 60.0 * U_(rng_)) * o_.force_scale *
-                (-n_L + 0.3 * U_(rng_) * t_dir).normalized());
-  };
-  e.rise_s = rise();
+  e.rise_s = drawPushRise();
   e.t_appear = e.t_contact;
   e.t_press_end = e.t_contact + e.rise_s / 0.8;
   e.t2_contact = e.t_contact + 0.1 + 0.4 * U_(rng_);
-  e.t2_press_end = e.t2_contact + rise() / 0.8;
+  e.t2_press_end = e.t2_contact + drawPushRise() / 0.8;
   // Both held together 0.6-1.8 s, then each released in its own time.
   const double together_end = e.t2_press_end + 0.6 + 1.2 * U_(rng_);
   e.t_hold_end = together_end + 0.3 * U_(rng_);
@@ -184,7 +184,7 @@ bool Simulation::shapeTwoPush(Episode& e) {
   e.t_first_end = e.t_hold_end + 0.05 + 0.25 * U_(rng_);
   e.t2_end = e.t2_hold_end + 0.05 + 0.25 * U_(rng_);
   e.t_end = std::max(e.t_first_end, e.t2_end);
-  e.push_force_L = force(e.n_L);
+  e.push_force_L = drawPushForce(e.n_L, 20.0, 60.0);
   e.force_cap = 1e9;
   return placeSecondPush(e);
 }
@@ -192,7 +192,7 @@ bool Simulation::shapeTwoPush(Episode& e) {
 bool Simulation::shapePostPush(Episode& e) {
   // The post holds the link from t_contact; the push begins 0.1-0.5 s later on another link, both
   // held together 0.6-1.8 s, as in kTwoPush.
-  const double rise = U_(rng_) < 0.5 ? 0.005 + 0.02 * U_(rng_) : 0.06 + 0.14 * U_(rng_);
+  const double rise = drawPushRise();
   e.t2_contact = e.t_contact + 0.1 + 0.4 * U_(rng_);
   e.t2_press_end = e.t2_contact + rise / 0.8;
   const double together_end = e.t2_press_end + 0.6 + 1.2 * U_(rng_);
@@ -204,13 +204,6 @@ bool Simulation::shapePostPush(Episode& e) {
 }
 
 bool Simulation::placeSecondPush(Episode& e) {
-  auto force = [&](const Vec3& n_L) {
-    const Vec3 tangent = sim::perpendicular(n_L);
-    const double turn = 2.0 * M_PI * U_(rng_);
-    const Vec3 t_dir = std::cos(turn) * tangent + std::sin(turn) * n_L.cross(tangent);
-    return Vec3((20.0 + 60.0 * U_(rng_)) * o_.force_scale *
-                (-n_L + 0.3 * U_(rng_) * t_dir).normalized());
-  };
   // The second push: another link, a point of its surface facing up from the floor.
   int link2 = 1 + static_cast<int>(rng_() % static_cast<unsigned>(n_ - 1));
   if (link2 >= e.link) ++link2;
@@ -232,7 +225,7 @@ bool Simulation::placeSecondPush(Episode& e) {
   e.link2 = link2;
   e.p2_L = second.p_L;
   e.n2_L = second.n_L;
-  e.push2_force_L = force(e.n2_L);
+  e.push2_force_L = drawPushForce(e.n2_L, 20.0, 60.0);
   return true;
 }
 

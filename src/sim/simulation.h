@@ -417,6 +417,11 @@ class Simulation {
   void applyForce(int link, const Vec3& p_L, const Vec3& F_L, double level, Vec3& F_W, Vec3& p_W);
   // Two pushes: the first shaped as a force push, the second on another link, 0.1-0.5 s later,
   // both held together 0.6-1.8 s, 20-80 N each; false when no second point is found.
+  // A force push's 10-90 % rise: 5-25 ms or 60-200 ms, even odds, s.
+  double drawPushRise();
+  // A force push's force in the link frame: least_n + U · span_n newtons (× force_scale) along the
+  // inward normal plus up to 30 % tangential in a random direction.
+  Vec3 drawPushForce(const Vec3& n_L, double least_n, double span_n);
   bool shapeTwoPush(Episode& e);
   bool shapePostPush(Episode& e);
   bool placeSecondPush(Episode& e);
