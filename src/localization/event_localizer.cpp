@@ -18,6 +18,7 @@ EventLocalizer::EventLocalizer(const RobotModel& model, const JointVector& thres
   peak_tau_.setZero(model.dof());
   peak_sum_.setZero(model.dof());
   ring_tau_.assign(EventLocalizerOptions::kRing, JointVector::Zero(model.dof()));
+  ring_q_.assign(EventLocalizerOptions::kRing, JointVector::Zero(model.dof()));
   ring_t_.assign(EventLocalizerOptions::kRing, 0.0);
   window_sum_.setZero(model.dof());
   baseline_.setZero(model.dof());
@@ -31,7 +32,7 @@ namespace {
 constexpr double kMargin = 0.3;  // s, as quietTorqueRms
 }
 
-void EventLocalizer::push(double t, const JointVector& tau_ext) {
+void EventLocalizer::push(const Sample& sample, const JointVector& tau_ext) {
   const long slot = seq_ % EventLocalizerOptions::kRing;
   // The slot about to be overwritten leaves the baseline window first.
   if (window_tail_ < window_head_ && window_tail_ <= seq_ - EventLocalizerOptions::kRing) {
@@ -39,8 +40,39 @@ void EventLocalizer::push(double t, const JointVector& tau_ext) {
     ++window_tail_;
   }
   ring_tau_[static_cast<size_t>(slot)] = tau_ext;
-  ring_t_[static_cast<size_t>(slot)] = t;
+  ring_q_[static_cast<size_t>(slot)] = sample.q;
+  ring_t_[static_cast<size_t>(slot)] = sample.t;
   ++seq_;
+}
+
+void EventLocalizer::setPeak(long k, double ratio) {
+  const auto slot = static_cast<size_t>(k % EventLocalizerOptions::kRing);
+  peak_ratio_ = ratio;
+  peak_q_ = ring_q_[slot];
+  peak_tau_ = ring_tau_[slot];
+  peak_t_ = ring_t_[slot];
+  // The mean around the peak: the samples within average_s of it, so far (those after it that
+  // are still to come are added as they arrive).
+  const double w = options_.average_s + 1e-9;
+  peak_sum_.setZero();
+  peak_count_ = 0;
+  for (long j = seq_ - 1; j >= std::max(0L, seq_ - EventLocalizerOptions::kRing); --j) {
+    const double dt = ringT(j) - peak_t_;
+    if (dt > w) continue;
+    if (dt < -w) break;
+    peak_sum_ += ringTau(j);
+    ++peak_count_;
+  }
+}
+
+void EventLocalizer::peakSinceStart() {
+  // An event is announced some samples after its first over threshold (the monitor's minimum
+  // duration or evidence): a strike's peak can lie among them.
+  for (long k = std::max(first_seq_, std::max(0L, seq_ - EventLocalizerOptions::kRing)); k < seq_;
+       ++k) {
+    const double ratio = ringTau(k).cwiseAbs().cwiseProduct(inv_thresholds_).maxCoeff();
+    if (ratio > peak_ratio_) setPeak(k, ratio);
+  }
 }
 
 JointVector& EventLocalizer::ringTau(long seq) {
@@ -176,7 +208,7 @@ bool EventLocalizer::update(const Sample& sample, const MonitorOutput& out) {
     quiet_before_ = false;
     return false;
   }
-  push(sample.t, out.tau_ext);
+  push(sample, out.tau_ext);
   if (options_.baseline.window_s > 0.0) slideWindow(sample.t);
   if (out.event == nullptr) {
     if (options_.measure_noise && sample.t - last_event_t_ >= 0.3)
@@ -202,21 +234,12 @@ bool EventLocalizer::update(const Sample& sample, const MonitorOutput& out) {
   }
   measureRise(sample.t, *out.event, tr == Transition::kEnded);
   const double w = options_.average_s + 1e-9;
-  if (tr != Transition::kEnded && ratio > peak_ratio_) {
-    peak_ratio_ = ratio;
-    peak_q_ = sample.q;
-    peak_tau_ = out.tau_ext;
-    peak_t_ = sample.t;
-    // The mean around the peak: the samples up to average_s before it (this one included) ...
-    peak_sum_.setZero();
-    peak_count_ = 0;
-    for (long k = seq_ - 1; k >= std::max(0L, seq_ - EventLocalizerOptions::kRing); --k) {
-      if (sample.t - ringT(k) > w) break;
-      peak_sum_ += ringTau(k);
-      ++peak_count_;
-    }
+  if (tr == Transition::kStarted) {
+    peakSinceStart();  // this sample included
+  } else if (tr != Transition::kEnded && ratio > peak_ratio_) {
+    setPeak(seq_ - 1, ratio);
   } else if (sample.t - peak_t_ <= w) {
-    // ... and those up to average_s after it.
+    // The samples up to average_s after the peak.
     peak_sum_ += out.tau_ext;
     ++peak_count_;
   }

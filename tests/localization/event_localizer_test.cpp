@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "proprio/core/offline.h"
+#include "proprio/sim/simulator.h"
 #include "proprio/sim/synthetic.h"
 #include "proprio/train/evaluation.h"
 
@@ -143,6 +144,39 @@ TEST(EventLocalizer, FinalEstimateIsTheOfflineOneAtTheAveragedPeak) {
       }
     }
   EXPECT_GT(rises, 8);  // most events have a rise
+}
+
+// A strike's torque peaks within the few samples between its first over threshold and its
+// announcement (the monitor's evidence or minimum duration): the stream looks back over them, so
+// its peak, and so its final estimate, is the offline one's there too.
+TEST(EventLocalizer, APeakBeforeTheAnnouncementIsTheOfflineOne) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SimulationOptions so;
+  so.scenario = "hard_dynamic";
+  so.duration_s = 60.0;
+  so.seed = 3;
+  const Recording rec = simulate(model, "iiwa14", so);
+  OfflineOptions oo;
+  oo.monitor.detector.announce_evidence_s = 0.0;  // announced after the minimum duration, 10 ms
+  oo.keep_tau_ext = true;
+  CollisionMonitor monitor(model, oo.monitor);
+  const JointVector& th = monitor.options().detector.thresholds;
+  const OfflineResult det = runOffline(model, rec, oo);
+  EventLocalizerOptions eo;
+  eo.measure_noise = false;
+  EventLocalizer loc(model, th, eo);
+  const std::vector<ContactEstimate> finals = streamedFinals(monitor, loc, rec);
+  const LocalizationRun run =
+      localizeEvents(model, rec, det, th, LocalizationMethod::kSurface, {},
+                     EventTorqueOptions{eo.average_s, eo.baseline, false, RiseOptions{}});
+  ASSERT_EQ(finals.size(), run.estimates.size());
+  int before = 0;
+  for (size_t i = 0; i < finals.size(); ++i) {
+    EXPECT_EQ(finals[i].t, run.estimates[i].t) << "event " << i;
+    EXPECT_LT((finals[i].point - run.estimates[i].point).norm(), 1e-9) << "event " << i;
+    before += run.estimates[i].t < det.events[i].t_detect;
+  }
+  EXPECT_GE(before, 1) << "no event of the recording peaks before it is announced";
 }
 
 // A contact that starts right after another ended has no sample in its baseline window: it keeps

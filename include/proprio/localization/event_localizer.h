@@ -97,14 +97,19 @@ class EventLocalizer {
   double last_t_ = 0.0;
   double peak_ratio_ = -1.0;
   JointVector peak_q_, peak_tau_;
-  // The last kRing samples' τ_ext and times, and the sum of τ_ext within average_s of the peak.
-  // (On the heap, allocated once: 1024 samples.)
-  std::vector<JointVector> ring_tau_;
+  // The last kRing samples' τ_ext, q and times, and the sum of τ_ext within average_s of the
+  // peak. (On the heap, allocated once: 1024 samples.)
+  std::vector<JointVector> ring_tau_, ring_q_;
   std::vector<double> ring_t_;
   long seq_ = 0;  // samples pushed; sample k sits at k % kRing
-  void push(double t, const JointVector& tau_ext);
+  void push(const Sample& sample, const JointVector& tau_ext);
   JointVector& ringTau(long seq);
   double ringT(long seq) const;
+  // The event's torque peak at ring sample k (its ratio to the thresholds), the mean around it
+  // from the samples within average_s of it seen so far; and the peak among the samples from the
+  // event's first over threshold to the one that announced it.
+  void setPeak(long k, double ratio);
+  void peakSinceStart();
   JointVector peak_sum_;
   int peak_count_ = 0;
   double peak_t_ = 0.0;
