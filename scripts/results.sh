@@ -88,12 +88,24 @@ for s in "${sections[@]}"; do
       run fresh_4242 "$bin/proprio" simulate --scenario hard_static --duration 600 --seed 4242 \
         --out "$out/fresh4242"
       run localize_fresh_4242 "$bin/proprio" localize --method both --json --data "$out/fresh4242"
+      # The same events in batch and with the noise measured causally (docs/design/pipeline.md).
+      for v in batch causal-noise; do
+        run "localize_fresh_4242_$v" "$bin/proprio" localize --$v --json --data "$out/fresh4242"
+      done
       if need_real localize; then
         run localize_real_robot "$bin/proprio" localize --estimator robot --json --data "$real"/panda-touch-*
         run localize_real_robot_eps_held_out "$bin/proprio" localize --estimator robot --json \
           --relative-noise-held-out 0,0.02,0.05,0.1 --data "$real"/panda-touch-*
         run localize_real_observer_held_out "$bin/proprio" localize --calibrate-held-out --json \
           --data "$real"/panda-touch-*
+        run localize_real_observer_eps_held_out "$bin/proprio" localize --calibrate-held-out --json \
+          --relative-noise-held-out 0,0.02,0.05,0.1 --data "$real"/panda-touch-*
+        for v in batch causal-noise; do
+          run "localize_real_robot_$v" "$bin/proprio" localize --estimator robot --$v --json \
+            --data "$real"/panda-touch-*
+          run "localize_real_observer_held_out_$v" "$bin/proprio" localize --calibrate-held-out \
+            --$v --json --data "$real"/panda-touch-*
+        done
       fi ;;
     track)
       # The contact tracker held out (docs/results/README.md, "Contact tracker").

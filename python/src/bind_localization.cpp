@@ -14,6 +14,7 @@
 #include "proprio/localization/event_localizer.h"
 #include "proprio/localization/events_json.h"
 #include "proprio/localization/localization.h"
+#include "proprio/pipeline/analysis.h"
 #include "proprio/train/evaluation.h"
 #include "py_detection.h"
 #include "py_localization.h"
@@ -296,8 +297,9 @@ py::dict figuresOf(const LocalizationRun& run) {
   return d;
 }
 
-// `proprio localize` on one recording with its default flags: detection (keep_tau_ext), the
-// noise per joint from the quiet samples, then each event at its torque peak.
+// `proprio localize` on one recording with its default flags: the surface and paper methods
+// through the streaming pipeline with the recording's quiet noise (analyzeRecording); the event
+// and track methods over each recorded event (localizeEvents), with the same noise.
 PyLocalization localize(const PyRecording& rec, const RobotModel* model_arg,
                         const std::string& method_name, const py::object& localizer,
                         double average_s, double baseline_s, double baseline_gap_s,
@@ -314,31 +316,58 @@ PyLocalization localize(const PyRecording& rec, const RobotModel* model_arg,
   torque.average_s = average_s;
   torque.baseline = {baseline_s, baseline_gap_s};
   torque.rise.observer_gain = observerLagGain(o.monitor);
+  const bool stream =
+      method == LocalizationMethod::kSurface || method == LocalizationMethod::kPaper;
   LocalizationRun run;
-  OfflineResult det;
-  JointVector quiet;
+  std::vector<Event> events;
+  std::vector<ContactEstimate> estimates;
+  std::vector<EventClasses> classes;
+  JointVector noise;
   {
     py::gil_scoped_release release;
-    det = runOffline(model, rec.rec, o);
-    quiet = quietTorqueRms(rec.rec, det, 0.3, 200, torque.baseline);
-    if (lo.noise.joint_nm.size() == 0 && quiet.size() == model.dof()) lo.noise.joint_nm = quiet;
-    const JointVector th = withModelDefaults(model, o.monitor.detector).thresholds;
-    run = localizeEvents(model, rec.rec, det, th, method, lo, torque);
+    if (stream) {
+      PipelineOptions po;
+      po.monitor = o.monitor;
+      po.localizer.method = method;
+      po.localizer.localizer = lo;
+      po.localizer.average_s = torque.average_s;
+      po.localizer.baseline = torque.baseline;
+      AnalysisOptions ao;
+      ao.reset_gap_s = o.reset_gap_s;
+      ao.keep_tau_ext = true;
+      RecordingAnalysis r = analyzeRecording(model, rec.rec, po, ao);
+      run = scoreEstimates(model, rec.rec, static_cast<long>(r.events.size()), r.estimates,
+                           r.tau_ext, torque.rise);
+      events = std::move(r.events);
+      estimates = std::move(r.estimates);
+      classes = std::move(r.classes);
+      noise = r.joint_noise_nm;
+    } else {
+      const OfflineResult det = runOffline(model, rec.rec, o);
+      const JointVector quiet = quietTorqueRms(rec.rec, det, 0.3, 200, torque.baseline);
+      if (lo.noise.joint_nm.size() == 0 && quiet.size() == model.dof()) lo.noise.joint_nm = quiet;
+      noise = lo.noise.joint_nm;
+      const JointVector th = withModelDefaults(model, o.monitor.detector).thresholds;
+      run = localizeEvents(model, rec.rec, det, th, method, lo, torque);
+      events = det.events;
+      estimates = run.estimates;
+      for (size_t i = 0; i < events.size(); ++i)  // the rise's hardness, as proprio localize's
+        classes.push_back(riseClasses(i < estimates.size() ? &estimates[i] : nullptr, torque.rise));
+    }
   }
   PyLocalization out;
-  out.events = det.events;
+  out.events = events;
   const py::object loads = py::module_::import("json").attr("loads");
   const double t_last = rec.rec.samples.empty() ? 0.0 : rec.rec.samples.back().t;
-  for (size_t i = 0; i < det.events.size(); ++i) {
-    const ContactEstimate* e = i < run.estimates.size() ? &run.estimates[i] : nullptr;
-    const EventClasses classes = riseClasses(e, torque.rise);  // as proprio localize's
-    out.events_json.append(loads(
-        eventToJson(det.events[i], model.dof(), toString(method), toString(o.monitor.estimator),
-                    o.monitor.detector.continuous_after_s, t_last, e, &classes)));
+  for (size_t i = 0; i < events.size(); ++i) {
+    const ContactEstimate* e = i < estimates.size() ? &estimates[i] : nullptr;
+    out.events_json.append(
+        loads(eventToJson(events[i], model.dof(), toString(method), toString(o.monitor.estimator),
+                          o.monitor.detector.continuous_after_s, t_last, e, &classes[i])));
     if (e) out.estimates.push_back({*e, model.dof()});
   }
   if (rec.rec.meta.labelled) out.figures = figuresOf(run);
-  out.joint_noise = lo.noise.joint_nm.size() ? py::object(toArray(lo.noise.joint_nm)) : py::none();
+  out.joint_noise = noise.size() ? py::object(toArray(noise)) : py::none();
   return out;
 }
 
@@ -433,7 +462,8 @@ void bindLocalization(py::module_& m) {
         py::arg("baseline_s") = TorqueBaseline{}.window_s,
         py::arg("baseline_gap_s") = TorqueBaseline{}.gap_s, py::arg("options") = py::none(),
         "Detects the recording's collisions and localizes each at its torque peak, as `proprio "
-        "localize` with its defaults (monitor options as keywords).");
+        "localize` with its defaults (monitor options as keywords): the surface and paper "
+        "methods through the streaming pipeline, with the recording's quiet noise.");
 }
 
 }  // namespace proprio::python

@@ -3,13 +3,42 @@
 
 #include <chrono>
 
+#include "proprio/core/offline.h"
+#include "proprio/localization/quiet_noise.h"
+
 namespace proprio {
 
+namespace {
+
+// The options with the noise held for the whole recording (`noise`, empty: as given).
+PipelineOptions withRecordingNoise(const RobotModel& model, const Recording& rec,
+                                   PipelineOptions options, const AnalysisOptions& analysis,
+                                   JointVector& noise) {
+  EventLocalizerOptions& lo = options.localizer;
+  noise = lo.localizer.noise.joint_nm;
+  if (noise.size() == 0 && analysis.noise == AnalysisNoise::kRecording &&
+      options.localization != PipelineLocalization::kOff) {
+    OfflineOptions first;
+    first.monitor = options.monitor;
+    first.reset_gap_s = analysis.reset_gap_s;
+    first.keep_tau_ext = true;
+    noise = quietTorqueRms(rec, runOffline(model, rec, first), 0.3, 200, lo.baseline);
+  }
+  if (noise.size() == model.dof()) {
+    lo.localizer.noise.joint_nm = noise;
+    lo.measure_noise = false;
+  }
+  return options;
+}
+
+}  // namespace
+
 RecordingAnalysis analyzeRecording(const RobotModel& model, const Recording& rec,
-                                   const PipelineOptions& options,
-                                   const AnalysisOptions& analysis) {
-  CollisionPipeline pipeline(model, options);
+                                   const PipelineOptions& given, const AnalysisOptions& analysis) {
   RecordingAnalysis out;
+  const PipelineOptions options =
+      withRecordingNoise(model, rec, given, analysis, out.joint_noise_nm);
+  CollisionPipeline pipeline(model, options);
   if (analysis.keep_tau_ext) out.tau_ext.reserve(rec.samples.size());
   int current = -1;  // the index in out.events of the event over the last sample
   double prev_t = 0.0;

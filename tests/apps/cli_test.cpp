@@ -218,19 +218,21 @@ TEST_F(Cli, LocalizeEstimatesEachEventAndNamesBadOptions) {
   EXPECT_NE(bad_rise.err.find("--hard-rise"), std::string::npos) << bad_rise.err;
 }
 
-// localize --streaming: the same events, each localized as the streaming pipeline does (its
-// noise measured causally), scored the same way; refused with the event method and the oracle.
-TEST_F(Cli, LocalizeStreamingLocalizesTheSameEventsAsTheStream) {
+// localize runs the streaming pipeline; --batch localizes the same events over their recorded
+// samples (the evaluation path), --causal-noise lets the stream measure its own noise; both scored
+// the same way; --causal-noise refused with the event method and the oracle.
+TEST_F(Cli, LocalizeThroughTheStreamAndInBatchLocalizesTheSameEvents) {
   const std::string rec = (dir_ / "rec").string();
   ASSERT_EQ(runCli("synth --out " + rec + " --duration 30 --seed 3 --force-min 40").code, 0);
   const std::string batch_file = (dir_ / "batch.jsonl").string(),
                     stream_file = (dir_ / "stream.jsonl").string();
-  const auto batch = runCli("localize --data " + rec + " --events " + batch_file);
+  const auto batch = runCli("localize --batch --data " + rec + " --events " + batch_file);
   ASSERT_EQ(batch.code, 0) << batch.err;
-  const auto stream =
-      runCli("localize --streaming --json --data " + rec + " --events " + stream_file);
+  const auto stream = runCli("localize --json --data " + rec + " --events " + stream_file);
   ASSERT_EQ(stream.code, 0) << stream.err;
-  EXPECT_NE(stream.err.find("(streaming) localize (surface)"), std::string::npos) << stream.err;
+  const auto causal = runCli("localize --causal-noise --data " + rec);
+  ASSERT_EQ(causal.code, 0) << causal.err;
+  EXPECT_NE(causal.err.find("(causal noise) localize (surface)"), std::string::npos) << causal.err;
   auto lines = [](const std::string& file) {
     std::ifstream in(file);
     std::vector<nlohmann::json> v;
@@ -250,10 +252,10 @@ TEST_F(Cli, LocalizeStreamingLocalizesTheSameEventsAsTheStream) {
   EXPECT_GE(same_link, static_cast<int>(b.size()) - 2);
   const std::map<std::string, double> v = metricValues(stream.out);
   EXPECT_GT(v.at("link_accuracy"), 0.5);
-  const auto event = runCli("localize --streaming --method event --data " + rec);
+  const auto event = runCli("localize --causal-noise --method event --data " + rec);
   EXPECT_NE(event.code, 0);
-  EXPECT_NE(event.err.find("--streaming"), std::string::npos) << event.err;
-  EXPECT_NE(runCli("localize --streaming --oracle-torque --data " + rec).code, 0);
+  EXPECT_NE(event.err.find("--causal-noise"), std::string::npos) << event.err;
+  EXPECT_NE(runCli("localize --causal-noise --oracle-torque --data " + rec).code, 0);
 }
 
 // localize --method track: a simulated person's touches (the arm holding its pose, the force's
@@ -279,9 +281,9 @@ TEST_F(Cli, LocalizeTrackGivesLinkSetsAndLinkFramePoints) {
     EXPECT_EQ(e.at("point_link").size(), 3u);
   }
   EXPECT_GT(lines, 2);
-  const auto streaming = runCli("localize --streaming --method track --data " + rec);
+  const auto streaming = runCli("localize --causal-noise --method track --data " + rec);
   EXPECT_NE(streaming.code, 0);
-  EXPECT_NE(streaming.err.find("--streaming"), std::string::npos) << streaming.err;
+  EXPECT_NE(streaming.err.find("--causal-noise"), std::string::npos) << streaming.err;
 }
 
 // localize --method track on two pushes at once: events reported with two contacts carry the

@@ -239,9 +239,9 @@ std::vector<LocalizedRecording> localizeWithHeldOutNoise(const LocalizeArgs& a,
 }
 
 int runLocalize(const LocalizeArgs& a) {
-  if (a.streaming && (a.method == "event" || a.method == "track" || a.method == "all"))
+  if (a.causal_noise && (a.method == "event" || a.method == "track" || a.method == "all"))
     throw Error(
-        "--streaming: the streaming pipeline localizes with the surface or the paper "
+        "--causal-noise: the streaming pipeline localizes with the surface or the paper "
         "method, not --method " +
         a.method);
   {
@@ -343,14 +343,51 @@ void addLocalizerOptions(CLI::App* c, LocalizeArgs& a) {
       ->capture_default_str();
 }
 
+// The track method's own options (the contact tracker and several contacts).
+void addTrackOptions(CLI::App* c_loc, LocalizeArgs& a) {
+  c_loc
+      ->add_option("--track-temperature", a.track_temperature,
+                   "Track method: the temperature T of the contact tracker's posterior, "
+                   "exp(-(chi^2 - chi^2_min) / 2T) over the contact")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  c_loc
+      ->add_option("--track-friction", a.track_friction,
+                   "Track method: friction coefficient of the cone each block's mean force lies in")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c_loc
+      ->add_option("--track-occam", a.track_occam,
+                   "Track method: report the most proximal link whose probability is within "
+                   "this many nats of the most probable one's (0: the most probable)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c_loc
+      ->add_option("--max-contacts", a.max_contacts,
+                   "Track method: the most contacts an event is reported with (2: a second "
+                   "contact is reported where one contact does not explain the torques' history; "
+                   "1: always one)")
+      ->check(CLI::Range(1, kMaxContacts))
+      ->capture_default_str();
+  c_loc
+      ->add_option("--several-rate", a.several_rate,
+                   "Track method: report a second contact when, after the change point of the "
+                   "one-contact fit's chi^2 growth, it grows by more than this per degree of "
+                   "freedom (1: as the noise model expects)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+}
+
 }  // namespace
 
 void addLocalize(CLI::App& app, Commands& commands) {
   auto loc = std::make_shared<LocalizeArgs>();
   auto* c_loc = app.add_subcommand(
       "localize",
-      "Detect every contact of one or more recordings and estimate where and how hard it hit "
-      "(at each event's torque peak). stdout: the events as JSON Lines with point, force, s and "
+      "Detect every contact of one or more recordings and estimate where and how hard it hit, "
+      "as the streaming pipeline does (each event's final estimate, at its torque peak), with "
+      "the whole recording's quiet tau_ext noise. stdout: the events as JSON Lines with point, "
+      "force, s and "
       "link; with --json, the results object (point and force errors, link accuracy, time per "
       "estimate; per scenario with several recordings); stderr: a summary.");
   c_loc
@@ -421,46 +458,21 @@ void addLocalize(CLI::App& app, Commands& commands) {
                    "recording's own held-out calibration)")
       ->delimiter(',')
       ->excludes("--relative-noise");
-  c_loc
-      ->add_option("--track-temperature", loc->track_temperature,
-                   "Track method: the temperature T of the contact tracker's posterior, "
-                   "exp(-(chi^2 - chi^2_min) / 2T) over the contact")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  c_loc
-      ->add_option("--track-friction", loc->track_friction,
-                   "Track method: friction coefficient of the cone each block's mean force lies in")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  c_loc
-      ->add_option("--track-occam", loc->track_occam,
-                   "Track method: report the most proximal link whose probability is within "
-                   "this many nats of the most probable one's (0: the most probable)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  c_loc
-      ->add_option("--max-contacts", loc->max_contacts,
-                   "Track method: the most contacts an event is reported with (2: a second "
-                   "contact is reported where one contact does not explain the torques' history; "
-                   "1: always one)")
-      ->check(CLI::Range(1, kMaxContacts))
-      ->capture_default_str();
-  c_loc
-      ->add_option("--several-rate", loc->several_rate,
-                   "Track method: report a second contact when, after the change point of the "
-                   "one-contact fit's chi^2 growth, it grows by more than this per degree of "
-                   "freedom (1: as the noise model expects)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+  addTrackOptions(c_loc, *loc);
   c_loc->add_flag("--track", loc->track,
                   "Surface method: also estimate every sample of each contact, warm-started "
                   "(for the time per estimate while a contact lasts)");
+  c_loc->add_flag("--batch", loc->batch,
+                  "Surface and paper methods: localize each event over its recorded samples, at "
+                  "its torque peak found after its end (as the event and track methods, "
+                  "--oracle-torque and --track do), in place of the streaming pipeline that the "
+                  "ROS nodes and the closed loop run");
   c_loc
-      ->add_flag("--streaming", loc->streaming,
-                 "Localize each event as the streaming pipeline does (the ROS node, the closed "
-                 "loop): the tau_ext noise measured causally on the quiet samples so far, each "
-                 "event's final estimate at its torque peak when it ends; scored the same way. "
-                 "Surface and paper methods")
+      ->add_flag("--causal-noise", loc->causal_noise,
+                 "Surface and paper methods: the streaming pipeline measures the tau_ext noise "
+                 "on the quiet samples so far, as a live front end does, in place of the whole "
+                 "recording's quiet RMS")
+      ->excludes("--batch")
       ->excludes("--oracle-torque")
       ->excludes("--track");
   addDetectorOptions(c_loc, loc->common);

@@ -41,7 +41,10 @@ struct LocalizeArgs {
   std::string events_file;
   bool json = false;
   bool track = false;
-  bool streaming = false;  // each event's estimate from the streaming pipeline (EventLocalizer)
+  // Surface and paper methods: each event localized over its recorded samples (localizeEvents)
+  // in place of the streaming pipeline.
+  bool batch = false;
+  bool causal_noise = false;  // the stream's noise measured causally, not the recording's
   double friction = LocalizerOptions{}.surface.friction;
   double tangential_penalty = LocalizerOptions{}.surface.tangential_penalty;
   double distal_floor_nm = LocalizerOptions{}.link_choice.distal_floor_nm;

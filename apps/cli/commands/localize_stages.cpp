@@ -1,5 +1,6 @@
-// `proprio localize`'s stages: a recording loaded and detected, its events localized in batch
-// (localizeEvents) or through the streaming pipeline (--streaming), and their lines and summary.
+// `proprio localize`'s stages: a recording loaded and detected, its events localized through the
+// streaming pipeline (surface, paper) or over each recorded event (localizeEvents: event, track,
+// --batch, --oracle-torque, --track), and their lines and summary.
 #include "commands/localize.h"
 
 namespace proprio::cli::localizing {
@@ -196,10 +197,17 @@ std::string eventLines(const LocalizeArgs& a, const DetectedRecording& d, Locali
   return lines;
 }
 
-// --streaming: the recording through the streaming pipeline with `method`, its noise measured
-// causally on the quiet samples (the whole recording's quiet RMS is not known to a stream), each
-// event's estimate its final one; scored as localizeEvents scores its own. The events' lines are
-// the stream's.
+// Whether `method`'s events go through the streaming pipeline: the surface and paper methods,
+// unless the localizer is to be handed torques the stream does not compute (--oracle-torque),
+// every sample's estimate (--track) or --batch.
+bool throughStream(const LocalizeArgs& a, LocalizationMethod method) {
+  return !a.batch && !a.oracle_torque && !a.track &&
+         (method == LocalizationMethod::kSurface || method == LocalizationMethod::kPaper);
+}
+
+// The recording through the streaming pipeline with `method`, each event's estimate its final
+// one; the noise `lo` holds is held for the whole recording (empty: measured causally). Scored
+// as localizeEvents scores its own. The events' lines are the stream's.
 LocalizationRun localizeStreaming(const LocalizeArgs& a, const DetectedRecording& d,
                                   LocalizationMethod method, const LocalizerOptions& lo,
                                   std::string* lines, bool tag_events) {
@@ -213,6 +221,7 @@ LocalizationRun localizeStreaming(const LocalizeArgs& a, const DetectedRecording
   AnalysisOptions ao;
   ao.reset_gap_s = d.options.reset_gap_s;
   ao.keep_tau_ext = true;
+  ao.noise = AnalysisNoise::kCausal;  // the recording's noise, where wanted, is in `lo` already
   const RecordingAnalysis r = analyzeRecording(d.model, d.rec, po, ao);
   if (lines) {
     const double t_last = d.rec.samples.back().t;
@@ -238,40 +247,39 @@ LocalizedRecording localizeDetected(const LocalizeArgs& a, const DetectedRecordi
   LocalizedRecording out;
   out.scenario = d.rec.meta.scenario;
   out.labelled = d.rec.meta.labelled;
-  LocalizerOptions lo = localizerOptions(a, relative_noise);
   std::ostringstream summary;
   if (a.data.size() > 1) summary << "localize: " << d.dir << "\n";
-  if (a.streaming) {
-    if (!a.joint_noise.empty())
-      setJointNoise(a, d, lo, summary);  // the noise before it is measured
-    const std::vector<LocalizationMethod> methods = localizeMethods(a.method);
-    for (size_t mi = 0; mi < methods.size(); ++mi) {
-      out.runs.push_back(
-          localizeStreaming(a, d, methods[mi], lo, mi == 0 ? &out.lines : nullptr, tag_events));
-      summary << "(streaming) "
-              << runSummaryLine(methods[mi], out.runs.back(), d.rec.meta.labelled);
-    }
-    out.summary = summary.str();
-    return out;
+  // The recording's quiet noise (or --joint-noise) for every method; --causal-noise: the stream
+  // measures its own (before it has, --joint-noise's or the localizer's fallback).
+  LocalizerOptions lo = localizerOptions(a, relative_noise);
+  if (a.causal_noise) {
+    if (!a.joint_noise.empty()) setJointNoise(a, d, lo, summary);
+  } else {
+    setJointNoise(a, d, lo, summary);
   }
-  setJointNoise(a, d, lo, summary);
   const std::vector<LocalizationMethod> methods = localizeMethods(a.method);
   for (size_t mi = 0; mi < methods.size(); ++mi) {
     const LocalizationMethod method = methods[mi];
+    std::string* lines = mi == 0 ? &out.lines : nullptr;
     std::unique_ptr<Progress> p;
     if (show_progress)
       p = std::make_unique<Progress>(std::string("localizing (") + toString(method) + ")");
-    ContactTrackerOptions to = trackerOptions(lo);
-    to.temperature = a.track_temperature;
-    to.friction = a.track_friction;
-    to.occam_nats = a.track_occam;
-    SeveralContactsOptions several;
-    several.max_contacts = a.max_contacts;
-    several.max_chi2_rate = a.several_rate;
-    out.runs.push_back(
-        localizeEvents(d.model, d.rec, d.det, d.thresholds, method, lo, d.torque, &to, &several));
+    if (throughStream(a, method)) {
+      out.runs.push_back(localizeStreaming(a, d, method, lo, lines, tag_events));
+      if (a.causal_noise) summary << "(causal noise) ";
+    } else {
+      ContactTrackerOptions to = trackerOptions(lo);
+      to.temperature = a.track_temperature;
+      to.friction = a.track_friction;
+      to.occam_nats = a.track_occam;
+      SeveralContactsOptions several;
+      several.max_contacts = a.max_contacts;
+      several.max_chi2_rate = a.several_rate;
+      out.runs.push_back(
+          localizeEvents(d.model, d.rec, d.det, d.thresholds, method, lo, d.torque, &to, &several));
+      if (lines) *lines = eventLines(a, d, method, out.runs.back(), tag_events);
+    }
     if (p) p->done();
-    if (mi == 0) out.lines = eventLines(a, d, method, out.runs.back(), tag_events);
     summary << runSummaryLine(method, out.runs.back(), d.rec.meta.labelled);
   }
   out.summary = summary.str();

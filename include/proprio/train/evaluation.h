@@ -16,6 +16,7 @@
 #include "proprio/localization/contact_tracker.h"
 #include "proprio/localization/localization.h"
 #include "proprio/localization/localization_method.h"
+#include "proprio/localization/quiet_noise.h"
 #include "proprio/localization/several_contacts.h"
 
 namespace proprio {
@@ -248,32 +249,6 @@ LocalizationRun combineRuns(const std::vector<LocalizationRun>& runs);
 /// @param candidates per candidate setting, its run (combineRuns over the choosing recordings)
 /// @return the index of the best; 0 when empty
 size_t bestByLink(const std::vector<LocalizationRun>& candidates);
-
-/// The mean τ_ext over the TorqueBaseline window before a time (localization.h).
-/// @param rec the recording
-/// @param tau_ext τ_ext per sample of rec, N·m
-/// @param t the time the window ends at (less the gap), s
-/// @param not_before no sample of the window is earlier than this, s
-/// @param baseline the window and the gap
-/// @param fallback what to return when no sample lies in the window (an event that starts right
-///   after the previous one ended: that event's baseline); null: zero
-/// @return the mean, N·m; zero when window_s is 0
-JointVector baselineBefore(const Recording& rec, const std::vector<JointVector>& tau_ext, double t,
-                           double not_before, const TorqueBaseline& baseline,
-                           const JointVector* fallback = nullptr);
-
-/// Per joint, the RMS of τ_ext over the quiet samples of a recording: the noise of the estimate
-/// as the localizer's link choice needs it (LocalizerOptions::noise.joint_nm).
-/// @param rec the recording
-/// @param detection from runOffline with keep_tau_ext
-/// @param margin_s quiet samples are at least this far from every detected event, s
-/// @param min_samples fewer quiet samples than this give an empty result
-/// @param baseline with window_s > 0, the RMS of τ_ext minus its baseline at each quiet sample
-///   (the baseline's window quiet too): the noise of what the localizer is given then
-/// @return the RMS per joint, N·m, or empty
-JointVector quietTorqueRms(const Recording& rec, const OfflineResult& detection,
-                           double margin_s = 0.3, long min_samples = 200,
-                           const TorqueBaseline& baseline = {0.0, 0.0});
 
 /// How localizeEvents takes each event's torque.
 struct EventTorqueOptions {

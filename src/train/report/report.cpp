@@ -12,6 +12,7 @@
 #include "proprio/core/dynamics.h"
 #include "proprio/core/error.h"
 #include "proprio/learned/learned.h"
+#include "proprio/pipeline/analysis.h"
 #include "proprio/train/paper.h"
 #include "train/eval/stats.h"
 #include "train/report/events_file.h"
@@ -390,8 +391,26 @@ Analysis analyze(const ReportRecording& r, const ReportOptions& o,
     if (lo.noise.joint_nm.size() == 0 && quiet.size() == dof) lo.noise.joint_nm = quiet;
     EventTorqueOptions torque = o.torque;
     torque.rise.observer_gain = observerLagGain(o.offline.monitor);
-    a.localization = localizeEvents(model, rec, det.result, th, o.method, lo, torque);
-    estimates = a.localization.estimates;
+    if (o.method == LocalizationMethod::kSurface || o.method == LocalizationMethod::kPaper) {
+      // As proprio localize: through the streaming pipeline, the recording's noise held.
+      PipelineOptions po;
+      po.monitor = o.offline.monitor;
+      po.localizer.method = o.method;
+      po.localizer.localizer = lo;
+      po.localizer.average_s = torque.average_s;
+      po.localizer.baseline = torque.baseline;
+      po.localizer.rise = torque.rise;
+      AnalysisOptions ao;
+      ao.reset_gap_s = o.offline.reset_gap_s;
+      ao.keep_tau_ext = true;
+      const RecordingAnalysis r = analyzeRecording(model, rec, po, ao);
+      a.localization = scoreEstimates(model, rec, static_cast<long>(r.events.size()), r.estimates,
+                                      r.tau_ext, torque.rise);
+      estimates = r.estimates;  // one per event (scoreEstimates keeps the valid ones)
+    } else {
+      a.localization = localizeEvents(model, rec, det.result, th, o.method, lo, torque);
+      estimates = a.localization.estimates;
+    }
   }
   const std::vector<TruthEvent> truth =
       rec.meta.labelled ? truthEvents(rec) : std::vector<TruthEvent>{};
