@@ -3,7 +3,7 @@
 # that made it, with the commit and the machine: what a figure of those pages is read from.
 # Needs ../shared (the real Panda recordings) and takes hours on two cores: run by hand, not by
 # CI.
-#   scripts/results.sh [OUT_DIR] [SECTION...]     sections: bench sim detect latency realdata
+#   scripts/results.sh [OUT_DIR] [SECTION...]     sections: bench sim detect latency falsealarms realdata
 #                                                 localize track several learn react ros ros2
 #                                                 modelfit
 #                                                 (default: all)
@@ -13,7 +13,7 @@ bin="$root/build/bin"
 out=${1:-$root/results-$(date +%Y-%m-%d)}
 shift || true
 sections=("$@")
-[ ${#sections[@]} -gt 0 ] || sections=(bench sim detect latency realdata localize track several learn react ros ros2 modelfit)
+[ ${#sections[@]} -gt 0 ] || sections=(bench sim detect latency falsealarms realdata localize track several learn react ros ros2 modelfit)
 real="$root/../shared/realdata"
 mkdir -p "$out"
 {
@@ -77,6 +77,23 @@ for s in "${sections[@]}"; do
         run "latency_$(basename "$d")_duration_only" "$bin/proprio" detect --json \
           --announce-evidence 0 --data "$d"
       done ;;
+    falsealarms)
+      # The design rate: fitted on one hour of free motion per setting, checked on others.
+      fa="$out/falsealarms"
+      sim() { run "sim_$1" "$bin/proprio" simulate --scenario free --duration 3600 --out "$fa/$1" "${@:2}"; }
+      sim iiwa_901 --seed 901
+      sim iiwa_902 --seed 902
+      sim iiwa_903 --seed 903
+      sim iiwa100_904 --seed 904 --rate 100
+      sim iiwa100_905 --seed 905 --rate 100
+      sim panda_906 --seed 906 --robot panda
+      sim panda_907 --seed 907 --robot panda
+      run falsealarms_iiwa "$bin/proprio" false-alarms --json --fit "$fa/iiwa_901" \
+        --data "$fa/iiwa_902" "$fa/iiwa_903"
+      run falsealarms_iiwa100 "$bin/proprio" false-alarms --json --fit "$fa/iiwa100_904" \
+        --data "$fa/iiwa100_905"
+      run falsealarms_panda "$bin/proprio" false-alarms --json --fit "$fa/panda_906" \
+        --data "$fa/panda_907" ;;
     realdata)
       need_real realdata || continue
       for d in "$real"/panda-touch-*; do

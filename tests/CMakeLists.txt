@@ -46,7 +46,7 @@ proprio_add_test(test_calibration train/calibration/calibration_test.cpp)
 proprio_add_test(test_io core/io/recording_test.cpp core/io/atomic_file_test.cpp
                  core/io/robustness_test.cpp)
 proprio_add_test(test_util core/util/parallel_test.cpp)
-proprio_add_test(test_eval train/eval/detection_eval_test.cpp)
+proprio_add_test(test_eval train/eval/detection_eval_test.cpp train/eval/false_alarms_test.cpp)
 proprio_add_test(test_cli apps/cli_test.cpp apps/realdata_test.cpp apps/robustness_cli_test.cpp)
 add_dependencies(test_cli proprio)
 proprio_add_test(test_sim sim/simulator_test.cpp sim/options_test.cpp sim/validate_test.cpp)

@@ -2,7 +2,7 @@
 add_executable(proprio
   main.cpp common.cpp closed_loop.cpp option_ranges.cpp
   commands/detect.cpp commands/localize.cpp commands/localize_stages.cpp commands/train.cpp commands/evaluate.cpp
-  commands/thresholds.cpp commands/calibrate.cpp commands/demo.cpp commands/react_eval.cpp
+  commands/thresholds.cpp commands/false_alarms.cpp commands/calibrate.cpp commands/demo.cpp commands/react_eval.cpp
   commands/report.cpp commands/synth.cpp commands/simulate.cpp commands/validate.cpp
   commands/summary.cpp commands/info.cpp commands/bag.cpp)
 target_include_directories(proprio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

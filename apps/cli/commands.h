@@ -21,6 +21,7 @@ void addLocalize(CLI::App& app, Commands& commands);
 void addTrain(CLI::App& app, Commands& commands);
 void addEvaluate(CLI::App& app, Commands& commands);
 void addThresholds(CLI::App& app, Commands& commands);
+void addFalseAlarms(CLI::App& app, Commands& commands);
 void addCalibrate(CLI::App& app, Commands& commands);
 void addDemo(CLI::App& app, Commands& commands);
 void addReactEval(CLI::App& app, Commands& commands);

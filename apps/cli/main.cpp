@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   proprio::cli::addTrain(app, commands);
   proprio::cli::addEvaluate(app, commands);
   proprio::cli::addThresholds(app, commands);
+  proprio::cli::addFalseAlarms(app, commands);
   proprio::cli::addCalibrate(app, commands);
   proprio::cli::addDemo(app, commands);
   proprio::cli::addReactEval(app, commands);

@@ -10,6 +10,7 @@ proprio_library(train
   learn/set_evaluation.cpp
   calibration/calibration_fit.cpp
   eval/detection_eval.cpp
+  eval/false_alarms.cpp
   eval/localization_eval.cpp
   eval/several_eval.cpp
   eval/stats.cpp

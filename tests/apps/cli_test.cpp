@@ -218,6 +218,29 @@ TEST_F(Cli, LocalizeEstimatesEachEventAndNamesBadOptions) {
   EXPECT_NE(bad_rise.err.find("--hard-rise"), std::string::npos) << bad_rise.err;
 }
 
+// false-alarms: fitted on one free-motion recording, checked on another; the design rate is
+// tiny at the default thresholds, and at thresholds 0.35 of them the detector alarms and the
+// design rate says so.
+TEST_F(Cli, FalseAlarmsFitsTheAlarmScaleAndChecksIt) {
+  const std::string a = (dir_ / "free_a").string(), b = (dir_ / "free_b").string();
+  ASSERT_EQ(runCli("simulate --scenario free --duration 40 --seed 1 --out " + a).code, 0);
+  ASSERT_EQ(runCli("simulate --scenario free --duration 40 --seed 2 --out " + b).code, 0);
+  const auto run = runCli("false-alarms --json --fit " + a + " --data " + b);
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.err.find("design false-alarm rate"), std::string::npos) << run.err;
+  std::map<std::string, double> v = metricValues(run.out);
+  EXPECT_EQ(v.at("false_alarms"), 0.0);
+  EXPECT_GT(v.at("hours"), 0.009);
+  EXPECT_LT(v.at("design_false_alarms_per_hour"), 1.0);
+  EXPECT_GT(v.at("blocks_over_0.4_predicted"), 0.0);
+  const auto low = runCli("false-alarms --json --fit " + a + " --data " + b +
+                          " --thresholds 0.875,0.875,0.7,0.7,0.35,0.35,0.35");
+  ASSERT_EQ(low.code, 0) << low.err;
+  v = metricValues(low.out);
+  EXPECT_GT(v.at("false_alarms"), 0.0);
+  EXPECT_GT(v.at("design_false_alarms_per_hour"), 100.0);
+}
+
 // localize runs the streaming pipeline; --batch localizes the same events over their recorded
 // samples (the evaluation path), --causal-noise lets the stream measure its own noise; both scored
 // the same way; --causal-noise refused with the event method and the oracle.
