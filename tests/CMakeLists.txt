@@ -49,7 +49,8 @@ proprio_add_test(test_util core/util/parallel_test.cpp)
 proprio_add_test(test_eval train/eval/detection_eval_test.cpp train/eval/false_alarms_test.cpp)
 proprio_add_test(test_cli apps/cli_test.cpp apps/realdata_test.cpp apps/robustness_cli_test.cpp)
 add_dependencies(test_cli proprio)
-proprio_add_test(test_sim sim/simulator_test.cpp sim/options_test.cpp sim/validate_test.cpp)
+proprio_add_test(test_sim sim/simulator_test.cpp sim/options_test.cpp sim/validate_test.cpp
+                 sim/paper_preset_test.cpp)
 target_link_libraries(test_sim PRIVATE mujoco::mujoco)
 proprio_add_test(test_localization localization/localization_test.cpp localization/options_test.cpp
                  localization/contact_tracker_test.cpp localization/several_contacts_test.cpp

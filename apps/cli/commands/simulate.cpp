@@ -20,6 +20,7 @@
 #include "proprio/core/reaction.h"
 #include "proprio/core/recording.h"
 #include "proprio/core/robot_model.h"
+#include "proprio/sim/paper_preset.h"
 #include "proprio/sim/simulator.h"
 
 namespace proprio::cli {
@@ -29,7 +30,8 @@ namespace {
 struct SimulateArgs {
   std::string robot = "iiwa14";
   std::string scenario = "mixed";
-  std::string preset;  // "paper": the paper-sized corpus
+  std::string preset;        // "paper": the paper-sized corpus
+  double several_min = 0.0;  // --preset paper: minutes each of two_push and post_push
   std::string out;
   double duration_s = 60.0;
   unsigned long seed = 1;
@@ -100,11 +102,7 @@ int runSimulate(const SimulateArgs& a) {
               << " samples, " << events << " contact events)\n";
     return 0;
   }
-  // The paper's corpus: six kinds with its durations (min), in parts of at most 5 minutes, run
-  // on every core. Part i of a kind gets seed (seed + i) and trajectory ids from 100000·index.
-  const std::vector<std::pair<std::string, double>> kinds = {
-      {"mixed", 15},        {"free", 3},         {"soft_dynamic", 16},
-      {"hard_dynamic", 13}, {"hard_static", 26}, {"static_load", 30}};
+  // The paper's corpus (paperPreset), its parts run on every core.
   struct Part {
     std::string scenario, dir;
     double seconds;
@@ -113,16 +111,9 @@ int runSimulate(const SimulateArgs& a) {
   };
   if (!a.rate_given) base.output_rate_hz = 100.0;  // the paper's rate
   std::vector<Part> parts;
-  for (const auto& [scenario, minutes] : kinds) {
-    const int count = static_cast<int>(std::ceil(minutes / 5.0));
-    for (int i = 0; i < count; ++i) {
-      char name[64];
-      std::snprintf(name, sizeof name, "%s_%02d", scenario.c_str(), i + 1);
-      parts.push_back({scenario, (fs::path(a.out) / name).string(), minutes * 60.0 / count,
-                       a.seed + static_cast<unsigned long>(parts.size()),
-                       100000LL * static_cast<long long>(parts.size() + 1)});
-    }
-  }
+  for (const PresetPart& p : paperPreset(a.seed, a.several_min))
+    parts.push_back({p.scenario, (fs::path(a.out) / p.name).string(), p.duration_s,
+                     static_cast<unsigned long>(p.seed), p.first_traj_id});
   fs::create_directories(a.out);
   size_t done = 0;
   std::mutex io;
@@ -169,6 +160,13 @@ void addSimulate(CLI::App& app, Commands& commands) {
       ->capture_default_str();
   c_sim->add_option("--preset", sim->preset, "paper: the paper's six kinds with its durations")
       ->check(CLI::IsMember({"paper"}));
+  c_sim
+      ->add_option("--several", sim->several_min,
+                   "--preset paper: also this many minutes each of two_push and post_push (two "
+                   "contacts at once), after the six kinds (whose seeds do not move)")
+      ->needs("--preset")
+      ->check(CLI::Range(0.0, 600.0))
+      ->capture_default_str();
   c_sim->add_option("--duration", sim->duration_s, "Seconds")->capture_default_str();
   c_sim->add_option("--seed", sim->seed, "Random seed (the same seed gives identical files)")
       ->capture_default_str();
