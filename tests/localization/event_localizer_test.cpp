@@ -98,6 +98,26 @@ std::vector<ContactEstimate> streamedFinals(CollisionMonitor& monitor, EventLoca
   return finals;
 }
 
+// The stream's final estimates and localizeEvents' over the same detection `det` (from
+// runOffline with `oo`), the noise left at the options' own in both.
+struct BothWays {
+  std::vector<ContactEstimate> finals;
+  LocalizationRun run;
+};
+BothWays bothWays(const RobotModel& model, const Recording& rec, const OfflineOptions& oo,
+                  const OfflineResult& det) {
+  CollisionMonitor monitor(model, oo.monitor);
+  const JointVector& th = monitor.options().detector.thresholds;
+  EventLocalizerOptions eo;
+  eo.measure_noise = false;
+  EventLocalizer loc(model, th, eo);
+  BothWays b;
+  b.finals = streamedFinals(monitor, loc, rec);
+  b.run = localizeEvents(model, rec, det, th, LocalizationMethod::kSurface, {},
+                         EventTorqueOptions{eo.average_s, eo.baseline, false, RiseOptions{}});
+  return b;
+}
+
 // The final estimate of each event is the offline one (`proprio localize`): the same torque
 // peak and the same mean τ_ext within average_s of it, the noise left at the options' own.
 TEST(EventLocalizer, FinalEstimateIsTheOfflineOneAtTheAveragedPeak) {
@@ -159,16 +179,8 @@ TEST(EventLocalizer, APeakBeforeTheAnnouncementIsTheOfflineOne) {
   OfflineOptions oo;
   oo.monitor.detector.announce_evidence_s = 0.0;  // announced after the minimum duration, 10 ms
   oo.keep_tau_ext = true;
-  CollisionMonitor monitor(model, oo.monitor);
-  const JointVector& th = monitor.options().detector.thresholds;
   const OfflineResult det = runOffline(model, rec, oo);
-  EventLocalizerOptions eo;
-  eo.measure_noise = false;
-  EventLocalizer loc(model, th, eo);
-  const std::vector<ContactEstimate> finals = streamedFinals(monitor, loc, rec);
-  const LocalizationRun run =
-      localizeEvents(model, rec, det, th, LocalizationMethod::kSurface, {},
-                     EventTorqueOptions{eo.average_s, eo.baseline, false, RiseOptions{}});
+  const auto [finals, run] = bothWays(model, rec, oo, det);
   ASSERT_EQ(finals.size(), run.estimates.size());
   int before = 0;
   for (size_t i = 0; i < finals.size(); ++i) {
@@ -212,15 +224,7 @@ TEST(EventLocalizer, AnEventRightAfterAnotherKeepsTheBaselineBeforeIt) {
   const OfflineResult det = runOffline(model, rec, oo);
   ASSERT_EQ(det.events.size(), 2u);
   ASSERT_LT(det.events[1].t_start - det.events[0].t_end, 0.2);  // the window is empty
-  CollisionMonitor monitor(model, oo.monitor);
-  const JointVector& th = monitor.options().detector.thresholds;
-  EventLocalizerOptions eo;
-  eo.measure_noise = false;
-  EventLocalizer loc(model, th, eo);
-  const std::vector<ContactEstimate> finals = streamedFinals(monitor, loc, rec);
-  const LocalizationRun run =
-      localizeEvents(model, rec, det, th, LocalizationMethod::kSurface, {},
-                     EventTorqueOptions{eo.average_s, eo.baseline, false, RiseOptions{}});
+  const auto [finals, run] = bothWays(model, rec, oo, det);
   ASSERT_EQ(finals.size(), 2u);
   ASSERT_EQ(run.estimates.size(), 2u);
   for (size_t i = 0; i < 2; ++i) {
