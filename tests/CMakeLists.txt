@@ -41,7 +41,8 @@ proprio_add_test(test_estimation core/estimation/estimators_test.cpp
                  core/estimation/filters_test.cpp)
 proprio_add_test(test_detection core/detection/detector_test.cpp core/detection/monitor_test.cpp
                  core/detection/realtime_test.cpp core/detection/adaptive_thresholds_test.cpp
-                 core/detection/model_fit_test.cpp core/detection/payload_test.cpp)
+                 core/detection/model_fit_test.cpp core/detection/payload_test.cpp
+                 core/detection/options_test.cpp)
 proprio_add_test(test_calibration train/calibration/calibration_test.cpp)
 proprio_add_test(test_io core/io/recording_test.cpp core/io/atomic_file_test.cpp
                  core/io/robustness_test.cpp)

@@ -335,7 +335,6 @@ void addDetectorOptions(CLI::App* app, CommonDetectOptions& o) {
   app->add_option("--announce-evidence", o.announce_evidence_s,
                   "Or sooner, once the integral of (max_i |tau_ext,i|/th_i - 1) over the stretch "
                   "reaches this (s; 0: off)")
-      ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
   app->add_option("--release-hold", o.release_hold_s,
                   "Seconds below the release level before an event ends")

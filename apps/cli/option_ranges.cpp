@@ -1,75 +1,200 @@
 #include "option_ranges.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <functional>
 #include <limits>
 #include <map>
 #include <string>
 
+#include "proprio/core/detector.h"
+#include "proprio/core/error.h"
+#include "proprio/core/estimator.h"
+#include "proprio/core/reaction.h"
+#include "proprio/localization/contact_tracker.h"
+#include "proprio/localization/event_localizer.h"
+#include "proprio/localization/localization.h"
+#include "proprio/localization/several_contacts.h"
+#include "proprio/sim/simulator.h"
+#include "proprio/sim/synthetic.h"
+#include "proprio/train/calibration_fit.h"
+
 namespace proprio::cli {
 
 namespace {
+
+// A library option's rule: the value put into its options struct (every other field at its
+// default), then the library's own checkOptions, which refuses it with the field's name, its
+// rule and the value. The ranges are the library's: nothing here repeats them.
+using Rule = std::function<void(double)>;
+
+JointVector one(double v) { return JointVector::Constant(1, v); }
+// An int field's value: out of range (and NaN) below any rule's lower bound or above its upper.
+int whole(double v) { return std::isfinite(v) ? static_cast<int>(std::clamp(v, -1.0, 1e9)) : -1; }
+
+template <class Set>
+Rule detector(Set set) {
+  return [set](double v) {
+    DetectorOptions d;
+    set(d, v);
+    checkOptions(d);
+  };
+}
+template <class Set>
+Rule estimator(Set set) {
+  return [set](double v) {
+    EstimatorOptions e;
+    set(e, v);
+    checkOptions(e);
+  };
+}
+template <class Set>
+Rule localizer(Set set) {
+  return [set](double v) {
+    EventLocalizerOptions e;
+    set(e, v);
+    checkOptions(e, one(1.0), 1);
+  };
+}
+template <class Set>
+Rule tracker(Set set) {
+  return [set](double v) {
+    ContactTrackerOptions t;
+    set(t, v);
+    checkOptions(t);
+  };
+}
+template <class Set>
+Rule several(Set set) {
+  return [set](double v) {
+    SeveralContactsOptions s;
+    set(s, v);
+    checkOptions(s);
+  };
+}
+template <class Set>
+Rule reaction(Set set) {
+  return [set](double v) {
+    ReactionOptions r;
+    set(r, v);
+    checkOptions(r);
+  };
+}
+template <class Set>
+Rule simulation(Set set) {
+  return [set](double v) {
+    SimulationOptions s;
+    set(s, v);
+    checkOptions(s);
+  };
+}
+template <class Set>
+Rule synthetic(Set set) {
+  return [set](double v) {
+    SyntheticOptions s;
+    set(s, v);
+    checkOptions(s);
+  };
+}
+template <class Set>
+Rule calibration(Set set) {
+  return [set](double v) {
+    CalibrationOptions c;
+    set(c, v);
+    checkOptions(c);
+  };
+}
+
+// Every numeric option of a library struct, by "--flag" or, where subcommands bind one flag to
+// different structs, "subcommand --flag". Options whose rule depends on another option (a
+// simulation's output and physics rates, the synthetic pushes' force range) are left to the
+// library's check when the command starts, before anything is written.
+const std::map<std::string, Rule>& rules() {
+  static const std::map<std::string, Rule> kRules = {
+      {"--thresholds", detector([](auto& d, double v) { d.thresholds = one(v); })},
+      {"--collision-thresholds",
+       detector([](auto& d, double v) { d.collision_thresholds = one(v); })},
+      {"--release-ratio", detector([](auto& d, double v) { d.release_ratio = v; })},
+      {"--collision-ratio", detector([](auto& d, double v) { d.collision_ratio = v; })},
+      {"--min-duration", detector([](auto& d, double v) { d.min_duration_s = v; })},
+      {"--release-hold", detector([](auto& d, double v) { d.release_hold_s = v; })},
+      {"--continuous-after", detector([](auto& d, double v) { d.continuous_after_s = v; })},
+      {"--announce-evidence", detector([](auto& d, double v) { d.announce_evidence_s = v; })},
+      {"--adaptive-multiple", detector([](auto& d, double v) { d.adaptive.multiple = v; })},
+      {"--adaptive-floor", detector([](auto& d, double v) { d.adaptive.floor_fraction = v; })},
+      {"--adaptive-warmup", detector([](auto& d, double v) { d.adaptive.warmup_s = v; })},
+      {"--adaptive-speed-factor", detector([](auto& d, double v) { d.adaptive.speed_factor = v; })},
+      {"--observer-gain", estimator([](auto& e, double v) { e.observer_gain = v; })},
+      {"--acc-cutoff", estimator([](auto& e, double v) { e.acceleration_cutoff_hz = v; })},
+      {"--vel-cutoff", estimator([](auto& e, double v) { e.velocity_cutoff_hz = v; })},
+      // localize's times are in ms.
+      {"--average", localizer([](auto& e, double v) { e.average_s = v / 1000.0; })},
+      {"--baseline", localizer([](auto& e, double v) { e.baseline.window_s = v / 1000.0; })},
+      {"--baseline-gap", localizer([](auto& e, double v) { e.baseline.gap_s = v / 1000.0; })},
+      {"--rise-window", localizer([](auto& e, double v) { e.rise.window_s = v / 1000.0; })},
+      {"--hard-rise", localizer([](auto& e, double v) { e.rise.hard_below_s = v / 1000.0; })},
+      {"--track-temperature", tracker([](auto& t, double v) { t.temperature = v; })},
+      {"--track-friction", tracker([](auto& t, double v) { t.friction = v; })},
+      {"--track-occam", tracker([](auto& t, double v) { t.occam_nats = v; })},
+      {"--max-contacts", several([](auto& s, double v) { s.max_contacts = whole(v); })},
+      {"--several-rate", several([](auto& s, double v) { s.max_chi2_rate = v; })},
+      {"--relative-noise", localizer([](auto& e, double v) { e.localizer.noise.relative = v; })},
+      {"--relative-noise-held-out",
+       localizer([](auto& e, double v) { e.localizer.noise.relative = v; })},
+      {"--link-temperature",
+       localizer([](auto& e, double v) { e.localizer.link_choice.temperature = v; })},
+      {"--force-scale",
+       localizer([](auto& e, double v) { e.localizer.surface.force_scale_n = v; })},
+      {"--tangential-penalty",
+       localizer([](auto& e, double v) { e.localizer.surface.tangential_penalty = v; })},
+      {"--distal-floor",
+       localizer([](auto& e, double v) { e.localizer.link_choice.distal_floor_nm = v; })},
+      {"--link-tolerance",
+       localizer([](auto& e, double v) { e.localizer.link_choice.tolerance = v; })},
+      {"--posterior-temperature",
+       localizer([](auto& e, double v) { e.localizer.surface.posterior_temperature = v; })},
+      {"--min-joint-noise",
+       localizer([](auto& e, double v) { e.localizer.noise.min_joint_nm = v; })},
+      {"--joint-noise", localizer([](auto& e, double v) { e.localizer.noise.joint_nm = one(v); })},
+      {"--friction", localizer([](auto& e, double v) { e.localizer.surface.friction = v; })},
+      {"--recover-speed", reaction([](auto& r, double v) { r.recover_speed = v; })},
+      {"--reflex-retreat", reaction([](auto& r, double v) { r.reflex_rad = v; })},
+      {"--reflex-time", reaction([](auto& r, double v) { r.reflex_s = v; })},
+      {"--hold", reaction([](auto& r, double v) { r.hold_s = v; })},
+      {"simulate --duration", simulation([](auto& s, double v) { s.duration_s = v; })},
+      {"react-eval --duration", simulation([](auto& s, double v) { s.duration_s = v; })},
+      {"synth --duration", synthetic([](auto& s, double v) { s.duration_s = v; })},
+      {"demo --duration", synthetic([](auto& s, double v) { s.duration_s = v; })},
+      {"synth --rate", synthetic([](auto& s, double v) { s.rate_hz = v; })},
+      {"demo --rate", synthetic([](auto& s, double v) { s.rate_hz = v; })},
+      {"--stiffness", simulation([](auto& s, double v) { s.stiffness = v; })},
+      {"--torque-noise", simulation([](auto& s, double v) { s.torque_noise = v; })},
+      {"--mass-error", simulation([](auto& s, double v) { s.mass_error = v; })},
+      {"--com-error", simulation([](auto& s, double v) { s.com_error_m = v; })},
+      {"--payload", simulation([](auto& s, double v) { s.payload_kg = v; })},
+      {"calibrate --skip-after", calibration([](auto& c, double v) { c.skip_after_s = v; })},
+      {"--holdout", calibration([](auto& c, double v) { c.holdout_share = v; })},
+      {"--ridge", calibration([](auto& c, double v) { c.ridge = v; })},
+      {"--trim-rounds", calibration([](auto& c, double v) { c.trim_rounds = whole(v); })},
+  };
+  return kRules;
+}
 
 struct Range {
   double lo, hi;
   bool lo_open = false;  // (lo, hi] instead of [lo, hi]
 };
 
-// Every numeric option by name. Wide enough for any real use, narrow enough that nothing
-// downstream divides by zero, allocates without bound or runs forever.
-const std::map<std::string, Range>& table() {
+// The options of the CLI alone (no library struct holds them).
+const std::map<std::string, Range>& cliRanges() {
   static const std::map<std::string, Range> kRanges = {
-      {"--thresholds", {0.0, 1e6, true}},
-      {"--release-ratio", {0.0, 1.0, true}},
-      {"--collision-ratio", {1.0, 1e6}},
-      {"--collision-thresholds", {0.0, 1e6, true}},
-      {"--min-duration", {0.0, 3600.0}},
-      {"--release-hold", {0.0, 3600.0}},
-      {"--continuous-after", {0.0, 1e6, true}},
-      {"--observer-gain", {0.0, 1e5, true}},
-      {"--acc-cutoff", {0.0, 1e5, true}},
-      {"--vel-cutoff", {0.0, 1e5, true}},
-      {"--duration", {0.0, 1e6, true}},
-      {"--rate", {1.0, 1e5}},
-      {"--physics-rate", {10.0, 1e5}},
-      {"--force-min", {0.0, 1e4}},
-      {"--force-max", {0.0, 1e4, true}},
-      {"--average", {0.0, 1000.0}},
       {"--trace-digits", {1.0, 17.0}},
       {"--max-points", {2.0, 1e7}},
-      {"--recover-speed", {0.0, 10.0, true}},
-      {"--reflex-retreat", {0.0, 1.0}},
-      {"--reflex-time", {0.0, 10.0}},
-      {"--hold", {0.0, 100.0}},
-      {"--baseline", {0.0, 10000.0}},
-      {"--adaptive-multiple", {0.0, 1e6, true}},
-      {"--adaptive-floor", {0.0, 1.0, true}},
-      {"--adaptive-warmup", {0.0, 1e6}},
-      {"--adaptive-speed-factor", {0.0, 1e6}},
-      {"--baseline-gap", {0.0, 10000.0}},
-      {"--relative-noise", {0.0, 10.0}},
-      {"--relative-noise-held-out", {0.0, 10.0}},
-      {"--link-temperature", {0.0, 1e6, true}},
-      {"--force-scale", {0.0, 1e6}},
-      {"--tangential-penalty", {0.0, 1e6}},
-      {"--distal-floor", {0.0, 1e6}},
-      {"--link-tolerance", {0.0, 1e6}},
-      {"--posterior-temperature", {0.0, 1e6}},
-      {"--min-joint-noise", {0.0, 1e3}},
-      {"--joint-noise", {0.0, 1e3, true}},
-      {"--friction", {0.0, 10.0}},
-      {"--skip-after", {0.0, 1e4}},
+      {"--skip-after", {0.0, 1e4}},  // thresholds, false-alarms
       {"--margin", {0.0, 1e3, true}},
-      {"--holdout", {0.0, 0.9}},
-      {"--ridge", {0.0, 1e6}},
-      {"--trim-rounds", {0.0, 100.0}},
-      {"--stiffness", {0.0, 1e6, true}},
-      {"--torque-noise", {0.0, 1e3}},
-      {"--mass-error", {0.0, 0.9}},
-      {"--com-error", {0.0, 1.0}},
-      {"--payload", {0.0, 1e3}},
   };
   return kRanges;
 }
@@ -83,15 +208,67 @@ std::string fmt(double v) {
   return b;
 }
 
+// The text as a finite number, else why not.
+bool finiteNumber(const std::string& text, double& v, std::string& why) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  v = std::strtod(begin, &end);
+  if (end == begin || *end != '\0') {
+    why = "'" + text + "' is not a number";
+    return false;
+  }
+  if (!std::isfinite(v)) {
+    why = "'" + text + "' is not a finite number";
+    return false;
+  }
+  return true;
+}
+
+// The rule as the library words it, for --help: what follows "must be " in its refusal of NaN.
+std::string ruleText(const Rule& rule) {
+  try {
+    rule(std::numeric_limits<double>::quiet_NaN());
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    const size_t from = what.find("must be ");
+    const size_t to = what.rfind(", got");
+    if (from != std::string::npos && to != std::string::npos && to > from + 8)
+      return what.substr(from + 8, to - from - 8);
+  }
+  return "";
+}
+
+// Flags given in ms whose struct field is in s: their refusal says so, --help shows no rule.
+bool inMilliseconds(const std::string& flag) {
+  for (const char* f :
+       {"--average", "--baseline", "--baseline-gap", "--rise-window", "--hard-rise"})
+    if (flag == f) return true;
+  return false;
+}
+
+CLI::Validator ruleCheck(const Rule& rule, bool ms) {
+  return CLI::Validator(
+      [rule, ms](std::string& text) -> std::string {
+        double v = 0.0;
+        std::string why;
+        if (!finiteNumber(text, v, why)) return why;
+        try {
+          rule(v);
+        } catch (const Error& e) {
+          return "'" + text + "': " + e.what() + (ms ? " (the field in s, the option in ms)" : "");
+        }
+        return "";
+      },
+      ms ? "" : ruleText(rule));
+}
+
 CLI::Validator rangeCheck(const Range& r) {
   const std::string desc = std::string(r.lo_open ? "(" : "[") + fmt(r.lo) + ", " + fmt(r.hi) + "]";
   return CLI::Validator(
       [r, desc](std::string& text) -> std::string {
-        const char* begin = text.c_str();
-        char* end = nullptr;
-        const double v = std::strtod(begin, &end);
-        if (end == begin || *end != '\0') return "'" + text + "' is not a number";
-        if (!std::isfinite(v)) return "'" + text + "' is not a finite number";
+        double v = 0.0;
+        std::string why;
+        if (!finiteNumber(text, v, why)) return why;
         if (v < r.lo || v > r.hi || (r.lo_open && v == r.lo))
           return "'" + text + "' is outside " + desc;
         return "";
@@ -116,13 +293,22 @@ CLI::Validator seedCheck() {
 }
 
 void addTo(CLI::App& app) {
+  const std::string sub = app.get_name();
   for (CLI::Option* o : app.get_options()) {
-    for (const auto& [key, range] : table())
-      if (o->check_lname(key.substr(2))) o->check(rangeCheck(range));
+    if (o->get_lnames().empty()) continue;
+    const std::string flag = "--" + o->get_lnames().front();
+    const auto specific = rules().find(sub + " " + flag);
+    const auto generic = rules().find(flag);
+    if (specific != rules().end())
+      o->check(ruleCheck(specific->second, inMilliseconds(flag)));
+    else if (generic != rules().end())
+      o->check(ruleCheck(generic->second, inMilliseconds(flag)));
+    else if (const auto r = cliRanges().find(flag); r != cliRanges().end())
+      o->check(rangeCheck(r->second));
     for (const char* seed : kSeeds)
-      if (o->check_lname(std::string(seed).substr(2))) o->check(seedCheck());
+      if (flag == seed) o->check(seedCheck());
   }
-  for (CLI::App* sub : app.get_subcommands({})) addTo(*sub);
+  for (CLI::App* s : app.get_subcommands({})) addTo(*s);
 }
 
 }  // namespace

@@ -61,8 +61,16 @@ MonitorOptions monitorOptions(const Params& p, const std::string& estimator,
     throw Error("parameter " + p.display("adaptive_thresholds") + ": '" + adaptive +
                 "' is not auto, on or off");
   if (adaptive != "auto") d.adaptive.enabled = adaptive == "on";
-  d.adaptive.multiple = p.positive("adaptive_multiple", d.adaptive.multiple);
-  d.adaptive.warmup_s = p.positive("adaptive_warmup", d.adaptive.warmup_s, true);
+  d.adaptive.multiple = p.checked("adaptive_multiple", d.adaptive.multiple, [](double v) {
+    AdaptiveThresholdOptions a;
+    a.multiple = v;
+    checkOptions(a);
+  });
+  d.adaptive.warmup_s = p.checked("adaptive_warmup", d.adaptive.warmup_s, [](double v) {
+    AdaptiveThresholdOptions a;
+    a.warmup_s = v;
+    checkOptions(a);
+  });
   const std::string calibration = p.value<std::string>("calibration", "");
   if (!calibration.empty()) mo.calibration = Calibration::load(calibration, model);
   return mo;
@@ -81,13 +89,27 @@ void localizerOptions(const Params& p, PipelineOptions& po) {
   EventLocalizerOptions& eo = po.localizer;
   eo.method = loc == "paper" ? LocalizationMethod::kPaper : LocalizationMethod::kSurface;
   eo.period_s = p.value("localize_period", eo.period_s);
-  eo.rise.window_s = p.positive("rise_window", eo.rise.window_s);
-  eo.average_s = p.positive("localize_average", eo.average_s, true);
-  eo.baseline.window_s = p.positive("localize_baseline", eo.baseline.window_s, true);
+  // Each checked as the library checks the event localizer's options, the others at their
+  // defaults.
+  auto rule = [](auto set) {
+    return [set](double v) {
+      EventLocalizerOptions e;
+      set(e, v);
+      checkOptions(e, JointVector::Ones(1), 1);
+    };
+  };
+  eo.rise.window_s = p.checked("rise_window", eo.rise.window_s,
+                               rule([](auto& e, double v) { e.rise.window_s = v; }));
+  eo.average_s =
+      p.checked("localize_average", eo.average_s, rule([](auto& e, double v) { e.average_s = v; }));
+  eo.baseline.window_s = p.checked("localize_baseline", eo.baseline.window_s,
+                                   rule([](auto& e, double v) { e.baseline.window_s = v; }));
   eo.localizer.noise.min_joint_nm =
-      p.positive("min_joint_noise", eo.localizer.noise.min_joint_nm, true);
+      p.checked("min_joint_noise", eo.localizer.noise.min_joint_nm,
+                rule([](auto& e, double v) { e.localizer.noise.min_joint_nm = v; }));
   eo.localizer.surface.force_scale_n =
-      p.positive("force_scale", eo.localizer.surface.force_scale_n, true);
+      p.checked("force_scale", eo.localizer.surface.force_scale_n,
+                rule([](auto& e, double v) { e.localizer.surface.force_scale_n = v; }));
 }
 
 // `reaction` (a strategy, "none": off) and `reaction_policy` (rules on the learned classes).

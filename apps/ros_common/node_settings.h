@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "proprio/core/error.h"
 #include "proprio/core/live_input.h"
 #include "proprio/core/robot_model.h"
 #include "proprio/pipeline/pipeline.h"
@@ -34,9 +35,24 @@ class Params {
     T v;
     return get(name, v) ? v : fallback;
   }
-  /// A number that must be finite and above zero (at or above, with `zero_ok`).
+  /// A number that must be finite and above zero (at or above, with `zero_ok`): for the node's
+  /// own settings (a library option is checked by the library: checked()).
   /// @throws proprio::Error naming the parameter and its value otherwise
   double positive(const std::string& name, double fallback, bool zero_ok = false) const;
+  /// A library option's value, checked at once by the library's rule (`check` throws
+  /// proprio::Error for a value its checkOptions refuses), so that the refusal names the
+  /// parameter as well as the field.
+  /// @throws proprio::Error "parameter <name>: <the library's message>"
+  template <typename Check>
+  double checked(const std::string& name, double fallback, Check check) const {
+    const double v = value(name, fallback);
+    try {
+      check(v);
+    } catch (const Error& e) {
+      throw Error("parameter " + display(name) + ": " + e.what());
+    }
+    return v;
+  }
 };
 
 /// Everything a node reads besides the robot itself.

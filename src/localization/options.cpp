@@ -33,25 +33,24 @@ void checkOptions(const LocalizerOptions& o, int dof) {
   requirePositive(who, "paper.local_box", o.paper.local_box);
   requireIn(who, "surface.grid_spacing_m", o.surface.grid_spacing_m, kMinGridSpacing, 1.0);
   requirePositive(who, "surface.refine_step_m", o.surface.refine_step_m);
-  requireNonNegative(who, "surface.friction", o.surface.friction);
-  requireNonNegative(who, "surface.tangential_penalty", o.surface.tangential_penalty);
+  requireIn(who, "surface.friction", o.surface.friction, 0.0, 10.0);
+  requireIn(who, "surface.tangential_penalty", o.surface.tangential_penalty, 0.0, 1e6);
   requireNonNegative(who, "ambiguity_ratio", o.ambiguity_ratio);
-  requireNonNegative(who, "link_choice.distal_floor_nm", o.link_choice.distal_floor_nm);
+  requireIn(who, "link_choice.distal_floor_nm", o.link_choice.distal_floor_nm, 0.0, 1e6);
   requireNonNegative(who, "surface.warm_radius_m", o.surface.warm_radius_m);
-  requireNonNegative(who, "link_choice.tolerance", o.link_choice.tolerance);
-  requireNonNegative(who, "noise.min_joint_nm", o.noise.min_joint_nm);
-  requireNonNegative(who, "noise.relative", o.noise.relative);
-  requireNonNegative(who, "surface.posterior_temperature", o.surface.posterior_temperature);
-  requirePositive(who, "link_choice.temperature", o.link_choice.temperature);
-  requireNonNegative(who, "surface.force_scale_n", o.surface.force_scale_n);
+  requireIn(who, "link_choice.tolerance", o.link_choice.tolerance, 0.0, 1e6);
+  requireIn(who, "noise.min_joint_nm", o.noise.min_joint_nm, 0.0, 1e3);
+  requireIn(who, "noise.relative", o.noise.relative, 0.0, 10.0);
+  requireIn(who, "surface.posterior_temperature", o.surface.posterior_temperature, 0.0, 1e6);
+  requireIn(who, "link_choice.temperature", o.link_choice.temperature, 0.0, 1e6, true);
+  requireIn(who, "surface.force_scale_n", o.surface.force_scale_n, 0.0, 1e6);
   const JointVector& noise = o.noise.joint_nm;
   if (noise.size() == 0) return;
   if (noise.size() != dof)
     throw Error("localizer option noise.joint_nm has " + std::to_string(noise.size()) +
                 " values, the robot " + std::to_string(dof) + " joints");
-  const int j = localization::badJointNoise(noise, o.noise.min_joint_nm);
-  if (j >= 0)
-    requireIn(who, "noise.joint_nm of joint " + std::to_string(j + 1), noise[j], 0.0, HUGE_VAL,
+  for (int j = 0; j < noise.size(); ++j)  // a zero is lifted to a positive floor
+    requireIn(who, "noise.joint_nm of joint " + std::to_string(j + 1), noise[j], 0.0, 1e3,
               !(o.noise.min_joint_nm > 0.0));
 }
 
@@ -66,13 +65,13 @@ void checkOptions(const EventLocalizerOptions& o, const JointVector& thresholds,
   requirePositive(who, "period_s", o.period_s);
   requirePositive(who, "noise_window_s", o.noise_window_s);
   requireNonNegative(who, "noise_min_s", o.noise_min_s);
-  requireNonNegative(who, "average_s", o.average_s);
-  requireNonNegative(who, "baseline.window_s", o.baseline.window_s);
-  requireNonNegative(who, "baseline.gap_s", o.baseline.gap_s);
-  requirePositive(who, "rise.window_s", o.rise.window_s);
+  requireIn(who, "average_s", o.average_s, 0.0, 1.0);
+  requireIn(who, "baseline.window_s", o.baseline.window_s, 0.0, 10.0);
+  requireIn(who, "baseline.gap_s", o.baseline.gap_s, 0.0, 10.0);
+  requireIn(who, "rise.window_s", o.rise.window_s, 0.0, 1.0, true);
   requireNonNegative(who, "rise.plateau_s", o.rise.plateau_s);
   requireNonNegative(who, "rise.plateau_rise", o.rise.plateau_rise);
-  requireNonNegative(who, "rise.hard_below_s", o.rise.hard_below_s);
+  requireIn(who, "rise.hard_below_s", o.rise.hard_below_s, 0.0, 10.0);
   requireNonNegative(who, "rise.observer_gain", o.rise.observer_gain);
   if (thresholds.size() != dof)
     throw Error("event localizer: " + std::to_string(thresholds.size()) +

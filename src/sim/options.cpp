@@ -26,10 +26,10 @@ void checkOptions(const SimulationOptions& o) {
   if (std::abs(ratio - std::round(ratio)) > 1e-9)
     throw Error("simulate: output rate " + detail::shown(o.output_rate_hz) +
                 " Hz must divide the physics rate " + detail::shown(o.physics_rate_hz) + " Hz");
-  requirePositive(who, "stiffness", o.stiffness);
+  requireIn(who, "stiffness", o.stiffness, 0.0, 1e6, true);
   requireNonNegative(who, "damping_ratio", o.damping_ratio);
   requireIn(who, "speed_scale", o.speed_scale, 0.0, 1.0, true);
-  requireNonNegative(who, "torque_noise", o.torque_noise);
+  requireIn(who, "torque_noise", o.torque_noise, 0.0, 1e3);
   requireNonNegative(who, "torque_offset", o.torque_offset);
   requireNonNegative(who, "ripple_amplitude", o.ripple_amplitude);
   requireNonNegative(who, "ripple_periods", o.ripple_periods);
@@ -39,7 +39,7 @@ void checkOptions(const SimulationOptions& o) {
   requireNonNegative(who, "robot_estimate_noise", o.robot_estimate_noise);
   requireIn(who, "mass_error", o.mass_error, 0.0, 0.9);  // 1: a link of mass 0
   requireIn(who, "com_error_m", o.com_error_m, 0.0, 1.0);
-  requireNonNegative(who, "payload_kg", o.payload_kg);
+  requireIn(who, "payload_kg", o.payload_kg, 0.0, 1e3);
   requirePositive(who, "contact_gap_s", o.contact_gap_s);
   requirePositive(who, "contact_timeconst_scale", o.contact_timeconst_scale);
   requirePositive(who, "approach_speed_scale", o.approach_speed_scale);

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <random>
 
+#include "core/util/option_check.h"
 #include "proprio/core/dynamics.h"
 #include "proprio/core/error.h"
 #include "proprio/core/filters.h"
@@ -187,12 +188,22 @@ TruthSample pushAt(const Push& p, double t, Dynamics& dyn, const Skeleton& skel,
 
 }  // namespace
 
+void checkOptions(const SyntheticOptions& o) {
+  const char* const who = "synthetic";
+  detail::requireIn(who, "duration_s", o.duration_s, 0.0, 1e6, true);
+  detail::requireIn(who, "rate_hz", o.rate_hz, 1.0, 1e5);
+  detail::requirePositive(who, "push_interval_s", o.push_interval_s);
+  detail::requireIn(who, "force_min_n", o.force_min_n, 0.0, 1e4, true);
+  detail::requireIn(who, "force_max_n", o.force_max_n, o.force_min_n, 1e4);
+  detail::requireIn(who, "torque_noise", o.torque_noise, 0.0, 1e3);
+  detail::requireNonNegative(who, "position_noise", o.position_noise);
+  detail::requireNonNegative(who, "amplitude", o.amplitude);
+  detail::requireNonNegative(who, "frequency_hz", o.frequency_hz);
+}
+
 Recording makeSyntheticRecording(const RobotModel& model, const std::string& robot_name,
                                  const SyntheticOptions& o) {
-  if (!(o.duration_s > 0) || !(o.rate_hz > 0))
-    throw Error("synthetic: duration and rate must be positive");
-  if (!(o.force_max_n >= o.force_min_n) || !(o.force_min_n > 0))
-    throw Error("synthetic: bad force range");
+  checkOptions(o);
   const int n = model.dof();
   Rng rng(o.seed);
   std::normal_distribution<double> N(0.0, 1.0);

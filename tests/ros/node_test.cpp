@@ -432,16 +432,24 @@ TEST_F(RosNode, RefusesBadParametersNamingThem) {
   refuses("learned_models:=" + no_models, no_models);
   // Parameters the launch files do not pass: set on the parameter server before the launch.
   ros::param::set("/proprio_bad/adaptive_warmup", -1.0);
-  refuses("localizer:=surface", "parameter ~adaptive_warmup must be a finite number >= 0, not -1");
+  refuses("localizer:=surface",
+          "parameter ~adaptive_warmup: adaptive thresholds option warmup_s must be finite and in "
+          "[0, 1e+06], got -1");
   ros::param::del("/proprio_bad/adaptive_warmup");
   ros::param::set("/proprio_bad/adaptive_multiple", 0.0);
-  refuses("localizer:=surface", "parameter ~adaptive_multiple must be a finite number > 0, not 0");
+  refuses("localizer:=surface",
+          "parameter ~adaptive_multiple: adaptive thresholds option multiple must be finite and in "
+          "(0, 1e+06], got 0");
   ros::param::del("/proprio_bad/adaptive_multiple");
   ros::param::set("/proprio_bad/rise_window", 0.0);
-  refuses("localizer:=surface", "parameter ~rise_window must be a finite number > 0, not 0");
+  refuses("localizer:=surface",
+          "parameter ~rise_window: event localizer option rise.window_s must be finite and in (0, "
+          "1], got 0");
   ros::param::del("/proprio_bad/rise_window");
   ros::param::set("/proprio_bad/force_scale", -5.0);
-  refuses("localizer:=surface", "parameter ~force_scale must be a finite number >= 0, not -5");
+  refuses("localizer:=surface",
+          "parameter ~force_scale: localizer option surface.force_scale_n must be finite and in "
+          "[0, 1e+06], got -5");
   ros::param::del("/proprio_bad/force_scale");
 }
 

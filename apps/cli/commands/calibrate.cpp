@@ -107,18 +107,15 @@ void addCalibrate(CLI::App& app, Commands& commands) {
   c_cal
       ->add_option("--holdout", cal->holdout_share,
                    "Share of trajectories held out to report the residual on unseen motion")
-      ->check(CLI::Range(0.0, 0.9))
       ->capture_default_str();
   c_cal
       ->add_option("--ridge", cal->ridge,
                    "Ridge weight relative to the mean diagonal of the normal equations")
-      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   c_cal
       ->add_option("--trim-rounds", cal->trim_rounds,
                    "Unlabelled recordings: rounds of setting aside outliers (contacts) and "
                    "refitting")
-      ->check(CLI::Range(0, 10))
       ->capture_default_str();
   c_cal->add_flag("--no-inertial", cal->no_inertial,
                   "Momentum estimator: correct gravity and offsets only, not the momentum terms");

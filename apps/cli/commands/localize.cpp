@@ -310,34 +310,28 @@ void addLocalizerOptions(CLI::App* c, LocalizeArgs& a) {
   c->add_option("--tangential-penalty", a.tangential_penalty,
                 "With --friction: penalty on the tangential force, relative to the Jacobian's "
                 "scale (0: none)")
-      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   c->add_option("--distal-floor", a.distal_floor_nm,
                 "Surface and event methods: the most distal joint with |tau_ext| above this "
                 "(N*m) bounds the contact's link from below")
-      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   c->add_option("--link-tolerance", a.link_tolerance,
                 "Surface method: choose the most proximal link whose best fit's chi^2 (in "
                 "units of --joint-noise) is within this of the best fit's (0: the best fit)")
-      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   c->add_option("--posterior-temperature", a.posterior_temperature,
                 "Surface method: report the mean of the chosen link's candidate points "
                 "weighted by exp(-(chi^2 - chi^2_min) / 2T), moved onto the surface (where "
                 "several points fit, their middle is nearer on average; 0: the best fit)")
-      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   c->add_option("--min-joint-noise", a.min_joint_noise,
                 "Surface method: no joint's noise below this, N*m, however it was measured "
                 "(0: none)")
-      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   c->add_option("--joint-noise", a.joint_noise,
                 "Surface method: per joint noise of tau_ext, N*m, comma-separated, for "
                 "--link-tolerance (default: --distal-floor / 2 for every joint)")
-      ->delimiter(',')
-      ->check(CLI::PositiveNumber);
+      ->delimiter(',');
   c->add_option("--friction", a.friction,
                 "Surface method: friction coefficient of the force cone (0: normal force)")
       ->capture_default_str();
@@ -349,32 +343,27 @@ void addTrackOptions(CLI::App* c_loc, LocalizeArgs& a) {
       ->add_option("--track-temperature", a.track_temperature,
                    "Track method: the temperature T of the contact tracker's posterior, "
                    "exp(-(chi^2 - chi^2_min) / 2T) over the contact")
-      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   c_loc
       ->add_option("--track-friction", a.track_friction,
                    "Track method: friction coefficient of the cone each block's mean force lies in")
-      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   c_loc
       ->add_option("--track-occam", a.track_occam,
                    "Track method: report the most proximal link whose probability is within "
                    "this many nats of the most probable one's (0: the most probable)")
-      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   c_loc
       ->add_option("--max-contacts", a.max_contacts,
                    "Track method: the most contacts an event is reported with (2: a second "
                    "contact is reported where one contact does not explain the torques' history; "
                    "1: always one)")
-      ->check(CLI::Range(1, kMaxContacts))
       ->capture_default_str();
   c_loc
       ->add_option("--several-rate", a.several_rate,
                    "Track method: report a second contact when, after the change point of the "
                    "one-contact fit's chi^2 growth, it grows by more than this per degree of "
                    "freedom (1: as the noise model expects)")
-      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
 }
 
@@ -411,7 +400,6 @@ void addLocalize(CLI::App& app, Commands& commands) {
       ->add_option("--average", loc->average_ms,
                    "Estimate from the mean tau_ext over +-this many ms around the torque peak "
                    "(0: the peak sample alone)")
-      ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
   c_loc
       ->add_option("--baseline", loc->baseline_ms,
@@ -429,14 +417,12 @@ void addLocalize(CLI::App& app, Commands& commands) {
                    "Each event's rise (rise_s) goes to its running torque peak's first plateau "
                    "(30 ms without 10 % more), or to its peak this many ms after its first "
                    "sample over threshold if sooner")
-      ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
   c_loc
       ->add_option("--hard-rise", loc->hard_rise_ms,
                    "Hard/soft by the rise, each event's hardness (hardness_from: rise) and its "
                    "score against the labels: hard when an event's rise is under this many ms "
                    "(the simulator's force pushes: 40)")
-      ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
   addLocalizerOptions(c_loc, *loc);
   c_loc->add_flag("--oracle-torque", loc->oracle_torque,

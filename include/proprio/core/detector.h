@@ -144,8 +144,18 @@ struct DetectionState {
   bool escalated = false;  ///< it did at this sample (with one level: at kStarted)
 };
 
+/// Checks every field of a DetectorOptions (ThresholdDetector calls it): each threshold and
+/// collision threshold in (0, 1e6] N·m, release_ratio in (0, 1], collision_ratio in [1, 1e6],
+/// min_duration_s, release_hold_s and announce_evidence_s in [0, 3600] s, continuous_after_s in
+/// (0, 1e6] s, and the adaptive options (whether or not they are enabled). The thresholds' count
+/// against the robot's joints is withModelDefaults' check.
+/// @param options the options
+/// @throws proprio::Error naming the field, the rule and the value
+void checkOptions(const DetectorOptions& options);
+
 /// Checks every field of an AdaptiveThresholdOptions (whether or not they are enabled): the
-/// monitor and AdaptiveThresholds call it.
+/// monitor and AdaptiveThresholds call it. multiple in (0, 1e6], floor_fraction in (0, 1],
+/// warmup_s and speed_factor in [0, 1e6].
 /// @param options the options
 /// @throws proprio::Error naming the field, the rule and the value
 void checkOptions(const AdaptiveThresholdOptions& options);

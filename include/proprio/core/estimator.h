@@ -54,6 +54,12 @@ class TorqueEstimator {
   virtual EstimatorKind kind() const = 0;
 };
 
+/// Checks an EstimatorOptions (makeEstimator calls it): each cut-off and the observer gain in
+/// (0, 1e5].
+/// @param options the options
+/// @throws proprio::Error naming the field, the rule and the value
+void checkOptions(const EstimatorOptions& options);
+
 /// Builds an estimator for the model (allocates; call once, outside the control loop).
 /// @param kind which estimator
 /// @param model the robot

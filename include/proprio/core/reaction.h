@@ -123,6 +123,13 @@ const char* toString(ReactionCommand::Mode m);
 /// @return base with that minimum duration
 DetectorOptions reactionDetectorOptions(DetectorOptions base = {});
 
+/// Checks every field of a ReactionOptions (Reaction's constructor calls it): reflex_rad in
+/// [0, 1] rad, reflex_s in [0, 10] s, hold_s in [0, 100] s, recover_speed in (0, 10] rad/s, the
+/// admittance's damping and top speed positive, the other durations and gains finite and >= 0.
+/// @param options the options
+/// @throws proprio::Error naming the field, the rule and the value
+void checkOptions(const ReactionOptions& options);
+
 /// What the robot does about a collision, per sample: a command for the controller (hold a
 /// position, or a joint torque) while a reaction is on, then the recovery.
 class Reaction {

@@ -47,7 +47,9 @@ struct EventLocalizerOptions {
 };
 
 /// Checks the event localizer's options (LocalizerOptions by checkOptions, the periods, the
-/// windows, the rise's settings) and the thresholds it is given: its constructor calls it.
+/// windows (the baseline's window and gap at most 10 s, average_s and the rise's window at most
+/// 1 s, its hard_below_s at most 10 s), the rise's settings) and the thresholds it is given: its
+/// constructor calls it.
 /// @param options the options
 /// @param thresholds the monitor's thresholds, one positive value per joint
 /// @param dof the robot's joints

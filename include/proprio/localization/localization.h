@@ -240,7 +240,8 @@ struct LocalizerOptions {
 
 /// Checks every field of a LocalizerOptions: the localizers' constructors call it, so a NaN, a
 /// negative scale or a joint_noise_nm of the wrong size is refused when the localizer is built
-/// instead of turning into NaN estimates.
+/// instead of turning into NaN estimates. Beyond the sign: friction and relative noise at most
+/// 10, noises at most 1e3 N·m, scales, tolerances and temperatures at most 1e6.
 /// @param options the options
 /// @param dof the robot's joints (noise.joint_nm, when given, has one value each)
 /// @throws proprio::Error naming the field, the rule and the value

@@ -28,6 +28,13 @@ struct SyntheticOptions {
   bool with_velocity = true;
 };
 
+/// Checks a SyntheticOptions (makeSyntheticRecording calls it): duration in (0, 1e6] s, rate in
+/// [1, 1e5] Hz, forces with 0 < force_min_n <= force_max_n <= 1e4 N, torque noise in [0, 1e3]
+/// N·m, the other scales finite and >= 0 (the push interval > 0).
+/// @param options the options
+/// @throws proprio::Error naming the field, the rule and the value
+void checkOptions(const SyntheticOptions& options);
+
 Recording makeSyntheticRecording(const RobotModel& model, const std::string& robot_name,
                                  const SyntheticOptions& options);
 

@@ -36,6 +36,13 @@ struct CalibrationOptions {
   double velocity_cutoff_hz = 5.0;
 };
 
+/// Checks a CalibrationOptions (fitCalibration calls it): skip_after_s in [0, 1e4] s, ridge in
+/// [0, 1e6], trim_rounds in [0, 10], holdout_share in [0, 0.9], trim_sigma and
+/// velocity_cutoff_hz positive.
+/// @param options the options
+/// @throws proprio::Error naming the field, the rule and the value
+void checkOptions(const CalibrationOptions& options);
+
 /// Fits a calibration on the contact-free samples of recordings (labelled: truth contact = 0;
 /// unlabelled: every sample, with trimming). For the momentum observer the regressor columns go
 /// through the observer's own filter, sample by sample.

@@ -10,17 +10,17 @@ namespace proprio {
 
 void checkOptions(const AdaptiveThresholdOptions& o) {
   const char* const who = "adaptive thresholds";
-  detail::requirePositive(who, "multiple", o.multiple);
-  detail::requirePositive(who, "floor_fraction", o.floor_fraction);
+  detail::requireIn(who, "multiple", o.multiple, 0.0, 1e6, true);
+  detail::requireIn(who, "floor_fraction", o.floor_fraction, 0.0, 1.0, true);
   for (int j = 0; j < o.floor_nm.size(); ++j)
     detail::requirePositive(who, "floor_nm of joint " + std::to_string(j + 1), o.floor_nm[j]);
   detail::requirePositive(who, "window_s", o.window_s);
-  detail::requireNonNegative(who, "warmup_s", o.warmup_s);
+  detail::requireIn(who, "warmup_s", o.warmup_s, 0.0, 1e6);
   detail::requirePositive(who, "block_s", o.block_s);
   detail::requireIn(who, "settle_fraction", o.settle_fraction, 0.0, 1.0);
   detail::requireNonNegative(who, "settle_s", o.settle_s);
   detail::requireNonNegative(who, "hysteresis_multiple", o.hysteresis_multiple);
-  detail::requireNonNegative(who, "speed_factor", o.speed_factor);
+  detail::requireIn(who, "speed_factor", o.speed_factor, 0.0, 1e6);
   detail::requireNonNegative(who, "rest_speed", o.rest_speed);
 }
 

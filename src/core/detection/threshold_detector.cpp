@@ -1,39 +1,37 @@
 #include <cmath>
 #include <string>
 
+#include "core/util/option_check.h"
 #include "proprio/core/detector.h"
 #include "proprio/core/error.h"
 
 namespace proprio {
 
-ThresholdDetector::ThresholdDetector(const DetectorOptions& options) : options_(options) {
-  const auto& th = options.thresholds;
-  if (th.size() == 0) throw Error("detector: no thresholds given");
-  for (int j = 0; j < th.size(); ++j) {
-    if (!(th[j] > 0.0) || !std::isfinite(th[j]))
-      throw Error("detector: threshold of joint " + std::to_string(j + 1) +
-                  " must be positive and finite, got " + std::to_string(th[j]));
-  }
-  if (!(options.release_ratio > 0.0 && options.release_ratio <= 1.0))
-    throw Error("detector: release ratio must be in (0, 1], got " +
-                std::to_string(options.release_ratio));
-  if (!(options.min_duration_s >= 0.0) || !(options.release_hold_s >= 0.0) ||
-      !(options.continuous_after_s > 0.0))
-    throw Error("detector: durations must be non-negative (continuous_after_s positive)");
-  if (!(options.announce_evidence_s >= 0.0) || !std::isfinite(options.announce_evidence_s))
-    throw Error("detector: announce evidence must be non-negative and finite, got " +
-                std::to_string(options.announce_evidence_s));
-  if (!(options.collision_ratio >= 1.0) || !std::isfinite(options.collision_ratio))
-    throw Error("detector: collision ratio must be finite and at least 1, got " +
-                std::to_string(options.collision_ratio));
-  const auto& ct = options.collision_thresholds;
-  if (ct.size() != 0 && ct.size() != th.size())
+void checkOptions(const DetectorOptions& o) {
+  const char* const who = "detector";
+  const JointVector& th = o.thresholds;
+  for (int j = 0; j < th.size(); ++j)
+    detail::requireIn(who, "thresholds of joint " + std::to_string(j + 1), th[j], 0.0, 1e6, true);
+  const JointVector& ct = o.collision_thresholds;
+  if (ct.size() != 0 && th.size() != 0 && ct.size() != th.size())
     throw Error("detector: " + std::to_string(ct.size()) + " collision thresholds for " +
                 std::to_string(th.size()) + " joints");
   for (int j = 0; j < ct.size(); ++j)
-    if (!(ct[j] > 0.0) || !std::isfinite(ct[j]))
-      throw Error("detector: collision threshold of joint " + std::to_string(j + 1) +
-                  " must be positive and finite, got " + std::to_string(ct[j]));
+    detail::requireIn(who, "collision_thresholds of joint " + std::to_string(j + 1), ct[j], 0.0,
+                      1e6, true);
+  detail::requireIn(who, "release_ratio", o.release_ratio, 0.0, 1.0, true);
+  detail::requireIn(who, "collision_ratio", o.collision_ratio, 1.0, 1e6);
+  detail::requireIn(who, "min_duration_s", o.min_duration_s, 0.0, 3600.0);
+  detail::requireIn(who, "release_hold_s", o.release_hold_s, 0.0, 3600.0);
+  detail::requireIn(who, "continuous_after_s", o.continuous_after_s, 0.0, 1e6, true);
+  detail::requireIn(who, "announce_evidence_s", o.announce_evidence_s, 0.0, 3600.0);
+  checkOptions(o.adaptive);
+}
+
+ThresholdDetector::ThresholdDetector(const DetectorOptions& options) : options_(options) {
+  const auto& th = options.thresholds;
+  if (th.size() == 0) throw Error("detector: no thresholds given");
+  checkOptions(options);
   event_.peak_tau_ext.setZero(th.size());
   candidate_.peak_tau_ext.setZero(th.size());
   event_.t_end = 0.0;  // no event yet: not "ongoing"

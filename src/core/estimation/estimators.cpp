@@ -2,6 +2,7 @@
 #include <memory>
 #include <string>
 
+#include "core/util/option_check.h"
 #include "proprio/core/error.h"
 #include "proprio/core/estimator.h"
 
@@ -28,16 +29,16 @@ const char* toString(EstimatorKind kind) {
   return "unknown";
 }
 
+void checkOptions(const EstimatorOptions& o) {
+  const char* const who = "estimator";
+  detail::requireIn(who, "velocity_cutoff_hz", o.velocity_cutoff_hz, 0.0, 1e5, true);
+  detail::requireIn(who, "acceleration_cutoff_hz", o.acceleration_cutoff_hz, 0.0, 1e5, true);
+  detail::requireIn(who, "observer_gain", o.observer_gain, 0.0, 1e5, true);
+}
+
 std::unique_ptr<TorqueEstimator> makeEstimator(EstimatorKind kind, const RobotModel& model,
                                                const EstimatorOptions& options) {
-  auto positive = [](double v, const char* what) {
-    if (!(v > 0.0) || !std::isfinite(v))
-      throw Error(std::string("estimator option ") + what + " must be positive and finite, got " +
-                  std::to_string(v));
-  };
-  positive(options.velocity_cutoff_hz, "velocity_cutoff_hz");
-  positive(options.acceleration_cutoff_hz, "acceleration_cutoff_hz");
-  positive(options.observer_gain, "observer_gain");
+  checkOptions(options);
   switch (kind) {
     case EstimatorKind::kDirect:
       return std::make_unique<DirectEstimator>(model, options);

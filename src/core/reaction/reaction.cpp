@@ -5,6 +5,7 @@
 #include <limits>
 #include <string>
 
+#include "core/util/option_check.h"
 #include "proprio/core/error.h"
 
 namespace proprio {
@@ -95,13 +96,22 @@ bool matches(const std::string& want, const char* have) {
   return want.empty() || (have != nullptr && want == have);
 }
 
-void requireNonNegative(double v, const char* what) {
-  if (!(v >= 0.0) || !std::isfinite(v))
-    throw Error(std::string("reaction: ") + what + " must be finite and not negative, got " +
-                std::to_string(v));
-}
-
 }  // namespace
+
+void checkOptions(const ReactionOptions& o) {
+  const char* const who = "reaction";
+  detail::requireIn(who, "reflex_rad", o.reflex_rad, 0.0, 1.0);
+  detail::requireIn(who, "reflex_s", o.reflex_s, 0.0, 10.0);
+  detail::requireNonNegative(who, "compliance_damping", o.compliance_damping);
+  detail::requireNonNegative(who, "compliance_s", o.compliance_s);
+  detail::requireIn(who, "hold_s", o.hold_s, 0.0, 100.0);
+  detail::requireNonNegative(who, "recover_s", o.recover_s);
+  detail::requireIn(who, "recover_speed", o.recover_speed, 0.0, 10.0, true);
+  detail::requireNonNegative(who, "recover_tolerance", o.recover_tolerance);
+  detail::requirePositive(who, "admittance_damping", o.admittance_damping);
+  detail::requirePositive(who, "admittance_max_speed", o.admittance_max_speed);
+  detail::requireNonNegative(who, "limit_margin", o.limit_margin);
+}
 
 ReactionRule parseReactionRule(std::string_view text) {
   const size_t colon = text.rfind(':');
@@ -142,19 +152,7 @@ void Reaction::classify(int event_id, const EventClasses& classes) {
 
 Reaction::Reaction(const RobotModel& model, const ReactionOptions& options)
     : model_(model), options_(options) {
-  requireNonNegative(options.reflex_rad, "reflex_rad");
-  requireNonNegative(options.reflex_s, "reflex_s");
-  requireNonNegative(options.compliance_damping, "compliance_damping");
-  requireNonNegative(options.compliance_s, "compliance_s");
-  requireNonNegative(options.hold_s, "hold_s");
-  requireNonNegative(options.recover_s, "recover_s");
-  requireNonNegative(options.recover_speed, "recover_speed");
-  requireNonNegative(options.recover_tolerance, "recover_tolerance");
-  if (!(options.admittance_damping > 0.0) || !std::isfinite(options.admittance_damping))
-    throw Error("reaction: admittance_damping must be positive");
-  if (!(options.admittance_max_speed > 0.0) || !std::isfinite(options.admittance_max_speed))
-    throw Error("reaction: admittance_max_speed must be positive");
-  requireNonNegative(options.limit_margin, "limit_margin");
+  checkOptions(options);
   const int n = model.dof();
   retreat_.setZero(n);
   start_q_.setZero(n);

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "core/estimation/observer_step.h"
+#include "core/util/option_check.h"
 #include "core/util/split.h"
 #include "proprio/core/calibration.h"
 #include "proprio/core/error.h"
@@ -411,9 +412,20 @@ class CalibrationFit {
 
 }  // namespace
 
+void checkOptions(const CalibrationOptions& o) {
+  const char* const who = "calibrate";
+  detail::requireIn(who, "skip_after_s", o.skip_after_s, 0.0, 1e4);
+  detail::requireIn(who, "ridge", o.ridge, 0.0, 1e6);
+  detail::requireIn(who, "trim_rounds", o.trim_rounds, 0.0, 10.0);
+  detail::requirePositive(who, "trim_sigma", o.trim_sigma);
+  detail::requireIn(who, "holdout_share", o.holdout_share, 0.0, 0.9);
+  detail::requirePositive(who, "velocity_cutoff_hz", o.velocity_cutoff_hz);
+}
+
 Calibration fitCalibration(const RobotModel& model, const std::vector<std::string>& recordings,
                            const OfflineOptions& offline, const CalibrationOptions& o,
                            const std::function<void(const std::string&)>& progress) {
+  checkOptions(o);
   if (recordings.empty()) throw Error("calibrate: no recordings given");
   return CalibrationFit(model, recordings, offline, o, progress).fit();
 }
