@@ -35,76 +35,20 @@ JointVector one(double v) { return JointVector::Constant(1, v); }
 // An int field's value: out of range (and NaN) below any rule's lower bound or above its upper.
 int whole(double v) { return std::isfinite(v) ? static_cast<int>(std::clamp(v, -1.0, 1e9)) : -1; }
 
-template <class Set>
-Rule detector(Set set) {
-  return [set](double v) {
-    DetectorOptions d;
-    set(d, v);
-    checkOptions(d);
-  };
+// The library's check of one options struct (the event localizer's with one joint's threshold).
+template <class Options>
+void checkOne(const Options& o) {
+  checkOptions(o);
 }
-template <class Set>
-Rule estimator(Set set) {
+void checkOne(const EventLocalizerOptions& o) { checkOptions(o, one(1.0), 1); }
+
+// The rule of a field of Options, which `set` puts the value into.
+template <class Options, class Set>
+Rule rule(Set set) {
   return [set](double v) {
-    EstimatorOptions e;
-    set(e, v);
-    checkOptions(e);
-  };
-}
-template <class Set>
-Rule localizer(Set set) {
-  return [set](double v) {
-    EventLocalizerOptions e;
-    set(e, v);
-    checkOptions(e, one(1.0), 1);
-  };
-}
-template <class Set>
-Rule tracker(Set set) {
-  return [set](double v) {
-    ContactTrackerOptions t;
-    set(t, v);
-    checkOptions(t);
-  };
-}
-template <class Set>
-Rule several(Set set) {
-  return [set](double v) {
-    SeveralContactsOptions s;
-    set(s, v);
-    checkOptions(s);
-  };
-}
-template <class Set>
-Rule reaction(Set set) {
-  return [set](double v) {
-    ReactionOptions r;
-    set(r, v);
-    checkOptions(r);
-  };
-}
-template <class Set>
-Rule simulation(Set set) {
-  return [set](double v) {
-    SimulationOptions s;
-    set(s, v);
-    checkOptions(s);
-  };
-}
-template <class Set>
-Rule synthetic(Set set) {
-  return [set](double v) {
-    SyntheticOptions s;
-    set(s, v);
-    checkOptions(s);
-  };
-}
-template <class Set>
-Rule calibration(Set set) {
-  return [set](double v) {
-    CalibrationOptions c;
-    set(c, v);
-    checkOptions(c);
+    Options o;
+    set(o, v);
+    checkOne(o);
   };
 }
 
@@ -114,71 +58,97 @@ Rule calibration(Set set) {
 // library's check when the command starts, before anything is written.
 const std::map<std::string, Rule>& rules() {
   static const std::map<std::string, Rule> kRules = {
-      {"--thresholds", detector([](auto& d, double v) { d.thresholds = one(v); })},
+      {"--thresholds", rule<DetectorOptions>([](auto& d, double v) { d.thresholds = one(v); })},
       {"--collision-thresholds",
-       detector([](auto& d, double v) { d.collision_thresholds = one(v); })},
-      {"--release-ratio", detector([](auto& d, double v) { d.release_ratio = v; })},
-      {"--collision-ratio", detector([](auto& d, double v) { d.collision_ratio = v; })},
-      {"--min-duration", detector([](auto& d, double v) { d.min_duration_s = v; })},
-      {"--release-hold", detector([](auto& d, double v) { d.release_hold_s = v; })},
-      {"--continuous-after", detector([](auto& d, double v) { d.continuous_after_s = v; })},
-      {"--announce-evidence", detector([](auto& d, double v) { d.announce_evidence_s = v; })},
-      {"--adaptive-multiple", detector([](auto& d, double v) { d.adaptive.multiple = v; })},
-      {"--adaptive-floor", detector([](auto& d, double v) { d.adaptive.floor_fraction = v; })},
-      {"--adaptive-warmup", detector([](auto& d, double v) { d.adaptive.warmup_s = v; })},
-      {"--adaptive-speed-factor", detector([](auto& d, double v) { d.adaptive.speed_factor = v; })},
-      {"--observer-gain", estimator([](auto& e, double v) { e.observer_gain = v; })},
-      {"--acc-cutoff", estimator([](auto& e, double v) { e.acceleration_cutoff_hz = v; })},
-      {"--vel-cutoff", estimator([](auto& e, double v) { e.velocity_cutoff_hz = v; })},
+       rule<DetectorOptions>([](auto& d, double v) { d.collision_thresholds = one(v); })},
+      {"--release-ratio", rule<DetectorOptions>([](auto& d, double v) { d.release_ratio = v; })},
+      {"--collision-ratio",
+       rule<DetectorOptions>([](auto& d, double v) { d.collision_ratio = v; })},
+      {"--min-duration", rule<DetectorOptions>([](auto& d, double v) { d.min_duration_s = v; })},
+      {"--release-hold", rule<DetectorOptions>([](auto& d, double v) { d.release_hold_s = v; })},
+      {"--continuous-after",
+       rule<DetectorOptions>([](auto& d, double v) { d.continuous_after_s = v; })},
+      {"--announce-evidence",
+       rule<DetectorOptions>([](auto& d, double v) { d.announce_evidence_s = v; })},
+      {"--adaptive-multiple",
+       rule<DetectorOptions>([](auto& d, double v) { d.adaptive.multiple = v; })},
+      {"--adaptive-floor",
+       rule<DetectorOptions>([](auto& d, double v) { d.adaptive.floor_fraction = v; })},
+      {"--adaptive-warmup",
+       rule<DetectorOptions>([](auto& d, double v) { d.adaptive.warmup_s = v; })},
+      {"--adaptive-speed-factor",
+       rule<DetectorOptions>([](auto& d, double v) { d.adaptive.speed_factor = v; })},
+      {"--observer-gain", rule<EstimatorOptions>([](auto& e, double v) { e.observer_gain = v; })},
+      {"--acc-cutoff",
+       rule<EstimatorOptions>([](auto& e, double v) { e.acceleration_cutoff_hz = v; })},
+      {"--vel-cutoff", rule<EstimatorOptions>([](auto& e, double v) { e.velocity_cutoff_hz = v; })},
       // localize's times are in ms.
-      {"--average", localizer([](auto& e, double v) { e.average_s = v / 1000.0; })},
-      {"--baseline", localizer([](auto& e, double v) { e.baseline.window_s = v / 1000.0; })},
-      {"--baseline-gap", localizer([](auto& e, double v) { e.baseline.gap_s = v / 1000.0; })},
-      {"--rise-window", localizer([](auto& e, double v) { e.rise.window_s = v / 1000.0; })},
-      {"--hard-rise", localizer([](auto& e, double v) { e.rise.hard_below_s = v / 1000.0; })},
-      {"--track-temperature", tracker([](auto& t, double v) { t.temperature = v; })},
-      {"--track-friction", tracker([](auto& t, double v) { t.friction = v; })},
-      {"--track-occam", tracker([](auto& t, double v) { t.occam_nats = v; })},
-      {"--max-contacts", several([](auto& s, double v) { s.max_contacts = whole(v); })},
-      {"--several-rate", several([](auto& s, double v) { s.max_chi2_rate = v; })},
-      {"--relative-noise", localizer([](auto& e, double v) { e.localizer.noise.relative = v; })},
+      {"--average",
+       rule<EventLocalizerOptions>([](auto& e, double v) { e.average_s = v / 1000.0; })},
+      {"--baseline",
+       rule<EventLocalizerOptions>([](auto& e, double v) { e.baseline.window_s = v / 1000.0; })},
+      {"--baseline-gap",
+       rule<EventLocalizerOptions>([](auto& e, double v) { e.baseline.gap_s = v / 1000.0; })},
+      {"--rise-window",
+       rule<EventLocalizerOptions>([](auto& e, double v) { e.rise.window_s = v / 1000.0; })},
+      {"--hard-rise",
+       rule<EventLocalizerOptions>([](auto& e, double v) { e.rise.hard_below_s = v / 1000.0; })},
+      {"--track-temperature",
+       rule<ContactTrackerOptions>([](auto& t, double v) { t.temperature = v; })},
+      {"--track-friction", rule<ContactTrackerOptions>([](auto& t, double v) { t.friction = v; })},
+      {"--track-occam", rule<ContactTrackerOptions>([](auto& t, double v) { t.occam_nats = v; })},
+      {"--max-contacts",
+       rule<SeveralContactsOptions>([](auto& s, double v) { s.max_contacts = whole(v); })},
+      {"--several-rate",
+       rule<SeveralContactsOptions>([](auto& s, double v) { s.max_chi2_rate = v; })},
+      {"--relative-noise",
+       rule<EventLocalizerOptions>([](auto& e, double v) { e.localizer.noise.relative = v; })},
       {"--relative-noise-held-out",
-       localizer([](auto& e, double v) { e.localizer.noise.relative = v; })},
-      {"--link-temperature",
-       localizer([](auto& e, double v) { e.localizer.link_choice.temperature = v; })},
-      {"--force-scale",
-       localizer([](auto& e, double v) { e.localizer.surface.force_scale_n = v; })},
-      {"--tangential-penalty",
-       localizer([](auto& e, double v) { e.localizer.surface.tangential_penalty = v; })},
-      {"--distal-floor",
-       localizer([](auto& e, double v) { e.localizer.link_choice.distal_floor_nm = v; })},
-      {"--link-tolerance",
-       localizer([](auto& e, double v) { e.localizer.link_choice.tolerance = v; })},
-      {"--posterior-temperature",
-       localizer([](auto& e, double v) { e.localizer.surface.posterior_temperature = v; })},
+       rule<EventLocalizerOptions>([](auto& e, double v) { e.localizer.noise.relative = v; })},
+      {"--link-temperature", rule<EventLocalizerOptions>([](auto& e, double v) {
+         e.localizer.link_choice.temperature = v;
+       })},
+      {"--force-scale", rule<EventLocalizerOptions>(
+                            [](auto& e, double v) { e.localizer.surface.force_scale_n = v; })},
+      {"--tangential-penalty", rule<EventLocalizerOptions>([](auto& e, double v) {
+         e.localizer.surface.tangential_penalty = v;
+       })},
+      {"--distal-floor", rule<EventLocalizerOptions>([](auto& e, double v) {
+         e.localizer.link_choice.distal_floor_nm = v;
+       })},
+      {"--link-tolerance", rule<EventLocalizerOptions>(
+                               [](auto& e, double v) { e.localizer.link_choice.tolerance = v; })},
+      {"--posterior-temperature", rule<EventLocalizerOptions>([](auto& e, double v) {
+         e.localizer.surface.posterior_temperature = v;
+       })},
       {"--min-joint-noise",
-       localizer([](auto& e, double v) { e.localizer.noise.min_joint_nm = v; })},
-      {"--joint-noise", localizer([](auto& e, double v) { e.localizer.noise.joint_nm = one(v); })},
-      {"--friction", localizer([](auto& e, double v) { e.localizer.surface.friction = v; })},
-      {"--recover-speed", reaction([](auto& r, double v) { r.recover_speed = v; })},
-      {"--reflex-retreat", reaction([](auto& r, double v) { r.reflex_rad = v; })},
-      {"--reflex-time", reaction([](auto& r, double v) { r.reflex_s = v; })},
-      {"--hold", reaction([](auto& r, double v) { r.hold_s = v; })},
-      {"simulate --duration", simulation([](auto& s, double v) { s.duration_s = v; })},
-      {"react-eval --duration", simulation([](auto& s, double v) { s.duration_s = v; })},
-      {"synth --duration", synthetic([](auto& s, double v) { s.duration_s = v; })},
-      {"demo --duration", synthetic([](auto& s, double v) { s.duration_s = v; })},
-      {"synth --rate", synthetic([](auto& s, double v) { s.rate_hz = v; })},
-      {"demo --rate", synthetic([](auto& s, double v) { s.rate_hz = v; })},
-      {"--stiffness", simulation([](auto& s, double v) { s.stiffness = v; })},
-      {"--torque-noise", simulation([](auto& s, double v) { s.torque_noise = v; })},
-      {"--mass-error", simulation([](auto& s, double v) { s.mass_error = v; })},
-      {"--com-error", simulation([](auto& s, double v) { s.com_error_m = v; })},
-      {"--payload", simulation([](auto& s, double v) { s.payload_kg = v; })},
-      {"calibrate --skip-after", calibration([](auto& c, double v) { c.skip_after_s = v; })},
-      {"--holdout", calibration([](auto& c, double v) { c.holdout_share = v; })},
-      {"--ridge", calibration([](auto& c, double v) { c.ridge = v; })},
-      {"--trim-rounds", calibration([](auto& c, double v) { c.trim_rounds = whole(v); })},
+       rule<EventLocalizerOptions>([](auto& e, double v) { e.localizer.noise.min_joint_nm = v; })},
+      {"--joint-noise",
+       rule<EventLocalizerOptions>([](auto& e, double v) { e.localizer.noise.joint_nm = one(v); })},
+      {"--friction",
+       rule<EventLocalizerOptions>([](auto& e, double v) { e.localizer.surface.friction = v; })},
+      {"--recover-speed", rule<ReactionOptions>([](auto& r, double v) { r.recover_speed = v; })},
+      {"--reflex-retreat", rule<ReactionOptions>([](auto& r, double v) { r.reflex_rad = v; })},
+      {"--reflex-time", rule<ReactionOptions>([](auto& r, double v) { r.reflex_s = v; })},
+      {"--hold", rule<ReactionOptions>([](auto& r, double v) { r.hold_s = v; })},
+      {"simulate --duration", rule<SimulationOptions>([](auto& s, double v) { s.duration_s = v; })},
+      {"react-eval --duration",
+       rule<SimulationOptions>([](auto& s, double v) { s.duration_s = v; })},
+      {"synth --duration", rule<SyntheticOptions>([](auto& s, double v) { s.duration_s = v; })},
+      {"demo --duration", rule<SyntheticOptions>([](auto& s, double v) { s.duration_s = v; })},
+      {"synth --rate", rule<SyntheticOptions>([](auto& s, double v) { s.rate_hz = v; })},
+      {"demo --rate", rule<SyntheticOptions>([](auto& s, double v) { s.rate_hz = v; })},
+      {"--stiffness", rule<SimulationOptions>([](auto& s, double v) { s.stiffness = v; })},
+      {"--torque-noise", rule<SimulationOptions>([](auto& s, double v) { s.torque_noise = v; })},
+      {"--mass-error", rule<SimulationOptions>([](auto& s, double v) { s.mass_error = v; })},
+      {"--com-error", rule<SimulationOptions>([](auto& s, double v) { s.com_error_m = v; })},
+      {"--payload", rule<SimulationOptions>([](auto& s, double v) { s.payload_kg = v; })},
+      {"calibrate --skip-after",
+       rule<CalibrationOptions>([](auto& c, double v) { c.skip_after_s = v; })},
+      {"--holdout", rule<CalibrationOptions>([](auto& c, double v) { c.holdout_share = v; })},
+      {"--ridge", rule<CalibrationOptions>([](auto& c, double v) { c.ridge = v; })},
+      {"--trim-rounds",
+       rule<CalibrationOptions>([](auto& c, double v) { c.trim_rounds = whole(v); })},
   };
   return kRules;
 }
