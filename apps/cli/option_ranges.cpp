@@ -161,10 +161,10 @@ struct Range {
 // The options of the CLI alone (no library struct holds them).
 const std::map<std::string, Range>& cliRanges() {
   static const std::map<std::string, Range> kRanges = {
-      {"--trace-digits", {1.0, 17.0}},
-      {"--max-points", {2.0, 1e7}},
-      {"--skip-after", {0.0, 1e4}},  // thresholds, false-alarms
-      {"--margin", {0.0, 1e3, true}},
+      {"--trace-digits", {1.0, 17.0}}, {"--max-points", {2.0, 1e7}},
+      {"--skip-after", {0.0, 1e4}},                                  // thresholds, false-alarms
+      {"--margin", {0.0, 1e3, true}},  {"--block", {0.01, 3600.0}},  // false-alarms
+      {"--several", {0.0, 600.0}},                                   // simulate --preset paper
   };
   return kRanges;
 }

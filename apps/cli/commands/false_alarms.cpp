@@ -122,9 +122,7 @@ void addFalseAlarms(CLI::App& app, Commands& commands) {
   c->add_option("--fit", fa->fit, "Labelled recordings the tail is fitted on")->required();
   c->add_option("--data", fa->data, "Labelled recordings it is checked on (held out)")->required();
   c->add_option("--robot", fa->robot, "Robot model overriding meta.json's");
-  c->add_option("--block", fa->block_s, "Block length, s")
-      ->check(CLI::Range(0.01, 3600.0))
-      ->capture_default_str();
+  c->add_option("--block", fa->block_s, "Block length, s")->capture_default_str();
   c->add_option("--skip-after", fa->skip_after_s,
                 "Seconds after each contact that are not counted (the estimate decays)")
       ->capture_default_str();

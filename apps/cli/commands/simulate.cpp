@@ -165,7 +165,6 @@ void addSimulate(CLI::App& app, Commands& commands) {
                    "--preset paper: also this many minutes each of two_push and post_push (two "
                    "contacts at once), after the six kinds (whose seeds do not move)")
       ->needs("--preset")
-      ->check(CLI::Range(0.0, 600.0))
       ->capture_default_str();
   c_sim->add_option("--duration", sim->duration_s, "Seconds")->capture_default_str();
   c_sim->add_option("--seed", sim->seed, "Random seed (the same seed gives identical files)")
