@@ -327,8 +327,8 @@ struct ContactTracker::Impl {
       double value = segmentCost(k, c.p_L, c.n_L, count);
       compassSearch(
           surf, 0.5 * o.grid_spacing_m, 5e-4,
-          [&](const Vec3& p, const Vec3& n) { return segmentCost(k, p, n, count); }, t, theta,
-          value);
+          eachPoint([&](const Vec3& p, const Vec3& n) { return segmentCost(k, p, n, count); }), t,
+          theta, value);
       if (!(value < best)) continue;
       surf.at(t, theta, p_L, n_L);
       best = value;

@@ -71,29 +71,52 @@ void SurfaceLocalizer::Impl::markAmbiguous(ContactEstimate& e) const {
 
 void SurfaceLocalizer::Impl::coneOfBest(int k, double mu) {
   auto& b = buckets[static_cast<size_t>(k)];
-  if (b.size() > kScreen) {
-    std::nth_element(b.begin(), b.begin() + kScreen, b.end());
-    b.resize(kScreen);
+  keepSmallest(b, kScreen, select_scratch);
+  fitGridPoints(k, mu, b, nullptr);
+}
+
+void SurfaceLocalizer::Impl::fitGridPoints(int k, double mu,
+                                           std::vector<std::pair<double, size_t>>& b,
+                                           Vec3* forces) {
+  if (mu <= 0.0 || o.surface.tangential_penalty > 0.0) {
+    for (size_t j = 0; j < b.size(); ++j) {
+      const GridPoint& g = grid[b[j].second];
+      b[j].first = forces ? fitLink(k, g.p_L, g.n_L, forces[j], mu) : fitAt(k, g.p_L, g.n_L, mu);
+    }
+    return;
   }
-  for (auto& [v, i] : b) v = fitAt(k, grid[i].p_L, grid[i].n_L, mu);
+  for (size_t j0 = 0; j0 < b.size(); j0 += 4) {
+    FourPoints x;
+    for (size_t l = 0; l < 4; ++l) {
+      const GridPoint& g = grid[b[std::min(j0 + l, b.size() - 1)].second];
+      x.use[l] = j0 + l < b.size();
+      for (int c = 0; c < 3; ++c) {
+        x.p[c][l] = g.p_L[c];
+        x.n[c][l] = g.n_L[c];
+      }
+    }
+    double v[4], F[3][4];
+    coneResiduals4(products[static_cast<size_t>(k)], tau2, ridge, mu, x, v, F);
+    for (size_t l = 0; l < 4 && j0 + l < b.size(); ++l) {
+      b[j0 + l].first = v[l];
+      if (forces) forces[j0 + l] = Vec3(F[0][l], F[1][l], F[2][l]);
+    }
+  }
 }
 
 bool SurfaceLocalizer::Impl::posteriorMean(int k, const Vec3& best_L, double chi2_best,
                                            Vec3& mean_L) {
   auto& b = posterior;
   b.clear();
-  for (size_t i : link_points[static_cast<size_t>(k)])
-    b.emplace_back(fitNormal(k, grid[i].n_L, grid[i].c_L), i);
-  if (b.size() > kPosterior) {
-    std::nth_element(b.begin(), b.begin() + kPosterior, b.end());
-    b.resize(kPosterior);
-  }
+  if (normal_from > k) normalFits(k);
+  appendSmallest(normal_r2.data(), link_begin[static_cast<size_t>(k)],
+                 link_begin[static_cast<size_t>(k) + 1], kPosterior, b, select_scratch);
+  fitGridPoints(k, o.surface.friction, b, posterior_forces.data());
   double chi2_min = chi2_best;
-  for (auto& [v, i] : b) {
-    Vec3 F_L;
-    const double r2 = fitLink(k, grid[i].p_L, grid[i].n_L, F_L, o.surface.friction);
-    v = r2 >= tau2 ? std::numeric_limits<double>::infinity()  // no push fits there
-                   : chi2Link(k, grid[i].p_L, F_L);
+  for (size_t j = 0; j < b.size(); ++j) {
+    auto& [v, i] = b[j];
+    v = v >= tau2 ? std::numeric_limits<double>::infinity()  // no push fits there
+                  : chi2Link(k, grid[i].p_L, posterior_forces[j]);
     chi2_min = std::min(chi2_min, v);
   }
   double w_sum = std::exp(-(chi2_best - chi2_min) / (2.0 * o.surface.posterior_temperature));

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/model/geometry.h"
+#include "localization/surface_kernels.h"
 #include "proprio/core/dynamics.h"
 #include "proprio/core/skeleton.h"
 #include "proprio/localization/localization.h"
@@ -51,7 +52,11 @@ struct CapsuleSurface {
   Vec3 a, axis, e1, e2;  // link frame
   double length = 0.0, radius = 0.0;
   void at(double t, double theta, Vec3& p, Vec3& n) const {
-    const Vec3 radial = std::cos(theta) * e1 + std::sin(theta) * e2;
+    at(t, std::cos(theta), std::sin(theta), p, n);
+  }
+  // The same from cos θ and sin θ.
+  void at(double t, double cos_theta, double sin_theta, Vec3& p, Vec3& n) const {
+    const Vec3 radial = cos_theta * e1 + sin_theta * e2;
     if (t >= 0.0 && t <= length) {
       n = radial;
       p = a + t * axis + radius * n;
@@ -77,36 +82,75 @@ struct GridPoint {
 void buildSurfaceGrid(const RobotModel& m, double spacing_m, std::vector<CapsuleSurface>& surfaces,
                       std::vector<GridPoint>& grid);
 
-// A compass search over a capsule's (t, θ): the four neighbours at a step that halves when none
-// is better, from `start_step` down to `min_step`. `f(p_L, n_L)` is the objective; t, theta and
-// value are updated in place.
+// A scalar objective f(p_L, n_L) as the batched one compassSearch takes.
 template <typename Objective>
+auto eachPoint(const Objective& f) {
+  return [&f](const FourPoints& x, double(&v)[4]) {
+    for (int l = 0; l < 4; ++l)
+      if (x.use[l])
+        v[l] = f(Vec3(x.p[0][l], x.p[1][l], x.p[2][l]), Vec3(x.n[0][l], x.n[1][l], x.n[2][l]));
+  };
+}
+
+// A compass search over a capsule's (t, θ): the four neighbours at a step that halves when none
+// is better, from `start_step` down to `min_step`. `f(points, values)` is the objective of the
+// four neighbours at once (eachPoint makes one of a scalar objective); t, theta and value are
+// updated in place.
+template <typename Objective4>
 void compassSearch(const CapsuleSurface& surf, double start_step, double min_step,
-                   const Objective& f, double& t, double& theta, double& value) {
+                   const Objective4& f, double& t, double& theta, double& value) {
   double step_t = start_step, step_th = step_t / surf.radius;
   const double t_lo = -surf.radius, t_hi = surf.length + surf.radius;
+  // The point last moved from fits worse than the current one: it is never evaluated again.
+  double from_t = std::numeric_limits<double>::quiet_NaN(), from_th = from_t;
+  // cos and sin of the current θ and of the θ step: a neighbour's by the angle-sum rule.
+  double cos_th = std::cos(theta), sin_th = std::sin(theta);
+  double cos_step = std::cos(step_th), sin_step = std::sin(step_th);
+  // The four neighbours along the axes (the diagonals measured no better, at twice the cost).
+  constexpr int kSteps[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
+  FourPoints x;
+  double tt[4], th[4], c[4], s[4], v[4];
   for (int iter = 0; iter < 40 && step_t > min_step; ++iter) {
-    double best_t = t, best_th = theta, best = value;
-    // The four neighbours along the axes (the diagonals measured no better, at twice the cost).
-    constexpr int kSteps[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
-    for (const auto& d : kSteps) {
-      const double tt = std::clamp(t + d[0] * step_t, t_lo, t_hi), th = theta + d[1] * step_th;
+    for (int l = 0; l < 4; ++l) {
+      const int dt = kSteps[l][0], dth = kSteps[l][1];
+      tt[l] = std::clamp(t + dt * step_t, t_lo, t_hi);
+      th[l] = theta + dth * step_th;
+      x.use[l] = !(tt[l] == from_t && th[l] == from_th);
+      c[l] = dth == 0 ? cos_th : cos_th * cos_step - dth * sin_th * sin_step;
+      s[l] = dth == 0 ? sin_th : sin_th * cos_step + dth * cos_th * sin_step;
       Vec3 p_L, n_L;
-      surf.at(tt, th, p_L, n_L);
-      const double v = f(p_L, n_L);
-      if (v < best) {
-        best = v;
-        best_t = tt;
-        best_th = th;
+      surf.at(tt[l], c[l], s[l], p_L, n_L);
+      for (int k = 0; k < 3; ++k) {
+        x.p[k][l] = p_L[k];
+        x.n[k][l] = n_L[k];
       }
     }
-    if (best < value) {
-      t = best_t;
-      theta = best_th;
+    f(x, v);
+    int pick = -1;
+    double best = value;
+    for (int l = 0; l < 4; ++l)
+      if (x.use[l] && v[l] < best) {
+        best = v[l];
+        pick = l;
+      }
+    if (pick >= 0) {
+      from_t = t;
+      from_th = theta;
+      t = tt[pick];
+      theta = th[pick];
+      cos_th = c[pick];
+      sin_th = s[pick];
       value = best;
     } else {
       step_t *= 0.5;
       step_th *= 0.5;
+      if (step_th <= 1.5) {  // the half angle's, from a step below π
+        cos_step = std::sqrt(0.5 * (1.0 + cos_step));
+        sin_step = sin_step / (2.0 * cos_step);
+      } else {
+        cos_step = std::cos(step_th);
+        sin_step = std::sin(step_th);
+      }
     }
   }
 }
@@ -120,7 +164,8 @@ inline bool intoCone(Vec3& F, const Vec3& d, double mu) {
     return false;
   }
   Vec3 t = F - fn * d;
-  if (t.norm() > mu * fn) t *= mu * fn / t.norm();
+  const double t2 = t.squaredNorm(), limit = mu * fn;
+  if (t2 > limit * limit) t *= limit / std::sqrt(t2);
   F = fn * d + t;
   return true;
 }
@@ -213,8 +258,16 @@ struct SurfaceLocalizer::Impl {
     double t, theta;
   };
   std::vector<Refined> refined;
-  // Per link, its grid points' indices; scratch of the posterior mean.
-  std::array<std::vector<size_t>, kMaxDof + 1> link_points;
+  // The grid sorted by link: link k's points are [link_begin[k], link_begin[k + 1]).
+  std::array<size_t, kMaxDof + 2> link_begin{};
+  // The grid's push directions d = −n_L and moment arms c = p_L × d, one array per coordinate,
+  // for the grid kernel (normalFits).
+  std::array<std::vector<double>, 6> grid_dc;
+  // Per link, the products of the normal push's residual (normalResidual), from prepare().
+  std::array<LinkProducts, kMaxDof + 1> products;
+  // The normal push's squared residual at every point of links normal_from.. (normalFits).
+  std::vector<double> normal_r2;
+  int normal_from = kMaxDof + 1;
   // The posterior mean's candidates (at most kPosterior) and their spread.
   static constexpr size_t kPosterior = 32;
   std::vector<std::pair<double, size_t>> posterior;
@@ -376,13 +429,11 @@ struct SurfaceLocalizer::Impl {
   // link-frame quantities: the hot loop of the grid search. With d = −n_L and c = p_L × d, the
   // torque of a unit push is g = A d + B c, so ‖g‖² and gᵀτ come from the 3 × 3 products.
   double fitNormal(int k, const Vec3& n_L, const Vec3& c_L) const {
-    const size_t kk = static_cast<size_t>(k);
-    const Vec3 d = -n_L;
-    const double gg = d.dot(AA[kk] * d) + 2.0 * d.dot(AB[kk] * c_L) + c_L.dot(BB[kk] * c_L);
-    const double gt = d.dot(At[kk]) + c_L.dot(Bt[kk]);
-    if (gg < 1e-12 || gt <= 0.0) return tau2;
-    return std::max(0.0, tau2 - gt * gt / (gg + ridge));
+    return normalResidual(products[static_cast<size_t>(k)], tau2, ridge, -n_L.x(), -n_L.y(),
+                          -n_L.z(), c_L.x(), c_L.y(), c_L.z());
   }
+  // fitNormal at every grid point of links first_link.., into normal_r2.
+  void normalFits(int first_link);
   double fitAt(int k, const Vec3& p_L, const Vec3& n_L) const {
     return fitAt(k, p_L, n_L, o.surface.friction);
   }
@@ -397,6 +448,12 @@ struct SurfaceLocalizer::Impl {
   // coefficient mu (residuals in N·m², as fitAt).
   static constexpr size_t kScreen = 16;
   void coneOfBest(int k, double mu);
+  // fitAt at the grid points b[..].second of link k with coefficient mu: values into
+  // b[..].first, and with `forces` (b.size() of them) each fit's force, link frame; four
+  // points at a time by the cone's kernel where it applies.
+  void fitGridPoints(int k, double mu, std::vector<std::pair<double, size_t>>& b, Vec3* forces);
+  std::vector<double> select_scratch;  // keepSmallest's
+  std::vector<Vec3> posterior_forces;
 
   // Squared residual of the best force at the surface point (p_L, n_L) of link k, in the link
   // frame; F_L out. A link-frame force F_L at p_L gives τ = G F_L, G = A + B [p_L]×, so
@@ -417,7 +474,11 @@ struct SurfaceLocalizer::Impl {
       F_L = f * d;
       return std::max(0.0, tau2 - f * gt);
     }
-    // A force in the friction cone: least squares over F ∈ R³, then into the cone.
+    if (o.surface.tangential_penalty <= 0.0)
+      return coneResidual(products[kk], tau2, ridge, mu, p_L.x(), p_L.y(), p_L.z(), d.x(), d.y(),
+                          d.z(), F_L.x(), F_L.y(), F_L.z());
+    // With a penalty on the tangential force: least squares over F ∈ R³ with it, then into the
+    // cone.
     Eigen::Matrix3d P;  // [p_L]×
     P << 0, -p_L.z(), p_L.y(), p_L.z(), 0, -p_L.x(), -p_L.y(), p_L.x(), 0;
     const Eigen::Matrix3d ABP = AB[kk] * P;
@@ -425,10 +486,9 @@ struct SurfaceLocalizer::Impl {
     const Vec3 Gt = At[kk] - P * Bt[kk];
     Eigen::Matrix3d GG = GG0;
     GG.diagonal().array() += 1e-9 + ridge;
-    if (o.surface.tangential_penalty > 0.0)
-      GG += o.surface.tangential_penalty * (GG.trace() / 3.0) *
-            (Eigen::Matrix3d::Identity() - d * d.transpose());
-    F_L = GG.inverse() * Gt;  // 3 × 3 cofactors: several times cheaper than a factorisation
+    GG += o.surface.tangential_penalty * (GG.trace() / 3.0) *
+          (Eigen::Matrix3d::Identity() - d * d.transpose());
+    F_L = GG.inverse() * Gt;
     if (!intoCone(F_L, d, mu)) return tau2;
     // ‖τ − G F‖² = τᵀτ − 2 Fᵀ Gᵀτ + Fᵀ GᵀG F (GᵀG without the regularisation and penalty),
     // and the prior's ridge‖F‖².

@@ -28,10 +28,11 @@ void SurfaceLocalizer::linkFits(const JointVector& q, const JointVector& tau_ext
   std::array<int, kMaxDof + 1> best;
   best.fill(-1);
   for (auto& b : m.buckets) b.clear();
+  m.normalFits(1);
   for (size_t i = 0; i < m.grid.size(); ++i) {
     const GridPoint& g = m.grid[i];
     const int k = m.surfaces[static_cast<size_t>(g.surface)].link;
-    const double r2 = m.fitNormal(k, g.n_L, g.c_L), r = r2 / m.tau2;
+    const double r2 = m.normal_r2[i], r = r2 / m.tau2;
     if (friction > 0.0) m.buckets[static_cast<size_t>(k)].emplace_back(r2, i);
     if (r < residual[k - 1]) {
       residual[k - 1] = r;
@@ -128,10 +129,11 @@ ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& 
     const CapsuleSurface& surf = m.surfaces[static_cast<size_t>(g.surface)];
     if (per_link[static_cast<size_t>(surf.link)]++ >= 2) continue;
     double t = g.t, theta = g.theta, v = v0;
-    compassSearch(
-        surf, 0.5 * m.o.surface.grid_spacing_m, 0.25 * m.o.surface.refine_step_m,
-        [&](const Vec3& p_L, const Vec3& n_L) { return m.fitEvent(surf.link, p_L, n_L, ref); }, t,
-        theta, v);
+    compassSearch(surf, 0.5 * m.o.surface.grid_spacing_m, 0.25 * m.o.surface.refine_step_m,
+                  eachPoint([&](const Vec3& p_L, const Vec3& n_L) {
+                    return m.fitEvent(surf.link, p_L, n_L, ref);
+                  }),
+                  t, theta, v);
     Vec3 p_L, n_L;
     surf.at(t, theta, p_L, n_L);
     double chi2 = 0.0;

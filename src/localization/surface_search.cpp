@@ -71,13 +71,27 @@ SurfaceLocalizer::Impl::Impl(const RobotModel& m, const LocalizerOptions& opt)
   checkOptions(opt, m.dof());
   floorNoise();
   buildSurfaceGrid(m, o.surface.grid_spacing_m, surfaces, grid);
+  const auto link_of = [&](const GridPoint& g) {
+    return surfaces[static_cast<size_t>(g.surface)].link;
+  };
+  std::stable_sort(grid.begin(), grid.end(),
+                   [&](const GridPoint& a, const GridPoint& b) { return link_of(a) < link_of(b); });
+  link_begin.fill(grid.size());
+  for (size_t i = grid.size(); i-- > 0;) link_begin[static_cast<size_t>(link_of(grid[i]))] = i;
+  for (size_t k = kMaxDof; k-- > 0;) link_begin[k] = std::min(link_begin[k], link_begin[k + 1]);
+  for (auto& a : grid_dc) a.resize(grid.size());
+  for (size_t i = 0; i < grid.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      grid_dc[static_cast<size_t>(c)][i] = -grid[i].n_L[c];
+      grid_dc[static_cast<size_t>(c) + 3][i] = grid[i].c_L[c];
+    }
+  normal_r2.assign(grid.size(), 0.0);
+  select_scratch.reserve(grid.size());
+  posterior_forces.resize(kPosterior);
   scored.reserve(grid.size());
   for (auto& b : buckets) b.reserve(grid.size());
   seeds.reserve(3 * (kMaxDof + 1));
   refined.reserve(3 * (kMaxDof + 1));
-  for (size_t i = 0; i < grid.size(); ++i)
-    link_points[static_cast<size_t>(surfaces[static_cast<size_t>(grid[i].surface)].link)].push_back(
-        i);
   posterior.reserve(grid.size());
 }
 
@@ -97,24 +111,54 @@ void SurfaceLocalizer::Impl::prepare(const JointVector& q, const JointVector& ta
     BB[kk] = B[kk].transpose() * B[kk];
     At[kk] = A[kk].transpose() * tau;
     Bt[kk] = B[kk].transpose() * tau;
+    LinkProducts& f = products[kk];
+    const Eigen::Matrix3d &aa = AA[kk], &ab = AB[kk], &bb = BB[kk];
+    f = {aa(0, 0),
+         aa(0, 1),
+         aa(0, 2),
+         aa(1, 1),
+         aa(1, 2),
+         aa(2, 2),
+         {{ab(0, 0), ab(0, 1), ab(0, 2)},
+          {ab(1, 0), ab(1, 1), ab(1, 2)},
+          {ab(2, 0), ab(2, 1), ab(2, 2)}},
+         bb(0, 0),
+         bb(0, 1),
+         bb(0, 2),
+         bb(1, 1),
+         bb(1, 2),
+         bb(2, 2),
+         {At[kk].x(), At[kk].y(), At[kk].z()},
+         {Bt[kk].x(), Bt[kk].y(), Bt[kk].z()}};
   }
+  normal_from = kMaxDof + 1;
+}
+
+void SurfaceLocalizer::Impl::normalFits(int first_link) {
+  for (int k = first_link; k <= model.dof(); ++k)
+    normalResiduals(products[static_cast<size_t>(k)], tau2, ridge, grid_dc,
+                    link_begin[static_cast<size_t>(k)], link_begin[static_cast<size_t>(k) + 1],
+                    normal_r2.data());
+  normal_from = first_link;
 }
 
 void SurfaceLocalizer::Impl::searchGrid(int first_link, const Vec3* around) {
   scored.clear();
   for (auto& b : buckets) b.clear();
-  for (size_t i = 0; i < grid.size(); ++i) {
-    const GridPoint& g = grid[i];
-    const int k = surfaces[static_cast<size_t>(g.surface)].link;
-    if (k < first_link) continue;
-    if (around) {
-      const Vec3 p = x[static_cast<size_t>(k)] + R[static_cast<size_t>(k)] * g.p_L;
-      if ((p - *around).squaredNorm() > o.surface.warm_radius_m * o.surface.warm_radius_m) continue;
+  if (normal_from > first_link) normalFits(first_link);
+  const double radius2 = o.surface.warm_radius_m * o.surface.warm_radius_m;
+  for (int k = first_link; k <= model.dof(); ++k) {
+    const size_t kk = static_cast<size_t>(k);
+    auto& out = o.surface.friction <= 0.0 ? scored : buckets[kk];
+    if (!around && o.surface.friction > 0.0) {  // only the bucket's best are used
+      appendSmallest(normal_r2.data(), link_begin[kk], link_begin[kk + 1], kScreen, out,
+                     select_scratch);
+      continue;
     }
-    if (o.surface.friction <= 0.0)
-      scored.emplace_back(fitNormal(k, g.n_L, g.c_L), i);
-    else
-      buckets[static_cast<size_t>(k)].emplace_back(fitNormal(k, g.n_L, g.c_L), i);
+    for (size_t i = link_begin[kk]; i < link_begin[kk + 1]; ++i) {
+      if (around && (x[kk] + R[kk] * grid[i].p_L - *around).squaredNorm() > radius2) continue;
+      out.emplace_back(normal_r2[i], i);
+    }
   }
   if (o.surface.friction <= 0.0) return;
   for (int k = first_link; k <= model.dof(); ++k) {
@@ -164,10 +208,20 @@ void SurfaceLocalizer::Impl::chooseSeeds() {
 
 void SurfaceLocalizer::Impl::refine(Refined& r, double start_step, double min_step) {
   const CapsuleSurface& surf = surfaces[static_cast<size_t>(r.surface)];
-  compassSearch(
-      surf, start_step, min_step,
-      [&](const Vec3& p_L, const Vec3& n_L) { return fitAt(surf.link, p_L, n_L); }, r.t, r.theta,
-      r.r2);
+  const double mu = o.surface.friction;
+  if (mu > 0.0 && o.surface.tangential_penalty <= 0.0)
+    compassSearch(
+        surf, start_step, min_step,
+        [&](const FourPoints& x, double(&v)[4]) {
+          double F[3][4];
+          coneResiduals4(products[static_cast<size_t>(surf.link)], tau2, ridge, mu, x, v, F);
+        },
+        r.t, r.theta, r.r2);
+  else
+    compassSearch(surf, start_step, min_step, eachPoint([&](const Vec3& p_L, const Vec3& n_L) {
+                    return fitAt(surf.link, p_L, n_L);
+                  }),
+                  r.t, r.theta, r.r2);
   Vec3 p_L, n_L;
   surf.at(r.t, r.theta, p_L, n_L);
   r.r2 = fit(r.link, p_L, n_L, r.force, r.point);
