@@ -4,8 +4,8 @@
 # Needs ../shared (the real Panda recordings) and takes hours on two cores: run by hand, not by
 # CI.
 #   scripts/results.sh [OUT_DIR] [SECTION...]     sections: bench sim detect latency falsealarms realdata
-#                                                 localize track several learn react ros ros2
-#                                                 modelfit
+#                                                 localize track several learn transfer react ros
+#                                                 ros2 modelfit
 #                                                 (default: all)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -13,7 +13,7 @@ bin="$root/build/bin"
 out=${1:-$root/results-$(date +%Y-%m-%d)}
 shift || true
 sections=("$@")
-[ ${#sections[@]} -gt 0 ] || sections=(bench sim detect latency falsealarms realdata localize track several learn react ros ros2 modelfit)
+[ ${#sections[@]} -gt 0 ] || sections=(bench sim detect latency falsealarms realdata localize track several learn transfer react ros ros2 modelfit)
 real="$root/../shared/realdata"
 mkdir -p "$out"
 {
@@ -178,6 +178,32 @@ for s in "${sections[@]}"; do
         run several_real_observer_held_out "$bin/proprio" localize --method track --calibrate-held-out \
           --json --data "$real"/panda-touch-*
       fi ;;
+    transfer)
+      # docs/design/learning.md, "Real Franka Panda recordings": sets trained on the simulated
+      # Panda preset, every real sample test data; the calibrated set's recordings each with a
+      # calibration fitted on the other five.
+      need_real transfer || continue
+      panda="$out/panda"
+      [ -d "$panda" ] || run panda "$bin/proprio" simulate --preset paper --robot panda --out "$panda"
+      run panda_cal_sim "$bin/proprio" calibrate --data "$panda/free_01" --out "$out/panda_cal_sim.json"
+      run panda_train "$bin/proprio" train --data "$panda"/* --out "$out/panda_models"
+      run panda_train_robot "$bin/proprio" train --estimator robot --data "$panda"/* \
+        --out "$out/panda_models_robot"
+      run panda_train_cal "$bin/proprio" train --calibration "$out/panda_cal_sim.json" \
+        --data "$panda"/* --out "$out/panda_models_cal"
+      run transfer_plain "$bin/proprio" evaluate --all-test --json --data "$real"/panda-touch-* \
+        --models "$out/panda_models"
+      run transfer_robot "$bin/proprio" evaluate --all-test --json --data "$real"/panda-touch-* \
+        --models "$out/panda_models_robot"
+      for d in "$real"/panda-touch-*; do
+        t=$(basename "$d")
+        others=()
+        for o in "$real"/panda-touch-*; do [ "$o" = "$d" ] || others+=("$o"); done
+        run "transfer_cal_fit_$t" "$bin/proprio" calibrate --data "${others[@]}" \
+          --out "$out/transfer_cal_$t.json"
+        run "transfer_cal_$t" "$bin/proprio" evaluate --all-test --json --data "$d" \
+          --calibration "$out/transfer_cal_$t.json" --models "$out/panda_models_cal"
+      done ;;
     learn)
       make_corpus
       run train "$bin/proprio" train --data "$corpus"/* --out "$out/models"
