@@ -56,6 +56,26 @@ struct CapsuleSurface {
   }
   // The same from cos θ and sin θ.
   void at(double t, double cos_theta, double sin_theta, Vec3& p, Vec3& n) const {
+    double cos_alpha, sin_alpha;
+    capAngle(t, cos_alpha, sin_alpha);
+    at(t, cos_theta, sin_theta, cos_alpha, sin_alpha, p, n);
+  }
+  // The end cap's angle α at t, 0 at the rim and π/2 at the pole, by its cos and sin (α = 0 on
+  // the cylinder): a point's normal is cos α · radial ± sin α · axis.
+  void capAngle(double t, double& cos_alpha, double& sin_alpha) const {
+    if (t >= 0.0 && t <= length) {
+      cos_alpha = 1.0;
+      sin_alpha = 0.0;
+      return;
+    }
+    const double over = std::min(t > length ? t - length : -t, radius);
+    const double alpha = 0.5 * M_PI * over / radius;
+    cos_alpha = std::cos(alpha);
+    sin_alpha = std::sin(alpha);
+  }
+  // The same from cos θ, sin θ and the cap's angle at t (capAngle).
+  void at(double t, double cos_theta, double sin_theta, double cos_alpha, double sin_alpha, Vec3& p,
+          Vec3& n) const {
     const Vec3 radial = cos_theta * e1 + sin_theta * e2;
     if (t >= 0.0 && t <= length) {
       n = radial;
@@ -63,9 +83,7 @@ struct CapsuleSurface {
       return;
     }
     const bool distal = t > length;
-    const double over = std::min(distal ? t - length : -t, radius);
-    const double alpha = 0.5 * M_PI * over / radius;  // 0 at the rim, π/2 at the pole
-    n = std::cos(alpha) * radial + std::sin(alpha) * (distal ? axis : Vec3(-axis));
+    n = cos_alpha * radial + sin_alpha * (distal ? axis : Vec3(-axis));
     p = (distal ? Vec3(a + length * axis) : a) + radius * n;
   }
 };
@@ -106,10 +124,13 @@ void compassSearch(const CapsuleSurface& surf, double start_step, double min_ste
   // cos and sin of the current θ and of the θ step: a neighbour's by the angle-sum rule.
   double cos_th = std::cos(theta), sin_th = std::sin(theta);
   double cos_step = std::cos(step_th), sin_step = std::sin(step_th);
+  // The cap's angle at the current t: the θ neighbours share it.
+  double cos_a, sin_a;
+  surf.capAngle(t, cos_a, sin_a);
   // The four neighbours along the axes (the diagonals measured no better, at twice the cost).
   constexpr int kSteps[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
   FourPoints x;
-  double tt[4], th[4], c[4], s[4], v[4];
+  double tt[4], th[4], c[4], s[4], ca[4], sa[4], v[4];
   for (int iter = 0; iter < 40 && step_t > min_step; ++iter) {
     for (int l = 0; l < 4; ++l) {
       const int dt = kSteps[l][0], dth = kSteps[l][1];
@@ -118,8 +139,14 @@ void compassSearch(const CapsuleSurface& surf, double start_step, double min_ste
       x.use[l] = !(tt[l] == from_t && th[l] == from_th);
       c[l] = dth == 0 ? cos_th : cos_th * cos_step - dth * sin_th * sin_step;
       s[l] = dth == 0 ? sin_th : sin_th * cos_step + dth * cos_th * sin_step;
+      if (dt == 0) {
+        ca[l] = cos_a;
+        sa[l] = sin_a;
+      } else {
+        surf.capAngle(tt[l], ca[l], sa[l]);
+      }
       Vec3 p_L, n_L;
-      surf.at(tt[l], c[l], s[l], p_L, n_L);
+      surf.at(tt[l], c[l], s[l], ca[l], sa[l], p_L, n_L);
       for (int k = 0; k < 3; ++k) {
         x.p[k][l] = p_L[k];
         x.n[k][l] = n_L[k];
@@ -140,6 +167,8 @@ void compassSearch(const CapsuleSurface& surf, double start_step, double min_ste
       theta = th[pick];
       cos_th = c[pick];
       sin_th = s[pick];
+      cos_a = ca[pick];
+      sin_a = sa[pick];
       value = best;
     } else {
       step_t *= 0.5;
