@@ -64,7 +64,7 @@ ContactEstimate PaperLocalizer::estimate(const JointVector& q, const JointVector
   Impl& m = *impl_;
   ContactEstimate e;
   const double tau_norm = tau_ext.norm();
-  if (belowNoiseFloor(tau_norm, m.o)) {
+  if (unusable(q, tau_ext, m.model.dof(), m.o)) {
     e.us = microsSince(t0);
     return e;
   }

@@ -36,6 +36,14 @@ inline bool belowNoiseFloor(double tau_norm, const LocalizerOptions& o) {
   return !(tau_norm >= o.min_torque_nm);
 }
 
+// No estimate from a pose or torque of the wrong size or not finite (an infinite torque would
+// reach the fits as NaN), nor from a torque below the noise floor.
+inline bool unusable(const JointVector& q, const JointVector& tau, int dof,
+                     const LocalizerOptions& o) {
+  return q.size() != dof || tau.size() != dof || !q.allFinite() || !tau.allFinite() ||
+         belowNoiseFloor(tau.norm(), o);
+}
+
 // Two unit vectors perpendicular to a and to each other: the force frame about a line.
 inline void lineFrame(const Vec3& a, Vec3& e1, Vec3& e2) {
   e1 = sim::perpendicular(a);

@@ -23,7 +23,7 @@ void SurfaceLocalizer::linkFits(const JointVector& q, const JointVector& tau_ext
   const int n = m.model.dof();
   std::fill(residual, residual + n, 1.0);
   std::fill(s, s + n, 0.0);
-  if (belowNoiseFloor(tau_ext.norm(), m.o)) return;
+  if (unusable(q, tau_ext, n, m.o)) return;
   m.prepare(q, tau_ext);
   std::array<int, kMaxDof + 1> best;
   best.fill(-1);
@@ -62,7 +62,7 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
   const auto t0 = Clock::now();
   Impl& m = *impl_;
   ContactEstimate e;
-  if (!belowNoiseFloor(tau_ext.norm(), m.o)) {
+  if (!unusable(q, tau_ext, m.model.dof(), m.o)) {
     m.prepare(q, tau_ext);
     if (m.search(m.firstLink(tau_ext), previous)) {
       m.chooseSeeds();
@@ -85,7 +85,7 @@ ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& 
   Impl& m = *impl_;
   ContactEstimate e;
   if (qs.empty() || qs.size() != taus.size() || peak >= qs.size() ||
-      belowNoiseFloor(taus[peak].norm(), m.o)) {
+      unusable(qs[peak], taus[peak], m.model.dof(), m.o)) {
     e.us = microsSince(t0);
     return e;
   }
@@ -93,7 +93,7 @@ ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& 
   std::vector<JointVector> q_used, tau_used;
   size_t ref = 0;
   for (size_t f = 0; f < qs.size(); ++f) {
-    if (belowNoiseFloor(taus[f].norm(), m.o)) continue;
+    if (unusable(qs[f], taus[f], m.model.dof(), m.o)) continue;
     if (f == peak) ref = q_used.size();
     q_used.push_back(qs[f]);
     tau_used.push_back(taus[f]);

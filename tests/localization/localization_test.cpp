@@ -11,7 +11,9 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "localization/pushes.h"
@@ -71,6 +73,33 @@ TEST(Localizers, BelowTheNoiseFloorMakeNoEstimate) {
   const JointVector q = JointVector::Zero(7), tiny = JointVector::Constant(7, 0.1);
   EXPECT_FALSE(paper.estimate(q, tiny).valid);
   EXPECT_FALSE(surface.estimate(q, tiny).valid);
+}
+
+// A torque or pose that is not finite, or of the wrong size, makes no estimate (an infinite
+// torque would reach the fits as NaN): the push itself is found.
+TEST(Localizers, NonFiniteOrMisSizedInputsMakeNoEstimate) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  PaperLocalizer paper(model);
+  SurfaceLocalizer surface(model);
+  std::mt19937_64 rng(21);
+  const Push p = randomPush(model, rng, 5);
+  ASSERT_TRUE(surface.estimate(p.q, p.tau).valid);
+  ASSERT_TRUE(paper.estimate(p.q, p.tau).valid);
+  JointVector inf_tau = p.tau, nan_q = p.q;
+  inf_tau[2] = std::numeric_limits<double>::infinity();
+  nan_q[4] = std::numeric_limits<double>::quiet_NaN();
+  const JointVector short_q = p.q.head(6);
+  for (const auto& [q, tau] :
+       {std::pair{p.q, inf_tau}, std::pair{nan_q, p.tau}, std::pair{short_q, p.tau}}) {
+    EXPECT_FALSE(surface.estimate(q, tau).valid);
+    EXPECT_FALSE(paper.estimate(q, tau).valid);
+    EXPECT_FALSE(surface.estimateEvent({q}, {tau}, 0).valid);
+    std::array<double, 7> residual{}, s{};
+    surface.linkFits(q, tau, residual.data(), s.data(), 0.3);
+    for (double r : residual) EXPECT_EQ(r, 1.0);
+  }
+  // A bad frame of an event is left out, the others are fitted.
+  EXPECT_TRUE(surface.estimateEvent({p.q, nan_q}, {p.tau, p.tau}, 0).valid);
 }
 
 // The normal-force model (friction 0) on pushes that follow it.
