@@ -3,6 +3,10 @@
 #include <benchmark/benchmark.h>
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <random>
 #include <vector>
 
 #include "proprio/core/dynamics.h"
@@ -10,6 +14,7 @@
 #include "proprio/core/monitor.h"
 #include "proprio/core/reaction.h"
 #include "proprio/learned/learned.h"
+#include "proprio/localization/contact_tracker.h"
 #include "proprio/localization/localization.h"
 #include "proprio/pipeline/pipeline.h"
 #include "proprio/sim/synthetic.h"
@@ -281,5 +286,60 @@ void BM_LocalizeSurfaceNormal(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(loc.estimate(f.q, f.tau).point.data());
 }
 BENCHMARK(BM_LocalizeSurfaceNormal)->Unit(benchmark::kMicrosecond);
+
+// The contact tracker's update, per sample, on a person's touch: a held pose, a point on link 5
+// fixed on the link, 30 N whose direction wanders 20° about the inward normal over 2 s, with
+// 0.1 N·m of white noise; start() every 2 s (the onset's samples included). Range 0: iiwa 14,
+// 1: Panda. Counters: the median, p99 and largest time of one update, µs.
+void BM_TrackerUpdate(benchmark::State& state) {
+  const RobotModel model = RobotModel::load(state.range(0) == 0 ? "iiwa14" : "panda");
+  const int dof = model.dof();
+  Dynamics dyn(model);
+  JointVector q = JointVector::Zero(dof);
+  const double pose[7] = {0.3, 0.6, -0.2, -1.1, 0.4, 0.8, 0.1};
+  for (int j = 0; j < dof; ++j) q[j] = pose[j];
+  dyn.updateKinematics(q);
+  const Eigen::Matrix3d R = dyn.linkRotation(5);
+  const Eigen::Vector3d p = dyn.linkPosition(5) + R * Eigen::Vector3d(0.075, 0.0, 0.1);
+  const Eigen::Vector3d inward = -(R * Eigen::Vector3d::UnitX());
+  const Eigen::Vector3d u = R * Eigen::Vector3d::UnitY(), v = R * Eigen::Vector3d::UnitZ();
+  PointJacobian J;
+  dyn.pointJacobianWorld(5, p, J);
+  constexpr int kContact = 2000;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  std::vector<JointVector> taus;
+  for (int i = 0; i < kContact; ++i) {
+    const double a = 0.35 * std::sin(2.0 * M_PI * i / 1300.0),
+                 b = 0.35 * std::cos(2.0 * M_PI * i / 900.0);
+    JointVector tau = J.transpose() * (30.0 * (inward + a * u + b * v).normalized());
+    for (int j = 0; j < dof; ++j) tau[j] += noise(rng);
+    taus.push_back(tau);
+  }
+  ContactTracker tracker(model);
+  tracker.setJointNoise(JointVector::Constant(dof, 0.1));
+  std::vector<double> us;
+  us.reserve(1 << 20);
+  int i = 0;
+  tracker.start(1000.0);
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(tracker.update(q, taus[static_cast<size_t>(i)]));
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    state.SetIterationTime(dt);
+    if (us.size() < us.capacity()) us.push_back(1e6 * dt);
+    if (++i == kContact) {
+      i = 0;
+      tracker.start(1000.0);
+    }
+  }
+  if (us.empty()) return;
+  std::sort(us.begin(), us.end());
+  state.counters["median_us"] = us[us.size() / 2];
+  state.counters["p99_us"] = us[std::min(us.size() - 1, us.size() * 99 / 100)];
+  state.counters["max_us"] = us.back();
+  state.SetLabel(model.name());
+}
+BENCHMARK(BM_TrackerUpdate)->Arg(0)->Arg(1)->UseManualTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -55,7 +55,10 @@ proprio_add_test(test_sim sim/simulator_test.cpp sim/options_test.cpp sim/valida
 target_link_libraries(test_sim PRIVATE mujoco::mujoco)
 proprio_add_test(test_localization localization/localization_test.cpp localization/options_test.cpp
                  localization/contact_tracker_test.cpp localization/several_contacts_test.cpp
-                 localization/rise_test.cpp localization/event_localizer_test.cpp)
+                 localization/rise_test.cpp localization/event_localizer_test.cpp
+                 localization/tracker_kernels_test.cpp)
+# The kernels' tests include their private header (src/localization).
+target_include_directories(test_localization PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(test_localization PRIVATE mujoco::mujoco)
 proprio_add_test(test_learn train/learn/learning_test.cpp)
 proprio_add_test(test_learned learned/learned_test.cpp)

@@ -5,6 +5,7 @@
 
 #include "proprio/core/error.h"
 #include "surface_impl.h"
+#include "tracker_kernels.h"
 
 namespace proprio {
 
@@ -55,24 +56,19 @@ ContactTrackerOptions trackerOptions(const LocalizerOptions& shared) {
 
 struct ContactTracker::Impl {
   // One candidate: its link, capsule and (t, θ) on it, its point and outward normal in the link
-  // frame, and [p]×.
+  // frame.
   struct Candidate {
     int link;
     int surface;
     double t, theta;
     Vec3 p_L, n_L;
-    Mat3 P;
   };
   // A stretch of samples (a block, or a segment of blocks at one pose) as each link sees it,
   // whitened: the 3 × 3 products of A = D Jvᵀ R and B = D Jwᵀ R (τ̃ = (A + B [p]×) F_L for a
   // link-frame force at p), with the stretch's second moment S̃ = Σ τ̃τ̃ᵀ between them, and
-  // with its mean m̃.
-  struct LinkBlock {
-    Mat3 AA, AB, BB, SAA, SAB, SBB;
-    Vec3 Am, Bm;
-  };
+  // with its mean m̃ (tracker_kernels.h).
   struct Block {
-    std::array<LinkBlock, kMaxDof + 1> link;
+    std::array<localization::TrackerProducts, kMaxDof + 1> link;
     double tr_s = 0.0;    // tr S̃
     double n = 0.0;       // samples
     double weight = 0.0;  // independent samples per sample: 1 / n_corr
@@ -102,6 +98,9 @@ struct ContactTracker::Impl {
   static constexpr size_t kMaxSegments = 64;
   // Iterations of the cone-constrained mean force.
   static constexpr int kConeIterations = 10;
+  // A candidate contends while its χ² is within this many temperatures of the least (weight
+  // above e⁻¹⁰).
+  static constexpr double kContention = 20.0;
 
   RobotModel model;
   ContactTrackerOptions o;
@@ -110,7 +109,14 @@ struct ContactTracker::Impl {
   int dof;
   std::vector<CapsuleSurface> surfaces;
   std::vector<Candidate> candidates;
-  std::vector<double> cost, pending;
+  std::array<std::vector<double>, 3> cand_p, cand_n;  // their points and normals by coordinate
+  // Each candidate's χ² through the blocks scored so far; through the block being scored (its
+  // candidates so far); that block's scores.
+  std::vector<double> cost, cost_next, pending;
+  // The block's contenders (by candidate) and their exact scores; the next block's, recorded.
+  std::vector<size_t> contenders, recorded;
+  std::vector<double> contender_score;
+  size_t n_contenders = 0, next_contender = 0, n_recorded = 0;
   JointVector noise;    // quiet noise per joint, floored
   double lambda = 0.0;  // force prior 1 / σ_F², in χ² per N²
 
@@ -124,7 +130,9 @@ struct ContactTracker::Impl {
   bool scoring_active = false;
   size_t next_candidate = 0, chunk = 1;
   int blocks_scored = 0;
-  double cost_min = 0.0;  // the least cost[] after the blocks scored so far
+  double cost_min = 0.0;                     // the least cost[] after the blocks scored so far
+  double next_min = 0.0;                     // the least cost_next[] so far
+  size_t best_candidate = 0, next_best = 0;  // where cost_min and next_min are
   // Closed segments, and the open one summarised when an estimate needs it.
   std::vector<Block> segments;
   size_t n_segments = 0;
@@ -142,10 +150,22 @@ struct ContactTracker::Impl {
     buildSurfaceGrid(m, o.grid_spacing_m, surfaces, grid);
     candidates.reserve(grid.size());
     for (const GridPoint& g : grid)
-      candidates.push_back({surfaces[static_cast<size_t>(g.surface)].link, g.surface, g.t, g.theta,
-                            g.p_L, g.n_L, skew(g.p_L)});
+      candidates.push_back(
+          {surfaces[static_cast<size_t>(g.surface)].link, g.surface, g.t, g.theta, g.p_L, g.n_L});
+    for (int c = 0; c < 3; ++c) {
+      auto& pc = cand_p[static_cast<size_t>(c)];
+      auto& nc = cand_n[static_cast<size_t>(c)];
+      for (const Candidate& cand : candidates) {
+        pc.push_back(cand.p_L[c]);
+        nc.push_back(cand.n_L[c]);
+      }
+    }
     cost.assign(candidates.size(), 0.0);
+    cost_next.assign(candidates.size(), 0.0);
     pending.assign(candidates.size(), 0.0);
+    contenders.assign(candidates.size(), 0);
+    recorded.assign(candidates.size(), 0);
+    contender_score.assign(candidates.size(), 0.0);
     weights.assign(candidates.size(), 0.0);
     segments.resize(kMaxSegments + 1);  // + the open one
     noise = JointVector::Constant(dof, std::max(o.min_joint_noise_nm, 1e-3));
@@ -168,6 +188,7 @@ struct ContactTracker::Impl {
     n_segments = 0;
     scoring_active = false;
     next_candidate = 0;
+    n_contenders = next_contender = n_recorded = 0;
     blocks_scored = 0;
     cost_min = 0.0;
     history.clear();
@@ -207,23 +228,50 @@ struct ContactTracker::Impl {
       const LinkMatrix A = W * (Jv.transpose() * R);
       const LinkMatrix B = W * (Jw.transpose() * R);
       const LinkMatrix SA = St * A, SB = St * B;
-      LinkBlock& L = out.link[static_cast<size_t>(k)];
-      L.AA = A.transpose() * A;
-      L.AB = A.transpose() * B;
-      L.BB = B.transpose() * B;
-      L.SAA = A.transpose() * SA;
-      L.SAB = A.transpose() * SB;
-      L.SBB = B.transpose() * SB;
-      L.Am = A.transpose() * mt;
-      L.Bm = B.transpose() * mt;
+      localization::TrackerProducts& L = out.link[static_cast<size_t>(k)];
+      products(A, A, B, B, L.plain);
+      products(A, SA, B, SB, L.moment);
+      const Vec3 am = A.transpose() * mt, bm = B.transpose() * mt;
+      for (int c = 0; c < 3; ++c) {
+        L.am[c] = am[c];
+        L.bm[c] = bm[c];
+      }
     }
+  }
+
+  // The parts of G = A + B [p]×'s products Aᵀ·A2, Aᵀ·B2, Bᵀ·B2 (A2 = A, B2 = B for GᵀG; S̃A,
+  // S̃B for GᵀS̃G).
+  static void products(const LinkMatrix& A, const LinkMatrix& A2, const LinkMatrix& B,
+                       const LinkMatrix& B2, localization::SkewGramParts& out) {
+    const Mat3 aa = A.transpose() * A2, ab = A.transpose() * B2, bb = B.transpose() * B2;
+    out.aa00 = aa(0, 0);
+    out.aa01 = aa(0, 1);
+    out.aa02 = aa(0, 2);
+    out.aa11 = aa(1, 1);
+    out.aa12 = aa(1, 2);
+    out.aa22 = aa(2, 2);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) out.ab[i][j] = ab(i, j);
+    out.bb00 = bb(0, 0);
+    out.bb01 = bb(0, 1);
+    out.bb02 = bb(0, 2);
+    out.bb11 = bb(1, 1);
+    out.bb12 = bb(1, 2);
+    out.bb22 = bb(2, 2);
   }
 
   // Closes the block in progress: scoring on the grid begins, and the block joins its segment.
   void closeBlock() {
     if (scoring_active) finishScoring();
     summarize(block_sums, scoring);
-    std::fill(pending.begin(), pending.end(), 0.0);
+    // The least χ² after this block is at most the present least's candidate's: from it, the
+    // contenders recorded while the grid is scored are about those of the end.
+    next_min = std::numeric_limits<double>::infinity();
+    if (blocks_scored > 0) {
+      const Candidate& c = candidates[best_candidate];
+      next_min = cost[best_candidate] + score(scoring, c.link, c.p_L, c.n_L);
+      next_best = best_candidate;
+    }
     scoring_active = true;
     next_candidate = 0;
     // A new segment where the pose moved on (or the segment is long); with every segment used,
@@ -244,54 +292,24 @@ struct ContactTracker::Impl {
     segment_blocks = 0;
   }
 
-  // χ² of a point of `link` on a block: every sample's best force (ridge λ) in closed form from
-  // the second moments, plus what the block's mean force costs when it must lie in the friction
-  // cone, in independent samples.
-  double score(const Block& b, int link, const Mat3& P, const Vec3& n_L,
-               bool exact_cone = true) const {
-    const LinkBlock& L = b.link[static_cast<size_t>(link)];
-    const Mat3 ABP = L.AB * P, SABP = L.SAB * P;
-    const Mat3 GG = L.AA + ABP + ABP.transpose() + P.transpose() * L.BB * P;
-    const Mat3 Q = L.SAA + SABP + SABP.transpose() + P.transpose() * L.SBB * P;
-    const Vec3 g = L.Am + P.transpose() * L.Bm;
-    const Mat3 H = GG + (lambda + 1e-12) * Mat3::Identity();
-    const Mat3 Hinv = H.inverse();
-    // Σ ‖τ̃ − G F‖² at each sample's ridge solution F = H⁻¹Gᵀτ̃: the prior regularises the
-    // force (a point near the joint axes needs kilonewtons) but is not counted in χ² — summed
-    // over hundreds of samples it would outweigh the torques and favour long lever arms.
-    const Mat3 HQH = Hinv * Q * Hinv;
-    double chi2 = b.tr_s - 2.0 * Hinv.cwiseProduct(Q).sum() + GG.cwiseProduct(HQH).sum();
-    // The mean force into the cone about the inward normal: what that adds to the mean part.
-    const Vec3 F = Hinv * g;
-    Vec3 Fc = F;
-    if (!exact_cone) intoCone(Fc, -n_L, o.friction);
-    if (exact_cone && intoCone(Fc, -n_L, o.friction) && (Fc - F).squaredNorm() > 0.0) {
-      // The best mean force in the cone: accelerated projected gradient on ½FᵀGG F − Fᵀg from
-      // the projection (where G is rank-deficient — a proximal link — the unconstrained
-      // minimum is a line, and its ridge point's projection may be far from the cone's best).
-      const double eta = 1.0 / (GG.trace() + 1e-12);
-      Vec3 y = Fc, prev = Fc;
-      double tk = 1.0;
-      for (int it = 0; it < kConeIterations; ++it) {
-        Vec3 next = y - eta * (GG * y - g);
-        intoCone(next, -n_L, o.friction);
-        const double tn = 0.5 * (1.0 + std::sqrt(1.0 + 4.0 * tk * tk));
-        y = next + ((tk - 1.0) / tn) * (next - prev);
-        prev = next;
-        tk = tn;
-      }
-      Fc = prev;
-    }
-    if ((Fc - F).squaredNorm() > 0.0)
-      chi2 += b.n * (Fc.dot(GG * Fc) - 2.0 * Fc.dot(g) - F.dot(GG * F) + 2.0 * F.dot(g));
-    return std::max(0.0, chi2) * b.weight;
+  // The numbers a block's χ² at a point needs besides the link's products.
+  localization::TrackerBlockScalars scalars(const Block& b) const {
+    return {b.tr_s, b.n, b.weight, lambda + 1e-12, o.friction};
+  }
+
+  // χ² of a point p of `link` on a block, in independent samples: every sample's best force
+  // (ridge λ) in closed form from the second moments, plus what the block's mean force costs
+  // when it must lie in the friction cone (tracker_kernels.h).
+  double score(const Block& b, int link, const Vec3& p, const Vec3& n_L) const {
+    return localization::trackerScoreExact(b.link[static_cast<size_t>(link)], scalars(b), p.x(),
+                                           p.y(), p.z(), n_L.x(), n_L.y(), n_L.z(),
+                                           kConeIterations);
   }
 
   // χ² of a point over every segment (the open one summarised in segments[n_segments]).
   double segmentCost(int link, const Vec3& p_L, const Vec3& n_L, size_t count) const {
-    const Mat3 P = skew(p_L);
     double c = 0.0;
-    for (size_t i = 0; i < count; ++i) c += score(segments[i], link, P, n_L);
+    for (size_t i = 0; i < count; ++i) c += score(segments[i], link, p_L, n_L);
     return c;
   }
 
@@ -373,31 +391,94 @@ struct ContactTracker::Impl {
     return tn > 0.0 ? (tau - Jp.transpose() * F).norm() / tn : 1.0;
   }
 
+  // Scores the next `count` candidates of the block in progress, and the same share of its
+  // contenders. Every candidate gets the mean force's projection into the cone (an upper bound
+  // of the cone's best), vectorized over each run of one link's candidates; the contenders
+  // (weight above e⁻¹⁰ before this block; none on the first) also get the cone's best mean
+  // force, spread over the block's samples like the grid, and count when the block ends.
   void scoreSome(size_t count) {
-    const size_t end = std::min(candidates.size(), next_candidate + count);
-    // The cone's best mean force for the candidates still in contention (weight above e⁻¹⁰
-    // before this block); its projection, an upper bound, for the others and on the first block.
-    const double contention = 20.0 * o.temperature;
+    const size_t nc = candidates.size();
+    const size_t end = std::min(nc, next_candidate + count);
+    const localization::TrackerBlockScalars b = scalars(scoring);
+    const localization::TrackerPoints points{
+        {cand_p[0].data(), cand_p[1].data(), cand_p[2].data()},
+        {cand_n[0].data(), cand_n[1].data(), cand_n[2].data()}};
+    for (size_t i = next_candidate; i < end;) {
+      const int link = candidates[i].link;
+      size_t run = i + 1;
+      while (run < end && candidates[run].link == link) ++run;
+      localization::trackerScores(scoring.link[static_cast<size_t>(link)], b, points, i, run,
+                                  pending.data());
+      i = run;
+    }
+    // The next block's contenders among the others: those within contention of the least χ² so
+    // far (a superset: the least only falls), kept for the check when this block ends.
+    const double contention = kContention * o.temperature;
     for (size_t i = next_candidate; i < end; ++i) {
-      const Candidate& c = candidates[i];
-      const bool exact = blocks_scored > 0 && cost[i] - cost_min < contention;
-      pending[i] = score(scoring, c.link, c.P, c.n_L, exact);
+      cost_next[i] = cost[i] + pending[i];
+      if (cost_next[i] < next_min) {
+        next_min = cost_next[i];
+        next_best = i;
+      }
+      const bool contender = blocks_scored > 0 && cost[i] - cost_min < contention;
+      if (!contender && cost_next[i] - next_min < contention) recorded[n_recorded++] = i;
     }
     next_candidate = end;
-    if (next_candidate == candidates.size()) {
-      cost_min = std::numeric_limits<double>::infinity();
-      for (size_t i = 0; i < cost.size(); ++i) {
-        cost[i] += pending[i];
-        cost_min = std::min(cost_min, cost[i]);
-      }
-      scoring_active = false;
-      ++blocks_scored;
-      // The residual per sample: the joints less the force's 3 (and the known contact's 3).
-      const double residual_dim = std::max(1, dof - (known_link > 0 ? 6 : 3));
-      if (history.size() < kHistoryBlocks)
-        history.push_back(
-            {cost_min, scoring.n * scoring.weight * residual_dim, scoring.tr_s * scoring.weight});
+    const size_t exact_end = (n_contenders * end + nc - 1) / nc;
+    for (size_t j = next_contender; j < exact_end; ++j) {
+      const Candidate& c = candidates[contenders[j]];
+      contender_score[j] = score(scoring, c.link, c.p_L, c.n_L);
     }
+    next_contender = exact_end;
+    if (next_candidate == nc) endBlock();
+  }
+
+  // The block's contenders' exact scores replace their bounds; the block counts from here on
+  // (estimate() reads cost); the next block's contenders.
+  void endBlock() {
+    const double contention = kContention * o.temperature;
+    bool above_bound = false;  // a projected gradient's end above its start
+    for (size_t j = 0; j < n_contenders; ++j) {
+      const size_t i = contenders[j];
+      const double v = cost[i] + contender_score[j];
+      above_bound = above_bound || v > cost_next[i];
+      cost_next[i] = v;
+      if (v < next_min) {
+        next_min = v;
+        next_best = i;
+      }
+    }
+    if (above_bound) {
+      next_best = static_cast<size_t>(std::min_element(cost_next.begin(), cost_next.end()) -
+                                      cost_next.begin());
+      next_min = cost_next[next_best];
+    }
+    cost.swap(cost_next);
+    cost_min = next_min;
+    best_candidate = next_best;
+    // The next block's contenders: this block's and the recorded ones still within contention;
+    // every candidate checked where a contender's exact score came out above its bound (the
+    // least may then be above the one the recording went by).
+    size_t n = 0;
+    if (above_bound) {
+      for (size_t i = 0; i < cost.size(); ++i)
+        if (cost[i] - cost_min < contention) contenders[n++] = i;
+    } else {
+      for (size_t j = 0; j < n_contenders; ++j)
+        if (cost[contenders[j]] - cost_min < contention) contenders[n++] = contenders[j];
+      for (size_t r = 0; r < n_recorded; ++r)
+        if (cost[recorded[r]] - cost_min < contention) contenders[n++] = recorded[r];
+    }
+    n_contenders = n;
+    n_recorded = 0;
+    next_contender = 0;
+    scoring_active = false;
+    ++blocks_scored;
+    // The residual per sample: the joints less the force's 3 (and the known contact's 3).
+    const double residual_dim = std::max(1, dof - (known_link > 0 ? 6 : 3));
+    if (history.size() < kHistoryBlocks)
+      history.push_back(
+          {cost_min, scoring.n * scoring.weight * residual_dim, scoring.tr_s * scoring.weight});
   }
 
   void finishScoring() {

@@ -54,18 +54,22 @@ inline double normalResidual(const LinkProducts& f, double tau2, double ridge, d
   return none ? tau2 : positive;
 }
 
-// Squared residual of the best force F in the friction cone of coefficient mu about d at a point
-// p = (x, y, z) with push direction d = −n (link frame): least squares over F ∈ R³ with the ridge,
-// then into the cone; F out (zero, and tau2 returned, where no push fits). A link-frame force
-// at p gives τ = G F, G = A + B [p]×, so GᵀG = AᵀA + AᵀB P + (AᵀB P)ᵀ + Pᵀ BᵀB P (P = [p]×)
-// and Gᵀτ are 3 × 3 and 3 × 1 whatever the number of joints; written out for the skew P and
-// the symmetric result, and without branches: one expression for the single fit and the
-// four-point kernel (coneResiduals4), so that both give the same bits.
-// (Always inlined: the kernel's loop vectorizes only over its body.)
-[[gnu::always_inline]] inline double coneResidual(const LinkProducts& f, double tau2, double ridge,
-                                                  double mu, double x, double y, double z,
-                                                  double d0, double d1, double d2, double& F0,
-                                                  double& F1, double& F2) {
+// The three 3 × 3 products a map G = A + B [p]× is made of, AᵀA, AᵀB and BᵀB (the symmetric
+// ones by their upper triangles), as plain numbers.
+struct SkewGramParts {
+  double aa00, aa01, aa02, aa11, aa12, aa22;
+  double ab[3][3];
+  double bb00, bb01, bb02, bb11, bb12, bb22;
+};
+
+// GᵀG = AᵀA + AᵀB P + (AᵀB P)ᵀ + Pᵀ BᵀB P (P = [p]×, p = (x, y, z)) by its upper triangle,
+// from any struct with SkewGramParts' fields: written out for the skew P (each column of M P is
+// two columns of M) and the symmetric result. (Always inlined: the kernels' loops vectorize only
+// over their bodies.)
+template <typename Parts>
+[[gnu::always_inline]] inline void skewGram(const Parts& f, double x, double y, double z,
+                                            double& g00, double& g01, double& g02, double& g11,
+                                            double& g12, double& g22) {
   const double bb[3][3] = {
       {f.bb00, f.bb01, f.bb02}, {f.bb01, f.bb11, f.bb12}, {f.bb02, f.bb12, f.bb22}};
   double abp[3][3], bbp[3][3];  // AᵀB P and BᵀB P: each column two columns of the matrix
@@ -81,9 +85,28 @@ inline double normalResidual(const LinkProducts& f, double tau2, double ridge, d
   const double s00 = z * bbp[1][0] - y * bbp[2][0], s01 = z * bbp[1][1] - y * bbp[2][1],
                s02 = z * bbp[1][2] - y * bbp[2][2], s11 = x * bbp[2][1] - z * bbp[0][1],
                s12 = x * bbp[2][2] - z * bbp[0][2], s22 = y * bbp[0][2] - x * bbp[1][2];
-  const double g00 = f.aa00 + 2.0 * abp[0][0] + s00, g01 = f.aa01 + abp[0][1] + abp[1][0] + s01,
-               g02 = f.aa02 + abp[0][2] + abp[2][0] + s02, g11 = f.aa11 + 2.0 * abp[1][1] + s11,
-               g12 = f.aa12 + abp[1][2] + abp[2][1] + s12, g22 = f.aa22 + 2.0 * abp[2][2] + s22;
+  g00 = f.aa00 + 2.0 * abp[0][0] + s00;
+  g01 = f.aa01 + abp[0][1] + abp[1][0] + s01;
+  g02 = f.aa02 + abp[0][2] + abp[2][0] + s02;
+  g11 = f.aa11 + 2.0 * abp[1][1] + s11;
+  g12 = f.aa12 + abp[1][2] + abp[2][1] + s12;
+  g22 = f.aa22 + 2.0 * abp[2][2] + s22;
+}
+
+// Squared residual of the best force F in the friction cone of coefficient mu about d at a point
+// p = (x, y, z) with push direction d = −n (link frame): least squares over F ∈ R³ with the ridge,
+// then into the cone; F out (zero, and tau2 returned, where no push fits). A link-frame force
+// at p gives τ = G F, G = A + B [p]×, so GᵀG = AᵀA + AᵀB P + (AᵀB P)ᵀ + Pᵀ BᵀB P (P = [p]×)
+// (skewGram) and Gᵀτ are 3 × 3 and 3 × 1 whatever the number of joints; without branches: one
+// expression for the single fit and the four-point kernel (coneResiduals4), so that both give
+// the same bits.
+// (Always inlined: the kernel's loop vectorizes only over its body.)
+[[gnu::always_inline]] inline double coneResidual(const LinkProducts& f, double tau2, double ridge,
+                                                  double mu, double x, double y, double z,
+                                                  double d0, double d1, double d2, double& F0,
+                                                  double& F1, double& F2) {
+  double g00, g01, g02, g11, g12, g22;
+  skewGram(f, x, y, z, g00, g01, g02, g11, g12, g22);
   // Gᵀτ = Aᵀτ − p × Bᵀτ.
   const double gt0 = f.at[0] - (y * f.bt[2] - z * f.bt[1]),
                gt1 = f.at[1] - (z * f.bt[0] - x * f.bt[2]),
