@@ -290,7 +290,9 @@ BENCHMARK(BM_LocalizeSurfaceNormal)->Unit(benchmark::kMicrosecond);
 // The contact tracker's update, per sample, on a person's touch: a held pose, a point on link 5
 // fixed on the link, 30 N whose direction wanders 20° about the inward normal over 2 s, with
 // 0.1 N·m of white noise; start() every 2 s (the onset's samples included). Range 0: iiwa 14,
-// 1: Panda. Counters: the median, p99 and largest time of one update, µs.
+// 1: Panda. Counters: the median, p99 and largest time of one update, µs; and the largest over
+// the contact's samples of each sample's least time over the repetitions of the contact
+// (max_repeatable_us: the work's own largest, without what else the machine did then).
 void BM_TrackerUpdate(benchmark::State& state) {
   const RobotModel model = RobotModel::load(state.range(0) == 0 ? "iiwa14" : "panda");
   const int dof = model.dof();
@@ -320,6 +322,8 @@ void BM_TrackerUpdate(benchmark::State& state) {
   tracker.setJointNoise(JointVector::Constant(dof, 0.1));
   std::vector<double> us;
   us.reserve(1 << 20);
+  std::vector<double> least(kContact, 1e300);
+  std::vector<int> seen(kContact, 0);
   int i = 0;
   tracker.start(1000.0);
   for (auto _ : state) {
@@ -328,6 +332,8 @@ void BM_TrackerUpdate(benchmark::State& state) {
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     state.SetIterationTime(dt);
     if (us.size() < us.capacity()) us.push_back(1e6 * dt);
+    least[static_cast<size_t>(i)] = std::min(least[static_cast<size_t>(i)], 1e6 * dt);
+    ++seen[static_cast<size_t>(i)];
     if (++i == kContact) {
       i = 0;
       tracker.start(1000.0);
@@ -338,6 +344,10 @@ void BM_TrackerUpdate(benchmark::State& state) {
   state.counters["median_us"] = us[us.size() / 2];
   state.counters["p99_us"] = us[std::min(us.size() - 1, us.size() * 99 / 100)];
   state.counters["max_us"] = us.back();
+  double repeatable = 0.0;
+  for (size_t k = 0; k < least.size(); ++k)
+    if (seen[k] >= 2) repeatable = std::max(repeatable, least[k]);
+  state.counters["max_repeatable_us"] = repeatable;
   state.SetLabel(model.name());
 }
 BENCHMARK(BM_TrackerUpdate)->Arg(0)->Arg(1)->UseManualTime()->Unit(benchmark::kMicrosecond);
