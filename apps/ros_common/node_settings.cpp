@@ -76,18 +76,20 @@ MonitorOptions monitorOptions(const Params& p, const std::string& estimator,
   return mo;
 }
 
-// `localizer` (surface, paper or none) and its settings.
+// `localizer` (surface, paper, track or none) and its settings.
 void localizerOptions(const Params& p, PipelineOptions& po) {
   const std::string loc = p.value<std::string>("localizer", "surface");
   if (loc == "none") {
     po.localization = PipelineLocalization::kOff;
     return;
   }
-  if (loc != "surface" && loc != "paper")
+  if (loc != "surface" && loc != "paper" && loc != "track")
     throw Error("parameter " + p.display("localizer") + ": '" + loc +
-                "' is not surface, paper or none");
+                "' is not surface, paper, track or none");
   EventLocalizerOptions& eo = po.localizer;
-  eo.method = loc == "paper" ? LocalizationMethod::kPaper : LocalizationMethod::kSurface;
+  eo.method = loc == "paper"   ? LocalizationMethod::kPaper
+              : loc == "track" ? LocalizationMethod::kTrack
+                               : LocalizationMethod::kSurface;
   eo.period_s = p.value("localize_period", eo.period_s);
   // Each checked as the library checks the event localizer's options, the others at their
   // defaults.

@@ -13,6 +13,8 @@ EventLocalizer::EventLocalizer(const RobotModel& model, const JointVector& thres
     paper_ = std::make_unique<PaperLocalizer>(model, options.localizer);
   else
     surface_ = std::make_unique<SurfaceLocalizer>(model, options.localizer);
+  if (options.method == LocalizationMethod::kTrack)
+    tracker_ = std::make_unique<ContactTracker>(model, trackerOptions(options.localizer));
   inv_thresholds_ = thresholds.cwiseInverse();
   peak_q_.setZero(model.dof());
   peak_tau_.setZero(model.dof());
@@ -192,15 +194,36 @@ void EventLocalizer::reset() {
   rise_s_ = std::numeric_limits<double>::quiet_NaN();
 }
 
+double EventLocalizer::sampleRate() const {
+  const long oldest = std::max(0L, seq_ - EventLocalizerOptions::kRing);
+  const long from = std::max(oldest, seq_ - 101);
+  const double span = seq_ - 1 > from ? ringT(seq_ - 1) - ringT(from) : 0.0;
+  return span > 0.0 ? std::round(static_cast<double>(seq_ - 1 - from) / span) : 1000.0;
+}
+
+void EventLocalizer::track(long until) {
+  // Samples that left the ring are lost to the tracker (held under the thresholds for over a
+  // second while the event went on).
+  tracked_seq_ = std::max(tracked_seq_, std::max(0L, seq_ - EventLocalizerOptions::kRing));
+  for (; tracked_seq_ < until; ++tracked_seq_) {
+    const auto slot = static_cast<size_t>(tracked_seq_ % EventLocalizerOptions::kRing);
+    tracker_->update(ring_q_[slot], ring_tau_[slot] - baseline_);
+  }
+}
+
 void EventLocalizer::localize(const JointVector& q, const JointVector& tau_ext, bool warm) {
   if (paper_) {
     estimate_ = paper_->estimate(q, tau_ext);
-  } else {
-    if (options_.measure_noise && quiet_s_ >= options_.noise_min_s)
-      surface_->setJointNoise(noise2_.cwiseSqrt());
-    const ContactEstimate previous = estimate_;
-    estimate_ = surface_->estimate(q, tau_ext, warm && previous.valid ? &previous : nullptr);
+    return;
   }
+  if (options_.measure_noise && quiet_s_ >= options_.noise_min_s)
+    surface_->setJointNoise(noise2_.cwiseSqrt());
+  if (tracker_) {
+    estimate_ = tracker_->estimate(q, tau_ext);
+    if (estimate_.valid) return;
+  }
+  const ContactEstimate previous = estimate_;
+  estimate_ = surface_->estimate(q, tau_ext, warm && previous.valid ? &previous : nullptr);
 }
 
 bool EventLocalizer::update(const Sample& sample, const MonitorOutput& out) {
@@ -231,6 +254,22 @@ bool EventLocalizer::update(const Sample& sample, const MonitorOutput& out) {
     estimate_ = ContactEstimate{};
     startBaseline(out.event->t_start);
     startRise(out.event->t_start);
+    if (tracker_) {
+      if (options_.measure_noise && quiet_s_ >= options_.noise_min_s)
+        tracker_->setJointNoise(noise2_.cwiseSqrt());
+      else if (options_.localizer.noise.joint_nm.size() == peak_q_.size())
+        tracker_->setJointNoise(options_.localizer.noise.joint_nm);
+      tracker_->start(sampleRate());
+      tracked_seq_ = first_seq_;
+    }
+  }
+  if (tracker_) {
+    // Up to this sample while the torque is over a threshold; at the end, up to the event's
+    // end (its first sample under every threshold).
+    if (tr == Transition::kEnded)
+      track(std::min(seq_, firstSeqAfter(std::nextafter(out.event->t_end, -1e300)) + 1));
+    else if (ratio >= 1.0)
+      track(seq_);
   }
   measureRise(sample.t, *out.event, tr == Transition::kEnded);
   const double w = options_.average_s + 1e-9;
@@ -245,6 +284,7 @@ bool EventLocalizer::update(const Sample& sample, const MonitorOutput& out) {
   }
   if (tr == Transition::kEnded) {
     if (peak_count_ > 0) peak_tau_ = peak_sum_ / peak_count_;
+    if (tracker_) tracker_->flush();
     localize(peak_q_, peak_tau_ - baseline_, false);
     estimate_.t = peak_t_;
     estimate_.rise_s = rise_s_;

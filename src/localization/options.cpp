@@ -57,11 +57,6 @@ void checkOptions(const LocalizerOptions& o, int dof) {
 void checkOptions(const EventLocalizerOptions& o, const JointVector& thresholds, int dof) {
   checkOptions(o.localizer, dof);
   const char* const who = "event localizer";
-  if (o.method == LocalizationMethod::kTrack)
-    throw Error(
-        "event localizer: method 'track' (the contact tracker) runs offline, over each "
-        "recorded event (localizeEvents, proprio localize --method track); the stream localizes "
-        "with 'surface' or 'paper'");
   requirePositive(who, "period_s", o.period_s);
   requirePositive(who, "noise_window_s", o.noise_window_s);
   requireNonNegative(who, "noise_min_s", o.noise_min_s);

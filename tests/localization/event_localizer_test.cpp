@@ -6,9 +6,11 @@
 #include <cmath>
 
 #include "proprio/core/offline.h"
+#include "proprio/localization/several_contacts.h"
 #include "proprio/sim/simulator.h"
 #include "proprio/sim/synthetic.h"
 #include "proprio/train/evaluation.h"
+#include "support/alloc_counter.h"
 
 namespace proprio {
 namespace {
@@ -234,6 +236,66 @@ TEST(EventLocalizer, AnEventRightAfterAnotherKeepsTheBaselineBeforeIt) {
     EXPECT_LT((finals[i].point - finals[0].point).norm(), 1e-9) << "event " << i;
     EXPECT_LT((finals[i].force - finals[0].force).norm(), 1e-6) << "event " << i;
   }
+}
+
+// With method track the stream gives the contact tracker each event's samples from its first
+// over threshold to its end, less the baseline, as localizeEvents does (one contact): the final
+// estimates are the offline tracker's. While an event lasts there is an estimate at every
+// update, and the per-sample work allocates nothing.
+TEST(EventLocalizer, TrackMethodIsTheOfflineTrackerOverTheSameSamples) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  SyntheticOptions so;
+  so.duration_s = 30.0;
+  so.links = {4, 5, 6, 7};
+  so.seed = 9;
+  so.torque_noise = 0.2;
+  const Recording rec = makeSyntheticRecording(model, "iiwa14", so);
+  CollisionMonitor monitor(model);
+  const JointVector& th = monitor.options().detector.thresholds;
+  OfflineOptions oo;
+  oo.keep_tau_ext = true;
+  const OfflineResult det = runOffline(model, rec, oo);
+  ASSERT_GE(det.events.size(), 3u);
+  EventLocalizerOptions eo;
+  eo.method = LocalizationMethod::kTrack;
+  eo.measure_noise = false;
+  eo.period_s = 0.1;
+  EventLocalizer loc(model, th, eo);
+  std::vector<ContactEstimate> finals;
+  int ongoing = 0, tracked = 0;
+  size_t allocations = 0;
+  for (size_t i = 0; i < rec.samples.size(); ++i) {
+    const MonitorOutput& out = monitor.update(rec.samples[i]);
+    bool made = false;
+    {
+      const test::CountAllocations count;
+      made = loc.update(rec.samples[i], out);
+      allocations += count.count();
+    }
+    if (!made) continue;
+    const Transition tr = out.detection.transition;
+    if (tr == Transition::kEnded) finals.push_back(loc.estimate());
+    if (tr == Transition::kNone) {
+      ++ongoing;
+      tracked += loc.estimate().valid;
+    }
+  }
+  EXPECT_TRUE(test::counterSeesAllocations());
+  EXPECT_EQ(allocations, 0u);
+  SeveralContactsOptions one;
+  one.max_contacts = 1;
+  const LocalizationRun run = localizeEvents(
+      model, rec, det, th, LocalizationMethod::kTrack, {},
+      EventTorqueOptions{eo.average_s, eo.baseline, false, RiseOptions{}}, nullptr, &one);
+  ASSERT_EQ(finals.size(), run.estimates.size());
+  for (size_t i = 0; i < finals.size(); ++i) {
+    ASSERT_TRUE(finals[i].valid) << "event " << i;
+    EXPECT_EQ(finals[i].link, run.estimates[i].link) << "event " << i;
+    EXPECT_LT((finals[i].point - run.estimates[i].point).norm(), 1e-9) << "event " << i;
+    EXPECT_EQ(finals[i].t, run.estimates[i].t) << "event " << i;
+  }
+  EXPECT_GT(ongoing, 10);
+  EXPECT_EQ(tracked, ongoing);
 }
 
 }  // namespace

@@ -424,7 +424,8 @@ TEST_F(RosNode, RefusesBadParametersNamingThem) {
   };
   const std::string missing = kWork + "/no_such.calibration.json";
   refuses("calibration:=" + missing, missing);
-  refuses("localizer:=nowhere", "parameter ~localizer: 'nowhere' is not surface, paper or none");
+  refuses("localizer:=nowhere",
+          "parameter ~localizer: 'nowhere' is not surface, paper, track or none");
   refuses("adaptive_thresholds:=sometimes",
           "parameter ~adaptive_thresholds: 'sometimes' is not auto, on or off");
   refuses("reaction:=dodge", "parameter ~reaction / ~reaction_policy: reaction strategy");

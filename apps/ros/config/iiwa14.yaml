@@ -17,7 +17,7 @@ min_duration: 0.01                 # s over threshold before an event is announc
 announce_evidence: 0.001           # s: or sooner, once the integral of (ratio - 1) reaches this
 release_hold: 0.15                 # s below release before it ends
 continuous_after: 1.0              # s: longer events are "continuous"
-localizer: surface                 # surface | paper | none
+localizer: surface                 # surface | paper | track | none
 localize_period: 0.05              # s between estimates while a contact lasts
 localize_average: 0.02             # s: the final estimate from the mean tau_ext this close to the peak
 min_joint_noise: 0.05              # N*m: floor under the tau_ext noise the node measures

@@ -18,7 +18,7 @@
     announce_evidence: 0.001
     release_hold: 0.15
     continuous_after: 1.0
-    localizer: surface             # surface | paper | none
+    localizer: surface             # surface | paper | track | none
     localize_period: 0.05
     localize_average: 0.02
     min_joint_noise: 0.05

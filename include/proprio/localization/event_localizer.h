@@ -2,8 +2,9 @@
 // when an event starts, refreshed while it lasts (warm-started for the surface method), and a
 // final one at the event's torque peak when it ends (from the mean τ_ext around the peak, as
 // `proprio localize`). For adapters (the ROS node) and the CLI.
-// With the surface method it allocates nothing per sample; an estimate takes tens of µs (up to a
-// few hundred), so at 1 kHz it belongs beside the control loop rather than inside it.
+// It allocates nothing per sample. A surface estimate takes tens of µs (up to a few hundred),
+// the contact tracker's (method track: every sample of the contact enters its posterior, a few
+// µs each) 0.2–2 ms, so at 1 kHz it belongs beside the control loop rather than inside it.
 #pragma once
 
 #include <array>
@@ -13,6 +14,7 @@
 
 #include "proprio/core/monitor.h"
 #include "proprio/core/rise.h"
+#include "proprio/localization/contact_tracker.h"
 #include "proprio/localization/localization.h"
 #include "proprio/localization/localization_method.h"
 
@@ -23,10 +25,10 @@ struct EventLocalizerOptions {
   LocalizerOptions localizer;
   /// While an event lasts, a new estimate at most this often, s.
   double period_s = 0.05;
-  /// Surface method: measure the noise of τ_ext per joint on the quiet samples (0.3 s or more
-  /// from any event; an exponential mean of τ_ext² over noise_window_s) and
-  /// hand it to the localizer (LocalizerOptions::noise.joint_nm) once noise_min_s of quiet
-  /// samples were seen; before that, the options' own joint_noise_nm.
+  /// Surface and track methods: measure the noise of τ_ext per joint on the quiet samples (0.3 s or
+  /// more from any event; an exponential mean of τ_ext² over noise_window_s) and hand it to the
+  /// localizer (LocalizerOptions::noise.joint_nm) once noise_min_s of quiet samples were seen;
+  /// before that, the options' own joint_noise_nm.
   bool measure_noise = true;
   double noise_window_s = 10.0;
   double noise_min_s = 2.0;
@@ -57,8 +59,11 @@ struct EventLocalizerOptions {
 void checkOptions(const EventLocalizerOptions& options, const JointVector& thresholds, int dof);
 
 /// Contact point and force of each event in the stream: the surface localizer at the event's
-/// start, every period_s while it lasts, and at its torque peak when it ends. Allocation-free
-/// per sample.
+/// start, every period_s while it lasts, and at its torque peak when it ends. With method
+/// track, the contact tracker is given every sample of the event from its first over threshold
+/// (less the baseline) to its end (the first below, as localizeEvents), and its estimate from
+/// the samples so far is the one made; the surface method's where no block is scored yet.
+/// Allocation-free per sample.
 class EventLocalizer {
  public:
   /// @param model the robot
@@ -95,6 +100,12 @@ class EventLocalizer {
   JointVector inv_thresholds_;
   std::unique_ptr<PaperLocalizer> paper_;
   std::unique_ptr<SurfaceLocalizer> surface_;
+  std::unique_ptr<ContactTracker> tracker_;
+  // The next sample (by seq) the tracker is given: a sample under every threshold waits until
+  // the torque rises again (the event goes on) or the event ends (those up to its end).
+  long tracked_seq_ = 0;
+  void track(long until);
+  double sampleRate() const;  // Hz, from the ring's times, to the nearest Hz
   ContactEstimate estimate_;
   double last_t_ = 0.0;
   double peak_ratio_ = -1.0;
