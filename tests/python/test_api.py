@@ -236,6 +236,30 @@ def test_event_localizer_beside_the_monitor(mixed_dir, iiwa):
         assert (np.isnan(a) and np.isnan(b)) or abs(a - b) < 1e-9
 
 
+def test_event_localizer_streams_the_contact_tracker(mixed_dir, iiwa):
+    """method="track": the tracker gets each event's samples as they come; with the offline
+    run's noise, the final estimate of an event the offline tracker calls one contact is the
+    offline one."""
+    rec = proprio.Recording.load(mixed_dir)
+    offline = proprio.localize(rec, method="track")
+    lo = proprio.LocalizerOptions(noise=proprio.TorqueNoiseOptions(joint_nm=offline.joint_noise))
+    monitor = proprio.CollisionMonitor(iiwa)
+    loc = proprio.EventLocalizer(iiwa, monitor.options.thresholds, method="track",
+                                 measure_noise=False, localizer=lo)
+    finals = []
+    for i in range(len(rec)):
+        out = monitor.update(rec.t[i], rec.q[i], rec.dq[i], rec.tau[i])
+        if loc.update(rec.t[i], rec.q[i], rec.dq[i], rec.tau[i], out) and out.transition == "ended":
+            finals.append(loc.estimate)
+    by_t = {round(e.t, 9): e for e in offline.estimates}
+    single = [(by_t[round(e.t, 9)], e) for e in finals
+              if round(e.t, 9) in by_t and not by_t[round(e.t, 9)].contacts]
+    assert len(single) >= 3
+    for a, b in single:
+        assert a.link == b.link
+        assert np.allclose(a.point, b.point, atol=1e-9)
+
+
 def test_long_calls_release_the_gil(mixed_dir):
     rec = proprio.Recording.load(mixed_dir)
     ticks = []
