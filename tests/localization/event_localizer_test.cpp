@@ -120,22 +120,40 @@ BothWays bothWays(const RobotModel& model, const Recording& rec, const OfflineOp
   return b;
 }
 
+// 30 s of synthetic pushes on links 4–7 of the iiwa 14 at 1 kHz with 0.2 N·m of torque noise,
+// their offline detection (τ_ext kept) and a monitor for the stream.
+struct FourLinkPushes {
+  RobotModel model;
+  Recording rec;
+  OfflineResult det;
+  CollisionMonitor monitor;
+  FourLinkPushes()
+      : model(RobotModel::load("iiwa14")),
+        rec(pushes(model)),
+        det(detect(model, rec)),
+        monitor(model) {}
+  static Recording pushes(const RobotModel& model) {
+    SyntheticOptions so;
+    so.duration_s = 30.0;
+    so.links = {4, 5, 6, 7};
+    so.seed = 9;
+    so.torque_noise = 0.2;
+    return makeSyntheticRecording(model, "iiwa14", so);
+  }
+  static OfflineResult detect(const RobotModel& model, const Recording& rec) {
+    OfflineOptions oo;
+    oo.keep_tau_ext = true;
+    return runOffline(model, rec, oo);
+  }
+};
+
 // The final estimate of each event is the offline one (`proprio localize`): the same torque
 // peak and the same mean τ_ext within average_s of it, the noise left at the options' own.
 TEST(EventLocalizer, FinalEstimateIsTheOfflineOneAtTheAveragedPeak) {
-  const RobotModel model = RobotModel::load("iiwa14");
-  SyntheticOptions so;
-  so.duration_s = 30.0;
-  so.links = {4, 5, 6, 7};
-  so.seed = 9;
-  so.torque_noise = 0.2;
-  const Recording rec = makeSyntheticRecording(model, "iiwa14", so);
-  CollisionMonitor monitor(model);
-  const JointVector& th = monitor.options().detector.thresholds;
-  OfflineOptions oo;
-  oo.keep_tau_ext = true;
-  const OfflineResult det = runOffline(model, rec, oo);
+  FourLinkPushes f;
+  auto& [model, rec, det, monitor] = f;
   ASSERT_GE(det.events.size(), 3u);
+  const JointVector& th = monitor.options().detector.thresholds;
   int rises = 0;
   for (const double average_s : {0.0, 0.02})
     for (const TorqueBaseline baseline : {TorqueBaseline{0.0, 0.1}, TorqueBaseline{}}) {
@@ -243,19 +261,10 @@ TEST(EventLocalizer, AnEventRightAfterAnotherKeepsTheBaselineBeforeIt) {
 // estimates are the offline tracker's. While an event lasts there is an estimate at every
 // update, and the per-sample work allocates nothing.
 TEST(EventLocalizer, TrackMethodIsTheOfflineTrackerOverTheSameSamples) {
-  const RobotModel model = RobotModel::load("iiwa14");
-  SyntheticOptions so;
-  so.duration_s = 30.0;
-  so.links = {4, 5, 6, 7};
-  so.seed = 9;
-  so.torque_noise = 0.2;
-  const Recording rec = makeSyntheticRecording(model, "iiwa14", so);
-  CollisionMonitor monitor(model);
-  const JointVector& th = monitor.options().detector.thresholds;
-  OfflineOptions oo;
-  oo.keep_tau_ext = true;
-  const OfflineResult det = runOffline(model, rec, oo);
+  FourLinkPushes f;
+  auto& [model, rec, det, monitor] = f;
   ASSERT_GE(det.events.size(), 3u);
+  const JointVector& th = monitor.options().detector.thresholds;
   EventLocalizerOptions eo;
   eo.method = LocalizationMethod::kTrack;
   eo.measure_noise = false;
