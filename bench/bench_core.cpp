@@ -150,12 +150,15 @@ BENCHMARK(BM_MonitorUpdate)
 // One CollisionPipeline::update (momentum observer, fixed thresholds) over the synthetic
 // sequence, whose pushes the localizer estimates at start, every 50 ms and at the end: range 0
 // the monitor alone through the pipeline (localization off), 1 with the surface localizer, 2
-// with the localizer and a reflex reaction. Beside BM_MonitorUpdate, what the chain adds.
+// with the localizer and a reflex reaction, 3 with the contact tracker (method track: every
+// sample of a push into its posterior, its estimates every 50 ms). Beside BM_MonitorUpdate,
+// what the chain adds.
 void BM_PipelineUpdate(benchmark::State& state) {
   PipelineOptions o;
   o.localization = state.range(0) == 0 ? PipelineLocalization::kOff : PipelineLocalization::kOn;
   o.react = state.range(0) == 2;
   o.reaction.strategy = ReactionStrategy::kReflex;
+  if (state.range(0) == 3) o.localizer.method = LocalizationMethod::kTrack;
   CollisionPipeline pipeline(iiwa(), o);
   const auto& s = sequence().samples;
   size_t i = 0;
@@ -168,9 +171,10 @@ void BM_PipelineUpdate(benchmark::State& state) {
   }
   state.SetLabel(state.range(0) == 0   ? "monitor only"
                  : state.range(0) == 1 ? "with the surface localizer"
-                                       : "with the localizer and a reflex");
+                 : state.range(0) == 2 ? "with the localizer and a reflex"
+                                       : "with the contact tracker");
 }
-BENCHMARK(BM_PipelineUpdate)->Arg(0)->Arg(1)->Arg(2);
+BENCHMARK(BM_PipelineUpdate)->Arg(0)->Arg(1)->Arg(2)->Arg(3);
 
 // One Reaction::update after the monitor's, over a cycle of 1000 samples with a 300-sample
 // collision (started, ongoing, ended, held, recovering), for each strategy.
