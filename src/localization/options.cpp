@@ -57,6 +57,11 @@ void checkOptions(const LocalizerOptions& o, int dof) {
 void checkOptions(const EventLocalizerOptions& o, const JointVector& thresholds, int dof) {
   checkOptions(o.localizer, dof);
   const char* const who = "event localizer";
+  if (o.method == LocalizationMethod::kEvent)
+    throw Error(
+        "event localizer: method 'event' (one fit over an event's frames) runs offline, over each "
+        "recorded event (localizeEvents, proprio localize --method event); the stream localizes "
+        "with 'surface', 'paper' or 'track'");
   requirePositive(who, "period_s", o.period_s);
   requirePositive(who, "noise_window_s", o.noise_window_s);
   requireNonNegative(who, "noise_min_s", o.noise_min_s);

@@ -130,6 +130,11 @@ TEST(EventLocalizerOptions, PeriodsWindowsAndThresholdsAreChecked) {
   o = {};
   o.rise.window_s = -0.2;
   EXPECT_NE(refused(o, th).find("rise.window_s"), std::string::npos);
+  o = {};
+  o.method = LocalizationMethod::kEvent;  // offline only; the stream would run the surface method
+  EXPECT_NE(refused(o, th).find("method 'event'"), std::string::npos);
+  o.method = LocalizationMethod::kTrack;
+  EXPECT_EQ(refused(o, th), "");
   EXPECT_NE(refused({}, JointVector::Constant(6, 1.0)).find("6 thresholds"), std::string::npos);
   JointVector zero = th;
   zero[6] = 0.0;

@@ -48,7 +48,8 @@ struct EventLocalizerOptions {
   static constexpr int kRing = 1024;
 };
 
-/// Checks the event localizer's options (LocalizerOptions by checkOptions, the periods, the
+/// Checks the event localizer's options (the method: surface, paper or track, the event method
+/// being offline only; LocalizerOptions by checkOptions, the periods, the
 /// windows (the baseline's window and gap at most 10 s, average_s and the rise's window at most
 /// 1 s, its hard_below_s at most 10 s), the rise's settings) and the thresholds it is given: its
 /// constructor calls it.
