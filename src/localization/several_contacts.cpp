@@ -267,6 +267,10 @@ ContactEstimate SeveralContacts::estimate(double t_peak, const JointVector& tau_
   return est;
 }
 
+ContactEstimate SeveralContacts::causalEstimate(const JointVector& q, const JointVector& tau) {
+  return impl_->first.estimate(q, tau);
+}
+
 const SeveralContactsTest& SeveralContacts::lastTest() const { return impl_->test; }
 
 }  // namespace proprio

@@ -307,5 +307,27 @@ TEST(EventLocalizer, TrackMethodIsTheOfflineTrackerOverTheSameSamples) {
   EXPECT_EQ(tracked, ongoing);
 }
 
+// localizeEvents with the track method also scores each event's causal estimate, 200 ms after
+// its first sample, against the labels at that sample: one per estimated event.
+TEST(EventLocalizer, OfflineTrackerScoresItsCausalEstimate) {
+  FourLinkPushes f;
+  auto& [model, rec, det, monitor] = f;
+  ASSERT_GE(det.events.size(), 3u);
+  const JointVector& th = monitor.options().detector.thresholds;
+  const LocalizationRun run = localizeEvents(model, rec, det, th, LocalizationMethod::kTrack);
+  ASSERT_EQ(run.causal.size(), 1u);
+  const LocalizationRun& c = run.causal.front();
+  EXPECT_EQ(c.events, run.events);
+  EXPECT_EQ(c.estimated, run.estimated);
+  EXPECT_GT(c.evaluated, 0);
+  EXPECT_TRUE(std::isfinite(c.link_accuracy));
+  EXPECT_TRUE(localizeEvents(model, rec, det, th, LocalizationMethod::kSurface).causal.empty());
+  // Over several recordings the causal runs combine as the final ones do.
+  const LocalizationRun both = combineRuns({run, run});
+  ASSERT_EQ(both.causal.size(), 1u);
+  EXPECT_EQ(both.causal.front().evaluated, 2 * c.evaluated);
+  EXPECT_DOUBLE_EQ(both.causal.front().link_accuracy, c.link_accuracy);
+}
+
 }  // namespace
 }  // namespace proprio

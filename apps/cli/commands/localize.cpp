@@ -115,6 +115,18 @@ void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method
           run.point_evaluated);
     }
   }
+  if (!run.causal.empty() && labelled) {
+    // The tracker's causal estimate 200 ms after each event's start.
+    const LocalizationRun& c = run.causal.front();
+    add("localization", "causal_200ms_link_accuracy", c.link_accuracy, std::nullopt, c.evaluated);
+    add("localization", "causal_200ms_rmse_point_cm", c.rmse_point_cm, std::nullopt,
+        c.point_evaluated);
+    for (size_t k = 1; k < c.rmse_point_cm_by_link.size(); ++k)
+      if (!c.point_err2_by_link[k].empty())
+        add("localization", "causal_200ms_rmse_point_cm_link" + std::to_string(k),
+            c.rmse_point_cm_by_link[k], std::nullopt,
+            static_cast<long>(c.point_err2_by_link[k].size()));
+  }
   add("localization", "ambiguous_fraction",
       run.estimated ? static_cast<double>(run.ambiguous) / run.estimated : std::nan(""),
       std::nullopt, run.estimated);

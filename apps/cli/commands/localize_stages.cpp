@@ -36,6 +36,12 @@ std::string runSummaryLine(LocalizationMethod method, const LocalizationRun& run
     out << "; " << fmt("%.1f", run.us_sample_median) << " us per sample (p99 "
         << fmt("%.1f", run.us_sample_p99) << ", max " << fmt("%.0f", run.us_sample_max) << ")";
   out << "\n";
+  if (labelled && !run.causal.empty() && run.causal.front().evaluated > 0) {
+    const LocalizationRun& c = run.causal.front();
+    out << "localize: 200 ms after each event's start (the tracker's causal estimate): link "
+        << fmt("%.3f", c.link_accuracy) << " of " << c.evaluated << ", point RMSE "
+        << fmt("%.1f", c.rmse_point_cm) << " cm\n";
+  }
   if (labelled && run.probability_evaluated > 0)
     out << "localize: link sets at " << fmt("%.2f", kLinkSetCoverage) << ": coverage "
         << fmt("%.3f", run.link_set_coverage) << ", mean size "

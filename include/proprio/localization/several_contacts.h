@@ -104,6 +104,13 @@ class SeveralContacts {
   /// @return the estimate; valid false when no block was scored
   ContactEstimate estimate(double t_peak, const JointVector& tau_peak);
 
+  /// The first tracker's estimate from the blocks scored so far (ContactTracker::estimate: one
+  /// contact, nothing flushed, so that the contact goes on as it would without it).
+  /// @param q the pose the point and force are given at, rad
+  /// @param tau the torque the force is fitted to, N·m
+  /// @return the estimate; valid false before the first block is scored
+  ContactEstimate causalEstimate(const JointVector& q, const JointVector& tau);
+
   /// @return what the test saw on the last estimate()
   const SeveralContactsTest& lastTest() const;
 

@@ -191,6 +191,11 @@ struct LocalizationRun {
   std::array<int, 10> reliability_events{}, reliability_right{};
   std::array<double, 10> reliability_confidence{};
   double link_set_coverage = 0.0, link_set_mean_size = 0.0, link_ece = 0.0;
+  /// Track method: each event's causal estimate kCausalAfterS after its first sample (the
+  /// tracker's from the samples so far; the final one for an event that ended sooner), scored
+  /// against the labels at its own sample as the final estimates are: one run, or none.
+  std::vector<LocalizationRun> causal;
+  static constexpr double kCausalAfterS = 0.2;
   /// The contact tracker's cost of each sample's update, µs (track method), and its median,
   /// 99th percentile and maximum.
   std::vector<double> us_sample;

@@ -224,6 +224,9 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
   };
   run.tau_err2_sum = JointVector::Zero(model.dof());
   run.tau_true2_sum = run.tau_err2_sum;
+  LocalizationRun causal;
+  causal.tau_err2_sum = run.tau_err2_sum;
+  causal.tau_true2_sum = run.tau_err2_sum;
   for (const EventSpan& span : eventSpans(rec, detection, torque.baseline)) {
     ++run.events;
     const size_t first = span.first, last = span.last;
@@ -244,6 +247,8 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
     if (method == LocalizationMethod::kTrack) {
       // Every sample of the contact, then the posterior's estimate at the torque peak.
       tracker->start(rec.meta.rate_hz);
+      const double t_causal = rec.samples[first].t + LocalizationRun::kCausalAfterS;
+      bool causal_made = false;
       for (size_t i = first; i < last; ++i) {
         const JointVector tau = tau_ext[i] - baseline;
         const auto t0 = std::chrono::steady_clock::now();
@@ -251,11 +256,18 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
         run.us_sample.push_back(
             std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0)
                 .count());
+        if (!causal_made && rec.samples[i].t >= t_causal) {
+          causal_made = true;
+          ContactEstimate c = tracker->causalEstimate(rec.samples[i].q, tau);
+          if (!c.valid) c = estimate(i, nullptr);
+          scoreEstimate(causal, model, rec, i, c, tau, dyn, skel);
+        }
       }
       used = torque_at(peak);
       est = tracker->estimate(rec.samples[peak].t, used);
       run.several_tests.push_back(tracker->lastTest());
       if (!est.valid) est = estimate(peak, nullptr);
+      if (!causal_made) scoreEstimate(causal, model, rec, peak, est, used, dyn, skel);
     } else if (method == LocalizationMethod::kEvent) {
       std::vector<JointVector> qs, taus;
       for (size_t i : eventFrames(tau_ext, thresholds, first, last, peak)) {
@@ -279,6 +291,11 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
     eval::scoreSeveral(run, model, rec, first, last, est, thresholds, dyn);
   }
   computeFigures(run);
+  if (method == LocalizationMethod::kTrack) {
+    causal.events = run.events;
+    computeFigures(causal);
+    run.causal.push_back(std::move(causal));
+  }
   return run;
 }
 
@@ -456,6 +473,10 @@ LocalizationRun combineRuns(const std::vector<LocalizationRun>& runs) {
       all.tau_count += r.tau_count;
     }
   }
+  std::vector<LocalizationRun> causal;
+  for (const LocalizationRun& r : runs)
+    if (!r.causal.empty()) causal.push_back(r.causal.front());
+  if (!causal.empty()) all.causal.push_back(combineRuns(causal));
   computeFigures(all);
   return all;
 }
