@@ -44,6 +44,15 @@ void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method
                  long n) {
     rows.push_back({task, toString(method), metric, v, paper, scenario, n, ""});
   };
+  // One row per link with errors: prefix + k + suffix, the link's RMSE over its events.
+  auto add_by_link = [&](const std::string& prefix, const std::string& suffix,
+                         const std::vector<double>& rmse,
+                         const std::vector<std::vector<double>>& err2) {
+    for (size_t k = 1; k < rmse.size() && k < err2.size(); ++k)
+      if (!err2[k].empty())
+        add("localization", prefix + std::to_string(k) + suffix, rmse[k], std::nullopt,
+            static_cast<long>(err2[k].size()));
+  };
   if (labelled) {
     add("localization", "link_accuracy", run.link_accuracy, std::nullopt, run.evaluated);
     add("localization", "link_accuracy_unambiguous",
@@ -78,15 +87,9 @@ void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method
     }
     add("localization", "force_angle_deg_median", run.force_angle_deg_median, std::nullopt,
         run.point_evaluated);
-    for (size_t k = 1; k < run.rmse_point_cm_by_link.size(); ++k)
-      if (!run.point_err2_by_link[k].empty())
-        add("localization", "rmse_point_cm_link" + std::to_string(k), run.rmse_point_cm_by_link[k],
-            std::nullopt, static_cast<long>(run.point_err2_by_link[k].size()));
-    for (size_t k = 1; k < run.rmse_point_cm_by_link_right.size(); ++k)
-      if (!run.point_err2_by_link_right[k].empty())
-        add("localization", "rmse_point_cm_link" + std::to_string(k) + "_right_link",
-            run.rmse_point_cm_by_link_right[k], std::nullopt,
-            static_cast<long>(run.point_err2_by_link_right[k].size()));
+    add_by_link("rmse_point_cm_link", "", run.rmse_point_cm_by_link, run.point_err2_by_link);
+    add_by_link("rmse_point_cm_link", "_right_link", run.rmse_point_cm_by_link_right,
+                run.point_err2_by_link_right);
     // The confusion matrix: events of true link k estimated as link m.
     for (size_t k = 1; k < run.confusion.size(); ++k)
       for (size_t m = 1; m < run.confusion[k].size(); ++m)
@@ -102,11 +105,8 @@ void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method
     if (method == LocalizationMethod::kTrack && run.single_truth > 0)
       add("localization", "several_false_flag_rate", run.several_false_flag_rate, std::nullopt,
           run.single_truth);
-    for (size_t k = 1; k < run.rmse_contact_point_cm_by_link.size(); ++k)
-      if (!run.contact_point_err2_by_link[k].empty())
-        add("localization", "rmse_contact_point_cm_link" + std::to_string(k),
-            run.rmse_contact_point_cm_by_link[k], std::nullopt,
-            static_cast<long>(run.contact_point_err2_by_link[k].size()));
+    add_by_link("rmse_contact_point_cm_link", "", run.rmse_contact_point_cm_by_link,
+                run.contact_point_err2_by_link);
     for (int j = 0; j < run.tau_error_rms.size(); ++j) {
       const std::string joint = std::to_string(j + 1);
       add("localization", "tau_error_rms_nm_joint" + joint, run.tau_error_rms[j], std::nullopt,
@@ -121,11 +121,8 @@ void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method
     add("localization", "causal_200ms_link_accuracy", c.link_accuracy, std::nullopt, c.evaluated);
     add("localization", "causal_200ms_rmse_point_cm", c.rmse_point_cm, std::nullopt,
         c.point_evaluated);
-    for (size_t k = 1; k < c.rmse_point_cm_by_link.size(); ++k)
-      if (!c.point_err2_by_link[k].empty())
-        add("localization", "causal_200ms_rmse_point_cm_link" + std::to_string(k),
-            c.rmse_point_cm_by_link[k], std::nullopt,
-            static_cast<long>(c.point_err2_by_link[k].size()));
+    add_by_link("causal_200ms_rmse_point_cm_link", "", c.rmse_point_cm_by_link,
+                c.point_err2_by_link);
   }
   add("localization", "ambiguous_fraction",
       run.estimated ? static_cast<double>(run.ambiguous) / run.estimated : std::nan(""),
