@@ -95,6 +95,8 @@ const std::map<std::string, Rule>& rules() {
        rule<EventLocalizerOptions>([](auto& e, double v) { e.rise.hard_below_s = v / 1000.0; })},
       {"--track-temperature",
        rule<ContactTrackerOptions>([](auto& t, double v) { t.temperature = v; })},
+      {"--track-temperature-rate",
+       rule<ContactTrackerOptions>([](auto& t, double v) { t.temperature_rate = v; })},
       {"--track-friction", rule<ContactTrackerOptions>([](auto& t, double v) { t.friction = v; })},
       {"--track-occam", rule<ContactTrackerOptions>([](auto& t, double v) { t.occam_nats = v; })},
       {"--max-contacts",

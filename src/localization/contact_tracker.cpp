@@ -38,6 +38,7 @@ void checkOptions(const ContactTrackerOptions& o) {
   requireFinitePositive("block_s", o.block_s);
   requireFinitePositive("correlation_s", o.correlation_s);
   requireFinitePositive("temperature", o.temperature);
+  requireFiniteNonNegative("temperature_rate", o.temperature_rate);
   requireFinitePositive("ambiguous_sd_m", o.ambiguous_sd_m);
   requireFiniteNonNegative("friction", o.friction);
   requireFiniteNonNegative("occam_nats", o.occam_nats);
@@ -130,6 +131,7 @@ struct ContactTracker::Impl {
   bool scoring_active = false;
   size_t next_candidate = 0, chunk = 1;
   int blocks_scored = 0;
+  double independent = 0.0;                  // independent samples in the blocks scored
   double cost_min = 0.0;                     // the least cost[] after the blocks scored so far
   double next_min = 0.0;                     // the least cost_next[] so far
   size_t best_candidate = 0, next_best = 0;  // where cost_min and next_min are
@@ -190,8 +192,16 @@ struct ContactTracker::Impl {
     next_candidate = 0;
     n_contenders = next_contender = n_recorded = 0;
     blocks_scored = 0;
+    independent = 0.0;
     cost_min = 0.0;
     history.clear();
+  }
+
+  // The posterior's temperature after the blocks scored so far (ContactTrackerOptions).
+  double temperature() const {
+    if (o.temperature_rate <= 0.0) return o.temperature;
+    return std::clamp(o.temperature_rate * independent, std::min(1.0, o.temperature),
+                      o.temperature);
   }
 
   // A stretch's whitening (the quiet noise and a part of its RMS torque), with the known
@@ -473,6 +483,7 @@ struct ContactTracker::Impl {
     next_contender = 0;
     scoring_active = false;
     ++blocks_scored;
+    independent += scoring.n * scoring.weight;
     // The residual per sample: the joints less the force's 3 (and the known contact's 3).
     const double residual_dim = std::max(1, dof - (known_link > 0 ? 6 : 3));
     if (history.size() < kHistoryBlocks)
@@ -533,7 +544,7 @@ ContactEstimate ContactTracker::estimate(const JointVector& q, const JointVector
   for (size_t i = 0; i < nc; ++i) c_min = std::min(c_min, m.cost[i]);
   // The grid's weights, each link's mass (candidates are about equally spaced: a sum over a
   // link's candidates measures its valley's width) and best point.
-  const double inv_2t = 1.0 / (2.0 * m.o.temperature);
+  const double inv_2t = 1.0 / (2.0 * m.temperature());
   std::array<double, kMaxDof + 1> link_mass{};
   std::array<double, kMaxDof + 1> link_best_cost;
   std::array<size_t, kMaxDof + 1> link_best{};

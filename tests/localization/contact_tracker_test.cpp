@@ -109,6 +109,38 @@ TEST(ContactTracker, AFixedDirectionLeavesTheMiddleLinksVague) {
   EXPECT_GT(sd_fixed, 2.0 * sd_wander);
 }
 
+// A young contact is judged at a temperature its few samples warrant: 200 ms of a touch hold
+// 8 independent samples, and at the long contact's T the posterior is so flat that Occam's
+// rule names a proximal link (seeds 11-14: 16-21 of 24 right against 11-15). Once the contact
+// is long the temperature is the fixed one.
+TEST(ContactTracker, AYoungContactIsJudgedAtItsOwnTemperature) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  ContactTrackerOptions fixed_t;
+  fixed_t.temperature_rate = 0.0;
+  ContactTracker growing(model), fixed(model, fixed_t);
+  const JointVector noise = JointVector::Constant(7, 0.2);
+  growing.setJointNoise(noise);
+  fixed.setJointNoise(noise);
+  std::mt19937_64 rng(11);
+  int right_growing = 0, right_fixed = 0;
+  for (int i = 0; i < 24; ++i) {
+    const int link = 4 + i % 4;
+    const Touch t = makeTouch(model, rng, link, 200, 20.0, 0.2);
+    right_growing += track(growing, t).link == link;
+    right_fixed += track(fixed, t).link == link;
+  }
+  EXPECT_GE(right_growing, right_fixed + 4) << right_fixed;
+  EXPECT_GE(right_growing, 15);
+  // 2 s: 80 independent samples, T = min(0.7 × 80, 32) = 32 for both.
+  const Touch long_touch = makeTouch(model, rng, 5, 2000, 20.0, 0.1);
+  const ContactEstimate a = track(growing, long_touch), b = track(fixed, long_touch);
+  for (int k = 0; k < 7; ++k)
+    EXPECT_EQ(a.link_probability[static_cast<size_t>(k)], b.link_probability[static_cast<size_t>(k)]);
+  ContactTrackerOptions bad;
+  bad.temperature_rate = -1.0;
+  EXPECT_THROW(ContactTracker(model, bad), Error);
+}
+
 TEST(ContactTracker, PerSampleWorkAllocatesNothing) {
   const RobotModel model = RobotModel::load("iiwa14");
   ContactTracker tracker(model);

@@ -351,7 +351,12 @@ void addTrackOptions(CLI::App* c_loc, LocalizeArgs& a) {
   c_loc
       ->add_option("--track-temperature", a.track_temperature,
                    "Track method: the temperature T of the contact tracker's posterior, "
-                   "exp(-(chi^2 - chi^2_min) / 2T) over the contact")
+                   "exp(-(chi^2 - chi^2_min) / 2T) over the contact, once the contact is long")
+      ->capture_default_str();
+  c_loc
+      ->add_option("--track-temperature-rate", a.track_temperature_rate,
+                   "Track method: T grows by this per independent sample scored, from 1 to "
+                   "--track-temperature (0: --track-temperature from the first block)")
       ->capture_default_str();
   c_loc
       ->add_option("--track-friction", a.track_friction,

@@ -64,6 +64,7 @@ struct LocalizeArgs {
   double relative_noise = LocalizerOptions{}.noise.relative;
   double link_temperature = LocalizerOptions{}.link_choice.temperature;
   double track_temperature = ContactTrackerOptions{}.temperature;
+  double track_temperature_rate = ContactTrackerOptions{}.temperature_rate;
   double track_friction = ContactTrackerOptions{}.friction;
   double track_occam = ContactTrackerOptions{}.occam_nats;
   int max_contacts = SeveralContactsOptions{}.max_contacts;

@@ -276,6 +276,7 @@ LocalizedRecording localizeDetected(const LocalizeArgs& a, const DetectedRecordi
     } else {
       ContactTrackerOptions to = trackerOptions(lo);
       to.temperature = a.track_temperature;
+      to.temperature_rate = a.track_temperature_rate;
       to.friction = a.track_friction;
       to.occam_nats = a.track_occam;
       SeveralContactsOptions several;

@@ -26,9 +26,17 @@ struct ContactTrackerOptions {
   /// The time over which the torque estimate's errors stay correlated (the momentum observer's
   /// 1/K_O, 25 ms): a block of n samples counts as n·dt / correlation_s independent ones, s.
   double correlation_s = 0.025;
-  /// The posterior's temperature T: weights exp(−(χ² − χ²_min) / 2T), χ² summed over the
-  /// contact. Chosen on simulated seeds no figure is reported on (docs/design/defaults.md).
+  /// The posterior's temperature T once the contact is long: weights
+  /// exp(−(χ² − χ²_min) / 2T), χ² summed over the contact. Chosen on simulated seeds no figure
+  /// is reported on (docs/design/defaults.md).
   double temperature = 32.0;
+  /// The temperature's growth with the contact: T = temperature_rate × n over the n independent
+  /// samples scored so far, between 1 and `temperature` (0: `temperature` from the first
+  /// block). An error the torque estimate makes for the whole contact (the model's, the
+  /// in-contact error) adds to χ² in proportion to n, as the evidence does: a fixed T is too
+  /// cold for a long contact or too hot for a young one. Chosen on simulated seeds no figure is
+  /// reported on (docs/design/defaults.md).
+  double temperature_rate = 0.7;
   /// Friction coefficient of the cone the mean force of each block must lie in (0.6: 31°,
   /// a hand's grip on a cover; docs/design/defaults.md).
   double friction = 0.6;
