@@ -253,20 +253,8 @@ struct ContactTracker::Impl {
   // S̃B for GᵀS̃G).
   static void products(const LinkMatrix& A, const LinkMatrix& A2, const LinkMatrix& B,
                        const LinkMatrix& B2, localization::SkewGramParts& out) {
-    const Mat3 ab = A.transpose() * B2;
-    upperTriangle(A.transpose() * A2, out.aa00, out.aa01, out.aa02, out.aa11, out.aa12, out.aa22);
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) out.ab[i][j] = ab(i, j);
-    upperTriangle(B.transpose() * B2, out.bb00, out.bb01, out.bb02, out.bb11, out.bb12, out.bb22);
-  }
-  static void upperTriangle(const Mat3& m, double& m00, double& m01, double& m02, double& m11,
-                            double& m12, double& m22) {
-    m00 = m(0, 0);
-    m01 = m(0, 1);
-    m02 = m(0, 2);
-    m11 = m(1, 1);
-    m12 = m(1, 2);
-    m22 = m(2, 2);
+    localization::packSkewGramParts(Mat3(A.transpose() * A2), Mat3(A.transpose() * B2),
+                                    Mat3(B.transpose() * B2), out);
   }
 
   // Closes the block in progress: scoring on the grid begins, and the block joins its segment.

@@ -195,16 +195,11 @@ void compassSearch(const CapsuleSurface& surf, double start_step, double min_ste
 // F moved into the friction cone of coefficient mu about d (a push along d): its tangential part
 // cut to mu × its normal part; false, and F zero, where F pulls (no push along d).
 inline bool intoCone(Vec3& F, const Vec3& d, double mu) {
-  const double fn = F.dot(d);
-  if (fn <= 0.0) {
-    F.setZero();
-    return false;
-  }
-  Vec3 t = F - fn * d;
-  const double t2 = t.squaredNorm(), limit = mu * fn;
-  if (t2 > limit * limit) t *= limit / std::sqrt(t2);
-  F = fn * d + t;
-  return true;
+  const double in[3] = {F.x(), F.y(), F.z()};
+  double out[3];
+  localization::coneProjection(in, d.x(), d.y(), d.z(), mu, out);
+  F = Vec3(out[0], out[1], out[2]);
+  return in[0] * d.x() + in[1] * d.y() + in[2] * d.z() > 0.0;
 }
 
 // Occam's rule between links: moves to the front of `candidates` (each with `link` and `chi2`)

@@ -22,14 +22,56 @@ struct FourPoints {
   bool use[4];
 };
 
-// Link k's 3 × 3 products AᵀA, AᵀB, BᵀB (the symmetric ones by their upper triangles) and Aᵀτ,
-// Bᵀτ as plain numbers: what the normal push's residual at a point needs.
-struct LinkProducts {
+// The three 3 × 3 products a map G = A + B [p]× is made of, AᵀA, AᵀB and BᵀB (the symmetric
+// ones by their upper triangles), as plain numbers.
+struct SkewGramParts {
   double aa00, aa01, aa02, aa11, aa12, aa22;
   double ab[3][3];
   double bb00, bb01, bb02, bb11, bb12, bb22;
+};
+
+// Packs the three products (any 3 × 3 matrix type with m(i, j); aa and bb symmetric: their upper
+// triangles are read).
+template <typename Matrix>
+inline void packSkewGramParts(const Matrix& aa, const Matrix& ab, const Matrix& bb,
+                              SkewGramParts& out) {
+  out.aa00 = aa(0, 0);
+  out.aa01 = aa(0, 1);
+  out.aa02 = aa(0, 2);
+  out.aa11 = aa(1, 1);
+  out.aa12 = aa(1, 2);
+  out.aa22 = aa(2, 2);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out.ab[i][j] = ab(i, j);
+  out.bb00 = bb(0, 0);
+  out.bb01 = bb(0, 1);
+  out.bb02 = bb(0, 2);
+  out.bb11 = bb(1, 1);
+  out.bb12 = bb(1, 2);
+  out.bb22 = bb(2, 2);
+}
+
+// Link k's products AᵀA, AᵀB, BᵀB and Aᵀτ, Bᵀτ as plain numbers: what the normal push's and the
+// cone's residual at a point need.
+struct LinkProducts : SkewGramParts {
   double at[3], bt[3];
 };
+
+// F moved into the friction cone of coefficient mu about the unit direction d: its tangential
+// part cut to mu × its normal part; zero where F pulls (F·d ≤ 0). Without branches (selects),
+// for the kernels' loops; the single fits use the same expression.
+[[gnu::always_inline]] inline void coneProjection(const double (&F)[3], double d0, double d1,
+                                                  double d2, double mu, double (&out)[3]) {
+  const double fn = F[0] * d0 + F[1] * d1 + F[2] * d2;
+  const double t0 = F[0] - fn * d0, t1 = F[1] - fn * d1, t2 = F[2] - fn * d2;
+  const double tt = t0 * t0 + t1 * t1 + t2 * t2, limit = mu * fn;
+  const double cut = limit / std::sqrt(tt);
+  const double scale = tt > limit * limit ? cut : 1.0;
+  const bool push = fn > 0.0;
+  out[0] = push ? fn * d0 + scale * t0 : 0.0;
+  out[1] = push ? fn * d1 + scale * t1 : 0.0;
+  out[2] = push ? fn * d2 + scale * t2 : 0.0;
+}
 
 // Squared residual of the best normal push f d (f ≥ 0) at a point with push direction d and
 // moment arm c = p_L × d: the torque of a unit push is g = A d + B c, so ‖g‖² and gᵀτ come from
@@ -53,14 +95,6 @@ inline double normalResidual(const LinkProducts& f, double tau2, double ridge, d
   const double positive = r > 0.0 ? r : 0.0;
   return none ? tau2 : positive;
 }
-
-// The three 3 × 3 products a map G = A + B [p]× is made of, AᵀA, AᵀB and BᵀB (the symmetric
-// ones by their upper triangles), as plain numbers.
-struct SkewGramParts {
-  double aa00, aa01, aa02, aa11, aa12, aa22;
-  double ab[3][3];
-  double bb00, bb01, bb02, bb11, bb12, bb22;
-};
 
 // GᵀG = AᵀA + AᵀB P + (AᵀB P)ᵀ + Pᵀ BᵀB P (P = [p]×, p = (x, y, z)) by its upper triangle,
 // from any struct with SkewGramParts' fields: written out for the skew P (each column of M P is
@@ -118,19 +152,13 @@ template <typename Parts>
                c02 = g01 * g12 - g02 * r11, c11 = r00 * r22 - g02 * g02,
                c12 = g01 * g02 - r00 * g12, c22 = r00 * r11 - g01 * g01;
   const double inv_det = 1.0 / (r00 * c00 + g01 * c01 + g02 * c02);
-  double f0 = inv_det * (c00 * gt0 + c01 * gt1 + c02 * gt2),
-         f1 = inv_det * (c01 * gt0 + c11 * gt1 + c12 * gt2),
-         f2 = inv_det * (c02 * gt0 + c12 * gt1 + c22 * gt2);
-  // Into the cone: the tangential part cut to mu × the normal part; nothing where F pulls.
-  const double fn = f0 * d0 + f1 * d1 + f2 * d2;
-  const double t0 = f0 - fn * d0, t1 = f1 - fn * d1, t2 = f2 - fn * d2;
-  const double tt = t0 * t0 + t1 * t1 + t2 * t2, limit = mu * fn;
-  const double cut = limit / std::sqrt(tt);
-  const double scale = tt > limit * limit ? cut : 1.0;
-  const bool push = fn > 0.0;
-  f0 = push ? fn * d0 + scale * t0 : 0.0;
-  f1 = push ? fn * d1 + scale * t1 : 0.0;
-  f2 = push ? fn * d2 + scale * t2 : 0.0;
+  const double free[3] = {inv_det * (c00 * gt0 + c01 * gt1 + c02 * gt2),
+                          inv_det * (c01 * gt0 + c11 * gt1 + c12 * gt2),
+                          inv_det * (c02 * gt0 + c12 * gt1 + c22 * gt2)};
+  const bool push = free[0] * d0 + free[1] * d1 + free[2] * d2 > 0.0;
+  double in_cone[3];
+  coneProjection(free, d0, d1, d2, mu, in_cone);
+  const double f0 = in_cone[0], f1 = in_cone[1], f2 = in_cone[2];
   // ‖τ − G F‖² = τᵀτ − 2 Fᵀ Gᵀτ + Fᵀ GᵀG F (GᵀG without the regularisation), and the prior's
   // ridge‖F‖².
   const double q0 = g00 * f0 + g01 * f1 + g02 * f2, q1 = g01 * f0 + g11 * f1 + g12 * f2,

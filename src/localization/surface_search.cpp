@@ -112,24 +112,11 @@ void SurfaceLocalizer::Impl::prepare(const JointVector& q, const JointVector& ta
     At[kk] = A[kk].transpose() * tau;
     Bt[kk] = B[kk].transpose() * tau;
     LinkProducts& f = products[kk];
-    const Eigen::Matrix3d &aa = AA[kk], &ab = AB[kk], &bb = BB[kk];
-    f = {aa(0, 0),
-         aa(0, 1),
-         aa(0, 2),
-         aa(1, 1),
-         aa(1, 2),
-         aa(2, 2),
-         {{ab(0, 0), ab(0, 1), ab(0, 2)},
-          {ab(1, 0), ab(1, 1), ab(1, 2)},
-          {ab(2, 0), ab(2, 1), ab(2, 2)}},
-         bb(0, 0),
-         bb(0, 1),
-         bb(0, 2),
-         bb(1, 1),
-         bb(1, 2),
-         bb(2, 2),
-         {At[kk].x(), At[kk].y(), At[kk].z()},
-         {Bt[kk].x(), Bt[kk].y(), Bt[kk].z()}};
+    packSkewGramParts(AA[kk], AB[kk], BB[kk], f);
+    for (int c = 0; c < 3; ++c) {
+      f.at[c] = At[kk][c];
+      f.bt[c] = Bt[kk][c];
+    }
   }
   normal_from = kMaxDof + 1;
 }

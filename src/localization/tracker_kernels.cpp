@@ -12,21 +12,6 @@ namespace localization {
 
 namespace {
 
-// F moved into the friction cone of coefficient mu about d: its tangential part cut to mu × its
-// normal part; zero where F pulls. Without branches (selects), for the kernel's loop.
-[[gnu::always_inline]] inline void coneProjection(const double (&F)[3], double d0, double d1,
-                                                  double d2, double mu, double (&out)[3]) {
-  const double fn = F[0] * d0 + F[1] * d1 + F[2] * d2;
-  const double t0 = F[0] - fn * d0, t1 = F[1] - fn * d1, t2 = F[2] - fn * d2;
-  const double tt = t0 * t0 + t1 * t1 + t2 * t2, limit = mu * fn;
-  const double cut = limit / std::sqrt(tt);
-  const double scale = tt > limit * limit ? cut : 1.0;
-  const bool push = fn > 0.0;
-  out[0] = push ? fn * d0 + scale * t0 : 0.0;
-  out[1] = push ? fn * d1 + scale * t1 : 0.0;
-  out[2] = push ? fn * d2 + scale * t2 : 0.0;
-}
-
 [[gnu::always_inline]] inline bool moved(const double (&a)[3], const double (&b)[3]) {
   return (a[0] != b[0]) | (a[1] != b[1]) | (a[2] != b[2]);
 }

@@ -24,11 +24,8 @@ Mat3 skew(const Vec3& p) {
 
 void parts(const Map& A, const Map& A2, const Map& B, const Map& B2,
            localization::SkewGramParts& out) {
-  const Mat3 aa = A.transpose() * A2, ab = A.transpose() * B2, bb = B.transpose() * B2;
-  out = {aa(0, 0), aa(0, 1), aa(0, 2), aa(1, 1), aa(1, 2), aa(2, 2), {},
-         bb(0, 0), bb(0, 1), bb(0, 2), bb(1, 1), bb(1, 2), bb(2, 2)};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) out.ab[i][j] = ab(i, j);
+  localization::packSkewGramParts(Mat3(A.transpose() * A2), Mat3(A.transpose() * B2),
+                                  Mat3(B.transpose() * B2), out);
 }
 
 // A link's whitened maps and a block of 40 samples of a wandering force at p0 with noise.
