@@ -135,7 +135,8 @@ TEST(ContactTracker, AYoungContactIsJudgedAtItsOwnTemperature) {
   const Touch long_touch = makeTouch(model, rng, 5, 2000, 20.0, 0.1);
   const ContactEstimate a = track(growing, long_touch), b = track(fixed, long_touch);
   for (int k = 0; k < 7; ++k)
-    EXPECT_EQ(a.link_probability[static_cast<size_t>(k)], b.link_probability[static_cast<size_t>(k)]);
+    EXPECT_EQ(a.link_probability[static_cast<size_t>(k)],
+              b.link_probability[static_cast<size_t>(k)]);
   ContactTrackerOptions bad;
   bad.temperature_rate = -1.0;
   EXPECT_THROW(ContactTracker(model, bad), Error);

@@ -307,8 +307,9 @@ TEST(EventLocalizer, TrackMethodIsTheOfflineTrackerOverTheSameSamples) {
   EXPECT_EQ(tracked, ongoing);
 }
 
-// localizeEvents with the track method also scores each event's causal estimate, 200 ms after
-// its first sample, against the labels at that sample: one per estimated event.
+// localizeEvents also scores each event's causal estimate, 200 ms after its first sample, against
+// the labels at that sample: one per estimated event (the surface method's from that sample's
+// torque alone); the event method has none.
 TEST(EventLocalizer, OfflineTrackerScoresItsCausalEstimate) {
   FourLinkPushes f;
   auto& [model, rec, det, monitor] = f;
@@ -321,7 +322,11 @@ TEST(EventLocalizer, OfflineTrackerScoresItsCausalEstimate) {
   EXPECT_EQ(c.estimated, run.estimated);
   EXPECT_GT(c.evaluated, 0);
   EXPECT_TRUE(std::isfinite(c.link_accuracy));
-  EXPECT_TRUE(localizeEvents(model, rec, det, th, LocalizationMethod::kSurface).causal.empty());
+  const LocalizationRun surface = localizeEvents(model, rec, det, th, LocalizationMethod::kSurface);
+  ASSERT_EQ(surface.causal.size(), 1u);
+  EXPECT_EQ(surface.causal.front().estimated, surface.estimated);
+  EXPECT_GT(surface.causal.front().evaluated, 0);
+  EXPECT_TRUE(localizeEvents(model, rec, det, th, LocalizationMethod::kEvent).causal.empty());
   // Over several recordings the causal runs combine as the final ones do.
   const LocalizationRun both = combineRuns({run, run});
   ASSERT_EQ(both.causal.size(), 1u);

@@ -116,7 +116,7 @@ void addLocalizationRows(std::vector<ResultRow>& rows, LocalizationMethod method
     }
   }
   if (!run.causal.empty() && labelled) {
-    // The tracker's causal estimate 200 ms after each event's start.
+    // The causal estimate 200 ms after each event's start.
     const LocalizationRun& c = run.causal.front();
     add("localization", "causal_200ms_link_accuracy", c.link_accuracy, std::nullopt, c.evaluated);
     add("localization", "causal_200ms_rmse_point_cm", c.rmse_point_cm, std::nullopt,

@@ -38,7 +38,7 @@ std::string runSummaryLine(LocalizationMethod method, const LocalizationRun& run
   out << "\n";
   if (labelled && !run.causal.empty() && run.causal.front().evaluated > 0) {
     const LocalizationRun& c = run.causal.front();
-    out << "localize: 200 ms after each event's start (the tracker's causal estimate): link "
+    out << "localize: 200 ms after each event's start (the estimate from the samples so far): link "
         << fmt("%.3f", c.link_accuracy) << " of " << c.evaluated << ", point RMSE "
         << fmt("%.1f", c.rmse_point_cm) << " cm\n";
   }

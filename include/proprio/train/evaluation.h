@@ -191,9 +191,10 @@ struct LocalizationRun {
   std::array<int, 10> reliability_events{}, reliability_right{};
   std::array<double, 10> reliability_confidence{};
   double link_set_coverage = 0.0, link_set_mean_size = 0.0, link_ece = 0.0;
-  /// Track method: each event's causal estimate kCausalAfterS after its first sample (the
-  /// tracker's from the samples so far; the final one for an event that ended sooner), scored
-  /// against the labels at its own sample as the final estimates are: one run, or none.
+  /// Each event's causal estimate kCausalAfterS after its first sample (the tracker's from the
+  /// samples so far; the surface and paper methods' from that sample's torque alone; the final
+  /// one for an event that ended sooner), scored against the labels at its own sample as the
+  /// final estimates are: one run, none for the event method.
   std::vector<LocalizationRun> causal;
   static constexpr double kCausalAfterS = 0.2;
   /// The contact tracker's cost of each sample's update, µs (track method), and its median,

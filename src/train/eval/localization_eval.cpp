@@ -279,6 +279,19 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
     } else {
       used = torque_at(peak);
       est = estimate(peak, nullptr);
+      // The single-sample estimate 200 ms after the start, from that sample's torque alone.
+      const double t_causal = rec.samples[first].t + LocalizationRun::kCausalAfterS;
+      size_t i = first;
+      while (i < last && rec.samples[i].t < t_causal) ++i;
+      if (i < last) {
+        const JointVector tau = tau_ext[i] - baseline;
+        const ContactEstimate c = method == LocalizationMethod::kPaper
+                                      ? paper.estimate(rec.samples[i].q, tau)
+                                      : surface.estimate(rec.samples[i].q, tau, nullptr);
+        scoreEstimate(causal, model, rec, i, c, tau, dyn, skel);
+      } else {
+        scoreEstimate(causal, model, rec, peak, est, used, dyn, skel);
+      }
     }
     est.t = rec.samples[peak].t;
     est.rise_s = rise_s;
@@ -291,7 +304,7 @@ LocalizationRun localizeEvents(const RobotModel& model, const Recording& rec,
     eval::scoreSeveral(run, model, rec, first, last, est, thresholds, dyn);
   }
   computeFigures(run);
-  if (method == LocalizationMethod::kTrack) {
+  if (method != LocalizationMethod::kEvent) {
     causal.events = run.events;
     computeFigures(causal);
     run.causal.push_back(std::move(causal));
