@@ -95,6 +95,8 @@ const std::map<std::string, Rule>& rules() {
        rule<EventLocalizerOptions>([](auto& e, double v) { e.rise.hard_below_s = v / 1000.0; })},
       {"--track-temperature",
        rule<ContactTrackerOptions>([](auto& t, double v) { t.temperature = v; })},
+      {"--track-set-mass",
+       rule<ContactTrackerOptions>([](auto& t, double v) { t.link_set_mass = v; })},
       {"--track-temperature-rate",
        rule<ContactTrackerOptions>([](auto& t, double v) { t.temperature_rate = v; })},
       {"--track-friction", rule<ContactTrackerOptions>([](auto& t, double v) { t.friction = v; })},
@@ -109,6 +111,9 @@ const std::map<std::string, Rule>& rules() {
        rule<EventLocalizerOptions>([](auto& e, double v) { e.localizer.noise.relative = v; })},
       {"--link-temperature", rule<EventLocalizerOptions>([](auto& e, double v) {
          e.localizer.link_choice.temperature = v;
+       })},
+      {"--link-set-mass", rule<EventLocalizerOptions>([](auto& e, double v) {
+         e.localizer.link_choice.link_set_mass = v;
        })},
       {"--force-scale", rule<EventLocalizerOptions>(
                             [](auto& e, double v) { e.localizer.surface.force_scale_n = v; })},

@@ -215,7 +215,7 @@ EventFields eventFields(const CollisionEvent& c, const CollisionPipeline& pipeli
     if (total > 0.0) {
       f.link_probabilities.assign(est.link_probability.begin(), est.link_probability.begin() + n);
       std::array<int, kMaxDof> set{};
-      const int size = linkSet(est.link_probability, n, kLinkSetCoverage, set);
+      const int size = linkSet(est, n, set);
       f.link_set.assign(set.begin(), set.begin() + size);
     }
   }

@@ -102,7 +102,7 @@ struct EventFields {
   bool ambiguous = false;
   double residual = 0, t_peak = 0;
   std::vector<double> link_probabilities;
-  std::vector<std::uint8_t> link_set;  ///< links holding kLinkSetCoverage of them
+  std::vector<std::uint8_t> link_set;  ///< the estimate's link set (linkSet)
   bool has_point_sd = false, has_rise = false;
   double point_sd = 0, rise = 0;
   std::string json;

@@ -61,7 +61,7 @@ void bindEstimate(py::module_& m) {
           "link_set",
           [](const PyEstimate& p) {
             std::array<int, kMaxDof> set{};
-            const int size = linkSet(p.e.link_probability, p.dof, kLinkSetCoverage, set);
+            const int size = linkSet(p.e, p.dof, set);
             py::list out;
             for (int i = 0; i < size; ++i) out.append(set[static_cast<size_t>(i)]);
             return out;
@@ -144,7 +144,8 @@ void bindLocalizerOptions(py::module_& m) {
       .def(kwargsInit<LinkChoiceOptions>("LinkChoiceOptions"))
       .def_readwrite("distal_floor_nm", &LinkChoiceOptions::distal_floor_nm)
       .def_readwrite("tolerance", &LinkChoiceOptions::tolerance)
-      .def_readwrite("temperature", &LinkChoiceOptions::temperature);
+      .def_readwrite("temperature", &LinkChoiceOptions::temperature)
+      .def_readwrite("link_set_mass", &LinkChoiceOptions::link_set_mass);
   py::class_<TorqueNoiseOptions>(m, "TorqueNoiseOptions",
                                  "The noise of the tau_ext estimate (localization.h).")
       .def(kwargsInit<TorqueNoiseOptions>("TorqueNoiseOptions"))

@@ -3,6 +3,7 @@
 // samples of the next block.
 #include "proprio/localization/contact_tracker.h"
 
+#include "core/util/option_check.h"
 #include "proprio/core/error.h"
 #include "surface_impl.h"
 #include "tracker_kernels.h"
@@ -39,6 +40,7 @@ void checkOptions(const ContactTrackerOptions& o) {
   requireFinitePositive("correlation_s", o.correlation_s);
   requireFinitePositive("temperature", o.temperature);
   requireFiniteNonNegative("temperature_rate", o.temperature_rate);
+  detail::requireIn("contact tracker", "link_set_mass", o.link_set_mass, 0.0, 1.0, true);
   requireFinitePositive("ambiguous_sd_m", o.ambiguous_sd_m);
   requireFiniteNonNegative("friction", o.friction);
   requireFiniteNonNegative("occam_nats", o.occam_nats);
@@ -601,6 +603,7 @@ ContactEstimate ContactTracker::estimate(const JointVector& q, const JointVector
   const Mat3 R = m.dyn.linkRotation(link);
   est.valid = true;
   est.link = link;
+  est.link_set_mass = m.o.link_set_mass;
   est.point_link = p_L;
   est.point = x + R * p_L;
   est.s = m.skel.sOfPoint(m.dyn, link, est.point);

@@ -58,9 +58,9 @@ std::string eventToJson(const Event& e, int dof, const std::string& method,
       for (int k = 0; k < dof && k < kMaxDof; ++k)
         probabilities.push_back(estimate->link_probability[static_cast<size_t>(k)]);
       j["link_probabilities"] = probabilities;
-      // The smallest set of links holding kLinkSetCoverage of the probability.
+      // The smallest set of links holding the method's calibrated mass of the probability.
       std::array<int, kMaxDof> set{};
-      const int size = linkSet(estimate->link_probability, dof, kLinkSetCoverage, set);
+      const int size = linkSet(*estimate, dof, set);
       json links = json::array();
       for (int i = 0; i < size; ++i) links.push_back(set[static_cast<size_t>(i)]);
       j["link_set"] = links;

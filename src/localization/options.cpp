@@ -43,6 +43,7 @@ void checkOptions(const LocalizerOptions& o, int dof) {
   requireIn(who, "noise.relative", o.noise.relative, 0.0, 10.0);
   requireIn(who, "surface.posterior_temperature", o.surface.posterior_temperature, 0.0, 1e6);
   requireIn(who, "link_choice.temperature", o.link_choice.temperature, 0.0, 1e6, true);
+  requireIn(who, "link_choice.link_set_mass", o.link_choice.link_set_mass, 0.0, 1.0, true);
   requireIn(who, "surface.force_scale_n", o.surface.force_scale_n, 0.0, 1e6);
   const JointVector& noise = o.noise.joint_nm;
   if (noise.size() == 0) return;

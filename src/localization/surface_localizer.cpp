@@ -69,6 +69,7 @@ ContactEstimate SurfaceLocalizer::estimate(const JointVector& q, const JointVect
       m.refineSeeds();
       if (!m.refined.empty()) {
         linkPosterior(m.refined, m.o.link_choice.temperature, e.link_probability);
+        e.link_set_mass = m.o.link_choice.link_set_mass;
         occamFirst(m.refined, m.o.link_choice.tolerance,
                    [](const Impl::Refined& r) { return r.r2; });
         m.fillFromBest(e);
@@ -144,6 +145,7 @@ ContactEstimate SurfaceLocalizer::estimateEvent(const std::vector<JointVector>& 
             [](const Refined& a, const Refined& b) { return a.v < b.v; });
   // Occam's rule as for one sample, on the mean χ² per frame.
   linkPosterior(refined, m.o.link_choice.temperature, e.link_probability);
+  e.link_set_mass = m.o.link_choice.link_set_mass;
   occamFirst(refined, m.o.link_choice.tolerance, [](const Refined& r) { return r.v; });
   // The answer at the peak frame: its point, and the force fitted there.
   const Refined& best = refined.front();

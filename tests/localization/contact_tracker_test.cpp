@@ -142,6 +142,33 @@ TEST(ContactTracker, AYoungContactIsJudgedAtItsOwnTemperature) {
   EXPECT_THROW(ContactTracker(model, bad), Error);
 }
 
+// An event's link set holds the tracker's calibrated mass of its probabilities (0.65: the mass
+// that holds the touched link in 0.9 of the training contacts), the smallest such set.
+TEST(ContactTracker, ItsLinkSetHoldsItsCalibratedMass) {
+  const RobotModel model = RobotModel::load("iiwa14");
+  ContactTracker tracker(model);
+  tracker.setJointNoise(JointVector::Constant(7, 0.2));
+  std::mt19937_64 rng(5);
+  int smaller = 0;
+  for (int i = 0; i < 8; ++i) {
+    const ContactEstimate e = track(tracker, makeTouch(model, rng, 3 + i % 4, 200, 0.0, 0.2));
+    ASSERT_TRUE(e.valid);
+    EXPECT_EQ(e.link_set_mass, ContactTrackerOptions{}.link_set_mass);
+    std::array<int, kMaxDof> set{}, at_09{};
+    const int n = linkSet(e, 7, set);
+    ASSERT_GE(n, 1);
+    double held = 0.0, before_last = 0.0;
+    for (int k = 0; k < n; ++k) {
+      before_last = held;
+      held += e.link_probability[static_cast<size_t>(set[static_cast<size_t>(k)] - 1)];
+    }
+    EXPECT_GE(held, e.link_set_mass - 1e-9);
+    EXPECT_LT(before_last, e.link_set_mass);
+    smaller += n < linkSet(e.link_probability, 7, kLinkSetCoverage, at_09);
+  }
+  EXPECT_GE(smaller, 1);  // vague touches: the 0.9 mass takes more links
+}
+
 TEST(ContactTracker, PerSampleWorkAllocatesNothing) {
   const RobotModel model = RobotModel::load("iiwa14");
   ContactTracker tracker(model);
@@ -171,6 +198,11 @@ TEST(ContactTracker, RefusesBadOptions) {
   EXPECT_THROW(ContactTracker(model, o), Error);
   o = {};
   o.temperature = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(ContactTracker(model, o), Error);
+  o = {};
+  o.link_set_mass = 0.0;
+  EXPECT_THROW(ContactTracker(model, o), Error);
+  o.link_set_mass = 1.5;
   EXPECT_THROW(ContactTracker(model, o), Error);
   ContactTracker tracker(model);
   EXPECT_FALSE(tracker.setJointNoise(JointVector::Constant(6, 0.1)));

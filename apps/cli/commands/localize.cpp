@@ -312,6 +312,11 @@ void addLocalizerOptions(CLI::App* c, LocalizeArgs& a) {
                 "Surface and event methods: the temperature T of the link probabilities, "
                 "exp(-(chi^2_k - chi^2_min) / 2T) (the events' link_probabilities)")
       ->capture_default_str();
+  c->add_option("--link-set-mass", a.link_set_mass,
+                "Surface and event methods: the mass of the link probabilities each event's "
+                "link_set holds (calibrated so that the set holds the touched link in 0.9 of "
+                "the contacts)")
+      ->capture_default_str();
   c->add_option("--force-scale", a.force_scale,
                 "Surface and event methods: a Gaussian prior on the contact force, its scale in "
                 "N (a point whose torques need an implausible force fits worse; 0: none)")
@@ -357,6 +362,11 @@ void addTrackOptions(CLI::App* c_loc, LocalizeArgs& a) {
       ->add_option("--track-temperature-rate", a.track_temperature_rate,
                    "Track method: T grows by this per independent sample scored, from 1 to "
                    "--track-temperature (0: --track-temperature from the first block)")
+      ->capture_default_str();
+  c_loc
+      ->add_option("--track-set-mass", a.track_set_mass,
+                   "Track method: the mass of the link probabilities each event's link_set holds "
+                   "(calibrated so that the set holds the touched link in 0.9 of the contacts)")
       ->capture_default_str();
   c_loc
       ->add_option("--track-friction", a.track_friction,

@@ -63,8 +63,10 @@ struct LocalizeArgs {
   double hard_rise_ms = 1000.0 * RiseOptions{}.hard_below_s;  // hard: a faster rise
   double relative_noise = LocalizerOptions{}.noise.relative;
   double link_temperature = LocalizerOptions{}.link_choice.temperature;
+  double link_set_mass = LocalizerOptions{}.link_choice.link_set_mass;
   double track_temperature = ContactTrackerOptions{}.temperature;
   double track_temperature_rate = ContactTrackerOptions{}.temperature_rate;
+  double track_set_mass = ContactTrackerOptions{}.link_set_mass;
   double track_friction = ContactTrackerOptions{}.friction;
   double track_occam = ContactTrackerOptions{}.occam_nats;
   int max_contacts = SeveralContactsOptions{}.max_contacts;

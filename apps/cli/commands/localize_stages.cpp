@@ -155,6 +155,7 @@ LocalizerOptions localizerOptions(const LocalizeArgs& a, double relative_noise) 
   lo.noise.min_joint_nm = a.min_joint_noise;
   lo.noise.relative = relative_noise;
   lo.link_choice.temperature = a.link_temperature;
+  lo.link_choice.link_set_mass = a.link_set_mass;
   lo.surface.force_scale_n = a.force_scale;
   return lo;
 }
@@ -277,6 +278,7 @@ LocalizedRecording localizeDetected(const LocalizeArgs& a, const DetectedRecordi
       ContactTrackerOptions to = trackerOptions(lo);
       to.temperature = a.track_temperature;
       to.temperature_rate = a.track_temperature_rate;
+      to.link_set_mass = a.track_set_mass;
       to.friction = a.track_friction;
       to.occam_nats = a.track_occam;
       SeveralContactsOptions several;

@@ -37,6 +37,11 @@ struct ContactTrackerOptions {
   /// cold for a long contact or too hot for a young one. Chosen on simulated seeds no figure is
   /// reported on (docs/design/defaults.md).
   double temperature_rate = 0.7;
+  /// The mass of the link probabilities an event's link set holds (ContactEstimate::
+  /// link_set_mass), (0, 1]: calibrated so that the set holds the touched link in
+  /// kLinkSetCoverage of the contacts (split conformal). Chosen on simulated seeds no figure is
+  /// reported on (docs/design/defaults.md).
+  double link_set_mass = 0.65;
   /// Friction coefficient of the cone the mean force of each block must lie in (0.6: 31°,
   /// a hand's grip on a cover; docs/design/defaults.md).
   double friction = 0.6;

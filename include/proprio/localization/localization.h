@@ -70,6 +70,9 @@ struct ContactPart {
 /// The most contacts an estimate reports.
 inline constexpr int kMaxContacts = 2;
 
+/// The probability a link set holds the touched link with, by default (the events' `link_set`).
+inline constexpr double kLinkSetCoverage = 0.9;
+
 struct ContactEstimate {
   bool valid = false;  ///< false below the noise floor (no estimate made)
   int link = 0;        ///< 1..n
@@ -92,6 +95,11 @@ struct ContactEstimate {
   /// 0 for links no push fits (or distal-bounded out). `link` is Occam's choice, not
   /// necessarily the most probable. All zero without an estimate or for the paper method.
   std::array<double, kMaxDof> link_probability{};
+  /// The mass of link_probability the event's link set holds (linkSet(const ContactEstimate&,
+  /// …)): the method's calibration, so that the set holds the touched link in kLinkSetCoverage
+  /// of the contacts (the tracker's: ContactTrackerOptions::link_set_mass); kLinkSetCoverage
+  /// where the probabilities are taken at their word.
+  double link_set_mass = kLinkSetCoverage;
   /// Surface method with the posterior mean (posterior_temperature > 0): the spread of the
   /// point's posterior over every link, RMS distance from `point`, m — the chosen link's points
   /// that fit (weighted as for the mean) and each other link's best fit, weighted by
@@ -115,9 +123,6 @@ struct ContactEstimate {
   /// link): the parts then carry their links and times only.
   bool separable = true;
 };
-
-/// The probability a link set holds the touched link with, by default (the events' `link_set`).
-inline constexpr double kLinkSetCoverage = 0.9;
 
 /// The smallest set of links whose probabilities sum to at least `coverage`, most probable
 /// first.
@@ -155,6 +160,16 @@ inline int linkSet(const std::array<double, kMaxDof>& p, int dof, double coverag
     ++size;
   }
   return size;
+}
+
+/// An estimate's link set: the smallest set of links holding its link_set_mass of its
+/// link_probability, most probable first.
+/// @param e the estimate
+/// @param dof the robot's joints
+/// @param[out] links the set's links, 1..dof, most probable first
+/// @return the set's size (0 when no link has a probability)
+inline int linkSet(const ContactEstimate& e, int dof, std::array<int, kMaxDof>& links) {
+  return linkSet(e.link_probability, dof, e.link_set_mass, links);
 }
 
 /// The paper's method (PaperLocalizer): a global search over the skeleton, then a local one.
@@ -208,6 +223,10 @@ struct LinkChoiceOptions {
   double tolerance = 4.0;
   /// The temperature of ContactEstimate::link_probability (χ² as for `tolerance`).
   double temperature = 8.0;
+  /// The mass of link_probability an event's link set holds (ContactEstimate::link_set_mass),
+  /// (0, 1]: calibrated so that the set holds the touched link in kLinkSetCoverage of the
+  /// contacts (docs/design/defaults.md).
+  double link_set_mass = kLinkSetCoverage;
 };
 
 /// Surface and event methods: the noise of the τ_ext estimate, σ_j of every χ².

@@ -107,7 +107,7 @@ void scoreEstimate(LocalizationRun& run, const RobotModel& model, const Recordin
     const double confidence = est.link_probability[static_cast<size_t>(est.link - 1)] / total;
     run.confidence_sum += confidence;
     std::array<int, kMaxDof> set{};
-    const int size = linkSet(est.link_probability, model.dof(), kLinkSetCoverage, set);
+    const int size = linkSet(est, model.dof(), set);
     run.link_set_size_sum += size;
     for (int i = 0; i < size; ++i) run.link_set_covered += set[static_cast<size_t>(i)] == t.link;
     // Top-label reliability of the probabilities themselves: their most probable link and its p.

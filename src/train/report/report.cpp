@@ -262,7 +262,7 @@ json estimateJson(const ContactEstimate& e, int dof) {
   for (int k = 0; k < dof; ++k)
     p.push_back(rounded(e.link_probability[static_cast<size_t>(k)], 1e-4));
   std::array<int, kMaxDof> set{};
-  const int set_size = linkSet(e.link_probability, dof, kLinkSetCoverage, set);
+  const int set_size = linkSet(e, dof, set);
   json contacts = json::array();
   for (int k = 0; k < e.n_contacts && k < kMaxContacts; ++k) {
     const ContactPart& c = e.contacts[static_cast<size_t>(k)];
