@@ -226,7 +226,7 @@ struct LinkChoiceOptions {
   /// The mass of link_probability an event's link set holds (ContactEstimate::link_set_mass),
   /// (0, 1]: calibrated so that the set holds the touched link in kLinkSetCoverage of the
   /// contacts (docs/design/defaults.md).
-  double link_set_mass = kLinkSetCoverage;
+  double link_set_mass = 0.7;
 };
 
 /// Surface and event methods: the noise of the τ_ext estimate, σ_j of every χ².
