@@ -35,20 +35,15 @@ struct SkewGramParts {
 template <typename Matrix>
 inline void packSkewGramParts(const Matrix& aa, const Matrix& ab, const Matrix& bb,
                               SkewGramParts& out) {
-  out.aa00 = aa(0, 0);
-  out.aa01 = aa(0, 1);
-  out.aa02 = aa(0, 2);
-  out.aa11 = aa(1, 1);
-  out.aa12 = aa(1, 2);
-  out.aa22 = aa(2, 2);
+  double* const upper_aa[6] = {&out.aa00, &out.aa01, &out.aa02, &out.aa11, &out.aa12, &out.aa22};
+  double* const upper_bb[6] = {&out.bb00, &out.bb01, &out.bb02, &out.bb11, &out.bb12, &out.bb22};
+  constexpr int row[6] = {0, 0, 0, 1, 1, 2}, col[6] = {0, 1, 2, 1, 2, 2};
+  for (int e = 0; e < 6; ++e) {
+    *upper_aa[e] = aa(row[e], col[e]);
+    *upper_bb[e] = bb(row[e], col[e]);
+  }
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) out.ab[i][j] = ab(i, j);
-  out.bb00 = bb(0, 0);
-  out.bb01 = bb(0, 1);
-  out.bb02 = bb(0, 2);
-  out.bb11 = bb(1, 1);
-  out.bb12 = bb(1, 2);
-  out.bb22 = bb(2, 2);
 }
 
 // Link k's products AᵀA, AᵀB, BᵀB and Aᵀτ, Bᵀτ as plain numbers: what the normal push's and the
