@@ -97,8 +97,8 @@ struct ContactEstimate {
   std::array<double, kMaxDof> link_probability{};
   /// The mass of link_probability the event's link set holds (linkSet(const ContactEstimate&,
   /// …)): the method's calibration, so that the set holds the touched link in kLinkSetCoverage
-  /// of the contacts (the tracker's: ContactTrackerOptions::link_set_mass); kLinkSetCoverage
-  /// where the probabilities are taken at their word.
+  /// of the contacts (LinkChoiceOptions::link_set_mass, ContactTrackerOptions::link_set_mass);
+  /// kLinkSetCoverage for an estimate no localizer calibrated.
   double link_set_mass = kLinkSetCoverage;
   /// Surface method with the posterior mean (posterior_temperature > 0): the spread of the
   /// point's posterior over every link, RMS distance from `point`, m — the chosen link's points
