@@ -37,10 +37,10 @@ inline void packSkewGramParts(const Matrix& aa, const Matrix& ab, const Matrix& 
                               SkewGramParts& out) {
   double* const upper_aa[6] = {&out.aa00, &out.aa01, &out.aa02, &out.aa11, &out.aa12, &out.aa22};
   double* const upper_bb[6] = {&out.bb00, &out.bb01, &out.bb02, &out.bb11, &out.bb12, &out.bb22};
-  constexpr int row[6] = {0, 0, 0, 1, 1, 2}, col[6] = {0, 1, 2, 1, 2, 2};
+  constexpr int kRow[6] = {0, 0, 0, 1, 1, 2}, kCol[6] = {0, 1, 2, 1, 2, 2};
   for (int e = 0; e < 6; ++e) {
-    *upper_aa[e] = aa(row[e], col[e]);
-    *upper_bb[e] = bb(row[e], col[e]);
+    *upper_aa[e] = aa(kRow[e], kCol[e]);
+    *upper_bb[e] = bb(kRow[e], kCol[e]);
   }
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) out.ab[i][j] = ab(i, j);
